@@ -1,0 +1,36 @@
+# gonio — goniophotometer control and BSDF processing. Top-level build.
+cmake_minimum_required(VERSION 3.20)
+project(gonio VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
+add_compile_options(-Wall -Wextra -Werror)
+
+option(GN_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+if(GN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Real test data lives beside the project (../shared/data); tests skip (77) without it.
+set(GN_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "shared test data")
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+
+enable_testing()
+
+add_subdirectory(base)
+add_subdirectory(bsdf)
+add_subdirectory(pabopto)
+add_subdirectory(store)
+add_subdirectory(cli)
+add_subdirectory(tests)
+add_subdirectory(bench)

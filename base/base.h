@@ -1,0 +1,58 @@
+/* base.h — the conventions every gonio module shares: error codes, the caller-owned
+ * error context (gn_err) that names the place a failure happened, and the logging macros.
+ * No globals: every function that can fail takes a gn_err * and returns 0 or a GN_E* code. */
+#ifndef GN_BASE_H
+#define GN_BASE_H
+
+#include <stddef.h>
+
+/* Return codes: 0 is success, failures are negative. */
+enum {
+    GN_OK = 0,
+    GN_EINVAL = -1,   /* bad argument or malformed input */
+    GN_ENOMEM = -2,   /* allocation failed */
+    GN_EIO = -3,      /* read/write/OS failure */
+    GN_EFORMAT = -4,  /* input file or message does not follow its format */
+    GN_ERANGE = -5,   /* a value outside its allowed range */
+    GN_ENOTFOUND = -6,/* named thing (run, file, key) does not exist */
+    GN_EDB = -7,      /* the session database refused */
+    GN_ESTATE = -8,   /* operation not allowed in the current state */
+};
+
+#define GN_ERR_MSG_MAX 512
+
+/* Error context owned by the caller. The first failure wins: later gn_err_set calls
+ * on an already-set context are ignored, so the innermost, most precise message stays. */
+typedef struct gn_err {
+    int code;
+    char msg[GN_ERR_MSG_MAX];
+} gn_err;
+
+/* Clear an error context before reuse. */
+void gn_err_clear(gn_err *e);
+
+/* Record a failure (printf-style message naming file:line, field or device) and return
+ * code, so callers can write `return gn_err_set(e, GN_EINVAL, "...")`. e may be NULL. */
+int gn_err_set(gn_err *e, int code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* Short name of a GN_E* code ("invalid", "format", ...). */
+const char *gn_strerror(int code);
+
+/* Logging: stderr lines with a syslog priority prefix "<N>" that journald understands,
+ * then the per-file prefix. Define GN_LOG_PREFIX before including to name the file. */
+#ifndef GN_LOG_PREFIX
+#define GN_LOG_PREFIX "gonio"
+#endif
+void gn_log(int prio, const char *prefix, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+#define GN_LOG_ERR(...) gn_log(3, GN_LOG_PREFIX, __VA_ARGS__)
+#define GN_LOG_WARN(...) gn_log(4, GN_LOG_PREFIX, __VA_ARGS__)
+#define GN_LOG_INFO(...) gn_log(6, GN_LOG_PREFIX, __VA_ARGS__)
+#define GN_LOG_DEBUG(...) gn_log(7, GN_LOG_PREFIX, __VA_ARGS__)
+
+/* Format a double with the fewest significant digits (≤ 17) that parse back to exactly
+ * the same value; writes into buf (≥ 32 bytes) and returns buf. */
+char *gn_fmt_double(char *buf, size_t n, double v);
+
+#endif

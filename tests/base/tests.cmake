@@ -1,0 +1,1 @@
+gn_test(test_base SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_base.c LIBS gn_base)
