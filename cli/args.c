@@ -1,0 +1,82 @@
+/* args.c — option parsing and error printing shared by every gonio subcommand. */
+#include "cli.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int cli_usage(const char *cmd, const char *usage, const char *msg)
+{
+    fprintf(stderr, "gonio %s: %s\n%s", cmd, msg, usage);
+    return CLI_USAGE;
+}
+
+int cli_fail(const char *cmd, const gn_err *e)
+{
+    fprintf(stderr, "gonio %s: %s\n", cmd, e->msg[0] ? e->msg : gn_strerror(e->code));
+    return CLI_FAIL;
+}
+
+int cli_parse(int argc, char **argv, int first, const cli_opt *opts, size_t nopts,
+              const char **pos, int *npos, const char *usage)
+{
+    const char *cmd = argv[first - 1];
+    *npos = 0;
+    int only_pos = 0;
+    for (int k = first; k < argc; k++) {
+        const char *a = argv[k];
+        if (only_pos || a[0] != '-' || strcmp(a, "-") == 0) {
+            pos[(*npos)++] = a;
+            continue;
+        }
+        if (strcmp(a, "--") == 0) {
+            only_pos = 1;
+            continue;
+        }
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            fputs(usage, stdout);
+            return CLI_HELP;
+        }
+        const char *name = a + (a[1] == '-' ? 2 : 1);
+        const char *eq = strchr(name, '=');
+        size_t len = eq ? (size_t)(eq - name) : strlen(name);
+        const cli_opt *o = NULL;
+        for (size_t j = 0; j < nopts; j++)
+            if (strlen(opts[j].name) == len && strncmp(opts[j].name, name, len) == 0)
+                o = &opts[j];
+        if (!o || a[1] != '-') {
+            char msg[256];
+            snprintf(msg, sizeof msg, "unknown option '%s'", a);
+            return cli_usage(cmd, usage, msg);
+        }
+        if (o->flag) {
+            if (eq) {
+                char msg[256];
+                snprintf(msg, sizeof msg, "option '--%s' takes no value", o->name);
+                return cli_usage(cmd, usage, msg);
+            }
+            *o->flag = 1;
+        } else if (eq) {
+            *o->val = eq + 1;
+        } else if (k + 1 < argc) {
+            *o->val = argv[++k];
+        } else {
+            char msg[256];
+            snprintf(msg, sizeof msg, "option '--%s' needs a value", o->name);
+            return cli_usage(cmd, usage, msg);
+        }
+    }
+    return CLI_OK;
+}
+
+int cli_run_id(const char *s, long long *id)
+{
+    char *end;
+    errno = 0;
+    long long v = strtoll(s, &end, 10);
+    if (errno || end == s || *end || v <= 0)
+        return -1;
+    *id = v;
+    return 0;
+}

@@ -1,0 +1,38 @@
+/* cli.h — what the gonio subcommands share: the command table entry, option parsing with
+ * the house exit codes (0 ok, 1 failure, 2 usage), and error reporting on one line. */
+#ifndef GN_CLI_H
+#define GN_CLI_H
+
+#include "base.h"
+
+enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2, CLI_HELP = -1 };
+
+/* One option: "--name" with a value (val != NULL) or a flag (flag != NULL). Values may be
+ * given as "--name V" or "--name=V"; a repeated value option keeps the last one. */
+typedef struct cli_opt {
+    const char *name;
+    const char **val;
+    int *flag;
+} cli_opt;
+
+/* Parse argv[first..argc) into opts and positional arguments (collected into pos, which
+ * must have room for argc entries). Returns CLI_OK, CLI_USAGE (message printed with the
+ * usage text) or CLI_HELP (usage printed on stdout; the caller exits 0). "--" ends options. */
+int cli_parse(int argc, char **argv, int first, const cli_opt *opts, size_t nopts,
+              const char **pos, int *npos, const char *usage);
+
+/* Print "gonio CMD: message" on stderr and return CLI_FAIL. */
+int cli_fail(const char *cmd, const gn_err *e);
+
+/* Print a usage error "gonio CMD: msg" plus the usage text on stderr; return CLI_USAGE. */
+int cli_usage(const char *cmd, const char *usage, const char *msg);
+
+/* Parse a positive run id; 0 on success. */
+int cli_run_id(const char *s, long long *id);
+
+int cmd_import(int argc, char **argv);
+int cmd_export(int argc, char **argv);
+int cmd_runs(int argc, char **argv);
+int cmd_show(int argc, char **argv);
+
+#endif

@@ -1,0 +1,45 @@
+/* main.c — the gonio command: git-style subcommands, daemon client and offline stages. */
+#include "cli.h"
+
+#include <stdio.h>
+#include <string.h>
+
+static const struct {
+    const char *name;
+    int (*fn)(int argc, char **argv);
+    const char *what;
+} commands[] = {
+    {"import", cmd_import, "import measurements into a session database"},
+    {"export", cmd_export, "export a run as measurement files"},
+    {"runs", cmd_runs, "list the runs of a session database"},
+    {"show", cmd_show, "summarise one run: its streams, counts and value ranges"},
+};
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: gonio COMMAND [ARGS...]   (gonio COMMAND --help for details)\n\n");
+    for (size_t k = 0; k < sizeof commands / sizeof commands[0]; k++)
+        fprintf(f, "  %-8s %s\n", commands[k].name, commands[k].what);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return CLI_USAGE;
+    }
+    if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
+        strcmp(argv[1], "help") == 0) {
+        usage(stdout);
+        return 0;
+    }
+    for (size_t k = 0; k < sizeof commands / sizeof commands[0]; k++) {
+        if (strcmp(argv[1], commands[k].name) == 0) {
+            int rc = commands[k].fn(argc, argv);
+            return rc == CLI_HELP ? 0 : rc;
+        }
+    }
+    fprintf(stderr, "gonio: unknown command '%s'\n", argv[1]);
+    usage(stderr);
+    return CLI_USAGE;
+}

@@ -1,0 +1,27 @@
+/* store_int.h — what the store's own files share and nothing outside store/ may use. */
+#ifndef GN_STORE_INT_H
+#define GN_STORE_INT_H
+
+#include "store.h"
+
+struct gn_store {
+    sqlite3 *db;
+    char *path;
+    int mode;
+    int in_txn;
+};
+
+/* Apply every missing migration (store/schema.c). */
+int gn_store_migrate(sqlite3 *db, const char *path, gn_err *e);
+int gn_store_schema_latest(void);
+
+/* Read PRAGMA user_version. */
+int gn_store_user_version(sqlite3 *db, int *version, const char *path, gn_err *e);
+
+/* gn_err_set with "path: what: sqlite's message". */
+int gn_store_fail(gn_store *s, const char *what, gn_err *e);
+
+/* Current UTC time as ISO 8601 "YYYY-MM-DDTHH:MM:SS.mmmZ". */
+void gn_store_now_iso(char *buf, size_t n);
+
+#endif

@@ -1,0 +1,1 @@
+gn_test(test_store SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_store.c LIBS gn_store PkgConfig::SQLITE3)
