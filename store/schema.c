@@ -23,7 +23,7 @@ static const char *const migrations[] = {
     "  step INTEGER NOT NULL DEFAULT 0,"       /* checkpoint: the step to resume at */
     "  last_seq INTEGER NOT NULL DEFAULT 0,"   /* checkpoint: last sample.id it covers */
     "  updated TEXT NOT NULL"
-    ");"
+    ") STRICT;"
     "CREATE TABLE stream("
     "  id INTEGER PRIMARY KEY,"
     "  run_id INTEGER NOT NULL REFERENCES run(id) ON DELETE CASCADE,"
@@ -37,7 +37,7 @@ static const char *const migrations[] = {
     "  normalised INTEGER NOT NULL,"
     "  source TEXT,"                           /* file an import came from */
     "  header TEXT"                            /* JSON [[key,value],...] in file order */
-    ");"
+    ") STRICT;"
     "CREATE INDEX stream_run ON stream(run_id);"
     "CREATE TABLE sample("
     "  id INTEGER PRIMARY KEY,"                /* global sequence number */
@@ -48,7 +48,7 @@ static const char *const migrations[] = {
     "  ax1 REAL, ax2 REAL, ax3 REAL, ax4 REAL,"
     "  gain INTEGER, integ REAL, monitor REAL,"
     "  flags INTEGER NOT NULL DEFAULT 0"
-    ");"
+    ") STRICT;"
     /* sample_stream(stream_id, id) is built after acquisition: gn_store_index() */
     "CREATE TABLE event("
     "  id INTEGER PRIMARY KEY,"
@@ -58,7 +58,7 @@ static const char *const migrations[] = {
     "  kind TEXT NOT NULL,"
     "  from_state TEXT, to_state TEXT,"
     "  detail TEXT"                            /* JSON */
-    ");"
+    ") STRICT;"
     "CREATE INDEX event_run ON event(run_id, id);"
     "CREATE TABLE transcript("
     "  id INTEGER PRIMARY KEY,"
@@ -67,7 +67,7 @@ static const char *const migrations[] = {
     "  t_request REAL NOT NULL, t_response REAL,"
     "  request BLOB, response BLOB,"
     "  status INTEGER NOT NULL DEFAULT 0"
-    ");"
+    ") STRICT;"
     "CREATE INDEX transcript_run ON transcript(run_id, id);"
     "CREATE TABLE artifact("
     "  id INTEGER PRIMARY KEY,"
@@ -77,7 +77,7 @@ static const char *const migrations[] = {
     "  path TEXT, content BLOB,"
     "  metrics TEXT,"                          /* JSON: errors, sizes */
     "  wall_s REAL, peak_rss_kb INTEGER"
-    ");",
+    ") STRICT;",
 };
 
 #define NMIGRATIONS ((int)(sizeof migrations / sizeof migrations[0]))

@@ -1,0 +1,6 @@
+gn_test(test_cli_roundtrip SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_roundtrip.c
+        LIBS PkgConfig::SQLITE3)
+add_dependencies(test_cli_roundtrip gonio)
+gn_test(test_cli_errors SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_errors.c
+        LIBS PkgConfig::SQLITE3)
+add_dependencies(test_cli_errors gonio)
