@@ -24,6 +24,7 @@ set(GN_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "shared test dat
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 
 enable_testing()
 
@@ -31,6 +32,7 @@ add_subdirectory(base)
 add_subdirectory(bsdf)
 add_subdirectory(pabopto)
 add_subdirectory(store)
+add_subdirectory(drivers)
 add_subdirectory(fit)
 add_subdirectory(cli)
 add_subdirectory(tests)

@@ -56,7 +56,8 @@ typedef struct gn_pab_reader gn_pab_reader;
 
 /* Open path and parse its header. Fails (GN_EIO, GN_EFORMAT) with "path:line: what was
  * expected" in e: missing #format:, missing incident direction, bad numbers in keys RADIANCE
- * reads, θi outside 0–180. On success *out must be closed with gn_pab_close. */
+ * reads, θi outside 0–180, an empty file, a header with no data line after it. On success
+ * *out must be closed with gn_pab_close. */
 int gn_pab_open(gn_pab_reader **out, const char *path, gn_err *e);
 
 /* Same on an already open stream; name is used in messages. The stream is not closed. */
