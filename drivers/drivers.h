@@ -1,0 +1,246 @@
+/* drivers.h — the device API every backend implements (the simulator today; libmodbus,
+ * libserialport and libusb drivers later), the registry that makes devices from config,
+ * and the instrument: four axes, source, shutter, detector and an optional monitor, with
+ * the mapping between axis angles and sample-frame directions.
+ *
+ * Device classes are versioned operation tables (GN_DRV_API_VERSION); a device is an
+ * opaque instance pointer plus its table, wrapped in a gn_dev that carries its name and
+ * driver so every error says "device NAME (DRIVER): OPERATION: what went wrong".
+ * Time comes from the gn_clock the instrument was opened with. */
+#ifndef GN_DRIVERS_H
+#define GN_DRIVERS_H
+
+#include "base.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define GN_DRV_API_VERSION 1
+
+typedef enum {
+    GN_DEV_AXIS = 0,
+    GN_DEV_SOURCE,
+    GN_DEV_SHUTTER,
+    GN_DEV_DETECTOR,
+    GN_DEV_MONITOR,
+    GN_DEV_NCLASSES
+} gn_dev_class;
+
+/* ---- axis ---------------------------------------------------------------------- */
+
+enum {
+    GN_AXIS_MOVING = 1u << 0,
+    GN_AXIS_HOMED = 1u << 1,
+    GN_AXIS_LIMIT_LOW = 1u << 2,  /* a hard limit switch is active */
+    GN_AXIS_LIMIT_HIGH = 1u << 3,
+    GN_AXIS_FAULT = 1u << 4,      /* drive fault (stall, following error); needs home */
+};
+
+typedef struct gn_axis_status {
+    double position; /* degrees */
+    double velocity; /* degrees/s, signed */
+    unsigned flags;  /* GN_AXIS_* */
+    double done_at;  /* clock time the current move ends (with settle), or NAN if unknown */
+} gn_axis_status;
+
+typedef struct gn_axis_ops {
+    int api_version;
+    /* Find the home switch and set the position reference; completes like a move. */
+    int (*home)(void *dev, gn_err *e);
+    /* Start a move to target (degrees); returns at once. Refused beyond the soft limits. */
+    int (*move_abs)(void *dev, double target, gn_err *e);
+    /* Velocity (deg/s) and acceleration (deg/s²) limits for the following moves. */
+    int (*set_limits)(void *dev, double vmax, double amax, gn_err *e);
+    int (*status)(void *dev, gn_axis_status *st, gn_err *e);
+    /* Decelerate to a stop now. Must work in every state (safe state). */
+    int (*stop)(void *dev, gn_err *e);
+    /* Optional (NULL if the controller has none): a contoured move through pos[k] at
+     * clock time t0 + k·dt, linear in between (a PVT profile). Refused if it would exceed
+     * the velocity limit or a soft limit, or if pos[0] is not the current position. */
+    int (*move_profile)(void *dev, double t0, double dt, const double *pos, size_t n,
+                        gn_err *e);
+    void (*close)(void *dev);
+} gn_axis_ops;
+
+/* ---- source (lamp) -------------------------------------------------------------- */
+
+enum {
+    GN_SOURCE_ON = 1u << 0,
+    GN_SOURCE_WARM = 1u << 1,    /* warm-up finished, output within band */
+    GN_SOURCE_FAULT = 1u << 2,   /* lamp failed */
+    GN_SOURCE_STANDBY = 1u << 3, /* reduced keep-warm power */
+};
+
+typedef struct gn_source_status {
+    unsigned flags;
+    double power;  /* relative output, 1 = nominal */
+    double on_for; /* seconds since switched on */
+} gn_source_status;
+
+typedef struct gn_source_ops {
+    int api_version;
+    int (*set_on)(void *dev, int on, gn_err *e);
+    /* Relative power setpoint; 0 < p ≤ 1 (standby is a low setpoint). */
+    int (*set_power)(void *dev, double p, gn_err *e);
+    int (*status)(void *dev, gn_source_status *st, gn_err *e);
+    void (*close)(void *dev);
+} gn_source_ops;
+
+/* ---- shutter -------------------------------------------------------------------- */
+
+typedef struct gn_shutter_ops {
+    int api_version;
+    int (*set_open)(void *dev, int open, gn_err *e);
+    int (*state)(void *dev, int *open, gn_err *e);
+    void (*close)(void *dev);
+} gn_shutter_ops;
+
+/* ---- detector ------------------------------------------------------------------- */
+
+enum {
+    GN_READ_SATURATED = 1u << 0, /* value clipped at the top of the gain range */
+    GN_READ_RANGED = 1u << 1,    /* auto-range changed gain during this reading */
+};
+
+/* One reading. ax[] and monitor are filled by the instrument (gn_instr_*), not by the
+ * detector driver: the driver time-stamps, the instrument tags. */
+typedef struct gn_reading {
+    double t;      /* clock time at the middle of the integration */
+    double value;  /* detector units (µA for a photodiode head) */
+    int gain;      /* gain range index used */
+    double integ;  /* integration time, s */
+    unsigned flags;/* GN_READ_* */
+    double ax[4];  /* interpolated axis positions at t, degrees */
+    double monitor;/* monitor reading at t, or NAN */
+} gn_reading;
+
+typedef struct gn_detector_cfg {
+    int gain;          /* fixed gain range index, or -1 for auto-range */
+    double integ;      /* integration time per reading, s */
+    double rate_hz;    /* streaming rate (on the fly) */
+} gn_detector_cfg;
+
+typedef struct gn_detector_ops {
+    int api_version;
+    int (*configure)(void *dev, const gn_detector_cfg *cfg, gn_err *e);
+    /* Stop-and-go: integrate once starting now (blocks for integ on the clock). */
+    int (*read)(void *dev, gn_reading *r, gn_err *e);
+    /* On the fly: readings at rate_hz from now on, collected with stream_read. */
+    int (*stream_start)(void *dev, gn_err *e);
+    /* Readings completed up to the clock's now: at most cap into buf, count in *n. */
+    int (*stream_read)(void *dev, gn_reading *buf, size_t cap, size_t *n, gn_err *e);
+    int (*stream_stop)(void *dev, gn_err *e);
+    void (*close)(void *dev);
+} gn_detector_ops;
+
+/* ---- monitor (reference photodiode or lamp current) ----------------------------- */
+
+typedef struct gn_monitor_ops {
+    int api_version;
+    int (*read)(void *dev, double *value, gn_err *e);
+    void (*close)(void *dev);
+} gn_monitor_ops;
+
+/* ---- devices, registry and config ----------------------------------------------- */
+
+/* Config of one device: its name, the driver, and "key = value" options (from the
+ * [device.NAME] section of goniod.ini or a sim config). */
+typedef struct gn_dev_opt {
+    const char *key;
+    const char *value;
+} gn_dev_opt;
+
+typedef struct gn_dev_config {
+    const char *name;   /* e.g. "sample_theta" */
+    const char *driver; /* e.g. "sim-axis" */
+    const gn_dev_opt *opts;
+    size_t nopts;
+    const char *where;  /* for messages: "goniod.ini:[device.sample_theta]" */
+} gn_dev_config;
+
+/* A driver: makes instances of one device class. env is backend context the caller
+ * passes through (the simulator world for sim-* drivers; NULL for hardware). */
+typedef struct gn_driver {
+    const char *name;
+    gn_dev_class cls;
+    int api_version;
+    int (*open)(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev,
+                gn_err *e);
+    const void *ops; /* gn_axis_ops *, gn_source_ops *, ... matching cls */
+} gn_driver;
+
+/* A registry is a caller-owned list of drivers (no global table). */
+typedef struct gn_registry {
+    const gn_driver *const *drivers;
+    size_t n;
+} gn_registry;
+
+const gn_driver *gn_registry_find(const gn_registry *r, const char *name);
+
+typedef struct gn_dev {
+    char name[48];
+    const gn_driver *drv;
+    void *dev;
+} gn_dev;
+
+/* Open one device from config: finds the driver, checks its class and API version. */
+int gn_dev_open(gn_dev *d, const gn_registry *r, gn_dev_class want, const gn_dev_config *cfg,
+                gn_clock *clk, void *env, gn_err *e);
+void gn_dev_close(gn_dev *d);
+
+/* Look an option up; NULL if absent. */
+const char *gn_dev_opt_get(const gn_dev_config *cfg, const char *key);
+/* Numeric option with default; a value that is not a number is an error naming
+ * cfg->where and the key. */
+int gn_dev_opt_double(const gn_dev_config *cfg, const char *key, double dflt, double *out,
+                      gn_err *e);
+
+/* Class wrappers: call the op and prefix any error with device, driver and operation. */
+int gn_axis_home(gn_dev *d, gn_err *e);
+int gn_axis_move(gn_dev *d, double target, gn_err *e);
+int gn_axis_set_limits(gn_dev *d, double vmax, double amax, gn_err *e);
+int gn_axis_status_get(gn_dev *d, gn_axis_status *st, gn_err *e);
+int gn_axis_stop(gn_dev *d, gn_err *e);
+int gn_axis_move_profile(gn_dev *d, double t0, double dt, const double *pos, size_t n,
+                         gn_err *e);
+int gn_source_on(gn_dev *d, int on, gn_err *e);
+int gn_source_power(gn_dev *d, double p, gn_err *e);
+int gn_source_status_get(gn_dev *d, gn_source_status *st, gn_err *e);
+int gn_shutter_open(gn_dev *d, int open, gn_err *e);
+int gn_shutter_state(gn_dev *d, int *open, gn_err *e);
+int gn_detector_configure(gn_dev *d, const gn_detector_cfg *cfg, gn_err *e);
+int gn_detector_read(gn_dev *d, gn_reading *r, gn_err *e);
+int gn_detector_stream_start(gn_dev *d, gn_err *e);
+int gn_detector_stream_read(gn_dev *d, gn_reading *buf, size_t cap, size_t *n, gn_err *e);
+int gn_detector_stream_stop(gn_dev *d, gn_err *e);
+int gn_monitor_read(gn_dev *d, double *v, gn_err *e);
+
+/* ---- geometry: axis angles ↔ sample-frame directions ----------------------------- */
+
+/* The four axes, in this order everywhere (gn_reading.ax, plans, configs). */
+enum { GN_AX_SAMPLE_THETA = 0, GN_AX_SAMPLE_PHI, GN_AX_DET1, GN_AX_DET2, GN_NAXES };
+extern const char *const gn_axis_names[GN_NAXES];
+
+/* Lab frame: the lamp sits at +x (the beam travels along −x onto the sample at the
+ * origin), +z is up. sample_theta rotates the sample about z (θi = sample_theta; the
+ * front normal is (cos θs, sin θs, 0)); sample_phi rotates it about its own normal (φi =
+ * sample_phi); det1 is the head's azimuth about z, det2 its elevation above the
+ * horizontal plane: head direction (cos e cos a, cos e sin a, sin e), a in [0, 360)
+ * with the wrap at the lamp (a = 0), where the head never goes.
+ * Sample frame and angles follow pab-opto (DESIGN.md §3), degrees. */
+typedef struct gn_angles {
+    double theta_i, phi_i, theta_o, phi_o;
+} gn_angles;
+
+/* Axis positions → the sample-frame incident and outgoing directions. */
+void gn_geom_to_sample(const double ax[GN_NAXES], gn_angles *out);
+
+/* Sample-frame directions → axis positions. The head's azimuth is undefined straight
+ * up or down (|elevation| = 90°): det1 then keeps prev_det1. Returns 0. */
+int gn_geom_to_axes(const gn_angles *a, double prev_det1, double ax[GN_NAXES]);
+
+/* Angle in degrees between the head direction and the incident beam direction
+ * (the lamp), for the shadow-cone test. */
+double gn_geom_beam_angle(const double ax[GN_NAXES]);
+
+#endif

@@ -1,0 +1,95 @@
+/* geometry.c — the instrument's kinematic chain: axis angles (sample θ, sample φ, head
+ * azimuth, head elevation) to sample-frame incident/outgoing directions and back.
+ * Conventions in drivers.h; all angles in degrees, vectors in double. */
+#include "drivers.h"
+
+#include <math.h>
+
+#define DEG (M_PI / 180.0)
+
+const char *const gn_axis_names[GN_NAXES] = {"sample_theta", "sample_phi", "det_axis1",
+                                             "det_axis2"};
+
+/* The sample frame (x_s, y_s, z_s) in lab coordinates for sample axes (θs, φs):
+ * z_s = (cos θs, sin θs, 0) is the front normal; at φs = 0, x0 = (sin θs, −cos θs, 0)
+ * lies in the plane of incidence on the lamp's side and y0 = (0, 0, −1); the in-plane
+ * rotation turns (x0, y0) by −φs so that the lamp appears at φi = φs. */
+static void sample_frame(double ts, double ps, double x[3], double y[3], double z[3])
+{
+    double ct = cos(ts * DEG), st = sin(ts * DEG), cp = cos(ps * DEG), sp = sin(ps * DEG);
+    double x0[3] = {st, -ct, 0}, y0[3] = {0, 0, -1};
+    z[0] = ct, z[1] = st, z[2] = 0;
+    for (int k = 0; k < 3; k++) {
+        x[k] = cp * x0[k] - sp * y0[k];
+        y[k] = sp * x0[k] + cp * y0[k];
+    }
+}
+
+static void head_dir(double a, double el, double d[3])
+{
+    d[0] = cos(el * DEG) * cos(a * DEG);
+    d[1] = cos(el * DEG) * sin(a * DEG);
+    d[2] = sin(el * DEG);
+}
+
+/* θ, φ (degrees, φ in [0, 360)) of a unit vector given in a frame's components. */
+static void angles_of(double vx, double vy, double vz, double *theta, double *phi)
+{
+    double r = hypot(vx, vy);
+    *theta = atan2(r, vz) / DEG;
+    double p = r > 0 ? atan2(vy, vx) / DEG : 0;
+    if (p < 0)
+        p += 360;
+    if (p >= 360)
+        p -= 360;
+    *phi = p;
+}
+
+void gn_geom_to_sample(const double ax[GN_NAXES], gn_angles *out)
+{
+    double x[3], y[3], z[3], d[3];
+    sample_frame(ax[GN_AX_SAMPLE_THETA], ax[GN_AX_SAMPLE_PHI], x, y, z);
+    const double lamp[3] = {1, 0, 0};
+    angles_of(lamp[0] * x[0], lamp[0] * y[0], lamp[0] * z[0], &out->theta_i, &out->phi_i);
+    head_dir(ax[GN_AX_DET1], ax[GN_AX_DET2], d);
+    double dx = d[0] * x[0] + d[1] * x[1] + d[2] * x[2];
+    double dy = d[0] * y[0] + d[1] * y[1] + d[2] * y[2];
+    double dz = d[0] * z[0] + d[1] * z[1] + d[2] * z[2];
+    angles_of(dx, dy, dz, &out->theta_o, &out->phi_o);
+}
+
+int gn_geom_to_axes(const gn_angles *a, double prev_det1, double ax[GN_NAXES])
+{
+    ax[GN_AX_SAMPLE_THETA] = a->theta_i;
+    ax[GN_AX_SAMPLE_PHI] = a->phi_i;
+    double x[3], y[3], z[3];
+    sample_frame(a->theta_i, a->phi_i, x, y, z);
+    double st = sin(a->theta_o * DEG), ct = cos(a->theta_o * DEG);
+    double ox = st * cos(a->phi_o * DEG), oy = st * sin(a->phi_o * DEG), oz = ct;
+    double d[3];
+    for (int k = 0; k < 3; k++)
+        d[k] = ox * x[k] + oy * y[k] + oz * z[k];
+    double horiz = hypot(d[0], d[1]);
+    ax[GN_AX_DET2] = atan2(d[2], horiz) / DEG;
+    /* Straight up or down the azimuth is free: keep the arm where it is. */
+    if (horiz < 1e-12) {
+        ax[GN_AX_DET1] = prev_det1;
+    } else {
+        /* det1 runs 0–360° with its wrap at the lamp, where the head cannot go anyway. */
+        double az = atan2(d[1], d[0]) / DEG;
+        ax[GN_AX_DET1] = az < 0 ? az + 360 : az;
+    }
+    return 0;
+}
+
+double gn_geom_beam_angle(const double ax[GN_NAXES])
+{
+    double d[3];
+    head_dir(ax[GN_AX_DET1], ax[GN_AX_DET2], d);
+    double c = d[0]; /* lamp at +x */
+    if (c > 1)
+        c = 1;
+    if (c < -1)
+        c = -1;
+    return acos(c) / DEG;
+}
