@@ -1,3 +1,3 @@
-add_library(gn_drivers STATIC device.c geometry.c)
+add_library(gn_drivers STATIC device.c geometry.c instr.c)
 target_include_directories(gn_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gn_drivers PUBLIC gn_base PRIVATE m)

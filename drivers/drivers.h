@@ -215,6 +215,57 @@ int gn_detector_stream_read(gn_dev *d, gn_reading *buf, size_t cap, size_t *n, g
 int gn_detector_stream_stop(gn_dev *d, gn_err *e);
 int gn_monitor_read(gn_dev *d, double *v, gn_err *e);
 
+/* ---- the instrument --------------------------------------------------------------- */
+
+/* Device names the instrument looks for in its config list. */
+#define GN_INSTR_SOURCE "source"
+#define GN_INSTR_SHUTTER "shutter"
+#define GN_INSTR_DETECTOR "detector"
+#define GN_INSTR_MONITOR "monitor" /* optional */
+
+typedef struct gn_instr {
+    gn_dev axis[4]; /* by GN_AX_* role */
+    gn_dev source, shutter, detector, monitor;
+    int has_monitor;
+    gn_clock *clk;
+    double poll;     /* s between status polls while waiting */
+    double standby;  /* lamp power setpoint of the safe state */
+    double last[4];  /* last commanded axis positions */
+    double travel[4];/* accumulated |Δ| per axis, degrees */
+} gn_instr;
+
+/* Open every device of the instrument from cfgs (matched by name: the four axis names of
+ * gn_axis_names, "source", "shutter", "detector", optionally "monitor"). A missing
+ * device is an error naming it; on failure nothing stays open. */
+int gn_instr_open(gn_instr *in, const gn_registry *r, const gn_dev_config *cfgs, size_t n,
+                  gn_clock *clk, void *env, gn_err *e);
+void gn_instr_close(gn_instr *in);
+
+/* Home all four axes and wait until every one reports HOMED. */
+int gn_instr_home(gn_instr *in, gn_err *e);
+
+/* Point-to-point: start all four moves, wait (sleeping on the clock) until all are done.
+ * A fault or limit flag during the wait stops every axis and is an error naming the axis. */
+int gn_instr_move(gn_instr *in, const double target[4], gn_err *e);
+
+/* Called with each batch of tagged readings of a track. Non-zero stops the track. */
+typedef int (*gn_reading_fn)(void *ctx, const gn_reading *r, size_t n, gn_err *e);
+
+/* On the fly: move to way[0], then run the head axes (det_axis1, det_axis2) through
+ * way[0..n) as one contoured profile at dt seconds per waypoint (sample axes hold),
+ * streaming the detector meanwhile. Readings are tagged with the commanded axis
+ * positions interpolated at their time stamps and the latest monitor value, and passed
+ * to fn in batches. Readings before the profile starts or after it ends are dropped. */
+int gn_instr_track(gn_instr *in, const double (*way)[4], size_t n, double dt, gn_reading_fn fn,
+                   void *ctx, gn_err *e);
+
+/* Stop-and-go: one detector read at the current position, tagged. */
+int gn_instr_read(gn_instr *in, gn_reading *r, gn_err *e);
+
+/* Safe state: stop all axes, close the shutter, lamp to standby. Tries every step even
+ * when one fails; returns the first failure. Idempotent. */
+int gn_instr_safe(gn_instr *in, gn_err *e);
+
 /* ---- geometry: axis angles ↔ sample-frame directions ----------------------------- */
 
 /* The four axes, in this order everywhere (gn_reading.ax, plans, configs). */

@@ -1,0 +1,92 @@
+/* reach.c — what the instrument can and cannot measure or move through: the shadow cone
+ * around the incident beam, the grazing limit, the sample-support column and configured
+ * collision zones, checked at a point and along a straight joint-space path. The scan
+ * planner uses the same functions, so plans never contain what the simulator refuses. */
+#include "sim.h"
+
+#include <math.h>
+
+#define DEG (M_PI / 180.0)
+
+/* Angle (deg) between the head direction and a lab unit vector. */
+static double head_angle_to(const double ax[GN_NAXES], const double u[3])
+{
+    double a = ax[GN_AX_DET1] * DEG, el = ax[GN_AX_DET2] * DEG;
+    double d[3] = {cos(el) * cos(a), cos(el) * sin(a), sin(el)};
+    double c = d[0] * u[0] + d[1] * u[1] + d[2] * u[2];
+    return acos(fmax(-1.0, fmin(1.0, c))) / DEG;
+}
+
+static double wrap360(double a)
+{
+    a = fmod(a, 360.0);
+    return a < 0 ? a + 360.0 : a;
+}
+
+/* The physical obstacles only: column and zones (these block motion). */
+static int obstacle(const gn_sim_reach_cfg *r, const double ax[GN_NAXES])
+{
+    static const double down[3] = {0, 0, -1};
+    if (r->column_cone > 0 && head_angle_to(ax, down) < r->column_cone)
+        return GN_REACH_COLUMN;
+    double az = wrap360(ax[GN_AX_DET1]), el = ax[GN_AX_DET2];
+    for (int k = 0; k < r->nzones; k++) {
+        const gn_sim_zone *z = &r->zones[k];
+        if (az >= z->az_lo && az <= z->az_hi && el >= z->el_lo && el <= z->el_hi)
+            return GN_REACH_ZONE;
+    }
+    return GN_REACH_OK;
+}
+
+int gn_sim_reach(const gn_sim_reach_cfg *r, const double ax[GN_NAXES])
+{
+    int o = obstacle(r, ax);
+    if (o)
+        return o;
+    static const double lamp[3] = {1, 0, 0};
+    if (head_angle_to(ax, lamp) < r->shadow_cone)
+        return GN_REACH_SHADOW;
+    gn_angles g;
+    gn_geom_to_sample(ax, &g);
+    if (g.theta_o > r->max_theta_o && g.theta_o < 180.0 - r->max_theta_o)
+        return GN_REACH_GRAZING;
+    return GN_REACH_OK;
+}
+
+int gn_sim_path_check(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
+                      const double b[GN_NAXES], double *where)
+{
+    /* Steps of at most 0.1° on any axis: finer than any zone or cone is wide. */
+    double span = 0;
+    for (int k = 0; k < GN_NAXES; k++)
+        span = fmax(span, fabs(b[k] - a[k]));
+    int n = (int)ceil(span / 0.1);
+    if (n < 1)
+        n = 1;
+    for (int s = 0; s <= n; s++) {
+        double f = (double)s / n, p[GN_NAXES];
+        for (int k = 0; k < GN_NAXES; k++)
+            p[k] = a[k] + f * (b[k] - a[k]);
+        int o = obstacle(r, p);
+        if (o) {
+            if (where)
+                *where = f;
+            return o;
+        }
+    }
+    if (where)
+        *where = 1;
+    return GN_REACH_OK;
+}
+
+const char *gn_sim_reach_name(int code)
+{
+    switch (code) {
+    case GN_REACH_OK: return "reachable";
+    case GN_REACH_SHADOW: return "shadow cone";
+    case GN_REACH_GRAZING: return "beyond grazing limit";
+    case GN_REACH_COLUMN: return "sample-support column";
+    case GN_REACH_ZONE: return "collision zone";
+    default: return "unknown";
+    }
+}

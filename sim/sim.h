@@ -1,0 +1,205 @@
+/* sim.h — the simulated instrument (DESIGN.md §4): a world model on the injectable clock
+ * and device drivers for it that implement the same API as the real ones (drivers.h).
+ *
+ * Devices compute their state from clock time (no threads): an axis knows its trapezoidal
+ * move, so its position at any time is exact; sleeping on a virtual clock simply jumps.
+ * The world holds what the devices share: the clock, a seeded random generator (same
+ * seed → same bytes), the four axes by role so the detector can see the geometry, the
+ * lamp (warm-up, drift, noise, failure) that both detector and monitor see, the sample's
+ * BSDF, the reachability model and the injected faults. */
+#ifndef GN_SIM_H
+#define GN_SIM_H
+
+#include "base.h"
+#include "drivers.h"
+
+#include <stdint.h>
+
+/* ---- configuration ----------------------------------------------------------------- */
+
+typedef struct gn_sim_axis_cfg {
+    double vmax;          /* deg/s */
+    double amax;          /* deg/s² */
+    double settle;        /* s after each point-to-point move */
+    double soft_lo, soft_hi; /* moves beyond are refused */
+    double hard_lo, hard_hi; /* limit switches: motion stops here with LIMIT_* flag */
+    double home_time;     /* s a homing run takes */
+    double start_pos;     /* position at power-up (not homed) */
+} gn_sim_axis_cfg;
+
+typedef struct gn_sim_lamp_cfg {
+    double warmup_tau;    /* s: output = 1 − exp(−t/tau) after switch-on */
+    double warm_band;     /* relative: WARM once |output − setpoint| < band */
+    double drift_per_h;   /* relative linear drift per hour of on-time */
+    double noise;         /* relative rms noise per reading */
+    double standby;       /* relative output in standby */
+} gn_sim_lamp_cfg;
+
+#define GN_SIM_MAX_GAINS 8
+
+typedef struct gn_sim_detector_cfg {
+    int ngains;
+    double full_scale[GN_SIM_MAX_GAINS]; /* µA at the top of each range, descending */
+    double noise_floor[GN_SIM_MAX_GAINS];/* µA rms additive noise per range */
+    double dark_offset;   /* µA added to every reading (dark current) */
+    double shot;          /* shot-noise coefficient: rms = sqrt(shot · signal) µA */
+    double scale;         /* µA per (sr⁻¹ · cos θo) at nominal lamp power */
+    double rate_hz;       /* default streaming rate */
+} gn_sim_detector_cfg;
+
+/* Reachability (also used by the scan planner, so plans skip what cannot be measured). */
+typedef struct gn_sim_zone {
+    /* A forbidden box in head coordinates (det1 azimuth, det2 elevation), degrees. */
+    double az_lo, az_hi, el_lo, el_hi;
+    char name[32];
+} gn_sim_zone;
+
+#define GN_SIM_MAX_ZONES 8
+
+typedef struct gn_sim_reach_cfg {
+    double shadow_cone;   /* deg: head within this of the lamp shades the beam */
+    double max_theta_o;   /* deg from the normal (either side) beyond which data is invalid */
+    double column_cone;   /* deg around straight down: the sample-support column */
+    int nzones;
+    gn_sim_zone zones[GN_SIM_MAX_ZONES]; /* collisions: arm vs source optics and others */
+} gn_sim_reach_cfg;
+
+typedef enum {
+    GN_FAULT_NONE = 0,
+    GN_FAULT_STALL,      /* axis: a move stops short with FAULT */
+    GN_FAULT_TIMEOUT,    /* any device: the operation times out (GN_EIO) */
+    GN_FAULT_LAMP,       /* source: lamp fails (output 0, FAULT) */
+    GN_FAULT_SATURATE,   /* detector: signal jumps beyond full scale */
+    GN_FAULT_GARBAGE,    /* detector/monitor: a garbled reply (GN_EFORMAT) */
+    GN_FAULT_GONE,       /* any device: unplugged, every later op fails (GN_EIO) */
+} gn_fault_kind;
+
+#define GN_SIM_MAX_FAULTS 16
+
+typedef struct gn_sim_fault {
+    gn_fault_kind kind;
+    char device[48]; /* device name it hits */
+    double at;       /* clock time from which it is armed */
+    double prob;     /* per-operation probability once armed (1 = the first op) */
+    int once;        /* 1: fires once then disarms */
+} gn_sim_fault;
+
+typedef struct gn_sim_config {
+    uint64_t seed;
+    gn_sim_axis_cfg axis[GN_NAXES];
+    gn_sim_lamp_cfg lamp;
+    gn_sim_detector_cfg det;
+    gn_sim_reach_cfg reach;
+    double shutter_time; /* s to open or close */
+    int nfaults;
+    gn_sim_fault faults[GN_SIM_MAX_FAULTS];
+} gn_sim_config;
+
+/* The built-in default instrument (pgII-like figures, notes/pgii.md). */
+void gn_sim_config_default(gn_sim_config *c);
+
+/* Read an ini file over the defaults. Sections [sim], [axis.NAME], [lamp], [detector],
+ * [reach], [zone.NAME], [fault.N], [sample]. Unknown sections or keys and bad values are
+ * errors naming path:line. Keys of [sample] are handed to sample_kv (may be NULL → error). */
+int gn_sim_config_load(gn_sim_config *c, const char *path,
+                       int (*sample_kv)(void *ctx, const char *key, const char *value,
+                                        gn_err *e),
+                       void *ctx, gn_err *e);
+
+/* ---- the world ----------------------------------------------------------------------- */
+
+typedef struct gn_sim_world gn_sim_world;
+
+/* The sample: BSDF (sr⁻¹) for sample-frame angles (degrees, pab-opto convention). */
+typedef double (*gn_sim_bsdf_fn)(void *ctx, const gn_angles *a);
+
+int gn_sim_world_new(gn_sim_world **out, const gn_sim_config *cfg, gn_clock *clk, gn_err *e);
+void gn_sim_world_free(gn_sim_world *w);
+void gn_sim_world_set_sample(gn_sim_world *w, gn_sim_bsdf_fn fn, void *ctx);
+gn_clock *gn_sim_world_clock(gn_sim_world *w);
+const gn_sim_config *gn_sim_world_config(const gn_sim_world *w);
+
+/* The sim drivers: "sim-axis", "sim-source", "sim-shutter", "sim-detector", "sim-monitor".
+ * Pass the world as env to gn_dev_open. An axis takes its role from option "role"
+ * (one of gn_axis_names) or else from its device name. */
+const gn_registry *gn_sim_registry(void);
+
+/* True position of an axis at clock time t (for tests and the detector model). */
+double gn_sim_axis_position(gn_sim_world *w, int role, double t);
+
+/* ---- reachability ---------------------------------------------------------------------- */
+
+enum {
+    GN_REACH_OK = 0,
+    GN_REACH_SHADOW = 1,  /* head shades the incident beam */
+    GN_REACH_GRAZING = 2, /* θo beyond max_theta_o */
+    GN_REACH_COLUMN = 3,  /* inside the support column's cone */
+    GN_REACH_ZONE = 4,    /* inside a collision zone */
+};
+
+/* Classify axis positions. */
+int gn_sim_reach(const gn_sim_reach_cfg *r, const double ax[GN_NAXES]);
+
+/* Check the straight-line joint path from a to b (sampled finely enough that no zone or
+ * cone is jumped): GN_REACH_OK, or the first COLUMN/ZONE hit with *where = the fraction
+ * of the path at which it happens. Shadow and grazing do not block motion. */
+int gn_sim_path_check(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
+                      const double b[GN_NAXES], double *where);
+
+const char *gn_sim_reach_name(int code);
+
+/* ---- scan patterns (sim/scan.c) ---------------------------------------------------------- */
+
+/* The standard pgII scan of one incident direction and hemisphere: tracks of constant θo
+ * every track_step (first at theta_first), waypoints every along_step of arc along each
+ * track; with peak mode, a patch of rows peak_step apart, points peak_step apart, within
+ * peak_radius of the specular (reflection) or undeviated (transmission) direction. */
+typedef struct gn_scan_cfg {
+    double track_step, theta_first, along_step;
+    int peak;
+    double peak_radius, peak_step;
+    double rate_hz; /* detector rate: one waypoint per reading where the axes allow */
+} gn_scan_cfg;
+
+void gn_scan_cfg_default(gn_scan_cfg *c);
+
+/* One on-the-fly track: waypoints way[first .. first+n) run at dt s per waypoint. */
+typedef struct gn_scan_track {
+    size_t first, n;
+    double dt;
+    int peak;
+} gn_scan_track;
+
+typedef struct gn_scan {
+    double (*way)[4]; /* axis positions of every waypoint */
+    size_t nway, cap_way;
+    gn_scan_track *track;
+    size_t ntrack, cap_track;
+    size_t skipped[5]; /* unreachable waypoints left out, by GN_REACH_* code */
+} gn_scan;
+
+/* Build the scan of incident (theta_i, phi_i) for hemisphere 'r' or 't'. Waypoints that
+ * are unreachable are skipped (never faked): a track is cut into runs at every gap and
+ * wherever the head azimuth would wrap. Each track's dt is 1/rate_hz, or longer where
+ * the head axes' velocity limits (sim->axis[].vmax) would otherwise be exceeded. */
+int gn_scan_build(gn_scan *s, const gn_scan_cfg *c, const gn_sim_config *sim, double theta_i,
+                  double phi_i, int hemisphere, gn_err *e);
+
+void gn_scan_free(gn_scan *s);
+
+/* Time (s) a point-to-point move a → b takes: per axis a trapezoidal (or triangular)
+ * velocity profile at vmax/amax plus settle, the slowest axis decides. */
+double gn_scan_move_time(const gn_sim_axis_cfg ax[GN_NAXES], const double a[GN_NAXES],
+                         const double b[GN_NAXES]);
+
+/* Duration of the scan from start in its current track order: moves + tracks. */
+double gn_scan_duration(const gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES],
+                        const double start[GN_NAXES]);
+
+/* Reorder (and reverse) tracks to shorten the total time from start: greedy nearest
+ * track end on the move-time metric, then 2-opt passes on the track sequence.
+ * Deterministic. */
+int gn_scan_order(gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES], const double start[GN_NAXES],
+                  gn_err *e);
+
+#endif
