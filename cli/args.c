@@ -57,10 +57,19 @@ int cli_parse(int argc, char **argv, int first, const cli_opt *opts, size_t nopt
                 return cli_usage(cmd, usage, msg);
             }
             *o->flag = 1;
-        } else if (eq) {
-            *o->val = eq + 1;
-        } else if (k + 1 < argc) {
-            *o->val = argv[++k];
+        } else if (eq || k + 1 < argc) {
+            const char *v = eq ? eq + 1 : argv[++k];
+            if (o->list) {
+                if (*o->nlist >= o->maxlist) {
+                    char msg[256];
+                    snprintf(msg, sizeof msg, "option '--%s' given more than %d times", o->name,
+                             o->maxlist);
+                    return cli_usage(cmd, usage, msg);
+                }
+                o->list[(*o->nlist)++] = v;
+            } else {
+                *o->val = v;
+            }
         } else {
             char msg[256];
             snprintf(msg, sizeof msg, "option '--%s' needs a value", o->name);

@@ -7,13 +7,21 @@
 
 enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2, CLI_HELP = -1 };
 
-/* One option: "--name" with a value (val != NULL) or a flag (flag != NULL). Values may be
- * given as "--name V" or "--name=V"; a repeated value option keeps the last one. */
+/* One option: "--name" with a value (val != NULL), a flag (flag != NULL), or a
+ * repeatable value (list != NULL: each occurrence appended, at most maxlist). Values may
+ * be given as "--name V" or "--name=V"; a repeated single-value option keeps the last. */
 typedef struct cli_opt {
     const char *name;
     const char **val;
     int *flag;
+    const char **list;
+    int *nlist;
+    int maxlist;
 } cli_opt;
+
+#define CLI_VAL(n, p) {.name = (n), .val = (p)}
+#define CLI_FLAG(n, p) {.name = (n), .flag = (p)}
+#define CLI_LIST(n, arr, cnt, max) {.name = (n), .list = (arr), .nlist = (cnt), .maxlist = (max)}
 
 /* Parse argv[first..argc) into opts and positional arguments (collected into pos, which
  * must have room for argc entries). Returns CLI_OK, CLI_USAGE (message printed with the
@@ -34,5 +42,6 @@ int cmd_import(int argc, char **argv);
 int cmd_export(int argc, char **argv);
 int cmd_runs(int argc, char **argv);
 int cmd_show(int argc, char **argv);
+int cmd_sim(int argc, char **argv);
 
 #endif

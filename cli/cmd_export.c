@@ -187,8 +187,8 @@ int cmd_export(int argc, char **argv)
 {
     const char *db = NULL, *dir = NULL;
     int json = 0, raw = 0;
-    cli_opt opts[] = {{"db", &db, NULL}, {"dir", &dir, NULL}, {"json", NULL, &json},
-                      {"raw", NULL, &raw}};
+    cli_opt opts[] = {CLI_VAL("db", &db), CLI_VAL("dir", &dir), CLI_FLAG("json", &json),
+                      CLI_FLAG("raw", &raw)};
     const char *pos[64];
     int npos = 0;
     if (argc > 60)

@@ -93,7 +93,7 @@ int cmd_import(int argc, char **argv)
 {
     const char *db = NULL;
     int json = 0;
-    cli_opt opts[] = {{"db", &db, NULL}, {"json", NULL, &json}};
+    cli_opt opts[] = {CLI_VAL("db", &db), CLI_FLAG("json", &json)};
     const char **pos = calloc((size_t)argc + 1, sizeof *pos);
     int npos = 0;
     int rc = cli_parse(argc, argv, 2, opts, 2, pos, &npos, usage_text);

@@ -51,7 +51,7 @@ static void print_json(json_t *v)
 static int parse_common(int argc, char **argv, const char *usage, const char **db, int *json,
                         const char **pos, int npos_want)
 {
-    cli_opt opts[] = {{"db", db, NULL}, {"json", NULL, json}};
+    cli_opt opts[] = {CLI_VAL("db", db), CLI_FLAG("json", json)};
     const char *p[64];
     int npos = 0;
     if (argc > 60)
