@@ -1,0 +1,247 @@
+/* bsdf.h — the bsdf module's one public header: direction and angle conventions
+ * (pab-opto, RADIANCE XML frame, front/back naming), GGX primitives, the Walter 2007
+ * family of models written as a linear basis (physical χ⁺ form, RADIANCE
+ * WalterBSDF.cal form, thin-sheet lobe, anisotropic GGX reflection, Lambert),
+ * directional albedo by quadrature, and visible-normal importance sampling.
+ * Pure C + libm, double precision. The fit (fit/) projects the linear coefficients
+ * out; the simulator (sim/) evaluates and samples the same models.
+ *
+ * Frame (DESIGN.md §3): +z is the front normal, both directions are unit vectors that
+ * point AWAY from the surface; i is the direction towards the light, o towards the
+ * detector. iz·oz > 0 is reflection, iz·oz < 0 transmission, iz·oz == 0 (a direction
+ * exactly in the surface plane) has value 0 in every model. */
+#ifndef GN_BSDF_H
+#define GN_BSDF_H
+
+#include "base.h"
+
+/* ------------------------------------------------------------------ directions */
+
+/* pab-opto angles (degrees) → unit vector: θ 0–180 from +z (θ > 90 is the back side),
+ * φ counter-clockwise from +x seen from the front. Exact at multiples of 90°
+ * (θ = 90 gives z == 0, θ = 180 gives (0,0,−1)). */
+void gn_dir_from_pab(double theta_deg, double phi_deg, double v[3]);
+
+/* Vector (any non-zero length) → pab-opto angles: θ ∈ [0,180], φ ∈ [0,360);
+ * φ = 0 on the poles. */
+void gn_dir_to_pab(const double v[3], double *theta_deg, double *phi_deg);
+
+/* RADIANCE XML frame: +z front, +y "up": φ_radiance = φ + 90° − upphi, wrapped to
+ * [0,360); and back. */
+double gn_phi_pab_to_radiance(double phi_deg, double upphi_deg);
+double gn_phi_radiance_to_pab(double phi_radiance_deg, double upphi_deg);
+
+/* The same as a rotation about z of a vector (out may alias v). */
+void gn_dir_pab_to_radiance(const double v[3], double upphi_deg, double out[3]);
+void gn_dir_radiance_to_pab(const double v[3], double upphi_deg, double out[3]);
+
+/* Which BSDF component a direction pair belongs to, in RADIANCE's naming
+ * (src/common/bsdf.c SDevalBSDF: "front" means z > 0): rf = i and o front, rb = both
+ * back, tf = i front and o back, tb = i back and o front. */
+typedef enum gn_part {
+    GN_PART_RF = 0,
+    GN_PART_RB = 1,
+    GN_PART_TF = 2,
+    GN_PART_TB = 3,
+} gn_part;
+
+gn_part gn_part_of(const double i[3], const double o[3]);
+
+/* "rf", "rb", "tf", "tb". */
+const char *gn_part_name(gn_part p);
+
+/* The LBNL XML WavelengthDataDirection that RADIANCE loads into part p; front/back are
+ * reversed w.r.t. WINDOW: rf ↔ "Reflection Back", rb ↔ "Reflection Front",
+ * tf ↔ "Transmission Back", tb ↔ "Transmission Front". */
+const char *gn_part_xml_name(gn_part p);
+
+/* ------------------------------------------------------------------ GGX */
+
+/* Anisotropic GGX NDF for a unit half vector h (even in h, axes x and y):
+ * D = 1/(π αx αy ((hx/αx)² + (hy/αy)² + hz²)²), written in components so that it
+ * keeps full relative precision down to α = 1e-4 and beyond. */
+double gn_ggx_d(const double h[3], double ax, double ay);
+
+/* Smith visibility G1(v)/|vz| = 2/(|vz| + √(vz² + αx²vx² + αy²vy²)), finite at vz = 0
+ * (no χ⁺: callers apply the microfacet side condition). */
+double gn_ggx_vis(const double v[3], double ax, double ay);
+
+/* Smith G1(v) = |vz|·gn_ggx_vis(v). */
+double gn_ggx_g1(const double v[3], double ax, double ay);
+
+/* Sample a visible normal for v (vz > 0) from (u1, u2) ∈ [0,1)² (Dupuy & Benyoub 2023
+ * spherical caps in the stretched frame); h has hz > 0. */
+void gn_ggx_sample_vndf(const double v[3], double ax, double ay, double u1, double u2,
+                        double h[3]);
+
+/* Density of gn_ggx_sample_vndf w.r.t. the solid angle of h:
+ * G1(v)·max(0, v·h)·D(h)/vz (vz > 0, hz > 0). */
+double gn_ggx_pdf_vndf(const double v[3], const double h[3], double ax, double ay);
+
+/* ------------------------------------------------------------------ the basis */
+
+/* Model value = Σ_k c[k]·col[k]; columns depend only on the directions and the
+ * nonlinear parameters (gn_walter_nl), the coefficients are linear:
+ *   GN_COL_KD   1/π for reflection (either side)                      c = kd
+ *   GN_COL_RA   GGX reflection with F = 1: D·Vi·Vo/4                  c = ksr·f0r
+ *   GN_COL_RB   the same × (1 − i·h)^5                                c = ksr·(1 − f0r)
+ *   GN_COL_T    specular transmission with the Schlick factor
+ *               1 − (1 − c)^5 (lobe chosen by gn_walter_nl.tlobe)     c = kst·(1 − f0t)
+ *   GN_COL_KDT  1/π for transmission (either direction)               c = kdt */
+enum {
+    GN_COL_KD = 0,
+    GN_COL_RA = 1,
+    GN_COL_RB = 2,
+    GN_COL_T = 3,
+    GN_COL_KDT = 4,
+    GN_WALTER_NCOL = 5
+};
+
+/* The specular transmission lobe (column GN_COL_T). */
+typedef enum gn_tlobe {
+    GN_TLOBE_NONE = 0,   /* column is 0 */
+    /* Walter 2007 refraction, physical form. The interface has index 1 on the front and
+     * eta on the back (eta = ηo/ηi of the paper with ηi := 1). Microfacet normal h is
+     * −(i + η' o) oriented to +z, χ⁺ on both directions, Schlick at the cosine on the
+     * lower-index side, radiance convention (∫ f |cos θo| dωo = transmitted fraction):
+     * f = c·(1−(1−cos)^5)·|i·h||o·h|·η'²/|i + η' o|²·D(h)·V(i)·V(o) with η' = eta for
+     * light from the front and η' = 1/eta for light from the back. The latter equals
+     * f(o,i)/eta², i.e. the generalised reciprocity f(i,o)/n_o² = f(o,i)/n_i² holds
+     * exactly (n = 1 front, eta back); it is not symmetric. Evaluated as n_i·i + n_o·o
+     * with one fma per component (no rounded 1/eta), which keeps 1e-12 relative accuracy
+     * for the 1e-8 rad lobes of α = 1e-4 at eta = 1 + 1e-4. */
+    GN_TLOBE_WALTER = 1,
+    /* RADIANCE src/cal/cal/WalterBSDF.cal convention: η = eta is tied to i's side
+     * (never swapped), ĥ = −(i + η o)/|…| never flipped, no χ⁺, Schlick at the signed
+     * i·ĥ, the lobe clamped at 0 (noneg), separable G on the macro cosines, flux form.
+     * With light from the front it equals WALTER wherever WALTER > 0 and adds microfacet
+     * normals that point below the surface (its D is even in ĥ; WALTER is 0 there):
+     * +0.1 %, +3 %, +11 % transmittance at θi 60°, α_t 0.05, 0.3, 0.8. From the back it
+     * keeps η (not 1/η); for eta < 1 it is identically 0; not reciprocal. Reflection is
+     * identical to the physical form (i·ĥr ≥ 0 always and the G forms coincide). */
+    GN_TLOBE_CAL = 2,
+    /* Thin-walled sheet (glTF KHR_materials_transmission): GGX reflection lobe of the
+     * mirrored outgoing direction, h = normalize(i + (ox, oy, −oz)) (z made
+     * positive), f = c·(1 − (1 − i·h)^5)·D(h)·V(i)·V(o)/4 with its own alpha_t.
+     * Symmetric under i ↔ o and front ↔ back. eta is not used. */
+    GN_TLOBE_THIN = 3,
+} gn_tlobe;
+
+/* Nonlinear parameters of the basis. */
+typedef struct gn_walter_nl {
+    gn_tlobe tlobe;
+    double alpha_rx, alpha_ry; /* reflection roughness along x and y (isotropic: equal) */
+    double alpha_t;            /* transmission roughness (isotropic) */
+    double eta;                /* n_back/n_front; WALTER/CAL only, |eta − 1| ≥ 1e-7 */
+} gn_walter_nl;
+
+/* Check nl (alphas finite > 0, eta finite > 0 and not ≈ 1 where used); the message
+ * names the field. Returns 0 or GN_EINVAL/GN_ERANGE. */
+int gn_walter_nl_check(const gn_walter_nl *nl, gn_err *err);
+
+/* Evaluate the GN_WALTER_NCOL columns at unit directions i, o (pointing away from
+ * the surface). Light from the back side: every reflection lobe is the mirror image
+ * (z → −z) of the front one, the thin lobe is symmetric, the WALTER lobe uses
+ * η' = 1/eta as described above, CAL is evaluated literally. Returns 0, or
+ * GN_EINVAL (columns zeroed) when nl fails gn_walter_nl_check. */
+int gn_walter_basis(const gn_walter_nl *nl, const double i[3], const double o[3],
+                    double col[GN_WALTER_NCOL]);
+
+/* Σ c[k]·col[k]. */
+double gn_walter_dot(const double c[GN_WALTER_NCOL], const double col[GN_WALTER_NCOL]);
+
+/* ------------------------------------------------------------------ the paper's parameters */
+
+/* Model families, named as in params.json "model". */
+typedef enum gn_model {
+    GN_MODEL_WALTER = 0,     /* "walter": Lambert + GGX reflection + WALTER lobe + kdt */
+    GN_MODEL_WALTER_CAL = 1, /* "walter-cal": as WalterBSDF.cal (+ kdt, which the file lacks) */
+    GN_MODEL_THIN = 2,       /* "thin": Lambert + GGX reflection + THIN lobe + kdt */
+    GN_MODEL_ANISO = 3,      /* "aniso": Lambert + GGX reflection (alpha_rx, alpha_ry) + kdt;
+                                no specular transmission (kst, f0t, alpha_t, eta unused) */
+} gn_model;
+
+/* The paper's parameters (Walter 2007 as used in notes/walter-fit.md). Only
+ * η = eta_o/eta_i and kst·(1−f0t) are identifiable. */
+typedef struct gn_walter_params {
+    gn_model model;
+    double kd;                 /* Lambert reflection (albedo) */
+    double ksr, f0r, alpha_r;  /* GGX reflection: scale, Schlick f0, roughness */
+    double alpha_rx, alpha_ry; /* GN_MODEL_ANISO: roughness along x and y (alpha_r unused) */
+    double kst, f0t, alpha_t;  /* specular transmission */
+    double eta_i, eta_o;       /* indices on the front (i) and back (o) side */
+    double kdt;                /* Lambert transmission (albedo) */
+} gn_walter_params;
+
+/* "walter", "walter-cal", "thin", "aniso" ↔ gn_model. */
+int gn_model_from_name(const char *name, gn_model *m, gn_err *err);
+const char *gn_model_name(gn_model m);
+
+/* A model ready to evaluate: the nonlinear parameters and the linear coefficients. */
+typedef struct gn_walter {
+    gn_walter_nl nl;
+    double c[GN_WALTER_NCOL];
+} gn_walter;
+
+/* Split the paper's parameters into nl and c = (kd, ksr·f0r, ksr·(1−f0r),
+ * kst·(1−f0t), kdt). Checks ranges; the message names the field. */
+int gn_walter_init(gn_walter *m, const gn_walter_params *p, gn_err *err);
+
+/* Model value f(i, o) in sr⁻¹ (0 if m is invalid). */
+double gn_walter_value(const gn_walter *m, const double i[3], const double o[3]);
+
+/* Convenience: f(i, o) straight from the paper's parameters. */
+int gn_walter_eval(const gn_walter_params *p, const double i[3], const double o[3],
+                   double *f, gn_err *err);
+
+/* ------------------------------------------------------------------ albedo */
+
+/* Directional-hemispherical albedo of every column for light from i:
+ * R[k] = ∫_{i's side} col_k |cos θo| dωo, T[k] = ∫_{other side} col_k |cos θo| dωo.
+ * The Lambert columns are exact (R[KD] = T[KDT] = 1). Each GGX column is written as an
+ * expectation over the visible normals of i, ∫ col |cos θo| dωo = E_h[Fresnel factor ·
+ * G1(o(h))], and integrated deterministically over the stretched visible-normal lune with
+ * the boundaries where o(h) leaves its hemisphere or is totally reflected found in closed
+ * form (albedo.c), so narrow peaks cost nothing extra. n nodes per dimension and piece;
+ * n ≤ 0 selects 64 (≈ 0.3–1 ms per call). Measured |error| (test_bsdf_energy.c, α ∈
+ * [1e-4, 1], θi ≤ 89.9°, both sides, all lobes): n = 32: 3e-5, n = 64: 1.1e-7 (against
+ * n = 256); against brute force over o (α ≥ 0.1): 7e-9. GN_TLOBE_CAL is not supported
+ * (GN_EINVAL): its back-facing microfacets are outside this parametrisation. */
+int gn_walter_albedo_basis(const gn_walter_nl *nl, const double i[3], int n,
+                           double R[GN_WALTER_NCOL], double T[GN_WALTER_NCOL]);
+
+/* Σ c·R, Σ c·T for a model. */
+int gn_walter_albedo(const gn_walter *m, const double i[3], int n, double *R, double *T);
+
+/* ------------------------------------------------------------------ sampling */
+
+typedef enum gn_lobe {
+    GN_LOBE_NONE = -1,     /* no direction (below the horizon, total internal reflection) */
+    GN_LOBE_DIFFUSE_R = 0, /* cosine-weighted, i's side */
+    GN_LOBE_SPECULAR_R = 1,/* visible normals (alpha_rx, alpha_ry), reflected */
+    GN_LOBE_SPECULAR_T = 2,/* visible normals (alpha_t), refracted (WALTER) or reflected
+                              and mirrored (THIN) */
+    GN_LOBE_DIFFUSE_T = 3, /* cosine-weighted, the other side */
+} gn_lobe;
+
+typedef struct gn_bsdf_sample {
+    double o[3];  /* sampled direction (unit, away from the surface) */
+    double pdf;   /* gn_walter_pdf(m, i, o): density of the whole mixture per sr */
+    double f;     /* gn_walter_value(m, i, o) */
+    gn_lobe lobe; /* the lobe that produced o; GN_LOBE_NONE: o, pdf, f are 0 */
+} gn_bsdf_sample;
+
+/* Draw o for light from i with three uniforms u ∈ [0,1)³: u[0] picks a lobe with
+ * probability ∝ its coefficient × a cheap albedo estimate (Fresnel at the macro cosine,
+ * floor 0.1 for the transmission lobe), u[1], u[2] drive the lobe. Visible-normal
+ * sampling (gn_ggx_sample_vndf) for both specular lobes. Light from the back is
+ * sampled in the mirrored frame. Lost samples (lobe NONE) count: the mixture's pdf
+ * integrates to the probability of not losing the sample. GN_TLOBE_CAL and all-zero
+ * coefficients give GN_EINVAL. */
+int gn_walter_sample(const gn_walter *m, const double i[3], const double u[3],
+                     gn_bsdf_sample *s);
+
+/* Solid-angle density of gn_walter_sample's o given i (0 where it cannot land). */
+double gn_walter_pdf(const gn_walter *m, const double i[3], const double o[3]);
+
+#endif
