@@ -13,6 +13,8 @@ static const struct {
     {"export", cmd_export, "export a run as measurement files"},
     {"runs", cmd_runs, "list the runs of a session database"},
     {"show", cmd_show, "summarise one run: its streams, counts and value ranges"},
+    {"sim", cmd_sim, "run standard scans on the simulated instrument, write Mountain files"},
+    {"plan", cmd_plan, "plan check PLAN: compile a plan, print duration, samples, problems"},
 };
 
 static void usage(FILE *f)

@@ -25,6 +25,7 @@ typedef struct gn_sim_axis_cfg {
     double hard_lo, hard_hi; /* limit switches: motion stops here with LIMIT_* flag */
     double home_time;     /* s a homing run takes */
     double start_pos;     /* position at power-up (not homed) */
+    double home_pos;      /* where a homing run leaves the axis (reference position) */
 } gn_sim_axis_cfg;
 
 typedef struct gn_sim_lamp_cfg {
@@ -106,6 +107,10 @@ int gn_sim_config_load(gn_sim_config *c, const char *path,
                                         gn_err *e),
                        void *ctx, gn_err *e);
 
+/* Consistency of a config (limits ordered, gains descending, faults well formed); the
+ * error names the section and key. gn_sim_world_new and gn_sim_config_load call it. */
+int gn_sim_config_check(const gn_sim_config *c, gn_err *e);
+
 /* ---- the world ----------------------------------------------------------------------- */
 
 typedef struct gn_sim_world gn_sim_world;
@@ -127,6 +132,28 @@ const gn_registry *gn_sim_registry(void);
 /* True position of an axis at clock time t (for tests and the detector model). */
 double gn_sim_axis_position(gn_sim_world *w, int role, double t);
 
+/* ---- ground truth for tests (and the lead's checks); not part of the device API ---- */
+/* Times t are exact from the latest command to the device concerned onwards. */
+
+/* Signed axis velocity (deg/s) and all four positions at t. */
+double gn_sim_axis_velocity(gn_sim_world *w, int role, double t);
+void gn_sim_axes_at(gn_sim_world *w, double t, double ax[GN_NAXES]);
+/* Lamp relative output at t without the per-reading noise (warm-up · drift; 0 when off
+ * or failed). */
+double gn_sim_lamp_output(gn_sim_world *w, double t);
+/* Shutter transmission 0 (closed) … 1 (open) at t. */
+double gn_sim_shutter_transmission(gn_sim_world *w, double t);
+/* Noise-free signal per unit detector scale at t: lamp · shutter · BSDF · |cos θo|
+ * (0 in the shadow cone or the column). A detector's mean reading is
+ * scale · this + dark_offset. */
+double gn_sim_signal_at(gn_sim_world *w, double t);
+/* 1 if the instrument is safe now: no axis moving, shutter fully closed, lamp off,
+ * failed or in standby; else 0 with the reason in why (may be NULL). */
+int gn_sim_world_safe(gn_sim_world *w, char *why, size_t n);
+/* The default sample: Lambertian reflector, BSDF = albedo/π on the lit side, 0 in
+ * transmission. ctx points to the albedo (double), or NULL for 0.5. */
+double gn_sim_bsdf_lambert(void *ctx, const gn_angles *a);
+
 /* ---- reachability ---------------------------------------------------------------------- */
 
 enum {
@@ -147,6 +174,61 @@ int gn_sim_path_check(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
                       const double b[GN_NAXES], double *where);
 
 const char *gn_sim_reach_name(int code);
+
+/* Routes (sim/route.c). A move a → b is safe under any timing of the axes when the box
+ * it spans in (det_axis1, det_axis2) holds no obstacle: gn_sim_box_free. gn_sim_route
+ * gives the straight move (*nvia = 0) or a detour with 1 or 2 corners (via points);
+ * -1 when none is free. gn_sim_route_time is what the route takes; gn_sim_goto drives it
+ * on an instrument. */
+int gn_sim_box_free(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
+                    const double b[GN_NAXES]);
+int gn_sim_route(const gn_sim_reach_cfg *r, const double a[GN_NAXES], const double b[GN_NAXES],
+                 double via[2][GN_NAXES], int *nvia);
+double gn_sim_route_time(const gn_sim_config *c, const double a[GN_NAXES],
+                         const double b[GN_NAXES], int *blocked);
+int gn_sim_goto(gn_instr *in, const gn_sim_reach_cfg *r, const double target[GN_NAXES],
+                gn_err *e);
+
+/* ---- a whole simulated rig (sim/rig.c) -------------------------------------------------- */
+
+/* The world plus an instrument whose eight devices are the sim drivers, named as
+ * gn_instr_open expects. The sample must outlive the rig. */
+typedef struct gn_sim_sample gn_sim_sample;
+typedef struct gn_sim_rig {
+    gn_sim_world *world;
+    gn_instr instr;
+} gn_sim_rig;
+
+int gn_sim_rig_open(gn_sim_rig *rig, const gn_sim_config *cfg, gn_sim_sample *sample,
+                    gn_clock *clk, gn_err *e);
+void gn_sim_rig_close(gn_sim_rig *rig);
+
+/* ---- the simulated sample (sim/sample.c) ------------------------------------------------- */
+
+/* A sample whose BSDF is a bsdf/ model, with the paper's parameter set (bsdf.h). */
+
+/* The default sample: the walter-iso parameters of ../shared/data/mountain (Lambert kd
+ * 0.02, GGX reflection ksr 0.9 f0r 0.04 α 0.08, refraction kst 0.85 f0t 0.04 α 0.15,
+ * η 1.5). */
+gn_sim_sample *gn_sim_sample_new(void);
+void gn_sim_sample_free(gn_sim_sample *s);
+
+/* Set one [sample] key: model (walter, walter-cal, thin, aniso), kd, ksr, f0r, alpha_r,
+ * alpha_rx, alpha_ry, kst, f0t, alpha_t, eta (= eta_o with eta_i 1), eta_i, eta_o, kdt.
+ * Matches gn_sim_config_load's sample_kv callback (ctx = the gn_sim_sample). */
+int gn_sim_sample_kv(void *ctx, const char *key, const char *value, gn_err *e);
+
+/* Validate the parameters and make the model ready; call after the last kv. */
+int gn_sim_sample_ready(gn_sim_sample *s, gn_err *e);
+
+/* The gn_sim_bsdf_fn of a ready sample (ctx = the gn_sim_sample). */
+double gn_sim_sample_bsdf(void *ctx, const gn_angles *a);
+
+/* 1 if the model scatters into the transmission hemisphere at all. */
+int gn_sim_sample_transmits(const gn_sim_sample *s);
+
+/* Model name and parameters as a one-line text for headers ("walter kd=0.02 ..."). */
+void gn_sim_sample_describe(const gn_sim_sample *s, char *buf, size_t n);
 
 /* ---- scan patterns (sim/scan.c) ---------------------------------------------------------- */
 
@@ -201,5 +283,17 @@ double gn_scan_duration(const gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES],
  * Deterministic. */
 int gn_scan_order(gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES], const double start[GN_NAXES],
                   gn_err *e);
+
+/* ---- measuring (sim/measure.c) ---------------------------------------------------------- */
+
+/* Configure the detector, lamp on at full power, home all axes, wait until the lamp is
+ * warm (error after 2 h or on lamp failure), then gn_sim_dark. */
+int gn_sim_prepare(gn_instr *in, const gn_detector_cfg *dc, long dark_reads, double *dark,
+                   gn_err *e);
+/* Shutter closed, mean of `reads` stop-and-go readings into *dark, shutter open. */
+int gn_sim_dark(gn_instr *in, long reads, double *dark, gn_err *e);
+/* Every track of s in order: collision-free route to its start, then on the fly. */
+int gn_sim_run_scan(gn_instr *in, const gn_sim_reach_cfg *r, const gn_scan *s, gn_reading_fn fn,
+                    void *ctx, gn_err *e);
 
 #endif

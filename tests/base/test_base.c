@@ -5,6 +5,23 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Significant digits of a printed number: first to last non-zero digit of the mantissa. */
+static int sig_digits(const char *t)
+{
+    int first = -1, last = -1, k = 0;
+    for (const char *p = t; *p && *p != 'e'; p++) {
+        if (*p < '0' || *p > '9')
+            continue;
+        if (*p != '0') {
+            if (first < 0)
+                first = k;
+            last = k;
+        }
+        k++;
+    }
+    return first < 0 ? 1 : last - first + 1;
+}
+
 int main(void)
 {
     gn_err e;
@@ -29,5 +46,27 @@ int main(void)
         }
     }
     CHECK(strtod(gn_fmt_double(buf, sizeof buf, 0.1 + 0.2), NULL) == 0.1 + 0.2);
+
+    /* Shortest: equal to a brute-force search over every precision 1..17, on values with
+     * few digits (as in data files) and on full-precision noise. */
+    int mismatches = 0;
+    for (int i = 0; i < 200000; i++) {
+        s = s * 1103515245u + 12345u;
+        double v = (i & 1) ? (double)(s % 100000) / pow(10.0, (double)(s % 9)) - 3.0
+                           : ldexp((double)s, -(int)(s % 50)) / 7.0;
+        char want[64];
+        int pmin = 17;
+        for (int prec = 1; prec <= 17; prec++) {
+            snprintf(want, sizeof want, "%.*g", prec, v);
+            if (strtod(want, NULL) == v) {
+                pmin = prec;
+                break;
+            }
+        }
+        gn_fmt_double(buf, sizeof buf, v);
+        if ((strtod(buf, NULL) != v || sig_digits(buf) != sig_digits(want)) && mismatches++ < 5)
+            fprintf(stderr, "%.17g: got %s, shortest %s (%d digits)\n", v, buf, want, pmin);
+    }
+    CHECK(mismatches == 0);
     return check_done("test_base");
 }

@@ -1,0 +1,68 @@
+/* signal.c — the detector signal model.
+ *
+ *   true(t)   = scale · L(t) · S(t) · f(θi, φi, θo, φo) · |cos θo|      [µA]
+ *     L: lamp output with its per-reading noise, S: shutter transmission, f: the sample
+ *     BSDF at the sample-frame angles of the four axis positions at t; true = 0 while the
+ *     head shades the incident beam (shadow cone) or sits in the support column.
+ *   mean      = true + dark_offset
+ *   reading   = mean + N(0, σ),  σ² = (noise_floor[g]² + shot · |true|) / n,
+ *               n = max(1, integ / 1 ms): floor and shot figures are per 1 ms (1 kHz
+ *               bandwidth) and averaging over the integration time divides the variance.
+ *   gain      = fixed, or auto: the most sensitive range with |mean| ≤ 0.9 · full_scale.
+ *   clipping  = |reading| > full_scale[g] → ±full_scale[g], GN_READ_SATURATED.
+ * Everything is evaluated at the reading's mid time (no smear over the integration). */
+#include "sim_int.h"
+
+#include <math.h>
+
+double gn_simi_signal(gn_sim_world *w, double t, double lamp_rel)
+{
+    double tr = gn_simi_shutter_tr(&w->sh, t);
+    if (!(lamp_rel > 0) || !(tr > 0))
+        return 0;
+    double ax[GN_NAXES];
+    for (int k = 0; k < GN_NAXES; k++)
+        ax[k] = gn_simi_traj_pos(&w->ax[k].tr, t);
+    int reach = gn_sim_reach(&w->cfg.reach, ax);
+    if (reach == GN_REACH_SHADOW || reach == GN_REACH_COLUMN)
+        return 0;
+    gn_angles g;
+    gn_geom_to_sample(ax, &g);
+    double f = w->bsdf(w->bsdf_ctx, &g);
+    return lamp_rel * tr * f * fabs(cos(g.theta_o * M_PI / 180.0));
+}
+
+/* The most sensitive range whose full scale keeps 10 % headroom over |mean|. */
+static int auto_gain(const gn_sim_detector_cfg *dc, double mean)
+{
+    for (int g = dc->ngains - 1; g > 0; g--)
+        if (fabs(mean) <= 0.9 * dc->full_scale[g])
+            return g;
+    return 0;
+}
+
+void gn_simi_electronics(gn_sim_world *w, const gn_sim_detector_cfg *dc, const gn_simi_read_in *in,
+                         int *cur, gn_reading *r)
+{
+    double mean = in->signal + dc->dark_offset;
+    int g = in->gain >= 0 ? in->gain : auto_gain(dc, mean);
+    double n = fmax(1.0, in->integ / 1e-3);
+    double var = (dc->noise_floor[g] * dc->noise_floor[g] + dc->shot * fabs(in->signal)) / n;
+    double v = mean + sqrt(var) * gn_simi_rng_gauss(&w->rng);
+    unsigned flags = 0;
+    if (in->gain < 0 && g != *cur)
+        flags |= GN_READ_RANGED;
+    *cur = g;
+    double fs = dc->full_scale[g];
+    if (v > fs || v < -fs) {
+        v = v > 0 ? fs : -fs;
+        flags |= GN_READ_SATURATED;
+    }
+    r->value = v;
+    r->gain = g;
+    r->integ = in->integ;
+    r->flags = flags;
+    for (int k = 0; k < 4; k++)
+        r->ax[k] = NAN;
+    r->monitor = NAN;
+}

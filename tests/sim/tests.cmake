@@ -1,0 +1,8 @@
+# sim tests: axis kinematics and limits, the detector's noise/gain/stream model, lamp with
+# monitor, determinism by seed, every injected fault through the gn_* wrappers, and config
+# loading. All on a virtual clock: a few seconds in total, also under ASan+UBSan.
+foreach(t axis detector lamp seed faults config)
+  gn_test(test_sim_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_sim_${t}.c LIBS gn_sim
+          TIMEOUT 60 LABELS sim)
+endforeach()
+gn_test(test_scan SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_scan.c LIBS gn_sim TIMEOUT 120 LABELS sim)
