@@ -286,6 +286,10 @@ typedef struct gn_angles {
 /* Axis positions → the sample-frame incident and outgoing directions. */
 void gn_geom_to_sample(const double ax[GN_NAXES], gn_angles *out);
 
+/* The same as sample-frame unit vectors (pab-opto frame, both pointing away from the
+ * surface): cheaper when the angles themselves are not needed. */
+void gn_geom_vectors(const double ax[GN_NAXES], double i[3], double o[3]);
+
 /* Sample-frame directions → axis positions. The head's azimuth is undefined straight
  * up or down (|elevation| = 90°): det1 then keeps prev_det1. Returns 0. */
 int gn_geom_to_axes(const gn_angles *a, double prev_det1, double ax[GN_NAXES]);

@@ -45,17 +45,24 @@ static void angles_of(double vx, double vy, double vz, double *theta, double *ph
     *phi = p;
 }
 
-void gn_geom_to_sample(const double ax[GN_NAXES], gn_angles *out)
+void gn_geom_vectors(const double ax[GN_NAXES], double i[3], double o[3])
 {
     double x[3], y[3], z[3], d[3];
     sample_frame(ax[GN_AX_SAMPLE_THETA], ax[GN_AX_SAMPLE_PHI], x, y, z);
-    const double lamp[3] = {1, 0, 0};
-    angles_of(lamp[0] * x[0], lamp[0] * y[0], lamp[0] * z[0], &out->theta_i, &out->phi_i);
+    /* The lamp is lab +x: its sample-frame components are the frame vectors' x parts. */
+    i[0] = x[0], i[1] = y[0], i[2] = z[0];
     head_dir(ax[GN_AX_DET1], ax[GN_AX_DET2], d);
-    double dx = d[0] * x[0] + d[1] * x[1] + d[2] * x[2];
-    double dy = d[0] * y[0] + d[1] * y[1] + d[2] * y[2];
-    double dz = d[0] * z[0] + d[1] * z[1] + d[2] * z[2];
-    angles_of(dx, dy, dz, &out->theta_o, &out->phi_o);
+    o[0] = d[0] * x[0] + d[1] * x[1] + d[2] * x[2];
+    o[1] = d[0] * y[0] + d[1] * y[1] + d[2] * y[2];
+    o[2] = d[0] * z[0] + d[1] * z[1] + d[2] * z[2];
+}
+
+void gn_geom_to_sample(const double ax[GN_NAXES], gn_angles *out)
+{
+    double i[3], o[3];
+    gn_geom_vectors(ax, i, o);
+    angles_of(i[0], i[1], i[2], &out->theta_i, &out->phi_i);
+    angles_of(o[0], o[1], o[2], &out->theta_o, &out->phi_o);
 }
 
 int gn_geom_to_axes(const gn_angles *a, double prev_det1, double ax[GN_NAXES])

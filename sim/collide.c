@@ -1,6 +1,6 @@
 /* collide.c — the swept-path collision check: the joint path of all four axes (the new
  * motion for one of them, the others as they are already moving) is followed in time in
- * steps of at most 0.1° of any axis and each step handed to gn_sim_path_check. A path that
+ * steps of at most 0.25° of any axis and each step handed to gn_sim_path_check. A path that
  * enters the support column or a collision zone is refused with the zone's name; a path
  * that starts inside one may leave it. */
 #include "sim_int.h"
@@ -48,7 +48,7 @@ int gn_simi_collide_check(gn_sim_world *w, int role, const gn_simi_traj *tr, con
     int here = gn_sim_reach(r, a);
     if (here == GN_REACH_COLUMN || here == GN_REACH_ZONE)
         return 0; /* already inside (start position): moving out must stay possible */
-    double step = 0.1 / vfast;
+    double step = 0.25 / vfast; /* zones are at least 0.5° wide (config check) */
     for (double t = now; t < t_last;) {
         double t2 = fmin(t + step, t_last), f;
         joint_at(w, role, tr, t2, b);

@@ -166,6 +166,13 @@ static int check_reach(const gn_sim_reach_cfg *r, gn_err *e)
                               "[zone.%s]: box az %g..%g el %g..%g is not 0 <= az_lo <= az_hi "
                               "<= 360, el_lo <= el_hi",
                               z->name, z->az_lo, z->az_hi, z->el_lo, z->el_hi);
+        /* Collision checks step 0.25° along paths: thinner boxes could be jumped over. A
+         * piece at the 0/360 wrap belongs to a wider zone and may be thin itself. */
+        int wrap_piece = z->az_lo == 0 || z->az_hi == 360;
+        if (z->el_hi - z->el_lo < 0.5 || (!wrap_piece && z->az_hi - z->az_lo < 0.5))
+            return gn_err_set(e, GN_ERANGE,
+                              "[zone.%s]: box az %g..%g el %g..%g is narrower than 0.5 deg",
+                              z->name, z->az_lo, z->az_hi, z->el_lo, z->el_hi);
     }
     return 0;
 }

@@ -23,11 +23,11 @@ static double wrap360(double a)
     return a < 0 ? a + 360.0 : a;
 }
 
-/* The physical obstacles only: column and zones (these block motion). */
+/* The physical obstacles only: column and zones (these block motion). No trigonometry:
+ * the angle to straight down is 90° + elevation, so the column is an elevation test. */
 static int obstacle(const gn_sim_reach_cfg *r, const double ax[GN_NAXES])
 {
-    static const double down[3] = {0, 0, -1};
-    if (r->column_cone > 0 && head_angle_to(ax, down) < r->column_cone)
+    if (r->column_cone > 0 && ax[GN_AX_DET2] < -90.0 + r->column_cone)
         return GN_REACH_COLUMN;
     double az = wrap360(ax[GN_AX_DET1]), el = ax[GN_AX_DET2];
     for (int k = 0; k < r->nzones; k++) {
@@ -56,11 +56,11 @@ int gn_sim_reach(const gn_sim_reach_cfg *r, const double ax[GN_NAXES])
 int gn_sim_path_check(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
                       const double b[GN_NAXES], double *where)
 {
-    /* Steps of at most 0.1° on any axis: finer than any zone or cone is wide. */
+    /* Steps of at most 0.25° on any axis: finer than any zone (≥ 0.5°) or cone. */
     double span = 0;
     for (int k = 0; k < GN_NAXES; k++)
         span = fmax(span, fabs(b[k] - a[k]));
-    int n = (int)ceil(span / 0.1);
+    int n = (int)ceil(span / 0.25);
     if (n < 1)
         n = 1;
     for (int s = 0; s <= n; s++) {

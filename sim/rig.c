@@ -13,7 +13,7 @@ int gn_sim_rig_open(gn_sim_rig *rig, const gn_sim_config *cfg, gn_sim_sample *sa
     if (rc)
         return rc;
     if (sample)
-        gn_sim_world_set_sample(rig->world, gn_sim_sample_bsdf, sample);
+        gn_sim_world_set_sample_vec(rig->world, gn_sim_sample_bsdf_vec, sample);
     gn_dev_config dc[8] = {
         {.name = gn_axis_names[0], .driver = "sim-axis", .where = "sim"},
         {.name = gn_axis_names[1], .driver = "sim-axis", .where = "sim"},

@@ -92,6 +92,12 @@ double gn_sim_sample_bsdf(void *ctx, const gn_angles *a)
     return gn_walter_value(&s->m, i, o);
 }
 
+double gn_sim_sample_bsdf_vec(void *ctx, const double i[3], const double o[3])
+{
+    const gn_sim_sample *s = ctx;
+    return s->ready ? gn_walter_value(&s->m, i, o) : 0;
+}
+
 int gn_sim_sample_transmits(const gn_sim_sample *s)
 {
     return s->p.kdt > 0 || (s->p.model != GN_MODEL_ANISO && s->p.kst * (1 - s->p.f0t) > 0);

@@ -23,13 +23,25 @@ double gn_simi_signal(gn_sim_world *w, double t, double lamp_rel)
     double ax[GN_NAXES];
     for (int k = 0; k < GN_NAXES; k++)
         ax[k] = gn_simi_traj_pos(&w->ax[k].tr, t);
-    int reach = gn_sim_reach(&w->cfg.reach, ax);
-    if (reach == GN_REACH_SHADOW || reach == GN_REACH_COLUMN)
+    /* Unlit when the head shades the beam or sits in the column (the same tests as
+     * gn_sim_reach, written without the angle conversions: this runs per reading). */
+    const gn_sim_reach_cfg *rc = &w->cfg.reach;
+    if (rc->column_cone > 0 && ax[GN_AX_DET2] < -90.0 + rc->column_cone)
         return 0;
-    gn_angles g;
-    gn_geom_to_sample(ax, &g);
-    double f = w->bsdf(w->bsdf_ctx, &g);
-    return lamp_rel * tr * f * fabs(cos(g.theta_o * M_PI / 180.0));
+    double lamp_dot = cos(ax[GN_AX_DET2] * (M_PI / 180.0)) * cos(ax[GN_AX_DET1] * (M_PI / 180.0));
+    if (lamp_dot > cos(rc->shadow_cone * (M_PI / 180.0)))
+        return 0;
+    double i[3], o[3];
+    gn_geom_vectors(ax, i, o);
+    double f;
+    if (w->bsdf_vec) {
+        f = w->bsdf_vec(w->bsdf_ctx, i, o);
+    } else {
+        gn_angles g;
+        gn_geom_to_sample(ax, &g);
+        f = w->bsdf(w->bsdf_ctx, &g);
+    }
+    return lamp_rel * tr * f * fabs(o[2]);
 }
 
 /* The most sensitive range whose full scale keeps 10 % headroom over |mean|. */

@@ -118,9 +118,14 @@ typedef struct gn_sim_world gn_sim_world;
 /* The sample: BSDF (sr⁻¹) for sample-frame angles (degrees, pab-opto convention). */
 typedef double (*gn_sim_bsdf_fn)(void *ctx, const gn_angles *a);
 
+/* The same on sample-frame unit vectors (i towards the lamp, o towards the head, both
+ * away from the surface); when set it is used instead of the angle form. */
+typedef double (*gn_sim_bsdf_vec_fn)(void *ctx, const double i[3], const double o[3]);
+
 int gn_sim_world_new(gn_sim_world **out, const gn_sim_config *cfg, gn_clock *clk, gn_err *e);
 void gn_sim_world_free(gn_sim_world *w);
 void gn_sim_world_set_sample(gn_sim_world *w, gn_sim_bsdf_fn fn, void *ctx);
+void gn_sim_world_set_sample_vec(gn_sim_world *w, gn_sim_bsdf_vec_fn fn, void *ctx);
 gn_clock *gn_sim_world_clock(gn_sim_world *w);
 const gn_sim_config *gn_sim_world_config(const gn_sim_world *w);
 
@@ -221,8 +226,9 @@ int gn_sim_sample_kv(void *ctx, const char *key, const char *value, gn_err *e);
 /* Validate the parameters and make the model ready; call after the last kv. */
 int gn_sim_sample_ready(gn_sim_sample *s, gn_err *e);
 
-/* The gn_sim_bsdf_fn of a ready sample (ctx = the gn_sim_sample). */
+/* The gn_sim_bsdf_fn / gn_sim_bsdf_vec_fn of a ready sample (ctx = the gn_sim_sample). */
 double gn_sim_sample_bsdf(void *ctx, const gn_angles *a);
+double gn_sim_sample_bsdf_vec(void *ctx, const double i[3], const double o[3]);
 
 /* 1 if the model scatters into the transmission hemisphere at all. */
 int gn_sim_sample_transmits(const gn_sim_sample *s);

@@ -121,6 +121,7 @@ struct gn_sim_world {
     gn_simi_shutter sh;
     gn_sim_bsdf_fn bsdf;
     void *bsdf_ctx;
+    gn_sim_bsdf_vec_fn bsdf_vec; /* preferred when set */
     gn_simi_det_hook dets[GN_SIMI_MAX_DETS];
     int fault_spent[GN_SIM_MAX_FAULTS];
     char gone[GN_SIM_MAX_FAULTS][GN_SIMI_NAME]; /* devices unplugged by a fault */

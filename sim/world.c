@@ -50,6 +50,14 @@ void gn_sim_world_set_sample(gn_sim_world *w, gn_sim_bsdf_fn fn, void *ctx)
     gn_simi_world_changing(w);
     w->bsdf = fn ? fn : gn_sim_bsdf_lambert;
     w->bsdf_ctx = fn ? ctx : NULL;
+    w->bsdf_vec = NULL;
+}
+
+void gn_sim_world_set_sample_vec(gn_sim_world *w, gn_sim_bsdf_vec_fn fn, void *ctx)
+{
+    gn_simi_world_changing(w);
+    w->bsdf_vec = fn;
+    w->bsdf_ctx = ctx;
 }
 
 gn_clock *gn_sim_world_clock(gn_sim_world *w)
