@@ -6,3 +6,8 @@ foreach(t axis detector lamp seed faults config)
           TIMEOUT 60 LABELS sim)
 endforeach()
 gn_test(test_scan SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_scan.c LIBS gn_sim TIMEOUT 120 LABELS sim)
+gn_test(test_sim_walter SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_sim_walter.c LIBS gn_pabopto
+        TIMEOUT 300 LABELS sim)
+add_dependencies(test_sim_walter gonio)
+gn_test(test_sim_rigfault SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_sim_rigfault.c LIBS gn_sim
+        TIMEOUT 120 LABELS sim)
