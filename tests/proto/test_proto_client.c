@@ -232,7 +232,8 @@ static void test_banner(void)
          GN_ESTATE, "test.sock: the daemon speaks protocol 0.9"},
         {"{\"class\":\"STATUS\",\"state\":\"idle\"}\n", GN_EFORMAT,
          "test.sock: expected a VERSION banner, got class STATUS"},
-        {"SSH-2.0-OpenSSH_9.2\r\n", GN_EFORMAT, "test.sock: the daemon sent a malformed message: $:"},
+        {"SSH-2.0-OpenSSH_9.2\r\n", GN_EFORMAT,
+         "test.sock: the daemon sent a malformed message: $:"},
         {"{\"class\":\"VERSION\",\"release\":\"0.1.0\",\"proto_major\":1}\n", GN_EFORMAT,
          "test.sock: banner $.proto_minor: expected an integer"},
         {"{\"class\":\"VERSION\",\"release\":\"0.1.0\",\"proto_major\":\"1\",\"proto_minor\":0}\n",
@@ -606,8 +607,8 @@ static void test_unix_socket(void)
     /* nobody listening: the path and a hint */
     gn_err_clear(&e);
     CHECK(gn_client_connect(&c, path, 1, &e) == GN_EIO && c == NULL);
-    CHECK_MSG(strncmp(e.msg, path, strlen(path)) == 0 && strstr(e.msg, "is goniod running?"),
-              "%s", e.msg);
+    CHECK_MSG(strncmp(e.msg, path, strlen(path)) == 0 && strstr(e.msg, "is goniod running?"), "%s",
+              e.msg);
     rmdir(dir);
     char longp[200];
     memset(longp, 'p', sizeof longp - 1);

@@ -51,7 +51,8 @@ static void test_builders(void)
           "{\"class\":\"PROGRESS\",\"run\":2,\"step\":0,\"steps\":400,\"samples\":0}\n");
     BYTES(gn_proto_event_event(2, "suspend", "lamp out of band"),
           "{\"class\":\"EVENT\",\"run\":2,\"kind\":\"suspend\",\"detail\":\"lamp out of band\"}\n");
-    BYTES(gn_proto_event_event(2, "dark", NULL), "{\"class\":\"EVENT\",\"run\":2,\"kind\":\"dark\"}\n");
+    BYTES(gn_proto_event_event(2, "dark", NULL),
+          "{\"class\":\"EVENT\",\"run\":2,\"kind\":\"dark\"}\n");
     CHECK(gn_proto_request(NULL) == NULL);
 }
 
@@ -191,12 +192,15 @@ static void test_utc(void)
         CHECK(gn_proto_format_utc(ok[k].t, buf, sizeof buf, &e) == 0 && strcmp(buf, ok[k].s) == 0);
     }
     const char *bad[] = {
-        "1900-02-29T00:00:00Z", "2023-02-29T00:00:00Z", "2024-04-31T00:00:00Z",
-        "2024-00-10T00:00:00Z", "2024-13-10T00:00:00Z", "2024-01-00T00:00:00Z",
-        "2024-01-01T24:00:00Z", "2024-01-01T00:60:00Z", "2024-01-01T00:00:60Z",
-        "2024-01-01T00:00:00",  "2024-01-01T00:00:00Zx", "2024-01-01T00:00:00+00:00",
-        "2024-1-01T00:00:00Z",  "2024-01-01T00:00:0xZ", "+024-01-01T00:00:00Z",
-        "",                     "2024-01-01 00:00:00Z",
+        "1900-02-29T00:00:00Z",  "2023-02-29T00:00:00Z",
+        "2024-04-31T00:00:00Z",  "2024-00-10T00:00:00Z",
+        "2024-13-10T00:00:00Z",  "2024-01-00T00:00:00Z",
+        "2024-01-01T24:00:00Z",  "2024-01-01T00:60:00Z",
+        "2024-01-01T00:00:60Z",  "2024-01-01T00:00:00",
+        "2024-01-01T00:00:00Zx", "2024-01-01T00:00:00+00:00",
+        "2024-1-01T00:00:00Z",   "2024-01-01T00:00:0xZ",
+        "+024-01-01T00:00:00Z",  "",
+        "2024-01-01 00:00:00Z",
     };
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         long long t;

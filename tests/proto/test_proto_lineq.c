@@ -7,7 +7,6 @@
 #include <stdint.h>
 #include <string.h>
 
-
 /* What a stream framed into: lines joined by '|', "<E>" for each over-long error. */
 typedef struct out {
     char text[4096];
@@ -209,8 +208,8 @@ static void test_default_max_and_many(void)
     size_t n = GN_PROTO_MAX_LINE;
     char *big = malloc(2 * n + 8);
     memset(big, 'a', 2 * n + 8);
-    big[n] = '\n';          /* line 1: n bytes */
-    big[2 * n + 2] = '\n';  /* line 2: n + 1 bytes */
+    big[n] = '\n';         /* line 1: n bytes */
+    big[2 * n + 2] = '\n'; /* line 2: n + 1 bytes */
     gn_lineq q;
     gn_lineq_init(&q, 0);
     gn_err e = {0};

@@ -68,7 +68,8 @@ static void test_good(void)
     CHECK(gn_proto_parse_request(s, strlen(s), &m, &cls, &id, &e) == 0);
     CHECK(json_is_false(json_object_get(m, "enable")));
     json_decref(m);
-    s = "{\"class\":\"SUBMIT\",\"id\":1,\"plan\":{\"a\":null},\"start_at\":\"2030-01-01T00:00:00Z\"}";
+    s = "{\"class\":\"SUBMIT\",\"id\":1,\"plan\":{\"a\":null},\"start_at\":\"2030-01-01T00:00:"
+        "00Z\"}";
     CHECK(gn_proto_parse_request(s, strlen(s), &m, &cls, &id, &e) == 0); /* plan: daemon's */
     CHECK(json_is_object(json_object_get(m, "plan")));
     CHECK(strcmp(json_string_value(json_object_get(m, "start_at")), "2030-01-01T00:00:00Z") == 0);
@@ -105,11 +106,14 @@ static const bad bads[] = {
      "$.verbose: unknown key (STATUS takes no fields)"},
     {"{\"class\":\"RESUME\",\"id\":1,\"mode\":\"immediate\"}", 1,
      "$.mode: unknown key (RESUME takes no fields)"},
-    {"{\"class\":\"ABORT\",\"id\":1,\"force\":1}", 1, "$.force: unknown key (ABORT takes no fields)"},
-    {"{\"class\":\"RUNS\",\"id\":1,\"limit\":10}", 1, "$.limit: unknown key (RUNS takes no fields)"},
+    {"{\"class\":\"ABORT\",\"id\":1,\"force\":1}", 1,
+     "$.force: unknown key (ABORT takes no fields)"},
+    {"{\"class\":\"RUNS\",\"id\":1,\"limit\":10}", 1,
+     "$.limit: unknown key (RUNS takes no fields)"},
     {"{\"class\":\"SUBMIT\",\"id\":1,\"plna\":{}}", 1,
      "$.plna: unknown key (SUBMIT takes plan, start_at)"},
-    {"{\"class\":\"PAUSE\",\"id\":1,\"when\":\"now\"}", 1, "$.when: unknown key (PAUSE takes mode)"},
+    {"{\"class\":\"PAUSE\",\"id\":1,\"when\":\"now\"}", 1,
+     "$.when: unknown key (PAUSE takes mode)"},
     {"{\"class\":\"WATCH\",\"id\":1,\"enabled\":true}", 1,
      "$.enabled: unknown key (WATCH takes enable)"},
     {"{\"class\":\"STATUS\",\"id\":1,\"a b\":1}", 1, "$[\"a b\"]: unknown key"},
@@ -149,7 +153,8 @@ static const bad bads[] = {
      "$.mode: expected \"deferred\" or \"immediate\", got null"},
     {"{\"class\":\"WATCH\",\"id\":4,\"enable\":\"yes\"}", 4,
      "$.enable: expected true or false, got a string"},
-    {"{\"class\":\"WATCH\",\"id\":4,\"enable\":1}", 4, "$.enable: expected true or false, got an integer"},
+    {"{\"class\":\"WATCH\",\"id\":4,\"enable\":1}", 4,
+     "$.enable: expected true or false, got an integer"},
     /* JSON itself */
     {"{\"class\":\"STATUS\",\"id\":1,\"id\":2}", -1, "$: invalid JSON at line 1 column"},
     {"{\"class\":\"STATUS\",\"class\":\"RUNS\",\"id\":1}", -1, "$: invalid JSON at line 1 column"},
@@ -163,7 +168,8 @@ static const bad bads[] = {
     {"{\"class\":\"STATUS\",\"id\":1", -1, "$: invalid JSON at line 1 column"},
     {"{\"class\":\"SUBMIT\",\"id\":1,\"plan\":{\"a\":[1,2", -1, "$: invalid JSON at line 1 column"},
     {"{\"class\":\"STATUS\",\"id\":1} x", -1, "$: invalid JSON at line 1 column"},
-    {"{\"class\":\"STATUS\",\"id\":1}{\"class\":\"RUNS\",\"id\":2}", -1, "$: invalid JSON at line 1"},
+    {"{\"class\":\"STATUS\",\"id\":1}{\"class\":\"RUNS\",\"id\":2}", -1,
+     "$: invalid JSON at line 1"},
     {"{'class':'STATUS','id':1}", -1, "$: invalid JSON at line 1 column"},
     {"", -1, "$: invalid JSON at line"},
     {"   ", -1, "$: invalid JSON at line"},
