@@ -17,6 +17,7 @@ enum {
     GN_ENOTFOUND = -6,/* named thing (run, file, key) does not exist */
     GN_EDB = -7,      /* the session database refused */
     GN_ESTATE = -8,   /* operation not allowed in the current state */
+    GN_ECANCELED = -9,/* interrupted on request (pause, abort) */
 };
 
 #define GN_ERR_MSG_MAX 512
@@ -55,6 +56,11 @@ gn_clock *gn_clock_wall_new(void);
 /* A virtual clock starting at t0 seconds. */
 gn_clock *gn_clock_virtual_new(double t0);
 
+/* A virtual clock that runs at most `speed` simulated seconds per wall second: sleeping
+ * also waits (t − now)/speed of wall time. Lets tests watch, pause and kill a simulated
+ * run mid-way. speed <= 0 behaves like gn_clock_virtual_new. */
+gn_clock *gn_clock_paced_new(double t0, double speed);
+
 void gn_clock_free(gn_clock *c);
 
 /* Seconds since the clock's origin. */
@@ -89,6 +95,11 @@ gn_clock *gn_clock_wall_new(void);
 
 /* A virtual clock starting at t0 seconds. */
 gn_clock *gn_clock_virtual_new(double t0);
+
+/* A virtual clock that runs at most `speed` simulated seconds per wall second: sleeping
+ * also waits (t − now)/speed of wall time. Lets tests watch, pause and kill a simulated
+ * run mid-way. speed <= 0 behaves like gn_clock_virtual_new. */
+gn_clock *gn_clock_paced_new(double t0, double speed);
 
 void gn_clock_free(gn_clock *c);
 

@@ -9,6 +9,7 @@ struct gn_clock {
     int is_virtual;
     double t;      /* virtual: current time */
     double origin; /* wall: CLOCK_MONOTONIC at creation */
+    double speed;  /* paced virtual: simulated s per wall s (0: unpaced) */
 };
 
 static double mono(void)
@@ -36,6 +37,23 @@ gn_clock *gn_clock_virtual_new(double t0)
     return c;
 }
 
+gn_clock *gn_clock_paced_new(double t0, double speed)
+{
+    gn_clock *c = gn_clock_virtual_new(t0);
+    if (c)
+        c->speed = speed > 0 ? speed : 0;
+    return c;
+}
+
+static void wall_sleep(double dt)
+{
+    if (dt <= 0)
+        return;
+    struct timespec ts = {(time_t)dt, (long)((dt - (double)(time_t)dt) * 1e9)};
+    while (nanosleep(&ts, &ts) != 0 && errno == EINTR)
+        ;
+}
+
 void gn_clock_free(gn_clock *c)
 {
     free(c);
@@ -49,16 +67,14 @@ double gn_clock_now(gn_clock *c)
 void gn_clock_sleep_until(gn_clock *c, double t)
 {
     if (c->is_virtual) {
-        if (t > c->t)
+        if (t > c->t) {
+            if (c->speed > 0)
+                wall_sleep((t - c->t) / c->speed);
             c->t = t;
+        }
         return;
     }
-    double dt = t - gn_clock_now(c);
-    if (dt <= 0)
-        return;
-    struct timespec ts = {(time_t)dt, (long)((dt - (double)(time_t)dt) * 1e9)};
-    while (nanosleep(&ts, &ts) != 0 && errno == EINTR)
-        ;
+    wall_sleep(t - gn_clock_now(c));
 }
 
 int gn_clock_is_virtual(const gn_clock *c)

@@ -37,6 +37,7 @@ const char *gn_strerror(int code)
     case GN_ENOTFOUND: return "not found";
     case GN_EDB: return "database error";
     case GN_ESTATE: return "wrong state";
+    case GN_ECANCELED: return "interrupted";
     default: return "unknown error";
     }
 }

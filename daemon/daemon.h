@@ -8,6 +8,7 @@
 #include "base.h"
 #include "sim.h"
 
+#include <jansson.h>
 #include <stddef.h>
 
 /* ---- plans ----------------------------------------------------------------------- */
@@ -110,5 +111,165 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *instr, gn_program *pr
 void gn_program_free(gn_program *prog);
 
 const char *gn_step_kind_name(gn_step_kind k);
+
+/* ---- executing steps (daemon/exec.c) ---------------------------------------------- */
+
+/* Where a step's readings go. primary gets the readings of program scan `scan`; dark
+ * and reference theirs. stop is polled between batches: non-zero interrupts the step
+ * (gn_exec_step then returns GN_ECANCELED). Any callback may be NULL. */
+typedef struct gn_exec_sink {
+    void *ctx;
+    int (*primary)(void *ctx, int scan, const gn_reading *r, size_t n, gn_err *e);
+    int (*dark)(void *ctx, const gn_reading *r, size_t n, gn_err *e);
+    int (*reference)(void *ctx, const gn_reading *r, size_t n, gn_err *e);
+    int (*stop)(void *ctx);
+} gn_exec_sink;
+
+/* Run step k of the program on an instrument (instr: its kinematic and reachability
+ * model, for routes). Device errors come back naming the device; an obstacle on the way
+ * is GN_ERANGE; a lamp that fails or a shutter that closes during a track is GN_EIO. */
+int gn_exec_step(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
+                 const gn_program *g, size_t k, const gn_exec_sink *sink, gn_err *e);
+
+/* What step k is, in words ("track 12/80 of 30,0 r"). */
+void gn_exec_describe(const gn_plan *p, const gn_program *g, size_t k, char *buf, size_t n);
+
+/* ---- the core: sequencer + store writer, as the control server sees it ------------ */
+
+/* Run states (DESIGN.md §5). */
+#define GN_STATE_IDLE "idle"
+#define GN_STATE_RUNNING "running"
+#define GN_STATE_PAUSED "paused"
+#define GN_STATE_SUSPENDED "suspended"
+#define GN_STATE_DONE "done"
+#define GN_STATE_FAILED "failed"
+#define GN_STATE_ABORTED "aborted"
+
+typedef struct gn_core gn_core;
+
+/* How goniod opens its core. */
+typedef struct gn_core_cfg {
+    const char *db_path;     /* session database (created if missing) */
+    const char *sim_config;  /* INI of the simulated instrument (kinematics, devices, sample);
+                                NULL = built-in default */
+    int clock_virtual;       /* 1: virtual clock (simulator runs as fast as it can) */
+    double clock_speed;      /* virtual clock pacing, simulated s per wall s (0: unpaced) */
+    double commit_interval;  /* s between durable commits (0.25–1) */
+    double suspend_retry_s;  /* clock s a suspended run waits before retrying */
+    int max_retries;         /* suspensions in a row before the run fails */
+} gn_core_cfg;
+
+/* Open the store (recovering an interrupted run into paused(recovered): it never moves
+ * by itself), start the writer thread, open the instrument and start the sequencer. */
+int gn_core_open(gn_core **out, const gn_core_cfg *cfg, gn_err *e);
+/* Safe state, stop the sequencer and the writer (everything queued is committed). */
+void gn_core_close(gn_core *c);
+/* One line for sd_notify STATUS=: "run 12: step 1234/48000 running". */
+void gn_core_status_line(gn_core *c, char *buf, size_t n);
+
+typedef struct gn_core_status {
+    char state[16];       /* one of GN_STATE_* */
+    char reason[128];     /* why paused/suspended/failed ("recovered", "lamp out of band") */
+    long long run;        /* current run id, 0 if none */
+    long step, steps;     /* next step to run / steps in the program */
+    long long samples;    /* primary samples of the run so far */
+    double progress;      /* 0..1 of the estimated program time */
+    double eta_s;         /* remaining seconds from measured progress, NAN if unknown */
+    char current[128];    /* what the current step does ("track 12 of 30,0 r") */
+    char last_event[256]; /* the latest event, one line */
+    double clock;         /* daemon clock now, s */
+    double start_at;      /* Unix time a submitted run waits for, NAN if none */
+} gn_core_status;
+
+/* Submit a plan (JSON text). Compiles it; a plan with fatal problems is refused with
+ * the first problem in e ("plan: $.path: ..."). Only one run at a time: GN_ESTATE when
+ * a run is active (running, paused or suspended). start_at: Unix time or NAN. */
+int gn_core_submit(gn_core *c, const char *plan_json, size_t len, double start_at,
+                   long long *run, gn_err *e);
+/* Deferred pause finishes the current step; immediate interrupts it (its samples are
+ * discarded and it is measured again on resume). GN_ESTATE unless running/suspended. */
+int gn_core_pause(gn_core *c, int immediate, gn_err *e);
+/* From paused (including paused after recovery): re-home, re-reference, dark, continue,
+ * flagging the first point. GN_ESTATE otherwise. */
+int gn_core_resume(gn_core *c, gn_err *e);
+/* Stop the run for good: safe state, state aborted. GN_ESTATE if no run is active. */
+int gn_core_abort(gn_core *c, gn_err *e);
+void gn_core_status_get(gn_core *c, gn_core_status *st);
+/* Runs of the session database as a JSON array of objects (id, uuid, created, origin,
+ * state, sample_name, streams, samples); caller owns it. */
+int gn_core_runs_json(gn_core *c, json_t **runs, gn_err *e);
+
+/* Events for watchers. The fd becomes readable when events are queued; the server
+ * drains it with gn_core_next_event (1: *ev is a protocol event object the caller owns,
+ * 0: none left). Events: STATE, PROGRESS, EVENT (proto.h). */
+int gn_core_event_fd(gn_core *c);
+int gn_core_next_event(gn_core *c, json_t **ev);
+
+/* ---- the control server (server*.c) -------------------------------------------------- */
+
+/* JSON Lines over a Unix socket (mode 0660) and optionally TCP on 127.0.0.1 (proto.h,
+ * proto/PROTOCOL.md). Single-threaded and non-blocking: goniod's main loop calls
+ * gn_server_poll again and again (pinging the watchdog in between); the server calls
+ * gn_core_* for requests and forwards the core's events to the clients that asked with
+ * WATCH. A client never blocks it: one whose output queue overflows is dropped. */
+typedef struct gn_server gn_server;
+
+#define GN_SERVER_MAX_CLIENTS 64                   /* default max_clients */
+#define GN_SERVER_QUEUE_BYTES (4u * 1024u * 1024u) /* default client_queue_bytes */
+#define GN_SERVER_MAX_ERRORS 100                   /* consecutive bad lines before a drop */
+#define GN_SERVER_RELEASE "0.1.0"                  /* default banner release */
+
+typedef struct gn_server_cfg {
+    const char *socket_path;   /* Unix socket; NULL or "" = none */
+    int tcp_port;              /* 0 = none; > 0 = that port; < 0 = any free port (tests);
+                                  always bound to 127.0.0.1 only */
+    size_t max_clients;        /* 0 = GN_SERVER_MAX_CLIENTS; more connections get an
+                                  ERROR line and are closed */
+    size_t client_queue_bytes; /* 0 = GN_SERVER_QUEUE_BYTES; per-client output bound */
+    const char *release;       /* banner "release"; NULL = GN_SERVER_RELEASE */
+} gn_server_cfg;
+
+/* Open the listeners. The Unix socket gets mode 0660 (its parent directory is created,
+ * mode 0750, when missing); a socket file nobody listens on is replaced, a live one
+ * (another goniod) is refused with GN_ESTATE, and a path that is not a socket is left
+ * alone (GN_EIO). At least one listener is required (GN_EINVAL). core must outlive *s.
+ * Returns 0 and *s, or a negative GN_E* code with the message in e. */
+int gn_server_open(gn_server **s, gn_core *core, const gn_server_cfg *cfg, gn_err *e);
+
+/* One iteration: poll() up to timeout_ms (0: do not wait; negative: wait for activity)
+ * on the listeners, the clients and gn_core_event_fd; accept, read and answer requests
+ * (one reply each, with its id), drain the core's events to watchers, send what the
+ * sockets take. Never blocks on a client. Returns 0 (also when interrupted by a signal),
+ * or a negative code when poll() itself fails. */
+int gn_server_poll(gn_server *s, int timeout_ms, gn_err *e);
+
+/* The TCP port actually bound (useful with tcp_port < 0), 0 without TCP. */
+int gn_server_tcp_port(const gn_server *s);
+
+/* Clients connected now. */
+size_t gn_server_clients(const gn_server *s);
+
+/* Close every connection and the listeners; unlink the Unix socket if it is still the
+ * one this server created. NULL is fine. */
+void gn_server_close(gn_server *s);
+
+/* ---- sd_notify without libsystemd (notify.c) -------------------------------------- */
+
+/* Send msg ("READY=1", "STATUS=...", several lines allowed) as one datagram to
+ * $NOTIFY_SOCKET (a path, or "@name" for the abstract namespace). Returns 1 sent, 0 when
+ * NOTIFY_SOCKET is unset (not under systemd), or GN_EINVAL / GN_EIO. Never blocks. */
+int gn_notify(const char *msg);
+int gn_notify_ready(void);    /* "READY=1" */
+int gn_notify_stopping(void); /* "STOPPING=1" */
+int gn_notify_watchdog(void); /* "WATCHDOG=1" */
+/* "STATUS=" + the formatted text (newlines become spaces). */
+int gn_notify_status(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+/* "EXTEND_TIMEOUT_USEC=usec": more time for a long start (homing) or stop. */
+int gn_notify_extend_timeout(unsigned long long usec);
+
+/* The watchdog interval in microseconds from $WATCHDOG_USEC when it applies to this
+ * process ($WATCHDOG_PID unset or equal to getpid()), else 0 (no watchdog). Ping with
+ * gn_notify_watchdog at least every half of it, from the main loop. */
+unsigned long long gn_notify_watchdog_usec(void);
 
 #endif

@@ -3,6 +3,7 @@
 #define GN_DAEMON_INT_H
 
 #include "daemon.h"
+#include "store.h"
 
 #include <jansson.h>
 
@@ -28,5 +29,36 @@ int gn_jv_str(gn_jv *v, json_t *obj, const char *path, const char *key, int requ
 /* One of names (NULL-terminated); absent → dflt (an error when dflt < 0). */
 int gn_jv_enum(gn_jv *v, json_t *obj, const char *path, const char *key,
                const char *const *names, int dflt, int *out);
+
+/* The store writer thread and its bounded queue (wqueue.c). */
+typedef struct gn_wq gn_wq;
+enum { GN_WQ_SAMPLE, GN_WQ_CHECKPOINT, GN_WQ_STATE, GN_WQ_EVENT, GN_WQ_DISCARD, GN_WQ_CALL,
+       GN_WQ_FLUSH };
+struct gn_wq_sync;
+typedef struct gn_wq_msg {
+    int kind;
+    gn_sample s;      /* SAMPLE */
+    int64_t run;      /* CHECKPOINT, STATE, EVENT, DISCARD */
+    long step;        /* CHECKPOINT: the step to resume at */
+    double t;         /* EVENT: run clock */
+    char ev_kind[24]; /* EVENT */
+    char from[16], to[16]; /* EVENT transitions; STATE: to */
+    char *detail;     /* EVENT: malloc'd JSON text, freed by the writer */
+    int (*fn)(gn_store *s, void *arg, gn_err *e); /* CALL */
+    void *arg;
+    struct gn_wq_sync *sync;
+} gn_wq_msg;
+
+int gn_wq_start(gn_wq **q, gn_store *s, size_t cap, double commit_interval, gn_err *e);
+/* Queue a message (waits only while the queue is full). GN_EDB once the writer failed. */
+int gn_wq_push(gn_wq *q, const gn_wq_msg *m);
+/* Run fn on the writer's connection inside a transaction, commit, and return its result. */
+int gn_wq_call(gn_wq *q, int (*fn)(gn_store *s, void *arg, gn_err *e), void *arg, gn_err *e);
+/* Commit everything queued so far, durably. */
+int gn_wq_flush(gn_wq *q, gn_err *e);
+/* 1 (with the message) once a database error stopped the writer. */
+int gn_wq_failed(gn_wq *q, gn_err *e);
+/* Drain, commit and join. */
+void gn_wq_stop(gn_wq *q);
 
 #endif

@@ -229,6 +229,8 @@ typedef struct gn_instr {
     int has_monitor;
     gn_clock *clk;
     double poll;     /* s between status polls while waiting */
+    double rate_hz;  /* detector streaming rate: tracks start on its 1/rate grid, so a
+                        track's reading count depends only on its length (0: no grid) */
     double standby;  /* lamp power setpoint of the safe state */
     double last[4];  /* last commanded axis positions */
     double travel[4];/* accumulated |Δ| per axis, degrees */

@@ -184,7 +184,13 @@ int gn_instr_track(gn_instr *in, const double (*way)[4], size_t n, double dt, gn
             in->travel[GN_AX_DET2] += fabs(p2[j] - p2[j - 1]);
         }
     }
-    double t0 = gn_clock_now(in->clk), t_end = t0 + dt * (double)(n - 1);
+    double t0 = gn_clock_now(in->clk);
+    if (in->rate_hz > 0) { /* next tick of the detector's grid */
+        double k = ceil(t0 * in->rate_hz - 1e-6);
+        gn_clock_sleep_until(in->clk, k / in->rate_hz);
+        t0 = k / in->rate_hz;
+    }
+    double t_end = t0 + dt * (double)(n - 1);
     if (!(rc = gn_axis_move_profile(&in->axis[GN_AX_DET1], t0, dt, p1, n, e)))
         rc = gn_axis_move_profile(&in->axis[GN_AX_DET2], t0, dt, p2, n, e);
     free(p1);
@@ -214,7 +220,7 @@ int gn_instr_track(gn_instr *in, const double (*way)[4], size_t n, double dt, gn
                 break;
             size_t keep = 0;
             for (size_t j = 0; j < got; j++) {
-                if (buf[j].t < t0 || buf[j].t > t_end)
+                if (buf[j].t < t0 - 1e-9 || buf[j].t > t_end + 1e-9)
                     continue;
                 gn_reading r = buf[j];
                 for (int k = 0; k < GN_NAXES; k++)

@@ -10,6 +10,7 @@ int gn_sim_prepare(gn_instr *in, const gn_detector_cfg *dc, long dark_reads, dou
                    gn_err *e)
 {
     int rc;
+    in->rate_hz = dc->rate_hz;
     if ((rc = gn_detector_configure(&in->detector, dc, e)) ||
         (rc = gn_source_on(&in->source, 1, e)) || (rc = gn_source_power(&in->source, 1.0, e)) ||
         (rc = gn_instr_home(in, e)))

@@ -172,6 +172,9 @@ int gn_store_index(gn_store *s, gn_err *e);
 /* PRAGMA integrity_check == "ok" → 0, else GN_EDB with the first problem in e. */
 int gn_store_check(gn_store *s, gn_err *e);
 
+/* Current UTC time as ISO 8601 "YYYY-MM-DDTHH:MM:SS.mmmZ" (the store's time format). */
+void gn_store_now_iso(char *buf, size_t n);
+
 /* Seconds on a monotonic clock (for commit pacing and benchmarks). */
 double gn_store_monotonic(void);
 

@@ -21,7 +21,5 @@ int gn_store_user_version(sqlite3 *db, int *version, const char *path, gn_err *e
 /* gn_err_set with "path: what: sqlite's message". */
 int gn_store_fail(gn_store *s, const char *what, gn_err *e);
 
-/* Current UTC time as ISO 8601 "YYYY-MM-DDTHH:MM:SS.mmmZ". */
-void gn_store_now_iso(char *buf, size_t n);
 
 #endif

@@ -4,6 +4,7 @@ function(gn_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} m)
   target_compile_definitions(${name} PRIVATE GN_DATA_DIR_DEFAULT="${GN_DATA_DIR}"
+                             GN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              GN_BINARY_DIR="${CMAKE_BINARY_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME ${name} COMMAND ${name})

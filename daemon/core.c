@@ -1,0 +1,585 @@
+/* core.c — goniod's core as the control server sees it: submit, pause, resume, abort,
+ * status and run listings; the event queue for watchers; state transitions (each one an
+ * event row and a protocol event); and start-up recovery, which puts an interrupted run
+ * into paused(recovered) after discarding the samples of its unfinished step. */
+#include "core_int.h"
+
+#include <fcntl.h>
+#include <math.h>
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+/* ---- events ------------------------------------------------------------------------ */
+
+void gn_core_emit(gn_core *c, json_t *ev)
+{
+    if (c->ev_count == GN_CORE_EVQ) { /* nobody drains: drop the oldest */
+        json_decref(c->evq[c->ev_head]);
+        c->ev_head = (c->ev_head + 1) % GN_CORE_EVQ;
+        c->ev_count--;
+    }
+    c->evq[(c->ev_head + c->ev_count) % GN_CORE_EVQ] = ev;
+    c->ev_count++;
+    char b = 1;
+    if (write(c->evpipe[1], &b, 1) < 0) { /* pipe full: the server is draining anyway */
+    }
+}
+
+int gn_core_event_fd(gn_core *c)
+{
+    return c->evpipe[0];
+}
+
+int gn_core_next_event(gn_core *c, json_t **ev)
+{
+    char buf[256];
+    while (read(c->evpipe[0], buf, sizeof buf) > 0) {
+    }
+    pthread_mutex_lock(&c->mu);
+    int got = c->ev_count > 0;
+    if (got) {
+        *ev = c->evq[c->ev_head];
+        c->ev_head = (c->ev_head + 1) % GN_CORE_EVQ;
+        c->ev_count--;
+    }
+    pthread_mutex_unlock(&c->mu);
+    return got;
+}
+
+void gn_core_event(gn_core *c, const char *kind, const char *detail_json)
+{
+    gn_wq_msg m = {.kind = GN_WQ_EVENT, .run = c->run, .t = gn_clock_now(c->clk)};
+    snprintf(m.ev_kind, sizeof m.ev_kind, "%s", kind);
+    m.detail = detail_json ? strdup(detail_json) : NULL;
+    gn_wq_push(c->wq, &m);
+    json_t *ev = json_pack("{s:s,s:I,s:s}", "class", "EVENT", "run", (json_int_t)c->run, "kind",
+                           kind);
+    if (detail_json) {
+        json_t *d = json_loads(detail_json, 0, NULL);
+        if (d)
+            json_object_set_new(ev, "detail", d);
+    }
+    gn_core_emit(c, ev);
+    snprintf(c->last_event, sizeof c->last_event, "%s%s%s", kind, detail_json ? " " : "",
+             detail_json ? detail_json : "");
+}
+
+void gn_core_transition(gn_core *c, const char *to, const char *reason)
+{
+    char from[16];
+    snprintf(from, sizeof from, "%s", c->state);
+    snprintf(c->state, sizeof c->state, "%s", to);
+    snprintf(c->reason, sizeof c->reason, "%s", reason ? reason : "");
+    if (!c->have_run)
+        return;
+    gn_wq_msg st = {.kind = GN_WQ_STATE, .run = c->run};
+    snprintf(st.to, sizeof st.to, "%s", to);
+    gn_wq_push(c->wq, &st);
+    gn_wq_msg m = {.kind = GN_WQ_EVENT, .run = c->run, .t = gn_clock_now(c->clk)};
+    snprintf(m.ev_kind, sizeof m.ev_kind, "state");
+    snprintf(m.from, sizeof m.from, "%s", from);
+    snprintf(m.to, sizeof m.to, "%s", to);
+    json_t *d = json_pack("{s:s,s:I}", "reason", reason ? reason : "", "step", (json_int_t)c->step);
+    m.detail = json_dumps(d, JSON_COMPACT);
+    json_decref(d);
+    gn_wq_push(c->wq, &m);
+    json_t *ev = json_pack("{s:s,s:I,s:s,s:s}", "class", "STATE", "run", (json_int_t)c->run,
+                           "from", from, "to", to);
+    if (reason && *reason)
+        json_object_set_new(ev, "reason", json_string(reason));
+    gn_core_emit(c, ev);
+    snprintf(c->last_event, sizeof c->last_event, "%s -> %s%s%s", from, to,
+             reason && *reason ? ": " : "", reason ? reason : "");
+    pthread_cond_broadcast(&c->cv);
+}
+
+static double eta(gn_core *c)
+{
+    if (!c->have_run || c->prog.nstep == 0)
+        return NAN;
+    double est_now = (size_t)c->step < c->prog.nstep ? c->prog.step[c->step].t_start : c->prog.duration;
+    double remaining = c->prog.duration - est_now;
+    double done = est_now - c->est_resume, took = gn_clock_now(c->clk) - c->t_resume;
+    /* Measured pace once a little has been done; the model's estimate before that. */
+    double pace = done > 60 && took > 0 ? took / done : 1.0;
+    return remaining * pace;
+}
+
+void gn_core_progress(gn_core *c, int force)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    double w = (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+    if (!force && w - c->last_progress_wall < 0.25)
+        return;
+    c->last_progress_wall = w;
+    json_t *ev = json_pack("{s:s,s:I,s:I,s:I,s:I}", "class", "PROGRESS", "run",
+                           (json_int_t)c->run, "step", (json_int_t)c->step, "steps",
+                           (json_int_t)c->prog.nstep, "samples", (json_int_t)c->samples);
+    double t = eta(c);
+    if (isfinite(t))
+        json_object_set_new(ev, "eta_s", json_real(t));
+    gn_core_emit(c, ev);
+}
+
+/* ---- status and listings --------------------------------------------------------------- */
+
+void gn_core_status_get(gn_core *c, gn_core_status *st)
+{
+    pthread_mutex_lock(&c->mu);
+    memset(st, 0, sizeof *st);
+    snprintf(st->state, sizeof st->state, "%s", c->state);
+    snprintf(st->reason, sizeof st->reason, "%s", c->reason);
+    st->run = c->have_run ? c->run : 0;
+    st->step = c->step;
+    st->steps = (long)c->prog.nstep;
+    st->samples = c->samples;
+    double est = c->have_run && (size_t)c->step < c->prog.nstep ? c->prog.step[c->step].t_start
+                                                                 : c->prog.duration;
+    st->progress = c->have_run && c->prog.duration > 0 ? est / c->prog.duration : 0;
+    if (!c->have_run || strcmp(c->state, GN_STATE_DONE) == 0)
+        st->progress = c->have_run ? 1 : 0;
+    st->eta_s = strcmp(c->state, GN_STATE_RUNNING) == 0 ? eta(c) : NAN;
+    snprintf(st->current, sizeof st->current, "%s", c->current);
+    snprintf(st->last_event, sizeof st->last_event, "%s", c->last_event);
+    st->clock = gn_clock_now(c->clk);
+    st->start_at = c->start_at;
+    pthread_mutex_unlock(&c->mu);
+}
+
+void gn_core_status_line(gn_core *c, char *buf, size_t n)
+{
+    gn_core_status st;
+    gn_core_status_get(c, &st);
+    if (st.run)
+        snprintf(buf, n, "run %lld: step %ld/%ld %s%s%s", st.run, st.step, st.steps, st.state,
+                 st.reason[0] ? ": " : "", st.reason);
+    else
+        snprintf(buf, n, "idle");
+}
+
+static int run_row(void *ctx, const gn_run_info *ri)
+{
+    json_array_append_new(ctx, json_pack("{s:I,s:s,s:s,s:s,s:s,s:s,s:I,s:I}", "id",
+                                         (json_int_t)ri->id, "uuid", ri->uuid, "created",
+                                         ri->created, "origin", ri->origin, "state", ri->state,
+                                         "sample_name", ri->sample_name, "streams",
+                                         (json_int_t)ri->streams, "samples",
+                                         (json_int_t)ri->samples));
+    return 0;
+}
+
+int gn_core_runs_json(gn_core *c, json_t **runs, gn_err *e)
+{
+    if (!c->reader && gn_store_open(&c->reader, c->db_path, GN_STORE_RDONLY, e))
+        return e->code;
+    *runs = json_array();
+    int rc = gn_store_runs(c->reader, run_row, *runs, e);
+    if (rc) {
+        json_decref(*runs);
+        *runs = NULL;
+    }
+    return rc;
+}
+
+/* ---- control -------------------------------------------------------------------------- */
+
+static int active(const gn_core *c)
+{
+    return c->have_run && (strcmp(c->state, GN_STATE_RUNNING) == 0 ||
+                           strcmp(c->state, GN_STATE_PAUSED) == 0 ||
+                           strcmp(c->state, GN_STATE_SUSPENDED) == 0 ||
+                           strcmp(c->state, GN_STATE_IDLE) == 0);
+}
+
+typedef struct create_ctx {
+    gn_core *c;
+    const gn_plan *p;
+    const gn_program *g;
+    long long run;
+    int64_t *streams; /* nscan primaries, then dark, reference */
+} create_ctx;
+
+/* On the writer's connection: the run, its state row and every stream it will fill. */
+static int create_run(gn_store *s, void *arg, gn_err *e)
+{
+    create_ctx *cc = arg;
+    json_t *meta = json_pack("{s:s,s:I,s:I,s:f}", "hash", cc->g->hash, "steps",
+                             (json_int_t)cc->g->nstep, "scans", (json_int_t)cc->g->nscan,
+                             "estimated_s", cc->g->duration);
+    char *mt = json_dumps(meta, JSON_COMPACT);
+    json_decref(meta);
+    gn_run_new rn = {.origin = "goniod",
+                     .sample_name = cc->p->sample_name,
+                     .sample_label = cc->p->sample_label[0] ? cc->p->sample_label : NULL,
+                     .plan_json = cc->p->json,
+                     .meta_json = mt,
+                     .state = GN_STATE_RUNNING};
+    int64_t id = 0;
+    int rc = gn_store_run_create(s, &rn, &id, e);
+    free(mt);
+    cc->run = id;
+    for (size_t k = 0; k < cc->g->nscan && !rc; k++) {
+        const gn_prog_scan *ps = &cc->g->scan[k];
+        gn_stream_new sn = {.run = id, .kind = "primary",
+                            .theta_i = cc->p->incident[ps->incident][0],
+                            .phi_i = cc->p->incident[ps->incident][1],
+                            .hemisphere = ps->hemisphere, .quantity = "raw", .unit = "[uA]",
+                            .channels = 1, .normalised = 0, .source = "goniod"};
+        rc = gn_store_stream_create(s, &sn, &cc->streams[k], e);
+    }
+    const char *kinds[2] = {"dark", "reference"};
+    for (int k = 0; k < 2 && !rc; k++) {
+        gn_stream_new sn = {.run = id, .kind = kinds[k], .quantity = "raw", .unit = "[uA]",
+                            .channels = 1, .source = "goniod"};
+        rc = gn_store_stream_create(s, &sn, &cc->streams[cc->g->nscan + k], e);
+    }
+    return rc;
+}
+
+/* Lock held: forget the current run's program. */
+static void drop_run(gn_core *c)
+{
+    if (!c->have_run)
+        return;
+    gn_program_free(&c->prog);
+    gn_plan_free(&c->plan);
+    free(c->stream_primary);
+    c->stream_primary = NULL;
+    c->have_run = 0;
+}
+
+int gn_core_submit(gn_core *c, const char *text, size_t len, double start_at, long long *run,
+                   gn_err *e)
+{
+    gn_plan p;
+    gn_program g;
+    int rc = gn_plan_parse(&p, text, len, "plan", e);
+    if (rc)
+        return rc;
+    if (isnan(start_at))
+        start_at = p.start_at;
+    if ((rc = gn_plan_compile(&p, &c->instr, &g, e))) {
+        gn_plan_free(&p);
+        return rc;
+    }
+    for (size_t k = 0; k < g.nproblem; k++)
+        if (g.problem[k].fatal) {
+            gn_err_set(e, GN_EINVAL, "plan: %s: %s", g.problem[k].path, g.problem[k].what);
+            gn_program_free(&g);
+            gn_plan_free(&p);
+            return GN_EINVAL;
+        }
+    pthread_mutex_lock(&c->mu);
+    if (active(c)) {
+        rc = gn_err_set(e, GN_ESTATE, "run %lld is %s: one run at a time", c->run, c->state);
+        pthread_mutex_unlock(&c->mu);
+        gn_program_free(&g);
+        gn_plan_free(&p);
+        return rc;
+    }
+    pthread_mutex_unlock(&c->mu);
+    int64_t *streams = calloc(g.nscan + 2, sizeof *streams);
+    create_ctx cc = {c, &p, &g, 0, streams};
+    if (!streams)
+        rc = gn_err_set(e, GN_ENOMEM, "out of memory");
+    else
+        rc = gn_wq_call(c->wq, create_run, &cc, e);
+    if (rc) {
+        free(streams);
+        gn_program_free(&g);
+        gn_plan_free(&p);
+        return rc;
+    }
+    pthread_mutex_lock(&c->mu);
+    drop_run(c);
+    c->plan = p;
+    c->prog = g;
+    c->stream_primary = streams;
+    c->stream_dark = streams[g.nscan];
+    c->stream_ref = streams[g.nscan + 1];
+    c->run = cc.run;
+    c->have_run = 1;
+    c->step = 0;
+    c->samples = c->step_samples = 0;
+    c->req = REQ_NONE;
+    c->prepare = 0;
+    c->flag_next = 0;
+    c->retries = 0;
+    c->start_at = start_at;
+    c->t_resume = gn_clock_now(c->clk);
+    c->est_resume = 0;
+    snprintf(c->state, sizeof c->state, "%s", GN_STATE_IDLE);
+    char detail[160];
+    snprintf(detail, sizeof detail, "{\"hash\":\"%s\",\"steps\":%zu,\"estimated_s\":%.0f}", g.hash,
+             g.nstep, g.duration);
+    gn_core_event(c, "submitted", detail);
+    gn_core_transition(c, GN_STATE_RUNNING,
+                       isnan(start_at) ? "submitted" : "submitted, waiting for start_at");
+    *run = c->run;
+    pthread_cond_broadcast(&c->cv);
+    pthread_mutex_unlock(&c->mu);
+    return 0;
+}
+
+int gn_core_pause(gn_core *c, int immediate, gn_err *e)
+{
+    pthread_mutex_lock(&c->mu);
+    int rc = 0;
+    if (!c->have_run || (strcmp(c->state, GN_STATE_RUNNING) && strcmp(c->state, GN_STATE_SUSPENDED)))
+        rc = gn_err_set(e, GN_ESTATE, "nothing to pause (state %s)", c->state);
+    else if (strcmp(c->state, GN_STATE_SUSPENDED) == 0)
+        gn_core_transition(c, GN_STATE_PAUSED, "paused while suspended");
+    else
+        c->req = immediate ? REQ_PAUSE_NOW : REQ_PAUSE;
+    pthread_cond_broadcast(&c->cv);
+    pthread_mutex_unlock(&c->mu);
+    return rc;
+}
+
+int gn_core_resume(gn_core *c, gn_err *e)
+{
+    pthread_mutex_lock(&c->mu);
+    int rc = 0;
+    if (!c->have_run || strcmp(c->state, GN_STATE_PAUSED) != 0) {
+        rc = gn_err_set(e, GN_ESTATE, "nothing to resume (state %s)", c->state);
+    } else {
+        c->req = REQ_NONE;
+        c->prepare = 1; /* re-home, re-reference, dark; flag the first point */
+        c->retries = 0;
+        c->t_resume = gn_clock_now(c->clk);
+        c->est_resume = (size_t)c->step < c->prog.nstep ? c->prog.step[c->step].t_start : 0;
+        gn_core_transition(c, GN_STATE_RUNNING, "resumed");
+    }
+    pthread_mutex_unlock(&c->mu);
+    return rc;
+}
+
+int gn_core_abort(gn_core *c, gn_err *e)
+{
+    pthread_mutex_lock(&c->mu);
+    int rc = 0;
+    if (!active(c))
+        rc = gn_err_set(e, GN_ESTATE, "nothing to abort (state %s)", c->state);
+    else if (strcmp(c->state, GN_STATE_RUNNING) == 0)
+        c->req = REQ_ABORT; /* the sequencer interrupts the step and goes safe */
+    else
+        gn_core_transition(c, GN_STATE_ABORTED, "aborted");
+    pthread_cond_broadcast(&c->cv);
+    pthread_mutex_unlock(&c->mu);
+    return rc;
+}
+
+/* ---- recovery, open and close ------------------------------------------------------------ */
+
+/* A goniod run that was not finished when the daemon stopped: load it as paused. */
+static int recover(gn_core *c, gn_err *e)
+{
+    sqlite3 *db = gn_store_db(c->store);
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db,
+                           "SELECT r.id, r.plan, r.meta, rs.state, rs.step, rs.last_seq FROM run r "
+                           "JOIN run_state rs ON rs.run_id=r.id WHERE r.origin='goniod' AND "
+                           "rs.state IN ('idle','running','paused','suspended') "
+                           "ORDER BY r.id DESC LIMIT 1",
+                           -1, &st, NULL) != SQLITE_OK)
+        return gn_err_set(e, GN_EDB, "%s: recovery: %s", c->db_path, sqlite3_errmsg(db));
+    int rc = 0;
+    if (sqlite3_step(st) != SQLITE_ROW) {
+        sqlite3_finalize(st);
+        return 0;
+    }
+    long long run = sqlite3_column_int64(st, 0);
+    const char *plan = (const char *)sqlite3_column_text(st, 1);
+    const char *meta = (const char *)sqlite3_column_text(st, 2);
+    char was[16];
+    snprintf(was, sizeof was, "%s", (const char *)sqlite3_column_text(st, 3));
+    long step = (long)sqlite3_column_int64(st, 4);
+    long long last_seq = sqlite3_column_int64(st, 5);
+    gn_plan p;
+    gn_program g;
+    json_t *mj = meta ? json_loads(meta, 0, NULL) : NULL;
+    const char *hash = json_string_value(json_object_get(mj, "hash"));
+    if (!plan || (rc = gn_plan_parse(&p, plan, strlen(plan), "stored plan", e))) {
+        rc = gn_err_set(e, GN_EDB, "%s: run %lld: stored plan unreadable", c->db_path, run);
+    } else if ((rc = gn_plan_compile(&p, &c->instr, &g, e))) {
+        gn_plan_free(&p);
+    } else if (!hash || strcmp(hash, g.hash) != 0) {
+        rc = gn_err_set(e, GN_EDB, "%s: run %lld: plan hash %s does not match the stored %s",
+                        c->db_path, run, g.hash, hash ? hash : "(none)");
+        gn_program_free(&g);
+        gn_plan_free(&p);
+    }
+    json_decref(mj);
+    sqlite3_finalize(st);
+    if (rc)
+        return rc;
+    /* Streams in creation order: the primaries by scan, then dark and reference. */
+    int64_t *streams = calloc(g.nscan + 2, sizeof *streams);
+    size_t n = 0;
+    sqlite3_prepare_v2(db, "SELECT id FROM stream WHERE run_id=? ORDER BY id", -1, &st, NULL);
+    sqlite3_bind_int64(st, 1, run);
+    while (streams && sqlite3_step(st) == SQLITE_ROW && n < g.nscan + 2)
+        streams[n++] = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    if (n != g.nscan + 2) {
+        free(streams);
+        gn_program_free(&g);
+        gn_plan_free(&p);
+        return gn_err_set(e, GN_EDB, "%s: run %lld: %zu streams, expected %zu", c->db_path, run,
+                          n, g.nscan + 2);
+    }
+    /* Samples past the checkpoint belong to the step that did not finish: it is measured
+     * again, so they go (in one transaction with the state change). */
+    char sql[512];
+    snprintf(sql, sizeof sql,
+             "BEGIN IMMEDIATE; DELETE FROM sample WHERE stream_id IN (SELECT id FROM stream "
+             "WHERE run_id=%lld) AND id > %lld; UPDATE run_state SET state='paused' WHERE "
+             "run_id=%lld; COMMIT;",
+             run, last_seq, run);
+    char *msg = NULL;
+    if (sqlite3_exec(db, sql, NULL, NULL, &msg) != SQLITE_OK) {
+        rc = gn_err_set(e, GN_EDB, "%s: recovery of run %lld: %s", c->db_path, run, msg);
+        sqlite3_free(msg);
+        sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
+        free(streams);
+        gn_program_free(&g);
+        gn_plan_free(&p);
+        return rc;
+    }
+    int discarded = sqlite3_changes(db);
+    long long samples = 0;
+    snprintf(sql, sizeof sql,
+             "SELECT count(*) FROM sample WHERE stream_id IN (SELECT id FROM stream WHERE "
+             "run_id=%lld AND kind='primary')",
+             run);
+    sqlite3_prepare_v2(db, sql, -1, &st, NULL);
+    if (sqlite3_step(st) == SQLITE_ROW)
+        samples = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    c->plan = p;
+    c->prog = g;
+    c->stream_primary = streams;
+    c->stream_dark = streams[g.nscan];
+    c->stream_ref = streams[g.nscan + 1];
+    c->run = run;
+    c->have_run = 1;
+    c->step = step;
+    c->samples = samples;
+    c->start_at = NAN;
+    /* The run clock goes on from the last recorded time, so time stamps stay unique. */
+    snprintf(sql, sizeof sql,
+             "SELECT max(t) FROM sample WHERE stream_id IN (SELECT id FROM stream WHERE "
+             "run_id=%lld)",
+             run);
+    sqlite3_prepare_v2(db, sql, -1, &st, NULL);
+    if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_type(st, 0) != SQLITE_NULL)
+        c->clock_t0 = ceil(sqlite3_column_double(st, 0)) + 1;
+    sqlite3_finalize(st);
+    snprintf(c->state, sizeof c->state, "%s", GN_STATE_PAUSED);
+    snprintf(c->reason, sizeof c->reason, "recovered");
+    c->prepare = 1;
+    c->est_resume = (size_t)step < g.nstep ? g.step[step].t_start : 0;
+    (void)discarded;
+    (void)was;
+    return 0;
+}
+
+int gn_core_open(gn_core **out, const gn_core_cfg *cfg, gn_err *e)
+{
+    *out = NULL;
+    gn_core *c = calloc(1, sizeof *c);
+    if (!c)
+        return gn_err_set(e, GN_ENOMEM, "out of memory");
+    c->cfg = *cfg;
+    snprintf(c->db_path, sizeof c->db_path, "%s", cfg->db_path);
+    c->start_at = NAN;
+    snprintf(c->state, sizeof c->state, "%s", GN_STATE_IDLE);
+    pthread_mutex_init(&c->mu, NULL);
+    pthread_cond_init(&c->cv, NULL);
+    c->evpipe[0] = c->evpipe[1] = -1;
+    int rc = 0;
+    if (pipe(c->evpipe) != 0) {
+        rc = gn_err_set(e, GN_EIO, "cannot create event pipe");
+        goto fail;
+    }
+    for (int k = 0; k < 2; k++)
+        fcntl(c->evpipe[k], F_SETFL, O_NONBLOCK), fcntl(c->evpipe[k], F_SETFD, FD_CLOEXEC);
+    c->sample = gn_sim_sample_new();
+    gn_sim_config_default(&c->instr);
+    if (!c->sample) {
+        rc = gn_err_set(e, GN_ENOMEM, "out of memory");
+        goto fail;
+    }
+    if ((cfg->sim_config &&
+         (rc = gn_sim_config_load(&c->instr, cfg->sim_config, gn_sim_sample_kv, c->sample, e))) ||
+        (rc = gn_sim_sample_ready(c->sample, e)) ||
+        (rc = gn_store_open(&c->store, cfg->db_path, GN_STORE_RW, e)) || (rc = recover(c, e)))
+        goto fail;
+    c->clk = cfg->clock_virtual ? gn_clock_paced_new(c->clock_t0, cfg->clock_speed)
+                                : gn_clock_wall_new();
+    if (!c->clk) {
+        rc = gn_err_set(e, GN_ENOMEM, "out of memory");
+        goto fail;
+    }
+    c->t_resume = gn_clock_now(c->clk);
+    if ((rc = gn_wq_start(&c->wq, c->store, 1 << 16,
+                          cfg->commit_interval > 0 ? cfg->commit_interval : 0.5, e)) ||
+        (rc = gn_sim_rig_open(&c->rig, &c->instr, c->sample, c->clk, e)))
+        goto fail;
+    c->rig_open = 1;
+    if (c->have_run) {
+        pthread_mutex_lock(&c->mu);
+        gn_core_event(c, "recovered", NULL);
+        snprintf(c->last_event, sizeof c->last_event, "recovered: run %lld paused at step %ld",
+                 c->run, c->step);
+        pthread_mutex_unlock(&c->mu);
+    }
+    if (pthread_create(&c->seq, NULL, gn_core_seq_main, c)) {
+        rc = gn_err_set(e, GN_ENOMEM, "cannot start the sequencer thread");
+        goto fail;
+    }
+    c->seq_started = 1;
+    *out = c;
+    return 0;
+fail:
+    gn_core_close(c);
+    return rc;
+}
+
+void gn_core_close(gn_core *c)
+{
+    if (!c)
+        return;
+    if (c->seq_started) {
+        pthread_mutex_lock(&c->mu);
+        c->quit = 1; /* interrupts the current step (its samples are discarded) */
+        pthread_cond_broadcast(&c->cv);
+        pthread_mutex_unlock(&c->mu);
+        pthread_join(c->seq, NULL);
+    }
+    if (c->rig_open) {
+        gn_err ign;
+        gn_err_clear(&ign);
+        gn_instr_safe(&c->rig.instr, &ign);
+        gn_sim_rig_close(&c->rig);
+    }
+    gn_wq_stop(c->wq);
+    gn_store_close(c->reader);
+    gn_store_close(c->store);
+    drop_run(c);
+    for (size_t k = 0; k < c->ev_count; k++)
+        json_decref(c->evq[(c->ev_head + k) % GN_CORE_EVQ]);
+    for (int k = 0; k < 2; k++)
+        if (c->evpipe[k] >= 0)
+            close(c->evpipe[k]);
+    gn_sim_sample_free(c->sample);
+    gn_clock_free(c->clk);
+    pthread_mutex_destroy(&c->mu);
+    pthread_cond_destroy(&c->cv);
+    free(c);
+}

@@ -1,0 +1,69 @@
+/* core_int.h — the core's state, shared by core.c (control, status, events, recovery)
+ * and seq.c (the sequencer thread). One mutex guards everything below it. */
+#ifndef GN_CORE_INT_H
+#define GN_CORE_INT_H
+
+#include "daemon_int.h"
+
+#include <pthread.h>
+
+enum { REQ_NONE = 0, REQ_PAUSE, REQ_PAUSE_NOW, REQ_ABORT };
+
+#define GN_CORE_EVQ 4096
+
+struct gn_core {
+    gn_core_cfg cfg;
+    char db_path[1024];
+    gn_store *store;  /* the writer's connection (used only through wq) */
+    gn_store *reader; /* read-only connection for listings (server thread) */
+    gn_wq *wq;
+    gn_clock *clk;
+    gn_sim_config instr;
+    gn_sim_sample *sample;
+    gn_sim_rig rig;
+    int rig_open;
+
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+    pthread_t seq;
+    int seq_started, quit;
+
+    /* the current run */
+    int have_run;
+    long long run;
+    gn_plan plan;
+    gn_program prog;
+    int64_t *stream_primary; /* per program scan */
+    int64_t stream_dark, stream_ref;
+    char state[16], reason[128];
+    long step;
+    long long samples, step_samples;
+    int req;
+    int prepare;       /* before the next step: warm-up, home, dark, reference */
+    int flag_next;     /* flag the next primary sample (first after a resume) */
+    int retries;
+    double start_at;   /* Unix time, NAN */
+    double t_resume;   /* clock at the last (re)start, for the ETA */
+    double est_resume; /* estimated program time at that point */
+    char current[128], last_event[256];
+    double last_progress_wall;
+    double clock_t0; /* the clock continues from the recovered run's last sample time */
+
+    /* events for watchers */
+    json_t *evq[GN_CORE_EVQ];
+    size_t ev_head, ev_count;
+    int evpipe[2];
+};
+
+/* Lock held: change state, record the event row and tell watchers. */
+void gn_core_transition(gn_core *c, const char *to, const char *reason);
+/* Lock held: an EVENT row + protocol EVENT. detail may be NULL. */
+void gn_core_event(gn_core *c, const char *kind, const char *detail_json);
+/* Lock held: queue a protocol event for watchers (steals ev). */
+void gn_core_emit(gn_core *c, json_t *ev);
+/* Lock held: PROGRESS to watchers (throttled unless force). */
+void gn_core_progress(gn_core *c, int force);
+/* The sequencer thread (seq.c). */
+void *gn_core_seq_main(void *arg);
+
+#endif

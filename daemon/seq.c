@@ -1,0 +1,273 @@
+/* seq.c — the sequencer thread: runs the current program step by step on the instrument,
+ * pushing samples to the writer and a checkpoint after every completed step; obeys
+ * pause (deferred: after the step; immediate: interrupt it), resume and abort; suspends
+ * on faults as the plan says (safe state, wait, re-home, re-reference, dark, measure the
+ * interrupted step again) and ends done, failed or aborted in the safe state. */
+#include "core_int.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+/* ---- the sink: readings → writer messages --------------------------------------------- */
+
+static int push_readings(gn_core *c, int64_t stream, int primary, const gn_reading *r, size_t n,
+                         gn_err *e)
+{
+    for (size_t k = 0; k < n; k++) {
+        gn_wq_msg m = {.kind = GN_WQ_SAMPLE};
+        gn_sample *s = &m.s;
+        gn_sample_init(s);
+        s->stream = stream;
+        s->t = r[k].t;
+        gn_angles a;
+        gn_geom_to_sample(r[k].ax, &a);
+        s->theta = a.theta_o;
+        s->phi = a.phi_o;
+        s->v[0] = r[k].value;
+        for (int j = 0; j < 4; j++)
+            s->ax[j] = r[k].ax[j];
+        s->gain = r[k].gain;
+        s->integ = r[k].integ;
+        s->monitor = r[k].monitor;
+        if (r[k].flags & GN_READ_SATURATED)
+            s->flags |= GN_SAMPLE_SATURATED;
+        if (primary && c->flag_next) {
+            s->flags |= GN_SAMPLE_AFTER_RESUME;
+            c->flag_next = 0;
+        }
+        if (gn_wq_push(c->wq, &m))
+            return gn_wq_failed(c->wq, e), GN_EDB;
+        if (primary)
+            c->step_samples++;
+    }
+    return 0;
+}
+
+static int sink_primary(void *ctx, int scan, const gn_reading *r, size_t n, gn_err *e)
+{
+    gn_core *c = ctx;
+    return push_readings(c, c->stream_primary[scan], 1, r, n, e);
+}
+
+static int sink_dark(void *ctx, const gn_reading *r, size_t n, gn_err *e)
+{
+    gn_core *c = ctx;
+    return push_readings(c, c->stream_dark, 0, r, n, e);
+}
+
+static int sink_ref(void *ctx, const gn_reading *r, size_t n, gn_err *e)
+{
+    gn_core *c = ctx;
+    return push_readings(c, c->stream_ref, 0, r, n, e);
+}
+
+static int sink_stop(void *ctx)
+{
+    gn_core *c = ctx;
+    return __atomic_load_n(&c->quit, __ATOMIC_RELAXED) ||
+           __atomic_load_n(&c->req, __ATOMIC_RELAXED) == REQ_PAUSE_NOW ||
+           __atomic_load_n(&c->req, __ATOMIC_RELAXED) == REQ_ABORT;
+}
+
+/* ---- helpers (lock held unless noted) ------------------------------------------------------ */
+
+static void safe_state(gn_core *c)
+{
+    gn_err e;
+    gn_err_clear(&e);
+    if (gn_instr_safe(&c->rig.instr, &e))
+        gn_core_event(c, "safe_state_incomplete", NULL);
+}
+
+/* After an interrupted step: its samples go (committed or not), it runs again. */
+static void discard_step(gn_core *c)
+{
+    gn_wq_msg m = {.kind = GN_WQ_DISCARD, .run = c->run};
+    gn_wq_push(c->wq, &m);
+    c->step_samples = 0; /* c->samples only counts completed steps */
+}
+
+static int fault_class(const char *msg)
+{
+    if (strstr(msg, "lamp") || strstr(msg, "source"))
+        return GN_FC_LAMP;
+    return GN_FC_DEVICE;
+}
+
+static void json_str(char *buf, size_t n, const char *key, const char *val)
+{
+    json_t *o = json_pack("{s:s}", key, val);
+    char *t = json_dumps(o, JSON_COMPACT);
+    snprintf(buf, n, "%s", t ? t : "{}");
+    free(t);
+    json_decref(o);
+}
+
+/* Run one step with the lock released. */
+static int run_step(gn_core *c, long k, gn_err *e)
+{
+    gn_exec_sink sink = {c, sink_primary, sink_dark, sink_ref, sink_stop};
+    gn_exec_describe(&c->plan, &c->prog, (size_t)k, c->current, sizeof c->current);
+    pthread_mutex_unlock(&c->mu);
+    int rc = gn_exec_step(&c->rig.instr, &c->instr, &c->plan, &c->prog, (size_t)k, &sink, e);
+    pthread_mutex_lock(&c->mu);
+    return rc;
+}
+
+/* Re-home, warm the lamp if needed, a dark and a reference: before continuing after a
+ * resume or a suspension. Runs the program's own kinds of step, outside the program. */
+static int prepare(gn_core *c, gn_err *e)
+{
+    gn_program mini = c->prog;
+    gn_step steps[4] = {{.kind = GN_STEP_WARMUP}, {.kind = GN_STEP_HOME},
+                        {.kind = GN_STEP_DARK}, {.kind = GN_STEP_REFERENCE}};
+    mini.step = steps;
+    mini.nstep = 4;
+    gn_exec_sink sink = {c, sink_primary, sink_dark, sink_ref, sink_stop};
+    snprintf(c->current, sizeof c->current, "re-home, warm-up, dark, reference");
+    pthread_mutex_unlock(&c->mu);
+    int rc = 0;
+    for (size_t k = 0; k < 4 && !rc; k++)
+        rc = gn_exec_step(&c->rig.instr, &c->instr, &c->plan, &mini, k, &sink, e);
+    pthread_mutex_lock(&c->mu);
+    return rc;
+}
+
+static void wait_until_wall(gn_core *c, double unix_t)
+{
+    while (!c->quit && c->req == REQ_NONE && strcmp(c->state, GN_STATE_RUNNING) == 0) {
+        struct timespec now;
+        clock_gettime(CLOCK_REALTIME, &now);
+        if ((double)now.tv_sec + 1e-9 * (double)now.tv_nsec >= unix_t)
+            return;
+        struct timespec ts = now;
+        ts.tv_sec += 1;
+        snprintf(c->current, sizeof c->current, "waiting for start_at");
+        pthread_cond_timedwait(&c->cv, &c->mu, &ts);
+    }
+}
+
+/* A step failed with rc (not an interruption). Lock held. Returns 1 to retry the step. */
+static int on_fault(gn_core *c, int rc, const gn_err *err)
+{
+    discard_step(c);
+    int fc = fault_class(err->msg), act = c->plan.on_fault[fc];
+    char detail[400];
+    json_str(detail, sizeof detail, "error", err->msg);
+    gn_core_event(c, fc == GN_FC_LAMP ? "lamp_fault" : "device_fault", detail);
+    (void)rc;
+    if (act == GN_ACT_SKIP) {
+        gn_wq_msg m = {.kind = GN_WQ_CHECKPOINT, .run = c->run, .step = c->step + 1};
+        gn_wq_push(c->wq, &m);
+        c->step++;
+        gn_core_event(c, "step_skipped", detail);
+        return 0;
+    }
+    if (act == GN_ACT_FAIL || act == GN_ACT_FLAG || c->retries >= c->cfg.max_retries) {
+        safe_state(c);
+        gn_core_transition(c, GN_STATE_FAILED, err->msg);
+        return 0;
+    }
+    /* Suspend: safe state, wait, then prepare again and measure the step again. */
+    safe_state(c);
+    c->retries++;
+    gn_core_transition(c, GN_STATE_SUSPENDED, err->msg);
+    double until = gn_clock_now(c->clk) + c->cfg.suspend_retry_s;
+    pthread_mutex_unlock(&c->mu);
+    gn_clock_sleep_until(c->clk, until);
+    pthread_mutex_lock(&c->mu);
+    if (strcmp(c->state, GN_STATE_SUSPENDED) != 0 || c->quit)
+        return 0; /* paused or aborted meanwhile */
+    c->prepare = 1;
+    gn_core_transition(c, GN_STATE_RUNNING, "retry after suspension");
+    return 1;
+}
+
+/* ---- the thread ------------------------------------------------------------------------------ */
+
+void *gn_core_seq_main(void *arg)
+{
+    gn_core *c = arg;
+    pthread_mutex_lock(&c->mu);
+    while (!c->quit) {
+        if (!c->have_run || strcmp(c->state, GN_STATE_RUNNING) != 0) {
+            pthread_cond_wait(&c->cv, &c->mu);
+            continue;
+        }
+        if (!isnan(c->start_at)) {
+            wait_until_wall(c, c->start_at);
+            if (c->quit || c->req != REQ_NONE || strcmp(c->state, GN_STATE_RUNNING) != 0)
+                goto requests;
+            c->start_at = NAN;
+            c->t_resume = gn_clock_now(c->clk);
+        }
+        gn_err e;
+        gn_err_clear(&e);
+        int rc = 0;
+        if (c->prepare) {
+            c->step_samples = 0;
+            rc = prepare(c, &e);
+            if (!rc) {
+                c->prepare = 0;
+                c->flag_next = 1;
+                gn_core_event(c, "prepared", NULL);
+            }
+        }
+        if (!rc && (size_t)c->step < c->prog.nstep) {
+            c->step_samples = 0;
+            rc = run_step(c, c->step, &e);
+            if (!rc) {
+                gn_wq_msg m = {.kind = GN_WQ_CHECKPOINT, .run = c->run, .step = c->step + 1};
+                gn_wq_push(c->wq, &m);
+                c->step++;
+                c->samples += c->step_samples;
+                c->step_samples = 0;
+                c->retries = 0;
+                gn_core_progress(c, 0);
+            }
+        }
+        if (rc == GN_ECANCELED) {
+            discard_step(c);
+        } else if (rc) {
+            if (gn_wq_failed(c->wq, &e)) {
+                safe_state(c);
+                gn_core_transition(c, GN_STATE_FAILED, e.msg);
+            } else {
+                on_fault(c, rc, &e);
+            }
+            continue;
+        }
+    requests:
+        if (c->quit)
+            break;
+        if (c->req == REQ_ABORT) {
+            c->req = REQ_NONE;
+            safe_state(c);
+            gn_core_transition(c, GN_STATE_ABORTED, "aborted");
+        } else if (c->req == REQ_PAUSE || c->req == REQ_PAUSE_NOW) {
+            int now = c->req == REQ_PAUSE_NOW;
+            c->req = REQ_NONE;
+            gn_err ign;
+            gn_err_clear(&ign);
+            gn_shutter_open(&c->rig.instr.shutter, 0, &ign); /* lamp stays warm */
+            gn_core_transition(c, GN_STATE_PAUSED, now ? "paused (immediate)" : "paused");
+        } else if ((size_t)c->step >= c->prog.nstep && strcmp(c->state, GN_STATE_RUNNING) == 0) {
+            safe_state(c);
+            gn_core_progress(c, 1);
+            gn_err fe;
+            gn_err_clear(&fe);
+            pthread_mutex_unlock(&c->mu);
+            gn_wq_flush(c->wq, &fe);
+            pthread_mutex_lock(&c->mu);
+            snprintf(c->current, sizeof c->current, "finished");
+            gn_core_transition(c, GN_STATE_DONE, "all steps measured");
+        }
+    }
+    /* Leaving (SIGTERM): the instrument goes safe; an unfinished run stays running in the
+     * database and comes back paused(recovered). */
+    safe_state(c);
+    pthread_mutex_unlock(&c->mu);
+    return NULL;
+}

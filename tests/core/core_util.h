@@ -1,0 +1,84 @@
+/* core_util.h — shared helpers of the daemon core tests: load a plan file from etc/,
+ * wait for a state, and count what the database holds. */
+#ifndef GN_CORE_UTIL_H
+#define GN_CORE_UTIL_H
+
+#include "daemon.h"
+
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static char *slurp_file(const char *path, size_t *len)
+{
+    *len = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *b = malloc((size_t)n + 1);
+    *len = fread(b, 1, (size_t)n, f);
+    b[*len] = 0;
+    fclose(f);
+    return b;
+}
+
+static void nap(double s)
+{
+    struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
+    nanosleep(&ts, NULL);
+}
+
+/* Poll until the core's state is `want` (or one of the terminal states); 0 on success. */
+static int wait_state(gn_core *c, const char *want, double timeout_s)
+{
+    for (double t = 0; t < timeout_s; t += 0.005) {
+        gn_core_status st;
+        gn_core_status_get(c, &st);
+        if (strcmp(st.state, want) == 0)
+            return 0;
+        if (strcmp(want, st.state) && (!strcmp(st.state, GN_STATE_FAILED) ||
+                                       !strcmp(st.state, GN_STATE_ABORTED))) {
+            fprintf(stderr, "state %s (%s), wanted %s\n", st.state, st.reason, want);
+            return -1;
+        }
+        nap(0.005);
+    }
+    return -1;
+}
+
+static long long db_scalar(const char *db, const char *sql)
+{
+    sqlite3 *d;
+    sqlite3_stmt *st;
+    long long v = -1;
+    if (sqlite3_open_v2(db, &d, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK &&
+        sqlite3_prepare_v2(d, sql, -1, &st, NULL) == SQLITE_OK) {
+        if (sqlite3_step(st) == SQLITE_ROW)
+            v = sqlite3_column_int64(st, 0);
+        sqlite3_finalize(st);
+    }
+    sqlite3_close(d);
+    return v;
+}
+
+static int db_ok(const char *db)
+{
+    sqlite3 *d;
+    sqlite3_stmt *st;
+    int ok = 0;
+    if (sqlite3_open_v2(db, &d, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK &&
+        sqlite3_prepare_v2(d, "PRAGMA integrity_check", -1, &st, NULL) == SQLITE_OK) {
+        ok = sqlite3_step(st) == SQLITE_ROW &&
+             strcmp((const char *)sqlite3_column_text(st, 0), "ok") == 0;
+        sqlite3_finalize(st);
+    }
+    sqlite3_close(d);
+    return ok;
+}
+
+#endif
