@@ -1,6 +1,6 @@
 # daemon/ — goniod's library (plans, compiler, sequencer, control) and the goniod binary.
-add_library(gn_daemon STATIC jsonv.c plan.c compile.c exec.c wqueue.c core.c seq.c)
+add_library(gn_daemon STATIC jsonv.c plan.c compile.c exec.c wqueue.c core.c seq.c config.c)
 target_include_directories(gn_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(gn_daemon PUBLIC gn_sim gn_store gn_drivers gn_base PkgConfig::JANSSON
-                      PkgConfig::SQLITE3 Threads::Threads PRIVATE m)
+                      PkgConfig::SQLITE3 Threads::Threads PRIVATE PkgConfig::INIH m)

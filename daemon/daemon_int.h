@@ -61,4 +61,17 @@ int gn_wq_failed(gn_wq *q, gn_err *e);
 /* Drain, commit and join. */
 void gn_wq_stop(gn_wq *q);
 
+/* goniod.ini (config.c). */
+typedef struct gn_goniod_cfg {
+    char socket[512], db[512], sim_config[512];
+    int tcp_port;         /* 0: no TCP listener (127.0.0.1 only otherwise) */
+    int clock_virtual;
+    double speed;         /* paced virtual clock (0: as fast as possible) */
+    double commit_interval, suspend_retry_s;
+    int max_retries;
+} gn_goniod_cfg;
+
+void gn_goniod_cfg_default(gn_goniod_cfg *c);
+int gn_goniod_cfg_load(gn_goniod_cfg *c, const char *path, gn_err *e);
+
 #endif
