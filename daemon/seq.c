@@ -89,9 +89,12 @@ static void discard_step(gn_core *c)
     c->step_samples = 0; /* c->samples only counts completed steps */
 }
 
+/* Which fault class an error belongs to: the lamp's own device, or a lamp that failed
+ * as seen from the beam path; everything else is a device fault. */
 static int fault_class(const char *msg)
 {
-    if (strstr(msg, "lamp") || strstr(msg, "source"))
+    if (strncmp(msg, "device " GN_INSTR_SOURCE " ", 7 + strlen(GN_INSTR_SOURCE) + 1) == 0 ||
+        strstr(msg, "lamp failed"))
         return GN_FC_LAMP;
     return GN_FC_DEVICE;
 }

@@ -45,7 +45,8 @@ int gn_simi_collide_check(gn_sim_world *w, int role, const gn_simi_traj *tr, con
         return 0;
     double a[GN_NAXES], b[GN_NAXES];
     joint_at(w, role, tr, now, a);
-    int here = gn_sim_reach(r, a);
+    double where;
+    int here = gn_sim_path_check(r, a, a, &where); /* exact obstacles at the start */
     if (here == GN_REACH_COLUMN || here == GN_REACH_ZONE)
         return 0; /* already inside (start position): moving out must stay possible */
     double step = 0.25 / vfast; /* zones are at least 0.5° wide (config check) */

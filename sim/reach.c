@@ -23,16 +23,18 @@ static double wrap360(double a)
     return a < 0 ? a + 360.0 : a;
 }
 
-/* The physical obstacles only: column and zones (these block motion). No trigonometry:
- * the angle to straight down is 90° + elevation, so the column is an elevation test. */
-static int obstacle(const gn_sim_reach_cfg *r, const double ax[GN_NAXES])
+/* The physical obstacles only: column and zones (these block motion), each grown by
+ * margin degrees. No trigonometry: the angle to straight down is 90° + elevation, so the
+ * column is an elevation test. */
+static int obstacle(const gn_sim_reach_cfg *r, const double ax[GN_NAXES], double margin)
 {
-    if (r->column_cone > 0 && ax[GN_AX_DET2] < -90.0 + r->column_cone)
+    if (r->column_cone > 0 && ax[GN_AX_DET2] < -90.0 + r->column_cone + margin)
         return GN_REACH_COLUMN;
     double az = wrap360(ax[GN_AX_DET1]), el = ax[GN_AX_DET2];
     for (int k = 0; k < r->nzones; k++) {
         const gn_sim_zone *z = &r->zones[k];
-        if (az >= z->az_lo && az <= z->az_hi && el >= z->el_lo && el <= z->el_hi)
+        if (az >= z->az_lo - margin && az <= z->az_hi + margin && el >= z->el_lo - margin &&
+            el <= z->el_hi + margin)
             return GN_REACH_ZONE;
     }
     return GN_REACH_OK;
@@ -40,7 +42,9 @@ static int obstacle(const gn_sim_reach_cfg *r, const double ax[GN_NAXES])
 
 int gn_sim_reach(const gn_sim_reach_cfg *r, const double ax[GN_NAXES])
 {
-    int o = obstacle(r, ax);
+    /* Planning keeps GN_SIM_PLAN_MARGIN away from obstacles: the instrument (and the
+     * simulator, which checks exactly) never meets one through rounding or interpolation. */
+    int o = obstacle(r, ax, GN_SIM_PLAN_MARGIN);
     if (o)
         return o;
     static const double lamp[3] = {1, 0, 0};
@@ -67,7 +71,7 @@ int gn_sim_path_check(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
         double f = (double)s / n, p[GN_NAXES];
         for (int k = 0; k < GN_NAXES; k++)
             p[k] = a[k] + f * (b[k] - a[k]);
-        int o = obstacle(r, p);
+        int o = obstacle(r, p, 0);
         if (o) {
             if (where)
                 *where = f;

@@ -16,8 +16,9 @@ static const double safe_el[] = {45.0, -45.0, 75.0, 20.0, -20.0};
 int gn_sim_box_free(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
                     const double b[GN_NAXES])
 {
-    double az0 = fmin(a[GN_AX_DET1], b[GN_AX_DET1]), az1 = fmax(a[GN_AX_DET1], b[GN_AX_DET1]);
-    double el0 = fmin(a[GN_AX_DET2], b[GN_AX_DET2]), el1 = fmax(a[GN_AX_DET2], b[GN_AX_DET2]);
+    const double m = GN_SIM_PLAN_MARGIN;
+    double az0 = fmin(a[GN_AX_DET1], b[GN_AX_DET1]) - m, az1 = fmax(a[GN_AX_DET1], b[GN_AX_DET1]) + m;
+    double el0 = fmin(a[GN_AX_DET2], b[GN_AX_DET2]) - m, el1 = fmax(a[GN_AX_DET2], b[GN_AX_DET2]) + m;
     /* Angle to straight down < column_cone  ⟺  elevation < −90° + column_cone. */
     if (r->column_cone > 0 && el0 < -90.0 + r->column_cone)
         return 0;

@@ -90,7 +90,11 @@ static int add_dir(builder *b, const gn_angles *a, gn_err *e)
         b->run_first = b->s->nway;
         return rc;
     }
-    if (b->s->nway > b->run_first && fabs(ax[GN_AX_DET1] - b->prev_det1) > 90.0) {
+    /* Cut the run where the head azimuth wraps, or where the straight joint segment from
+     * the previous waypoint would graze an obstacle (a corner between two free points). */
+    if (b->s->nway > b->run_first &&
+        (fabs(ax[GN_AX_DET1] - b->prev_det1) > 90.0 ||
+         !gn_sim_box_free(&b->sim->reach, b->s->way[b->s->nway - 1], ax))) {
         rc = end_run(b->s, b->run_first, b->peak, b->sim, b->rate_hz, e);
         b->run_first = b->s->nway;
     }

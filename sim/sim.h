@@ -169,7 +169,11 @@ enum {
     GN_REACH_ZONE = 4,    /* inside a collision zone */
 };
 
-/* Classify axis positions. */
+/* Planning clearance (degrees) kept from the column and every zone by gn_sim_reach and
+ * gn_sim_box_free; gn_sim_path_check (the simulator's own collision test) is exact. */
+#define GN_SIM_PLAN_MARGIN 0.5
+
+/* Classify axis positions (obstacles grown by GN_SIM_PLAN_MARGIN). */
 int gn_sim_reach(const gn_sim_reach_cfg *r, const double ax[GN_NAXES]);
 
 /* Check the straight-line joint path from a to b (sampled finely enough that no zone or
