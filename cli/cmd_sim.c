@@ -19,6 +19,7 @@ static const char usage_text[] =
     "                 [--config SIM.INI] [--seed N] [--no-peak] [--raw] [--json]\n"
     "                 [--track-step DEG] [--along-step DEG] [--peak-radius DEG]\n"
     "                 [--peak-step DEG]\n"
+    "       gonio sim --plan PLAN [--out DIR] [--config SIM.INI] [--seed N] [--raw] [--json]\n"
     "  Run the standard scan (tracks 3 deg apart, 0.2 deg along, a 0.1 deg patch within\n"
     "  10 deg of the peak) for each incident direction (default 30,0) on the simulator\n"
     "  with its built-in instrument and sample (walter-iso parameters), or those of\n"
@@ -27,7 +28,9 @@ static const char usage_text[] =
     "  --out DIR/      DIR/r_TT_PPP.txt, DIR/t_TT_PPP.txt (default: current directory)\n"
     "  --raw           write raw detector values (#format: theta phi [uA]) instead of\n"
     "                  BSDF normalised by the dark reading, the monitor and the scale\n"
-    "  --json          print the summary as JSON: samples, simulated_s, travel_deg, files\n";
+    "  --json          print the summary as JSON: samples, simulated_s, travel_deg, files\n"
+    "  --plan PLAN     run a measurement plan's program (as goniod does) instead; one file\n"
+    "                  per scan in DIR: the same samples goniod stores for that plan\n";
 
 typedef struct out_ctx {
     gn_pab_writer *w;
@@ -105,14 +108,14 @@ int cmd_sim(int argc, char **argv)
     const char *incident[256];
     int nincident = 0, json = 0, no_peak = 0, raw = 0;
     const char *hemi_s = NULL, *out = ".", *config = NULL, *seed_s = NULL;
-    const char *track_s = NULL, *along_s = NULL, *pr_s = NULL, *ps_s = NULL;
+    const char *track_s = NULL, *along_s = NULL, *pr_s = NULL, *ps_s = NULL, *plan = NULL;
     cli_opt opts[] = {CLI_LIST("incident", incident, &nincident, 256),
                       CLI_VAL("hemisphere", &hemi_s), CLI_VAL("out", &out),
                       CLI_VAL("config", &config), CLI_VAL("seed", &seed_s),
                       CLI_FLAG("no-peak", &no_peak), CLI_FLAG("raw", &raw),
                       CLI_FLAG("json", &json), CLI_VAL("track-step", &track_s),
                       CLI_VAL("along-step", &along_s), CLI_VAL("peak-radius", &pr_s),
-                      CLI_VAL("peak-step", &ps_s)};
+                      CLI_VAL("peak-step", &ps_s), CLI_VAL("plan", &plan)};
     const char *pos[8];
     int npos = 0;
     if (argc > 600)
@@ -122,6 +125,11 @@ int cmd_sim(int argc, char **argv)
         return rc;
     if (npos)
         return cli_usage("sim", usage_text, "unexpected argument");
+    if (plan) {
+        if (nincident || hemi_s || track_s || along_s || pr_s || ps_s || no_peak)
+            return cli_usage("sim", usage_text, "--plan takes the scan from the plan");
+        return cmd_sim_plan(plan, config, seed_s, out, raw, json);
+    }
     double inc[256][2];
     if (nincident == 0)
         inc[0][0] = 30, inc[0][1] = 0, nincident = 1;
