@@ -44,34 +44,6 @@ const char *gn_strerror(int code);
  * then the per-file prefix. Define GN_LOG_PREFIX before including to name the file. */
 #ifndef GN_LOG_PREFIX
 #define GN_LOG_PREFIX "gonio"
-/* The injectable clock (DESIGN.md §2): every module takes time from a gn_clock, never
- * from the OS. The wall clock is CLOCK_MONOTONIC for the real instrument; the virtual
- * clock only moves when someone sleeps on it, so a simulated 48-hour plan runs as fast
- * as the code can compute it. */
-typedef struct gn_clock gn_clock;
-
-/* A monotonic wall clock; now() starts at 0 when created. */
-gn_clock *gn_clock_wall_new(void);
-
-/* A virtual clock starting at t0 seconds. */
-gn_clock *gn_clock_virtual_new(double t0);
-
-/* A virtual clock that runs at most `speed` simulated seconds per wall second: sleeping
- * also waits (t − now)/speed of wall time. Lets tests watch, pause and kill a simulated
- * run mid-way. speed <= 0 behaves like gn_clock_virtual_new. */
-gn_clock *gn_clock_paced_new(double t0, double speed);
-
-void gn_clock_free(gn_clock *c);
-
-/* Seconds since the clock's origin. */
-double gn_clock_now(gn_clock *c);
-
-/* Block until now() >= t (wall), or jump now() to t if it is later (virtual). */
-void gn_clock_sleep_until(gn_clock *c, double t);
-
-/* 1 for a virtual clock. */
-int gn_clock_is_virtual(const gn_clock *c);
-
 #endif
 void gn_log(int prio, const char *prefix, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));

@@ -46,5 +46,17 @@ int cmd_sim(int argc, char **argv);
 int cmd_sim_plan(const char *plan, const char *config, const char *seed, const char *out,
                  int raw, int json);
 int cmd_plan(int argc, char **argv);
+int cmd_submit(int argc, char **argv);
+int cmd_status(int argc, char **argv);
+int cmd_pause(int argc, char **argv);
+int cmd_resume(int argc, char **argv);
+int cmd_abort(int argc, char **argv);
+int cmd_runs_daemon(int argc, char **argv);
+int cmd_fit(int argc, char **argv);
+int cmd_eval(int argc, char **argv);
+/* The control socket without --socket (daemon/paths.c): $GONIO_SOCKET, else
+ * /run/gonio/goniod.sock (root), else $XDG_RUNTIME_DIR/gonio/goniod.sock or
+ * /tmp/gonio-$UID/goniod.sock. */
+const char *gn_default_socket(char *buf, size_t n);
 
 #endif

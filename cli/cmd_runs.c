@@ -11,8 +11,9 @@
 
 static const char runs_usage[] =
     "usage: gonio runs --db DB [--json]\n"
-    "  List the runs in the session database DB: id, state, origin, streams, samples,\n"
-    "  creation time (UTC) and sample name.\n";
+    "       gonio runs [--socket S] [--json]\n"
+    "  List the runs in the session database DB (or, without --db, goniod's): id, state,\n"
+    "  origin, streams, samples, creation time (UTC) and sample name.\n";
 
 static const char show_usage[] =
     "usage: gonio show RUN --db DB [--json]\n"
@@ -70,6 +71,11 @@ static int parse_common(int argc, char **argv, const char *usage, const char **d
 
 int cmd_runs(int argc, char **argv)
 {
+    int has_db = 0; /* without --db the daemon is asked */
+    for (int k = 2; k < argc; k++)
+        has_db |= strcmp(argv[k], "--db") == 0 || strncmp(argv[k], "--db=", 5) == 0;
+    if (!has_db && !(argc > 2 && (strcmp(argv[2], "--help") == 0 || strcmp(argv[2], "-h") == 0)))
+        return cmd_runs_daemon(argc, argv);
     const char *db = NULL;
     int json = 0;
     int rc = parse_common(argc, argv, runs_usage, &db, &json, NULL, 0);

@@ -9,12 +9,19 @@ static const struct {
     int (*fn)(int argc, char **argv);
     const char *what;
 } commands[] = {
+    {"submit", cmd_submit, "send a measurement plan to goniod; prints the run id"},
+    {"status", cmd_status, "goniod's state, progress and ETA (--watch to follow)"},
+    {"pause", cmd_pause, "pause the run (--immediate interrupts the current step)"},
+    {"resume", cmd_resume, "resume a paused run (also after a crash)"},
+    {"abort", cmd_abort, "stop the run for good (safe state)"},
     {"import", cmd_import, "import measurements into a session database"},
     {"export", cmd_export, "export a run as measurement files"},
-    {"runs", cmd_runs, "list the runs of a session database"},
+    {"runs", cmd_runs, "list the runs (of --db DB, else goniod's)"},
     {"show", cmd_show, "summarise one run: its streams, counts and value ranges"},
     {"sim", cmd_sim, "run standard scans on the simulated instrument, write Mountain files"},
     {"plan", cmd_plan, "plan check PLAN: compile a plan, print duration, samples, problems"},
+    {"fit", cmd_fit, "fit a model (walter) to a run or Mountain files"},
+    {"eval", cmd_eval, "evaluate a fitted representation at direction pairs"},
 };
 
 static void usage(FILE *f)

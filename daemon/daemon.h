@@ -205,13 +205,30 @@ int gn_core_runs_json(gn_core *c, json_t **runs, gn_err *e);
 int gn_core_event_fd(gn_core *c);
 int gn_core_next_event(gn_core *c, json_t **ev);
 
+/* ---- default places (paths.c) ----------------------------------------------------- */
+
+/* Control socket: $GONIO_SOCKET, else /run/gonio/goniod.sock as root, else
+ * $XDG_RUNTIME_DIR/gonio/goniod.sock, else /tmp/gonio-UID/goniod.sock. */
+const char *gn_default_socket(char *buf, size_t n);
+/* Session database: /var/lib/gonio/session.db as root, else
+ * $XDG_DATA_HOME/gonio/session.db or ~/.local/share/gonio/session.db. */
+const char *gn_default_db(char *buf, size_t n);
+/* /etc/gonio/goniod.ini when root and it exists, else NULL (built-in defaults). */
+const char *gn_default_config(void);
+
 /* ---- the control server (server*.c) -------------------------------------------------- */
 
 /* JSON Lines over a Unix socket (mode 0660) and optionally TCP on 127.0.0.1 (proto.h,
  * proto/PROTOCOL.md). Single-threaded and non-blocking: goniod's main loop calls
  * gn_server_poll again and again (pinging the watchdog in between); the server calls
  * gn_core_* for requests and forwards the core's events to the clients that asked with
- * WATCH. A client never blocks it: one whose output queue overflows is dropped. */
+ * WATCH. A client never blocks it: one whose output queue overflows is dropped.
+ *
+ * Replies: SUBMIT → SUBMITTED {"run"}; PAUSE/RESUME/ABORT/WATCH → OK; RUNS → RUNS
+ * {"runs": gn_core_runs_json}; a core refusal → ERROR with its message. STATUS → STATUS
+ * {"state", "reason", "run", "step", "steps", "samples", "progress" (0..1), "eta_s",
+ * "current", "last_event", "clock", "start_at" (UTC "YYYY-MM-DDTHH:MM:SSZ")}: unknown
+ * values (NAN, "", no run) are left out, never null; step/steps/samples only with a run. */
 typedef struct gn_server gn_server;
 
 #define GN_SERVER_MAX_CLIENTS 64                   /* default max_clients */

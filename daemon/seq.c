@@ -259,13 +259,13 @@ void *gn_core_seq_main(void *arg)
         } else if ((size_t)c->step >= c->prog.nstep && strcmp(c->state, GN_STATE_RUNNING) == 0) {
             safe_state(c);
             gn_core_progress(c, 1);
-            gn_err fe;
+            snprintf(c->current, sizeof c->current, "finished");
+            gn_core_transition(c, GN_STATE_DONE, "all steps measured");
+            gn_err fe; /* make "done" durable before anyone reads the database */
             gn_err_clear(&fe);
             pthread_mutex_unlock(&c->mu);
             gn_wq_flush(c->wq, &fe);
             pthread_mutex_lock(&c->mu);
-            snprintf(c->current, sizeof c->current, "finished");
-            gn_core_transition(c, GN_STATE_DONE, "all steps measured");
         }
     }
     /* Leaving (SIGTERM): the instrument goes safe; an unfinished run stays running in the

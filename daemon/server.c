@@ -142,11 +142,13 @@ static void accept_from(gn_server *s, int lfd, int tcp)
     }
 }
 
-/* Forward the core's queued events (a bounded batch) to every watching client. */
+/* Forward the core's queued events (a batch bounded in count and bytes, so sockets are
+ * flushed between bursts) to every watching client. */
 static void drain_events(gn_server *s)
 {
     s->events_pending = 0;
-    for (int k = 0; k < GN_SRV_EVENT_BATCH; k++) {
+    size_t bytes = 0;
+    for (int k = 0; k < GN_SRV_EVENT_BATCH && bytes < GN_SRV_EVENT_BYTES; k++) {
         json_t *ev = NULL;
         if (gn_core_next_event(s->core, &ev) != 1)
             return;
@@ -162,6 +164,7 @@ static void drain_events(gn_server *s)
                     if (s->cl[j]->watch)
                         gn_srv_client_queue(s, s->cl[j], line, len);
                 free(line);
+                bytes += len;
             } else {
                 GN_LOG_ERR("core event not sent: %s", e.msg);
             }

@@ -14,7 +14,8 @@
 #define GN_SRV_RECV_CHUNK 65536 /* bytes per recv() */
 #define GN_SRV_RECV_ROUNDS 4    /* recv() calls per client per iteration (fairness) */
 #define GN_SRV_ACCEPT_BATCH 64  /* accept() calls per listener per iteration */
-#define GN_SRV_EVENT_BATCH 4096 /* core events drained per iteration */
+#define GN_SRV_EVENT_BATCH 4096 /* core events drained per iteration ... */
+#define GN_SRV_EVENT_BYTES (256 * 1024) /* ... and encoded bytes: flush between bursts */
 
 /* One connection. Input is framed by a gn_lineq; output is a byte queue bounded by the
  * server's queue_bytes: appending beyond it drops the client. */
@@ -54,7 +55,7 @@ struct gn_server {
  * listens on is replaced; a live one is refused (GN_ESTATE); anything that is not a
  * socket is left alone (GN_EIO). Creates a missing parent directory (mode 0750).
  * Returns the listening fd (non-blocking, close-on-exec) or a negative GN_E* code;
- * *dev/*ino identify the socket file so close can unlink only its own. */
+ * dev and ino identify the socket file so close can unlink only its own. */
 int gn_srv_listen_unix(const char *path, dev_t *dev, ino_t *ino, gn_err *e);
 
 /* Listen on 127.0.0.1:port (port < 0: any free port). Returns the fd and *bound, or a

@@ -185,8 +185,10 @@ int gn_instr_track(gn_instr *in, const double (*way)[4], size_t n, double dt, gn
         }
     }
     double t0 = gn_clock_now(in->clk);
-    if (in->rate_hz > 0) { /* next tick of the detector's grid */
-        double k = ceil(t0 * in->rate_hz - 1e-6);
+    if (in->rate_hz > 0) { /* next tick of the detector's grid, never in the past */
+        double k = ceil(t0 * in->rate_hz);
+        while (k / in->rate_hz < t0)
+            k += 1;
         gn_clock_sleep_until(in->clk, k / in->rate_hz);
         t0 = k / in->rate_hz;
     }

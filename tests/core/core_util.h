@@ -11,7 +11,7 @@
 #include <string.h>
 #include <time.h>
 
-static char *slurp_file(const char *path, size_t *len)
+static inline char *slurp_file(const char *path, size_t *len)
 {
     *len = 0;
     FILE *f = fopen(path, "rb");
@@ -27,14 +27,14 @@ static char *slurp_file(const char *path, size_t *len)
     return b;
 }
 
-static void nap(double s)
+static inline void nap(double s)
 {
     struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
     nanosleep(&ts, NULL);
 }
 
 /* Poll until the core's state is `want` (or one of the terminal states); 0 on success. */
-static int wait_state(gn_core *c, const char *want, double timeout_s)
+static inline int wait_state(gn_core *c, const char *want, double timeout_s)
 {
     for (double t = 0; t < timeout_s; t += 0.005) {
         gn_core_status st;
@@ -51,7 +51,7 @@ static int wait_state(gn_core *c, const char *want, double timeout_s)
     return -1;
 }
 
-static long long db_scalar(const char *db, const char *sql)
+static inline long long db_scalar(const char *db, const char *sql)
 {
     sqlite3 *d;
     sqlite3_stmt *st;
@@ -66,7 +66,7 @@ static long long db_scalar(const char *db, const char *sql)
     return v;
 }
 
-static int db_ok(const char *db)
+static inline int db_ok(const char *db)
 {
     sqlite3 *d;
     sqlite3_stmt *st;

@@ -5,3 +5,9 @@ gn_test(test_crash SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_crash.c LIBS gn_daemon
 add_test(NAME test_crash_soak COMMAND test_crash)
 set_tests_properties(test_crash_soak PROPERTIES ENVIRONMENT GN_CRASH_ROUNDS=200 LABELS soak
                      TIMEOUT 3600)
+gn_test(test_goniod_e2e SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_goniod_e2e.c
+        LIBS gn_daemon gn_pabopto PkgConfig::SQLITE3 TIMEOUT 600 LABELS daemon)
+add_dependencies(test_goniod_e2e gonio goniod)
+add_test(NAME test_goniod_e2e_two_day COMMAND test_goniod_e2e)
+set_tests_properties(test_goniod_e2e_two_day PROPERTIES LABELS soak TIMEOUT 3600 ENVIRONMENT
+                     GN_E2E_PLAN=${CMAKE_SOURCE_DIR}/etc/plans/two-day-transmitting.json)

@@ -1,0 +1,175 @@
+/* goniod.c — the measurement daemon: reads goniod.ini, opens the core (store, recovery,
+ * writer, instrument, sequencer) and the control server, then runs the main loop that
+ * serves clients and speaks sd_notify (READY, STATUS, WATCHDOG, STOPPING) until SIGTERM
+ * or SIGINT, leaving the instrument in its safe state. */
+#include "daemon_int.h"
+
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+static volatile sig_atomic_t stop_requested; /* the one global: set by the signal handler */
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_requested = 1;
+}
+
+static const char usage_text[] =
+    "usage: goniod [-c CONFIG] [--socket PATH] [--db PATH] [--tcp PORT]\n"
+    "              [--clock wall|virtual] [--speed X] [--sim-config INI]\n"
+    "  Run measurement plans submitted with `gonio submit`, streaming every sample into\n"
+    "  the session database. CONFIG defaults to /etc/gonio/goniod.ini (root, if present).\n"
+    "  Flags override the config: socket and database paths (several daemons can run side\n"
+    "  by side), TCP port on 127.0.0.1, the clock (virtual: the simulator runs as fast as\n"
+    "  it can, or --speed simulated seconds per wall second) and the simulator's INI.\n";
+
+static double mono(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* mkdir -p of the directory holding path (for the database). */
+static void make_parent(const char *path)
+{
+    char dir[1024];
+    snprintf(dir, sizeof dir, "%s", path);
+    for (char *p = dir + 1; *p; p++) {
+        if (*p != '/')
+            continue;
+        *p = 0;
+        mkdir(dir, 0750);
+        *p = '/';
+    }
+}
+
+int main(int argc, char **argv)
+{
+    const char *config = NULL, *socket = NULL, *db = NULL, *tcp = NULL, *clock = NULL,
+               *speed = NULL, *simcfg = NULL;
+    for (int k = 1; k < argc; k++) {
+        const char **dst = NULL;
+        if (!strcmp(argv[k], "-c") || !strcmp(argv[k], "--config"))
+            dst = &config;
+        else if (!strcmp(argv[k], "--socket"))
+            dst = &socket;
+        else if (!strcmp(argv[k], "--db"))
+            dst = &db;
+        else if (!strcmp(argv[k], "--tcp"))
+            dst = &tcp;
+        else if (!strcmp(argv[k], "--clock"))
+            dst = &clock;
+        else if (!strcmp(argv[k], "--speed"))
+            dst = &speed;
+        else if (!strcmp(argv[k], "--sim-config"))
+            dst = &simcfg;
+        else if (!strcmp(argv[k], "-h") || !strcmp(argv[k], "--help")) {
+            fputs(usage_text, stdout);
+            return 0;
+        } else {
+            fprintf(stderr, "goniod: unknown argument '%s'\n%s", argv[k], usage_text);
+            return 2;
+        }
+        if (k + 1 >= argc) {
+            fprintf(stderr, "goniod: %s needs a value\n%s", argv[k], usage_text);
+            return 2;
+        }
+        *dst = argv[++k];
+    }
+    gn_err e;
+    gn_err_clear(&e);
+    gn_goniod_cfg cfg;
+    gn_goniod_cfg_default(&cfg);
+    if (!config)
+        config = gn_default_config();
+    if (config && gn_goniod_cfg_load(&cfg, config, &e)) {
+        fprintf(stderr, "<3>goniod: %s\n", e.msg);
+        return 1;
+    }
+    char buf[1024];
+    if (socket)
+        snprintf(cfg.socket, sizeof cfg.socket, "%s", socket);
+    if (!cfg.socket[0])
+        snprintf(cfg.socket, sizeof cfg.socket, "%s", gn_default_socket(buf, sizeof buf));
+    if (db)
+        snprintf(cfg.db, sizeof cfg.db, "%s", db);
+    if (!cfg.db[0])
+        snprintf(cfg.db, sizeof cfg.db, "%s", gn_default_db(buf, sizeof buf));
+    if (tcp)
+        cfg.tcp_port = atoi(tcp);
+    if (clock) {
+        if (strcmp(clock, "wall") && strcmp(clock, "virtual")) {
+            fprintf(stderr, "goniod: --clock: expected wall or virtual\n");
+            return 2;
+        }
+        cfg.clock_virtual = !strcmp(clock, "virtual");
+    }
+    if (speed)
+        cfg.speed = atof(speed);
+    if (simcfg)
+        snprintf(cfg.sim_config, sizeof cfg.sim_config, "%s", simcfg);
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGINT, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+
+    make_parent(cfg.db);
+    gn_core_cfg cc = {.db_path = cfg.db,
+                      .sim_config = cfg.sim_config[0] ? cfg.sim_config : NULL,
+                      .clock_virtual = cfg.clock_virtual,
+                      .clock_speed = cfg.speed,
+                      .commit_interval = cfg.commit_interval,
+                      .suspend_retry_s = cfg.suspend_retry_s,
+                      .max_retries = cfg.max_retries};
+    gn_core *core = NULL;
+    gn_server *srv = NULL;
+    if (gn_core_open(&core, &cc, &e)) {
+        fprintf(stderr, "<3>goniod: %s\n", e.msg);
+        return 1;
+    }
+    gn_server_cfg sc = {.socket_path = cfg.socket, .tcp_port = cfg.tcp_port};
+    if (gn_server_open(&srv, core, &sc, &e)) {
+        fprintf(stderr, "<3>goniod: %s\n", e.msg);
+        gn_core_close(core);
+        return 1;
+    }
+    gn_core_status_line(core, buf, sizeof buf);
+    fprintf(stderr, "<6>goniod: listening on %s, database %s, %s clock; %s\n", cfg.socket,
+            cfg.db, cfg.clock_virtual ? "virtual" : "wall", buf);
+    gn_notify_ready();
+    unsigned long long wd = gn_notify_watchdog_usec();
+    double last_wd = 0, last_status = 0;
+    int rc = 0;
+    while (!stop_requested) {
+        if (gn_server_poll(srv, 100, &e)) {
+            fprintf(stderr, "<3>goniod: %s\n", e.msg);
+            rc = 1;
+            break;
+        }
+        double now = mono();
+        if (wd && now - last_wd >= (double)wd * 1e-6 / 2) {
+            gn_notify_watchdog();
+            last_wd = now;
+        }
+        if (now - last_status >= 1.0) {
+            gn_core_status_line(core, buf, sizeof buf);
+            gn_notify_status("%s", buf);
+            last_status = now;
+        }
+    }
+    gn_notify_stopping();
+    fprintf(stderr, "<6>goniod: stopping: instrument to safe state\n");
+    gn_server_close(srv);
+    gn_core_close(core);
+    return rc;
+}
