@@ -9,7 +9,9 @@
 
 #include <stdio.h>
 #include <stdlib.h>
+#include <errno.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static const char usage_text[] =
@@ -182,6 +184,8 @@ int cmd_fit(int argc, char **argv)
         rc = gn_fit_walter(&d, &o, &r, &e);
     if (!rc && out)
         rc = gn_fit_json_write(&r, &d, out, &e);
+    if (!rc && nexports && mkdir(exdir, 0777) != 0 && errno != EEXIST)
+        rc = gn_err_set(&e, GN_EIO, "%s: cannot create directory: %s", exdir, strerror(errno));
     for (int k = 0; k < ntargets && !rc; k++) {
         char *notes = NULL;
         rc = gn_export_write(&r, targets[k], exdir, "walter", &notes, &e);
