@@ -48,6 +48,11 @@ struct gn_core {
     char current[128], last_event[256];
     double last_progress_wall;
     double clock_t0; /* the clock continues from the recovered run's last sample time */
+    /* suspenders: the monitor level of the last reference, the latest monitor value, and
+     * saturated samples in the current step */
+    double ref_sum, ref_monitor, last_monitor;
+    long ref_n;
+    long long step_saturated;
 
     /* events for watchers */
     json_t *evq[GN_CORE_EVQ];

@@ -31,8 +31,12 @@ static int push_readings(gn_core *c, int64_t stream, int primary, const gn_readi
         s->gain = r[k].gain;
         s->integ = r[k].integ;
         s->monitor = r[k].monitor;
-        if (r[k].flags & GN_READ_SATURATED)
+        if (r[k].flags & GN_READ_SATURATED) {
             s->flags |= GN_SAMPLE_SATURATED;
+            c->step_saturated += primary;
+        }
+        if (isfinite(r[k].monitor))
+            c->last_monitor = r[k].monitor;
         if (primary && c->flag_next) {
             s->flags |= GN_SAMPLE_AFTER_RESUME;
             c->flag_next = 0;
@@ -60,6 +64,9 @@ static int sink_dark(void *ctx, const gn_reading *r, size_t n, gn_err *e)
 static int sink_ref(void *ctx, const gn_reading *r, size_t n, gn_err *e)
 {
     gn_core *c = ctx;
+    for (size_t k = 0; k < n; k++)
+        if (isfinite(r[k].monitor))
+            c->ref_sum += r[k].monitor, c->ref_n++;
     return push_readings(c, c->stream_ref, 0, r, n, e);
 }
 
@@ -132,9 +139,12 @@ static int prepare(gn_core *c, gn_err *e)
     snprintf(c->current, sizeof c->current, "re-home, warm-up, dark, reference");
     pthread_mutex_unlock(&c->mu);
     int rc = 0;
+    c->ref_sum = 0, c->ref_n = 0;
     for (size_t k = 0; k < 4 && !rc; k++)
         rc = gn_exec_step(&c->rig.instr, &c->instr, &c->plan, &mini, k, &sink, e);
     pthread_mutex_lock(&c->mu);
+    if (!rc && c->ref_n > 0)
+        c->ref_monitor = c->ref_sum / (double)c->ref_n;
     return rc;
 }
 
@@ -152,15 +162,47 @@ static void wait_until_wall(gn_core *c, double unix_t)
     }
 }
 
-/* A step failed with rc (not an interruption). Lock held. Returns 1 to retry the step. */
-static int on_fault(gn_core *c, int rc, const gn_err *err)
+/* After a completed step: the lamp's output within the plan's band, the monitor within
+ * its drift limit of the last reference, no saturated primary sample unless the plan
+ * only flags them. Returns the fault class that trips (message in e), or -1. */
+static int suspender(gn_core *c, gn_err *e)
 {
+    gn_source_status st;
+    gn_err se;
+    gn_err_clear(&se);
+    if (gn_source_status_get(&c->rig.instr.source, &st, &se) == 0 && (st.flags & GN_SOURCE_ON) &&
+        (st.flags & GN_SOURCE_WARM) && fabs(st.power - 1.0) > c->plan.lamp_band) {
+        gn_err_set(e, GN_ERANGE, "device %s: lamp output %.4f outside 1 +- %g", GN_INSTR_SOURCE,
+                   st.power, c->plan.lamp_band);
+        return GN_FC_LAMP;
+    }
+    if (c->ref_monitor > 0 && c->last_monitor > 0 &&
+        fabs(c->last_monitor / c->ref_monitor - 1.0) > c->plan.monitor_drift) {
+        gn_err_set(e, GN_ERANGE, "device %s: drifted %.2f %% since the last reference (limit %g %%)",
+                   GN_INSTR_MONITOR, 100 * (c->last_monitor / c->ref_monitor - 1.0),
+                   100 * c->plan.monitor_drift);
+        c->ref_monitor = 0; /* the re-reference sets it again */
+        return GN_FC_DRIFT;
+    }
+    if (c->step_saturated > 0 && c->plan.on_fault[GN_FC_SATURATION] != GN_ACT_FLAG) {
+        gn_err_set(e, GN_ERANGE, "device %s: %lld saturated readings in step %ld",
+                   GN_INSTR_DETECTOR, c->step_saturated, c->step);
+        return GN_FC_SATURATION;
+    }
+    return -1;
+}
+
+/* A step failed (fault class fc, message err): what the plan says for that class. The
+ * step's samples are discarded first. Lock held. Returns 1 to retry the step. */
+static int on_fault(gn_core *c, int fc, const gn_err *err)
+{
+    static const char *const kinds[GN_FC_N] = {"lamp_fault", "monitor_drift", "saturation",
+                                               "device_fault"};
     discard_step(c);
-    int fc = fault_class(err->msg), act = c->plan.on_fault[fc];
+    int act = c->plan.on_fault[fc];
     char detail[400];
     json_str(detail, sizeof detail, "error", err->msg);
-    gn_core_event(c, fc == GN_FC_LAMP ? "lamp_fault" : "device_fault", detail);
-    (void)rc;
+    gn_core_event(c, kinds[fc], detail);
     if (act == GN_ACT_SKIP) {
         gn_wq_msg m = {.kind = GN_WQ_CHECKPOINT, .run = c->run, .step = c->step + 1};
         gn_wq_push(c->wq, &m);
@@ -220,7 +262,25 @@ void *gn_core_seq_main(void *arg)
         }
         if (!rc && (size_t)c->step < c->prog.nstep) {
             c->step_samples = 0;
+            c->step_saturated = 0;
+            int is_ref = c->prog.step[c->step].kind == GN_STEP_REFERENCE;
+            if (is_ref)
+                c->ref_sum = 0, c->ref_n = 0;
             rc = run_step(c, c->step, &e);
+            if (!rc && is_ref && c->ref_n > 0)
+                c->ref_monitor = c->ref_sum / (double)c->ref_n;
+            int fc = rc ? -1 : suspender(c, &e);
+            if (fc >= 0 && c->plan.on_fault[fc] == GN_ACT_FLAG) { /* noted, step kept */
+                char detail[400];
+                json_str(detail, sizeof detail, "error", e.msg);
+                gn_core_event(c, fc == GN_FC_LAMP ? "lamp_out_of_band" : "monitor_drift", detail);
+                gn_err_clear(&e);
+                fc = -1;
+            }
+            if (fc >= 0) {
+                on_fault(c, fc, &e);
+                continue;
+            }
             if (!rc) {
                 gn_wq_msg m = {.kind = GN_WQ_CHECKPOINT, .run = c->run, .step = c->step + 1};
                 gn_wq_push(c->wq, &m);
@@ -238,7 +298,7 @@ void *gn_core_seq_main(void *arg)
                 safe_state(c);
                 gn_core_transition(c, GN_STATE_FAILED, e.msg);
             } else {
-                on_fault(c, rc, &e);
+                on_fault(c, fault_class(e.msg), &e);
             }
             continue;
         }
