@@ -15,3 +15,8 @@ target_link_libraries(bench_plan PRIVATE gn_daemon m)
 target_compile_definitions(bench_plan PRIVATE GN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_test(NAME bench_plan_smoke COMMAND bench_plan ${CMAKE_SOURCE_DIR}/etc/plans/quick.json)
 set_tests_properties(bench_plan_smoke PROPERTIES LABELS bench)
+add_executable(bench_daemon bench_daemon.c)
+target_link_libraries(bench_daemon PRIVATE PkgConfig::SQLITE3)
+target_compile_definitions(bench_daemon PRIVATE GN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           GN_BINARY_DIR="${CMAKE_BINARY_DIR}")
+add_dependencies(bench_daemon goniod gonio)
