@@ -28,21 +28,18 @@ static void print_params(const char *tag, const gn_walter_params *p)
            p->eta_o / p->eta_i, p->kst * (1 - p->f0t));
 }
 
-int main(int argc, char **argv)
+/* One data set: synthesise from truth, fit reduced and naive, print the figures.
+ * Returns 1 when the reduced fit met both targets, 0 when not, -1 on an error. */
+static int run_case(const char *name, const gn_walter_params *tp, long n, int naive_iter)
 {
-    long n = argc > 1 ? atol(argv[1]) : 1000000L;
-    int naive_iter = argc > 2 ? atoi(argv[2]) : 50;
     gn_err e;
     gn_err_clear(&e);
-    gn_walter_params truth = {0};
-    truth.model = GN_MODEL_WALTER;
-    truth.kd = 0.02, truth.ksr = 0.9, truth.f0r = 0.04, truth.alpha_r = 0.08;
-    truth.alpha_rx = truth.alpha_ry = 0.08;
-    truth.kst = 0.85, truth.f0t = 0.04, truth.alpha_t = 0.15, truth.eta_i = 1, truth.eta_o = 1.5;
+    gn_walter_params truth = *tp;
+    printf("== %s\n", name);
     gn_walter m;
     if (gn_walter_init(&m, &truth, &e)) {
         fprintf(stderr, "bench_fit: %s\n", e.msg);
-        return 1;
+        return -1;
     }
     const double ti[] = {0, 15, 30, 45, 60, 75};
     /* per group: n_dir Fibonacci + n_zoom; 12 groups, ~5 % lost to the blind cone/θo cut */
@@ -54,7 +51,7 @@ int main(int argc, char **argv)
     double t0 = now();
     if (gn_fit_synth(&d, &m, &sp, &e) || gn_fit_data_weights(&d, 8, &e)) {
         fprintf(stderr, "bench_fit: %s\n", e.msg);
-        return 1;
+        return -1;
     }
     gn_fit_data_hold_out(&d, 0.1, 1);
     double t1 = now();
@@ -66,7 +63,7 @@ int main(int argc, char **argv)
     gn_fit_result r;
     if (gn_fit_walter(&d, &o, &r, &e)) {
         fprintf(stderr, "bench_fit: %s\n", e.msg);
-        return 1;
+        return -1;
     }
     printf("reduced: %.2f s wall (grid %.2f, %d starts %.2f, refine %.2f/%d it, polish %.2f/%d "
            "it; %zu samples in the start stage, %zu fitted), %d threads, peak RSS %ld MB\n",
@@ -81,11 +78,11 @@ int main(int argc, char **argv)
     gn_walter_params p = {0};
     p.model = GN_MODEL_WALTER;
     p.kd = 0.1, p.ksr = 0.5, p.f0r = 0.5, p.alpha_r = 0.2, p.kst = 0.5, p.f0t = 0.5;
-    p.alpha_t = 0.3, p.eta_i = 1.2, p.eta_o = 1.8;
+    p.alpha_t = 0.3, p.eta_i = 1.0, p.eta_o = 1.3; /* a generic guess, not the truth's ratio */
     gn_fit_naive_result nr;
     if (gn_fit_naive(&d, &p, naive_iter, o.nthreads, &nr, &e)) {
         fprintf(stderr, "bench_fit: %s\n", e.msg);
-        return 1;
+        return -1;
     }
     gn_walter mn;
     gn_err_clear(&e);
@@ -96,11 +93,29 @@ int main(int argc, char **argv)
            nr.iterations, naive_iter, nr.converged ? "converged" : "not converged", nr.rcond);
     printf("naive:   held-out rel-RMS %.5f log-RMS %.6f\n", ne.rel_rms, ne.log_rms);
     print_params("naive", &p);
-    printf("summary: reduced %.2f s, held-out rel-RMS %.5f | naive %.2f s, rel-RMS %.5f | "
+    printf("summary %s: reduced %.2f s, held-out rel-RMS %.5f | naive %.2f s, rel-RMS %.5f | "
            "target <= 10 s: %s, lower error: %s\n",
-           r.seconds, r.held.rel_rms, nr.seconds, ne.rel_rms, r.seconds <= 10 ? "yes" : "no",
+           name, r.seconds, r.held.rel_rms, nr.seconds, ne.rel_rms, r.seconds <= 10 ? "yes" : "no",
            r.held.rel_rms < ne.rel_rms ? "yes" : "no");
+    int ok = r.seconds <= 10 && r.held.rel_rms < ne.rel_rms;
     gn_fit_result_free(&r);
     gn_fit_data_free(&d);
-    return 0;
+    return ok;
+}
+
+int main(int argc, char **argv)
+{
+    long n = argc > 1 ? atol(argv[1]) : 1000000;
+    int naive_iter = argc > 2 ? atoi(argv[2]) : 50;
+    /* The walter-iso truth, and a near-specular sheet (peaks ~1e6 × the floor) where the
+     * redundant 9-parameter problem has to find a narrow valley from a generic start. */
+    gn_walter_params base = {.model = GN_MODEL_WALTER, .kd = 0.02, .ksr = 0.9, .f0r = 0.04,
+                             .alpha_r = 0.08, .alpha_rx = 0.08, .alpha_ry = 0.08, .kst = 0.85,
+                             .f0t = 0.04, .alpha_t = 0.15, .eta_i = 1, .eta_o = 1.5};
+    gn_walter_params spec = {.model = GN_MODEL_WALTER, .kd = 0.03, .ksr = 1.0, .f0r = 0.04,
+                             .alpha_r = 0.001, .alpha_rx = 0.001, .alpha_ry = 0.001, .kst = 0.9,
+                             .f0t = 0.04, .alpha_t = 0.002, .eta_i = 1, .eta_o = 1.25};
+    int a = run_case("base (walter-iso truth)", &base, n, naive_iter);
+    int b = run_case("near-specular (alpha 1e-3 / 2e-3, eta 1.25)", &spec, n, naive_iter);
+    return a < 0 || b < 0 ? 1 : 0;
 }
