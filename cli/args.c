@@ -2,6 +2,7 @@
 #include "cli.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -88,4 +89,12 @@ int cli_run_id(const char *s, long long *id)
         return -1;
     *id = v;
     return 0;
+}
+
+void cli_angle_name(char *buf, size_t n, double a, int width)
+{
+    if (a == floor(a) && fabs(a) < 1e6)
+        snprintf(buf, n, "%0*d", width, (int)a);
+    else
+        gn_fmt_double(buf, n, a);
 }

@@ -35,6 +35,10 @@ int cli_fail(const char *cmd, const gn_err *e);
 /* Print a usage error "gonio CMD: msg" plus the usage text on stderr; return CLI_USAGE. */
 int cli_usage(const char *cmd, const char *usage, const char *msg);
 
+/* An angle for a file name (r_TT_PPP.txt): integers zero-padded to width, others in
+ * shortest round-trip form. */
+void cli_angle_name(char *buf, size_t n, double a, int width);
+
 /* Parse a positive run id; 0 on success. */
 int cli_run_id(const char *s, long long *id);
 

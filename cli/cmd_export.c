@@ -69,14 +69,6 @@ static int collect_stream(void *ctx, const gn_stream_info *si)
     return 0;
 }
 
-/* An angle for a file name: integers zero-padded to width, others as printed. */
-static void angle_name(char *buf, size_t n, double a, int width)
-{
-    if (a == floor(a) && fabs(a) < 1e6)
-        snprintf(buf, n, "%0*d", width, (int)a);
-    else
-        gn_fmt_double(buf, n, a);
-}
 
 /* The header keys of a file: the stored ones with datapoints_in_file updated, plus any key
  * pabopto2bsdf needs that the source lacked (before #format:, which stays last). */
@@ -232,8 +224,8 @@ int cmd_export(int argc, char **argv)
             if (c.v[j].group == (int)k)
                 count += c.v[j].samples;
         char tn[40], pn[40], path[4096];
-        angle_name(tn, sizeof tn, r->theta_i, 2);
-        angle_name(pn, sizeof pn, r->phi_i, 3);
+        cli_angle_name(tn, sizeof tn, r->theta_i, 2);
+        cli_angle_name(pn, sizeof pn, r->phi_i, 3);
         snprintf(path, sizeof path, "%s/%c_%s_%s.txt", dir, r->hemisphere, tn, pn);
         keylist kl;
         json_t *hdr;

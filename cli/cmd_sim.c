@@ -65,21 +65,14 @@ static int put_readings(void *ctx, const gn_reading *r, size_t n, gn_err *e)
     return 0;
 }
 
-static void angle_name(char *buf, size_t n, double a, int width)
-{
-    if (a == floor(a) && fabs(a) < 1e6)
-        snprintf(buf, n, "%0*d", width, (int)a);
-    else
-        gn_fmt_double(buf, n, a);
-}
 
 /* Output path for (θi, φi, hemisphere) under the --out rule in the usage text. */
 static int out_path(char *buf, size_t n, const char *out, int single, int hemi, double ti,
                     double pi, gn_err *e)
 {
     char tn[40], pn[40];
-    angle_name(tn, sizeof tn, ti, 2);
-    angle_name(pn, sizeof pn, pi, 3);
+    cli_angle_name(tn, sizeof tn, ti, 2);
+    cli_angle_name(pn, sizeof pn, pi, 3);
     size_t len = strlen(out);
     int is_file = len > 4 && strcmp(out + len - 4, ".txt") == 0;
     if (is_file && single)

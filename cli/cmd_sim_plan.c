@@ -93,9 +93,11 @@ int cmd_sim_plan(const char *plan_path, const char *config, const char *seed_s, 
         const gn_prog_scan *sc = &g.scan[k];
         double ti = p.incident[sc->incident][0], pi = p.incident[sc->incident][1];
         char path[4096], tn[40], pn[40], ang[90];
+        cli_angle_name(tn, sizeof tn, ti, 2);
+        cli_angle_name(pn, sizeof pn, pi, 3);
+        snprintf(path, sizeof path, "%s/%c_%s_%s.txt", out, sc->hemisphere, tn, pn);
         gn_fmt_double(tn, sizeof tn, ti);
         gn_fmt_double(pn, sizeof pn, pi);
-        snprintf(path, sizeof path, "%s/%c_%s_%s.txt", out, sc->hemisphere, tn, pn);
         snprintf(ang, sizeof ang, "%s\t%s", tn, pn);
         char name[160];
         snprintf(name, sizeof name, "\"%s\"", p.sample_name);

@@ -63,19 +63,6 @@ static int warmup(gn_instr *in, const gn_plan *p, const gn_exec_sink *sink, gn_e
     }
 }
 
-/* Lamp alive and shutter open before a track (else the detector sees only the dark). */
-static int beam_ok(gn_instr *in, gn_err *e)
-{
-    gn_source_status st;
-    int open = 0, rc = gn_source_status_get(&in->source, &st, e);
-    if (!rc && (st.flags & GN_SOURCE_FAULT))
-        rc = gn_err_set(e, GN_EIO, "device %s (%s): lamp failed", in->source.name,
-                        in->source.drv->name);
-    if (!rc && !(rc = gn_shutter_state(&in->shutter, &open, e)) && !open)
-        rc = gn_shutter_open(&in->shutter, 1, e);
-    return rc;
-}
-
 int gn_exec_step(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
                  const gn_program *g, size_t k, const gn_exec_sink *sink, gn_err *e)
 {
@@ -100,7 +87,7 @@ int gn_exec_step(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
     case GN_STEP_TRACK: {
         const gn_scan *sc = &g->scan[s->scan].scan;
         const gn_scan_track *tr = &sc->track[s->track];
-        if ((rc = beam_ok(in, e)) || (rc = gn_sim_goto(in, &instr->reach, sc->way[tr->first], e)))
+        if ((rc = gn_sim_beam_ok(in, 1, e)) || (rc = gn_sim_goto(in, &instr->reach, sc->way[tr->first], e)))
             return rc;
         track_ctx tc = {sink, s->scan};
         return gn_instr_track(in, (const double(*)[4])sc->way + tr->first, tr->n, tr->dt,

@@ -46,9 +46,7 @@ int gn_sim_dark(gn_instr *in, long reads, double *dark, gn_err *e)
     return rc ? rc : gn_shutter_open(&in->shutter, 1, e);
 }
 
-/* The beam path between tracks: a failed lamp or a shutter that is not open ends the
- * scan, since the detector would only see the dark. */
-static int beam_ok(gn_instr *in, gn_err *e)
+int gn_sim_beam_ok(gn_instr *in, int reopen, gn_err *e)
 {
     gn_source_status st;
     int open = 0;
@@ -57,8 +55,9 @@ static int beam_ok(gn_instr *in, gn_err *e)
         rc = gn_err_set(e, GN_EIO, "device %s (%s): lamp failed (output %.3g)", in->source.name,
                         in->source.drv->name, st.power);
     if (!rc && !(rc = gn_shutter_state(&in->shutter, &open, e)) && !open)
-        rc = gn_err_set(e, GN_EIO, "device %s (%s): shutter closed during the scan",
-                        in->shutter.name, in->shutter.drv->name);
+        rc = reopen ? gn_shutter_open(&in->shutter, 1, e)
+                    : gn_err_set(e, GN_EIO, "device %s (%s): shutter closed during the scan",
+                                 in->shutter.name, in->shutter.drv->name);
     return rc;
 }
 
@@ -68,12 +67,12 @@ int gn_sim_run_scan(gn_instr *in, const gn_sim_reach_cfg *r, const gn_scan *s, g
     int rc = 0;
     for (size_t t = 0; t < s->ntrack && !rc; t++) {
         const gn_scan_track *tr = &s->track[t];
-        if ((rc = beam_ok(in, e)))
+        if ((rc = gn_sim_beam_ok(in, 0, e)))
             break;
         rc = gn_sim_goto(in, r, s->way[tr->first], e);
         if (!rc)
             rc = gn_instr_track(in, (const double(*)[4])s->way + tr->first, tr->n, tr->dt, fn,
                                 ctx, e);
     }
-    return rc ? rc : beam_ok(in, e);
+    return rc ? rc : gn_sim_beam_ok(in, 0, e);
 }

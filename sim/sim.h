@@ -302,6 +302,9 @@ int gn_sim_prepare(gn_instr *in, const gn_detector_cfg *dc, long dark_reads, dou
                    gn_err *e);
 /* Shutter closed, mean of `reads` stop-and-go readings into *dark, shutter open. */
 int gn_sim_dark(gn_instr *in, long reads, double *dark, gn_err *e);
+/* The beam path before a track: the lamp not failed (GN_EIO naming the source), the
+ * shutter open — opened when reopen, else GN_EIO naming the shutter. */
+int gn_sim_beam_ok(gn_instr *in, int reopen, gn_err *e);
 /* Every track of s in order: collision-free route to its start, then on the fly. */
 int gn_sim_run_scan(gn_instr *in, const gn_sim_reach_cfg *r, const gn_scan *s, gn_reading_fn fn,
                     void *ctx, gn_err *e);

@@ -95,8 +95,15 @@ int main(void)
     int streams = 0;
     while (sqlite3_step(ss) == SQLITE_ROW) {
         char path[600], tn[40], pn[40];
-        gn_fmt_double(tn, sizeof tn, sqlite3_column_double(ss, 1));
-        gn_fmt_double(pn, sizeof pn, sqlite3_column_double(ss, 2));
+        double ti = sqlite3_column_double(ss, 1), pi = sqlite3_column_double(ss, 2);
+        if (ti == floor(ti))
+            snprintf(tn, sizeof tn, "%02d", (int)ti);
+        else
+            gn_fmt_double(tn, sizeof tn, ti);
+        if (pi == floor(pi))
+            snprintf(pn, sizeof pn, "%03d", (int)pi);
+        else
+            gn_fmt_double(pn, sizeof pn, pi);
         snprintf(path, sizeof path, "%s/%s_%s_%s.txt", out, sqlite3_column_text(ss, 3), tn, pn);
         gn_err e;
         gn_err_clear(&e);
