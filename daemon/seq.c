@@ -220,9 +220,13 @@ static int on_fault(gn_core *c, int fc, const gn_err *err)
     c->retries++;
     gn_core_transition(c, GN_STATE_SUSPENDED, err->msg);
     double until = gn_clock_now(c->clk) + c->cfg.suspend_retry_s;
-    pthread_mutex_unlock(&c->mu);
-    gn_clock_sleep_until(c->clk, until);
-    pthread_mutex_lock(&c->mu);
+    /* Wait in short slices so a pause, abort or SIGTERM is seen at once. */
+    while (!c->quit && strcmp(c->state, GN_STATE_SUSPENDED) == 0 && gn_clock_now(c->clk) < until) {
+        double t = fmin(until, gn_clock_now(c->clk) + 0.25);
+        pthread_mutex_unlock(&c->mu);
+        gn_clock_sleep_until(c->clk, t);
+        pthread_mutex_lock(&c->mu);
+    }
     if (strcmp(c->state, GN_STATE_SUSPENDED) != 0 || c->quit)
         return 0; /* paused or aborted meanwhile */
     c->prepare = 1;
