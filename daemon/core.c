@@ -253,6 +253,19 @@ static void drop_run(gn_core *c)
     c->have_run = 0;
 }
 
+/* Make run the current one: its plan, program and streams (nscan primaries, then dark
+ * and reference) now belong to the core. */
+static void adopt_run(gn_core *c, gn_plan *p, gn_program *g, int64_t *streams, long long run)
+{
+    c->plan = *p;
+    c->prog = *g;
+    c->stream_primary = streams;
+    c->stream_dark = streams[g->nscan];
+    c->stream_ref = streams[g->nscan + 1];
+    c->run = run;
+    c->have_run = 1;
+}
+
 int gn_core_submit(gn_core *c, const char *text, size_t len, double start_at, long long *run,
                    gn_err *e)
 {
@@ -297,13 +310,7 @@ int gn_core_submit(gn_core *c, const char *text, size_t len, double start_at, lo
     }
     pthread_mutex_lock(&c->mu);
     drop_run(c);
-    c->plan = p;
-    c->prog = g;
-    c->stream_primary = streams;
-    c->stream_dark = streams[g.nscan];
-    c->stream_ref = streams[g.nscan + 1];
-    c->run = cc.run;
-    c->have_run = 1;
+    adopt_run(c, &p, &g, streams, cc.run);
     c->step = 0;
     c->samples = c->step_samples = 0;
     c->req = REQ_NONE;
@@ -461,13 +468,7 @@ static int recover(gn_core *c, gn_err *e)
     if (sqlite3_step(st) == SQLITE_ROW)
         samples = sqlite3_column_int64(st, 0);
     sqlite3_finalize(st);
-    c->plan = p;
-    c->prog = g;
-    c->stream_primary = streams;
-    c->stream_dark = streams[g.nscan];
-    c->stream_ref = streams[g.nscan + 1];
-    c->run = run;
-    c->have_run = 1;
+    adopt_run(c, &p, &g, streams, run);
     c->step = step;
     c->samples = samples;
     c->start_at = NAN;
