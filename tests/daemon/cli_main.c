@@ -1,17 +1,10 @@
-/* cli_main.c — a test-only front end for cli/cmd_daemon.c (gonio's daemon subcommands),
- * so they can be tested before the lead wires them into gonio's command table. */
+/* cli_main.c — a test-only front end for cli/cmd_daemon.c (gonio's daemon subcommands)
+ * linked against the scripted fake core instead of goniod, so the CLI's replies, exit
+ * codes and --watch can be tested without a measurement behind them. */
 #include "cli.h"
 
 #include <stdio.h>
 #include <string.h>
-
-int cmd_submit(int argc, char **argv);
-int cmd_status(int argc, char **argv);
-int cmd_pause(int argc, char **argv);
-int cmd_resume(int argc, char **argv);
-int cmd_abort(int argc, char **argv);
-int cmd_runs_daemon(int argc, char **argv);
-const char *gn_default_socket(char *buf, size_t n);
 
 int main(int argc, char **argv)
 {
