@@ -65,6 +65,9 @@ typedef struct gn_clock gn_clock;
 /* A monotonic wall clock; now() starts at 0 when created. */
 gn_clock *gn_clock_wall_new(void);
 
+/* The same, with now() starting at t0 (a run clock that carries on after a restart). */
+gn_clock *gn_clock_wall_at(double t0);
+
 /* A virtual clock starting at t0 seconds. */
 gn_clock *gn_clock_virtual_new(double t0);
 

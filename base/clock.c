@@ -27,6 +27,14 @@ gn_clock *gn_clock_wall_new(void)
     return c;
 }
 
+gn_clock *gn_clock_wall_at(double t0)
+{
+    gn_clock *c = calloc(1, sizeof *c);
+    if (c)
+        c->origin = mono() - t0;
+    return c;
+}
+
 gn_clock *gn_clock_virtual_new(double t0)
 {
     gn_clock *c = calloc(1, sizeof *c);

@@ -201,7 +201,7 @@ typedef struct create_ctx {
     const gn_plan *p;
     const gn_program *g;
     long long run;
-    int64_t *streams; /* nscan primaries, then dark, reference */
+    int64_t *streams; /* nscan primaries, then dark, reference, monitor */
 } create_ctx;
 
 /* On the writer's connection: the run, its state row and every stream it will fill. */
@@ -232,8 +232,8 @@ static int create_run(gn_store *s, void *arg, gn_err *e)
                             .channels = 1, .normalised = 0, .source = "goniod"};
         rc = gn_store_stream_create(s, &sn, &cc->streams[k], e);
     }
-    const char *kinds[2] = {"dark", "reference"};
-    for (int k = 0; k < 2 && !rc; k++) {
+    const char *kinds[3] = {"dark", "reference", "monitor"};
+    for (int k = 0; k < 3 && !rc; k++) {
         gn_stream_new sn = {.run = id, .kind = kinds[k], .quantity = "raw", .unit = "[uA]",
                             .channels = 1, .source = "goniod"};
         rc = gn_store_stream_create(s, &sn, &cc->streams[cc->g->nscan + k], e);
@@ -253,8 +253,8 @@ static void drop_run(gn_core *c)
     c->have_run = 0;
 }
 
-/* Make run the current one: its plan, program and streams (nscan primaries, then dark
- * and reference) now belong to the core. */
+/* Make run the current one: its plan, program and streams (nscan primaries, then dark,
+ * reference and monitor) now belong to the core. */
 static void adopt_run(gn_core *c, gn_plan *p, gn_program *g, int64_t *streams, long long run)
 {
     c->plan = *p;
@@ -262,6 +262,7 @@ static void adopt_run(gn_core *c, gn_plan *p, gn_program *g, int64_t *streams, l
     c->stream_primary = streams;
     c->stream_dark = streams[g->nscan];
     c->stream_ref = streams[g->nscan + 1];
+    c->stream_mon = streams[g->nscan + 2];
     c->run = run;
     c->have_run = 1;
 }
@@ -296,7 +297,7 @@ int gn_core_submit(gn_core *c, const char *text, size_t len, double start_at, lo
         return rc;
     }
     pthread_mutex_unlock(&c->mu);
-    int64_t *streams = calloc(g.nscan + 2, sizeof *streams);
+    int64_t *streams = calloc(g.nscan + GN_CORE_EXTRA_STREAMS, sizeof *streams);
     create_ctx cc = {c, &p, &g, 0, streams};
     if (!streams)
         rc = gn_err_set(e, GN_ENOMEM, "out of memory");
@@ -425,20 +426,20 @@ static int recover(gn_core *c, gn_err *e)
     sqlite3_finalize(st);
     if (rc)
         return rc;
-    /* Streams in creation order: the primaries by scan, then dark and reference. */
-    int64_t *streams = calloc(g.nscan + 2, sizeof *streams);
+    /* Streams in creation order: the primaries by scan, then dark, reference, monitor. */
+    int64_t *streams = calloc(g.nscan + GN_CORE_EXTRA_STREAMS, sizeof *streams);
     size_t n = 0;
     sqlite3_prepare_v2(db, "SELECT id FROM stream WHERE run_id=? ORDER BY id", -1, &st, NULL);
     sqlite3_bind_int64(st, 1, run);
-    while (streams && sqlite3_step(st) == SQLITE_ROW && n < g.nscan + 2)
+    while (streams && sqlite3_step(st) == SQLITE_ROW && n < g.nscan + GN_CORE_EXTRA_STREAMS)
         streams[n++] = sqlite3_column_int64(st, 0);
     sqlite3_finalize(st);
-    if (n != g.nscan + 2) {
+    if (n != g.nscan + GN_CORE_EXTRA_STREAMS) {
         free(streams);
         gn_program_free(&g);
         gn_plan_free(&p);
         return gn_err_set(e, GN_EDB, "%s: run %lld: %zu streams, expected %zu", c->db_path, run,
-                          n, g.nscan + 2);
+                          n, g.nscan + GN_CORE_EXTRA_STREAMS);
     }
     /* Samples past the checkpoint belong to the step that did not finish: it is measured
      * again, so they go (in one transaction with the state change). */
@@ -472,7 +473,8 @@ static int recover(gn_core *c, gn_err *e)
     c->step = step;
     c->samples = samples;
     c->start_at = NAN;
-    /* The run clock goes on from the last recorded time, so time stamps stay unique. */
+    /* The run clock (virtual or wall) goes on from the last recorded time, so time stamps
+     * stay unique and increasing across restarts. */
     snprintf(sql, sizeof sql,
              "SELECT max(t) FROM sample WHERE stream_id IN (SELECT id FROM stream WHERE "
              "run_id=%lld)",
@@ -522,7 +524,7 @@ int gn_core_open(gn_core **out, const gn_core_cfg *cfg, gn_err *e)
         (rc = gn_store_open(&c->store, cfg->db_path, GN_STORE_RW, e)) || (rc = recover(c, e)))
         goto fail;
     c->clk = cfg->clock_virtual ? gn_clock_paced_new(c->clock_t0, cfg->clock_speed)
-                                : gn_clock_wall_new();
+                                : gn_clock_wall_at(c->clock_t0);
     if (!c->clk) {
         rc = gn_err_set(e, GN_ENOMEM, "out of memory");
         goto fail;

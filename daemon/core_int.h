@@ -10,6 +10,7 @@
 enum { REQ_NONE = 0, REQ_PAUSE, REQ_PAUSE_NOW, REQ_ABORT };
 
 #define GN_CORE_EVQ 4096
+#define GN_CORE_EXTRA_STREAMS 3 /* dark, reference, monitor after the primaries */
 
 struct gn_core {
     gn_core_cfg cfg;
@@ -34,7 +35,7 @@ struct gn_core {
     gn_plan plan;
     gn_program prog;
     int64_t *stream_primary; /* per program scan */
-    int64_t stream_dark, stream_ref;
+    int64_t stream_dark, stream_ref, stream_mon;
     char state[16], reason[128];
     long step;
     long long samples, step_samples;

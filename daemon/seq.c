@@ -285,6 +285,15 @@ void *gn_core_seq_main(void *arg)
                 on_fault(c, fc, &e);
                 continue;
             }
+            if (!rc && c->last_monitor > 0) { /* the monitor's time series, one per step */
+                gn_wq_msg mm = {.kind = GN_WQ_SAMPLE};
+                gn_sample_init(&mm.s);
+                mm.s.stream = c->stream_mon;
+                mm.s.t = gn_clock_now(c->clk);
+                mm.s.v[0] = c->last_monitor;
+                mm.s.monitor = c->last_monitor;
+                gn_wq_push(c->wq, &mm);
+            }
             if (!rc) {
                 gn_wq_msg m = {.kind = GN_WQ_CHECKPOINT, .run = c->run, .step = c->step + 1};
                 gn_wq_push(c->wq, &m);

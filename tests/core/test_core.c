@@ -70,6 +70,10 @@ int main(void)
     CHECK(db_scalar(db, "SELECT count(*) FROM sample x JOIN stream s ON x.stream_id=s.id "
                         "WHERE s.run_id=1 AND s.kind='dark'") == 20 * 15);
     CHECK(db_scalar(db, "SELECT step FROM run_state WHERE run_id=1") == 92);
+    /* The monitor's own time series: one value per step once the lamp is seen. */
+    long long nmon = db_scalar(db, "SELECT count(*) FROM sample x JOIN stream s ON "
+                                   "x.stream_id=s.id WHERE s.run_id=1 AND s.kind='monitor'");
+    CHECK_MSG(nmon > 80 && nmon <= 92, "%lld monitor samples", nmon);
     CHECK(db_scalar(db, "SELECT count(*) FROM run_state WHERE run_id=1 AND state='done'") == 1);
     CHECK(db_scalar(db, "SELECT count(*) FROM event WHERE run_id=1 AND kind='state' AND "
                         "to_state='done'") == 1);
