@@ -6,6 +6,7 @@
  * lobe is 0 (χ⁺); light from the back: σ_i stays on i's side, so the two differ;
  * σ_i > σ_o: the cal transmission is identically 0; extra transmitted energy. */
 #include "bsdf.h"
+#include "bsdf_tu.h"
 #include "check.h"
 
 #include <stdint.h>
@@ -71,17 +72,11 @@ static double walter(const calp *p, double ix, double iy, double iz, double ox, 
 static uint64_t rs = 0xD1B54A32D192ED03ull;
 static double urand(void)
 {
-    rs ^= rs << 13;
-    rs ^= rs >> 7;
-    rs ^= rs << 17;
-    return (double)(rs >> 11) * 0x1.0p-53;
+    return tu_xorshift(&rs);
 }
 static void rdir(double v[3])
 {
-    double z = 2 * urand() - 1, ph = 2 * M_PI * urand(), st = sqrt(1 - z * z);
-    v[0] = st * cos(ph);
-    v[1] = st * sin(ph);
-    v[2] = z;
+    tu_rdir(&rs, v);
 }
 
 static gn_walter_params from_cal(const calp *c, gn_model m)

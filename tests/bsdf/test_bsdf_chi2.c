@@ -5,6 +5,7 @@
  * Mitsuba's chi2 test); also sample.pdf = gn_walter_pdf, sample.f = gn_walter_value, and
  * the Monte Carlo albedo E[f|cos θo|/pdf] on each side against gn_walter_albedo. */
 #include "bsdf.h"
+#include "bsdf_tu.h"
 #include "check.h"
 
 #include <stdint.h>
@@ -58,34 +59,6 @@ static double gamma_q(double a, double x)
     return pre * h;
 }
 
-static void gauss(int n, double *x, double *w) /* on [0,1] */
-{
-    for (int k = 0; k < n; k++) {
-        double z = cos(M_PI * (k + 0.75) / (n + 0.5)), p0 = 1, p1 = z, dp = 1;
-        for (int it = 0; it < 100; it++) {
-            p0 = 1, p1 = z;
-            for (int j = 2; j <= n; j++) {
-                double p2 = ((2.0 * j - 1) * z * p1 - (j - 1.0) * p0) / j;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n * (z * p1 - p0) / (z * z - 1);
-            double dz = p1 / dp;
-            z -= dz;
-            if (fabs(dz) < 1e-15)
-                break;
-        }
-        p0 = 1, p1 = z;
-        for (int j = 2; j <= n; j++) {
-            double p2 = ((2.0 * j - 1) * z * p1 - (j - 1.0) * p0) / j;
-            p0 = p1;
-            p1 = p2;
-        }
-        dp = n * (z * p1 - p0) / (z * z - 1);
-        x[k] = 0.5 * (1 + z);
-        w[k] = 1 / ((1 - z * z) * dp * dp);
-    }
-}
 
 enum { NT = 36, NP = 72 };
 
@@ -141,7 +114,7 @@ static void run(const config *cf, long N)
 
     /* expected counts: ∫ pdf over each cell */
     double gx[32], gw[32];
-    gauss(cf->K, gx, gw);
+    tu_gauss01(cf->K, gx, gw);
     double total = 0;
     for (int a = 0; a < NT; a++)
         for (int b = 0; b < NP; b++) {

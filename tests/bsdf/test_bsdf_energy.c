@@ -6,6 +6,7 @@
  * from the back; at α = 1e-4 the lobe clipped by the critical angle still differs by 8e-6);
  * and energy R + T ≤ 1 for kd = 0 with one microsurface (α_r = α_t, f0r = f0t). */
 #include "bsdf.h"
+#include "bsdf_tu.h"
 #include "check.h"
 
 static double s5(double c)
@@ -23,32 +24,8 @@ static void brute(const gn_walter_nl *nl, const double i[3], double zs, double s
     enum { NM = 200, NP = 800 };
     static double x[NM], w[NM];
     static int init;
-    if (!init) { /* Gauss–Legendre on [0,1] by Newton (test-local copy) */
-        for (int k = 0; k < NM; k++) {
-            double z = cos(M_PI * (k + 0.75) / (NM + 0.5)), p0, p1, dp;
-            for (int it = 0; it < 100; it++) {
-                p0 = 1, p1 = z;
-                for (int j = 2; j <= NM; j++) {
-                    double p2 = ((2.0 * j - 1) * z * p1 - (j - 1.0) * p0) / j;
-                    p0 = p1;
-                    p1 = p2;
-                }
-                dp = NM * (z * p1 - p0) / (z * z - 1);
-                double dz = p1 / dp;
-                z -= dz;
-                if (fabs(dz) < 1e-15)
-                    break;
-            }
-            p0 = 1, p1 = z;
-            for (int j = 2; j <= NM; j++) {
-                double p2 = ((2.0 * j - 1) * z * p1 - (j - 1.0) * p0) / j;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = NM * (z * p1 - p0) / (z * z - 1);
-            x[k] = 0.5 * (1 + z);
-            w[k] = 0.5 * 2 / ((1 - z * z) * dp * dp);
-        }
+    if (!init) { /* Gauss–Legendre on [0,1] by Newton, independent of the library */
+        tu_gauss01(NM, x, w);
         init = 1;
     }
     for (int k = 0; k < GN_WALTER_NCOL; k++)

@@ -4,26 +4,16 @@
  * generalised reciprocity f(i,o)/n_o² = f(o,i)/n_i² (n = 1 front, η back; Veach 1997),
  * and is NOT plainly symmetric (the ratio is η²). The WalterBSDF.cal lobe obeys neither. */
 #include "bsdf.h"
+#include "bsdf_tu.h"
 #include "check.h"
 
 #include <stdint.h>
 
 static uint64_t rs = 0x2545F4914F6CDD1Dull;
 
-static double urand(void)
-{
-    rs ^= rs << 13;
-    rs ^= rs >> 7;
-    rs ^= rs << 17;
-    return (double)(rs >> 11) * 0x1.0p-53;
-}
-
 static void rdir(double v[3])
 {
-    double z = 2 * urand() - 1, p = 2 * M_PI * urand(), s = sqrt(1 - z * z);
-    v[0] = s * cos(p);
-    v[1] = s * sin(p);
-    v[2] = z;
+    tu_rdir(&rs, v);
 }
 
 /* |a − b| ≤ tol·max(|a|,|b|) + tiny */

@@ -7,6 +7,7 @@
  * α_t = 1e-4 with η = 1 + 1e-4, a 1e-8 rad lobe where the reference's own rounding of
  * η_o·o in long double is of that order; elsewhere ≤ 1e-13). */
 #include "bsdf.h"
+#include "bsdf_tu.h"
 #include "check.h"
 
 #include <stdint.h>
@@ -131,10 +132,7 @@ static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
 
 static double urand(void)
 {
-    rng_state ^= rng_state << 13;
-    rng_state ^= rng_state >> 7;
-    rng_state ^= rng_state << 17;
-    return (double)(rng_state >> 11) * 0x1.0p-53;
+    return tu_xorshift(&rng_state);
 }
 
 /* Unit vector with cos θ = c (sign gives the side) and azimuth phi, rounded to double. */
