@@ -3,6 +3,8 @@
  * usage: bench_ingest [N=10000000] [interval_s=0.5] [db path (default: a temp file)] */
 #include "store.h"
 
+#include "bench_util.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -66,14 +68,8 @@ int main(int argc, char **argv)
            st.commits ? 1e3 * st.total_commit_s / (double)st.commits : 0.0);
     gn_writer_close(w, &e);
     gn_store_close(s);
-    if (argc <= 3) {
-        char side[300];
-        unlink(path);
-        snprintf(side, sizeof side, "%s-wal", path);
-        unlink(side);
-        snprintf(side, sizeof side, "%s-shm", path);
-        unlink(side);
-    }
+    if (argc <= 3)
+        bench_remove_db(path);
     return 0;
 fail:
     fprintf(stderr, "bench_ingest: %s\n", e.msg);

@@ -4,6 +4,8 @@
  * usage: bench_plan [PLAN=etc/plans/two-day-transmitting.json] [DB (default: temp)] */
 #include "daemon.h"
 
+#include "bench_util.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -61,13 +63,7 @@ int main(int argc, char **argv)
            "(%.1f h) in %.1f s wall (%.1f s to close) = %.0f x real time, %.0f samples/s\n",
            path, st.state, st.step, st.steps, st.samples, st.clock, st.clock / 3600, w1 - w0,
            w2 - w1, st.clock / (w1 - w0), (double)st.samples / (w1 - w0));
-    if (argc <= 2) {
-        char side[300];
-        unlink(db);
-        snprintf(side, sizeof side, "%s-wal", db);
-        unlink(side);
-        snprintf(side, sizeof side, "%s-shm", db);
-        unlink(side);
-    }
+    if (argc <= 2)
+        bench_remove_db(db);
     return strcmp(st.state, GN_STATE_DONE) ? 1 : 0;
 }

@@ -3,6 +3,7 @@
  * exactly as it was, raw and CIE-XYZ streams are kept apart and round-trip. */
 #include "check.h"
 #include "cli_run.h"
+#include "db_util.h"
 
 #include <sqlite3.h>
 #include <stdio.h>
@@ -18,21 +19,6 @@ static void write_file(const char *name, const char *text)
     FILE *f = fopen(p, "w");
     fputs(text, f);
     fclose(f);
-}
-
-static long long scalar(const char *db, const char *sql)
-{
-    sqlite3 *d;
-    sqlite3_stmt *st;
-    long long v = -1;
-    if (sqlite3_open_v2(db, &d, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK &&
-        sqlite3_prepare_v2(d, sql, -1, &st, NULL) == SQLITE_OK) {
-        if (sqlite3_step(st) == SQLITE_ROW)
-            v = sqlite3_column_int64(st, 0);
-        sqlite3_finalize(st);
-    }
-    sqlite3_close(d);
-    return v;
 }
 
 static int count_lines(const char *s)
@@ -80,9 +66,9 @@ int main(void)
     CHECK(r.status == 1);
     CHECK_MSG(strstr(r.err, "bad.txt:6:") != NULL, "stderr: %s", r.err);
     CHECK(count_lines(r.err) == 1);
-    CHECK(scalar(db, "SELECT count(*) FROM run") == 1);
-    CHECK(scalar(db, "SELECT count(*) FROM stream") == 1);
-    CHECK(scalar(db, "SELECT count(*) FROM sample") == 2);
+    CHECK(db_scalar(db, "SELECT count(*) FROM run") == 1);
+    CHECK(db_scalar(db, "SELECT count(*) FROM stream") == 1);
+    CHECK(db_scalar(db, "SELECT count(*) FROM sample") == 2);
 
     cli_run(&r, tmp, "import mountain %s/missing.txt --db %s", tmp, db);
     CHECK(r.status == 1 && strstr(r.err, "missing.txt") != NULL);
@@ -98,8 +84,8 @@ int main(void)
     cli_run(&r, tmp, "import mountain %s/raw.txt --db %s --json", tmp, db);
     CHECK_MSG(r.status == 0, "%s", r.err);
     CHECK(strstr(r.out, "\"run\":2") != NULL);
-    CHECK(scalar(db, "SELECT normalised FROM stream WHERE run_id=2") == 0);
-    CHECK(scalar(db, "SELECT count(*) FROM stream WHERE run_id=2 AND quantity='raw'") == 1);
+    CHECK(db_scalar(db, "SELECT normalised FROM stream WHERE run_id=2") == 0);
+    CHECK(db_scalar(db, "SELECT count(*) FROM stream WHERE run_id=2 AND quantity='raw'") == 1);
     cli_run(&r, tmp, "export mountain 2 --db %s --dir %s/rawout", db, tmp);
     CHECK(r.status == 1 && strstr(r.err, "--raw") != NULL);
     cli_run(&r, tmp, "export mountain 2 --db %s --dir %s/rawout --raw", db, tmp);
@@ -116,14 +102,14 @@ int main(void)
                           "#format: theta phi BSDF\n100 0 0.1 0.2 0.3\n120 90 0.01 0.02 0.03\n");
     cli_run(&r, tmp, "import mountain %s/xyz.txt --db %s", tmp, db);
     CHECK_MSG(r.status == 0, "%s", r.err);
-    CHECK(scalar(db, "SELECT count(*) FROM stream WHERE run_id=3 AND hemisphere='t' "
+    CHECK(db_scalar(db, "SELECT count(*) FROM stream WHERE run_id=3 AND hemisphere='t' "
                      "AND channels=3") == 1);
     cli_run(&r, tmp, "export mountain 3 --db %s --dir %s/xyzout --json", db, tmp);
     CHECK_MSG(r.status == 0, "%s", r.err);
     CHECK(strstr(r.out, "t_00_000.txt") != NULL);
     cli_run(&r, tmp, "import mountain %s/xyzout/t_00_000.txt --db %s", tmp, db);
     CHECK(r.status == 0);
-    CHECK(scalar(db, "SELECT count(*) FROM sample x JOIN stream s ON x.stream_id=s.id "
+    CHECK(db_scalar(db, "SELECT count(*) FROM sample x JOIN stream s ON x.stream_id=s.id "
                      "WHERE s.run_id=4 AND x.v2=0.03 AND x.v1=0.02 AND x.v0=0.01") == 1);
 
     cli_run(&r, tmp, "show 3 --db %s --json", db);
