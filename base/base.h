@@ -18,6 +18,7 @@ enum {
     GN_EDB = -7,      /* the session database refused */
     GN_ESTATE = -8,   /* operation not allowed in the current state */
     GN_ECANCELED = -9,/* interrupted on request (pause, abort) */
+    GN_EBUSY = -10,   /* a resource is held elsewhere for now: try again later */
 };
 
 #define GN_ERR_MSG_MAX 512

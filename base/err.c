@@ -38,6 +38,7 @@ const char *gn_strerror(int code)
     case GN_EDB: return "database error";
     case GN_ESTATE: return "wrong state";
     case GN_ECANCELED: return "interrupted";
+    case GN_EBUSY: return "busy";
     default: return "unknown error";
     }
 }

@@ -2,9 +2,12 @@
  * status and run listings; the event queue for watchers; state transitions (each one an
  * event row and a protocol event); and start-up recovery, which puts an interrupted run
  * into paused(recovered) after discarding the samples of its unfinished step. */
+#define GN_LOG_PREFIX "core"
 #include "core_int.h"
 
+#include <errno.h>
 #include <fcntl.h>
+#include <sys/file.h>
 #include <math.h>
 #include <sqlite3.h>
 #include <stdio.h>
@@ -68,14 +71,9 @@ void gn_core_event(gn_core *c, const char *kind, const char *detail_json)
              detail_json ? detail_json : "");
 }
 
-void gn_core_transition(gn_core *c, const char *to, const char *reason)
+/* Queue the state row and its event row for a transition from -> to. */
+static void record_transition(gn_core *c, const char *from, const char *to, const char *reason)
 {
-    char from[16];
-    snprintf(from, sizeof from, "%s", c->state);
-    snprintf(c->state, sizeof c->state, "%s", to);
-    snprintf(c->reason, sizeof c->reason, "%s", reason ? reason : "");
-    if (!c->have_run)
-        return;
     gn_wq_msg st = {.kind = GN_WQ_STATE, .run = c->run};
     snprintf(st.to, sizeof st.to, "%s", to);
     gn_wq_push(c->wq, &st);
@@ -87,6 +85,15 @@ void gn_core_transition(gn_core *c, const char *to, const char *reason)
     m.detail = json_dumps(d, JSON_COMPACT);
     json_decref(d);
     gn_wq_push(c->wq, &m);
+}
+
+/* The new state in memory, to watchers (STATE) and in the last-event line. */
+static void announce_transition(gn_core *c, const char *from, const char *to, const char *reason)
+{
+    snprintf(c->state, sizeof c->state, "%s", to);
+    snprintf(c->reason, sizeof c->reason, "%s", reason ? reason : "");
+    if (!c->have_run)
+        return;
     json_t *ev = json_pack("{s:s,s:I,s:s,s:s}", "class", "STATE", "run", (json_int_t)c->run,
                            "from", from, "to", to);
     if (reason && *reason)
@@ -95,6 +102,50 @@ void gn_core_transition(gn_core *c, const char *to, const char *reason)
     snprintf(c->last_event, sizeof c->last_event, "%s -> %s%s%s", from, to,
              reason && *reason ? ": " : "", reason ? reason : "");
     pthread_cond_broadcast(&c->cv);
+}
+
+void gn_core_transition(gn_core *c, const char *to, const char *reason)
+{
+    char from[16];
+    snprintf(from, sizeof from, "%s", c->state);
+    if (c->have_run)
+        record_transition(c, from, to, reason);
+    announce_transition(c, from, to, reason);
+}
+
+static int index_run(gn_store *s, void *arg, gn_err *e)
+{
+    (void)arg;
+    return gn_store_index(s, e);
+}
+
+void gn_core_finish(gn_core *c, const char *to, const char *reason)
+{
+    char from[16], why[128];
+    snprintf(from, sizeof from, "%s", c->state);
+    snprintf(why, sizeof why, "%s", reason ? reason : "");
+    if (c->have_run) {
+        record_transition(c, from, to, why);
+        int done = strcmp(to, GN_STATE_DONE) == 0;
+        gn_err fe;
+        gn_err_clear(&fe);
+        pthread_mutex_unlock(&c->mu);
+        if (done) { /* the per-stream read index, for listings and the post stages */
+            gn_err ie;
+            gn_err_clear(&ie);
+            if (gn_wq_call(c->wq, index_run, NULL, &ie))
+                GN_LOG_WARN("run %lld: %s", c->run, ie.msg);
+        }
+        int rc = gn_wq_flush(c->wq, &fe);
+        pthread_mutex_lock(&c->mu);
+        if (rc && strcmp(to, GN_STATE_FAILED) != 0) {
+            /* Not durable: the run did not end as recorded. Say so, as a failure. */
+            snprintf(why, sizeof why, "database: %.100s", fe.msg);
+            announce_transition(c, from, GN_STATE_FAILED, why);
+            return;
+        }
+    }
+    announce_transition(c, from, to, why);
 }
 
 static double eta(gn_core *c)
@@ -373,10 +424,10 @@ int gn_core_abort(gn_core *c, gn_err *e)
     int rc = 0;
     if (!active(c))
         rc = gn_err_set(e, GN_ESTATE, "nothing to abort (state %s)", c->state);
-    else if (strcmp(c->state, GN_STATE_RUNNING) == 0)
-        c->req = REQ_ABORT; /* the sequencer interrupts the step and goes safe */
-    else
-        gn_core_transition(c, GN_STATE_ABORTED, "aborted");
+    else if (c->req == REQ_ABORT)
+        rc = gn_err_set(e, GN_ESTATE, "run %lld: abort already requested", c->run);
+    else /* the sequencer interrupts any step, goes safe and records the end */
+        c->req = REQ_ABORT;
     pthread_cond_broadcast(&c->cv);
     pthread_mutex_unlock(&c->mu);
     return rc;
@@ -492,6 +543,39 @@ static int recover(gn_core *c, gn_err *e)
     return 0;
 }
 
+/* One goniod per session database: an exclusive flock on "<db>.lock", held for the
+ * core's life (the kernel drops it when the process dies, so a crash leaves no stale
+ * lock). The holder's pid is written into the file for the message. */
+static int lock_db(gn_core *c, gn_err *e)
+{
+    char path[1100];
+    snprintf(path, sizeof path, "%s.lock", c->db_path);
+    int fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0640);
+    if (fd < 0)
+        return gn_err_set(e, GN_EIO, "%s: cannot create the lock file: %s", path, strerror(errno));
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        int err = errno;
+        char pid[32] = "";
+        ssize_t n = pread(fd, pid, sizeof pid - 1, 0);
+        pid[n > 0 ? n : 0] = 0;
+        pid[strcspn(pid, "\n")] = 0;
+        close(fd);
+        if (err == EWOULDBLOCK)
+            return gn_err_set(e, GN_ESTATE,
+                              "%s: another goniod%s%s%s is running on this session database "
+                              "(one daemon per database)",
+                              c->db_path, pid[0] ? " (pid " : "", pid, pid[0] ? ")" : "");
+        return gn_err_set(e, GN_EIO, "%s: cannot lock: %s", path, strerror(err));
+    }
+    char pid[32];
+    int n = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
+    if (ftruncate(fd, 0) != 0 || pwrite(fd, pid, (size_t)n, 0) != n) {
+        /* the lock holds; only the message would lack the pid */
+    }
+    c->lock_fd = fd;
+    return 0;
+}
+
 int gn_core_open(gn_core **out, const gn_core_cfg *cfg, gn_err *e)
 {
     *out = NULL;
@@ -505,7 +589,10 @@ int gn_core_open(gn_core **out, const gn_core_cfg *cfg, gn_err *e)
     pthread_mutex_init(&c->mu, NULL);
     pthread_cond_init(&c->cv, NULL);
     c->evpipe[0] = c->evpipe[1] = -1;
+    c->lock_fd = -1;
     int rc = 0;
+    if ((rc = lock_db(c, e)))
+        goto fail;
     if (pipe(c->evpipe) != 0) {
         rc = gn_err_set(e, GN_EIO, "cannot create event pipe");
         goto fail;
@@ -530,11 +617,20 @@ int gn_core_open(gn_core **out, const gn_core_cfg *cfg, gn_err *e)
         goto fail;
     }
     c->t_resume = gn_clock_now(c->clk);
-    if ((rc = gn_wq_start(&c->wq, c->store, 1 << 16,
+    if ((rc = gn_wq_start(&c->wq, c->store, cfg->queue_cap ? cfg->queue_cap : 1 << 16,
                           cfg->commit_interval > 0 ? cfg->commit_interval : 0.5, e)) ||
         (rc = gn_sim_rig_open(&c->rig, &c->instr, c->sample, c->clk, e)))
         goto fail;
     c->rig_open = 1;
+    c->rig.instr.cancel = gn_core_seq_interrupted;
+    c->rig.instr.cancel_ctx = c;
+    /* The instrument starts in its safe state, before anyone is told the daemon is up. */
+    gn_err se;
+    gn_err_clear(&se);
+    if (gn_instr_safe(&c->rig.instr, &se)) {
+        rc = gn_err_set(e, GN_EIO, "safe state at start-up: %s", se.msg);
+        goto fail;
+    }
     if (c->have_run) {
         pthread_mutex_lock(&c->mu);
         gn_core_event(c, "recovered", NULL);
@@ -582,6 +678,8 @@ void gn_core_close(gn_core *c)
             close(c->evpipe[k]);
     gn_sim_sample_free(c->sample);
     gn_clock_free(c->clk);
+    if (c->lock_fd >= 0)
+        close(c->lock_fd); /* releases the flock */
     pthread_mutex_destroy(&c->mu);
     pthread_cond_destroy(&c->cv);
     free(c);

@@ -28,6 +28,9 @@ struct gn_core {
     pthread_cond_t cv;
     pthread_t seq;
     int seq_started, quit;
+    int lock_fd;          /* flock'ed "<db>.lock": one goniod per session database */
+    long long beat_ms;    /* sequencer heartbeat, CLOCK_MONOTONIC ms (atomic) */
+    int seq_idle;         /* the sequencer waits for work (atomic) */
 
     /* the current run */
     int have_run;
@@ -43,6 +46,7 @@ struct gn_core {
     int prepare;       /* before the next step: warm-up, home, dark, reference */
     int flag_next;     /* flag the next primary sample (first after a resume) */
     int retries;
+    long skipped;      /* steps skipped by the plan's on_fault */
     double start_at;   /* Unix time, NAN */
     double t_resume;   /* clock at the last (re)start, for the ETA */
     double est_resume; /* estimated program time at that point */
@@ -63,6 +67,15 @@ struct gn_core {
 
 /* Lock held: change state, record the event row and tell watchers. */
 void gn_core_transition(gn_core *c, const char *to, const char *reason);
+/* Lock held (released while waiting): a terminal transition (done, failed, aborted). The
+ * state row and event are committed with everything queued before them, and only then is
+ * the new state visible in status and announced to watchers. */
+void gn_core_finish(gn_core *c, const char *to, const char *reason);
+/* The sequencer's heartbeat (any thread; lock not needed). */
+void gn_core_beat(gn_core *c);
+/* Polled by the executor and the instrument's waits: 1 when the current step must stop
+ * (quit, immediate pause, abort). ctx is the core. */
+int gn_core_seq_interrupted(void *ctx);
 /* Lock held: an EVENT row + protocol EVENT. detail may be NULL. */
 void gn_core_event(gn_core *c, const char *kind, const char *detail_json);
 /* Lock held: queue a protocol event for watchers (steals ev). */

@@ -157,6 +157,7 @@ typedef struct gn_core_cfg {
     double commit_interval;  /* s between durable commits (0.25–1) */
     double suspend_retry_s;  /* clock s a suspended run waits before retrying */
     int max_retries;         /* suspensions in a row before the run fails */
+    size_t queue_cap;        /* samples the writer's queue holds (0: 65536) */
 } gn_core_cfg;
 
 /* Open the store (recovering an interrupted run into paused(recovered): it never moves

@@ -33,12 +33,12 @@ int gn_jv_enum(gn_jv *v, json_t *obj, const char *path, const char *key,
 /* The store writer thread and its bounded queue (wqueue.c). */
 typedef struct gn_wq gn_wq;
 enum { GN_WQ_SAMPLE, GN_WQ_CHECKPOINT, GN_WQ_STATE, GN_WQ_EVENT, GN_WQ_DISCARD, GN_WQ_CALL,
-       GN_WQ_FLUSH };
+       GN_WQ_FLUSH, GN_WQ_MARK };
 struct gn_wq_sync;
 typedef struct gn_wq_msg {
     int kind;
-    gn_sample s;      /* SAMPLE */
-    int64_t run;      /* CHECKPOINT, STATE, EVENT, DISCARD */
+    gn_sample s;      /* SAMPLE; MARK: s.flags are or-ed into the unfinished step's samples */
+    int64_t run;      /* CHECKPOINT, STATE, EVENT, DISCARD, MARK */
     long step;        /* CHECKPOINT: the step to resume at */
     double t;         /* EVENT: run clock */
     char ev_kind[24]; /* EVENT */
@@ -49,15 +49,30 @@ typedef struct gn_wq_msg {
     struct gn_wq_sync *sync;
 } gn_wq_msg;
 
+/* cap: samples the queue holds (the record of states, events and checkpoints has a reserve
+ * beyond it). A CHECKPOINT sets the run's resume step and covers every sample already in
+ * the database; DISCARD deletes the run's samples above its checkpoint; MARK or-s flags
+ * into them (an interrupted step that the plan keeps). */
 int gn_wq_start(gn_wq **q, gn_store *s, size_t cap, double commit_interval, gn_err *e);
-/* Queue a message (waits only while the queue is full). GN_EDB once the writer failed. */
+/* Queue a message (waits only while the queue is full). GN_EDB once the writer failed;
+ * GN_EBUSY for a sample when the queue is full and the writer is stalled on a database
+ * lock held by another connection (nothing queued: suspend and measure again later). */
 int gn_wq_push(gn_wq *q, const gn_wq_msg *m);
-/* Run fn on the writer's connection inside a transaction, commit, and return its result. */
+/* Run fn on the writer's connection inside a savepoint (all of it or nothing), commit
+ * durably, and return its result; fn's message reaches e. */
 int gn_wq_call(gn_wq *q, int (*fn)(gn_store *s, void *arg, gn_err *e), void *arg, gn_err *e);
 /* Commit everything queued so far, durably. */
 int gn_wq_flush(gn_wq *q, gn_err *e);
 /* 1 (with the message) once a database error stopped the writer. */
 int gn_wq_failed(gn_wq *q, gn_err *e);
+/* The queue's fill and whether the writer is waiting for another connection's lock. */
+typedef struct gn_wq_info {
+    size_t queued, capacity;
+    int stalled;
+    double stalled_s;
+    long long busy_retries, full_waits;
+} gn_wq_info;
+void gn_wq_backlog(gn_wq *q, gn_wq_info *info);
 /* Drain, commit and join. */
 void gn_wq_stop(gn_wq *q);
 

@@ -1,8 +1,25 @@
 /* seq.c — the sequencer thread: runs the current program step by step on the instrument,
  * pushing samples to the writer and a checkpoint after every completed step; obeys
- * pause (deferred: after the step; immediate: interrupt it), resume and abort; suspends
- * on faults as the plan says (safe state, wait, re-home, re-reference, dark, measure the
- * interrupted step again) and ends done, failed or aborted in the safe state. */
+ * pause (deferred: after the step; immediate: interrupt it), resume and abort (also of a
+ * paused or suspended run); suspends on faults as the plan says (safe state, wait,
+ * re-home, re-reference, dark, measure the interrupted step again) and ends done, failed
+ * or aborted in the safe state, announcing the end only once it is committed.
+ *
+ * What each on_fault action does, by where the fault happened:
+ *   after a completed step (lamp out of band, monitor drift, saturation):
+ *     suspend: discard the step, safe state, wait, prepare, measure it again;
+ *     fail: discard the step, safe state, failed;  flag: keep the step, note it, go on;
+ *     skip: discard the step, note it, go on with the next one.
+ *   inside a step (a device error, the lamp failing):
+ *     suspend, fail: as above;
+ *     flag: keep what the step measured, its samples marked GN_SAMPLE_INCOMPLETE, prepare
+ *           again (the instrument's state is unknown) and go on with the next step;
+ *     skip: discard the step, prepare again, go on with the next step.
+ *   while preparing (re-home, warm-up, dark, reference after a resume or suspension):
+ *     fail: failed; suspend, flag and skip all suspend — a preparation is not a program
+ *     step that can be skipped or kept, and no step may pass unmeasured because of it.
+ * Suspensions in a row beyond max_retries fail the run. A writer stalled on a database
+ * lock held by another connection suspends the run until it drains (no retry counted). */
 #include "core_int.h"
 
 #include <math.h>
@@ -10,11 +27,33 @@
 #include <string.h>
 #include <time.h>
 
+/* ---- heartbeat (read by the main loop for the watchdog) ---------------------------- */
+
+static double wall_mono(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void gn_core_beat(gn_core *c)
+{
+    long long ms = (long long)(wall_mono() * 1e3);
+    __atomic_store_n(&c->beat_ms, ms, __ATOMIC_RELAXED);
+}
+
+static void set_idle(gn_core *c, int idle)
+{
+    __atomic_store_n(&c->seq_idle, idle, __ATOMIC_RELAXED);
+    gn_core_beat(c);
+}
+
 /* ---- the sink: readings → writer messages --------------------------------------------- */
 
 static int push_readings(gn_core *c, int64_t stream, int primary, const gn_reading *r, size_t n,
                          gn_err *e)
 {
+    gn_core_beat(c);
     for (size_t k = 0; k < n; k++) {
         gn_wq_msg m = {.kind = GN_WQ_SAMPLE};
         gn_sample *s = &m.s;
@@ -41,7 +80,12 @@ static int push_readings(gn_core *c, int64_t stream, int primary, const gn_readi
             s->flags |= GN_SAMPLE_AFTER_RESUME;
             c->flag_next = 0;
         }
-        if (gn_wq_push(c->wq, &m))
+        int rc = gn_wq_push(c->wq, &m);
+        if (rc == GN_EBUSY)
+            return gn_err_set(e, GN_EBUSY,
+                              "session database locked by another connection: the writer's "
+                              "queue is full");
+        if (rc)
             return gn_wq_failed(c->wq, e), GN_EDB;
         if (primary)
             c->step_samples++;
@@ -70,12 +114,14 @@ static int sink_ref(void *ctx, const gn_reading *r, size_t n, gn_err *e)
     return push_readings(c, c->stream_ref, 0, r, n, e);
 }
 
-static int sink_stop(void *ctx)
+/* Polled by the executor and by every instrument wait: a quit, an immediate pause or an
+ * abort interrupts the step. Also the sequencer's heartbeat while a step runs. */
+int gn_core_seq_interrupted(void *ctx)
 {
     gn_core *c = ctx;
-    return __atomic_load_n(&c->quit, __ATOMIC_RELAXED) ||
-           __atomic_load_n(&c->req, __ATOMIC_RELAXED) == REQ_PAUSE_NOW ||
-           __atomic_load_n(&c->req, __ATOMIC_RELAXED) == REQ_ABORT;
+    gn_core_beat(c);
+    int req = __atomic_load_n(&c->req, __ATOMIC_RELAXED);
+    return __atomic_load_n(&c->quit, __ATOMIC_RELAXED) || req == REQ_PAUSE_NOW || req == REQ_ABORT;
 }
 
 /* ---- helpers (lock held unless noted) ------------------------------------------------------ */
@@ -88,12 +134,36 @@ static void safe_state(gn_core *c)
         gn_core_event(c, "safe_state_incomplete", NULL);
 }
 
+/* Paused: the axes stopped (and seen still), the shutter closed; the lamp stays warm so a
+ * resume needs no new warm-up. */
+static void pause_state(gn_core *c)
+{
+    gn_err e;
+    gn_err_clear(&e);
+    pthread_mutex_unlock(&c->mu);
+    int rc = gn_instr_halt(&c->rig.instr, &e);
+    gn_err se;
+    gn_err_clear(&se);
+    int src = gn_shutter_open(&c->rig.instr.shutter, 0, &se);
+    pthread_mutex_lock(&c->mu);
+    if (rc || src)
+        gn_core_event(c, "safe_state_incomplete", NULL);
+}
+
 /* After an interrupted step: its samples go (committed or not), it runs again. */
 static void discard_step(gn_core *c)
 {
     gn_wq_msg m = {.kind = GN_WQ_DISCARD, .run = c->run};
     gn_wq_push(c->wq, &m);
     c->step_samples = 0; /* c->samples only counts completed steps */
+}
+
+static void checkpoint_next(gn_core *c)
+{
+    gn_wq_msg m = {.kind = GN_WQ_CHECKPOINT, .run = c->run, .step = c->step + 1};
+    gn_wq_push(c->wq, &m);
+    c->step++;
+    c->retries = 0;
 }
 
 /* Which fault class an error belongs to: the lamp's own device, or a lamp that failed
@@ -118,7 +188,7 @@ static void json_str(char *buf, size_t n, const char *key, const char *val)
 /* Run one step with the lock released. */
 static int run_step(gn_core *c, long k, gn_err *e)
 {
-    gn_exec_sink sink = {c, sink_primary, sink_dark, sink_ref, sink_stop};
+    gn_exec_sink sink = {c, sink_primary, sink_dark, sink_ref, gn_core_seq_interrupted};
     gn_exec_describe(&c->plan, &c->prog, (size_t)k, c->current, sizeof c->current);
     pthread_mutex_unlock(&c->mu);
     int rc = gn_exec_step(&c->rig.instr, &c->instr, &c->plan, &c->prog, (size_t)k, &sink, e);
@@ -135,11 +205,11 @@ static int prepare(gn_core *c, gn_err *e)
                         {.kind = GN_STEP_DARK}, {.kind = GN_STEP_REFERENCE}};
     mini.step = steps;
     mini.nstep = 4;
-    gn_exec_sink sink = {c, sink_primary, sink_dark, sink_ref, sink_stop};
+    gn_exec_sink sink = {c, sink_primary, sink_dark, sink_ref, gn_core_seq_interrupted};
     snprintf(c->current, sizeof c->current, "re-home, warm-up, dark, reference");
+    c->ref_sum = 0, c->ref_n = 0;
     pthread_mutex_unlock(&c->mu);
     int rc = 0;
-    c->ref_sum = 0, c->ref_n = 0;
     for (size_t k = 0; k < 4 && !rc; k++)
         rc = gn_exec_step(&c->rig.instr, &c->instr, &c->plan, &mini, k, &sink, e);
     pthread_mutex_lock(&c->mu);
@@ -151,6 +221,7 @@ static int prepare(gn_core *c, gn_err *e)
 static void wait_until_wall(gn_core *c, double unix_t)
 {
     while (!c->quit && c->req == REQ_NONE && strcmp(c->state, GN_STATE_RUNNING) == 0) {
+        gn_core_beat(c);
         struct timespec now;
         clock_gettime(CLOCK_REALTIME, &now);
         if ((double)now.tv_sec + 1e-9 * (double)now.tv_nsec >= unix_t)
@@ -192,46 +263,230 @@ static int suspender(gn_core *c, gn_err *e)
     return -1;
 }
 
-/* A step failed (fault class fc, message err): what the plan says for that class. The
- * step's samples are discarded first. Lock held. Returns 1 to retry the step. */
-static int on_fault(gn_core *c, int fc, const gn_err *err)
+/* Wait up to `s` seconds of the run clock in short slices, so that a pause, abort or
+ * SIGTERM is seen at once. Returns 0 when the wait ran out with the state still `state`. */
+static int wait_in_state(gn_core *c, const char *state, double s)
 {
-    static const char *const kinds[GN_FC_N] = {"lamp_fault", "monitor_drift", "saturation",
-                                               "device_fault"};
-    discard_step(c);
-    int act = c->plan.on_fault[fc];
-    char detail[400];
-    json_str(detail, sizeof detail, "error", err->msg);
-    gn_core_event(c, kinds[fc], detail);
-    if (act == GN_ACT_SKIP) {
-        gn_wq_msg m = {.kind = GN_WQ_CHECKPOINT, .run = c->run, .step = c->step + 1};
-        gn_wq_push(c->wq, &m);
-        c->step++;
-        gn_core_event(c, "step_skipped", detail);
-        return 0;
-    }
-    if (act == GN_ACT_FAIL || act == GN_ACT_FLAG || c->retries >= c->cfg.max_retries) {
-        safe_state(c);
-        gn_core_transition(c, GN_STATE_FAILED, err->msg);
-        return 0;
-    }
-    /* Suspend: safe state, wait, then prepare again and measure the step again. */
-    safe_state(c);
-    c->retries++;
-    gn_core_transition(c, GN_STATE_SUSPENDED, err->msg);
-    double until = gn_clock_now(c->clk) + c->cfg.suspend_retry_s;
-    /* Wait in short slices so a pause, abort or SIGTERM is seen at once. */
-    while (!c->quit && strcmp(c->state, GN_STATE_SUSPENDED) == 0 && gn_clock_now(c->clk) < until) {
+    double until = gn_clock_now(c->clk) + s;
+    while (!c->quit && c->req != REQ_ABORT && strcmp(c->state, state) == 0 &&
+           gn_clock_now(c->clk) < until) {
+        gn_core_beat(c);
         double t = fmin(until, gn_clock_now(c->clk) + 0.25);
         pthread_mutex_unlock(&c->mu);
         gn_clock_sleep_until(c->clk, t);
         pthread_mutex_lock(&c->mu);
     }
-    if (strcmp(c->state, GN_STATE_SUSPENDED) != 0 || c->quit)
-        return 0; /* paused or aborted meanwhile */
+    return c->quit || c->req == REQ_ABORT || strcmp(c->state, state) != 0;
+}
+
+/* Suspend: safe state, wait, then prepare again and measure the step again (retry). */
+static void suspend(gn_core *c, const gn_err *err)
+{
+    safe_state(c);
+    if (c->retries >= c->cfg.max_retries) {
+        gn_core_finish(c, GN_STATE_FAILED, err->msg);
+        return;
+    }
+    c->retries++;
+    gn_core_transition(c, GN_STATE_SUSPENDED, err->msg);
+    if (wait_in_state(c, GN_STATE_SUSPENDED, c->cfg.suspend_retry_s))
+        return; /* paused, aborted or stopping meanwhile */
     c->prepare = 1;
     gn_core_transition(c, GN_STATE_RUNNING, "retry after suspension");
-    return 1;
+}
+
+enum { AT_AFTER_STEP, AT_IN_STEP, AT_PREPARE };
+
+/* A fault of class fc (message err) where `at` says: what the plan says for that class
+ * (the table at the top of this file). Lock held. */
+static void on_fault(gn_core *c, int fc, int at, const gn_err *err)
+{
+    static const char *const kinds[GN_FC_N] = {"lamp_fault", "monitor_drift", "saturation",
+                                               "device_fault"};
+    static const char *const act_names[] = {"suspend", "fail", "flag", "skip"};
+    int act = c->plan.on_fault[fc];
+    char detail[480];
+    json_t *d = json_pack("{s:s,s:s,s:s,s:I}", "error", err->msg, "action", act_names[act], "at",
+                          at == AT_PREPARE ? "prepare" : at == AT_IN_STEP ? "step" : "after step",
+                          "step", (json_int_t)c->step);
+    char *dt = json_dumps(d, JSON_COMPACT);
+    snprintf(detail, sizeof detail, "%s", dt ? dt : "{}");
+    free(dt);
+    json_decref(d);
+    gn_core_event(c, kinds[fc], detail);
+    if (at == AT_PREPARE) {
+        c->step_samples = 0; /* a preparation's darks and references are kept */
+        if (act == GN_ACT_FAIL) {
+            safe_state(c);
+            gn_core_finish(c, GN_STATE_FAILED, err->msg);
+        } else {
+            suspend(c, err);
+        }
+        return;
+    }
+    if (act == GN_ACT_FLAG && at == AT_IN_STEP) { /* keep the partial step, marked */
+        gn_wq_msg m = {.kind = GN_WQ_MARK, .run = c->run};
+        m.s.flags = GN_SAMPLE_INCOMPLETE;
+        gn_wq_push(c->wq, &m);
+        c->samples += c->step_samples;
+        c->step_samples = 0;
+        checkpoint_next(c);
+        c->prepare = 1;
+        gn_core_event(c, "step_incomplete", detail);
+        return;
+    }
+    discard_step(c);
+    if (act == GN_ACT_SKIP) {
+        checkpoint_next(c);
+        c->skipped++;
+        if (at == AT_IN_STEP)
+            c->prepare = 1;
+        gn_core_event(c, "step_skipped", detail);
+        return;
+    }
+    if (act == GN_ACT_FAIL) {
+        safe_state(c);
+        gn_core_finish(c, GN_STATE_FAILED, err->msg);
+        return;
+    }
+    suspend(c, err);
+}
+
+/* The writer is stalled on a lock another connection holds and its queue is full: the
+ * step goes, the instrument waits safe until the queue has drained to half, then the run
+ * prepares and measures the step again. Not a retry of the plan's: nothing failed. */
+static void storage_stall(gn_core *c, const gn_err *err)
+{
+    discard_step(c);
+    safe_state(c);
+    gn_core_transition(c, GN_STATE_SUSPENDED, err->msg);
+    for (;;) {
+        gn_wq_info wi;
+        gn_wq_backlog(c->wq, &wi);
+        if (gn_wq_failed(c->wq, NULL) || (!wi.stalled && wi.queued <= wi.capacity / 2))
+            break;
+        snprintf(c->current, sizeof c->current, "waiting for the database (%zu queued)",
+                 wi.queued);
+        gn_core_beat(c);
+        struct timespec ts;
+        clock_gettime(CLOCK_REALTIME, &ts);
+        ts.tv_nsec += 100 * 1000000L;
+        if (ts.tv_nsec >= 1000000000L)
+            ts.tv_sec++, ts.tv_nsec -= 1000000000L;
+        pthread_cond_timedwait(&c->cv, &c->mu, &ts);
+        if (c->quit || c->req == REQ_ABORT || strcmp(c->state, GN_STATE_SUSPENDED) != 0)
+            return;
+    }
+    c->prepare = 1;
+    gn_core_transition(c, GN_STATE_RUNNING, "database writable again");
+}
+
+/* A step (or the preparation) ended with rc != 0. */
+static void step_failed(gn_core *c, int rc, int at, gn_err *e)
+{
+    if (rc == GN_ECANCELED) {
+        if (at != AT_PREPARE)
+            discard_step(c);
+        return;
+    }
+    if (gn_wq_failed(c->wq, e)) {
+        safe_state(c);
+        gn_core_finish(c, GN_STATE_FAILED, e->msg);
+    } else if (rc == GN_EBUSY) {
+        storage_stall(c, e);
+    } else {
+        on_fault(c, fault_class(e->msg), at, e);
+    }
+}
+
+/* One round of the running program: the preparation if due, then one step. */
+static void run_round(gn_core *c)
+{
+    gn_err e;
+    gn_err_clear(&e);
+    if (c->prepare && (size_t)c->step >= c->prog.nstep)
+        c->prepare = 0; /* nothing left to measure: no preparation needed */
+    if (c->prepare) {
+        c->step_samples = 0;
+        int rc = prepare(c, &e);
+        if (rc) {
+            step_failed(c, rc, AT_PREPARE, &e);
+            return;
+        }
+        c->prepare = 0;
+        c->flag_next = 1;
+        gn_core_event(c, "prepared", NULL);
+    }
+    if ((size_t)c->step >= c->prog.nstep)
+        return;
+    c->step_samples = 0;
+    c->step_saturated = 0;
+    int is_ref = c->prog.step[c->step].kind == GN_STEP_REFERENCE;
+    if (is_ref)
+        c->ref_sum = 0, c->ref_n = 0;
+    int rc = run_step(c, c->step, &e);
+    if (rc) {
+        step_failed(c, rc, AT_IN_STEP, &e);
+        return;
+    }
+    if (is_ref && c->ref_n > 0)
+        c->ref_monitor = c->ref_sum / (double)c->ref_n;
+    int fc = suspender(c, &e);
+    if (fc >= 0 && c->plan.on_fault[fc] == GN_ACT_FLAG) { /* noted, step kept */
+        char detail[400];
+        json_str(detail, sizeof detail, "error", e.msg);
+        gn_core_event(c, fc == GN_FC_LAMP ? "lamp_out_of_band" : "monitor_drift", detail);
+        gn_err_clear(&e);
+        fc = -1;
+    }
+    if (fc >= 0) {
+        on_fault(c, fc, AT_AFTER_STEP, &e);
+        return;
+    }
+    if (c->last_monitor > 0) { /* the monitor's time series, one per step */
+        gn_wq_msg mm = {.kind = GN_WQ_SAMPLE};
+        gn_sample_init(&mm.s);
+        mm.s.stream = c->stream_mon;
+        mm.s.t = gn_clock_now(c->clk);
+        mm.s.v[0] = c->last_monitor;
+        mm.s.monitor = c->last_monitor;
+        if (gn_wq_push(c->wq, &mm) == GN_EBUSY) { /* the step is kept; this value waits */
+        }
+    }
+    c->samples += c->step_samples;
+    c->step_samples = 0;
+    checkpoint_next(c);
+    gn_core_progress(c, 0);
+}
+
+/* The program has run to its end: safe state, everything committed, then "done". */
+static void finish_done(gn_core *c)
+{
+    safe_state(c);
+    snprintf(c->current, sizeof c->current, "finished");
+    char reason[96];
+    if (c->skipped)
+        snprintf(reason, sizeof reason, "all steps run, %ld skipped", c->skipped);
+    else
+        snprintf(reason, sizeof reason, "all steps measured");
+    gn_core_finish(c, GN_STATE_DONE, reason);
+    gn_core_progress(c, 1);
+}
+
+/* Pause and abort requests, between steps (and for paused or suspended runs). */
+static void handle_requests(gn_core *c)
+{
+    if (c->req == REQ_ABORT) {
+        c->req = REQ_NONE;
+        safe_state(c);
+        gn_core_finish(c, GN_STATE_ABORTED, "aborted");
+    } else if ((c->req == REQ_PAUSE || c->req == REQ_PAUSE_NOW) &&
+               strcmp(c->state, GN_STATE_RUNNING) == 0) {
+        int now = c->req == REQ_PAUSE_NOW;
+        c->req = REQ_NONE;
+        pause_state(c);
+        gn_core_transition(c, GN_STATE_PAUSED, now ? "paused (immediate)" : "paused");
+    }
 }
 
 /* ---- the thread ------------------------------------------------------------------------------ */
@@ -241,104 +496,37 @@ void *gn_core_seq_main(void *arg)
     gn_core *c = arg;
     pthread_mutex_lock(&c->mu);
     while (!c->quit) {
-        if (!c->have_run || strcmp(c->state, GN_STATE_RUNNING) != 0) {
-            pthread_cond_wait(&c->cv, &c->mu);
+        if (c->have_run && c->req == REQ_ABORT &&
+            (!strcmp(c->state, GN_STATE_PAUSED) || !strcmp(c->state, GN_STATE_SUSPENDED) ||
+             !strcmp(c->state, GN_STATE_IDLE))) {
+            handle_requests(c);
             continue;
         }
+        if (!c->have_run || strcmp(c->state, GN_STATE_RUNNING) != 0) {
+            set_idle(c, 1);
+            pthread_cond_wait(&c->cv, &c->mu);
+            set_idle(c, 0);
+            continue;
+        }
+        gn_core_beat(c);
         if (!isnan(c->start_at)) {
             wait_until_wall(c, c->start_at);
-            if (c->quit || c->req != REQ_NONE || strcmp(c->state, GN_STATE_RUNNING) != 0)
-                goto requests;
+            if (c->quit || c->req != REQ_NONE || strcmp(c->state, GN_STATE_RUNNING) != 0) {
+                if (!c->quit)
+                    handle_requests(c);
+                continue;
+            }
             c->start_at = NAN;
             c->t_resume = gn_clock_now(c->clk);
         }
-        gn_err e;
-        gn_err_clear(&e);
-        int rc = 0;
-        if (c->prepare) {
-            c->step_samples = 0;
-            rc = prepare(c, &e);
-            if (!rc) {
-                c->prepare = 0;
-                c->flag_next = 1;
-                gn_core_event(c, "prepared", NULL);
-            }
-        }
-        if (!rc && (size_t)c->step < c->prog.nstep) {
-            c->step_samples = 0;
-            c->step_saturated = 0;
-            int is_ref = c->prog.step[c->step].kind == GN_STEP_REFERENCE;
-            if (is_ref)
-                c->ref_sum = 0, c->ref_n = 0;
-            rc = run_step(c, c->step, &e);
-            if (!rc && is_ref && c->ref_n > 0)
-                c->ref_monitor = c->ref_sum / (double)c->ref_n;
-            int fc = rc ? -1 : suspender(c, &e);
-            if (fc >= 0 && c->plan.on_fault[fc] == GN_ACT_FLAG) { /* noted, step kept */
-                char detail[400];
-                json_str(detail, sizeof detail, "error", e.msg);
-                gn_core_event(c, fc == GN_FC_LAMP ? "lamp_out_of_band" : "monitor_drift", detail);
-                gn_err_clear(&e);
-                fc = -1;
-            }
-            if (fc >= 0) {
-                on_fault(c, fc, &e);
-                continue;
-            }
-            if (!rc && c->last_monitor > 0) { /* the monitor's time series, one per step */
-                gn_wq_msg mm = {.kind = GN_WQ_SAMPLE};
-                gn_sample_init(&mm.s);
-                mm.s.stream = c->stream_mon;
-                mm.s.t = gn_clock_now(c->clk);
-                mm.s.v[0] = c->last_monitor;
-                mm.s.monitor = c->last_monitor;
-                gn_wq_push(c->wq, &mm);
-            }
-            if (!rc) {
-                gn_wq_msg m = {.kind = GN_WQ_CHECKPOINT, .run = c->run, .step = c->step + 1};
-                gn_wq_push(c->wq, &m);
-                c->step++;
-                c->samples += c->step_samples;
-                c->step_samples = 0;
-                c->retries = 0;
-                gn_core_progress(c, 0);
-            }
-        }
-        if (rc == GN_ECANCELED) {
-            discard_step(c);
-        } else if (rc) {
-            if (gn_wq_failed(c->wq, &e)) {
-                safe_state(c);
-                gn_core_transition(c, GN_STATE_FAILED, e.msg);
-            } else {
-                on_fault(c, fault_class(e.msg), &e);
-            }
-            continue;
-        }
-    requests:
+        run_round(c);
         if (c->quit)
             break;
-        if (c->req == REQ_ABORT) {
-            c->req = REQ_NONE;
-            safe_state(c);
-            gn_core_transition(c, GN_STATE_ABORTED, "aborted");
-        } else if (c->req == REQ_PAUSE || c->req == REQ_PAUSE_NOW) {
-            int now = c->req == REQ_PAUSE_NOW;
-            c->req = REQ_NONE;
-            gn_err ign;
-            gn_err_clear(&ign);
-            gn_shutter_open(&c->rig.instr.shutter, 0, &ign); /* lamp stays warm */
-            gn_core_transition(c, GN_STATE_PAUSED, now ? "paused (immediate)" : "paused");
-        } else if ((size_t)c->step >= c->prog.nstep && strcmp(c->state, GN_STATE_RUNNING) == 0) {
-            safe_state(c);
-            gn_core_progress(c, 1);
-            snprintf(c->current, sizeof c->current, "finished");
-            gn_core_transition(c, GN_STATE_DONE, "all steps measured");
-            gn_err fe; /* make "done" durable before anyone reads the database */
-            gn_err_clear(&fe);
-            pthread_mutex_unlock(&c->mu);
-            gn_wq_flush(c->wq, &fe);
-            pthread_mutex_lock(&c->mu);
+        if (c->req != REQ_NONE) {
+            handle_requests(c);
+        } else if ((size_t)c->step >= c->prog.nstep && !c->prepare &&
+                   strcmp(c->state, GN_STATE_RUNNING) == 0) {
+            finish_done(c);
         }
     }
     /* Leaving (SIGTERM): the instrument goes safe; an unfinished run stays running in the

@@ -234,6 +234,14 @@ typedef struct gn_instr {
     double standby;  /* lamp power setpoint of the safe state */
     double last[4];  /* last commanded axis positions */
     double travel[4];/* accumulated |Δ| per axis, degrees */
+    /* Every wait for the axes has a deadline on the clock (s from the command): a move or
+     * a settle move_timeout, homing home_timeout; past it the axes are stopped and the
+     * wait fails naming the axis still moving. */
+    double move_timeout, home_timeout;
+    /* Polled while waiting (NULL: never): non-zero stops the axes and the wait returns
+     * GN_ECANCELED. */
+    int (*cancel)(void *ctx);
+    void *cancel_ctx;
 } gn_instr;
 
 /* Open every device of the instrument from cfgs (matched by name: the four axis names of
@@ -267,6 +275,10 @@ int gn_instr_read(gn_instr *in, gn_reading *r, gn_err *e);
 /* Safe state: stop all axes, close the shutter, lamp to standby. Tries every step even
  * when one fails; returns the first failure. Idempotent. */
 int gn_instr_safe(gn_instr *in, gn_err *e);
+
+/* Stop all axes and wait (up to move_timeout, not cancellable) until none is moving, so
+ * the next command starts from rest. The lamp and shutter are left as they are. */
+int gn_instr_halt(gn_instr *in, gn_err *e);
 
 /* ---- geometry: axis angles ↔ sample-frame directions ----------------------------- */
 

@@ -32,6 +32,8 @@ int gn_instr_open(gn_instr *in, const gn_registry *r, const gn_dev_config *cfgs,
     in->clk = clk;
     in->poll = 0.01;
     in->standby = 0.3;
+    in->move_timeout = 300;
+    in->home_timeout = 900;
     int rc = 0;
     for (int k = 0; k < GN_NAXES && !rc; k++)
         rc = open_one(&in->axis[k], r, GN_DEV_AXIS, cfgs, n, gn_axis_names[k], clk, env, e);
@@ -72,13 +74,23 @@ void gn_instr_close(gn_instr *in)
     in->has_monitor = 0;
 }
 
-/* Wait until no axis in mask is moving. Sleeps straight to the latest done_at when the
- * drivers know it (the simulator), else polls every in->poll seconds. A FAULT or limit
- * flag stops all axes and fails naming the axis. */
-static int wait_axes(gn_instr *in, unsigned mask, unsigned need_flags, gn_err *e)
+static void stop_all(gn_instr *in)
 {
+    for (int j = 0; j < GN_NAXES; j++)
+        gn_axis_stop(&in->axis[j], NULL);
+}
+
+/* Wait until no axis in mask is moving (and every one shows need_flags), at most
+ * `timeout` seconds of the clock. Sleeps straight to the latest done_at when the drivers
+ * know it (the simulator), else polls every in->poll seconds; with a cancel callback the
+ * sleeps are cut into slices of at most 0.25 s so a request is seen at once. A FAULT or
+ * limit flag, the deadline or a cancel stop all axes; each fails naming the axis. */
+static int wait_axes_for(gn_instr *in, unsigned mask, unsigned need_flags, double timeout,
+                         int cancellable, gn_err *e)
+{
+    double deadline = gn_clock_now(in->clk) + timeout;
     for (;;) {
-        int moving = 0;
+        int moving = 0, which = -1;
         double until = -INFINITY;
         for (int k = 0; k < GN_NAXES; k++) {
             if (!(mask & (1u << k)))
@@ -88,8 +100,7 @@ static int wait_axes(gn_instr *in, unsigned mask, unsigned need_flags, gn_err *e
             if (rc)
                 return rc;
             if (st.flags & (GN_AXIS_FAULT | GN_AXIS_LIMIT_LOW | GN_AXIS_LIMIT_HIGH)) {
-                for (int j = 0; j < GN_NAXES; j++)
-                    gn_axis_stop(&in->axis[j], NULL);
+                stop_all(in);
                 return gn_err_set(e, GN_EIO, "device %s: %s at %.4f deg", in->axis[k].name,
                                   (st.flags & GN_AXIS_FAULT) ? "drive fault"
                                   : (st.flags & GN_AXIS_LIMIT_LOW) ? "low limit switch"
@@ -98,6 +109,8 @@ static int wait_axes(gn_instr *in, unsigned mask, unsigned need_flags, gn_err *e
             }
             if ((st.flags & GN_AXIS_MOVING) || (st.flags & need_flags) != need_flags) {
                 moving = 1;
+                if (which < 0)
+                    which = k;
                 if (isfinite(st.done_at))
                     until = fmax(until, st.done_at);
             } else {
@@ -106,9 +119,26 @@ static int wait_axes(gn_instr *in, unsigned mask, unsigned need_flags, gn_err *e
         }
         if (!moving)
             return 0;
+        if (cancellable && in->cancel && in->cancel(in->cancel_ctx)) {
+            stop_all(in);
+            return gn_err_set(e, GN_ECANCELED, "device %s: move interrupted", in->axis[which].name);
+        }
         double now = gn_clock_now(in->clk);
-        gn_clock_sleep_until(in->clk, isfinite(until) && until > now ? until : now + in->poll);
+        if (now >= deadline) {
+            stop_all(in);
+            return gn_err_set(e, GN_EIO, "device %s: still moving %.0f s after the command "
+                              "(deadline): all axes stopped", in->axis[which].name, timeout);
+        }
+        double t = isfinite(until) && until > now ? until : now + in->poll;
+        if (cancellable && in->cancel)
+            t = fmin(t, now + 0.25);
+        gn_clock_sleep_until(in->clk, fmin(t, deadline));
     }
+}
+
+static int wait_axes(gn_instr *in, unsigned mask, unsigned need_flags, gn_err *e)
+{
+    return wait_axes_for(in, mask, need_flags, in->move_timeout, 1, e);
 }
 
 int gn_instr_home(gn_instr *in, gn_err *e)
@@ -118,7 +148,7 @@ int gn_instr_home(gn_instr *in, gn_err *e)
         if (rc)
             return rc;
     }
-    return wait_axes(in, 0xfu, GN_AXIS_HOMED, e);
+    return wait_axes_for(in, 0xfu, GN_AXIS_HOMED, in->home_timeout, 1, e);
 }
 
 int gn_instr_move(gn_instr *in, const double target[4], gn_err *e)
@@ -274,4 +304,15 @@ int gn_instr_safe(gn_instr *in, gn_err *e)
     if (in->source.drv && (rc = gn_source_power(&in->source, in->standby, e)) && !first)
         first = rc;
     return first;
+}
+
+int gn_instr_halt(gn_instr *in, gn_err *e)
+{
+    int first = 0, rc;
+    for (int k = 0; k < GN_NAXES; k++)
+        if (in->axis[k].drv && (rc = gn_axis_stop(&in->axis[k], e)) && !first)
+            first = rc;
+    if (first)
+        return first;
+    return wait_axes_for(in, 0xfu, 0, in->move_timeout, 0, e);
 }

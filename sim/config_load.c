@@ -102,7 +102,7 @@ static const key_spec fault_keys[] = {{"at", offsetof(gn_sim_fault, at), ANY},
                                       {NULL, 0, 0, 0, 0}};
 
 static const char *const fault_kinds[] = {"none",     "stall",   "timeout", "lamp",
-                                          "saturate", "garbage", "gone"};
+                                          "saturate", "garbage", "gone",     "wedge"};
 
 /* Record the first error as "path:line: message"; returns 0 (inih: handler failed). */
 __attribute__((format(printf, 3, 4))) static int fail(loader *L, int code, const char *fmt, ...)
@@ -222,7 +222,7 @@ static int key_fault(loader *L, const char *key, const char *value)
                 return 1;
             }
         return fail(L, GN_EINVAL, "kind = '%s': not a fault kind (%s)", value,
-                    "stall, timeout, lamp, saturate, garbage, gone");
+                    "stall, timeout, lamp, saturate, garbage, gone, wedge");
     }
     if (strcmp(key, "device") == 0) {
         if (strlen(value) >= sizeof f->device || !value[0])
@@ -489,7 +489,7 @@ static int finish(loader *L)
         L->line = L->fline[j];
         if (!L->fkind_set[j])
             return fail(L, GN_EINVAL, "[fault.%s]: needs kind = %s", L->flabel[j],
-                        "stall|timeout|lamp|saturate|garbage|gone");
+                        "stall|timeout|lamp|saturate|garbage|gone|wedge");
         if (!L->c.faults[k].device[0] && L->c.faults[k].kind != GN_FAULT_LAMP)
             return fail(L, GN_EINVAL, "[fault.%s]: needs device = NAME", L->flabel[j]);
     }

@@ -122,6 +122,8 @@ static int ax_move(void *dev, double target, gn_err *e)
     snprintf(what, sizeof what, "move to %g", target);
     rc = gn_simi_axis_command(d->w, d->role, &tr, a->cfg.settle, stall_fires(d), 1, what, e);
     gn_simi_traj_free(&tr);
+    if (!rc && gn_simi_fault_fire(d->w, d->name, GN_SIMI_F(GN_FAULT_WEDGE), now) == GN_FAULT_WEDGE)
+        a->t_done = INFINITY; /* the controller never reports the move done: until a stop */
     return rc;
 }
 

@@ -73,6 +73,7 @@ typedef enum {
     GN_FAULT_SATURATE,   /* detector: signal jumps beyond full scale */
     GN_FAULT_GARBAGE,    /* detector/monitor: a garbled reply (GN_EFORMAT) */
     GN_FAULT_GONE,       /* any device: unplugged, every later op fails (GN_EIO) */
+    GN_FAULT_WEDGE,      /* axis: a move never reports done (moving until stopped) */
 } gn_fault_kind;
 
 #define GN_SIM_MAX_FAULTS 16

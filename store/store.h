@@ -90,6 +90,7 @@ enum {
     GN_SAMPLE_SATURATED = 1u << 0,
     GN_SAMPLE_AFTER_RESUME = 1u << 1, /* first point after a recovered resume */
     GN_SAMPLE_REMEASURED = 1u << 2,
+    GN_SAMPLE_INCOMPLETE = 1u << 3, /* of a step a fault cut short that the plan kept (flag) */
 };
 
 /* The batched writer. commit_interval_s > 0: a durable commit whenever that much time has
