@@ -638,6 +638,7 @@ int gn_core_open(gn_core **out, const gn_core_cfg *cfg, gn_err *e)
                  c->run, c->step);
         pthread_mutex_unlock(&c->mu);
     }
+    gn_core_beat(c); /* alive from the start: the thread soon waits for work */
     if (pthread_create(&c->seq, NULL, gn_core_seq_main, c)) {
         rc = gn_err_set(e, GN_ENOMEM, "cannot start the sequencer thread");
         goto fail;

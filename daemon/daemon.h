@@ -165,6 +165,11 @@ typedef struct gn_core_cfg {
 int gn_core_open(gn_core **out, const gn_core_cfg *cfg, gn_err *e);
 /* Safe state, stop the sequencer and the writer (everything queued is committed). */
 void gn_core_close(gn_core *c);
+/* 1 while the sequencer shows progress: it waits for work, or its heartbeat (beaten on
+ * every step, batch of readings, poll of a wait) is younger than max_age_s. The main loop
+ * feeds the watchdog only then, so a sequencer stuck in a driver call gets the daemon
+ * restarted (into paused(recovered)). */
+int gn_core_alive(gn_core *c, double max_age_s);
 /* One line for sd_notify STATUS=: "run 12: step 1234/48000 running". */
 void gn_core_status_line(gn_core *c, char *buf, size_t n);
 

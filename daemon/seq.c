@@ -42,6 +42,14 @@ void gn_core_beat(gn_core *c)
     __atomic_store_n(&c->beat_ms, ms, __ATOMIC_RELAXED);
 }
 
+int gn_core_alive(gn_core *c, double max_age_s)
+{
+    if (__atomic_load_n(&c->seq_idle, __ATOMIC_RELAXED))
+        return 1;
+    long long ms = __atomic_load_n(&c->beat_ms, __ATOMIC_RELAXED);
+    return wall_mono() * 1e3 - (double)ms <= max_age_s * 1e3;
+}
+
 static void set_idle(gn_core *c, int idle)
 {
     __atomic_store_n(&c->seq_idle, idle, __ATOMIC_RELAXED);

@@ -179,7 +179,7 @@ static int check_reach(const gn_sim_reach_cfg *r, gn_err *e)
 
 static int check_fault(const gn_sim_fault *f, int k, gn_err *e)
 {
-    if (f->kind <= GN_FAULT_NONE || f->kind > GN_FAULT_GONE)
+    if (f->kind <= GN_FAULT_NONE || f->kind > GN_FAULT_WEDGE)
         return gn_err_set(e, GN_ERANGE, "fault %d: unknown kind %d", k + 1, (int)f->kind);
     if (!f->device[0] && f->kind != GN_FAULT_LAMP)
         return gn_err_set(e, GN_EINVAL, "fault %d: no device named", k + 1);

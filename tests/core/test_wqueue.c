@@ -169,7 +169,7 @@ static void *hold_lock(void *arg)
 {
     holder *h = arg;
     sqlite3 *d;
-    if (sqlite3_open(h->db, &d) != SQLITE_OK)
+    if (sqlite3_open(h->db, &d) != SQLITE_OK || sqlite3_busy_timeout(d, 20000) != SQLITE_OK)
         return NULL;
     if (sqlite3_exec(d, "BEGIN IMMEDIATE", NULL, NULL, NULL) == SQLITE_OK) {
         __atomic_store_n(&h->locked, 1, __ATOMIC_RELEASE);

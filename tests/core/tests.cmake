@@ -15,3 +15,7 @@ gn_test(test_suspend SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_suspend.c LIBS gn_da
         PkgConfig::SQLITE3 TIMEOUT 300 LABELS daemon)
 gn_test(test_wqueue SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_wqueue.c LIBS gn_daemon PkgConfig::SQLITE3
         TIMEOUT 120 LABELS daemon)
+gn_test(test_onfault SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_onfault.c LIBS gn_daemon PkgConfig::SQLITE3
+        TIMEOUT 300 LABELS daemon)
+gn_test(test_safety SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_safety.c LIBS gn_daemon PkgConfig::SQLITE3
+        TIMEOUT 300 LABELS daemon)
