@@ -133,6 +133,9 @@ int main(int argc, char **argv)
                       .max_retries = cfg.max_retries};
     gn_core *core = NULL;
     gn_server *srv = NULL;
+    /* Opening may take a while (recovery compiles the interrupted run's plan, the drivers
+     * connect, the instrument goes to its safe state): ask systemd for the time. */
+    gn_notify_extend_timeout(120ULL * 1000000ULL);
     if (gn_core_open(&core, &cc, &e)) {
         fprintf(stderr, "<3>goniod: %s\n", e.msg);
         return 1;
@@ -149,6 +152,7 @@ int main(int argc, char **argv)
     gn_notify_ready();
     unsigned long long wd = gn_notify_watchdog_usec();
     double last_wd = 0, last_status = 0;
+    int wedged = 0;
     int rc = 0;
     while (!stop_requested) {
         if (gn_server_poll(srv, 100, &e)) {
@@ -157,9 +161,18 @@ int main(int argc, char **argv)
             break;
         }
         double now = mono();
+        /* The watchdog is fed only while the sequencer shows progress too: a sequencer
+         * stuck in a driver call gets the daemon restarted into paused(recovered). */
         if (wd && now - last_wd >= (double)wd * 1e-6 / 2) {
-            gn_notify_watchdog();
-            last_wd = now;
+            if (gn_core_alive(core, (double)wd * 1e-6 / 2)) {
+                gn_notify_watchdog();
+                last_wd = now;
+                wedged = 0;
+            } else if (!wedged) {
+                fprintf(stderr, "<4>goniod: the sequencer shows no progress; not feeding the "
+                                "watchdog\n");
+                wedged = 1;
+            }
         }
         if (now - last_status >= 1.0) {
             gn_core_status_line(core, buf, sizeof buf);

@@ -19,3 +19,6 @@ gn_test(test_onfault SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_onfault.c LIBS gn_da
         TIMEOUT 300 LABELS daemon)
 gn_test(test_safety SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_safety.c LIBS gn_daemon PkgConfig::SQLITE3
         TIMEOUT 300 LABELS daemon)
+gn_test(test_goniod_notify SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_goniod_notify.c TIMEOUT 120
+        LABELS daemon)
+add_dependencies(test_goniod_notify goniod)
