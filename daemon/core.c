@@ -318,8 +318,20 @@ static void adopt_run(gn_core *c, gn_plan *p, gn_program *g, int64_t *streams, l
     c->have_run = 1;
 }
 
-int gn_core_submit(gn_core *c, const char *text, size_t len, double start_at, long long *run,
-                   gn_err *e)
+/* Refusal before any work: a run is active, or another submission is compiling. */
+static int busy_refusal(gn_core *c, gn_err *e)
+{
+    if (active(c))
+        return gn_err_set(e, GN_ESTATE, "run %lld is %s: one run at a time", c->run, c->state);
+    if (c->compiling)
+        return gn_err_set(e, GN_ESTATE, "another plan is being compiled: one run at a time");
+    return 0;
+}
+
+/* Parse, compile, create the run and make it current. Runs on any thread but the
+ * sequencer's; the lock is taken only to check and to adopt. */
+static int submit_work(gn_core *c, const char *text, size_t len, double start_at,
+                       long long *run, gn_err *e)
 {
     gn_plan p;
     gn_program g;
@@ -340,7 +352,7 @@ int gn_core_submit(gn_core *c, const char *text, size_t len, double start_at, lo
             return GN_EINVAL;
         }
     pthread_mutex_lock(&c->mu);
-    if (active(c)) {
+    if (active(c)) { /* a synchronous submission may have come first */
         rc = gn_err_set(e, GN_ESTATE, "run %lld is %s: one run at a time", c->run, c->state);
         pthread_mutex_unlock(&c->mu);
         gn_program_free(&g);
@@ -383,6 +395,93 @@ int gn_core_submit(gn_core *c, const char *text, size_t len, double start_at, lo
     pthread_cond_broadcast(&c->cv);
     pthread_mutex_unlock(&c->mu);
     return 0;
+}
+
+int gn_core_submit(gn_core *c, const char *text, size_t len, double start_at, long long *run,
+                   gn_err *e)
+{
+    pthread_mutex_lock(&c->mu);
+    int rc = busy_refusal(c, e);
+    pthread_mutex_unlock(&c->mu);
+    return rc ? rc : submit_work(c, text, len, start_at, run, e);
+}
+
+static void *submit_thread(void *arg)
+{
+    gn_core *c = arg;
+    gn_err e;
+    gn_err_clear(&e);
+    long long run = 0;
+    int rc = submit_work(c, c->sub_text, c->sub_len, c->sub_start_at, &run, &e);
+    pthread_mutex_lock(&c->mu);
+    free(c->sub_text);
+    c->sub_text = NULL;
+    c->sub_rc = rc;
+    c->sub_run = run;
+    c->sub_err = e;
+    c->sub_done = 1;
+    c->compiling = 0;
+    char b = 1;
+    if (write(c->evpipe[1], &b, 1) < 0) { /* full: the server is awake anyway */
+    }
+    pthread_mutex_unlock(&c->mu);
+    return NULL;
+}
+
+/* Lock held: wait for a finished worker thread. */
+static void join_submit(gn_core *c)
+{
+    if (!c->sub_joinable)
+        return;
+    c->sub_joinable = 0;
+    pthread_t th = c->sub_th;
+    pthread_mutex_unlock(&c->mu);
+    pthread_join(th, NULL);
+    pthread_mutex_lock(&c->mu);
+}
+
+int gn_core_submit_start(gn_core *c, const char *text, size_t len, double start_at, gn_err *e)
+{
+    pthread_mutex_lock(&c->mu);
+    int rc = busy_refusal(c, e);
+    if (!rc && c->sub_done)
+        rc = gn_err_set(e, GN_ESTATE, "the last submission's outcome was not collected");
+    if (!rc && !(c->sub_text = malloc(len + 1)))
+        rc = gn_err_set(e, GN_ENOMEM, "out of memory for the plan");
+    if (!rc) {
+        c->compiling = 1; /* before the join lets go of the lock */
+        join_submit(c);   /* the previous worker, long finished */
+        memcpy(c->sub_text, text, len);
+        c->sub_text[len] = 0;
+        c->sub_len = len;
+        c->sub_start_at = start_at;
+        if (pthread_create(&c->sub_th, NULL, submit_thread, c)) {
+            c->compiling = 0;
+            free(c->sub_text);
+            c->sub_text = NULL;
+            rc = gn_err_set(e, GN_ENOMEM, "cannot start the compiler thread");
+        } else {
+            c->sub_joinable = 1;
+        }
+    }
+    pthread_mutex_unlock(&c->mu);
+    return rc;
+}
+
+int gn_core_submit_poll(gn_core *c, int *rc, long long *run, gn_err *e)
+{
+    pthread_mutex_lock(&c->mu);
+    int got = c->sub_done;
+    if (got) {
+        c->sub_done = 0;
+        *rc = c->sub_rc;
+        *run = c->sub_run;
+        if (c->sub_rc)
+            gn_err_set(e, c->sub_rc, "%s", c->sub_err.msg);
+        join_submit(c);
+    }
+    pthread_mutex_unlock(&c->mu);
+    return got;
 }
 
 int gn_core_pause(gn_core *c, int immediate, gn_err *e)
@@ -655,6 +754,9 @@ void gn_core_close(gn_core *c)
 {
     if (!c)
         return;
+    pthread_mutex_lock(&c->mu);
+    join_submit(c); /* a compile in flight finishes first: it uses the writer */
+    pthread_mutex_unlock(&c->mu);
     if (c->seq_started) {
         pthread_mutex_lock(&c->mu);
         c->quit = 1; /* interrupts the current step (its samples are discarded) */

@@ -59,6 +59,15 @@ struct gn_core {
     long ref_n;
     long long step_saturated;
 
+    /* a submission compiling on its worker thread (gn_core_submit_start) */
+    int compiling, sub_done, sub_rc, sub_joinable;
+    pthread_t sub_th;
+    char *sub_text;
+    size_t sub_len;
+    double sub_start_at;
+    long long sub_run;
+    gn_err sub_err;
+
     /* events for watchers */
     json_t *evq[GN_CORE_EVQ];
     size_t ev_head, ev_count;

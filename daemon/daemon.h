@@ -192,6 +192,15 @@ typedef struct gn_core_status {
  * a run is active (running, paused or suspended). start_at: Unix time or NAN. */
 int gn_core_submit(gn_core *c, const char *plan_json, size_t len, double start_at,
                    long long *run, gn_err *e);
+/* The same without blocking the caller (the control server's loop): refuses at once
+ * (GN_ESTATE) when a run is active or another submission is being compiled, else copies
+ * the plan, compiles and creates the run on a worker thread and returns 0. The outcome
+ * comes from gn_core_submit_poll; the event fd becomes readable when it is ready. */
+int gn_core_submit_start(gn_core *c, const char *plan_json, size_t len, double start_at,
+                         gn_err *e);
+/* 1 once the started submission has finished: *rc is 0 with *run, or the refusal's code
+ * with its message in e. 0 while it compiles or when none was started. */
+int gn_core_submit_poll(gn_core *c, int *rc, long long *run, gn_err *e);
 /* Deferred pause finishes the current step; immediate interrupts it (its samples are
  * discarded and it is measured again on resume). GN_ESTATE unless running/suspended. */
 int gn_core_pause(gn_core *c, int immediate, gn_err *e);

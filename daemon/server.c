@@ -248,6 +248,7 @@ int gn_server_poll(gn_server *s, int timeout_ms, gn_err *e)
             c->dead = 1; /* closing and the peer is gone: nothing left to deliver */
     }
     drain_events(s);
+    gn_srv_submit_done(s);
     if (at_unix != SIZE_MAX && (p[at_unix].revents & POLLIN))
         accept_from(s, s->unix_fd, 0);
     if (at_tcp != SIZE_MAX && (p[at_tcp].revents & POLLIN))

@@ -28,6 +28,7 @@ gn_srv_client *gn_srv_client_new(gn_server *s, int fd, const char *peer)
         return NULL;
     }
     c->fd = fd;
+    c->serial = ++s->next_serial;
     snprintf(c->name, sizeof c->name, "%s#%d", peer, fd);
     gn_lineq_init(&c->in, GN_PROTO_MAX_LINE);
     gn_srv_client_queue(s, c, s->banner, s->banner_len);

@@ -21,6 +21,8 @@
  * server's queue_bytes: appending beyond it drops the client. */
 typedef struct gn_srv_client {
     int fd;
+    unsigned long long serial; /* unique for the server's life: a reply owed survives a
+                                  reconnect on the same fd number */
     char name[64];  /* "unix#7", "127.0.0.1:40122#8": for the log */
     gn_lineq in;
     char *out;      /* queued output bytes out[out_pos..out_len) */
@@ -46,6 +48,11 @@ struct gn_server {
     struct pollfd *pfd;    /* poll set, rebuilt every iteration */
     size_t pfd_cap;
     int events_pending;    /* the last drain stopped at the batch limit */
+    unsigned long long next_serial;
+    /* the SUBMIT being compiled by the core: who asked, with which id */
+    int submit_pending;
+    unsigned long long submit_client;
+    long long submit_id;
     char rbuf[GN_SRV_RECV_CHUNK];
 };
 
@@ -90,6 +97,10 @@ void gn_srv_client_flush(gn_srv_client *c);
 /* Answer one line from c: exactly one reply, ERROR for anything malformed. After
  * GN_SERVER_MAX_ERRORS consecutive protocol errors c is told so and closed. */
 void gn_srv_handle_line(gn_server *s, gn_srv_client *c, const char *line, size_t len);
+
+/* The SUBMIT the core finished compiling, if any: the reply goes to the client that sent
+ * it, if it is still connected. Called every iteration of the loop. */
+void gn_srv_submit_done(gn_server *s);
 
 /* Answer a line that exceeded GN_PROTO_MAX_LINE (an ERROR without id). */
 void gn_srv_handle_overlong(gn_server *s, gn_srv_client *c);

@@ -40,8 +40,10 @@ static json_t *reply_with(const char *reply, long long id, const char *key, json
     return m;
 }
 
-/* SUBMIT: the plan object goes to the core as compact JSON text, start_at as Unix time. */
-static json_t *do_submit(gn_server *s, json_t *req, long long id, gn_err *e)
+/* SUBMIT: the plan object goes to the core as compact JSON text, start_at as Unix time.
+ * The core compiles it on its own thread: the reply (SUBMITTED or ERROR) is sent by
+ * gn_srv_submit_done when it is ready, so NULL here means "owed". */
+static json_t *do_submit(gn_server *s, gn_srv_client *c, json_t *req, long long id, gn_err *e)
 {
     double start_at = NAN;
     json_t *at = json_object_get(req, "start_at");
@@ -56,12 +58,39 @@ static json_t *do_submit(gn_server *s, json_t *req, long long id, gn_err *e)
         gn_err_set(e, GN_ENOMEM, "SUBMIT: out of memory for the plan");
         return refusal(id, e);
     }
-    long long run = 0;
-    int rc = gn_core_submit(s->core, text, strlen(text), start_at, &run, e);
+    if (s->submit_pending) {
+        free(text);
+        gn_err_set(e, GN_ESTATE, "another plan is being compiled: one run at a time");
+        return refusal(id, e);
+    }
+    int rc = gn_core_submit_start(s->core, text, strlen(text), start_at, e);
     free(text);
     if (rc)
         return refusal(id, e);
-    return reply_with("SUBMITTED", id, "run", json_integer(run));
+    s->submit_pending = 1;
+    s->submit_client = c->serial;
+    s->submit_id = id;
+    return NULL;
+}
+
+void gn_srv_submit_done(gn_server *s)
+{
+    if (!s->submit_pending)
+        return;
+    int rc = 0;
+    long long run = 0;
+    gn_err e = {0};
+    if (!gn_core_submit_poll(s->core, &rc, &run, &e))
+        return;
+    s->submit_pending = 0;
+    json_t *reply = rc ? refusal(s->submit_id, &e)
+                       : reply_with("SUBMITTED", s->submit_id, "run", json_integer(run));
+    for (size_t k = 0; k < s->ncl; k++)
+        if (s->cl[k]->serial == s->submit_client && !s->cl[k]->dead) {
+            gn_srv_client_send(s, s->cl[k], reply, s->submit_id);
+            return;
+        }
+    json_decref(reply); /* the client left: the run (if any) is there all the same */
 }
 
 static json_t *do_runs(gn_server *s, long long id, gn_err *e)
@@ -88,7 +117,7 @@ static json_t *dispatch(gn_server *s, gn_srv_client *c, json_t *req, int cls, lo
     case GN_PROTO_STATUS:
         return gn_srv_status_reply(s->core, id);
     case GN_PROTO_SUBMIT:
-        return do_submit(s, req, id, &e);
+        return do_submit(s, c, req, id, &e);
     case GN_PROTO_PAUSE:
         rc = gn_core_pause(s->core,
                            strcmp(json_string_value(json_object_get(req, "mode")), "immediate") == 0,
@@ -126,6 +155,9 @@ void gn_srv_handle_line(gn_server *s, gn_srv_client *c, const char *line, size_t
     c->errors = 0;
     json_t *reply = dispatch(s, c, req, cls, id);
     json_decref(req);
+    if (!reply && cls == GN_PROTO_SUBMIT && s->submit_pending && s->submit_id == id &&
+        s->submit_client == c->serial)
+        return; /* owed: gn_srv_submit_done replies */
     gn_srv_client_send(s, c, reply, id);
 }
 

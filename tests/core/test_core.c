@@ -48,16 +48,17 @@ int main(void)
     snprintf(db, sizeof db, "%s/a.db", tmp);
     gn_core *c = open_core(db, 0);
     CHECK(c != NULL);
-    long long run = 0;
-    CHECK(gn_core_submit(c, plan, len, NAN, &run, &e) == 0);
-    CHECK(run == 1);
-    long long run2;
-    int rc = gn_core_submit(c, plan, len, NAN, &run2, &e);
-    CHECK(rc == GN_ESTATE || rc == 0); /* it may already be done on the unpaced clock */
-    gn_err_clear(&e);
+    long long run = 0, run2;
+    /* A bad plan is refused with its path (while idle: a busy core refuses any plan
+     * before compiling it). */
     const char *bad = "{\"sample\":{\"name\":\"x\"},\"incident\":{\"list\":[[200,0]]}}";
     CHECK(gn_core_submit(c, bad, strlen(bad), NAN, &run2, &e) == GN_EFORMAT);
     CHECK_MSG(strstr(e.msg, "$.incident.list[0]") != NULL, "%s", e.msg);
+    gn_err_clear(&e);
+    CHECK(gn_core_submit(c, plan, len, NAN, &run, &e) == 0);
+    CHECK(run == 1);
+    int rc = gn_core_submit(c, plan, len, NAN, &run2, &e);
+    CHECK(rc == GN_ESTATE || rc == 0); /* it may already be done on the unpaced clock */
     gn_err_clear(&e);
     CHECK(wait_state(c, GN_STATE_DONE, 60) == 0);
     gn_core_status st;

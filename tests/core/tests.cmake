@@ -22,3 +22,5 @@ gn_test(test_safety SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_safety.c LIBS gn_daem
 gn_test(test_goniod_notify SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_goniod_notify.c TIMEOUT 120
         LABELS daemon)
 add_dependencies(test_goniod_notify goniod)
+gn_test(test_submit_async SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_submit_async.c LIBS gn_daemon
+        PkgConfig::SQLITE3 TIMEOUT 300 LABELS daemon)

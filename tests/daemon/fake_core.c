@@ -30,6 +30,10 @@ struct gn_core {
     long long samples;
     double eta_s, start_at;
     int runs_fail, runs_null;
+    /* gn_core_submit_start: the outcome, ready at once (the fake compiles nothing) */
+    int sub_done, sub_rc;
+    long long sub_run;
+    gn_err sub_err;
 };
 
 gn_core *fake_core_new(void)
@@ -179,6 +183,39 @@ int gn_core_submit(gn_core *c, const char *plan_json, size_t len, double start_a
     }
     pthread_mutex_unlock(&c->mu);
     return rc;
+}
+
+int gn_core_submit_start(gn_core *c, const char *plan_json, size_t len, double start_at,
+                         gn_err *e)
+{
+    gn_err se;
+    gn_err_clear(&se);
+    long long run = 0;
+    int rc = gn_core_submit(c, plan_json, len, start_at, &run, &se);
+    if (rc == GN_ESTATE) /* refused before any work, as the real core does */
+        return gn_err_set(e, rc, "%s", se.msg);
+    pthread_mutex_lock(&c->mu);
+    c->sub_done = 1;
+    c->sub_rc = rc;
+    c->sub_run = run;
+    c->sub_err = se;
+    pthread_mutex_unlock(&c->mu);
+    return 0;
+}
+
+int gn_core_submit_poll(gn_core *c, int *rc, long long *run, gn_err *e)
+{
+    pthread_mutex_lock(&c->mu);
+    int got = c->sub_done;
+    if (got) {
+        c->sub_done = 0;
+        *rc = c->sub_rc;
+        *run = c->sub_run;
+        if (c->sub_rc)
+            gn_err_set(e, c->sub_rc, "%s", c->sub_err.msg);
+    }
+    pthread_mutex_unlock(&c->mu);
+    return got;
 }
 
 int gn_core_pause(gn_core *c, int immediate, gn_err *e)
