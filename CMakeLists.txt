@@ -18,6 +18,15 @@ if(GN_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+option(GN_TSAN "Build with ThreadSanitizer (the threaded daemon's tests)" OFF)
+if(GN_TSAN)
+  if(GN_SANITIZE)
+    message(FATAL_ERROR "GN_TSAN and GN_SANITIZE exclude each other")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
 # Real test data lives beside the project (../shared/data); tests skip (77) without it.
 set(GN_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "shared test data")
 

@@ -7,7 +7,7 @@
 
 struct gn_clock {
     int is_virtual;
-    double t;      /* virtual: current time */
+    double t;      /* virtual: current time (atomic: read by any thread, set by one) */
     double origin; /* wall: CLOCK_MONOTONIC at creation */
     double speed;  /* paced virtual: simulated s per wall s (0: unpaced) */
 };
@@ -67,18 +67,26 @@ void gn_clock_free(gn_clock *c)
     free(c);
 }
 
+static double vt(gn_clock *c)
+{
+    double t;
+    __atomic_load(&c->t, &t, __ATOMIC_RELAXED);
+    return t;
+}
+
 double gn_clock_now(gn_clock *c)
 {
-    return c->is_virtual ? c->t : mono() - c->origin;
+    return c->is_virtual ? vt(c) : mono() - c->origin;
 }
 
 void gn_clock_sleep_until(gn_clock *c, double t)
 {
     if (c->is_virtual) {
-        if (t > c->t) {
+        double now = vt(c);
+        if (t > now) {
             if (c->speed > 0)
-                wall_sleep((t - c->t) / c->speed);
-            c->t = t;
+                wall_sleep((t - now) / c->speed);
+            __atomic_store(&c->t, &t, __ATOMIC_RELAXED);
         }
         return;
     }

@@ -377,7 +377,7 @@ static int submit_work(gn_core *c, const char *text, size_t len, double start_at
     adopt_run(c, &p, &g, streams, cc.run);
     c->step = 0;
     c->samples = c->step_samples = 0;
-    c->req = REQ_NONE;
+    __atomic_store_n(&c->req, REQ_NONE, __ATOMIC_RELAXED);
     c->prepare = 0;
     c->flag_next = 0;
     c->retries = 0;
@@ -493,7 +493,7 @@ int gn_core_pause(gn_core *c, int immediate, gn_err *e)
     else if (strcmp(c->state, GN_STATE_SUSPENDED) == 0)
         gn_core_transition(c, GN_STATE_PAUSED, "paused while suspended");
     else
-        c->req = immediate ? REQ_PAUSE_NOW : REQ_PAUSE;
+        __atomic_store_n(&c->req, immediate ? REQ_PAUSE_NOW : REQ_PAUSE, __ATOMIC_RELAXED);
     pthread_cond_broadcast(&c->cv);
     pthread_mutex_unlock(&c->mu);
     return rc;
@@ -506,7 +506,7 @@ int gn_core_resume(gn_core *c, gn_err *e)
     if (!c->have_run || strcmp(c->state, GN_STATE_PAUSED) != 0) {
         rc = gn_err_set(e, GN_ESTATE, "nothing to resume (state %s)", c->state);
     } else {
-        c->req = REQ_NONE;
+        __atomic_store_n(&c->req, REQ_NONE, __ATOMIC_RELAXED);
         c->prepare = 1; /* re-home, re-reference, dark; flag the first point */
         c->retries = 0;
         c->t_resume = gn_clock_now(c->clk);
@@ -526,7 +526,7 @@ int gn_core_abort(gn_core *c, gn_err *e)
     else if (c->req == REQ_ABORT)
         rc = gn_err_set(e, GN_ESTATE, "run %lld: abort already requested", c->run);
     else /* the sequencer interrupts any step, goes safe and records the end */
-        c->req = REQ_ABORT;
+        __atomic_store_n(&c->req, REQ_ABORT, __ATOMIC_RELAXED);
     pthread_cond_broadcast(&c->cv);
     pthread_mutex_unlock(&c->mu);
     return rc;
@@ -759,7 +759,7 @@ void gn_core_close(gn_core *c)
     pthread_mutex_unlock(&c->mu);
     if (c->seq_started) {
         pthread_mutex_lock(&c->mu);
-        c->quit = 1; /* interrupts the current step (its samples are discarded) */
+        __atomic_store_n(&c->quit, 1, __ATOMIC_RELAXED); /* interrupts the current step (its samples are discarded) */
         pthread_cond_broadcast(&c->cv);
         pthread_mutex_unlock(&c->mu);
         pthread_join(c->seq, NULL);

@@ -485,13 +485,13 @@ static void finish_done(gn_core *c)
 static void handle_requests(gn_core *c)
 {
     if (c->req == REQ_ABORT) {
-        c->req = REQ_NONE;
+        __atomic_store_n(&c->req, REQ_NONE, __ATOMIC_RELAXED);
         safe_state(c);
         gn_core_finish(c, GN_STATE_ABORTED, "aborted");
     } else if ((c->req == REQ_PAUSE || c->req == REQ_PAUSE_NOW) &&
                strcmp(c->state, GN_STATE_RUNNING) == 0) {
         int now = c->req == REQ_PAUSE_NOW;
-        c->req = REQ_NONE;
+        __atomic_store_n(&c->req, REQ_NONE, __ATOMIC_RELAXED);
         pause_state(c);
         gn_core_transition(c, GN_STATE_PAUSED, now ? "paused (immediate)" : "paused");
     }
