@@ -20,7 +20,7 @@ int cli_fail(const char *cmd, const gn_err *e)
 }
 
 int cli_parse(int argc, char **argv, int first, const cli_opt *opts, size_t nopts,
-              const char **pos, int *npos, const char *usage)
+              const char **pos, int maxpos, int *npos, const char *usage)
 {
     const char *cmd = argv[first - 1];
     *npos = 0;
@@ -28,6 +28,11 @@ int cli_parse(int argc, char **argv, int first, const cli_opt *opts, size_t nopt
     for (int k = first; k < argc; k++) {
         const char *a = argv[k];
         if (only_pos || a[0] != '-' || strcmp(a, "-") == 0) {
+            if (*npos >= maxpos) {
+                fprintf(stderr, "gonio %s: too many arguments (at most %d; gonio %s --help)\n",
+                        cmd, maxpos, cmd);
+                return CLI_USAGE;
+            }
             pos[(*npos)++] = a;
             continue;
         }

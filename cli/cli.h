@@ -24,10 +24,11 @@ typedef struct cli_opt {
 #define CLI_LIST(n, arr, cnt, max) {.name = (n), .list = (arr), .nlist = (cnt), .maxlist = (max)}
 
 /* Parse argv[first..argc) into opts and positional arguments (collected into pos, which
- * must have room for argc entries). Returns CLI_OK, CLI_USAGE (message printed with the
- * usage text) or CLI_HELP (usage printed on stdout; the caller exits 0). "--" ends options. */
+ * has room for maxpos entries). Returns CLI_OK, CLI_USAGE (message printed with the
+ * usage text; more than maxpos positionals: one line "too many arguments") or CLI_HELP
+ * (usage printed on stdout; the caller exits 0). "--" ends options. */
 int cli_parse(int argc, char **argv, int first, const cli_opt *opts, size_t nopts,
-              const char **pos, int *npos, const char *usage);
+              const char **pos, int maxpos, int *npos, const char *usage);
 
 /* Print "gonio CMD: message" on stderr and return CLI_FAIL. */
 int cli_fail(const char *cmd, const gn_err *e);

@@ -157,10 +157,8 @@ static int parse(int argc, char **argv, const char *usage, const cli_opt *extra,
     size_t nopts = 2;
     for (size_t k = 0; k < nextra && nopts < 8; k++)
         opts[nopts++] = extra[k];
-    if (argc > 60)
-        return cli_usage(argv[1], usage, "too many arguments");
     int n = 0;
-    int rc = cli_parse(argc, argv, 2, opts, nopts, p, &n, usage);
+    int rc = cli_parse(argc, argv, 2, opts, nopts, p, 64, &n, usage);
     if (rc)
         return rc;
     if (n > npos_max)

@@ -38,9 +38,7 @@ int cmd_eval(int argc, char **argv)
 {
     const char *pos[8];
     int npos = 0;
-    if (argc > 8)
-        return cli_usage("eval", usage_text, "too many arguments");
-    int rc = cli_parse(argc, argv, 2, NULL, 0, pos, &npos, usage_text);
+    int rc = cli_parse(argc, argv, 2, NULL, 0, pos, 8, &npos, usage_text);
     if (rc)
         return rc;
     if (npos != 2 && npos != 5)

@@ -183,9 +183,7 @@ int cmd_export(int argc, char **argv)
                       CLI_FLAG("raw", &raw)};
     const char *pos[64];
     int npos = 0;
-    if (argc > 60)
-        return cli_usage("export", usage_text, "too many arguments");
-    int rc = cli_parse(argc, argv, 2, opts, 4, pos, &npos, usage_text);
+    int rc = cli_parse(argc, argv, 2, opts, 4, pos, 64, &npos, usage_text);
     if (rc)
         return rc;
     long long run = 0;

@@ -101,7 +101,7 @@ int cmd_fit(int argc, char **argv)
     if (!pos)
         return CLI_FAIL;
     int npos = 0;
-    int rc = cli_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], pos, &npos,
+    int rc = cli_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], pos, argc, &npos,
                        usage_text);
     if (rc) {
         free(pos);

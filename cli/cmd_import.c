@@ -96,7 +96,7 @@ int cmd_import(int argc, char **argv)
     cli_opt opts[] = {CLI_VAL("db", &db), CLI_FLAG("json", &json)};
     const char **pos = calloc((size_t)argc + 1, sizeof *pos);
     int npos = 0;
-    int rc = cli_parse(argc, argv, 2, opts, 2, pos, &npos, usage_text);
+    int rc = cli_parse(argc, argv, 2, opts, 2, pos, argc, &npos, usage_text);
     if (rc) {
         free(pos);
         return rc;

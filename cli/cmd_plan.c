@@ -30,9 +30,7 @@ int cmd_plan(int argc, char **argv)
     cli_opt opts[] = {CLI_VAL("instrument", &instrument), CLI_FLAG("json", &json)};
     const char *pos[8];
     int npos = 0;
-    if (argc > 8)
-        return cli_usage("plan", usage_text, "too many arguments");
-    int rc = cli_parse(argc, argv, 2, opts, 2, pos, &npos, usage_text);
+    int rc = cli_parse(argc, argv, 2, opts, 2, pos, 8, &npos, usage_text);
     if (rc)
         return rc;
     if (npos != 2 || strcmp(pos[0], "check") != 0)

@@ -55,9 +55,7 @@ static int parse_common(int argc, char **argv, const char *usage, const char **d
     cli_opt opts[] = {CLI_VAL("db", db), CLI_FLAG("json", json)};
     const char *p[64];
     int npos = 0;
-    if (argc > 60)
-        return cli_usage(argv[1], usage, "too many arguments");
-    int rc = cli_parse(argc, argv, 2, opts, 2, p, &npos, usage);
+    int rc = cli_parse(argc, argv, 2, opts, 2, p, 64, &npos, usage);
     if (rc)
         return rc;
     if (npos != npos_want)

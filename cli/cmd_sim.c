@@ -111,9 +111,8 @@ int cmd_sim(int argc, char **argv)
                       CLI_VAL("peak-step", &ps_s), CLI_VAL("plan", &plan)};
     const char *pos[8];
     int npos = 0;
-    if (argc > 600)
-        return cli_usage("sim", usage_text, "too many arguments");
-    int rc = cli_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], pos, &npos, usage_text);
+    int rc = cli_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], pos, 8, &npos,
+                       usage_text);
     if (rc)
         return rc;
     if (npos)

@@ -4,3 +4,6 @@ add_dependencies(test_cli_roundtrip gonio)
 gn_test(test_cli_errors SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_errors.c
         LIBS PkgConfig::SQLITE3)
 add_dependencies(test_cli_errors gonio)
+# Issue 8 §4 input regressions.
+gn_test(test_cli_args SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_args.c)
+add_dependencies(test_cli_args gonio)
