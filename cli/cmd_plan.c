@@ -43,12 +43,26 @@ int cmd_plan(int argc, char **argv)
     gn_sim_config_default(&cfg);
     if ((rc = gn_plan_load(&plan, pos[1], &e)))
         return cli_fail("plan", &e);
+    /* The instrument file is the one goniod and gonio sim read: its [sample] section is
+     * checked the same way (the kinematic model does not use it). */
     const char *ini = instrument ? instrument : plan.instrument[0] ? plan.instrument : NULL;
-    if ((ini && (rc = gn_sim_config_load(&cfg, ini, NULL, NULL, &e))) ||
-        (rc = gn_plan_compile(&plan, &cfg, &prog, &e))) {
+    gn_sim_sample *sample = gn_sim_sample_new();
+    if (!sample) {
+        gn_plan_free(&plan);
+        gn_err_set(&e, GN_ENOMEM, "out of memory");
+        return cli_fail("plan", &e);
+    }
+    gn_err se;
+    gn_err_clear(&se);
+    if (ini && !(rc = gn_sim_config_load(&cfg, ini, gn_sim_sample_kv, sample, &e)) &&
+        (rc = gn_sim_sample_ready(sample, &se)))
+        gn_err_set(&e, rc, "%s: [sample]: %s", ini, se.msg);
+    if (rc || (rc = gn_plan_compile(&plan, &cfg, &prog, &e))) {
+        gn_sim_sample_free(sample);
         gn_plan_free(&plan);
         return cli_fail("plan", &e);
     }
+    gn_sim_sample_free(sample);
     double saving = prog.literal_duration - prog.duration;
     if (json) {
         json_t *travel = json_object(), *probs = json_array();

@@ -7,3 +7,5 @@ add_dependencies(test_cli_errors gonio)
 # Issue 8 §4 input regressions.
 gn_test(test_cli_args SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_args.c)
 add_dependencies(test_cli_args gonio)
+gn_test(test_cli_plan_ini SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_plan_ini.c TIMEOUT 300)
+add_dependencies(test_cli_plan_ini gonio)
