@@ -56,6 +56,26 @@ void gn_log(int prio, const char *prefix, const char *fmt, ...)
  * the same value; writes into buf (≥ 32 bytes) and returns buf. */
 char *gn_fmt_double(char *buf, size_t n, double v);
 
+/* ---- text from outside (text.c) ---- */
+
+/* Offset of the first byte of s[0..n) that does not start a valid UTF-8 sequence (RFC
+ * 3629: overlong forms, surrogates and code points above U+10FFFF are invalid), or -1
+ * when all of it is valid. */
+long gn_utf8_invalid_at(const char *s, size_t n);
+
+/* Offset of the first control character in s[0..n) (C0, DEL, or C1 U+0080–U+009F; tab
+ * and newline count), or -1. Invalid UTF-8 bytes are skipped, not reported. */
+long gn_text_control_at(const char *s, size_t n);
+
+enum {
+    GN_TEXT_JSON = 0,     /* invalid UTF-8 bytes become U+FFFD; controls stay (JSON escapes them) */
+    GN_TEXT_TERMINAL = 1, /* invalid bytes and control characters become "\xNN" */
+};
+
+/* A malloc'd copy of the NUL-terminated s (NULL: "") that is valid UTF-8 and, for
+ * GN_TEXT_TERMINAL, free of control characters; NULL only when out of memory. */
+char *gn_text_clean(const char *s, int mode);
+
 /* The injectable clock (DESIGN.md §2): every module takes time from a gn_clock, never
  * from the OS. The wall clock is CLOCK_MONOTONIC for the real instrument; the virtual
  * clock only moves when someone sleeps on it, so a simulated 48-hour plan runs as fast
