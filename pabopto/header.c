@@ -3,10 +3,14 @@
  * pabopto2bsdf reads (#sample_name, #format:, #intheta, #inphi, #incident_angle, #upphi,
  * #colorimetry:) plus #sample_label and #datapoints_in_file. A key RADIANCE needs that
  * does not parse is an error naming the line; for repeated keys the last one wins, as in
- * RADIANCE. */
+ * RADIANCE. Decision: #intheta/#inphi and #incident_angle that disagree (by more than
+ * 1e-9 degrees; φ compared modulo 360) are an error naming both lines, since either
+ * choice would silently move the whole file. Header text must be valid UTF-8, and the
+ * sample name and label free of control characters (they are shown on terminals). */
 #include "pab_internal.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -209,6 +213,31 @@ static int apply_datapoints(gn_pab_header *h, char *v, char *lim, const char *na
                "#datapoints_in_file: expected a non-negative integer, found '%.80s'", v);
 }
 
+/* 1 when two incident angles differ (φ: modulo 360). */
+static int differ(double a, double b, int is_phi)
+{
+    double d = fabs(a - b);
+    if (is_phi)
+        d = fmin(fmod(d, 360.0), 360.0 - fmod(d, 360.0));
+    return d > 1e-9;
+}
+
+/* Refuse an incident θ or φ given as #key at lineno when the other way of giving it
+ * (at line other, value was) says otherwise. */
+static int conflict(double now, double was, int is_phi, long other, const char *key,
+                    const char *other_key, const char *name, long lineno, char *msg,
+                    size_t msgsz)
+{
+    if (!other || !differ(now, was, is_phi))
+        return 0;
+    char a[32], b[32];
+    gn_fmt_double(a, sizeof a, now);
+    gn_fmt_double(b, sizeof b, was);
+    return bad(msg, msgsz, name, lineno,
+               "#%s: incident %s %s conflicts with #%s at line %ld (%s)", key,
+               is_phi ? "phi" : "theta", a, other_key, other, b);
+}
+
 /* Check an incident polar angle read at this line. */
 static int check_theta_i(double t, const char *key, const char *name, long line, char *msg,
                          size_t msgsz)
@@ -224,6 +253,11 @@ int gn_pab_header_line(gn_pab_header *h, gn_pab_hstate *st, char *line, size_t l
     char *lim = line + len;
     if (memchr(line, '\0', len))
         return bad(msg, msgsz, name, lineno, "NUL byte in header line");
+    long at = gn_utf8_invalid_at(line, len);
+    if (at >= 0)
+        return bad(msg, msgsz, name, lineno,
+                   "header text is not valid UTF-8 (byte 0x%02x at column %ld)",
+                   (unsigned char)line[at], at + 1);
     char *k = line + 1;
     char *ke = k;
     while (ke < lim && !is_sep(*ke))
@@ -242,6 +276,15 @@ int gn_pab_header_line(gn_pab_header *h, gn_pab_hstate *st, char *line, size_t l
         char *u = unquote(v);
         if (!u)
             return GN_ENOMEM;
+        long c = gn_text_control_at(u, strlen(u));
+        if (c >= 0) {
+            unsigned cp = (unsigned char)u[c];
+            if (cp == 0xc2) /* a C1 control, U+0080-U+009F */
+                cp = (unsigned char)u[c + 1];
+            free(u);
+            return bad(msg, msgsz, name, lineno, "#%.*s: control character U+%04X in the name",
+                       (int)klen, k, cp);
+        }
         free(*dst);
         *dst = u;
     } else if (key_is_colon(k, klen, "format:")) {
@@ -253,27 +296,36 @@ int gn_pab_header_line(gn_pab_header *h, gn_pab_hstate *st, char *line, size_t l
         if (numbers(v, lim, x, 1))
             return bad(msg, msgsz, name, lineno,
                        "#intheta: expected one number (degrees), found '%.80s'", v);
-        if ((rc = check_theta_i(x[0], "intheta", name, lineno, msg, msgsz)))
+        if ((rc = check_theta_i(x[0], "intheta", name, lineno, msg, msgsz)) ||
+            (rc = conflict(x[0], st->incident[0], 0, st->incident_line, "intheta",
+                           "incident_angle", name, lineno, msg, msgsz)))
             return rc;
-        h->theta_i = x[0];
-        st->theta_line = lineno;
+        h->theta_i = st->intheta = x[0];
+        st->theta_line = st->intheta_line = lineno;
     } else if (key_is(k, klen, "inphi")) {
         if (numbers(v, lim, x, 1))
             return bad(msg, msgsz, name, lineno,
                        "#inphi: expected one number (degrees), found '%.80s'", v);
-        h->phi_i = x[0];
-        st->phi_line = lineno;
+        if ((rc = conflict(x[0], st->incident[1], 1, st->incident_line, "inphi",
+                           "incident_angle", name, lineno, msg, msgsz)))
+            return rc;
+        h->phi_i = st->inphi = x[0];
+        st->phi_line = st->inphi_line = lineno;
     } else if (key_is(k, klen, "incident_angle")) {
         if (numbers(v, lim, x, 2))
             return bad(msg, msgsz, name, lineno,
                        "#incident_angle: expected two numbers (theta phi, degrees), found "
                        "'%.80s'",
                        v);
-        if ((rc = check_theta_i(x[0], "incident_angle", name, lineno, msg, msgsz)))
+        if ((rc = check_theta_i(x[0], "incident_angle", name, lineno, msg, msgsz)) ||
+            (rc = conflict(x[0], st->intheta, 0, st->intheta_line, "incident_angle", "intheta",
+                           name, lineno, msg, msgsz)) ||
+            (rc = conflict(x[1], st->inphi, 1, st->inphi_line, "incident_angle", "inphi", name,
+                           lineno, msg, msgsz)))
             return rc;
-        h->theta_i = x[0];
-        h->phi_i = x[1];
-        st->theta_line = st->phi_line = lineno;
+        h->theta_i = st->incident[0] = x[0];
+        h->phi_i = st->incident[1] = x[1];
+        st->theta_line = st->phi_line = st->incident_line = lineno;
     } else if (key_is(k, klen, "upphi")) {
         if (numbers(v, lim, x, 1))
             return bad(msg, msgsz, name, lineno,
@@ -282,7 +334,9 @@ int gn_pab_header_line(gn_pab_header *h, gn_pab_hstate *st, char *line, size_t l
     } else if (key_is_colon(k, klen, "colorimetry:")) {
         return apply_colorimetry(h, v, lim, name, lineno, msg, msgsz);
     } else if (key_is(k, klen, "datapoints_in_file")) {
-        return apply_datapoints(h, v, lim, name, lineno, msg, msgsz);
+        if ((rc = apply_datapoints(h, v, lim, name, lineno, msg, msgsz)))
+            return rc;
+        st->datapoints_line = lineno;
     }
     return 0;
 }

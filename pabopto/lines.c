@@ -66,8 +66,10 @@ int gn_pab_lines_next(gn_pab_lines *l, char **line, size_t *len)
             *line = b + l->start;
             *len = (size_t)(nl - *line);
             l->start = (size_t)(nl - b) + 1;
-            if (*len > l->max)
+            if (*len > l->max) {
+                l->long_has_cr = memchr(*line, '\r', *len) != NULL;
                 return GN_ERANGE;
+            }
             return 1;
         }
         if (l->eof) {
@@ -77,9 +79,15 @@ int gn_pab_lines_next(gn_pab_lines *l, char **line, size_t *len)
             *line = b + l->start;
             *len = l->end - l->start;
             l->start = l->end;
-            return *len > l->max ? GN_ERANGE : 1;
+            if (*len > l->max) {
+                l->long_has_cr = memchr(*line, '\r', *len) != NULL;
+                return GN_ERANGE;
+            }
+            return 1;
         }
         int rc = make_room(l);
+        if (rc == GN_ERANGE)
+            l->long_has_cr = memchr(l->buf + l->start, '\r', l->end - l->start) != NULL;
         if (rc)
             return rc;
         scanned = l->end; /* everything before is the partial line, already scanned */

@@ -1,8 +1,9 @@
 /* number.c — decimal text to double for the reader's hot loop. Plain decimals with at most
  * 19 significant digits whose value is m·10^e with m ≤ 2^53 and |e| ≤ 22 are converted
  * with one correctly rounded multiply or divide (Clinger's fast path), which is exactly
- * the double strtod returns; everything else (long mantissas, big exponents, hex, inf,
- * nan, junk) goes to strtod itself, so results never differ from strtod. */
+ * the double strtod returns; everything else (long mantissas, big exponents, inf, nan,
+ * junk) goes to strtod itself, so results never differ from strtod. Hexadecimal
+ * ("0x1e", "0x1p3"), which strtod would read, is not a number in this format. */
 #include "pab_internal.h"
 
 #include <float.h>
@@ -120,6 +121,9 @@ int gn_pab_number(char *p, char *lim, double *out, char **tok_end)
     *tok_end = q;
     if (*p == '\r' || *p == '\v' || *p == '\f' || *p == '\n')
         return GN_PAB_NUM_TEXT; /* strtod would skip these; in a field they are junk */
+    const char *h = p + (*p == '+' || *p == '-');
+    if (q - h >= 2 && h[0] == '0' && (h[1] == 'x' || h[1] == 'X'))
+        return GN_PAB_NUM_HEX;
     char saved = *q;
     *q = '\0';
     char *end = NULL;

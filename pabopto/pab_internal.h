@@ -22,6 +22,7 @@ typedef struct gn_pab_lines {
     size_t start, end; /* unread bytes are buf[start, end) */
     size_t max;        /* longest line accepted */
     int eof;
+    int long_has_cr; /* set with GN_ERANGE: the over-long line holds a '\r' */
 } gn_pab_lines;
 
 /* Prepare to read fp with an initial buffer of `initial` bytes. GN_ENOMEM on failure. */
@@ -40,11 +41,12 @@ enum {
     GN_PAB_NUM_OK = 0,
     GN_PAB_NUM_TEXT = 1,      /* not (entirely) a number */
     GN_PAB_NUM_NONFINITE = 2, /* nan, inf, or a value that overflows to ±inf */
+    GN_PAB_NUM_HEX = 3,       /* hexadecimal (0x1e, 0x1p3): strtod reads it, this format not */
 };
 
 /* The field starting at p runs to the first space, tab or lim (exclusive); *tok_end is set
  * to that point. Parses the whole field into *out, giving exactly the double strtod gives
- * (C locale). p[0] must not be a separator and p < lim; *lim must be writable (it is
+ * (C locale), except that hexadecimal is refused. p[0] must not be a separator and p < lim; *lim must be writable (it is
  * borrowed for a NUL terminator and restored). Returns a GN_PAB_NUM_* code. */
 int gn_pab_number(char *p, char *lim, double *out, char **tok_end);
 
@@ -55,6 +57,10 @@ typedef struct gn_pab_hstate {
     long format_line; /* line of the last #format:, 0 if none */
     long theta_line;  /* line that set theta_i, 0 if none */
     long phi_line;    /* line that set phi_i, 0 if none */
+    long datapoints_line; /* line of the last #datapoints_in_file, 0 if none */
+    /* The incident direction as each way of giving it said it, to refuse a conflict. */
+    long intheta_line, inphi_line, incident_line; /* 0: not given */
+    double intheta, inphi, incident[2];
     size_t keys_cap;
 } gn_pab_hstate;
 

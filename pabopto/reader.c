@@ -4,7 +4,11 @@
  * count, real finite numbers, θ in 0–180, every output on one side of the sample.
  * Memory is the reader, the header and one line buffer, whatever the file size.
  * Decision: a file whose header is fine but that has no data line is an error ("no data
- * lines"), since nothing downstream can use it (RADIANCE would silently produce nothing). */
+ * lines"), since nothing downstream can use it (RADIANCE would silently produce nothing).
+ * Line ends are LF or CRLF; a UTF-8 byte-order mark at the start is skipped; CR-only line
+ * ends (old Mac) are refused by name rather than read as one long line. A file that
+ * declares #datapoints_in_file must hold exactly that many data lines (a truncated
+ * export is refused, not imported). */
 #include "pab_internal.h"
 
 #include <errno.h>
@@ -28,6 +32,7 @@ struct gn_pab_reader {
     int out_back;   /* side of the outputs so far: -1 none yet, 0 front, 1 back */
     long side_line; /* first data line, which fixed out_back */
     int hemi;       /* 'r', 't' or 0 */
+    long nsamples;  /* data lines returned so far */
     int done;       /* end of input returned */
     int err;        /* sticky error code, with its message */
     char msg[GN_ERR_MSG_MAX];
@@ -60,14 +65,27 @@ static int take_line(gn_pab_reader *r, char **line, size_t *len, gn_err *e)
     int rc = gn_pab_lines_next(&r->lines, line, len);
     if (rc == 1) {
         r->line++;
+        if (r->line == 1 && *len >= 3 && memcmp(*line, "\xef\xbb\xbf", 3) == 0) {
+            *line += 3; /* UTF-8 byte-order mark */
+            *len -= 3;
+        }
         if (*len > 0 && (*line)[*len - 1] == '\r')
             (*line)[--*len] = '\0';
+        if (memchr(*line, '\r', *len))
+            return fail(r, e, GN_EFORMAT, r->line,
+                        "carriage return inside a line: CR-only line endings are not "
+                        "supported (convert the file to LF or CRLF line endings)");
         return 1;
     }
     if (rc == 0)
         return 0;
     if (rc == GN_EIO)
         return fail(r, e, GN_EIO, r->line + 1, "read error: %s", strerror(errno));
+    if (rc == GN_ERANGE && r->lines.long_has_cr)
+        return fail(r, e, GN_EFORMAT, r->line + 1,
+                    "line longer than %zu bytes with carriage returns in it: CR-only line "
+                    "endings are not supported (convert the file to LF or CRLF line endings)",
+                    r->lines.max);
     if (rc == GN_ERANGE)
         return fail(r, e, GN_EFORMAT, r->line + 1, "line longer than %zu bytes", r->lines.max);
     return fail(r, e, GN_ENOMEM, r->line + 1, "out of memory");
@@ -202,7 +220,9 @@ static int data_line(gn_pab_reader *r, gn_pab_sample *s, char *p, char *lim, gn_
         if (rc != GN_PAB_NUM_OK) {
             int n = (int)(te - p) > 40 ? 40 : (int)(te - p);
             return fail(r, e, GN_EFORMAT, r->line, "field %d: '%.*s' is not %s", k + 1, n, p,
-                        rc == GN_PAB_NUM_TEXT ? "a number" : "a finite number");
+                        rc == GN_PAB_NUM_HEX        ? "a decimal number (no hexadecimal here)"
+                        : rc == GN_PAB_NUM_NONFINITE ? "a finite number"
+                                                     : "a number");
         }
         k++;
         p = te;
@@ -257,6 +277,11 @@ int gn_pab_next(gn_pab_reader *r, gn_pab_sample *s, gn_err *e)
             if (rc < 0)
                 return rc;
             if (rc == 0) {
+                if (r->h.datapoints >= 0 && r->nsamples != r->h.datapoints)
+                    return fail(r, e, GN_EFORMAT, r->st.datapoints_line,
+                                "#datapoints_in_file says %ld data points, the file has %ld "
+                                "(truncated?)",
+                                r->h.datapoints, r->nsamples);
                 r->done = 1;
                 return 0;
             }
@@ -269,7 +294,13 @@ int gn_pab_next(gn_pab_reader *r, gn_pab_sample *s, gn_err *e)
         if (*p == '#')
             return fail(r, e, GN_EFORMAT, r->line,
                         "header line after data (data starts at line %ld)", r->side_line);
-        return data_line(r, s, p, lim, e);
+        int rc = data_line(r, s, p, lim, e);
+        if (rc == 1 && r->h.datapoints >= 0 && r->nsamples == r->h.datapoints)
+            return fail(r, e, GN_EFORMAT, r->line,
+                        "data point %ld, but #datapoints_in_file at line %ld says %ld",
+                        r->nsamples + 1, r->st.datapoints_line, r->h.datapoints);
+        r->nsamples += rc == 1;
+        return rc;
     }
 }
 

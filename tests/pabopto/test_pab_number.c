@@ -17,7 +17,8 @@ static unsigned next_rand(void)
     return (unsigned)(rng >> 11);
 }
 
-/* Parse s with gn_pab_number and with strtod; they must agree exactly. */
+/* Parse s with gn_pab_number and with strtod; they must agree exactly, except that
+ * hexadecimal ([+-]0x...) is refused as GN_PAB_NUM_HEX where strtod reads it. */
 static int agree(const char *s)
 {
     char buf[128];
@@ -26,6 +27,9 @@ static int agree(const char *s)
     double v = -12345.0;
     char *te = NULL;
     int rc = gn_pab_number(buf, buf + n, &v, &te);
+    const char *h = s + (s[0] == '+' || s[0] == '-');
+    if (h[0] == '0' && (h[1] == 'x' || h[1] == 'X'))
+        return rc == GN_PAB_NUM_HEX && te == buf + n;
     char *end;
     double ref = strtod(s, &end);
     int whole = end == s + n && n > 0 && !strchr(" \t\r\n\v\f", s[0]);
@@ -75,7 +79,7 @@ int main(void)
         "1234567890123456789", "0.1234567890123456789", "0.30000000000000004",
         "2.2250738585072014e-308", "4.9e-324", "1e-400", "1.7976931348623157e308",
         "1e309", "-1e999", "1e", "1e+", "1e-", "e5", ".", "-", "+", "0.5x", "x",
-        "1.2.3", "inf", "-inf", "Infinity", "nan", "NaN", "nan(123)", "0x1p3", "0x1.8p1",
+        "1.2.3", "inf", "-inf", "Infinity", "nan", "NaN", "nan(123)", "0x1p3", "0x1.8p1", "0x1e", "-0X1E", "+0x10", "0x",
         "1e0000000000000000000005", "1.0e-0000000000000001", "123456789e-22",
         "123456789012345e-22", "0.000000000000000000000000000001", "1d5", "1,5",
         "\v1", "12345678901234567e0", "1_000",

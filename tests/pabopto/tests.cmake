@@ -7,3 +7,6 @@ gn_test(test_pab_data SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_pab_data.c LIBS gn_
 # ASan+UBSan, so it stays in the default suite.
 gn_test(test_pab_stream SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_pab_stream.c LIBS gn_pabopto
         TIMEOUT 120)
+# Issue 8 §4: #datapoints_in_file, BOM, CR-only, hexadecimal, conflicting incident keys,
+# UTF-8 and control characters in the header.
+gn_test(test_pab_checks SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_pab_checks.c LIBS gn_pabopto)
