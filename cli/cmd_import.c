@@ -1,15 +1,19 @@
 /* cmd_import.c — `gonio import mountain FILES... --db DB`: every file becomes one stream of
  * a new run, with its whole header kept; the import lands in one transaction, so a bad
- * line anywhere leaves the database as it was. */
+ * line anywhere leaves the database as it was, and a database the refused import would
+ * have created is removed again. */
 #include "cli.h"
 #include "pabopto.h"
 #include "store.h"
 
+#include <errno.h>
 #include <jansson.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 static const char usage_text[] =
     "usage: gonio import mountain FILES... --db DB [--json]\n"
@@ -89,6 +93,22 @@ static int import_file(gn_store *s, gn_writer *w, int64_t run, const char *path,
     return rc < 0 ? rc : 0;
 }
 
+/* Remove the database file db and its SQLite companions (after a refused import that
+ * created it). */
+static void remove_db(const char *db)
+{
+    static const char *const suffix[] = {"", "-wal", "-shm", "-journal"};
+    for (size_t k = 0; k < sizeof suffix / sizeof suffix[0]; k++) {
+        size_t n = strlen(db) + strlen(suffix[k]) + 1;
+        char *p = malloc(n);
+        if (!p)
+            return;
+        snprintf(p, n, "%s%s", db, suffix[k]);
+        unlink(p);
+        free(p);
+    }
+}
+
 int cmd_import(int argc, char **argv)
 {
     const char *db = NULL;
@@ -116,12 +136,17 @@ int cmd_import(int argc, char **argv)
     gn_writer *w = NULL;
     int64_t run = 0;
     long long samples = 0;
-    if ((rc = gn_store_open(&s, db, GN_STORE_RW, &e)))
-        goto out;
-    /* Sample name and label of the run: from the first file's header. */
+    /* Sample name and label of the run: from the first file's header (read before the
+     * database is touched). */
     gn_pab_reader *first = NULL;
+    struct stat dbst;
+    int created = stat(db, &dbst) != 0 && errno == ENOENT;
     if ((rc = gn_pab_open(&first, pos[1], &e)))
         goto out;
+    if ((rc = gn_store_open(&s, db, GN_STORE_RW, &e))) {
+        gn_pab_close(first);
+        goto out;
+    }
     const gn_pab_header *h0 = gn_pab_header_get(first);
     json_t *meta = json_pack("{s:i}", "files", npos - 1);
     char *meta_s = json_dumps(meta, JSON_COMPACT);
@@ -150,6 +175,8 @@ out:
     free(pos);
     if (rc) {
         gn_store_close(s); /* rolls back whatever the failed import had written */
+        if (created)
+            remove_db(db);
         return cli_fail("import", &e);
     }
     gn_store_close(s);
