@@ -20,32 +20,62 @@ static const char show_usage[] =
     "  Summarise run RUN: per stream its kind, incident direction (theta_i, phi_i),\n"
     "  hemisphere (r/t), quantity, sample count and value range.\n";
 
+/* A JSON string of text read from the database, whatever its bytes: invalid UTF-8
+ * becomes U+FFFD (json_string refuses it, and a NULL would drop the row or crash). */
+static json_t *text_json(const char *s)
+{
+    char *c = gn_text_clean(s, GN_TEXT_JSON);
+    json_t *v = c ? json_string(c) : NULL;
+    free(c);
+    return v ? v : json_string("");
+}
+
+/* The same text for the terminal: invalid bytes and control characters as \xNN. Prints
+ * "?" only if out of memory. */
+static void print_text(const char *fmt, const char *s)
+{
+    char *c = gn_text_clean(s, GN_TEXT_TERMINAL);
+    printf(fmt, c ? c : "?");
+    free(c);
+}
+
 static json_t *run_json(const gn_run_info *ri)
 {
-    return json_pack("{s:I,s:s,s:s,s:s,s:s,s:s,s:I,s:I}", "id", (json_int_t)ri->id, "uuid",
-                     ri->uuid, "created", ri->created, "origin", ri->origin, "state", ri->state,
-                     "sample_name", ri->sample_name, "streams", (json_int_t)ri->streams,
+    return json_pack("{s:I,s:o,s:o,s:o,s:o,s:o,s:I,s:I}", "id", (json_int_t)ri->id, "uuid",
+                     text_json(ri->uuid), "created", text_json(ri->created), "origin",
+                     text_json(ri->origin), "state", text_json(ri->state), "sample_name",
+                     text_json(ri->sample_name), "streams", (json_int_t)ri->streams,
                      "samples", (json_int_t)ri->samples);
 }
 
 static int print_run(void *ctx, const gn_run_info *ri)
 {
     json_t *arr = ctx;
-    if (arr)
-        json_array_append_new(arr, run_json(ri));
-    else
-        printf("%-5lld %-10s %-7s %7lld %10lld  %s  %s\n", (long long)ri->id, ri->state,
-               ri->origin, (long long)ri->streams, (long long)ri->samples, ri->created,
-               ri->sample_name);
+    if (arr) {
+        json_t *o = run_json(ri);
+        if (!o || json_array_append_new(arr, o))
+            return GN_ENOMEM;
+        return 0;
+    }
+    printf("%-5lld ", (long long)ri->id);
+    print_text("%-10s ", ri->state);
+    print_text("%-7s ", ri->origin);
+    printf("%7lld %10lld  ", (long long)ri->streams, (long long)ri->samples);
+    print_text("%s  ", ri->created);
+    print_text("%s\n", ri->sample_name);
     return 0;
 }
 
-static void print_json(json_t *v)
+/* Print v on one line and release it; 1 (nothing printed) when v is NULL or cannot be
+ * encoded. */
+static int print_json(json_t *v)
 {
-    char *txt = json_dumps(v, JSON_COMPACT);
-    puts(txt);
+    char *txt = v ? json_dumps(v, JSON_COMPACT) : NULL;
+    if (txt)
+        puts(txt);
     free(txt);
     json_decref(v);
+    return txt ? 0 : 1;
 }
 
 /* Parse "--db DB [--json]" and any positional arguments; exactly npos_want of them. */
@@ -94,7 +124,10 @@ int cmd_runs(int argc, char **argv)
     }
     gn_store_close(s);
     if (json)
-        print_json(json_pack("{s:o}", "runs", arr));
+        if (print_json(json_pack("{s:o}", "runs", arr))) {
+            gn_err_set(&e, GN_ENOMEM, "%s: cannot encode the runs as JSON", db);
+            return cli_fail("runs", &e);
+        }
     return 0;
 }
 
@@ -130,10 +163,13 @@ static int show_stream(void *ctx, const gn_stream_info *si)
     double mean = r.n ? r.sum / (double)r.n : NAN;
     char hemi[2] = {(char)(si->hemisphere ? si->hemisphere : '-'), 0};
     if (c->arr) {
-        json_t *o = json_pack("{s:I,s:s,s:f,s:f,s:s,s:s,s:I,s:I}", "stream", (json_int_t)si->id,
-                              "kind", si->kind, "theta_i", si->theta_i, "phi_i", si->phi_i,
-                              "hemisphere", hemi, "quantity", si->quantity, "samples",
-                              (json_int_t)r.n, "negative", (json_int_t)r.negative);
+        json_t *o = json_pack("{s:I,s:o,s:f,s:f,s:o,s:o,s:I,s:I}", "stream", (json_int_t)si->id,
+                              "kind", text_json(si->kind), "theta_i", si->theta_i, "phi_i",
+                              si->phi_i, "hemisphere", text_json(hemi), "quantity",
+                              text_json(si->quantity), "samples", (json_int_t)r.n, "negative",
+                              (json_int_t)r.negative);
+        if (!o)
+            return gn_err_set(c->e, GN_ENOMEM, "stream %lld: out of memory", (long long)si->id);
         if (r.n) {
             json_object_set_new(o, "min", json_real(r.lo));
             json_object_set_new(o, "max", json_real(r.hi));
@@ -141,9 +177,12 @@ static int show_stream(void *ctx, const gn_stream_info *si)
         }
         json_array_append_new(c->arr, o);
     } else {
-        printf("%-6lld %-8s %8.3f %8.3f  %s  %-5s %8lld %12.5g %12.5g %12.5g %8lld\n",
-               (long long)si->id, si->kind, si->theta_i, si->phi_i, hemi, si->quantity, r.n,
-               r.lo, r.hi, mean, r.negative);
+        printf("%-6lld ", (long long)si->id);
+        print_text("%-8s ", si->kind);
+        printf("%8.3f %8.3f  ", si->theta_i, si->phi_i);
+        print_text("%s  ", hemi);
+        print_text("%-5s ", si->quantity);
+        printf("%8lld %12.5g %12.5g %12.5g %8lld\n", r.n, r.lo, r.hi, mean, r.negative);
     }
     return 0;
 }
@@ -168,9 +207,12 @@ int cmd_show(int argc, char **argv)
         goto fail;
     c.s = s;
     if (!json) {
-        printf("run %lld  %s  origin %s  state %s  sample \"%s\"  %lld streams, %lld samples\n",
-               run, ri.uuid, ri.origin, ri.state, ri.sample_name, (long long)ri.streams,
-               (long long)ri.samples);
+        printf("run %lld  ", run);
+        print_text("%s  ", ri.uuid);
+        print_text("origin %s  ", ri.origin);
+        print_text("state %s  ", ri.state);
+        print_text("sample \"%s\"  ", ri.sample_name);
+        printf("%lld streams, %lld samples\n", (long long)ri.streams, (long long)ri.samples);
         printf("%-6s %-8s %8s %8s  %s  %-5s %8s %12s %12s %12s %8s\n", "STREAM", "KIND",
                "THETA_I", "PHI_I", "H", "QTY", "SAMPLES", "MIN", "MAX", "MEAN", "NEG");
     }
@@ -179,8 +221,15 @@ int cmd_show(int argc, char **argv)
     gn_store_close(s);
     if (json) {
         json_t *o = run_json(&ri);
+        if (!o) {
+            gn_err_set(&e, GN_ENOMEM, "run %lld: out of memory", run);
+            goto fail;
+        }
         json_object_set_new(o, "stream_list", c.arr);
-        print_json(o);
+        if (print_json(o)) {
+            gn_err_set(&e, GN_ENOMEM, "run %lld: cannot encode as JSON", run);
+            return cli_fail("show", &e);
+        }
     }
     return 0;
 fail:

@@ -99,10 +99,20 @@ int gn_store_stream_create(gn_store *s, const gn_stream_new *n, int64_t *id, gn_
     return rc;
 }
 
+/* Column k as text into dst[n]; a value that does not fit is cut before the UTF-8
+ * sequence the cut would split, so valid text stays valid. */
 static void copy_col(char *dst, size_t n, sqlite3_stmt *st, int k)
 {
     const unsigned char *v = sqlite3_column_text(st, k);
-    snprintf(dst, n, "%s", v ? (const char *)v : "");
+    size_t len = v ? strlen((const char *)v) : 0;
+    if (len >= n) {
+        len = n - 1;
+        while (len > 0 && (v[len] & 0xc0) == 0x80) /* v[len] continues a sequence */
+            len--;
+    }
+    if (len)
+        memcpy(dst, v, len);
+    dst[len] = '\0';
 }
 
 #define RUN_INFO_SQL                                                                        \

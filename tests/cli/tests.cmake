@@ -9,3 +9,8 @@ gn_test(test_cli_args SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_args.c)
 add_dependencies(test_cli_args gonio)
 gn_test(test_cli_plan_ini SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_plan_ini.c TIMEOUT 300)
 add_dependencies(test_cli_plan_ini gonio)
+gn_test(test_cli_utf8 SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_utf8.c LIBS PkgConfig::SQLITE3)
+add_dependencies(test_cli_utf8 gonio)
+gn_test(test_cli_import_refuse SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_import_refuse.c
+        LIBS PkgConfig::SQLITE3)
+add_dependencies(test_cli_import_refuse gonio)
