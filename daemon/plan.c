@@ -1,23 +1,38 @@
 /* plan.c — measurement plans: strict JSON (unknown keys are errors, every problem names
  * its JSON path), symmetry-aware incident defaults (an isotropic sample needs one φi),
- * and the defaults a lab would expect for everything a plan leaves out. */
+ * and the defaults a lab would expect for everything a plan leaves out. Names (sample
+ * name and label, the instrument path) are shown on terminals, so control characters in
+ * them are refused; start_at is read by the protocol's UTC parser (proto/utc.c), the one
+ * date parser goniod has. */
 #include "daemon_int.h"
+#include "proto.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 static const char *const sym_names[] = {"isotropic", "bilateral", "quadrilateral",
                                         "anisotropic", NULL};
 static const char *const act_names[] = {"suspend", "fail", "flag", "skip", NULL};
 
+/* Copy the name src (at JSON path) into dst[n]: too long or holding a control character
+ * is an error naming the path. */
 static int copy_str(gn_jv *v, char *dst, size_t n, const char *src, const char *path)
 {
-    if (strlen(src) >= n)
+    size_t len = strlen(src);
+    if (len >= n)
         return gn_jv_fail(v, path, "string too long%s", NULL);
-    memcpy(dst, src, strlen(src) + 1);
+    long at = gn_text_control_at(src, len);
+    if (at >= 0) {
+        unsigned cp = (unsigned char)src[at];
+        if (cp == 0xc2) /* a C1 control, U+0080-U+009F */
+            cp = (unsigned char)src[at + 1];
+        char what[48];
+        snprintf(what, sizeof what, "U+%04X at byte %ld", cp, at);
+        return gn_jv_fail(v, path, "control character %s (not allowed in a name)", what);
+    }
+    memcpy(dst, src, len + 1);
     return 0;
 }
 
@@ -136,23 +151,6 @@ static int parse_incident(gn_plan *p, json_t *root, gn_jv *v)
     return 0;
 }
 
-/* "YYYY-MM-DDTHH:MM:SSZ" → Unix time. */
-static int parse_iso(const char *s, double *t)
-{
-    struct tm tm = {0};
-    char z = 0;
-    if (sscanf(s, "%4d-%2d-%2dT%2d:%2d:%2d%c", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
-               &tm.tm_min, &tm.tm_sec, &z) != 7 || z != 'Z' || strlen(s) != 20)
-        return -1;
-    if (tm.tm_mon < 1 || tm.tm_mon > 12 || tm.tm_mday < 1 || tm.tm_mday > 31 || tm.tm_hour > 23 ||
-        tm.tm_min > 59 || tm.tm_sec > 60)
-        return -1;
-    tm.tm_year -= 1900;
-    tm.tm_mon -= 1;
-    *t = (double)timegm(&tm);
-    return 0;
-}
-
 static int parse_cadence(gn_jv *v, json_t *root, const char *key, gn_cadence *c, double every_s,
                          long every_steps, long reads)
 {
@@ -202,7 +200,7 @@ static int parse_root(gn_plan *p, json_t *root, gn_jv *v)
     if ((rc = gn_jv_str(v, root, "$", "instrument", 0, &instr)) ||
         (instr && (rc = copy_str(v, p->instrument, sizeof p->instrument, instr, "$.instrument"))))
         return rc;
-    if ((rc = parse_incident(p, root, v)))
+    if ((rc = parse_incident(p, root, v)) || (rc = gn_plan_check_duplicates(p, v)))
         return rc;
     /* hemispheres */
     json_t *h = json_object_get(root, "hemispheres");
@@ -277,8 +275,14 @@ static int parse_root(gn_plan *p, json_t *root, gn_jv *v)
     p->start_at = NAN;
     if ((rc = gn_jv_str(v, root, "$", "start_at", 0, &start)))
         return rc;
-    if (start && parse_iso(start, &p->start_at))
-        return gn_jv_fail(v, "$.start_at", "expected UTC time \"YYYY-MM-DDTHH:MM:SSZ\"%s", NULL);
+    if (start) {
+        long long t;
+        gn_err te;
+        gn_err_clear(&te);
+        if (gn_proto_parse_utc(start, &t, &te))
+            return gn_jv_fail(v, "$.start_at", "%s", te.msg);
+        p->start_at = (double)t;
+    }
     /* limits */
     p->max_hours = 0, p->lamp_band = 0.05, p->monitor_drift = 0.02;
     json_t *lim = json_object_get(root, "limits");
@@ -330,9 +334,11 @@ int gn_plan_parse(gn_plan *p, const char *text, size_t len, const char *name, gn
 int gn_plan_load(gn_plan *p, const char *path, gn_err *e)
 {
     memset(p, 0, sizeof *p);
-    FILE *f = fopen(path, "rb");
+    gn_err oe;
+    gn_err_clear(&oe);
+    FILE *f = gn_fopen_regular(path, &oe);
     if (!f)
-        return gn_err_set(e, GN_EIO, "%s: cannot open plan", path);
+        return gn_err_set(e, oe.code, "plan %s", oe.msg);
     char *buf = NULL;
     size_t len = 0, cap = 0;
     for (;;) {
