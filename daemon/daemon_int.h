@@ -23,6 +23,9 @@ int gn_jv_num(gn_jv *v, json_t *obj, const char *path, const char *key, double l
 int gn_jv_int(gn_jv *v, json_t *obj, const char *path, const char *key, long lo, long hi,
               long dflt, int required, long *out);
 int gn_jv_bool(gn_jv *v, json_t *obj, const char *path, const char *key, int dflt, int *out);
+/* A plan's incident directions hold no repeat (plan_dup.c): otherwise an error
+ * "NAME: $.path: duplicates $.other (the same incident direction)". */
+int gn_plan_check_duplicates(const gn_plan *p, gn_jv *v);
 /* String; absent → *out = NULL (an error when required). */
 int gn_jv_str(gn_jv *v, json_t *obj, const char *path, const char *key, int required,
               const char **out);
