@@ -5,6 +5,7 @@
 #define GN_BASE_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 /* Return codes: 0 is success, failures are negative. */
 enum {
@@ -55,6 +56,12 @@ void gn_log(int prio, const char *prefix, const char *fmt, ...)
 /* Format a double with the fewest significant digits (≤ 17) that parse back to exactly
  * the same value; writes into buf (≥ 32 bytes) and returns buf. */
 char *gn_fmt_double(char *buf, size_t n, double v);
+
+/* ---- files a user names (file.c) ---- */
+
+/* Open path for reading if it is a regular file. NULL with "path: not a regular file (a
+ * character device)" or "path: cannot open: ..." in e otherwise; never blocks on a FIFO. */
+FILE *gn_fopen_regular(const char *path, gn_err *e);
 
 /* ---- text from outside (text.c) ---- */
 

@@ -54,9 +54,13 @@ int cmd_plan(int argc, char **argv)
     }
     gn_err se;
     gn_err_clear(&se);
-    if (ini && !(rc = gn_sim_config_load(&cfg, ini, gn_sim_sample_kv, sample, &e)) &&
+    if (ini && (rc = gn_sim_config_load(&cfg, ini, gn_sim_sample_kv, sample, &se)) == 0 &&
         (rc = gn_sim_sample_ready(sample, &se)))
         gn_err_set(&e, rc, "%s: [sample]: %s", ini, se.msg);
+    else if (rc && !instrument) /* the plan named it: say where */
+        gn_err_set(&e, rc, "%s: $.instrument: %s", pos[1], se.msg);
+    else if (rc)
+        gn_err_set(&e, rc, "%s", se.msg);
     if (rc || (rc = gn_plan_compile(&plan, &cfg, &prog, &e))) {
         gn_sim_sample_free(sample);
         gn_plan_free(&plan);

@@ -109,7 +109,13 @@ void gn_goniod_cfg_default(gn_goniod_cfg *c)
 int gn_goniod_cfg_load(gn_goniod_cfg *c, const char *path, gn_err *e)
 {
     cfg_ctx x = {c, ""};
-    int line = ini_parse(path, handler, &x);
+    gn_err oe;
+    gn_err_clear(&oe);
+    FILE *f = gn_fopen_regular(path, &oe);
+    if (!f)
+        return gn_err_set(e, oe.code, "%s", oe.msg);
+    int line = ini_parse_file(f, handler, &x);
+    fclose(f);
     if (line < 0)
         return gn_err_set(e, GN_EIO, "%s: cannot open", path);
     if (line > 0)

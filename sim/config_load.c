@@ -520,9 +520,11 @@ int gn_sim_config_load(gn_sim_config *c, const char *path,
     L->sample_ctx = ctx;
     gn_err_clear(&L->err);
     int rc = 0;
-    L->f = fopen(path, "r");
+    gn_err oe;
+    gn_err_clear(&oe);
+    L->f = gn_fopen_regular(path, &oe);
     if (!L->f) {
-        rc = gn_err_set(e, GN_EIO, "%s: cannot open: %s", path, strerror(errno));
+        rc = gn_err_set(e, oe.code, "%s", oe.msg);
         goto out;
     }
     int ir = ini_parse_stream(reader, L, handler, L);
