@@ -36,6 +36,37 @@ static double mono(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* --tcp PORT: a decimal integer 0-65535 (0: no TCP), the whole argument. 0 or -1. */
+static int parse_port(const char *s, int *port)
+{
+    if ((unsigned)(s[0] - '0') >= 10)
+        return -1;
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || *end || v < 0 || v > 65535)
+        return -1;
+    *port = (int)v;
+    return 0;
+}
+
+/* --speed X: a finite decimal number in [0, 1e9] (simulated seconds per wall second; 0:
+ * as fast as possible), the whole argument. 0 or -1. */
+static int parse_speed(const char *s, double *speed)
+{
+    if ((unsigned)(s[0] - '0') >= 10 && s[0] != '.')
+        return -1;
+    if (strchr(s, 'x') || strchr(s, 'X')) /* strtod would read hexadecimal */
+        return -1;
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || *end || !(v >= 0 && v <= 1e9))
+        return -1;
+    *speed = v;
+    return 0;
+}
+
 /* mkdir -p of the directory holding path (for the database). */
 static void make_parent(const char *path)
 {
@@ -83,6 +114,22 @@ int main(int argc, char **argv)
         }
         *dst = argv[++k];
     }
+    /* Flag values are checked before anything else happens: a usage error is exit 2. */
+    int tcp_port = 0;
+    double speed_v = 0;
+    if (tcp && parse_port(tcp, &tcp_port)) {
+        fprintf(stderr, "goniod: --tcp: expected a port number 0-65535, found '%s'\n", tcp);
+        return 2;
+    }
+    if (speed && parse_speed(speed, &speed_v)) {
+        fprintf(stderr, "goniod: --speed: expected a number 0-1e9 (simulated seconds per wall "
+                        "second), found '%s'\n", speed);
+        return 2;
+    }
+    if (clock && strcmp(clock, "wall") && strcmp(clock, "virtual")) {
+        fprintf(stderr, "goniod: --clock: expected wall or virtual, found '%s'\n", clock);
+        return 2;
+    }
     gn_err e;
     gn_err_clear(&e);
     gn_goniod_cfg cfg;
@@ -103,16 +150,11 @@ int main(int argc, char **argv)
     if (!cfg.db[0])
         snprintf(cfg.db, sizeof cfg.db, "%s", gn_default_db(buf, sizeof buf));
     if (tcp)
-        cfg.tcp_port = atoi(tcp);
-    if (clock) {
-        if (strcmp(clock, "wall") && strcmp(clock, "virtual")) {
-            fprintf(stderr, "goniod: --clock: expected wall or virtual\n");
-            return 2;
-        }
+        cfg.tcp_port = tcp_port;
+    if (clock)
         cfg.clock_virtual = !strcmp(clock, "virtual");
-    }
     if (speed)
-        cfg.speed = atof(speed);
+        cfg.speed = speed_v;
     if (simcfg)
         snprintf(cfg.sim_config, sizeof cfg.sim_config, "%s", simcfg);
 

@@ -31,3 +31,11 @@ gn_test(test_cli_daemon SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_daemon.c LIBS
 target_compile_definitions(test_cli_daemon PRIVATE
                            GN_DAEMON_CLI="$<TARGET_FILE:gonio_daemon_cli>")
 add_dependencies(test_cli_daemon gonio_daemon_cli)
+
+# ---- issue 8 §4: plan input and goniod's flags -------------------------------------------
+gn_test(test_plan_input SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_plan_input.c LIBS gn_daemon
+        TIMEOUT 120 LABELS daemon)
+add_dependencies(test_plan_input gonio)
+gn_test(test_goniod_args SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_goniod_args.c TIMEOUT 200
+        LABELS daemon)
+add_dependencies(test_goniod_args goniod)
