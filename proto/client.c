@@ -61,7 +61,9 @@ static int banner_int(gn_client *c, json_t *b, const char *key, long long *v, gn
     return 0;
 }
 
-/* Read the VERSION banner and refuse another protocol major version. */
+/* Read the VERSION banner and refuse another protocol major version. A daemon that turns
+ * the connection away (at its client limit) sends an ERROR line instead: its message is
+ * the error, "NAME: the daemon refused the connection: too many clients ...". */
 static int check_banner(gn_client *c, double deadline, gn_err *e)
 {
     json_t *b;
@@ -73,7 +75,14 @@ static int check_banner(gn_client *c, double deadline, gn_err *e)
     if (rc < 0)
         return rc;
     json_t *rel = json_object_get(b, "release");
-    if (cls != GN_PROTO_VERSION)
+    const char *refusal = cls == GN_PROTO_ERROR ? json_string_value(json_object_get(b, "message"))
+                                                : NULL;
+    if (refusal) {
+        char *m = gn_text_clean(refusal, GN_TEXT_TERMINAL);
+        rc = gn_err_set(e, GN_ESTATE, "%s: the daemon refused the connection: %s", c->name,
+                        m ? m : "(out of memory)");
+        free(m);
+    } else if (cls != GN_PROTO_VERSION)
         rc = gn_err_set(e, GN_EFORMAT, "%s: expected a VERSION banner, got class %.*s", c->name,
                         CLASS_SHOW, gn_proto_class_of(b));
     else if (!json_is_string(rel))

@@ -149,6 +149,17 @@ static void test_max_clients(void)
     json_decref(m);
     CHECK(raw_next(&r[3], 2000, NULL) == NULL && r[3].eof);
     raw_close(&r[3]);
+    /* The client library (gonio status) reports the daemon's refusal, not "expected a
+     * VERSION banner". */
+    gn_client *c = NULL;
+    gn_err ce = {0};
+    CHECK(gn_client_connect(&c, sock, 2, &ce) == GN_ESTATE && c == NULL);
+    char want[400];
+    snprintf(want, sizeof want,
+             "%s: the daemon refused the connection: too many clients (3 connected); try again "
+             "later",
+             sock);
+    CHECK_MSG(strcmp(ce.msg, want) == 0, "got '%s'", ce.msg);
     /* The others are unaffected; a freed slot is taken again. */
     RAW_ASK(&r[0], "{\"class\":\"STATUS\",\"id\":1}\n", "STATUS", 1);
     raw_close(&r[1]);

@@ -232,6 +232,15 @@ static void test_banner(void)
          GN_ESTATE, "test.sock: the daemon speaks protocol 0.9"},
         {"{\"class\":\"STATUS\",\"state\":\"idle\"}\n", GN_EFORMAT,
          "test.sock: expected a VERSION banner, got class STATUS"},
+        /* A daemon at its client limit answers with an ERROR: its message is the error. */
+        {"{\"class\":\"ERROR\",\"message\":\"too many clients (8 connected); try again "
+         "later\"}\n",
+         GN_ESTATE,
+         "test.sock: the daemon refused the connection: too many clients (8 connected); try "
+         "again later"},
+        {"{\"class\":\"ERROR\",\"message\":\"no\\u001b[2J\"}\n", GN_ESTATE,
+         "test.sock: the daemon refused the connection: no\\x1b[2J"},
+        {"{\"class\":\"ERROR\"}\n", GN_EFORMAT, "test.sock: expected a VERSION banner, got class ERROR"},
         {"SSH-2.0-OpenSSH_9.2\r\n", GN_EFORMAT,
          "test.sock: the daemon sent a malformed message: $:"},
         {"{\"class\":\"VERSION\",\"release\":\"0.1.0\",\"proto_major\":1}\n", GN_EFORMAT,
