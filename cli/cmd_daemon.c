@@ -334,10 +334,13 @@ int cmd_runs_daemon(int argc, char **argv)
         json_t *r;
         json_array_foreach(runs, k, r)
         {
+            /* The sample name comes from the database: control characters as \xNN. */
+            char *name = gn_text_clean(str_field(r, "sample_name", ""), GN_TEXT_TERMINAL);
             printf("%-5lld %-10s %-7s %7lld %10lld  %-24s  %s\n", int_field(r, "id", 0),
                    str_field(r, "state", "-"), str_field(r, "origin", "-"),
                    int_field(r, "streams", 0), int_field(r, "samples", 0),
-                   str_field(r, "created", "-"), str_field(r, "sample_name", ""));
+                   str_field(r, "created", "-"), name ? name : "?");
+            free(name);
         }
     }
     json_decref(reply);
