@@ -22,13 +22,26 @@ static int fail(cfg_ctx *x, const char *fmt, const char *a, const char *b)
     return 0;
 }
 
+/* A decimal number in [lo, hi], the whole value (no hexadecimal, nan or inf). */
 static int num(cfg_ctx *x, const char *name, const char *v, double lo, double hi, double *out)
 {
     char *end;
     double d = strtod(v, &end);
-    if (end == v || *end || !(d >= lo && d <= hi))
+    if (end == v || *end || strpbrk(v, "xX") || !(d >= lo && d <= hi))
         return fail(x, "%s = '%s': expected a number in range", name, v);
     *out = d;
+    return 1;
+}
+
+/* The same for a count or a port: an integer ("80.5" is not a port). */
+static int whole(cfg_ctx *x, const char *name, const char *v, double lo, double hi, int *out)
+{
+    double d;
+    if (!num(x, name, v, lo, hi, &d))
+        return 0;
+    if (d != floor(d))
+        return fail(x, "%s = '%s': expected an integer", name, v);
+    *out = (int)d;
     return 1;
 }
 
@@ -49,14 +62,13 @@ static int handler(void *user, const char *section, const char *name, const char
 {
     cfg_ctx *x = user;
     gn_goniod_cfg *c = x->c;
-    double d;
     if (strcmp(section, "goniod") == 0) {
         if (!strcmp(name, "socket"))
             return copy(x, c->socket, sizeof c->socket, name, value);
         if (!strcmp(name, "database"))
             return copy(x, c->db, sizeof c->db, name, value);
         if (!strcmp(name, "tcp_port"))
-            return num(x, name, value, 0, 65535, &d) ? (c->tcp_port = (int)d, 1) : 0;
+            return whole(x, name, value, 0, 65535, &c->tcp_port);
         if (!strcmp(name, "clock")) {
             if (strcmp(value, "wall") && strcmp(value, "virtual"))
                 return fail(x, "%s = '%s': expected wall or virtual", name, value);
@@ -70,7 +82,7 @@ static int handler(void *user, const char *section, const char *name, const char
         if (!strcmp(name, "suspend_retry_s"))
             return num(x, name, value, 0, 86400, &c->suspend_retry_s);
         if (!strcmp(name, "max_retries"))
-            return num(x, name, value, 0, 1000, &d) ? (c->max_retries = (int)d, 1) : 0;
+            return whole(x, name, value, 0, 1000, &c->max_retries);
         return fail(x, "unknown key '%s' in [%s]", name, section);
     }
     if (strcmp(section, "instrument") == 0) {

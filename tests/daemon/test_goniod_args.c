@@ -1,8 +1,9 @@
 /* test_goniod_args.c — goniod's numeric flags are parsed strictly (issue 8 §4: atoi/atof
  * took "--tcp abc" for 0 and "--speed fast" for 0 and started anyway): a bad value is a
  * usage error, exit 2 with one line naming the flag and the value, before the daemon
- * opens anything. Every run is under `timeout`, so a daemon that starts fails the test
- * instead of hanging it. */
+ * opens anything; the same keys in goniod.ini are failures (exit 1) naming file:line.
+ * Every run is under `timeout`, so a daemon that starts fails the test instead of
+ * hanging it. */
 #include "check.h"
 
 #include <stdio.h>
@@ -77,6 +78,29 @@ int main(void)
     usage_error("--speed 1e999", SPEED("1e999"));
     usage_error("--speed 0x10", SPEED("0x10"));
     usage_error("--clock moon", "goniod: --clock: expected wall or virtual, found 'moon'\n");
+
+    /* goniod.ini: a port or a count must be an integer, no number hexadecimal. */
+    static const struct {
+        const char *kv, *want;
+    } ini_cases[] = {
+        {"tcp_port = 80.5", "tcp_port = '80.5': expected an integer"},
+        {"tcp_port = 0x50", "tcp_port = '0x50': expected a number in range"},
+        {"max_retries = 2.5", "max_retries = '2.5': expected an integer"},
+        {"speed = 0x10", "speed = '0x10': expected a number in range"},
+        {"speed = nan", "speed = 'nan': expected a number in range"},
+    };
+    for (size_t k = 0; k < sizeof ini_cases / sizeof ini_cases[0]; k++) {
+        f = fopen(ini, "w");
+        if (!f)
+            return 1;
+        fprintf(f, "[goniod]\n%s\n", ini_cases[k].kv);
+        fclose(f);
+        char err[4096], want[600];
+        int rc = goniod("", err, sizeof err);
+        snprintf(want, sizeof want, "<3>goniod: %s:2: %s\n", ini, ini_cases[k].want);
+        CHECK_MSG(rc == 1 && strcmp(err, want) == 0, "%s: exit %d: '%s'", ini_cases[k].kv, rc,
+                  err);
+    }
 
     char cmd[400];
     snprintf(cmd, sizeof cmd, "rm -rf %s", tmp);
