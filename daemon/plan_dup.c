@@ -61,6 +61,6 @@ int gn_plan_check_duplicates(const gn_plan *p, gn_jv *v)
     free(k);
     if (later == SIZE_MAX)
         return 0;
-    return gn_jv_fail(v, p->incident_path[later],
-                      "duplicates %s (the same incident direction)", p->incident_path[first]);
+    return gn_jv_fail(v, p->incident_path[later], "duplicates %s (the same incident direction)",
+                      p->incident_path[first]);
 }

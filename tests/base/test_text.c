@@ -24,14 +24,14 @@ int main(void)
     CHECK(bad_at("") == -1);
     CHECK(bad_at("plain ascii") == -1);
     CHECK(bad_at("caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80") == -1);
-    CHECK(bad_at("\xf4\x8f\xbf\xbf") == -1);      /* U+10FFFF */
-    CHECK(bad_at("ab\xe9") == 2);                 /* Latin-1 */
-    CHECK(bad_at("\xc0\xaf") == 0);               /* overlong '/' */
-    CHECK(bad_at("\xe0\x80\xaf") == 0);           /* overlong, 3 bytes */
-    CHECK(bad_at("x\xed\xa0\x80") == 1);          /* surrogate U+D800 */
-    CHECK(bad_at("\xf4\x90\x80\x80") == 0);       /* above U+10FFFF */
-    CHECK(bad_at("\xe2\x82") == 0);               /* cut short */
-    CHECK(bad_at("\x80") == 0);                   /* lone continuation */
+    CHECK(bad_at("\xf4\x8f\xbf\xbf") == -1); /* U+10FFFF */
+    CHECK(bad_at("ab\xe9") == 2);            /* Latin-1 */
+    CHECK(bad_at("\xc0\xaf") == 0);          /* overlong '/' */
+    CHECK(bad_at("\xe0\x80\xaf") == 0);      /* overlong, 3 bytes */
+    CHECK(bad_at("x\xed\xa0\x80") == 1);     /* surrogate U+D800 */
+    CHECK(bad_at("\xf4\x90\x80\x80") == 0);  /* above U+10FFFF */
+    CHECK(bad_at("\xe2\x82") == 0);          /* cut short */
+    CHECK(bad_at("\x80") == 0);              /* lone continuation */
     CHECK(bad_at("\xff") == 0);
 
     CHECK(gn_text_control_at("name", 4) == -1);

@@ -34,8 +34,8 @@ static void too_many(const char *cmd, const char *prefix, int n, int max)
     static cli_result r;
     char args[4096], want[256];
     cli_run(&r, tmp, "%s%s", prefix, numbers(args, sizeof args, n));
-    snprintf(want, sizeof want, "gonio %s: too many arguments (at most %d; gonio %s --help)\n",
-             cmd, max, cmd);
+    snprintf(want, sizeof want, "gonio %s: too many arguments (at most %d; gonio %s --help)\n", cmd,
+             max, cmd);
     CHECK_MSG(r.status == 2, "%s with %d numbers: exit %d", prefix, n, r.status);
     CHECK_MSG(strcmp(r.err, want) == 0, "%s with %d numbers: stderr '%s'", prefix, n, r.err);
     CHECK(count_lines(r.err) == 1);

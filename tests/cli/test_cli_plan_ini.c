@@ -36,8 +36,8 @@ int main(void)
         if (n < 6 || strcmp(de->d_name + n - 5, ".json") != 0)
             continue;
         plans++;
-        cli_run(&r, tmp, "plan check %s/etc/plans/%s --instrument %s/etc/sim.ini",
-                GN_SOURCE_DIR, de->d_name, GN_SOURCE_DIR);
+        cli_run(&r, tmp, "plan check %s/etc/plans/%s --instrument %s/etc/sim.ini", GN_SOURCE_DIR,
+                de->d_name, GN_SOURCE_DIR);
         CHECK_MSG(r.status == 0, "%s: exit %d: %s", de->d_name, r.status, r.err);
         CHECK_MSG(strstr(r.out, "duration") != NULL, "%s: %s", de->d_name, r.out);
     }
@@ -47,17 +47,16 @@ int main(void)
 
     /* The [sample] section is checked, not ignored. */
     write_file("model.ini", "[sample]\nmodel = nope\n");
-    cli_run(&r, tmp, "plan check %s/etc/plans/quick.json --instrument %s/model.ini",
-            GN_SOURCE_DIR, tmp);
-    CHECK_MSG(r.status == 1 && strstr(r.err, "model.ini:2: [sample] model:") != NULL, "%s",
-              r.err);
+    cli_run(&r, tmp, "plan check %s/etc/plans/quick.json --instrument %s/model.ini", GN_SOURCE_DIR,
+            tmp);
+    CHECK_MSG(r.status == 1 && strstr(r.err, "model.ini:2: [sample] model:") != NULL, "%s", r.err);
     write_file("alpha.ini", "[sample]\nmodel = walter\nalpha_r = -1\n");
-    cli_run(&r, tmp, "plan check %s/etc/plans/quick.json --instrument %s/alpha.ini",
-            GN_SOURCE_DIR, tmp);
+    cli_run(&r, tmp, "plan check %s/etc/plans/quick.json --instrument %s/alpha.ini", GN_SOURCE_DIR,
+            tmp);
     CHECK_MSG(r.status == 1 && strstr(r.err, "alpha.ini: [sample]: ") != NULL, "%s", r.err);
     write_file("key.ini", "[sample]\nmodel = walter\nalbedo = 0.3\n");
-    cli_run(&r, tmp, "plan check %s/etc/plans/quick.json --instrument %s/key.ini",
-            GN_SOURCE_DIR, tmp);
+    cli_run(&r, tmp, "plan check %s/etc/plans/quick.json --instrument %s/key.ini", GN_SOURCE_DIR,
+            tmp);
     CHECK_MSG(r.status == 1 && strstr(r.err, "key.ini:3: [sample] albedo") != NULL, "%s", r.err);
 
     char cmd[512];

@@ -75,8 +75,7 @@ int main(void)
     /* Other stored text goes the same way. */
     CHECK(db_exec(db, "UPDATE run SET uuid = CAST(x'ff' AS TEXT) WHERE id = 2") == SQLITE_OK);
     cli_run(&r, tmp, "show 2 --db %s --json", db);
-    CHECK_MSG(r.status == 0 && strstr(r.out, "\"uuid\":\"\xef\xbf\xbd\"") != NULL, "%s",
-              r.out);
+    CHECK_MSG(r.status == 0 && strstr(r.out, "\"uuid\":\"\xef\xbf\xbd\"") != NULL, "%s", r.out);
 
     /* A valid name longer than the run listing keeps (127 bytes) is cut before the
      * character the cut would split, so it is still listed. */
@@ -84,16 +83,17 @@ int main(void)
     size_t o = strlen(name);
     for (int k = 0; k < 126; k++)
         name[o++] = 'n';
-    snprintf(name + o, sizeof name - o, "%s", "\xc3\xa9\xc3\xa9\"\n#intheta\t10\n#inphi\t0\n"
-                                              "#format: theta\tphi\tBSDF\n1\t0\t0.5\n");
+    snprintf(name + o, sizeof name - o, "%s",
+             "\xc3\xa9\xc3\xa9\"\n#intheta\t10\n#inphi\t0\n"
+             "#format: theta\tphi\tBSDF\n1\t0\t0.5\n");
     write_file("long.txt", name);
     cli_run(&r, tmp, "import mountain %s/long.txt --db %s", tmp, db);
     CHECK_MSG(r.status == 0 && strcmp(r.out, "3\n") == 0, "%s", r.err);
     cli_run(&r, tmp, "runs --db %s --json", db);
     char want[200];
     snprintf(want, sizeof want, "\"sample_name\":\"%.126s\",", name + 14);
-    CHECK_MSG(r.status == 0 && strstr(r.out, "\"id\":3,") != NULL && strstr(r.out, want),
-              "%s", r.out);
+    CHECK_MSG(r.status == 0 && strstr(r.out, "\"id\":3,") != NULL && strstr(r.out, want), "%s",
+              r.out);
 
     /* Import refuses what it cannot store as text, naming file:line. */
     write_file("latin1.txt", "#sample_name\t\"caf\xe9\"\n#intheta\t10\n#inphi\t0\n"

@@ -46,9 +46,9 @@ static void usage_error(const char *args, const char *want)
 }
 
 #define TCP(v) "goniod: --tcp: expected a port number 0-65535, found '" v "'\n"
-#define SPEED(v)                                                                               \
-    "goniod: --speed: expected a number 0-1e9 (simulated seconds per wall second), found '" v  \
-    "'\n"
+#define SPEED(v)                                                                                   \
+    "goniod: --speed: expected a number 0-1e9 (simulated seconds per wall second), found '" v "'"  \
+                                                                                              "\n"
 
 int main(void)
 {
@@ -98,8 +98,7 @@ int main(void)
         char err[4096], want[600];
         int rc = goniod("", err, sizeof err);
         snprintf(want, sizeof want, "<3>goniod: %s:2: %s\n", ini, ini_cases[k].want);
-        CHECK_MSG(rc == 1 && strcmp(err, want) == 0, "%s: exit %d: '%s'", ini_cases[k].kv, rc,
-                  err);
+        CHECK_MSG(rc == 1 && strcmp(err, want) == 0, "%s: exit %d: '%s'", ini_cases[k].kv, rc, err);
     }
 
     char cmd[400];

@@ -17,8 +17,8 @@ static char tmp[] = "/tmp/gn-test-planinput-XXXXXX";
 
 /* Parse a plan whose text is the JSON body below with `extra` spliced into the root and
  * `incident` as the incident object; message into msg (empty on success). */
-static int parse(const char *sample, const char *incident, const char *extra, char *msg,
-                 size_t n, gn_plan *out)
+static int parse(const char *sample, const char *incident, const char *extra, char *msg, size_t n,
+                 gn_plan *out)
 {
     char text[4096];
     snprintf(text, sizeof text, "{\"sample\": %s, \"incident\": %s%s}", sample, incident, extra);
@@ -187,9 +187,8 @@ int main(void)
     CHECK_MSG(rc == 1 && strcmp(err, want) == 0, "exit %d: '%s'", rc, err);
     snprintf(cmd, sizeof cmd, "timeout 20 %s/cli/gonio plan check /dev/zero", GN_BINARY_DIR);
     rc = run(cmd, err, sizeof err);
-    CHECK_MSG(rc == 1 &&
-                  strcmp(err, "gonio plan: plan /dev/zero: not a regular file (a character "
-                              "device)\n") == 0,
+    CHECK_MSG(rc == 1 && strcmp(err, "gonio plan: plan /dev/zero: not a regular file (a character "
+                                     "device)\n") == 0,
               "exit %d: '%s'", rc, err);
     snprintf(cmd, sizeof cmd, "timeout 20 %s/cli/gonio plan check %s", GN_BINARY_DIR, tmp);
     rc = run(cmd, err, sizeof err);

@@ -85,8 +85,7 @@ int main(void)
 
     /* A UTF-8 byte-order mark before the first header line is skipped. */
     static const char bom[] = "\xef\xbb\xbf" HDR "1 0 0.5\n2 0 0.25\n";
-    CHECK_MSG(read_all("bom.txt", bom, strlen(bom), msg, sizeof msg, &n) == 0 && n == 2, "%s",
-              msg);
+    CHECK_MSG(read_all("bom.txt", bom, strlen(bom), msg, sizeof msg, &n) == 0 && n == 2, "%s", msg);
     gn_err e;
     gn_err_clear(&e);
     gn_pab_reader *r = NULL;
@@ -113,8 +112,9 @@ int main(void)
     size_t big = (size_t)3 << 20;
     char *crbig = malloc(big);
     if (crbig) {
-        size_t o = (size_t)snprintf(crbig, big, "%s", "#format: theta phi BSDF\r#intheta 3\r"
-                                                      "#inphi 0\r");
+        size_t o = (size_t)snprintf(crbig, big, "%s",
+                                    "#format: theta phi BSDF\r#intheta 3\r"
+                                    "#inphi 0\r");
         while (o + 16 < big)
             o += (size_t)snprintf(crbig + o, big - o, "%s", "1 0 0.5\r");
         refused("crbig.txt", crbig, o,
@@ -167,12 +167,14 @@ int main(void)
                               "#inphi 0\n1 0 1\n";
     refused("esc.txt", esc, strlen(esc),
             "esc.txt:1: #sample_name: control character U+001B in the name");
-    static const char c1ctl[] = "#sample_label x\xc2\x9b" "1m\n#format: theta phi BSDF\n"
+    static const char c1ctl[] = "#sample_label x\xc2\x9b"
+                                "1m\n#format: theta phi BSDF\n"
                                 "#intheta 3\n#inphi 0\n1 0 1\n";
     refused("c1ctl.txt", c1ctl, strlen(c1ctl),
             "c1ctl.txt:1: #sample_label: control character U+009B in the name");
-    static const char utf8[] = "#sample_name \"caf\xc3\xa9 \xe2\x82\xac\"\n#format: theta phi BSDF\n"
-                               "#intheta 3\n#inphi 0\n1 0 1\n";
+    static const char utf8[] =
+        "#sample_name \"caf\xc3\xa9 \xe2\x82\xac\"\n#format: theta phi BSDF\n"
+        "#intheta 3\n#inphi 0\n1 0 1\n";
     CHECK_MSG(read_all("utf8.txt", utf8, strlen(utf8), msg, sizeof msg, &n) == 0 && n == 1, "%s",
               msg);
 
