@@ -157,10 +157,8 @@ static int parse(int argc, char **argv, const char *usage, const cli_opt *extra,
     size_t nopts = 2;
     for (size_t k = 0; k < nextra && nopts < 8; k++)
         opts[nopts++] = extra[k];
-    if (argc > 60)
-        return cli_usage(argv[1], usage, "too many arguments");
     int n = 0;
-    int rc = cli_parse(argc, argv, 2, opts, nopts, p, &n, usage);
+    int rc = cli_parse(argc, argv, 2, opts, nopts, p, 64, &n, usage);
     if (rc)
         return rc;
     if (n > npos_max)
@@ -336,10 +334,13 @@ int cmd_runs_daemon(int argc, char **argv)
         json_t *r;
         json_array_foreach(runs, k, r)
         {
+            /* The sample name comes from the database: control characters as \xNN. */
+            char *name = gn_text_clean(str_field(r, "sample_name", ""), GN_TEXT_TERMINAL);
             printf("%-5lld %-10s %-7s %7lld %10lld  %-24s  %s\n", int_field(r, "id", 0),
                    str_field(r, "state", "-"), str_field(r, "origin", "-"),
                    int_field(r, "streams", 0), int_field(r, "samples", 0),
-                   str_field(r, "created", "-"), str_field(r, "sample_name", ""));
+                   str_field(r, "created", "-"), name ? name : "?");
+            free(name);
         }
     }
     json_decref(reply);

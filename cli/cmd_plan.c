@@ -30,9 +30,7 @@ int cmd_plan(int argc, char **argv)
     cli_opt opts[] = {CLI_VAL("instrument", &instrument), CLI_FLAG("json", &json)};
     const char *pos[8];
     int npos = 0;
-    if (argc > 8)
-        return cli_usage("plan", usage_text, "too many arguments");
-    int rc = cli_parse(argc, argv, 2, opts, 2, pos, &npos, usage_text);
+    int rc = cli_parse(argc, argv, 2, opts, 2, pos, 8, &npos, usage_text);
     if (rc)
         return rc;
     if (npos != 2 || strcmp(pos[0], "check") != 0)
@@ -45,12 +43,30 @@ int cmd_plan(int argc, char **argv)
     gn_sim_config_default(&cfg);
     if ((rc = gn_plan_load(&plan, pos[1], &e)))
         return cli_fail("plan", &e);
+    /* The instrument file is the one goniod and gonio sim read: its [sample] section is
+     * checked the same way (the kinematic model does not use it). */
     const char *ini = instrument ? instrument : plan.instrument[0] ? plan.instrument : NULL;
-    if ((ini && (rc = gn_sim_config_load(&cfg, ini, NULL, NULL, &e))) ||
-        (rc = gn_plan_compile(&plan, &cfg, &prog, &e))) {
+    gn_sim_sample *sample = gn_sim_sample_new();
+    if (!sample) {
+        gn_plan_free(&plan);
+        gn_err_set(&e, GN_ENOMEM, "out of memory");
+        return cli_fail("plan", &e);
+    }
+    gn_err se;
+    gn_err_clear(&se);
+    if (ini && (rc = gn_sim_config_load(&cfg, ini, gn_sim_sample_kv, sample, &se)) == 0 &&
+        (rc = gn_sim_sample_ready(sample, &se)))
+        gn_err_set(&e, rc, "%s: [sample]: %s", ini, se.msg);
+    else if (rc && !instrument) /* the plan named it: say where */
+        gn_err_set(&e, rc, "%s: $.instrument: %s", pos[1], se.msg);
+    else if (rc)
+        gn_err_set(&e, rc, "%s", se.msg);
+    if (rc || (rc = gn_plan_compile(&plan, &cfg, &prog, &e))) {
+        gn_sim_sample_free(sample);
         gn_plan_free(&plan);
         return cli_fail("plan", &e);
     }
+    gn_sim_sample_free(sample);
     double saving = prog.literal_duration - prog.duration;
     if (json) {
         json_t *travel = json_object(), *probs = json_array();

@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 static char tmp[] = "/tmp/gn-test-gnotify-XXXXXX";
+static char conf[300]; /* an empty goniod.ini: the defaults and the flags below */
 
 static int bind_dgram(const char *path)
 {
@@ -56,7 +57,7 @@ static pid_t start(const char *sock, const char *db, const char *notify, const c
             setenv("WATCHDOG_USEC", "400000", 1);
         }
         freopen(log, "w", stderr);
-        execl(GN_BINARY_DIR "/daemon/goniod", "goniod", "-c", "/dev/null", "--socket", sock,
+        execl(GN_BINARY_DIR "/daemon/goniod", "goniod", "-c", conf, "--socket", sock,
               "--db", db, "--clock", "virtual", (char *)NULL);
         _exit(127);
     }
@@ -74,6 +75,9 @@ int main(void)
     snprintf(db, sizeof db, "%s/s.db", tmp);
     snprintf(log, sizeof log, "%s/g.log", tmp);
     snprintf(log2, sizeof log2, "%s/g2.log", tmp);
+    snprintf(conf, sizeof conf, "%s/goniod.ini", tmp);
+    FILE *cf = fopen(conf, "w");
+    fclose(cf);
     int fd = bind_dgram(ns);
     CHECK(fd >= 0);
     pid_t pid = start(sock, db, ns, log);
