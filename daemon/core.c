@@ -213,14 +213,24 @@ void gn_core_status_line(gn_core *c, char *buf, size_t n)
         snprintf(buf, n, "idle");
 }
 
+/* One run of the listing; stored text is made valid UTF-8 (an imported sample name may
+ * hold any bytes), so no run is left out. */
 static int run_row(void *ctx, const gn_run_info *ri)
 {
-    json_array_append_new(ctx, json_pack("{s:I,s:s,s:s,s:s,s:s,s:s,s:I,s:I}", "id",
-                                         (json_int_t)ri->id, "uuid", ri->uuid, "created",
-                                         ri->created, "origin", ri->origin, "state", ri->state,
-                                         "sample_name", ri->sample_name, "streams",
-                                         (json_int_t)ri->streams, "samples",
-                                         (json_int_t)ri->samples));
+    char *name = gn_text_clean(ri->sample_name, GN_TEXT_JSON);
+    char *uuid = gn_text_clean(ri->uuid, GN_TEXT_JSON);
+    json_t *row = name && uuid ? json_pack("{s:I,s:s,s:s,s:s,s:s,s:s,s:I,s:I}", "id",
+                                           (json_int_t)ri->id, "uuid", uuid, "created",
+                                           ri->created, "origin", ri->origin, "state", ri->state,
+                                           "sample_name", name, "streams",
+                                           (json_int_t)ri->streams, "samples",
+                                           (json_int_t)ri->samples)
+                               : NULL;
+    free(name);
+    free(uuid);
+    if (!row)
+        return GN_ENOMEM;
+    json_array_append_new(ctx, row);
     return 0;
 }
 
@@ -230,6 +240,8 @@ int gn_core_runs_json(gn_core *c, json_t **runs, gn_err *e)
         return e->code;
     *runs = json_array();
     int rc = gn_store_runs(c->reader, run_row, *runs, e);
+    if (rc == GN_ENOMEM)
+        gn_err_set(e, rc, "%s: runs: out of memory", c->db_path);
     if (rc) {
         json_decref(*runs);
         *runs = NULL;

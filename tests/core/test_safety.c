@@ -11,6 +11,7 @@
  *  - the sequencer's heartbeat goes stale while it is stuck inside a driver call, so the
  *    watchdog stops being fed, and is fresh again afterwards;
  *  - at start-up the instrument is in its safe state before the core returns (READY);
+ *  - the run listing shows a run whose stored name is not UTF-8 instead of dropping it;
  *  - a write lock held by another connection for 8 s with a small writer queue suspends
  *    the run and it finishes with every sample once the lock is gone. */
 #include "check.h"
@@ -335,6 +336,35 @@ static void locked_database(void)
     CHECK(db_ok(db));
 }
 
+/* A run whose stored name is not UTF-8 (written by an older gonio, or by hand) is listed,
+ * with U+FFFD for the bad byte, not dropped. */
+static void odd_bytes_listed(void)
+{
+    char db[300];
+    gn_err e;
+    gn_err_clear(&e);
+    snprintf(db, sizeof db, "%s/odd.db", tmp);
+    gn_store *s;
+    CHECK(gn_store_open(&s, db, GN_STORE_RW, &e) == 0);
+    gn_run_new rn = {.origin = "import", .sample_name = "ok", .state = "done"};
+    int64_t id;
+    CHECK(gn_store_run_create(s, &rn, &id, &e) == 0);
+    CHECK(sqlite3_exec(gn_store_db(s), "UPDATE run SET sample_name = 'felt ' || x'ff' || ' grey'",
+                       NULL, NULL, NULL) == SQLITE_OK);
+    gn_store_close(s);
+    gn_core *c = open_core("odd", "[lamp]\nwarmup_tau = 2\n", 0, 0, db, sizeof db, &e);
+    CHECK_MSG(c != NULL, "%s", e.msg);
+    if (!c)
+        return;
+    json_t *runs = NULL;
+    CHECK(gn_core_runs_json(c, &runs, &e) == 0);
+    CHECK(json_array_size(runs) == 1);
+    const char *name = json_string_value(json_object_get(json_array_get(runs, 0), "sample_name"));
+    CHECK_MSG(name && !strcmp(name, "felt \xef\xbf\xbd grey"), "listed as '%s'", name ? name : "");
+    json_decref(runs);
+    gn_core_close(c);
+}
+
 int main(void)
 {
     if (!mkdtemp(tmp))
@@ -355,6 +385,7 @@ int main(void)
     gn_plan_free(&p);
 
     two_daemons();
+    odd_bytes_listed();
     safe_at_start();
     done_is_durable();
     abort_from_paused();
