@@ -1,7 +1,10 @@
-/* bench_plan.c — a realistic two-day plan through goniod's core on the virtual clock:
- * compile, sequence every step on the simulator, stream every sample into SQLite with
- * durable commits. Prints wall time, simulated time and samples.
- * usage: bench_plan [PLAN=etc/plans/two-day-transmitting.json] [DB (default: temp)] */
+/* bench_plan.c — a realistic two-day plan through goniod's core on the virtual clock.
+ * First the plan compiler alone (parse + compile against the built-in instrument, best
+ * and mean of a few repeats, with the program digest and resume hash), then the whole
+ * plan: compile, sequence every step on the simulator, stream every sample into SQLite
+ * with durable commits. Prints wall time, simulated time and samples.
+ * usage: bench_plan [--compile-only] [PLAN=etc/plans/two-day-transmitting.json]
+ *                   [DB (default: temp)] */
 #include "daemon.h"
 
 #include "bench_util.h"
@@ -20,8 +23,44 @@ static double wall(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* Compile the plan `repeats` times; prints the figures. 0 ok, 1 on failure. */
+static int bench_compile(const char *path, const char *text, size_t len, int repeats)
+{
+    gn_sim_config sc;
+    gn_sim_config_default(&sc);
+    double best = INFINITY, sum = 0;
+    gn_program g;
+    gn_err e;
+    gn_err_clear(&e);
+    for (int r = 0; r < repeats; r++) {
+        gn_plan p;
+        double t0 = wall();
+        if (gn_plan_parse(&p, text, len, path, &e) || gn_plan_compile(&p, &sc, &g, &e)) {
+            fprintf(stderr, "bench_plan: %s\n", e.msg);
+            return 1;
+        }
+        double dt = wall() - t0;
+        best = fmin(best, dt), sum += dt;
+        gn_plan_free(&p);
+        if (r + 1 < repeats)
+            gn_program_free(&g);
+    }
+    size_t nway = 0;
+    for (size_t q = 0; q < g.nscan; q++)
+        nway += g.scan[q].scan.nway;
+    printf("bench_plan: compile %s: best %.3f s, mean %.3f s of %d; %zu steps, %zu scans, "
+           "%zu waypoints, %lld samples, %.0f s estimated; digest %016llx, hash %s\n",
+           path, best, sum / repeats, repeats, g.nstep, g.nscan, nway, g.samples, g.duration,
+           (unsigned long long)gn_program_digest(&g), g.hash);
+    gn_program_free(&g);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    int compile_only = argc > 1 && strcmp(argv[1], "--compile-only") == 0;
+    if (compile_only)
+        argc--, argv++;
     const char *path = argc > 1 ? argv[1] : GN_SOURCE_DIR "/etc/plans/two-day-transmitting.json";
     char db[256];
     if (argc > 2)
@@ -37,6 +76,10 @@ int main(int argc, char **argv)
     static char text[1 << 20];
     size_t len = fread(text, 1, sizeof text - 1, f);
     fclose(f);
+    if (bench_compile(path, text, len, 3))
+        return 1;
+    if (compile_only)
+        return 0;
     gn_err e;
     gn_err_clear(&e);
     gn_core_cfg cfg = {.db_path = db, .clock_virtual = 1, .commit_interval = 0.5,

@@ -2,9 +2,9 @@
  * hemisphere) → an ordered list of small steps (warm-up, home, dark, reference, tracks),
  * timed with the kinematic model. Order: scans by nearest sample-axis move (the slow
  * axes outermost), tracks inside each scan by gn_scan_order; darks and references
- * inserted on the plan's time and step cadence. Deterministic. Problems (limits,
- * unreachable directions, blocked moves, over-long plans) are collected with their JSON
- * path, not returned as errors. */
+ * inserted on the plan's time and step cadence. Deterministic; the resume hash
+ * (phash.c) covers the result. Problems (limits, unreachable directions, blocked moves,
+ * over-long plans) are collected with their JSON path, not returned as errors. */
 #include "daemon_int.h"
 
 #include <math.h>
@@ -60,14 +60,6 @@ void gn_program_free(gn_program *g)
     memset(g, 0, sizeof *g);
 }
 
-static void fnv_hex(const char *s, char out[17])
-{
-    unsigned long long h = 1469598103934665603ull;
-    for (; *s; s++)
-        h = (h ^ (unsigned char)*s) * 1099511628211ull;
-    snprintf(out, 17, "%016llx", h);
-}
-
 /* Time for a track's readings: waypoints at dt each. */
 static double track_time(const gn_scan_track *t)
 {
@@ -111,7 +103,6 @@ static double warm_time(const gn_plan *p, const gn_sim_config *c)
 int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_err *e)
 {
     memset(g, 0, sizeof *g);
-    fnv_hex(p->json ? p->json : "", g->hash);
     size_t nscan = p->nincident * (size_t)p->nhemis;
     g->scan = calloc(nscan ? nscan : 1, sizeof *g->scan);
     size_t *order = calloc(nscan ? nscan : 1, sizeof *order);
@@ -269,6 +260,7 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
     if (rc)
         goto fail;
     free(order);
+    gn_program_hash(g, p, c, g->hash);
     return 0;
 nomem:
     rc = gn_err_set(e, GN_ENOMEM, "plan: out of memory");

@@ -10,6 +10,7 @@
 
 #include <jansson.h>
 #include <stddef.h>
+#include <stdint.h>
 
 /* ---- plans ----------------------------------------------------------------------- */
 
@@ -101,14 +102,31 @@ typedef struct gn_program {
     gn_problem *problem;
     size_t nproblem;
     int fatal;                /* number of fatal problems */
-    char hash[17];            /* FNV-1a of the plan text: resume checks it */
+    char hash[17];            /* resume hash (gn_program_hash): goniod stores it with the
+                                 run and refuses to resume when a recompile differs */
 } gn_program;
+
+/* Bump when the compiler's output for the same inputs changes (ordering, timing, scan
+ * patterns): a run compiled by another version is then never resumed. */
+#define GN_COMPILER_VERSION 2
 
 /* Compile a plan against an instrument (kinematics, limits, reachability). Problems do
  * not fail the compile: they are listed in prog->problem (fatal ones stop a submit);
  * only resource failures return an error. Deterministic: same plan → same program. */
 int gn_plan_compile(const gn_plan *p, const gn_sim_config *instr, gn_program *prog, gn_err *e);
 void gn_program_free(gn_program *prog);
+
+/* 64-bit digest of the program as the sequencer executes it: every step (kind, scan,
+ * track, estimated start and duration), every scan's tracks and waypoints, bit for bit,
+ * and the totals. Equal digests ⟺ (up to collisions) the same program. */
+uint64_t gn_program_digest(const gn_program *prog);
+
+/* The resume hash (16 hex digits + NUL): GN_COMPILER_VERSION, the plan text, the
+ * instrument model (axes, reach and collision zones, shutter time, lamp warm-up: what the
+ * compiler and the executor's routes read, not simulator noise, faults or the sample) and
+ * gn_program_digest. gn_plan_compile fills prog->hash with it. */
+void gn_program_hash(const gn_program *prog, const gn_plan *p, const gn_sim_config *instr,
+                     char out[17]);
 
 const char *gn_step_kind_name(gn_step_kind k);
 
