@@ -19,7 +19,7 @@ const char *gn_step_kind_name(gn_step_kind k)
     return k <= GN_STEP_TRACK ? names[k] : "?";
 }
 
-static int problem(gn_program *g, int fatal, const char *path, const char *fmt, ...)
+int gn_program_problem(gn_program *g, int fatal, const char *path, const char *fmt, ...)
 {
     if (g->nproblem % 16 == 0) {
         gn_problem *p = realloc(g->problem, (g->nproblem + 16) * sizeof *p);
@@ -103,14 +103,28 @@ static double warm_time(const gn_plan *p, const gn_sim_config *c)
 int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_err *e)
 {
     memset(g, 0, sizeof *g);
+    int rc = gn_compile_limits(p, c, g);
+    if (rc)
+        return gn_err_set(e, rc, "plan: out of memory");
+    if (g->fatal) { /* too large to compile: the problem says why */
+        gn_program_hash(g, p, c, g->hash);
+        return 0;
+    }
     size_t nscan = p->nincident * (size_t)p->nhemis;
     g->scan = calloc(nscan ? nscan : 1, sizeof *g->scan);
     size_t *order = calloc(nscan ? nscan : 1, sizeof *order);
+    gn_scan_pattern *pat = NULL;
     if (!g->scan || !order) {
         free(order);
+        free(g->scan);
+        g->scan = NULL;
         return gn_err_set(e, GN_ENOMEM, "plan: out of memory");
     }
-    int rc = 0;
+    if ((rc = gn_scan_pattern_new(&pat, &p->scan, c, e))) {
+        free(order);
+        gn_program_free(g);
+        return rc;
+    }
     size_t isotropic_phis = 0;
     for (size_t k = 0; k < p->nincident && !rc; k++) {
         double th = p->incident[k][0], ph = p->incident[k][1];
@@ -119,26 +133,45 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
             isotropic_phis++;
         const gn_sim_axis_cfg *st = &c->axis[GN_AX_SAMPLE_THETA], *sp = &c->axis[GN_AX_SAMPLE_PHI];
         if (th < st->soft_lo || th > st->soft_hi)
-            rc = problem(g, 1, path, "theta_i %g outside sample_theta soft limits [%g, %g]", th,
+            rc = gn_program_problem(g, 1, path, "theta_i %g outside sample_theta soft limits [%g, %g]", th,
                          st->soft_lo, st->soft_hi);
         if (!rc && (ph < sp->soft_lo || ph > sp->soft_hi))
-            rc = problem(g, 1, path, "phi_i %g outside sample_phi soft limits [%g, %g]", ph,
+            rc = gn_program_problem(g, 1, path, "phi_i %g outside sample_phi soft limits [%g, %g]", ph,
                          sp->soft_lo, sp->soft_hi);
         for (int h = 0; h < p->nhemis && !rc; h++) {
             gn_prog_scan *ps = &g->scan[g->nscan];
             ps->incident = k;
             ps->hemisphere = p->hemis[h];
-            if ((rc = gn_scan_build(&ps->scan, &p->scan, c, th, ph, p->hemis[h], e)))
+            if ((rc = gn_scan_build_from(&ps->scan, pat, &p->scan, c, th, ph, p->hemis[h], e))) {
+                gn_scan_free(&ps->scan);
                 break;
+            }
             order[g->nscan] = g->nscan;
             g->nscan++;
+            g->ntrack += ps->scan.ntrack;
             if (ps->scan.ntrack == 0)
-                rc = problem(g, 1, path, "no reachable point in the %s hemisphere",
-                             p->hemis[h] == 'r' ? "reflection" : "transmission");
+                rc = gn_program_problem(g, 1, path, "no reachable point in the %s hemisphere",
+                                        p->hemis[h] == 'r' ? "reflection" : "transmission");
+        }
+        /* Stop building as soon as the tracks alone are too many steps. */
+        if (!rc && g->ntrack > GN_PLAN_MAX_STEPS) {
+            char what[64];
+            snprintf(what, sizeof what, "tracks of the first %zu of %zu scans", g->nscan, nscan);
+            rc = gn_compile_limit_steps(g, g->ntrack, what);
+            gn_scan_pattern_free(pat);
+            free(order);
+            if (rc) {
+                gn_program_free(g);
+                return gn_err_set(e, rc, "plan: out of memory");
+            }
+            gn_program_hash(g, p, c, g->hash);
+            return 0;
         }
     }
+    gn_scan_pattern_free(pat);
+    g->ntrack = 0; /* counted again with the steps */
     if (!rc && p->symmetry == GN_SYM_ISOTROPIC && isotropic_phis)
-        rc = problem(g, 0, "$.incident",
+        rc = gn_program_problem(g, 0, "$.incident",
                      "isotropic sample measured at more than one phi_i (%zu extra directions)",
                      isotropic_phis);
     double start[GN_NAXES];
@@ -191,7 +224,7 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
     int blocked = 0;
     double scan_t = scans_time(g, order, c, start, g->travel, &blocked);
     if (blocked)
-        rc = problem(g, 1, "$.scan", "%d moves between tracks cross an obstacle and have no "
+        rc = gn_program_problem(g, 1, "$.scan", "%d moves between tracks cross an obstacle and have no "
                      "free route", blocked);
     /* Reorder the scan array itself so step.scan indexes the execution order. */
     gn_prog_scan *sorted = malloc((g->nscan ? g->nscan : 1) * sizeof *sorted);
@@ -254,8 +287,10 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
     g->duration = t;
     /* Literal: same overheads, literal scan order. */
     g->literal_duration += t - scan_t;
-    if (p->max_hours > 0 && t > p->max_hours * 3600)
-        rc = problem(g, 1, "$.limits.max_hours", "plan takes %.2f h, limit %.2f h", t / 3600,
+    if (!rc)
+        rc = gn_compile_limit_steps(g, g->nstep, "with darks and references");
+    if (!rc && p->max_hours > 0 && t > p->max_hours * 3600)
+        rc = gn_program_problem(g, 1, "$.limits.max_hours", "plan takes %.2f h, limit %.2f h", t / 3600,
                      p->max_hours);
     if (rc)
         goto fail;

@@ -110,6 +110,14 @@ typedef struct gn_program {
  * patterns): a run compiled by another version is then never resumed. */
 #define GN_COMPILER_VERSION 2
 
+/* Compiled-size limits, checked before the expensive work (the two-day example plans:
+ * 28 and 72 directions, 14 000 and 21 500 steps, 105 and 131 MiB of waypoints).
+ * Over a limit, the compile stops with a fatal problem naming the JSON path. */
+#define GN_PLAN_MAX_DIRECTIONS 1000       /* incident directions ($.incident) */
+#define GN_PLAN_MAX_STEPS 200000          /* program steps ($.scan) */
+#define GN_PLAN_MAX_BYTES (512 << 20)     /* waypoint memory, 32 B per candidate direction
+                                             of every scan, counted before reachability */
+
 /* Compile a plan against an instrument (kinematics, limits, reachability). Problems do
  * not fail the compile: they are listed in prog->problem (fatal ones stop a submit);
  * only resource failures return an error. Deterministic: same plan → same program. */

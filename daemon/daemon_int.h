@@ -74,4 +74,14 @@ typedef struct gn_goniod_cfg {
 void gn_goniod_cfg_default(gn_goniod_cfg *c);
 int gn_goniod_cfg_load(gn_goniod_cfg *c, const char *path, gn_err *e);
 
+/* The plan compiler's own (compile.c, compile_limits.c). */
+/* Add a problem to the program (fatal: the plan cannot run). 0, or GN_ENOMEM. */
+int gn_program_problem(gn_program *g, int fatal, const char *path, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+/* Directions and bytes of the program p would compile to, counted before any scan is
+ * built: over a limit adds a fatal problem naming the JSON path. 0, or GN_ENOMEM. */
+int gn_compile_limits(const gn_plan *p, const gn_sim_config *c, gn_program *g);
+/* steps (what: how they were counted) over GN_PLAN_MAX_STEPS adds a fatal problem. */
+int gn_compile_limit_steps(gn_program *g, size_t steps, const char *what);
+
 #endif

@@ -296,6 +296,19 @@ void gn_geom_vectors(const double ax[GN_NAXES], double i[3], double o[3]);
  * up or down (|elevation| = 90°): det1 then keeps prev_det1. Returns 0. */
 int gn_geom_to_axes(const gn_angles *a, double prev_det1, double ax[GN_NAXES]);
 
+/* gn_geom_to_axes in two halves for many outgoing directions of one incident direction
+ * (the scan builder): the sample frame once, then per direction the sines and cosines of
+ * θo and φo (st = sin θo, ct = cos θo, sp = sin φo, cp = cos φo, from sin()/cos() of the
+ * angle in radians). Bit for bit the axes gn_geom_to_axes gives; d gets the head's lab
+ * direction (a unit vector, lamp at +x) the axes were computed from. */
+typedef struct gn_geom_frame {
+    double theta_i, phi_i;
+    double x[3], y[3], z[3]; /* sample frame in lab coordinates */
+} gn_geom_frame;
+void gn_geom_frame_init(gn_geom_frame *f, double theta_i, double phi_i);
+void gn_geom_frame_to_axes(const gn_geom_frame *f, double st, double ct, double sp, double cp,
+                           double prev_det1, double ax[GN_NAXES], double d[3]);
+
 /* Angle in degrees between the head direction and the incident beam direction
  * (the lamp), for the shadow-cone test. */
 double gn_geom_beam_angle(const double ax[GN_NAXES]);

@@ -65,17 +65,20 @@ void gn_geom_to_sample(const double ax[GN_NAXES], gn_angles *out)
     angles_of(o[0], o[1], o[2], &out->theta_o, &out->phi_o);
 }
 
-int gn_geom_to_axes(const gn_angles *a, double prev_det1, double ax[GN_NAXES])
+void gn_geom_frame_init(gn_geom_frame *f, double theta_i, double phi_i)
 {
-    ax[GN_AX_SAMPLE_THETA] = a->theta_i;
-    ax[GN_AX_SAMPLE_PHI] = a->phi_i;
-    double x[3], y[3], z[3];
-    sample_frame(a->theta_i, a->phi_i, x, y, z);
-    double st = sin(a->theta_o * DEG), ct = cos(a->theta_o * DEG);
-    double ox = st * cos(a->phi_o * DEG), oy = st * sin(a->phi_o * DEG), oz = ct;
-    double d[3];
+    f->theta_i = theta_i, f->phi_i = phi_i;
+    sample_frame(theta_i, phi_i, f->x, f->y, f->z);
+}
+
+void gn_geom_frame_to_axes(const gn_geom_frame *f, double st, double ct, double sp, double cp,
+                           double prev_det1, double ax[GN_NAXES], double d[3])
+{
+    ax[GN_AX_SAMPLE_THETA] = f->theta_i;
+    ax[GN_AX_SAMPLE_PHI] = f->phi_i;
+    double ox = st * cp, oy = st * sp, oz = ct;
     for (int k = 0; k < 3; k++)
-        d[k] = ox * x[k] + oy * y[k] + oz * z[k];
+        d[k] = ox * f->x[k] + oy * f->y[k] + oz * f->z[k];
     double horiz = hypot(d[0], d[1]);
     ax[GN_AX_DET2] = atan2(d[2], horiz) / DEG;
     /* Straight up or down the azimuth is free: keep the arm where it is. */
@@ -86,6 +89,15 @@ int gn_geom_to_axes(const gn_angles *a, double prev_det1, double ax[GN_NAXES])
         double az = atan2(d[1], d[0]) / DEG;
         ax[GN_AX_DET1] = az < 0 ? az + 360 : az;
     }
+}
+
+int gn_geom_to_axes(const gn_angles *a, double prev_det1, double ax[GN_NAXES])
+{
+    gn_geom_frame f;
+    gn_geom_frame_init(&f, a->theta_i, a->phi_i);
+    double d[3];
+    gn_geom_frame_to_axes(&f, sin(a->theta_o * DEG), cos(a->theta_o * DEG),
+                          sin(a->phi_o * DEG), cos(a->phi_o * DEG), prev_det1, ax, d);
     return 0;
 }
 

@@ -12,6 +12,7 @@ add_library(gn_sim STATIC
   collide.c
   reach.c
   scan.c
+  scan_pattern.c
   lamp.c
   shutter.c
   signal.c

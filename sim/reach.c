@@ -2,7 +2,7 @@
  * around the incident beam, the grazing limit, the sample-support column and configured
  * collision zones, checked at a point and along a straight joint-space path. The scan
  * planner uses the same functions, so plans never contain what the simulator refuses. */
-#include "sim.h"
+#include "sim_int.h"
 
 #include <math.h>
 
@@ -55,6 +55,34 @@ int gn_sim_reach(const gn_sim_reach_cfg *r, const double ax[GN_NAXES])
     if (g.theta_o > r->max_theta_o && g.theta_o < 180.0 - r->max_theta_o)
         return GN_REACH_GRAZING;
     return GN_REACH_OK;
+}
+
+void gn_simi_reach_hint_init(gn_simi_reach_hint *f, const gn_sim_reach_cfg *r)
+{
+    f->r = r;
+    f->cos_cone = cos(r->shadow_cone * DEG);
+}
+
+int gn_simi_reach_hinted(const gn_simi_reach_hint *f, const double ax[GN_NAXES], const double d[3],
+                       double theta_o)
+{
+    const gn_sim_reach_cfg *r = f->r;
+    int o = obstacle(r, ax, GN_SIM_PLAN_MARGIN);
+    if (o)
+        return o;
+    /* Shadow: angle to the lamp (+x) < cone ⟺ d[0] > cos(cone); acos has slope ≤ −1, so a
+     * 1e-9 margin in the cosine is ≥ 1e-9 rad in angle, far above the ~1e-15 by which
+     * gn_sim_reach's cos(el)·cos(az) differs from d[0]. A cone ≤ 0 never shades. */
+    if (r->shadow_cone > 0) {
+        if (d[0] > f->cos_cone + 1e-9)
+            return GN_REACH_SHADOW;
+        if (!(d[0] < f->cos_cone - 1e-9))
+            return gn_sim_reach(r, ax);
+    }
+    double lo = r->max_theta_o, hi = 180.0 - r->max_theta_o;
+    if (!(fabs(theta_o - lo) > 1e-6 && fabs(theta_o - hi) > 1e-6))
+        return gn_sim_reach(r, ax);
+    return theta_o > lo && theta_o < hi ? GN_REACH_GRAZING : GN_REACH_OK;
 }
 
 int gn_sim_path_check(const gn_sim_reach_cfg *r, const double a[GN_NAXES],

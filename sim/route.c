@@ -17,8 +17,10 @@ int gn_sim_box_free(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
                     const double b[GN_NAXES])
 {
     const double m = GN_SIM_PLAN_MARGIN;
-    double az0 = fmin(a[GN_AX_DET1], b[GN_AX_DET1]) - m, az1 = fmax(a[GN_AX_DET1], b[GN_AX_DET1]) + m;
-    double el0 = fmin(a[GN_AX_DET2], b[GN_AX_DET2]) - m, el1 = fmax(a[GN_AX_DET2], b[GN_AX_DET2]) + m;
+    /* Plain comparisons rather than fmin/fmax calls (axis positions are never NaN). */
+    double a1 = a[GN_AX_DET1], b1 = b[GN_AX_DET1], a2 = a[GN_AX_DET2], b2 = b[GN_AX_DET2];
+    double az0 = (a1 < b1 ? a1 : b1) - m, az1 = (a1 > b1 ? a1 : b1) + m;
+    double el0 = (a2 < b2 ? a2 : b2) - m, el1 = (a2 > b2 ? a2 : b2) + m;
     /* Angle to straight down < column_cone  ⟺  elevation < −90° + column_cone. */
     if (r->column_cone > 0 && el0 < -90.0 + r->column_cone)
         return 0;

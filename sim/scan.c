@@ -1,7 +1,7 @@
 /* scan.c — scan patterns: the standard pgII scan of one incident direction and hemisphere
  * (tracks of constant θo plus an optional fine patch around the peak), cut where the head
  * cannot measure, timed with the kinematic model, and ordered to minimise travel time. */
-#include "sim.h"
+#include "sim_int.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -68,7 +68,9 @@ static int end_run(gn_scan *s, size_t first, int peak, const gn_sim_config *sim,
 
 /* A scan direction is added to the current run if reachable; otherwise it is counted as
  * skipped and cuts the run. A head-azimuth jump of more than 90° (the wrap at the lamp)
- * also cuts it. */
+ * also cuts it. The incident frame is computed once per scan and reachability decided
+ * from the direction where it can be (gn_simi_reach_hinted): the same axes and the same
+ * answers as gn_geom_to_axes + gn_sim_reach, without their per-point trigonometry. */
 typedef struct builder {
     gn_scan *s;
     const gn_sim_config *sim;
@@ -76,13 +78,17 @@ typedef struct builder {
     size_t run_first;
     int peak;
     double prev_det1;
+    gn_geom_frame frame;
+    gn_simi_reach_hint reach;
 } builder;
 
-static int add_dir(builder *b, const gn_angles *a, gn_err *e)
+/* Outgoing direction θo (st, ct: its sine and cosine), φo (sp, cp: its sine and cosine). */
+static int add_dir(builder *b, double theta_o, double st, double ct, double sp, double cp,
+                   gn_err *e)
 {
-    double ax[4];
-    gn_geom_to_axes(a, b->prev_det1, ax);
-    int code = gn_sim_reach(&b->sim->reach, ax);
+    double ax[4], d[3];
+    gn_geom_frame_to_axes(&b->frame, st, ct, sp, cp, b->prev_det1, ax, d);
+    int code = gn_simi_reach_hinted(&b->reach, ax, d, theta_o);
     int rc = 0;
     if (code != GN_REACH_OK) {
         b->s->skipped[code]++;
@@ -121,32 +127,48 @@ int gn_scan_build(gn_scan *s, const gn_scan_cfg *c, const gn_sim_config *sim, do
                   double phi_i, int hemisphere, gn_err *e)
 {
     memset(s, 0, sizeof *s);
+    gn_scan_pattern *p;
+    int rc = gn_scan_pattern_new(&p, c, sim, e);
+    if (!rc)
+        rc = gn_scan_build_from(s, p, c, sim, theta_i, phi_i, hemisphere, e);
+    gn_scan_pattern_free(p);
+    return rc;
+}
+
+int gn_scan_build_from(gn_scan *s, const gn_scan_pattern *pat, const gn_scan_cfg *c,
+                       const gn_sim_config *sim, double theta_i, double phi_i, int hemisphere,
+                       gn_err *e)
+{
+    memset(s, 0, sizeof *s);
     if (hemisphere != 'r' && hemisphere != 't')
         return gn_err_set(e, GN_EINVAL, "scan: hemisphere must be 'r' or 't'");
-    if (!(c->track_step > 0) || !(c->along_step > 0) || !(c->rate_hz > 0) ||
-        (c->peak && (!(c->peak_step > 0) || !(c->peak_radius > 0))))
-        return gn_err_set(e, GN_EINVAL, "scan: steps, peak radius and rate must be > 0");
+    int rc = gn_simi_scan_cfg_check(c, e);
+    if (rc)
+        return rc;
     if (!(theta_i >= 0 && theta_i <= 180))
         return gn_err_set(e, GN_ERANGE, "scan: theta_i %g outside 0-180", theta_i);
+    /* Every candidate may be reachable: one allocation instead of a growing array. */
+    if (!(s->way = malloc((pat->npoints ? pat->npoints : 1) * sizeof *s->way)))
+        return gn_err_set(e, GN_ENOMEM, "scan: out of memory (%zu waypoints)", pat->npoints);
+    s->cap_way = pat->npoints ? pat->npoints : 1;
     /* Outputs on the incident side for 'r'; the front is θ ≤ 90. */
     int front_in = theta_i <= 90;
     int front_out = hemisphere == 'r' ? front_in : !front_in;
-    builder b = {s, sim, c->rate_hz, 0, 0, 180.0};
-    int rc = 0;
-    for (double th = c->theta_first; th <= sim->reach.max_theta_o + 1e-9 && !rc;
-         th += c->track_step) {
-        int m = (int)ceil(360.0 * sin(th * DEG) / c->along_step);
-        if (m < 1)
-            m = 1;
-        gn_angles a = {theta_i, phi_i, front_out ? th : 180.0 - th, 0};
-        for (int j = 0; j < m && !rc; j++) {
-            a.phi_o = 360.0 * j / m;
-            rc = add_dir(&b, &a, e);
+    builder b = {.s = s, .sim = sim, .rate_hz = c->rate_hz, .prev_det1 = 180.0};
+    gn_geom_frame_init(&b.frame, theta_i, phi_i);
+    gn_simi_reach_hint_init(&b.reach, &sim->reach);
+    for (size_t t = 0; t < pat->ntrack && !rc; t++) {
+        const gn_simi_ptrack *tr = &pat->track[t];
+        double theta_o = front_out ? tr->th : 180.0 - tr->th;
+        double st = sin(theta_o * DEG), ct = cos(theta_o * DEG);
+        for (int j = 0; j < tr->m && !rc; j++) {
+            const double *sc = pat->trig[tr->first + (size_t)j];
+            rc = add_dir(&b, theta_o, st, ct, sc[0], sc[1], e);
         }
         if (!rc)
             rc = close_run(&b, e);
     }
-    if (rc || !c->peak)
+    if (rc || !pat->peak)
         return rc;
 
     /* Peak patch: rows in a tangent frame (u, v) around the peak direction p. */
@@ -165,26 +187,23 @@ int gn_scan_build(gn_scan *s, const gn_scan_cfg *c, const gn_sim_config *sim, do
     double v[3] = {p[1] * u[2] - p[2] * u[1], p[2] * u[0] - p[0] * u[2],
                    p[0] * u[1] - p[1] * u[0]};
     b.peak = 1;
-    double R = c->peak_radius, h = c->peak_step;
-    int nrows = (int)floor(2 * R / h + 1e-9) + 1;
-    for (int r = 0; r < nrows && !rc; r++) {
-        double y = -R + r * h, half = sqrt(fmax(0, R * R - y * y));
-        int npts = (int)floor(2 * half / h + 1e-9) + 1;
-        for (int q = 0; q < npts && !rc; q++) {
-            double x = -half + q * h;
-            double tx = tan(x * DEG), ty = tan(y * DEG), d[3];
+    for (size_t r = 0; r < pat->nrow && !rc; r++) {
+        const gn_simi_prow *row = &pat->row[r];
+        double ty = row->ty;
+        for (int q = 0; q < row->npts && !rc; q++) {
+            double tx = pat->tx[row->first + (size_t)q], d[3];
             for (int k = 0; k < 3; k++)
                 d[k] = p[k] + tx * u[k] + ty * v[k];
             double dn = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
             for (int k = 0; k < 3; k++)
                 d[k] /= dn;
-            gn_angles a = {theta_i, phi_i, 0, 0};
-            to_angles(d, &a.theta_o, &a.phi_o);
-            if ((a.theta_o <= 90) != front_out) { /* patch crosses the horizon */
+            double to, po;
+            to_angles(d, &to, &po);
+            if ((to <= 90) != front_out) { /* patch crosses the horizon */
                 rc = close_run(&b, e);
                 continue;
             }
-            rc = add_dir(&b, &a, e);
+            rc = add_dir(&b, to, sin(to * DEG), cos(to * DEG), sin(po * DEG), cos(po * DEG), e);
         }
         if (!rc)
             rc = close_run(&b, e);
@@ -207,8 +226,10 @@ double gn_scan_move_time(const gn_sim_axis_cfg ax[GN_NAXES], const double a[GN_N
                          const double b[GN_NAXES])
 {
     double t = 0;
-    for (int k = 0; k < GN_NAXES; k++)
-        t = fmax(t, axis_time(&ax[k], b[k] - a[k]));
+    for (int k = 0; k < GN_NAXES; k++) {
+        double tk = axis_time(&ax[k], b[k] - a[k]);
+        t = tk > t ? tk : t; /* fmax without the call: no NaN ever reaches it first */
+    }
     return t;
 }
 
@@ -247,20 +268,83 @@ static void reverse_track(gn_scan *s, gn_scan_track *t)
     }
 }
 
+/* Move times between track ends, each computed once. Point 0 is the start position,
+ * 1 + 2t and 2 + 2t the first and last waypoint of track t as built (before any
+ * reversal). The move-time metric is symmetric bit for bit (|b − a| = |a − b| in IEEE
+ * arithmetic), so one computation fills both entries. The table is (2n + 1)² doubles;
+ * beyond ORDER_TABLE_MAX_POINTS points every time is computed when asked: the same
+ * values, only slower. */
+typedef struct endpoints {
+    const gn_sim_axis_cfg *ax;
+    const double **pt; /* 2n + 1 points */
+    double *tab;       /* np × np, or NULL */
+    size_t np;
+} endpoints;
+
+#define ORDER_TABLE_MAX_POINTS 2049 /* 32 MiB of table at most */
+
+static int ep_init(endpoints *ep, const gn_scan *s, const gn_sim_axis_cfg *ax,
+                   const double *start)
+{
+    size_t n = s->ntrack;
+    ep->ax = ax;
+    ep->np = 2 * n + 1;
+    ep->tab = NULL;
+    if (!(ep->pt = malloc(ep->np * sizeof *ep->pt)))
+        return -1;
+    ep->pt[0] = start;
+    for (size_t t = 0; t < n; t++) {
+        ep->pt[1 + 2 * t] = track_start(s, &s->track[t]);
+        ep->pt[2 + 2 * t] = track_end(s, &s->track[t]);
+    }
+    if (ep->np > ORDER_TABLE_MAX_POINTS || !(ep->tab = malloc(ep->np * ep->np * sizeof *ep->tab)))
+        return 0;
+    for (size_t a = 0; a < ep->np; a++) {
+        ep->tab[a * ep->np + a] = 0;
+        for (size_t b = a + 1; b < ep->np; b++)
+            ep->tab[a * ep->np + b] = ep->tab[b * ep->np + a] =
+                gn_scan_move_time(ax, ep->pt[a], ep->pt[b]);
+    }
+    return 0;
+}
+
+static double ep_time(const endpoints *ep, size_t a, size_t b)
+{
+    return ep->tab ? ep->tab[a * ep->np + b] : gn_scan_move_time(ep->ax, ep->pt[a], ep->pt[b]);
+}
+
+/* A track in the order being built: which track as built, and whether it runs reversed. */
+typedef struct otrack {
+    size_t t;
+    int rev;
+} otrack;
+
+static size_t o_start(const otrack *o)
+{
+    return 1 + 2 * o->t + (size_t)o->rev;
+}
+
+static size_t o_end(const otrack *o)
+{
+    return 2 + 2 * o->t - (size_t)o->rev;
+}
+
 int gn_scan_order(gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES], const double start[GN_NAXES],
                   gn_err *e)
 {
     size_t n = s->ntrack;
     if (n < 2)
         return 0;
-    gn_scan_track *out = malloc(n * sizeof *out);
+    endpoints ep;
+    otrack *out = malloc(n * sizeof *out);
+    gn_scan_track *sorted = malloc(n * sizeof *sorted);
     char *used = calloc(n, 1);
-    if (!out || !used) {
-        free(out), free(used);
+    if (ep_init(&ep, s, ax, start) || !out || !sorted || !used) {
+        free(out), free(sorted), free(used), free(ep.pt), free(ep.tab);
         return gn_err_set(e, GN_ENOMEM, "scan: out of memory ordering %zu tracks", n);
     }
     /* Greedy: always go to the nearest free track end (in move time). */
-    const double *pos = start;
+    size_t pos = 0;
     for (size_t k = 0; k < n; k++) {
         size_t best = 0;
         int rev = 0;
@@ -268,47 +352,50 @@ int gn_scan_order(gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES], const double s
         for (size_t j = 0; j < n; j++) {
             if (used[j])
                 continue;
-            double ts = gn_scan_move_time(ax, pos, track_start(s, &s->track[j]));
-            double te = gn_scan_move_time(ax, pos, track_end(s, &s->track[j]));
+            double ts = ep_time(&ep, pos, 1 + 2 * j);
+            double te = ep_time(&ep, pos, 2 + 2 * j);
             if (ts < bt)
                 bt = ts, best = j, rev = 0;
             if (te < bt)
                 bt = te, best = j, rev = 1;
         }
         used[best] = 1;
-        if (rev)
-            reverse_track(s, &s->track[best]);
-        out[k] = s->track[best];
-        pos = track_end(s, &out[k]);
+        out[k] = (otrack){best, rev};
+        pos = o_end(&out[k]);
     }
     /* 2-opt: reversing out[i..j] (and each track in it) changes only the two joining
-     * moves, since the move-time metric is symmetric. */
+     * moves, since the move-time metric is symmetric. First improvement, in this order. */
     for (int pass = 0, improved = 1; improved && pass < 8; pass++) {
         improved = 0;
         for (size_t i = 0; i + 1 < n; i++) {
-            const double *before = i ? track_end(s, &out[i - 1]) : start;
+            size_t before = i ? o_end(&out[i - 1]) : 0;
             for (size_t j = i + 1; j < n; j++) {
-                const double *after = j + 1 < n ? track_start(s, &out[j + 1]) : NULL;
-                double old_c = gn_scan_move_time(ax, before, track_start(s, &out[i])) +
-                               (after ? gn_scan_move_time(ax, track_end(s, &out[j]), after) : 0);
-                double new_c = gn_scan_move_time(ax, before, track_end(s, &out[j])) +
-                               (after ? gn_scan_move_time(ax, track_start(s, &out[i]), after) : 0);
+                int has_after = j + 1 < n;
+                size_t after = has_after ? o_start(&out[j + 1]) : 0;
+                double old_c = ep_time(&ep, before, o_start(&out[i])) +
+                               (has_after ? ep_time(&ep, o_end(&out[j]), after) : 0);
+                double new_c = ep_time(&ep, before, o_end(&out[j])) +
+                               (has_after ? ep_time(&ep, o_start(&out[i]), after) : 0);
                 if (new_c < old_c - 1e-9) {
                     for (size_t a = i, b2 = j; a < b2; a++, b2--) {
-                        gn_scan_track t = out[a];
+                        otrack t = out[a];
                         out[a] = out[b2];
                         out[b2] = t;
                     }
                     for (size_t a = i; a <= j; a++)
-                        reverse_track(s, &out[a]);
+                        out[a].rev = !out[a].rev;
                     improved = 1;
-                    before = i ? track_end(s, &out[i - 1]) : start;
                 }
             }
         }
     }
-    memcpy(s->track, out, n * sizeof *out);
-    free(out);
-    free(used);
+    /* Apply: reverse the waypoints of the tracks that run backwards, then reorder. */
+    for (size_t k = 0; k < n; k++) {
+        sorted[k] = s->track[out[k].t];
+        if (out[k].rev)
+            reverse_track(s, &sorted[k]);
+    }
+    memcpy(s->track, sorted, n * sizeof *sorted);
+    free(out), free(sorted), free(used), free(ep.pt), free(ep.tab);
     return 0;
 }

@@ -279,6 +279,23 @@ int gn_scan_build(gn_scan *s, const gn_scan_cfg *c, const gn_sim_config *sim, do
 
 void gn_scan_free(gn_scan *s);
 
+/* The incident-independent part of a scan pattern (scan_pattern.c): the tracks' θo and
+ * the sines and cosines of their φo, the peak patch's rows and tangents. Compute it once
+ * for many scans of the same configuration and sim->reach.max_theta_o, and build each
+ * scan from it: gn_scan_build_from gives exactly gn_scan_build's scan. */
+typedef struct gn_scan_pattern gn_scan_pattern;
+int gn_scan_pattern_new(gn_scan_pattern **p, const gn_scan_cfg *c, const gn_sim_config *sim,
+                        gn_err *e);
+void gn_scan_pattern_free(gn_scan_pattern *p);
+int gn_scan_build_from(gn_scan *s, const gn_scan_pattern *p, const gn_scan_cfg *c,
+                       const gn_sim_config *sim, double theta_i, double phi_i, int hemisphere,
+                       gn_err *e);
+
+/* Candidate directions of one scan of this configuration (an upper bound of its
+ * waypoints: every track point and every patch point, reachable or not), counted without
+ * allocating; NAN for an invalid configuration. For refusing oversized plans early. */
+double gn_scan_points(const gn_scan_cfg *c, const gn_sim_config *sim);
+
 /* Time (s) a point-to-point move a → b takes: per axis a trapezoidal (or triangular)
  * velocity profile at vmax/amax plus settle, the slowest axis decides. */
 double gn_scan_move_time(const gn_sim_axis_cfg ax[GN_NAXES], const double a[GN_NAXES],
