@@ -125,38 +125,25 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
         gn_program_free(g);
         return rc;
     }
-    size_t isotropic_phis = 0;
-    for (size_t k = 0; k < p->nincident && !rc; k++) {
-        double th = p->incident[k][0], ph = p->incident[k][1];
-        const char *path = p->incident_path[k];
-        if (k && ph != p->incident[0][1] && th != 0)
-            isotropic_phis++;
-        const gn_sim_axis_cfg *st = &c->axis[GN_AX_SAMPLE_THETA], *sp = &c->axis[GN_AX_SAMPLE_PHI];
-        if (th < st->soft_lo || th > st->soft_hi)
-            rc = gn_program_problem(g, 1, path, "theta_i %g outside sample_theta soft limits [%g, %g]", th,
-                         st->soft_lo, st->soft_hi);
-        if (!rc && (ph < sp->soft_lo || ph > sp->soft_hi))
-            rc = gn_program_problem(g, 1, path, "phi_i %g outside sample_phi soft limits [%g, %g]", ph,
-                         sp->soft_lo, sp->soft_hi);
-        for (int h = 0; h < p->nhemis && !rc; h++) {
-            gn_prog_scan *ps = &g->scan[g->nscan];
-            ps->incident = k;
-            ps->hemisphere = p->hemis[h];
-            if ((rc = gn_scan_build_from(&ps->scan, pat, &p->scan, c, th, ph, p->hemis[h], e))) {
-                gn_scan_free(&ps->scan);
-                break;
-            }
+    /* Scans in plan order, built a chunk at a time: a plan whose tracks alone are too
+     * many steps stops at the first chunk past the limit. */
+    for (size_t k = 0; k < p->nincident; k++)
+        for (int h = 0; h < p->nhemis; h++, g->nscan++) {
+            g->scan[g->nscan].incident = k;
+            g->scan[g->nscan].hemisphere = p->hemis[h];
             order[g->nscan] = g->nscan;
-            g->nscan++;
-            g->ntrack += ps->scan.ntrack;
-            if (ps->scan.ntrack == 0)
-                rc = gn_program_problem(g, 1, path, "no reachable point in the %s hemisphere",
-                                        p->hemis[h] == 'r' ? "reflection" : "transmission");
         }
-        /* Stop building as soon as the tracks alone are too many steps. */
-        if (!rc && g->ntrack > GN_PLAN_MAX_STEPS) {
+    for (size_t from = 0; from < g->nscan; from += 16) {
+        size_t to = from + 16 < g->nscan ? from + 16 : g->nscan;
+        if ((rc = gn_compile_build_scans(g, from, to, p, c, pat, e))) {
+            gn_scan_pattern_free(pat);
+            goto fail;
+        }
+        for (size_t q = from; q < to; q++)
+            g->ntrack += g->scan[q].scan.ntrack;
+        if (g->ntrack > GN_PLAN_MAX_STEPS) {
             char what[64];
-            snprintf(what, sizeof what, "tracks of the first %zu of %zu scans", g->nscan, nscan);
+            snprintf(what, sizeof what, "tracks of the first %zu of %zu scans", to, g->nscan);
             rc = gn_compile_limit_steps(g, g->ntrack, what);
             gn_scan_pattern_free(pat);
             free(order);
@@ -167,6 +154,28 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
             gn_program_hash(g, p, c, g->hash);
             return 0;
         }
+    }
+    /* Problems by direction, in plan order. */
+    size_t isotropic_phis = 0;
+    for (size_t k = 0, q = 0; k < p->nincident && !rc; k++) {
+        double th = p->incident[k][0], ph = p->incident[k][1];
+        const char *path = p->incident_path[k];
+        if (k && ph != p->incident[0][1] && th != 0)
+            isotropic_phis++;
+        const gn_sim_axis_cfg *st = &c->axis[GN_AX_SAMPLE_THETA];
+        const gn_sim_axis_cfg *sp = &c->axis[GN_AX_SAMPLE_PHI];
+        if (th < st->soft_lo || th > st->soft_hi)
+            rc = gn_program_problem(g, 1, path,
+                                    "theta_i %g outside sample_theta soft limits [%g, %g]", th,
+                                    st->soft_lo, st->soft_hi);
+        if (!rc && (ph < sp->soft_lo || ph > sp->soft_hi))
+            rc = gn_program_problem(g, 1, path,
+                                    "phi_i %g outside sample_phi soft limits [%g, %g]", ph,
+                                    sp->soft_lo, sp->soft_hi);
+        for (int h = 0; h < p->nhemis && !rc; h++, q++)
+            if (g->scan[q].scan.ntrack == 0)
+                rc = gn_program_problem(g, 1, path, "no reachable point in the %s hemisphere",
+                                        p->hemis[h] == 'r' ? "reflection" : "transmission");
     }
     gn_scan_pattern_free(pat);
     g->ntrack = 0; /* counted again with the steps */

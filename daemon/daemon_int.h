@@ -81,6 +81,12 @@ int gn_program_problem(gn_program *g, int fatal, const char *path, const char *f
 /* Directions and bytes of the program p would compile to, counted before any scan is
  * built: over a limit adds a fatal problem naming the JSON path. 0, or GN_ENOMEM. */
 int gn_compile_limits(const gn_plan *p, const gn_sim_config *c, gn_program *g);
+/* Build scans [from, to) of g (incident and hemisphere set, scans zeroed) from the plan's
+ * pattern on up to GN_COMPILE_THREADS threads (compile_scans.c). The result does not
+ * depend on the threads. 0, or the error of the lowest failing scan (left empty). */
+#define GN_COMPILE_THREADS 2
+int gn_compile_build_scans(gn_program *g, size_t from, size_t to, const gn_plan *p,
+                           const gn_sim_config *c, const gn_scan_pattern *pat, gn_err *e);
 /* steps (what: how they were counted) over GN_PLAN_MAX_STEPS adds a fatal problem. */
 int gn_compile_limit_steps(gn_program *g, size_t steps, const char *what);
 

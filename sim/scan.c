@@ -364,31 +364,50 @@ int gn_scan_order(gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES], const double s
         pos = o_end(&out[k]);
     }
     /* 2-opt: reversing out[i..j] (and each track in it) changes only the two joining
-     * moves, since the move-time metric is symmetric. First improvement, in this order. */
+     * moves, since the move-time metric is symmetric. First improvement, in this order.
+     * S, E: the start and end point of each track in the current order; link[k]: the
+     * move from track k to track k + 1 (kept up to date, so the cost of the current
+     * joins is never recomputed). */
+    size_t *S = malloc(n * sizeof *S), *E = malloc(n * sizeof *E);
+    double *link = malloc(n * sizeof *link);
+    if (!S || !E || !link) {
+        free(S), free(E), free(link);
+        free(out), free(sorted), free(used), free(ep.pt), free(ep.tab);
+        return gn_err_set(e, GN_ENOMEM, "scan: out of memory ordering %zu tracks", n);
+    }
+    for (size_t k = 0; k < n; k++)
+        S[k] = o_start(&out[k]), E[k] = o_end(&out[k]);
+    for (size_t k = 0; k + 1 < n; k++)
+        link[k] = ep_time(&ep, E[k], S[k + 1]);
     for (int pass = 0, improved = 1; improved && pass < 8; pass++) {
         improved = 0;
         for (size_t i = 0; i + 1 < n; i++) {
-            size_t before = i ? o_end(&out[i - 1]) : 0;
+            size_t before = i ? E[i - 1] : 0;
+            double head = ep_time(&ep, before, S[i]);
             for (size_t j = i + 1; j < n; j++) {
                 int has_after = j + 1 < n;
-                size_t after = has_after ? o_start(&out[j + 1]) : 0;
-                double old_c = ep_time(&ep, before, o_start(&out[i])) +
-                               (has_after ? ep_time(&ep, o_end(&out[j]), after) : 0);
-                double new_c = ep_time(&ep, before, o_end(&out[j])) +
-                               (has_after ? ep_time(&ep, o_start(&out[i]), after) : 0);
+                double old_c = head + (has_after ? link[j] : 0);
+                double new_c = ep_time(&ep, before, E[j]) +
+                               (has_after ? ep_time(&ep, S[i], S[j + 1]) : 0);
                 if (new_c < old_c - 1e-9) {
                     for (size_t a = i, b2 = j; a < b2; a++, b2--) {
                         otrack t = out[a];
                         out[a] = out[b2];
                         out[b2] = t;
                     }
-                    for (size_t a = i; a <= j; a++)
+                    for (size_t a = i; a <= j; a++) {
                         out[a].rev = !out[a].rev;
+                        S[a] = o_start(&out[a]), E[a] = o_end(&out[a]);
+                    }
+                    for (size_t k = i ? i - 1 : 0; k <= j && k + 1 < n; k++)
+                        link[k] = ep_time(&ep, E[k], S[k + 1]);
+                    head = ep_time(&ep, before, S[i]);
                     improved = 1;
                 }
             }
         }
     }
+    free(S), free(E), free(link);
     /* Apply: reverse the waypoints of the tracks that run backwards, then reorder. */
     for (size_t k = 0; k < n; k++) {
         sorted[k] = s->track[out[k].t];

@@ -1,0 +1,9 @@
+# Plan compiler tests: the optimised scan builder, reachability and 2-opt against the
+# pre-optimisation reference (scan_ref.c) and golden program digests; the compiled-size
+# limits; the resume hash against instrument configs.
+gn_test(test_compile_ref SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_compile_ref.c
+        ${CMAKE_CURRENT_LIST_DIR}/scan_ref.c LIBS gn_daemon TIMEOUT 300 LABELS daemon)
+gn_test(test_compile_limits SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_compile_limits.c
+        LIBS gn_daemon TIMEOUT 120 LABELS daemon)
+gn_test(test_compile_hash SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_compile_hash.c
+        LIBS gn_daemon TIMEOUT 120 LABELS daemon)
