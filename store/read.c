@@ -22,7 +22,8 @@ int gn_store_streams(gn_store *s, int64_t run, int (*fn)(void *ctx, const gn_str
     if (sqlite3_prepare_v2(s->db,
                            "SELECT id,run_id,kind,theta_i,phi_i,hemisphere,quantity,unit,"
                            "channels,upphi,normalised,source,header,"
-                           "(SELECT count(*) FROM sample x WHERE x.stream_id=stream.id) "
+                           "(SELECT COALESCE(max(n),0) FROM stream_count c "
+                           "WHERE c.stream_id=stream.id) "
                            "FROM stream WHERE run_id=? ORDER BY id",
                            -1, &st, NULL) != SQLITE_OK)
         return gn_store_fail(s, "list streams", e);

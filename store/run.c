@@ -109,7 +109,8 @@ static void copy_col(char *dst, size_t n, sqlite3_stmt *st, int k)
     "SELECT r.id, r.uuid, r.created, r.origin, COALESCE(rs.state,''),"                    \
     " COALESCE(r.sample_name,''),"                                                          \
     " (SELECT count(*) FROM stream s WHERE s.run_id=r.id),"                                \
-    " (SELECT count(*) FROM sample x JOIN stream s ON x.stream_id=s.id WHERE s.run_id=r.id)" \
+    " (SELECT COALESCE(sum(c.n),0) FROM stream s JOIN stream_count c ON c.stream_id=s.id"    \
+    "  WHERE s.run_id=r.id)"                                                                \
     " FROM run r LEFT JOIN run_state rs ON rs.run_id=r.id"
 
 static void fill_info(sqlite3_stmt *st, gn_run_info *ri)

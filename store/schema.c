@@ -78,6 +78,30 @@ static const char *const migrations[] = {
     "  metrics TEXT,"                          /* JSON: errors, sizes */
     "  wall_s REAL, peak_rss_kb INTEGER"
     ") STRICT;",
+    /* 1 → 2: samples per stream, maintained by triggers in the transaction that adds or
+     * removes them (listings read it instead of counting an unindexed table). Filled
+     * from the existing samples in one grouped pass. */
+    "CREATE TABLE stream_count("
+    "  stream_id INTEGER PRIMARY KEY REFERENCES stream(id) ON DELETE CASCADE,"
+    "  n INTEGER NOT NULL DEFAULT 0"
+    ") STRICT;"
+    "INSERT INTO stream_count(stream_id, n)"
+    "  SELECT stream_id, count(*) FROM sample GROUP BY stream_id;"
+    "INSERT OR IGNORE INTO stream_count(stream_id, n) SELECT id, 0 FROM stream;"
+    "CREATE TRIGGER stream_count_new AFTER INSERT ON stream BEGIN"
+    "  INSERT INTO stream_count(stream_id, n) VALUES(NEW.id, 0);"
+    " END;"
+    "CREATE TRIGGER sample_count_add AFTER INSERT ON sample BEGIN"
+    "  UPDATE stream_count SET n = n + 1 WHERE stream_id = NEW.stream_id;"
+    " END;"
+    "CREATE TRIGGER sample_count_del AFTER DELETE ON sample BEGIN"
+    "  UPDATE stream_count SET n = n - 1 WHERE stream_id = OLD.stream_id;"
+    " END;"
+    "CREATE TRIGGER sample_count_move AFTER UPDATE OF stream_id ON sample"
+    "  WHEN OLD.stream_id IS NOT NEW.stream_id BEGIN"
+    "  UPDATE stream_count SET n = n - 1 WHERE stream_id = OLD.stream_id;"
+    "  UPDATE stream_count SET n = n + 1 WHERE stream_id = NEW.stream_id;"
+    " END;",
 };
 
 #define NMIGRATIONS ((int)(sizeof migrations / sizeof migrations[0]))

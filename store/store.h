@@ -16,7 +16,7 @@
 typedef struct sqlite3 sqlite3;
 
 /* Schema version this build writes (PRAGMA user_version after migration). */
-#define GN_STORE_SCHEMA_VERSION 1
+#define GN_STORE_SCHEMA_VERSION 2
 
 enum { GN_STORE_RDONLY = 0, GN_STORE_RW = 1 };
 
@@ -168,6 +168,22 @@ int gn_store_samples(gn_store *s, int64_t stream, int (*fn)(void *ctx, const gn_
  * table is append-only and indexed after a run or import, which keeps ingest fast.
  * Idempotent; call inside or outside a transaction. */
 int gn_store_index(gn_store *s, gn_err *e);
+
+/* Samples of a run's streams of one kind ("primary", "dark", ...; NULL = every stream)
+ * in *n, from the per-stream counts the schema keeps exact on every insert and delete
+ * (no scan of the sample table: microseconds for a two-day run). Also what gn_run_info
+ * and gn_stream_info report as samples. */
+int gn_store_run_count(gn_store *s, int64_t run, const char *kind, int64_t *n, gn_err *e);
+
+/* The end of a run (done, failed or aborted; also after an import): call once on the
+ * writer's connection, outside a transaction or inside one (then it commits with it),
+ * after its last samples are committed. Builds what readers need and acquisition went
+ * without: the sample-by-stream index (gn_store_index), so exports, `gonio show` and the
+ * fits read a stream without scanning the table. Idempotent; the first call on a session
+ * takes one pass over the sample table (bench_runs prints the figures: about 1 s per
+ * million samples here); the index is then kept up by later inserts. Listings (counts)
+ * are fast without it. 0, or GN_EDB with the message in e. */
+int gn_store_run_finish(gn_store *s, int64_t run, gn_err *e);
 
 /* PRAGMA integrity_check == "ok" → 0, else GN_EDB with the first problem in e. */
 int gn_store_check(gn_store *s, gn_err *e);
