@@ -16,11 +16,16 @@
 #include <time.h>
 #include <unistd.h>
 
-static double wall(void)
+static double clock_s(clockid_t id)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(id, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double wall(void)
+{
+    return clock_s(CLOCK_MONOTONIC);
 }
 
 /* Compile the plan `repeats` times; prints the figures. 0 ok, 1 on failure. */
@@ -28,19 +33,20 @@ static int bench_compile(const char *path, const char *text, size_t len, int rep
 {
     gn_sim_config sc;
     gn_sim_config_default(&sc);
-    double best = INFINITY, sum = 0;
+    double best = INFINITY, sum = 0, cpu_best = INFINITY;
     gn_program g;
     gn_err e;
     gn_err_clear(&e);
     for (int r = 0; r < repeats; r++) {
         gn_plan p;
-        double t0 = wall();
+        double t0 = wall(), c0 = clock_s(CLOCK_PROCESS_CPUTIME_ID);
         if (gn_plan_parse(&p, text, len, path, &e) || gn_plan_compile(&p, &sc, &g, &e)) {
             fprintf(stderr, "bench_plan: %s\n", e.msg);
             return 1;
         }
         double dt = wall() - t0;
         best = fmin(best, dt), sum += dt;
+        cpu_best = fmin(cpu_best, clock_s(CLOCK_PROCESS_CPUTIME_ID) - c0);
         gn_plan_free(&p);
         if (r + 1 < repeats)
             gn_program_free(&g);
@@ -48,9 +54,10 @@ static int bench_compile(const char *path, const char *text, size_t len, int rep
     size_t nway = 0;
     for (size_t q = 0; q < g.nscan; q++)
         nway += g.scan[q].scan.nway;
-    printf("bench_plan: compile %s: best %.3f s, mean %.3f s of %d; %zu steps, %zu scans, "
-           "%zu waypoints, %lld samples, %.0f s estimated; digest %016llx, hash %s\n",
-           path, best, sum / repeats, repeats, g.nstep, g.nscan, nway, g.samples, g.duration,
+    printf("bench_plan: compile %s: wall best %.3f s, mean %.3f s of %d (CPU best %.3f s); "
+           "%zu steps, %zu scans, %zu waypoints, %lld samples, %.0f s estimated; "
+           "digest %016llx, hash %s\n",
+           path, best, sum / repeats, repeats, cpu_best, g.nstep, g.nscan, nway, g.samples, g.duration,
            (unsigned long long)gn_program_digest(&g), g.hash);
     gn_program_free(&g);
     return 0;

@@ -1,6 +1,6 @@
 /* bench_runs.c — the RUNS listing on a session with one two-day-like run: N samples
  * spread over 56 primary streams plus dark, reference and monitor, appended as goniod
- * does (batched, durable commits). Prints the ingest rate (the count triggers included),
+ * does (batched, durable commits). Prints the ingest rate (with the writer's counts),
  * the listing through gn_store_runs (maintained counts), the same listing counted over
  * the sample table as before (the old query), a stream's samples read before and after
  * gn_store_run_finish, and what gn_store_run_finish itself takes.
@@ -107,8 +107,8 @@ int main(int argc, char **argv)
         if (gn_store_stream_create(s, &sn, &st, &e) || gn_store_commit(s, &e))
             goto fail;
     }
-    printf("bench_runs: %ld samples in %zu streams ingested at %.0f samples/s (count "
-           "triggers on)\n", n, (size_t)(NPRIMARY + 3), (double)n / (t1 - t0));
+    printf("bench_runs: %ld samples in %zu streams ingested at %.0f samples/s (counted by "
+           "the writer)\n", n, (size_t)(NPRIMARY + 3), (double)n / (t1 - t0));
 
     int64_t total = 0, old_total, one = 0;
     double a = gn_store_monotonic();
@@ -137,7 +137,7 @@ int main(int argc, char **argv)
     double h = gn_store_monotonic();
     old_total = old_listing(s);
     double k = gn_store_monotonic();
-    printf("bench_runs: gn_store_run_finish (index) %.0f ms; then one stream read in %.0f ms, "
+    printf("bench_runs: gn_store_run_finish (index, recount) %.0f ms; then one stream read in %.0f ms, "
            "RUNS listing %.2f ms, the old counting query %.0f ms\n",
            1e3 * (f - d), 1e3 * (g - f), 1e3 * (h - g), 1e3 * (k - h));
     gn_store_close(s);

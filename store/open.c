@@ -118,7 +118,10 @@ int gn_store_commit(gn_store *s, gn_err *e)
 {
     if (!s->in_txn)
         return 0;
-    int rc = exec(s, "COMMIT", e);
+    int rc = s->writer ? gn_writer_flush_counts(s->writer, e) : 0;
+    if (rc)
+        return rc;
+    rc = exec(s, "COMMIT", e);
     if (!rc)
         s->in_txn = 0;
     return rc;
@@ -128,6 +131,8 @@ void gn_store_rollback(gn_store *s)
 {
     if (!s->in_txn)
         return;
+    if (s->writer)
+        gn_writer_drop_counts(s->writer);
     sqlite3_exec(s->db, "ROLLBACK", NULL, NULL, NULL);
     s->in_txn = 0;
 }

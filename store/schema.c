@@ -78,8 +78,10 @@ static const char *const migrations[] = {
     "  metrics TEXT,"                          /* JSON: errors, sizes */
     "  wall_s REAL, peak_rss_kb INTEGER"
     ") STRICT;",
-    /* 1 → 2: samples per stream, maintained by triggers in the transaction that adds or
-     * removes them (listings read it instead of counting an unindexed table). Filled
+    /* 1 → 2: samples per stream, so listings never count the (unindexed) sample table.
+     * Exact in every transaction: the batched writer adds what it inserted just before
+     * each commit (a per-row insert trigger would cost ~40 % of the ingest rate), and
+     * triggers follow deletes (the daemon's discards, run deletion) and moves. Filled
      * from the existing samples in one grouped pass. */
     "CREATE TABLE stream_count("
     "  stream_id INTEGER PRIMARY KEY REFERENCES stream(id) ON DELETE CASCADE,"
@@ -90,9 +92,6 @@ static const char *const migrations[] = {
     "INSERT OR IGNORE INTO stream_count(stream_id, n) SELECT id, 0 FROM stream;"
     "CREATE TRIGGER stream_count_new AFTER INSERT ON stream BEGIN"
     "  INSERT INTO stream_count(stream_id, n) VALUES(NEW.id, 0);"
-    " END;"
-    "CREATE TRIGGER sample_count_add AFTER INSERT ON sample BEGIN"
-    "  UPDATE stream_count SET n = n + 1 WHERE stream_id = NEW.stream_id;"
     " END;"
     "CREATE TRIGGER sample_count_del AFTER DELETE ON sample BEGIN"
     "  UPDATE stream_count SET n = n - 1 WHERE stream_id = OLD.stream_id;"

@@ -176,13 +176,15 @@ int gn_store_index(gn_store *s, gn_err *e);
 int gn_store_run_count(gn_store *s, int64_t run, const char *kind, int64_t *n, gn_err *e);
 
 /* The end of a run (done, failed or aborted; also after an import): call once on the
- * writer's connection, outside a transaction or inside one (then it commits with it),
- * after its last samples are committed. Builds what readers need and acquisition went
- * without: the sample-by-stream index (gn_store_index), so exports, `gonio show` and the
- * fits read a stream without scanning the table. Idempotent; the first call on a session
- * takes one pass over the sample table (bench_runs prints the figures: about 1 s per
- * million samples here); the index is then kept up by later inserts. Listings (counts)
- * are fast without it. 0, or GN_EDB with the message in e. */
+ * writer's connection (the store the gn_writer / writer thread uses), after the run's
+ * last samples, outside a transaction or inside one (it then commits with it). Builds
+ * what readers need and acquisition went without: the sample-by-stream index
+ * (gn_store_index), so exports, `gonio show` and the fits read a stream without scanning
+ * the table; then recounts the run's streams over it, so its counts are exact even after
+ * raw SQL. Idempotent. The first call on a session takes one pass over the sample table
+ * (bench_runs prints the figures: ~0.8 s per million samples here); the index is then
+ * kept up by later inserts. Listings (counts) are fast without it.
+ * 0, or GN_EDB with the message in e. */
 int gn_store_run_finish(gn_store *s, int64_t run, gn_err *e);
 
 /* PRAGMA integrity_check == "ok" → 0, else GN_EDB with the first problem in e. */

@@ -9,7 +9,14 @@ struct gn_store {
     char *path;
     int mode;
     int in_txn;
+    gn_writer *writer; /* the open writer: its sample counts go in before every COMMIT */
 };
+
+/* The writer's per-stream counts of samples inserted in the open transaction (writer.c):
+ * added to stream_count inside it (gn_store_commit calls this before COMMIT), or
+ * forgotten with it (gn_store_rollback). */
+int gn_writer_flush_counts(gn_writer *w, gn_err *e);
+void gn_writer_drop_counts(gn_writer *w);
 
 /* Apply every missing migration (store/schema.c). */
 int gn_store_migrate(sqlite3 *db, const char *path, gn_err *e);

@@ -2,7 +2,8 @@
  * gn_store_streams and gn_store_run_count equal a count of the sample table after
  * batched inserts, a rolled-back batch, the daemon's raw DELETE of an interrupted step,
  * a run deletion and on a read-only connection; a version-1 database is migrated with
- * its existing samples counted; gn_store_run_finish builds the sample index, idempotently. */
+ * its existing samples counted; gn_store_run_finish builds the sample index and recounts
+ * (repairing rows written past the writer), idempotently. */
 #include "check.h"
 #include "db_util.h"
 #include "store.h"
@@ -126,14 +127,22 @@ int main(void)
     CHECK(listed_run(r, run) == 480 && listed_streams(r, run) == 480);
     gn_store_close(r);
 
-    /* The end of the run: the index, once. */
+    /* The end of the run: the index, and a recount that repairs rows written past the
+     * writer (raw SQL); twice is the same as once. */
+    char sql[160];
+    snprintf(sql, sizeof sql, "INSERT INTO sample(stream_id,theta,phi,v0) VALUES(%lld,0,0,0)",
+             (long long)p2);
+    CHECK(sqlite3_exec(gn_store_db(s), sql, NULL, NULL, NULL) == SQLITE_OK);
+    CHECK(gn_store_run_count(s, run, NULL, &n, &e) == 0 && n == 480);
     CHECK(gn_store_run_finish(s, run, &e) == 0);
+    agree(s, run, "after finish");
     CHECK(gn_store_run_finish(s, run, &e) == 0);
+    agree(s, run, "after a second finish");
     CHECK(db_scalar(db, "SELECT count(*) FROM sqlite_master WHERE type='index' AND "
                         "name='sample_stream'") == 1);
     put(w, p1, 5); /* inserts after it keep counting */
     CHECK(gn_writer_close(w, &e) == 0);
-    agree(s, run, "after finish");
+    agree(s, run, "after later inserts");
 
     /* Deleting a run removes its counts. */
     CHECK(gn_store_run_delete(s, run, &e) == 0);
@@ -151,7 +160,7 @@ int main(void)
     put(w, p1, 123);
     CHECK(gn_writer_close(w, &e) == 0);
     CHECK(sqlite3_exec(gn_store_db(s),
-                       "DROP TRIGGER stream_count_new; DROP TRIGGER sample_count_add;"
+                       "DROP TRIGGER stream_count_new;"
                        "DROP TRIGGER sample_count_del; DROP TRIGGER sample_count_move;"
                        "DROP TABLE stream_count; PRAGMA user_version=1;",
                        NULL, NULL, NULL) == SQLITE_OK);
