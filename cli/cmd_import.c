@@ -139,8 +139,8 @@ int cmd_import(int argc, char **argv)
         goto out;
     for (int k = 1; k < npos && !rc; k++)
         rc = import_file(s, w, run, pos[k], &samples, &e);
-    if (!rc)
-        rc = gn_store_index(s, &e);
+    if (!rc) /* index and exact counts, in the import's one transaction */
+        rc = gn_store_run_finish(s, run, &e);
     if (!rc)
         rc = gn_writer_close(w, &e);
     else
