@@ -111,7 +111,7 @@ typedef struct gn_program {
 #define GN_COMPILER_VERSION 2
 
 /* Compiled-size limits, checked before the expensive work (the two-day example plans:
- * 28 and 72 directions, 14 000 and 21 500 steps, 105 and 131 MiB of waypoints).
+ * 28 and 72 directions, 14 000 and 21 500 steps, 106 and 137 MiB of waypoints).
  * Over a limit, the compile stops with a fatal problem naming the JSON path. */
 #define GN_PLAN_MAX_DIRECTIONS 1000       /* incident directions ($.incident) */
 #define GN_PLAN_MAX_STEPS 200000          /* program steps ($.scan) */
