@@ -57,8 +57,8 @@ static int bench_compile(const char *path, const char *text, size_t len, int rep
     printf("bench_plan: compile %s: wall best %.3f s, mean %.3f s of %d (CPU best %.3f s); "
            "%zu steps, %zu scans, %zu waypoints, %lld samples, %.0f s estimated; "
            "digest %016llx, hash %s\n",
-           path, best, sum / repeats, repeats, cpu_best, g.nstep, g.nscan, nway, g.samples, g.duration,
-           (unsigned long long)gn_program_digest(&g), g.hash);
+           path, best, sum / repeats, repeats, cpu_best, g.nstep, g.nscan, nway, g.samples,
+           g.duration, (unsigned long long)gn_program_digest(&g), g.hash);
     gn_program_free(&g);
     return 0;
 }

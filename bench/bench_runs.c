@@ -66,9 +66,13 @@ int main(int argc, char **argv)
         goto fail;
     for (int k = 0; k < NPRIMARY + 3; k++) {
         static const char *const extra[] = {"dark", "reference", "monitor"};
-        gn_stream_new sn = {.run = run, .kind = k < NPRIMARY ? "primary" : extra[k - NPRIMARY],
-                            .theta_i = 3.0 * (k / 2), .quantity = "raw", .unit = "[uA]",
-                            .channels = 1, .hemisphere = k < NPRIMARY ? (k % 2 ? 't' : 'r') : 0};
+        gn_stream_new sn = {.run = run,
+                            .kind = k < NPRIMARY ? "primary" : extra[k - NPRIMARY],
+                            .theta_i = 3.0 * (k / 2),
+                            .quantity = "raw",
+                            .unit = "[uA]",
+                            .channels = 1,
+                            .hemisphere = k < NPRIMARY ? (k % 2 ? 't' : 'r') : 0};
         if (gn_store_stream_create(s, &sn, &streams[k], &e))
             goto fail;
     }
@@ -82,8 +86,10 @@ int main(int argc, char **argv)
         /* A scan's samples in a row; every 500th sample a monitor reading, every 5000th a
          * dark and a reference read in between. */
         int sc = (int)((k * NPRIMARY) / n);
-        x.stream = k % 5000 == 1 ? streams[NPRIMARY] : k % 5000 == 2 ? streams[NPRIMARY + 1]
-                   : k % 500 == 3 ? streams[NPRIMARY + 2] : streams[sc];
+        x.stream = k % 5000 == 1   ? streams[NPRIMARY]
+                   : k % 5000 == 2 ? streams[NPRIMARY + 1]
+                   : k % 500 == 3  ? streams[NPRIMARY + 2]
+                                   : streams[sc];
         x.t = (double)k * 0.05;
         x.theta = 1.5 + 3.0 * (double)((k / 1800) % 30);
         x.phi = 0.2 * (double)(k % 1800);
@@ -99,8 +105,11 @@ int main(int argc, char **argv)
     /* A few small runs beside it, as in a real session. */
     for (int r = 0; r < 3; r++) {
         int64_t id, st;
-        gn_stream_new sn = {.kind = "primary", .quantity = "BSDF", .channels = 1,
-                            .hemisphere = 'r', .normalised = 1};
+        gn_stream_new sn = {.kind = "primary",
+                            .quantity = "BSDF",
+                            .channels = 1,
+                            .hemisphere = 'r',
+                            .normalised = 1};
         if (gn_store_begin(s, &e) || gn_store_run_create(s, &rn, &id, &e))
             goto fail;
         sn.run = id;
@@ -108,7 +117,8 @@ int main(int argc, char **argv)
             goto fail;
     }
     printf("bench_runs: %ld samples in %zu streams ingested at %.0f samples/s (counted by "
-           "the writer)\n", n, (size_t)(NPRIMARY + 3), (double)n / (t1 - t0));
+           "the writer)\n",
+           n, (size_t)(NPRIMARY + 3), (double)n / (t1 - t0));
 
     int64_t total = 0, old_total, one = 0;
     double a = gn_store_monotonic();
@@ -123,8 +133,8 @@ int main(int argc, char **argv)
     printf("bench_runs: RUNS listing %.2f ms (maintained counts, %lld samples); the old "
            "counting query %.0f ms (%lld); one stream's %lld samples read in %.0f ms "
            "without the index\n",
-           1e3 * (b - a), (long long)total, 1e3 * (c - b), (long long)old_total,
-           (long long)one, 1e3 * (d - c));
+           1e3 * (b - a), (long long)total, 1e3 * (c - b), (long long)old_total, (long long)one,
+           1e3 * (d - c));
     if (gn_store_run_finish(s, run, &e))
         goto fail;
     double f = gn_store_monotonic();
@@ -137,8 +147,8 @@ int main(int argc, char **argv)
     double h = gn_store_monotonic();
     old_total = old_listing(s);
     double k = gn_store_monotonic();
-    printf("bench_runs: gn_store_run_finish (index, recount) %.0f ms; then one stream read in %.0f ms, "
-           "RUNS listing %.2f ms, the old counting query %.0f ms\n",
+    printf("bench_runs: gn_store_run_finish (index, recount) %.0f ms; then one stream read "
+           "in %.0f ms, RUNS listing %.2f ms, the old counting query %.0f ms\n",
            1e3 * (f - d), 1e3 * (g - f), 1e3 * (h - g), 1e3 * (k - h));
     gn_store_close(s);
     if (argc <= 2)

@@ -169,9 +169,8 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
                                     "theta_i %g outside sample_theta soft limits [%g, %g]", th,
                                     st->soft_lo, st->soft_hi);
         if (!rc && (ph < sp->soft_lo || ph > sp->soft_hi))
-            rc = gn_program_problem(g, 1, path,
-                                    "phi_i %g outside sample_phi soft limits [%g, %g]", ph,
-                                    sp->soft_lo, sp->soft_hi);
+            rc = gn_program_problem(g, 1, path, "phi_i %g outside sample_phi soft limits [%g, %g]",
+                                    ph, sp->soft_lo, sp->soft_hi);
         for (int h = 0; h < p->nhemis && !rc; h++, q++)
             if (g->scan[q].scan.ntrack == 0)
                 rc = gn_program_problem(g, 1, path, "no reachable point in the %s hemisphere",
@@ -180,9 +179,10 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
     gn_scan_pattern_free(pat);
     g->ntrack = 0; /* counted again with the steps */
     if (!rc && p->symmetry == GN_SYM_ISOTROPIC && isotropic_phis)
-        rc = gn_program_problem(g, 0, "$.incident",
-                     "isotropic sample measured at more than one phi_i (%zu extra directions)",
-                     isotropic_phis);
+        rc = gn_program_problem(
+            g, 0, "$.incident",
+            "isotropic sample measured at more than one phi_i (%zu extra directions)",
+            isotropic_phis);
     double start[GN_NAXES];
     for (int k = 0; k < GN_NAXES; k++)
         start[k] = c->axis[k].start_pos;
@@ -233,8 +233,10 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
     int blocked = 0;
     double scan_t = scans_time(g, order, c, start, g->travel, &blocked);
     if (blocked)
-        rc = gn_program_problem(g, 1, "$.scan", "%d moves between tracks cross an obstacle and have no "
-                     "free route", blocked);
+        rc = gn_program_problem(g, 1, "$.scan",
+                                "%d moves between tracks cross an obstacle and have no "
+                                "free route",
+                                blocked);
     /* Reorder the scan array itself so step.scan indexes the execution order. */
     gn_prog_scan *sorted = malloc((g->nscan ? g->nscan : 1) * sizeof *sorted);
     if (!sorted) {
@@ -299,8 +301,8 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
     if (!rc)
         rc = gn_compile_limit_steps(g, g->nstep, "with darks and references");
     if (!rc && p->max_hours > 0 && t > p->max_hours * 3600)
-        rc = gn_program_problem(g, 1, "$.limits.max_hours", "plan takes %.2f h, limit %.2f h", t / 3600,
-                     p->max_hours);
+        rc = gn_program_problem(g, 1, "$.limits.max_hours", "plan takes %.2f h, limit %.2f h",
+                                t / 3600, p->max_hours);
     if (rc)
         goto fail;
     free(order);

@@ -12,8 +12,8 @@ typedef struct build_job {
     const gn_plan *p;
     const gn_sim_config *c;
     const gn_scan_pattern *pat;
-    size_t next, to;      /* next scan to hand out, end of the range */
-    size_t fail_at;       /* lowest failing scan index (to when none) */
+    size_t next, to; /* next scan to hand out, end of the range */
+    size_t fail_at;  /* lowest failing scan index (to when none) */
     int fail_rc;
     gn_err fail_err;
     pthread_mutex_t mu;

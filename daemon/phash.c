@@ -105,8 +105,7 @@ static void h_model(hstate *s, const gn_sim_config *c)
     h_dbl(s, c->lamp.warm_band);
 }
 
-void gn_program_hash(const gn_program *g, const gn_plan *p, const gn_sim_config *c,
-                     char out[17])
+void gn_program_hash(const gn_program *g, const gn_plan *p, const gn_sim_config *c, char out[17])
 {
     hstate s = {0x84222325cbf29ce4ull};
     h_u64(&s, GN_COMPILER_VERSION);

@@ -96,8 +96,8 @@ int gn_geom_to_axes(const gn_angles *a, double prev_det1, double ax[GN_NAXES])
     gn_geom_frame f;
     gn_geom_frame_init(&f, a->theta_i, a->phi_i);
     double d[3];
-    gn_geom_frame_to_axes(&f, sin(a->theta_o * DEG), cos(a->theta_o * DEG),
-                          sin(a->phi_o * DEG), cos(a->phi_o * DEG), prev_det1, ax, d);
+    gn_geom_frame_to_axes(&f, sin(a->theta_o * DEG), cos(a->theta_o * DEG), sin(a->phi_o * DEG),
+                          cos(a->phi_o * DEG), prev_det1, ax, d);
     return 0;
 }
 

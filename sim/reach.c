@@ -64,7 +64,7 @@ void gn_simi_reach_hint_init(gn_simi_reach_hint *f, const gn_sim_reach_cfg *r)
 }
 
 int gn_simi_reach_hinted(const gn_simi_reach_hint *f, const double ax[GN_NAXES], const double d[3],
-                       double theta_o)
+                         double theta_o)
 {
     const gn_sim_reach_cfg *r = f->r;
     int o = obstacle(r, ax, GN_SIM_PLAN_MARGIN);

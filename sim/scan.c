@@ -283,8 +283,7 @@ typedef struct endpoints {
 
 #define ORDER_TABLE_MAX_POINTS 2049 /* 32 MiB of table at most */
 
-static int ep_init(endpoints *ep, const gn_scan *s, const gn_sim_axis_cfg *ax,
-                   const double *start)
+static int ep_init(endpoints *ep, const gn_scan *s, const gn_sim_axis_cfg *ax, const double *start)
 {
     size_t n = s->ntrack;
     ep->ax = ax;
@@ -387,8 +386,8 @@ int gn_scan_order(gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES], const double s
             for (size_t j = i + 1; j < n; j++) {
                 int has_after = j + 1 < n;
                 double old_c = head + (has_after ? link[j] : 0);
-                double new_c = ep_time(&ep, before, E[j]) +
-                               (has_after ? ep_time(&ep, S[i], S[j + 1]) : 0);
+                double new_c =
+                    ep_time(&ep, before, E[j]) + (has_after ? ep_time(&ep, S[i], S[j + 1]) : 0);
                 if (new_c < old_c - 1e-9) {
                     for (size_t a = i, b2 = j; a < b2; a++, b2--) {
                         otrack t = out[a];

@@ -230,7 +230,7 @@ typedef struct gn_simi_reach_hint {
 } gn_simi_reach_hint;
 void gn_simi_reach_hint_init(gn_simi_reach_hint *f, const gn_sim_reach_cfg *r);
 int gn_simi_reach_hinted(const gn_simi_reach_hint *f, const double ax[GN_NAXES], const double d[3],
-                       double theta_o);
+                         double theta_o);
 
 /* ---- scan patterns (scan_pattern.c) ------------------------------------------------- */
 

@@ -106,10 +106,10 @@ static void copy_col(char *dst, size_t n, sqlite3_stmt *st, int k)
 }
 
 #define RUN_INFO_SQL                                                                        \
-    "SELECT r.id, r.uuid, r.created, r.origin, COALESCE(rs.state,''),"                    \
+    "SELECT r.id, r.uuid, r.created, r.origin, COALESCE(rs.state,''),"                      \
     " COALESCE(r.sample_name,''),"                                                          \
-    " (SELECT count(*) FROM stream s WHERE s.run_id=r.id),"                                \
-    " (SELECT COALESCE(sum(c.n),0) FROM stream s JOIN stream_count c ON c.stream_id=s.id"    \
+    " (SELECT count(*) FROM stream s WHERE s.run_id=r.id),"                                 \
+    " (SELECT COALESCE(sum(c.n),0) FROM stream s JOIN stream_count c ON c.stream_id=s.id"   \
     "  WHERE s.run_id=r.id)"                                                                \
     " FROM run r LEFT JOIN run_state rs ON rs.run_id=r.id"
 

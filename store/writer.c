@@ -19,7 +19,7 @@ struct gn_writer {
     double interval;
     double last_commit;
     gn_writer_stats st;
-    stream_delta *delta; /* samples inserted per stream in the open transaction */
+    stream_delta *delta;            /* samples inserted per stream in the open transaction */
     size_t ndelta, cap_delta, last; /* last: index of the latest stream (runs of one) */
 };
 

@@ -25,8 +25,8 @@ static int push_way(gn_scan *s, const double ax[4], gn_err *e)
 }
 
 /* Close the run of waypoints [first, nway) as a track (if it has any points). */
-static int end_run(gn_scan *s, size_t first, int peak, const gn_sim_config *sim,
-                   double rate_hz, gn_err *e)
+static int end_run(gn_scan *s, size_t first, int peak, const gn_sim_config *sim, double rate_hz,
+                   gn_err *e)
 {
     size_t n = s->nway - first;
     if (n == 0)
@@ -102,7 +102,7 @@ static void to_angles(const double v[3], double *theta, double *phi)
 }
 
 int ref_scan_build(gn_scan *s, const gn_scan_cfg *c, const gn_sim_config *sim, double theta_i,
-                  double phi_i, int hemisphere, gn_err *e)
+                   double phi_i, int hemisphere, gn_err *e)
 {
     memset(s, 0, sizeof *s);
     if (hemisphere != 'r' && hemisphere != 't')
@@ -146,8 +146,7 @@ int ref_scan_build(gn_scan *s, const gn_scan_cfg *c, const gn_sim_config *sim, d
     if (un < 1e-9)
         u[0] = 1, u[1] = 0, un = 1;
     u[0] /= un, u[1] /= un;
-    double v[3] = {p[1] * u[2] - p[2] * u[1], p[2] * u[0] - p[0] * u[2],
-                   p[0] * u[1] - p[1] * u[0]};
+    double v[3] = {p[1] * u[2] - p[2] * u[1], p[2] * u[0] - p[0] * u[2], p[0] * u[1] - p[1] * u[0]};
     b.peak = 1;
     double R = c->peak_radius, h = c->peak_step;
     int nrows = (int)floor(2 * R / h + 1e-9) + 1;
@@ -198,7 +197,7 @@ static void reverse_track(gn_scan *s, gn_scan_track *t)
 }
 
 int ref_scan_order(gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES], const double start[GN_NAXES],
-                  gn_err *e)
+                   gn_err *e)
 {
     size_t n = s->ntrack;
     if (n < 2)

@@ -80,8 +80,11 @@ int main(void)
     char tmp[] = "/tmp/gn-test-limits-XXXXXX", db[128];
     CHECK(mkdtemp(tmp) != NULL);
     snprintf(db, sizeof db, "%s/s.db", tmp);
-    gn_core_cfg cfg = {.db_path = db, .clock_virtual = 1, .commit_interval = 0.2,
-                       .suspend_retry_s = 10, .max_retries = 2};
+    gn_core_cfg cfg = {.db_path = db,
+                       .clock_virtual = 1,
+                       .commit_interval = 0.2,
+                       .suspend_retry_s = 10,
+                       .max_retries = 2};
     gn_err e;
     gn_err_clear(&e);
     gn_core *c = NULL;

@@ -38,8 +38,8 @@ static int same_scan(const gn_scan *a, const gn_scan *b)
 
 static void check_scans(const gn_scan_cfg *sc, const gn_sim_config *sim, const char *what)
 {
-    static const double dirs[][2] = {{0, 0}, {3, 0}, {30, 0}, {45, 90}, {60, 210},
-                                     {81, 0}, {75, 330}, {89, 0}};
+    static const double dirs[][2] = {{0, 0},    {3, 0},  {30, 0},   {45, 90},
+                                     {60, 210}, {81, 0}, {75, 330}, {89, 0}};
     gn_err e;
     gn_err_clear(&e);
     double start[GN_NAXES];
@@ -55,8 +55,8 @@ static void check_scans(const gn_scan_cfg *sc, const gn_sim_config *sim, const c
                       dirs[d][1], hemi);
             CHECK(gn_scan_order(&a, sim->axis, start, &e) == 0);
             CHECK(ref_scan_order(&b, sim->axis, start, &e) == 0);
-            CHECK_MSG(same_scan(&a, &b), "%s: ordered scan %g,%g %c differs", what,
-                      dirs[d][0], dirs[d][1], hemi);
+            CHECK_MSG(same_scan(&a, &b), "%s: ordered scan %g,%g %c differs", what, dirs[d][0],
+                      dirs[d][1], hemi);
             /* From somewhere else, as the compiler starts each scan where the last ended. */
             if (a.ntrack) {
                 double from[GN_NAXES];
@@ -88,8 +88,8 @@ static void axes_of(double ti, double pi, double to, double po, double ax[4], do
 {
     gn_geom_frame f;
     gn_geom_frame_init(&f, ti, pi);
-    gn_geom_frame_to_axes(&f, sin(to * DEG), cos(to * DEG), sin(po * DEG), cos(po * DEG), 180,
-                          ax, d);
+    gn_geom_frame_to_axes(&f, sin(to * DEG), cos(to * DEG), sin(po * DEG), cos(po * DEG), 180, ax,
+                          d);
 }
 
 static void check_reach(const gn_sim_reach_cfg *r)
