@@ -94,7 +94,13 @@ enum {
 
 /* The batched writer. commit_interval_s > 0: a durable commit whenever that much time has
  * passed since the last one (checked on every put); <= 0: one transaction that only
- * gn_writer_commit / gn_writer_close commit (an import that must land whole or not at all). */
+ * gn_writer_commit / gn_writer_close commit (an import that must land whole or not at all).
+ * One writer per store at a time (GN_ESTATE otherwise). It counts the samples it puts per
+ * stream and adds the counts to the per-stream totals inside the transaction, when it is
+ * committed through gn_store_commit or gn_writer_commit; gn_store_rollback or
+ * gn_writer_rollback forget them. Deletes (any SQL) are counted by the schema itself.
+ * Do not ROLLBACK TO a savepoint taken before gn_writer_put calls: the counts would keep
+ * them (gn_store_run_finish recounts a run exactly). */
 typedef struct gn_writer gn_writer;
 int gn_writer_open(gn_writer **out, gn_store *s, double commit_interval_s, gn_err *e);
 
