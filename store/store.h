@@ -188,8 +188,8 @@ int gn_store_run_count(gn_store *s, int64_t run, const char *kind, int64_t *n, g
  * (gn_store_index), so exports, `gonio show` and the fits read a stream without scanning
  * the table; then recounts the run's streams over it, so its counts are exact even after
  * raw SQL. Idempotent. The first call on a session takes one pass over the sample table
- * (bench_runs prints the figures: ~0.8 s per million samples here); the index is then
- * kept up by later inserts. Listings (counts) are fast without it.
+ * (bench_runs prints the figures: 0.8–1.8 s per million samples here, by load); the
+ * index is then kept up by later inserts. Listings (counts) are fast without it.
  * 0, or GN_EDB with the message in e. */
 int gn_store_run_finish(gn_store *s, int64_t run, gn_err *e);
 
