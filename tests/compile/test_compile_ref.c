@@ -2,7 +2,8 @@
  * one did. (1) Scans from gn_scan_build equal the pre-optimisation builder's (scan_ref.c)
  * bit for bit — waypoints, tracks, skipped counts — over incident directions, both
  * hemispheres and several patterns and instruments; gn_scan_order equals the old O(n²)
- * greedy + 2-opt, reversals included. (2) The shortcut reachability test equals
+ * greedy + 2-opt, reversals included, also past 1024 tracks (no move-time table).
+ * (2) The shortcut reachability test equals
  * gn_sim_reach on random directions and on directions placed on its boundaries.
  * (3) Golden digests: the example plans compile to the program digests the compiler of
  * commit 9abc224 produced (`bench_plan --compile-only PLAN` before the optimisation,
@@ -165,6 +166,22 @@ int main(void)
     gn_sim_config none = sim;
     none.reach.shadow_cone = 0, none.reach.column_cone = 0, none.reach.nzones = 0;
     check_scans(&coarse, &none, "no obstacles");
+
+    /* Over 1024 tracks the order computes move times as it needs them (no table). */
+    gn_scan_cfg many = coarse;
+    many.track_step = 0.05, many.theta_first = 0.025, many.along_step = 45;
+    gn_scan a, b;
+    gn_err e;
+    gn_err_clear(&e);
+    double start[GN_NAXES] = {0, 0, 180, 0};
+    CHECK(gn_scan_build(&a, &many, &sim, 30, 0, 'r', &e) == 0);
+    CHECK(ref_scan_build(&b, &many, &sim, 30, 0, 'r', &e) == 0);
+    CHECK_MSG(a.ntrack > 1024, "%zu tracks", a.ntrack);
+    CHECK(gn_scan_order(&a, sim.axis, start, &e) == 0);
+    CHECK(ref_scan_order(&b, sim.axis, start, &e) == 0);
+    CHECK_MSG(same_scan(&a, &b), "%zu tracks: order differs", a.ntrack);
+    gn_scan_free(&a);
+    gn_scan_free(&b);
 
     /* (2) Reachability shortcut against the exact test. */
     check_reach(&sim.reach);
