@@ -3,8 +3,8 @@
  * bit for bit — waypoints, tracks, skipped counts — over incident directions, both
  * hemispheres and several patterns and instruments; gn_scan_order equals the old O(n²)
  * greedy + 2-opt, reversals included, also past 1024 tracks (no move-time table).
- * (2) The shortcut reachability test equals
- * gn_sim_reach on random directions and on directions placed on its boundaries.
+ * (2) The shortcut reachability test equals gn_sim_reach on random directions and on
+ * directions placed on its boundaries.
  * (3) Golden digests: the example plans compile to the program digests the compiler of
  * commit 9abc224 produced (`bench_plan --compile-only PLAN` before the optimisation,
  * default instrument; recorded in commit aa727b4). The digest covers every step and
