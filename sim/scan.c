@@ -211,26 +211,44 @@ int gn_scan_build_from(gn_scan *s, const gn_scan_pattern *pat, const gn_scan_cfg
     return rc;
 }
 
+/* An axis' constants for move times: vv = vmax², va = vmax / amax (computed once, the
+ * same values the expressions give each time). */
+typedef struct axis_k {
+    double vmax, amax, settle, vv, va;
+} axis_k;
+
+static axis_k axis_consts(const gn_sim_axis_cfg *c)
+{
+    return (axis_k){c->vmax, c->amax, c->settle, c->vmax * c->vmax, c->vmax / c->amax};
+}
+
 /* Time of a move over distance d on one axis: trapezoid or triangle, plus settle. */
-static double axis_time(const gn_sim_axis_cfg *c, double d)
+static double axis_time(const axis_k *c, double d)
 {
     d = fabs(d);
     if (d == 0)
         return 0;
-    double t = d * c->amax >= c->vmax * c->vmax ? d / c->vmax + c->vmax / c->amax
-                                                : 2 * sqrt(d / c->amax);
+    double t = d * c->amax >= c->vv ? d / c->vmax + c->va : 2 * sqrt(d / c->amax);
     return t + c->settle;
+}
+
+static double move_time(const axis_k k[GN_NAXES], const double *a, const double *b)
+{
+    double t = 0;
+    for (int j = 0; j < GN_NAXES; j++) {
+        double tj = axis_time(&k[j], b[j] - a[j]);
+        t = tj > t ? tj : t; /* fmax without the call: no NaN ever reaches it first */
+    }
+    return t;
 }
 
 double gn_scan_move_time(const gn_sim_axis_cfg ax[GN_NAXES], const double a[GN_NAXES],
                          const double b[GN_NAXES])
 {
-    double t = 0;
-    for (int k = 0; k < GN_NAXES; k++) {
-        double tk = axis_time(&ax[k], b[k] - a[k]);
-        t = tk > t ? tk : t; /* fmax without the call: no NaN ever reaches it first */
-    }
-    return t;
+    axis_k k[GN_NAXES];
+    for (int j = 0; j < GN_NAXES; j++)
+        k[j] = axis_consts(&ax[j]);
+    return move_time(k, a, b);
 }
 
 static const double *track_start(const gn_scan *s, const gn_scan_track *t)
@@ -298,12 +316,18 @@ static int ep_init(endpoints *ep, const gn_scan *s, const gn_sim_axis_cfg *ax, c
     }
     if (ep->np > ORDER_TABLE_MAX_POINTS || !(ep->tab = malloc(ep->np * ep->np * sizeof *ep->tab)))
         return 0;
-    for (size_t a = 0; a < ep->np; a++) {
-        ep->tab[a * ep->np + a] = 0;
-        for (size_t b = a + 1; b < ep->np; b++)
-            ep->tab[a * ep->np + b] = ep->tab[b * ep->np + a] =
-                gn_scan_move_time(ax, ep->pt[a], ep->pt[b]);
-    }
+    axis_k k[GN_NAXES];
+    for (int j = 0; j < GN_NAXES; j++)
+        k[j] = axis_consts(&ax[j]);
+    /* In tiles, so that the mirrored writes stay in cache. */
+    const size_t T = 32, np = ep->np;
+    for (size_t a0 = 0; a0 < np; a0 += T)
+        for (size_t b0 = a0; b0 < np; b0 += T)
+            for (size_t a = a0; a < a0 + T && a < np; a++) {
+                ep->tab[a * np + a] = 0;
+                for (size_t b = b0 > a + 1 ? b0 : a + 1; b < b0 + T && b < np; b++)
+                    ep->tab[a * np + b] = ep->tab[b * np + a] = move_time(k, ep->pt[a], ep->pt[b]);
+            }
     return 0;
 }
 
