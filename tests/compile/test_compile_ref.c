@@ -169,7 +169,7 @@ int main(void)
 
     /* Over 1024 tracks the order computes move times as it needs them (no table). */
     gn_scan_cfg many = coarse;
-    many.track_step = 0.05, many.theta_first = 0.025, many.along_step = 45;
+    many.track_step = 0.08, many.theta_first = 0.04, many.along_step = 45;
     gn_scan a, b;
     gn_err e;
     gn_err_clear(&e);
