@@ -113,10 +113,9 @@ void gn_core_transition(gn_core *c, const char *to, const char *reason)
     announce_transition(c, from, to, reason);
 }
 
-static int index_run(gn_store *s, void *arg, gn_err *e)
+static int finish_run(gn_store *s, void *arg, gn_err *e)
 {
-    (void)arg;
-    return gn_store_index(s, e);
+    return gn_store_run_finish(s, *(const long long *)arg, e);
 }
 
 void gn_core_finish(gn_core *c, const char *to, const char *reason)
@@ -126,16 +125,15 @@ void gn_core_finish(gn_core *c, const char *to, const char *reason)
     snprintf(why, sizeof why, "%s", reason ? reason : "");
     if (c->have_run) {
         record_transition(c, from, to, why);
-        int done = strcmp(to, GN_STATE_DONE) == 0;
         gn_err fe;
         gn_err_clear(&fe);
+        long long run = c->run;
         pthread_mutex_unlock(&c->mu);
-        if (done) { /* the per-stream read index, for listings and the post stages */
-            gn_err ie;
-            gn_err_clear(&ie);
-            if (gn_wq_call(c->wq, index_run, NULL, &ie))
-                GN_LOG_WARN("run %lld: %s", c->run, ie.msg);
-        }
+        /* The per-stream read index and counts, for listings and the post stages. */
+        gn_err ie;
+        gn_err_clear(&ie);
+        if (gn_wq_call(c->wq, finish_run, &run, &ie))
+            GN_LOG_WARN("run %lld: %s", run, ie.msg);
         int rc = gn_wq_flush(c->wq, &fe);
         pthread_mutex_lock(&c->mu);
         if (rc && strcmp(to, GN_STATE_FAILED) != 0) {
@@ -622,15 +620,13 @@ static int recover(gn_core *c, gn_err *e)
         return rc;
     }
     int discarded = sqlite3_changes(db);
-    long long samples = 0;
-    snprintf(sql, sizeof sql,
-             "SELECT count(*) FROM sample WHERE stream_id IN (SELECT id FROM stream WHERE "
-             "run_id=%lld AND kind='primary')",
-             run);
-    sqlite3_prepare_v2(db, sql, -1, &st, NULL);
-    if (sqlite3_step(st) == SQLITE_ROW)
-        samples = sqlite3_column_int64(st, 0);
-    sqlite3_finalize(st);
+    int64_t samples = 0; /* the store's per-stream counts: no scan of the sample table */
+    if ((rc = gn_store_run_count(c->store, run, "primary", &samples, e))) {
+        free(streams);
+        gn_program_free(&g);
+        gn_plan_free(&p);
+        return rc;
+    }
     adopt_run(c, &p, &g, streams, run);
     c->step = step;
     c->samples = samples;
