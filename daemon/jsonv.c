@@ -124,7 +124,7 @@ int gn_jv_str(gn_jv *v, json_t *obj, const char *path, const char *key, int requ
 int gn_jv_enum(gn_jv *v, json_t *obj, const char *path, const char *key,
                const char *const *names, int dflt, int *out)
 {
-    const char *s;
+    const char *s = NULL;
     int rc = gn_jv_str(v, obj, path, key, dflt < 0, &s);
     if (rc)
         return rc;

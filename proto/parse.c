@@ -61,7 +61,7 @@ static int check_request(json_t *msg, int *cls, long long *id, gn_err *e)
     if (get_id(msg, &v, &ignore) == 1)
         *id = v;
 
-    const char *name;
+    const char *name = NULL;
     int rc = get_class(msg, &name, e);
     if (rc)
         return rc;
@@ -109,7 +109,7 @@ int gn_proto_parse_message(const char *line, size_t len, json_t **msg, int *cls,
     *cls = GN_PROTO_UNKNOWN;
     *id = -1;
     json_t *m;
-    const char *name;
+    const char *name = NULL;
     int rc = load(line, len, &m, e);
     if (rc)
         return rc;
