@@ -18,8 +18,9 @@ if(GN_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Real test data lives beside the project (../shared/data); tests skip (77) without it.
-set(GN_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "shared test data")
+# The data tests read synthetic Mountain sets that tests/data/gen_mountain.c writes here at
+# build time ($GN_DATA_DIR at test time points them at another copy, e.g. ../shared/data).
+set(GN_TESTDATA_DIR "${CMAKE_BINARY_DIR}/testdata")
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)

@@ -3,7 +3,7 @@ function(gn_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} m)
-  target_compile_definitions(${name} PRIVATE GN_DATA_DIR_DEFAULT="${GN_DATA_DIR}"
+  target_compile_definitions(${name} PRIVATE GN_DATA_DIR_DEFAULT="${GN_TESTDATA_DIR}"
                              GN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              GN_BINARY_DIR="${CMAKE_BINARY_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -11,7 +11,7 @@ function(gn_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
-  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${T_TIMEOUT})
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT})
   if(T_LABELS)
     set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
   endif()

@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 static int check_failures;
 static int check_count;
@@ -56,7 +57,8 @@ static inline int check_done(const char *name)
     return check_failures ? 1 : 0;
 }
 
-/* Path of the shared test data, or exit 77 (ctest "skipped") when it is absent. */
+/* Path of the test data: $GN_DATA_DIR, else the sets gen_mountain wrote into the build
+ * tree. Missing data is a failure (exit 1), never a skip. */
 static inline const char *check_data_dir(void)
 {
     const char *d = getenv("GN_DATA_DIR");
@@ -71,11 +73,28 @@ static inline const char *check_data_dir(void)
         f = fopen(probe, "r");
     }
     if (!f) {
-        fprintf(stderr, "shared test data not found (GN_DATA_DIR); skipping\n");
-        exit(77);
+        fprintf(stderr, "test data not found in %s (the gn_testdata target writes it)\n",
+                d ? d : "(no GN_DATA_DIR)");
+        exit(1);
     }
     fclose(f);
     return d;
+}
+
+/* The "samples" count of a data set's params.json (what the generator wrote), or -1. */
+static inline long long check_data_samples(const char *set)
+{
+    char path[4096], js[65536];
+    snprintf(path, sizeof path, "%s/mountain/%s/params.json", check_data_dir(), set);
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return -1;
+    size_t n = fread(js, 1, sizeof js - 1, f);
+    fclose(f);
+    js[n] = '\0';
+    const char *p = strstr(js, "\"samples\"");
+    p = p ? strchr(p, ':') : NULL;
+    return p ? strtoll(p + 1, NULL, 10) : -1;
 }
 
 #endif

@@ -1,6 +1,8 @@
 /* test_bsdf_mountain.c — the key convention check: every line of the synthetic data sets'
- * truth.txt (θi φi θo φo bsdf in pab-opto degrees, exact model values) is reproduced by
- * gn_walter_eval from the folder's params.json. The output angles are printed with 4
+ * truth.txt (θi φi θo φo bsdf in pab-opto degrees, exact model values that
+ * tests/data/gen_mountain.c computes apart from bsdf/: long-double textbook formulas on
+ * its own angle-to-vector conversion) is reproduced by gn_dir_from_pab + gn_walter_value
+ * from the folder's params.json. The output angles are printed with 4
  * decimals, so the tolerance is what that rounding (±5e-5°) can change in f, plus the
  * 8 significant digits of the value; zeros (transmission beyond the critical angle,
  * χ⁺) must come out as zeros. */

@@ -1,4 +1,4 @@
-/* fitdata.h — helpers the fit tests share: load one of the shared Mountain data sets
+/* fitdata.h — helpers the fit tests share: load one of the Mountain test data sets
  * (every r_*.txt / t_*.txt of a folder) with weights and a held-out fraction, read the
  * folder's params.json truth, print a fit in one line, and build synthetic data sets
  * from the walter-iso truth. Header-only (static functions), test code only. */
@@ -61,7 +61,7 @@ static inline double fd_json_num(const char *js, const char *key, double def)
     return p ? strtod(p + 1, NULL) : def;
 }
 
-/* The truth of a shared set (params.json). */
+/* The truth of a data set (params.json). */
 static inline int fd_truth(const char *name, gn_walter_params *p)
 {
     char path[4096];

@@ -1,4 +1,4 @@
-/* test_fit_flags.c — the model-mismatch cases of issue §4 on the shared sets: the physical
+/* test_fit_flags.c — the model-mismatch cases of issue §4 on the test data sets: the physical
  * Walter fit of thin-sheet must flag the misfit (a bound hit or residual structure), the
  * isotropic fit of aniso must flag anisotropy, the thin-sheet variant must fit thin-sheet
  * within the noise (held-out error no worse than the truth's own), and --variant auto must

@@ -1,8 +1,7 @@
 /* test_fit_invar.c — why the reduced problem is the right one (issue §4, notes §1):
  * scaling ηi and ηo together, or changing f0t at fixed kst·(1−f0t), leaves the model
- * unchanged; the naive 9-parameter least-squares problem is therefore rank-deficient
- * (reciprocal condition of its scaled JᵀJ at round-off level) while the reduced one is
- * well-conditioned — a regression guard for the formulation. Also the building blocks:
+ * unchanged (test_fit_rank.c shows the consequence on data: the naive problem is
+ * rank-deficient). Data-free; also the building blocks:
  * the exact NNLS against a brute-force projected-gradient solve, the k-d tree's kNN
  * against a linear scan, and the solid-angle weights summing to the covered solid angle. */
 #include "fitdata.h"
@@ -48,25 +47,6 @@ static void check_invariances(void)
     CHECK(nz > 10000);
     CHECK(worst_eta < 1e-11);
     CHECK(worst_f0t < 1e-12);
-}
-
-static void check_rank(void)
-{
-    gn_fit_data d;
-    gn_fit_data_init(&d);
-    gn_err e;
-    gn_err_clear(&e);
-    CHECK(fd_load_set(&d, "walter-iso", &e) == 0);
-    CHECK(gn_fit_data_weights(&d, 8, &e) == 0);
-    gn_fit_data_hold_out(&d, 0.8, 5); /* 20 % is plenty for a Jacobian */
-    gn_walter_params p = {0};
-    CHECK(fd_truth("walter-iso", &p) == 0);
-    double naive = gn_fit_rcond_at(&d, &p, 1), reduced = gn_fit_rcond_at(&d, &p, 0);
-    fprintf(stderr, "rcond of scaled JtJ at the truth: naive 9-parameter %.3g, reduced %.3g\n",
-            naive, reduced);
-    CHECK(naive < 1e-12);
-    CHECK(reduced > 1e-4);
-    gn_fit_data_free(&d);
 }
 
 static void check_nnls(void)
@@ -199,6 +179,5 @@ int main(void)
     check_nnls();
     check_kdtree();
     check_weights();
-    check_rank();
     return check_done("test_fit_invar");
 }

@@ -1,4 +1,4 @@
-/* test_fit_iso.c — recovery of the known parameters of the shared walter-iso set (issue
+/* test_fit_iso.c — recovery of the known parameters of the walter-iso test data set (issue
  * §4): αr, αt, η within 2 %, the linear parameters close, the held-out error at the noise
  * level, no misfit flags; the written JSON evaluates like the fit, and the truth file's
  * exact values are reproduced by the fitted model within the noise. */

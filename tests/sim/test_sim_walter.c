@@ -1,8 +1,10 @@
 /* test_sim_walter.c — `gonio sim` end to end: the same seed writes the same bytes and
  * another seed does not; and a simulated scan of the walter-iso sample reproduces
- * ../shared/data/mountain/walter-iso statistically: per file, the median relative
- * difference of the nearest sample to each held-out truth value is no worse than the
- * shared data's own (which carries 1 % noise) by more than a small margin. */
+ * the walter-iso data set (tests/data/gen_mountain.c: the same model through bsdf/,
+ * another scan pattern and noise generator, truth from the long-double reference)
+ * statistically: per file, the median relative difference of the nearest sample to each
+ * held-out truth value is no worse than the data set's own (which carries 1 % noise) by
+ * more than a small margin. */
 #include "check.h"
 #include "pabopto.h"
 
@@ -147,7 +149,7 @@ int main(void)
         double ti = k < 2 ? 30 : 60;
         int back = names[k][0] == 't';
         double es = median_err(&ps, truth, ti, back), er = median_err(&pr, truth, ti, back);
-        fprintf(stderr, "%s: median relative difference to truth: sim %.4f, shared data %.4f "
+        fprintf(stderr, "%s: median relative difference to truth: sim %.4f, data set %.4f "
                         "(%zu vs %zu samples)\n", names[k], es, er, ps.n, pr.n);
         CHECK_MSG(isfinite(er), "%s: too few usable truth lines", names[k]);
         CHECK_MSG(isfinite(es) && es <= 1.5 * er + 0.005, "%s: sim %.4f vs data %.4f", names[k],
