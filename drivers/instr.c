@@ -208,12 +208,15 @@ int gn_instr_track(gn_instr *in, const double (*way)[4], size_t n, double dt, gn
     gn_reading buf[BATCH];
     double monitor = NAN;
     int done = 0;
+    /* Run the stream up to t_end plus the tolerance of the filter below: the last grid tick
+     * k / rate can round above t0 + dt·(n − 1), and stopping at t_end lost its reading. */
+    double t_stop = t_end + 1e-9;
     while (!rc && !done) {
         double now = gn_clock_now(in->clk);
-        if (now >= t_end)
+        if (now >= t_stop)
             done = 1;
         else
-            gn_clock_sleep_until(in->clk, fmin(t_end, now + 0.05));
+            gn_clock_sleep_until(in->clk, fmin(t_stop, now + 0.05));
         if (in->has_monitor && (rc = gn_monitor_read(&in->monitor, &monitor, e)))
             break;
         size_t got;
