@@ -1,14 +1,23 @@
 /* test_core.c — goniod's core without the socket: a quick plan runs to done on the
  * virtual clock with every primary sample in the database and the program's expected
- * count; a second submit while active and a broken plan are refused with their reason;
+ * count; a second submit while active, a broken plan and a plan with a fatal compile
+ * problem are refused with the real core's messages (the formats of core_msg.h, which the
+ * server tests' fake core uses too);
  * deferred and immediate pauses, resume and abort on a paced clock lose nothing and
  * duplicate nothing; every transition is an event row. */
 #include "check.h"
+#include "core_msg.h"
 #include "core_util.h"
 
+#include <time.h>
 #include <unistd.h>
 
 static char tmp[] = "/tmp/gn-test-core-XXXXXX";
+
+/* Parses, but the compiler finds it longer than its limit: a fatal plan problem. */
+static const char over_long[] =
+    "{\"sample\":{\"name\":\"x\"},\"incident\":{\"list\":[[30,0]]},"
+    "\"limits\":{\"max_hours\":0.001}}";
 
 static gn_core *open_core(const char *db, double speed)
 {
@@ -52,9 +61,6 @@ int main(void)
     CHECK(gn_core_submit(c, plan, len, NAN, &run, &e) == 0);
     CHECK(run == 1);
     long long run2;
-    int rc = gn_core_submit(c, plan, len, NAN, &run2, &e);
-    CHECK(rc == GN_ESTATE || rc == 0); /* it may already be done on the unpaced clock */
-    gn_err_clear(&e);
     const char *bad = "{\"sample\":{\"name\":\"x\"},\"incident\":{\"list\":[[200,0]]}}";
     CHECK(gn_core_submit(c, bad, strlen(bad), NAN, &run2, &e) == GN_EFORMAT);
     CHECK_MSG(strstr(e.msg, "$.incident.list[0]") != NULL, "%s", e.msg);
@@ -92,6 +98,9 @@ int main(void)
     gn_core_status_get(c, &st);
     CHECK(st.step == step); /* a paused run does not move */
     CHECK(gn_core_pause(c, 0, &e) == GN_ESTATE);
+    char want[GN_ERR_MSG_MAX];
+    snprintf(want, sizeof want, GN_CORE_MSG_NO_PAUSE, GN_STATE_PAUSED);
+    CHECK_MSG(strcmp(e.msg, want) == 0, "'%s' vs '%s'", e.msg, want);
     gn_err_clear(&e);
     CHECK(gn_core_resume(c, &e) == 0);
     nap(0.1);
@@ -122,6 +131,35 @@ int main(void)
     gn_core_close(c);
     CHECK(db_scalar(db, "SELECT count(*) FROM run_state WHERE state='aborted'") == 1);
     CHECK(db_ok(db));
+
+    /* Refusals, with the messages the fake core of the server tests shares (core_msg.h).
+     * The run waits for a start_at a day ahead, so it is active for certain: a second
+     * submit is refused, and so is a plan with a fatal compile problem. */
+    snprintf(db, sizeof db, "%s/d.db", tmp);
+    c = open_core(db, 0);
+    CHECK(gn_core_submit(c, plan, len, (double)time(NULL) + 86400, &run, &e) == 0);
+    run2 = -1;
+    CHECK(gn_core_submit(c, plan, len, NAN, &run2, &e) == GN_ESTATE);
+    snprintf(want, sizeof want, GN_CORE_MSG_BUSY, run, GN_STATE_RUNNING);
+    CHECK_MSG(strcmp(e.msg, want) == 0, "'%s' vs '%s'", e.msg, want);
+    CHECK(run2 == -1);
+    gn_err_clear(&e);
+    CHECK(gn_core_submit(c, over_long, strlen(over_long), NAN, &run2, &e) == GN_EINVAL);
+    snprintf(want, sizeof want, GN_CORE_MSG_PLAN, "$.limits.max_hours", "");
+    CHECK_MSG(strncmp(e.msg, want, strlen(want)) == 0, "'%s' vs '%s...'", e.msg, want);
+    gn_err_clear(&e);
+    CHECK(gn_core_abort(c, &e) == 0);
+    CHECK(wait_state(c, GN_STATE_ABORTED, 10) == 0);
+    CHECK(gn_core_abort(c, &e) == GN_ESTATE);
+    snprintf(want, sizeof want, GN_CORE_MSG_NO_ABORT, GN_STATE_ABORTED);
+    CHECK_MSG(strcmp(e.msg, want) == 0, "'%s' vs '%s'", e.msg, want);
+    gn_err_clear(&e);
+    CHECK(gn_core_resume(c, &e) == GN_ESTATE);
+    snprintf(want, sizeof want, GN_CORE_MSG_NO_RESUME, GN_STATE_ABORTED);
+    CHECK_MSG(strcmp(e.msg, want) == 0, "'%s' vs '%s'", e.msg, want);
+    gn_err_clear(&e);
+    gn_core_close(c);
+    CHECK(db_scalar(db, "SELECT count(*) FROM run") == 1);
 
     free(plan);
     char cmd[300];

@@ -13,3 +13,5 @@ set_tests_properties(test_goniod_e2e_two_day PROPERTIES LABELS soak TIMEOUT 3600
                      GN_E2E_PLAN=${CMAKE_SOURCE_DIR}/etc/plans/two-day-transmitting.json)
 gn_test(test_suspend SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_suspend.c LIBS gn_daemon
         PkgConfig::SQLITE3 TIMEOUT 300 LABELS daemon)
+gn_test(test_plan_count SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_plan_count.c LIBS gn_daemon
+        PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)

@@ -2,6 +2,7 @@
  * daemon.h with predictable behaviour, STATE events on each transition, and an event fd
  * that is a non-blocking pipe holding one byte while events are queued. */
 #include "fake_core.h"
+#include "core_msg.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -159,9 +160,9 @@ int gn_core_submit(gn_core *c, const char *plan_json, size_t len, double start_a
     int rc = 0;
     c->info.submits++;
     if (active(c))
-        rc = gn_err_set(e, GN_ESTATE, "run %lld is %s: one run at a time", c->run, c->info.state);
+        rc = gn_err_set(e, GN_ESTATE, GN_CORE_MSG_BUSY, c->run, c->info.state);
     else if (contains(plan_json, len, "\"fatal\""))
-        rc = gn_err_set(e, GN_EFORMAT, "plan: $.sample.name: a fatal problem");
+        rc = gn_err_set(e, GN_EINVAL, GN_CORE_MSG_PLAN, "$.sample.name", "a fatal problem");
     else if (c->nruns >= FAKE_MAX_RUNS)
         rc = gn_err_set(e, GN_ERANGE, "too many runs for the fake");
     if (!rc) {
@@ -187,7 +188,7 @@ int gn_core_pause(gn_core *c, int immediate, gn_err *e)
     int rc = 0;
     c->info.pauses++;
     if (!is(c, GN_STATE_RUNNING) && !is(c, GN_STATE_SUSPENDED)) {
-        rc = gn_err_set(e, GN_ESTATE, "nothing to pause (state %s)", c->info.state);
+        rc = gn_err_set(e, GN_ESTATE, GN_CORE_MSG_NO_PAUSE, c->info.state);
     } else {
         c->info.last_immediate = immediate;
         transition(c, GN_STATE_PAUSED, immediate ? "operator (immediate)" : "operator");
@@ -202,7 +203,7 @@ int gn_core_resume(gn_core *c, gn_err *e)
     int rc = 0;
     c->info.resumes++;
     if (!is(c, GN_STATE_PAUSED))
-        rc = gn_err_set(e, GN_ESTATE, "nothing to resume (state %s)", c->info.state);
+        rc = gn_err_set(e, GN_ESTATE, GN_CORE_MSG_NO_RESUME, c->info.state);
     else
         transition(c, GN_STATE_RUNNING, NULL);
     pthread_mutex_unlock(&c->mu);
@@ -215,7 +216,7 @@ int gn_core_abort(gn_core *c, gn_err *e)
     int rc = 0;
     c->info.aborts++;
     if (!active(c))
-        rc = gn_err_set(e, GN_ESTATE, "no active run to abort (state %s)", c->info.state);
+        rc = gn_err_set(e, GN_ESTATE, GN_CORE_MSG_NO_ABORT, c->info.state);
     else
         transition(c, GN_STATE_ABORTED, "operator");
     pthread_mutex_unlock(&c->mu);
