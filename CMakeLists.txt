@@ -18,6 +18,18 @@ if(GN_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# libFuzzer targets (tests/fuzz/, scripts/run fuzz): clang only; everything is built with
+# the fuzzer's coverage instrumentation plus ASan+UBSan.
+option(GN_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(GN_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GN_FUZZ=ON needs clang (CC=clang)")
+  endif()
+  add_compile_options("$<$<COMPILE_LANGUAGE:C>:-fsanitize=fuzzer-no-link,address,undefined>"
+                      -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # The data tests read synthetic Mountain sets that tests/data/gen_mountain.c writes here at
 # build time ($GN_DATA_DIR at test time points them at another copy, e.g. ../shared/data).
 set(GN_TESTDATA_DIR "${CMAKE_BINARY_DIR}/testdata")
