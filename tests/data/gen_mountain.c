@@ -10,7 +10,9 @@
  * peak; a 6.5° shadow cone around the incident direction and θo > 85° are missing.
  * Values are the project's model (bsdf/ gn_walter_value) with 1 % multiplicative and
  * 1e-4 sr⁻¹ additive Gaussian noise, printed like a pgII export (4 decimals for angles,
- * 6 significant digits for values), written through pabopto/'s writer.
+ * 6 significant digits for values), written through pabopto/'s writer, except thin-sheet,
+ * which is written byte for byte in a pgII export's own layout so that the reader tests
+ * see both.
  * truth.txt is evaluated independently of bsdf/: the long-double textbook formulas of
  * tests/bsdf/bsdf_ref.h on directions built here from the printed angles, so
  * test_bsdf_mountain compares the library against a separate implementation.
@@ -37,21 +39,22 @@ typedef struct set_def {
     double inc[MAXINC][2];
     int transmits;   /* files for both hemispheres, else reflection only */
     int ntruth_side; /* truth lines per incident direction and measured side */
+    int pgii;        /* written byte for byte like a pgII export, not by pabopto/ */
 } set_def;
 
 /* The three sets, with the parameters of the shared sets' params.json. */
 static const set_def SETS[] = {
     {"walter-iso", "walter",
      {GN_MODEL_WALTER, 0.02, 0.9, 0.04, 0.08, 0.08, 0.08, 0.85, 0.04, 0.15, 1.0, 1.5, 0.0},
-     6, {{0, 0}, {15, 0}, {30, 0}, {45, 0}, {60, 0}, {75, 0}}, 1, 500},
+     6, {{0, 0}, {15, 0}, {30, 0}, {45, 0}, {60, 0}, {75, 0}}, 1, 500, 0},
     {"thin-sheet", "thin",
      {GN_MODEL_THIN, 0.02, 0.9, 0.04, 0.08, 0.08, 0.08, 0.6, 0.04, 0.2, 1.0, 1.5, 0.05},
-     6, {{0, 0}, {15, 0}, {30, 0}, {45, 0}, {60, 0}, {75, 0}}, 1, 500},
+     6, {{0, 0}, {15, 0}, {30, 0}, {45, 0}, {60, 0}, {75, 0}}, 1, 500, 1},
     {"aniso", "aniso",
      {GN_MODEL_ANISO, 0.02, 0.9, 0.04, 0.08, 0.05, 0.2, 0.85, 0.04, 0.15, 1.0, 1.5, 0.0},
      19, {{0, 0}, {20, 0}, {20, 60}, {20, 120}, {20, 180}, {20, 240}, {20, 300},
           {40, 30}, {40, 90}, {40, 150}, {40, 210}, {40, 270}, {40, 330},
-          {60, 0}, {60, 60}, {60, 120}, {60, 180}, {60, 240}, {60, 300}}, 0, 300},
+          {60, 0}, {60, 60}, {60, 120}, {60, 180}, {60, 240}, {60, 300}}, 0, 300, 0},
 };
 
 /* ------------------------------------------------------------------ random numbers */
@@ -187,30 +190,55 @@ static int build_scan(scan *s, const set_def *d, const gn_walter *m, double ti, 
     return 0;
 }
 
-static int write_scan(const scan *s, const set_def *d, int idx, double ti, double pi, int hemi,
-                      const char *path)
+/* The header keys of a file, pgII style (values quoted where the instrument quotes). */
+static size_t header(gn_pab_key *keys, char (*buf)[64], const scan *s, const set_def *d, int idx,
+                     double ti, double pi)
 {
-    char first[64], label[64], name[64], inc[64], it[32], ip[32], np[32];
-    snprintf(first, sizeof first, "[BSDF] data, synthetic %s sample", d->word);
-    snprintf(label, sizeof label, "\"%s%d\"", d->word, idx);
-    snprintf(name, sizeof name, "\"synthetic_%s\"", d->word);
-    snprintf(inc, sizeof inc, "%g\t%g", ti, pi);
-    snprintf(it, sizeof it, "%g", ti);
-    snprintf(ip, sizeof ip, "%g", pi);
-    snprintf(np, sizeof np, "%zu", s->n);
-    gn_pab_key keys[] = {
-        {"pgII", first},           {"measured_at", "\"2026-12-01 00:00:00\""},
-        {"sample_label", label},   {"sample_name", name},
+    snprintf(buf[0], 64, "[BSDF] data, synthetic %s sample", d->word);
+    snprintf(buf[1], 64, "\"%s%d\"", d->word, idx);
+    snprintf(buf[2], 64, "\"synthetic_%s\"", d->word);
+    snprintf(buf[3], 64, "%g\t%g", ti, pi);
+    snprintf(buf[4], 64, "%g", ti);
+    snprintf(buf[5], 64, "%g", pi);
+    snprintf(buf[6], 64, "%zu", s->n);
+    const gn_pab_key k[] = {
+        {"pgII", buf[0]},          {"measured_at", "\"2026-12-01 00:00:00\""},
+        {"sample_label", buf[1]},  {"sample_name", buf[2]},
         {"lamp", "\"halogen\""},   {"beamshape", "\"det,f=300,a=1\""},
         {"comment", "\"(null)\""}, {"column", "daq"},
-        {"incident_angle", inc},   {"intheta", it},
-        {"inphi", ip},             {"datapoints_in_file", np},
+        {"incident_angle", buf[3]}, {"intheta", buf[4]},
+        {"inphi", buf[5]},          {"datapoints_in_file", buf[6]},
         {"format:", "theta\tphi\tBSDF"},
     };
+    memcpy(keys, k, sizeof k);
+    return sizeof k / sizeof k[0];
+}
+
+/* Through pabopto/'s writer (shortest round-trip numbers, "#key<TAB>value"), or for a
+ * pgii set with fprintf exactly as a pgII export lays it out: "#pgII [BSDF] ..." and
+ * "#format: theta<TAB>..." with a space after the key, 4-decimal angles. */
+static int write_scan(const scan *s, const set_def *d, int idx, double ti, double pi,
+                      const char *path)
+{
+    gn_pab_key keys[16];
+    char buf[8][64];
+    size_t nkeys = header(keys, buf, s, d, idx, ti, pi);
+    if (d->pgii) {
+        FILE *f = fopen(path, "w");
+        if (!f)
+            return -1;
+        for (size_t k = 0; k < nkeys; k++) {
+            int space = strcmp(keys[k].key, "pgII") == 0 || strcmp(keys[k].key, "format:") == 0;
+            fprintf(f, "#%s%c%s\n", keys[k].key, space ? ' ' : '\t', keys[k].value);
+        }
+        for (size_t k = 0; k < s->n; k++)
+            fprintf(f, "%.4f\t%.4f\t%.6g\n", s->a[k][0], s->a[k][1], s->a[k][2]);
+        return fclose(f) == 0 ? 0 : -1;
+    }
     gn_err e;
     gn_err_clear(&e);
     gn_pab_writer *w;
-    int rc = gn_pab_writer_open(&w, path, keys, sizeof keys / sizeof keys[0], 1, &e);
+    int rc = gn_pab_writer_open(&w, path, keys, nkeys, 1, &e);
     for (size_t k = 0; !rc && k < s->n; k++) {
         gn_pab_sample x = {s->a[k][0], s->a[k][1], {s->a[k][2], 0, 0}, 0};
         rc = gn_pab_writer_put(w, &x, &e);
@@ -220,7 +248,6 @@ static int write_scan(const scan *s, const set_def *d, int idx, double ti, doubl
         gn_pab_writer_close(w, NULL);
     if (rc || rc2)
         fprintf(stderr, "gen_mountain: %s\n", e.msg);
-    (void)hemi;
     return rc ? rc : rc2;
 }
 
@@ -287,7 +314,7 @@ static int gen_set(const set_def *d, int si, const char *top)
             rc = build_scan(&s, d, &m, ti, pi, hemi, &rs);
             snprintf(path, sizeof path, "%s/%c_%02d_%03d.txt", dir, hemi, (int)ti, (int)pi);
             if (!rc)
-                rc = write_scan(&s, d, k, ti, pi, hemi, path);
+                rc = write_scan(&s, d, k, ti, pi, path);
             total += s.n;
             free(s.a);
         }
