@@ -2,9 +2,10 @@
  * virtual clock with every primary sample in the database and the program's expected
  * count; a second submit while active, a broken plan and a plan with a fatal compile
  * problem are refused with the real core's messages (the formats of core_msg.h, which the
- * server tests' fake core uses too);
- * deferred and immediate pauses, resume and abort on a paced clock lose nothing and
- * duplicate nothing; every transition is an event row. */
+ * server tests' fake core uses too); deferred and immediate pauses, resume and abort on a
+ * paced clock lose nothing and duplicate nothing; every transition is an event row and
+ * carries the reason core_msg.h names (the count itself is checked by hand in
+ * test_plan_count.c). */
 #include "check.h"
 #include "core_msg.h"
 #include "core_util.h"
@@ -69,6 +70,7 @@ int main(void)
     gn_core_status st;
     gn_core_status_get(c, &st);
     CHECK(st.samples == expect);
+    CHECK_MSG(strcmp(st.reason, GN_CORE_WHY_DONE) == 0, "%s", st.reason);
     gn_core_close(c);
     long long n = db_scalar(db, "SELECT count(*) FROM sample x JOIN stream s ON x.stream_id=s.id "
                                 "WHERE s.run_id=1 AND s.kind='primary'");
@@ -89,10 +91,13 @@ int main(void)
     snprintf(db, sizeof db, "%s/b.db", tmp);
     c = open_core(db, 4000);
     CHECK(gn_core_submit(c, plan, len, NAN, &run, &e) == 0);
+    gn_core_status_get(c, &st);
+    CHECK_MSG(strcmp(st.reason, GN_CORE_WHY_SUBMITTED) == 0, "%s", st.reason);
     nap(0.5);
     CHECK(gn_core_pause(c, 0, &e) == 0);
     CHECK(wait_state(c, GN_STATE_PAUSED, 10) == 0);
     gn_core_status_get(c, &st);
+    CHECK_MSG(strcmp(st.reason, GN_CORE_WHY_PAUSED) == 0, "%s", st.reason);
     long step = st.step;
     nap(0.1);
     gn_core_status_get(c, &st);
@@ -103,9 +108,13 @@ int main(void)
     CHECK_MSG(strcmp(e.msg, want) == 0, "'%s' vs '%s'", e.msg, want);
     gn_err_clear(&e);
     CHECK(gn_core_resume(c, &e) == 0);
+    gn_core_status_get(c, &st);
+    CHECK_MSG(strcmp(st.reason, GN_CORE_WHY_RESUMED) == 0, "%s", st.reason);
     nap(0.1);
     CHECK(gn_core_pause(c, 1, &e) == 0);
     CHECK(wait_state(c, GN_STATE_PAUSED, 10) == 0);
+    gn_core_status_get(c, &st);
+    CHECK_MSG(strcmp(st.reason, GN_CORE_WHY_PAUSED_NOW) == 0, "%s", st.reason);
     CHECK(gn_core_resume(c, &e) == 0);
     CHECK(wait_state(c, GN_STATE_DONE, 60) == 0);
     gn_core_status_get(c, &st);
@@ -138,6 +147,8 @@ int main(void)
     snprintf(db, sizeof db, "%s/d.db", tmp);
     c = open_core(db, 0);
     CHECK(gn_core_submit(c, plan, len, (double)time(NULL) + 86400, &run, &e) == 0);
+    gn_core_status_get(c, &st);
+    CHECK_MSG(strcmp(st.reason, GN_CORE_WHY_WAITING) == 0, "%s", st.reason);
     run2 = -1;
     CHECK(gn_core_submit(c, plan, len, NAN, &run2, &e) == GN_ESTATE);
     snprintf(want, sizeof want, GN_CORE_MSG_BUSY, run, GN_STATE_RUNNING);
@@ -150,6 +161,8 @@ int main(void)
     gn_err_clear(&e);
     CHECK(gn_core_abort(c, &e) == 0);
     CHECK(wait_state(c, GN_STATE_ABORTED, 10) == 0);
+    gn_core_status_get(c, &st);
+    CHECK_MSG(strcmp(st.reason, GN_CORE_WHY_ABORTED) == 0, "%s", st.reason);
     CHECK(gn_core_abort(c, &e) == GN_ESTATE);
     snprintf(want, sizeof want, GN_CORE_MSG_NO_ABORT, GN_STATE_ABORTED);
     CHECK_MSG(strcmp(e.msg, want) == 0, "'%s' vs '%s'", e.msg, want);

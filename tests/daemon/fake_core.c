@@ -176,7 +176,7 @@ int gn_core_submit(gn_core *c, const char *plan_json, size_t len, double start_a
         c->step = 0;
         c->steps = 100;
         c->samples = 0;
-        transition(c, GN_STATE_RUNNING, NULL);
+        transition(c, GN_STATE_RUNNING, isnan(start_at) ? GN_CORE_WHY_SUBMITTED : GN_CORE_WHY_WAITING);
     }
     pthread_mutex_unlock(&c->mu);
     return rc;
@@ -191,7 +191,7 @@ int gn_core_pause(gn_core *c, int immediate, gn_err *e)
         rc = gn_err_set(e, GN_ESTATE, GN_CORE_MSG_NO_PAUSE, c->info.state);
     } else {
         c->info.last_immediate = immediate;
-        transition(c, GN_STATE_PAUSED, immediate ? "operator (immediate)" : "operator");
+        transition(c, GN_STATE_PAUSED, immediate ? GN_CORE_WHY_PAUSED_NOW : GN_CORE_WHY_PAUSED);
     }
     pthread_mutex_unlock(&c->mu);
     return rc;
@@ -205,7 +205,7 @@ int gn_core_resume(gn_core *c, gn_err *e)
     if (!is(c, GN_STATE_PAUSED))
         rc = gn_err_set(e, GN_ESTATE, GN_CORE_MSG_NO_RESUME, c->info.state);
     else
-        transition(c, GN_STATE_RUNNING, NULL);
+        transition(c, GN_STATE_RUNNING, GN_CORE_WHY_RESUMED);
     pthread_mutex_unlock(&c->mu);
     return rc;
 }
@@ -218,7 +218,7 @@ int gn_core_abort(gn_core *c, gn_err *e)
     if (!active(c))
         rc = gn_err_set(e, GN_ESTATE, GN_CORE_MSG_NO_ABORT, c->info.state);
     else
-        transition(c, GN_STATE_ABORTED, "operator");
+        transition(c, GN_STATE_ABORTED, GN_CORE_WHY_ABORTED);
     pthread_mutex_unlock(&c->mu);
     return rc;
 }

@@ -5,6 +5,7 @@
  * exit 2, no daemon exits 1 with a hint, the default socket ($GONIO_SOCKET,
  * $XDG_RUNTIME_DIR, /tmp/gonio-$UID, /run/gonio for root), and status --watch following
  * PROGRESS and STATE events until the run ends (exit 0 done, 1 failed). */
+#include "core_msg.h"
 #include "srvtest.h"
 
 #include <fcntl.h>
@@ -231,7 +232,7 @@ int main(void)
     CHECK_MSG(r.status == 1 && lines(r.err) == 1 && strstr(r.err, "nothing to pause (state paused)"),
               "%s", r.err);
     run(&r, NULL, "status --socket %s", sock);
-    CHECK(strstr(r.out, "state:       paused (operator (immediate))"));
+    CHECK(strstr(r.out, "state:       paused (" GN_CORE_WHY_PAUSED_NOW ")"));
     run(&r, NULL, "resume --json --socket %s", sock);
     CHECK(r.status == 0 && strcmp(r.out, "{\"ok\":true}\n") == 0);
     run(&r, NULL, "pause --socket %s", sock);

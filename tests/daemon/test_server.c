@@ -5,6 +5,7 @@
  * bad fields and over-long lines, recovery after each, pipelined and byte-at-a-time
  * requests, a half-closed client still answered, a client that sends only garbage
  * dropped, and WATCH delivering the core's events only to watchers. */
+#include "core_msg.h"
 #include "srvtest.h"
 
 #include <math.h>
@@ -96,7 +97,7 @@ static void test_requests(srv_thread *t)
     CHECK(m && strstr(msg_of(m), "nothing to pause (state paused)"));
     json_decref(m);
     m = raw_ask(&r, "{\"class\":\"STATUS\",\"id\":13}\n", "STATUS", 13, __LINE__);
-    CHECK(m && strcmp(json_string_value(json_object_get(m, "reason")), "operator (immediate)") == 0);
+    CHECK(m && strcmp(json_string_value(json_object_get(m, "reason")), GN_CORE_WHY_PAUSED_NOW) == 0);
     json_decref(m);
     RAW_ASK(&r, "{\"class\":\"RESUME\",\"id\":14}\n", "OK", 14);
     RAW_ASK(&r, "{\"class\":\"RESUME\",\"id\":15}\n", "ERROR", 15);
