@@ -19,8 +19,9 @@ target_include_directories(gonio_fit_test PRIVATE ${CMAKE_SOURCE_DIR}/cli)
 target_link_libraries(gonio_fit_test PRIVATE gn_fit gn_store gn_pabopto gn_base
                       PkgConfig::JANSSON m)
 
-# Smoke run of the fit benchmark (bench/bench_fit.c; the full 1 M run is by hand).
+# Smoke run of the fit benchmark (bench/bench_fit.c; the full 1 M run is by hand). Also
+# "heavy": 2 minutes under ASan+UBSan, where the fit code runs in the other fit tests.
 add_test(NAME bench_fit_smoke COMMAND bench_fit 50000 10)
-set_tests_properties(bench_fit_smoke PROPERTIES LABELS bench)
+set_tests_properties(bench_fit_smoke PROPERTIES LABELS "bench;heavy")
 gn_test(test_fit_cli SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_fit_cli.c TIMEOUT 300 LABELS fit)
 add_dependencies(test_fit_cli gonio_fit_test)

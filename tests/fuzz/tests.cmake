@@ -4,8 +4,14 @@
 # (scripts/run fuzz, build-fuzz/) the targets are also built as fuzzers (fuzz_<target>)
 # and the tests labelled "fuzz" run each for a bounded number of executions.
 set(GN_FUZZ_DIR ${CMAKE_CURRENT_LIST_DIR})
-set(GN_FUZZ_RUNS 200000 CACHE STRING "libFuzzer executions per target in the fuzz tests")
+# Executions per target (1.05 M in all, ~10 s each here; the INI loaders are the slowest).
 set(GN_FUZZ_TARGETS pab plan lineq request goniod_ini sim_ini)
+set(GN_FUZZ_RUNS_pab 250000)
+set(GN_FUZZ_RUNS_plan 200000)
+set(GN_FUZZ_RUNS_lineq 200000)
+set(GN_FUZZ_RUNS_request 250000)
+set(GN_FUZZ_RUNS_goniod_ini 100000)
+set(GN_FUZZ_RUNS_sim_ini 50000)
 set(GN_FUZZ_DICT_plan plan.dict)
 set(GN_FUZZ_DICT_lineq proto.dict)
 set(GN_FUZZ_DICT_request proto.dict)
@@ -43,7 +49,7 @@ foreach(t ${GN_FUZZ_TARGETS})
       set(dict -dict=${GN_FUZZ_DIR}/${GN_FUZZ_DICT_${t}})
     endif()
     add_test(NAME fuzz_${t}
-             COMMAND fuzz_${t} -runs=${GN_FUZZ_RUNS} -max_len=4096 -timeout=10
+             COMMAND fuzz_${t} -runs=${GN_FUZZ_RUNS_${t}} -max_len=4096 -timeout=10
                      -rss_limit_mb=1024 -print_final_stats=1 ${dict} -artifact_prefix=${art}/
                      ${work} ${GN_FUZZ_DIR}/corpus/${t})
     set_tests_properties(fuzz_${t} PROPERTIES TIMEOUT 600 LABELS fuzz)
