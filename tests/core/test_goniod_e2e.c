@@ -3,7 +3,8 @@
  * samples goniod stored equal, value for value, those of `gonio sim --plan` on the same
  * plan (same instrument, same seed). A broken plan is refused with its JSON path and the
  * daemon keeps serving; SIGTERM stops it cleanly. GN_E2E_PLAN picks the plan (quick.json
- * by default; the soak label runs the two-day one). */
+ * by default; the soak label runs the two-day one); GN_E2E_SAMPLES, when set, is the
+ * primary sample count the plan must give (test_goniod_e2e_count: a plan counted by hand). */
 #include "check.h"
 #include "core_util.h"
 #include "pabopto.h"
@@ -139,6 +140,11 @@ int main(void)
             total, streams, mismatches);
     CHECK(streams > 0 && total > 0);
     CHECK(mismatches == 0);
+    /* GN_E2E_SAMPLES: a count worked out by hand from the plan (test_plan_count.c) */
+    const char *want = getenv("GN_E2E_SAMPLES");
+    if (want)
+        CHECK_MSG(total == atoll(want), "goniod stored %lld samples, %s counted by hand", total,
+                  want);
     char cmd[400];
     snprintf(cmd, sizeof cmd, "rm -rf %s", tmp);
     CHECK(system(cmd) == 0);

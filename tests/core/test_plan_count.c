@@ -1,7 +1,9 @@
 /* test_plan_count.c — an oracle that does not come from the implementation: a small
  * hand-made plan whose primary sample count is worked out below from its geometry alone,
- * run through goniod's core (plan compiler, sequencer, store writer) on the virtual clock;
- * the samples stored must be exactly that count, track by track. test_core and
+ * (tests/core/plan_count.json) run through goniod's core (plan compiler, sequencer, store
+ * writer) on the virtual clock; the samples stored must be exactly that count, track by
+ * track. test_goniod_e2e_count runs the same plan through the goniod binary and checks
+ * the same total (GN_E2E_SAMPLES). test_core and
  * test_goniod_e2e take their expectations from the compiler and from `gonio sim --plan`;
  * this one would catch a compiler and executor that agree with each other but not with
  * the plan.
@@ -26,16 +28,6 @@
 #include "check.h"
 #include "core_util.h"
 
-static const char PLAN[] =
-    "{\"sample\": {\"name\": \"count_by_hand\"},"
-    " \"incident\": {\"list\": [[0, 0]]},"
-    " \"hemispheres\": [\"r\"],"
-    " \"scan\": {\"track_step\": 40, \"theta_first\": 20, \"along_step\": 1, \"peak\": false},"
-    " \"detector\": {\"gain\": \"auto\", \"integration_s\": 0.001, \"rate_hz\": 10},"
-    " \"dark\": {\"every_s\": 3600, \"reads\": 20},"
-    " \"reference\": {\"every_s\": 3600, \"reads\": 20},"
-    " \"lamp\": {\"warmup_s\": 0}}";
-
 int main(void)
 {
     char tmp[] = "/tmp/gn-test-count-XXXXXX";
@@ -51,8 +43,12 @@ int main(void)
     CHECK_MSG(gn_core_open(&c, &cfg, &e) == 0, "%s", e.msg);
     if (!c)
         return check_done("test_plan_count");
+    size_t len = 0;
+    char *plan = slurp_file(GN_SOURCE_DIR "/tests/core/plan_count.json", &len);
+    CHECK(plan != NULL);
     long long run = 0;
-    CHECK_MSG(gn_core_submit(c, PLAN, strlen(PLAN), NAN, &run, &e) == 0, "%s", e.msg);
+    CHECK_MSG(plan && gn_core_submit(c, plan, len, NAN, &run, &e) == 0, "%s", e.msg);
+    free(plan);
     CHECK(wait_state(c, GN_STATE_DONE, 60) == 0);
     gn_core_close(c);
 

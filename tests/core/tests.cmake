@@ -15,3 +15,6 @@ gn_test(test_suspend SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_suspend.c LIBS gn_da
         PkgConfig::SQLITE3 TIMEOUT 300 LABELS daemon)
 gn_test(test_plan_count SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_plan_count.c LIBS gn_daemon
         PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
+add_test(NAME test_goniod_e2e_count COMMAND test_goniod_e2e)
+set_tests_properties(test_goniod_e2e_count PROPERTIES LABELS daemon TIMEOUT 120 ENVIRONMENT
+                     "GN_E2E_PLAN=${CMAKE_CURRENT_LIST_DIR}/plan_count.json;GN_E2E_SAMPLES=436")
