@@ -27,8 +27,21 @@ if(GN_TSAN)
   add_link_options(-fsanitize=thread)
 endif()
 
-# Real test data lives beside the project (../shared/data); tests skip (77) without it.
-set(GN_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "shared test data")
+# libFuzzer targets (tests/fuzz/, scripts/run fuzz): clang only; everything is built with
+# the fuzzer's coverage instrumentation plus ASan+UBSan.
+option(GN_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(GN_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GN_FUZZ=ON needs clang (CC=clang)")
+  endif()
+  add_compile_options("$<$<COMPILE_LANGUAGE:C>:-fsanitize=fuzzer-no-link,address,undefined>"
+                      -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The data tests read synthetic Mountain sets that tests/data/gen_mountain.c writes here at
+# build time ($GN_DATA_DIR at test time points them at another copy, e.g. ../shared/data).
+set(GN_TESTDATA_DIR "${CMAKE_BINARY_DIR}/testdata")
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
