@@ -332,7 +332,7 @@ static void adopt_run(gn_core *c, gn_plan *p, gn_program *g, int64_t *streams, l
 static int busy_refusal(gn_core *c, gn_err *e)
 {
     if (active(c))
-        return gn_err_set(e, GN_ESTATE, "run %lld is %s: one run at a time", c->run, c->state);
+        return gn_err_set(e, GN_ESTATE, GN_CORE_MSG_BUSY, c->run, c->state);
     if (c->compiling)
         return gn_err_set(e, GN_ESTATE, "another plan is being compiled: one run at a time");
     return 0;
@@ -356,14 +356,14 @@ static int submit_work(gn_core *c, const char *text, size_t len, double start_at
     }
     for (size_t k = 0; k < g.nproblem; k++)
         if (g.problem[k].fatal) {
-            gn_err_set(e, GN_EINVAL, "plan: %s: %s", g.problem[k].path, g.problem[k].what);
+            gn_err_set(e, GN_EINVAL, GN_CORE_MSG_PLAN, g.problem[k].path, g.problem[k].what);
             gn_program_free(&g);
             gn_plan_free(&p);
             return GN_EINVAL;
         }
     pthread_mutex_lock(&c->mu);
     if (active(c)) { /* a synchronous submission may have come first */
-        rc = gn_err_set(e, GN_ESTATE, "run %lld is %s: one run at a time", c->run, c->state);
+        rc = gn_err_set(e, GN_ESTATE, GN_CORE_MSG_BUSY, c->run, c->state);
         pthread_mutex_unlock(&c->mu);
         gn_program_free(&g);
         gn_plan_free(&p);
@@ -400,7 +400,7 @@ static int submit_work(gn_core *c, const char *text, size_t len, double start_at
              g.nstep, g.duration);
     gn_core_event(c, "submitted", detail);
     gn_core_transition(c, GN_STATE_RUNNING,
-                       isnan(start_at) ? "submitted" : "submitted, waiting for start_at");
+                       isnan(start_at) ? GN_CORE_WHY_SUBMITTED : GN_CORE_WHY_WAITING);
     *run = c->run;
     pthread_cond_broadcast(&c->cv);
     pthread_mutex_unlock(&c->mu);
@@ -499,7 +499,7 @@ int gn_core_pause(gn_core *c, int immediate, gn_err *e)
     pthread_mutex_lock(&c->mu);
     int rc = 0;
     if (!c->have_run || (strcmp(c->state, GN_STATE_RUNNING) && strcmp(c->state, GN_STATE_SUSPENDED)))
-        rc = gn_err_set(e, GN_ESTATE, "nothing to pause (state %s)", c->state);
+        rc = gn_err_set(e, GN_ESTATE, GN_CORE_MSG_NO_PAUSE, c->state);
     else if (strcmp(c->state, GN_STATE_SUSPENDED) == 0)
         gn_core_transition(c, GN_STATE_PAUSED, "paused while suspended");
     else
@@ -514,14 +514,14 @@ int gn_core_resume(gn_core *c, gn_err *e)
     pthread_mutex_lock(&c->mu);
     int rc = 0;
     if (!c->have_run || strcmp(c->state, GN_STATE_PAUSED) != 0) {
-        rc = gn_err_set(e, GN_ESTATE, "nothing to resume (state %s)", c->state);
+        rc = gn_err_set(e, GN_ESTATE, GN_CORE_MSG_NO_RESUME, c->state);
     } else {
         __atomic_store_n(&c->req, REQ_NONE, __ATOMIC_RELAXED);
         c->prepare = 1; /* re-home, re-reference, dark; flag the first point */
         c->retries = 0;
         c->t_resume = gn_clock_now(c->clk);
         c->est_resume = (size_t)c->step < c->prog.nstep ? c->prog.step[c->step].t_start : 0;
-        gn_core_transition(c, GN_STATE_RUNNING, "resumed");
+        gn_core_transition(c, GN_STATE_RUNNING, GN_CORE_WHY_RESUMED);
     }
     pthread_mutex_unlock(&c->mu);
     return rc;
@@ -532,7 +532,7 @@ int gn_core_abort(gn_core *c, gn_err *e)
     pthread_mutex_lock(&c->mu);
     int rc = 0;
     if (!active(c))
-        rc = gn_err_set(e, GN_ESTATE, "nothing to abort (state %s)", c->state);
+        rc = gn_err_set(e, GN_ESTATE, GN_CORE_MSG_NO_ABORT, c->state);
     else if (c->req == REQ_ABORT)
         rc = gn_err_set(e, GN_ESTATE, "run %lld: abort already requested", c->run);
     else /* the sequencer interrupts any step, goes safe and records the end */

@@ -3,6 +3,7 @@
 #ifndef GN_CORE_INT_H
 #define GN_CORE_INT_H
 
+#include "core_msg.h"
 #include "daemon_int.h"
 
 #include <pthread.h>

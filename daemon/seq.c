@@ -476,7 +476,7 @@ static void finish_done(gn_core *c)
     if (c->skipped)
         snprintf(reason, sizeof reason, "all steps run, %ld skipped", c->skipped);
     else
-        snprintf(reason, sizeof reason, "all steps measured");
+        snprintf(reason, sizeof reason, "%s", GN_CORE_WHY_DONE);
     gn_core_finish(c, GN_STATE_DONE, reason);
     gn_core_progress(c, 1);
 }
@@ -487,13 +487,13 @@ static void handle_requests(gn_core *c)
     if (c->req == REQ_ABORT) {
         __atomic_store_n(&c->req, REQ_NONE, __ATOMIC_RELAXED);
         safe_state(c);
-        gn_core_finish(c, GN_STATE_ABORTED, "aborted");
+        gn_core_finish(c, GN_STATE_ABORTED, GN_CORE_WHY_ABORTED);
     } else if ((c->req == REQ_PAUSE || c->req == REQ_PAUSE_NOW) &&
                strcmp(c->state, GN_STATE_RUNNING) == 0) {
         int now = c->req == REQ_PAUSE_NOW;
         __atomic_store_n(&c->req, REQ_NONE, __ATOMIC_RELAXED);
         pause_state(c);
-        gn_core_transition(c, GN_STATE_PAUSED, now ? "paused (immediate)" : "paused");
+        gn_core_transition(c, GN_STATE_PAUSED, now ? GN_CORE_WHY_PAUSED_NOW : GN_CORE_WHY_PAUSED);
     }
 }
 
