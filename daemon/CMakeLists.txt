@@ -1,5 +1,5 @@
 # daemon/ — goniod's library (plans, compiler, sequencer, control) and the goniod binary.
-add_library(gn_daemon STATIC jsonv.c plan.c plan_dup.c compile.c exec.c wqueue.c core.c seq.c config.c paths.c
+add_library(gn_daemon STATIC jsonv.c plan.c plan_dup.c compile.c exec.c beamscan.c wqueue.c core.c seq.c config.c paths.c
   server.c server_listen.c server_client.c server_req.c server_status.c notify.c)
 target_include_directories(gn_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(Threads REQUIRED)

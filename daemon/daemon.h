@@ -30,6 +30,13 @@ typedef struct gn_cadence {
     long reads;       /* stop-and-go reads per measurement */
 } gn_cadence;
 
+/* The reference: a scan of the unscattered beam (the sample edge-on, out of the beam):
+ * rows of constant head elevation from −radius to +radius around the beam at `step`,
+ * each streamed along azimuth over ±radius with `dwell` seconds per `step`. */
+typedef struct gn_beam_scan {
+    double radius, step, dwell;
+} gn_beam_scan;
+
 typedef struct gn_plan {
     char sample_name[128], sample_label[64];
     gn_symmetry symmetry;
@@ -40,7 +47,8 @@ typedef struct gn_plan {
     int hemis[2], nhemis;  /* 'r', 't' */
     gn_scan_cfg scan;
     gn_detector_cfg detector;
-    gn_cadence dark, reference;
+    gn_cadence dark, reference; /* dark.reads: per gain range; reference.reads unused */
+    gn_beam_scan beam;          /* how a reference scans the beam */
     double warmup_s;       /* minimum lamp on-time before the first reading */
     double start_at;       /* Unix time to start, NAN = as soon as submitted */
     double max_hours;      /* the compiled plan must fit (0: no limit) */

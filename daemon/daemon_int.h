@@ -79,6 +79,14 @@ void gn_wq_backlog(gn_wq *q, gn_wq_info *info);
 /* Drain, commit and join. */
 void gn_wq_stop(gn_wq *q);
 
+/* The reference step (beamscan.c): the unscattered beam scanned with the sample edge-on.
+ * Readings go to sink->reference. gn_beam_scan_time: its duration from axis position
+ * `from` on the kinematic model, and where it ends (end). */
+int gn_exec_beam_scan(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
+                      const gn_exec_sink *sink, gn_err *e);
+double gn_beam_scan_time(const gn_plan *p, const gn_sim_config *instr, const double from[4],
+                         double end[4]);
+
 /* goniod.ini (config.c). */
 typedef struct gn_goniod_cfg {
     char socket[512], db[512], sim_config[512];

@@ -63,6 +63,26 @@ static int warmup(gn_instr *in, const gn_plan *p, const gn_exec_sink *sink, gn_e
     }
 }
 
+/* A dark: the shutter closed, `reads` readings at every gain range of the detector (a
+ * normaliser subtracts the dark of the range a sample was read in, never another's),
+ * then the plan's own detector setting again. */
+static int dark(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
+                const gn_exec_sink *sink, gn_err *e)
+{
+    int rc = gn_shutter_open(&in->shutter, 0, e);
+    int ngains = instr->det.ngains > 0 ? instr->det.ngains : 1;
+    for (int g = 0; g < ngains && !rc; g++) {
+        gn_detector_cfg dc = p->detector;
+        dc.gain = g;
+        if (!(rc = gn_detector_configure(&in->detector, &dc, e)))
+            rc = reads(in, p->dark.reads, sink, sink->dark, e);
+    }
+    int rc2 = gn_detector_configure(&in->detector, &p->detector, rc ? NULL : e);
+    if (!rc)
+        rc = rc2;
+    return rc ? rc : gn_shutter_open(&in->shutter, 1, e);
+}
+
 int gn_exec_step(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
                  const gn_program *g, size_t k, const gn_exec_sink *sink, gn_err *e)
 {
@@ -76,14 +96,9 @@ int gn_exec_step(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
     case GN_STEP_HOME:
         return gn_instr_home(in, e);
     case GN_STEP_DARK:
-        if ((rc = gn_shutter_open(&in->shutter, 0, e)))
-            return rc;
-        rc = reads(in, p->dark.reads, sink, sink->dark, e);
-        return rc ? rc : gn_shutter_open(&in->shutter, 1, e);
+        return dark(in, instr, p, sink, e);
     case GN_STEP_REFERENCE:
-        if ((rc = gn_shutter_open(&in->shutter, 1, e)))
-            return rc;
-        return reads(in, p->reference.reads, sink, sink->reference, e);
+        return gn_exec_beam_scan(in, instr, p, sink, e);
     case GN_STEP_TRACK: {
         const gn_scan *sc = &g->scan[s->scan].scan;
         const gn_scan_track *tr = &sc->track[s->track];

@@ -170,6 +170,32 @@ static int parse_cadence(gn_jv *v, json_t *root, const char *key, gn_cadence *c,
     return 0;
 }
 
+/* "reference": its cadence and the beam scan (radius, step, dwell per step). */
+static int parse_reference(gn_jv *v, json_t *root, gn_plan *p)
+{
+    p->reference.every_s = 1800, p->reference.every_steps = 0, p->reference.reads = 0;
+    p->beam.radius = 4.5, p->beam.step = 0.25, p->beam.dwell = 0.01;
+    json_t *o = json_object_get(root, "reference");
+    if (!o)
+        return 0;
+    static const char *const keys[] = {"every_s", "every_steps", "scan_radius", "scan_step",
+                                       "dwell_s", NULL};
+    int rc;
+    if ((rc = gn_jv_known(v, o, "$.reference", keys)) ||
+        (rc = gn_jv_num(v, o, "$.reference", "every_s", 0, 7 * 86400, 1800,
+                        &p->reference.every_s)) ||
+        (rc = gn_jv_int(v, o, "$.reference", "every_steps", 0, 1000000, 0, 0,
+                        &p->reference.every_steps)) ||
+        (rc = gn_jv_num(v, o, "$.reference", "scan_radius", 0.5, 20, 4.5, &p->beam.radius)) ||
+        (rc = gn_jv_num(v, o, "$.reference", "scan_step", 0.01, 2, 0.25, &p->beam.step)) ||
+        (rc = gn_jv_num(v, o, "$.reference", "dwell_s", 0.001, 1, 0.01, &p->beam.dwell)))
+        return rc;
+    if (p->beam.step > p->beam.radius / 2)
+        return gn_jv_fail(v, "$.reference.scan_step", "%s",
+                          "at most half of scan_radius (at least 5 rows across the beam)");
+    return 0;
+}
+
 static int parse_root(gn_plan *p, json_t *root, gn_jv *v)
 {
     static const char *const keys[] = {"sample", "instrument", "incident", "hemispheres",
@@ -260,7 +286,7 @@ static int parse_root(gn_plan *p, json_t *root, gn_jv *v)
     }
     p->scan.rate_hz = p->detector.rate_hz;
     if ((rc = parse_cadence(v, root, "dark", &p->dark, 3600, 0, 200)) ||
-        (rc = parse_cadence(v, root, "reference", &p->reference, 1800, 0, 200)))
+        (rc = parse_reference(v, root, p)))
         return rc;
     /* lamp */
     p->warmup_s = 900;

@@ -49,6 +49,7 @@ void gn_sim_config_default(gn_sim_config *c)
     c->lamp.drift_per_h = -0.002; /* the bulb dims by 0.2 % per hour of on-time */
     c->lamp.noise = 0.001;
     c->lamp.standby = 0.3;
+    c->lamp.beam_sigma = 1.0; /* a collimated lamp beam of about 2° FWHM·(1/1.18) */
 
     /* Six decades of photodiode ranges, floors 1e-4 of full scale: 1e3 µA … 1e-6 µA rms
      * is the > 1:10^7 dynamic range of the pab data sheet. Shot coefficient 2·q·B at
@@ -63,6 +64,8 @@ void gn_sim_config_default(gn_sim_config *c)
     c->det.shot = 3.2e-10;
     c->det.scale = 1.0;
     c->det.rate_hz = 1000;
+    /* A 6.4 mm aperture at 0.8 m: π·(3.2/800)² ≈ 5e-5 sr. */
+    c->det.aperture_sr = 5e-5;
 
     c->reach.shadow_cone = 6.5;
     c->reach.max_theta_o = 85;

@@ -73,6 +73,7 @@ static const key_spec lamp_keys[] = {
     {"drift_per_h", offsetof(gn_sim_lamp_cfg, drift_per_h), -1, 1, 3},
     {"noise", offsetof(gn_sim_lamp_cfg, noise), 0, 0.5, 2},
     {"standby", offsetof(gn_sim_lamp_cfg, standby), 0, 1, 3},
+    {"beam_sigma", offsetof(gn_sim_lamp_cfg, beam_sigma), 0, 10, 1},
     {NULL, 0, 0, 0, 0}};
 
 static const key_spec det_keys[] = {
@@ -80,6 +81,7 @@ static const key_spec det_keys[] = {
     {"shot", offsetof(gn_sim_detector_cfg, shot), 0, INFINITY, 0},
     {"scale", offsetof(gn_sim_detector_cfg, scale), 0, INFINITY, 1},
     {"rate_hz", offsetof(gn_sim_detector_cfg, rate_hz), 0, 1e6, 1},
+    {"aperture_sr", offsetof(gn_sim_detector_cfg, aperture_sr), 0, 0.1, 1},
     {NULL, 0, 0, 0, 0}};
 
 static const key_spec reach_keys[] = {

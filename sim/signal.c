@@ -10,7 +10,17 @@
  *               bandwidth) and averaging over the integration time divides the variance.
  *   gain      = fixed, or auto: the most sensitive range with |mean| ≤ 0.9 · full_scale.
  *   clipping  = |reading| > full_scale[g] → ±full_scale[g], GN_READ_SATURATED.
- * Everything is evaluated at the reading's mid time (no smear over the integration). */
+ * Everything is evaluated at the reading's mid time (no smear over the integration).
+ *
+ * The sample edge-on to the beam (sample_theta = 90°, the holder's open position) lets the
+ * unscattered beam through: the head then sees the beam itself,
+ *   true(t)   = scale · L(t) · S(t) · b(ψ) / Ω_det · Ω_det = scale · L · S · b(ψ),
+ * ψ the angle between the head direction and the beam's travel direction (−x), b the
+ * beam's angular profile seen through the aperture: a normalised 2-D Gaussian (∫ b dΩ = 1)
+ * of variance σ_beam² + r_ap²/4 (the aperture, a disk of radius r_ap = √(Ω_det/π), widens
+ * it). So a scan of the direct beam integrates over solid angle to scale · L · S = P·R·Ω_det
+ * (BME's "integral of the scanned unscattered beam"), and the scattered signal divided by it
+ * is the DSF — whatever scale, Ω_det and the beam width are. */
 #include "sim_int.h"
 
 #include <math.h>
@@ -31,6 +41,8 @@ double gn_simi_signal(gn_sim_world *w, double t, double lamp_rel)
     double lamp_dot = cos(ax[GN_AX_DET2] * (M_PI / 180.0)) * cos(ax[GN_AX_DET1] * (M_PI / 180.0));
     if (lamp_dot > cos(rc->shadow_cone * (M_PI / 180.0)))
         return 0;
+    if (fabs(ax[GN_AX_SAMPLE_THETA] - 90.0) < 1e-6)
+        return lamp_rel * tr * gn_simi_beam_profile(w, ax);
     double i[3], o[3];
     gn_geom_vectors(ax, i, o);
     double f;
@@ -42,6 +54,17 @@ double gn_simi_signal(gn_sim_world *w, double t, double lamp_rel)
         f = w->bsdf(w->bsdf_ctx, &g);
     }
     return lamp_rel * tr * f * fabs(o[2]);
+}
+
+double gn_simi_beam_profile(const gn_sim_world *w, const double ax[GN_NAXES])
+{
+    const double d2r = M_PI / 180.0;
+    double e = ax[GN_AX_DET2] * d2r, a = ax[GN_AX_DET1] * d2r;
+    double c = -cos(e) * cos(a); /* head direction · (−x) */
+    double psi = acos(fmax(-1.0, fmin(1.0, c)));
+    double sb = w->cfg.lamp.beam_sigma * d2r;
+    double var = sb * sb + w->cfg.det.aperture_sr / (4.0 * M_PI);
+    return exp(-psi * psi / (2.0 * var)) / (2.0 * M_PI * var);
 }
 
 /* The most sensitive range whose full scale keeps 10 % headroom over |mean|. */

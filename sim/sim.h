@@ -34,6 +34,7 @@ typedef struct gn_sim_lamp_cfg {
     double drift_per_h;   /* relative linear drift per hour of on-time */
     double noise;         /* relative rms noise per reading */
     double standby;       /* relative output in standby */
+    double beam_sigma;    /* deg: rms angular spread of the beam (a Gaussian profile) */
 } gn_sim_lamp_cfg;
 
 #define GN_SIM_MAX_GAINS 8
@@ -44,8 +45,10 @@ typedef struct gn_sim_detector_cfg {
     double noise_floor[GN_SIM_MAX_GAINS];/* µA rms additive noise per range */
     double dark_offset;   /* µA added to every reading (dark current) */
     double shot;          /* shot-noise coefficient: rms = sqrt(shot · signal) µA */
-    double scale;         /* µA per (sr⁻¹ · cos θo) at nominal lamp power */
+    double scale;         /* µA per (sr⁻¹ · cos θo) at nominal lamp power: P·R·Ω_det, the
+                             beam's power P times the responsivity R times the aperture */
     double rate_hz;       /* default streaming rate */
+    double aperture_sr;   /* Ω_det: the detector aperture's solid angle, sr */
 } gn_sim_detector_cfg;
 
 /* Reachability (also used by the scan planner, so plans skip what cannot be measured). */

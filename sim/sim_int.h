@@ -187,6 +187,9 @@ int gn_simi_fault_link(gn_sim_world *w, const char *dev, unsigned mask, double t
 
 /* ---- the detector signal (signal.c) -------------------------------------------------- */
 
+/* The direct beam's angular profile (sr⁻¹, integrating to 1 over solid angle) at the head
+ * direction of the axis positions ax: the sample edge-on lets it through (signal.c). */
+double gn_simi_beam_profile(const gn_sim_world *w, const double ax[GN_NAXES]);
 /* Noise-free scattered signal per unit detector scale at t: lamp · shutter · BSDF · |cos θo|,
  * 0 while the head shades the beam or sits in the column; lamp_rel is the lamp output to
  * use (the caller draws its noise). */
