@@ -16,7 +16,7 @@
 typedef struct sqlite3 sqlite3;
 
 /* Schema version this build writes (PRAGMA user_version after migration). */
-#define GN_STORE_SCHEMA_VERSION 1
+#define GN_STORE_SCHEMA_VERSION 2
 
 enum { GN_STORE_RDONLY = 0, GN_STORE_RW = 1 };
 
@@ -95,7 +95,13 @@ enum {
 
 /* The batched writer. commit_interval_s > 0: a durable commit whenever that much time has
  * passed since the last one (checked on every put); <= 0: one transaction that only
- * gn_writer_commit / gn_writer_close commit (an import that must land whole or not at all). */
+ * gn_writer_commit / gn_writer_close commit (an import that must land whole or not at all).
+ * One writer per store at a time (GN_ESTATE otherwise). It counts the samples it puts per
+ * stream and adds the counts to the per-stream totals inside the transaction, when it is
+ * committed through gn_store_commit or gn_writer_commit; gn_store_rollback or
+ * gn_writer_rollback forget them. Deletes (any SQL) are counted by the schema itself.
+ * Do not ROLLBACK TO a savepoint taken before gn_writer_put calls: the counts would keep
+ * them (gn_store_run_finish recounts a run exactly). */
 typedef struct gn_writer gn_writer;
 int gn_writer_open(gn_writer **out, gn_store *s, double commit_interval_s, gn_err *e);
 
@@ -169,6 +175,24 @@ int gn_store_samples(gn_store *s, int64_t stream, int (*fn)(void *ctx, const gn_
  * table is append-only and indexed after a run or import, which keeps ingest fast.
  * Idempotent; call inside or outside a transaction. */
 int gn_store_index(gn_store *s, gn_err *e);
+
+/* Samples of a run's streams of one kind ("primary", "dark", ...; NULL = every stream)
+ * in *n, from the per-stream counts the schema keeps exact on every insert and delete
+ * (no scan of the sample table: microseconds for a two-day run). Also what gn_run_info
+ * and gn_stream_info report as samples. */
+int gn_store_run_count(gn_store *s, int64_t run, const char *kind, int64_t *n, gn_err *e);
+
+/* The end of a run (done, failed or aborted; also after an import): call once on the
+ * writer's connection (the store the gn_writer / writer thread uses), after the run's
+ * last samples, outside a transaction or inside one (it then commits with it). Builds
+ * what readers need and acquisition went without: the sample-by-stream index
+ * (gn_store_index), so exports, `gonio show` and the fits read a stream without scanning
+ * the table; then recounts the run's streams over it, so its counts are exact even after
+ * raw SQL. Idempotent. The first call on a session takes one pass over the sample table
+ * (bench_runs prints the figures: 0.8–1.8 s per million samples here, by load); the
+ * index is then kept up by later inserts. Listings (counts) are fast without it.
+ * 0, or GN_EDB with the message in e. */
+int gn_store_run_finish(gn_store *s, int64_t run, gn_err *e);
 
 /* PRAGMA integrity_check == "ok" → 0, else GN_EDB with the first problem in e. */
 int gn_store_check(gn_store *s, gn_err *e);
