@@ -249,8 +249,11 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
     free(sorted);
 
     /* Steps, timed; darks and references on their cadence. */
-    double dark_t = (double)p->dark.reads * p->detector.integ + 2 * c->shutter_time;
-    double ref_t = (double)p->reference.reads * p->detector.integ;
+    /* A dark reads every gain range; a reference scans the beam (beamscan.c), from
+     * wherever the head is then and ending beside the beam. */
+    int ngains = c->det.ngains > 0 ? c->det.ngains : 1;
+    double dark_t = (double)ngains * (double)p->dark.reads * p->detector.integ +
+                    2 * c->shutter_time;
     double home_t = 0;
     for (int k = 0; k < GN_NAXES; k++)
         home_t = fmax(home_t, c->axis[k].home_time);
@@ -278,9 +281,13 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
                 t += dark_t, last_dark = t, since_dark = 0, g->ndark++;
             }
             if (need_ref) {
-                if (push_step(g, (gn_step){.kind = GN_STEP_REFERENCE, .t_start = t, .t_dur = ref_t}))
+                double end[GN_NAXES];
+                double ref_t = gn_beam_scan_time(p, c, pos, end);
+                if (!isfinite(ref_t) ||
+                    push_step(g, (gn_step){.kind = GN_STEP_REFERENCE, .t_start = t, .t_dur = ref_t}))
                     goto nomem;
                 t += ref_t, last_ref = t, since_ref = 0, g->nref++;
+                memcpy(pos, end, sizeof pos);
             }
             const gn_scan_track *tr = &s->track[k];
             int b;

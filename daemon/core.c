@@ -269,9 +269,16 @@ typedef struct create_ctx {
 static int create_run(gn_store *s, void *arg, gn_err *e)
 {
     create_ctx *cc = arg;
-    json_t *meta = json_pack("{s:s,s:I,s:I,s:f}", "hash", cc->g->hash, "steps",
-                             (json_int_t)cc->g->nstep, "scans", (json_int_t)cc->g->nscan,
-                             "estimated_s", cc->g->duration);
+    /* What a normaliser needs to know of the instrument besides the samples: the
+     * detector's aperture (a measurement fact, for the resolution flag and a later
+     * deconvolution), its shot-noise figure and gain ranges, and how references are
+     * taken. Nothing the simulator alone knows. */
+    const gn_sim_config *ic = &cc->c->instr;
+    json_t *meta = json_pack("{s:s,s:I,s:I,s:f,s:{s:f,s:f,s:i,s:s}}", "hash", cc->g->hash,
+                             "steps", (json_int_t)cc->g->nstep, "scans",
+                             (json_int_t)cc->g->nscan, "estimated_s", cc->g->duration,
+                             "instrument", "aperture_sr", ic->det.aperture_sr, "shot",
+                             ic->det.shot, "gains", ic->det.ngains, "reference", "beam_scan");
     char *mt = json_dumps(meta, JSON_COMPACT);
     json_decref(meta);
     gn_run_new rn = {.origin = "goniod",

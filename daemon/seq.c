@@ -58,8 +58,11 @@ static void set_idle(gn_core *c, int idle)
 
 /* ---- the sink: readings → writer messages --------------------------------------------- */
 
-static int push_readings(gn_core *c, int64_t stream, int primary, const gn_reading *r, size_t n,
-                         gn_err *e)
+/* primary: the readings count as the step's samples; measured (primary or reference):
+ * a saturated one trips the saturation suspender — a clipped beam scan would spoil the
+ * incident power of every sample it normalises. */
+static int push_readings(gn_core *c, int64_t stream, int primary, int measured,
+                         const gn_reading *r, size_t n, gn_err *e)
 {
     gn_core_beat(c);
     for (size_t k = 0; k < n; k++) {
@@ -80,7 +83,7 @@ static int push_readings(gn_core *c, int64_t stream, int primary, const gn_readi
         s->monitor = r[k].monitor;
         if (r[k].flags & GN_READ_SATURATED) {
             s->flags |= GN_SAMPLE_SATURATED;
-            c->step_saturated += primary;
+            c->step_saturated += measured;
         }
         if (isfinite(r[k].monitor))
             c->last_monitor = r[k].monitor;
@@ -104,13 +107,13 @@ static int push_readings(gn_core *c, int64_t stream, int primary, const gn_readi
 static int sink_primary(void *ctx, int scan, const gn_reading *r, size_t n, gn_err *e)
 {
     gn_core *c = ctx;
-    return push_readings(c, c->stream_primary[scan], 1, r, n, e);
+    return push_readings(c, c->stream_primary[scan], 1, 1, r, n, e);
 }
 
 static int sink_dark(void *ctx, const gn_reading *r, size_t n, gn_err *e)
 {
     gn_core *c = ctx;
-    return push_readings(c, c->stream_dark, 0, r, n, e);
+    return push_readings(c, c->stream_dark, 0, 0, r, n, e);
 }
 
 static int sink_ref(void *ctx, const gn_reading *r, size_t n, gn_err *e)
@@ -119,7 +122,7 @@ static int sink_ref(void *ctx, const gn_reading *r, size_t n, gn_err *e)
     for (size_t k = 0; k < n; k++)
         if (isfinite(r[k].monitor))
             c->ref_sum += r[k].monitor, c->ref_n++;
-    return push_readings(c, c->stream_ref, 0, r, n, e);
+    return push_readings(c, c->stream_ref, 0, 1, r, n, e);
 }
 
 /* Polled by the executor and by every instrument wait: a quit, an immediate pause or an

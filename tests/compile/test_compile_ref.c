@@ -7,8 +7,11 @@
  * directions placed on its boundaries.
  * (3) Golden digests: the example plans compile to the program digests the compiler of
  * commit 9abc224 produced (`bench_plan --compile-only PLAN` before the optimisation,
- * default instrument; recorded in commit aa727b4). The digest covers every step and
- * waypoint bit: a libm that rounds differently changes it, and then (1) still holds. */
+ * default instrument; recorded in commit aa727b4), re-recorded when the program changed
+ * on purpose (issue 9: a reference scans the beam, a dark reads every gain range — only
+ * those steps' durations and the timing after them moved; (1) checks the optimisation).
+ * The digest covers every step and waypoint bit: a libm that rounds differently changes
+ * it, and then (1) still holds. */
 #include "check.h"
 #include "daemon.h"
 #include "scan_ref.h"
@@ -190,10 +193,10 @@ int main(void)
 
     /* (3) Golden program digests of the pre-optimisation compiler. */
     char hash[17];
-    CHECK(plan_digest("quick.json", hash) == 0x322bbae9e6b9b42eull);
+    CHECK(plan_digest("quick.json", hash) == 0x42f07bf01002b60eull);
 #ifndef __SANITIZE_ADDRESS__ /* ~2 s each here, much slower under ASan; (1) covers it there */
-    CHECK(plan_digest("two-day-transmitting.json", hash) == 0x77993dd24f91833bull);
-    CHECK(plan_digest("two-day-anisotropic.json", hash) == 0xe59bd21e02cc481dull);
+    CHECK(plan_digest("two-day-transmitting.json", hash) == 0x0ad7f94197fce4efull);
+    CHECK(plan_digest("two-day-anisotropic.json", hash) == 0x2b4161fe6c183728ull);
 #endif
     return check_done("test_compile_ref");
 }

@@ -69,7 +69,8 @@ int main(void)
                                 "WHERE s.run_id=1 AND s.kind='primary'");
     CHECK_MSG(n == expect, "%lld samples stored, %lld expected", n, expect);
     CHECK(db_scalar(db, "SELECT count(*) FROM sample x JOIN stream s ON x.stream_id=s.id "
-                        "WHERE s.run_id=1 AND s.kind='dark'") == 20 * 15);
+                        "WHERE s.run_id=1 AND s.kind='dark'") == 20 * 6 * 15);
+    /* 15 darks of 20 reads at each of the 6 gain ranges (the quick plan, etc/sim.ini). */
     CHECK(db_scalar(db, "SELECT step FROM run_state WHERE run_id=1") == 92);
     /* The monitor's own time series: one value per step once the lamp is seen. */
     long long nmon = db_scalar(db, "SELECT count(*) FROM sample x JOIN stream s ON "

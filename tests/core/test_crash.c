@@ -51,7 +51,17 @@ int main(void)
     const char *env = getenv("GN_CRASH_ROUNDS");
     int rounds = env ? atoi(env) : 20;
     size_t len = 0;
-    char *plan = slurp_file(GN_SOURCE_DIR "/etc/plans/quick.json", &len);
+    char *quick = slurp_file(GN_SOURCE_DIR "/etc/plans/quick.json", &len);
+    /* A short beam scan, so that each restart's preparation stays a small part of the
+     * run and the kills land in the scanning, as the kill window below assumes. */
+    const char *from = "\"every_steps\": 4}";
+    const char *to = "\"every_steps\": 4, \"scan_radius\": 2, \"scan_step\": 0.5}";
+    char *at = strstr(quick, from);
+    char *plan = malloc(len + strlen(to) + 1);
+    snprintf(plan, len + strlen(to) + 1, "%.*s%s%s", (int)(at - quick), quick, to,
+             at + strlen(from));
+    free(quick);
+    len = strlen(plan);
     char db[256], ini[256];
     snprintf(db, sizeof db, "%s/s.db", tmp);
     snprintf(ini, sizeof ini, "%s/sim.ini", tmp);
@@ -85,8 +95,11 @@ int main(void)
         int status = 0;
         if (kills < rounds) {
             rnd = rnd * 1103515245u + 12345u;
-            /* The run takes about dur/60 s of wall time; kill somewhere inside it. */
-            double at = 0.02 + (double)(rnd >> 8) / 16777216.0 * (dur / 60.0) * 0.5;
+            /* The run takes about dur/60 s of wall time, and every restart first spends
+             * a preparation (warm-up, homing, dark, beam scan: about a tenth of it)
+             * before it measures on: kill within the first quarter, so that most kills
+             * land in the scanning and the run still needs all the rounds to finish. */
+            double at = 0.02 + (double)(rnd >> 8) / 16777216.0 * (dur / 60.0) * 0.25;
             nap(at);
             if (waitpid(pid, &status, WNOHANG) == 0) {
                 kill(pid, SIGKILL);

@@ -254,8 +254,9 @@ int main(void)
               "saturation skip: %s (%s)", st.state, st.reason);
     load_buckets(db, &got, "");
     kind = step_kind(db, "step_skipped", "sat_skip", "{\"saturation\": \"skip\"}");
-    CHECK(kind == GN_STEP_TRACK); /* only primary readings count as saturated */
-    compare("saturation skip", &ref, &got, 1);
+    /* A track or a reference (a clipped beam scan spoils the incident power). */
+    CHECK(kind == GN_STEP_TRACK || kind == GN_STEP_REFERENCE);
+    compare("saturation skip", &ref, &got, kind == GN_STEP_TRACK ? 1 : 0);
     CHECK(db_scalar(db, "SELECT count(*) FROM sample WHERE flags & 1") == 0);
 
     /* A drifting lamp with a tight monitor limit, with fail. */

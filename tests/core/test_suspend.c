@@ -41,6 +41,9 @@ static void run_case(const char *name, const char *ini_text, const char *limits,
     char text[8192];
     snprintf(text, sizeof text, "%.*s%s%s", (int)(lim - plan), plan, limits, end + 1);
     free(plan);
+    if (strstr(name, "drift")) /* a short beam scan: the reference's mean monitor is recent */
+        replace_once(text, sizeof text, "\"every_steps\": 4}",
+                     "\"every_steps\": 4, \"scan_radius\": 2, \"scan_step\": 0.5}");
     if (strstr(name, "saturate")) /* this case wants the plan to suspend on saturation */
         replace_once(text, sizeof text, "\"saturation\": \"flag\"", "\"saturation\": \"suspend\"");
 
