@@ -60,7 +60,7 @@ int gn_store_samples(gn_store *s, int64_t stream, int (*fn)(void *ctx, const gn_
     sqlite3_stmt *st = NULL;
     if (sqlite3_prepare_v2(s->db,
                            "SELECT stream_id,t,theta,phi,v0,v1,v2,ax1,ax2,ax3,ax4,gain,integ,"
-                           "monitor,flags FROM sample WHERE stream_id=? ORDER BY id",
+                           "monitor,flags,sigma FROM sample WHERE stream_id=? ORDER BY id",
                            -1, &st, NULL) != SQLITE_OK)
         return gn_store_fail(s, "read samples", e);
     sqlite3_bind_int64(st, 1, stream);
@@ -79,6 +79,7 @@ int gn_store_samples(gn_store *s, int64_t stream, int (*fn)(void *ctx, const gn_
         x.integ = col_opt(st, 12);
         x.monitor = col_opt(st, 13);
         x.flags = (uint32_t)sqlite3_column_int64(st, 14);
+        x.sigma = col_opt(st, 15);
         if ((rc = fn(ctx, &x)))
             break;
     }

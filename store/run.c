@@ -209,3 +209,49 @@ int gn_store_index(gn_store *s, gn_err *e)
     }
     return 0;
 }
+
+int gn_store_run_meta(gn_store *s, int64_t run, char **meta, gn_err *e)
+{
+    *meta = NULL;
+    sqlite3_stmt *st = NULL;
+    if (sqlite3_prepare_v2(s->db, "SELECT meta FROM run WHERE id=?", -1, &st, NULL) != SQLITE_OK)
+        return gn_store_fail(s, "read run meta", e);
+    sqlite3_bind_int64(st, 1, run);
+    int step = sqlite3_step(st), rc = 0;
+    if (step == SQLITE_ROW) {
+        const char *v = (const char *)sqlite3_column_text(st, 0);
+        if (v && !(*meta = strdup(v)))
+            rc = gn_err_set(e, GN_ENOMEM, "%s: out of memory", s->path);
+    } else if (step == SQLITE_DONE) {
+        rc = gn_err_set(e, GN_ENOTFOUND, "%s: no run %lld", s->path, (long long)run);
+    } else {
+        rc = gn_store_fail(s, "read run meta", e);
+    }
+    sqlite3_finalize(st);
+    return rc;
+}
+
+int gn_store_run_meta_set(gn_store *s, int64_t run, const char *meta_json, gn_err *e)
+{
+    sqlite3_stmt *st = NULL;
+    if (sqlite3_prepare_v2(s->db, "UPDATE run SET meta=? WHERE id=?", -1, &st, NULL) != SQLITE_OK)
+        return gn_store_fail(s, "update run meta", e);
+    bind_text_or_null(st, 1, meta_json);
+    sqlite3_bind_int64(st, 2, run);
+    int rc = sqlite3_step(st) == SQLITE_DONE ? 0 : gn_store_fail(s, "update run meta", e);
+    sqlite3_finalize(st);
+    if (!rc && sqlite3_changes(s->db) == 0)
+        rc = gn_err_set(e, GN_ENOTFOUND, "%s: no run %lld", s->path, (long long)run);
+    return rc;
+}
+
+int gn_store_stream_delete(gn_store *s, int64_t stream, gn_err *e)
+{
+    sqlite3_stmt *st = NULL;
+    if (sqlite3_prepare_v2(s->db, "DELETE FROM stream WHERE id=?", -1, &st, NULL) != SQLITE_OK)
+        return gn_store_fail(s, "delete stream", e);
+    sqlite3_bind_int64(st, 1, stream);
+    int rc = sqlite3_step(st) == SQLITE_DONE ? 0 : gn_store_fail(s, "delete stream", e);
+    sqlite3_finalize(st);
+    return rc;
+}

@@ -78,6 +78,10 @@ static const char *const migrations[] = {
     "  metrics TEXT,"                          /* JSON: errors, sizes */
     "  wall_s REAL, peak_rss_kb INTEGER"
     ") STRICT;",
+    /* normalise (issue 9): the per-sample uncertainty of normalised values (same unit as
+     * v0; NULL for raw samples). One entry of its own: renumber it at a merge if another
+     * migration lands first. */
+    "ALTER TABLE sample ADD COLUMN sigma REAL;",
 };
 
 #define NMIGRATIONS ((int)(sizeof migrations / sizeof migrations[0]))

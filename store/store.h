@@ -16,7 +16,7 @@
 typedef struct sqlite3 sqlite3;
 
 /* Schema version this build writes (PRAGMA user_version after migration). */
-#define GN_STORE_SCHEMA_VERSION 1
+#define GN_STORE_SCHEMA_VERSION 2
 
 enum { GN_STORE_RDONLY = 0, GN_STORE_RW = 1 };
 
@@ -69,7 +69,7 @@ typedef struct gn_stream_new {
 } gn_stream_new;
 int gn_store_stream_create(gn_store *s, const gn_stream_new *st, int64_t *id, gn_err *e);
 
-/* One sample. NAN in an optional field (t, v[1..2] beyond channels, ax, integ, monitor)
+/* One sample. NAN in an optional field (t, v[1..2] beyond channels, ax, integ, monitor, sigma)
  * and gain < 0 are stored as NULL. */
 typedef struct gn_sample {
     int64_t stream;
@@ -81,6 +81,7 @@ typedef struct gn_sample {
     double integ;      /* integration time, s */
     double monitor;    /* reference monitor reading */
     uint32_t flags;    /* GN_SAMPLE_* bits */
+    double sigma;      /* uncertainty (1 σ) of v[0], its unit; NAN (NULL) for raw samples */
 } gn_sample;
 
 /* Fill a sample with "absent" in every optional field. */
@@ -137,6 +138,14 @@ int gn_store_runs(gn_store *s, int (*fn)(void *ctx, const gn_run_info *ri), void
 
 /* Look a run up by id; GN_ENOTFOUND if absent. */
 int gn_store_run_get(gn_store *s, int64_t id, gn_run_info *ri, gn_err *e);
+
+/* The run's meta JSON text (malloc'd, the caller frees; *meta = NULL when the run has none)
+ * and replacing it (meta_json an object text, or NULL). GN_ENOTFOUND for no such run. */
+int gn_store_run_meta(gn_store *s, int64_t run, char **meta, gn_err *e);
+int gn_store_run_meta_set(gn_store *s, int64_t run, const char *meta_json, gn_err *e);
+
+/* Delete one stream and its samples (cascade), inside the caller's transaction or its own. */
+int gn_store_stream_delete(gn_store *s, int64_t stream, gn_err *e);
 
 /* Delete a run and everything that belongs to it, inside the caller's transaction or its own. */
 int gn_store_run_delete(gn_store *s, int64_t id, gn_err *e);

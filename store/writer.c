@@ -25,7 +25,7 @@ int gn_writer_open(gn_writer **out, gn_store *s, double commit_interval_s, gn_er
     w->interval = commit_interval_s;
     if (sqlite3_prepare_v3(s->db,
                            "INSERT INTO sample(stream_id,t,theta,phi,v0,v1,v2,ax1,ax2,ax3,ax4,"
-                           "gain,integ,monitor,flags) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+                           "gain,integ,monitor,flags,sigma) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
                            -1, SQLITE_PREPARE_PERSISTENT, &w->ins, NULL) != SQLITE_OK) {
         int rc = gn_store_fail(s, "prepare sample insert", e);
         free(w);
@@ -49,6 +49,7 @@ void gn_sample_init(gn_sample *smp)
     smp->integ = NAN;
     smp->monitor = NAN;
     smp->flags = 0;
+    smp->sigma = NAN;
 }
 
 static void bind_opt(sqlite3_stmt *st, int k, double v)
@@ -81,6 +82,7 @@ int gn_writer_put(gn_writer *w, const gn_sample *smp, int64_t *seq, gn_err *e)
     bind_opt(st, 13, smp->integ);
     bind_opt(st, 14, smp->monitor);
     sqlite3_bind_int64(st, 15, smp->flags);
+    bind_opt(st, 16, smp->sigma);
     int step = sqlite3_step(st);
     sqlite3_reset(st);
     if (step != SQLITE_DONE)

@@ -142,6 +142,25 @@ int main(void)
     CHECK(got[0].theta == y.theta && got[0].phi == y.phi && got[0].v[0] == y.v[0]);
     CHECK(isnan(got[0].t) && isnan(got[0].v[1]) && isnan(got[0].ax[0]) && got[0].ax[2] == 7.5);
     CHECK(got[0].gain == 4 && isnan(got[0].integ) && got[0].flags == GN_SAMPLE_AFTER_RESUME);
+    CHECK(isnan(got[0].sigma)); /* absent uncertainty is NULL */
+
+    /* sigma (migration of issue 9) round-trips exactly; meta get/set; stream delete. */
+    int64_t st2 = 0;
+    CHECK(gn_store_stream_create(s, &sn, &st2, &e) == 0);
+    CHECK(gn_writer_open(&w, s, 0, &e) == 0);
+    y.stream = st2;
+    y.sigma = 3.0e-7;
+    CHECK(gn_writer_put(w, &y, NULL, &e) == 0);
+    CHECK(gn_writer_close(w, &e) == 0);
+    CHECK(gn_store_samples(s, st2, collect, got, &e) == 0);
+    CHECK(got[0].sigma == 3.0e-7);
+    char *meta = NULL;
+    CHECK(gn_store_run_meta_set(s, run, "{\"a\":1}", &e) == 0);
+    CHECK(gn_store_run_meta(s, run, &meta, &e) == 0 && meta && strcmp(meta, "{\"a\":1}") == 0);
+    free(meta);
+    CHECK(gn_store_run_meta(s, run + 100, &meta, &e) == GN_ENOTFOUND);
+    gn_err_clear(&e);
+    CHECK(gn_store_stream_delete(s, st2, &e) == 0);
 
     gn_run_info ri;
     CHECK(gn_store_run_get(s, run, &ri, &e) == 0);
