@@ -20,6 +20,7 @@ static const struct {
     {"show", cmd_show, "summarise one run: its streams, counts and value ranges"},
     {"sim", cmd_sim, "run standard scans on the simulated instrument, write Mountain files"},
     {"plan", cmd_plan, "plan check PLAN: compile a plan, print duration, samples, problems"},
+    {"normalise", cmd_normalise, "normalise a goniod run: raw detector streams to BSDF"},
     {"fit", cmd_fit, "fit a model (walter) to a run or Mountain files"},
     {"eval", cmd_eval, "evaluate a fitted representation at direction pairs"},
 };
@@ -28,7 +29,7 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: gonio COMMAND [ARGS...]   (gonio COMMAND --help for details)\n\n");
     for (size_t k = 0; k < sizeof commands / sizeof commands[0]; k++)
-        fprintf(f, "  %-8s %s\n", commands[k].name, commands[k].what);
+        fprintf(f, "  %-9s %s\n", commands[k].name, commands[k].what);
 }
 
 int main(int argc, char **argv)
