@@ -20,7 +20,7 @@ static const char usage_text[] =
     "                 [--holdout F] [--grazing DEG] [--starts K] [--no-polish] [--robust S]\n"
     "                 [--no-kdt] [--f0r F] [--resolution DEG] [--subsample N] [--knn K]\n"
     "                 [--threads N] [--export radiance|mitsuba|pbrt|gltf|all --export-dir D]\n"
-    "                 [--quiet]\n"
+    "                 [--include-flagged] [--quiet]\n"
     "  Fit Lambert + GGX reflection + GGX transmission (Walter et al. 2007) to normalised\n"
     "  samples: nonlinear (alpha_r, alpha_t, eta) bounded, linear coefficients >= 0 by exact\n"
     "  NNLS, log-spaced grid, >= 4 starts (Ceres, trust region), log-metric polish.\n"
@@ -37,7 +37,8 @@ static const char usage_text[] =
     "  --resolution D instrument angular resolution in degrees (default 0.0573)\n"
     "  --subsample N  samples for grid and starts (default 40000, 0 = all)\n"
     "  --knn K        neighbours of the solid-angle weights (default 8)\n"
-    "  --export T     write an export (repeatable; all = every target) into --export-dir\n";
+    "  --export T     write an export (repeatable; all = every target) into --export-dir\n"
+    "  --include-flagged  also fit samples flagged saturated, after-resume or incomplete\n";
 
 static void progress(void *ctx, const char *stage, double f)
 {
@@ -76,6 +77,9 @@ static void summary(const gn_fit_result *r, const gn_fit_data *d)
     if (r->held.n)
         printf("held-out rel-RMS %.4g  log-RMS %.4g\n", r->held.rel_rms, r->held.log_rms);
     printf("train    rel-RMS %.4g  log-RMS %.4g\n", r->train.rel_rms, r->train.log_rms);
+    if (d->dropped_flagged)
+        printf("left out %zu flagged samples (saturated, after resume, incomplete; "
+               "--include-flagged keeps them)\n", d->dropped_flagged);
     for (int k = 0; k < r->nnotes; k++)
         printf("flag %s\n", r->notes[k]);
 }
@@ -86,7 +90,7 @@ int cmd_fit(int argc, char **argv)
     const char *holdout = NULL, *grazing = NULL, *starts = NULL, *robust = NULL, *f0r = NULL;
     const char *resol = NULL, *subs = NULL, *knn = NULL, *threads = NULL, *exdir = NULL;
     const char *exports[8];
-    int nexports = 0, json = 0, nopolish = 0, nokdt = 0, quiet = 0;
+    int nexports = 0, json = 0, nopolish = 0, nokdt = 0, quiet = 0, inclflag = 0;
     cli_opt opts[] = {CLI_VAL("db", &db),           CLI_VAL("run", &run_s),
                       CLI_VAL("out", &out),         CLI_FLAG("json", &json),
                       CLI_VAL("variant", &variant), CLI_VAL("metric", &metric),
@@ -96,7 +100,8 @@ int cmd_fit(int argc, char **argv)
                       CLI_VAL("f0r", &f0r),         CLI_VAL("resolution", &resol),
                       CLI_VAL("subsample", &subs),  CLI_VAL("knn", &knn),
                       CLI_VAL("threads", &threads), CLI_LIST("export", exports, &nexports, 8),
-                      CLI_VAL("export-dir", &exdir), CLI_FLAG("quiet", &quiet)};
+                      CLI_VAL("export-dir", &exdir), CLI_FLAG("quiet", &quiet),
+                      CLI_FLAG("include-flagged", &inclflag)};
     const char **pos = malloc((size_t)(argc + 1) * sizeof *pos);
     if (!pos)
         return CLI_FAIL;
@@ -162,6 +167,7 @@ int cmd_fit(int argc, char **argv)
     o.resolution_deg = res;
     o.subsample = (size_t)sub;
     o.nthreads = (int)th;
+    o.include_flagged = inclflag;
     if (!quiet && isatty(2))
         o.progress = progress;
 
@@ -170,7 +176,8 @@ int cmd_fit(int argc, char **argv)
     gn_fit_result r;
     memset(&r, 0, sizeof r);
     if (db)
-        rc = gn_fit_data_load_store(&d, db, run, &e);
+        rc = gn_fit_data_load_store_flags(&d, db, run,
+                                          o.include_flagged ? 0u : GN_FIT_SKIP_FLAGS, &e);
     for (int k = 1; k < npos && !rc; k++)
         rc = gn_fit_data_load_pab(&d, pos[k], &e);
     free(pos);

@@ -1,6 +1,8 @@
 /* data_store.c — samples in from a session database: the normalised primary streams of a
  * run (BSDF/BRDF/BTDF as they are, DSF divided by |cos θo|); raw, dark, reference and
- * monitor streams are not fitted. The database is opened read-only. */
+ * monitor streams are not fitted; samples with a flag in the skip mask (saturated, first
+ * after a resume, incomplete step by default) are counted, not fitted. The database is
+ * opened read-only. */
 #include "internal.h"
 #include "store.h"
 
@@ -47,16 +49,27 @@ static int on_stream(void *ctx, const gn_stream_info *si)
 typedef struct adder {
     gn_fit_data *d;
     const stream_ref *r;
+    unsigned skip;
     gn_err *e;
 } adder;
 
 static int on_sample(void *ctx, const gn_sample *smp)
 {
     adder *a = ctx;
+    if (smp->flags & a->skip) {
+        a->d->dropped_flagged++;
+        return 0;
+    }
     return gn_fit_data_add(a->d, a->r->gid, smp->theta, smp->phi, smp->v[0], a->r->q, a->e);
 }
 
 int gn_fit_data_load_store(gn_fit_data *d, const char *db_path, int64_t run, gn_err *e)
+{
+    return gn_fit_data_load_store_flags(d, db_path, run, GN_FIT_SKIP_FLAGS, e);
+}
+
+int gn_fit_data_load_store_flags(gn_fit_data *d, const char *db_path, int64_t run,
+                                 unsigned skip_flags, gn_err *e)
 {
     gn_store *s = NULL;
     collect c = {d, NULL, 0, 0, e};
@@ -70,7 +83,7 @@ int gn_fit_data_load_store(gn_fit_data *d, const char *db_path, int64_t run, gn_
         rc = gn_err_set(e, GN_ENOTFOUND, "%s: run %lld has no normalised primary streams",
                         db_path, (long long)run);
     for (size_t k = 0; k < c.n && !rc; k++) {
-        adder a = {d, &c.v[k], e};
+        adder a = {d, &c.v[k], skip_flags, e};
         rc = gn_store_samples(s, c.v[k].id, on_sample, &a, e);
     }
     free(c.v);

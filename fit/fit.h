@@ -46,6 +46,7 @@ typedef struct gn_fit_data {
     size_t dropped_side;      /* output on the wrong side for the group's hemisphere, or θo = 90 */
     size_t dropped_grazing;   /* removed by gn_fit_data_cut_grazing */
     size_t negatives;         /* kept samples with y < 0 */
+    size_t dropped_flagged;   /* store samples skipped for their flags (saturated, ...) */
 } gn_fit_data;
 
 void gn_fit_data_init(gn_fit_data *d);
@@ -69,8 +70,16 @@ int gn_fit_data_add(gn_fit_data *d, int gid, double theta_o, double phi_o, doubl
 int gn_fit_data_load_pab(gn_fit_data *d, const char *path, gn_err *e);
 
 /* Append the normalised primary streams of a run from a session database (opened
- * read-only). GN_ENOTFOUND for a missing run or a run without normalised streams. */
+ * read-only). GN_ENOTFOUND for a missing run or a run without normalised streams.
+ * Samples with a flag bit in GN_FIT_SKIP_FLAGS are left out and counted in
+ * dropped_flagged; the _flags form takes the mask (0: keep every sample). */
 int gn_fit_data_load_store(gn_fit_data *d, const char *db_path, int64_t run, gn_err *e);
+int gn_fit_data_load_store_flags(gn_fit_data *d, const char *db_path, int64_t run,
+                                 unsigned skip_flags, gn_err *e);
+
+/* The store's sample flags (store.h GN_SAMPLE_*) a fit leaves out by default: saturated
+ * (1), first after a resume (2), of an incomplete step (8). Remeasured (4) is kept. */
+#define GN_FIT_SKIP_FLAGS (1u | 2u | 8u)
 
 /* Solid-angle weights: per group, the area of the spherical cap through the k-th nearest
  * neighbour (k-d tree) divided by k, capped at 4× the group's median weight (isolated
@@ -145,6 +154,7 @@ typedef struct gn_fit_opts {
     int nthreads;         /* default: online CPUs, at most 8 */
     gn_fit_progress_fn progress;
     void *progress_ctx;
+    int include_flagged;  /* 1: load flagged store samples too (default 0: GN_FIT_SKIP_FLAGS) */
 } gn_fit_opts;
 
 void gn_fit_opts_default(gn_fit_opts *o);

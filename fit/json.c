@@ -137,12 +137,13 @@ static json_t *build(const gn_fit_result *r, const gn_fit_data *d)
     if (d)
         json_object_set_new(
             o, "data",
-            json_pack("{s:I,s:I,s:I,s:I,s:I,s:I,s:I,s:I}", "samples", (json_int_t)d->n, "train",
+            json_pack("{s:I,s:I,s:I,s:I,s:I,s:I,s:I,s:I,s:I}", "samples", (json_int_t)d->n, "train",
                       (json_int_t)r->n_train, "fit_stage", (json_int_t)r->n_fit_stage, "groups",
                       (json_int_t)d->ngroups, "dropped_nonfinite",
                       (json_int_t)d->dropped_nonfinite, "dropped_side",
                       (json_int_t)d->dropped_side, "dropped_grazing",
-                      (json_int_t)d->dropped_grazing, "negatives", (json_int_t)d->negatives));
+                      (json_int_t)d->dropped_grazing, "negatives", (json_int_t)d->negatives,
+                      "dropped_flagged", (json_int_t)d->dropped_flagged));
     json_object_set_new(o, "timing",
                         json_pack("{s:o,s:o,s:o,s:o}", "grid", num(r->seconds_grid), "starts",
                                   num(r->seconds_starts), "refine", num(r->seconds_refine),
