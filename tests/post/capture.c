@@ -155,6 +155,7 @@ static void dark_step(gen *g)
         int extra = gn == sp->extra_dark_gain;
         if (!real && !extra)
             continue;
+        double t_keep = g->t; /* extra darks take no time: the rest of the run is unchanged */
         for (int k = 0; k < sp->dark_reads; k++) {
             gn_sample x;
             gn_sample_init(&x);
@@ -172,6 +173,8 @@ static void dark_step(gen *g)
             g->t += sp->dt;
         }
         g->t += 0.05; /* range switch */
+        if (!real)
+            g->t = t_keep;
     }
     g->t += 1;
 }

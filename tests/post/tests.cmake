@@ -1,8 +1,8 @@
 # post module tests: the normaliser against synthetic captures written by the capture
 # contract (capture.c), compared with the truth evaluated independently.
 set(GN_POST_TEST_DIR ${CMAKE_CURRENT_LIST_DIR})
-foreach(t walter range)
+foreach(t walter range refuse idem)
   gn_test(test_norm_${t} SOURCES ${GN_POST_TEST_DIR}/test_norm_${t}.c ${GN_POST_TEST_DIR}/capture.c
-          LIBS gn_post gn_bsdf gn_store TIMEOUT 300 LABELS post)
+          LIBS gn_post gn_fit gn_bsdf gn_store PkgConfig::SQLITE3 TIMEOUT 300 LABELS post)
   target_include_directories(test_norm_${t} PRIVATE ${GN_POST_TEST_DIR})
 endforeach()
