@@ -6,3 +6,7 @@ foreach(t walter range refuse idem)
           LIBS gn_post gn_fit gn_bsdf gn_store PkgConfig::SQLITE3 TIMEOUT 300 LABELS post)
   target_include_directories(test_norm_${t} PRIVATE ${GN_POST_TEST_DIR})
 endforeach()
+gn_test(test_norm_cli SOURCES ${GN_POST_TEST_DIR}/test_norm_cli.c ${GN_POST_TEST_DIR}/capture.c
+        LIBS gn_post gn_bsdf gn_store PkgConfig::JANSSON TIMEOUT 300 LABELS post)
+target_include_directories(test_norm_cli PRIVATE ${GN_POST_TEST_DIR} ${CMAKE_SOURCE_DIR}/tests/cli)
+add_dependencies(test_norm_cli gonio)
