@@ -20,3 +20,8 @@ target_link_libraries(bench_daemon PRIVATE PkgConfig::SQLITE3)
 target_compile_definitions(bench_daemon PRIVATE GN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                            GN_BINARY_DIR="${CMAKE_BINARY_DIR}")
 add_dependencies(bench_daemon goniod gonio)
+add_executable(bench_normalise bench_normalise.c ${CMAKE_SOURCE_DIR}/tests/post/capture.c)
+target_include_directories(bench_normalise PRIVATE ${CMAKE_SOURCE_DIR}/tests/post)
+target_link_libraries(bench_normalise PRIVATE gn_post gn_bsdf gn_store m)
+add_test(NAME bench_normalise_smoke COMMAND bench_normalise 300000 bench_normalise_smoke.db)
+set_tests_properties(bench_normalise_smoke PROPERTIES LABELS bench)

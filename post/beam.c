@@ -16,7 +16,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-#define ROW_TOL 1e-3    /* degrees of elevation within one row */
+#define ROW_TOL 1e-2    /* degrees of elevation within one row */
 #define SCAN_GAP 60.0   /* seconds between reads that end a scan */
 #define DEG (M_PI / 180)
 
