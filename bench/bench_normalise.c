@@ -87,9 +87,17 @@ int main(int argc, char **argv)
     double *ti = malloc((size_t)ninc * sizeof *ti);
     for (int k = 0; k < ninc; k++)
         ti[k] = ninc > 1 ? 84.0 * k / (ninc - 1) : 30;
-    gn_walter_params p = {.model = GN_MODEL_WALTER, .kd = 0.05, .ksr = 0.2, .f0r = 0.04,
-                          .alpha_r = 0.15, .kst = 0.5, .f0t = 0.04, .alpha_t = 0.25,
-                          .eta_i = 1, .eta_o = 1.5, .kdt = 0};
+    gn_walter_params p = {.model = GN_MODEL_WALTER,
+                          .kd = 0.05,
+                          .ksr = 0.2,
+                          .f0r = 0.04,
+                          .alpha_r = 0.15,
+                          .kst = 0.5,
+                          .f0t = 0.04,
+                          .alpha_t = 0.25,
+                          .eta_i = 1,
+                          .eta_o = 1.5,
+                          .kdt = 0};
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
@@ -154,8 +162,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_normalise: %s\n", e.msg);
         return 1;
     }
-    printf("normalise computation alone: %zu samples in %.3f s: %.3g samples/s (one core)\n",
-           k.n, k.seconds, k.n / k.seconds);
+    printf("normalise computation alone: %zu samples in %.3f s: %.3g samples/s (one core)\n", k.n,
+           k.seconds, k.n / k.seconds);
     printf("reading the raw streams alone: %.2f s CPU: %.3g samples/s; so writing the "
            "normalised rows (and replacing the earlier ones) is the rest of the CPU time\n",
            k.read_cpu, k.n / k.read_cpu);

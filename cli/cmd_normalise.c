@@ -41,14 +41,13 @@ int cmd_normalise(int argc, char **argv)
         json_t *o = json_pack(
             "{s:I,s:i,s:I,s:I,s:I,s:i,s:i,s:i,s:b,s:f,s:b,s:s,s:i,s:{s:f,s:f},s:s,s:f}", "run",
             (json_int_t)run, "streams", r.streams, "samples", (json_int_t)r.samples, "flagged",
-            (json_int_t)r.flagged, "skipped_grazing", (json_int_t)r.skipped_grazing,
-            "references", r.references, "darks", r.darks, "dark_gains", r.dark_gains, "monitor",
-            r.monitor, "shot", r.shot, "shot_known", r.shot_known, "shot_note",
+            (json_int_t)r.flagged, "skipped_grazing", (json_int_t)r.skipped_grazing, "references",
+            r.references, "darks", r.darks, "dark_gains", r.dark_gains, "monitor", r.monitor,
+            "shot", r.shot, "shot_known", r.shot_known, "shot_note",
             r.shot_known ? "from run.meta instrument.shot"
                          : "run.meta has no instrument.shot: shot noise taken as 0",
             "replaced", r.replaced, "drift", "min_rel", r.p_min_rel, "max_rel", r.p_max_rel,
-            "single_reading", "not supported (beam-scan references only)", "wall_s",
-            r.seconds);
+            "single_reading", "not supported (beam-scan references only)", "wall_s", r.seconds);
         char *txt = o ? json_dumps(o, JSON_COMPACT) : NULL;
         json_decref(o);
         if (!txt) {

@@ -16,8 +16,8 @@
 #include <math.h>
 #include <stdlib.h>
 
-#define ROW_TOL 1e-2    /* degrees of elevation within one row */
-#define SCAN_GAP 60.0   /* seconds between reads that end a scan */
+#define ROW_TOL 1e-2  /* degrees of elevation within one row */
+#define SCAN_GAP 60.0 /* seconds between reads that end a scan */
 #define DEG (M_PI / 180)
 
 typedef struct bpt {
@@ -188,7 +188,9 @@ int norm_beams_build(gn_norm_cal *c, const norm_samples *ref, gn_err *e)
         return gn_err_set(e, GN_ENOTFOUND,
                           "run %lld: no reference scan (beam)%s — the plan's reference cadence "
                           "must be > 0",
-                          (long long)c->run, b.dropped ? ": no reference read forms a usable "
-                                                         "beam scan" : "");
+                          (long long)c->run,
+                          b.dropped ? ": no reference read forms a usable "
+                                      "beam scan"
+                                    : "");
     return 0;
 }

@@ -121,8 +121,8 @@ void gn_norm_cal_describe(const gn_norm_cal *c, gn_norm_report *rep)
     rep->shot_known = c->shot_known;
 }
 
-int gn_norm_cal_apply(const gn_norm_cal *c, gn_sample *x, size_t n, double *p_out,
-                      int64_t *missing, int *missing_gain, gn_err *e)
+int gn_norm_cal_apply(const gn_norm_cal *c, gn_sample *x, size_t n, double *p_out, int64_t *missing,
+                      int *missing_gain, gn_err *e)
 {
     for (size_t k = 0; k < n; k++) {
         gn_sample *s = &x[k];

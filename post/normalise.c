@@ -103,14 +103,13 @@ static int write_meta(gn_store *s, const gn_norm_report *rep, gn_err *e)
         json_decref(root);
         root = json_object();
     }
-    json_t *n = json_pack("{s:i,s:i,s:i,s:I,s:i,s:I,s:I,s:b,s:f,s:b,s:f,s:f,s:s}",
-                          "references", rep->references, "darks", rep->darks, "dark_gains",
-                          rep->dark_gains, "samples", (json_int_t)rep->samples, "streams",
-                          rep->streams, "flagged", (json_int_t)rep->flagged,
-                          "skipped_grazing", (json_int_t)rep->skipped_grazing, "monitor",
-                          rep->monitor, "shot", rep->shot, "shot_known", rep->shot_known,
-                          "p_min_rel", rep->p_min_rel, "p_max_rel", rep->p_max_rel,
-                          "reference", "beam_scan");
+    json_t *n = json_pack("{s:i,s:i,s:i,s:I,s:i,s:I,s:I,s:b,s:f,s:b,s:f,s:f,s:s}", "references",
+                          rep->references, "darks", rep->darks, "dark_gains", rep->dark_gains,
+                          "samples", (json_int_t)rep->samples, "streams", rep->streams, "flagged",
+                          (json_int_t)rep->flagged, "skipped_grazing",
+                          (json_int_t)rep->skipped_grazing, "monitor", rep->monitor, "shot",
+                          rep->shot, "shot_known", rep->shot_known, "p_min_rel", rep->p_min_rel,
+                          "p_max_rel", rep->p_max_rel, "reference", "beam_scan");
     char *txt = NULL;
     if (n && json_object_set_new(root, "normalise", n) == 0)
         txt = json_dumps(root, JSON_COMPACT);
@@ -137,8 +136,8 @@ static int do_stream(gn_store *s, gn_writer *w, const gn_norm_cal *c, const stre
     buf->n = 0;
     int rc = gn_store_samples(s, r->id, norm_samples_collect, buf, e);
     if (rc == GN_ENOMEM)
-        return gn_err_set(e, rc, "run %lld: out of memory reading stream %lld",
-                          (long long)rep->run, (long long)r->id);
+        return gn_err_set(e, rc, "run %lld: out of memory reading stream %lld", (long long)rep->run,
+                          (long long)r->id);
     if (rc)
         return rc;
     if (buf->n > *pcap) {
@@ -161,10 +160,18 @@ static int do_stream(gn_store *s, gn_writer *w, const gn_norm_cal *c, const stre
     char *hdr = derived_header(r);
     if (!hdr)
         return gn_err_set(e, GN_ENOMEM, "run %lld: out of memory", (long long)rep->run);
-    gn_stream_new sn = {.run = rep->run, .kind = "primary", .theta_i = r->theta_i,
-                        .phi_i = r->phi_i, .hemisphere = r->hemisphere, .quantity = "BSDF",
-                        .unit = "1/sr", .channels = 1, .upphi = r->upphi, .normalised = 1,
-                        .source = "normalise", .header_json = hdr};
+    gn_stream_new sn = {.run = rep->run,
+                        .kind = "primary",
+                        .theta_i = r->theta_i,
+                        .phi_i = r->phi_i,
+                        .hemisphere = r->hemisphere,
+                        .quantity = "BSDF",
+                        .unit = "1/sr",
+                        .channels = 1,
+                        .upphi = r->upphi,
+                        .normalised = 1,
+                        .source = "normalise",
+                        .header_json = hdr};
     int64_t id = 0;
     rc = gn_store_stream_create(s, &sn, &id, e);
     free(hdr);

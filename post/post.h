@@ -46,9 +46,9 @@ typedef struct gn_norm_report {
     int monitor;             /* 1: P followed the monitor between references */
     int shot_known;          /* 0: run.meta has no "instrument"."shot" (shot noise taken 0) */
     double shot;
-    int replaced;            /* earlier normalised streams removed */
+    int replaced;                /* earlier normalised streams removed */
     double p_min_rel, p_max_rel; /* min and max of P over the samples, relative to its mean */
-    double seconds;          /* wall time */
+    double seconds;              /* wall time */
 } gn_norm_report;
 
 /* Normalise run `run` of an open read-write store in one transaction: its earlier
@@ -73,7 +73,7 @@ void gn_norm_cal_describe(const gn_norm_cal *c, gn_norm_report *rep);
  * counted in *missing (the gain of the first one in *missing_gain). P of each sample is
  * written to p_out when it is not NULL. Returns 0, or an error when a monitor value is
  * needed and none exists. Pure computation on the loaded tables: the throughput core. */
-int gn_norm_cal_apply(const gn_norm_cal *c, gn_sample *x, size_t n, double *p_out,
-                      int64_t *missing, int *missing_gain, gn_err *e);
+int gn_norm_cal_apply(const gn_norm_cal *c, gn_sample *x, size_t n, double *p_out, int64_t *missing,
+                      int *missing_gain, gn_err *e);
 
 #endif

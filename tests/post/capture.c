@@ -314,8 +314,8 @@ int cap_build(const char *db, const cap_spec *sp, cap_out *out)
                  sp->shot);
     else
         snprintf(meta, sizeof meta, "{\"plan_name\":\"synthetic\"}");
-    gn_run_new rn = {.origin = "goniod", .sample_name = "synthetic", .meta_json = meta,
-                     .state = "done"};
+    gn_run_new rn = {
+        .origin = "goniod", .sample_name = "synthetic", .meta_json = meta, .state = "done"};
     int64_t run = 0;
     gen g = {.sp = sp};
     if (!rc)
@@ -340,8 +340,12 @@ int cap_build(const char *db, const cap_spec *sp, cap_out *out)
     int64_t *streams = calloc((size_t)nst + 1, sizeof *streams);
     for (int n = 0, k = 0; n < sp->n_inc && !rc; n++)
         for (int h = 0; h <= sp->both && !rc; h++) {
-            gn_stream_new p = {.run = run, .kind = "primary", .theta_i = sp->theta_i[n],
-                               .hemisphere = h ? 't' : 'r', .quantity = "raw", .unit = "[uA]",
+            gn_stream_new p = {.run = run,
+                               .kind = "primary",
+                               .theta_i = sp->theta_i[n],
+                               .hemisphere = h ? 't' : 'r',
+                               .quantity = "raw",
+                               .unit = "[uA]",
                                .header_json = "[[\"sample_name\",\"\\\"synthetic\\\"\"],"
                                               "[\"format:\",\"theta\\tphi\\t[uA]\"]]"};
             rc = gn_store_stream_create(s, &p, &streams[k++], &e);

@@ -18,29 +18,29 @@
 typedef struct cap_spec {
     const gn_walter *model; /* the sample's BSDF */
     int n_inc;
-    const double *theta_i;  /* φi = 0 */
-    int both;               /* 1: reflection and transmission streams, 0: reflection */
-    double dtheta, dphi;    /* output grid: cell centres (k + ½)·dθ, (j + ½)·dφ, θ < 90 */
+    const double *theta_i; /* φi = 0 */
+    int both;              /* 1: reflection and transmission streams, 0: reflection */
+    double dtheta, dphi;   /* output grid: cell centres (k + ½)·dθ, (j + ½)·dφ, θ < 90 */
     double zoom_radius, zoom_step; /* > 0: extra patch about (θi, 180°) (mirrored for t) */
-    double beam_integral;   /* I = P·R·Ω_det at lamp 1, µA·sr */
-    double drift;           /* lamp change over the run, relative (linear) */
-    double wiggle;          /* relative amplitude of a sinusoid on the lamp (period 1/3 run) */
-    int monitor;            /* 1: monitor values on every read + a monitor stream */
+    double beam_integral;          /* I = P·R·Ω_det at lamp 1, µA·sr */
+    double drift;                  /* lamp change over the run, relative (linear) */
+    double wiggle; /* relative amplitude of a sinusoid on the lamp (period 1/3 run) */
+    int monitor;   /* 1: monitor values on every read + a monitor stream */
     int ngain;
     double fs[CAP_MAXGAIN], dark_off[CAP_MAXGAIN], dark_sd[CAP_MAXGAIN];
-    double shot;            /* variance per µA at 1 ms */
-    int meta_shot;          /* 1: run.meta instrument.shot = shot; 0: no "instrument" */
-    double dt;              /* seconds between reads (and integration time) */
+    double shot;                  /* variance per µA at 1 ms */
+    int meta_shot;                /* 1: run.meta instrument.shot = shot; 0: no "instrument" */
+    double dt;                    /* seconds between reads (and integration time) */
     double ref_every, dark_every; /* seconds of scanning between references, darks */
     int dark_reads;
     double beam_w_deg, beam_step_deg, beam_half_deg;
-    int no_refs;            /* 1: the reference stream has no samples */
-    int no_dark_stream;     /* 1: no dark stream at all */
-    int skip_dark_gain;     /* ≥ 0: no dark reads at this gain range */
-    int extra_dark_gain;    /* ≥ 0: also darks at this (otherwise unused) gain range ... */
-    double extra_dark_off;  /* ... with this offset (own random generator) */
-    double flag_frac;       /* fraction of primary reads flagged saturated (value garbage) */
-    double run_seconds;     /* > 0: spread the reads over this many seconds (bench) */
+    int no_refs;           /* 1: the reference stream has no samples */
+    int no_dark_stream;    /* 1: no dark stream at all */
+    int skip_dark_gain;    /* ≥ 0: no dark reads at this gain range */
+    int extra_dark_gain;   /* ≥ 0: also darks at this (otherwise unused) gain range ... */
+    double extra_dark_off; /* ... with this offset (own random generator) */
+    double flag_frac;      /* fraction of primary reads flagged saturated (value garbage) */
+    double run_seconds;    /* > 0: spread the reads over this many seconds (bench) */
     uint64_t seed;
 } cap_spec;
 
@@ -49,9 +49,9 @@ void cap_defaults(cap_spec *sp);
 
 typedef struct cap_out {
     int64_t run;
-    size_t primary;  /* primary reads written */
+    size_t primary; /* primary reads written */
     size_t flagged;
-    double T;        /* run duration, s */
+    double T; /* run duration, s */
 } cap_out;
 
 /* Create db (removed first) and write one capture. 0 on success. */

@@ -89,7 +89,7 @@ static inline double nt_median(double *v, size_t n)
 
 /* Weighted least-squares line y = a + b·x; *sb the standard error of b. */
 static inline void nt_line(const double *x, const double *y, const double *w, size_t n, double *a,
-                    double *b, double *sb)
+                           double *b, double *sb)
 {
     double S = 0, Sx = 0, Sy = 0, Sxx = 0, Sxy = 0;
     for (size_t k = 0; k < n; k++) {

@@ -35,9 +35,17 @@ int main(void)
     char db[512], dir[512], path[1024];
     snprintf(db, sizeof db, "%s/cap.db", tmp);
     snprintf(dir, sizeof dir, "%s/export", tmp);
-    gn_walter_params p = {.model = GN_MODEL_WALTER, .kd = 0.05, .ksr = 0.2, .f0r = 0.04,
-                          .alpha_r = 0.15, .kst = 0.5, .f0t = 0.04, .alpha_t = 0.25,
-                          .eta_i = 1, .eta_o = 1.5, .kdt = 0};
+    gn_walter_params p = {.model = GN_MODEL_WALTER,
+                          .kd = 0.05,
+                          .ksr = 0.2,
+                          .f0r = 0.04,
+                          .alpha_r = 0.15,
+                          .kst = 0.5,
+                          .f0t = 0.04,
+                          .alpha_t = 0.25,
+                          .eta_i = 1,
+                          .eta_o = 1.5,
+                          .kdt = 0};
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
@@ -81,7 +89,8 @@ int main(void)
     cli_run(&r, tmp, "normalise 1");
     CHECK(r.status == 2 && strstr(r.err, "--db is required"));
     cli_run(&r, tmp, "normalise 7 --db %s", db);
-    CHECK(r.status == 1 && strstr(r.err, "no run 7") && strchr(r.err, '\n') == strrchr(r.err, '\n'));
+    CHECK(r.status == 1 && strstr(r.err, "no run 7") &&
+          strchr(r.err, '\n') == strrchr(r.err, '\n'));
     cli_run(&r, tmp, "normalise --help");
     CHECK(r.status == 0 && strstr(r.out, "usage: gonio normalise"));
 
@@ -108,8 +117,7 @@ int main(void)
     /* the export */
     cli_run(&r, tmp, "export mountain %lld --db %s --dir %s", (long long)co.run, db, dir);
     CHECK_MSG(r.status == 0, "%s", r.err);
-    static const char *files[] = {"r_30_000.txt", "t_30_000.txt", "r_60_000.txt",
-                                  "t_60_000.txt"};
+    static const char *files[] = {"r_30_000.txt", "t_30_000.txt", "r_60_000.txt", "t_60_000.txt"};
     long total = 0;
     for (int k = 0; k < 4; k++) {
         snprintf(path, sizeof path, "%s/%s", dir, files[k]);

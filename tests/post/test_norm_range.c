@@ -14,9 +14,17 @@
 int main(void)
 {
     const char *db = GN_BINARY_DIR "/test_norm_range.db";
-    gn_walter_params p = {.model = GN_MODEL_WALTER, .kd = 0.02, .ksr = 1, .f0r = 1,
-                          .alpha_r = 0.01, .kst = 0, .f0t = 0.04, .alpha_t = 0.25,
-                          .eta_i = 1, .eta_o = 1.5, .kdt = 0};
+    gn_walter_params p = {.model = GN_MODEL_WALTER,
+                          .kd = 0.02,
+                          .ksr = 1,
+                          .f0r = 1,
+                          .alpha_r = 0.01,
+                          .kst = 0,
+                          .f0t = 0.04,
+                          .alpha_t = 0.25,
+                          .eta_i = 1,
+                          .eta_o = 1.5,
+                          .kdt = 0};
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
@@ -76,8 +84,9 @@ int main(void)
         }
     }
     double mp = nt_median(pr, np), mb = nt_median(bz, nb);
-    fprintf(stderr, "peak: %zu samples, median rel err %.3g, bias %.3g; base: %zu samples, "
-                    "median |z| %.4f, bias %.3g ± %.2g\n",
+    fprintf(stderr,
+            "peak: %zu samples, median rel err %.3g, bias %.3g; base: %zu samples, "
+            "median |z| %.4f, bias %.3g ± %.2g\n",
             np, mp, pw / pws, nb, mb, bw / bws, 1 / sqrt(bws));
     CHECK(np > 100 && nb > 500);
     CHECK(mp < 1e-3 && fabs(pw / pws) < 1e-3);

@@ -16,9 +16,17 @@
 
 static gn_walter model(void)
 {
-    gn_walter_params p = {.model = GN_MODEL_WALTER, .kd = 0.05, .ksr = 0.2, .f0r = 0.04,
-                          .alpha_r = 0.15, .kst = 0.5, .f0t = 0.04, .alpha_t = 0.25,
-                          .eta_i = 1, .eta_o = 1.5, .kdt = 0};
+    gn_walter_params p = {.model = GN_MODEL_WALTER,
+                          .kd = 0.05,
+                          .ksr = 0.2,
+                          .f0r = 0.04,
+                          .alpha_r = 0.15,
+                          .kst = 0.5,
+                          .f0t = 0.04,
+                          .alpha_t = 0.25,
+                          .eta_i = 1,
+                          .eta_o = 1.5,
+                          .kdt = 0};
     gn_walter m;
     gn_walter_init(&m, &p, NULL);
     return m;
@@ -74,8 +82,9 @@ int main(void)
     spec(&sp, &m);
     sp.no_refs = 1;
     CHECK(cap_build(db, &sp, &co) == 0);
-    refused(db, co.run, "no reference scan (beam) (the reference stream is empty) — the plan's "
-                        "reference cadence must be > 0");
+    refused(db, co.run,
+            "no reference scan (beam) (the reference stream is empty) — the plan's "
+            "reference cadence must be > 0");
 
     spec(&sp, &m);
     sp.no_dark_stream = 1;
@@ -153,8 +162,8 @@ int main(void)
         else
             moved_other += d;
     }
-    fprintf(stderr, "gain-1 darks moved: %zu of %zu gain-1 samples changed, %zu others\n",
-            moved, g1, moved_other);
+    fprintf(stderr, "gain-1 darks moved: %zu of %zu gain-1 samples changed, %zu others\n", moved,
+            g1, moved_other);
     CHECK(g1 > 0 && moved == g1);
     /* the others move only through the beam integral (references read at gain 1 too) */
     free(a.v), free(b.v);

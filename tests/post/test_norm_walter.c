@@ -20,9 +20,17 @@
 
 static gn_walter model(void)
 {
-    gn_walter_params p = {.model = GN_MODEL_WALTER, .kd = 0.05, .ksr = 0.2, .f0r = 0.04,
-                          .alpha_r = 0.15, .kst = 0.5, .f0t = 0.04, .alpha_t = 0.25,
-                          .eta_i = 1, .eta_o = 1.5, .kdt = 0};
+    gn_walter_params p = {.model = GN_MODEL_WALTER,
+                          .kd = 0.05,
+                          .ksr = 0.2,
+                          .f0r = 0.04,
+                          .alpha_r = 0.15,
+                          .kst = 0.5,
+                          .f0t = 0.04,
+                          .alpha_t = 0.25,
+                          .eta_i = 1,
+                          .eta_o = 1.5,
+                          .kdt = 0};
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
@@ -130,8 +138,10 @@ static void variant(int monitor)
     }
     double mrel = nt_median(rel, nz), mexp = nt_median(exp_rel, nz);
     double mz = nt_median(z, nz), mzs = nt_median(zs, nz), msr = nt_median(sr, nz);
-    fprintf(stderr, "  median rel err %.3g (noise %.3g), median |z| %.4f (stored σ %.4f), "
-                    "σ ratio %.4f\n", mrel, mexp, mz, mzs, msr);
+    fprintf(stderr,
+            "  median rel err %.3g (noise %.3g), median |z| %.4f (stored σ %.4f), "
+            "σ ratio %.4f\n",
+            mrel, mexp, mz, mzs, msr);
     CHECK(mrel <= 1.15 * mexp);
     CHECK(mz > 0.62 && mz < 0.73);
     if (monitor) {
@@ -165,8 +175,8 @@ static void variant(int monitor)
     nt_line(tx, q, wt, nz, &a0, &b, &sb);
     nt_line(tx, qr, wt, nz, &ar, &br, &sbr);
     nt_line(tx, lamp, wt, nz, &al, &bl, &sbl);
-    fprintf(stderr, "  slope of f̂/f over the run %.3g ± %.2g; raw %.4f (lamp %.4f)\n", b, sb,
-            br, bl);
+    fprintf(stderr, "  slope of f̂/f over the run %.3g ± %.2g; raw %.4f (lamp %.4f)\n", b, sb, br,
+            bl);
     /* 4 σ of the per-sample noise, + 5e-4 for the noise of the few references all the
      * samples between them share (not in sb); the drift itself is 0.05 */
     CHECK(fabs(b) < 4 * sb + 5e-4 && fabs(b) < 2e-3);
