@@ -21,6 +21,11 @@ static int read_instrument(gn_store *s, gn_norm_cal *c, gn_err *e)
     json_error_t je;
     json_t *root = json_loads(meta, 0, &je);
     free(meta);
+    if (!json_is_object(root)) {
+        json_decref(root);
+        return gn_err_set(e, GN_EFORMAT, "run %lld: run.meta is not a JSON object",
+                          (long long)c->run);
+    }
     json_t *shot = json_object_get(json_object_get(root, "instrument"), "shot");
     if (shot && !json_is_number(shot)) {
         json_decref(root);

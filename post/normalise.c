@@ -98,11 +98,15 @@ static int write_meta(gn_store *s, const gn_norm_report *rep, gn_err *e)
         return rc;
     json_error_t je;
     json_t *root = meta ? json_loads(meta, 0, &je) : NULL;
-    free(meta);
-    if (!json_is_object(root)) {
+    if (meta && !json_is_object(root)) {
         json_decref(root);
-        root = json_object();
+        free(meta);
+        return gn_err_set(e, GN_EFORMAT, "run %lld: run.meta is not a JSON object",
+                          (long long)rep->run);
     }
+    free(meta);
+    if (!root)
+        root = json_object();
     json_t *n = json_pack("{s:i,s:i,s:i,s:I,s:i,s:I,s:I,s:b,s:f,s:b,s:f,s:f,s:s}", "references",
                           rep->references, "darks", rep->darks, "dark_gains", rep->dark_gains,
                           "samples", (json_int_t)rep->samples, "streams", rep->streams, "flagged",

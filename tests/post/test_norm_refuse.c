@@ -72,6 +72,8 @@ static void refused(const char *db, int64_t run, const char *want)
 
 int main(void)
 {
+    gn_err e0;
+    gn_norm_report rep0;
     const char *db = GN_BINARY_DIR "/test_norm_refuse.db";
     const char *db2 = GN_BINARY_DIR "/test_norm_refuse2.db";
     gn_walter m = model();
@@ -109,11 +111,22 @@ int main(void)
     snprintf(want, sizeof want, "no dark at gain range 2 (%lld samples need it)", nprim);
     refused(db, co.run, want);
 
+    /* run.meta that is not a JSON object is refused, not overwritten */
+    CHECK(exec_sql(db, "UPDATE run SET meta='not json'") == 0);
+    gn_err_clear(&e0);
+    CHECK(gn_normalise_path(db, co.run, &rep0, &e0) == GN_EFORMAT &&
+          strstr(e0.msg, "run 1: run.meta is not a JSON object"));
+    CHECK(db_scalar(db, "SELECT count(*) FROM run WHERE meta='not json'") == 1);
+
     /* no such run, no raw primaries */
     gn_err e;
     gn_err_clear(&e);
     gn_norm_report rep;
     CHECK(gn_normalise_path(db, 99, &rep, &e) == GN_ENOTFOUND && strstr(e.msg, "no run 99"));
+    CHECK(exec_sql(db, "UPDATE run SET meta='{}'; DELETE FROM stream WHERE kind='primary'") == 0);
+    gn_err_clear(&e);
+    CHECK(gn_normalise_path(db, co.run, &rep, &e) == GN_ENOTFOUND &&
+          strstr(e.msg, "run 1: no raw primary streams to normalise"));
 
     /* darks at an unused gain range do not move anything */
     spec(&sp, &m);
