@@ -101,6 +101,9 @@ static const char *const migrations[] = {
     "  UPDATE stream_count SET n = n - 1 WHERE stream_id = OLD.stream_id;"
     "  UPDATE stream_count SET n = n + 1 WHERE stream_id = NEW.stream_id;"
     " END;",
+    /* 2 → 3, normalise (issue 9): the per-sample uncertainty of normalised values (same
+     * unit as v0; NULL for raw samples). */
+    "ALTER TABLE sample ADD COLUMN sigma REAL;",
 };
 
 #define NMIGRATIONS ((int)(sizeof migrations / sizeof migrations[0]))

@@ -78,7 +78,7 @@ int gn_writer_open(gn_writer **out, gn_store *s, double commit_interval_s, gn_er
     w->interval = commit_interval_s;
     if (sqlite3_prepare_v3(s->db,
                            "INSERT INTO sample(stream_id,t,theta,phi,v0,v1,v2,ax1,ax2,ax3,ax4,"
-                           "gain,integ,monitor,flags) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+                           "gain,integ,monitor,flags,sigma) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
                            -1, SQLITE_PREPARE_PERSISTENT, &w->ins, NULL) != SQLITE_OK ||
         sqlite3_prepare_v3(s->db, "UPDATE stream_count SET n = n + ? WHERE stream_id = ?", -1,
                            SQLITE_PREPARE_PERSISTENT, &w->count, NULL) != SQLITE_OK) {
@@ -106,6 +106,7 @@ void gn_sample_init(gn_sample *smp)
     smp->integ = NAN;
     smp->monitor = NAN;
     smp->flags = 0;
+    smp->sigma = NAN;
 }
 
 static void bind_opt(sqlite3_stmt *st, int k, double v)
@@ -140,6 +141,7 @@ int gn_writer_put(gn_writer *w, const gn_sample *smp, int64_t *seq, gn_err *e)
     bind_opt(st, 13, smp->integ);
     bind_opt(st, 14, smp->monitor);
     sqlite3_bind_int64(st, 15, smp->flags);
+    bind_opt(st, 16, smp->sigma);
     int step = sqlite3_step(st);
     sqlite3_reset(st);
     if (step != SQLITE_DONE) {
