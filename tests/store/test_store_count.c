@@ -162,7 +162,8 @@ int main(void)
     CHECK(sqlite3_exec(gn_store_db(s),
                        "DROP TRIGGER stream_count_new;"
                        "DROP TRIGGER sample_count_del; DROP TRIGGER sample_count_move;"
-                       "DROP TABLE stream_count; PRAGMA user_version=1;",
+                       "DROP TABLE stream_count; ALTER TABLE sample DROP COLUMN sigma;"
+                       "PRAGMA user_version=1;",
                        NULL, NULL, NULL) == SQLITE_OK);
     gn_store_close(s);
     CHECK(gn_store_open(&s, db, GN_STORE_RW, &e) == 0);
