@@ -10,3 +10,10 @@ gn_test(test_norm_cli SOURCES ${GN_POST_TEST_DIR}/test_norm_cli.c ${GN_POST_TEST
         LIBS gn_post gn_bsdf gn_store PkgConfig::JANSSON TIMEOUT 300 LABELS post)
 target_include_directories(test_norm_cli PRIVATE ${GN_POST_TEST_DIR} ${CMAKE_SOURCE_DIR}/tests/cli)
 add_dependencies(test_norm_cli gonio)
+# The chain on the simulator: goniod's core measures, the normaliser turns the raw capture
+# into a BSDF, the fit recovers the sample (the gonio binary).
+gn_test(test_norm_goniod SOURCES ${GN_POST_TEST_DIR}/test_norm_goniod.c
+        LIBS gn_post gn_daemon gn_bsdf gn_store PkgConfig::JANSSON PkgConfig::SQLITE3 TIMEOUT 600
+        LABELS post)
+target_include_directories(test_norm_goniod PRIVATE ${GN_POST_TEST_DIR} ${CMAKE_SOURCE_DIR}/tests/bsdf)
+add_dependencies(test_norm_goniod gonio)
