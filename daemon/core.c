@@ -279,6 +279,11 @@ static int create_run(gn_store *s, void *arg, gn_err *e)
                              (json_int_t)cc->g->nscan, "estimated_s", cc->g->duration,
                              "instrument", "aperture_sr", ic->det.aperture_sr, "shot",
                              ic->det.shot, "gains", ic->det.ngains, "reference", "beam_scan");
+    /* The simulated backend records its sample, the truth a simulated run is judged by
+     * (a normaliser never reads it: only what a real instrument records). */
+    char desc[256];
+    gn_sim_sample_describe(cc->c->sample, desc, sizeof desc);
+    json_object_set_new(meta, "simulator", json_pack("{s:s}", "sample", desc));
     char *mt = json_dumps(meta, JSON_COMPACT);
     json_decref(meta);
     gn_run_new rn = {.origin = "goniod",
