@@ -18,6 +18,8 @@
  *   while preparing (re-home, warm-up, dark, reference after a resume or suspension):
  *     fail: failed; suspend, flag and skip all suspend — a preparation is not a program
  *     step that can be skipped or kept, and no step may pass unmeasured because of it.
+ *     What the preparation had read goes (a partial dark or beam scan would spoil the
+ *     normalisation), as does any interrupted step's or preparation's.
  * Suspensions in a row beyond max_retries fail the run. A writer stalled on a database
  * lock held by another connection suspends the run until it drains (no retry counted). */
 #include "core_int.h"
@@ -326,7 +328,7 @@ static void on_fault(gn_core *c, int fc, int at, const gn_err *err)
     json_decref(d);
     gn_core_event(c, kinds[fc], detail);
     if (at == AT_PREPARE) {
-        c->step_samples = 0; /* a preparation's darks and references are kept */
+        discard_step(c); /* a partial dark or beam scan would spoil the normalisation */
         if (act == GN_ACT_FAIL) {
             safe_state(c);
             gn_core_finish(c, GN_STATE_FAILED, err->msg);
@@ -395,9 +397,8 @@ static void storage_stall(gn_core *c, const gn_err *err)
 /* A step (or the preparation) ended with rc != 0. */
 static void step_failed(gn_core *c, int rc, int at, gn_err *e)
 {
-    if (rc == GN_ECANCELED) {
-        if (at != AT_PREPARE)
-            discard_step(c);
+    if (rc == GN_ECANCELED) { /* the step, or a preparation cut short: measured again */
+        discard_step(c);
         return;
     }
     if (gn_wq_failed(c->wq, e)) {

@@ -15,7 +15,13 @@ function(gn_test name)
   if(T_LABELS)
     set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
   endif()
+  if("daemon" IN_LIST T_LABELS) # scripts/run tsan builds only these (target gn_daemon_tests)
+    add_dependencies(gn_daemon_tests ${name})
+  endif()
 endfunction()
+
+add_custom_target(gn_daemon_tests)
+add_dependencies(gn_daemon_tests goniod gonio)
 
 file(GLOB GN_TEST_MODULE_LISTS ${CMAKE_CURRENT_SOURCE_DIR}/*/tests.cmake)
 foreach(f ${GN_TEST_MODULE_LISTS})

@@ -14,6 +14,6 @@ add_dependencies(test_norm_cli gonio)
 # into a BSDF, the fit recovers the sample (the gonio binary).
 gn_test(test_norm_goniod SOURCES ${GN_POST_TEST_DIR}/test_norm_goniod.c
         LIBS gn_post gn_daemon gn_bsdf gn_store PkgConfig::JANSSON PkgConfig::SQLITE3 TIMEOUT 600
-        LABELS post)
+        LABELS post heavy)
 target_include_directories(test_norm_goniod PRIVATE ${GN_POST_TEST_DIR} ${CMAKE_SOURCE_DIR}/tests/bsdf)
 add_dependencies(test_norm_goniod gonio)
