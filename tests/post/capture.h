@@ -47,6 +47,12 @@ typedef struct cap_spec {
 /* Sensible defaults: the walter-iso-like test set (fills everything but model, theta_i). */
 void cap_defaults(cap_spec *sp);
 
+/* The Walter sample most captures of the tests and the benchmark are made of (the
+ * walter-iso-like parameters of issue 9). */
+static const gn_walter_params cap_walter_params = {
+    .model = GN_MODEL_WALTER, .kd = 0.05, .ksr = 0.2, .f0r = 0.04, .alpha_r = 0.15, .kst = 0.5,
+    .f0t = 0.04, .alpha_t = 0.25, .eta_i = 1, .eta_o = 1.5, .kdt = 0};
+
 typedef struct cap_out {
     int64_t run;
     size_t primary; /* primary reads written */

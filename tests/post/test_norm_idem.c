@@ -47,17 +47,7 @@ static int on_stream(void *ctx, const gn_stream_info *si)
 int main(void)
 {
     const char *db = GN_BINARY_DIR "/test_norm_idem.db";
-    gn_walter_params p = {.model = GN_MODEL_WALTER,
-                          .kd = 0.05,
-                          .ksr = 0.2,
-                          .f0r = 0.04,
-                          .alpha_r = 0.15,
-                          .kst = 0.5,
-                          .f0t = 0.04,
-                          .alpha_t = 0.25,
-                          .eta_i = 1,
-                          .eta_o = 1.5,
-                          .kdt = 0};
+    gn_walter_params p = cap_walter_params;
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
