@@ -60,6 +60,7 @@ int cmd_runs_daemon(int argc, char **argv);
 int cmd_fit(int argc, char **argv);
 int cmd_eval(int argc, char **argv);
 int cmd_normalise(int argc, char **argv);
+int cmd_process(int argc, char **argv);
 /* The control socket without --socket (daemon/paths.c): $GONIO_SOCKET, else
  * /run/gonio/goniod.sock (root), else $XDG_RUNTIME_DIR/gonio/goniod.sock or
  * /tmp/gonio-$UID/goniod.sock. */

@@ -22,6 +22,7 @@ static const struct {
     {"plan", cmd_plan, "plan check PLAN: compile a plan, print duration, samples, problems"},
     {"normalise", cmd_normalise, "normalise a goniod run: raw detector streams to BSDF"},
     {"fit", cmd_fit, "fit a model (walter) to a run or Mountain files"},
+    {"process", cmd_process, "run the post stages of a run (normalise, fit, exports), skip unchanged"},
     {"eval", cmd_eval, "evaluate a fitted representation at direction pairs"},
 };
 

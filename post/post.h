@@ -76,4 +76,85 @@ void gn_norm_cal_describe(const gn_norm_cal *c, gn_norm_report *rep);
 int gn_norm_cal_apply(const gn_norm_cal *c, gn_sample *x, size_t n, double *p_out, int64_t *missing,
                       int *missing_gain, gn_err *e);
 
+/* ------------------------------------------------------------ content hashes (hash.c) */
+
+/* 64-bit FNV-1a over a canonical byte stream (gn_hash_u64/f64: 8 little-endian bytes;
+ * gn_hash_str: length-prefixed, NULL distinct from ""). */
+typedef struct gn_hash {
+    uint64_t h;
+} gn_hash;
+void gn_hash_init(gn_hash *h);
+void gn_hash_bytes(gn_hash *h, const void *p, size_t n);
+void gn_hash_u64(gn_hash *h, uint64_t v);
+void gn_hash_f64(gn_hash *h, double v);
+void gn_hash_str(gn_hash *h, const char *s);
+void gn_hash_hex(uint64_t v, char out[17]); /* 16 lowercase hex digits */
+
+/* ------------------------------------------------------------ the stage runner (process.c) */
+
+/* `gonio process`: the post stages of a run in order (normalise, Walter fit, exports, and
+ * later stages as they land — each one entry of the stage table in process.c: name, input
+ * hash, run). Every stage that runs stores its results as artifact rows of the run, all
+ * rows of one stage in one transaction, each with metrics {"input_hash", figures...},
+ * wall_s and peak_rss_kb. A stage whose input hash equals that of its latest artifacts,
+ * and whose files still exist where this invocation would write them, is not run again
+ * ("unchanged"); force reruns everything. */
+
+#define GN_PROCESS_MAX_STAGES 8
+
+/* Export targets as bits: 1u << gn_export_target. */
+#define GN_PROCESS_EXPORT_ALL 0xFu
+
+typedef enum gn_stage_status {
+    GN_STAGE_RAN = 0,
+    GN_STAGE_UNCHANGED = 1, /* same input hash, outputs intact: not run */
+    GN_STAGE_NOT_NEEDED = 2 /* the run does not need it (e.g. imported, already normalised) */
+} gn_stage_status;
+
+const char *gn_stage_status_name(gn_stage_status s); /* "ran", "unchanged", "not needed" */
+
+/* Progress of the runner: event 0 a stage starts, 1 it ended (status, seconds), 2 a
+ * fraction of a running stage (frac; sub names the step, may be NULL). */
+typedef void (*gn_process_progress_fn)(void *ctx, int event, const char *stage, const char *sub,
+                                       double frac, gn_stage_status status, double seconds);
+
+typedef struct gn_process_opts {
+    const char *out_dir; /* where files go (fit.json, export/); created if missing */
+    unsigned exports;    /* export targets (bits); 0: GN_PROCESS_EXPORT_ALL */
+    int force;           /* 1: run every stage */
+    gn_process_progress_fn progress;
+    void *progress_ctx;
+} gn_process_opts;
+
+/* What one stage did (or what its stored artifacts say, when unchanged). */
+typedef struct gn_stage_report {
+    const char *name;
+    gn_stage_status status;
+    char input_hash[17];
+    char note[160];       /* not needed: why */
+    char figure[200];     /* the stage's key figure, one line */
+    double wall_s;        /* of the run that made the artifacts */
+    long peak_rss_kb;
+    int64_t first_artifact, last_artifact; /* ids of its artifact rows (0: none) */
+    int nartifacts;
+    char *metrics;        /* JSON array of its rows' metrics objects (malloc'd; may be NULL) */
+} gn_stage_report;
+
+typedef struct gn_process_report {
+    int64_t run;
+    char out_dir[4096]; /* absolute */
+    int nstages;
+    gn_stage_report stage[GN_PROCESS_MAX_STAGES];
+    int64_t artifacts_added;
+    char *fit_json; /* the fit artifact's content (malloc'd; NULL when no fit) */
+} gn_process_report;
+
+/* Run the post stages of run `run` of the session database db (opened read-write).
+ * GN_ENOTFOUND for no such run, or a run that is neither a goniod capture nor has
+ * normalised streams; a failing stage stops the chain with its error (what ran before it
+ * stays stored). Release the report with gn_process_report_free. */
+int gn_process(const char *db, int64_t run, const gn_process_opts *o, gn_process_report *r,
+               gn_err *e);
+void gn_process_report_free(gn_process_report *r);
+
 #endif

@@ -212,4 +212,46 @@ void gn_store_now_iso(char *buf, size_t n);
 /* Seconds on a monotonic clock (for commit pacing and benchmarks). */
 double gn_store_monotonic(void);
 
+/* ---- post-stage artifacts (artifact.c) ---- */
+
+/* One artifact row to add. created NULL: now. path, content, metrics may be NULL. */
+typedef struct gn_artifact_new {
+    int64_t run;
+    const char *stage, *kind;
+    const char *created;
+    const char *path;
+    const void *content;
+    size_t content_len;
+    const char *metrics; /* JSON object text */
+    double wall_s;
+    long peak_rss_kb;
+} gn_artifact_new;
+
+/* Append one row (inside the caller's transaction, or on its own). */
+int gn_store_artifact_add(gn_store *s, const gn_artifact_new *a, int64_t *id, gn_err *e);
+
+/* An artifact row as stored; pointers valid only during the callback. */
+typedef struct gn_artifact_info {
+    int64_t id, run;
+    const char *stage, *kind, *created;
+    const char *path;    /* may be NULL */
+    const void *content; /* may be NULL */
+    size_t content_len;
+    const char *metrics; /* may be NULL */
+    double wall_s;
+    long peak_rss_kb;
+} gn_artifact_info;
+
+/* Call fn for every artifact of a run (of one stage, or all when stage is NULL) in id
+ * order (early stop as gn_store_runs). */
+int gn_store_artifacts(gn_store *s, int64_t run, const char *stage,
+                       int (*fn)(void *ctx, const gn_artifact_info *ai), void *ctx, gn_err *e);
+
+/* Number of artifact rows of a run. */
+int gn_store_artifact_count(gn_store *s, int64_t run, int64_t *n, gn_err *e);
+
+/* The highest sample id of a stream (0: no samples): with the per-stream count, a cheap
+ * witness that its samples changed. Fast once the sample index exists (gn_store_index). */
+int gn_store_stream_last_sample(gn_store *s, int64_t stream, int64_t *id, gn_err *e);
+
 #endif

@@ -10,3 +10,8 @@ gn_test(test_norm_cli SOURCES ${GN_POST_TEST_DIR}/test_norm_cli.c ${GN_POST_TEST
         LIBS gn_post gn_bsdf gn_store PkgConfig::JANSSON TIMEOUT 300 LABELS post)
 target_include_directories(test_norm_cli PRIVATE ${GN_POST_TEST_DIR} ${CMAKE_SOURCE_DIR}/tests/cli)
 add_dependencies(test_norm_cli gonio)
+# gonio process: the stage runner through the real binary (several Walter fits).
+gn_test(test_process SOURCES ${GN_POST_TEST_DIR}/test_process.c ${GN_POST_TEST_DIR}/capture.c
+        LIBS gn_post gn_bsdf gn_store PkgConfig::JANSSON PkgConfig::SQLITE3 TIMEOUT 600 LABELS post)
+target_include_directories(test_process PRIVATE ${GN_POST_TEST_DIR} ${CMAKE_SOURCE_DIR}/tests/cli)
+add_dependencies(test_process gonio)

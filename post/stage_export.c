@@ -1,0 +1,169 @@
+/* stage_export.c — the renderer exports stage of `gonio process`: the fit of the fit
+ * stage's artifact (read back from its stored JSON, so the exports are a function of that
+ * artifact whether the fit ran now or earlier) written for each requested target into
+ * OUT/export/ as walter.* — one artifact row per target with its files and bytes and what
+ * the target cannot represent. Input hash: the fit artifact's input hash, the targets and
+ * the stage's version. */
+#include "stage.h"
+#include "fit.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#define EXPORT_VERSION "export/1"
+#define EXPORT_BASE "walter"
+
+int proc_export_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e)
+{
+    (void)note, (void)nnote;
+    const proc_latest *fit = proc_done(c, "fit");
+    const char *fh = fit ? json_string_value(json_object_get(
+                               json_object_get(json_array_get(fit->rows, 0), "metrics"),
+                               "input_hash"))
+                         : NULL;
+    if (!fh || !fit->content)
+        return gn_err_set(e, GN_ENOTFOUND, "run %lld: exports need the fit stage's artifact",
+                          (long long)c->run);
+    gn_hash x;
+    gn_hash_init(&x);
+    gn_hash_str(&x, EXPORT_VERSION);
+    gn_hash_str(&x, fh);
+    gn_hash_u64(&x, c->exports);
+    *h = x.h;
+    return 0;
+}
+
+static double jnum(json_t *o, const char *key)
+{
+    json_t *v = json_object_get(o, key);
+    return json_is_number(v) ? json_number_value(v) : NAN;
+}
+
+/* What the exports read of a fit result, back from its JSON (fit/json.c's form). */
+static int restore(const char *text, gn_fit_result *r, gn_err *e)
+{
+    memset(r, 0, sizeof *r);
+    json_error_t je;
+    json_t *o = json_loads(text, 0, &je);
+    json_t *par = json_object_get(o, "parameters");
+    json_t *id = json_object_get(o, "identifiable");
+    json_t *dg = json_object_get(o, "diagnostics");
+    const char *model = json_string_value(json_object_get(o, "model"));
+    const char *variant = json_string_value(json_object_get(o, "variant"));
+    int rc = 0;
+    if (!model || !variant || !json_is_object(par) || !json_is_object(id))
+        rc = gn_err_set(e, GN_EFORMAT, "fit artifact: not a fit JSON (%s)",
+                        o ? "model, variant, parameters or identifiable missing" : je.text);
+    gn_walter_params *p = &r->params;
+    if (!rc)
+        rc = gn_model_from_name(model, &p->model, e);
+    if (!rc)
+        rc = gn_fit_variant_from_name(variant, &r->variant, e);
+    if (!rc) {
+        p->kd = jnum(par, "kd"), p->ksr = jnum(par, "ksr"), p->f0r = jnum(par, "f0r");
+        p->alpha_r = p->alpha_rx = p->alpha_ry = jnum(par, "alpha_r");
+        p->kst = jnum(par, "kst"), p->f0t = jnum(par, "f0t"), p->alpha_t = jnum(par, "alpha_t");
+        p->eta_i = jnum(par, "eta_i"), p->eta_o = jnum(par, "eta_o");
+        p->kdt = json_object_get(par, "kdt") ? jnum(par, "kdt") : 0;
+        static const char *const keys[GN_FP_N] = {"alpha_r", "alpha_t", "eta", "kd",
+                                                  "ksr_f0r", "ksr_1mf0r", "kst_1mf0t", "kdt"};
+        for (int k = 0; k < GN_FP_N; k++) {
+            r->active[k] = json_object_get(id, keys[k]) != NULL;
+            r->p[k] = jnum(id, keys[k]);
+        }
+        if (json_object_get(id, "ksr"))
+            r->active[GN_FP_A] = 1, r->f0r_fixed = 1;
+        r->halfwidth_r_deg = jnum(dg, "halfwidth_r_deg");
+        r->halfwidth_t_deg = jnum(dg, "halfwidth_t_deg");
+        r->resolution_deg = jnum(dg, "resolution_deg");
+        rc = gn_walter_init(&r->model, p, e);
+    }
+    json_decref(o);
+    return rc;
+}
+
+/* The files gn_export_write writes for target t (fit/export_*.c). */
+static int target_files(gn_export_target t, const char *dir, char paths[2][4096])
+{
+    static const char *const ext[4][2] = {
+        {".cal", ".rad"}, {".xml", NULL}, {".pbrt", NULL}, {".gltf.json", NULL}};
+    int n = 0;
+    for (int k = 0; k < 2 && ext[t][k]; k++, n++)
+        if (snprintf(paths[k], sizeof paths[k], "%s/%s%s", dir, EXPORT_BASE, ext[t][k]) >=
+            (int)sizeof paths[k])
+            return 0;
+    return n;
+}
+
+int proc_export_run(proc_ctx *c, proc_rows *out, gn_err *e)
+{
+    const proc_latest *fit = proc_done(c, "fit");
+    gn_fit_result r;
+    int rc = restore(fit->content, &r, e);
+    if (rc)
+        return rc;
+    if ((rc = proc_out_dir(c, e)))
+        return rc;
+    char dir[4096];
+    if (snprintf(dir, sizeof dir, "%s/export", c->out_dir) >= (int)sizeof dir)
+        return gn_err_set(e, GN_EINVAL, "%s: path too long", c->out_dir);
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
+        return gn_err_set(e, GN_EIO, "%s: cannot create directory: %s", dir, strerror(errno));
+    for (int t = 0; t < 4 && !rc; t++) {
+        if (!(c->exports & (1u << t)))
+            continue;
+        char *notes = NULL;
+        rc = gn_export_write(&r, (gn_export_target)t, dir, EXPORT_BASE, &notes, e);
+        if (rc) {
+            free(notes);
+            break;
+        }
+        char paths[2][4096];
+        int nf = target_files((gn_export_target)t, dir, paths);
+        if (nf == 0) {
+            free(notes);
+            rc = gn_err_set(e, GN_EINVAL, "%s: path too long", dir);
+            break;
+        }
+        json_t *files = json_array();
+        long long bytes = 0;
+        for (int k = 0; k < nf; k++) {
+            proc_files_add(files, paths[k]);
+            long long b = proc_file_size(paths[k]);
+            if (b < 0) {
+                rc = gn_err_set(e, GN_EIO, "%s: the %s export did not write it", paths[k],
+                                gn_export_target_name((gn_export_target)t));
+                break;
+            }
+            bytes += b;
+        }
+        json_t *m = json_pack("{s:s,s:o,s:I,s:s}", "target",
+                              gn_export_target_name((gn_export_target)t), "files", files, "bytes",
+                              (json_int_t)bytes, "not_representable", notes ? notes : "");
+        free(notes);
+        if (rc) {
+            json_decref(m);
+            break;
+        }
+        char *main_path = strdup(paths[nf - 1]);
+        rc = proc_rows_add(out, gn_export_target_name((gn_export_target)t), main_path, NULL, 0,
+                           m, e);
+    }
+    return rc;
+}
+
+void proc_export_figure(const json_t *metrics, char *buf, size_t n)
+{
+    long long files = 0, bytes = 0;
+    size_t k;
+    json_t *m;
+    json_array_foreach(metrics, k, m)
+    {
+        files += (long long)json_array_size(json_object_get(m, "files"));
+        bytes += (long long)json_integer_value(json_object_get(m, "bytes"));
+    }
+    snprintf(buf, n, "%lld file%s, %lld bytes", files, files == 1 ? "" : "s", bytes);
+}
