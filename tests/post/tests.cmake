@@ -1,4 +1,4 @@
-# post module tests: the normaliser against synthetic captures written by the capture
+# post module tests: the normaliser and the stage runner against synthetic captures written by the capture
 # contract (capture.c), compared with the truth evaluated independently.
 set(GN_POST_TEST_DIR ${CMAKE_CURRENT_LIST_DIR})
 foreach(t walter range refuse idem)
