@@ -89,6 +89,19 @@ static const char *const export_files[] = {"walter.cal", "walter.rad", "walter.x
 
 int main(void)
 {
+    /* the content hash is FNV-1a 64: the published test vectors */
+    gn_hash hh;
+    gn_hash_init(&hh);
+    CHECK(hh.h == 0xcbf29ce484222325ull);
+    gn_hash_bytes(&hh, "a", 1);
+    CHECK(hh.h == 0xaf63dc4c8601ec8cull);
+    gn_hash_init(&hh);
+    gn_hash_bytes(&hh, "foobar", 6);
+    CHECK(hh.h == 0x85944171f73967e8ull);
+    char hex[17];
+    gn_hash_hex(hh.h, hex);
+    CHECK(strcmp(hex, "85944171f73967e8") == 0);
+
     const char *tmp = GN_BINARY_DIR "/test_process.d";
     mkdir(tmp, 0777);
     CHECK(chdir(tmp) == 0); /* the default --out is relative to the current directory */
