@@ -108,8 +108,8 @@ static void print_table(const gn_process_report *r)
     json_t *p = params_of(r->fit_json);
     if (p) {
         printf("walter:");
-        static const char *const keys[] = {"kd", "ksr", "f0r", "alpha_r", "kst",
-                                           "f0t", "alpha_t", "eta_i", "eta_o", "kdt"};
+        static const char *const keys[] = {"kd",  "ksr",     "f0r",   "alpha_r", "kst",
+                                           "f0t", "alpha_t", "eta_i", "eta_o",   "kdt"};
         for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
             json_t *v = json_object_get(p, keys[k]);
             if (json_is_number(v))
@@ -128,13 +128,12 @@ static int print_json(const gn_process_report *r)
         const gn_stage_report *s = &r->stage[k];
         json_error_t je;
         json_t *m = s->metrics ? json_loads(s->metrics, 0, &je) : NULL;
-        json_t *o = json_pack("{s:s,s:s,s:s,s:s,s:f,s:I,s:I,s:I,s:i,s:o}", "name", s->name, "status",
-                              gn_stage_status_name(s->status), "input_hash", s->input_hash,
-                              "figure", s->figure, "wall_s", s->wall_s, "peak_rss_kb",
-                              (json_int_t)s->peak_rss_kb, "first_artifact",
-                              (json_int_t)s->first_artifact, "last_artifact",
-                              (json_int_t)s->last_artifact, "artifacts", s->nartifacts,
-                              "metrics", m ? m : json_null());
+        json_t *o = json_pack(
+            "{s:s,s:s,s:s,s:s,s:f,s:I,s:I,s:I,s:i,s:o}", "name", s->name, "status",
+            gn_stage_status_name(s->status), "input_hash", s->input_hash, "figure", s->figure,
+            "wall_s", s->wall_s, "peak_rss_kb", (json_int_t)s->peak_rss_kb, "first_artifact",
+            (json_int_t)s->first_artifact, "last_artifact", (json_int_t)s->last_artifact,
+            "artifacts", s->nartifacts, "metrics", m ? m : json_null());
         if (s->note[0])
             json_object_set_new(o, "note", json_string(s->note));
         json_array_append_new(st, o);
@@ -162,8 +161,8 @@ int cmd_process(int argc, char **argv)
                       CLI_FLAG("json", &json)};
     const char *pos[1];
     int npos = 0;
-    int rc = cli_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], pos, 1, &npos,
-                       usage_text);
+    int rc =
+        cli_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], pos, 1, &npos, usage_text);
     if (rc)
         return rc;
     long long run = 0;
@@ -174,7 +173,8 @@ int cmd_process(int argc, char **argv)
         return cli_usage("process", usage_text, "--db is required");
     const char *badx = NULL;
     if (parse_exports(exports, nexports, &mask, &badx)) {
-        fprintf(stderr, "gonio process: --export %s: expected radiance, mitsuba, pbrt, gltf or all\n",
+        fprintf(stderr,
+                "gonio process: --export %s: expected radiance, mitsuba, pbrt, gltf or all\n",
                 badx);
         return CLI_USAGE;
     }
@@ -184,11 +184,8 @@ int cmd_process(int argc, char **argv)
         out = defout;
     }
     prog pr = {isatty(2), 0};
-    gn_process_opts o = {.out_dir = out,
-                         .exports = mask,
-                         .force = force,
-                         .progress = progress,
-                         .progress_ctx = &pr};
+    gn_process_opts o = {
+        .out_dir = out, .exports = mask, .force = force, .progress = progress, .progress_ctx = &pr};
     gn_err e;
     gn_err_clear(&e);
     gn_process_report r;

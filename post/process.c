@@ -69,8 +69,8 @@ static int on_artifact(void *ctx, const gn_artifact_info *ai)
         json_decref(m);
         return 0;
     }
-    json_array_append_new(l->rows, json_pack("{s:s,s:s?,s:o}", "kind", ai->kind, "path",
-                                             ai->path, "metrics", m ? m : json_object()));
+    json_array_append_new(l->rows, json_pack("{s:s,s:s?,s:o}", "kind", ai->kind, "path", ai->path,
+                                             "metrics", m ? m : json_object()));
     if (ai->content && !l->content) {
         l->content = malloc(ai->content_len + 1);
         if (!l->content)
@@ -92,8 +92,8 @@ static int load_latest(proc_ctx *c, const char *stage, proc_latest *l, gn_err *e
         gn_err_set(e, rc, "run %lld: out of memory reading artifacts", (long long)c->run);
     /* an execution whose rows are not all there is no execution */
     if (!rc && l->rows) {
-        json_t *part = json_object_get(json_object_get(json_array_get(l->rows, 0), "metrics"),
-                                       "part");
+        json_t *part =
+            json_object_get(json_object_get(json_array_get(l->rows, 0), "metrics"), "part");
         if (json_integer_value(json_array_get(part, 1)) != l->n)
             latest_free(l);
     }
@@ -104,8 +104,7 @@ static int load_latest(proc_ctx *c, const char *stage, proc_latest *l, gn_err *e
 static int file_ok(const proc_ctx *c, const char *path)
 {
     size_t n = strlen(c->out_dir);
-    return path && strncmp(path, c->out_dir, n) == 0 && path[n] == '/' &&
-           proc_file_size(path) >= 0;
+    return path && strncmp(path, c->out_dir, n) == 0 && path[n] == '/' && proc_file_size(path) >= 0;
 }
 
 /* 1 when the latest artifacts l of stage st stand for input hash hex. */

@@ -15,8 +15,8 @@
  * transaction. Files a row names are path and metrics.files[].path (absolute). */
 typedef struct proc_row {
     const char *kind;
-    char *path;      /* malloc'd or NULL */
-    char *content;   /* malloc'd or NULL */
+    char *path;    /* malloc'd or NULL */
+    char *content; /* malloc'd or NULL */
     size_t content_len;
     json_t *metrics; /* owned (an object) */
 } proc_row;
@@ -45,10 +45,10 @@ typedef struct proc_ctx {
     const char *db;
     int64_t run;
     gn_run_info ri;
-    char *out_dir;       /* absolute (4096 bytes); proc_out_dir makes it exist */
+    char *out_dir; /* absolute (4096 bytes); proc_out_dir makes it exist */
     int out_made;
     unsigned exports;
-    const char *stage;   /* the stage now running */
+    const char *stage; /* the stage now running */
     gn_process_progress_fn progress;
     void *progress_ctx;
     proc_latest done[GN_PROCESS_MAX_STAGES]; /* stages before the current one */
@@ -90,8 +90,8 @@ void proc_export_figure(const json_t *metrics, char *buf, size_t n);
 
 /* Hash the streams of a run that pass `keep` (id, kind, direction, hemisphere, quantity,
  * source, sample count, highest sample id); *n gets how many passed. */
-int proc_hash_streams(proc_ctx *c, gn_hash *h, int (*keep)(const gn_stream_info *si),
-                      int *n, gn_err *e);
+int proc_hash_streams(proc_ctx *c, gn_hash *h, int (*keep)(const gn_stream_info *si), int *n,
+                      gn_err *e);
 
 /* Create the output directory (mkdir -p) before the first file is written, and make
  * c->out_dir its real path. */

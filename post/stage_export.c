@@ -20,10 +20,10 @@ int proc_export_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err 
 {
     (void)note, (void)nnote;
     const proc_latest *fit = proc_done(c, "fit");
-    const char *fh = fit ? json_string_value(json_object_get(
-                               json_object_get(json_array_get(fit->rows, 0), "metrics"),
-                               "input_hash"))
-                         : NULL;
+    const char *fh =
+        fit ? json_string_value(json_object_get(
+                  json_object_get(json_array_get(fit->rows, 0), "metrics"), "input_hash"))
+            : NULL;
     if (!fh || !fit->content)
         return gn_err_set(e, GN_ENOTFOUND, "run %lld: exports need the fit stage's artifact",
                           (long long)c->run);
@@ -68,7 +68,7 @@ static int restore(const char *text, gn_fit_result *r, gn_err *e)
         p->kst = jnum(par, "kst"), p->f0t = jnum(par, "f0t"), p->alpha_t = jnum(par, "alpha_t");
         p->eta_i = jnum(par, "eta_i"), p->eta_o = jnum(par, "eta_o");
         p->kdt = json_object_get(par, "kdt") ? jnum(par, "kdt") : 0;
-        static const char *const keys[GN_FP_N] = {"alpha_r", "alpha_t", "eta", "kd",
+        static const char *const keys[GN_FP_N] = {"alpha_r", "alpha_t",   "eta",       "kd",
                                                   "ksr_f0r", "ksr_1mf0r", "kst_1mf0t", "kdt"};
         for (int k = 0; k < GN_FP_N; k++) {
             r->active[k] = json_object_get(id, keys[k]) != NULL;
@@ -149,8 +149,8 @@ int proc_export_run(proc_ctx *c, proc_rows *out, gn_err *e)
             break;
         }
         char *main_path = strdup(paths[nf - 1]);
-        rc = proc_rows_add(out, gn_export_target_name((gn_export_target)t), main_path, NULL, 0,
-                           m, e);
+        rc = proc_rows_add(out, gn_export_target_name((gn_export_target)t), main_path, NULL, 0, m,
+                           e);
     }
     return rc;
 }

@@ -96,8 +96,8 @@ static json_t *metrics_of(const gn_fit_result *r, const gn_fit_data *d)
                      (json_int_t)d->ngroups, "held_out", "n", (json_int_t)r->held.n, "rel_rms",
                      num(r->held.rel_rms), "log_rms", num(r->held.log_rms), "train_errors", "n",
                      (json_int_t)r->train.n, "rel_rms", num(r->train.rel_rms), "log_rms",
-                     num(r->train.log_rms), "parameters", par, "eta",
-                     num(p->eta_o / p->eta_i), "flags", flags, "fit_seconds", r->seconds);
+                     num(r->train.log_rms), "parameters", par, "eta", num(p->eta_o / p->eta_i),
+                     "flags", flags, "fit_seconds", r->seconds);
 }
 
 int proc_fit_run(proc_ctx *c, proc_rows *out, gn_err *e)

@@ -119,13 +119,12 @@ int proc_normalise_run(proc_ctx *c, proc_rows *out, gn_err *e)
     int rc = gn_normalise(c->s, c->run, &r, e);
     if (rc)
         return rc;
-    json_t *m = json_pack("{s:i,s:I,s:I,s:I,s:i,s:i,s:i,s:b,s:b,s:f,s:i,s:{s:f,s:f}}", "streams",
-                          r.streams, "samples", (json_int_t)r.samples, "flagged",
-                          (json_int_t)r.flagged, "skipped_grazing",
-                          (json_int_t)r.skipped_grazing, "references", r.references, "darks",
-                          r.darks, "dark_gains", r.dark_gains, "monitor", r.monitor, "shot_known",
-                          r.shot_known, "shot", r.shot, "replaced", r.replaced, "drift",
-                          "min_rel", r.p_min_rel, "max_rel", r.p_max_rel);
+    json_t *m = json_pack(
+        "{s:i,s:I,s:I,s:I,s:i,s:i,s:i,s:b,s:b,s:f,s:i,s:{s:f,s:f}}", "streams", r.streams,
+        "samples", (json_int_t)r.samples, "flagged", (json_int_t)r.flagged, "skipped_grazing",
+        (json_int_t)r.skipped_grazing, "references", r.references, "darks", r.darks, "dark_gains",
+        r.dark_gains, "monitor", r.monitor, "shot_known", r.shot_known, "shot", r.shot, "replaced",
+        r.replaced, "drift", "min_rel", r.p_min_rel, "max_rel", r.p_max_rel);
     return proc_rows_add(out, "streams", NULL, NULL, 0, m, e);
 }
 

@@ -72,9 +72,8 @@ long long proc_file_size(const char *path)
 
 void proc_files_add(json_t *files, const char *path)
 {
-    json_array_append_new(files,
-                          json_pack("{s:s,s:I}", "path", path, "bytes",
-                                    (json_int_t)proc_file_size(path)));
+    json_array_append_new(
+        files, json_pack("{s:s,s:I}", "path", path, "bytes", (json_int_t)proc_file_size(path)));
 }
 
 /* mkdir -p of path (each missing component, mode 0777 before umask). */

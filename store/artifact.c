@@ -83,8 +83,8 @@ int gn_store_artifacts(gn_store *s, int64_t run, const char *stage,
 int gn_store_artifact_count(gn_store *s, int64_t run, int64_t *n, gn_err *e)
 {
     sqlite3_stmt *st = NULL;
-    if (sqlite3_prepare_v2(s->db, "SELECT count(*) FROM artifact WHERE run_id=?", -1, &st,
-                           NULL) != SQLITE_OK)
+    if (sqlite3_prepare_v2(s->db, "SELECT count(*) FROM artifact WHERE run_id=?", -1, &st, NULL) !=
+        SQLITE_OK)
         return gn_store_fail(s, "count artifacts", e);
     sqlite3_bind_int64(st, 1, run);
     int rc = 0;

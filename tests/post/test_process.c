@@ -84,8 +84,8 @@ static void check_fit(json_t *o)
     CHECK_NEAR(eta, 1.5, 0.03, 0);
 }
 
-static const char *const export_files[] = {"walter.cal", "walter.rad", "walter.xml",
-                                           "walter.pbrt", "walter.gltf.json"};
+static const char *const export_files[] = {"walter.cal", "walter.rad", "walter.xml", "walter.pbrt",
+                                           "walter.gltf.json"};
 
 int main(void)
 {
@@ -107,9 +107,17 @@ int main(void)
     CHECK(chdir(tmp) == 0); /* the default --out is relative to the current directory */
     char db[512], args[1024], path[1024], sql[512];
     snprintf(db, sizeof db, "%s/cap.db", tmp);
-    gn_walter_params p = {.model = GN_MODEL_WALTER, .kd = 0.05, .ksr = 0.2, .f0r = 0.04,
-                          .alpha_r = 0.15, .kst = 0.5, .f0t = 0.04, .alpha_t = 0.25,
-                          .eta_i = 1, .eta_o = 1.5, .kdt = 0};
+    gn_walter_params p = {.model = GN_MODEL_WALTER,
+                          .kd = 0.05,
+                          .ksr = 0.2,
+                          .f0r = 0.04,
+                          .alpha_r = 0.15,
+                          .kst = 0.5,
+                          .f0t = 0.04,
+                          .alpha_t = 0.25,
+                          .eta_i = 1,
+                          .eta_o = 1.5,
+                          .kdt = 0};
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
@@ -261,7 +269,8 @@ int main(void)
     gn_store *s = NULL;
     int64_t empty = 0;
     gn_run_new rn = {.origin = "import", .sample_name = "empty", .state = "done"};
-    CHECK(gn_store_open(&s, db, GN_STORE_RW, &e) == 0 && gn_store_run_create(s, &rn, &empty, &e) == 0);
+    CHECK(gn_store_open(&s, db, GN_STORE_RW, &e) == 0 &&
+          gn_store_run_create(s, &rn, &empty, &e) == 0);
     gn_store_close(s);
     cli_run(&r, tmp, "process %lld --db %s", (long long)empty, db);
     CHECK_MSG(r.status == 1 && strstr(r.err, "not a goniod capture") &&
@@ -284,8 +293,10 @@ int main(void)
     CHECK_MSG(r.status == 0, "%s", r.err);
     cli_run(&r, tmp, "export mountain %lld --db %s --dir %s", (long long)co.run, db3, mdir);
     CHECK_MSG(r.status == 0, "%s", r.err);
-    cli_run(&r, tmp, "import mountain %s/r_30_000.txt %s/t_30_000.txt %s/r_60_000.txt "
-                     "%s/t_60_000.txt --db %s", mdir, mdir, mdir, mdir, db2);
+    cli_run(&r, tmp,
+            "import mountain %s/r_30_000.txt %s/t_30_000.txt %s/r_60_000.txt "
+            "%s/t_60_000.txt --db %s",
+            mdir, mdir, mdir, mdir, db2);
     CHECK_MSG(r.status == 0, "%s", r.err);
     snprintf(args, sizeof args, "1 --db %s --out %s/imported --export radiance", db2, tmp);
     o = process(tmp, args);
