@@ -1,4 +1,5 @@
-/* post.h — the post-capture chain (DESIGN.md §7). For now: normalisation, which turns a
+/* post.h — the post-capture chain (DESIGN.md §7): normalisation, and the stage runner
+ * behind `gonio process` (at the end of this header). Normalisation turns a
  * goniod run's raw detector streams into absolute BSDF streams of the same run, from
  * nothing but what the instrument recorded (darks at every gain range, beam-scan
  * references, the monitor, per-sample gain, integration time and flags).

@@ -235,6 +235,18 @@ static void report_stage(gn_stage_report *sr, const proc_stage *st, const proc_l
     json_decref(ms);
 }
 
+/* Name the failing stage in front of its message ("fit: ..."). */
+static int stage_failed(const char *name, int rc, gn_err *e)
+{
+    if (e && e->code && strncmp(e->msg, name, strlen(name)) != 0) {
+        char msg[GN_ERR_MSG_MAX];
+        snprintf(msg, sizeof msg, "%s", e->msg);
+        snprintf(e->msg, sizeof e->msg, "%s: %.*s", name, (int)(sizeof e->msg - strlen(name) - 3),
+                 msg);
+    }
+    return rc;
+}
+
 /* One stage: hash, skip or run, store, and load what it left. */
 static int do_stage(proc_ctx *c, const proc_stage *st, int force, gn_stage_report *sr,
                     int64_t *added, gn_err *e)
@@ -332,6 +344,8 @@ int gn_process(const char *db, int64_t run, const gn_process_opts *o, gn_process
     c.out_dir = r->out_dir;
     for (int k = 0; k < NSTAGES && !rc; k++) {
         rc = do_stage(&c, &stages[k], o->force, &r->stage[k], &r->artifacts_added, e);
+        if (rc)
+            stage_failed(stages[k].name, rc, e);
         r->nstages = k + 1;
     }
     const proc_latest *fit = proc_done(&c, "fit");
