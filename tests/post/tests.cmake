@@ -1,4 +1,4 @@
-# post module tests: the normaliser against synthetic captures written by the capture
+# post module tests: the normaliser and the stage runner against synthetic captures written by the capture
 # contract (capture.c), compared with the truth evaluated independently.
 set(GN_POST_TEST_DIR ${CMAKE_CURRENT_LIST_DIR})
 foreach(t walter range refuse idem)
@@ -17,3 +17,8 @@ gn_test(test_norm_goniod SOURCES ${GN_POST_TEST_DIR}/test_norm_goniod.c
         LABELS post heavy)
 target_include_directories(test_norm_goniod PRIVATE ${GN_POST_TEST_DIR} ${CMAKE_SOURCE_DIR}/tests/bsdf)
 add_dependencies(test_norm_goniod gonio)
+# gonio process: the stage runner through the real binary (several Walter fits).
+gn_test(test_process SOURCES ${GN_POST_TEST_DIR}/test_process.c ${GN_POST_TEST_DIR}/capture.c
+        LIBS gn_post gn_bsdf gn_store PkgConfig::JANSSON PkgConfig::SQLITE3 TIMEOUT 600 LABELS post)
+target_include_directories(test_process PRIVATE ${GN_POST_TEST_DIR} ${CMAKE_SOURCE_DIR}/tests/cli)
+add_dependencies(test_process gonio)
