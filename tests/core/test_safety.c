@@ -172,7 +172,7 @@ static void pause_immediate(void)
     char db[300];
     gn_err e;
     gn_err_clear(&e);
-    gn_core *c = open_core("pausenow", "[lamp]\nwarmup_tau = 2\n", 20, 0, db, sizeof db, &e);
+    gn_core *c = open_core("pausenow", "[lamp]\nwarmup_tau = 2\n", 60, 0, db, sizeof db, &e);
     CHECK_MSG(c != NULL, "%s", e.msg);
     if (!c)
         return;
@@ -303,7 +303,7 @@ static void locked_database(void)
     char db[300];
     gn_err e;
     gn_err_clear(&e);
-    gn_core *c = open_core("busy", "[lamp]\nwarmup_tau = 2\n", 10, 512, db, sizeof db, &e);
+    gn_core *c = open_core("busy", "[lamp]\nwarmup_tau = 2\n", 40, 512, db, sizeof db, &e);
     CHECK_MSG(c != NULL, "%s", e.msg);
     if (!c)
         return;
@@ -369,7 +369,16 @@ int main(void)
 {
     if (!mkdtemp(tmp))
         return 1;
-    quick = slurp_file(GN_SOURCE_DIR "/etc/plans/quick.json", &quick_len);
+    char *q0 = slurp_file(GN_SOURCE_DIR "/etc/plans/quick.json", &quick_len);
+    /* Fewer, shorter beam scans than the example: the paced cases stay a few seconds. */
+    const char *from = "\"every_steps\": 4}";
+    const char *to = "\"every_steps\": 30, \"scan_radius\": 2, \"scan_step\": 0.5}";
+    char *at = strstr(q0, from);
+    quick = malloc(quick_len + strlen(to) + 1);
+    snprintf(quick, quick_len + strlen(to) + 1, "%.*s%s%s", (int)(at - q0), q0, to,
+             at + strlen(from));
+    free(q0);
+    quick_len = strlen(quick);
     /* The baseline for losses and doubles: the compiled count, which a clean run of the
      * quick plan reproduces (test_core) and which every case here must reach again. */
     gn_err e;
@@ -384,15 +393,22 @@ int main(void)
     gn_program_free(&g);
     gn_plan_free(&p);
 
-    two_daemons();
-    odd_bytes_listed();
-    safe_at_start();
-    done_is_durable();
-    abort_from_paused();
-    pause_immediate();
-    wedged_axis();
-    heartbeat();
-    locked_database();
+    struct {
+        const char *name;
+        void (*fn)(void);
+    } cases[] = {{"two_daemons", two_daemons},       {"odd_bytes_listed", odd_bytes_listed},
+                 {"safe_at_start", safe_at_start},   {"done_is_durable", done_is_durable},
+                 {"abort_from_paused", abort_from_paused}, {"pause_immediate", pause_immediate},
+                 {"wedged_axis", wedged_axis},       {"heartbeat", heartbeat},
+                 {"locked_database", locked_database}};
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        struct timespec a, b;
+        clock_gettime(CLOCK_MONOTONIC, &a);
+        cases[k].fn();
+        clock_gettime(CLOCK_MONOTONIC, &b);
+        fprintf(stderr, "test_safety: %s %.1f s\n", cases[k].name,
+                (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec));
+    }
 
     free(quick);
     char cmd[300];
