@@ -579,8 +579,11 @@ static int recover(gn_core *c, gn_err *e)
     gn_program g;
     json_t *mj = meta ? json_loads(meta, 0, NULL) : NULL;
     const char *hash = json_string_value(json_object_get(mj, "hash"));
-    if (!plan || (rc = gn_plan_parse(&p, plan, strlen(plan), "stored plan", e))) {
-        rc = gn_err_set(e, GN_EDB, "%s: run %lld: stored plan unreadable", c->db_path, run);
+    gn_err pe; /* the parser's message goes after the run's name, not instead of it */
+    gn_err_clear(&pe);
+    if (!plan || gn_plan_parse(&p, plan, strlen(plan), "plan", &pe)) {
+        rc = gn_err_set(e, GN_EDB, "%s: run %lld: stored plan unreadable%s%s", c->db_path, run,
+                        plan ? ": " : "", pe.msg);
     } else if ((rc = gn_plan_compile(&p, &c->instr, &g, e))) {
         gn_plan_free(&p);
     } else if (!hash || strcmp(hash, g.hash) != 0) {
@@ -601,12 +604,13 @@ static int recover(gn_core *c, gn_err *e)
     while (streams && sqlite3_step(st) == SQLITE_ROW && n < g.nscan + GN_CORE_EXTRA_STREAMS)
         streams[n++] = sqlite3_column_int64(st, 0);
     sqlite3_finalize(st);
-    if (n != g.nscan + GN_CORE_EXTRA_STREAMS) {
+    size_t want = g.nscan + GN_CORE_EXTRA_STREAMS; /* before g is freed */
+    if (n != want) {
         free(streams);
         gn_program_free(&g);
         gn_plan_free(&p);
         return gn_err_set(e, GN_EDB, "%s: run %lld: %zu streams, expected %zu", c->db_path, run,
-                          n, g.nscan + GN_CORE_EXTRA_STREAMS);
+                          n, want);
     }
     /* Samples past the checkpoint belong to the step that did not finish: it is measured
      * again, so they go (in one transaction with the state change). */
