@@ -29,3 +29,6 @@ gn_test(test_plan_count SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_plan_count.c LIBS
 add_test(NAME test_goniod_e2e_count COMMAND test_goniod_e2e)
 set_tests_properties(test_goniod_e2e_count PROPERTIES LABELS daemon TIMEOUT 120 ENVIRONMENT
                      "GN_E2E_PLAN=${CMAKE_CURRENT_LIST_DIR}/plan_count.json;GN_E2E_SAMPLES=436")
+# Start-up recovery on hand-edited databases: checkpoint discard, refusals with messages.
+gn_test(test_recover SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_recover.c LIBS gn_daemon
+        PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
