@@ -39,3 +39,7 @@ add_dependencies(test_plan_input gonio)
 gn_test(test_goniod_args SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_goniod_args.c TIMEOUT 200
         LABELS daemon)
 add_dependencies(test_goniod_args goniod)
+
+# ---- coverage: every plan key's refusal, the accepted forms, goniod.ini errors ---------
+gn_test(test_plan_errors SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_plan_errors.c LIBS gn_daemon
+        TIMEOUT 60 LABELS daemon)
