@@ -17,8 +17,9 @@ char *gn_proto_quote(char *buf, size_t n, const char *s)
     }
     buf[o++] = '"';
     for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
-        /* Leave room for the longest escape, "...", the closing quote and the NUL. */
-        if (o + 12 > n || chars >= GN_PROTO_QUOTE_MAX) {
+        /* Leave room for the longest escape, "...", the closing quote and the NUL. Cut
+         * only before a lead byte, never inside a UTF-8 sequence (it stays valid text). */
+        if ((*p & 0xc0) != 0x80 && (o + 12 > n || chars >= GN_PROTO_QUOTE_MAX)) {
             memcpy(buf + o, "...", 3);
             o += 3;
             break;
