@@ -9,3 +9,7 @@ gn_test(test_proto_encode SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_proto_encode.c 
         TIMEOUT 60 LABELS proto)
 gn_test(test_proto_client SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_proto_client.c
         LIBS gn_proto Threads::Threads TIMEOUT 60 LABELS proto)
+# Quoting and type names in messages, every UTC field, the request envelope, the client's
+# banner/reply/connect edges on socketpairs.
+gn_test(test_proto_edges SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_proto_edges.c LIBS gn_proto
+        TIMEOUT 60 LABELS proto)
