@@ -192,7 +192,7 @@ int main(void)
         gn_err ee;
         CHECK(open_core(&cc, v, &ee) == GN_EDB && cc == NULL);
         snprintf(want, sizeof want, "%s: run 1: plan hash ", v);
-        char tail[64];
+        char tail[128];
         snprintf(tail, sizeof tail, " does not match the stored %s", hash);
         size_t w = strlen(want);
         CHECK_MSG(strncmp(ee.msg, want, w) == 0 && strlen(ee.msg) == w + 16 + strlen(tail) &&

@@ -32,3 +32,6 @@ set_tests_properties(test_goniod_e2e_count PROPERTIES LABELS daemon TIMEOUT 120 
 # Start-up recovery on hand-edited databases: checkpoint discard, refusals with messages.
 gn_test(test_recover SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_recover.c LIBS gn_daemon
         PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
+# The writer thread after a database error: sticky, refusals with its message, drops.
+gn_test(test_wqueue_fail SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_wqueue_fail.c LIBS gn_daemon
+        PkgConfig::SQLITE3 TIMEOUT 60 LABELS daemon)

@@ -30,7 +30,7 @@ static void quoting(void)
     CHECK(strcmp(gn_proto_quote(b, sizeof b, "a\"b\\c"), "\"a\\\"b\\\\c\"") == 0);
     CHECK(strcmp(gn_proto_quote(b, sizeof b, "x\x01y\x7f"), "\"x\\u0001y\\u007f\"") == 0);
     /* 70 characters: cut after 64 with "..." */
-    char in[256], want[256];
+    char in[256], want[600];
     memset(in, 'q', 70);
     in[70] = 0;
     snprintf(want, sizeof want, "\"%.64s...\"", in);
@@ -295,7 +295,9 @@ static void client(void)
     snprintf(path, sizeof path, "%s/dead.sock", tmp);
     int fd = socket(AF_UNIX, SOCK_STREAM, 0);
     struct sockaddr_un sa = {.sun_family = AF_UNIX};
-    snprintf(sa.sun_path, sizeof sa.sun_path, "%s", path);
+    CHECK(strlen(path) < sizeof sa.sun_path);
+    memcpy(sa.sun_path, path, strlen(path) + 1 < sizeof sa.sun_path ? strlen(path) + 1
+                                                                    : sizeof sa.sun_path - 1);
     CHECK(bind(fd, (struct sockaddr *)&sa, sizeof sa) == 0);
     close(fd);
     CHECK(gn_client_connect(&c, path, -1, &e) == GN_EIO);
