@@ -43,3 +43,6 @@ add_dependencies(test_goniod_args goniod)
 # ---- coverage: every plan key's refusal, the accepted forms, goniod.ini errors ---------
 gn_test(test_plan_errors SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_plan_errors.c LIBS gn_daemon
         TIMEOUT 60 LABELS daemon)
+gn_test(test_goniod_usage SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_goniod_usage.c
+        LIBS PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
+add_dependencies(test_goniod_usage goniod)

@@ -1,0 +1,122 @@
+/* test_goniod_usage.c — goniod's command line beyond the flag values of test_goniod_args:
+ * --help prints the usage on stdout and exits 0; an unknown argument and a flag without
+ * its value are usage errors (exit 2) that create nothing; valid --tcp/--speed/
+ * --sim-config values are taken, so the start fails later, where the message names what
+ * failed: a missing simulator INI, a socket path that is a regular file (left alone), a
+ * session database with a stored plan that no longer parses (exit 1 each). */
+#include "check.h"
+
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+static char tmp[] = "/tmp/gn-test-goniodusage-XXXXXX";
+
+/* Run goniod with args; exit status, stdout and stderr. */
+static int goniod(const char *args, char *out, char *err, size_t n)
+{
+    char cmd[2048], op[300], ep[300];
+    snprintf(op, sizeof op, "%s/out", tmp);
+    snprintf(ep, sizeof ep, "%s/err", tmp);
+    snprintf(cmd, sizeof cmd, "timeout 20 %s/daemon/goniod %s >%s 2>%s", GN_BINARY_DIR, args, op,
+             ep);
+    int st = system(cmd);
+    const char *paths[2] = {op, ep};
+    char *dst[2] = {out, err};
+    for (int k = 0; k < 2; k++) {
+        dst[k][0] = 0;
+        FILE *f = fopen(paths[k], "r");
+        if (f) {
+            size_t got = fread(dst[k], 1, n - 1, f);
+            dst[k][got] = 0;
+            fclose(f);
+        }
+    }
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+int main(void)
+{
+    if (!mkdtemp(tmp))
+        return 1;
+    char out[8192], err[8192], args[1024], want[1024], ini[300];
+    snprintf(ini, sizeof ini, "%s/empty.ini", tmp);
+    FILE *f = fopen(ini, "w");
+    if (!f)
+        return 1;
+    fclose(f);
+
+    CHECK(goniod("--help", out, err, sizeof out) == 0);
+    CHECK(strncmp(out, "usage: goniod [-c CONFIG] [--socket PATH]", 41) == 0 && err[0] == 0);
+    CHECK(goniod("-h", out, err, sizeof out) == 0 && strncmp(out, "usage: goniod", 13) == 0);
+
+    snprintf(args, sizeof args, "-c %s --db %s/u.db --frobnicate", ini, tmp);
+    CHECK(goniod(args, out, err, sizeof out) == 2);
+    CHECK_MSG(strncmp(err, "goniod: unknown argument '--frobnicate'\nusage: goniod", 53) == 0, "%s",
+              err);
+    snprintf(args, sizeof args, "-c %s --socket %s/u.sock --db", ini, tmp);
+    CHECK(goniod(args, out, err, sizeof out) == 2);
+    CHECK_MSG(strncmp(err, "goniod: --db needs a value\nusage: goniod", 40) == 0, "%s", err);
+    snprintf(want, sizeof want, "%s/u.db", tmp);
+    CHECK(access(want, F_OK) != 0); /* usage errors create nothing */
+
+    /* Valid values, a simulator INI that does not exist: the core refuses to open. */
+    snprintf(args, sizeof args,
+             "-c %s --socket %s/a.sock --db %s/a/b/a.db --tcp 0 --speed .5 --clock wall "
+             "--sim-config %s/none.ini",
+             ini, tmp, tmp, tmp);
+    CHECK(goniod(args, out, err, sizeof out) == 1);
+    snprintf(want, sizeof want, "%s/none.ini", tmp);
+    CHECK_MSG(strncmp(err, "<3>goniod: ", 11) == 0 && strstr(err, want), "%s", err);
+    snprintf(want, sizeof want, "%s/a/b", tmp); /* the database's directories were made */
+    CHECK(access(want, F_OK) == 0);
+
+    /* The socket path is a regular file: left alone, the daemon does not start. */
+    char sock[300];
+    snprintf(sock, sizeof sock, "%s/file.sock", tmp);
+    f = fopen(sock, "w");
+    if (f) {
+        fputs("keep me\n", f);
+        fclose(f);
+    }
+    snprintf(args, sizeof args, "-c %s --socket %s --db %s/f.db --clock virtual", ini, sock, tmp);
+    CHECK(goniod(args, out, err, sizeof out) == 1);
+    snprintf(want, sizeof want, "<3>goniod: %s: exists and is not a socket (left alone)\n", sock);
+    CHECK_MSG(strcmp(err, want) == 0, "'%s'\n want '%s'", err, want);
+    f = fopen(sock, "r");
+    char keep[32] = "";
+    if (f) {
+        CHECK(fgets(keep, sizeof keep, f) != NULL);
+        fclose(f);
+    }
+    CHECK(strcmp(keep, "keep me\n") == 0);
+
+    /* A session database whose interrupted run's plan no longer parses. */
+    char db[300];
+    snprintf(db, sizeof db, "%s/f.db", tmp); /* made by the start above, schema current */
+    sqlite3 *d;
+    CHECK(sqlite3_open(db, &d) == SQLITE_OK);
+    CHECK(sqlite3_exec(d,
+                       "INSERT INTO run(id, uuid, created, origin, sample_name, plan, meta) VALUES"
+                       " (1, 'u-1', '2026-01-01T00:00:00.000Z', 'goniod', 's', '{\"sample\": 1}',"
+                       " '{}');"
+                       "INSERT INTO run_state(run_id, state, updated) VALUES"
+                       " (1, 'running', '2026-01-01T00:00:00.000Z');",
+                       NULL, NULL, NULL) == SQLITE_OK);
+    sqlite3_close(d);
+    snprintf(args, sizeof args, "-c %s --socket %s/g.sock --db %s --clock virtual", ini, tmp, db);
+    CHECK(goniod(args, out, err, sizeof out) == 1);
+    snprintf(want, sizeof want,
+             "<3>goniod: %s: run 1: stored plan unreadable: plan: $.sample: expected an object\n",
+             db);
+    CHECK_MSG(strcmp(err, want) == 0, "'%s'\n want '%s'", err, want);
+
+    char cmd[400];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", tmp);
+    if (system(cmd) != 0)
+        fprintf(stderr, "could not remove %s\n", tmp);
+    return check_done("test_goniod_usage");
+}
