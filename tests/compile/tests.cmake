@@ -7,3 +7,6 @@ gn_test(test_compile_limits SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_compile_limit
         LIBS gn_daemon TIMEOUT 120 LABELS daemon)
 gn_test(test_compile_hash SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_compile_hash.c
         LIBS gn_daemon TIMEOUT 120 LABELS daemon)
+# The compiler's problems with their paths and messages (soft limits, isotropic φ).
+gn_test(test_compile_problems SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_compile_problems.c
+        LIBS gn_daemon TIMEOUT 60 LABELS daemon)
