@@ -35,3 +35,6 @@ gn_test(test_recover SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_recover.c LIBS gn_da
 # The writer thread after a database error: sticky, refusals with its message, drops.
 gn_test(test_wqueue_fail SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_wqueue_fail.c LIBS gn_daemon
         PkgConfig::SQLITE3 TIMEOUT 60 LABELS daemon)
+# on_fault: a dead lamp with "fail", a drifting lamp with "flag" against its clean run.
+gn_test(test_onfault_more SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_onfault_more.c LIBS gn_daemon
+        PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
