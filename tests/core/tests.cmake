@@ -38,3 +38,6 @@ gn_test(test_wqueue_fail SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_wqueue_fail.c LI
 # on_fault: a dead lamp with "fail", a drifting lamp with "flag" against its clean run.
 gn_test(test_onfault_more SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_onfault_more.c LIBS gn_daemon
         PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
+# Single steps on a simulated rig: refusals, warm-up give-up and interruption, dark counts.
+gn_test(test_exec SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_exec.c LIBS gn_daemon TIMEOUT 60
+        LABELS daemon)
