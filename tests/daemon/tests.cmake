@@ -46,3 +46,6 @@ gn_test(test_plan_errors SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_plan_errors.c LI
 gn_test(test_goniod_usage SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_goniod_usage.c
         LIBS PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
 add_dependencies(test_goniod_usage goniod)
+# Default socket, database and config places for root and other users.
+gn_test(test_paths SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_paths.c LIBS gn_daemon TIMEOUT 30
+        LABELS daemon)
