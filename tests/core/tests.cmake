@@ -41,3 +41,6 @@ gn_test(test_onfault_more SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_onfault_more.c 
 # Single steps on a simulated rig: refusals, warm-up give-up and interruption, dark counts.
 gn_test(test_exec SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_exec.c LIBS gn_daemon TIMEOUT 60
         LABELS daemon)
+# Core refusals: uncollected async outcome, lock file, pause while suspended, double abort.
+gn_test(test_core_refusals SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_core_refusals.c LIBS gn_daemon
+        PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
