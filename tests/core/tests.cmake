@@ -44,3 +44,6 @@ gn_test(test_exec SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_exec.c LIBS gn_daemon T
 # Core refusals: uncollected async outcome, lock file, pause while suspended, double abort.
 gn_test(test_core_refusals SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_core_refusals.c LIBS gn_daemon
         PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
+# The watchers' event queue (bounded, oldest dropped, all stored) and the start_at wait.
+gn_test(test_core_events SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_core_events.c LIBS gn_daemon
+        PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
