@@ -5,7 +5,8 @@
  * a sample of a stream that does not exist are refused (and the refused sample is not
  * counted); run_finish inside the writer's transaction counts each sample once; early
  * stops of the listing callbacks; run/meta lookups of a missing run; text columns cut at a
- * UTF-8 boundary. Expected counts are the rows this test wrote. */
+ * UTF-8 boundary; a damaged page reported by the integrity check. Expected counts are the
+ * rows this test wrote. */
 #include "check.h"
 #include "store.h"
 
@@ -219,6 +220,18 @@ int main(void)
     CHECK_MSG(msg_is(&e, db, "recount samples: ") && strstr(e.msg, "readonly"), "%s", e.msg);
     gn_err_clear(&e);
     CHECK(gn_store_run_count(s, run, NULL, &n, &e) == 0 && n == 7);
+    /* A writer on a read-only store: the insert is refused with sqlite's reason, and
+     * closing cannot commit what it opened (GN_EDB), then leaves no transaction open. */
+    CHECK(gn_writer_open(&w, s, 0, &e) == 0);
+    x.stream = st1;
+    CHECK(gn_writer_put(w, &x, NULL, &e) == GN_EDB);
+    CHECK_MSG(msg_is(&e, db, "insert sample (stream 1): ") && strstr(e.msg, "readonly"), "%s",
+              e.msg);
+    gn_err_clear(&e);
+    CHECK(gn_writer_close(w, &e) == GN_EDB);
+    CHECK_MSG(strstr(e.msg, "readonly") != NULL, "%s", e.msg);
+    gn_err_clear(&e);
+    CHECK(gn_store_in_txn(s) == 0);
     CHECK(gn_store_check(s, &e) == 0);
     CHECK(gn_store_run_meta(s, run3, &meta, &e) == 0 && meta && strcmp(meta, "{\"k\":1}") == 0);
     free(meta);
@@ -226,6 +239,56 @@ int main(void)
     CHECK(gn_store_runs(s, keep_name, &last, &e) == 0 && last.id == run3);
     gn_store_close(s);
     gn_store_close(NULL);
+
+    /* run_finish with the writer open but no transaction: the counts stay exact. */
+    CHECK(gn_store_open(&s, db, GN_STORE_RW, &e) == 0);
+    CHECK(gn_writer_open(&w, s, 0, &e) == 0);
+    x.stream = st1;
+    CHECK(gn_writer_put(w, &x, NULL, &e) == 0);
+    CHECK(gn_writer_commit(w, &e) == 0);
+    CHECK(gn_store_run_finish(s, run, &e) == 0);
+    CHECK(gn_store_run_count(s, run, "primary", &n, &e) == 0 && n == 6);
+    CHECK(gn_writer_close(w, &e) == 0);
+    CHECK(gn_store_run_count(s, run, "primary", &n, &e) == 0 && n == 6);
+    /* 2000 more runs make a few pages of data for the damage below. */
+    for (int k = 0; k < 2000; k++) {
+        char nm[64];
+        snprintf(nm, sizeof nm, "filler run %d with a longish name to fill pages", k);
+        gn_run_new rf = {.origin = "sim", .sample_name = nm};
+        int64_t idf;
+        if (k == 0)
+            CHECK(gn_store_begin(s, &e) == 0);
+        CHECK(gn_store_run_create(s, &rf, &idf, &e) == 0);
+    }
+    CHECK(gn_store_commit(s, &e) == 0);
+    gn_store_close(s);
+
+    /* A damaged page: integrity_check names it (or sqlite refuses the read), with the
+     * database's path. */
+    char dam[128];
+    snprintf(dam, sizeof dam, "%s/damaged.db", dir);
+    char cpcmd[300];
+    snprintf(cpcmd, sizeof cpcmd, "cp %s %s", db, dam);
+    CHECK(system(cpcmd) == 0);
+    FILE *df = fopen(dam, "r+b");
+    CHECK(df != NULL);
+    if (df) {
+        fseek(df, 0, SEEK_END);
+        long size = ftell(df);
+        CHECK(size > 16 * 4096);
+        unsigned char junk[4096];
+        memset(junk, 0x5a, sizeof junk);
+        fseek(df, 8 * 4096, SEEK_SET); /* somewhere among the run rows */
+        CHECK(fwrite(junk, 1, sizeof junk, df) == sizeof junk);
+        fclose(df);
+    }
+    CHECK(gn_store_open(&s, dam, GN_STORE_RDONLY, &e) == 0);
+    if (s) {
+        CHECK(gn_store_check(s, &e) == GN_EDB);
+        CHECK_MSG(msg_is(&e, dam, "integrity_check: "), "%s", e.msg);
+        gn_err_clear(&e);
+        gn_store_close(s);
+    }
 
     /* The read-only open refuses an empty database and an older schema, by version. */
     char empty[128], old[128], bad[128];
@@ -274,12 +337,12 @@ int main(void)
     CHECK(gn_store_run_delete(s, run, &e) == 0);
     gn_store_close(s);
     CHECK(gn_store_open(&s, db, GN_STORE_RW, &e) == 0);
-    CHECK(gn_store_run_get(s, run, &ri, &e) == 0 && ri.samples == 7);
+    CHECK(gn_store_run_get(s, run, &ri, &e) == 0 && ri.samples == 8); /* 6 primary, 2 dark */
     /* An explicit delete inside a transaction commits with it. */
     CHECK(gn_store_begin(s, &e) == 0);
     CHECK(gn_store_stream_delete(s, st2, &e) == 0);
     CHECK(gn_store_commit(s, &e) == 0);
-    CHECK(gn_store_run_get(s, run, &ri, &e) == 0 && ri.samples == 5 && ri.streams == 1);
+    CHECK(gn_store_run_get(s, run, &ri, &e) == 0 && ri.samples == 6 && ri.streams == 1);
     gn_store_close(s);
 
     char cmd[160];
