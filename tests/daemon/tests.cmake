@@ -49,3 +49,5 @@ add_dependencies(test_goniod_usage goniod)
 # Default socket, database and config places for root and other users.
 gn_test(test_paths SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_paths.c LIBS gn_daemon TIMEOUT 30
         LABELS daemon)
+gn_test(test_notify_edges SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_notify_edges.c LIBS gn_daemon
+        TIMEOUT 30 LABELS daemon)
