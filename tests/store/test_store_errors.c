@@ -278,7 +278,9 @@ int main(void)
         CHECK(size > 16 * 4096);
         unsigned char junk[4096];
         memset(junk, 0x5a, sizeof junk);
-        fseek(df, 8 * 4096, SEEK_SET); /* somewhere among the run rows */
+        fseek(df, 8 * 4096, SEEK_SET);
+        CHECK(fwrite(junk, 1, sizeof junk, df) == sizeof junk);
+        fseek(df, (size / 4096 - 4) * 4096, SEEK_SET); /* among the last runs written */
         CHECK(fwrite(junk, 1, sizeof junk, df) == sizeof junk);
         fclose(df);
     }
@@ -287,6 +289,30 @@ int main(void)
         CHECK(gn_store_check(s, &e) == GN_EDB);
         CHECK_MSG(msg_is(&e, dam, "integrity_check: "), "%s", e.msg);
         gn_err_clear(&e);
+        /* Listing every run reads the damaged page: refused, not cut short silently. */
+        CHECK(gn_store_runs(s, keep_name, &last, &e) == GN_EDB);
+        CHECK_MSG(msg_is(&e, dam, "list runs: "), "%s", e.msg);
+        gn_err_clear(&e);
+        /* So do the lookups of the runs whose rows it held, and only with that message. */
+        int bad_get = 0, bad_meta = 0, odd = 0;
+        for (int64_t id = 1; id <= 2003; id++) {
+            gn_err le;
+            gn_err_clear(&le);
+            int r = gn_store_run_get(s, id, &ri, &le);
+            if (r == GN_EDB && msg_is(&le, dam, "get run: "))
+                bad_get++;
+            else if (r != 0)
+                odd++;
+            gn_err_clear(&le);
+            char *mt = NULL;
+            r = gn_store_run_meta(s, id, &mt, &le);
+            free(mt);
+            if (r == GN_EDB && msg_is(&le, dam, "read run meta: "))
+                bad_meta++;
+            else if (r != 0)
+                odd++;
+        }
+        CHECK_MSG(bad_get > 0 && bad_meta > 0 && odd == 0, "%d %d %d", bad_get, bad_meta, odd);
         gn_store_close(s);
     }
 
