@@ -267,6 +267,10 @@ int main(void)
      * database's path. */
     char dam[128];
     snprintf(dam, sizeof dam, "%s/damaged.db", dir);
+    sqlite3 *ck;
+    CHECK(sqlite3_open(db, &ck) == SQLITE_OK); /* everything in the main file, no WAL */
+    CHECK(sqlite3_exec(ck, "PRAGMA wal_checkpoint(TRUNCATE)", NULL, NULL, NULL) == SQLITE_OK);
+    sqlite3_close(ck);
     char cpcmd[300];
     snprintf(cpcmd, sizeof cpcmd, "cp %s %s", db, dam);
     CHECK(system(cpcmd) == 0);
@@ -278,10 +282,11 @@ int main(void)
         CHECK(size > 16 * 4096);
         unsigned char junk[4096];
         memset(junk, 0x5a, sizeof junk);
-        fseek(df, 8 * 4096, SEEK_SET);
-        CHECK(fwrite(junk, 1, sizeof junk, df) == sizeof junk);
-        fseek(df, (size / 4096 - 4) * 4096, SEEK_SET); /* among the last runs written */
-        CHECK(fwrite(junk, 1, sizeof junk, df) == sizeof junk);
+        /* the second half of the file: most of the 2000 runs just written */
+        for (long pg = size / 4096 / 2; pg < size / 4096; pg++) {
+            fseek(df, pg * 4096, SEEK_SET);
+            CHECK(fwrite(junk, 1, sizeof junk, df) == sizeof junk);
+        }
         fclose(df);
     }
     CHECK(gn_store_open(&s, dam, GN_STORE_RDONLY, &e) == 0);
