@@ -3,7 +3,9 @@
  * its value are usage errors (exit 2) that create nothing; valid --tcp/--speed/
  * --sim-config values are taken, so the start fails later, where the message names what
  * failed: a missing simulator INI, a socket path that is a regular file (left alone), a
- * session database with a stored plan that no longer parses (exit 1 each). */
+ * session database with a stored plan that no longer parses (exit 1 each); socket and
+ * database taken from the config file; a real start on the wall clock that stops on
+ * SIGTERM with exit 0, its two log lines and its socket removed. */
 #include "check.h"
 
 #include <sqlite3.h>
@@ -113,6 +115,55 @@ int main(void)
              "<3>goniod: %s: run 1: stored plan unreadable: plan: $.sample: expected an object\n",
              db);
     CHECK_MSG(strcmp(err, want) == 0, "'%s'\n want '%s'", err, want);
+
+    /* Socket and database from the config file (--config, no --socket/--db/--clock):
+     * the file's socket path is a regular file, so the start stops there, naming it. */
+    char ini2[300];
+    snprintf(ini2, sizeof ini2, "%s/paths.ini", tmp);
+    f = fopen(ini2, "w");
+    if (f) {
+        fprintf(f, "[goniod]\nsocket = %s\ndatabase = %s/ini.db\nclock = virtual\n", sock, tmp);
+        fclose(f);
+    }
+    snprintf(args, sizeof args, "--config %s", ini2);
+    CHECK(goniod(args, out, err, sizeof out) == 1);
+    snprintf(want, sizeof want, "<3>goniod: %s: exists and is not a socket (left alone)\n", sock);
+    CHECK_MSG(strcmp(err, want) == 0, "'%s'\n want '%s'", err, want);
+    snprintf(want, sizeof want, "%s/ini.db", tmp); /* the core opened the file's database */
+    CHECK(access(want, F_OK) == 0);
+    snprintf(args, sizeof args, "-c %s --speed 0X10", ini);
+    CHECK(goniod(args, out, err, sizeof out) == 2);
+    CHECK(strstr(err, "found '0X10'") != NULL);
+
+    /* A real start on the wall clock with a watchdog interval set (no systemd to feed):
+     * it says where it listens, serves until SIGTERM, then goes safe and exits 0. */
+    snprintf(args, sizeof args, "-c %s --socket %s/w.sock --db %s/w.db --clock wall", ini, tmp,
+             tmp);
+    {
+        char cmd[2048], ep[300];
+        snprintf(ep, sizeof ep, "%s/werr", tmp);
+        snprintf(cmd, sizeof cmd,
+                 "WATCHDOG_USEC=200000 %s/daemon/goniod %s 2>%s & p=$!; sleep 1; kill -TERM $p; "
+                 "wait $p",
+                 GN_BINARY_DIR, args, ep);
+        int st = system(cmd);
+        CHECK_MSG(WIFEXITED(st) && WEXITSTATUS(st) == 0, "status %d", st);
+        f = fopen(ep, "r");
+        err[0] = 0;
+        if (f) {
+            size_t got = fread(err, 1, sizeof err - 1, f);
+            err[got] = 0;
+            fclose(f);
+        }
+        snprintf(want, sizeof want,
+                 "<6>server: listening on %s/w.sock\n"
+                 "<6>goniod: listening on %s/w.sock, database %s/w.db, wall clock; idle\n"
+                 "<6>goniod: stopping: instrument to safe state\n",
+                 tmp, tmp, tmp);
+        CHECK_MSG(strcmp(err, want) == 0, "'%s'\n want '%s'", err, want);
+        snprintf(want, sizeof want, "%s/w.sock", tmp); /* its socket is removed on the way out */
+        CHECK(access(want, F_OK) != 0);
+    }
 
     char cmd[400];
     snprintf(cmd, sizeof cmd, "rm -rf %s", tmp);
