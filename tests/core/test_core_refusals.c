@@ -2,7 +2,8 @@
  * leave out, each with its message: a second asynchronous submission while the first
  * one's outcome is uncollected; the outcome then (the plan's own message, once); a
  * lock file that cannot be created; a pause while suspended (straight to paused, with
- * its reason, and the suspension's retry never comes); a second abort of the same run. */
+ * its reason, and the suspension's retry never comes); an abort while suspended; a second
+ * abort of an aborted run. */
 #include "check.h"
 #include "core_msg.h"
 #include "core_util.h"
@@ -115,17 +116,34 @@ int main(void)
         gn_core_status_get(c, &st);
         CHECK(strcmp(st.state, GN_STATE_PAUSED) == 0); /* no retry comes */
         CHECK(gn_core_abort(c, &e) == 0);
-        int r = gn_core_abort(c, &e);
-        snprintf(want, sizeof want, "run %lld: abort already requested", run);
-        char want2[200];
-        snprintf(want2, sizeof want2, GN_CORE_MSG_NO_ABORT, GN_STATE_ABORTED);
-        CHECK_MSG(r == GN_ESTATE && (strcmp(e.msg, want) == 0 || strcmp(e.msg, want2) == 0), "%s",
-                  e.msg);
+        CHECK(wait_state(c, GN_STATE_ABORTED, 10) == 0);
+        CHECK(gn_core_abort(c, &e) == GN_ESTATE); /* once only */
+        snprintf(want, sizeof want, GN_CORE_MSG_NO_ABORT, GN_STATE_ABORTED);
+        CHECK_MSG(strcmp(e.msg, want) == 0, "%s", e.msg);
         gn_err_clear(&e);
         CHECK(wait_state(c, GN_STATE_ABORTED, 10) == 0);
         gn_core_close(c);
     }
     CHECK(db_scalar(db, "SELECT count(*) FROM event WHERE kind='state' AND to_state='suspended'") == 1);
+    /* Aborted while suspended: straight to aborted, the retry never comes. */
+    snprintf(db, sizeof db, "%s/c.db", tmp);
+    c = open_core(db, ini, 4000, 1e6);
+    CHECK(c != NULL);
+    if (c) {
+        long long run = 0;
+        CHECK(gn_core_submit(c, plan, len, NAN, &run, &e) == 0);
+        CHECK(wait_state(c, GN_STATE_SUSPENDED, 30) == 0);
+        CHECK(gn_core_abort(c, &e) == 0);
+        CHECK(wait_state(c, GN_STATE_ABORTED, 10) == 0);
+        gn_core_status st;
+        gn_core_status_get(c, &st);
+        CHECK_MSG(strcmp(st.reason, GN_CORE_WHY_ABORTED) == 0, "%s", st.reason);
+        gn_core_close(c);
+    }
+    CHECK(db_scalar(db, "SELECT count(*) FROM event WHERE kind='state' AND from_state='suspended' "
+                        "AND to_state='aborted'") == 1);
+    CHECK(db_scalar(db, "SELECT count(*) FROM event WHERE kind='state' AND to_state='running'") == 1);
+    snprintf(db, sizeof db, "%s/b.db", tmp);
     CHECK(db_scalar(db, "SELECT count(*) FROM event WHERE kind='state' AND to_state='paused' AND "
                         "json_extract(detail,'$.reason')='paused while suspended'") == 1);
     CHECK(db_scalar(db, "SELECT count(*) FROM run_state WHERE state='aborted'") == 1);

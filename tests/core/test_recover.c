@@ -167,6 +167,27 @@ int main(void)
         gn_core_close(c);
     }
 
+    /* Interrupted after its last step but before "done" was recorded: it comes back
+     * paused at step N of N, and resuming has nothing left to measure: done, nothing
+     * added (the steps count is the one stored with the run). */
+    long long nsteps = db_scalar(db, "SELECT json_extract(meta, '$.steps') FROM run WHERE id=1");
+    CHECK(nsteps > 0);
+    snprintf(edit, sizeof edit, "UPDATE run_state SET step=%lld WHERE run_id=1", nsteps);
+    variant(db, v, sizeof v, "last.db", edit);
+    CHECK(open_core(&c, v, &e) == 0);
+    if (c) {
+        gn_core_status st;
+        gn_core_status_get(c, &st);
+        CHECK(strcmp(st.state, GN_STATE_PAUSED) == 0 && st.step == nsteps && st.steps == nsteps);
+        CHECK(gn_core_resume(c, &e) == 0);
+        CHECK(wait_state(c, GN_STATE_DONE, 30) == 0);
+        gn_core_status_get(c, &st);
+        CHECK(st.step == nsteps && st.samples == 0 && st.progress == 1);
+        gn_core_close(c);
+    }
+    CHECK(db_scalar(v, "SELECT count(*) FROM sample") == 0);
+    CHECK(db_scalar(v, "SELECT count(*) FROM run_state WHERE state='done'") == 1);
+
     /* What refuses the start. */
     variant(db, v, sizeof v, "garbled.db", "UPDATE run SET plan='{\"sample\":' WHERE id=1");
     refused(v, "run 1: stored plan unreadable: plan:1:10: unexpected token near end of file");
