@@ -2,8 +2,10 @@
  * clock: a step index past the program and an unknown step kind are refused with their
  * numbers; a lamp that cannot warm up in time gives up after max(7200 s, 2 × warmup_s) of
  * clock time naming the device and its driver; a stop request interrupts the warm-up
- * and a track before any reading (GN_ECANCELED); a dark reads `reads` values at every
- * gain range into the dark sink (counted: reads × ranges); the step descriptions. */
+ * and a track, a dark and a reference before any reading (GN_ECANCELED); a dark reads
+ * `reads` values at every gain range into the dark sink (counted: reads × ranges), a
+ * reference into the reference sink only, the same count each time; a lamp that warms in
+ * minutes still warms for the plan's warmup_s; the step descriptions. */
 #include "check.h"
 #include "daemon.h"
 
@@ -131,6 +133,40 @@ int main(void)
     gn_err_clear(&e);
     n.stop_after = -1;
 
+    /* A dark whose readings nobody takes, and one stopped at its first batch. */
+    n.dark = 0;
+    sink.dark = NULL;
+    CHECK_MSG(gn_exec_step(&rig.instr, &cfg, &p, &g, d, &sink, &e) == 0, "%s", e.msg);
+    CHECK(n.dark == 0);
+    sink.dark = on_dark;
+    n.stop_after = 0, n.stops = 0;
+    CHECK(gn_exec_step(&rig.instr, &cfg, &p, &g, d, &sink, &e) == GN_ECANCELED);
+    CHECK_MSG(strcmp(e.msg, "step interrupted") == 0, "%s", e.msg);
+    CHECK(n.dark == 0);
+    gn_err_clear(&e);
+    n.stop_after = -1;
+    /* A reference (the beam scan): readings into the reference sink only; stopped, none. */
+    size_t rf = find_step(&g, GN_STEP_REFERENCE);
+    CHECK(rf < g.nstep);
+    n.primary = n.dark = n.reference = 0;
+    CHECK_MSG(gn_exec_step(&rig.instr, &cfg, &p, &g, rf, &sink, &e) == 0, "%s", e.msg);
+    CHECK(n.reference > 0 && n.primary == 0 && n.dark == 0);
+    long ref_n = n.reference;
+    n.reference = 0;
+    n.stop_after = 0, n.stops = 0;
+    CHECK(gn_exec_step(&rig.instr, &cfg, &p, &g, rf, &sink, &e) == GN_ECANCELED);
+    CHECK_MSG(strcmp(e.msg, "step interrupted") == 0, "%s", e.msg);
+    CHECK(n.reference == 0);
+    gn_err_clear(&e);
+    n.stop_after = -1;
+    /* The same reference again: the same number of readings (the scan is fixed). */
+    CHECK(gn_exec_step(&rig.instr, &cfg, &p, &g, rf, &sink, &e) == 0 && n.reference == ref_n);
+    /* A whole track with nobody taking its readings. */
+    sink.primary = NULL;
+    CHECK_MSG(gn_exec_step(&rig.instr, &cfg, &p, &g, t, &sink, &e) == 0, "%s", e.msg);
+    CHECK(n.primary == 0);
+    sink.primary = on_primary;
+
     /* An unknown step kind. */
     gn_step_kind kind = g.step[0].kind;
     g.step[0].kind = (gn_step_kind)42;
@@ -138,6 +174,17 @@ int main(void)
     CHECK_MSG(strcmp(e.msg, "step 0: unknown kind 42") == 0, "%s", e.msg);
     g.step[0].kind = kind;
 
+    gn_sim_rig_close(&rig);
+    gn_clock_free(clk);
+
+    /* A lamp that warms in minutes: the warm-up still lasts the plan's 5000 s. */
+    gn_sim_config_default(&cfg);
+    clk = gn_clock_virtual_new(0);
+    CHECK(gn_sim_rig_open(&rig, &cfg, sample, clk, &e) == 0);
+    t0 = gn_clock_now(clk);
+    CHECK_MSG(gn_exec_step(&rig.instr, &cfg, &p, &g, w, &sink, &e) == 0, "%s", e.msg);
+    took = gn_clock_now(clk) - t0;
+    CHECK_MSG(took >= 5000 && took < 5002, "warm-up took %g s", took);
     gn_sim_rig_close(&rig);
     gn_clock_free(clk);
     gn_sim_sample_free(sample);

@@ -16,8 +16,10 @@ static char tmp[] = "/tmp/gn-test-recover-XXXXXX";
 
 static int open_core(gn_core **c, const char *db, gn_err *e)
 {
+    /* commit_interval 0: the default (0.5 s); a small writer queue of its own. */
     gn_core_cfg cfg = {.db_path = db, .clock_virtual = 1, .clock_speed = 0,
-                       .commit_interval = 0.2, .suspend_retry_s = 10, .max_retries = 2};
+                       .commit_interval = 0, .suspend_retry_s = 10, .max_retries = 2,
+                       .queue_cap = 4096};
     gn_err_clear(e);
     *c = NULL;
     return gn_core_open(c, &cfg, e);
