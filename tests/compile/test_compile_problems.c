@@ -3,10 +3,13 @@
  * the sample_phi ones (fatal, naming the direction's path and the limits of the
  * instrument config given), an isotropic sample measured at several φ (a warning that
  * counts the extra directions by hand: every direction after the first whose φ differs
- * from the first's, normal incidence aside); and the step kind names. */
+ * from the first's, normal incidence aside); darks and references every k steps counted
+ * by hand, the program's shape and the warm-up time from the lamp's figures (a zero
+ * warm_band meaning the default 0.5 %); and the step kind names. */
 #include "check.h"
 #include "daemon.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -84,6 +87,47 @@ int main(void)
                 &c, &g) == 0) {
         CHECK_MSG(g.nproblem == 0, "%zu problems: %s", g.nproblem,
                   g.nproblem ? g.problem[0].what : "");
+        gn_program_free(&g);
+    }
+
+    /* Darks and references by step count only (every_s 0): before tracks 0, k, 2k, ...,
+     * so ceil(ntrack / k) of each; the program is warm-up, home, then per track its dark
+     * and reference (when due) and the track itself. */
+    static const struct {
+        int dark_k, ref_k;
+    } cad[] = {{1, 1}, {2, 3}, {5, 0}};
+    for (size_t k = 0; k < sizeof cad / sizeof cad[0]; k++) {
+        char text[512];
+        snprintf(text, sizeof text,
+                 "{\"sample\":{\"name\":\"s\"},\"incident\":{\"list\":[[30,0]]},"
+                 "\"scan\":{\"track_step\":15},\"lamp\":{\"warmup_s\":0},"
+                 "\"dark\":{\"every_s\":0,\"every_steps\":%d},"
+                 "\"reference\":{\"every_s\":0,\"every_steps\":%d}}",
+                 cad[k].dark_k, cad[k].ref_k);
+        gn_sim_config_default(&c);
+        if (compile(text, &c, &g))
+            continue;
+        size_t nt = g.ntrack;
+        size_t want_d = (nt + (size_t)cad[k].dark_k - 1) / (size_t)cad[k].dark_k;
+        size_t want_r = cad[k].ref_k ? (nt + (size_t)cad[k].ref_k - 1) / (size_t)cad[k].ref_k : 1;
+        CHECK_MSG(nt > 3 && g.ndark == want_d && g.nref == want_r,
+                  "every %d/%d: %zu tracks, %zu darks (want %zu), %zu references (want %zu)",
+                  cad[k].dark_k, cad[k].ref_k, nt, g.ndark, want_d, g.nref, want_r);
+        CHECK(g.nstep == 2 + g.ndark + g.nref + nt);
+        CHECK(g.step[0].kind == GN_STEP_WARMUP && g.step[1].kind == GN_STEP_HOME);
+        CHECK(g.step[2].kind == GN_STEP_DARK && g.step[3].kind == GN_STEP_REFERENCE &&
+              g.step[4].kind == GN_STEP_TRACK);
+        /* warmup_s 0: the warm-up lasts what the lamp needs, tau * ln(1 / warm_band) */
+        CHECK_NEAR(g.step[0].t_dur, c.lamp.warmup_tau * log(1.0 / c.lamp.warm_band), 1e-12, 0);
+        gn_program_free(&g);
+    }
+    /* A warm_band of 0 means the default band, 0.5 %. */
+    gn_sim_config_default(&c);
+    c.lamp.warm_band = 0;
+    if (compile("{\"sample\":{\"name\":\"s\"},\"incident\":{\"list\":[[30,0]]},"
+                "\"lamp\":{\"warmup_s\":0}}",
+                &c, &g) == 0) {
+        CHECK_NEAR(g.step[0].t_dur, c.lamp.warmup_tau * log(1.0 / 0.005), 1e-12, 0);
         gn_program_free(&g);
     }
 
