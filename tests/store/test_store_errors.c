@@ -64,6 +64,13 @@ static int stop_sample(void *ctx, const gn_sample *x)
     return 44;
 }
 
+static int stop_sample_never(void *ctx, const gn_sample *x)
+{
+    (*(int *)ctx)++;
+    (void)x;
+    return 0;
+}
+
 static int keep_name(void *ctx, const gn_run_info *ri)
 {
     memcpy(ctx, ri, sizeof *ri);
@@ -251,7 +258,7 @@ int main(void)
     CHECK(gn_writer_close(w, &e) == 0);
     CHECK(gn_store_run_count(s, run, "primary", &n, &e) == 0 && n == 6);
     /* 2000 more runs make a few pages of data for the damage below. */
-    for (int k = 0; k < 2000; k++) {
+    for (int k = 0; k < 2000; k++) { /* one CHECK each: 2000 checks */
         char nm[64];
         snprintf(nm, sizeof nm, "filler run %d with a longish name to fill pages", k);
         gn_run_new rf = {.origin = "sim", .sample_name = nm};
@@ -320,6 +327,61 @@ int main(void)
         CHECK_MSG(bad_get > 0 && bad_meta > 0 && odd == 0, "%d %d %d", bad_get, bad_meta, odd);
         gn_store_close(s);
     }
+
+    /* A stream whose sample pages are damaged: reading it is refused, not cut short. */
+    char dam2[128];
+    snprintf(dam2, sizeof dam2, "%s/damaged2.db", dir);
+    CHECK(gn_store_open(&s, dam2, GN_STORE_RW, &e) == 0);
+    int64_t r2 = 0, s2 = 0;
+    CHECK(gn_store_run_create(s, &rn, &r2, &e) == 0);
+    sn.run = r2;
+    CHECK(gn_store_stream_create(s, &sn, &s2, &e) == 0);
+    CHECK(gn_writer_open(&w, s, 0, &e) == 0);
+    x.stream = s2;
+    int put_failed = 0;
+    for (int k = 0; k < 20000; k++)
+        put_failed += gn_writer_put(w, &x, NULL, &e) != 0;
+    CHECK(put_failed == 0);
+    CHECK(gn_writer_close(w, &e) == 0);
+    gn_store_close(s);
+    CHECK(sqlite3_open(dam2, &ck) == SQLITE_OK);
+    CHECK(sqlite3_exec(ck, "PRAGMA wal_checkpoint(TRUNCATE)", NULL, NULL, NULL) == SQLITE_OK);
+    sqlite3_close(ck);
+    df = fopen(dam2, "r+b");
+    CHECK(df != NULL);
+    if (df) {
+        fseek(df, 0, SEEK_END);
+        long size = ftell(df);
+        unsigned char junk[4096];
+        memset(junk, 0xa5, sizeof junk);
+        for (long pg = size / 4096 / 2; pg < size / 4096; pg++) {
+            fseek(df, pg * 4096, SEEK_SET);
+            CHECK(fwrite(junk, 1, sizeof junk, df) == sizeof junk);
+        }
+        fclose(df);
+    }
+    CHECK(gn_store_open(&s, dam2, GN_STORE_RDONLY, &e) == 0);
+    if (s) {
+        calls = 0;
+        CHECK(gn_store_samples(s, s2, stop_sample_never, &calls, &e) == GN_EDB);
+        CHECK_MSG(msg_is(&e, dam2, "read samples: "), "%s", e.msg);
+        CHECK(calls < 20000); /* some were read before the damage */
+        gn_err_clear(&e);
+        gn_store_close(s);
+    }
+    /* A read-write open of something that is not a database: the first PRAGMA says so. */
+    char junk2[128];
+    snprintf(junk2, sizeof junk2, "%s/junk.txt", dir);
+    df = fopen(junk2, "w");
+    if (df) {
+        for (int k = 0; k < 200; k++)
+            fputs("this is a text file, not an SQLite database\n", df);
+        fclose(df);
+    }
+    CHECK(gn_store_open(&s, junk2, GN_STORE_RW, &e) == GN_EDB && s == NULL);
+    CHECK_MSG(msg_is(&e, junk2, "PRAGMA journal_mode=WAL: ") && strstr(e.msg, "not a database"),
+              "%s", e.msg);
+    gn_err_clear(&e);
 
     /* The read-only open refuses an empty database and an older schema, by version. */
     char empty[128], old[128], bad[128];
