@@ -1,5 +1,6 @@
 /* test_core_refusals.c — refusals and transitions of the core that the other core tests
- * leave out, each with its message: a second asynchronous submission while the first
+ * leave out, each with its message: nothing to pause, resume or abort on a fresh core;
+ * listing runs once the database file was deleted; a second asynchronous submission while the first
  * one's outcome is uncollected; the outcome then (the plan's own message, once); a
  * lock file that cannot be created; a pause while suspended (straight to paused, with
  * its reason, and the suspension's retry never comes); an abort while suspended; a second
@@ -47,6 +48,38 @@ int main(void)
     snprintf(want, sizeof want, "%s.lock: cannot create the lock file: %s", db, strerror(ENOENT));
     CHECK_MSG(strcmp(e.msg, want) == 0, "%s", e.msg);
     gn_err_clear(&e);
+
+    /* A fresh core has nothing to pause, resume or abort; and once its database file is
+     * gone (deleted under it), listing runs says it cannot open it. */
+    snprintf(db, sizeof db, "%s/fresh.db", tmp);
+    c = open_core(db, NULL, 0, 10);
+    CHECK(c != NULL);
+    if (c) {
+        CHECK(gn_core_pause(c, 1, &e) == GN_ESTATE);
+        snprintf(want, sizeof want, GN_CORE_MSG_NO_PAUSE, GN_STATE_IDLE);
+        CHECK_MSG(strcmp(e.msg, want) == 0, "%s", e.msg);
+        gn_err_clear(&e);
+        CHECK(gn_core_resume(c, &e) == GN_ESTATE);
+        snprintf(want, sizeof want, GN_CORE_MSG_NO_RESUME, GN_STATE_IDLE);
+        CHECK_MSG(strcmp(e.msg, want) == 0, "%s", e.msg);
+        gn_err_clear(&e);
+        CHECK(gn_core_abort(c, &e) == GN_ESTATE);
+        snprintf(want, sizeof want, GN_CORE_MSG_NO_ABORT, GN_STATE_IDLE);
+        CHECK_MSG(strcmp(e.msg, want) == 0, "%s", e.msg);
+        gn_err_clear(&e);
+        char side[400];
+        CHECK(unlink(db) == 0);
+        snprintf(side, sizeof side, "%s-wal", db);
+        unlink(side);
+        snprintf(side, sizeof side, "%s-shm", db);
+        unlink(side);
+        json_t *runs = (json_t *)1;
+        CHECK(gn_core_runs_json(c, &runs, &e) == GN_EDB);
+        snprintf(want, sizeof want, "%s: cannot open database: ", db);
+        CHECK_MSG(strncmp(e.msg, want, strlen(want)) == 0, "%s", e.msg);
+        gn_err_clear(&e);
+        gn_core_close(c);
+    }
 
     /* Asynchronous submission: a bad plan, its outcome left uncollected. */
     snprintf(db, sizeof db, "%s/a.db", tmp);
