@@ -130,6 +130,11 @@ static void plan_refusals(void)
                      "$.incident.list[0]: expected [theta_i, phi_i] in degrees");
     refused_incident("{\"list\": [30, 0]}",
                      "$.incident.list[0]: expected [theta_i, phi_i] in degrees");
+    refused_incident("{\"list\": 5}", "$.incident.list: expected a non-empty array of [theta, phi]");
+    refused_incident("{\"list\": [[30, null]]}",
+                     "$.incident.list[0]: expected [theta_i, phi_i] in degrees");
+    refused_incident("{\"list\": [[30, 0, 0]]}",
+                     "$.incident.list[0]: expected [theta_i, phi_i] in degrees");
     refused_incident("{\"list\": [[30, 0], [-0.5, 0]]}",
                      "$.incident.list[1]: theta_i must be within 0-180");
     refused_incident("{\"list\": [[180.5, 0]]}", "$.incident.list[0]: theta_i must be within 0-180");
@@ -193,6 +198,8 @@ static void plan_refusals(void)
     refused_extra("\"detector\": {\"gain\": 8}",
                   "$.detector.gain: expected \"auto\" or a gain range index 0-7");
     refused_extra("\"detector\": {\"gain\": -1}",
+                  "$.detector.gain: expected \"auto\" or a gain range index 0-7");
+    refused_extra("\"detector\": {\"gain\": null}",
                   "$.detector.gain: expected \"auto\" or a gain range index 0-7");
     refused_extra("\"detector\": {\"gain\": 1.5}",
                   "$.detector.gain: expected \"auto\" or a gain range index 0-7");
@@ -330,6 +337,15 @@ static void plan_accepted(void)
         CHECK(p.start_at == (60.0 * 365 + 15 + 1) * 86400 + 3 * 3600 + 4 * 60 + 5);
         CHECK(p.on_fault[GN_FC_LAMP] == GN_ACT_FAIL && p.on_fault[GN_FC_DRIFT] == GN_ACT_FLAG &&
               p.on_fault[GN_FC_SATURATION] == GN_ACT_SKIP && p.on_fault[GN_FC_DEVICE] == GN_ACT_FAIL);
+        gn_plan_free(&p);
+    }
+    /* Fractional directions, peak on. */
+    if (!accept_plan("{" S ", \"incident\": {\"list\": [[30.5, 12.25], [45, 90.5]]}, "
+                     "\"scan\": {\"peak\": true}}",
+                     &p)) {
+        CHECK(p.nincident == 2 && p.incident[0][0] == 30.5 && p.incident[0][1] == 12.25 &&
+              p.incident[1][0] == 45 && p.incident[1][1] == 90.5);
+        CHECK(p.scan.peak == 1);
         gn_plan_free(&p);
     }
     if (!accept_plan("{" S ", " I ", \"detector\": {\"gain\": \"auto\"}}", &p)) {
