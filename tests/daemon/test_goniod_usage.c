@@ -4,14 +4,18 @@
  * --sim-config values are taken, so the start fails later, where the message names what
  * failed: a missing simulator INI, a socket path that is a regular file (left alone), a
  * session database with a stored plan that no longer parses (exit 1 each); socket and
- * database taken from the config file; a real start on the wall clock that stops on
+ * database taken from the config file; a socket directory two levels missing; a TCP port
+ * already taken; a real start on the wall clock that stops on
  * SIGTERM with exit 0, its two log lines and its socket removed. */
 #include "check.h"
 
+#include <errno.h>
+#include <netinet/in.h>
 #include <sqlite3.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -134,6 +138,32 @@ int main(void)
     snprintf(args, sizeof args, "-c %s --speed 0X10", ini);
     CHECK(goniod(args, out, err, sizeof out) == 2);
     CHECK(strstr(err, "found '0X10'") != NULL);
+
+    /* The socket's directory can be made one level deep only: two missing levels are
+     * refused, naming the directory. */
+    snprintf(args, sizeof args, "-c %s --socket %s/x/y/s.sock --db %s/x.db --clock virtual", ini,
+             tmp, tmp);
+    CHECK(goniod(args, out, err, sizeof out) == 1);
+    snprintf(want, sizeof want, "<3>goniod: %s/x/y: cannot create the socket directory: %s\n", tmp,
+             strerror(ENOENT));
+    CHECK_MSG(strcmp(err, want) == 0, "'%s'\n want '%s'", err, want);
+    /* The TCP port is taken (a listener of this test's): bind refused, naming it. */
+    {
+        int lfd = socket(AF_INET, SOCK_STREAM, 0);
+        struct sockaddr_in in = {.sin_family = AF_INET, .sin_addr.s_addr = htonl(INADDR_LOOPBACK)};
+        socklen_t sl = sizeof in;
+        CHECK(bind(lfd, (struct sockaddr *)&in, sizeof in) == 0 && listen(lfd, 1) == 0);
+        CHECK(getsockname(lfd, (struct sockaddr *)&in, &sl) == 0);
+        int port = ntohs(in.sin_port);
+        snprintf(args, sizeof args, "-c %s --socket %s/t.sock --db %s/t.db --clock virtual --tcp %d",
+                 ini, tmp, tmp, port);
+        CHECK(goniod(args, out, err, sizeof out) == 1);
+        snprintf(want, sizeof want, "<3>goniod: 127.0.0.1:%d: bind: %s\n", port, strerror(EADDRINUSE));
+        CHECK_MSG(strcmp(err, want) == 0, "'%s'\n want '%s'", err, want);
+        close(lfd);
+        snprintf(want, sizeof want, "%s/t.sock", tmp); /* the Unix socket it made is gone */
+        CHECK(access(want, F_OK) != 0);
+    }
 
     /* A real start on the wall clock with a watchdog interval set (no systemd to feed):
      * it says where it listens, serves until SIGTERM, then goes safe and exits 0. */
