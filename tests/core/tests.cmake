@@ -29,3 +29,21 @@ gn_test(test_plan_count SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_plan_count.c LIBS
 add_test(NAME test_goniod_e2e_count COMMAND test_goniod_e2e)
 set_tests_properties(test_goniod_e2e_count PROPERTIES LABELS daemon TIMEOUT 120 ENVIRONMENT
                      "GN_E2E_PLAN=${CMAKE_CURRENT_LIST_DIR}/plan_count.json;GN_E2E_SAMPLES=436")
+# Start-up recovery on hand-edited databases: checkpoint discard, refusals with messages.
+gn_test(test_recover SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_recover.c LIBS gn_daemon
+        PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
+# The writer thread after a database error: sticky, refusals with its message, drops.
+gn_test(test_wqueue_fail SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_wqueue_fail.c LIBS gn_daemon
+        PkgConfig::SQLITE3 TIMEOUT 60 LABELS daemon)
+# on_fault: a dead lamp with "fail", a drifting lamp with "flag" against its clean run.
+gn_test(test_onfault_more SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_onfault_more.c LIBS gn_daemon
+        PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
+# Single steps on a simulated rig: refusals, warm-up give-up and interruption, dark counts.
+gn_test(test_exec SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_exec.c LIBS gn_daemon TIMEOUT 60
+        LABELS daemon)
+# Core refusals: uncollected async outcome, lock file, pause while suspended, double abort.
+gn_test(test_core_refusals SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_core_refusals.c LIBS gn_daemon
+        PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
+# The watchers' event queue (bounded, oldest dropped, all stored) and the start_at wait.
+gn_test(test_core_events SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_core_events.c LIBS gn_daemon
+        PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon)
