@@ -128,6 +128,9 @@ void gn_core_finish(gn_core *c, const char *to, const char *reason)
         gn_err fe;
         gn_err_clear(&fe);
         long long run = c->run;
+        /* Waiting on the writer (the index of a two-day run takes tens of seconds) is not
+         * a wedged sequencer: the watchdog keeps being fed meanwhile. */
+        __atomic_store_n(&c->seq_idle, 1, __ATOMIC_RELAXED);
         pthread_mutex_unlock(&c->mu);
         /* The per-stream read index and counts, for listings and the post stages. */
         gn_err ie;
@@ -136,6 +139,8 @@ void gn_core_finish(gn_core *c, const char *to, const char *reason)
             GN_LOG_WARN("run %lld: %s", run, ie.msg);
         int rc = gn_wq_flush(c->wq, &fe);
         pthread_mutex_lock(&c->mu);
+        gn_core_beat(c);
+        __atomic_store_n(&c->seq_idle, 0, __ATOMIC_RELAXED);
         if (rc && strcmp(to, GN_STATE_FAILED) != 0) {
             /* Not durable: the run did not end as recorded. Say so, as a failure. */
             snprintf(why, sizeof why, "database: %.100s", fe.msg);

@@ -31,7 +31,7 @@ struct gn_core {
     int seq_started, quit;
     int lock_fd;          /* flock'ed "<db>.lock": one goniod per session database */
     long long beat_ms;    /* sequencer heartbeat, CLOCK_MONOTONIC ms (atomic) */
-    int seq_idle;         /* the sequencer waits for work (atomic) */
+    int seq_idle;         /* the sequencer waits for work, or on the writer (atomic) */
 
     /* the current run */
     int have_run;
