@@ -277,27 +277,6 @@ static void safe_at_start(void)
     gn_core_close(c);
 }
 
-typedef struct holder {
-    const char *db;
-    double seconds;
-    volatile int state;
-} holder;
-
-static void *hold_lock(void *arg)
-{
-    holder *h = arg;
-    sqlite3 *d;
-    if (sqlite3_open(h->db, &d) == SQLITE_OK && sqlite3_busy_timeout(d, 20000) == SQLITE_OK &&
-        sqlite3_exec(d, "BEGIN IMMEDIATE", NULL, NULL, NULL) == SQLITE_OK) {
-        __atomic_store_n(&h->state, 1, __ATOMIC_RELEASE);
-        nap(h->seconds);
-        sqlite3_exec(d, "COMMIT", NULL, NULL, NULL);
-    }
-    sqlite3_close(d);
-    __atomic_store_n(&h->state, 2, __ATOMIC_RELEASE);
-    return NULL;
-}
-
 static void locked_database(void)
 {
     char db[300];
@@ -314,12 +293,11 @@ static void locked_database(void)
      * lock at once (a busy writer would win every race for it); then measure on. */
     CHECK(gn_core_pause(c, 0, &e) == 0);
     CHECK(wait_state(c, GN_STATE_PAUSED, 30) == 0);
-    holder h = {db, 8.0, 0};
+    db_holder h = {db, 8.0, 0};
     pthread_t th;
-    pthread_create(&th, NULL, hold_lock, &h);
-    while (__atomic_load_n(&h.state, __ATOMIC_ACQUIRE) == 0)
-        nap(0.001);
-    CHECK(__atomic_load_n(&h.state, __ATOMIC_ACQUIRE) == 1);
+    pthread_create(&th, NULL, db_hold_lock, &h);
+    db_wait_locked(&h);
+    CHECK(__atomic_load_n(&h.locked, __ATOMIC_ACQUIRE) == 1);
     CHECK(gn_core_resume(c, &e) == 0);
     CHECK(wait_state(c, GN_STATE_SUSPENDED, 30) == 0);
     gn_core_status st;

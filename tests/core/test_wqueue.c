@@ -158,39 +158,6 @@ static void call_all_or_nothing(void)
     CHECK(count(db, m.run) == 5);
 }
 
-typedef struct holder {
-    const char *db;
-    double seconds;
-    volatile int locked;
-} holder;
-
-/* Another connection takes the write lock and keeps it. */
-static void *hold_lock(void *arg)
-{
-    holder *h = arg;
-    sqlite3 *d;
-    if (sqlite3_open(h->db, &d) != SQLITE_OK || sqlite3_busy_timeout(d, 20000) != SQLITE_OK)
-        return NULL;
-    if (sqlite3_exec(d, "BEGIN IMMEDIATE", NULL, NULL, NULL) == SQLITE_OK) {
-        __atomic_store_n(&h->locked, 1, __ATOMIC_RELEASE);
-        struct timespec ts = {(time_t)h->seconds,
-                              (long)((h->seconds - (double)(time_t)h->seconds) * 1e9)};
-        nanosleep(&ts, NULL);
-        sqlite3_exec(d, "COMMIT", NULL, NULL, NULL);
-    }
-    sqlite3_close(d);
-    __atomic_store_n(&h->locked, 2, __ATOMIC_RELEASE);
-    return NULL;
-}
-
-static void wait_locked(holder *h)
-{
-    while (__atomic_load_n(&h->locked, __ATOMIC_ACQUIRE) == 0) {
-        struct timespec ts = {0, 1000000};
-        nanosleep(&ts, NULL);
-    }
-}
-
 /* 8 s of another connection's lock (past SQLite's 5 s busy timeout): the writer waits,
  * nothing fails, nothing is lost. With a small queue, samples are refused while stalled,
  * the record is not. */
@@ -210,10 +177,10 @@ static void busy(void)
     push_kind(q, GN_WQ_CHECKPOINT, m.run, 1);
     CHECK(gn_wq_flush(q, &e) == 0);
 
-    holder h = {db, 8.0, 0};
+    db_holder h = {db, 8.0, 0};
     pthread_t th;
-    pthread_create(&th, NULL, hold_lock, &h);
-    wait_locked(&h);
+    pthread_create(&th, NULL, db_hold_lock, &h);
+    db_wait_locked(&h);
     /* Push until the queue refuses: the writer holds one batch, the ring the rest. */
     int accepted = 0, refused = 0;
     for (int k = 0; k < 5000 && !refused; k++) {
