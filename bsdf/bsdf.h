@@ -15,6 +15,9 @@
 
 #include "base.h"
 
+#include <stddef.h>
+#include <stdint.h>
+
 /* ------------------------------------------------------------------ directions */
 
 /* pab-opto angles (degrees) → unit vector: θ 0–180 from +z (θ > 90 is the back side),
@@ -243,5 +246,173 @@ int gn_walter_sample(const gn_walter *m, const double i[3], const double u[3],
 
 /* Solid-angle density of gn_walter_sample's o given i (0 where it cannot land). */
 double gn_walter_pdf(const gn_walter *m, const double i[3], const double o[3]);
+
+/* ------------------------------------------------------------------ any BSDF as a source */
+
+/* A BSDF to tabulate (tensor trees, Klems) or to query: f(i, o) in sr⁻¹ with i, o unit
+ * vectors pointing away from the surface in the frame of the representation being built
+ * (for XML: RADIANCE's frame, DESIGN.md §3). eval must be safe to call from several
+ * threads at once. The optional slice functions are a fast path for many o at one i:
+ * slice_new(ctx, i) returns per-thread state for that incident direction (NULL: fall back
+ * to eval), slice_eval(slice, o) = f(i, o), slice_free releases it. */
+typedef struct gn_bsdf_src {
+    void *ctx;
+    double (*eval)(void *ctx, const double i[3], const double o[3]);
+    void *(*slice_new)(void *ctx, const double i[3]);
+    double (*slice_eval)(void *slice, const double o[3]);
+    void (*slice_free)(void *slice);
+} gn_bsdf_src;
+
+/* A source that evaluates a gn_walter model (m must outlive src). */
+void gn_walter_src(const gn_walter *m, gn_bsdf_src *src);
+
+/* ------------------------------------------------------------------ Shirley–Chiu */
+
+/* The concentric map of RADIANCE's disk2square.c (same orientation and quadrants):
+ * a point of the unit disk (x, y) → [0,1)², and its inverse. A direction's disk point is
+ * its (x, y) projection, so equal square area is equal projected solid angle. */
+void gn_sc_disk_to_square(double x, double y, double sq[2]);
+void gn_sc_square_to_disk(double u, double v, double d[2]);
+
+/* ------------------------------------------------------------------ tensor trees */
+
+/* One component (rf, rb, tf or tb) as a RADIANCE tensor tree of rank 3 (isotropic) or 4.
+ * Node 0 is the root. Node n is a branch when kid[n] ≥ 0: its 2^rank children are nodes
+ * kid[n] … kid[n] + 2^rank − 1, child c covering the upper half of dimension d where bit d
+ * of c is set. Otherwise it is a leaf grid of side 2^lg[n] holding 2^(rank·lg[n]) values at
+ * val + off[n], in RADIANCE's leaf order: index = Σ_d idx_d·2^(lg·(rank−1−d)) (dimension 0
+ * most significant). Values are BSDF in sr⁻¹ (negatives are read as 0). */
+typedef struct gn_ttree {
+    int rank;
+    size_t nnodes, capnodes;
+    int32_t *kid;
+    uint8_t *lg;
+    size_t *off;
+    size_t nval, capval;
+    float *val;
+} gn_ttree;
+
+void gn_ttree_init(gn_ttree *t, int rank);
+void gn_ttree_free(gn_ttree *t);
+
+/* Value of the cell holding pos ∈ [0,1)^rank (coordinates clamped into range). */
+double gn_ttree_lookup(const gn_ttree *t, const double *pos);
+
+/* RADIANCE's grid position of a direction pair (bsdf_t.c SDqueryTre): TT4 pos[0..1] =
+ * disk2square(−in.x, −in.y), pos[2..3] = disk2square(out.x, out.y); TT3 out is first
+ * rotated about z by −atan2(−in.y, −in.x), pos[0] = 0.5 − 0.5·sin θin, pos[1..2] =
+ * disk2square of the rotated out. No side checks here. */
+void gn_ttree_pos(int rank, const double in[3], const double out[3], double pos[4]);
+
+/* Bytes of the tree's ScatteringData text as gn_bxml_write prints it. */
+size_t gn_ttree_text_bytes(const gn_ttree *t);
+
+/* Build options. The tree is adaptive: it subdivides where the source varies (a narrow
+ * lobe is refined to 2^8 per dimension and beyond), merges where it is smooth, and holds
+ * cell means (energy kept on narrow peaks), never a dense 2^(rank·max_lg) array. */
+typedef struct gn_ttree_opts {
+    int rank;            /* 3 or 4 */
+    int max_lg;          /* deepest level (side 2^max_lg); 0: choose */
+    double tolerance;    /* merge tolerance; < 0: choose to meet error_budget */
+    double error_budget; /* relative RMS of tree against source to meet when choosing (0.05) */
+    int reciprocal;      /* 1 (default): reflection trees give the same value in both
+                            argument orders (exact for TT4, to the budget for TT3) */
+    int nthreads;        /* ≤ 0: online CPUs, at most 8 */
+    size_t max_bytes;    /* bound on the text size when choosing (0: none) */
+    void (*progress)(void *ctx, double frac);
+    void *progress_ctx;
+} gn_ttree_opts;
+
+void gn_ttree_opts_default(gn_ttree_opts *o);
+
+typedef struct gn_ttree_stats {
+    double seconds;
+    long peak_rss_kb;
+    size_t nodes, leaves, values, text_bytes;
+    int max_lg;            /* as chosen */
+    double tolerance;      /* as chosen */
+    size_t evals;          /* source evaluations */
+    double est_rel_rms;    /* tree vs source on random direction pairs (not the build's) */
+    double recip_gap;      /* max relative |f(i,o) − f(o,i)| of the tree over those pairs */
+} gn_ttree_stats;
+
+/* Tabulate component part of src into t (any previous contents freed). For rf: in and out
+ * front (z > 0); rb: both back; tf: in front, out back; tb: in back, out front — as the
+ * reader queries each part. st may be NULL. */
+int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_ttree_opts *o,
+                   gn_ttree_stats *st, gn_err *e);
+
+/* ------------------------------------------------------------------ Klems */
+
+#define GN_KLEMS_MAXBANDS 16
+
+/* An angle basis: bands of θ (degrees, lower/upper edge) with nphi patches each, patch k
+ * of a band centred on φ = k·360/nphi. */
+typedef struct gn_klems_basis {
+    char name[64];
+    int nbands, n;
+    double theta_lo[GN_KLEMS_MAXBANDS], theta_hi[GN_KLEMS_MAXBANDS];
+    int nphi[GN_KLEMS_MAXBANDS];
+} gn_klems_basis;
+
+/* "LBNL/Klems Full" (145), "LBNL/Klems Half" (73), "LBNL/Klems Quarter" (41). */
+int gn_klems_basis_named(const char *name, gn_klems_basis *b, gn_err *e);
+/* Patch of a direction (z sign ignored: front-exiting convention), its centre, and its
+ * projected solid angle Λ = π(cos²θlo − cos²θhi)/nphi. */
+int gn_klems_patch(const gn_klems_basis *b, const double v[3]);
+void gn_klems_centre(const gn_klems_basis *b, int k, double v[3]);
+double gn_klems_lambda(const gn_klems_basis *b, int k);
+
+/* One component as a Klems matrix: m[o·in.n + i] (row = outgoing patch). */
+typedef struct gn_klems {
+    gn_klems_basis in, out;
+    double *m;
+} gn_klems;
+
+void gn_klems_free(gn_klems *k);
+
+/* Each patch pair = the mean of src over nsamples stratified direction pairs in the two
+ * patches (nsamples ≤ 0: 256), component part as for gn_ttree_build. */
+int gn_klems_build(gn_klems *k, gn_part part, const gn_bsdf_src *src, const gn_klems_basis *b,
+                   int nsamples, int nthreads, gn_err *e);
+
+/* ------------------------------------------------------------------ LBNL / RADIANCE XML */
+
+typedef enum gn_bxml_kind {
+    GN_BXML_KLEMS = 1,
+    GN_BXML_TT3 = 3,
+    GN_BXML_TT4 = 4,
+} gn_bxml_kind;
+
+/* A BSDF XML file: one representation, the components it holds (has[part]), CIE-Y only
+ * (colour blocks are read past). Parts are RADIANCE's (front = +z); the XML names are
+ * reversed (gn_part_xml_name). */
+typedef struct gn_bxml {
+    gn_bxml_kind kind;
+    int has[4];
+    gn_ttree tt[4];
+    gn_klems kl[4];
+    char name[128], manufacturer[128], device_type[64];
+    double thickness_mm; /* 0: not given */
+} gn_bxml;
+
+void gn_bxml_init(gn_bxml *x, gn_bxml_kind kind);
+void gn_bxml_free(gn_bxml *x);
+
+/* Read a WindowElement file (libxml2): tensor tree (TensorTree3/4, LBNL/Shirley-Chiu) or
+ * Klems (Columns, named or in-file bases), values separated by blanks or commas. Errors
+ * name file:line and the element (junk before the XML, a tree with the wrong value count,
+ * a missing basis). */
+int gn_bxml_read(const char *path, gn_bxml *x, gn_err *e);
+
+/* Write x (one WavelengthData block per component present, none for the others). Klems
+ * output validates against the LBNL BSDF XSD 1.7.7. *bytes (may be NULL) gets the size. */
+int gn_bxml_write(const gn_bxml *x, const char *path, long long *bytes, gn_err *e);
+
+/* The value RADIANCE's bsdfquery prints for this file and the direction pair (i, o) given
+ * to it (file frame, both vectors away from the surface): the component chosen by the
+ * sides, RADIANCE's argument order and transmission swap, nearest cell (tree) or patch
+ * (Klems), negatives as 0. 0 for a component the file does not have. */
+double gn_bxml_eval(const gn_bxml *x, const double i[3], const double o[3]);
 
 #endif
