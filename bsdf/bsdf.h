@@ -304,8 +304,20 @@ double gn_ttree_lookup(const gn_ttree *t, const double *pos);
  * disk2square of the rotated out. No side checks here. */
 void gn_ttree_pos(int rank, const double in[3], const double out[3], double pos[4]);
 
-/* Bytes of the tree's ScatteringData text as gn_bxml_write prints it. */
+/* The tree as RADIANCE ScatteringData text, exactly as gn_bxml_write prints it: a node is
+ * "{" + its content + "}", a branch's content its 2^rank children, a leaf's its values in
+ * leaf order, each value printed "%.4g" (0 as "0"), tokens separated by one blank.
+ * gn_ttree_text returns malloc'd NUL-terminated text (NULL: out of memory) and its length
+ * in *len (may be NULL); gn_ttree_text_bytes is that length without building it. */
+char *gn_ttree_text(const gn_ttree *t, size_t *len);
 size_t gn_ttree_text_bytes(const gn_ttree *t);
+
+/* Parse ScatteringData text of the given rank into t (previous contents freed): blanks,
+ * newlines or commas between values, every leaf 2^(rank·k) values, every branch exactly
+ * 2^rank children, nothing after the root. Errors name where:line (line0 + the newlines
+ * before the problem) and what was expected. */
+int gn_ttree_parse(gn_ttree *t, int rank, const char *text, const char *where, int line0,
+                   gn_err *e);
 
 /* Build options. The tree is adaptive: it subdivides where the source varies (a narrow
  * lobe is refined to 2^8 per dimension and beyond), merges where it is smooth, and holds
