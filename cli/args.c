@@ -51,7 +51,7 @@ int cli_parse(int argc, char **argv, int first, const cli_opt *opts, size_t nopt
         for (size_t j = 0; j < nopts; j++)
             if (strlen(opts[j].name) == len && strncmp(opts[j].name, name, len) == 0)
                 o = &opts[j];
-        if (!o || a[1] != '-') {
+        if (!o || (a[1] != '-' && len != 1) || (a[1] == '-' && len == 1)) {
             char msg[256];
             snprintf(msg, sizeof msg, "unknown option '%s'", a);
             return cli_usage(cmd, usage, msg);

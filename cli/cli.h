@@ -23,7 +23,7 @@ typedef struct cli_opt {
 #define CLI_FLAG(n, p) {.name = (n), .flag = (p)}
 #define CLI_LIST(n, arr, cnt, max) {.name = (n), .list = (arr), .nlist = (cnt), .maxlist = (max)}
 
-/* Parse argv[first..argc) into opts and positional arguments (collected into pos, which
+/* Parse argv[first..argc) into opts (one-letter names are written "-o V", longer ones "--name V") and positional arguments (collected into pos, which
  * has room for maxpos entries). Returns CLI_OK, CLI_USAGE (message printed with the
  * usage text; more than maxpos positionals: one line "too many arguments") or CLI_HELP
  * (usage printed on stdout; the caller exits 0). "--" ends options. */
@@ -61,6 +61,9 @@ int cmd_fit(int argc, char **argv);
 int cmd_eval(int argc, char **argv);
 int cmd_normalise(int argc, char **argv);
 int cmd_process(int argc, char **argv);
+int cmd_interp(int argc, char **argv);
+int cmd_ttree(int argc, char **argv);
+int cmd_klems(int argc, char **argv);
 /* The control socket without --socket (daemon/paths.c): $GONIO_SOCKET, else
  * /run/gonio/goniod.sock (root), else $XDG_RUNTIME_DIR/gonio/goniod.sock or
  * /tmp/gonio-$UID/goniod.sock. */

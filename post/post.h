@@ -25,6 +25,9 @@
 
 #include "base.h"
 #include "store.h"
+#include "bsdf.h"
+#include "fit.h"
+#include "interp.h"
 
 #include <stdint.h>
 
@@ -157,5 +160,70 @@ typedef struct gn_process_report {
 int gn_process(const char *db, int64_t run, const gn_process_opts *o, gn_process_report *r,
                gn_err *e);
 void gn_process_report_free(gn_process_report *r);
+
+/* ------------------------------------------------------------ representations (repr.c) */
+
+/* Any stored BSDF behind one handle, told by content: a Walter fit (JSON), a WKB14
+ * interpolant (interp.h binary) or an LBNL/RADIANCE XML file (tree or Klems). */
+typedef enum gn_repr_kind { GN_REPR_FIT = 1, GN_REPR_INTERP = 2, GN_REPR_XML = 3 } gn_repr_kind;
+
+typedef struct gn_repr {
+    gn_repr_kind kind;
+    gn_walter m;    /* FIT */
+    gn_interp *ip;  /* INTERP */
+    gn_bxml *x;     /* XML (malloc'd) */
+    unsigned parts; /* bit gn_part set for each component it holds */
+    int isotropic;
+    double rot_deg; /* of the view gn_repr_src lends (FIT, XML) */
+    char path[4096];
+} gn_repr;
+
+int gn_repr_open(const char *path, gn_repr *r, gn_err *e);
+void gn_repr_close(gn_repr *r);
+const char *gn_repr_kind_name(gn_repr_kind k);
+
+/* f(i, o) in the pab-opto frame (an XML file's frame is RADIANCE's: pab-opto φ + 90°). */
+double gn_repr_eval(const gn_repr *r, const double i[3], const double o[3]);
+
+/* r as a source whose vectors are Rz(rot_deg)·v_pab (rot 90: RADIANCE's XML frame). One view
+ * per handle at a time (FIT and XML keep rot_deg in r). */
+void gn_repr_src(gn_repr *r, double rot_deg, gn_bsdf_src *src);
+
+/* ------------------------------------------------------------ error figures (heldout.c) */
+
+/* Exact held-out values: lines "θi φi θo φo bsdf" (pab-opto degrees), '#' comments. */
+typedef struct gn_truth {
+    size_t n, cap;
+    double *v; /* 5 per value */
+} gn_truth;
+int gn_truth_load(const char *path, gn_truth *t, gn_err *e);
+void gn_truth_free(gn_truth *t);
+
+/* rel_rms = √(Σ(f̂−f)²/Σf²), log_rms = RMS ln((f̂⁺+1e-3)/(f⁺+1e-3)) over n points. */
+typedef struct gn_herr {
+    size_t n;
+    double rel_rms, log_rms;
+} gn_herr;
+
+/* Forward f̂(i, o) and reversed f̂(o, i) (the renderer's order) against f(i, o), and the
+ * largest relative gap |f̂(i,o) − f̂(o,i)|/max over the points (values > 1e-6). */
+typedef struct gn_herr2 {
+    gn_herr fwd, rev;
+    double recip_gap;
+} gn_herr2;
+
+/* Errors of src (pab-opto frame) at the truth points of one hemisphere ('r', 't', or 0 for
+ * all); reverse 0: rev = fwd and no gap. */
+void gn_truth_errors(const gn_truth *t, const gn_bsdf_src *src, int hemisphere, int reverse,
+                     gn_herr2 *out);
+
+/* The same against the samples of d (held 1: held-out only, 0: training, −1: all); noisy
+ * values, negatives included. */
+void gn_data_errors(const gn_fit_data *d, int held, const gn_bsdf_src *src, int hemisphere,
+                    int reverse, gn_herr2 *out);
+
+/* Directional albedo of src for light from i by an n × n midpoint rule over the
+ * Shirley–Chiu square (equal projected solid angle; n ≤ 0: 512): R on i's side, T the other. */
+void gn_src_albedo(const gn_bsdf_src *src, const double i[3], int n, double *R, double *T);
 
 #endif

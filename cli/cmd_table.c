@@ -1,0 +1,337 @@
+/* cmd_table.c — `gonio ttree` and `gonio klems`: tabulate a representation (an interpolant
+ * file, a Walter fit, or an interpolant built here from Mountain files or a run) into an
+ * LBNL/RADIANCE XML file — adaptive tensor trees (TT3 for isotropic data, TT4 otherwise) or
+ * Klems Full matrices — one block per component the input holds, none for the others.
+ * The file written is read back with the XML reader and scored as a renderer would query
+ * it (both argument orders) against held-out samples and, with --truth, exact values;
+ * the figures (wall time, peak memory, bytes, errors, albedo) print as text or --json. */
+#include "input.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define DEG (M_PI / 180.0)
+
+static const char ttree_usage[] =
+    "usage: gonio ttree (INTERP | FIT.json | FILES... | --db DB --run RUN) -o OUT.xml\n"
+    "                   [--rank 3|4] [--res K] [--tolerance T] [--budget E] [--max-bytes N]\n"
+    "                   [--parts rf,tf,...] [--name NAME] [--holdout F] [--truth FILE]\n"
+    "                   [--threads N] [--json] [--quiet]\n"
+    "  Tabulate a BSDF as adaptive RADIANCE tensor trees in an LBNL WindowElement XML file.\n"
+    "  Without --res/--tolerance the depth and merge tolerance are chosen to meet --budget\n"
+    "  (relative RMS of the tree against its source, default 0.05) at the smallest size.\n"
+    "  --rank R       3 (isotropic) or 4; default from the input's symmetry\n"
+    "  --res K        deepest level: 2^K cells per dimension      --tolerance T  merge tolerance\n"
+    "  --parts P      components to write (default: all the input holds): rf rb tf tb\n"
+    "  --truth FILE   score the XML against exact values \"ti pi to po bsdf\" (pab-opto angles)\n";
+
+static const char klems_usage[] =
+    "usage: gonio klems (INTERP | FIT.json | FILES... | --db DB --run RUN) -o OUT.xml\n"
+    "                   [--basis full|half|quarter] [--samples N] [--parts rf,tf,...]\n"
+    "                   [--name NAME] [--holdout F] [--truth FILE] [--threads N] [--json] [--quiet]\n"
+    "  Tabulate a BSDF as Klems matrices (145 x 145 for the full basis) in an LBNL\n"
+    "  WindowElement XML file that validates against the LBNL BSDF schema 1.7.7; each patch\n"
+    "  pair is the mean of N stratified direction pairs (default 256).\n";
+
+typedef struct input {
+    gn_repr r;
+    gn_fit_data d;
+    int have_data;
+} input;
+
+/* The representation to tabulate: one stored file, or an interpolant built from data. */
+static int open_input(const char *db, long long run, const char **pos, int npos, double hold,
+                      int quiet, input *in, gn_err *e)
+{
+    memset(in, 0, sizeof *in);
+    if (!db && npos == 1 && cli_is_repr(pos[0]))
+        return gn_repr_open(pos[0], &in->r, e);
+    int rc = cli_load_data(db, run, pos, npos, hold, &in->d, e);
+    if (rc)
+        return rc;
+    in->have_data = 1;
+    gn_interp_opts io;
+    gn_interp_opts_default(&io);
+    io.progress = cli_progress(quiet);
+    io.progress_ctx = "interp";
+    rc = gn_interp_build(&in->d, &io, &in->r.ip, NULL, e);
+    if (rc)
+        return rc;
+    in->r.kind = GN_REPR_INTERP;
+    in->r.parts = gn_interp_parts(in->r.ip);
+    in->r.isotropic = gn_interp_symmetry(in->r.ip) == GN_SYM_ISO;
+    return 0;
+}
+
+static void close_input(input *in)
+{
+    gn_repr_close(&in->r);
+    if (in->have_data)
+        gn_fit_data_free(&in->d);
+}
+
+/* "rf,tf" → part bits; 0 on a bad name. */
+static unsigned parse_parts(const char *s)
+{
+    unsigned m = 0;
+    while (*s) {
+        int k;
+        for (k = 0; k < 4; k++)
+            if (strncmp(s, gn_part_name((gn_part)k), 2) == 0 && (s[2] == ',' || !s[2]))
+                break;
+        if (k == 4)
+            return 0;
+        m |= 1u << k;
+        s += 2;
+        if (*s == ',')
+            s++;
+    }
+    return m;
+}
+
+static void tree_progress(void *ctx, double frac)
+{
+    fprintf(stderr, "\rgonio ttree: %-4s %3.0f%%", (const char *)ctx, 100.0 * frac);
+    fflush(stderr);
+}
+
+/* Albedo of source and XML at the incidences of a list (pab-opto θ, φ = 0). */
+static json_t *albedo_json(gn_repr *src_r, gn_repr *xml_r, unsigned parts)
+{
+    json_t *a = json_array();
+    static const double th[] = {0, 15, 30, 45, 60, 75, 85};
+    gn_bsdf_src s1, s2;
+    gn_repr_src(src_r, 0, &s1);
+    gn_repr_src(xml_r, 0, &s2);
+    for (size_t k = 0; k < sizeof th / sizeof th[0]; k++) {
+        double i[3];
+        gn_dir_from_pab(th[k], 0, i);
+        double R1, T1, R2, T2;
+        gn_src_albedo(&s1, i, 256, &R1, &T1);
+        gn_src_albedo(&s2, i, 256, &R2, &T2);
+        json_t *o = json_pack("{s:f,s:f,s:f}", "theta_i", th[k], "R_source", R1, "R_xml", R2);
+        if (parts & ((1u << GN_PART_TF) | (1u << GN_PART_TB))) {
+            json_object_set_new(o, "T_source", json_real(T1));
+            json_object_set_new(o, "T_xml", json_real(T2));
+        }
+        json_array_append_new(a, o);
+    }
+    return a;
+}
+
+static int run_table(int argc, char **argv, int klems)
+{
+    const char *cmd = klems ? "klems" : "ttree";
+    const char *usage = klems ? klems_usage : ttree_usage;
+    const char *db = NULL, *run_s = NULL, *out = NULL, *rank_s = NULL, *res_s = NULL;
+    const char *tol_s = NULL, *bud_s = NULL, *maxb_s = NULL, *parts_s = NULL, *name = NULL;
+    const char *hold_s = NULL, *truth_p = NULL, *threads = NULL, *basis_s = NULL, *ns_s = NULL;
+    int json = 0, quiet = 0;
+    cli_opt opts[] = {CLI_VAL("db", &db),           CLI_VAL("run", &run_s),
+                      CLI_VAL("o", &out),           CLI_VAL("out", &out),
+                      CLI_VAL("rank", &rank_s),     CLI_VAL("res", &res_s),
+                      CLI_VAL("tolerance", &tol_s), CLI_VAL("budget", &bud_s),
+                      CLI_VAL("max-bytes", &maxb_s), CLI_VAL("parts", &parts_s),
+                      CLI_VAL("name", &name),       CLI_VAL("holdout", &hold_s),
+                      CLI_VAL("truth", &truth_p),   CLI_VAL("threads", &threads),
+                      CLI_VAL("basis", &basis_s),   CLI_VAL("samples", &ns_s),
+                      CLI_FLAG("json", &json),      CLI_FLAG("quiet", &quiet)};
+    size_t nopts = sizeof opts / sizeof opts[0];
+    const char **pos = malloc((size_t)(argc + 1) * sizeof *pos);
+    if (!pos)
+        return CLI_FAIL;
+    int npos = 0;
+    int rc = cli_parse(argc, argv, 2, opts, nopts, pos, argc, &npos, usage);
+    if (rc) {
+        free(pos);
+        return rc;
+    }
+    gn_err e;
+    gn_err_clear(&e);
+    double hold = 0.1, th = 0, rank = 0, res = 0, tol = -1, bud = 0.05, maxb = 0, ns = 256;
+    long long run = 0;
+    unsigned want = 0xF;
+    gn_klems_basis basis;
+    const char *bad = NULL;
+    if (db && (!run_s || cli_run_id(run_s, &run)))
+        bad = "--db needs --run RUN (a positive integer)";
+    else if (!db && run_s)
+        bad = "--run needs --db DB";
+    else if (db && npos)
+        bad = "give --db/--run or an input file, not both";
+    else if (!db && !npos)
+        bad = "no input: INTERP, FIT.json, Mountain files or --db DB --run RUN";
+    else if (!out)
+        bad = "-o OUT.xml is required";
+    else if (cli_num(hold_s, 0, 0.9, &hold) || cli_num(threads, 1, 8, &th) ||
+             cli_num(rank_s, 3, 4, &rank) || cli_num(res_s, 1, 12, &res) ||
+             cli_num(tol_s, 0, 10, &tol) || cli_num(bud_s, 1e-4, 1, &bud) ||
+             cli_num(maxb_s, 1, 1e12, &maxb) || cli_num(ns_s, 1, 65536, &ns) ||
+             (rank_s && rank != 3 && rank != 4) || res != floor(res))
+        bad = "a numeric option is out of range (see --help)";
+    else if (parts_s && !(want = parse_parts(parts_s)))
+        bad = "--parts: a comma-separated list of rf, rb, tf, tb";
+    else if (klems && (rank_s || res_s || tol_s || bud_s || maxb_s))
+        bad = "--rank, --res, --tolerance, --budget, --max-bytes are gonio ttree options";
+    else if (!klems && (basis_s || ns_s))
+        bad = "--basis and --samples are gonio klems options";
+    if (!bad && klems) {
+        char full[64];
+        snprintf(full, sizeof full, "LBNL/Klems %s",
+                 !basis_s || !strcmp(basis_s, "full") ? "Full"
+                 : !strcmp(basis_s, "half")           ? "Half"
+                 : !strcmp(basis_s, "quarter")        ? "Quarter"
+                                                      : "?");
+        if (gn_klems_basis_named(full, &basis, &e))
+            bad = "--basis: full, half or quarter";
+    }
+    if (bad) {
+        free(pos);
+        return cli_usage(cmd, usage, bad);
+    }
+
+    double t0 = cli_wall();
+    input in;
+    gn_truth truth = {0};
+    rc = open_input(db, run, pos, npos, hold, quiet, &in, &e);
+    free(pos);
+    if (!rc && truth_p)
+        rc = gn_truth_load(truth_p, &truth, &e);
+    unsigned parts = in.r.parts & want;
+    if (!rc && !parts)
+        rc = gn_err_set(&e, GN_EINVAL, "the input holds none of the requested components");
+    if (!rc && !klems && rank == 3 && !in.r.isotropic)
+        rc = gn_err_set(&e, GN_EINVAL, "--rank 3 needs isotropic data; this input is not");
+    double t_in = cli_wall() - t0;
+    int rk = rank ? (int)rank : in.r.isotropic ? 3 : 4;
+    gn_bxml x;
+    gn_bxml_init(&x, klems ? GN_BXML_KLEMS : rk == 3 ? GN_BXML_TT3 : GN_BXML_TT4);
+    snprintf(x.name, sizeof x.name, "%s", name ? name : "gonio");
+    snprintf(x.manufacturer, sizeof x.manufacturer, "gonio");
+    snprintf(x.device_type, sizeof x.device_type, "Other");
+    json_t *jparts = json_object();
+    gn_bsdf_src src;
+    gn_repr_src(&in.r, 90, &src); /* RADIANCE's frame, upphi 0 */
+    double t1 = cli_wall();
+    for (int p = 0; p < 4 && !rc; p++) {
+        if (!(parts & (1u << p)))
+            continue;
+        const char *pn = gn_part_name((gn_part)p);
+        if (klems) {
+            rc = gn_klems_build(&x.kl[p], (gn_part)p, &src, &basis, (int)ns, (int)th, &e);
+            if (!rc)
+                json_object_set_new(jparts, pn, json_pack("{s:s,s:i}", "basis", basis.name,
+                                                          "samples", (int)ns));
+        } else {
+            gn_ttree_opts to;
+            gn_ttree_opts_default(&to);
+            to.rank = rk;
+            to.max_lg = (int)res;
+            to.tolerance = tol;
+            to.error_budget = bud;
+            to.max_bytes = (size_t)maxb;
+            to.nthreads = (int)th;
+            if (!quiet && cli_progress(0)) {
+                to.progress = tree_progress;
+                to.progress_ctx = (void *)pn;
+            }
+            gn_ttree_stats ts;
+            memset(&ts, 0, sizeof ts);
+            rc = gn_ttree_build(&x.tt[p], (gn_part)p, &src, &to, &ts, &e);
+            if (to.progress)
+                fputc('\n', stderr);
+            if (!rc)
+                json_object_set_new(
+                    jparts, pn,
+                    json_pack("{s:i,s:f,s:I,s:I,s:I,s:f,s:f,s:f,s:I}", "max_lg", ts.max_lg,
+                              "tolerance", ts.tolerance, "nodes", (json_int_t)ts.nodes,
+                              "leaves", (json_int_t)ts.leaves, "values", (json_int_t)ts.values,
+                              "est_rel_rms", ts.est_rel_rms, "reciprocity_gap", ts.recip_gap,
+                              "seconds", ts.seconds, "text_bytes", (json_int_t)ts.text_bytes));
+        }
+        if (!rc)
+            x.has[p] = 1;
+    }
+    double t_build = cli_wall() - t1;
+    long long bytes = 0;
+    if (!rc)
+        rc = gn_bxml_write(&x, out, &bytes, &e);
+    gn_bxml_free(&x);
+    long rss = cli_peak_rss_kb();
+    gn_repr xr;
+    memset(&xr, 0, sizeof xr);
+    if (!rc)
+        rc = gn_repr_open(out, &xr, &e);
+    if (rc) {
+        json_decref(jparts);
+        gn_truth_free(&truth);
+        close_input(&in);
+        return cli_fail(cmd, &e);
+    }
+    gn_bsdf_src xs;
+    gn_repr_src(&xr, 0, &xs);
+    json_t *errs = cli_errors_json(&xs, xr.parts, in.have_data ? &in.d : NULL,
+                                   truth_p ? &truth : NULL, 1);
+    json_t *alb = albedo_json(&in.r, &xr, xr.parts);
+    json_t *o = json_object();
+    json_object_set_new(o, "xml", json_string(out));
+    json_object_set_new(o, "kind", json_string(klems ? "klems" : rk == 3 ? "TensorTree3" : "TensorTree4"));
+    json_object_set_new(o, "source", json_string(gn_repr_kind_name(in.r.kind)));
+    json_object_set_new(o, "parts", jparts);
+    json_object_set_new(o, "input_s", json_real(t_in));
+    json_object_set_new(o, "wall_s", json_real(t_build));
+    json_object_set_new(o, "peak_memory_kb", json_integer(rss));
+    json_object_set_new(o, "bytes", json_integer(bytes));
+    json_object_set_new(o, "errors", errs);
+    json_object_set_new(o, "albedo", alb);
+    if (json) {
+        char *s = json_dumps(o, JSON_INDENT(1) | JSON_REAL_PRECISION(6));
+        printf("%s\n", s);
+        free(s);
+    } else {
+        printf("%s %s: %s, %lld bytes, built in %.2f s (input %.2f s), peak memory %ld MB\n",
+               cmd, out, json_string_value(json_object_get(o, "kind")), bytes, t_build, t_in,
+               rss / 1024);
+        const char *pn;
+        json_t *pj;
+        json_object_foreach(jparts, pn, pj) {
+            if (klems)
+                continue;
+            printf("%s: 2^%lld per dimension at the deepest, tolerance %.3g, %lld leaves, "
+                   "tree vs source rel-RMS %.3g\n", pn,
+                   (long long)json_integer_value(json_object_get(pj, "max_lg")),
+                   json_real_value(json_object_get(pj, "tolerance")),
+                   (long long)json_integer_value(json_object_get(pj, "leaves")),
+                   json_real_value(json_object_get(pj, "est_rel_rms")));
+        }
+        cli_errors_print(errs);
+        size_t k;
+        json_t *a;
+        json_array_foreach(alb, k, a) {
+            printf("theta_i %4.0f  R source %.4f xml %.4f", json_real_value(json_object_get(a, "theta_i")),
+                   json_real_value(json_object_get(a, "R_source")),
+                   json_real_value(json_object_get(a, "R_xml")));
+            if (json_object_get(a, "T_source"))
+                printf("   T source %.4f xml %.4f", json_real_value(json_object_get(a, "T_source")),
+                       json_real_value(json_object_get(a, "T_xml")));
+            printf("\n");
+        }
+    }
+    json_decref(o);
+    gn_repr_close(&xr);
+    gn_truth_free(&truth);
+    close_input(&in);
+    return CLI_OK;
+}
+
+int cmd_ttree(int argc, char **argv)
+{
+    return run_table(argc, argv, 0);
+}
+
+int cmd_klems(int argc, char **argv)
+{
+    return run_table(argc, argv, 1);
+}

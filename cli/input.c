@@ -1,0 +1,164 @@
+/* input.c — what `gonio interp`, `ttree` and `klems` share: measured samples from a run of
+ * a session database or from Mountain files (weighted by solid angle, a fraction held
+ * out for the error figures), a stored representation opened by content, progress on a
+ * terminal, and the figures every stage prints (wall time, peak memory). */
+#include "input.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+#include <unistd.h>
+
+double cli_wall(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+long cli_peak_rss_kb(void)
+{
+    struct rusage ru;
+    return getrusage(RUSAGE_SELF, &ru) == 0 ? ru.ru_maxrss : -1;
+}
+
+int cli_num(const char *s, double lo, double hi, double *v)
+{
+    if (!s)
+        return 0;
+    char *end;
+    double x = strtod(s, &end);
+    if (end == s || *end || !(x >= lo && x <= hi))
+        return -1;
+    *v = x;
+    return 0;
+}
+
+int cli_load_data(const char *db, long long run, const char *const *files, int nfiles,
+                  double holdout, gn_fit_data *d, gn_err *e)
+{
+    gn_fit_data_init(d);
+    int rc = 0;
+    if (db)
+        rc = gn_fit_data_load_store(d, db, run, e);
+    for (int k = 0; k < nfiles && !rc; k++)
+        rc = gn_fit_data_load_pab(d, files[k], e);
+    if (!rc && d->n == 0)
+        rc = gn_err_set(e, GN_EINVAL, "no samples in the input");
+    if (!rc)
+        rc = gn_fit_data_weights(d, 8, e);
+    if (!rc && holdout > 0)
+        gn_fit_data_hold_out(d, holdout, 1);
+    if (rc)
+        gn_fit_data_free(d);
+    return rc;
+}
+
+int cli_is_repr(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    int c;
+    while ((c = fgetc(f)) != EOF && (c == ' ' || c == '\t' || c == '\r' || c == '\n'))
+        ;
+    unsigned char magic[4] = {0};
+    if (c != EOF) {
+        magic[0] = (unsigned char)c;
+        if (fread(magic + 1, 1, 3, f) != 3)
+            magic[1] = 0;
+    }
+    fclose(f);
+    if (c == '{' || c == '<')
+        return 1;
+    /* Mountain files are text starting with '#' or a number; anything else binary is
+     * taken for an interpolant and its loader says if it is not one. */
+    return !(c == '#' || (c >= '0' && c <= '9') || c == '-' || c == '.' || c == EOF);
+}
+
+static void progress_fn(void *ctx, const char *stage, double frac)
+{
+    const char *cmd = ctx;
+    fprintf(stderr, "\rgonio %s: %-12s %3.0f%%", cmd, stage, 100.0 * frac);
+    if (frac >= 1)
+        fputs("   \n", stderr);
+    fflush(stderr);
+}
+
+gn_interp_progress_fn cli_progress(int quiet)
+{
+    return !quiet && isatty(2) ? progress_fn : NULL;
+}
+
+json_t *cli_herr_json(const gn_herr2 *h, int reverse)
+{
+    json_t *o = json_object();
+    json_object_set_new(o, "n", json_integer((json_int_t)h->fwd.n));
+    json_object_set_new(o, "rel_rms", isfinite(h->fwd.rel_rms) ? json_real(h->fwd.rel_rms) : json_null());
+    json_object_set_new(o, "log_rms", isfinite(h->fwd.log_rms) ? json_real(h->fwd.log_rms) : json_null());
+    if (reverse) {
+        json_object_set_new(o, "rel_rms_reversed",
+                            isfinite(h->rev.rel_rms) ? json_real(h->rev.rel_rms) : json_null());
+        json_object_set_new(o, "log_rms_reversed",
+                            isfinite(h->rev.log_rms) ? json_real(h->rev.log_rms) : json_null());
+        json_object_set_new(o, "reciprocity_gap", json_real(h->recip_gap));
+    }
+    return o;
+}
+
+json_t *cli_errors_json(const gn_bsdf_src *src, unsigned parts, const gn_fit_data *d,
+                        const gn_truth *truth, int reverse_t)
+{
+    json_t *o = json_object();
+    static const struct {
+        const char *name;
+        int hemi;
+        unsigned mask;
+    } sides[] = {{"reflection", 'r', (1u << GN_PART_RF) | (1u << GN_PART_RB)},
+                 {"transmission", 't', (1u << GN_PART_TF) | (1u << GN_PART_TB)}};
+    for (int k = 0; k < 2; k++) {
+        if (!(parts & sides[k].mask))
+            continue;
+        int rev = sides[k].hemi == 'r' || reverse_t;
+        json_t *s = json_object();
+        gn_herr2 h;
+        if (d) {
+            gn_data_errors(d, 1, src, sides[k].hemi, rev, &h);
+            if (h.fwd.n)
+                json_object_set_new(s, "held_out_samples", cli_herr_json(&h, rev));
+        }
+        if (truth) {
+            gn_truth_errors(truth, src, sides[k].hemi, rev, &h);
+            if (h.fwd.n)
+                json_object_set_new(s, "truth", cli_herr_json(&h, rev));
+        }
+        json_object_set_new(o, sides[k].name, s);
+    }
+    return o;
+}
+
+void cli_errors_print(const json_t *errs)
+{
+    const char *side;
+    json_t *s;
+    json_object_foreach((json_t *)errs, side, s) {
+        const char *set;
+        json_t *h;
+        json_object_foreach(s, set, h) {
+            printf("%-12s %-16s n %-7lld rel-RMS %.4g  log-RMS %.4g", side, set,
+                   (long long)json_integer_value(json_object_get(h, "n")),
+                   json_real_value(json_object_get(h, "rel_rms")),
+                   json_real_value(json_object_get(h, "log_rms")));
+            json_t *r = json_object_get(h, "rel_rms_reversed");
+            if (r)
+                printf("  reversed rel-RMS %.4g  log-RMS %.4g  reciprocity gap %.3g",
+                       json_real_value(r),
+                       json_real_value(json_object_get(h, "log_rms_reversed")),
+                       json_real_value(json_object_get(h, "reciprocity_gap")));
+            printf("\n");
+        }
+    }
+}

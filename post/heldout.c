@@ -1,0 +1,168 @@
+/* heldout.c — error figures of any representation (a gn_bsdf_src in the pab-opto frame)
+ * against exact held-out values (a truth list "θi φi θo φo bsdf", as the Mountain test sets
+ * carry in truth.txt) or against the held-out samples of a data set; in both argument
+ * orders, since RADIANCE renders with the view vector in the incident slot (notes/interp.md
+ * §1.8, §5); and directional albedo of a source by quadrature over the projected disk.
+ * rel_rms = √(Σ(f̂ − f)²/Σf²) (peak-dominated), log_rms = RMS ln((f̂ + 1e-3)/(f⁺ + 1e-3)),
+ * unweighted over the points, as notes/interp.md §2 defines them. */
+#include "post.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int gn_truth_load(const char *path, gn_truth *t, gn_err *e)
+{
+    memset(t, 0, sizeof *t);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return gn_err_set(e, GN_EIO, "%s: cannot open", path);
+    char line[512];
+    long ln = 0;
+    int rc = 0;
+    while (fgets(line, sizeof line, f)) {
+        ln++;
+        char *p = line;
+        while (*p == ' ' || *p == '\t')
+            p++;
+        if (*p == '#' || *p == '\n' || *p == '\r' || !*p)
+            continue;
+        double v[5];
+        char extra;
+        if (sscanf(p, "%lf %lf %lf %lf %lf %c", &v[0], &v[1], &v[2], &v[3], &v[4], &extra) != 5 ||
+            !(v[0] >= 0 && v[0] <= 180 && v[2] >= 0 && v[2] <= 180) || !isfinite(v[1]) ||
+            !isfinite(v[3]) || !isfinite(v[4])) {
+            rc = gn_err_set(e, GN_EFORMAT, "%s:%ld: expected \"theta_i phi_i theta_o phi_o bsdf\"",
+                            path, ln);
+            break;
+        }
+        if (t->n == t->cap) {
+            size_t nc = t->cap ? 2 * t->cap : 4096;
+            double *nv = realloc(t->v, nc * 5 * sizeof *nv);
+            if (!nv) {
+                rc = gn_err_set(e, GN_ENOMEM, "%s: out of memory", path);
+                break;
+            }
+            t->v = nv;
+            t->cap = nc;
+        }
+        memcpy(t->v + 5 * t->n, v, sizeof v);
+        t->n++;
+    }
+    fclose(f);
+    if (!rc && t->n == 0)
+        rc = gn_err_set(e, GN_EFORMAT, "%s: no held-out values", path);
+    if (rc)
+        gn_truth_free(t);
+    return rc;
+}
+
+void gn_truth_free(gn_truth *t)
+{
+    free(t->v);
+    memset(t, 0, sizeof *t);
+}
+
+typedef struct acc {
+    size_t n;
+    double se, ss, sl;
+} acc;
+
+static void acc_add(acc *a, double est, double truth)
+{
+    double d = est - truth;
+    double l = log((fmax(est, 0) + 1e-3) / (fmax(truth, 0) + 1e-3));
+    a->n++;
+    a->se += d * d;
+    a->ss += truth * truth;
+    a->sl += l * l;
+}
+
+static gn_herr acc_done(const acc *a)
+{
+    gn_herr h = {a->n, NAN, NAN};
+    if (a->n) {
+        h.rel_rms = a->ss > 0 ? sqrt(a->se / a->ss) : NAN;
+        h.log_rms = sqrt(a->sl / (double)a->n);
+    }
+    return h;
+}
+
+/* Accumulate one pair: forward f̂(i, o), reversed f̂(o, i) and the gap between them. */
+static void pair(const gn_bsdf_src *src, const double i[3], const double o[3], double y, acc *fw,
+                 acc *rv, double *gap)
+{
+    double a = src->eval(src->ctx, i, o);
+    acc_add(fw, a, y);
+    if (rv) {
+        double b = src->eval(src->ctx, o, i);
+        acc_add(rv, b, y);
+        double m = fmax(fabs(a), fabs(b));
+        if (m > 1e-6 && fabs(a - b) / m > *gap)
+            *gap = fabs(a - b) / m;
+    }
+}
+
+void gn_truth_errors(const gn_truth *t, const gn_bsdf_src *src, int hemisphere, int reverse,
+                     gn_herr2 *out)
+{
+    acc fw = {0}, rv = {0};
+    double gap = 0;
+    for (size_t k = 0; k < t->n; k++) {
+        const double *v = t->v + 5 * k;
+        double i[3], o[3];
+        gn_dir_from_pab(v[0], v[1], i);
+        gn_dir_from_pab(v[2], v[3], o);
+        int refl = i[2] * o[2] > 0;
+        if ((hemisphere == 'r' && !refl) || (hemisphere == 't' && refl))
+            continue;
+        pair(src, i, o, v[4], &fw, reverse ? &rv : NULL, &gap);
+    }
+    out->fwd = acc_done(&fw);
+    out->rev = reverse ? acc_done(&rv) : out->fwd;
+    out->recip_gap = reverse ? gap : 0;
+}
+
+void gn_data_errors(const gn_fit_data *d, int held, const gn_bsdf_src *src, int hemisphere,
+                    int reverse, gn_herr2 *out)
+{
+    acc fw = {0}, rv = {0};
+    double gap = 0;
+    for (size_t k = 0; k < d->n; k++) {
+        const gn_fit_sample *s = &d->s[k];
+        if (held >= 0 && s->held != held)
+            continue;
+        int refl = s->i[2] * s->o[2] > 0;
+        if ((hemisphere == 'r' && !refl) || (hemisphere == 't' && refl))
+            continue;
+        pair(src, s->i, s->o, s->y, &fw, reverse ? &rv : NULL, &gap);
+    }
+    out->fwd = acc_done(&fw);
+    out->rev = reverse ? acc_done(&rv) : out->fwd;
+    out->recip_gap = reverse ? gap : 0;
+}
+
+void gn_src_albedo(const gn_bsdf_src *src, const double i[3], int n, double *R, double *T)
+{
+    if (n <= 0)
+        n = 512;
+    void *sl = src->slice_new ? src->slice_new(src->ctx, i) : NULL;
+    double sr = 0, st = 0;
+    for (int a = 0; a < n; a++)
+        for (int b = 0; b < n; b++) {
+            double d[2];
+            gn_sc_square_to_disk((a + 0.5) / n, (b + 0.5) / n, d);
+            double r2 = d[0] * d[0] + d[1] * d[1];
+            double z = sqrt(fmax(0, 1 - r2));
+            double o[3] = {d[0], d[1], i[2] >= 0 ? z : -z};
+            sr += sl ? src->slice_eval(sl, o) : src->eval(src->ctx, i, o);
+            o[2] = -o[2];
+            st += sl ? src->slice_eval(sl, o) : src->eval(src->ctx, i, o);
+        }
+    if (sl)
+        src->slice_free(sl);
+    /* ∫ f cos dω = π × the mean over the square (equal projected solid angle). */
+    *R = M_PI * sr / ((double)n * n);
+    *T = M_PI * st / ((double)n * n);
+}
