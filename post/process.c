@@ -22,6 +22,8 @@ static const proc_stage stages[] = {
      proc_normalise_figure},
     {"fit", proc_fit_hash, proc_fit_run, NULL, proc_fit_figure},
     {"export", proc_export_hash, proc_export_run, NULL, proc_export_figure},
+    {"interp", proc_interp_hash, proc_interp_run, NULL, proc_interp_figure},
+    {"ttree", proc_ttree_hash, proc_ttree_run, NULL, proc_ttree_figure},
 };
 #define NSTAGES ((int)(sizeof stages / sizeof stages[0]))
 

@@ -88,6 +88,23 @@ int proc_export_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err 
 int proc_export_run(proc_ctx *c, proc_rows *out, gn_err *e);
 void proc_export_figure(const json_t *metrics, char *buf, size_t n);
 
+int proc_interp_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e);
+int proc_interp_run(proc_ctx *c, proc_rows *out, gn_err *e);
+void proc_interp_figure(const json_t *metrics, char *buf, size_t n);
+
+int proc_ttree_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e);
+int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e);
+void proc_ttree_figure(const json_t *metrics, char *buf, size_t n);
+
+/* The run's normalised samples as the interp and ttree stages score them: flagged samples
+ * left out, 8-neighbour weights, 10 % held out with seed 1 (stage_interp.c). */
+int proc_load_heldout(proc_ctx *c, gn_fit_data *d, gn_err *e);
+
+/* Errors of src on d's held-out samples per measured side (reflection in both argument
+ * orders, transmission too when reverse_t), as a JSON object. */
+json_t *proc_errors_json(const gn_bsdf_src *src, unsigned parts, const gn_fit_data *d,
+                         int reverse_t);
+
 /* Hash the streams of a run that pass `keep` (id, kind, direction, hemisphere, quantity,
  * source, sample count, highest sample id); *n gets how many passed. */
 int proc_hash_streams(proc_ctx *c, gn_hash *h, int (*keep)(const gn_stream_info *si), int *n,

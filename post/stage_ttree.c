@@ -1,0 +1,136 @@
+/* stage_ttree.c — the tensor-tree stage of `gonio process`: the interpolant of the interp
+ * stage's artifact (read back from its file) tabulated as what `gonio ttree INTERP -o
+ * OUT/bsdf.xml` writes with its defaults — TT3 for isotropic data, TT4 otherwise, depth and
+ * tolerance chosen for a 0.05 relative-RMS budget against the interpolant, one block per
+ * measured component — then read back through the XML reader and scored on the same
+ * held-out samples as the interp stage, in both argument orders. Input hash: the interp
+ * artifact's input hash, the options and the version. */
+#include "stage.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define TTREE_VERSION "ttree/1"
+#define TTREE_BUDGET 0.05
+
+int proc_ttree_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e)
+{
+    (void)note, (void)nnote;
+    const proc_latest *ip = proc_done(c, "interp");
+    json_t *row = ip ? json_array_get(ip->rows, 0) : NULL;
+    const char *ih = json_string_value(json_object_get(json_object_get(row, "metrics"), "input_hash"));
+    if (!ih)
+        return gn_err_set(e, GN_ENOTFOUND, "run %lld: tensor trees need the interp stage's artifact",
+                          (long long)c->run);
+    gn_hash x;
+    gn_hash_init(&x);
+    gn_hash_str(&x, TTREE_VERSION);
+    gn_hash_str(&x, ih);
+    gn_hash_f64(&x, TTREE_BUDGET);
+    *h = x.h;
+    return 0;
+}
+
+static void on_progress(void *ctx, double frac)
+{
+    proc_ctx *c = ctx;
+    if (c->progress)
+        c->progress(c->progress_ctx, 2, c->stage, "tree", frac, GN_STAGE_RAN, 0);
+}
+
+int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
+{
+    const proc_latest *ipl = proc_done(c, "interp");
+    const char *ipath = json_string_value(json_object_get(json_array_get(ipl->rows, 0), "path"));
+    if (!ipath)
+        return gn_err_set(e, GN_ENOTFOUND, "run %lld: the interp artifact names no file",
+                          (long long)c->run);
+    gn_repr r;
+    int rc = gn_repr_open(ipath, &r, e);
+    if (rc)
+        return rc;
+    gn_bxml x;
+    gn_bxml_init(&x, r.isotropic ? GN_BXML_TT3 : GN_BXML_TT4);
+    snprintf(x.name, sizeof x.name, "run %lld", (long long)c->run);
+    snprintf(x.manufacturer, sizeof x.manufacturer, "gonio");
+    snprintf(x.device_type, sizeof x.device_type, "Other");
+    gn_bsdf_src src;
+    gn_repr_src(&r, 90, &src);
+    json_t *parts = json_object();
+    for (int p = 0; p < 4 && !rc; p++) {
+        if (!(r.parts & (1u << p)))
+            continue;
+        gn_ttree_opts o;
+        gn_ttree_opts_default(&o);
+        o.rank = r.isotropic ? 3 : 4;
+        o.error_budget = TTREE_BUDGET;
+        o.progress = on_progress;
+        o.progress_ctx = c;
+        gn_ttree_stats st;
+        memset(&st, 0, sizeof st);
+        rc = gn_ttree_build(&x.tt[p], (gn_part)p, &src, &o, &st, e);
+        if (!rc) {
+            x.has[p] = 1;
+            json_object_set_new(parts, gn_part_name((gn_part)p),
+                                json_pack("{s:i,s:f,s:I,s:f,s:f,s:f}", "max_lg", st.max_lg,
+                                          "tolerance", st.tolerance, "leaves",
+                                          (json_int_t)st.leaves, "est_rel_rms", st.est_rel_rms,
+                                          "reciprocity_gap", st.recip_gap, "seconds", st.seconds));
+        }
+    }
+    char *path = NULL;
+    long long bytes = 0;
+    if (!rc)
+        rc = proc_out_dir(c, e);
+    size_t plen = strlen(c->out_dir) + 16;
+    if (!rc && !(path = malloc(plen)))
+        rc = gn_err_set(e, GN_ENOMEM, "run %lld: out of memory", (long long)c->run);
+    if (!rc) {
+        snprintf(path, plen, "%s/bsdf.xml", c->out_dir);
+        rc = gn_bxml_write(&x, path, &bytes, e);
+    }
+    gn_bxml_free(&x);
+    gn_repr_close(&r);
+    json_t *m = NULL;
+    if (!rc) {
+        gn_repr xr;
+        gn_fit_data d;
+        rc = gn_repr_open(path, &xr, e);
+        if (!rc) {
+            rc = proc_load_heldout(c, &d, e);
+            if (!rc) {
+                gn_bsdf_src xs;
+                gn_repr_src(&xr, 0, &xs);
+                m = json_pack("{s:s,s:I,s:o,s:o}", "kind",
+                              xr.isotropic ? "TensorTree3" : "TensorTree4", "bytes",
+                              (json_int_t)bytes, "parts", parts, "held_out",
+                              proc_errors_json(&xs, xr.parts, &d, 1));
+                parts = NULL;
+                gn_fit_data_free(&d);
+            }
+            gn_repr_close(&xr);
+        }
+    }
+    json_decref(parts);
+    if (rc) {
+        free(path);
+        json_decref(m);
+        return rc;
+    }
+    json_t *files = json_array();
+    proc_files_add(files, path);
+    json_object_set_new(m, "files", files);
+    return proc_rows_add(out, "ttree-xml", path, NULL, 0, m, e);
+}
+
+void proc_ttree_figure(const json_t *metrics, char *buf, size_t n)
+{
+    json_t *m = json_array_get(metrics, 0);
+    json_t *r = json_object_get(json_object_get(m, "held_out"), "reflection");
+    snprintf(buf, n, "%s, %lld bytes, held-out rel-RMS R %.4g (reversed %.4g)",
+             json_string_value(json_object_get(m, "kind")),
+             (long long)json_integer_value(json_object_get(m, "bytes")),
+             json_number_value(json_object_get(r, "rel_rms")),
+             json_number_value(json_object_get(r, "rel_rms_reversed")));
+}
