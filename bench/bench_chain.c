@@ -1,0 +1,409 @@
+/* bench_chain.c — the data-driven chain of issue 10 on one Mountain set, stage by stage:
+ * load + weights, WKB14 interpolation, tensor trees (chosen depth and fixed depths), XML
+ * write and read back, with wall time, peak memory, bytes and held-out errors against the
+ * set's truth.txt (measured incidences) and against the exact model of its params.json at
+ * incidences that were NOT measured, in both argument orders (RADIANCE renders with the
+ * view vector in the incident slot), plus R(θi)/T(θi) of interpolant and tree against the
+ * model's quadrature (gn_walter_albedo).
+ *   bench_chain DIR [K ...]      DIR: e.g. ../shared/data/mountain/walter-iso; K: also trees
+ *                                at fixed depth 2^K (default: only the chosen one)
+ *   bench_chain --two-lobe [K ...]  a synthetic material of two GGX lobes of different
+ *                                roughness that one Walter lobe cannot represent. */
+#include "post.h"
+
+#include <dirent.h>
+#include <jansson.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+#define DEG (M_PI / 180.0)
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static long rss_mb(void)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return ru.ru_maxrss / 1024;
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* The exact material: one model (params.json) or the sum of two. */
+typedef struct truth_model {
+    gn_walter m[2];
+    int n;
+} truth_model;
+
+static double tm_eval(void *ctx, const double i[3], const double o[3])
+{
+    const truth_model *t = ctx;
+    double f = 0;
+    for (int k = 0; k < t->n; k++)
+        f += gn_walter_value(&t->m[k], i, o);
+    return f;
+}
+
+static int load_params(const char *dir, truth_model *t)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/params.json", dir);
+    json_error_t je;
+    json_t *o = json_load_file(path, 0, &je);
+    if (!o)
+        return -1;
+    json_t *p = json_object_get(o, "params");
+    gn_walter_params q;
+    memset(&q, 0, sizeof q);
+    gn_err e;
+    if (gn_model_from_name(json_string_value(json_object_get(o, "model")), &q.model, &e))
+        return -1;
+#define G(k) json_number_value(json_object_get(p, k))
+    q.kd = G("kd"), q.ksr = G("ksr"), q.f0r = G("f0r"), q.alpha_r = G("alpha_r");
+    q.alpha_rx = json_object_get(p, "alpha_rx") ? G("alpha_rx") : q.alpha_r;
+    q.alpha_ry = json_object_get(p, "alpha_ry") ? G("alpha_ry") : q.alpha_r;
+    q.kst = G("kst"), q.f0t = G("f0t"), q.alpha_t = G("alpha_t"), q.eta_i = 1,
+    q.eta_o = G("eta"), q.kdt = G("kdt");
+#undef G
+    json_decref(o);
+    t->n = 1;
+    return gn_walter_init(&t->m[0], &q, &e);
+}
+
+/* Held-out points at incidences between the measured ones: per incidence 1000 directions
+ * uniform in solid angle up to θo 85° and 1000 within 15° of the specular peak (or the
+ * transmitted peak of the source's maximum), exact values of the model. */
+static void unmeasured_truth(const truth_model *tm, const double *ti, const double *pi, int n,
+                             int transmits, gn_truth *t)
+{
+    uint64_t s = 12345;
+#define U() ((s = s * 6364136223846793005ull + 1442695040888963407ull), (double)(s >> 11) / 9007199254740992.0)
+    for (int k = 0; k < n; k++) {
+        double i[3];
+        gn_dir_from_pab(ti[k], pi[k], i);
+        for (int side = 0; side < 1 + transmits; side++)
+            for (int j = 0; j < 2000; j++) {
+                double o[3];
+                if (j < 1000) {
+                    double z = cos(85 * DEG) + (1 - cos(85 * DEG)) * U(), ph = 2 * M_PI * U();
+                    double r = sqrt(fmax(0, 1 - z * z));
+                    o[0] = r * cos(ph), o[1] = r * sin(ph), o[2] = side ? -z : z;
+                } else {
+                    double c[3] = {-i[0], -i[1], side ? -i[2] : i[2]}; /* mirror / undeviated */
+                    if (side) { /* refracted direction for η = 1.5 */
+                        double st = sqrt(i[0] * i[0] + i[1] * i[1]) / 1.5;
+                        double sc = sqrt(i[0] * i[0] + i[1] * i[1]);
+                        c[0] = sc > 0 ? -i[0] / sc * st : 0, c[1] = sc > 0 ? -i[1] / sc * st : 0;
+                        c[2] = -sqrt(1 - st * st);
+                    }
+                    double rho = 15 * DEG * sqrt(U()), ph = 2 * M_PI * U();
+                    double a[3] = {1, 0, 0};
+                    if (fabs(c[0]) > 0.9)
+                        a[0] = 0, a[1] = 1;
+                    double d = a[0] * c[0] + a[1] * c[1] + a[2] * c[2];
+                    for (int q = 0; q < 3; q++)
+                        a[q] -= d * c[q];
+                    double l = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+                    for (int q = 0; q < 3; q++)
+                        a[q] /= l;
+                    double b[3] = {c[1] * a[2] - c[2] * a[1], c[2] * a[0] - c[0] * a[2],
+                                   c[0] * a[1] - c[1] * a[0]};
+                    for (int q = 0; q < 3; q++)
+                        o[q] = cos(rho) * c[q] + sin(rho) * (cos(ph) * a[q] + sin(ph) * b[q]);
+                    if ((o[2] > 0) != (side == 0) || fabs(o[2]) < cos(85 * DEG))
+                        continue;
+                }
+                double th, ph;
+                gn_dir_to_pab(o, &th, &ph);
+                if (t->n == t->cap) {
+                    t->cap = t->cap ? 2 * t->cap : 8192;
+                    t->v = realloc(t->v, t->cap * 5 * sizeof *t->v);
+                }
+                double *v = t->v + 5 * t->n++;
+                v[0] = ti[k], v[1] = pi[k], v[2] = th, v[3] = ph;
+                double oo[3];
+                gn_dir_from_pab(th, ph, oo);
+                v[4] = tm_eval((void *)tm, i, oo);
+            }
+    }
+#undef U
+}
+
+static void print_err(const char *what, const char *side, const gn_herr2 *h)
+{
+    printf("  %-34s %-4s n %6zu  rel-RMS %.4f  log-RMS %.4f", what, side, h->fwd.n,
+           h->fwd.rel_rms, h->fwd.log_rms);
+    if (h->rev.n && (h->rev.rel_rms != h->fwd.rel_rms || h->recip_gap > 0))
+        printf("  | reversed rel-RMS %.4f  log-RMS %.4f  worse %.4f  gap %.2g", h->rev.rel_rms,
+               h->rev.log_rms, fmax(h->fwd.rel_rms, h->rev.rel_rms), h->recip_gap);
+    printf("\n");
+}
+
+static void score(const char *what, const gn_bsdf_src *src, unsigned parts, const gn_truth *t1,
+                  const gn_truth *t2, int reverse_t)
+{
+    for (int side = 0; side < 2; side++) {
+        unsigned mask = side ? (1u << GN_PART_TF) : (1u << GN_PART_RF);
+        if (!(parts & mask))
+            continue;
+        int hemi = side ? 't' : 'r';
+        gn_herr2 h;
+        char w[128];
+        if (t1) {
+            gn_truth_errors(t1, src, hemi, side == 0 || reverse_t, &h);
+            snprintf(w, sizeof w, "%s, measured θi", what);
+            print_err(w, side ? "T" : "R", &h);
+        }
+        if (t2) {
+            gn_truth_errors(t2, src, hemi, side == 0 || reverse_t, &h);
+            snprintf(w, sizeof w, "%s, unmeasured θi", what);
+            print_err(w, side ? "T" : "R", &h);
+        }
+    }
+}
+
+static void albedo(const char *what, const gn_bsdf_src *src, const truth_model *tm, int transmits,
+                   double thmax)
+{
+    double emax_r = 0, emax_t = 0;
+    printf("  %s albedo (θi: R est/true, T est/true):", what);
+    for (double th = 0; th <= thmax + 1e-9; th += 15) {
+        double i[3];
+        gn_dir_from_pab(th, 0, i);
+        double R, T, Rt = 0, Tt = 0;
+        gn_src_albedo(src, i, 384, &R, &T);
+        for (int k = 0; k < tm->n; k++) {
+            double a, b;
+            gn_walter_albedo(&tm->m[k], i, 0, &a, &b);
+            Rt += a, Tt += b;
+        }
+        printf(" %g: %.4f/%.4f", th, R, Rt);
+        if (transmits)
+            printf(" %.4f/%.4f", T, Tt);
+        emax_r = fmax(emax_r, fabs(R - Rt) / Rt);
+        if (transmits && Tt > 0)
+            emax_t = fmax(emax_t, fabs(T - Tt) / Tt);
+    }
+    printf("\n    max relative error R %.2f %%", 100 * emax_r);
+    if (transmits)
+        printf(", T %.2f %%", 100 * emax_t);
+    printf("\n");
+}
+
+static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth *t1,
+                const gn_truth *t2, const truth_model *tm, int transmits, double thmax)
+{
+    gn_err e;
+    gn_err_clear(&e);
+    gn_bxml x;
+    gn_bxml_init(&x, rank == 3 ? GN_BXML_TT3 : GN_BXML_TT4);
+    snprintf(x.name, sizeof x.name, "bench");
+    gn_bsdf_src src;
+    gn_repr_src(ip, 90, &src);
+    double t0 = now();
+    char what[64];
+    for (int p = 0; p < 4; p++) {
+        if (!(ip->parts & (1u << p)))
+            continue;
+        gn_ttree_opts o;
+        gn_ttree_opts_default(&o);
+        o.rank = rank;
+        if (lg) {
+            o.max_lg = lg;
+            o.tolerance = 0;
+        }
+        gn_ttree_stats st;
+        if (gn_ttree_build(&x.tt[p], (gn_part)p, &src, &o, &st, &e)) {
+            fprintf(stderr, "bench_chain: ttree: %s\n", e.msg);
+            return 1;
+        }
+        x.has[p] = 1;
+        printf("  tree %s: max_lg %d tolerance %.3g leaves %zu values %zu, %.2f s, "
+               "vs interpolant rel-RMS %.4f gap %.2g\n",
+               gn_part_name((gn_part)p), st.max_lg, st.tolerance, st.leaves, st.values,
+               st.seconds, st.est_rel_rms, st.recip_gap);
+    }
+    double tb = now() - t0;
+    long long bytes = 0;
+    if (gn_bxml_write(&x, path, &bytes, &e)) {
+        fprintf(stderr, "bench_chain: write: %s\n", e.msg);
+        return 1;
+    }
+    gn_bxml_free(&x);
+    gn_repr xr;
+    if (gn_repr_open(path, &xr, &e)) {
+        fprintf(stderr, "bench_chain: read back: %s\n", e.msg);
+        return 1;
+    }
+    snprintf(what, sizeof what, "TT%d %s", rank, lg ? "fixed" : "chosen");
+    printf("%s%s%d: build %.2f s, XML %lld bytes, peak RSS %ld MB\n", what, lg ? " 2^" : "",
+           lg, tb, bytes, rss_mb());
+    gn_bsdf_src xs;
+    gn_repr_src(&xr, 0, &xs);
+    score(what, &xs, xr.parts, t1, t2, 1);
+    albedo(what, &xs, tm, transmits, thmax);
+    gn_repr_close(&xr);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fprintf(stderr, "usage: bench_chain DIR [K ...] | bench_chain --two-lobe [K ...]\n");
+        return 2;
+    }
+    gn_err e;
+    gn_err_clear(&e);
+    const char *dir = argv[1];
+    int two = strcmp(dir, "--two-lobe") == 0;
+    truth_model tm;
+    memset(&tm, 0, sizeof tm);
+    gn_fit_data d;
+    gn_fit_data_init(&d);
+    gn_truth t1 = {0}, t2 = {0};
+    double t0 = now();
+    double mti[32], mpi[32];
+    int nm = 0, transmits = 0;
+    if (two) {
+        gn_walter_params a = {GN_MODEL_WALTER, 0.03, 0.5, 0.04, 0.05, 0.05, 0.05, 0, 0.04, 0.15, 1, 1.5, 0};
+        gn_walter_params b = a;
+        b.kd = 0, b.ksr = 0.5, b.alpha_r = b.alpha_rx = b.alpha_ry = 0.3;
+        gn_walter_init(&tm.m[0], &a, &e);
+        gn_walter_init(&tm.m[1], &b, &e);
+        tm.n = 2;
+        static const double ti[] = {0, 15, 30, 45, 60, 75};
+        gn_fit_synth_spec sp = {ti, NULL, 6, 20000, 20000, 12, 6.5, 85, 0.01, 1e-4, 0, 7};
+        gn_fit_data d2;
+        gn_fit_data_init(&d2);
+        if (gn_fit_synth(&d, &tm.m[0], &sp, &e) || gn_fit_synth(&d2, &tm.m[1], &sp, &e) ||
+            d.n != d2.n) {
+            fprintf(stderr, "bench_chain: synth: %s\n", e.msg);
+            return 1;
+        }
+        for (size_t k = 0; k < d.n; k++) {
+            if (memcmp(d.s[k].o, d2.s[k].o, sizeof d.s[k].o)) {
+                fprintf(stderr, "bench_chain: synth directions differ\n");
+                return 1;
+            }
+            d.s[k].y += d2.s[k].y;
+        }
+        gn_fit_data_free(&d2);
+        for (int k = 0; k < 6; k++)
+            mti[nm] = ti[k], mpi[nm++] = 0;
+        printf("two-lobe material: GGX alpha 0.05 (ks 0.5) + GGX alpha 0.3 (ks 0.5) + Lambert 0.03, "
+               "%zu samples\n", d.n);
+    } else {
+        DIR *dp = opendir(dir);
+        if (!dp || load_params(dir, &tm)) {
+            fprintf(stderr, "bench_chain: %s: cannot open the set or its params.json\n", dir);
+            return 1;
+        }
+        char *names[256];
+        int n = 0;
+        struct dirent *de;
+        while ((de = readdir(dp)) && n < 256) {
+            size_t l = strlen(de->d_name);
+            if ((de->d_name[0] == 'r' || de->d_name[0] == 't') && de->d_name[1] == '_' && l > 4 &&
+                !strcmp(de->d_name + l - 4, ".txt"))
+                names[n++] = strdup(de->d_name);
+        }
+        closedir(dp);
+        qsort(names, (size_t)n, sizeof *names, cmp_str);
+        for (int k = 0; k < n; k++) {
+            char path[4096];
+            snprintf(path, sizeof path, "%s/%s", dir, names[k]);
+            if (gn_fit_data_load_pab(&d, path, &e)) {
+                fprintf(stderr, "bench_chain: %s\n", e.msg);
+                return 1;
+            }
+            free(names[k]);
+        }
+        char tp[4096];
+        snprintf(tp, sizeof tp, "%s/truth.txt", dir);
+        if (gn_truth_load(tp, &t1, &e)) {
+            fprintf(stderr, "bench_chain: %s\n", e.msg);
+            return 1;
+        }
+        for (size_t g = 0; g < d.ngroups; g++) {
+            int seen = 0;
+            for (int k = 0; k < nm; k++)
+                seen |= mti[k] == d.groups[g].theta_i && mpi[k] == d.groups[g].phi_i;
+            if (!seen && nm < 32)
+                mti[nm] = d.groups[g].theta_i, mpi[nm++] = d.groups[g].phi_i;
+            transmits |= d.groups[g].hemisphere == 't';
+        }
+        printf("%s: %zu samples in %zu groups\n", dir, d.n, d.ngroups);
+    }
+    for (size_t g = 0; g < d.ngroups; g++)
+        transmits |= d.groups[g].hemisphere == 't';
+    double thmax = 0;
+    for (int k = 0; k < nm; k++)
+        thmax = fmax(thmax, mti[k]);
+    /* unmeasured incidences: midway between measured θ, at φ between measured φ (aniso) */
+    double uti[64], upi[64];
+    int nu = 0;
+    for (int k = 0; k < nm && nu < 64; k++)
+        if (mti[k] + 7.5 < thmax + 1e-9)
+            uti[nu] = mti[k] + 7.5 + (mti[k] == 0 ? 0 : 0), upi[nu++] = mpi[k] + (mti[k] > 0 ? 17 : 0);
+    unmeasured_truth(&tm, uti, upi, nu, transmits, &t2);
+    if (gn_fit_data_weights(&d, 8, &e)) {
+        fprintf(stderr, "bench_chain: %s\n", e.msg);
+        return 1;
+    }
+    double t_load = now() - t0;
+    printf("load + weights %.2f s\n", t_load);
+    if (two) {
+        gn_truth_free(&t1);
+        /* measured-incidence truth for the synthetic set: the model at its held-out split */
+        unmeasured_truth(&tm, mti, mpi, nm, 0, &t1);
+    }
+
+    gn_interp_opts io;
+    gn_interp_opts_default(&io);
+    gn_interp_stats st;
+    gn_repr ip;
+    memset(&ip, 0, sizeof ip);
+    t0 = now();
+    if (gn_interp_build(&d, &io, &ip.ip, &st, &e)) {
+        fprintf(stderr, "bench_chain: interp: %s\n", e.msg);
+        return 1;
+    }
+    double t_ip = now() - t0;
+    ip.kind = GN_REPR_INTERP;
+    ip.parts = gn_interp_parts(ip.ip);
+    ip.isotropic = gn_interp_symmetry(ip.ip) == GN_SYM_ISO;
+    printf("interpolation: %.2f s (lobes %.2f, mesh %.2f, plans %.2f), peak RSS %ld MB, %zu lobes, "
+           "%zu incident, symmetry %s, %zu triangles\n",
+           t_ip, st.seconds_lobes, st.seconds_mesh, st.seconds_plans, rss_mb(), st.nlobes,
+           st.nincident, gn_symmetry_name(st.symmetry), st.ntriangles);
+    for (int k = 0; k < st.nnotes; k++)
+        printf("  note: %s\n", st.notes[k]);
+    gn_bsdf_src src;
+    gn_repr_src(&ip, 0, &src);
+    score("interpolant", &src, ip.parts, &t1, &t2, 0);
+    albedo("interpolant", &src, &tm, transmits, thmax);
+
+    int rank = ip.isotropic ? 3 : 4;
+    if (tree(&ip, rank, 0, "bench_chain.xml", &t1, &t2, &tm, transmits, thmax))
+        return 1;
+    for (int k = 2; k < argc; k++)
+        if (tree(&ip, rank, atoi(argv[k]), "bench_chain.xml", &t1, &t2, &tm, transmits, thmax))
+            return 1;
+    gn_repr_close(&ip);
+    gn_truth_free(&t1);
+    gn_truth_free(&t2);
+    gn_fit_data_free(&d);
+    return 0;
+}
