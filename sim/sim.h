@@ -227,11 +227,14 @@ gn_sim_sample *gn_sim_sample_new(void);
 void gn_sim_sample_free(gn_sim_sample *s);
 
 /* Set one [sample] key: model (walter, walter-cal, thin, aniso), kd, ksr, f0r, alpha_r,
- * alpha_rx, alpha_ry, kst, f0t, alpha_t, eta (= eta_o with eta_i 1), eta_i, eta_o, kdt.
+ * alpha_rx, alpha_ry, kst, f0t, alpha_t, eta (= eta_o with eta_i 1), eta_i, eta_o, kdt; or
+ * xml = PATH: the sample is that LBNL/RADIANCE XML BSDF (tensor tree or Klems, its frame
+ * RADIANCE's: pab-opto φ + 90°; components the file lacks read 0), the model keys unused.
  * Matches gn_sim_config_load's sample_kv callback (ctx = the gn_sim_sample). */
 int gn_sim_sample_kv(void *ctx, const char *key, const char *value, gn_err *e);
 
-/* Validate the parameters and make the model ready; call after the last kv. */
+/* Validate the parameters and make the model ready (or load the XML file: its errors name
+ * the file and line); call after the last kv. */
 int gn_sim_sample_ready(gn_sim_sample *s, gn_err *e);
 
 /* The gn_sim_bsdf_fn / gn_sim_bsdf_vec_fn of a ready sample (ctx = the gn_sim_sample). */
