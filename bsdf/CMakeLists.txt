@@ -9,6 +9,10 @@ add_library(gn_bsdf STATIC
   basis.c
   params.c
   albedo.c
-  sample.c)
+  sample.c
+  src_walter.c
+  sc.c
+  ttree.c
+  ttree_text.c)
 target_include_directories(gn_bsdf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gn_bsdf PUBLIC gn_base m)

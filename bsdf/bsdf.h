@@ -300,8 +300,9 @@ double gn_ttree_lookup(const gn_ttree *t, const double *pos);
 
 /* RADIANCE's grid position of a direction pair (bsdf_t.c SDqueryTre): TT4 pos[0..1] =
  * disk2square(−in.x, −in.y), pos[2..3] = disk2square(out.x, out.y); TT3 out is first
- * rotated about z by −atan2(−in.y, −in.x), pos[0] = 0.5 − 0.5·sin θin, pos[1..2] =
- * disk2square of the rotated out. No side checks here. */
+ * rotated about z by −atan2(−in.y, −in.x), pos[0] = (0.5 − 1e-6) − 0.5·sin θin (RADIANCE's
+ * FTINY keeps normal incidence in the lower half), pos[1..2] = disk2square of the rotated
+ * out, pos[3] = 0. No side checks here. */
 void gn_ttree_pos(int rank, const double in[3], const double out[3], double pos[4]);
 
 /* The tree as RADIANCE ScatteringData text, exactly as gn_bxml_write prints it: a node is
