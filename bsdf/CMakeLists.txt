@@ -13,6 +13,12 @@ add_library(gn_bsdf STATIC
   src_walter.c
   sc.c
   ttree.c
-  ttree_text.c)
+  ttree_text.c
+  ttree_sample.c
+  ttree_master.c
+  ttree_prune.c
+  ttree_holdout.c
+  ttree_build.c)
 target_include_directories(gn_bsdf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gn_bsdf PUBLIC gn_base m)
+find_package(Threads REQUIRED)
+target_link_libraries(gn_bsdf PUBLIC gn_base Threads::Threads m)

@@ -347,6 +347,8 @@ typedef struct gn_ttree_stats {
     size_t evals;          /* source evaluations */
     double est_rel_rms;    /* tree vs source on random direction pairs (not the build's) */
     double recip_gap;      /* max relative |f(i,o) − f(o,i)| of the tree over those pairs */
+    size_t master_nodes;   /* nodes of the builder's adaptive sampling tree */
+    size_t work_bytes;     /* the builder's own peak buffers: O(master_nodes) + per thread */
 } gn_ttree_stats;
 
 /* Tabulate component part of src into t (any previous contents freed). For rf: in and out

@@ -1,0 +1,254 @@
+/* ttree_build.c — gn_ttree_build: tabulate one component of any gn_bsdf_src as an adaptive
+ * RADIANCE tensor tree. The steps (files in ttree_build_internal.h): the scale of the
+ * source (Σ weight·f² on a coarse grid), the master tree (adaptive top-down sampling with
+ * cell means, threads, TT4 mirror symmetry), held-out pairs, byte-optimal pruning for a
+ * Lagrange multiplier derived from the tolerance — or searched so that the held-out
+ * relative RMS (worse argument order) meets error_budget at the fewest bytes — packing,
+ * and the final figures measured on the packed tree through gn_ttree_pos/gn_ttree_lookup.
+ *
+ * Tolerance t means: a split is kept when it lowers the (query-weighted) relative mean
+ * square error of the tree by more than t² per 10⁶ bytes of text it adds; t = 0 keeps every
+ * split that changes a value (a uniform tree at max_lg wherever the source varies). */
+#include "ttree_build_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+#include <unistd.h>
+
+void gn_ttree_opts_default(gn_ttree_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->rank = 4;
+    o->max_lg = 0;
+    o->tolerance = -1;
+    o->error_budget = 0.05;
+    o->reciprocal = 1;
+    o->nthreads = 0;
+    o->max_bytes = 0;
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+typedef struct prog {
+    const gn_ttree_opts *o;
+    double a, b; /* this stage maps to [a, b] */
+} prog;
+
+static void prog_cb(void *ctx, double f)
+{
+    prog *p = ctx;
+    if (p->o->progress)
+        p->o->progress(p->o->progress_ctx, p->a + (p->b - p->a) * f);
+}
+
+typedef struct mlook {
+    const tt_master *ms;
+    const uint8_t *mark;
+} mlook;
+
+static double look_master(const void *ctx, const double *x)
+{
+    const mlook *l = ctx;
+    return tt_prune_lookup(l->ms, l->mark, x);
+}
+
+static double look_tree(const void *ctx, const double *x)
+{
+    return gn_ttree_lookup((const gn_ttree *)ctx, x);
+}
+
+/* λ per byte for tolerance t (see the file comment). */
+static double lam_of(double t, double qtot)
+{
+    return t * t * qtot * 1e-6;
+}
+
+static int tree_depth(const gn_ttree *t, size_t n, int level)
+{
+    if (t->kid[n] < 0)
+        return level + t->lg[n];
+    int d = 0;
+    for (int c = 0; c < 1 << t->rank; c++) {
+        int k = tree_depth(t, (size_t)t->kid[n] + (size_t)c, level + 1);
+        d = k > d ? k : d;
+    }
+    return d;
+}
+
+int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_ttree_opts *o,
+                   gn_ttree_stats *st, gn_err *e)
+{
+    double t0 = now();
+    gn_ttree_opts def;
+    if (!o) {
+        gn_ttree_opts_default(&def);
+        o = &def;
+    }
+    int R = o->rank;
+    if (R != 3 && R != 4)
+        return gn_err_set(e, GN_EINVAL, "ttree: rank %d: need 3 or 4", R);
+    if ((int)part < 0 || (int)part > 3)
+        return gn_err_set(e, GN_EINVAL, "ttree: part %d unknown", (int)part);
+    if (!src || !src->eval)
+        return gn_err_set(e, GN_EINVAL, "ttree: source without eval");
+    int lg_cap = R == 3 ? 12 : 8;
+    if (o->max_lg < 0 || o->max_lg > lg_cap)
+        return gn_err_set(e, GN_ERANGE, "ttree: max_lg %d: need 0 (choose) … %d for rank %d",
+                          o->max_lg, lg_cap, R);
+    int choose = o->tolerance < 0 || !isfinite(o->tolerance);
+    if (choose && !(o->error_budget > 0))
+        return gn_err_set(e, GN_ERANGE, "ttree: error_budget %g: need > 0 to choose",
+                          o->error_budget);
+    int nth = o->nthreads;
+    if (nth <= 0) {
+        long c = sysconf(_SC_NPROCESSORS_ONLN);
+        nth = c < 1 ? 1 : c > 8 ? 8 : (int)c;
+    }
+
+    tt_master ms;
+    memset(&ms, 0, sizeof ms);
+    ms.rank = R;
+    ms.fn.src = src;
+    ms.fn.rank = R;
+    ms.fn.zi = (part == GN_PART_RF || part == GN_PART_TF) ? 1 : -1;
+    ms.fn.zo = (part == GN_PART_RF || part == GN_PART_TB) ? 1 : -1;
+    ms.fn.recip = o->reciprocal && (part == GN_PART_RF || part == GN_PART_RB);
+    ms.max_lg = o->max_lg > 0 ? o->max_lg : (R == 3 ? 10 : 6);
+    ms.min_lg = ms.max_lg < (R == 3 ? 4 : 3) ? ms.max_lg : (R == 3 ? 4 : 3);
+    size_t evals = 0;
+    double *qinv = NULL;
+    if (tt_qinv_make(&ms.fn, R == 3 ? 128 : 16, R == 3 ? 64 : 32, &qinv, &evals))
+        return gn_err_set(e, GN_ENOMEM, "ttree: out of memory");
+    double q = tt_qtot_estimate(&ms.fn, R == 3 ? 5 : 4, &evals);
+    double split_bytes = (double)((1 << R) - 1) * 7;
+    /* values below 2 % of the RMS level are never worth super-sampling */
+    ms.ss_abs = 0.02 * sqrt(q / (R == 3 ? 0.5 : 1.0));
+    double tol = choose ? o->error_budget / 2 : o->tolerance, tol_m = tol;
+
+    tt_holdout ho;
+    int rc = tt_holdout_make(&ho, &ms.fn, R == 3 ? 16384 : 12288,
+                             0x7e57ab1e5eedull + (uint64_t)part, &evals);
+    if (rc) {
+        free(qinv);
+        return gn_err_set(e, GN_ENOMEM, "ttree: out of memory for the held-out pairs");
+    }
+    uint8_t *mark = NULL;
+    double *cost = NULL, est = 0, prev_est = INFINITY, bytes = 0;
+    /* Choosing: the master is sampled finely enough for tolerances down to tol_m; when the
+     * search ends near tol_m (or misses the budget) and a finer master still helps, the
+     * master is rebuilt with tol_m / 4 (at most twice). */
+    for (int attempt = 0;; attempt++) {
+        tt_master_free(&ms);
+        ms.thr = 0.25 * lam_of(tol_m, q) * split_bytes;
+        static const double stage[4] = { 0, 0.6, 0.8, 0.9 };
+        prog pg = { .o = o, .a = stage[attempt], .b = stage[attempt + 1] };
+        rc = tt_master_build(&ms, nth, o->progress ? prog_cb : NULL, &pg);
+        free(mark);
+        free(cost);
+        mark = rc ? NULL : malloc(ms.n ? ms.n : 1);
+        cost = rc ? NULL : malloc((ms.n ? ms.n : 1) * sizeof *cost);
+        if (rc || !mark || !cost) {
+            free(mark);
+            free(cost);
+            tt_holdout_free(&ho);
+            tt_master_free(&ms);
+            free(qinv);
+            return gn_err_set(e, GN_ENOMEM, "ttree: out of memory building the master tree");
+        }
+        evals += ms.evals;
+        ms.evals = 0;
+        double qtot = ms.qtot > 0 ? ms.qtot : q;
+        mlook ml = { .ms = &ms, .mark = mark };
+        if (!choose) {
+            bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
+            break;
+        }
+        /* the largest tolerance (smallest tree) whose held-out error meets the budget */
+        double lo = log(1e-4), hi = log(10.0);
+        tt_prune(&ms, lam_of(exp(lo), qtot), ms.max_lg, mark, cost, NULL);
+        tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL);
+        int met = est <= o->error_budget;
+        if (!met) {
+            hi = lo; /* the master cannot do better: keep its finest tree */
+        } else {
+            for (int it = 0; it < 24; it++) {
+                double mid = 0.5 * (lo + hi);
+                tt_prune(&ms, lam_of(exp(mid), qtot), ms.max_lg, mark, cost, NULL);
+                tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL);
+                if (est <= o->error_budget)
+                    lo = mid;
+                else
+                    hi = mid;
+                prog_cb(&(prog){ .o = o, .a = stage[attempt + 1], .b = stage[attempt + 1] },
+                        (it + 1) / 24.0);
+            }
+        }
+        tol = exp(lo);
+        bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
+        if (o->max_bytes && bytes > (double)o->max_bytes) {
+            /* over the size bound: the smallest tolerance that fits */
+            double a2 = log(tol), b2 = log(1e6);
+            for (int it = 0; it < 30; it++) {
+                double mid = 0.5 * (a2 + b2);
+                if (tt_prune(&ms, lam_of(exp(mid), qtot), ms.max_lg, mark, cost, NULL) <=
+                    (double)o->max_bytes)
+                    b2 = mid;
+                else
+                    a2 = mid;
+            }
+            tol = exp(b2);
+            bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
+            break; /* the size bound decides, not the master's resolution */
+        }
+        int limited = !met || tol < 1.5 * tol_m;
+        int helps = est < 0.9 * prev_est;
+        if (!limited || attempt >= 2 || (attempt > 0 && !met && !helps))
+            break;
+        prev_est = est;
+        tol_m /= 4;
+    }
+    (void)bytes;
+    rc = tt_pack(&ms, mark, t);
+    size_t master_nodes = ms.n, work_bytes = ms.work_bytes + ms.n * (1 + sizeof *cost);
+    free(mark);
+    free(cost);
+    tt_master_free(&ms);
+    free(qinv);
+    if (rc) {
+        tt_holdout_free(&ho);
+        return gn_err_set(e, rc, "ttree: out of memory packing the tree");
+    }
+    double gap = 0;
+    tt_holdout_score(&ho, look_tree, t, &est, &gap, NULL);
+    tt_holdout_free(&ho);
+    if (o->progress)
+        o->progress(o->progress_ctx, 1.0);
+    if (st) {
+        memset(st, 0, sizeof *st);
+        st->nodes = t->nnodes;
+        for (size_t k = 0; k < t->nnodes; k++)
+            st->leaves += t->kid[k] < 0;
+        st->values = t->nval;
+        st->text_bytes = gn_ttree_text_bytes(t);
+        st->max_lg = tree_depth(t, 0, 0);
+        st->tolerance = tol;
+        st->evals = evals;
+        st->est_rel_rms = est;
+        st->recip_gap = gap;
+        st->master_nodes = master_nodes;
+        st->work_bytes = work_bytes;
+        struct rusage ru;
+        if (getrusage(RUSAGE_SELF, &ru) == 0)
+            st->peak_rss_kb = ru.ru_maxrss;
+        st->seconds = now() - t0;
+    }
+    return 0;
+}

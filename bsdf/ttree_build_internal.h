@@ -1,0 +1,123 @@
+/* ttree_build_internal.h — what the tensor-tree builder's files share (not public):
+ *
+ *   ttree_sample.c  a grid position → the direction pair the reader maps there, the
+ *                   (optionally reciprocity-averaged) source value, the query weights;
+ *   ttree_master.c  the "master" tree: an adaptive top-down subdivision holding, per node,
+ *                   the cell mean and the weighted squared error of collapsing it, built
+ *                   by threads over the top cells, mirrored for TT4 reciprocity;
+ *   ttree_prune.c   byte-optimal pruning of the master (Lagrangian DP), lookup in the
+ *                   pruned master, packing into a gn_ttree with leaf grids;
+ *   ttree_holdout.c held-out direction pairs and the relative RMS / reciprocity gap;
+ *   ttree_build.c   gn_ttree_build: options, the choice of depth and tolerance, stats.
+ *
+ * Grid coordinates are RADIANCE's (bsdf.h gn_ttree_pos): TT4 x = (square(−in), square(out)),
+ * TT3 x = (0.5 − 1e-6 − sin θin / 2, square(out rotated so that in = (−sin θ, 0, ±cos θ))). */
+#ifndef GN_TTREE_BUILD_INTERNAL_H
+#define GN_TTREE_BUILD_INTERNAL_H
+
+#include "ttree_internal.h"
+
+#include <stdint.h>
+
+#define TT_FTINY 1e-6 /* RADIANCE's FTINY in TT3's dimension 0 */
+
+/* What is tabulated: a component of a source in the grid coordinates of one rank. */
+typedef struct tt_fn {
+    const gn_bsdf_src *src;
+    int rank;
+    double zi, zo; /* +1 / −1: the side of in and of out */
+    int recip;     /* average f(i,o) and f(o,i) (reflection, opts.reciprocal) */
+    /* 1 / ∫ f² over out per incident position, on a grid of nq columns (TT3: along
+     * dimension 0's lower half; TT4: nq × nq incident cells): each incidence counts the
+     * same in the weights, as in a held-out error normalised per incidence. NULL: 1. */
+    const double *qinv;
+    int nq;
+} tt_fn;
+
+/* The direction pair of grid position x (rank coordinates). */
+void tt_dirs(const tt_fn *fn, const double *x, double i[3], double o[3]);
+
+/* Values at n positions x[k·rank …] into v[k]; positions that share their incident
+ * coordinates consecutively use one source slice. *evals counts source evaluations. */
+void tt_eval(const tt_fn *fn, int n, const double *x, double *v, size_t *evals);
+
+/* Query weight of a cell (lo, width w in every dimension): the held-out measure
+ * relative to the grid's volume — TT3 uniform in θin (Δθ/(π·Δx0)), TT4 uniform in solid
+ * angle for in (1/cos θ, and for reciprocal trees the mean of the in and out factors so
+ * that partner cells weigh the same). */
+double tt_weight(const tt_fn *fn, const double *lo, double w);
+
+/* ------------------------------------------------------------------ master tree */
+
+typedef struct tt_mnode {
+    int32_t kid;  /* ≥ 0: first of 2^rank children; −1: leaf */
+    int32_t mir;  /* ≥ 0: this node is the TT4 reciprocity mirror of node mir */
+    float m;      /* cell mean (children's mean for a branch) */
+    float e;      /* weighted squared error of replacing the subtree by m */
+    uint8_t len;  /* text length of m as printed ("%.4g") */
+    uint8_t level;
+} tt_mnode;
+
+typedef struct tt_master {
+    int rank;
+    tt_fn fn;
+    int max_lg, min_lg; /* deepest level; levels above min_lg are always split */
+    double thr;         /* split a cell when its weighted variance estimate exceeds thr */
+    double ss_abs;      /* super-sample a leaf when max − min > 0.35·(|mean| + ss_abs) */
+    size_t n, cap;
+    tt_mnode *nd;       /* node 0 the root */
+    double qtot;        /* Σ weight·vol·f² over the domain (the relative-error scale) */
+    size_t evals;
+    size_t work_bytes;  /* peak of the builder's own buffers (master + per-thread) */
+} tt_master;
+
+/* Estimate qtot from a coarse uniform grid (2^(rank·lg) points) before building. */
+double tt_qtot_estimate(const tt_fn *fn, int lg, size_t *evals);
+
+/* Fill fn->qinv (malloc'd, caller frees) from a pre-pass: nq incident columns (TT3) or
+ * nq² cells (TT4) × an nout² out grid. 0 or GN_ENOMEM. */
+int tt_qinv_make(tt_fn *fn, int nq, int nout, double **qinv, size_t *evals);
+
+/* Build the master over nthreads threads; progress (may be NULL) gets fractions in
+ * [0, 1]. 0 or GN_ENOMEM. */
+int tt_master_build(tt_master *ms, int nthreads, void (*progress)(void *, double), void *pctx);
+void tt_master_free(tt_master *ms);
+
+/* ------------------------------------------------------------------ pruning */
+
+/* Leaf marks of the pruned tree for Lagrange multiplier lam (bytes cost lam each) and a
+ * depth limit: mark[n] = 1 where the pruned tree has a leaf. Returns the estimated text
+ * bytes; *err gets the summed collapse error. */
+double tt_prune(const tt_master *ms, double lam, int max_lg, uint8_t *mark, double *cost,
+                double *err);
+
+/* Value of the pruned master at grid position x. */
+double tt_prune_lookup(const tt_master *ms, const uint8_t *mark, const double *x);
+
+/* Emit the pruned master as a gn_ttree (leaf grids where they are smaller). */
+int tt_pack(const tt_master *ms, const uint8_t *mark, gn_ttree *t);
+
+/* ------------------------------------------------------------------ held-out pairs */
+
+typedef struct tt_holdout {
+    int n, rank, per; /* per: consecutive pairs of one incidence */
+    double *pos_a, *pos_b; /* grid positions in the two argument orders (rank each) */
+    double *f, *fb;        /* source value f(i,o), and f(o,i) for the second order */
+    int two;               /* reflection: both orders queried */
+} tt_holdout;
+
+/* n pairs for part: incident directions uniform (TT3: in θ ≤ 85°; TT4: in solid angle to
+ * 85°), half of the out directions uniform in projected solid angle over the part's
+ * hemisphere, half within 15° of the source's maximum for that incidence (found by a
+ * grid search); seeded, independent of the build. */
+int tt_holdout_make(tt_holdout *h, const tt_fn *fn, int n, uint64_t seed, size_t *evals);
+void tt_holdout_free(tt_holdout *h);
+
+/* Relative RMS in the worse order, as the larger of the global √(Σ(t−f)²/Σf²) and the
+ * per-incidence balanced √(mean over incidences of Σ(t−f)²/Σf²), the largest relative gap
+ * |ta − tb|/max(ta, tb) between the orders and its RMS form √(Σ(ta−tb)²/Σ((ta+tb)/2)²), of
+ * the value function look(ctx, pos). gap, gap_rms may be NULL. */
+void tt_holdout_score(const tt_holdout *h, double (*look)(const void *, const double *),
+                      const void *ctx, double *rel_rms, double *gap, double *gap_rms);
+
+#endif

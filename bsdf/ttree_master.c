@@ -1,0 +1,475 @@
+/* ttree_master.c — the builder's master tree: a top-down adaptive subdivision of the grid
+ * [0,1)^rank. Every visited cell is sampled at the centres of its 2^rank children (a
+ * stratified estimate of its mean and variance); it is split while its weighted variance
+ * estimate (weight × volume × variance) exceeds ms->thr, down to ms->max_lg, and always
+ * above ms->min_lg. A leaf whose samples still vary (spread > 35 % of the mean) is
+ * super-sampled on a finer stratified grid, so its value is the cell mean even for a
+ * narrow peak; smooth leaves keep their 2^rank-point mean. A branch holds the mean of its
+ * children and the weighted squared error of collapsing it (ttree_prune.c uses both).
+ *
+ * Threads: the top levels (down to a fixed level) are laid out by the calling thread;
+ * their cells are work items taken by nthreads workers from a shared counter, each
+ * growing its own node pool, spliced into one array at the end. Memory is O(nodes) plus
+ * per-thread sample buffers; no dense 2^(rank·max_lg) array exists anywhere.
+ *
+ * TT4 reciprocity (fn.recip): the reader's positions of (i,o) and (o,i) are x and
+ * σ(x) = (1−x2, 1−x3, 1−x0, 1−x1). A cell's partner under σ is built once: only one of
+ * each partner pair is sampled; the other is a mirror node (mir) that the packer emits
+ * with children permuted by σ. A cell that is its own partner is built from
+ * reciprocity-averaged values with its children paired the same way. */
+#include "ttree_build_internal.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct agg {
+    double V, M1, A, B, C; /* Σ vol, Σ vol·m, Σ W, Σ W·m, Σ W·(m² + var), W = weight·vol */
+} agg;
+
+typedef struct item {
+    int level, self;
+    uint32_t ix[4];
+    size_t node; /* in the master's top array */
+    int worker;  /* whose pool holds the subtree */
+    tt_mnode res;
+    agg a;
+} item;
+
+typedef struct worker {
+    tt_master *ms;
+    tt_mnode *nd;
+    size_t n, cap;
+    size_t evals;
+    double *x, *v;
+    int fail;
+    int id;
+    struct shared *sh;
+} worker;
+
+typedef struct shared {
+    pthread_mutex_t mu;
+    item *items;
+    size_t nitems, next, done;
+    void (*progress)(void *, double);
+    void *pctx;
+} shared;
+
+/* σ on child bits: (c0,c1,c2,c3) → (1−c2, 1−c3, 1−c0, 1−c1). */
+static int sigma_child(int c)
+{
+    int c0 = c & 1, c1 = (c >> 1) & 1, c2 = (c >> 2) & 1, c3 = (c >> 3) & 1;
+    return (1 - c2) | (1 - c3) << 1 | (1 - c0) << 2 | (1 - c1) << 3;
+}
+
+static uint8_t val_len(float v)
+{
+    if (v == 0)
+        return 1;
+    char b[32];
+    int n = snprintf(b, sizeof b, "%.4g", (double)v);
+    return (uint8_t)(n > 0 ? n : 1);
+}
+
+static int pool_add(worker *w, size_t n, size_t *first)
+{
+    if (w->n + n > w->cap) {
+        size_t cap = w->cap ? w->cap * 2 : 1024;
+        while (cap < w->n + n)
+            cap *= 2;
+        tt_mnode *nd = realloc(w->nd, cap * sizeof *nd);
+        if (!nd)
+            return GN_ENOMEM;
+        w->nd = nd;
+        w->cap = cap;
+    }
+    *first = w->n;
+    w->n += n;
+    return 0;
+}
+
+/* Sample a cell on an s^rank stratified grid; returns the mean, *var the population
+ * variance, *spread (max − min). */
+static double sample_cell(worker *w, const double *lo, double wd, int s, double *var,
+                          double *spread)
+{
+    const tt_fn *fn = &w->ms->fn;
+    int R = fn->rank, n = 1;
+    for (int d = 0; d < R; d++)
+        n *= s;
+    for (int k = 0; k < n; k++) {
+        int r = k;
+        for (int d = R - 1; d >= 0; d--) { /* last dimension fastest: incident runs */
+            w->x[k * R + d] = lo[d] + ((r % s) + 0.5) * wd / s;
+            r /= s;
+        }
+    }
+    tt_eval(fn, n, w->x, w->v, &w->evals);
+    double sum = 0, mn = w->v[0], mx = w->v[0];
+    for (int k = 0; k < n; k++) {
+        sum += w->v[k];
+        mn = fmin(mn, w->v[k]);
+        mx = fmax(mx, w->v[k]);
+    }
+    double m = sum / n, ss = 0;
+    for (int k = 0; k < n; k++)
+        ss += (w->v[k] - m) * (w->v[k] - m);
+    *var = ss / n;
+    *spread = mx - mn;
+    return m;
+}
+
+static void leaf_agg(agg *a, double vol, double W, double m, double var)
+{
+    a->V = vol;
+    a->M1 = vol * m;
+    a->A = W;
+    a->B = W * m;
+    a->C = W * (m * m + var);
+}
+
+static void agg_add(agg *s, const agg *a)
+{
+    s->V += a->V;
+    s->M1 += a->M1;
+    s->A += a->A;
+    s->B += a->B;
+    s->C += a->C;
+}
+
+/* Branch node values from the children's aggregate. */
+static tt_mnode branch_node(int32_t kid, int level, const agg *a)
+{
+    tt_mnode r = { .kid = kid, .mir = -1, .level = (uint8_t)level };
+    double m = a->V > 0 ? a->M1 / a->V : 0;
+    double e = a->C - 2 * m * a->B + m * m * a->A;
+    r.m = (float)m;
+    r.e = (float)fmax(e, 0);
+    r.len = val_len(r.m);
+    return r;
+}
+
+/* Build the subtree of cell (level, ix) in w's pool; returns its node, *a its aggregate.
+ * self: the cell is its own σ-partner (TT4 reciprocal). */
+static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a)
+{
+    tt_master *ms = w->ms;
+    int R = ms->rank, nk = 1 << R;
+    double wd = ldexp(1.0, -level), lo[4], vol = pow(wd, R);
+    for (int d = 0; d < R; d++)
+        lo[d] = ix[d] * wd;
+    double W = vol * tt_weight(&ms->fn, lo, wd);
+    int split = level < ms->max_lg;
+    double m = 0, var = 0, spread = 0;
+    if (level >= ms->min_lg) {
+        m = sample_cell(w, lo, wd, 2, &var, &spread);
+        if (split)
+            split = W * var > ms->thr && var > 1e-14 * m * m;
+    }
+    if (!split) {
+        if (spread > 0.35 * (fabs(m) + ms->ss_abs))
+            m = sample_cell(w, lo, wd, R == 3 ? 8 : 4, &var, &spread);
+        if (m < 0)
+            m = 0;
+        leaf_agg(a, vol, W, m, var);
+        tt_mnode r = { .kid = -1, .mir = -1, .m = (float)m, .e = (float)(W * var),
+                       .level = (uint8_t)level };
+        r.len = val_len(r.m);
+        return r;
+    }
+    size_t k0;
+    if (pool_add(w, (size_t)nk, &k0)) {
+        w->fail = 1;
+        memset(a, 0, sizeof *a);
+        tt_mnode r = { .kid = -1, .mir = -1, .level = (uint8_t)level };
+        return r;
+    }
+    agg sum = { 0 };
+    agg ca[16];
+    for (int c = 0; c < nk; c++) {
+        uint32_t cx[4];
+        for (int d = 0; d < R; d++)
+            cx[d] = 2 * ix[d] + ((c >> d) & 1);
+        int sc = self ? sigma_child(c) : c;
+        tt_mnode r;
+        if (sc < c) { /* the mirror of an already built sibling */
+            r = w->nd[k0 + (size_t)sc];
+            r.mir = (int32_t)(k0 + (size_t)sc);
+            ca[c] = ca[sc];
+        } else {
+            r = build(w, level + 1, cx, self && sc == c, &ca[c]);
+        }
+        w->nd[k0 + (size_t)c] = r;
+        agg_add(&sum, &ca[c]);
+    }
+    *a = sum;
+    return branch_node((int32_t)k0, level, &sum);
+}
+
+static void *work(void *arg)
+{
+    worker *w = arg;
+    shared *sh = w->sh;
+    for (;;) {
+        pthread_mutex_lock(&sh->mu);
+        size_t k = sh->next < sh->nitems ? sh->next++ : sh->nitems;
+        pthread_mutex_unlock(&sh->mu);
+        if (k >= sh->nitems || w->fail)
+            break;
+        item *it = &sh->items[k];
+        it->worker = w->id;
+        it->res = build(w, it->level, it->ix, it->self, &it->a);
+        pthread_mutex_lock(&sh->mu);
+        sh->done++;
+        if (sh->progress)
+            sh->progress(sh->pctx, (double)sh->done / (double)sh->nitems);
+        pthread_mutex_unlock(&sh->mu);
+    }
+    return NULL;
+}
+
+/* The top levels, laid out in ms->nd by the calling thread: branches down to level ls,
+ * whose cells become items (mirrors of partner cells are noted, filled after). */
+typedef struct top {
+    tt_master *ms;
+    int ls;
+    item *items;
+    size_t nitems, capitems;
+    int fail;
+} top;
+
+static int top_add(tt_master *ms, size_t n, size_t *first)
+{
+    if (ms->n + n > ms->cap) {
+        size_t cap = ms->cap ? ms->cap * 2 : 256;
+        while (cap < ms->n + n)
+            cap *= 2;
+        tt_mnode *nd = realloc(ms->nd, cap * sizeof *nd);
+        if (!nd)
+            return GN_ENOMEM;
+        ms->nd = nd;
+        ms->cap = cap;
+    }
+    *first = ms->n;
+    ms->n += n;
+    return 0;
+}
+
+static void top_layout(top *tp, size_t node, int level, const uint32_t *ix, int self)
+{
+    tt_master *ms = tp->ms;
+    int R = ms->rank, nk = 1 << R;
+    if (level == tp->ls) {
+        if (tp->nitems == tp->capitems) {
+            size_t cap = tp->capitems ? 2 * tp->capitems : 256;
+            item *it = realloc(tp->items, cap * sizeof *it);
+            if (!it) {
+                tp->fail = 1;
+                return;
+            }
+            tp->items = it;
+            tp->capitems = cap;
+        }
+        item *it = &tp->items[tp->nitems++];
+        memset(it, 0, sizeof *it);
+        it->level = level;
+        it->self = self;
+        memcpy(it->ix, ix, sizeof it->ix);
+        it->node = node;
+        ms->nd[node].kid = -3; /* filled by an item */
+        return;
+    }
+    size_t k0;
+    if (top_add(ms, (size_t)nk, &k0)) {
+        tp->fail = 1;
+        return;
+    }
+    ms->nd[node].kid = (int32_t)k0;
+    for (int c = 0; c < nk; c++) {
+        tt_mnode *r = &ms->nd[k0 + (size_t)c];
+        r->kid = -1;
+        r->mir = -1;
+        r->m = 0;
+        r->e = 0;
+        r->len = 1;
+        r->level = (uint8_t)(level + 1);
+        if (R == 3 && level == 0 && (c & 1))
+            continue; /* TT3: the unused upper half of dimension 0, "{ 0 }" */
+        int sc = self ? sigma_child(c) : c;
+        if (sc < c) {
+            r->mir = (int32_t)(k0 + (size_t)sc);
+            continue;
+        }
+        uint32_t cx[4] = { 0 };
+        for (int d = 0; d < R; d++)
+            cx[d] = 2 * ix[d] + ((c >> d) & 1);
+        top_layout(tp, k0 + (size_t)c, level + 1, cx, self && sc == c);
+        if (tp->fail)
+            return;
+    }
+}
+
+/* Aggregates of the top levels once the items are in: node n's aggregate; sets the m, e
+ * of branches; mirror children copy their partner (an earlier sibling). */
+static agg top_finish(tt_master *ms, size_t n, const int32_t *item_of, const item *items)
+{
+    if (item_of[n] >= 0)
+        return items[item_of[n]].a;
+    int R = ms->rank, nk = 1 << R;
+    agg sum = { 0 }, ca[16];
+    size_t k0 = (size_t)ms->nd[n].kid;
+    int level = ms->nd[n].level;
+    for (int c = 0; c < nk; c++) {
+        tt_mnode *r = &ms->nd[k0 + (size_t)c];
+        if (r->mir >= 0) {
+            size_t p = (size_t)r->mir;
+            ca[c] = ca[p - k0];
+            tt_mnode cp = ms->nd[p];
+            cp.mir = r->mir;
+            *r = cp;
+        } else if (R == 3 && level == 0 && (c & 1)) {
+            memset(&ca[c], 0, sizeof ca[c]);
+            ca[c].V = 0.125; /* zero-valued, never queried */
+        } else {
+            ca[c] = top_finish(ms, k0 + (size_t)c, item_of, items);
+        }
+        agg_add(&sum, &ca[c]);
+    }
+    tt_mnode b = branch_node((int32_t)k0, level, &sum);
+    ms->nd[n] = b;
+    return sum;
+}
+
+int tt_master_build(tt_master *ms, int nthreads, void (*progress)(void *, double), void *pctx)
+{
+    int R = ms->rank, rc = 0;
+    ms->n = 0;
+    size_t root;
+    if (top_add(ms, 1, &root))
+        return GN_ENOMEM;
+    ms->nd[0] = (tt_mnode){ .kid = -1, .mir = -1, .len = 1 };
+    top tp = { .ms = ms, .ls = ms->min_lg < (R == 3 ? 3 : 2) ? ms->min_lg : (R == 3 ? 3 : 2) };
+    if (R == 3 && tp.ls < 1)
+        tp.ls = 1; /* the TT3 root is always a branch */
+    uint32_t ix0[4] = { 0 };
+    top_layout(&tp, 0, 0, ix0, ms->fn.recip && R == 4);
+    if (tp.fail) {
+        free(tp.items);
+        return GN_ENOMEM;
+    }
+    if (nthreads < 1)
+        nthreads = 1;
+    worker *ws = calloc((size_t)nthreads, sizeof *ws);
+    shared sh = { .items = tp.items, .nitems = tp.nitems, .progress = progress, .pctx = pctx };
+    pthread_mutex_init(&sh.mu, NULL);
+    pthread_t *th = calloc((size_t)nthreads, sizeof *th);
+    size_t nbuf = (size_t)1 << (3 * R); /* 8^rank samples at most */
+    if (!ws || !th) {
+        rc = GN_ENOMEM;
+        goto out;
+    }
+    for (int k = 0; k < nthreads; k++) {
+        ws[k].ms = ms;
+        ws[k].sh = &sh;
+        ws[k].id = k;
+        ws[k].x = malloc(nbuf * (size_t)R * sizeof(double));
+        ws[k].v = malloc(nbuf * sizeof(double));
+        if (!ws[k].x || !ws[k].v)
+            rc = GN_ENOMEM;
+    }
+    if (rc)
+        goto out;
+    for (int k = 1; k < nthreads; k++)
+        if (pthread_create(&th[k], NULL, work, &ws[k]) != 0)
+            ws[k].fail = 2; /* not started: the others take its share */
+    work(&ws[0]);
+    for (int k = 1; k < nthreads; k++)
+        if (ws[k].fail != 2)
+            pthread_join(th[k], NULL);
+    size_t total = ms->n, bufb = 0;
+    for (int k = 0; k < nthreads; k++) {
+        if (ws[k].fail == 1)
+            rc = GN_ENOMEM;
+        total += ws[k].n;
+        ms->evals += ws[k].evals;
+        bufb += nbuf * (size_t)(R + 1) * sizeof(double);
+    }
+    if (rc)
+        goto out;
+    {
+        size_t poolb = 0;
+        for (int k = 0; k < nthreads; k++)
+            poolb += ws[k].cap * sizeof(tt_mnode);
+        /* peak: the pools while the spliced array is allocated */
+        ms->work_bytes = poolb + bufb + total * sizeof(tt_mnode) + ms->cap * sizeof(tt_mnode);
+    }
+    size_t ntop = ms->n;
+    tt_mnode *nd = realloc(ms->nd, total * sizeof *nd);
+    if (!nd) {
+        rc = GN_ENOMEM;
+        goto out;
+    }
+    ms->nd = nd;
+    ms->cap = total;
+    size_t *base = calloc((size_t)nthreads, sizeof *base);
+    int32_t *item_of = malloc(ntop * sizeof *item_of);
+    if (!base || !item_of) {
+        free(base);
+        free(item_of);
+        rc = GN_ENOMEM;
+        goto out;
+    }
+    for (int k = 0; k < nthreads; k++) {
+        base[k] = ms->n;
+        for (size_t j = 0; j < ws[k].n; j++) {
+            tt_mnode r = ws[k].nd[j];
+            if (r.kid >= 0)
+                r.kid += (int32_t)base[k];
+            if (r.mir >= 0)
+                r.mir += (int32_t)base[k];
+            ms->nd[ms->n++] = r;
+        }
+        free(ws[k].nd);
+        ws[k].nd = NULL;
+        ws[k].n = ws[k].cap = 0;
+    }
+    for (size_t j = 0; j < ntop; j++)
+        item_of[j] = -1;
+    for (size_t j = 0; j < tp.nitems; j++) {
+        item *it = &tp.items[j];
+        tt_mnode r = it->res;
+        if (r.kid >= 0)
+            r.kid += (int32_t)base[it->worker];
+        ms->nd[it->node] = r;
+        item_of[it->node] = (int32_t)j;
+    }
+    if (ms->nd[0].kid >= 0 && item_of[0] < 0) {
+        agg a = top_finish(ms, 0, item_of, tp.items);
+        ms->qtot = a.C;
+    } else if (tp.nitems) {
+        ms->qtot = tp.items[0].a.C;
+    }
+    free(base);
+    free(item_of);
+out:
+    if (ws)
+        for (int k = 0; k < nthreads; k++) {
+            free(ws[k].nd);
+            free(ws[k].x);
+            free(ws[k].v);
+        }
+    free(ws);
+    free(th);
+    free(tp.items);
+    pthread_mutex_destroy(&sh.mu);
+    return rc;
+}
+
+void tt_master_free(tt_master *ms)
+{
+    free(ms->nd);
+    ms->nd = NULL;
+    ms->n = ms->cap = 0;
+}
