@@ -1,5 +1,5 @@
-# bsdf — directions and frames, the Walter 2007 model family as a linear basis,
-# albedo quadrature and visible-normal sampling. Pure C + libm.
+# bsdf — directions and frames, the Walter 2007 model family as a linear basis, albedo
+# quadrature and visible-normal sampling; tensor trees, Klems, and LBNL/RADIANCE XML (libxml2).
 add_library(gn_bsdf STATIC
   dir.c
   ggx.c
@@ -13,6 +13,14 @@ add_library(gn_bsdf STATIC
   src_walter.c
   sc.c
   ttree.c
-  ttree_text.c)
+  ttree_text.c
+  ttree_parse.c
+  klems_basis.c
+  klems_build.c
+  bxml.c
+  bxml_read.c
+  bxml_write.c
+  bxml_eval.c)
 target_include_directories(gn_bsdf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gn_bsdf PUBLIC gn_base m)
+find_package(Threads REQUIRED)
+target_link_libraries(gn_bsdf PUBLIC gn_base m PRIVATE PkgConfig::LIBXML2 Threads::Threads)
