@@ -407,10 +407,22 @@ typedef struct gn_bxml {
     gn_klems kl[4];
     char name[128], manufacturer[128], device_type[64];
     double thickness_mm; /* 0: not given */
+    /* RADIANCE's load-time quantities per part (Lambertian split, dropped components) that
+     * gn_bxml_eval uses: set by gn_bxml_read and gn_bxml_prepare; while prepared is 0,
+     * gn_bxml_eval recomputes them on every call (O(size of the component)). */
+    int prepared;
+    struct gn_bxml_prep {
+        int loaded, kept; /* component present; not dropped as insignificant */
+        double lamb;      /* hemispherical Lambertian value split off (π·min) */
+        float sub;        /* the minimum subtracted from every value */
+    } prep[4];
 } gn_bxml;
 
 void gn_bxml_init(gn_bxml *x, gn_bxml_kind kind);
 void gn_bxml_free(gn_bxml *x);
+
+/* Compute x->prep from the components (call again after changing them). */
+void gn_bxml_prepare(gn_bxml *x);
 
 /* Read a WindowElement file (libxml2): tensor tree (TensorTree3/4, LBNL/Shirley-Chiu) or
  * Klems (Columns, named or in-file bases), values separated by blanks or commas. Errors

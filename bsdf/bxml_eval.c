@@ -322,12 +322,7 @@ static float klems_query(const gn_klems *k, gn_part p, const double *inVec, cons
 
 /* ---- the whole query */
 
-typedef struct part_state {
-    int loaded;  /* component read */
-    int kept;    /* not dropped by SDloadFile as insignificant */
-    double lamb; /* hemispherical Lambertian value split off (π·min) */
-    float sub;   /* the minimum subtracted from every value */
-} part_state;
+typedef struct gn_bxml_prep part_state;
 
 static void part_prepare(const gn_bxml *x, int p, part_state *s)
 {
@@ -349,6 +344,13 @@ static void part_prepare(const gn_bxml *x, int p, part_state *s)
     s->loaded = 1;
     s->lamb = M_PI * s->sub;
     s->kept = hemi - s->lamb > .001;
+}
+
+void gn_bxml_prepare(gn_bxml *x)
+{
+    for (int p = 0; p < 4; p++)
+        part_prepare(x, p, &x->prep[p]);
+    x->prepared = 1;
 }
 
 /* The value bsdfquery prints (before its "%.6e") for the input line "i o":
@@ -379,9 +381,13 @@ double gn_bxml_eval(const gn_bxml *x, const double i[3], const double o[3])
     double inVec[3] = { o[0], o[1], o[2] }, outVec[3] = { i[0], i[1], i[2] };
     if (rad_normalize(inVec) == 0.0 || rad_normalize(outVec) == 0.0)
         return 0.0;
-    part_state s[4];
-    for (int p = 0; p < 4; p++)
-        part_prepare(x, p, &s[p]);
+    part_state tmp[4];
+    const part_state *s = x->prep;
+    if (!x->prepared) {
+        for (int p = 0; p < 4; p++)
+            part_prepare(x, p, &tmp[p]);
+        s = tmp;
+    }
     int inFront = inVec[2] > 0, outFront = outVec[2] > 0;
     double lamb;
     int comp;

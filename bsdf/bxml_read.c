@@ -557,5 +557,7 @@ int gn_bxml_read(const char *path, gn_bxml *x, gn_err *e)
     xmlFreeParserCtxt(ctxt);
     if (rc)
         gn_bxml_free(x);
+    else
+        gn_bxml_prepare(x);
     return rc;
 }

@@ -163,7 +163,7 @@ int gn_ttree_parse(gn_ttree *t, int rank, const char *text, const char *where, i
     skip_blanks(&ps);
     if (!*ps.p) {
         gn_ttree_free(t);
-        return fail(&ps, ps.p, GN_EFORMAT, "empty (no tree)");
+        return fail(&ps, ps.text, GN_EFORMAT, "empty (no tree)");
     }
     size_t root;
     int rc = gn_tt_add_nodes(t, 1, &root);
