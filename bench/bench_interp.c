@@ -1,0 +1,275 @@
+/* bench_interp.c — figures of the WKB14 interpolant (interp/) on a Mountain data folder
+ * (every r_*.txt / t_*.txt, with truth.txt and params.json as gen_mountain writes them):
+ * wall seconds per stage, peak RSS, lobe and mesh counts, held-out relative and log RMS
+ * against truth.txt per part, the same against the exact model of params.json at incident
+ * directions that were not measured, directional albedo against gn_walter_albedo, and
+ * the speed of eval and of the slice fast path.
+ * Usage: bench_interp DIR [nthreads]. */
+#include "interp.h"
+
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+static double jnum(const char *js, const char *key, double def)
+{
+    char pat[64];
+    snprintf(pat, sizeof pat, "\"%s\"", key);
+    const char *p = strstr(js, pat);
+    if (!p)
+        return def;
+    p = strchr(p + strlen(pat), ':');
+    return p ? strtod(p + 1, NULL) : def;
+}
+
+static int load_truth_model(const char *dir, gn_walter *m)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/params.json", dir);
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return -1;
+    static char js[65536];
+    size_t n = fread(js, 1, sizeof js - 1, f);
+    fclose(f);
+    js[n] = 0;
+    gn_walter_params p;
+    memset(&p, 0, sizeof p);
+    p.model = strstr(js, "\"thin\"") ? GN_MODEL_THIN
+              : strstr(js, "\"aniso\"") ? GN_MODEL_ANISO
+                                         : GN_MODEL_WALTER;
+    p.kd = jnum(js, "kd", 0);
+    p.ksr = jnum(js, "ksr", 0);
+    p.f0r = jnum(js, "f0r", 0);
+    p.alpha_r = jnum(js, "alpha_r", 0);
+    p.alpha_rx = jnum(js, "alpha_rx", p.alpha_r);
+    p.alpha_ry = jnum(js, "alpha_ry", p.alpha_r);
+    p.kst = jnum(js, "kst", 0);
+    p.f0t = jnum(js, "f0t", 0);
+    p.alpha_t = jnum(js, "alpha_t", 0);
+    p.eta_i = 1;
+    p.eta_o = jnum(js, "eta", 1.5);
+    p.kdt = jnum(js, "kdt", 0);
+    return gn_walter_init(m, &p, NULL);
+}
+
+typedef struct acc {
+    double se, sy, sl;
+    size_t n;
+} acc;
+
+static void acc_add(acc *a, double f, double y)
+{
+    a->se += (f - y) * (f - y);
+    a->sy += y * y;
+    double l = log((f > 0 ? f : 0) + 1e-3) - log((y > 0 ? y : 0) + 1e-3);
+    a->sl += l * l;
+    a->n++;
+}
+
+static void acc_print(const char *tag, const acc *a)
+{
+    if (a->n)
+        printf("  %-34s n %6zu  rel_rms %.4f  log_rms %.4f\n", tag, a->n, sqrt(a->se / a->sy),
+               sqrt(a->sl / (double)a->n));
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fprintf(stderr, "usage: bench_interp DIR [nthreads]\n");
+        return 2;
+    }
+    const char *dir = argv[1];
+    int nth = argc > 2 ? atoi(argv[2]) : 2;
+    DIR *dp = opendir(dir);
+    if (!dp) {
+        fprintf(stderr, "bench_interp: %s: cannot open\n", dir);
+        return 1;
+    }
+    char *names[512];
+    int nn = 0;
+    struct dirent *de;
+    while ((de = readdir(dp)) && nn < 512) {
+        size_t l = strlen(de->d_name);
+        if ((de->d_name[0] == 'r' || de->d_name[0] == 't') && de->d_name[1] == '_' && l > 4 &&
+            strcmp(de->d_name + l - 4, ".txt") == 0)
+            names[nn++] = strdup(de->d_name);
+    }
+    closedir(dp);
+    qsort(names, (size_t)nn, sizeof *names, cmp_str);
+    gn_fit_data d;
+    gn_fit_data_init(&d);
+    gn_err e;
+    gn_err_clear(&e);
+    double t0 = now();
+    for (int k = 0; k < nn; k++) {
+        char path[8192];
+        snprintf(path, sizeof path, "%s/%s", dir, names[k]);
+        if (gn_fit_data_load_pab(&d, path, &e)) {
+            fprintf(stderr, "bench_interp: %s\n", e.msg);
+            return 1;
+        }
+        free(names[k]);
+    }
+    double tload = now() - t0;
+    t0 = now();
+    if (gn_fit_data_weights(&d, 8, &e)) {
+        fprintf(stderr, "bench_interp: %s\n", e.msg);
+        return 1;
+    }
+    double tw = now() - t0;
+    gn_interp_opts o;
+    gn_interp_opts_default(&o);
+    o.nthreads = nth;
+    gn_interp *ip;
+    gn_interp_stats st;
+    if (gn_interp_build(&d, &o, &ip, &st, &e)) {
+        fprintf(stderr, "bench_interp: %s\n", e.msg);
+        return 1;
+    }
+    printf("bench_interp %s (%zu samples, %zu groups, %d threads)\n", dir, d.n, d.ngroups, nth);
+    printf("  load %.3f s, weights %.3f s\n", tload, tw);
+    printf("  build %.3f s: lobes %.3f, mesh %.3f, plans %.3f; peak RSS %ld kB\n", st.seconds,
+           st.seconds_lobes, st.seconds_mesh, st.seconds_plans, st.peak_rss_kb);
+    printf("  symmetry %s, incidences %zu, lobes %zu, V %zu E %zu T %zu, θi max %.1f°, "
+           "synthesized normal %d, fit rel_rms %.4f\n",
+           gn_symmetry_name(st.symmetry), st.nincident, st.nlobes, st.nvertices, st.nedges,
+           st.ntriangles, st.theta_i_max_deg, st.synthesized_normal, st.fit_rel_rms);
+    for (int k = 0; k < st.nnotes; k++)
+        printf("  note: %s\n", st.notes[k]);
+
+    /* held-out truth */
+    char path[4200];
+    snprintf(path, sizeof path, "%s/truth.txt", dir);
+    FILE *f = fopen(path, "r");
+    acc ar = {0}, at = {0}, arr = {0};
+    double teval = 0;
+    size_t neval = 0;
+    if (f) {
+        char line[512];
+        while (fgets(line, sizeof line, f)) {
+            double ti, pi, to, po, y;
+            if (line[0] == '#' || sscanf(line, "%lf %lf %lf %lf %lf", &ti, &pi, &to, &po, &y) != 5)
+                continue;
+            double i[3], ov[3];
+            gn_dir_from_pab(ti, pi, i);
+            gn_dir_from_pab(to, po, ov);
+            double t1 = now();
+            double fh = gn_interp_eval(ip, i, ov);
+            teval += now() - t1;
+            neval++;
+            if (i[2] * ov[2] > 0) {
+                acc_add(&ar, fh, y);
+                acc_add(&arr, gn_interp_eval(ip, ov, i), y); /* the other argument order */
+            } else
+                acc_add(&at, fh, y);
+        }
+        fclose(f);
+        printf("held-out truth.txt:\n");
+        acc_print("R (as measured order)", &ar);
+        acc_print("R (arguments swapped)", &arr);
+        acc_print("T", &at);
+        printf("  eval %.2f µs per call\n", neval ? 1e6 * teval / (double)neval : 0);
+    }
+    gn_walter m;
+    if (load_truth_model(dir, &m) == 0) {
+        /* unmeasured incidences: θi halfway between measured ones (and beyond), random o */
+        acc ur = {0}, ut = {0};
+        uint64_t s = 12345;
+        const double ths[] = {7.5, 22.5, 37.5, 52.5, 67.5, 10, 50};
+        for (int k = 0; k < 7; k++) {
+            double pi = 17.0 * k;
+            double i[3];
+            gn_dir_from_pab(ths[k], pi, i);
+            for (int j = 0; j < 2000; j++) {
+                s = s * 6364136223846793005ull + 1442695040888963407ull;
+                double u = (double)(s >> 11) * 0x1.0p-53;
+                s = s * 6364136223846793005ull + 1442695040888963407ull;
+                double v = (double)(s >> 11) * 0x1.0p-53;
+                double z = cos(85 * M_PI / 180) + (1 - cos(85 * M_PI / 180)) * u;
+                int side = j & 1;
+                double o2[3] = {sqrt(1 - z * z) * cos(2 * M_PI * v), sqrt(1 - z * z) * sin(2 * M_PI * v),
+                                side ? -z : z};
+                double y = gn_walter_value(&m, i, o2), fh = gn_interp_eval(ip, i, o2);
+                if (side) {
+                    if (gn_interp_parts(ip) & (1u << GN_PART_TF))
+                        acc_add(&ut, fh, y);
+                } else
+                    acc_add(&ur, fh, y);
+            }
+        }
+        printf("unmeasured incidences (θi 7.5 … 67.5°) against params.json:\n");
+        acc_print("R", &ur);
+        acc_print("T", &ut);
+        printf("albedo against gn_walter_albedo:\n");
+        double worst = 0;
+        for (double th = 0; th <= 85.01; th += 5) {
+            double i[3], R, T, Rm, Tm;
+            gn_dir_from_pab(th, 0, i);
+            double t1 = now();
+            gn_interp_albedo(ip, i, &R, &T);
+            double ta = now() - t1;
+            gn_walter_albedo(&m, i, 64, &Rm, &Tm);
+            printf("  θi %4.1f  R %.4f (%.4f, %+5.1f %%)  T %.4f (%.4f, %+5.1f %%)  %.1f ms\n", th, R,
+                   Rm, 100 * (R - Rm) / Rm, T, Tm, Tm > 0 ? 100 * (T - Tm) / Tm : 0, 1e3 * ta);
+            if (th <= st.theta_i_max_deg + 1e-9) {
+                worst = fmax(worst, fabs(R - Rm) / Rm);
+                if (Tm > 1e-3)
+                    worst = fmax(worst, fabs(T - Tm) / Tm);
+            }
+        }
+        printf("  worst relative albedo error within the measured θi: %.2f %%\n", 100 * worst);
+    }
+    /* slice fast path: one incidence, a 128² sweep of the hemisphere */
+    {
+        gn_bsdf_src src;
+        gn_interp_src(ip, 0, &src);
+        double i[3];
+        gn_dir_from_pab(37.5, 10, i);
+        double t1 = now();
+        void *sl = src.slice_new(src.ctx, i);
+        double tnew = now() - t1;
+        double sum = 0, sum2 = 0, maxd = 0;
+        t1 = now();
+        for (int a = 0; a < 128; a++)
+            for (int b = 0; b < 128; b++) {
+                double th = (a + 0.5) / 128 * 85, ph = (b + 0.5) / 128 * 360, o2[3];
+                gn_dir_from_pab(th, ph, o2);
+                sum += src.slice_eval(sl, o2);
+            }
+        double tsl = now() - t1;
+        t1 = now();
+        for (int a = 0; a < 128; a++)
+            for (int b = 0; b < 128; b++) {
+                double th = (a + 0.5) / 128 * 85, ph = (b + 0.5) / 128 * 360, o2[3];
+                gn_dir_from_pab(th, ph, o2);
+                double x = src.eval(src.ctx, i, o2);
+                sum2 += x;
+                maxd = fmax(maxd, fabs(x - src.slice_eval(sl, o2)) / (fabs(x) + 1e-12));
+            }
+        double tev = now() - t1;
+        src.slice_free(sl);
+        printf("slice: new %.2f ms, %.3f µs per slice_eval vs %.3f µs per eval (max rel diff "
+               "%.2g, sums %.6g / %.6g)\n",
+               1e3 * tnew, 1e6 * tsl / 16384, 1e6 * tev / 16384 / 1, maxd, sum, sum2);
+    }
+    gn_interp_free(ip);
+    gn_fit_data_free(&d);
+    return 0;
+}

@@ -1,0 +1,188 @@
+/* internal.h — what the files of interp/ share and nothing else includes: the lobe and
+ * DSF types, the incident mesh of one incident side with its vertices and per-edge
+ * transport plans, the interpolant itself, and the helpers each file exports to the
+ * others (lobe fit, transport, mesh, query, threads).
+ *
+ * Representation. Per incident direction and part (0 reflection, 1 transmission) the DSF
+ * (BSDF·|cos θo|) is Σ_k A_k·exp((c_k·o − 1)/σ_k²); a lobe is stored by its centre, σ and
+ * its mass m = A·2πσ²(1 − e^{−2/σ²}) (the integral over the whole sphere), so widths and
+ * masses interpolate linearly. Light from the back is handled in the z-mirrored frame:
+ * every mesh works with incident directions of z > 0. */
+#ifndef GN_INTERP_INTERNAL_H
+#define GN_INTERP_INTERNAL_H
+
+#include "interp.h"
+
+#include <pthread.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#define IP_PI 3.14159265358979323846
+#define IP_DEG (IP_PI / 180.0)
+
+typedef struct ip_lobe {
+    double c[3]; /* unit centre */
+    double sig;  /* width, rad */
+    double m;    /* mass: ∫ over the sphere */
+} ip_lobe;
+
+/* One DSF: lobes and their total mass. */
+typedef struct ip_dsf {
+    ip_lobe *l;
+    size_t n;
+    double vtot;
+} ip_dsf;
+
+/* A vertex of the incident mesh (direction with z ≥ 0 in the mesh's frame). */
+typedef struct ip_vert {
+    double d[3];
+    int kind; /* 0 measured, 1 symmetry copy, 2 synthesized (normal incidence) */
+    ip_dsf dsf[2];
+} ip_vert;
+
+/* One transport-plan entry: lobe a of the edge's first vertex to lobe b of its second,
+ * mass as a fraction of the total (Σ = 1). */
+typedef struct ip_pent {
+    int32_t a, b;
+    double m;
+} ip_pent;
+
+/* The plan of one edge and part, entries sorted by a; byb lists entry indices sorted by
+ * b. Offsets offa (na + 1) and offb (nb + 1). */
+typedef struct ip_plan {
+    ip_pent *e;
+    size_t n;
+    size_t *offa, *offb, *byb;
+    size_t na, nb;
+    double cost; /* Σ m·cost of the plan (squared radians) */
+} ip_plan;
+
+typedef struct ip_edge {
+    int v[2];
+    ip_plan p[2]; /* per part */
+} ip_edge;
+
+/* The mesh of one incident side. iso: vertices sorted by θ along the chain, all at φ = 0
+ * (queries are rotated there), edge k joins vertex k and k + 1. Otherwise triangles of a
+ * spherical Delaunay triangulation; boundary edges carry the extrapolation. */
+typedef struct ip_mesh {
+    int present;
+    int iso;
+    int parts;  /* bit 0 reflection, bit 1 transmission measured */
+    double eta; /* index ratio estimated from the transmission peaks (1: undeviated) */
+    double theta_max; /* most grazing measured θi, rad */
+    ip_vert *v;
+    size_t nv;
+    int (*tri)[3];
+    int (*tri_e)[3]; /* edge index of (v1,v2), (v2,v0), (v0,v1) */
+    size_t ntri;
+    ip_edge *e;
+    size_t ne;
+    int *bnd; /* boundary edge indices */
+    size_t nbnd;
+    /* extrapolation along the chain beyond the last vertex: vtotal slope per radian */
+    double vslope[2];
+} ip_mesh;
+
+typedef struct ip_src ip_src;
+
+struct gn_interp {
+    gn_symmetry sym;
+    pthread_mutex_t lock; /* guards srcs */
+    ip_src *srcs;         /* contexts handed out by gn_interp_src (src.c) */
+    ip_mesh side[2]; /* 0: light from the front (z > 0), 1: from the back (mirrored) */
+    gn_interp_stats st;
+};
+
+/* ---- small vector helpers (query.c) ---- */
+double ip_dot(const double a[3], const double b[3]);
+void ip_norm(double a[3]);
+/* Point at fraction t of the geodesic from a to b (unit vectors). */
+void ip_slerp(const double a[3], const double b[3], double t, double out[3]);
+/* Rotation matrix taking unit a to unit b (minimal rotation). */
+void ip_rot_between(const double a[3], const double b[3], double R[9]);
+void ip_mat_apply(const double R[9], const double v[3], double out[3]);
+/* Specular direction of the front-side incidence i for part (0 mirror, 1 refracted). */
+void ip_spec(const double i[3], int part, double eta, double out[3]);
+/* Amplitude of a lobe of mass m and width sig. */
+double ip_amp(double m, double sig);
+/* ∫ over the hemisphere z·sgn > 0 of exp((c·o − 1)/σ²) dω (1-D quadrature). */
+double ip_lobe_hemi(const double c[3], double sig, int sgn);
+
+/* ---- per-incidence lobe fit (lobes.c) ---- */
+typedef struct ip_fit_in {
+    const double (*o)[3]; /* directions (front-mapped frame) */
+    const double *y;      /* BSDF */
+    const double *w;      /* solid-angle weights */
+    size_t n;
+    int sgn; /* +1 reflection (o.z > 0), −1 transmission */
+} ip_fit_in;
+
+typedef struct ip_fit_out {
+    ip_dsf dsf;
+    double sse, ssy; /* Σw(f̂−y)², Σw y² on the fitted samples */
+} ip_fit_out;
+
+int ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out);
+
+/* ---- exact transport (plan.c) ---- */
+/* Optimal transport between supplies sa (na, Σ = 1) and demands sb (nb, Σ = 1) with the
+ * dense cost c[i·nb + j]: a basic optimal solution, ≤ na + nb − 1 non-zero entries
+ * (malloc'd into *ent, count *nent), total cost *cost. Returns 0 or GN_ENOMEM. */
+int ip_emd(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
+           ip_pent **ent, size_t *nent, double *cost);
+/* The same with start keys ka, kb (the north-west corner walks both in key order). */
+int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
+                 const double *ka, const double *kb, ip_pent **ent, size_t *nent,
+                 double *cost);
+/* Plan between two DSFs: cost = squared angle between centres after rotating the first
+ * vertex's specular direction onto the second's, + (Δσ)². Fills p (indices built). */
+int ip_plan_dsf(const ip_dsf *a, const ip_dsf *b, const double spa[3], const double spb[3],
+                ip_plan *p);
+int ip_plan_index(ip_plan *p, size_t na, size_t nb);
+void ip_plan_free(ip_plan *p);
+
+/* ---- mesh (mesh.c) ---- */
+/* Spherical Delaunay triangulation of pts (n unit vectors, z > 0) by the convex hull of
+ * the points and their z-mirrors; keeps the faces with three upper vertices whose plane
+ * has the origin inside. *tri malloc'd. Returns 0, GN_ENOMEM, or GN_EINVAL when the
+ * points are degenerate (fewer than 3, or all on one great circle). */
+int ip_delaunay(const double (*pts)[3], size_t n, int (**tri)[3], size_t *ntri);
+/* Edges of a triangle list, the per-triangle edge index, boundary edges, and the
+ * counts check E = 3V − 3 − h, T = 2V − 2 − h; *ok 1 when they hold. */
+int ip_mesh_edges(ip_mesh *m, int *ok, size_t *h);
+
+/* ---- query (query.c) ---- */
+typedef struct ip_qlobe {
+    double c[3];
+    double k; /* 1/σ² */
+    double a; /* amplitude */
+    double cmin; /* cosine of the cut-off radius (≈ 5σ) */
+} ip_qlobe;
+
+typedef struct ip_qset {
+    ip_qlobe *l;
+    size_t n, cap;
+    double vtot;
+} ip_qset;
+
+/* Lobes of part for the (front-mapped, symmetry-rotated) incident direction i on mesh m.
+ * o_near: when not NULL, only lobes that can reach o. Returns 0 or GN_ENOMEM. */
+int ip_query(const ip_mesh *m, const double i[3], int part, const double *o_near, ip_qset *q);
+double ip_qset_eval(const ip_qset *q, const double o[3]);
+void ip_qset_free(ip_qset *q);
+/* Map (i, o) to the mesh frame: side (0 front, 1 back), z-mirror and the ISO rotation.
+ * Returns the side; ii, oo the mapped vectors. */
+int ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3],
+           double oo[3]);
+
+/* ---- threads (build.c) ---- */
+typedef void (*ip_job_fn)(void *ctx, size_t k);
+void ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx);
+
+void ip_mesh_free(ip_mesh *m);
+/* An empty interpolant (lock initialised) and its release. */
+gn_interp *ip_alloc(void);
+void ip_srcs_free(gn_interp *ip);
+
+#endif

@@ -1,0 +1,422 @@
+/* lobes.c — the DSF of one incident direction and part as a sum of Gaussian lobes:
+ * placement by an adaptive quadtree over an equal-solid-angle Shirley–Chiu grid of the
+ * hemisphere (one lobe per leaf at the leaf centre, σ proportional to the leaf's angular
+ * size), then the amplitudes refined by non-negative least squares against the samples in
+ * BSDF space with their solid-angle weights (RADIANCE keeps the one-shot placement
+ * amplitudes, which flattens peaks by ≈ 40 %, notes/interp.md §3.1). Leaves without
+ * samples inside the measured range (the detector's shadow around the incident
+ * direction) get a lobe too: the least squares fills the hole from its shoulders. */
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define LMAX 7 /* finest grid 128² (cells ≈ (1.1°)²) */
+#define LMIN 3 /* coarsest leaves 8² (≈ 18°) */
+#define KAPPA 0.7 /* σ = KAPPA × leaf angular size */
+
+/* Equal-solid-angle disk point of a direction (|z| used: both hemispheres map to the
+ * unit disk), then the concentric map to [0,1)². */
+static void dir_to_sq(const double v[3], double sq[2])
+{
+    double s = 1.0 / sqrt(1.0 + fabs(v[2]));
+    double x = v[0] * s, y = v[1] * s, a, b;
+    double r = sqrt(x * x + y * y);
+    if (r == 0) {
+        sq[0] = sq[1] = 0.5;
+        return;
+    }
+    if (fabs(x) >= fabs(y)) {
+        a = x >= 0 ? r : -r;
+        b = a * (4 / IP_PI) * atan(y / x);
+    } else {
+        b = y >= 0 ? r : -r;
+        a = b * (4 / IP_PI) * atan(x / y);
+    }
+    sq[0] = 0.5 * (a + 1);
+    sq[1] = 0.5 * (b + 1);
+}
+
+static void sq_to_dir(double u, double v, int sgn, double d[3])
+{
+    double a = 2 * u - 1, b = 2 * v - 1, r, ph;
+    if (a == 0 && b == 0) {
+        d[0] = d[1] = 0;
+        d[2] = sgn;
+        return;
+    }
+    if (fabs(a) > fabs(b)) {
+        r = a;
+        ph = (IP_PI / 4) * (b / a);
+    } else {
+        r = b;
+        ph = IP_PI / 2 - (IP_PI / 4) * (a / b);
+    }
+    double x = r * cos(ph), y = r * sin(ph), r2 = x * x + y * y;
+    if (r2 > 1)
+        r2 = 1;
+    double s = sqrt(2 - r2);
+    d[0] = x * s;
+    d[1] = y * s;
+    d[2] = sgn * (1 - r2);
+    ip_norm(d);
+}
+
+typedef struct pyr {
+    double *sw[LMAX + 1], *swd[LMAX + 1];
+    int *cnt[LMAX + 1];
+} pyr;
+
+typedef struct leafs {
+    ip_lobe *l;
+    size_t n, cap;
+} leafs;
+
+typedef struct qctx {
+    pyr *p;
+    leafs *out;
+    int sgn;
+    double floor, tol, zmin; /* cos of the most grazing sampled θo */
+    int err;
+} qctx;
+
+static void add_leaf(qctx *q, int l, int x, int y)
+{
+    int N = 1 << l;
+    double d[3];
+    sq_to_dir((x + 0.5) / N, (y + 0.5) / N, q->sgn, d);
+    if (q->p->cnt[l][y * N + x] == 0 && fabs(d[2]) < q->zmin)
+        return; /* beyond the measured range: no lobe */
+    if (q->out->n == q->out->cap) {
+        size_t nc = q->out->cap ? 2 * q->out->cap : 256;
+        ip_lobe *nl = realloc(q->out->l, nc * sizeof *nl);
+        if (!nl) {
+            q->err = GN_ENOMEM;
+            return;
+        }
+        q->out->l = nl;
+        q->out->cap = nc;
+    }
+    ip_lobe *lb = &q->out->l[q->out->n++];
+    memcpy(lb->c, d, sizeof d);
+    lb->sig = KAPPA * sqrt(2 * IP_PI) / N;
+    lb->m = 0;
+}
+
+/* Subdivide while the four children's mean DSFs differ by more than tol relative to the
+ * node's mean (+ floor), down to LMAX; always to LMIN. */
+static void quad(qctx *q, int l, int x, int y)
+{
+    int N = 1 << l;
+    int c = q->p->cnt[l][y * N + x];
+    if (l == LMAX || (l >= LMIN && c < 8)) {
+        add_leaf(q, l, x, y);
+        return;
+    }
+    if (l >= LMIN) {
+        double mean = q->p->swd[l][y * N + x] / q->p->sw[l][y * N + x];
+        double lo = INFINITY, hi = -INFINITY;
+        int M = 2 * N;
+        for (int k = 0; k < 4; k++) {
+            int cx = 2 * x + (k & 1), cy = 2 * y + (k >> 1);
+            if (q->p->cnt[l + 1][cy * M + cx] == 0)
+                continue;
+            double m = q->p->swd[l + 1][cy * M + cx] / q->p->sw[l + 1][cy * M + cx];
+            lo = m < lo ? m : lo;
+            hi = m > hi ? m : hi;
+        }
+        if (!(hi - lo > q->tol * (fabs(mean) + q->floor))) {
+            add_leaf(q, l, x, y);
+            return;
+        }
+    }
+    for (int k = 0; k < 4; k++)
+        quad(q, l + 1, 2 * x + (k & 1), 2 * y + (k >> 1));
+}
+
+/* Non-negative least squares on the normal equations G x = b by projected Gauss–Seidel,
+ * then an exact solve on the support (Cholesky) accepted when it stays non-negative. */
+static int cholesky_solve(double *A, double *x, size_t n)
+{
+    for (size_t j = 0; j < n; j++) {
+        double s = A[j * n + j];
+        for (size_t k = 0; k < j; k++)
+            s -= A[j * n + k] * A[j * n + k];
+        if (s <= 0)
+            return -1;
+        s = sqrt(s);
+        A[j * n + j] = s;
+        for (size_t i = j + 1; i < n; i++) {
+            double t = A[i * n + j];
+            for (size_t k = 0; k < j; k++)
+                t -= A[i * n + k] * A[j * n + k];
+            A[i * n + j] = t / s;
+        }
+    }
+    for (size_t i = 0; i < n; i++) {
+        double t = x[i];
+        for (size_t k = 0; k < i; k++)
+            t -= A[i * n + k] * x[k];
+        x[i] = t / A[i * n + i];
+    }
+    for (size_t i = n; i-- > 0;) {
+        double t = x[i];
+        for (size_t k = i + 1; k < n; k++)
+            t -= A[k * n + i] * x[k];
+        x[i] = t / A[i * n + i];
+    }
+    return 0;
+}
+
+static void pgs(const double *G, const double *b, double *x, size_t n, int sweeps)
+{
+    for (int it = 0; it < sweeps; it++) {
+        double change = 0, scale = 0;
+        for (size_t k = 0; k < n; k++) {
+            double gkk = G[k * n + k];
+            if (gkk <= 0) {
+                x[k] = 0;
+                continue;
+            }
+            double r = b[k];
+            const double *gk = G + k * n;
+            for (size_t j = 0; j < n; j++)
+                r -= gk[j] * x[j];
+            double nx = x[k] + r / gkk;
+            if (nx < 0)
+                nx = 0;
+            change += fabs(nx - x[k]);
+            scale += nx;
+            x[k] = nx;
+        }
+        if (change <= 1e-10 * scale)
+            break;
+    }
+}
+
+static int nnls(const double *G, const double *b, double *x, size_t n)
+{
+    pgs(G, b, x, n, 80);
+    size_t *P = malloc(n * sizeof *P);
+    double *A = NULL, *y = NULL;
+    size_t np = 0;
+    if (!P)
+        return GN_ENOMEM;
+    for (int round = 0; round < 4; round++) {
+        np = 0;
+        for (size_t k = 0; k < n; k++)
+            if (x[k] > 0)
+                P[np++] = k;
+        if (np == 0)
+            break;
+        free(A);
+        free(y);
+        A = malloc(np * np * sizeof *A);
+        y = malloc(np * sizeof *y);
+        if (!A || !y)
+            break;
+        for (size_t i = 0; i < np; i++) {
+            for (size_t j = 0; j < np; j++)
+                A[i * np + j] = G[P[i] * n + P[j]];
+            y[i] = b[P[i]];
+        }
+        if (cholesky_solve(A, y, np))
+            break;
+        int neg = 0;
+        for (size_t i = 0; i < np; i++)
+            if (y[i] < 0)
+                neg = 1;
+        if (!neg) {
+            for (size_t i = 0; i < np; i++)
+                x[P[i]] = y[i];
+            /* zero variables whose gradient says they should enter */
+            int enter = 0;
+            for (size_t k = 0; k < n && !enter; k++)
+                if (x[k] == 0 && G[k * n + k] > 0) {
+                    double r = b[k];
+                    for (size_t j = 0; j < n; j++)
+                        r -= G[k * n + j] * x[j];
+                    if (r > 1e-9 * (fabs(b[k]) + 1e-300))
+                        enter = 1;
+                }
+            if (!enter)
+                break;
+            pgs(G, b, x, n, 40);
+        } else {
+            /* step from x towards y until the first support variable reaches 0 */
+            double step = 1;
+            for (size_t i = 0; i < np; i++)
+                if (y[i] < 0) {
+                    double s = x[P[i]] / (x[P[i]] - y[i]);
+                    if (s < step)
+                        step = s;
+                }
+            for (size_t i = 0; i < np; i++) {
+                double v = x[P[i]] + step * (y[i] - x[P[i]]);
+                x[P[i]] = v > 0 ? v : 0;
+            }
+            pgs(G, b, x, n, 40);
+        }
+    }
+    free(A);
+    free(y);
+    free(P);
+    return 0;
+}
+
+int ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
+{
+    memset(out, 0, sizeof *out);
+    pyr p = {{0}, {0}, {0}};
+    leafs lv = {0};
+    int rc = 0;
+    double *G = NULL, *b = NULL, *x = NULL, *gv = NULL;
+    int *gi = NULL;
+    for (int l = 0; l <= LMAX; l++) {
+        size_t N = (size_t)1 << l;
+        p.sw[l] = calloc(N * N, sizeof(double));
+        p.swd[l] = calloc(N * N, sizeof(double));
+        p.cnt[l] = calloc(N * N, sizeof(int));
+        if (!p.sw[l] || !p.swd[l] || !p.cnt[l]) {
+            rc = GN_ENOMEM;
+            goto out;
+        }
+    }
+    double zmin = 1, dmax = 0;
+    {
+        int N = 1 << LMAX;
+        for (size_t s = 0; s < in->n; s++) {
+            double sq[2];
+            dir_to_sq(in->o[s], sq);
+            int x = (int)(sq[0] * N), y = (int)(sq[1] * N);
+            x = x < 0 ? 0 : x >= N ? N - 1 : x;
+            y = y < 0 ? 0 : y >= N ? N - 1 : y;
+            double d = in->y[s] * fabs(in->o[s][2]);
+            p.cnt[LMAX][y * N + x]++;
+            p.sw[LMAX][y * N + x] += in->w[s];
+            p.swd[LMAX][y * N + x] += in->w[s] * d;
+            double z = fabs(in->o[s][2]);
+            if (z < zmin)
+                zmin = z;
+        }
+        for (int l = LMAX - 1; l >= 0; l--) {
+            int M = 1 << l;
+            for (int y = 0; y < M; y++)
+                for (int x = 0; x < M; x++)
+                    for (int k = 0; k < 4; k++) {
+                        int cx = 2 * x + (k & 1), cy = 2 * y + (k >> 1);
+                        p.cnt[l][y * M + x] += p.cnt[l + 1][cy * 2 * M + cx];
+                        p.sw[l][y * M + x] += p.sw[l + 1][cy * 2 * M + cx];
+                        p.swd[l][y * M + x] += p.swd[l + 1][cy * 2 * M + cx];
+                    }
+        }
+        for (int k = 0; k < N * N; k++)
+            if (p.cnt[LMAX][k] && p.swd[LMAX][k] / p.sw[LMAX][k] > dmax)
+                dmax = p.swd[LMAX][k] / p.sw[LMAX][k];
+    }
+    if (in->n == 0)
+        goto out;
+    qctx q = {&p, &lv, in->sgn, 0.01 * dmax + 1e-12, 0.12, zmin - 0.02, 0};
+    quad(&q, 0, 0, 0);
+    if (q.err) {
+        rc = q.err;
+        goto out;
+    }
+    size_t nl = lv.n;
+    if (nl == 0)
+        goto out;
+    G = calloc(nl * nl, sizeof *G);
+    b = calloc(nl, sizeof *b);
+    x = calloc(nl, sizeof *x);
+    gv = malloc(nl * sizeof *gv);
+    gi = malloc(nl * sizeof *gi);
+    double *cut = malloc(nl * sizeof *cut);
+    if (!G || !b || !x || !gv || !gi || !cut) {
+        free(cut);
+        rc = GN_ENOMEM;
+        goto out;
+    }
+    for (size_t k = 0; k < nl; k++) {
+        double r = 5.5 * lv.l[k].sig;
+        cut[k] = r >= IP_PI ? -2 : cos(r);
+    }
+    for (size_t s = 0; s < in->n; s++) {
+        const double *o = in->o[s];
+        double ic = 1.0 / fabs(o[2]), sw = sqrt(in->w[s]);
+        int m = 0;
+        for (size_t k = 0; k < nl; k++) {
+            double d = ip_dot(lv.l[k].c, o);
+            if (d < cut[k])
+                continue;
+            double sg = lv.l[k].sig;
+            gv[m] = sw * ic * exp((d - 1) / (sg * sg));
+            gi[m++] = (int)k;
+        }
+        double yy = sw * in->y[s];
+        for (int a = 0; a < m; a++) {
+            b[gi[a]] += gv[a] * yy;
+            double *row = G + (size_t)gi[a] * nl;
+            for (int c = 0; c < m; c++)
+                row[gi[c]] += gv[a] * gv[c];
+        }
+        out->ssy += in->w[s] * in->y[s] * in->y[s];
+    }
+    double tr = 0;
+    for (size_t k = 0; k < nl; k++)
+        tr += G[k * nl + k];
+    for (size_t k = 0; k < nl; k++)
+        G[k * nl + k] += 1e-9 * tr / (double)nl;
+    rc = nnls(G, b, x, nl);
+    if (rc) {
+        free(cut);
+        goto out;
+    }
+    /* residual on the samples */
+    for (size_t s = 0; s < in->n; s++) {
+        const double *o = in->o[s];
+        double f = 0;
+        for (size_t k = 0; k < nl; k++) {
+            if (x[k] <= 0)
+                continue;
+            double d = ip_dot(lv.l[k].c, o);
+            if (d < cut[k])
+                continue;
+            double sg = lv.l[k].sig;
+            f += x[k] * exp((d - 1) / (sg * sg));
+        }
+        f /= fabs(o[2]);
+        out->sse += in->w[s] * (f - in->y[s]) * (f - in->y[s]);
+    }
+    free(cut);
+    {
+        size_t n = 0;
+        double vt = 0;
+        for (size_t k = 0; k < nl; k++) {
+            if (!(x[k] > 0))
+                continue;
+            ip_lobe L = lv.l[k];
+            double s2 = L.sig * L.sig;
+            L.m = x[k] * 2 * IP_PI * s2 * (1 - exp(-2 / s2));
+            lv.l[n++] = L;
+            vt += L.m;
+        }
+        out->dsf.l = lv.l;
+        out->dsf.n = n;
+        out->dsf.vtot = vt;
+        lv.l = NULL;
+    }
+out:
+    for (int l = 0; l <= LMAX; l++) {
+        free(p.sw[l]);
+        free(p.swd[l]);
+        free(p.cnt[l]);
+    }
+    free(lv.l);
+    free(G);
+    free(b);
+    free(x);
+    free(gv);
+    free(gi);
+    return rc;
+}

@@ -1,0 +1,348 @@
+/* plan.c — exact earth mover's distance between the lobes of two incident directions: a
+ * transportation simplex of our own (MODI potentials on the spanning-tree basis, partial
+ * pricing over row blocks, pivots along the tree cycle), started from a north-west
+ * corner solution in a 1-D order of the lobes so the start is already close. The basis is
+ * a spanning tree of the na + nb row/column nodes, so a solution has at most na + nb − 1
+ * non-zero entries. Used by build.c for every mesh edge and part. */
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct tp {
+    size_t na, nb, nbas;
+    const double *c;
+    int *bi, *bj; /* basic cells */
+    double *bf;   /* their flows */
+    /* tree scratch */
+    int *deg, *adj, *adjc; /* CSR of basic cells by node */
+    int *par, *parc, *depth, *queue;
+    double *u; /* potentials: rows 0..na−1, columns na..na+nb−1 (v) */
+} tp;
+
+/* Potentials u_i + v_j = c_ij on the basis, and parent pointers of the tree rooted at row
+ * 0, by a breadth-first walk over the basic cells. */
+static void tp_tree(tp *t)
+{
+    size_t V = t->na + t->nb;
+    memset(t->deg, 0, (V + 1) * sizeof *t->deg);
+    for (size_t k = 0; k < t->nbas; k++) {
+        t->deg[t->bi[k] + 1]++;
+        t->deg[t->na + (size_t)t->bj[k] + 1]++;
+    }
+    for (size_t v = 0; v < V; v++)
+        t->deg[v + 1] += t->deg[v];
+    for (size_t v = 0; v < V; v++)
+        t->adjc[v] = t->deg[v];
+    for (size_t k = 0; k < t->nbas; k++) {
+        t->adj[t->adjc[t->bi[k]]++] = (int)k;
+        t->adj[t->adjc[t->na + (size_t)t->bj[k]]++] = (int)k;
+    }
+    for (size_t v = 0; v < V; v++)
+        t->par[v] = -2;
+    size_t qh = 0, qt = 0;
+    t->queue[qt++] = 0;
+    t->par[0] = -1;
+    t->parc[0] = -1;
+    t->depth[0] = 0;
+    t->u[0] = 0;
+    while (qh < qt) {
+        int v = t->queue[qh++];
+        for (int a = t->deg[v]; a < t->deg[v + 1]; a++) {
+            int k = t->adj[a];
+            int w = (size_t)v < t->na ? (int)t->na + t->bj[k] : t->bi[k];
+            if (t->par[w] != -2)
+                continue;
+            t->par[w] = v;
+            t->parc[w] = k;
+            t->depth[w] = t->depth[v] + 1;
+            double ck = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]];
+            t->u[w] = ck - t->u[v]; /* u_i + v_j = c */
+            t->queue[qt++] = w;
+        }
+    }
+}
+
+/* A lobe's key for the start order, with its index. */
+typedef struct kidx {
+    double k;
+    int i;
+} kidx;
+
+static int cmp_kidx(const void *a, const void *b)
+{
+    double x = ((const kidx *)a)->k, y = ((const kidx *)b)->k;
+    return x < y ? -1 : x > y ? 1 : 0;
+}
+
+int ip_emd(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
+           ip_pent **ent, size_t *nent, double *cost)
+{
+    return ip_emd_keyed(sa, na, sb, nb, c, NULL, NULL, ent, nent, cost);
+}
+
+/* The solver with optional start keys ka, kb (NULL: index order). */
+int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
+                 const double *ka, const double *kb, ip_pent **ent, size_t *nent,
+                 double *cost)
+{
+    *ent = NULL;
+    *nent = 0;
+    *cost = 0;
+    if (na == 0 || nb == 0)
+        return 0;
+    tp t = {0};
+    t.na = na;
+    t.nb = nb;
+    t.c = c;
+    size_t V = na + nb, B = na + nb - 1;
+    t.bi = malloc(B * sizeof *t.bi);
+    t.bj = malloc(B * sizeof *t.bj);
+    t.bf = malloc(B * sizeof *t.bf);
+    t.deg = malloc((V + 1) * sizeof *t.deg);
+    t.adj = malloc(2 * B * sizeof *t.adj);
+    t.adjc = malloc(V * sizeof *t.adjc);
+    t.par = malloc(V * sizeof *t.par);
+    t.parc = malloc(V * sizeof *t.parc);
+    t.depth = malloc(V * sizeof *t.depth);
+    t.queue = malloc(V * sizeof *t.queue);
+    t.u = malloc(V * sizeof *t.u);
+    kidx *oa = malloc(na * sizeof *oa), *ob = malloc(nb * sizeof *ob);
+    int *path = malloc(V * sizeof *path), *pathb = malloc(V * sizeof *pathb);
+    int rc = 0;
+    if (!t.bi || !t.bj || !t.bf || !t.deg || !t.adj || !t.adjc || !t.par || !t.parc ||
+        !t.depth || !t.queue || !t.u || !oa || !ob || !path || !pathb) {
+        rc = GN_ENOMEM;
+        goto out;
+    }
+    for (size_t i = 0; i < na; i++)
+        oa[i] = (kidx){ka ? ka[i] : (double)i, (int)i};
+    for (size_t j = 0; j < nb; j++)
+        ob[j] = (kidx){kb ? kb[j] : (double)j, (int)j};
+    qsort(oa, na, sizeof *oa, cmp_kidx);
+    qsort(ob, nb, sizeof *ob, cmp_kidx);
+    /* north-west corner in key order: exactly na + nb − 1 basic cells */
+    {
+        size_t i = 0, j = 0;
+        double rs = sa[oa[0].i], rd = sb[ob[0].i];
+        for (size_t k = 0; k < B; k++) {
+            double f = rs < rd ? rs : rd;
+            if (f < 0)
+                f = 0;
+            t.bi[k] = oa[i].i;
+            t.bj[k] = ob[j].i;
+            t.bf[k] = f;
+            rs -= f;
+            rd -= f;
+            if (i == na - 1)
+                j++, rd = j < nb ? sb[ob[j].i] : 0;
+            else if (j == nb - 1)
+                i++, rs = sa[oa[i].i];
+            else if (rs <= rd)
+                i++, rs = sa[oa[i].i];
+            else
+                j++, rd = sb[ob[j].i];
+        }
+        t.nbas = B;
+    }
+    double cmax = 0;
+    for (size_t k = 0; k < na * nb; k++)
+        if (c[k] > cmax)
+            cmax = c[k];
+    double tol = 1e-12 * (cmax > 0 ? cmax : 1);
+    size_t block = na / 8 + 1, row = 0, maxpiv = 200 * V + 1000;
+    for (size_t piv = 0; piv < maxpiv; piv++) {
+        tp_tree(&t);
+        /* partial pricing: the most negative reduced cost in the next block of rows with
+         * one; a full round without any is optimality */
+        int ei = -1, ej = -1;
+        double best = -tol;
+        for (size_t scanned = 0; scanned < na && ei < 0;) {
+            size_t end = row + block;
+            for (; row < end && row < na; row++, scanned++) {
+                const double *cr = c + row * nb;
+                double ui = t.u[row];
+                const double *vv = t.u + na;
+                for (size_t j = 0; j < nb; j++) {
+                    double r = cr[j] - ui - vv[j];
+                    if (r < best) {
+                        best = r;
+                        ei = (int)row;
+                        ej = (int)j;
+                    }
+                }
+            }
+            if (row >= na)
+                row = 0;
+        }
+        if (ei < 0)
+            break;
+        /* the cycle: entering (ei, ej) closed by the tree path from column ej to row ei */
+        int a = (int)na + ej, b = ei;
+        size_t la = 0, lb = 0;
+        while (t.depth[a] > t.depth[b]) {
+            path[la++] = t.parc[a];
+            a = t.par[a];
+        }
+        while (t.depth[b] > t.depth[a]) {
+            pathb[lb++] = t.parc[b];
+            b = t.par[b];
+        }
+        while (a != b) {
+            path[la++] = t.parc[a];
+            a = t.par[a];
+            pathb[lb++] = t.parc[b];
+            b = t.par[b];
+        }
+        for (size_t k = 0; k < lb; k++)
+            path[la + k] = pathb[lb - 1 - k];
+        size_t L = la + lb;
+        double theta = INFINITY;
+        size_t leave = 0;
+        for (size_t k = 0; k < L; k += 2) /* the "−" cells */
+            if (t.bf[path[k]] < theta) {
+                theta = t.bf[path[k]];
+                leave = (size_t)path[k];
+            }
+        for (size_t k = 0; k < L; k++)
+            t.bf[path[k]] += (k & 1) ? theta : -theta;
+        t.bi[leave] = ei;
+        t.bj[leave] = ej;
+        t.bf[leave] = theta;
+    }
+    {
+        size_t n = 0;
+        ip_pent *e = malloc(B * sizeof *e);
+        if (!e) {
+            rc = GN_ENOMEM;
+            goto out;
+        }
+        double cs = 0;
+        for (size_t k = 0; k < B; k++)
+            if (t.bf[k] > 1e-15) {
+                e[n++] = (ip_pent){t.bi[k], t.bj[k], t.bf[k]};
+                cs += t.bf[k] * c[(size_t)t.bi[k] * nb + (size_t)t.bj[k]];
+            }
+        *ent = e;
+        *nent = n;
+        *cost = cs;
+    }
+out:
+    free(t.bi);
+    free(t.bj);
+    free(t.bf);
+    free(t.deg);
+    free(t.adj);
+    free(t.adjc);
+    free(t.par);
+    free(t.parc);
+    free(t.depth);
+    free(t.queue);
+    free(t.u);
+    free(oa);
+    free(ob);
+    free(path);
+    free(pathb);
+    return rc;
+}
+
+static int cmp_pent_a(const void *x, const void *y)
+{
+    const ip_pent *a = x, *b = y;
+    return a->a != b->a ? (a->a < b->a ? -1 : 1) : (a->b < b->b ? -1 : a->b > b->b);
+}
+
+int ip_plan_index(ip_plan *p, size_t na, size_t nb)
+{
+    free(p->offa);
+    free(p->offb);
+    free(p->byb);
+    p->na = na;
+    p->nb = nb;
+    p->offa = calloc(na + 1, sizeof *p->offa);
+    p->offb = calloc(nb + 1, sizeof *p->offb);
+    p->byb = malloc((p->n ? p->n : 1) * sizeof *p->byb);
+    if (!p->offa || !p->offb || !p->byb)
+        return GN_ENOMEM;
+    qsort(p->e, p->n, sizeof *p->e, cmp_pent_a);
+    for (size_t k = 0; k < p->n; k++) {
+        p->offa[p->e[k].a + 1]++;
+        p->offb[p->e[k].b + 1]++;
+    }
+    for (size_t i = 0; i < na; i++)
+        p->offa[i + 1] += p->offa[i];
+    for (size_t j = 0; j < nb; j++)
+        p->offb[j + 1] += p->offb[j];
+    size_t *fill = calloc(nb + 1, sizeof *fill);
+    if (!fill)
+        return GN_ENOMEM;
+    for (size_t k = 0; k < p->n; k++) {
+        int b = p->e[k].b;
+        p->byb[p->offb[b] + fill[b]++] = k;
+    }
+    free(fill);
+    return 0;
+}
+
+void ip_plan_free(ip_plan *p)
+{
+    free(p->e);
+    free(p->offa);
+    free(p->offb);
+    free(p->byb);
+    memset(p, 0, sizeof *p);
+}
+
+int ip_plan_dsf(const ip_dsf *a, const ip_dsf *b, const double spa[3], const double spb[3],
+                ip_plan *p)
+{
+    memset(p, 0, sizeof *p);
+    size_t na = a->n, nb = b->n;
+    if (na == 0 || nb == 0)
+        return ip_plan_index(p, na, nb);
+    double *c = malloc(na * nb * sizeof *c), *sa = malloc(na * sizeof *sa),
+           *sb = malloc(nb * sizeof *sb), *ka = malloc(na * sizeof *ka),
+           *kb = malloc(nb * sizeof *kb);
+    double (*ra)[3] = malloc(na * sizeof *ra);
+    int rc = 0;
+    if (!c || !sa || !sb || !ka || !kb || !ra) {
+        rc = GN_ENOMEM;
+        goto out;
+    }
+    double R[9];
+    ip_rot_between(spa, spb, R);
+    /* keys: position along the direction of the specular shift (the in-plane axis),
+     * measured in b's frame, so the north-west start pairs lobes in that order */
+    double ax[3] = {spb[0] - spa[0], spb[1] - spa[1], spb[2] - spa[2]};
+    if (ip_dot(ax, ax) < 1e-12)
+        ax[0] = 1, ax[1] = 0, ax[2] = 0;
+    ip_norm(ax);
+    for (size_t i = 0; i < na; i++) {
+        ip_mat_apply(R, a->l[i].c, ra[i]);
+        sa[i] = a->l[i].m / a->vtot;
+        ka[i] = ip_dot(ra[i], ax);
+    }
+    for (size_t j = 0; j < nb; j++) {
+        sb[j] = b->l[j].m / b->vtot;
+        kb[j] = ip_dot(b->l[j].c, ax);
+    }
+    for (size_t i = 0; i < na; i++)
+        for (size_t j = 0; j < nb; j++) {
+            double d = ip_dot(ra[i], b->l[j].c);
+            d = d > 1 ? 1 : d < -1 ? -1 : d;
+            double ang = acos(d), ds = a->l[i].sig - b->l[j].sig;
+            c[i * nb + j] = ang * ang + ds * ds;
+        }
+    rc = ip_emd_keyed(sa, na, sb, nb, c, ka, kb, &p->e, &p->n, &p->cost);
+    if (!rc)
+        rc = ip_plan_index(p, na, nb);
+out:
+    free(c);
+    free(sa);
+    free(sb);
+    free(ka);
+    free(kb);
+    free(ra);
+    return rc;
+}
