@@ -31,3 +31,5 @@ add_test(NAME bench_normalise_smoke COMMAND bench_normalise 300000 bench_normali
 set_tests_properties(bench_normalise_smoke PROPERTIES LABELS bench)
 add_executable(bench_chain bench_chain.c)
 target_link_libraries(bench_chain PRIVATE gn_post gn_interp gn_fit gn_bsdf PkgConfig::JANSSON m)
+add_executable(bench_interp bench_interp.c)
+target_link_libraries(bench_interp PRIVATE gn_interp m)
