@@ -1,53 +1,28 @@
 /* cmd_eval.c — `gonio eval REPR θi φi θo φo` and `gonio eval REPR -`: evaluate a
  * representation at one direction pair, or at every "θi φi θo φo" line of stdin, printing
  * the BSDF in sr⁻¹ one value per line with round-trip precision. REPR is a Walter fit written
- * by `gonio fit walter --out` (angles in pab-opto degrees, θ > 90: back side) or an
- * LBNL/RADIANCE BSDF XML file (tensor tree or Klems; recognised by a first non-blank '<' or
- * the extension .xml), whose angles are in the file's own frame: (θ, φ) → (sin θ cos φ,
+ * by `gonio fit walter --out` or an interpolant written by `gonio interp -o` (angles in
+ * pab-opto degrees, θ > 90: back side), or an LBNL/RADIANCE BSDF XML file (tensor tree or
+ * Klems; recognised by a first non-blank '<'; post/repr.c tells the kinds apart), whose angles are in the file's own frame: (θ, φ) → (sin θ cos φ,
  * sin θ sin φ, cos θ), both directions pointing away from the surface, and the value is the
  * one RADIANCE's bsdfquery prints for the vector pair "i o" (gn_bxml_eval). */
 #include "cli.h"
-#include "fit.h"
+#include "post.h"
 
-#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <strings.h>
 
 static const char usage_text[] =
     "usage: gonio eval REPR THETA_I PHI_I THETA_O PHI_O\n"
     "       gonio eval REPR -      (lines \"THETA_I PHI_I THETA_O PHI_O\" on stdin)\n"
     "  Print the BSDF value (1/sr) of a representation at each direction pair; angles in\n"
     "  degrees, theta 0-180 (> 90 is the back side), both directions away from the surface.\n"
-    "  REPR is FIT.json (a Walter fit, pab-opto angles) or a BSDF XML file (LBNL WindowElement:\n"
-    "  RADIANCE tensor tree or Klems; detected by a leading '<' or the .xml extension) whose\n"
+    "  REPR is FIT.json (a Walter fit) or INTERP (gonio interp -o), both in pab-opto angles, or\n"
+    "  a BSDF XML file (LBNL WindowElement: RADIANCE tensor tree or Klems) whose\n"
     "  angles are in the file's frame, v = (sin t cos p, sin t sin p, cos t); the value is the\n"
     "  one RADIANCE's bsdfquery prints for the input line \"i o\" (printed here unrounded).\n";
-
-/* A loaded representation. */
-typedef struct repr {
-    int is_xml;
-    gn_walter m;
-    gn_bxml x;
-} repr;
-
-/* XML by content (first non-blank byte '<') or by extension. */
-static int looks_xml(const char *path)
-{
-    size_t n = strlen(path);
-    if (n >= 4 && strcasecmp(path + n - 4, ".xml") == 0)
-        return 1;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return 0;
-    int c;
-    while ((c = fgetc(f)) != EOF && isspace(c))
-        ;
-    fclose(f);
-    return c == '<';
-}
 
 static int angle(const char *s, double lo, double hi, double *v)
 {
@@ -59,18 +34,18 @@ static int angle(const char *s, double lo, double hi, double *v)
     return 0;
 }
 
-static double value(const repr *r, double ti, double pi, double to, double po)
+/* An XML file is queried in its own frame; a fit or an interpolant in the pab-opto frame. */
+static double value(const gn_repr *r, double ti, double pi, double to, double po)
 {
     double i[3], o[3];
     gn_dir_from_pab(ti, pi, i);
     gn_dir_from_pab(to, po, o);
-    return r->is_xml ? gn_bxml_eval(&r->x, i, o) : gn_walter_value(&r->m, i, o);
+    return r->kind == GN_REPR_XML ? gn_bxml_eval(r->x, i, o) : gn_repr_eval(r, i, o);
 }
 
-static void repr_free(repr *r)
+static void repr_free(gn_repr *r)
 {
-    if (r->is_xml)
-        gn_bxml_free(&r->x);
+    gn_repr_close(r);
 }
 
 int cmd_eval(int argc, char **argv)
@@ -91,10 +66,8 @@ int cmd_eval(int argc, char **argv)
                 return cli_usage("eval", usage_text, "angles: theta in 0..180, phi finite");
     gn_err e;
     gn_err_clear(&e);
-    repr r;
-    memset(&r, 0, sizeof r);
-    r.is_xml = looks_xml(pos[0]);
-    if (r.is_xml ? gn_bxml_read(pos[0], &r.x, &e) : gn_fit_json_load(pos[0], &r.m, NULL, &e))
+    gn_repr r;
+    if (gn_repr_open(pos[0], &r, &e))
         return cli_fail("eval", &e);
     char buf[64];
     if (npos == 5) {

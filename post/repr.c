@@ -1,7 +1,8 @@
 /* repr.c — any stored representation of a BSDF behind one handle: a Walter fit (JSON of
  * `gonio fit walter`), a WKB14 interpolant (`gonio interp`'s binary file) or an LBNL/RADIANCE
- * XML file (tensor tree or Klems). The kind is told from the file's content. The handle
- * evaluates in the pab-opto frame and lends itself as a gn_bsdf_src in a frame rotated
+ * XML file (tensor tree or Klems). The kind is told from the file's content (XML also by
+ * the extension .xml, so that junk before '<?xml' gets the XML reader's own message). The
+ * handle evaluates in the pab-opto frame and lends itself as a gn_bsdf_src in a frame rotated
  * about z (90° for RADIANCE's XML frame with upphi 0), so the tree and Klems builders,
  * the error figures and `gonio eval` treat every representation alike. */
 #include "post.h"
@@ -10,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #define DEG (M_PI / 180.0)
 
@@ -45,7 +47,8 @@ int gn_repr_open(const char *path, gn_repr *r, gn_err *e)
         r->isotropic = r->m.nl.alpha_rx == r->m.nl.alpha_ry;
         return 0;
     }
-    if (c == '<') {
+    size_t pl = strlen(path);
+    if (c == '<' || (pl >= 4 && strcasecmp(path + pl - 4, ".xml") == 0)) {
         r->x = malloc(sizeof *r->x);
         if (!r->x)
             return gn_err_set(e, GN_ENOMEM, "%s: out of memory", path);
