@@ -11,3 +11,5 @@ gn_test(test_sim_walter SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_sim_walter.c LIBS
 add_dependencies(test_sim_walter gonio)
 gn_test(test_sim_rigfault SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_sim_rigfault.c LIBS gn_sim
         TIMEOUT 120 LABELS sim)
+gn_test(test_sim_xml SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_sim_xml.c LIBS gn_sim gn_bsdf
+        TIMEOUT 60 LABELS sim)
