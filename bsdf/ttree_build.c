@@ -125,6 +125,9 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     ms.min_lg = ms.max_lg < (R == 3 ? 4 : 3) ? ms.max_lg : (R == 3 ? 4 : 3);
     size_t evals = 0;
     double *qinv = NULL;
+    /* every incidence weighs the same: for TT3 3× fewer bytes at the same per-incidence
+     * error than absolute weights; for TT4 the same held-out error, but absolute weights
+     * merge low-θ incident cells so coarsely that the albedo per cell is off by up to 6 % */
     if (tt_qinv_make(&ms.fn, R == 3 ? 128 : 16, R == 3 ? 64 : 32, &qinv, &evals))
         return gn_err_set(e, GN_ENOMEM, "ttree: out of memory");
     double q = tt_qtot_estimate(&ms.fn, R == 3 ? 5 : 4, &evals);

@@ -1,3 +1,8 @@
 # ttree tests: the core (Shirley–Chiu, lookup, text, grid positions) and the builder.
 gn_test(test_ttree_core SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_core.c LIBS gn_bsdf
         TIMEOUT 60 LABELS ttree)
+foreach(t tt3 tt4)
+  gn_test(test_ttree_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_${t}.c
+          LIBS gn_bsdf TIMEOUT 300 LABELS "ttree;heavy")
+  target_include_directories(test_ttree_${t} PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
+endforeach()

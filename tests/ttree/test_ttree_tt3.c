@@ -1,0 +1,115 @@
+/* test_ttree_tt3.c — TT3 trees of the exact walter-iso model (reflection rf and
+ * transmission tf) built by gn_ttree_build with the tolerance chosen for an error budget,
+ * judged against independent references: held-out relative RMS of RADIANCE-style
+ * lookups (tt_heldout.h: side checks, transmission swap, gn_ttree_pos + lookup) against the
+ * long-double textbook model bsdf_ref.h, in both argument orders; a uniform tree of more
+ * bytes (fixed max_lg, tolerance 0) fails the same bound; the reciprocity gap of rf; the
+ * directional albedo Σ cell mean × projected solid angle against gn_walter_albedo's
+ * quadrature at θi up to 80°; the "{ 0 }" upper half of dimension 0; the text length;
+ * progress; memory bounded by the node count. */
+#include "tt_common.h"
+#include "tt_heldout.h"
+
+static void check_tree_shape(const gn_ttree *t)
+{
+    CHECK(t->nnodes > 9 && t->kid[0] >= 0);
+    if (t->nnodes < 9 || t->kid[0] < 0)
+        return;
+    for (int c = 1; c < 8; c += 2) { /* dim-0 upper half: constant 0 leaves */
+        size_t n = (size_t)t->kid[0] + (size_t)c;
+        CHECK(t->kid[n] < 0 && t->lg[n] == 0 && t->val[t->off[n]] == 0);
+    }
+    size_t len = 0;
+    char *s = gn_ttree_text(t, &len);
+    CHECK(s && len == gn_ttree_text_bytes(t) && strlen(s) == len);
+    CHECK(s && strncmp(s, "{ {", 3) == 0);
+    free(s);
+}
+
+static void one_part(gn_part part, double bound, double uni_lg)
+{
+    gn_walter w;
+    CHECK(gn_walter_init(&w, &TT_ISO, NULL) == 0);
+    gn_bsdf_src src;
+    gn_walter_src(&w, &src);
+    gn_ttree_opts o;
+    gn_ttree_opts_default(&o);
+    o.rank = 3;
+    o.error_budget = 0.15;
+    o.nthreads = 2;
+    tt_prog pg = { .monotone = 1 };
+    o.progress = tt_prog_cb;
+    o.progress_ctx = &pg;
+    gn_ttree t;
+    gn_ttree_init(&t, 3);
+    gn_ttree_stats st;
+    gn_err e = { 0 };
+    int rc = gn_ttree_build(&t, part, &src, &o, &st, &e);
+    CHECK_MSG(rc == 0, "%s", e.msg);
+    if (rc)
+        return;
+    check_tree_shape(&t);
+    CHECK(pg.calls > 2 && pg.monotone && pg.last == 1.0);
+
+    tth_set h;
+    CHECK(tth_make(&h, &TT_ISO, part, 2000, 0xC0FFEEull + part) == 0);
+    double ra, rb, gap;
+    tth_score(&t, part, &h, 90, &ra, &rb, &gap);
+    fprintf(stderr, "%s TT3 auto: %zu bytes, %zu values, depth %d, tol %.3g, est %.3f, %.2f s; "
+                    "held-out rel RMS %.4f / %.4f (orders), RMS gap %.4f, master %zu nodes, "
+                    "work %zu kB\n",
+            gn_part_name(part), st.text_bytes, st.values, st.max_lg, st.tolerance,
+            st.est_rel_rms, st.seconds, ra, rb, gap, st.master_nodes, st.work_bytes >> 10);
+    CHECK_MSG(fmax(ra, rb) < bound, "held-out %.4f / %.4f, bound %.3f", ra, rb, bound);
+    CHECK(st.max_lg >= 8); /* refined beyond 2^7 where the lobe is */
+    if (part == GN_PART_RF)
+        CHECK_MSG(gap < 0.08, "TT3 reciprocity gap %.4f", gap);
+    /* memory: O(master nodes), far below a dense 2^(3·depth) array */
+    CHECK(st.work_bytes < 64 * st.master_nodes + ((size_t)8 << 20));
+    CHECK((double)st.master_nodes < 0.01 * ldexp(1.0, 3 * st.max_lg));
+
+    /* directional albedo: Σ cell mean × π·area over the out square, averaged over the
+     * level-9 incident column holding θi (8 sub-columns), against the quadrature albedo
+     * averaged over the same column */
+    static const double ths[] = { 0, 30, 60, 75, 80 };
+    for (int k = 0; k < 5; k++) {
+        double th = ths[k] * M_PI / 180, xc = 0.5 - 1e-6 - 0.5 * sin(th);
+        double c0 = floor(xc * 512) / 512, a = 0, want = 0;
+        for (int j = 0; j < 8; j++) {
+            double x0 = c0 + (j + 0.5) / (512.0 * 8), s = 1 - 2e-6 - 2 * x0;
+            double i[3] = { -s, 0, sqrt(1 - s * s) }, R, T;
+            CHECK(gn_walter_albedo(&w, i, 64, &R, &T) == 0);
+            want += (part == GN_PART_RF ? R : T) / 8;
+            a += tt_tree_albedo(&t, &x0, 512) / 8;
+        }
+        fprintf(stderr, "  θi %2.0f: tree %.5f, quadrature %.5f (%+.2f %%)\n", ths[k], a, want,
+                100 * (a / want - 1));
+        CHECK_NEAR(a, want, 0.03, 1e-4); /* the budget-0.15 tree merges across θi */
+    }
+
+    /* a uniform tree with more bytes fails the bound */
+    gn_ttree u;
+    gn_ttree_init(&u, 3);
+    o.max_lg = (int)uni_lg;
+    o.tolerance = 0;
+    o.progress = NULL;
+    gn_ttree_stats su;
+    CHECK(gn_ttree_build(&u, part, &src, &o, &su, &e) == 0);
+    double ua, ub;
+    tth_score(&u, part, &h, 90, &ua, &ub, NULL);
+    fprintf(stderr, "%s TT3 uniform 2^%d: %zu bytes, held-out %.4f / %.4f\n", gn_part_name(part),
+            o.max_lg, su.text_bytes, ua, ub);
+    CHECK(su.text_bytes > st.text_bytes);
+    CHECK(fmax(ua, ub) > bound);
+    CHECK(su.max_lg == o.max_lg);
+    gn_ttree_free(&u);
+    tth_free(&h);
+    gn_ttree_free(&t);
+}
+
+int main(void)
+{
+    one_part(GN_PART_RF, 0.15, 6);
+    one_part(GN_PART_TF, 0.2, 6);
+    return check_done("test_ttree_tt3");
+}
