@@ -326,7 +326,10 @@ int gn_ttree_parse(gn_ttree *t, int rank, const char *text, const char *where, i
 typedef struct gn_ttree_opts {
     int rank;            /* 3 or 4 */
     int max_lg;          /* deepest level (side 2^max_lg); 0: choose */
-    double tolerance;    /* merge tolerance; < 0: choose to meet error_budget */
+    double tolerance;    /* merge tolerance t: a split is kept when it lowers the weighted
+                            relative mean-square error by more than t² per 10⁶ bytes of text
+                            (0: keep every split that changes a value, i.e. uniform at max_lg
+                            where the source varies); < 0: choose to meet error_budget */
     double error_budget; /* relative RMS of tree against source to meet when choosing (0.05) */
     int reciprocal;      /* 1 (default): reflection trees give the same value in both
                             argument orders (exact for TT4, to the budget for TT3) */
@@ -345,7 +348,9 @@ typedef struct gn_ttree_stats {
     int max_lg;            /* as chosen */
     double tolerance;      /* as chosen */
     size_t evals;          /* source evaluations */
-    double est_rel_rms;    /* tree vs source on random direction pairs (not the build's) */
+    double est_rel_rms;    /* tree vs source on random direction pairs (not the build's), the
+                              worse argument order, per incidence: √(mean over incidences of
+                              Σ(t−f)²/Σf²), so that the most grazing peaks do not decide */
     double recip_gap;      /* max relative |f(i,o) − f(o,i)| of the tree over those pairs */
     size_t master_nodes;   /* nodes of the builder's adaptive sampling tree */
     size_t work_bytes;     /* the builder's own peak buffers: O(master_nodes) + per thread */

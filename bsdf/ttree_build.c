@@ -177,29 +177,31 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         /* the largest tolerance (smallest tree) whose held-out error meets the budget */
         double lo = log(1e-4), hi = log(10.0);
         tt_prune(&ms, lam_of(exp(lo), qtot), ms.max_lg, mark, cost, NULL);
-        tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL);
+        tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL, NULL);
         int met = est <= o->error_budget;
-        if (!met) {
-            hi = lo; /* the master cannot do better: keep its finest tree */
-        } else {
-            for (int it = 0; it < 24; it++) {
-                double mid = 0.5 * (lo + hi);
-                tt_prune(&ms, lam_of(exp(mid), qtot), ms.max_lg, mark, cost, NULL);
-                tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL);
-                if (est <= o->error_budget)
-                    lo = mid;
-                else
-                    hi = mid;
-                prog_cb(&(prog){ .o = o, .a = stage[attempt + 1], .b = stage[attempt + 1] },
-                        (it + 1) / 24.0);
-            }
+        double fine_est = est, coarser_est = est;
+        if (!met) { /* does the tolerance still matter, or only the depth? */
+            tt_prune(&ms, lam_of(4 * tol_m, qtot), ms.max_lg, mark, cost, NULL);
+            tt_holdout_score(&ho, look_master, &ml, &coarser_est, NULL, NULL, NULL);
+        }
+        /* an unreachable budget: the smallest tree within 3 % of the best reachable error
+         * (the finest tree costs many times the bytes for the last few per cent) */
+        double target = met ? o->error_budget : 1.03 * est;
+        for (int it = 0; it < 16; it++) {
+            double mid = 0.5 * (lo + hi);
+            tt_prune(&ms, lam_of(exp(mid), qtot), ms.max_lg, mark, cost, NULL);
+            tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL, NULL);
+            if (est <= target)
+                lo = mid;
+            else
+                hi = mid;
         }
         tol = exp(lo);
         bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
         if (o->max_bytes && bytes > (double)o->max_bytes) {
             /* over the size bound: the smallest tolerance that fits */
             double a2 = log(tol), b2 = log(1e6);
-            for (int it = 0; it < 30; it++) {
+            for (int it = 0; it < 16; it++) {
                 double mid = 0.5 * (a2 + b2);
                 if (tt_prune(&ms, lam_of(exp(mid), qtot), ms.max_lg, mark, cost, NULL) <=
                     (double)o->max_bytes)
@@ -211,11 +213,13 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
             bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
             break; /* the size bound decides, not the master's resolution */
         }
-        int limited = !met || tol < 1.5 * tol_m;
-        int helps = est < 0.9 * prev_est;
-        if (!limited || attempt >= 2 || (attempt > 0 && !met && !helps))
+        /* rebuild finer when the search ended at the master's resolution, or the budget
+         * was missed while a finer tolerance still lowered the error (by ≥ 5 %) */
+        int limited = met ? tol < 1.5 * tol_m : fine_est < 0.95 * coarser_est;
+        int helps = fine_est < 0.9 * prev_est;
+        if (!limited || attempt >= 2 || (attempt > 0 && !helps))
             break;
-        prev_est = est;
+        prev_est = fine_est;
         tol_m /= 4;
     }
     (void)bytes;
@@ -230,7 +234,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         return gn_err_set(e, rc, "ttree: out of memory packing the tree");
     }
     double gap = 0;
-    tt_holdout_score(&ho, look_tree, t, &est, &gap, NULL);
+    tt_holdout_score(&ho, look_tree, t, &est, NULL, &gap, NULL);
     tt_holdout_free(&ho);
     if (o->progress)
         o->progress(o->progress_ctx, 1.0);

@@ -113,11 +113,14 @@ typedef struct tt_holdout {
 int tt_holdout_make(tt_holdout *h, const tt_fn *fn, int n, uint64_t seed, size_t *evals);
 void tt_holdout_free(tt_holdout *h);
 
-/* Relative RMS in the worse order, as the larger of the global √(Σ(t−f)²/Σf²) and the
- * per-incidence balanced √(mean over incidences of Σ(t−f)²/Σf²), the largest relative gap
- * |ta − tb|/max(ta, tb) between the orders and its RMS form √(Σ(ta−tb)²/Σ((ta+tb)/2)²), of
- * the value function look(ctx, pos). gap, gap_rms may be NULL. */
+/* Relative RMS in the worse order: *rel_rms per incidence, √(mean over incidences of
+ * Σ(t−f)²/Σf²) (every incidence counts alike; a global figure is dominated by the most
+ * grazing incidences' peaks), *global √(Σ(t−f)²/Σf²) over all pairs; the largest relative
+ * gap |ta − tb|/max(ta, tb) between the orders and its RMS form
+ * √(Σ(ta−tb)²/Σ((ta+tb)/2)²), of the value function look(ctx, pos). Outputs other than
+ * rel_rms may be NULL. */
 void tt_holdout_score(const tt_holdout *h, double (*look)(const void *, const double *),
-                      const void *ctx, double *rel_rms, double *gap, double *gap_rms);
+                      const void *ctx, double *rel_rms, double *global, double *gap,
+                      double *gap_rms);
 
 #endif

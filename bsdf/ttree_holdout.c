@@ -151,7 +151,8 @@ void tt_holdout_free(tt_holdout *h)
 }
 
 void tt_holdout_score(const tt_holdout *h, double (*look)(const void *, const double *),
-                      const void *ctx, double *rel_rms, double *gap, double *gap_rms)
+                      const void *ctx, double *rel_rms, double *global, double *gap,
+                      double *gap_rms)
 {
     double ea = 0, eb = 0, fa = 0, fb = 0, gmax = 0, g2 = 0, m2 = 0;
     double ia = 0, ib = 0, ja = 0, jb = 0, ba = 0, bb = 0; /* per incidence */
@@ -181,13 +182,12 @@ void tt_holdout_score(const tt_holdout *h, double (*look)(const void *, const do
             ninc++;
         }
     }
-    double ra = fa > 0 ? sqrt(ea / fa) : sqrt(ea);
-    double rb = h->two ? (fb > 0 ? sqrt(eb / fb) : sqrt(eb)) : 0;
-    if (ninc) {
-        ra = fmax(ra, sqrt(ba / ninc));
-        rb = h->two ? fmax(rb, sqrt(bb / ninc)) : 0;
-    }
+    double ga = fa > 0 ? sqrt(ea / fa) : sqrt(ea);
+    double gb = h->two ? (fb > 0 ? sqrt(eb / fb) : sqrt(eb)) : 0;
+    double ra = ninc ? sqrt(ba / ninc) : ga, rb = h->two ? (ninc ? sqrt(bb / ninc) : gb) : 0;
     *rel_rms = fmax(ra, rb);
+    if (global)
+        *global = fmax(ga, gb);
     if (gap)
         *gap = gmax;
     if (gap_rms)

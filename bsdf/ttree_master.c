@@ -64,13 +64,37 @@ static int sigma_child(int c)
     return (1 - c2) | (1 - c3) << 1 | (1 - c0) << 2 | (1 - c1) << 3;
 }
 
+/* Length of v printed "%.4g" (v ≥ 0), without printing: 4 significant digits, trailing
+ * zeros dropped, exponent form below 1e-4 and from 1e4. Used for byte estimates only (a
+ * rounding tie may differ from printf by one character); the text itself is exact. */
 static uint8_t val_len(float v)
 {
-    if (v == 0)
+    if (!(v > 0))
         return 1;
-    char b[32];
-    int n = snprintf(b, sizeof b, "%.4g", (double)v);
-    return (uint8_t)(n > 0 ? n : 1);
+    double x = v;
+    int e = (int)floor(log10(x));
+    double m = nearbyint(x / pow(10, e - 3));
+    if (m >= 10000) {
+        m /= 10;
+        e++;
+    } else if (m < 1000) {
+        m *= 10;
+        e--;
+    }
+    long mi = (long)m;
+    int nd = 4;
+    while (nd > 1 && mi % 10 == 0) {
+        mi /= 10;
+        nd--;
+    }
+    int len;
+    if (e < -4 || e >= 4) /* d[.ddd]e±XX */
+        len = (nd > 1 ? nd + 1 : 1) + 2 + (abs(e) >= 100 ? 3 : 2);
+    else if (e >= 0) /* integer part e+1 digits */
+        len = (e + 1) + (nd > e + 1 ? 1 + nd - (e + 1) : 0);
+    else /* 0.000ddd */
+        len = 2 + (-e - 1) + nd;
+    return (uint8_t)len;
 }
 
 static int pool_add(worker *w, size_t n, size_t *first)
@@ -170,7 +194,7 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
     }
     if (!split) {
         if (spread > 0.35 * (fabs(m) + ms->ss_abs))
-            m = sample_cell(w, lo, wd, R == 3 ? 8 : 4, &var, &spread);
+            m = sample_cell(w, lo, wd, 4, &var, &spread);
         if (m < 0)
             m = 0;
         leaf_agg(a, vol, W, m, var);

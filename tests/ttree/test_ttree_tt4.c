@@ -41,7 +41,7 @@ int main(void)
     gn_ttree t;
     gn_ttree_init(&t, 4);
     gn_ttree_stats st;
-    o.max_lg = 6;
+    o.max_lg = 5;
     o.tolerance = -1;
     o.error_budget = 0.3;
     o.max_bytes = su.text_bytes;
@@ -50,7 +50,7 @@ int main(void)
     o.progress_ctx = &pg;
     CHECK_MSG(gn_ttree_build(&t, GN_PART_RF, &src, &o, &st, &e) == 0, "%s", e.msg);
     CHECK(pg.calls > 2 && pg.monotone && pg.last == 1.0);
-    CHECK(st.text_bytes <= su.text_bytes && st.max_lg >= 5);
+    CHECK(st.text_bytes <= su.text_bytes && st.max_lg == 5);
 
     tth_set h;
     CHECK(tth_make(&h, &TT_ANISO, GN_PART_RF, 2000, 0xA5A5ull) == 0);

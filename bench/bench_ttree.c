@@ -1,0 +1,140 @@
+/* bench_ttree.c — tensor-tree builder figures: TT3 of the exact walter-iso model (rf + tf)
+ * with the depth and tolerance chosen (default budget, and limited to RADIANCE's -g 6
+ * size), with max_lg fixed at 5…8 (tolerance chosen) and uniform (tolerance 0); TT4 of the
+ * anisotropic GGX reflection at max_lg 5 and 6. Per row: text bytes, wall seconds, peak
+ * RSS of a child process that does only that build, held-out relative RMS (worse argument
+ * order) against the long-double reference on RADIANCE-style held-out pairs
+ * (tests/ttree/tt_heldout.h), the builder's own estimate and reciprocity gap.
+ * Usage: bench_ttree [quick]. */
+#include "bsdf.h"
+#include "tt_heldout.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+static const gn_walter_params ISO = { .model = GN_MODEL_WALTER, .kd = 0.02, .ksr = 0.9,
+                                      .f0r = 0.04, .alpha_r = 0.08, .alpha_rx = 0.08,
+                                      .alpha_ry = 0.08, .kst = 0.85, .f0t = 0.04,
+                                      .alpha_t = 0.15, .eta_i = 1, .eta_o = 1.5, .kdt = 0 };
+static const gn_walter_params ANISO = { .model = GN_MODEL_ANISO, .kd = 0.02, .ksr = 0.9,
+                                        .f0r = 0.04, .alpha_r = 0.08, .alpha_rx = 0.05,
+                                        .alpha_ry = 0.2, .kst = 0.85, .f0t = 0.04,
+                                        .alpha_t = 0.15, .eta_i = 1, .eta_o = 1.5, .kdt = 0 };
+
+typedef struct row {
+    const char *name;
+    int rank, max_lg;
+    double tol;
+    size_t max_bytes; /* per part */
+} row;
+
+/* Build the parts of one row (in this process), print one line. */
+static int run_row(const row *r)
+{
+    const gn_walter_params *p = r->rank == 3 ? &ISO : &ANISO;
+    gn_walter w;
+    gn_err e = { 0 };
+    if (gn_walter_init(&w, p, &e))
+        return 1;
+    gn_bsdf_src src;
+    gn_walter_src(&w, &src);
+    gn_part parts[2] = { GN_PART_RF, GN_PART_TF };
+    int np = r->rank == 3 ? 2 : 1;
+    double secs = 0, est = 0, gap = 0, err[2] = { 0, 0 }, err775 = 0;
+    size_t bytes = 0;
+    int depth = 0;
+    for (int k = 0; k < np; k++) {
+        gn_ttree_opts o;
+        gn_ttree_opts_default(&o);
+        o.rank = r->rank;
+        o.max_lg = r->max_lg;
+        o.tolerance = r->tol;
+        o.max_bytes = r->max_bytes;
+        o.nthreads = 2;
+        gn_ttree t;
+        gn_ttree_init(&t, r->rank);
+        gn_ttree_stats st;
+        if (gn_ttree_build(&t, parts[k], &src, &o, &st, &e)) {
+            fprintf(stderr, "bench_ttree: %s\n", e.msg);
+            return 1;
+        }
+        secs += st.seconds;
+        bytes += st.text_bytes;
+        est = fmax(est, st.est_rel_rms);
+        gap = fmax(gap, st.recip_gap);
+        depth = st.max_lg > depth ? st.max_lg : depth;
+        tth_set h;
+        if (tth_make(&h, p, parts[k], 4000, 0xBE4C40ull + (uint64_t)k))
+            return 1;
+        double ra, rb;
+        tth_score(&t, parts[k], &h, 90, &ra, &rb, NULL);
+        err[k] = fmax(ra, rb);
+        if (r->rank == 4) {
+            tth_score(&t, parts[k], &h, 77.5, &ra, &rb, NULL);
+            err775 = fmax(ra, rb);
+        }
+        tth_free(&h);
+        gn_ttree_free(&t);
+    }
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    if (r->rank == 3)
+        printf("%-28s %9.3f MB %7.2f s %6ld MB  depth %2d  R %.3f  T %.3f  (est %.3f, gap %.2f)\n",
+               r->name, bytes / 1e6, secs, ru.ru_maxrss / 1024, depth, err[0], err[1], est, gap);
+    else
+        printf("%-28s %9.3f MB %7.2f s %6ld MB  depth %2d  R %.3f  (θi ≤ 77.5: %.3f)  (est %.3f, "
+               "gap %.2g)\n",
+               r->name, bytes / 1e6, secs, ru.ru_maxrss / 1024, depth, err[0], err775, est, gap);
+    fflush(stdout);
+    return 0;
+}
+
+/* Each row in its own child process, so that its peak RSS is its own. */
+static int run(const row *r)
+{
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid < 0)
+        return run_row(r);
+    if (pid == 0)
+        _exit(run_row(r));
+    int status = 0;
+    if (waitpid(pid, &status, 0) < 0 || !WIFEXITED(status))
+        return 1;
+    return WEXITSTATUS(status);
+}
+
+int main(int argc, char **argv)
+{
+    int quick = argc > 1 && strcmp(argv[1], "quick") == 0;
+    static const row quick_rows[] = { { "TT3 uniform max_lg 4", 3, 4, 0, 0 } };
+    static const row rows[] = {
+        { "TT3 auto (budget 0.05)", 3, 0, -1, 0 },
+        { "TT3 auto, ≤ 0.89 MB (R+T)", 3, 0, -1, 445000 },
+        { "TT3 max_lg 5, tol chosen", 3, 5, -1, 0 },
+        { "TT3 max_lg 6, tol chosen", 3, 6, -1, 0 },
+        { "TT3 max_lg 7, tol chosen", 3, 7, -1, 0 },
+        { "TT3 max_lg 8, tol chosen", 3, 8, -1, 0 },
+        { "TT3 uniform max_lg 5", 3, 5, 0, 0 },
+        { "TT3 uniform max_lg 6", 3, 6, 0, 0 },
+        { "TT3 uniform max_lg 7", 3, 7, 0, 0 },
+        { "TT4 aniso max_lg 5, tol chosen", 4, 5, -1, 0 },
+        { "TT4 aniso max_lg 6, tol chosen", 4, 6, -1, 0 },
+    };
+    const row *rs = quick ? quick_rows : rows;
+    int n = quick ? 1 : (int)(sizeof rows / sizeof rows[0]);
+    printf("bench_ttree: walter-iso (TT3 rf+tf) and aniso GGX (TT4 rf), 2 threads; held-out "
+           "rel RMS in the worse argument order, 17 θi 2.5…82.5°\n");
+    printf("%-28s %12s %9s %9s\n", "case", "bytes", "wall", "peak RSS");
+    int rc = 0;
+    for (int k = 0; k < n; k++)
+        rc |= run(&rs[k]);
+    if (!quick)
+        printf("RADIANCE (notes/interp.md §2.1–2.2): t3 function g6 0.89 MB 10.4 s R 0.61; g7 7.1 MB "
+               "25.8 s R 0.23; t4 function g5 3.0 MB 153 s R 0.439 (θi ≤ 77.5)\n");
+    return rc;
+}
