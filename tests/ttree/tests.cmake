@@ -6,3 +6,6 @@ foreach(t tt3 tt4)
           LIBS gn_bsdf TIMEOUT 300 LABELS "ttree;heavy")
   target_include_directories(test_ttree_${t} PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
 endforeach()
+gn_test(test_ttree_small SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_small.c LIBS gn_bsdf
+        TIMEOUT 120 LABELS ttree)
+target_include_directories(test_ttree_small PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)

@@ -24,7 +24,7 @@ typedef struct tt_prog {
     double last;
 } tt_prog;
 
-static void tt_prog_cb(void *ctx, double f)
+static inline void tt_prog_cb(void *ctx, double f)
 {
     tt_prog *p = ctx;
     if (f < p->last || f < 0 || f > 1)
@@ -34,7 +34,7 @@ static void tt_prog_cb(void *ctx, double f)
 }
 
 /* Σ over an n × n out grid of tree(x_in, out) · π/n² (rank 3: x_in[0]; rank 4: x_in[0..1]). */
-static double tt_tree_albedo(const gn_ttree *t, const double *xin, int n)
+static inline double tt_tree_albedo(const gn_ttree *t, const double *xin, int n)
 {
     double s = 0, pos[4];
     int R = t->rank;
