@@ -83,6 +83,21 @@ static int tree_depth(const gn_ttree *t, size_t n, int level)
     return d;
 }
 
+/* The smallest tolerance ≥ from whose pruned tree's estimated bytes fit bound. */
+static double cap_tolerance(const tt_master *ms, double qtot, double from, double bound,
+                            uint8_t *mark, double *cost)
+{
+    double a = log(fmin(from, 1e-4)), b = log(1e6);
+    for (int it = 0; it < 15; it++) {
+        double mid = 0.5 * (a + b);
+        if (tt_prune(ms, lam_of(exp(mid), qtot), ms->max_lg, mark, cost, NULL) <= bound)
+            b = mid;
+        else
+            a = mid;
+    }
+    return exp(b);
+}
+
 int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_ttree_opts *o,
                    gn_ttree_stats *st, gn_err *e)
 {
@@ -134,7 +149,8 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     double split_bytes = (double)((1 << R) - 1) * 7;
     /* values below 2 % of the RMS level are never worth super-sampling */
     ms.ss_abs = 0.02 * sqrt(q / (R == 3 ? 0.5 : 1.0));
-    double tol = choose ? o->error_budget / 2 : o->tolerance, tol_m = tol;
+    double tol = choose ? o->error_budget : o->tolerance, tol_m = choose ? 2 * tol : tol;
+    double qtot = q;
 
     tt_holdout ho;
     int rc = tt_holdout_make(&ho, &ms.fn, R == 3 ? 16384 : 12288,
@@ -144,14 +160,16 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         return gn_err_set(e, GN_ENOMEM, "ttree: out of memory for the held-out pairs");
     }
     uint8_t *mark = NULL;
-    double *cost = NULL, est = 0, prev_est = INFINITY, bytes = 0;
-    /* Choosing: the master is sampled finely enough for tolerances down to tol_m; when the
-     * search ends near tol_m (or misses the budget) and a finer master still helps, the
-     * master is rebuilt with tol_m / 4 (at most twice). */
+    double *cost = NULL, est = 0, prev_est = INFINITY, bytes = 0, cap_bound = 0;
+    int capped = 0;
+    /* Choosing: the master is sampled finely enough for tolerances down to tol_m (first
+     * 2 × the budget); when the choice ends near tol_m, or misses the budget while a finer
+     * tolerance still lowers the error, the master is rebuilt with tol_m / 4 (at most
+     * three times): the work grows only as far as the answer needs. */
     for (int attempt = 0;; attempt++) {
         tt_master_free(&ms);
         ms.thr = 0.25 * lam_of(tol_m, q) * split_bytes;
-        static const double stage[4] = { 0, 0.6, 0.8, 0.9 };
+        static const double stage[5] = { 0, 0.4, 0.65, 0.8, 0.9 };
         prog pg = { .o = o, .a = stage[attempt], .b = stage[attempt + 1] };
         rc = tt_master_build(&ms, nth, o->progress ? prog_cb : NULL, &pg);
         free(mark);
@@ -168,7 +186,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         }
         evals += ms.evals;
         ms.evals = 0;
-        double qtot = ms.qtot > 0 ? ms.qtot : q;
+        qtot = ms.qtot > 0 ? ms.qtot : q;
         mlook ml = { .ms = &ms, .mark = mark };
         if (!choose) {
             bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
@@ -198,32 +216,50 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         }
         tol = exp(lo);
         bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
-        if (o->max_bytes && bytes > (double)o->max_bytes) {
-            /* over the size bound: the smallest tolerance that fits */
-            double a2 = log(tol), b2 = log(1e6);
-            for (int it = 0; it < 16; it++) {
-                double mid = 0.5 * (a2 + b2);
-                if (tt_prune(&ms, lam_of(exp(mid), qtot), ms.max_lg, mark, cost, NULL) <=
-                    (double)o->max_bytes)
-                    b2 = mid;
-                else
-                    a2 = mid;
-            }
-            tol = exp(b2);
+        capped = o->max_bytes && bytes > (double)o->max_bytes;
+        double cur = fine_est;
+        if (capped) {
+            cap_bound = (double)o->max_bytes;
+            tol = cap_tolerance(&ms, qtot, tol, cap_bound, mark, cost);
             bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
-            break; /* the size bound decides, not the master's resolution */
+            tt_holdout_score(&ho, look_master, &ml, &cur, NULL, NULL, NULL);
         }
-        /* rebuild finer when the search ended at the master's resolution, or the budget
-         * was missed while a finer tolerance still lowered the error (by ≥ 5 %) */
-        int limited = met ? tol < 1.5 * tol_m : fine_est < 0.95 * coarser_est;
-        int helps = fine_est < 0.9 * prev_est;
-        if (!limited || attempt >= 2 || (attempt > 0 && !helps))
+        /* rebuild finer? */
+        int limited = (met || capped) ? tol < 1.5 * tol_m : fine_est < 0.95 * coarser_est;
+        int helps = met && !capped ? 1 : cur < 0.97 * prev_est;
+        if (!limited || attempt >= 3 || (attempt > 0 && !helps))
             break;
-        prev_est = fine_est;
+        prev_est = cur;
         tol_m /= 4;
     }
     (void)bytes;
     rc = tt_pack(&ms, mark, t);
+    /* the size bound is on the packed text (leaf grids print fewer bytes than the pruning
+     * estimate): scale the estimate's bound by the measured ratio, a few rounds */
+    for (int round = 0; !rc && capped && round < 3; round++) {
+        double actual = (double)gn_ttree_text_bytes(t);
+        if (actual <= (double)o->max_bytes && actual > 0.95 * (double)o->max_bytes)
+            break;
+        double nb = cap_bound * (double)o->max_bytes / fmax(actual, 1) * 0.99;
+        double nt = cap_tolerance(&ms, qtot, tol, nb, mark, cost);
+        tt_prune(&ms, lam_of(nt, qtot), ms.max_lg, mark, cost, NULL);
+        gn_ttree tmp;
+        gn_ttree_init(&tmp, R);
+        rc = tt_pack(&ms, mark, &tmp);
+        if (rc)
+            break;
+        if ((double)gn_ttree_text_bytes(&tmp) <= (double)o->max_bytes) {
+            gn_ttree_free(t);
+            *t = tmp;
+            tol = nt;
+            cap_bound = nb;
+        } else {
+            gn_ttree_free(&tmp);
+            if (actual <= (double)o->max_bytes)
+                break;
+            cap_bound = nb; /* still over: tighten further */
+        }
+    }
     size_t master_nodes = ms.n, work_bytes = ms.work_bytes + ms.n * (1 + sizeof *cost);
     free(mark);
     free(cost);

@@ -41,6 +41,12 @@ void tt_dirs(const tt_fn *fn, const double *x, double i[3], double o[3]);
  * coordinates consecutively use one source slice. *evals counts source evaluations. */
 void tt_eval(const tt_fn *fn, int n, const double *x, double *v, size_t *evals);
 
+/* Values on a product grid: ni incident positions xi (rank − 2 coordinates each) × no out
+ * positions xo (2 each) into v[a·no + b]; each out direction is mapped once, each incident
+ * position gets one slice. scratch holds 3·no doubles. */
+void tt_eval_grid(const tt_fn *fn, int ni, const double *xi, int no, const double *xo,
+                  double *v, double *scratch, size_t *evals);
+
 /* Query weight of a cell (lo, width w in every dimension): the held-out measure
  * relative to the grid's volume — TT3 uniform in θin (Δθ/(π·Δx0)), TT4 uniform in solid
  * angle for in (1/cos θ, and for reciprocal trees the mean of the in and out factors so

@@ -120,17 +120,21 @@ static double sample_cell(worker *w, const double *lo, double wd, int s, double 
                           double *spread)
 {
     const tt_fn *fn = &w->ms->fn;
-    int R = fn->rank, n = 1;
-    for (int d = 0; d < R; d++)
-        n *= s;
-    for (int k = 0; k < n; k++) {
-        int r = k;
-        for (int d = R - 1; d >= 0; d--) { /* last dimension fastest: incident runs */
-            w->x[k * R + d] = lo[d] + ((r % s) + 0.5) * wd / s;
-            r /= s;
+    int R = fn->rank, ni = R == 3 ? s : s * s, no = s * s, n = ni * no;
+    double *xi = w->x, *xo = w->x + 2 * ni, *scratch = w->x + 2 * ni + 2 * no;
+    for (int a = 0; a < ni; a++) {
+        if (R == 3) {
+            xi[a] = lo[0] + (a + 0.5) * wd / s;
+        } else {
+            xi[2 * a] = lo[0] + ((a / s) + 0.5) * wd / s;
+            xi[2 * a + 1] = lo[1] + ((a % s) + 0.5) * wd / s;
         }
     }
-    tt_eval(fn, n, w->x, w->v, &w->evals);
+    for (int b = 0; b < no; b++) {
+        xo[2 * b] = lo[R - 2] + ((b / s) + 0.5) * wd / s;
+        xo[2 * b + 1] = lo[R - 1] + ((b % s) + 0.5) * wd / s;
+    }
+    tt_eval_grid(fn, ni, xi, no, xo, w->v, scratch, &w->evals);
     double sum = 0, mn = w->v[0], mx = w->v[0];
     for (int k = 0; k < n; k++) {
         sum += w->v[k];
@@ -389,7 +393,7 @@ int tt_master_build(tt_master *ms, int nthreads, void (*progress)(void *, double
     shared sh = { .items = tp.items, .nitems = tp.nitems, .progress = progress, .pctx = pctx };
     pthread_mutex_init(&sh.mu, NULL);
     pthread_t *th = calloc((size_t)nthreads, sizeof *th);
-    size_t nbuf = (size_t)1 << (3 * R); /* 8^rank samples at most */
+    size_t nbuf = (size_t)1 << (2 * R); /* 4^rank samples at most */
     if (!ws || !th) {
         rc = GN_ENOMEM;
         goto out;

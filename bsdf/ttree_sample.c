@@ -59,6 +59,41 @@ void tt_eval(const tt_fn *fn, int n, const double *x, double *v, size_t *evals)
     }
 }
 
+void tt_eval_grid(const tt_fn *fn, int ni, const double *xi, int no, const double *xo,
+                  double *v, double *scratch, size_t *evals)
+{
+    const gn_bsdf_src *src = fn->src;
+    int R = fn->rank;
+    for (int b = 0; b < no; b++) { /* the out directions, once */
+        double d[2], *o = scratch + 3 * b;
+        gn_sc_square_to_disk(xo[2 * b], xo[2 * b + 1], d);
+        o[0] = d[0];
+        o[1] = d[1];
+        o[2] = fn->zo * sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
+    }
+    for (int a = 0; a < ni; a++) {
+        double i[3], x[4] = { 0, 0, 0.5, 0.5 }, dummy[3];
+        for (int d = 0; d < R - 2; d++)
+            x[d] = xi[a * (R - 2) + d];
+        if (R == 3)
+            x[1] = x[2] = 0.5;
+        tt_dirs(fn, x, i, dummy);
+        void *sl = (src->slice_new && no > 1) ? src->slice_new(src->ctx, i) : NULL;
+        for (int b = 0; b < no; b++) {
+            const double *o = scratch + 3 * b;
+            double f = sl ? src->slice_eval(sl, o) : src->eval(src->ctx, i, o);
+            if (fn->recip) {
+                f = 0.5 * (f + src->eval(src->ctx, o, i));
+                (*evals)++;
+            }
+            v[a * no + b] = isfinite(f) ? f : 0;
+            (*evals)++;
+        }
+        if (sl)
+            src->slice_free(sl);
+    }
+}
+
 /* Mean of 1/cos θ (cos clamped at 0.1) over a 2×2 stratification of a square cell, / 2
  * (its mean over the disk is 2). */
 static double inv_cos_mean(double x0, double x1, double w)
@@ -165,7 +200,7 @@ double tt_qtot_estimate(const tt_fn *fn, int lg, size_t *evals)
     }
     double w = 1.0 / (double)side, vol = pow(w, R), q = 0;
     for (size_t a = 0; a < ninc; a++) {
-        double lo[4];
+        double lo[4] = { 0, 0, 0, 0 };
         if (R == 3) {
             lo[0] = (double)a * w;
         } else {

@@ -68,23 +68,29 @@ static void one_part(gn_part part, double bound, double uni_lg)
     CHECK(st.work_bytes < 64 * st.master_nodes + ((size_t)8 << 20));
     CHECK((double)st.master_nodes < 0.01 * ldexp(1.0, 3 * st.max_lg));
 
-    /* directional albedo: Σ cell mean × π·area over the out square, averaged over the
-     * level-9 incident column holding θi (8 sub-columns), against the quadrature albedo
-     * averaged over the same column */
+    /* directional albedo, Σ cell mean × π·area over the out square against the quadrature
+     * albedo, both averaged over an incident column holding θi: (1) the level-4 column (the
+     * builder always splits to level 4, so no merged block straddles it: energy kept,
+     * 32 sub-columns, 2 %); (2) the level-9 column (8 sub-columns, 3 %: the budget-0.15 tree
+     * merges blocks across θi) */
     static const double ths[] = { 0, 30, 60, 75, 80 };
-    for (int k = 0; k < 5; k++) {
-        double th = ths[k] * M_PI / 180, xc = 0.5 - 1e-6 - 0.5 * sin(th);
-        double c0 = floor(xc * 512) / 512, a = 0, want = 0;
-        for (int j = 0; j < 8; j++) {
-            double x0 = c0 + (j + 0.5) / (512.0 * 8), s = 1 - 2e-6 - 2 * x0;
-            double i[3] = { -s, 0, sqrt(1 - s * s) }, R, T;
-            CHECK(gn_walter_albedo(&w, i, 64, &R, &T) == 0);
-            want += (part == GN_PART_RF ? R : T) / 8;
-            a += tt_tree_albedo(&t, &x0, 512) / 8;
+    for (int lev = 4; lev <= 9; lev += 5) {
+        int ns = lev == 4 ? 32 : 8;
+        double cw = ldexp(1.0, -lev);
+        for (int k = 0; k < 5; k++) {
+            double th = ths[k] * M_PI / 180, xc = 0.5 - 1e-6 - 0.5 * sin(th);
+            double c0 = floor(xc / cw) * cw, a = 0, want = 0;
+            for (int j = 0; j < ns; j++) {
+                double x0 = c0 + (j + 0.5) * cw / ns, s = 1 - 2e-6 - 2 * x0;
+                double i[3] = { -s, 0, sqrt(1 - s * s) }, R, T;
+                CHECK(gn_walter_albedo(&w, i, 64, &R, &T) == 0);
+                want += (part == GN_PART_RF ? R : T) / ns;
+                a += tt_tree_albedo(&t, &x0, 512) / ns;
+            }
+            fprintf(stderr, "  level-%d column of θi %2.0f: tree %.5f, quadrature %.5f (%+.2f %%)\n",
+                    lev, ths[k], a, want, 100 * (a / want - 1));
+            CHECK_NEAR(a, want, lev == 4 ? 0.02 : 0.03, 1e-4);
         }
-        fprintf(stderr, "  θi %2.0f: tree %.5f, quadrature %.5f (%+.2f %%)\n", ths[k], a, want,
-                100 * (a / want - 1));
-        CHECK_NEAR(a, want, 0.03, 1e-4); /* the budget-0.15 tree merges across θi */
     }
 
     /* a uniform tree with more bytes fails the bound */

@@ -4,7 +4,7 @@
  * relative RMS (tt_heldout.h, truth from the long-double bsdf_ref.h) of an adaptive tree
  * limited to the bytes of a uniform 2^4 tree, which itself fails the bound; directional
  * albedo (Σ cell mean × π·area) against gn_walter_albedo's quadrature, both averaged over
- * the incident cell; memory bounded by the node count. */
+ * an incident cell (energy conservation); memory bounded by the node count. */
 #include "tt_common.h"
 #include "tt_heldout.h"
 
@@ -82,23 +82,32 @@ int main(void)
             nonzero);
     CHECK(same == n && nonzero > n / 2);
 
-    /* albedo over the level-5 incident cell holding i (4 × 4 sub-positions each side) */
+    /* albedo: (1) over the level-3 incident cell holding i — the builder always splits
+     * down to level 3, so no merged block straddles it and Σ cell mean × π·area must keep
+     * the energy (8 × 8 sub-positions, 2 %); (2) over the level-5 cell, where merged blocks
+     * spanning several incident cells redistribute it (4 × 4, 6 %) */
     static const double ths[] = { 0, 30, 45, 60, 75 };
-    for (int k = 0; k < 5; k++) {
-        double th = ths[k] * M_PI / 180, ph = 30 * M_PI / 180, c[2];
-        gn_sc_disk_to_square(-sin(th) * cos(ph), -sin(th) * sin(ph), c);
-        double c0 = floor(c[0] * 32) / 32, c1 = floor(c[1] * 32) / 32, a = 0, want = 0;
-        for (int j = 0; j < 16; j++) {
-            double x[2] = { c0 + ((j / 4) + 0.5) / 128, c1 + ((j % 4) + 0.5) / 128 }, d[2];
-            gn_sc_square_to_disk(x[0], x[1], d);
-            double i[3] = { -d[0], -d[1], sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1])) }, R, T;
-            CHECK(gn_walter_albedo(&w, i, 64, &R, &T) == 0);
-            want += R / 16;
-            a += tt_tree_albedo(&t, x, 128) / 16;
+    for (int lev = 3; lev <= 5; lev += 2) {
+        int ns = lev == 3 ? 8 : 4;
+        double cw = ldexp(1.0, -lev);
+        for (int k = 0; k < 5; k++) {
+            double th = ths[k] * M_PI / 180, ph = 30 * M_PI / 180, c[2];
+            gn_sc_disk_to_square(-sin(th) * cos(ph), -sin(th) * sin(ph), c);
+            double c0 = floor(c[0] / cw) * cw, c1 = floor(c[1] / cw) * cw, a = 0, want = 0;
+            for (int j = 0; j < ns * ns; j++) {
+                double x[2] = { c0 + ((j / ns) + 0.5) * cw / ns, c1 + ((j % ns) + 0.5) * cw / ns };
+                double d[2];
+                gn_sc_square_to_disk(x[0], x[1], d);
+                double i[3] = { -d[0], -d[1], sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1])) };
+                double R, T;
+                CHECK(gn_walter_albedo(&w, i, 64, &R, &T) == 0);
+                want += R / (ns * ns);
+                a += tt_tree_albedo(&t, x, 128) / (ns * ns);
+            }
+            fprintf(stderr, "  level-%d cell of θi %2.0f: tree %.5f, quadrature %.5f (%+.2f %%)\n",
+                    lev, ths[k], a, want, 100 * (a / want - 1));
+            CHECK_NEAR(a, want, lev == 3 ? 0.02 : 0.06, 1e-4);
         }
-        fprintf(stderr, "  θi %2.0f: tree %.5f, quadrature %.5f (%+.2f %%)\n", ths[k], a, want,
-                100 * (a / want - 1));
-        CHECK_NEAR(a, want, 0.03, 1e-4);
     }
     tth_free(&h);
     gn_ttree_free(&t);
