@@ -4,7 +4,8 @@
  * anisotropic GGX reflection at max_lg 5 and 6. Per row: text bytes, wall seconds, peak
  * RSS of a child process that does only that build, held-out relative RMS (worse argument
  * order) against the long-double reference on RADIANCE-style held-out pairs
- * (tests/ttree/tt_heldout.h), the builder's own estimate and reciprocity gap.
+ * (tests/ttree/tt_heldout.h), the RMS reciprocity gap of R on those pairs
+ * √(Σ(f(i,o)−f(o,i))²/Σ mean²), the builder's own estimate and its largest relative gap.
  * Usage: bench_ttree [quick]. */
 #include "bsdf.h"
 #include "tt_heldout.h"
@@ -44,7 +45,7 @@ static int run_row(const row *r)
     gn_walter_src(&w, &src);
     gn_part parts[2] = { GN_PART_RF, GN_PART_TF };
     int np = r->rank == 3 ? 2 : 1;
-    double secs = 0, est = 0, gap = 0, err[2] = { 0, 0 }, err775 = 0;
+    double secs = 0, est = 0, gap = 0, err[2] = { 0, 0 }, err775 = 0, rgap = 0;
     size_t bytes = 0;
     int depth = 0;
     for (int k = 0; k < np; k++) {
@@ -71,7 +72,7 @@ static int run_row(const row *r)
         if (tth_make(&h, p, parts[k], 4000, 0xBE4C40ull + (uint64_t)k))
             return 1;
         double ra, rb;
-        tth_score(&t, parts[k], &h, 90, &ra, &rb, NULL);
+        tth_score(&t, parts[k], &h, 90, &ra, &rb, k == 0 ? &rgap : NULL);
         err[k] = fmax(ra, rb);
         if (r->rank == 4) {
             tth_score(&t, parts[k], &h, 77.5, &ra, &rb, NULL);
@@ -83,8 +84,10 @@ static int run_row(const row *r)
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     if (r->rank == 3)
-        printf("%-28s %9.3f MB %7.2f s %6ld MB  depth %2d  R %.3f  T %.3f  (est %.3f, gap %.2f)\n",
-               r->name, bytes / 1e6, secs, ru.ru_maxrss / 1024, depth, err[0], err[1], est, gap);
+        printf("%-28s %9.3f MB %7.2f s %6ld MB  depth %2d  R %.3f  T %.3f  R gap rms %.3f  (est "
+               "%.3f, gap max %.2f)\n",
+               r->name, bytes / 1e6, secs, ru.ru_maxrss / 1024, depth, err[0], err[1], rgap, est,
+               gap);
     else
         printf("%-28s %9.3f MB %7.2f s %6ld MB  depth %2d  R %.3f  (θi ≤ 77.5: %.3f)  (est %.3f, "
                "gap %.2g)\n",

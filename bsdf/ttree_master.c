@@ -2,9 +2,10 @@
  * [0,1)^rank. Every visited cell is sampled at the centres of its 2^rank children (a
  * stratified estimate of its mean and variance); it is split while its weighted variance
  * estimate (weight × volume × variance) exceeds ms->thr, down to ms->max_lg, and always
- * above ms->min_lg. A leaf whose samples still vary (spread > 35 % of the mean) is
- * super-sampled on a finer stratified grid, so its value is the cell mean even for a
- * narrow peak; smooth leaves keep their 2^rank-point mean. A branch holds the mean of its
+ * above ms->min_lg. A leaf whose samples still vary (spread > 35 % of the mean plus 2 % of
+ * the RMS level) is super-sampled on a 4^rank stratified grid, so its value is the cell
+ * mean even for a narrow peak; smooth leaves keep their 2^rank-point mean (one source slice
+ * per incident sample position, each out direction mapped once per cell). A branch holds the mean of its
  * children and the weighted squared error of collapsing it (ttree_prune.c uses both).
  *
  * Threads: the top levels (down to a fixed level) are laid out by the calling thread;
@@ -16,7 +17,10 @@
  * σ(x) = (1−x2, 1−x3, 1−x0, 1−x1). A cell's partner under σ is built once: only one of
  * each partner pair is sampled; the other is a mirror node (mir) that the packer emits
  * with children permuted by σ. A cell that is its own partner is built from
- * reciprocity-averaged values with its children paired the same way. */
+ * reciprocity-averaged values with its children paired the same way. Every cell of a
+ * reciprocal tree is sampled with (f(i,o) + f(o,i))/2 and weighted symmetrically, so a
+ * cell and its partner would get the same decisions anyway; the mirror makes the values
+ * bitwise equal. */
 #include "ttree_build_internal.h"
 
 #include <math.h>
