@@ -83,6 +83,21 @@ static int tree_depth(const gn_ttree *t, size_t n, int level)
     return d;
 }
 
+/* The smallest tolerance ≥ from whose pruned tree's estimated bytes fit bound. */
+static double cap_tolerance(const tt_master *ms, double qtot, double from, double bound,
+                            uint8_t *mark, double *cost)
+{
+    double a = log(fmin(from, 1e-4)), b = log(1e6);
+    for (int it = 0; it < 15; it++) {
+        double mid = 0.5 * (a + b);
+        if (tt_prune(ms, lam_of(exp(mid), qtot), ms->max_lg, mark, cost, NULL) <= bound)
+            b = mid;
+        else
+            a = mid;
+    }
+    return exp(b);
+}
+
 int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_ttree_opts *o,
                    gn_ttree_stats *st, gn_err *e)
 {
@@ -125,13 +140,17 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     ms.min_lg = ms.max_lg < (R == 3 ? 4 : 3) ? ms.max_lg : (R == 3 ? 4 : 3);
     size_t evals = 0;
     double *qinv = NULL;
+    /* every incidence weighs the same: for TT3 3× fewer bytes at the same per-incidence
+     * error than absolute weights; for TT4 the same held-out error, but absolute weights
+     * merge low-θ incident cells so coarsely that the albedo per cell is off by up to 6 % */
     if (tt_qinv_make(&ms.fn, R == 3 ? 128 : 16, R == 3 ? 64 : 32, &qinv, &evals))
         return gn_err_set(e, GN_ENOMEM, "ttree: out of memory");
     double q = tt_qtot_estimate(&ms.fn, R == 3 ? 5 : 4, &evals);
     double split_bytes = (double)((1 << R) - 1) * 7;
     /* values below 2 % of the RMS level are never worth super-sampling */
     ms.ss_abs = 0.02 * sqrt(q / (R == 3 ? 0.5 : 1.0));
-    double tol = choose ? o->error_budget / 2 : o->tolerance, tol_m = tol;
+    double tol = choose ? o->error_budget : o->tolerance, tol_m = choose ? 2 * tol : tol;
+    double qtot = q;
 
     tt_holdout ho;
     int rc = tt_holdout_make(&ho, &ms.fn, R == 3 ? 16384 : 12288,
@@ -141,14 +160,16 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         return gn_err_set(e, GN_ENOMEM, "ttree: out of memory for the held-out pairs");
     }
     uint8_t *mark = NULL;
-    double *cost = NULL, est = 0, prev_est = INFINITY, bytes = 0;
-    /* Choosing: the master is sampled finely enough for tolerances down to tol_m; when the
-     * search ends near tol_m (or misses the budget) and a finer master still helps, the
-     * master is rebuilt with tol_m / 4 (at most twice). */
+    double *cost = NULL, est = 0, prev_est = INFINITY, bytes = 0, cap_bound = 0;
+    int capped = 0;
+    /* Choosing: the master is sampled finely enough for tolerances down to tol_m (first
+     * 2 × the budget); when the choice ends near tol_m, or misses the budget while a finer
+     * tolerance still lowers the error, the master is rebuilt with tol_m / 4 (at most
+     * three times): the work grows only as far as the answer needs. */
     for (int attempt = 0;; attempt++) {
         tt_master_free(&ms);
         ms.thr = 0.25 * lam_of(tol_m, q) * split_bytes;
-        static const double stage[4] = { 0, 0.6, 0.8, 0.9 };
+        static const double stage[5] = { 0, 0.4, 0.65, 0.8, 0.9 };
         prog pg = { .o = o, .a = stage[attempt], .b = stage[attempt + 1] };
         rc = tt_master_build(&ms, nth, o->progress ? prog_cb : NULL, &pg);
         free(mark);
@@ -165,7 +186,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         }
         evals += ms.evals;
         ms.evals = 0;
-        double qtot = ms.qtot > 0 ? ms.qtot : q;
+        qtot = ms.qtot > 0 ? ms.qtot : q;
         mlook ml = { .ms = &ms, .mark = mark };
         if (!choose) {
             bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
@@ -174,49 +195,71 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         /* the largest tolerance (smallest tree) whose held-out error meets the budget */
         double lo = log(1e-4), hi = log(10.0);
         tt_prune(&ms, lam_of(exp(lo), qtot), ms.max_lg, mark, cost, NULL);
-        tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL);
+        tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL, NULL);
         int met = est <= o->error_budget;
-        if (!met) {
-            hi = lo; /* the master cannot do better: keep its finest tree */
-        } else {
-            for (int it = 0; it < 24; it++) {
-                double mid = 0.5 * (lo + hi);
-                tt_prune(&ms, lam_of(exp(mid), qtot), ms.max_lg, mark, cost, NULL);
-                tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL);
-                if (est <= o->error_budget)
-                    lo = mid;
-                else
-                    hi = mid;
-                prog_cb(&(prog){ .o = o, .a = stage[attempt + 1], .b = stage[attempt + 1] },
-                        (it + 1) / 24.0);
-            }
+        double fine_est = est, coarser_est = est;
+        if (!met) { /* does the tolerance still matter, or only the depth? */
+            tt_prune(&ms, lam_of(4 * tol_m, qtot), ms.max_lg, mark, cost, NULL);
+            tt_holdout_score(&ho, look_master, &ml, &coarser_est, NULL, NULL, NULL);
+        }
+        /* an unreachable budget: the smallest tree within 3 % of the best reachable error
+         * (the finest tree costs many times the bytes for the last few per cent) */
+        double target = met ? o->error_budget : 1.03 * est;
+        for (int it = 0; it < 16; it++) {
+            double mid = 0.5 * (lo + hi);
+            tt_prune(&ms, lam_of(exp(mid), qtot), ms.max_lg, mark, cost, NULL);
+            tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL, NULL);
+            if (est <= target)
+                lo = mid;
+            else
+                hi = mid;
         }
         tol = exp(lo);
         bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
-        if (o->max_bytes && bytes > (double)o->max_bytes) {
-            /* over the size bound: the smallest tolerance that fits */
-            double a2 = log(tol), b2 = log(1e6);
-            for (int it = 0; it < 30; it++) {
-                double mid = 0.5 * (a2 + b2);
-                if (tt_prune(&ms, lam_of(exp(mid), qtot), ms.max_lg, mark, cost, NULL) <=
-                    (double)o->max_bytes)
-                    b2 = mid;
-                else
-                    a2 = mid;
-            }
-            tol = exp(b2);
+        capped = o->max_bytes && bytes > (double)o->max_bytes;
+        double cur = fine_est;
+        if (capped) {
+            cap_bound = (double)o->max_bytes;
+            tol = cap_tolerance(&ms, qtot, tol, cap_bound, mark, cost);
             bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
-            break; /* the size bound decides, not the master's resolution */
+            tt_holdout_score(&ho, look_master, &ml, &cur, NULL, NULL, NULL);
         }
-        int limited = !met || tol < 1.5 * tol_m;
-        int helps = est < 0.9 * prev_est;
-        if (!limited || attempt >= 2 || (attempt > 0 && !met && !helps))
+        /* rebuild finer? */
+        int limited = (met || capped) ? tol < 1.5 * tol_m : fine_est < 0.95 * coarser_est;
+        int helps = met && !capped ? 1 : cur < 0.97 * prev_est;
+        if (!limited || attempt >= 3 || (attempt > 0 && !helps))
             break;
-        prev_est = est;
+        prev_est = cur;
         tol_m /= 4;
     }
     (void)bytes;
     rc = tt_pack(&ms, mark, t);
+    /* the size bound is on the packed text (leaf grids print fewer bytes than the pruning
+     * estimate): scale the estimate's bound by the measured ratio, a few rounds */
+    for (int round = 0; !rc && capped && round < 3; round++) {
+        double actual = (double)gn_ttree_text_bytes(t);
+        if (actual <= (double)o->max_bytes && actual > 0.95 * (double)o->max_bytes)
+            break;
+        double nb = cap_bound * (double)o->max_bytes / fmax(actual, 1) * 0.99;
+        double nt = cap_tolerance(&ms, qtot, tol, nb, mark, cost);
+        tt_prune(&ms, lam_of(nt, qtot), ms.max_lg, mark, cost, NULL);
+        gn_ttree tmp;
+        gn_ttree_init(&tmp, R);
+        rc = tt_pack(&ms, mark, &tmp);
+        if (rc)
+            break;
+        if ((double)gn_ttree_text_bytes(&tmp) <= (double)o->max_bytes) {
+            gn_ttree_free(t);
+            *t = tmp;
+            tol = nt;
+            cap_bound = nb;
+        } else {
+            gn_ttree_free(&tmp);
+            if (actual <= (double)o->max_bytes)
+                break;
+            cap_bound = nb; /* still over: tighten further */
+        }
+    }
     size_t master_nodes = ms.n, work_bytes = ms.work_bytes + ms.n * (1 + sizeof *cost);
     free(mark);
     free(cost);
@@ -227,7 +270,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         return gn_err_set(e, rc, "ttree: out of memory packing the tree");
     }
     double gap = 0;
-    tt_holdout_score(&ho, look_tree, t, &est, &gap, NULL);
+    tt_holdout_score(&ho, look_tree, t, &est, NULL, &gap, NULL);
     tt_holdout_free(&ho);
     if (o->progress)
         o->progress(o->progress_ctx, 1.0);

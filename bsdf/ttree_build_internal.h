@@ -41,6 +41,12 @@ void tt_dirs(const tt_fn *fn, const double *x, double i[3], double o[3]);
  * coordinates consecutively use one source slice. *evals counts source evaluations. */
 void tt_eval(const tt_fn *fn, int n, const double *x, double *v, size_t *evals);
 
+/* Values on a product grid: ni incident positions xi (rank − 2 coordinates each) × no out
+ * positions xo (2 each) into v[a·no + b]; each out direction is mapped once, each incident
+ * position gets one slice. scratch holds 3·no doubles. */
+void tt_eval_grid(const tt_fn *fn, int ni, const double *xi, int no, const double *xo,
+                  double *v, double *scratch, size_t *evals);
+
 /* Query weight of a cell (lo, width w in every dimension): the held-out measure
  * relative to the grid's volume — TT3 uniform in θin (Δθ/(π·Δx0)), TT4 uniform in solid
  * angle for in (1/cos θ, and for reciprocal trees the mean of the in and out factors so
@@ -113,11 +119,14 @@ typedef struct tt_holdout {
 int tt_holdout_make(tt_holdout *h, const tt_fn *fn, int n, uint64_t seed, size_t *evals);
 void tt_holdout_free(tt_holdout *h);
 
-/* Relative RMS in the worse order, as the larger of the global √(Σ(t−f)²/Σf²) and the
- * per-incidence balanced √(mean over incidences of Σ(t−f)²/Σf²), the largest relative gap
- * |ta − tb|/max(ta, tb) between the orders and its RMS form √(Σ(ta−tb)²/Σ((ta+tb)/2)²), of
- * the value function look(ctx, pos). gap, gap_rms may be NULL. */
+/* Relative RMS in the worse order: *rel_rms per incidence, √(mean over incidences of
+ * Σ(t−f)²/Σf²) (every incidence counts alike; a global figure is dominated by the most
+ * grazing incidences' peaks), *global √(Σ(t−f)²/Σf²) over all pairs; the largest relative
+ * gap |ta − tb|/max(ta, tb) between the orders and its RMS form
+ * √(Σ(ta−tb)²/Σ((ta+tb)/2)²), of the value function look(ctx, pos). Outputs other than
+ * rel_rms may be NULL. */
 void tt_holdout_score(const tt_holdout *h, double (*look)(const void *, const double *),
-                      const void *ctx, double *rel_rms, double *gap, double *gap_rms);
+                      const void *ctx, double *rel_rms, double *global, double *gap,
+                      double *gap_rms);
 
 #endif

@@ -2,9 +2,10 @@
  * [0,1)^rank. Every visited cell is sampled at the centres of its 2^rank children (a
  * stratified estimate of its mean and variance); it is split while its weighted variance
  * estimate (weight × volume × variance) exceeds ms->thr, down to ms->max_lg, and always
- * above ms->min_lg. A leaf whose samples still vary (spread > 35 % of the mean) is
- * super-sampled on a finer stratified grid, so its value is the cell mean even for a
- * narrow peak; smooth leaves keep their 2^rank-point mean. A branch holds the mean of its
+ * above ms->min_lg. A leaf whose samples still vary (spread > 35 % of the mean plus 2 % of
+ * the RMS level) is super-sampled on a 4^rank stratified grid, so its value is the cell
+ * mean even for a narrow peak; smooth leaves keep their 2^rank-point mean (one source slice
+ * per incident sample position, each out direction mapped once per cell). A branch holds the mean of its
  * children and the weighted squared error of collapsing it (ttree_prune.c uses both).
  *
  * Threads: the top levels (down to a fixed level) are laid out by the calling thread;
@@ -16,7 +17,10 @@
  * σ(x) = (1−x2, 1−x3, 1−x0, 1−x1). A cell's partner under σ is built once: only one of
  * each partner pair is sampled; the other is a mirror node (mir) that the packer emits
  * with children permuted by σ. A cell that is its own partner is built from
- * reciprocity-averaged values with its children paired the same way. */
+ * reciprocity-averaged values with its children paired the same way. Every cell of a
+ * reciprocal tree is sampled with (f(i,o) + f(o,i))/2 and weighted symmetrically, so a
+ * cell and its partner would get the same decisions anyway; the mirror makes the values
+ * bitwise equal. */
 #include "ttree_build_internal.h"
 
 #include <math.h>
@@ -64,13 +68,37 @@ static int sigma_child(int c)
     return (1 - c2) | (1 - c3) << 1 | (1 - c0) << 2 | (1 - c1) << 3;
 }
 
+/* Length of v printed "%.4g" (v ≥ 0), without printing: 4 significant digits, trailing
+ * zeros dropped, exponent form below 1e-4 and from 1e4. Used for byte estimates only (a
+ * rounding tie may differ from printf by one character); the text itself is exact. */
 static uint8_t val_len(float v)
 {
-    if (v == 0)
+    if (!(v > 0))
         return 1;
-    char b[32];
-    int n = snprintf(b, sizeof b, "%.4g", (double)v);
-    return (uint8_t)(n > 0 ? n : 1);
+    double x = v;
+    int e = (int)floor(log10(x));
+    double m = nearbyint(x / pow(10, e - 3));
+    if (m >= 10000) {
+        m /= 10;
+        e++;
+    } else if (m < 1000) {
+        m *= 10;
+        e--;
+    }
+    long mi = (long)m;
+    int nd = 4;
+    while (nd > 1 && mi % 10 == 0) {
+        mi /= 10;
+        nd--;
+    }
+    int len;
+    if (e < -4 || e >= 4) /* d[.ddd]e±XX */
+        len = (nd > 1 ? nd + 1 : 1) + 2 + (abs(e) >= 100 ? 3 : 2);
+    else if (e >= 0) /* integer part e+1 digits */
+        len = (e + 1) + (nd > e + 1 ? 1 + nd - (e + 1) : 0);
+    else /* 0.000ddd */
+        len = 2 + (-e - 1) + nd;
+    return (uint8_t)len;
 }
 
 static int pool_add(worker *w, size_t n, size_t *first)
@@ -96,17 +124,21 @@ static double sample_cell(worker *w, const double *lo, double wd, int s, double 
                           double *spread)
 {
     const tt_fn *fn = &w->ms->fn;
-    int R = fn->rank, n = 1;
-    for (int d = 0; d < R; d++)
-        n *= s;
-    for (int k = 0; k < n; k++) {
-        int r = k;
-        for (int d = R - 1; d >= 0; d--) { /* last dimension fastest: incident runs */
-            w->x[k * R + d] = lo[d] + ((r % s) + 0.5) * wd / s;
-            r /= s;
+    int R = fn->rank, ni = R == 3 ? s : s * s, no = s * s, n = ni * no;
+    double *xi = w->x, *xo = w->x + 2 * ni, *scratch = w->x + 2 * ni + 2 * no;
+    for (int a = 0; a < ni; a++) {
+        if (R == 3) {
+            xi[a] = lo[0] + (a + 0.5) * wd / s;
+        } else {
+            xi[2 * a] = lo[0] + ((a / s) + 0.5) * wd / s;
+            xi[2 * a + 1] = lo[1] + ((a % s) + 0.5) * wd / s;
         }
     }
-    tt_eval(fn, n, w->x, w->v, &w->evals);
+    for (int b = 0; b < no; b++) {
+        xo[2 * b] = lo[R - 2] + ((b / s) + 0.5) * wd / s;
+        xo[2 * b + 1] = lo[R - 1] + ((b % s) + 0.5) * wd / s;
+    }
+    tt_eval_grid(fn, ni, xi, no, xo, w->v, scratch, &w->evals);
     double sum = 0, mn = w->v[0], mx = w->v[0];
     for (int k = 0; k < n; k++) {
         sum += w->v[k];
@@ -170,7 +202,7 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
     }
     if (!split) {
         if (spread > 0.35 * (fabs(m) + ms->ss_abs))
-            m = sample_cell(w, lo, wd, R == 3 ? 8 : 4, &var, &spread);
+            m = sample_cell(w, lo, wd, 4, &var, &spread);
         if (m < 0)
             m = 0;
         leaf_agg(a, vol, W, m, var);
@@ -365,7 +397,7 @@ int tt_master_build(tt_master *ms, int nthreads, void (*progress)(void *, double
     shared sh = { .items = tp.items, .nitems = tp.nitems, .progress = progress, .pctx = pctx };
     pthread_mutex_init(&sh.mu, NULL);
     pthread_t *th = calloc((size_t)nthreads, sizeof *th);
-    size_t nbuf = (size_t)1 << (3 * R); /* 8^rank samples at most */
+    size_t nbuf = (size_t)1 << (2 * R); /* 4^rank samples at most */
     if (!ws || !th) {
         rc = GN_ENOMEM;
         goto out;
