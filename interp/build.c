@@ -837,7 +837,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
             note(st, "%s side: beyond θi %.1f° extrapolated: the most grazing DSF%s advected "
                      "with the mirror/refracted direction (η %.3f)%s",
                  side ? "back" : "front", m->theta_max / IP_DEG, m->iso ? "" : "s of the boundary",
-                 m->eta, m->iso ? ", its mass extrapolated linearly (×0.5–2)" : "");
+                 m->eta, m->iso ? ", its log mass continued with the end slope (×0.5–2)" : "");
     }
     st->seconds = now() - t0;
     st->peak_rss_kb = peak_rss_kb();

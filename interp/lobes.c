@@ -100,7 +100,7 @@ static void add_leaf(qctx *q, int l, int x, int y)
     }
     ip_lobe *lb = &q->out->l[q->out->n++];
     memcpy(lb->c, d, sizeof d);
-    lb->sig = KAPPA * sqrt(2 * IP_PI) / N;
+    lb->sig = (getenv("IPK") ? atof(getenv("IPK")) : KAPPA) * sqrt(2 * IP_PI) / N;
     lb->m = 0;
 }
 
@@ -197,7 +197,7 @@ static void pgs(const double *G, const double *b, double *x, size_t n, int sweep
 
 static int nnls(const double *G, const double *b, double *x, size_t n)
 {
-    pgs(G, b, x, n, 80);
+    pgs(G, b, x, n, 40);
     size_t *P = malloc(n * sizeof *P);
     double *A = NULL, *y = NULL;
     size_t np = 0;
@@ -292,7 +292,7 @@ int ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
             int x = (int)(sq[0] * N), y = (int)(sq[1] * N);
             x = x < 0 ? 0 : x >= N ? N - 1 : x;
             y = y < 0 ? 0 : y >= N ? N - 1 : y;
-            double d = in->y[s] * fabs(in->o[s][2]);
+            double d = in->y[s]; /* the criterion works on BSDF: a diffuse part is flat */
             p.cnt[LMAX][y * N + x]++;
             p.sw[LMAX][y * N + x] += in->w[s];
             p.swd[LMAX][y * N + x] += in->w[s] * d;
@@ -317,7 +317,8 @@ int ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
     }
     if (in->n == 0)
         goto out;
-    qctx q = {&p, &lv, in->sgn, 0.01 * dmax + 1e-12, 0.12, zmin - 0.02, 0};
+    double TT = getenv("IPT") ? atof(getenv("IPT")) : 0.12, FF = getenv("IPF") ? atof(getenv("IPF")) : 0.01;
+    qctx q = {&p, &lv, in->sgn, FF * dmax + 1e-12, TT, zmin - 0.02, 0};
     quad(&q, 0, 0, 0);
     if (q.err) {
         rc = q.err;
@@ -338,7 +339,7 @@ int ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
         goto out;
     }
     for (size_t k = 0; k < nl; k++) {
-        double r = 5.5 * lv.l[k].sig;
+        double r = 4.5 * lv.l[k].sig; /* e^{-10}: below the data's noise */
         cut[k] = r >= IP_PI ? -2 : cos(r);
     }
     for (size_t s = 0; s < in->n; s++) {
@@ -354,14 +355,17 @@ int ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
             gi[m++] = (int)k;
         }
         double yy = sw * in->y[s];
-        for (int a = 0; a < m; a++) {
+        for (int a = 0; a < m; a++) { /* upper triangle (gi increasing) */
             b[gi[a]] += gv[a] * yy;
-            double *row = G + (size_t)gi[a] * nl;
-            for (int c = 0; c < m; c++)
-                row[gi[c]] += gv[a] * gv[c];
+            double *row = G + (size_t)gi[a] * nl, ga = gv[a];
+            for (int c = a; c < m; c++)
+                row[gi[c]] += ga * gv[c];
         }
         out->ssy += in->w[s] * in->y[s] * in->y[s];
     }
+    for (size_t k = 0; k < nl; k++)
+        for (size_t j = 0; j < k; j++)
+            G[k * nl + j] = G[j * nl + k];
     double tr = 0;
     for (size_t k = 0; k < nl; k++)
         tr += G[k * nl + k];

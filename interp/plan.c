@@ -7,8 +7,10 @@
 #include "internal.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 typedef struct tp {
     size_t na, nb, nbas;
@@ -70,6 +72,17 @@ typedef struct kidx {
     int i;
 } kidx;
 
+typedef struct cell {
+    double c;
+    int i, j;
+} cell;
+
+static int cmp_cell(const void *a, const void *b)
+{
+    double x = ((const cell *)a)->c, y = ((const cell *)b)->c;
+    return x < y ? -1 : x > y ? 1 : 0;
+}
+
 static int cmp_kidx(const void *a, const void *b)
 {
     double x = ((const kidx *)a)->k, y = ((const kidx *)b)->k;
@@ -122,8 +135,47 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
         ob[j] = (kidx){kb ? kb[j] : (double)j, (int)j};
     qsort(oa, na, sizeof *oa, cmp_kidx);
     qsort(ob, nb, sizeof *ob, cmp_kidx);
-    /* north-west corner in key order: exactly na + nb − 1 basic cells */
-    {
+    /* least-cost start (cells in increasing cost, each closing its row or column; a tie
+     * closes only the row, so the column gets a degenerate zero cell later): exactly
+     * na + nb − 1 basic cells forming a spanning tree. The north-west corner in key order
+     * is the fallback when the cell list cannot be allocated. */
+    cell *cl = malloc(na * nb * sizeof *cl);
+    double *rs = malloc(na * sizeof *rs), *rd = malloc(nb * sizeof *rd);
+    unsigned char *rdone = calloc(na, 1), *cdone = calloc(nb, 1);
+    if (cl && rs && rd && rdone && cdone) {
+        for (size_t i = 0; i < na; i++)
+            for (size_t j = 0; j < nb; j++)
+                cl[i * nb + j] = (cell){c[i * nb + j], (int)i, (int)j};
+        qsort(cl, na * nb, sizeof *cl, cmp_cell);
+        memcpy(rs, sa, na * sizeof *rs);
+        memcpy(rd, sb, nb * sizeof *rd);
+        size_t R = na, C = nb, k = 0;
+        for (size_t q = 0; q < na * nb && k < B; q++) {
+            int i = cl[q].i, j = cl[q].j;
+            if (rdone[i] || cdone[j])
+                continue;
+            double f = rs[i] < rd[j] ? rs[i] : rd[j];
+            if (f < 0)
+                f = 0;
+            t.bi[k] = i;
+            t.bj[k] = j;
+            t.bf[k] = f;
+            k++;
+            rs[i] -= f;
+            rd[j] -= f;
+            if ((rs[i] <= rd[j] && R > 1) || C == 1)
+                rdone[i] = 1, R--;
+            else
+                cdone[j] = 1, C--;
+        }
+        t.nbas = k;
+    }
+    free(cl);
+    free(rs);
+    free(rd);
+    free(rdone);
+    free(cdone);
+    if (t.nbas != B) { /* north-west corner in key order: exactly na + nb − 1 cells */
         size_t i = 0, j = 0;
         double rs = sa[oa[0].i], rd = sb[ob[0].i];
         for (size_t k = 0; k < B; k++) {
@@ -151,33 +203,53 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
         if (c[k] > cmax)
             cmax = c[k];
     double tol = 1e-12 * (cmax > 0 ? cmax : 1);
-    size_t block = na / 8 + 1, row = 0, maxpiv = 200 * V + 1000;
-    for (size_t piv = 0; piv < maxpiv; piv++) {
+    /* pricing by candidate lists: a full scan keeps each row's most negative reduced
+     * cost, the most negative K of those are pivoted in turn (each re-priced with the
+     * current potentials); a full scan without any is optimality */
+    size_t K = na < 64 ? na : 64, ncand = 0, cpos = 0, maxpiv = 200 * V + 1000;
+    cell *cand = malloc(na * sizeof *cand);
+    if (!cand) {
+        rc = GN_ENOMEM;
+        goto out;
+    }
+    size_t piv = 0, nscan = 0;
+    struct timespec ts0, ts1;
+    clock_gettime(CLOCK_MONOTONIC, &ts0);
+    for (; piv < maxpiv; piv++) {
         tp_tree(&t);
-        /* partial pricing: the most negative reduced cost in the next block of rows with
-         * one; a full round without any is optimality */
         int ei = -1, ej = -1;
-        double best = -tol;
-        for (size_t scanned = 0; scanned < na && ei < 0;) {
-            size_t end = row + block;
-            for (; row < end && row < na; row++, scanned++) {
+        const double *vv = t.u + na;
+        while (ei < 0 && cpos < ncand) {
+            int i = cand[cpos].i, j = cand[cpos].j;
+            cpos++;
+            if (c[(size_t)i * nb + (size_t)j] - t.u[i] - vv[j] < -tol)
+                ei = i, ej = j;
+        }
+        if (ei < 0) {
+            ncand = cpos = 0;
+            for (size_t row = 0; row < na; row++) {
                 const double *cr = c + row * nb;
-                double ui = t.u[row];
-                const double *vv = t.u + na;
+                double ui = t.u[row], best = -tol;
+                int bj = -1;
                 for (size_t j = 0; j < nb; j++) {
                     double r = cr[j] - ui - vv[j];
-                    if (r < best) {
-                        best = r;
-                        ei = (int)row;
-                        ej = (int)j;
-                    }
+                    if (r < best)
+                        best = r, bj = (int)j;
                 }
+                if (bj >= 0)
+                    cand[ncand++] = (cell){best, (int)row, bj};
             }
-            if (row >= na)
-                row = 0;
+            nscan++;
+            if (ncand == 0)
+                break;
+            if (ncand > K) {
+                qsort(cand, ncand, sizeof *cand, cmp_cell);
+                ncand = K;
+            }
+            ei = cand[0].i;
+            ej = cand[0].j;
+            cpos = 1;
         }
-        if (ei < 0)
-            break;
         /* the cycle: entering (ei, ej) closed by the tree path from column ej to row ei */
         int a = (int)na + ej, b = ei;
         size_t la = 0, lb = 0;
@@ -211,6 +283,11 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
         t.bj[leave] = ej;
         t.bf[leave] = theta;
     }
+    free(cand);
+    if (getenv("IPDBG"))
+        clock_gettime(CLOCK_MONOTONIC, &ts1),
+        fprintf(stderr, "emd %zu x %zu: %zu pivots %zu scans %.3f s\n", na, nb, piv, nscan,
+                (double)(ts1.tv_sec - ts0.tv_sec) + 1e-9 * (double)(ts1.tv_nsec - ts0.tv_nsec));
     {
         size_t n = 0;
         ip_pent *e = malloc(B * sizeof *e);

@@ -224,7 +224,8 @@ static int vert_lobes(const ip_vert *v, int part, const double *R, double scale,
 /* Lobes at fraction t along edge e from vertex `from` (the edge's v[0] or v[1]), then
  * rotated by R (NULL: none) and masses × scale. A missing part at one end fades linearly. */
 static int edge_lobes(const ip_mesh *m, const ip_edge *e, int from, double t, int part,
-                      const double *R, double scale, const double *o, ip_qset *q)
+                      const double *R, double scale, double vt_set, const double *o,
+                      ip_qset *q)
 {
     int fa = from == e->v[0];
     double tt = fa ? t : 1 - t; /* fraction from e->v[0] */
@@ -239,7 +240,7 @@ static int edge_lobes(const ip_mesh *m, const ip_edge *e, int from, double t, in
         return rc ? rc : vert_lobes(B, part, R, scale * tt, o, q);
     }
     const ip_plan *p = &e->p[part];
-    double vt = ((1 - tt) * da->vtot + tt * db->vtot) * scale;
+    double vt = (vt_set > 0 ? vt_set : (1 - tt) * da->vtot + tt * db->vtot) * scale;
     for (size_t k = 0; k < p->n; k++) {
         const ip_lobe *a = &da->l[p->e[k].a], *b = &db->l[p->e[k].b];
         double c[3];
@@ -388,6 +389,60 @@ static double theta_of(const double v[3])
     return acos(z);
 }
 
+/* Fritsch–Carlson slope of the chain's log total mass at vertex k (0 where the data
+ * turn, one-sided at the ends). */
+static double chain_slope(const ip_mesh *m, int part, size_t k)
+{
+    size_t n = m->nv;
+    double dl = 0, dr = 0, hl = 0, hr = 0;
+    if (k > 0) {
+        hl = theta_of(m->v[k].d) - theta_of(m->v[k - 1].d);
+        dl = (log(m->v[k].dsf[part].vtot) - log(m->v[k - 1].dsf[part].vtot)) / hl;
+    }
+    if (k + 1 < n) {
+        hr = theta_of(m->v[k + 1].d) - theta_of(m->v[k].d);
+        dr = (log(m->v[k + 1].dsf[part].vtot) - log(m->v[k].dsf[part].vtot)) / hr;
+    }
+    if (k == 0)
+        return dr;
+    if (k + 1 == n)
+        return dl;
+    if (dl * dr <= 0)
+        return 0;
+    double w1 = 2 * hr + hl, w2 = hr + 2 * hl;
+    return (w1 + w2) / (w1 / dl + w2 / dr);
+}
+
+/* Total mass along the chain at θ: a monotone cubic (PCHIP) in log mass, which follows
+ * the convex growth of reflectance toward grazing that linear interpolation overshoots;
+ * beyond the last vertex the end slope continues (clamped to ×0.5–2). −1 when a mass is
+ * not positive (then the edges interpolate linearly). */
+static double chain_vtot(const ip_mesh *m, int part, double th)
+{
+    size_t n = m->nv;
+    if (n < 2)
+        return -1;
+    for (size_t k = 0; k < n; k++)
+        if (!(m->v[k].dsf[part].vtot > 0))
+            return -1;
+    double tl = theta_of(m->v[n - 1].d);
+    if (th >= tl) {
+        double v = m->v[n - 1].dsf[part].vtot, r = exp(chain_slope(m, part, n - 1) * (th - tl));
+        return v * (r < 0.5 ? 0.5 : r > 2 ? 2 : r);
+    }
+    size_t k = 0;
+    while (k + 2 < n && theta_of(m->v[k + 1].d) <= th)
+        k++;
+    double t0 = theta_of(m->v[k].d), t1 = theta_of(m->v[k + 1].d), h = t1 - t0;
+    double x = (th - t0) / h, y0 = log(m->v[k].dsf[part].vtot),
+           y1 = log(m->v[k + 1].dsf[part].vtot);
+    double d0 = chain_slope(m, part, k) * h, d1 = chain_slope(m, part, k + 1) * h;
+    double x2 = x * x, x3 = x2 * x;
+    double y = (2 * x3 - 3 * x2 + 1) * y0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * y1 +
+               (x3 - x2) * d1;
+    return exp(y);
+}
+
 /* Chain (isotropic) query: i has φ = 0. */
 static int iso_query(const ip_mesh *m, const double i[3], int part, const double *o,
                      ip_qset *q)
@@ -401,10 +456,9 @@ static int iso_query(const ip_mesh *m, const double i[3], int part, const double
         const ip_vert *v = th <= theta_of(m->v[0].d) ? &m->v[0] : &m->v[nv - 1];
         double scale = 1;
         if (v == &m->v[nv - 1] && nv > 1 && v->dsf[part].vtot > 0) {
-            double dth = th - theta_of(v->d);
-            double vt = v->dsf[part].vtot + m->vslope[part] * dth;
-            scale = vt / v->dsf[part].vtot;
-            scale = scale < 0.5 ? 0.5 : scale > 2 ? 2 : scale;
+            double vt = chain_vtot(m, part, th);
+            if (vt > 0)
+                scale = vt / v->dsf[part].vtot;
         }
         ip_spec(v->d, part, m->eta, sp0);
         ip_spec(i, part, m->eta, sp1);
@@ -416,7 +470,7 @@ static int iso_query(const ip_mesh *m, const double i[3], int part, const double
         k++;
     double t0 = theta_of(m->v[k].d), t1 = theta_of(m->v[k + 1].d);
     double t = (th - t0) / (t1 - t0);
-    return edge_lobes(m, &m->e[k], (int)k, t, part, NULL, 1, o, q);
+    return edge_lobes(m, &m->e[k], (int)k, t, part, NULL, 1, chain_vtot(m, part, th), o, q);
 }
 
 /* Nearest point of the mesh to q outside it: on a boundary edge (edge index, fraction
@@ -485,7 +539,7 @@ int ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_
     ip_rot_between(sp0, sp1, R);
     if (edge < 0)
         return vert_lobes(&m->v[vert], part, R, 1, o, q);
-    return edge_lobes(m, &m->e[edge], m->e[edge].v[0], t, part, R, 1, o, q);
+    return edge_lobes(m, &m->e[edge], m->e[edge].v[0], t, part, R, 1, -1, o, q);
 }
 
 int ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3],

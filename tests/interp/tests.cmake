@@ -1,0 +1,13 @@
+# interp module tests: exact transport against a brute-force LP, mesh counts derived by
+# hand and degenerate incident sets, the shared-style data sets against truth.txt and the
+# reference model (also at unmeasured incidences), a two-lobe material, albedo, file
+# round trip and corruption.
+foreach(t emd mesh twolobe)
+  gn_test(test_interp_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_${t}.c LIBS gn_interp
+          TIMEOUT 300 LABELS interp)
+endforeach()
+# the full walter-iso and aniso sets: a few seconds each, minutes under ASan
+foreach(t iso aniso)
+  gn_test(test_interp_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_${t}.c LIBS gn_interp
+          TIMEOUT 300 LABELS "interp;heavy")
+endforeach()
