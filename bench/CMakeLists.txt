@@ -31,7 +31,7 @@ add_test(NAME bench_normalise_smoke COMMAND bench_normalise 300000 bench_normali
 set_tests_properties(bench_normalise_smoke PROPERTIES LABELS bench)
 add_executable(bench_ttree bench_ttree.c)
 target_include_directories(bench_ttree PRIVATE ${CMAKE_SOURCE_DIR}/tests/ttree
-                           ${CMAKE_SOURCE_DIR}/tests/bsdf)
+                           ${CMAKE_SOURCE_DIR}/tests/bsdf ${CMAKE_SOURCE_DIR}/bsdf)
 target_link_libraries(bench_ttree PRIVATE gn_bsdf m)
 add_test(NAME bench_ttree_smoke COMMAND bench_ttree quick)
 set_tests_properties(bench_ttree_smoke PROPERTIES LABELS bench)

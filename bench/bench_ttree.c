@@ -6,9 +6,10 @@
  * order) against the long-double reference on RADIANCE-style held-out pairs
  * (tests/ttree/tt_heldout.h), the RMS reciprocity gap of R on those pairs
  * √(Σ(f(i,o)−f(o,i))²/Σ mean²), the builder's own estimate and its largest relative gap.
- * Usage: bench_ttree [quick]. */
+ * Usage: bench_ttree [quick | tt4]. */
 #include "bsdf.h"
 #include "tt_heldout.h"
+#include "ttree_internal.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -74,11 +75,14 @@ static int run_row(const row *r)
         double ra, rb;
         tth_score(&t, parts[k], &h, 90, &ra, &rb, k == 0 ? &rgap : NULL);
         err[k] = fmax(ra, rb);
-        if (r->rank == 4) {
-            tth_score(&t, parts[k], &h, 77.5, &ra, &rb, NULL);
-            err775 = fmax(ra, rb);
-        }
         tth_free(&h);
+        if (r->rank == 4) { /* RADIANCE's anisotropic set: 48 random θi ≤ 77.5°, 1500 each */
+            if (tth_make_n(&h, p, parts[k], 48, 77.5, 1500, 0x48A77ull))
+                return 1;
+            tth_score(&t, parts[k], &h, 90, &ra, &rb, NULL);
+            err775 = fmax(ra, rb);
+            tth_free(&h);
+        }
         gn_ttree_free(&t);
     }
     struct rusage ru;
@@ -89,9 +93,114 @@ static int run_row(const row *r)
                r->name, bytes / 1e6, secs, ru.ru_maxrss / 1024, depth, err[0], err[1], rgap, est,
                gap);
     else
-        printf("%-28s %9.3f MB %7.2f s %6ld MB  depth %2d  R %.3f  (θi ≤ 77.5: %.3f)  (est %.3f, "
-               "gap %.2g)\n",
+        printf("%-28s %9.3f MB %7.2f s %6ld MB  depth %2d  R %.3f  (48 random θi ≤ 77.5: %.3f)  "
+               "(est %.3f, gap %.2g)\n",
                r->name, bytes / 1e6, secs, ru.ru_maxrss / 1024, depth, err[0], err775, est, gap);
+    fflush(stdout);
+    return 0;
+}
+
+/* RADIANCE's sampling without its reduction, as a reference on the same held-out pairs:
+ * a uniform grid of side 2^K holding the model at each cell centre (TT3: the lower half of
+ * dimension 0, the upper half "{ 0 }"). */
+static int centre_grid(gn_ttree *t, const gn_walter *w, int rank, int K, gn_part part)
+{
+    double zi = (part == GN_PART_RF || part == GN_PART_TF) ? 1 : -1;
+    double zo = (part == GN_PART_RF || part == GN_PART_TB) ? 1 : -1;
+    size_t root, kids, v0, N = (size_t)1 << K;
+    gn_ttree_init(t, rank);
+    if (gn_tt_add_nodes(t, 1, &root))
+        return -1;
+    int lg = rank == 3 ? K - 1 : K; /* TT3: each child grid covers half of every dimension */
+    size_t side = (size_t)1 << lg, n = 1;
+    for (int d = 0; d < rank; d++)
+        n *= side;
+    int nkids = rank == 3 ? 8 : 1;
+    if (rank == 3) {
+        if (gn_tt_add_nodes(t, 8, &kids))
+            return -1;
+        t->kid[root] = (int32_t)kids;
+    } else {
+        kids = root;
+    }
+    for (int c = 0; c < nkids; c++) {
+        size_t node = kids + (size_t)c;
+        if (rank == 3 && (c & 1)) { /* upper half of dimension 0 */
+            if (gn_tt_add_values(t, 1, &v0))
+                return -1;
+            t->off[node] = v0;
+            continue;
+        }
+        if (gn_tt_add_values(t, n, &v0))
+            return -1;
+        t->lg[node] = (uint8_t)lg;
+        t->off[node] = v0;
+        double org[4] = { 0, 0, 0, 0 };
+        for (int d = 0; d < rank && rank == 3; d++)
+            org[d] = ((c >> d) & 1) * 0.5;
+        for (size_t k = 0; k < n; k++) {
+            double x[4];
+            size_t r = k;
+            for (int d = rank - 1; d >= 0; d--) {
+                x[d] = org[d] + ((double)(r % side) + 0.5) / (double)N;
+                r /= side;
+            }
+            double i[3], o[3], d2[2];
+            if (rank == 3) {
+                double sn = 1 - 2e-6 - 2 * x[0];
+                sn = sn < 0 ? 0 : sn > 1 ? 1 : sn;
+                i[0] = -sn, i[1] = 0, i[2] = zi * sqrt(1 - sn * sn);
+            } else {
+                gn_sc_square_to_disk(x[0], x[1], d2);
+                i[0] = -d2[0], i[1] = -d2[1];
+                i[2] = zi * sqrt(fmax(0, 1 - d2[0] * d2[0] - d2[1] * d2[1]));
+            }
+            gn_sc_square_to_disk(x[rank - 2], x[rank - 1], d2);
+            o[0] = d2[0], o[1] = d2[1], o[2] = zo * sqrt(fmax(0, 1 - d2[0] * d2[0] - d2[1] * d2[1]));
+            t->val[v0 + k] = (float)gn_walter_value(w, i, o);
+        }
+    }
+    return 0;
+}
+
+static int run_centre(int rank, int K)
+{
+    const gn_walter_params *p = rank == 3 ? &ISO : &ANISO;
+    gn_walter w;
+    if (gn_walter_init(&w, p, NULL))
+        return 1;
+    gn_part parts[2] = { GN_PART_RF, GN_PART_TF };
+    double err[2] = { 0, 0 }, e775 = 0;
+    size_t bytes = 0;
+    for (int k = 0; k < (rank == 3 ? 2 : 1); k++) {
+        gn_ttree t;
+        if (centre_grid(&t, &w, rank, K, parts[k]))
+            return 1;
+        bytes += gn_ttree_text_bytes(&t);
+        tth_set h;
+        double ra, rb;
+        if (tth_make(&h, p, parts[k], 4000, 0xBE4C40ull + (uint64_t)k))
+            return 1;
+        tth_score(&t, parts[k], &h, 90, &ra, &rb, NULL);
+        err[k] = fmax(ra, rb);
+        tth_free(&h);
+        if (rank == 4) {
+            if (tth_make_n(&h, p, parts[k], 48, 77.5, 1500, 0x48A77ull))
+                return 1;
+            tth_score(&t, parts[k], &h, 90, &ra, &rb, NULL);
+            e775 = fmax(ra, rb);
+            tth_free(&h);
+        }
+        gn_ttree_free(&t);
+    }
+    if (rank == 3)
+        printf("centre-sampled uniform 2^%d    %9.3f MB  (RADIANCE-style, unreduced)  R %.3f  T "
+               "%.3f\n",
+               K, bytes / 1e6, err[0], err[1]);
+    else
+        printf("centre-sampled uniform 2^%d    %9.3f MB  (RADIANCE-style, unreduced)  R %.3f  "
+               "(48 random θi ≤ 77.5: %.3f)\n",
+               K, bytes / 1e6, err[0], e775);
     fflush(stdout);
     return 0;
 }
@@ -114,6 +223,7 @@ static int run(const row *r)
 int main(int argc, char **argv)
 {
     int quick = argc > 1 && strcmp(argv[1], "quick") == 0;
+    int only4 = argc > 1 && strcmp(argv[1], "tt4") == 0;
     static const row quick_rows[] = { { "TT3 uniform max_lg 4", 3, 4, 0, 0 } };
     static const row rows[] = {
         { "TT3 auto (budget 0.05)", 3, 0, -1, 0 },
@@ -127,6 +237,7 @@ int main(int argc, char **argv)
         { "TT3 uniform max_lg 7", 3, 7, 0, 0 },
         { "TT4 aniso max_lg 5, tol chosen", 4, 5, -1, 0 },
         { "TT4 aniso max_lg 6, tol chosen", 4, 6, -1, 0 },
+        { "TT4 aniso max_lg 5, ≤ 3.0 MB", 4, 5, -1, 3000000 },
     };
     const row *rs = quick ? quick_rows : rows;
     int n = quick ? 1 : (int)(sizeof rows / sizeof rows[0]);
@@ -135,7 +246,13 @@ int main(int argc, char **argv)
     printf("%-28s %12s %9s %9s\n", "case", "bytes", "wall", "peak RSS");
     int rc = 0;
     for (int k = 0; k < n; k++)
-        rc |= run(&rs[k]);
+        if (!only4 || rs[k].rank == 4)
+            rc |= run(&rs[k]);
+    if (!quick) {
+        if (!only4)
+            rc |= run_centre(3, 6);
+        rc |= run_centre(4, 5);
+    }
     if (!quick)
         printf("RADIANCE (notes/interp.md §2.1–2.2): t3 function g6 0.89 MB 10.4 s R 0.61; g7 7.1 MB "
                "25.8 s R 0.23; t4 function g5 3.0 MB 153 s R 0.439 (θi ≤ 77.5)\n");

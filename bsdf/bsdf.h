@@ -324,7 +324,7 @@ int gn_ttree_parse(gn_ttree *t, int rank, const char *text, const char *where, i
  * lobe is refined to 2^8 per dimension and beyond), merges where it is smooth, and holds
  * cell means (energy kept on narrow peaks), never a dense 2^(rank·max_lg) array. */
 typedef struct gn_ttree_opts {
-    int rank;            /* 3 or 4 */
+    int rank;            /* 3 or 4 (default 4) */
     int max_lg;          /* deepest level (side 2^max_lg); 0: choose */
     double tolerance;    /* merge tolerance t: a split is kept when it lowers the weighted
                             relative mean-square error by more than t² per 10⁶ bytes of text
@@ -335,7 +335,8 @@ typedef struct gn_ttree_opts {
                             argument orders (exact for TT4, to the budget for TT3) */
     int nthreads;        /* ≤ 0: online CPUs, at most 8 */
     size_t max_bytes;    /* bound on the text size when choosing (0: none) */
-    void (*progress)(void *ctx, double frac);
+    void (*progress)(void *ctx, double frac); /* rising fractions up to 1.0; may be called
+                                                 from worker threads, one call at a time */
     void *progress_ctx;
 } gn_ttree_opts;
 

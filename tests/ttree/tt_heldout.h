@@ -85,11 +85,22 @@ static inline void tth_cap(const double p[3], double cap, uint64_t *s, double o[
 
 /* A held-out set for part (rf or tf/tb: light from the side of the part's incident
  * slot), per pairs per incidence, truth from bsdf_ref's ref_f with parameters p. */
+static inline int tth_make_n(tth_set *h, const gn_walter_params *p, gn_part part, int ninc,
+                             double thmax, int per, uint64_t seed);
+
 static inline int tth_make(tth_set *h, const gn_walter_params *p, gn_part part, int per,
                            uint64_t seed)
 {
+    return tth_make_n(h, p, part, 0, 0, per, seed);
+}
+
+/* As tth_make, but with ninc > 0: ninc random incidences uniform in solid angle up to
+ * thmax degrees (RADIANCE's anisotropic held-out set: 48 to 77.5°, 1500 pairs each). */
+static inline int tth_make_n(tth_set *h, const gn_walter_params *p, gn_part part, int ninc,
+                             double thmax, int per, uint64_t seed)
+{
     const double deg = M_PI / 180;
-    h->ninc = 17;
+    h->ninc = ninc > 0 ? ninc : 17;
     h->n = h->ninc * per;
     h->i = malloc(sizeof *h->i * (size_t)h->n);
     h->o = malloc(sizeof *h->o * (size_t)h->n);
@@ -104,6 +115,8 @@ static inline int tth_make(tth_set *h, const gn_walter_params *p, gn_part part, 
     uint64_t s = seed;
     for (int a = 0; a < h->ninc; a++) {
         double th = (2.5 + 5 * a) * deg, ph = 2 * M_PI * tth_rnd(&s);
+        if (ninc > 0)
+            th = acos(1 - tth_rnd(&s) * (1 - cos(thmax * deg)));
         double i[3] = { sin(th) * cos(ph), sin(th) * sin(ph), zi * cos(th) }, pk[3];
         if (zi * zo > 0) {
             pk[0] = -i[0], pk[1] = -i[1], pk[2] = i[2];
