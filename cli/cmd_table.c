@@ -13,19 +13,21 @@
 #include <string.h>
 
 #define DEG (M_PI / 180.0)
+#define CLI_CACHE_STEP 0.5 /* degrees between the cached slices of an isotropic interpolant */
 
 static const char ttree_usage[] =
     "usage: gonio ttree (INTERP | FIT.json | FILES... | --db DB --run RUN) -o OUT.xml\n"
     "                   [--rank 3|4] [--res K] [--tolerance T] [--budget E] [--max-bytes N]\n"
     "                   [--parts rf,tf,...] [--name NAME] [--holdout F] [--truth FILE]\n"
-    "                   [--threads N] [--json] [--quiet]\n"
+    "                   [--no-reciprocal] [--threads N] [--json] [--quiet]\n"
     "  Tabulate a BSDF as adaptive RADIANCE tensor trees in an LBNL WindowElement XML file.\n"
     "  Without --res/--tolerance the depth and merge tolerance are chosen to meet --budget\n"
     "  (relative RMS of the tree against its source, default 0.05) at the smallest size.\n"
     "  --rank R       3 (isotropic) or 4; default from the input's symmetry\n"
     "  --res K        deepest level: 2^K cells per dimension      --tolerance T  merge tolerance\n"
     "  --parts P      components to write (default: all the input holds): rf rb tf tb\n"
-    "  --truth FILE   score the XML against exact values \"ti pi to po bsdf\" (pab-opto angles)\n";
+    "  --truth FILE   score the XML against exact values \"ti pi to po bsdf\" (pab-opto angles)\n"
+    "  --no-reciprocal  tabulate f(i,o) as is (default: reflection as (f(i,o)+f(o,i))/2)\n";
 
 static const char klems_usage[] =
     "usage: gonio klems (INTERP | FIT.json | FILES... | --db DB --run RUN) -o OUT.xml\n"
@@ -128,8 +130,8 @@ static int run_table(int argc, char **argv, int klems)
     const char *db = NULL, *run_s = NULL, *out = NULL, *rank_s = NULL, *res_s = NULL;
     const char *tol_s = NULL, *bud_s = NULL, *maxb_s = NULL, *parts_s = NULL, *name = NULL;
     const char *hold_s = NULL, *truth_p = NULL, *threads = NULL, *basis_s = NULL, *ns_s = NULL;
-    int json = 0, quiet = 0;
-    cli_opt opts[] = {CLI_VAL("db", &db),           CLI_VAL("run", &run_s),
+    int json = 0, quiet = 0, norecip = 0;
+    cli_opt opts[] = {CLI_FLAG("no-reciprocal", &norecip),CLI_VAL("db", &db),           CLI_VAL("run", &run_s),
                       CLI_VAL("o", &out),           CLI_VAL("out", &out),
                       CLI_VAL("rank", &rank_s),     CLI_VAL("res", &res_s),
                       CLI_VAL("tolerance", &tol_s), CLI_VAL("budget", &bud_s),
@@ -175,6 +177,8 @@ static int run_table(int argc, char **argv, int klems)
         bad = "--parts: a comma-separated list of rf, rb, tf, tb";
     else if (klems && (rank_s || res_s || tol_s || bud_s || maxb_s))
         bad = "--rank, --res, --tolerance, --budget, --max-bytes are gonio ttree options";
+    else if (klems && norecip)
+        bad = "--no-reciprocal is a gonio ttree option";
     else if (!klems && (basis_s || ns_s))
         bad = "--basis and --samples are gonio klems options";
     if (!bad && klems) {
@@ -215,6 +219,15 @@ static int run_table(int argc, char **argv, int klems)
     gn_bsdf_src src;
     gn_repr_src(&in.r, 90, &src); /* RADIANCE's frame, upphi 0 */
     double t1 = cli_wall();
+    /* An isotropic interpolant is read through a slice cache (post/srccache.c). */
+    gn_src_cache *cache = NULL;
+    unsigned sides = ((parts & ((1u << GN_PART_RF) | (1u << GN_PART_TF))) ? 1u : 0u) |
+                     ((parts & ((1u << GN_PART_RB) | (1u << GN_PART_TB))) ? 2u : 0u);
+    if (!rc && in.r.kind == GN_REPR_INTERP && in.r.isotropic) {
+        rc = gn_src_cache_new(&src, CLI_CACHE_STEP, sides, (int)th, &cache, &e);
+        if (!rc)
+            gn_src_cache_src(cache, &src);
+    }
     for (int p = 0; p < 4 && !rc; p++) {
         if (!(parts & (1u << p)))
             continue;
@@ -233,6 +246,7 @@ static int run_table(int argc, char **argv, int klems)
             to.error_budget = bud;
             to.max_bytes = (size_t)maxb;
             to.nthreads = (int)th;
+            to.reciprocal = !norecip;
             if (!quiet && cli_progress(0)) {
                 to.progress = tree_progress;
                 to.progress_ctx = (void *)pn;
@@ -255,6 +269,7 @@ static int run_table(int argc, char **argv, int klems)
             x.has[p] = 1;
     }
     double t_build = cli_wall() - t1;
+    gn_src_cache_free(cache);
     long long bytes = 0;
     if (!rc)
         rc = gn_bxml_write(&x, out, &bytes, &e);

@@ -226,4 +226,19 @@ void gn_data_errors(const gn_fit_data *d, int held, const gn_bsdf_src *src, int 
  * Shirley–Chiu square (equal projected solid angle; n ≤ 0: 512): R on i's side, T the other. */
 void gn_src_albedo(const gn_bsdf_src *src, const double i[3], int n, double *R, double *T);
 
+/* ------------------------------------------------------------ a slice cache (srccache.c) */
+
+/* An isotropic source (f depends on θi, θo, φo − φi only) tabulated as its slices at incident
+ * θ = 0, step, 2·step, … 90° on the sides asked (bit 0 front, bit 1 back), then evaluated by
+ * a linear blend of the two slices bracketing θi with o rotated into their azimuth: exact
+ * at the nodes, two slice evaluations per pair. For the tree and Klems builders on the
+ * interpolant, whose own evaluation is a displacement interpolation per pair. src must
+ * outlive the cache; its slice_eval must be read-only. */
+typedef struct gn_src_cache gn_src_cache;
+int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, unsigned sides, int nthreads,
+                     gn_src_cache **out, gn_err *e);
+void gn_src_cache_free(gn_src_cache *c);
+/* The cache as a source (thread-safe; valid while c lives). */
+void gn_src_cache_src(gn_src_cache *c, gn_bsdf_src *out);
+
 #endif

@@ -13,6 +13,7 @@
 
 #define TTREE_VERSION "ttree/1"
 #define TTREE_BUDGET 0.05
+#define TTREE_CACHE_STEP 0.5 /* degrees between cached slices (post/srccache.c) */
 
 int proc_ttree_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e)
 {
@@ -57,6 +58,18 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
     snprintf(x.device_type, sizeof x.device_type, "Other");
     gn_bsdf_src src;
     gn_repr_src(&r, 90, &src);
+    gn_src_cache *cache = NULL;
+    if (r.isotropic) {
+        unsigned sides = ((r.parts & ((1u << GN_PART_RF) | (1u << GN_PART_TF))) ? 1u : 0u) |
+                         ((r.parts & ((1u << GN_PART_RB) | (1u << GN_PART_TB))) ? 2u : 0u);
+        rc = gn_src_cache_new(&src, TTREE_CACHE_STEP, sides, 0, &cache, e);
+        if (rc) {
+            gn_bxml_free(&x);
+            gn_repr_close(&r);
+            return rc;
+        }
+        gn_src_cache_src(cache, &src);
+    }
     json_t *parts = json_object();
     for (int p = 0; p < 4 && !rc; p++) {
         if (!(r.parts & (1u << p)))
@@ -91,6 +104,7 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
         rc = gn_bxml_write(&x, path, &bytes, e);
     }
     gn_bxml_free(&x);
+    gn_src_cache_free(cache);
     gn_repr_close(&r);
     json_t *m = NULL;
     if (!rc) {

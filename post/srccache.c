@@ -1,0 +1,193 @@
+/* srccache.c — an isotropic source tabulated once as slices at incident θ every step
+ * degrees (both sides as asked), then evaluated by rotating o into each slice's azimuth
+ * and blending the two slices that bracket θi linearly. The WKB14 interpolant costs
+ * ~0.2 ms per pair (a displacement interpolation) or ~3 ms per slice between measured
+ * incidences; the tree builder asks for millions of pairs in both argument orders, so it
+ * reads this cache instead (two slice evaluations, ~3 µs). At 0.5° steps the blend moves a
+ * lobe by at most 0.25° — well inside the lobes a measurement resolves — and it is exact at
+ * every node. The slices are built on nthreads threads; their slice_eval must be
+ * read-only (the interpolant's and gn_walter_src's are). */
+#include "post.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define DEG (M_PI / 180.0)
+
+struct gn_src_cache {
+    gn_bsdf_src src; /* the tabulated source */
+    double step;     /* radians */
+    int n;           /* nodes per side: θ_k = k·step, k < n (the last at 90° − 1e-6) */
+    void **sl[2];    /* slices per side (0 front, 1 back); NULL side: not tabulated */
+};
+
+typedef struct job {
+    gn_src_cache *c;
+    int side, next, fail;
+    pthread_mutex_t lock;
+} job;
+
+static double node_theta(const gn_src_cache *c, int k)
+{
+    double t = k * c->step;
+    return t > M_PI / 2 - 1e-6 ? M_PI / 2 - 1e-6 : t;
+}
+
+static void *worker(void *p)
+{
+    job *j = p;
+    for (;;) {
+        pthread_mutex_lock(&j->lock);
+        int k = j->next++;
+        pthread_mutex_unlock(&j->lock);
+        if (k >= j->c->n)
+            return NULL;
+        double t = node_theta(j->c, k);
+        double i[3] = {sin(t), 0, j->side ? -cos(t) : cos(t)};
+        void *s = j->c->src.slice_new(j->c->src.ctx, i);
+        if (!s) {
+            pthread_mutex_lock(&j->lock);
+            j->fail = 1;
+            pthread_mutex_unlock(&j->lock);
+        }
+        j->c->sl[j->side][k] = s;
+    }
+}
+
+int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, unsigned sides, int nthreads,
+                     gn_src_cache **out, gn_err *e)
+{
+    *out = NULL;
+    if (!src->slice_new || !(step_deg > 0 && step_deg <= 10) || !(sides & 3u))
+        return gn_err_set(e, GN_EINVAL, "source cache: needs a source with slices, a step in "
+                                        "(0, 10] degrees and a side");
+    gn_src_cache *c = calloc(1, sizeof *c);
+    if (!c)
+        return gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
+    c->src = *src;
+    c->step = step_deg * DEG;
+    c->n = (int)ceil(90.0 / step_deg) + 1;
+    if (nthreads <= 0)
+        nthreads = 2;
+    if (nthreads > 8)
+        nthreads = 8;
+    int rc = 0;
+    for (int side = 0; side < 2 && !rc; side++) {
+        if (!(sides & (1u << side)))
+            continue;
+        if (!(c->sl[side] = calloc((size_t)c->n, sizeof *c->sl[side]))) {
+            rc = gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
+            break;
+        }
+        job j = {c, side, 0, 0, PTHREAD_MUTEX_INITIALIZER};
+        pthread_t th[8];
+        int started = 0;
+        for (int k = 0; k < nthreads - 1; k++)
+            if (pthread_create(&th[k], NULL, worker, &j) == 0)
+                started++;
+        worker(&j);
+        for (int k = 0; k < started; k++)
+            pthread_join(th[k], NULL);
+        pthread_mutex_destroy(&j.lock);
+        if (j.fail)
+            rc = gn_err_set(e, GN_ENOMEM, "source cache: a slice could not be made");
+    }
+    if (rc) {
+        gn_src_cache_free(c);
+        return rc;
+    }
+    *out = c;
+    return 0;
+}
+
+void gn_src_cache_free(gn_src_cache *c)
+{
+    if (!c)
+        return;
+    for (int side = 0; side < 2; side++) {
+        if (!c->sl[side])
+            continue;
+        for (int k = 0; k < c->n; k++)
+            if (c->sl[side][k])
+                c->src.slice_free(c->sl[side][k]);
+        free(c->sl[side]);
+    }
+    free(c);
+}
+
+/* A query prepared for one incident direction: bracketing nodes, weight, the rotation that
+ * brings i's azimuth to 0. */
+typedef struct cslice {
+    const gn_src_cache *c;
+    int side, k;
+    double w, cs, sn;
+} cslice;
+
+static int prepare(const gn_src_cache *c, const double i[3], cslice *q)
+{
+    q->c = c;
+    q->side = i[2] < 0;
+    if (!c->sl[q->side] || i[2] == 0)
+        return -1;
+    double r = hypot(i[0], i[1]);
+    double t = atan2(r, fabs(i[2]));
+    q->cs = r > 0 ? i[0] / r : 1;
+    q->sn = r > 0 ? i[1] / r : 0;
+    double x = t / c->step;
+    int k = (int)floor(x);
+    if (k >= c->n - 1) {
+        k = c->n - 2;
+        x = k + 1;
+    }
+    q->k = k;
+    q->w = x - k;
+    return 0;
+}
+
+static double blend(const cslice *q, const double o[3])
+{
+    /* o rotated by −φi */
+    double v[3] = {q->cs * o[0] + q->sn * o[1], -q->sn * o[0] + q->cs * o[1], o[2]};
+    const gn_src_cache *c = q->c;
+    double a = q->w < 1 ? c->src.slice_eval(c->sl[q->side][q->k], v) : 0;
+    double b = q->w > 0 ? c->src.slice_eval(c->sl[q->side][q->k + 1], v) : 0;
+    return (1 - q->w) * a + q->w * b;
+}
+
+static double cache_eval(void *ctx, const double i[3], const double o[3])
+{
+    cslice q;
+    if (prepare(ctx, i, &q))
+        return 0;
+    return blend(&q, o);
+}
+
+static void *cache_slice_new(void *ctx, const double i[3])
+{
+    cslice *q = malloc(sizeof *q);
+    if (q && prepare(ctx, i, q))
+        q->k = -1;
+    return q;
+}
+
+static double cache_slice_eval(void *p, const double o[3])
+{
+    const cslice *q = p;
+    return q->k < 0 ? 0 : blend(q, o);
+}
+
+static void cache_slice_free(void *p)
+{
+    free(p);
+}
+
+void gn_src_cache_src(gn_src_cache *c, gn_bsdf_src *out)
+{
+    out->ctx = c;
+    out->eval = cache_eval;
+    out->slice_new = cache_slice_new;
+    out->slice_eval = cache_slice_eval;
+    out->slice_free = cache_slice_free;
+}
