@@ -13,7 +13,8 @@
 #include <string.h>
 
 #define DEG (M_PI / 180.0)
-#define CLI_CACHE_STEP 0.5 /* degrees between the cached slices of an isotropic interpolant */
+#define CLI_CACHE_STEP 1.0 /* degrees between the cached slices of an isotropic interpolant */
+#define CLI_CACHE_RES 256  /* Shirley–Chiu cells per side of each cached slice's table */
 
 static const char ttree_usage[] =
     "usage: gonio ttree (INTERP | FIT.json | FILES... | --db DB --run RUN) -o OUT.xml\n"
@@ -224,7 +225,7 @@ static int run_table(int argc, char **argv, int klems)
     unsigned sides = ((parts & ((1u << GN_PART_RF) | (1u << GN_PART_TF))) ? 1u : 0u) |
                      ((parts & ((1u << GN_PART_RB) | (1u << GN_PART_TB))) ? 2u : 0u);
     if (!rc && in.r.kind == GN_REPR_INTERP && in.r.isotropic) {
-        rc = gn_src_cache_new(&src, CLI_CACHE_STEP, sides, (int)th, &cache, &e);
+        rc = gn_src_cache_new(&src, CLI_CACHE_STEP, CLI_CACHE_RES, sides, (int)th, &cache, &e);
         if (!rc)
             gn_src_cache_src(cache, &src);
     }

@@ -231,12 +231,13 @@ void gn_src_albedo(const gn_bsdf_src *src, const double i[3], int n, double *R, 
 /* An isotropic source (f depends on θi, θo, φo − φi only) tabulated as its slices at incident
  * θ = 0, step, 2·step, … 90° on the sides asked (bit 0 front, bit 1 back), then evaluated by
  * a linear blend of the two slices bracketing θi with o rotated into their azimuth: exact
- * at the nodes, two slice evaluations per pair. For the tree and Klems builders on the
+ * at the nodes, two slice evaluations per pair (table_res > 0: each node tabulated on
+ * table_res² Shirley–Chiu cell centres per out hemisphere and read bilinearly). For the tree and Klems builders on the
  * interpolant, whose own evaluation is a displacement interpolation per pair. src must
  * outlive the cache; its slice_eval must be read-only. */
 typedef struct gn_src_cache gn_src_cache;
-int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, unsigned sides, int nthreads,
-                     gn_src_cache **out, gn_err *e);
+int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, int table_res, unsigned sides,
+                     int nthreads, gn_src_cache **out, gn_err *e);
 void gn_src_cache_free(gn_src_cache *c);
 /* The cache as a source (thread-safe; valid while c lives). */
 void gn_src_cache_src(gn_src_cache *c, gn_bsdf_src *out);

@@ -5,8 +5,11 @@
  * incidences; the tree builder asks for millions of pairs in both argument orders, so it
  * reads this cache instead (two slice evaluations, ~3 µs). At 0.5° steps the blend moves a
  * lobe by at most 0.25° — well inside the lobes a measurement resolves — and it is exact at
- * every node. The slices are built on nthreads threads; their slice_eval must be
- * read-only (the interpolant's and gn_walter_src's are). */
+ * every node. With a table resolution each node's slice is further tabulated at the
+ * centres of res × res Shirley–Chiu cells per out hemisphere (equal projected solid
+ * angle; 256 gives cells of ≈ 0.5°) and read bilinearly (~50 ns a pair), the slice then
+ * released. The slices are built on nthreads threads; their slice_eval must be read-only
+ * (the interpolant's and gn_walter_src's are). */
 #include "post.h"
 
 #include <math.h>
@@ -21,6 +24,9 @@ struct gn_src_cache {
     double step;     /* radians */
     int n;           /* nodes per side: θ_k = k·step, k < n (the last at 90° − 1e-6) */
     void **sl[2];    /* slices per side (0 front, 1 back); NULL side: not tabulated */
+    int res;         /* > 0: each slice tabulated on res × res Shirley–Chiu cell centres per
+                        out hemisphere, then released */
+    float **tab[2];  /* tab[side][k]: 2·res² values (o front, then o back) */
 };
 
 typedef struct job {
@@ -52,12 +58,35 @@ static void *worker(void *p)
             j->fail = 1;
             pthread_mutex_unlock(&j->lock);
         }
-        j->c->sl[j->side][k] = s;
+        gn_src_cache *c = j->c;
+        c->sl[j->side][k] = s;
+        if (s && c->res > 0) {
+            int r = c->res;
+            float *t = malloc(2 * (size_t)r * (size_t)r * sizeof *t);
+            if (t) {
+                for (int h = 0; h < 2; h++)
+                    for (int a = 0; a < r; a++)
+                        for (int b = 0; b < r; b++) {
+                            double d[2];
+                            gn_sc_square_to_disk((a + 0.5) / r, (b + 0.5) / r, d);
+                            double z = sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
+                            double o[3] = {d[0], d[1], h ? -z : z};
+                            t[((size_t)h * r + a) * r + b] = (float)c->src.slice_eval(s, o);
+                        }
+            } else {
+                pthread_mutex_lock(&j->lock);
+                j->fail = 1;
+                pthread_mutex_unlock(&j->lock);
+            }
+            c->tab[j->side][k] = t;
+            c->src.slice_free(s);
+            c->sl[j->side][k] = NULL;
+        }
     }
 }
 
-int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, unsigned sides, int nthreads,
-                     gn_src_cache **out, gn_err *e)
+int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, int table_res, unsigned sides,
+                     int nthreads, gn_src_cache **out, gn_err *e)
 {
     *out = NULL;
     if (!src->slice_new || !(step_deg > 0 && step_deg <= 10) || !(sides & 3u))
@@ -69,6 +98,7 @@ int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, unsigned sides, in
     c->src = *src;
     c->step = step_deg * DEG;
     c->n = (int)ceil(90.0 / step_deg) + 1;
+    c->res = table_res > 0 ? table_res : 0;
     if (nthreads <= 0)
         nthreads = 2;
     if (nthreads > 8)
@@ -77,7 +107,8 @@ int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, unsigned sides, in
     for (int side = 0; side < 2 && !rc; side++) {
         if (!(sides & (1u << side)))
             continue;
-        if (!(c->sl[side] = calloc((size_t)c->n, sizeof *c->sl[side]))) {
+        if (!(c->sl[side] = calloc((size_t)c->n, sizeof *c->sl[side])) ||
+            !(c->tab[side] = calloc((size_t)c->n, sizeof *c->tab[side]))) {
             rc = gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
             break;
         }
@@ -113,6 +144,10 @@ void gn_src_cache_free(gn_src_cache *c)
             if (c->sl[side][k])
                 c->src.slice_free(c->sl[side][k]);
         free(c->sl[side]);
+        if (c->tab[side])
+            for (int k = 0; k < c->n; k++)
+                free(c->tab[side][k]);
+        free(c->tab[side]);
     }
     free(c);
 }
@@ -146,11 +181,38 @@ static int prepare(const gn_src_cache *c, const double i[3], cslice *q)
     return 0;
 }
 
+/* Bilinear read of a node's table at the square position (u, v) of hemisphere h. */
+static double table_at(const gn_src_cache *c, const float *t, int h, double u, double v)
+{
+    int r = c->res;
+    double x = u * r - 0.5, y = v * r - 0.5;
+    x = x < 0 ? 0 : x > r - 1 ? r - 1 : x;
+    y = y < 0 ? 0 : y > r - 1 ? r - 1 : y;
+    int a = (int)x, b = (int)y;
+    if (a > r - 2)
+        a = r - 2;
+    if (b > r - 2)
+        b = r - 2;
+    double fx = x - a, fy = y - b;
+    const float *p = t + ((size_t)h * r + a) * r + b;
+    return (1 - fx) * ((1 - fy) * p[0] + fy * p[1]) + fx * ((1 - fy) * p[r] + fy * p[r + 1]);
+}
+
 static double blend(const cslice *q, const double o[3])
 {
     /* o rotated by −φi */
     double v[3] = {q->cs * o[0] + q->sn * o[1], -q->sn * o[0] + q->cs * o[1], o[2]};
     const gn_src_cache *c = q->c;
+    if (c->res > 0) {
+        if (v[2] == 0)
+            return 0;
+        double sq[2];
+        gn_sc_disk_to_square(v[0], v[1], sq);
+        int h = v[2] < 0;
+        double a = q->w < 1 ? table_at(c, c->tab[q->side][q->k], h, sq[0], sq[1]) : 0;
+        double b = q->w > 0 ? table_at(c, c->tab[q->side][q->k + 1], h, sq[0], sq[1]) : 0;
+        return (1 - q->w) * a + q->w * b;
+    }
     double a = q->w < 1 ? c->src.slice_eval(c->sl[q->side][q->k], v) : 0;
     double b = q->w > 0 ? c->src.slice_eval(c->sl[q->side][q->k + 1], v) : 0;
     return (1 - q->w) * a + q->w * b;

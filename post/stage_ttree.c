@@ -13,7 +13,8 @@
 
 #define TTREE_VERSION "ttree/1"
 #define TTREE_BUDGET 0.05
-#define TTREE_CACHE_STEP 0.5 /* degrees between cached slices (post/srccache.c) */
+#define TTREE_CACHE_STEP 1.0 /* degrees between cached slices (post/srccache.c) */
+#define TTREE_CACHE_RES 256  /* and the cells per side of their tables */
 
 int proc_ttree_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e)
 {
@@ -62,7 +63,7 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
     if (r.isotropic) {
         unsigned sides = ((r.parts & ((1u << GN_PART_RF) | (1u << GN_PART_TF))) ? 1u : 0u) |
                          ((r.parts & ((1u << GN_PART_RB) | (1u << GN_PART_TB))) ? 2u : 0u);
-        rc = gn_src_cache_new(&src, TTREE_CACHE_STEP, sides, 0, &cache, e);
+        rc = gn_src_cache_new(&src, TTREE_CACHE_STEP, TTREE_CACHE_RES, sides, 0, &cache, e);
         if (rc) {
             gn_bxml_free(&x);
             gn_repr_close(&r);
