@@ -314,8 +314,8 @@ static void note(gn_interp_stats *st, const char *fmt, ...)
     va_end(ap);
 }
 
-/* Synthesised vertex at direction to from vertex src: lobes rotated with the specular
- * direction, and for mirror (non-NULL) a mirrored half added (masses halved). */
+/* Synthesised vertex at direction to from vertex src: lobes rotated with the specular direction,
+ * and for mirror (non-NULL) a mirrored half added (masses halved). */
 static int synth_vert(const ip_mesh *m, const ip_vert *src, const double to[3],
                       const double *mirror, ip_vert *out)
 {
@@ -777,7 +777,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
                 }
                 st->synthesized_normal = 1;
                 note(st, "%s side: normal incidence not measured: the nearest DSF (θ %.1f°) "
-                         "rotated to it",
+                         "shifted to it",
                      side ? "back" : "front", theta_of(m->v[near].d) / IP_DEG);
             }
             double (*pts)[3] = malloc(m->nv * sizeof *pts);
@@ -827,17 +827,12 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
         ip_mesh *m = &ip->side[side];
         if (!m->present)
             continue;
-        if (m->iso && m->nv >= 2)
-            for (int p = 0; p < 2; p++) {
-                const ip_vert *a = &m->v[m->nv - 2], *b = &m->v[m->nv - 1];
-                m->vslope[p] = (b->dsf[p].vtot - a->dsf[p].vtot) /
-                               (theta_of(b->d) - theta_of(a->d));
-            }
+        ip_mesh_profile(m);
         if (m->theta_max < 89.9 * IP_DEG)
-            note(st, "%s side: beyond θi %.1f° extrapolated: the most grazing DSF%s advected "
-                     "with the mirror/refracted direction (η %.3f)%s",
-                 side ? "back" : "front", m->theta_max / IP_DEG, m->iso ? "" : "s of the boundary",
-                 m->eta, m->iso ? ", its log mass continued with the end slope (×0.5–2)" : "");
+            note(st, "%s side: beyond θi %.1f° extrapolated: the nearest boundary DSF moved with "
+                     "the mirror/refracted direction (η %.3f), its log mass continuing the "
+                     "radial profile's end slope (×0.5–2)",
+                 side ? "back" : "front", m->theta_max / IP_DEG, m->eta);
     }
     st->seconds = now() - t0;
     st->peak_rss_kb = peak_rss_kb();

@@ -19,6 +19,7 @@
 
 #define IP_PI 3.14159265358979323846
 #define IP_DEG (IP_PI / 180.0)
+#define IP_MAXPROF 64
 
 typedef struct ip_lobe {
     double c[3]; /* unit centre */
@@ -80,8 +81,10 @@ typedef struct ip_mesh {
     size_t ne;
     int *bnd; /* boundary edge indices */
     size_t nbnd;
-    /* extrapolation along the chain beyond the last vertex: vtotal slope per radian */
-    double vslope[2];
+    /* radial profile: mean log total mass per part against θ over groups of vertices
+     * within 1° in θ (ip_mesh_profile), for the energy of interpolation and extrapolation */
+    double prof_th[IP_MAXPROF], prof_g[2][IP_MAXPROF];
+    int nprof;
 } ip_mesh;
 
 typedef struct ip_src ip_src;
@@ -181,6 +184,8 @@ typedef void (*ip_job_fn)(void *ctx, size_t k);
 void ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx);
 
 void ip_mesh_free(ip_mesh *m);
+/* The radial profile of m's vertices (after build or load). */
+void ip_mesh_profile(ip_mesh *m);
 /* An empty interpolant (lock initialised) and its release. */
 gn_interp *ip_alloc(void);
 void ip_srcs_free(gn_interp *ip);

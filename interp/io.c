@@ -80,8 +80,6 @@ int gn_interp_save(const gn_interp *ip, const char *path, gn_err *e)
         put_i32(&w, m->parts);
         put_f64(&w, m->eta);
         put_f64(&w, m->theta_max);
-        put_f64(&w, m->vslope[0]);
-        put_f64(&w, m->vslope[1]);
         put_u64(&w, m->nv);
         for (size_t v = 0; v < m->nv; v++) {
             const ip_vert *x = &m->v[v];
@@ -209,8 +207,6 @@ static int read_mesh(rbuf *r, ip_mesh *m)
     m->parts = get_i32(r, "parts");
     m->eta = get_f64(r, "eta");
     m->theta_max = get_f64(r, "theta_max");
-    m->vslope[0] = get_f64(r, "vslope");
-    m->vslope[1] = get_f64(r, "vslope");
     m->nv = get_count(r, 28, "vertex count");
     if (r->rc)
         return r->rc;
@@ -399,8 +395,10 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
     }
     ip->sym = (gn_symmetry)sym;
     get(&r, &ip->st, sizeof ip->st, "statistics");
-    for (int s = 0; s < 2 && !r.rc; s++)
+    for (int s = 0; s < 2 && !r.rc; s++) {
         read_mesh(&r, &ip->side[s]);
+        ip_mesh_profile(&ip->side[s]);
+    }
     if (!r.rc && r.off != r.n)
         r.rc = gn_err_set(e, GN_EFORMAT, "%s:%zu: %zu unexpected bytes before the checksum", path,
                           r.off, r.n - r.off);

@@ -15,6 +15,9 @@
 #define LMAX 7 /* finest grid 128² (cells ≈ (1.1°)²) */
 #define LMIN 3 /* coarsest leaves 8² (≈ 18°) */
 #define KAPPA 0.7 /* σ = KAPPA × leaf angular size */
+#define TOL 0.15     /* subdivide while the children's means spread more than this … */
+#define FLOOR_R 0.01 /* … relative to the mean + this fraction of the peak (reflection) */
+#define FLOOR_T 0.2  /* (transmission) */
 
 /* Equal-solid-angle disk point of a direction (|z| used: both hemispheres map to the
  * unit disk), then the concentric map to [0,1)². */
@@ -100,12 +103,28 @@ static void add_leaf(qctx *q, int l, int x, int y)
     }
     ip_lobe *lb = &q->out->l[q->out->n++];
     memcpy(lb->c, d, sizeof d);
-    lb->sig = (getenv("IPK") ? atof(getenv("IPK")) : KAPPA) * sqrt(2 * IP_PI) / N;
+    lb->sig = KAPPA * sqrt(2 * IP_PI) / N;
     lb->m = 0;
 }
 
-/* Subdivide while the four children's mean DSFs differ by more than tol relative to the
- * node's mean (+ floor), down to LMAX; always to LMIN. */
+/* Spread (max − min) of the four children's mean BSDF, empty children left out. */
+static double minmax(const qctx *q, int l, int x, int y)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    int M = 2 << l;
+    for (int k = 0; k < 4; k++) {
+        int cx = 2 * x + (k & 1), cy = 2 * y + (k >> 1);
+        if (q->p->cnt[l + 1][cy * M + cx] == 0)
+            continue;
+        double m = q->p->swd[l + 1][cy * M + cx] / q->p->sw[l + 1][cy * M + cx];
+        lo = m < lo ? m : lo;
+        hi = m > hi ? m : hi;
+    }
+    return hi - lo;
+}
+
+/* Subdivide while the children's mean BSDFs spread more than tol relative to the node's
+ * mean (+ floor), down to LMAX; always to LMIN. */
 static void quad(qctx *q, int l, int x, int y)
 {
     int N = 1 << l;
@@ -116,17 +135,7 @@ static void quad(qctx *q, int l, int x, int y)
     }
     if (l >= LMIN) {
         double mean = q->p->swd[l][y * N + x] / q->p->sw[l][y * N + x];
-        double lo = INFINITY, hi = -INFINITY;
-        int M = 2 * N;
-        for (int k = 0; k < 4; k++) {
-            int cx = 2 * x + (k & 1), cy = 2 * y + (k >> 1);
-            if (q->p->cnt[l + 1][cy * M + cx] == 0)
-                continue;
-            double m = q->p->swd[l + 1][cy * M + cx] / q->p->sw[l + 1][cy * M + cx];
-            lo = m < lo ? m : lo;
-            hi = m > hi ? m : hi;
-        }
-        if (!(hi - lo > q->tol * (fabs(mean) + q->floor))) {
+        if (!(minmax(q, l, x, y) > q->tol * (fabs(mean) + q->floor))) {
             add_leaf(q, l, x, y);
             return;
         }
@@ -135,24 +144,37 @@ static void quad(qctx *q, int l, int x, int y)
         quad(q, l + 1, 2 * x + (k & 1), 2 * y + (k >> 1));
 }
 
-/* Non-negative least squares on the normal equations G x = b by projected Gauss–Seidel,
- * then an exact solve on the support (Cholesky) accepted when it stays non-negative. */
+/* Non-negative least squares on the normal equations G x = b: projected Gauss–Seidel, then
+ * exact solves on the support (Cholesky) accepted when they stay non-negative. */
+
+/* Σ_k a[k]·b[k], k < n, with four partial sums (the compiler may not reassociate). */
+static double dotn(const double *a, const double *b, size_t n)
+{
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    size_t k = 0;
+    for (; k + 4 <= n; k += 4) {
+        s0 += a[k] * b[k];
+        s1 += a[k + 1] * b[k + 1];
+        s2 += a[k + 2] * b[k + 2];
+        s3 += a[k + 3] * b[k + 3];
+    }
+    for (; k < n; k++)
+        s0 += a[k] * b[k];
+    return (s0 + s1) + (s2 + s3);
+}
+
+/* Solve A x = b in place (x holds b) by Cholesky, A symmetric positive definite (row-major,
+ * overwritten by its factor). −1 when A is not positive definite. */
 static int cholesky_solve(double *A, double *x, size_t n)
 {
     for (size_t j = 0; j < n; j++) {
-        double s = A[j * n + j];
-        for (size_t k = 0; k < j; k++)
-            s -= A[j * n + k] * A[j * n + k];
+        double s = A[j * n + j] - dotn(A + j * n, A + j * n, j);
         if (s <= 0)
             return -1;
         s = sqrt(s);
         A[j * n + j] = s;
-        for (size_t i = j + 1; i < n; i++) {
-            double t = A[i * n + j];
-            for (size_t k = 0; k < j; k++)
-                t -= A[i * n + k] * A[j * n + k];
-            A[i * n + j] = t / s;
-        }
+        for (size_t i = j + 1; i < n; i++)
+            A[i * n + j] = (A[i * n + j] - dotn(A + i * n, A + j * n, j)) / s;
     }
     for (size_t i = 0; i < n; i++) {
         double t = x[i];
@@ -179,10 +201,7 @@ static void pgs(const double *G, const double *b, double *x, size_t n, int sweep
                 x[k] = 0;
                 continue;
             }
-            double r = b[k];
-            const double *gk = G + k * n;
-            for (size_t j = 0; j < n; j++)
-                r -= gk[j] * x[j];
+            double r = b[k] - dotn(G + k * n, x, n);
             double nx = x[k] + r / gkk;
             if (nx < 0)
                 nx = 0;
@@ -317,8 +336,10 @@ int ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
     }
     if (in->n == 0)
         goto out;
-    double TT = getenv("IPT") ? atof(getenv("IPT")) : 0.12, FF = getenv("IPF") ? atof(getenv("IPF")) : 0.01;
-    qctx q = {&p, &lv, in->sgn, FF * dmax + 1e-12, TT, zmin - 0.02, 0};
+    /* the floor below which variation is not refined: 1 % of the peak for reflection (its
+     * diffuse part matters), 20 % for transmission (its tails are noise-level) */
+    double floor = (in->sgn > 0 ? FLOOR_R : FLOOR_T) * dmax + 1e-12;
+    qctx q = {&p, &lv, in->sgn, floor, TOL, zmin - 0.02, 0};
     quad(&q, 0, 0, 0);
     if (q.err) {
         rc = q.err;

@@ -7,71 +7,100 @@
 #include "internal.h"
 
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 typedef struct tp {
     size_t na, nb, nbas;
     const double *c;
     int *bi, *bj; /* basic cells */
     double *bf;   /* their flows */
-    /* tree scratch */
-    int *deg, *adj, *adjc; /* CSR of basic cells by node */
+    /* the tree: per node a list of half-edges (2k: cell k at its row, 2k + 1: at its
+     * column), parent, parent cell, depth, potential */
+    int *head, *hnext, *hprev;
     int *par, *parc, *depth, *queue;
     double *u; /* potentials: rows 0..na−1, columns na..na+nb−1 (v) */
 } tp;
 
-/* Potentials u_i + v_j = c_ij on the basis, and parent pointers of the tree rooted at row
- * 0, by a breadth-first walk over the basic cells. */
-static void tp_tree(tp *t)
+static int half_node(const tp *t, int h)
 {
-    size_t V = t->na + t->nb;
-    memset(t->deg, 0, (V + 1) * sizeof *t->deg);
-    for (size_t k = 0; k < t->nbas; k++) {
-        t->deg[t->bi[k] + 1]++;
-        t->deg[t->na + (size_t)t->bj[k] + 1]++;
+    return (h & 1) ? (int)t->na + t->bj[h >> 1] : t->bi[h >> 1];
+}
+
+static void tp_link(tp *t, int k)
+{
+    for (int h = 2 * k; h <= 2 * k + 1; h++) {
+        int v = half_node(t, h);
+        t->hprev[h] = -1;
+        t->hnext[h] = t->head[v];
+        if (t->head[v] >= 0)
+            t->hprev[t->head[v]] = h;
+        t->head[v] = h;
     }
-    for (size_t v = 0; v < V; v++)
-        t->deg[v + 1] += t->deg[v];
-    for (size_t v = 0; v < V; v++)
-        t->adjc[v] = t->deg[v];
-    for (size_t k = 0; k < t->nbas; k++) {
-        t->adj[t->adjc[t->bi[k]]++] = (int)k;
-        t->adj[t->adjc[t->na + (size_t)t->bj[k]]++] = (int)k;
+}
+
+static void tp_unlink(tp *t, int k)
+{
+    for (int h = 2 * k; h <= 2 * k + 1; h++) {
+        int v = half_node(t, h);
+        if (t->hprev[h] >= 0)
+            t->hnext[t->hprev[h]] = t->hnext[h];
+        else
+            t->head[v] = t->hnext[h];
+        if (t->hnext[h] >= 0)
+            t->hprev[t->hnext[h]] = t->hprev[h];
     }
-    for (size_t v = 0; v < V; v++)
-        t->par[v] = -2;
+}
+
+/* Parent, depth and potential (u_i + v_j = c on the basis) of every node reachable from
+ * x without crossing x's parent cell, breadth first; x's own entries must be set. */
+static void tp_walk(tp *t, int x)
+{
     size_t qh = 0, qt = 0;
-    t->queue[qt++] = 0;
-    t->par[0] = -1;
-    t->parc[0] = -1;
-    t->depth[0] = 0;
-    t->u[0] = 0;
+    t->queue[qt++] = x;
     while (qh < qt) {
         int v = t->queue[qh++];
-        for (int a = t->deg[v]; a < t->deg[v + 1]; a++) {
-            int k = t->adj[a];
-            int w = (size_t)v < t->na ? (int)t->na + t->bj[k] : t->bi[k];
-            if (t->par[w] != -2)
+        for (int h = t->head[v]; h >= 0; h = t->hnext[h]) {
+            int k = h >> 1;
+            if (k == t->parc[v])
                 continue;
+            int w = half_node(t, h ^ 1);
             t->par[w] = v;
             t->parc[w] = k;
             t->depth[w] = t->depth[v] + 1;
-            double ck = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]];
-            t->u[w] = ck - t->u[v]; /* u_i + v_j = c */
+            t->u[w] = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]] - t->u[v];
             t->queue[qt++] = w;
         }
     }
 }
 
-/* A lobe's key for the start order, with its index. */
-typedef struct kidx {
-    double k;
-    int i;
-} kidx;
+/* The whole tree from row 0. */
+static void tp_tree(tp *t)
+{
+    size_t V = t->na + t->nb;
+    for (size_t v = 0; v < V; v++)
+        t->head[v] = -1;
+    for (size_t k = 0; k < t->nbas; k++)
+        tp_link(t, (int)k);
+    t->par[0] = -1;
+    t->parc[0] = -1;
+    t->depth[0] = 0;
+    t->u[0] = 0;
+    tp_walk(t, 0);
+}
 
+/* After a pivot: x (cut off from the root by the leaving cell) hangs from y through the
+ * entering cell k; only x's side is walked again. */
+static void tp_reroot(tp *t, int x, int y, int k)
+{
+    t->par[x] = y;
+    t->parc[x] = k;
+    t->depth[x] = t->depth[y] + 1;
+    t->u[x] = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]] - t->u[y];
+    tp_walk(t, x);
+}
+
+/* A lobe's key for the start order, with its index. */
 typedef struct cell {
     double c;
     int i, j;
@@ -82,6 +111,31 @@ static int cmp_cell(const void *a, const void *b)
     double x = ((const cell *)a)->c, y = ((const cell *)b)->c;
     return x < y ? -1 : x > y ? 1 : 0;
 }
+
+/* The k smallest of n costs c[j·stride] (j = 0 … n−1), by insertion into a sorted list of k;
+ * their indices into out (ascending cost). tmp holds k cells. */
+static void nearest(const double *c, size_t n, size_t stride, size_t k, int *out, cell *tmp)
+{
+    size_t m = 0;
+    for (size_t j = 0; j < n; j++) {
+        double v = c[j * stride];
+        if (m == k && v >= tmp[m - 1].c)
+            continue;
+        size_t p = m < k ? m++ : k - 1;
+        while (p > 0 && tmp[p - 1].c > v) {
+            tmp[p] = tmp[p - 1];
+            p--;
+        }
+        tmp[p] = (cell){v, 0, (int)j};
+    }
+    for (size_t q = 0; q < m; q++)
+        out[q] = tmp[q].j;
+}
+
+typedef struct kidx {
+    double k;
+    int i;
+} kidx;
 
 static int cmp_kidx(const void *a, const void *b)
 {
@@ -113,9 +167,9 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
     t.bi = malloc(B * sizeof *t.bi);
     t.bj = malloc(B * sizeof *t.bj);
     t.bf = malloc(B * sizeof *t.bf);
-    t.deg = malloc((V + 1) * sizeof *t.deg);
-    t.adj = malloc(2 * B * sizeof *t.adj);
-    t.adjc = malloc(V * sizeof *t.adjc);
+    t.head = malloc(V * sizeof *t.head);
+    t.hnext = malloc(2 * B * sizeof *t.hnext);
+    t.hprev = malloc(2 * B * sizeof *t.hprev);
     t.par = malloc(V * sizeof *t.par);
     t.parc = malloc(V * sizeof *t.parc);
     t.depth = malloc(V * sizeof *t.depth);
@@ -124,7 +178,7 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
     kidx *oa = malloc(na * sizeof *oa), *ob = malloc(nb * sizeof *ob);
     int *path = malloc(V * sizeof *path), *pathb = malloc(V * sizeof *pathb);
     int rc = 0;
-    if (!t.bi || !t.bj || !t.bf || !t.deg || !t.adj || !t.adjc || !t.par || !t.parc ||
+    if (!t.bi || !t.bj || !t.bf || !t.head || !t.hnext || !t.hprev || !t.par || !t.parc ||
         !t.depth || !t.queue || !t.u || !oa || !ob || !path || !pathb) {
         rc = GN_ENOMEM;
         goto out;
@@ -135,46 +189,84 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
         ob[j] = (kidx){kb ? kb[j] : (double)j, (int)j};
     qsort(oa, na, sizeof *oa, cmp_kidx);
     qsort(ob, nb, sizeof *ob, cmp_kidx);
+    /* each row's NN cheapest columns (the sparse pricing below) and each column's NN
+     * cheapest rows */
+    size_t NN = nb < 48 ? nb : 48, NNc = na < 48 ? na : 48;
+    int *near = malloc(na * NN * sizeof *near), *nearc = malloc(nb * NNc * sizeof *nearc);
+    cell *tmpc = malloc((na > nb ? na : nb) * sizeof *tmpc);
+    if (!near || !nearc || !tmpc) {
+        free(near);
+        free(nearc);
+        free(tmpc);
+        rc = GN_ENOMEM;
+        goto out;
+    }
+    for (size_t i = 0; i < na; i++)
+        nearest(c + i * nb, nb, 1, NN, near + i * NN, tmpc);
+    for (size_t j = 0; j < nb; j++)
+        nearest(c + j, na, nb, NNc, nearc + j * NNc, tmpc);
+    free(tmpc);
     /* least-cost start (cells in increasing cost, each closing its row or column; a tie
      * closes only the row, so the column gets a degenerate zero cell later): exactly
-     * na + nb − 1 basic cells forming a spanning tree. The north-west corner in key order
-     * is the fallback when the cell list cannot be allocated. */
-    cell *cl = malloc(na * nb * sizeof *cl);
-    double *rs = malloc(na * sizeof *rs), *rd = malloc(nb * sizeof *rd);
-    unsigned char *rdone = calloc(na, 1), *cdone = calloc(nb, 1);
-    if (cl && rs && rd && rdone && cdone) {
-        for (size_t i = 0; i < na; i++)
-            for (size_t j = 0; j < nb; j++)
-                cl[i * nb + j] = (cell){c[i * nb + j], (int)i, (int)j};
-        qsort(cl, na * nb, sizeof *cl, cmp_cell);
-        memcpy(rs, sa, na * sizeof *rs);
-        memcpy(rd, sb, nb * sizeof *rd);
+     * na + nb − 1 basic cells forming a spanning tree. The cells near each row and column
+     * first; all cells only when those do not complete it; the north-west corner in key
+     * order when memory is short. */
+    {
+        double *rs = malloc(na * sizeof *rs), *rd = malloc(nb * sizeof *rd);
+        unsigned char *rdone = calloc(na, 1), *cdone = calloc(nb, 1);
         size_t R = na, C = nb, k = 0;
-        for (size_t q = 0; q < na * nb && k < B; q++) {
-            int i = cl[q].i, j = cl[q].j;
-            if (rdone[i] || cdone[j])
-                continue;
-            double f = rs[i] < rd[j] ? rs[i] : rd[j];
-            if (f < 0)
-                f = 0;
-            t.bi[k] = i;
-            t.bj[k] = j;
-            t.bf[k] = f;
-            k++;
-            rs[i] -= f;
-            rd[j] -= f;
-            if ((rs[i] <= rd[j] && R > 1) || C == 1)
-                rdone[i] = 1, R--;
-            else
-                cdone[j] = 1, C--;
+        for (int pass = 0; pass < 2 && k < B && rs && rd && rdone && cdone; pass++) {
+            size_t ncl = pass ? R * C : na * NN + nb * NNc, q = 0;
+            cell *cl = malloc((ncl ? ncl : 1) * sizeof *cl);
+            if (!cl)
+                break;
+            if (pass) { /* the cells between lines still open */
+                for (size_t i = 0; i < na; i++)
+                    for (size_t j = 0; j < nb && !rdone[i]; j++)
+                        if (!cdone[j])
+                            cl[q++] = (cell){c[i * nb + j], (int)i, (int)j};
+            } else {
+                memcpy(rs, sa, na * sizeof *rs);
+                memcpy(rd, sb, nb * sizeof *rd);
+                for (size_t i = 0; i < na; i++)
+                    for (size_t m = 0; m < NN; m++) {
+                        int j = near[i * NN + m];
+                        cl[q++] = (cell){c[i * nb + (size_t)j], (int)i, j};
+                    }
+                for (size_t j = 0; j < nb; j++)
+                    for (size_t m = 0; m < NNc; m++) {
+                        int i = nearc[j * NNc + m];
+                        cl[q++] = (cell){c[(size_t)i * nb + j], i, (int)j};
+                    }
+            }
+            qsort(cl, q, sizeof *cl, cmp_cell);
+            for (size_t x = 0; x < q && k < B; x++) {
+                int i = cl[x].i, j = cl[x].j;
+                if (rdone[i] || cdone[j])
+                    continue;
+                double f = rs[i] < rd[j] ? rs[i] : rd[j];
+                if (f < 0)
+                    f = 0;
+                t.bi[k] = i;
+                t.bj[k] = j;
+                t.bf[k] = f;
+                k++;
+                rs[i] -= f;
+                rd[j] -= f;
+                if ((rs[i] <= rd[j] && R > 1) || C == 1)
+                    rdone[i] = 1, R--;
+                else
+                    cdone[j] = 1, C--;
+            }
+            free(cl);
         }
         t.nbas = k;
+        free(rs);
+        free(rd);
+        free(rdone);
+        free(cdone);
+        free(nearc);
     }
-    free(cl);
-    free(rs);
-    free(rd);
-    free(rdone);
-    free(cdone);
     if (t.nbas != B) { /* north-west corner in key order: exactly na + nb − 1 cells */
         size_t i = 0, j = 0;
         double rs = sa[oa[0].i], rd = sb[ob[0].i];
@@ -203,20 +295,22 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
         if (c[k] > cmax)
             cmax = c[k];
     double tol = 1e-12 * (cmax > 0 ? cmax : 1);
-    /* pricing by candidate lists: a full scan keeps each row's most negative reduced
-     * cost, the most negative K of those are pivoted in turn (each re-priced with the
-     * current potentials); a full scan without any is optimality */
-    size_t K = na < 64 ? na : 64, ncand = 0, cpos = 0, maxpiv = 200 * V + 1000;
+    /* pricing by candidate lists: a scan keeps each row's most negative reduced cost, the
+     * most negative K of those are pivoted in turn (each re-priced with the current
+     * potentials). Scans look first at each row's NN cheapest columns only (sparse); a
+     * full dense scan is made when the sparse one finds nothing, and a full scan without
+     * any negative reduced cost is optimality, so the result is exact. */
+    size_t K = na, ncand = 0, cpos = 0, maxpiv = 200 * V + 1000;
     cell *cand = malloc(na * sizeof *cand);
     if (!cand) {
+        free(near);
         rc = GN_ENOMEM;
         goto out;
     }
-    size_t piv = 0, nscan = 0;
-    struct timespec ts0, ts1;
-    clock_gettime(CLOCK_MONOTONIC, &ts0);
+    size_t piv = 0;
+    int sparse = 1;
+    tp_tree(&t);
     for (; piv < maxpiv; piv++) {
-        tp_tree(&t);
         int ei = -1, ej = -1;
         const double *vv = t.u + na;
         while (ei < 0 && cpos < ncand) {
@@ -225,31 +319,56 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
             if (c[(size_t)i * nb + (size_t)j] - t.u[i] - vv[j] < -tol)
                 ei = i, ej = j;
         }
-        if (ei < 0) {
+        while (ei < 0) {
             ncand = cpos = 0;
             for (size_t row = 0; row < na; row++) {
                 const double *cr = c + row * nb;
                 double ui = t.u[row], best = -tol;
                 int bj = -1;
-                for (size_t j = 0; j < nb; j++) {
-                    double r = cr[j] - ui - vv[j];
-                    if (r < best)
-                        best = r, bj = (int)j;
-                }
+                if (sparse) {
+                    const int *nr = near + row * NN;
+                    for (size_t k = 0; k < NN; k++) {
+                        double r = cr[nr[k]] - ui - vv[nr[k]];
+                        if (r < best)
+                            best = r, bj = nr[k];
+                    }
+                } else
+                    for (size_t j = 0; j < nb; j++) {
+                        double r = cr[j] - ui - vv[j];
+                        if (r < best)
+                            best = r, bj = (int)j;
+                    }
                 if (bj >= 0)
                     cand[ncand++] = (cell){best, (int)row, bj};
             }
-            nscan++;
-            if (ncand == 0)
-                break;
-            if (ncand > K) {
-                qsort(cand, ncand, sizeof *cand, cmp_cell);
+            if (ncand == 0) {
+                if (!sparse)
+                    break; /* optimal */
+                sparse = 0;
+                continue;
+            }
+            sparse = 1;
+            if (ncand > K) { /* the K most negative, by insertion */
+                size_t m = 0;
+                for (size_t x = 0; x < ncand; x++) {
+                    cell v = cand[x];
+                    if (m == K && v.c >= cand[m - 1].c)
+                        continue;
+                    size_t p = m < K ? m++ : K - 1;
+                    while (p > 0 && cand[p - 1].c > v.c) {
+                        cand[p] = cand[p - 1];
+                        p--;
+                    }
+                    cand[p] = v;
+                }
                 ncand = K;
             }
             ei = cand[0].i;
             ej = cand[0].j;
             cpos = 1;
         }
+        if (ei < 0)
+            break;
         /* the cycle: entering (ei, ej) closed by the tree path from column ej to row ei */
         int a = (int)na + ej, b = ei;
         size_t la = 0, lb = 0;
@@ -271,23 +390,29 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
             path[la + k] = pathb[lb - 1 - k];
         size_t L = la + lb;
         double theta = INFINITY;
-        size_t leave = 0;
+        size_t leave = 0, lpos = 0;
         for (size_t k = 0; k < L; k += 2) /* the "−" cells */
             if (t.bf[path[k]] < theta) {
                 theta = t.bf[path[k]];
                 leave = (size_t)path[k];
+                lpos = k;
             }
         for (size_t k = 0; k < L; k++)
             t.bf[path[k]] += (k & 1) ? theta : -theta;
+        /* the endpoint of the entering cell below the leaving one: the column when the
+         * leaving cell is on the column's side of the cycle */
+        tp_unlink(&t, (int)leave);
         t.bi[leave] = ei;
         t.bj[leave] = ej;
         t.bf[leave] = theta;
+        tp_link(&t, (int)leave);
+        if (lpos < la)
+            tp_reroot(&t, (int)na + ej, ei, (int)leave);
+        else
+            tp_reroot(&t, ei, (int)na + ej, (int)leave);
     }
     free(cand);
-    if (getenv("IPDBG"))
-        clock_gettime(CLOCK_MONOTONIC, &ts1),
-        fprintf(stderr, "emd %zu x %zu: %zu pivots %zu scans %.3f s\n", na, nb, piv, nscan,
-                (double)(ts1.tv_sec - ts0.tv_sec) + 1e-9 * (double)(ts1.tv_nsec - ts0.tv_nsec));
+    free(near);
     {
         size_t n = 0;
         ip_pent *e = malloc(B * sizeof *e);
@@ -309,9 +434,9 @@ out:
     free(t.bi);
     free(t.bj);
     free(t.bf);
-    free(t.deg);
-    free(t.adj);
-    free(t.adjc);
+    free(t.head);
+    free(t.hnext);
+    free(t.hprev);
     free(t.par);
     free(t.parc);
     free(t.depth);

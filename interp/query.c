@@ -221,32 +221,178 @@ static int vert_lobes(const ip_vert *v, int part, const double *R, double scale,
     return 0;
 }
 
-/* Lobes at fraction t along edge e from vertex `from` (the edge's v[0] or v[1]), then
- * rotated by R (NULL: none) and masses × scale. A missing part at one end fades linearly. */
-static int edge_lobes(const ip_mesh *m, const ip_edge *e, int from, double t, int part,
-                      const double *R, double scale, double vt_set, const double *o,
-                      ip_qset *q)
+static double theta_of(const double v[3])
 {
-    int fa = from == e->v[0];
-    double tt = fa ? t : 1 - t; /* fraction from e->v[0] */
+    double z = v[2] > 1 ? 1 : v[2] < -1 ? -1 : v[2];
+    return acos(z);
+}
+
+/* ------------------------------------------------------------------ the radial profile */
+
+void ip_mesh_profile(ip_mesh *m)
+{
+    double sth[IP_MAXPROF] = {0}, sg[2][IP_MAXPROF] = {{0}};
+    int cnt[IP_MAXPROF] = {0}, bad[2][IP_MAXPROF] = {{0}};
+    int n = 0;
+    for (size_t v = 0; v < m->nv; v++) {
+        double th = theta_of(m->v[v].d);
+        int k = 0;
+        for (; k < n; k++)
+            if (fabs(th - sth[k] / cnt[k]) < 1 * IP_DEG)
+                break;
+        if (k == n) {
+            if (n == IP_MAXPROF)
+                continue;
+            n++;
+        }
+        sth[k] += th;
+        cnt[k]++;
+        for (int p = 0; p < 2; p++) {
+            double vt = m->v[v].dsf[p].vtot;
+            if (vt > 0)
+                sg[p][k] += log(vt);
+            else
+                bad[p][k] = 1;
+        }
+    }
+    for (int k = 0; k < n; k++) {
+        m->prof_th[k] = sth[k] / cnt[k];
+        for (int p = 0; p < 2; p++)
+            m->prof_g[p][k] = bad[p][k] ? NAN : sg[p][k] / cnt[k];
+    }
+    /* sort by θ */
+    for (int a = 1; a < n; a++)
+        for (int b = a; b > 0 && m->prof_th[b] < m->prof_th[b - 1]; b--) {
+            double t = m->prof_th[b];
+            m->prof_th[b] = m->prof_th[b - 1];
+            m->prof_th[b - 1] = t;
+            for (int p = 0; p < 2; p++) {
+                t = m->prof_g[p][b];
+                m->prof_g[p][b] = m->prof_g[p][b - 1];
+                m->prof_g[p][b - 1] = t;
+            }
+        }
+    m->nprof = n;
+}
+
+/* Fritsch–Carlson slope of the profile at point k (0 where the data turn, one-sided at
+ * the ends). */
+static double prof_slope(const ip_mesh *m, int part, int k)
+{
+    int n = m->nprof;
+    const double *x = m->prof_th, *y = m->prof_g[part];
+    double dl = 0, dr = 0, hl = 0, hr = 0;
+    if (k > 0)
+        hl = x[k] - x[k - 1], dl = (y[k] - y[k - 1]) / hl;
+    if (k + 1 < n)
+        hr = x[k + 1] - x[k], dr = (y[k + 1] - y[k]) / hr;
+    if (k == 0)
+        return dr;
+    if (k + 1 == n)
+        return dl;
+    if (dl * dr <= 0)
+        return 0;
+    double w1 = 2 * hr + hl, w2 = hr + 2 * hl;
+    return (w1 + w2) / (w1 / dl + w2 / dr);
+}
+
+/* The profile (log total mass against θ) at th: a monotone cubic between its points, the
+ * end slope beyond the last, constant before the first. NAN when unusable. */
+static double prof_eval(const ip_mesh *m, int part, double th)
+{
+    int n = m->nprof;
+    if (n < 2)
+        return NAN;
+    const double *x = m->prof_th, *y = m->prof_g[part];
+    for (int k = 0; k < n; k++)
+        if (isnan(y[k]))
+            return NAN;
+    if (th <= x[0])
+        return y[0];
+    if (th >= x[n - 1])
+        return y[n - 1] + prof_slope(m, part, n - 1) * (th - x[n - 1]);
+    int k = 0;
+    while (k + 2 < n && x[k + 1] <= th)
+        k++;
+    double h = x[k + 1] - x[k], u = (th - x[k]) / h, u2 = u * u, u3 = u2 * u;
+    double d0 = prof_slope(m, part, k) * h, d1 = prof_slope(m, part, k + 1) * h;
+    return (2 * u3 - 3 * u2 + 1) * y[k] + (u3 - 2 * u2 + u) * d0 + (-2 * u3 + 3 * u2) * y[k + 1] +
+           (u3 - u2) * d1;
+}
+
+/* Energy correction of a linear (barycentric) mass interpolation at query θq from the
+ * vertices vs with weights w: exp(g(θq) − Σ w·g(θv)), the ratio of the smooth radial
+ * profile to its own linear interpolation (reflectance grows convexly toward grazing,
+ * which linear interpolation overshoots); beyond the measured θ it continues the
+ * profile's end slope. Clamped to ×0.5–2; 1 without a profile. */
+static double prof_corr(const ip_mesh *m, int part, double thq, const int *vs,
+                        const double *w, int n)
+{
+    double gq = prof_eval(m, part, thq);
+    if (isnan(gq))
+        return 1;
+    double gl = 0;
+    for (int k = 0; k < n; k++) {
+        double g = prof_eval(m, part, theta_of(m->v[vs[k]].d));
+        if (isnan(g))
+            return 1;
+        gl += w[k] * g;
+    }
+    double r = exp(gq - gl);
+    return r < 0.5 ? 0.5 : r > 2 ? 2 : r;
+}
+
+/* ------------------------------------------------------------------ displaced lobes */
+
+/* The specular shift from vertex direction vd to the query iq: the minimal rotation taking
+ * vd's specular direction to iq's. (A translation of the projected (x, y) instead, which
+ * keeps a lobe's orientation in the surface frame, measured worse: walter-iso unmeasured
+ * R rel 0.42 against 0.09.) */
+static void spec_rot(const ip_mesh *m, int part, const double vd[3], const double iq[3],
+                     double R[9])
+{
+    double a[3], b[3];
+    ip_spec(vd, part, m->eta, a);
+    ip_spec(iq, part, m->eta, b);
+    ip_rot_between(a, b, R);
+}
+
+/* Lobes for query iq at fraction t along edge e from vertex `from`: each plan entry's two
+ * lobe centres are first moved with their vertex's specular shift to iq's specular
+ * direction (spec_rot), then interpolated along the geodesic between them (a peak stays on the specular direction
+ * instead of cutting the chord between two off-plane peaks), σ² and mass linear, the total
+ * mass linear × the profile correction. A part missing at one end fades linearly. */
+static int edge_lobes(const ip_mesh *m, const ip_edge *e, int from, double t, int part,
+                      const double iq[3], const double *o, ip_qset *q)
+{
+    double tt = from == e->v[0] ? t : 1 - t; /* fraction from e->v[0] */
     const ip_vert *A = &m->v[e->v[0]], *B = &m->v[e->v[1]];
     const ip_dsf *da = &A->dsf[part], *db = &B->dsf[part];
-    if (tt <= 1e-12)
-        return vert_lobes(A, part, R, scale, o, q);
-    if (tt >= 1 - 1e-12)
-        return vert_lobes(B, part, R, scale, o, q);
+    double RA[9], RB[9];
+    spec_rot(m, part, A->d, iq, RA);
+    spec_rot(m, part, B->d, iq, RB);
+    double thq = theta_of(iq);
+    if (tt <= 1e-12 || tt >= 1 - 1e-12) {
+        const ip_vert *V = tt <= 1e-12 ? A : B;
+        int vi = tt <= 1e-12 ? e->v[0] : e->v[1];
+        double one = 1;
+        return vert_lobes(V, part, tt <= 1e-12 ? RA : RB, prof_corr(m, part, thq, &vi, &one, 1),
+                          o, q);
+    }
+    double w[2] = {1 - tt, tt};
+    double corr = prof_corr(m, part, thq, e->v, w, 2);
     if (da->n == 0 || db->n == 0) {
-        int rc = vert_lobes(A, part, R, scale * (1 - tt), o, q);
-        return rc ? rc : vert_lobes(B, part, R, scale * tt, o, q);
+        int rc = vert_lobes(A, part, RA, corr * (1 - tt), o, q);
+        return rc ? rc : vert_lobes(B, part, RB, corr * tt, o, q);
     }
     const ip_plan *p = &e->p[part];
-    double vt = (vt_set > 0 ? vt_set : (1 - tt) * da->vtot + tt * db->vtot) * scale;
+    double vt = ((1 - tt) * da->vtot + tt * db->vtot) * corr;
     for (size_t k = 0; k < p->n; k++) {
         const ip_lobe *a = &da->l[p->e[k].a], *b = &db->l[p->e[k].b];
-        double c[3];
-        ip_slerp(a->c, b->c, tt, c);
-        if (R)
-            ip_mat_apply(R, c, c);
+        double ca[3], cb[3], c[3];
+        ip_mat_apply(RA, a->c, ca);
+        ip_mat_apply(RB, b->c, cb);
+        ip_slerp(ca, cb, tt, c);
         double s2 = (1 - tt) * a->sig * a->sig + tt * b->sig * b->sig;
         int rc = qs_push(q, c, sqrt(s2), p->e[k].m * vt, o);
         if (rc)
@@ -288,31 +434,42 @@ static int row_next(row_it *it, int *other, double *m)
     return 1;
 }
 
-/* Triangle (A, B, C) = tri vertices 0, 1, 2 at parameters s (along AB) and t (towards C). */
+/* Triangle (A, B, C) = tri vertices 0, 1, 2 at parameters s (along AB) and t (towards C):
+ * a lobe per plan entry (x, y) of AB and each entry of row x of AC (weight 1 − s) and row y
+ * of BC (weight s), at geodesic(geodesic(a_x, b_y, s), c_k, t) after the specular shifts,
+ * σ² = (1−s)(1−t)σa² + s(1−t)σb² + tσc², the total barycentric × the profile correction. */
 static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
-                     const double *o, ip_qset *q)
+                     const double iq[3], const double *o, ip_qset *q)
 {
     const int *tv = m->tri[ti];
     const ip_vert *A = &m->v[tv[0]], *B = &m->v[tv[1]], *C = &m->v[tv[2]];
     const ip_dsf *da = &A->dsf[part], *db = &B->dsf[part], *dc = &C->dsf[part];
     const ip_edge *eab = &m->e[m->tri_e[ti][2]], *ebc = &m->e[m->tri_e[ti][0]],
                   *eac = &m->e[m->tri_e[ti][1]];
-    double vt = (1 - t) * ((1 - s) * da->vtot + s * db->vtot) + t * dc->vtot;
+    double w[3] = {(1 - t) * (1 - s), (1 - t) * s, t};
+    double corr = prof_corr(m, part, theta_of(iq), tv, w, 3);
+    double RA[9], RB[9], RC[9];
+    spec_rot(m, part, A->d, iq, RA);
+    spec_rot(m, part, B->d, iq, RB);
+    spec_rot(m, part, C->d, iq, RC);
     if (da->n == 0 || db->n == 0 || dc->n == 0) { /* a part missing: blend without transport */
-        double w[3] = {(1 - t) * (1 - s), (1 - t) * s, t};
+        const double *Rs[3] = {RA, RB, RC};
         int rc = 0;
         for (int k = 0; k < 3 && !rc; k++)
-            rc = vert_lobes(&m->v[tv[k]], part, NULL, w[k], o, q);
+            rc = vert_lobes(&m->v[tv[k]], part, Rs[k], w[k] * corr, o, q);
         return rc;
     }
+    double vt = (w[0] * da->vtot + w[1] * db->vtot + w[2] * dc->vtot) * corr;
     int fromA = eab->v[0] == tv[0];
     const ip_plan *pab = &eab->p[part];
     for (size_t k = 0; k < pab->n; k++) {
         int x = fromA ? pab->e[k].a : pab->e[k].b, y = fromA ? pab->e[k].b : pab->e[k].a;
         double mxy = pab->e[k].m;
         const ip_lobe *a = &da->l[x], *b = &db->l[y];
-        double pab_c[3];
-        ip_slerp(a->c, b->c, s, pab_c);
+        double ca[3], cb[3], pab_c[3];
+        ip_mat_apply(RA, a->c, ca);
+        ip_mat_apply(RB, b->c, cb);
+        ip_slerp(ca, cb, s, pab_c);
         double s2ab = (1 - s) * a->sig * a->sig + s * b->sig * b->sig;
         double fa = a->m / da->vtot, fb = b->m / db->vtot;
         for (int side = 0; side < 2; side++) {
@@ -327,17 +484,18 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
             while (row_next(&it, &kc, &mk)) {
                 const ip_lobe *c = &dc->l[kc];
                 double frac = mxy * wside * mk / norm;
-                double pc[3];
+                double cc[3], pc[3];
+                ip_mat_apply(RC, c->c, cc);
                 if (o) { /* cheap reach test on the enclosing cap of the three centres */
-                    double cen[3] = {a->c[0] + b->c[0] + c->c[0], a->c[1] + b->c[1] + c->c[1],
-                                     a->c[2] + b->c[2] + c->c[2]};
+                    double cen[3] = {ca[0] + cb[0] + cc[0], ca[1] + cb[1] + cc[1],
+                                     ca[2] + cb[2] + cc[2]};
                     ip_norm(cen);
-                    double rr = fmax(angle(cen, a->c), fmax(angle(cen, b->c), angle(cen, c->c)));
+                    double rr = acos(fmin(ip_dot(cen, ca), fmin(ip_dot(cen, cb), ip_dot(cen, cc))));
                     double smax = fmax(a->sig, fmax(b->sig, c->sig));
                     if (rr + 5.5 * smax < IP_PI && ip_dot(cen, o) < cos(rr + 5.5 * smax))
                         continue;
                 }
-                ip_slerp(pab_c, c->c, t, pc);
+                ip_slerp(pab_c, cc, t, pc);
                 double s2 = (1 - t) * s2ab + t * c->sig * c->sig;
                 int rc = qs_push(q, pc, sqrt(s2), frac * vt, o);
                 if (rc)
@@ -383,67 +541,8 @@ static int tri_coords(const ip_mesh *m, size_t ti, const double q[3], double *s,
     return 1;
 }
 
-static double theta_of(const double v[3])
-{
-    double z = v[2] > 1 ? 1 : v[2] < -1 ? -1 : v[2];
-    return acos(z);
-}
-
-/* Fritsch–Carlson slope of the chain's log total mass at vertex k (0 where the data
- * turn, one-sided at the ends). */
-static double chain_slope(const ip_mesh *m, int part, size_t k)
-{
-    size_t n = m->nv;
-    double dl = 0, dr = 0, hl = 0, hr = 0;
-    if (k > 0) {
-        hl = theta_of(m->v[k].d) - theta_of(m->v[k - 1].d);
-        dl = (log(m->v[k].dsf[part].vtot) - log(m->v[k - 1].dsf[part].vtot)) / hl;
-    }
-    if (k + 1 < n) {
-        hr = theta_of(m->v[k + 1].d) - theta_of(m->v[k].d);
-        dr = (log(m->v[k + 1].dsf[part].vtot) - log(m->v[k].dsf[part].vtot)) / hr;
-    }
-    if (k == 0)
-        return dr;
-    if (k + 1 == n)
-        return dl;
-    if (dl * dr <= 0)
-        return 0;
-    double w1 = 2 * hr + hl, w2 = hr + 2 * hl;
-    return (w1 + w2) / (w1 / dl + w2 / dr);
-}
-
-/* Total mass along the chain at θ: a monotone cubic (PCHIP) in log mass, which follows
- * the convex growth of reflectance toward grazing that linear interpolation overshoots;
- * beyond the last vertex the end slope continues (clamped to ×0.5–2). −1 when a mass is
- * not positive (then the edges interpolate linearly). */
-static double chain_vtot(const ip_mesh *m, int part, double th)
-{
-    size_t n = m->nv;
-    if (n < 2)
-        return -1;
-    for (size_t k = 0; k < n; k++)
-        if (!(m->v[k].dsf[part].vtot > 0))
-            return -1;
-    double tl = theta_of(m->v[n - 1].d);
-    if (th >= tl) {
-        double v = m->v[n - 1].dsf[part].vtot, r = exp(chain_slope(m, part, n - 1) * (th - tl));
-        return v * (r < 0.5 ? 0.5 : r > 2 ? 2 : r);
-    }
-    size_t k = 0;
-    while (k + 2 < n && theta_of(m->v[k + 1].d) <= th)
-        k++;
-    double t0 = theta_of(m->v[k].d), t1 = theta_of(m->v[k + 1].d), h = t1 - t0;
-    double x = (th - t0) / h, y0 = log(m->v[k].dsf[part].vtot),
-           y1 = log(m->v[k + 1].dsf[part].vtot);
-    double d0 = chain_slope(m, part, k) * h, d1 = chain_slope(m, part, k + 1) * h;
-    double x2 = x * x, x3 = x2 * x;
-    double y = (2 * x3 - 3 * x2 + 1) * y0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * y1 +
-               (x3 - x2) * d1;
-    return exp(y);
-}
-
-/* Chain (isotropic) query: i has φ = 0. */
+/* Chain (isotropic) query: i has φ = 0. Outside the chain the end vertex, moved with the
+ * specular direction, its mass following the profile. */
 static int iso_query(const ip_mesh *m, const double i[3], int part, const double *o,
                      ip_qset *q)
 {
@@ -451,32 +550,23 @@ static int iso_query(const ip_mesh *m, const double i[3], int part, const double
     size_t nv = m->nv;
     if (nv == 0)
         return 0;
-    double R[9], sp0[3], sp1[3];
     if (nv == 1 || th <= theta_of(m->v[0].d) || th >= theta_of(m->v[nv - 1].d)) {
-        const ip_vert *v = th <= theta_of(m->v[0].d) ? &m->v[0] : &m->v[nv - 1];
-        double scale = 1;
-        if (v == &m->v[nv - 1] && nv > 1 && v->dsf[part].vtot > 0) {
-            double vt = chain_vtot(m, part, th);
-            if (vt > 0)
-                scale = vt / v->dsf[part].vtot;
-        }
-        ip_spec(v->d, part, m->eta, sp0);
-        ip_spec(i, part, m->eta, sp1);
-        ip_rot_between(sp0, sp1, R);
-        return vert_lobes(v, part, R, scale, o, q);
+        int vi = (nv == 1 || th <= theta_of(m->v[0].d)) ? 0 : (int)nv - 1;
+        double R[9], one = 1;
+        spec_rot(m, part, m->v[vi].d, i, R);
+        return vert_lobes(&m->v[vi], part, R, prof_corr(m, part, th, &vi, &one, 1), o, q);
     }
     size_t k = 0;
     while (k + 1 < nv - 1 && theta_of(m->v[k + 1].d) <= th)
         k++;
     double t0 = theta_of(m->v[k].d), t1 = theta_of(m->v[k + 1].d);
-    double t = (th - t0) / (t1 - t0);
-    return edge_lobes(m, &m->e[k], (int)k, t, part, NULL, 1, chain_vtot(m, part, th), o, q);
+    return edge_lobes(m, &m->e[k], (int)k, (th - t0) / (t1 - t0), part, i, o, q);
 }
 
 /* Nearest point of the mesh to q outside it: on a boundary edge (edge index, fraction
  * from its v[0]) or a vertex (edge −1). */
 static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, double *t,
-                             int *vert, double p[3])
+                             int *vert)
 {
     double best = INFINITY;
     *edge = -1;
@@ -486,7 +576,6 @@ static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, dou
         if (a < best) {
             best = a;
             *vert = (int)k;
-            memcpy(p, m->v[k].d, 3 * sizeof *p);
         }
     }
     for (size_t b = 0; b < m->nbnd; b++) {
@@ -512,7 +601,6 @@ static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, dou
             *edge = m->bnd[b];
             double uw = angle(u, w);
             *t = uw > 0 ? angle(u, pp) / uw : 0;
-            memcpy(p, pp, 3 * sizeof *p);
         }
     }
 }
@@ -528,18 +616,20 @@ int ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_
     for (size_t t = 0; t < m->ntri; t++) {
         double s, tt;
         if (tri_coords(m, t, i, &s, &tt))
-            return tri_lobes(m, t, s, tt, part, o, q);
+            return tri_lobes(m, t, s, tt, part, i, o, q);
     }
-    /* outside: the nearest boundary DSF advected with the specular direction */
+    /* outside: the nearest boundary point's DSF, moved with the specular direction to i's,
+     * its mass following the profile */
     int edge, vert;
-    double t = 0, p[3], sp0[3], sp1[3], R[9];
-    nearest_boundary(m, i, &edge, &t, &vert, p);
-    ip_spec(p, part, m->eta, sp0);
-    ip_spec(i, part, m->eta, sp1);
-    ip_rot_between(sp0, sp1, R);
-    if (edge < 0)
-        return vert_lobes(&m->v[vert], part, R, 1, o, q);
-    return edge_lobes(m, &m->e[edge], m->e[edge].v[0], t, part, R, 1, -1, o, q);
+    double t = 0;
+    nearest_boundary(m, i, &edge, &t, &vert);
+    if (edge < 0) {
+        double R[9], one = 1;
+        spec_rot(m, part, m->v[vert].d, i, R);
+        return vert_lobes(&m->v[vert], part, R,
+                          prof_corr(m, part, theta_of(i), &vert, &one, 1), o, q);
+    }
+    return edge_lobes(m, &m->e[edge], m->e[edge].v[0], t, part, i, o, q);
 }
 
 int ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3],

@@ -68,7 +68,9 @@ int main(void)
         gn_interp_albedo(ip, i, &R, &T);
         CHECK(gn_walter_albedo(&m, i, 64, &Rm, &Tm) == 0);
         fprintf(stderr, "albedo θi %4.1f: R %.4f / %.4f  T %.4f / %.4f\n", ti, R, Rm, T, Tm);
-        CHECK_NEAR(R, Rm, ti == 0 ? 0.06 : 0.02, 0);
+        /* normal incidence: the peak lies in the detector's 6.5° shadow; 75°: the lobe's
+         * energy beyond the scans' θo 85° */
+        CHECK_NEAR(R, Rm, ti == 0 ? 0.06 : ti == 75 ? 0.03 : 0.02, 0);
         CHECK_NEAR(T, Tm, 0.02, 0);
     }
 
