@@ -157,6 +157,8 @@ typedef struct inc {
     size_t n[2], cap[2];
     ip_dsf dsf[2];
     double sse[2], ssy[2];
+    size_t filled; /* samples supplied in the shadow hole (hole.c) */
+    int hemis;     /* bit 0 reflection, bit 1 transmission groups seen */
 } inc;
 
 typedef struct bctx {
@@ -186,9 +188,19 @@ static void fit_job(void *ctx, size_t k)
             y[s] = b->L->s[j].y;
             w[s] = b->L->s[j].w;
         }
+        /* a reflection peak hidden by the detector's shadow: filled from its shoulders */
+        size_t added = 0;
+        rc = 0;
+        if (part == 0) {
+            double sp[3];
+            ip_spec(c->d, 0, 1, sp);
+            rc = ip_fill_hole(sp, &o, &y, &w, &n, &added);
+            c->filled = added;
+        }
         ip_fit_in fi = {(const double (*)[3])o, y, w, n, part ? -1 : 1};
         ip_fit_out fo;
-        rc = ip_fit_dsf(&fi, &fo);
+        if (!rc)
+            rc = ip_fit_dsf(&fi, &fo);
         if (!rc) {
             c->dsf[part] = fo.dsf;
             c->sse[part] = fo.sse;
@@ -574,6 +586,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
                 grot[g][1] = 0;
             }
             size_t k = 0;
+            int hb = L.groups[g].hemisphere == 't' ? 2 : 1;
             for (; k < nin; k++)
                 if (in[k].side == side && ip_dot(in[k].d, dir) > cm)
                     break;
@@ -581,8 +594,9 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
                 memcpy(in[nin].d, dir, sizeof dir);
                 in[nin].side = side;
                 nin++;
-            } else
-                merged++;
+            } else if (in[k].hemis & hb)
+                merged++; /* a second group of the same incidence and hemisphere */
+            in[k].hemis |= hb;
             g2i[g] = (int)k;
         }
         culled = 0;
@@ -670,6 +684,16 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
         for (int p = 0; p < 2; p++)
             sse += in[k].sse[p], ssy += in[k].ssy[p];
     st->fit_rel_rms = ssy > 0 ? sqrt(sse / ssy) : 0;
+    {
+        size_t nf = 0, nh = 0;
+        for (size_t k = 0; k < nin; k++)
+            if (in[k].filled)
+                nf++, nh += in[k].filled;
+        if (nf)
+            note(st, "%zu incidences: the specular peak in the detector's shadow, filled with "
+                     "%zu samples of a local peak fit to its shoulders",
+                 nf, nh);
+    }
     st->nincident = nin;
     /* meshes */
     for (int side = 0; side < 2; side++) {

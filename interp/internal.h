@@ -128,6 +128,13 @@ typedef struct ip_fit_out {
 
 int ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out);
 
+/* ---- the detector's shadow (hole.c) ---- */
+/* When no sample lies within 2° of spec but some within 15°, append samples inside the
+ * hole (radius = the nearest sample's distance) from a local elliptical peak fitted to the
+ * shoulders; arrays are realloc'd, *added the count. Returns 0 or GN_ENOMEM. */
+int ip_fill_hole(const double spec[3], double (**o)[3], double **y, double **w, size_t *n,
+                 size_t *added);
+
 /* ---- exact transport (plan.c) ---- */
 /* Optimal transport between supplies sa (na, Σ = 1) and demands sb (nb, Σ = 1) with the
  * dense cost c[i·nb + j]: a basic optimal solution, ≤ na + nb − 1 non-zero entries

@@ -65,7 +65,7 @@ int main(void)
         gn_interp_albedo(ip, i, &R, &T);
         CHECK(gn_walter_albedo(&m, i, 64, &Rm, &Tm) == 0);
         fprintf(stderr, "albedo θi %4.1f φi %5.1f: R %.4f / %.4f\n", th[k], ph[k], R, Rm);
-        CHECK_NEAR(R, Rm, k == 0 ? 0.06 : 0.03, 0);
+        CHECK_NEAR(R, Rm, 0.03, 0);
         CHECK(T == 0);
     }
     gn_interp_free(ip);

@@ -40,6 +40,10 @@ int main(void)
     for (int k = 0; k < st.nnotes; k++)
         extrap |= strstr(st.notes[k], "extrapolated") != NULL;
     CHECK(extrap);
+    int filled = 0; /* normal incidence: the mirror peak in the detector's shadow */
+    for (int k = 0; k < st.nnotes; k++)
+        filled |= strstr(st.notes[k], "shadow") != NULL;
+    CHECK(filled);
     CHECK(gn_interp_parts(ip) == ((1u << GN_PART_RF) | (1u << GN_PART_TF)));
 
     /* held-out truth at the measured incidences */
@@ -68,9 +72,8 @@ int main(void)
         gn_interp_albedo(ip, i, &R, &T);
         CHECK(gn_walter_albedo(&m, i, 64, &Rm, &Tm) == 0);
         fprintf(stderr, "albedo θi %4.1f: R %.4f / %.4f  T %.4f / %.4f\n", ti, R, Rm, T, Tm);
-        /* normal incidence: the peak lies in the detector's 6.5° shadow; 75°: the lobe's
-         * energy beyond the scans' θo 85° */
-        CHECK_NEAR(R, Rm, ti == 0 ? 0.06 : ti == 75 ? 0.03 : 0.02, 0);
+        /* 75°: part of the lobe's energy lies beyond the scans' θo 85° */
+        CHECK_NEAR(R, Rm, ti == 75 ? 0.03 : 0.02, 0);
         CHECK_NEAR(T, Tm, 0.02, 0);
     }
 
