@@ -18,6 +18,7 @@
 #define TOL 0.15     /* subdivide while the children's means spread more than this … */
 #define FLOOR_R 0.01 /* … relative to the mean + this fraction of the peak (reflection) */
 #define FLOOR_T 0.2  /* (transmission) */
+#define PEAK_CELLS 2 /* finest cells: the half-maximum radius over this (peak_level) */
 
 /* Equal-solid-angle disk point of a direction (|z| used: both hemispheres map to the
  * unit disk), then the concentric map to [0,1)². */
@@ -81,6 +82,7 @@ typedef struct qctx {
     leafs *out;
     int sgn;
     double floor, tol, zmin; /* cos of the most grazing sampled θo */
+    int lmax;                /* finest level for this DSF (peak_level) */
     int err;
 } qctx;
 
@@ -107,6 +109,21 @@ static void add_leaf(qctx *q, int l, int x, int y)
     lb->m = 0;
 }
 
+/* The finest level the peak needs: cells no smaller than a quarter of the radius of the
+ * region above half the highest cell mean (its area counted on the finest grid), so a
+ * broad peak is not tiled with needlessly many tiny lobes (they cost the transport plans
+ * quadratically) while a narrow one still reaches LMAX. */
+static int peak_level(const pyr *p, double dmax)
+{
+    int N = 1 << LMAX, cnt = 0;
+    for (int k = 0; k < N * N; k++)
+        if (p->cnt[LMAX][k] && p->swd[LMAX][k] / p->sw[LMAX][k] >= 0.5 * dmax)
+            cnt++;
+    double r = sqrt(cnt * (2 * IP_PI / (N * (double)N)) / IP_PI), h = r / PEAK_CELLS;
+    int l = h > 0 ? (int)ceil(log2(sqrt(2 * IP_PI) / h)) : LMAX;
+    return l < LMIN + 1 ? LMIN + 1 : l > LMAX ? LMAX : l;
+}
+
 /* Spread (max − min) of the four children's mean BSDF, empty children left out. */
 static double minmax(const qctx *q, int l, int x, int y)
 {
@@ -129,7 +146,7 @@ static void quad(qctx *q, int l, int x, int y)
 {
     int N = 1 << l;
     int c = q->p->cnt[l][y * N + x];
-    if (l == LMAX || (l >= LMIN && c < 8)) {
+    if (l >= q->lmax || (l >= LMIN && c < 8)) {
         add_leaf(q, l, x, y);
         return;
     }
@@ -339,7 +356,7 @@ int ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
     /* the floor below which variation is not refined: 1 % of the peak for reflection (its
      * diffuse part matters), 20 % for transmission (its tails are noise-level) */
     double floor = (in->sgn > 0 ? FLOOR_R : FLOOR_T) * dmax + 1e-12;
-    qctx q = {&p, &lv, in->sgn, floor, TOL, zmin - 0.02, 0};
+    qctx q = {&p, &lv, in->sgn, floor, TOL, zmin - 0.02, peak_level(&p, dmax), 0};
     quad(&q, 0, 0, 0);
     if (q.err) {
         rc = q.err;

@@ -295,12 +295,11 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
         if (c[k] > cmax)
             cmax = c[k];
     double tol = 1e-12 * (cmax > 0 ? cmax : 1);
-    /* pricing by candidate lists: a scan keeps each row's most negative reduced cost, the
-     * most negative K of those are pivoted in turn (each re-priced with the current
-     * potentials). Scans look first at each row's NN cheapest columns only (sparse); a
-     * full dense scan is made when the sparse one finds nothing, and a full scan without
-     * any negative reduced cost is optimality, so the result is exact. */
-    size_t K = na, ncand = 0, cpos = 0, maxpiv = 200 * V + 1000;
+    /* pricing: block pricing over the sparse arcs (each row's NN cheapest columns); when
+     * none of them prices out, a dense scan keeps each row's most negative reduced cost as
+     * candidates, pivoted in turn (each re-priced with the current potentials). A dense
+     * scan without any negative reduced cost is optimality, so the result is exact. */
+    size_t ncand = 0, cpos = 0, maxpiv = 200 * V + 1000;
     cell *cand = malloc(na * sizeof *cand);
     if (!cand) {
         free(near);
@@ -308,7 +307,9 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
         goto out;
     }
     size_t piv = 0;
-    int sparse = 1;
+    size_t nsp = na * NN, blk = (size_t)sqrt((double)nsp) + 32, spos = 0;
+    if (blk > nsp)
+        blk = nsp;
     tp_tree(&t);
     for (; piv < maxpiv; piv++) {
         int ei = -1, ej = -1;
@@ -319,53 +320,40 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
             if (c[(size_t)i * nb + (size_t)j] - t.u[i] - vv[j] < -tol)
                 ei = i, ej = j;
         }
-        while (ei < 0) {
+        /* block pricing over the sparse arcs: the most negative reduced cost in the next
+         * block of arcs that has one */
+        for (size_t scanned = 0; ei < 0 && scanned < nsp;) {
+            double best = -tol;
+            size_t end = scanned + blk < nsp ? scanned + blk : nsp;
+            for (; scanned < end; scanned++) {
+                size_t row = spos / NN;
+                int j = near[spos];
+                double r = c[row * nb + (size_t)j] - t.u[row] - vv[j];
+                if (r < best)
+                    best = r, ei = (int)row, ej = j;
+                if (++spos == nsp)
+                    spos = 0;
+            }
+        }
+        if (ei < 0) { /* no sparse arc prices out: a dense scan, its row-best candidates */
             ncand = cpos = 0;
             for (size_t row = 0; row < na; row++) {
                 const double *cr = c + row * nb;
                 double ui = t.u[row], best = -tol;
                 int bj = -1;
-                if (sparse) {
-                    const int *nr = near + row * NN;
-                    for (size_t k = 0; k < NN; k++) {
-                        double r = cr[nr[k]] - ui - vv[nr[k]];
-                        if (r < best)
-                            best = r, bj = nr[k];
-                    }
-                } else
-                    for (size_t j = 0; j < nb; j++) {
-                        double r = cr[j] - ui - vv[j];
-                        if (r < best)
-                            best = r, bj = (int)j;
-                    }
+                for (size_t j = 0; j < nb; j++) {
+                    double r = cr[j] - ui - vv[j];
+                    if (r < best)
+                        best = r, bj = (int)j;
+                }
                 if (bj >= 0)
                     cand[ncand++] = (cell){best, (int)row, bj};
             }
-            if (ncand == 0) {
-                if (!sparse)
-                    break; /* optimal */
-                sparse = 0;
-                continue;
+            if (ncand) {
+                ei = cand[0].i;
+                ej = cand[0].j;
+                cpos = 1;
             }
-            sparse = 1;
-            if (ncand > K) { /* the K most negative, by insertion */
-                size_t m = 0;
-                for (size_t x = 0; x < ncand; x++) {
-                    cell v = cand[x];
-                    if (m == K && v.c >= cand[m - 1].c)
-                        continue;
-                    size_t p = m < K ? m++ : K - 1;
-                    while (p > 0 && cand[p - 1].c > v.c) {
-                        cand[p] = cand[p - 1];
-                        p--;
-                    }
-                    cand[p] = v;
-                }
-                ncand = K;
-            }
-            ei = cand[0].i;
-            ej = cand[0].j;
-            cpos = 1;
         }
         if (ei < 0)
             break;
@@ -467,7 +455,8 @@ int ip_plan_index(ip_plan *p, size_t na, size_t nb)
     p->byb = malloc((p->n ? p->n : 1) * sizeof *p->byb);
     if (!p->offa || !p->offb || !p->byb)
         return GN_ENOMEM;
-    qsort(p->e, p->n, sizeof *p->e, cmp_pent_a);
+    if (p->n > 1)
+        qsort(p->e, p->n, sizeof *p->e, cmp_pent_a);
     for (size_t k = 0; k < p->n; k++) {
         p->offa[p->e[k].a + 1]++;
         p->offb[p->e[k].b + 1]++;
