@@ -310,6 +310,8 @@ static double estimate_eta(const ip_mesh *m)
             est[b - 1] = t;
         }
     double e = n % 2 ? est[n / 2] : 0.5 * (est[n / 2 - 1] + est[n / 2]);
+    if (fabs(e - 1) < 0.05)
+        return 1; /* undeviated (a thin sheet): the estimate's scatter, not refraction */
     return e < 0.2 ? 0.2 : e > 5 ? 5 : e;
 }
 

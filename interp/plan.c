@@ -310,6 +310,15 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
     size_t nsp = na * NN, blk = (size_t)sqrt((double)nsp) + 32, spos = 0;
     if (blk > nsp)
         blk = nsp;
+    double *csp = malloc(nsp * sizeof *csp); /* the sparse arcs' costs, contiguous */
+    if (!csp) {
+        free(near);
+        free(cand);
+        rc = GN_ENOMEM;
+        goto out;
+    }
+    for (size_t q = 0; q < nsp; q++)
+        csp[q] = c[(q / NN) * nb + (size_t)near[q]];
     tp_tree(&t);
     for (; piv < maxpiv; piv++) {
         int ei = -1, ej = -1;
@@ -328,7 +337,7 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
             for (; scanned < end; scanned++) {
                 size_t row = spos / NN;
                 int j = near[spos];
-                double r = c[row * nb + (size_t)j] - t.u[row] - vv[j];
+                double r = csp[spos] - t.u[row] - vv[j];
                 if (r < best)
                     best = r, ei = (int)row, ej = j;
                 if (++spos == nsp)
@@ -401,6 +410,7 @@ int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const
     }
     free(cand);
     free(near);
+    free(csp);
     {
         size_t n = 0;
         ip_pent *e = malloc(B * sizeof *e);
