@@ -217,8 +217,7 @@ int main(int argc, char **argv)
         printf("unmeasured incidences (θi 7.5 … 67.5°) against params.json:\n");
         acc_print("R", &ur);
         acc_print("T", &ut);
-        printf("albedo against gn_walter_albedo:\n");
-        double worst = 0;
+        printf("albedo against gn_walter_albedo (θi in 5° steps, φi 0):\n");
         for (double th = 0; th <= 85.01; th += 5) {
             double i[3], R, T, Rm, Tm;
             gn_dir_from_pab(th, 0, i);
@@ -228,13 +227,20 @@ int main(int argc, char **argv)
             gn_walter_albedo(&m, i, 64, &Rm, &Tm);
             printf("  θi %4.1f  R %.4f (%.4f, %+5.1f %%)  T %.4f (%.4f, %+5.1f %%)  %.1f ms\n", th, R,
                    Rm, 100 * (R - Rm) / Rm, T, Tm, Tm > 0 ? 100 * (T - Tm) / Tm : 0, 1e3 * ta);
-            if (th <= st.theta_i_max_deg + 1e-9) {
-                worst = fmax(worst, fabs(R - Rm) / Rm);
-                if (Tm > 1e-3)
-                    worst = fmax(worst, fabs(T - Tm) / Tm);
-            }
         }
-        printf("  worst relative albedo error within the measured θi: %.2f %%\n", 100 * worst);
+        /* at the measured incidences (the data's groups) */
+        double worst = 0;
+        for (size_t g = 0; g < d.ngroups; g++) {
+            double i[3], R, T, Rm, Tm;
+            gn_dir_from_pab(d.groups[g].theta_i, d.groups[g].phi_i, i);
+            gn_interp_albedo(ip, i, &R, &T);
+            gn_walter_albedo(&m, i, 64, &Rm, &Tm);
+            if (d.groups[g].hemisphere == 'r')
+                worst = fmax(worst, fabs(R - Rm) / Rm);
+            else if (Tm > 1e-3)
+                worst = fmax(worst, fabs(T - Tm) / Tm);
+        }
+        printf("  worst relative albedo error at the measured incidences: %.2f %%\n", 100 * worst);
     }
     /* slice fast path: one incidence, a 128² sweep of the hemisphere */
     {

@@ -39,6 +39,7 @@ typedef struct ip_vert {
     double d[3];
     int kind; /* 0 measured, 1 symmetry copy, 2 synthesized (normal incidence) */
     ip_dsf dsf[2];
+    double evis[2]; /* visible energy of each DSF (ip_mesh_profile) */
 } ip_vert;
 
 /* One transport-plan entry: lobe a of the edge's first vertex to lobe b of its second,
@@ -81,7 +82,7 @@ typedef struct ip_mesh {
     size_t ne;
     int *bnd; /* boundary edge indices */
     size_t nbnd;
-    /* radial profile: mean log total mass per part against θ over groups of vertices
+    /* radial profile: mean log visible energy per part against θ over groups of vertices
      * within 1° in θ (ip_mesh_profile), for the energy of interpolation and extrapolation */
     double prof_th[IP_MAXPROF], prof_g[2][IP_MAXPROF];
     int nprof;
@@ -174,6 +175,10 @@ typedef struct ip_qset {
     ip_qlobe *l;
     size_t n, cap;
     double vtot;
+    double evis; /* visible energy of all its lobes (culled ones included) */
+    int sgn;     /* +1 reflection side, −1 transmission */
+    int from[3], nfrom; /* the vertices and weights it came from */
+    double fromw[3];
 } ip_qset;
 
 /* Lobes of part for the (front-mapped, symmetry-rotated) incident direction i on mesh m.

@@ -341,8 +341,8 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
         return gn_err_set(e, GN_EIO, "%s: read error", path);
     }
     rbuf r = {b, n, 0, path, e, 0};
-    char magic[8];
-    uint32_t hv[3];
+    char magic[8] = {0};
+    uint32_t hv[3] = {0, 0, 0};
     gn_interp *ip = NULL;
     if (get(&r, magic, 8, "magic"))
         goto done;

@@ -161,10 +161,21 @@ double ip_lobe_hemi(const double c[3], double sig, int sgn)
 
 /* ------------------------------------------------------------------ lobe sets */
 
+/* The visible fraction of a lobe on its part's side (sgn·z > 0): a Gaussian of width σ
+ * whose centre sits at elevation e, ½·erfc(−e/(√2σ)). Used consistently for vertices and
+ * queries, so the energy normalisation is exact at a vertex. */
+static double vis_frac(const double c[3], double sig, int sgn)
+{
+    double z = sgn * c[2];
+    z = z > 1 ? 1 : z < -1 ? -1 : z;
+    return 0.5 * erfc(-asin(z) / (sqrt(2.0) * sig));
+}
+
 static int qs_push(ip_qset *q, const double c[3], double sig, double m, const double *o)
 {
     if (!(m > 0) || !(sig > 0))
         return 0;
+    q->evis += m * vis_frac(c, sig, q->sgn);
     double r = 5.5 * sig, cmin = r >= IP_PI ? -2 : cos(r);
     if (o && ip_dot(c, o) < cmin)
         return 0;
@@ -248,9 +259,13 @@ void ip_mesh_profile(ip_mesh *m)
         sth[k] += th;
         cnt[k]++;
         for (int p = 0; p < 2; p++) {
-            double vt = m->v[v].dsf[p].vtot;
-            if (vt > 0)
-                sg[p][k] += log(vt);
+            const ip_dsf *d = &m->v[v].dsf[p];
+            double ev = 0;
+            for (size_t j = 0; j < d->n; j++)
+                ev += d->l[j].m * vis_frac(d->l[j].c, d->l[j].sig, p ? -1 : 1);
+            m->v[v].evis[p] = ev;
+            if (ev > 0)
+                sg[p][k] += log(ev);
             else
                 bad[p][k] = 1;
         }
@@ -320,25 +335,57 @@ static double prof_eval(const ip_mesh *m, int part, double th)
            (u3 - u2) * d1;
 }
 
-/* Energy correction of a linear (barycentric) mass interpolation at query θq from the
- * vertices vs with weights w: exp(g(θq) − Σ w·g(θv)), the ratio of the smooth radial
+/* Energy correction of a linear (barycentric) energy interpolation at query θq from the
+ * vertices vs with weights w: exp(g(θq)) / Σ w·exp(g(θv)), the ratio of the smooth radial
  * profile to its own linear interpolation (reflectance grows convexly toward grazing,
  * which linear interpolation overshoots); beyond the measured θ it continues the
  * profile's end slope. Clamped to ×0.5–2; 1 without a profile. */
+static double prof_corr(const ip_mesh *m, int part, double thq, const int *vs,
+                        const double *w, int n);
+
+/* The vertices and weights a query's lobes came from (for the energy normalisation). */
+static void q_from(ip_qset *q, const int *vs, const double *w, int n)
+{
+    q->nfrom = n;
+    for (int k = 0; k < n; k++)
+        q->from[k] = vs[k], q->fromw[k] = w[k];
+}
+
+/* Scale the query's lobes so their visible energy is the barycentric energy of the source
+ * vertices × the profile correction (the profile of log visible energy against θ; at a
+ * vertex the factor is exactly 1). */
+static void q_normalise(const ip_mesh *m, int part, const double iq[3], ip_qset *q)
+{
+    if (!(q->evis > 0) || q->nfrom == 0)
+        return;
+    double target = 0;
+    for (int k = 0; k < q->nfrom; k++)
+        target += q->fromw[k] * m->v[q->from[k]].evis[part];
+    target *= prof_corr(m, part, theta_of(iq), q->from, q->fromw, q->nfrom);
+    double f = target / q->evis;
+    f = f < 0.25 ? 0.25 : f > 4 ? 4 : f;
+    for (size_t k = 0; k < q->n; k++)
+        q->l[k].a *= f;
+    q->vtot *= f;
+    q->evis *= f;
+}
+
 static double prof_corr(const ip_mesh *m, int part, double thq, const int *vs,
                         const double *w, int n)
 {
     double gq = prof_eval(m, part, thq);
     if (isnan(gq))
         return 1;
-    double gl = 0;
+    double lin = 0;
     for (int k = 0; k < n; k++) {
         double g = prof_eval(m, part, theta_of(m->v[vs[k]].d));
         if (isnan(g))
             return 1;
-        gl += w[k] * g;
+        lin += w[k] * exp(g);
     }
-    double r = exp(gq - gl);
+    if (!(lin > 0))
+        return 1;
+    double r = exp(gq) / lin;
     return r < 0.5 ? 0.5 : r > 2 ? 2 : r;
 }
 
@@ -372,15 +419,16 @@ static int edge_lobes(const ip_mesh *m, const ip_edge *e, int from, double t, in
     spec_rot(m, part, A->d, iq, RA);
     spec_rot(m, part, B->d, iq, RB);
     double thq = theta_of(iq);
+    (void)thq;
     if (tt <= 1e-12 || tt >= 1 - 1e-12) {
         const ip_vert *V = tt <= 1e-12 ? A : B;
         int vi = tt <= 1e-12 ? e->v[0] : e->v[1];
         double one = 1;
-        return vert_lobes(V, part, tt <= 1e-12 ? RA : RB, prof_corr(m, part, thq, &vi, &one, 1),
-                          o, q);
+        q_from(q, &vi, &one, 1);
+        return vert_lobes(V, part, tt <= 1e-12 ? RA : RB, 1, o, q);
     }
-    double w[2] = {1 - tt, tt};
-    double corr = prof_corr(m, part, thq, e->v, w, 2);
+    double w[2] = {1 - tt, tt}, corr = 1;
+    q_from(q, e->v, w, 2);
     if (da->n == 0 || db->n == 0) {
         int rc = vert_lobes(A, part, RA, corr * (1 - tt), o, q);
         return rc ? rc : vert_lobes(B, part, RB, corr * tt, o, q);
@@ -446,8 +494,8 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
     const ip_dsf *da = &A->dsf[part], *db = &B->dsf[part], *dc = &C->dsf[part];
     const ip_edge *eab = &m->e[m->tri_e[ti][2]], *ebc = &m->e[m->tri_e[ti][0]],
                   *eac = &m->e[m->tri_e[ti][1]];
-    double w[3] = {(1 - t) * (1 - s), (1 - t) * s, t};
-    double corr = prof_corr(m, part, theta_of(iq), tv, w, 3);
+    double w[3] = {(1 - t) * (1 - s), (1 - t) * s, t}, corr = 1;
+    q_from(q, tv, w, 3);
     double RA[9], RB[9], RC[9];
     spec_rot(m, part, A->d, iq, RA);
     spec_rot(m, part, B->d, iq, RB);
@@ -486,15 +534,6 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
                 double frac = mxy * wside * mk / norm;
                 double cc[3], pc[3];
                 ip_mat_apply(RC, c->c, cc);
-                if (o) { /* cheap reach test on the enclosing cap of the three centres */
-                    double cen[3] = {ca[0] + cb[0] + cc[0], ca[1] + cb[1] + cc[1],
-                                     ca[2] + cb[2] + cc[2]};
-                    ip_norm(cen);
-                    double rr = acos(fmin(ip_dot(cen, ca), fmin(ip_dot(cen, cb), ip_dot(cen, cc))));
-                    double smax = fmax(a->sig, fmax(b->sig, c->sig));
-                    if (rr + 5.5 * smax < IP_PI && ip_dot(cen, o) < cos(rr + 5.5 * smax))
-                        continue;
-                }
                 ip_slerp(pab_c, cc, t, pc);
                 double s2 = (1 - t) * s2ab + t * c->sig * c->sig;
                 int rc = qs_push(q, pc, sqrt(s2), frac * vt, o);
@@ -554,7 +593,8 @@ static int iso_query(const ip_mesh *m, const double i[3], int part, const double
         int vi = (nv == 1 || th <= theta_of(m->v[0].d)) ? 0 : (int)nv - 1;
         double R[9], one = 1;
         spec_rot(m, part, m->v[vi].d, i, R);
-        return vert_lobes(&m->v[vi], part, R, prof_corr(m, part, th, &vi, &one, 1), o, q);
+        q_from(q, &vi, &one, 1);
+        return vert_lobes(&m->v[vi], part, R, 1, o, q);
     }
     size_t k = 0;
     while (k + 1 < nv - 1 && theta_of(m->v[k + 1].d) <= th)
@@ -605,10 +645,25 @@ static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, dou
     }
 }
 
+static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o,
+                     ip_qset *q);
+
 int ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
 {
     q->n = 0;
     q->vtot = 0;
+    q->evis = 0;
+    q->nfrom = 0;
+    q->sgn = part ? -1 : 1;
+    int rc = query_raw(m, i, part, o, q);
+    if (!rc)
+        q_normalise(m, part, i, q);
+    return rc;
+}
+
+static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o,
+                     ip_qset *q)
+{
     if (!m->present || !(m->parts & (1 << part)))
         return 0;
     if (m->iso)
@@ -626,8 +681,8 @@ int ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_
     if (edge < 0) {
         double R[9], one = 1;
         spec_rot(m, part, m->v[vert].d, i, R);
-        return vert_lobes(&m->v[vert], part, R,
-                          prof_corr(m, part, theta_of(i), &vert, &one, 1), o, q);
+        q_from(q, &vert, &one, 1);
+        return vert_lobes(&m->v[vert], part, R, 1, o, q);
     }
     return edge_lobes(m, &m->e[edge], m->e[edge].v[0], t, part, i, o, q);
 }
