@@ -166,6 +166,68 @@ int main(void)
         CHECK(merged);
         gn_interp_free(ip);
     }
+    /* light from the back: the same set mirrored (z → −z for every direction, θ → 180 − θ)
+     * gives the mirrored interpolant, parts rb/tb, and a grazing cull is noted */
+    {
+        gn_walter_params p = {GN_MODEL_WALTER, 0.02, 0.9, 0.04, 0.1, 0.1, 0.1, 0.85, 0.04, 0.2,
+                              1.0, 1.5, 0.0};
+        gn_walter m;
+        gn_err e;
+        gn_err_clear(&e);
+        CHECK(gn_walter_init(&m, &p, &e) == 0);
+        double th[3] = {0, 30, 60};
+        gn_fit_data a, b;
+        gn_fit_data_init(&a);
+        gn_fit_data_init(&b);
+        CHECK(tu_synth(&a, &m, th, NULL, 3, 800, 300, &e) == 0);
+        for (size_t g = 0; g < a.ngroups; g++) {
+            int gid;
+            CHECK(gn_fit_data_group(&b, 180 - a.groups[g].theta_i, a.groups[g].phi_i,
+                                    a.groups[g].hemisphere, &gid, &e) == 0);
+        }
+        for (size_t k = 0; k < a.n; k++) {
+            double t, ph;
+            gn_dir_to_pab(a.s[k].o, &t, &ph);
+            CHECK(gn_fit_data_add(&b, a.s[k].group, 180 - t, ph, a.s[k].y, GN_FIT_BSDF, &e) == 0);
+        }
+        CHECK(gn_fit_data_weights(&b, 8, &e) == 0);
+        gn_interp_opts o;
+        gn_interp_opts_default(&o);
+        o.nthreads = 2;
+        o.grazing_cull_deg = 5;
+        gn_interp *ia = NULL, *ib = NULL;
+        gn_interp_stats sa, sb;
+        CHECK(gn_interp_build(&a, &o, &ia, &sa, &e) == 0);
+        CHECK(gn_interp_build(&b, &o, &ib, &sb, &e) == 0);
+        if (ia && ib) {
+            CHECK(gn_interp_parts(ia) == ((1u << GN_PART_RF) | (1u << GN_PART_TF)));
+            CHECK(gn_interp_parts(ib) == ((1u << GN_PART_RB) | (1u << GN_PART_TB)));
+            int culled = 0;
+            for (int k = 0; k < sb.nnotes; k++)
+                culled |= strstr(sb.notes[k], "culled") != NULL;
+            CHECK(culled);
+            uint64_t s = 3;
+            double worst = 0;
+            for (int k = 0; k < 300; k++) {
+                double i[3], ov[3];
+                gn_dir_from_pab(70 * tu_u01(&s), 360 * tu_u01(&s), i);
+                gn_dir_from_pab(89 * tu_u01(&s) + (k & 1) * 91, 360 * tu_u01(&s), ov);
+                double fa = gn_interp_eval(ia, i, ov);
+                i[2] = -i[2], ov[2] = -ov[2];
+                double fb = gn_interp_eval(ib, i, ov);
+                worst = fmax(worst, fabs(fa - fb) / (fabs(fa) + 1e-6));
+            }
+            CHECK_MSG(worst < 1e-6, "front vs mirrored back: %g", worst);
+            double i[3], ov[3];
+            gn_dir_from_pab(30, 0, i);
+            gn_dir_from_pab(30, 180, ov);
+            CHECK(gn_interp_eval(ib, i, ov) == 0); /* nothing measured from the front */
+        }
+        gn_interp_free(ia);
+        gn_interp_free(ib);
+        gn_fit_data_free(&a);
+        gn_fit_data_free(&b);
+    }
     /* forcing a symmetry overrides the detection */
     {
         const char *names[] = {"auto", "isotropic", "quadrilateral", "bilateral", "up",
