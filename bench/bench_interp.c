@@ -261,19 +261,21 @@ int main(int argc, char **argv)
             }
         double tsl = now() - t1;
         t1 = now();
-        for (int a = 0; a < 128; a++)
-            for (int b = 0; b < 128; b++) {
-                double th = (a + 0.5) / 128 * 85, ph = (b + 0.5) / 128 * 360, o2[3];
+        double sum1 = 0;
+        for (int a = 0; a < 32; a++) /* eval against slice_eval on a 32² subset */
+            for (int b = 0; b < 32; b++) {
+                double th = (a + 0.5) / 32 * 85, ph = (b + 0.5) / 32 * 360, o2[3];
                 gn_dir_from_pab(th, ph, o2);
                 double x = src.eval(src.ctx, i, o2);
                 sum2 += x;
+                sum1 += src.slice_eval(sl, o2);
                 maxd = fmax(maxd, fabs(x - src.slice_eval(sl, o2)) / (fabs(x) + 1e-12));
             }
         double tev = now() - t1;
         src.slice_free(sl);
-        printf("slice: new %.2f ms, %.3f µs per slice_eval vs %.3f µs per eval (max rel diff "
-               "%.2g, sums %.6g / %.6g)\n",
-               1e3 * tnew, 1e6 * tsl / 16384, 1e6 * tev / 16384 / 1, maxd, sum, sum2);
+        printf("slice: new %.2f ms, %.3f µs per slice_eval (128² sweep, sum %.6g) vs %.1f µs per "
+               "eval (32²; max rel diff %.2g, sums %.6g / %.6g)\n",
+               1e3 * tnew, 1e6 * tsl / 16384, sum, 1e6 * tev / 1024, maxd, sum1, sum2);
     }
     gn_interp_free(ip);
     gn_fit_data_free(&d);

@@ -508,16 +508,25 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
         return rc;
     }
     double vt = (w[0] * da->vtot + w[1] * db->vtot + w[2] * dc->vtot) * corr;
+    /* the three vertices' lobe centres after their specular shifts, once */
+    double (*ra)[3] = malloc((da->n + db->n + dc->n) * sizeof *ra);
+    if (!ra)
+        return GN_ENOMEM;
+    double (*rb)[3] = ra + da->n, (*rcc)[3] = rb + db->n;
+    for (size_t k = 0; k < da->n; k++)
+        ip_mat_apply(RA, da->l[k].c, ra[k]);
+    for (size_t k = 0; k < db->n; k++)
+        ip_mat_apply(RB, db->l[k].c, rb[k]);
+    for (size_t k = 0; k < dc->n; k++)
+        ip_mat_apply(RC, dc->l[k].c, rcc[k]);
     int fromA = eab->v[0] == tv[0];
     const ip_plan *pab = &eab->p[part];
     for (size_t k = 0; k < pab->n; k++) {
         int x = fromA ? pab->e[k].a : pab->e[k].b, y = fromA ? pab->e[k].b : pab->e[k].a;
         double mxy = pab->e[k].m;
         const ip_lobe *a = &da->l[x], *b = &db->l[y];
-        double ca[3], cb[3], pab_c[3];
-        ip_mat_apply(RA, a->c, ca);
-        ip_mat_apply(RB, b->c, cb);
-        ip_slerp(ca, cb, s, pab_c);
+        double pab_c[3];
+        ip_slerp(ra[x], rb[y], s, pab_c);
         double s2ab = (1 - s) * a->sig * a->sig + s * b->sig * b->sig;
         double fa = a->m / da->vtot, fb = b->m / db->vtot;
         for (int side = 0; side < 2; side++) {
@@ -532,16 +541,18 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
             while (row_next(&it, &kc, &mk)) {
                 const ip_lobe *c = &dc->l[kc];
                 double frac = mxy * wside * mk / norm;
-                double cc[3], pc[3];
-                ip_mat_apply(RC, c->c, cc);
-                ip_slerp(pab_c, cc, t, pc);
+                double pc[3];
+                ip_slerp(pab_c, rcc[kc], t, pc);
                 double s2 = (1 - t) * s2ab + t * c->sig * c->sig;
                 int rc = qs_push(q, pc, sqrt(s2), frac * vt, o);
-                if (rc)
+                if (rc) {
+                    free(ra);
                     return rc;
+                }
             }
         }
     }
+    free(ra);
     q->vtot += vt;
     return 0;
 }

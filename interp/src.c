@@ -12,7 +12,7 @@
 
 #define NTH 60 /* 3° bands over [0°, 180°] */
 #define NPH 60 /* 6° sectors */
-#define WIDE (60 * IP_DEG)
+#define WIDE (30 * IP_DEG)
 
 struct ip_src {
     const gn_interp *ip;
