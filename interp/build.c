@@ -855,9 +855,8 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
             continue;
         ip_mesh_profile(m);
         if (m->theta_max < 89.9 * IP_DEG)
-            note(st, "%s side: beyond θi %.1f° extrapolated: the nearest boundary DSF moved with "
-                     "the mirror/refracted direction (η %.3f), its log mass continuing the "
-                     "radial profile's end slope (×0.5–2)",
+            note(st, "%s: beyond θi %.1f° extrapolated: nearest boundary DSF moved with the "
+                 "mirror/refracted direction (η %.3f), energy on the θ profile's end slope",
                  side ? "back" : "front", m->theta_max / IP_DEG, m->eta);
     }
     st->seconds = now() - t0;

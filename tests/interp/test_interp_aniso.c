@@ -56,7 +56,7 @@ int main(void)
     for (int k = 0; k < 7; k++)
         tu_model(ip, &p, q[k][0], q[k][1], 600, 1, &s, &ur, &ut);
     fprintf(stderr, "unmeasured: R rel %.4f log %.4f\n", tu_rel(&ur), tu_log(&ur));
-    CHECK(tu_rel(&ur) <= 0.25);
+    CHECK(tu_rel(&ur) <= 0.15);
 
     for (int k = 0; k < 4; k++) {
         const double th[] = {0, 20, 40, 60}, ph[] = {0, 60, 90, 300};

@@ -62,7 +62,7 @@ int main(void)
         tu_model(ip, &p, th[k], 25.0 * k, 800, 2, &s, &ur, &ut);
     fprintf(stderr, "unmeasured: R rel %.4f log %.4f | T rel %.4f log %.4f\n", tu_rel(&ur),
             tu_log(&ur), tu_rel(&ut), tu_log(&ut));
-    CHECK(tu_rel(&ur) <= 0.15);
+    CHECK(tu_rel(&ur) <= 0.12);
     CHECK(tu_rel(&ut) <= 0.10);
 
     /* directional albedo at the measured incidences against the quadrature of the truth */

@@ -66,7 +66,7 @@ int main(void)
     fprintf(stderr, "two lobes: measured rel %.4f log %.4f | unmeasured rel %.4f log %.4f\n",
             tu_rel(&em), tu_log(&em), tu_rel(&eu), tu_log(&eu));
     CHECK(tu_rel(&em) <= 0.10);
-    CHECK(tu_rel(&eu) <= 0.20);
+    CHECK(tu_rel(&eu) <= 0.15);
     for (int k = 0; k < 5; k++) {
         double i[3], R, T, Ra, Ta, Rb, Tb;
         gn_dir_from_pab(th[k], 0, i);
