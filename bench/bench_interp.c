@@ -50,9 +50,9 @@ static int load_truth_model(const char *dir, gn_walter *m)
     js[n] = 0;
     gn_walter_params p;
     memset(&p, 0, sizeof p);
-    p.model = strstr(js, "\"thin\"") ? GN_MODEL_THIN
+    p.model = strstr(js, "\"thin\"")    ? GN_MODEL_THIN
               : strstr(js, "\"aniso\"") ? GN_MODEL_ANISO
-                                         : GN_MODEL_WALTER;
+                                        : GN_MODEL_WALTER;
     p.kd = jnum(js, "kd", 0);
     p.ksr = jnum(js, "ksr", 0);
     p.f0r = jnum(js, "f0r", 0);
@@ -204,8 +204,8 @@ int main(int argc, char **argv)
                 double v = (double)(s >> 11) * 0x1.0p-53;
                 double z = cos(85 * M_PI / 180) + (1 - cos(85 * M_PI / 180)) * u;
                 int side = j & 1;
-                double o2[3] = {sqrt(1 - z * z) * cos(2 * M_PI * v), sqrt(1 - z * z) * sin(2 * M_PI * v),
-                                side ? -z : z};
+                double o2[3] = {sqrt(1 - z * z) * cos(2 * M_PI * v),
+                                sqrt(1 - z * z) * sin(2 * M_PI * v), side ? -z : z};
                 double y = gn_walter_value(&m, i, o2), fh = gn_interp_eval(ip, i, o2);
                 if (side) {
                     if (gn_interp_parts(ip) & (1u << GN_PART_TF))
@@ -225,8 +225,8 @@ int main(int argc, char **argv)
             gn_interp_albedo(ip, i, &R, &T);
             double ta = now() - t1;
             gn_walter_albedo(&m, i, 64, &Rm, &Tm);
-            printf("  θi %4.1f  R %.4f (%.4f, %+5.1f %%)  T %.4f (%.4f, %+5.1f %%)  %.1f ms\n", th, R,
-                   Rm, 100 * (R - Rm) / Rm, T, Tm, Tm > 0 ? 100 * (T - Tm) / Tm : 0, 1e3 * ta);
+            printf("  θi %4.1f  R %.4f (%.4f, %+5.1f %%)  T %.4f (%.4f, %+5.1f %%)  %.1f ms\n", th,
+                   R, Rm, 100 * (R - Rm) / Rm, T, Tm, Tm > 0 ? 100 * (T - Tm) / Tm : 0, 1e3 * ta);
         }
         /* at the measured incidences (the data's groups) */
         double worst = 0;

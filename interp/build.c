@@ -74,8 +74,7 @@ void ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx)
 
 /* ------------------------------------------------------------------ symmetry */
 
-static const char *SYM_NAMES[] = {"isotropic", "quadrilateral", "bilateral", "up",
-                                  "anisotropic"};
+static const char *SYM_NAMES[] = {"isotropic", "quadrilateral", "bilateral", "up", "anisotropic"};
 
 int gn_symmetry_from_name(const char *name, gn_symmetry *s, gn_err *e)
 {
@@ -178,7 +177,7 @@ static void fit_job(void *ctx, size_t k)
     size_t n = c->n[part];
     if (n == 0)
         return;
-    double (*o)[3] = malloc(n * sizeof *o);
+    double(*o)[3] = malloc(n * sizeof *o);
     double *y = malloc(n * sizeof *y), *w = malloc(n * sizeof *w);
     int rc = GN_ENOMEM;
     if (o && y && w) {
@@ -197,7 +196,7 @@ static void fit_job(void *ctx, size_t k)
             rc = ip_fill_hole(sp, &o, &y, &w, &n, &added);
             c->filled = added;
         }
-        ip_fit_in fi = {(const double (*)[3])o, y, w, n, part ? -1 : 1};
+        ip_fit_in fi = {(const double(*)[3])o, y, w, n, part ? -1 : 1};
         ip_fit_out fo;
         if (!rc)
             rc = ip_fit_dsf(&fi, &fo);
@@ -430,12 +429,8 @@ static int sym_mats(gn_symmetry s, int axis, double M[3][9])
         memcpy(M[1], MY, sizeof MY);
         memcpy(M[2], MXY, sizeof MXY);
         return 3;
-    case GN_SYM_BILAT:
-        memcpy(M[0], axis == 'x' ? MX : MY, sizeof MX);
-        return 1;
-    case GN_SYM_UP:
-        memcpy(M[0], MXY, sizeof MXY);
-        return 1;
+    case GN_SYM_BILAT: memcpy(M[0], axis == 'x' ? MX : MY, sizeof MX); return 1;
+    case GN_SYM_UP: memcpy(M[0], MXY, sizeof MXY); return 1;
     default: return 0;
     }
 }
@@ -444,7 +439,7 @@ static int sym_mats(gn_symmetry s, int axis, double M[3][9])
  * triangulated? */
 static int meshable(const inc *in, size_t nin, int side, gn_symmetry s, int axis)
 {
-    double (*p)[3] = malloc((4 * nin + 2) * sizeof *p);
+    double(*p)[3] = malloc((4 * nin + 2) * sizeof *p);
     if (!p)
         return 0;
     size_t n = 0;
@@ -472,9 +467,9 @@ static int meshable(const inc *in, size_t nin, int side, gn_symmetry s, int axis
         pole |= p[j][2] > cm;
     if (!pole)
         p[n][0] = p[n][1] = 0, p[n][2] = 1, n++;
-    int (*tri)[3] = NULL;
+    int(*tri)[3] = NULL;
     size_t nt = 0;
-    int rc = ip_delaunay((const double (*)[3])p, n, &tri, &nt);
+    int rc = ip_delaunay((const double(*)[3])p, n, &tri, &nt);
     free(tri);
     free(p);
     return rc == 0 && nt > 0;
@@ -505,7 +500,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
     gn_interp *ip = ip_alloc();
     gn_fit_data L;
     gn_fit_data_init(&L);
-    double (*om)[3] = NULL;
+    double(*om)[3] = NULL;
     inc *in = NULL;
     size_t nin = 0;
     int rc = 0;
@@ -562,7 +557,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
         free(in);
         in = calloc(ng + 1, sizeof *in);
         int *g2i = malloc((ng + 1) * sizeof *g2i);
-        double (*grot)[2] = malloc((ng + 1) * sizeof *grot);
+        double(*grot)[2] = malloc((ng + 1) * sizeof *grot);
         if (!in || !g2i || !grot) {
             free(g2i);
             free(grot);
@@ -640,8 +635,9 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
         }
         if (ok)
             break;
-        note(st, "%s incidences cannot be triangulated (fewer than 3 or one great circle): "
-                 "treated as isotropic",
+        note(st,
+             "%s incidences cannot be triangulated (fewer than 3 or one great circle): "
+             "treated as isotropic",
              gn_symmetry_name(sym));
         sym = GN_SYM_ISO;
         iso = 1;
@@ -670,7 +666,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
     /* lobe fits */
     double tl = now();
     {
-        bctx b = {&L, (const double (*)[3])om, in, nin, 0, PTHREAD_MUTEX_INITIALIZER};
+        bctx b = {&L, (const double(*)[3])om, in, nin, 0, PTHREAD_MUTEX_INITIALIZER};
         ip_parallel(2 * nin, nthreads, fit_job, &b);
         if (b.err) {
             rc = gn_err_set(e, b.err, "interp: out of memory (lobe fit)");
@@ -692,8 +688,9 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
             if (in[k].filled)
                 nf++, nh += in[k].filled;
         if (nf)
-            note(st, "%zu incidences: the specular peak in the detector's shadow, filled with "
-                     "%zu samples of a local peak fit to its shoulders",
+            note(st,
+                 "%zu incidences: the specular peak in the detector's shadow, filled with "
+                 "%zu samples of a local peak fit to its shoulders",
                  nf, nh);
     }
     st->nincident = nin;
@@ -747,8 +744,9 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
                 }
                 qsort(m->v, m->nv, sizeof *m->v, cmp_theta);
                 st->synthesized_normal = 1;
-                note(st, "%s side: normal incidence not measured: the %.1f° DSF rotated to it "
-                         "and mirrored",
+                note(st,
+                     "%s side: normal incidence not measured: the %.1f° DSF rotated to it "
+                     "and mirrored",
                      side ? "back" : "front", theta_of(m->v[1].d) / IP_DEG);
             }
             m->ne = m->nv - 1;
@@ -802,22 +800,22 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
                     goto fail;
                 }
                 st->synthesized_normal = 1;
-                note(st, "%s side: normal incidence not measured: the nearest DSF (θ %.1f°) "
-                         "shifted to it",
+                note(st,
+                     "%s side: normal incidence not measured: the nearest DSF (θ %.1f°) "
+                     "shifted to it",
                      side ? "back" : "front", theta_of(m->v[near].d) / IP_DEG);
             }
-            double (*pts)[3] = malloc(m->nv * sizeof *pts);
+            double(*pts)[3] = malloc(m->nv * sizeof *pts);
             if (!pts) {
                 rc = gn_err_set(e, GN_ENOMEM, "interp: out of memory");
                 goto fail;
             }
             for (size_t j = 0; j < m->nv; j++)
                 memcpy(pts[j], m->v[j].d, sizeof pts[j]);
-            rc = ip_delaunay((const double (*)[3])pts, m->nv, &m->tri, &m->ntri);
+            rc = ip_delaunay((const double(*)[3])pts, m->nv, &m->tri, &m->ntri);
             free(pts);
             if (rc) {
-                gn_err_set(e, rc, "interp: triangulation of %zu incident directions failed",
-                           m->nv);
+                gn_err_set(e, rc, "interp: triangulation of %zu incident directions failed", m->nv);
                 goto fail;
             }
             int ok;
@@ -855,7 +853,8 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
             continue;
         ip_mesh_profile(m);
         if (m->theta_max < 89.9 * IP_DEG)
-            note(st, "%s: beyond θi %.1f° extrapolated: nearest boundary DSF moved with the "
+            note(st,
+                 "%s: beyond θi %.1f° extrapolated: nearest boundary DSF moved with the "
                  "mirror/refracted direction (η %.3f), energy on the θ profile's end slope",
                  side ? "back" : "front", m->theta_max / IP_DEG, m->eta);
     }

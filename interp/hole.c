@@ -36,7 +36,7 @@ int ip_fill_hole(const double spec[3], double (**po)[3], double **py, double **p
 {
     *added = 0;
     size_t n = *pn;
-    double (*o)[3] = *po, *y = *py, *w = *pw;
+    double(*o)[3] = *po, *y = *py, *w = *pw;
     double rh = IP_PI;
     for (size_t s = 0; s < n; s++) {
         double d = ip_dot(o[s], spec);
@@ -102,7 +102,7 @@ int ip_fill_hole(const double spec[3], double (**po)[3], double **py, double **p
     size_t np = 0;
     for (int k = 0; k < K; k++)
         np += 6 * (size_t)(k + 1);
-    double (*no)[3] = realloc(o, (n + np) * sizeof *no);
+    double(*no)[3] = realloc(o, (n + np) * sizeof *no);
     if (!no)
         return GN_ENOMEM;
     *po = o = no;

@@ -70,8 +70,8 @@ typedef struct ip_edge {
 typedef struct ip_mesh {
     int present;
     int iso;
-    int parts;  /* bit 0 reflection, bit 1 transmission measured */
-    double eta; /* index ratio estimated from the transmission peaks (1: undeviated) */
+    int parts;        /* bit 0 reflection, bit 1 transmission measured */
+    double eta;       /* index ratio estimated from the transmission peaks (1: undeviated) */
     double theta_max; /* most grazing measured θi, rad */
     ip_vert *v;
     size_t nv;
@@ -94,7 +94,7 @@ struct gn_interp {
     gn_symmetry sym;
     pthread_mutex_t lock; /* guards srcs */
     ip_src *srcs;         /* contexts handed out by gn_interp_src (src.c) */
-    ip_mesh side[2]; /* 0: light from the front (z > 0), 1: from the back (mirrored) */
+    ip_mesh side[2];      /* 0: light from the front (z > 0), 1: from the back (mirrored) */
     gn_interp_stats st;
 };
 
@@ -140,12 +140,11 @@ int ip_fill_hole(const double spec[3], double (**o)[3], double **y, double **w, 
 /* Optimal transport between supplies sa (na, Σ = 1) and demands sb (nb, Σ = 1) with the
  * dense cost c[i·nb + j]: a basic optimal solution, ≤ na + nb − 1 non-zero entries
  * (malloc'd into *ent, count *nent), total cost *cost. Returns 0 or GN_ENOMEM. */
-int ip_emd(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
-           ip_pent **ent, size_t *nent, double *cost);
+int ip_emd(const double *sa, size_t na, const double *sb, size_t nb, const double *c, ip_pent **ent,
+           size_t *nent, double *cost);
 /* The same with start keys ka, kb (the north-west corner walks both in key order). */
 int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
-                 const double *ka, const double *kb, ip_pent **ent, size_t *nent,
-                 double *cost);
+                 const double *ka, const double *kb, ip_pent **ent, size_t *nent, double *cost);
 /* Plan between two DSFs: cost = squared angle between centres after rotating the first
  * vertex's specular direction onto the second's, + (Δσ)². Fills p (indices built). */
 int ip_plan_dsf(const ip_dsf *a, const ip_dsf *b, const double spa[3], const double spb[3],
@@ -166,8 +165,8 @@ int ip_mesh_edges(ip_mesh *m, int *ok, size_t *h);
 /* ---- query (query.c) ---- */
 typedef struct ip_qlobe {
     double c[3];
-    double k; /* 1/σ² */
-    double a; /* amplitude */
+    double k;    /* 1/σ² */
+    double a;    /* amplitude */
     double cmin; /* cosine of the cut-off radius (≈ 5σ) */
 } ip_qlobe;
 
@@ -175,8 +174,8 @@ typedef struct ip_qset {
     ip_qlobe *l;
     size_t n, cap;
     double vtot;
-    double evis; /* visible energy of all its lobes (culled ones included) */
-    int sgn;     /* +1 reflection side, −1 transmission */
+    double evis;        /* visible energy of all its lobes (culled ones included) */
+    int sgn;            /* +1 reflection side, −1 transmission */
     int from[3], nfrom; /* the vertices and weights it came from */
     double fromw[3];
 } ip_qset;
@@ -188,8 +187,7 @@ double ip_qset_eval(const ip_qset *q, const double o[3]);
 void ip_qset_free(ip_qset *q);
 /* Map (i, o) to the mesh frame: side (0 front, 1 back), z-mirror and the ISO rotation.
  * Returns the side; ii, oo the mapped vectors. */
-int ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3],
-           double oo[3]);
+int ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3], double oo[3]);
 
 /* ---- threads (build.c) ---- */
 typedef void (*ip_job_fn)(void *ctx, size_t k);

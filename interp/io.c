@@ -159,8 +159,9 @@ static int get(rbuf *r, void *p, size_t n, const char *what)
     if (r->rc)
         return r->rc;
     if (n > r->n - r->off)
-        return r->rc = gn_err_set(r->e, GN_EFORMAT, "%s:%zu: truncated: %s needs %zu bytes, %zu left",
-                                  r->path, r->off, what, n, r->n - r->off);
+        return r->rc =
+                   gn_err_set(r->e, GN_EFORMAT, "%s:%zu: truncated: %s needs %zu bytes, %zu left",
+                              r->path, r->off, what, n, r->n - r->off);
     memcpy(p, r->b + r->off, n);
     r->off += n;
     return 0;
@@ -187,8 +188,8 @@ static size_t get_count(rbuf *r, size_t item, const char *what)
     if (get(r, &v, sizeof v, what))
         return 0;
     if (v > (r->n - r->off) / (item ? item : 1)) {
-        r->rc = gn_err_set(r->e, GN_EFORMAT, "%s:%zu: %s %llu exceeds the %zu bytes left",
-                           r->path, at, what, (unsigned long long)v, r->n - r->off);
+        r->rc = gn_err_set(r->e, GN_EFORMAT, "%s:%zu: %s %llu exceeds the %zu bytes left", r->path,
+                           at, what, (unsigned long long)v, r->n - r->off);
         return 0;
     }
     return (size_t)v;
@@ -196,8 +197,8 @@ static size_t get_count(rbuf *r, size_t item, const char *what)
 
 static int bad(rbuf *r, size_t at, const char *what, long long v)
 {
-    return r->rc = gn_err_set(r->e, GN_EFORMAT, "%s:%zu: %s %lld out of range", r->path, at,
-                              what, v);
+    return r->rc =
+               gn_err_set(r->e, GN_EFORMAT, "%s:%zu: %s %lld out of range", r->path, at, what, v);
 }
 
 static int read_mesh(rbuf *r, ip_mesh *m)
@@ -353,8 +354,9 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
     if (get(&r, hv, sizeof hv, "header"))
         goto done;
     if (hv[1] != BOM) {
-        r.rc = gn_err_set(e, GN_EFORMAT, "%s:12: byte-order mark 0x%08x: written on a host of "
-                                         "another byte order",
+        r.rc = gn_err_set(e, GN_EFORMAT,
+                          "%s:12: byte-order mark 0x%08x: written on a host of "
+                          "another byte order",
                           path, hv[1]);
         goto done;
     }
@@ -364,8 +366,8 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
         goto done;
     }
     if (hv[2] != sizeof ip->st) {
-        r.rc = gn_err_set(e, GN_EFORMAT, "%s:16: statistics block of %u bytes, expected %zu",
-                          path, hv[2], sizeof ip->st);
+        r.rc = gn_err_set(e, GN_EFORMAT, "%s:16: statistics block of %u bytes, expected %zu", path,
+                          hv[2], sizeof ip->st);
         goto done;
     }
     size_t body = r.off;

@@ -12,9 +12,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define LMAX 7 /* finest grid 128² (cells ≈ (1.1°)²) */
-#define LMIN 3 /* coarsest leaves 8² (≈ 18°) */
-#define KAPPA 0.7 /* σ = KAPPA × leaf angular size */
+#define LMAX 7       /* finest grid 128² (cells ≈ (1.1°)²) */
+#define LMIN 3       /* coarsest leaves 8² (≈ 18°) */
+#define KAPPA 0.7    /* σ = KAPPA × leaf angular size */
 #define TOL 0.15     /* subdivide while the children's means spread more than this … */
 #define FLOOR_R 0.01 /* … relative to the mean + this fraction of the peak (reflection) */
 #define FLOOR_T 0.2  /* (transmission) */

@@ -52,7 +52,7 @@ int ip_delaunay(const double (*pts)[3], size_t n, int (**tri)[3], size_t *ntri)
     if (n < 3)
         return GN_EINVAL;
     size_t N = 2 * n;
-    double (*P)[3] = malloc(N * sizeof *P);
+    double(*P)[3] = malloc(N * sizeof *P);
     hull h = {0};
     int rc = 0;
     if (!P)
@@ -111,7 +111,7 @@ int ip_delaunay(const double (*pts)[3], size_t n, int (**tri)[3], size_t *ntri)
             (rc = add_face(&h, b, d, c)) || (rc = add_face(&h, c, d, a)))
             goto out;
     }
-    int (*hor)[2] = NULL;
+    int(*hor)[2] = NULL;
     size_t nhor = 0, caphor = 0;
     for (size_t p = 0; p < N; p++) {
         if (p == i0 || p == i1 || p == i2 || p == i3)
@@ -141,7 +141,7 @@ int ip_delaunay(const double (*pts)[3], size_t n, int (**tri)[3], size_t *ntri)
                     continue;
                 if (nhor == caphor) {
                     size_t nc = caphor ? 2 * caphor : 32;
-                    int (*nh)[2] = realloc(hor, nc * sizeof *nh);
+                    int(*nh)[2] = realloc(hor, nc * sizeof *nh);
                     if (!nh) {
                         free(hor);
                         rc = GN_ENOMEM;

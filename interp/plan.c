@@ -143,16 +143,15 @@ static int cmp_kidx(const void *a, const void *b)
     return x < y ? -1 : x > y ? 1 : 0;
 }
 
-int ip_emd(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
-           ip_pent **ent, size_t *nent, double *cost)
+int ip_emd(const double *sa, size_t na, const double *sb, size_t nb, const double *c, ip_pent **ent,
+           size_t *nent, double *cost)
 {
     return ip_emd_keyed(sa, na, sb, nb, c, NULL, NULL, ent, nent, cost);
 }
 
 /* The solver with optional start keys ka, kb (NULL: index order). */
 int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
-                 const double *ka, const double *kb, ip_pent **ent, size_t *nent,
-                 double *cost)
+                 const double *ka, const double *kb, ip_pent **ent, size_t *nent, double *cost)
 {
     *ent = NULL;
     *nent = 0;
@@ -505,7 +504,7 @@ int ip_plan_dsf(const ip_dsf *a, const ip_dsf *b, const double spa[3], const dou
     double *c = malloc(na * nb * sizeof *c), *sa = malloc(na * sizeof *sa),
            *sb = malloc(nb * sizeof *sb), *ka = malloc(na * sizeof *ka),
            *kb = malloc(nb * sizeof *kb);
-    double (*ra)[3] = malloc(na * sizeof *ra);
+    double(*ra)[3] = malloc(na * sizeof *ra);
     int rc = 0;
     if (!c || !sa || !sb || !ka || !kb || !ra) {
         rc = GN_ENOMEM;

@@ -214,8 +214,8 @@ void ip_qset_free(ip_qset *q)
 }
 
 /* Lobes of vertex v's DSF, rotated by R (NULL: none), masses × scale. */
-static int vert_lobes(const ip_vert *v, int part, const double *R, double scale,
-                      const double *o, ip_qset *q)
+static int vert_lobes(const ip_vert *v, int part, const double *R, double scale, const double *o,
+                      ip_qset *q)
 {
     const ip_dsf *d = &v->dsf[part];
     for (size_t k = 0; k < d->n; k++) {
@@ -340,8 +340,8 @@ static double prof_eval(const ip_mesh *m, int part, double th)
  * profile to its own linear interpolation (reflectance grows convexly toward grazing,
  * which linear interpolation overshoots); beyond the measured θ it continues the
  * profile's end slope. Clamped to ×0.5–2; 1 without a profile. */
-static double prof_corr(const ip_mesh *m, int part, double thq, const int *vs,
-                        const double *w, int n);
+static double prof_corr(const ip_mesh *m, int part, double thq, const int *vs, const double *w,
+                        int n);
 
 /* The vertices and weights a query's lobes came from (for the energy normalisation). */
 static void q_from(ip_qset *q, const int *vs, const double *w, int n)
@@ -370,8 +370,8 @@ static void q_normalise(const ip_mesh *m, int part, const double iq[3], ip_qset 
     q->evis *= f;
 }
 
-static double prof_corr(const ip_mesh *m, int part, double thq, const int *vs,
-                        const double *w, int n)
+static double prof_corr(const ip_mesh *m, int part, double thq, const int *vs, const double *w,
+                        int n)
 {
     double gq = prof_eval(m, part, thq);
     if (isnan(gq))
@@ -406,9 +406,9 @@ static void spec_rot(const ip_mesh *m, int part, const double vd[3], const doubl
 
 /* Lobes for query iq at fraction t along edge e from vertex `from`: each plan entry's two
  * lobe centres are first moved with their vertex's specular shift to iq's specular
- * direction (spec_rot), then interpolated along the geodesic between them (a peak stays on the specular direction
- * instead of cutting the chord between two off-plane peaks), σ² and mass linear, the total
- * mass linear × the profile correction. A part missing at one end fades linearly. */
+ * direction (spec_rot), then interpolated along the geodesic between them (a peak stays on the
+ * specular direction instead of cutting the chord between two off-plane peaks), σ² and mass linear,
+ * the total mass linear × the profile correction. A part missing at one end fades linearly. */
 static int edge_lobes(const ip_mesh *m, const ip_edge *e, int from, double t, int part,
                       const double iq[3], const double *o, ip_qset *q)
 {
@@ -486,8 +486,8 @@ static int row_next(row_it *it, int *other, double *m)
  * a lobe per plan entry (x, y) of AB and each entry of row x of AC (weight 1 − s) and row y
  * of BC (weight s), at geodesic(geodesic(a_x, b_y, s), c_k, t) after the specular shifts,
  * σ² = (1−s)(1−t)σa² + s(1−t)σb² + tσc², the total barycentric × the profile correction. */
-static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
-                     const double iq[3], const double *o, ip_qset *q)
+static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, const double iq[3],
+                     const double *o, ip_qset *q)
 {
     const int *tv = m->tri[ti];
     const ip_vert *A = &m->v[tv[0]], *B = &m->v[tv[1]], *C = &m->v[tv[2]];
@@ -509,10 +509,10 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
     }
     double vt = (w[0] * da->vtot + w[1] * db->vtot + w[2] * dc->vtot) * corr;
     /* the three vertices' lobe centres after their specular shifts, once */
-    double (*ra)[3] = malloc((da->n + db->n + dc->n) * sizeof *ra);
+    double(*ra)[3] = malloc((da->n + db->n + dc->n) * sizeof *ra);
     if (!ra)
         return GN_ENOMEM;
-    double (*rb)[3] = ra + da->n, (*rcc)[3] = rb + db->n;
+    double(*rb)[3] = ra + da->n, (*rcc)[3] = rb + db->n;
     for (size_t k = 0; k < da->n; k++)
         ip_mat_apply(RA, da->l[k].c, ra[k]);
     for (size_t k = 0; k < db->n; k++)
@@ -561,8 +561,7 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
  * through C and q; s = |AP|/|AB|, t = |Pq|/|PC|. Returns 1 when q is inside. */
 static int tri_coords(const ip_mesh *m, size_t ti, const double q[3], double *s, double *t)
 {
-    const double *A = m->v[m->tri[ti][0]].d, *B = m->v[m->tri[ti][1]].d,
-                 *C = m->v[m->tri[ti][2]].d;
+    const double *A = m->v[m->tri[ti][0]].d, *B = m->v[m->tri[ti][1]].d, *C = m->v[m->tri[ti][2]].d;
     double n1[3], n2[3], n3[3];
     cross(A, B, n1);
     cross(B, C, n2);
@@ -593,8 +592,7 @@ static int tri_coords(const ip_mesh *m, size_t ti, const double q[3], double *s,
 
 /* Chain (isotropic) query: i has φ = 0. Outside the chain the end vertex, moved with the
  * specular direction, its mass following the profile. */
-static int iso_query(const ip_mesh *m, const double i[3], int part, const double *o,
-                     ip_qset *q)
+static int iso_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
 {
     double th = theta_of(i);
     size_t nv = m->nv;
@@ -616,8 +614,7 @@ static int iso_query(const ip_mesh *m, const double i[3], int part, const double
 
 /* Nearest point of the mesh to q outside it: on a boundary edge (edge index, fraction
  * from its v[0]) or a vertex (edge −1). */
-static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, double *t,
-                             int *vert)
+static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, double *t, int *vert)
 {
     double best = INFINITY;
     *edge = -1;
@@ -656,8 +653,7 @@ static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, dou
     }
 }
 
-static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o,
-                     ip_qset *q);
+static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q);
 
 int ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
 {
@@ -672,8 +668,7 @@ int ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_
     return rc;
 }
 
-static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o,
-                     ip_qset *q)
+static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
 {
     if (!m->present || !(m->parts & (1 << part)))
         return 0;
@@ -698,8 +693,7 @@ static int query_raw(const ip_mesh *m, const double i[3], int part, const double
     return edge_lobes(m, &m->e[edge], m->e[edge].v[0], t, part, i, o, q);
 }
 
-int ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3],
-           double oo[3])
+int ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3], double oo[3])
 {
     int side = i[2] >= 0 ? 0 : 1;
     memcpy(ii, i, 3 * sizeof *ii);
@@ -797,4 +791,3 @@ gn_symmetry gn_interp_symmetry(const gn_interp *ip)
 {
     return ip->sym;
 }
-

@@ -37,7 +37,7 @@ static ip_src *ip_src_alloc(const gn_interp *cip)
 
 typedef struct bucket {
     ip_qset q;
-    int *off;  /* NTH·NPH + 1 */
+    int *off; /* NTH·NPH + 1 */
     int *ids;
     int *wide;
     size_t nwide;

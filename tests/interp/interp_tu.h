@@ -89,8 +89,8 @@ static inline void tu_model(const gn_interp *ip, const gn_walter_params *p, doub
 /* A noise-free synthetic set from the reference-checked model m on the given incidences
  * (n_dir Fibonacci directions per hemisphere, a zoom scan of n_zoom around the peaks),
  * weights set. */
-static inline int tu_synth(gn_fit_data *d, const gn_walter *m, const double *th,
-                           const double *ph, int n, int n_dir, int n_zoom, gn_err *e)
+static inline int tu_synth(gn_fit_data *d, const gn_walter *m, const double *th, const double *ph,
+                           int n, int n_dir, int n_zoom, gn_err *e)
 {
     gn_fit_synth_spec sp = {th, ph, n, n_dir, n_zoom, 15, 0, 88, 0, 0, 0, 7};
     int rc = gn_fit_synth(d, m, &sp, e);

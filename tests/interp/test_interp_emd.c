@@ -125,8 +125,8 @@ int main(void)
             CHECK(ip_emd(sa, (size_t)na, sb, (size_t)nb, c, &e, &n, &cost) == 0);
             double ref = brute(na, nb, sa, sb, c);
             if (!(fabs(cost - ref) <= 1e-12 + 1e-10 * ref))
-                nbad++, fprintf(stderr, "%dx%d rep %d: emd %.17g brute %.17g\n", na, nb, rep,
-                                cost, ref);
+                nbad++, fprintf(stderr, "%dx%d rep %d: emd %.17g brute %.17g\n", na, nb, rep, cost,
+                                ref);
             check_solution(na, nb, sa, sb, c, e, n, cost);
             free(e);
         }
@@ -178,8 +178,8 @@ int main(void)
         ip_lobe la[5];
         for (int k = 0; k < 5; k++) {
             double th = 0.1 * k, ph = 0.7 * k;
-            la[k] = (ip_lobe){{sin(th) * cos(ph), sin(th) * sin(ph), cos(th)}, 0.02 + 0.01 * k,
-                              1 + k};
+            la[k] =
+                (ip_lobe){{sin(th) * cos(ph), sin(th) * sin(ph), cos(th)}, 0.02 + 0.01 * k, 1 + k};
         }
         ip_dsf a = {la, 5, 15};
         double sp[3] = {0, 0, 1};

@@ -128,7 +128,8 @@ int main(void)
             gn_interp_albedo(ip, i, &R1, &T1);
             gn_interp_albedo(lp, i, &R2, &T2);
             CHECK(R1 == R2 && T1 == T2);
-            CHECK(gn_interp_symmetry(lp) == GN_SYM_ISO && gn_interp_parts(lp) == gn_interp_parts(ip));
+            CHECK(gn_interp_symmetry(lp) == GN_SYM_ISO &&
+                  gn_interp_parts(lp) == gn_interp_parts(ip));
             gn_interp_free(lp);
         }
         FILE *f = fopen(path, "rb");

@@ -20,7 +20,7 @@ static void counts(double (*p)[3], int n, size_t V, size_t E, size_t T, size_t H
     ip_mesh m;
     memset(&m, 0, sizeof m);
     m.nv = (size_t)n;
-    CHECK(ip_delaunay((const double (*)[3])p, (size_t)n, &m.tri, &m.ntri) == 0);
+    CHECK(ip_delaunay((const double(*)[3])p, (size_t)n, &m.tri, &m.ntri) == 0);
     int ok = 0;
     size_t h = 0;
     CHECK(ip_mesh_edges(&m, &ok, &h) == 0);
@@ -35,11 +35,11 @@ static void counts(double (*p)[3], int n, size_t V, size_t E, size_t T, size_t H
 
 /* Build from a synthetic walter-iso-like material on the incidences; check symmetry and
  * counts (0 = don't check), and that the interpolant is usable. */
-static gn_interp *build(const double *th, const double *ph, int n, gn_symmetry want,
-                        size_t nin, size_t V, size_t E, size_t T, gn_interp_stats *st)
+static gn_interp *build(const double *th, const double *ph, int n, gn_symmetry want, size_t nin,
+                        size_t V, size_t E, size_t T, gn_interp_stats *st)
 {
-    gn_walter_params p = {GN_MODEL_WALTER, 0.02, 0.9, 0.04, 0.1, 0.1, 0.1, 0.85, 0.04, 0.2, 1.0,
-                          1.5, 0.0};
+    gn_walter_params p = {
+        GN_MODEL_WALTER, 0.02, 0.9, 0.04, 0.1, 0.1, 0.1, 0.85, 0.04, 0.2, 1.0, 1.5, 0.0};
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
@@ -109,14 +109,14 @@ int main(void)
     counts(p, n, 7, 14, 8, 4);
     /* fewer than three points, or all on one great circle: refused */
     {
-        int (*tri)[3];
+        int(*tri)[3];
         size_t nt;
         double q[4][3];
         gn_dir_from_pab(0, 0, q[0]);
         gn_dir_from_pab(30, 0, q[1]);
         gn_dir_from_pab(60, 180, q[2]);
-        CHECK(ip_delaunay((const double (*)[3])q, 2, &tri, &nt) == GN_EINVAL);
-        CHECK(ip_delaunay((const double (*)[3])q, 3, &tri, &nt) == GN_EINVAL);
+        CHECK(ip_delaunay((const double(*)[3])q, 2, &tri, &nt) == GN_EINVAL);
+        CHECK(ip_delaunay((const double(*)[3])q, 3, &tri, &nt) == GN_EINVAL);
     }
 
     gn_interp_stats st;
@@ -169,8 +169,8 @@ int main(void)
     /* light from the back: the same set mirrored (z → −z for every direction, θ → 180 − θ)
      * gives the mirrored interpolant, parts rb/tb, and a grazing cull is noted */
     {
-        gn_walter_params p = {GN_MODEL_WALTER, 0.02, 0.9, 0.04, 0.1, 0.1, 0.1, 0.85, 0.04, 0.2,
-                              1.0, 1.5, 0.0};
+        gn_walter_params p = {
+            GN_MODEL_WALTER, 0.02, 0.9, 0.04, 0.1, 0.1, 0.1, 0.85, 0.04, 0.2, 1.0, 1.5, 0.0};
         gn_walter m;
         gn_err e;
         gn_err_clear(&e);
@@ -230,8 +230,8 @@ int main(void)
     }
     /* forcing a symmetry overrides the detection */
     {
-        const char *names[] = {"auto", "isotropic", "quadrilateral", "bilateral", "up",
-                               "anisotropic"};
+        const char *names[] = {"auto",      "isotropic", "quadrilateral",
+                               "bilateral", "up",        "anisotropic"};
         for (int k = 0; k < 6; k++) {
             gn_symmetry s;
             CHECK(gn_symmetry_from_name(names[k], &s, NULL) == 0);

@@ -71,7 +71,8 @@ int main(void)
         double i[3], R, T, Ra, Ta, Rb, Tb;
         gn_dir_from_pab(th[k], 0, i);
         gn_interp_albedo(ip, i, &R, &T);
-        CHECK(gn_walter_albedo(&ma, i, 64, &Ra, &Ta) == 0 && gn_walter_albedo(&mb, i, 64, &Rb, &Tb) == 0);
+        CHECK(gn_walter_albedo(&ma, i, 64, &Ra, &Ta) == 0 &&
+              gn_walter_albedo(&mb, i, 64, &Rb, &Tb) == 0);
         fprintf(stderr, "albedo θi %4.1f: R %.4f / %.4f\n", th[k], R, Ra + Rb);
         CHECK_NEAR(R, Ra + Rb, 0.03, 0);
     }
