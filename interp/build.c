@@ -54,7 +54,7 @@ static void *pworker(void *arg)
     }
 }
 
-void ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx)
+void gn_ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx)
 {
     if (nthreads <= 1 || n <= 1) {
         for (size_t k = 0; k < n; k++)
@@ -192,14 +192,14 @@ static void fit_job(void *ctx, size_t k)
         rc = 0;
         if (part == 0) {
             double sp[3];
-            ip_spec(c->d, 0, 1, sp);
-            rc = ip_fill_hole(sp, &o, &y, &w, &n, &added);
+            gn_ip_spec(c->d, 0, 1, sp);
+            rc = gn_ip_fill_hole(sp, &o, &y, &w, &n, &added);
             c->filled = added;
         }
         ip_fit_in fi = {(const double(*)[3])o, y, w, n, part ? -1 : 1};
         ip_fit_out fo;
         if (!rc)
-            rc = ip_fit_dsf(&fi, &fo);
+            rc = gn_ip_fit_dsf(&fi, &fo);
         if (!rc) {
             c->dsf[part] = fo.dsf;
             c->sse[part] = fo.sse;
@@ -241,7 +241,7 @@ static int copy_dsf(const ip_dsf *s, const double *M, double scale, ip_dsf *d, s
         d->l[k] = s->l[k];
         d->l[k].m *= scale;
         if (M)
-            ip_mat_apply(M, s->l[k].c, d->l[k].c);
+            gn_ip_mat_apply(M, s->l[k].c, d->l[k].c);
     }
     return 0;
 }
@@ -285,17 +285,17 @@ static double estimate_eta(const ip_mesh *m)
             continue;
         double amax = 0;
         for (size_t k = 0; k < d->n; k++) {
-            double a = ip_amp(d->l[k].m, d->l[k].sig) / fabs(d->l[k].c[2] + 1e-9);
+            double a = gn_ip_amp(d->l[k].m, d->l[k].sig) / fabs(d->l[k].c[2] + 1e-9);
             amax = a > amax ? a : amax;
         }
         double c[3] = {0, 0, 0};
         for (size_t k = 0; k < d->n; k++) {
-            double a = ip_amp(d->l[k].m, d->l[k].sig) / fabs(d->l[k].c[2] + 1e-9);
+            double a = gn_ip_amp(d->l[k].m, d->l[k].sig) / fabs(d->l[k].c[2] + 1e-9);
             if (a >= 0.5 * amax)
                 for (int j = 0; j < 3; j++)
                     c[j] += d->l[k].m * d->l[k].c[j];
         }
-        ip_norm(c);
+        gn_ip_norm(c);
         double sto = hypot(c[0], c[1]);
         if (sto > 1e-3)
             est[n++] = st / sto;
@@ -338,16 +338,16 @@ static int synth_vert(const ip_mesh *m, const ip_vert *src, const double to[3],
     for (int part = 0; part < 2; part++) {
         const ip_dsf *s = &src->dsf[part];
         double a[3], b[3], R[9];
-        ip_spec(src->d, part, m->eta, a);
-        ip_spec(to, part, m->eta, b);
-        ip_rot_between(a, b, R);
+        gn_ip_spec(src->d, part, m->eta, a);
+        gn_ip_spec(to, part, m->eta, b);
+        gn_ip_rot_between(a, b, R);
         if (copy_dsf(s, R, mirror ? 0.5 : 1, &out->dsf[part], mirror ? s->n : 0))
             return GN_ENOMEM;
         if (mirror) {
             ip_dsf *d = &out->dsf[part];
             for (size_t k = 0; k < s->n; k++) {
                 d->l[s->n + k] = d->l[k];
-                ip_mat_apply(mirror, d->l[k].c, d->l[s->n + k].c);
+                gn_ip_mat_apply(mirror, d->l[k].c, d->l[s->n + k].c);
             }
             d->n = 2 * s->n;
             d->vtot = s->vtot;
@@ -373,9 +373,9 @@ static void plan_job(void *ctx, size_t k)
     int part = (int)(j % 2);
     const ip_vert *a = &m->v[e->v[0]], *b = &m->v[e->v[1]];
     double sa[3], sb[3];
-    ip_spec(a->d, part, m->eta, sa);
-    ip_spec(b->d, part, m->eta, sb);
-    int rc = ip_plan_dsf(&a->dsf[part], &b->dsf[part], sa, sb, &e->p[part]);
+    gn_ip_spec(a->d, part, m->eta, sa);
+    gn_ip_spec(b->d, part, m->eta, sb);
+    int rc = gn_ip_plan_dsf(&a->dsf[part], &b->dsf[part], sa, sb, &e->p[part]);
     if (rc) {
         pthread_mutex_lock(&p->mu);
         p->err = rc;
@@ -383,7 +383,7 @@ static void plan_job(void *ctx, size_t k)
     }
 }
 
-gn_interp *ip_alloc(void)
+gn_interp *gn_ip_alloc(void)
 {
     gn_interp *ip = calloc(1, sizeof *ip);
     if (ip)
@@ -391,7 +391,7 @@ gn_interp *ip_alloc(void)
     return ip;
 }
 
-void ip_mesh_free(ip_mesh *m)
+void gn_ip_mesh_free(ip_mesh *m)
 {
     for (size_t v = 0; v < m->nv; v++)
         for (int p = 0; p < 2; p++)
@@ -399,7 +399,7 @@ void ip_mesh_free(ip_mesh *m)
     free(m->v);
     for (size_t e = 0; e < m->ne; e++)
         for (int p = 0; p < 2; p++)
-            ip_plan_free(&m->e[e].p[p]);
+            gn_ip_plan_free(&m->e[e].p[p]);
     free(m->e);
     free(m->tri);
     free(m->tri_e);
@@ -412,8 +412,8 @@ void gn_interp_free(gn_interp *ip)
     if (!ip)
         return;
     for (int s = 0; s < 2; s++)
-        ip_mesh_free(&ip->side[s]);
-    ip_srcs_free(ip);
+        gn_ip_mesh_free(&ip->side[s]);
+    gn_ip_srcs_free(ip);
     pthread_mutex_destroy(&ip->lock);
     free(ip);
 }
@@ -454,10 +454,10 @@ static int meshable(const inc *in, size_t nin, int side, gn_symmetry s, int axis
             if (t < 0)
                 memcpy(d, in[k].d, sizeof d);
             else
-                ip_mat_apply(M[t], in[k].d, d);
+                gn_ip_mat_apply(M[t], in[k].d, d);
             int dup = 0;
             for (size_t j = 0; j < n && !dup; j++)
-                dup = ip_dot(p[j], d) > cm;
+                dup = gn_ip_dot(p[j], d) > cm;
             if (!dup)
                 memcpy(p[n++], d, sizeof d);
         }
@@ -469,7 +469,7 @@ static int meshable(const inc *in, size_t nin, int side, gn_symmetry s, int axis
         p[n][0] = p[n][1] = 0, p[n][2] = 1, n++;
     int(*tri)[3] = NULL;
     size_t nt = 0;
-    int rc = ip_delaunay((const double(*)[3])p, n, &tri, &nt);
+    int rc = gn_ip_delaunay((const double(*)[3])p, n, &tri, &nt);
     free(tri);
     free(p);
     return rc == 0 && nt > 0;
@@ -497,7 +497,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
         long c = sysconf(_SC_NPROCESSORS_ONLN);
         nthreads = c < 1 ? 1 : c > 8 ? 8 : (int)c;
     }
-    gn_interp *ip = ip_alloc();
+    gn_interp *ip = gn_ip_alloc();
     gn_fit_data L;
     gn_fit_data_init(&L);
     double(*om)[3] = NULL;
@@ -585,7 +585,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
             size_t k = 0;
             int hb = L.groups[g].hemisphere == 't' ? 2 : 1;
             for (; k < nin; k++)
-                if (in[k].side == side && ip_dot(in[k].d, dir) > cm)
+                if (in[k].side == side && gn_ip_dot(in[k].d, dir) > cm)
                     break;
             if (k == nin) {
                 memcpy(in[nin].d, dir, sizeof dir);
@@ -667,7 +667,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
     double tl = now();
     {
         bctx b = {&L, (const double(*)[3])om, in, nin, 0, PTHREAD_MUTEX_INITIALIZER};
-        ip_parallel(2 * nin, nthreads, fit_job, &b);
+        gn_ip_parallel(2 * nin, nthreads, fit_job, &b);
         if (b.err) {
             rc = gn_err_set(e, b.err, "interp: out of memory (lobe fit)");
             goto fail;
@@ -764,10 +764,10 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
             for (size_t k = 0; k < nmeas; k++)
                 for (int t = 0; t < nm; t++) {
                     double dd[3];
-                    ip_mat_apply(M[t], m->v[k].d, dd);
+                    gn_ip_mat_apply(M[t], m->v[k].d, dd);
                     int dup = 0;
                     for (size_t j = 0; j < m->nv && !dup; j++)
-                        dup = ip_dot(m->v[j].d, dd) > cm;
+                        dup = gn_ip_dot(m->v[j].d, dd) > cm;
                     if (dup)
                         continue;
                     ip_vert nv;
@@ -812,7 +812,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
             }
             for (size_t j = 0; j < m->nv; j++)
                 memcpy(pts[j], m->v[j].d, sizeof pts[j]);
-            rc = ip_delaunay((const double(*)[3])pts, m->nv, &m->tri, &m->ntri);
+            rc = gn_ip_delaunay((const double(*)[3])pts, m->nv, &m->tri, &m->ntri);
             free(pts);
             if (rc) {
                 gn_err_set(e, rc, "interp: triangulation of %zu incident directions failed", m->nv);
@@ -820,7 +820,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
             }
             int ok;
             size_t h;
-            if ((rc = ip_mesh_edges(m, &ok, &h))) {
+            if ((rc = gn_ip_mesh_edges(m, &ok, &h))) {
                 gn_err_set(e, rc, "interp: out of memory");
                 goto fail;
             }
@@ -838,7 +838,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
     double tp = now();
     {
         pctx p = {ip, 2 * ip->side[0].ne, 0, PTHREAD_MUTEX_INITIALIZER};
-        ip_parallel(2 * (ip->side[0].ne + ip->side[1].ne), nthreads, plan_job, &p);
+        gn_ip_parallel(2 * (ip->side[0].ne + ip->side[1].ne), nthreads, plan_job, &p);
         if (p.err) {
             rc = gn_err_set(e, p.err, "interp: out of memory (transport plans)");
             goto fail;
@@ -851,7 +851,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
         ip_mesh *m = &ip->side[side];
         if (!m->present)
             continue;
-        ip_mesh_profile(m);
+        gn_ip_mesh_profile(m);
         if (m->theta_max < 89.9 * IP_DEG)
             note(st,
                  "%s: beyond θi %.1f° extrapolated: nearest boundary DSF moved with the "

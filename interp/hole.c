@@ -21,25 +21,25 @@ static void basis(const double s[3], double e1[3], double e2[3])
         e1[0] = 1, e1[1] = 0, e1[2] = 0;
     } else { /* in the incidence plane, then across */
         t[2] = 1;
-        double d = ip_dot(t, s);
+        double d = gn_ip_dot(t, s);
         for (int k = 0; k < 3; k++)
             e1[k] = t[k] - d * s[k];
-        ip_norm(e1);
+        gn_ip_norm(e1);
     }
     e2[0] = s[1] * e1[2] - s[2] * e1[1];
     e2[1] = s[2] * e1[0] - s[0] * e1[2];
     e2[2] = s[0] * e1[1] - s[1] * e1[0];
 }
 
-int ip_fill_hole(const double spec[3], double (**po)[3], double **py, double **pw, size_t *pn,
-                 size_t *added)
+int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double **pw, size_t *pn,
+                    size_t *added)
 {
     *added = 0;
     size_t n = *pn;
     double(*o)[3] = *po, *y = *py, *w = *pw;
     double rh = IP_PI;
     for (size_t s = 0; s < n; s++) {
-        double d = ip_dot(o[s], spec);
+        double d = gn_ip_dot(o[s], spec);
         double a = acos(d > 1 ? 1 : d < -1 ? -1 : d);
         if (a < rh)
             rh = a;
@@ -58,10 +58,10 @@ int ip_fill_hole(const double spec[3], double (**po)[3], double **py, double **p
         return GN_ENOMEM;
     }
     for (size_t s = 0; s < n; s++) {
-        double d = ip_dot(o[s], spec);
+        double d = gn_ip_dot(o[s], spec);
         if (d < cos(rout) || !isfinite(y[s]))
             continue;
-        double u = ip_dot(o[s], e1) / d, v = ip_dot(o[s], e2) / d; /* gnomonic */
+        double u = gn_ip_dot(o[s], e1) / d, v = gn_ip_dot(o[s], e2) / d; /* gnomonic */
         xs[m] = u, ys[m] = v, vs[m] = y[s], ws[m] = w[s], m++;
     }
     double best = INFINITY, ba = 0, bc = 0, bbx = 0, bby = 0;

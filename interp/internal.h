@@ -99,19 +99,19 @@ struct gn_interp {
 };
 
 /* ---- small vector helpers (query.c) ---- */
-double ip_dot(const double a[3], const double b[3]);
-void ip_norm(double a[3]);
+double gn_ip_dot(const double a[3], const double b[3]);
+void gn_ip_norm(double a[3]);
 /* Point at fraction t of the geodesic from a to b (unit vectors). */
-void ip_slerp(const double a[3], const double b[3], double t, double out[3]);
+void gn_ip_slerp(const double a[3], const double b[3], double t, double out[3]);
 /* Rotation matrix taking unit a to unit b (minimal rotation). */
-void ip_rot_between(const double a[3], const double b[3], double R[9]);
-void ip_mat_apply(const double R[9], const double v[3], double out[3]);
+void gn_ip_rot_between(const double a[3], const double b[3], double R[9]);
+void gn_ip_mat_apply(const double R[9], const double v[3], double out[3]);
 /* Specular direction of the front-side incidence i for part (0 mirror, 1 refracted). */
-void ip_spec(const double i[3], int part, double eta, double out[3]);
+void gn_ip_spec(const double i[3], int part, double eta, double out[3]);
 /* Amplitude of a lobe of mass m and width sig. */
-double ip_amp(double m, double sig);
+double gn_ip_amp(double m, double sig);
 /* ∫ over the hemisphere z·sgn > 0 of exp((c·o − 1)/σ²) dω (1-D quadrature). */
-double ip_lobe_hemi(const double c[3], double sig, int sgn);
+double gn_ip_lobe_hemi(const double c[3], double sig, int sgn);
 
 /* ---- per-incidence lobe fit (lobes.c) ---- */
 typedef struct ip_fit_in {
@@ -127,40 +127,40 @@ typedef struct ip_fit_out {
     double sse, ssy; /* Σw(f̂−y)², Σw y² on the fitted samples */
 } ip_fit_out;
 
-int ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out);
+int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out);
 
 /* ---- the detector's shadow (hole.c) ---- */
 /* When no sample lies within 2° of spec but some within 15°, append samples inside the
  * hole (radius = the nearest sample's distance) from a local elliptical peak fitted to the
  * shoulders; arrays are realloc'd, *added the count. Returns 0 or GN_ENOMEM. */
-int ip_fill_hole(const double spec[3], double (**o)[3], double **y, double **w, size_t *n,
-                 size_t *added);
+int gn_ip_fill_hole(const double spec[3], double (**o)[3], double **y, double **w, size_t *n,
+                    size_t *added);
 
 /* ---- exact transport (plan.c) ---- */
 /* Optimal transport between supplies sa (na, Σ = 1) and demands sb (nb, Σ = 1) with the
  * dense cost c[i·nb + j]: a basic optimal solution, ≤ na + nb − 1 non-zero entries
  * (malloc'd into *ent, count *nent), total cost *cost. Returns 0 or GN_ENOMEM. */
-int ip_emd(const double *sa, size_t na, const double *sb, size_t nb, const double *c, ip_pent **ent,
-           size_t *nent, double *cost);
+int gn_ip_emd(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
+              ip_pent **ent, size_t *nent, double *cost);
 /* The same with start keys ka, kb (the north-west corner walks both in key order). */
-int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
-                 const double *ka, const double *kb, ip_pent **ent, size_t *nent, double *cost);
+int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
+                    const double *ka, const double *kb, ip_pent **ent, size_t *nent, double *cost);
 /* Plan between two DSFs: cost = squared angle between centres after rotating the first
  * vertex's specular direction onto the second's, + (Δσ)². Fills p (indices built). */
-int ip_plan_dsf(const ip_dsf *a, const ip_dsf *b, const double spa[3], const double spb[3],
-                ip_plan *p);
-int ip_plan_index(ip_plan *p, size_t na, size_t nb);
-void ip_plan_free(ip_plan *p);
+int gn_ip_plan_dsf(const ip_dsf *a, const ip_dsf *b, const double spa[3], const double spb[3],
+                   ip_plan *p);
+int gn_ip_plan_index(ip_plan *p, size_t na, size_t nb);
+void gn_ip_plan_free(ip_plan *p);
 
 /* ---- mesh (mesh.c) ---- */
 /* Spherical Delaunay triangulation of pts (n unit vectors, z > 0) by the convex hull of
  * the points and their z-mirrors; keeps the faces with three upper vertices whose plane
  * has the origin inside. *tri malloc'd. Returns 0, GN_ENOMEM, or GN_EINVAL when the
  * points are degenerate (fewer than 3, or all on one great circle). */
-int ip_delaunay(const double (*pts)[3], size_t n, int (**tri)[3], size_t *ntri);
+int gn_ip_delaunay(const double (*pts)[3], size_t n, int (**tri)[3], size_t *ntri);
 /* Edges of a triangle list, the per-triangle edge index, boundary edges, and the
  * counts check E = 3V − 3 − h, T = 2V − 2 − h; *ok 1 when they hold. */
-int ip_mesh_edges(ip_mesh *m, int *ok, size_t *h);
+int gn_ip_mesh_edges(ip_mesh *m, int *ok, size_t *h);
 
 /* ---- query (query.c) ---- */
 typedef struct ip_qlobe {
@@ -182,22 +182,23 @@ typedef struct ip_qset {
 
 /* Lobes of part for the (front-mapped, symmetry-rotated) incident direction i on mesh m.
  * o_near: when not NULL, only lobes that can reach o. Returns 0 or GN_ENOMEM. */
-int ip_query(const ip_mesh *m, const double i[3], int part, const double *o_near, ip_qset *q);
-double ip_qset_eval(const ip_qset *q, const double o[3]);
-void ip_qset_free(ip_qset *q);
+int gn_ip_query(const ip_mesh *m, const double i[3], int part, const double *o_near, ip_qset *q);
+double gn_ip_qset_eval(const ip_qset *q, const double o[3]);
+void gn_ip_qset_free(ip_qset *q);
 /* Map (i, o) to the mesh frame: side (0 front, 1 back), z-mirror and the ISO rotation.
  * Returns the side; ii, oo the mapped vectors. */
-int ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3], double oo[3]);
+int gn_ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3],
+              double oo[3]);
 
 /* ---- threads (build.c) ---- */
 typedef void (*ip_job_fn)(void *ctx, size_t k);
-void ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx);
+void gn_ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx);
 
-void ip_mesh_free(ip_mesh *m);
+void gn_ip_mesh_free(ip_mesh *m);
 /* The radial profile of m's vertices (after build or load). */
-void ip_mesh_profile(ip_mesh *m);
+void gn_ip_mesh_profile(ip_mesh *m);
 /* An empty interpolant (lock initialised) and its release. */
-gn_interp *ip_alloc(void);
-void ip_srcs_free(gn_interp *ip);
+gn_interp *gn_ip_alloc(void);
+void gn_ip_srcs_free(gn_interp *ip);
 
 #endif

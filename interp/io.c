@@ -291,7 +291,7 @@ static int read_mesh(rbuf *r, ip_mesh *m)
                                (size_t)pl->e[j].b >= nb || !(pl->e[j].m >= 0)))
                     return bad(r, at, "plan entry", (long long)j);
             }
-            if (!r->rc && ip_plan_index(pl, na, nb))
+            if (!r->rc && gn_ip_plan_index(pl, na, nb))
                 return r->rc = gn_err_set(r->e, GN_ENOMEM, "%s: out of memory", r->path);
         }
     }
@@ -384,7 +384,7 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
         goto done;
     }
     r.n = n - 8;
-    ip = ip_alloc();
+    ip = gn_ip_alloc();
     if (!ip) {
         r.rc = gn_err_set(e, GN_ENOMEM, "%s: out of memory", path);
         goto done;
@@ -399,7 +399,7 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
     get(&r, &ip->st, sizeof ip->st, "statistics");
     for (int s = 0; s < 2 && !r.rc; s++) {
         read_mesh(&r, &ip->side[s]);
-        ip_mesh_profile(&ip->side[s]);
+        gn_ip_mesh_profile(&ip->side[s]);
     }
     if (!r.rc && r.off != r.n)
         r.rc = gn_err_set(e, GN_EFORMAT, "%s:%zu: %zu unexpected bytes before the checksum", path,

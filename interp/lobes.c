@@ -64,7 +64,7 @@ static void sq_to_dir(double u, double v, int sgn, double d[3])
     d[0] = x * s;
     d[1] = y * s;
     d[2] = sgn * (1 - r2);
-    ip_norm(d);
+    gn_ip_norm(d);
 }
 
 typedef struct pyr {
@@ -301,7 +301,7 @@ static int nnls(const double *G, const double *b, double *x, size_t n)
     return 0;
 }
 
-int ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
+int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
 {
     memset(out, 0, sizeof *out);
     pyr p = {{0}, {0}, {0}};
@@ -385,7 +385,7 @@ int ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
         double ic = 1.0 / fabs(o[2]), sw = sqrt(in->w[s]);
         int m = 0;
         for (size_t k = 0; k < nl; k++) {
-            double d = ip_dot(lv.l[k].c, o);
+            double d = gn_ip_dot(lv.l[k].c, o);
             if (d < cut[k])
                 continue;
             double sg = lv.l[k].sig;
@@ -421,7 +421,7 @@ int ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
         for (size_t k = 0; k < nl; k++) {
             if (x[k] <= 0)
                 continue;
-            double d = ip_dot(lv.l[k].c, o);
+            double d = gn_ip_dot(lv.l[k].c, o);
             if (d < cut[k])
                 continue;
             double sg = lv.l[k].sig;

@@ -45,7 +45,7 @@ static int add_face(hull *h, int a, int b, int c)
     return 0;
 }
 
-int ip_delaunay(const double (*pts)[3], size_t n, int (**tri)[3], size_t *ntri)
+int gn_ip_delaunay(const double (*pts)[3], size_t n, int (**tri)[3], size_t *ntri)
 {
     *tri = NULL;
     *ntri = 0;
@@ -208,7 +208,7 @@ out:
     return rc;
 }
 
-int ip_mesh_edges(ip_mesh *m, int *ok, size_t *hcount)
+int gn_ip_mesh_edges(ip_mesh *m, int *ok, size_t *hcount)
 {
     size_t cap = 3 * m->ntri + 1;
     m->e = calloc(cap, sizeof *m->e);

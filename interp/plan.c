@@ -143,15 +143,15 @@ static int cmp_kidx(const void *a, const void *b)
     return x < y ? -1 : x > y ? 1 : 0;
 }
 
-int ip_emd(const double *sa, size_t na, const double *sb, size_t nb, const double *c, ip_pent **ent,
-           size_t *nent, double *cost)
+int gn_ip_emd(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
+              ip_pent **ent, size_t *nent, double *cost)
 {
-    return ip_emd_keyed(sa, na, sb, nb, c, NULL, NULL, ent, nent, cost);
+    return gn_ip_emd_keyed(sa, na, sb, nb, c, NULL, NULL, ent, nent, cost);
 }
 
 /* The solver with optional start keys ka, kb (NULL: index order). */
-int ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
-                 const double *ka, const double *kb, ip_pent **ent, size_t *nent, double *cost)
+int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
+                    const double *ka, const double *kb, ip_pent **ent, size_t *nent, double *cost)
 {
     *ent = NULL;
     *nent = 0;
@@ -452,7 +452,7 @@ static int cmp_pent_a(const void *x, const void *y)
     return a->a != b->a ? (a->a < b->a ? -1 : 1) : (a->b < b->b ? -1 : a->b > b->b);
 }
 
-int ip_plan_index(ip_plan *p, size_t na, size_t nb)
+int gn_ip_plan_index(ip_plan *p, size_t na, size_t nb)
 {
     free(p->offa);
     free(p->offb);
@@ -485,7 +485,7 @@ int ip_plan_index(ip_plan *p, size_t na, size_t nb)
     return 0;
 }
 
-void ip_plan_free(ip_plan *p)
+void gn_ip_plan_free(ip_plan *p)
 {
     free(p->e);
     free(p->offa);
@@ -494,13 +494,13 @@ void ip_plan_free(ip_plan *p)
     memset(p, 0, sizeof *p);
 }
 
-int ip_plan_dsf(const ip_dsf *a, const ip_dsf *b, const double spa[3], const double spb[3],
-                ip_plan *p)
+int gn_ip_plan_dsf(const ip_dsf *a, const ip_dsf *b, const double spa[3], const double spb[3],
+                   ip_plan *p)
 {
     memset(p, 0, sizeof *p);
     size_t na = a->n, nb = b->n;
     if (na == 0 || nb == 0)
-        return ip_plan_index(p, na, nb);
+        return gn_ip_plan_index(p, na, nb);
     double *c = malloc(na * nb * sizeof *c), *sa = malloc(na * sizeof *sa),
            *sb = malloc(nb * sizeof *sb), *ka = malloc(na * sizeof *ka),
            *kb = malloc(nb * sizeof *kb);
@@ -511,32 +511,32 @@ int ip_plan_dsf(const ip_dsf *a, const ip_dsf *b, const double spa[3], const dou
         goto out;
     }
     double R[9];
-    ip_rot_between(spa, spb, R);
+    gn_ip_rot_between(spa, spb, R);
     /* keys: position along the direction of the specular shift (the in-plane axis),
      * measured in b's frame, so the north-west start pairs lobes in that order */
     double ax[3] = {spb[0] - spa[0], spb[1] - spa[1], spb[2] - spa[2]};
-    if (ip_dot(ax, ax) < 1e-12)
+    if (gn_ip_dot(ax, ax) < 1e-12)
         ax[0] = 1, ax[1] = 0, ax[2] = 0;
-    ip_norm(ax);
+    gn_ip_norm(ax);
     for (size_t i = 0; i < na; i++) {
-        ip_mat_apply(R, a->l[i].c, ra[i]);
+        gn_ip_mat_apply(R, a->l[i].c, ra[i]);
         sa[i] = a->l[i].m / a->vtot;
-        ka[i] = ip_dot(ra[i], ax);
+        ka[i] = gn_ip_dot(ra[i], ax);
     }
     for (size_t j = 0; j < nb; j++) {
         sb[j] = b->l[j].m / b->vtot;
-        kb[j] = ip_dot(b->l[j].c, ax);
+        kb[j] = gn_ip_dot(b->l[j].c, ax);
     }
     for (size_t i = 0; i < na; i++)
         for (size_t j = 0; j < nb; j++) {
-            double d = ip_dot(ra[i], b->l[j].c);
+            double d = gn_ip_dot(ra[i], b->l[j].c);
             d = d > 1 ? 1 : d < -1 ? -1 : d;
             double ang = acos(d), ds = a->l[i].sig - b->l[j].sig;
             c[i * nb + j] = ang * ang + ds * ds;
         }
-    rc = ip_emd_keyed(sa, na, sb, nb, c, ka, kb, &p->e, &p->n, &p->cost);
+    rc = gn_ip_emd_keyed(sa, na, sb, nb, c, ka, kb, &p->e, &p->n, &p->cost);
     if (!rc)
-        rc = ip_plan_index(p, na, nb);
+        rc = gn_ip_plan_index(p, na, nb);
 out:
     free(c);
     free(sa);

@@ -10,14 +10,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-double ip_dot(const double a[3], const double b[3])
+double gn_ip_dot(const double a[3], const double b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-void ip_norm(double a[3])
+void gn_ip_norm(double a[3])
 {
-    double n = sqrt(ip_dot(a, a));
+    double n = sqrt(gn_ip_dot(a, a));
     if (n > 0) {
         a[0] /= n;
         a[1] /= n;
@@ -36,16 +36,16 @@ static double angle(const double a[3], const double b[3])
 {
     double c[3];
     cross(a, b, c);
-    return atan2(sqrt(ip_dot(c, c)), ip_dot(a, b));
+    return atan2(sqrt(gn_ip_dot(c, c)), gn_ip_dot(a, b));
 }
 
-void ip_slerp(const double a[3], const double b[3], double t, double out[3])
+void gn_ip_slerp(const double a[3], const double b[3], double t, double out[3])
 {
     double th = angle(a, b);
     if (th < 1e-9) {
         for (int k = 0; k < 3; k++)
             out[k] = a[k] + t * (b[k] - a[k]);
-        ip_norm(out);
+        gn_ip_norm(out);
         return;
     }
     if (th > IP_PI - 1e-6) { /* antipodal: any great circle; keep a */
@@ -55,22 +55,22 @@ void ip_slerp(const double a[3], const double b[3], double t, double out[3])
     double s = sin(th), wa = sin((1 - t) * th) / s, wb = sin(t * th) / s;
     for (int k = 0; k < 3; k++)
         out[k] = wa * a[k] + wb * b[k];
-    ip_norm(out);
+    gn_ip_norm(out);
 }
 
-void ip_rot_between(const double a[3], const double b[3], double R[9])
+void gn_ip_rot_between(const double a[3], const double b[3], double R[9])
 {
     double v[3];
     cross(a, b, v);
-    double s = sqrt(ip_dot(v, v)), c = ip_dot(a, b);
+    double s = sqrt(gn_ip_dot(v, v)), c = gn_ip_dot(a, b);
     if (s < 1e-12) {
         memset(R, 0, 9 * sizeof *R);
         R[0] = R[4] = R[8] = 1;
         if (c < 0) { /* half turn about an axis ⟂ a */
             double ax[3] = {-a[1], a[0], 0};
-            if (ip_dot(ax, ax) < 1e-12)
+            if (gn_ip_dot(ax, ax) < 1e-12)
                 ax[0] = 1, ax[1] = 0, ax[2] = 0;
-            ip_norm(ax);
+            gn_ip_norm(ax);
             for (int i = 0; i < 3; i++)
                 for (int j = 0; j < 3; j++)
                     R[3 * i + j] = 2 * ax[i] * ax[j] - (i == j);
@@ -89,7 +89,7 @@ void ip_rot_between(const double a[3], const double b[3], double R[9])
     R[8] = c + k[2] * k[2] * t;
 }
 
-void ip_mat_apply(const double R[9], const double v[3], double out[3])
+void gn_ip_mat_apply(const double R[9], const double v[3], double out[3])
 {
     double x = R[0] * v[0] + R[1] * v[1] + R[2] * v[2];
     double y = R[3] * v[0] + R[4] * v[1] + R[5] * v[2];
@@ -99,7 +99,7 @@ void ip_mat_apply(const double R[9], const double v[3], double out[3])
     out[2] = z;
 }
 
-void ip_spec(const double i[3], int part, double eta, double out[3])
+void gn_ip_spec(const double i[3], int part, double eta, double out[3])
 {
     if (part == 0) {
         out[0] = -i[0];
@@ -113,10 +113,10 @@ void ip_spec(const double i[3], int part, double eta, double out[3])
     out[0] = -i[0] / eta;
     out[1] = -i[1] / eta;
     out[2] = -sqrt(1 - s2);
-    ip_norm(out);
+    gn_ip_norm(out);
 }
 
-double ip_amp(double m, double sig)
+double gn_ip_amp(double m, double sig)
 {
     double s2 = sig * sig;
     return m / (2 * IP_PI * s2 * (1 - exp(-2 / s2)));
@@ -137,7 +137,7 @@ static double above(double e, double r)
     return acos(x) / IP_PI;
 }
 
-double ip_lobe_hemi(const double c[3], double sig, int sgn)
+double gn_ip_lobe_hemi(const double c[3], double sig, int sgn)
 {
     double cz = sgn * c[2];
     cz = cz > 1 ? 1 : cz < -1 ? -1 : cz;
@@ -177,7 +177,7 @@ static int qs_push(ip_qset *q, const double c[3], double sig, double m, const do
         return 0;
     q->evis += m * vis_frac(c, sig, q->sgn);
     double r = 5.5 * sig, cmin = r >= IP_PI ? -2 : cos(r);
-    if (o && ip_dot(c, o) < cmin)
+    if (o && gn_ip_dot(c, o) < cmin)
         return 0;
     if (q->n == q->cap) {
         size_t nc = q->cap ? 2 * q->cap : 256;
@@ -190,24 +190,24 @@ static int qs_push(ip_qset *q, const double c[3], double sig, double m, const do
     ip_qlobe *l = &q->l[q->n++];
     memcpy(l->c, c, 3 * sizeof *c);
     l->k = 1 / (sig * sig);
-    l->a = ip_amp(m, sig);
+    l->a = gn_ip_amp(m, sig);
     l->cmin = cmin;
     return 0;
 }
 
-double ip_qset_eval(const ip_qset *q, const double o[3])
+double gn_ip_qset_eval(const ip_qset *q, const double o[3])
 {
     double f = 0;
     for (size_t k = 0; k < q->n; k++) {
         const ip_qlobe *l = &q->l[k];
-        double d = ip_dot(l->c, o);
+        double d = gn_ip_dot(l->c, o);
         if (d >= l->cmin)
             f += l->a * exp((d - 1) * l->k);
     }
     return f;
 }
 
-void ip_qset_free(ip_qset *q)
+void gn_ip_qset_free(ip_qset *q)
 {
     free(q->l);
     memset(q, 0, sizeof *q);
@@ -221,7 +221,7 @@ static int vert_lobes(const ip_vert *v, int part, const double *R, double scale,
     for (size_t k = 0; k < d->n; k++) {
         double c[3];
         if (R)
-            ip_mat_apply(R, d->l[k].c, c);
+            gn_ip_mat_apply(R, d->l[k].c, c);
         else
             memcpy(c, d->l[k].c, sizeof c);
         int rc = qs_push(q, c, d->l[k].sig, d->l[k].m * scale, o);
@@ -240,7 +240,7 @@ static double theta_of(const double v[3])
 
 /* ------------------------------------------------------------------ the radial profile */
 
-void ip_mesh_profile(ip_mesh *m)
+void gn_ip_mesh_profile(ip_mesh *m)
 {
     double sth[IP_MAXPROF] = {0}, sg[2][IP_MAXPROF] = {{0}};
     int cnt[IP_MAXPROF] = {0}, bad[2][IP_MAXPROF] = {{0}};
@@ -399,9 +399,9 @@ static void spec_rot(const ip_mesh *m, int part, const double vd[3], const doubl
                      double R[9])
 {
     double a[3], b[3];
-    ip_spec(vd, part, m->eta, a);
-    ip_spec(iq, part, m->eta, b);
-    ip_rot_between(a, b, R);
+    gn_ip_spec(vd, part, m->eta, a);
+    gn_ip_spec(iq, part, m->eta, b);
+    gn_ip_rot_between(a, b, R);
 }
 
 /* Lobes for query iq at fraction t along edge e from vertex `from`: each plan entry's two
@@ -438,9 +438,9 @@ static int edge_lobes(const ip_mesh *m, const ip_edge *e, int from, double t, in
     for (size_t k = 0; k < p->n; k++) {
         const ip_lobe *a = &da->l[p->e[k].a], *b = &db->l[p->e[k].b];
         double ca[3], cb[3], c[3];
-        ip_mat_apply(RA, a->c, ca);
-        ip_mat_apply(RB, b->c, cb);
-        ip_slerp(ca, cb, tt, c);
+        gn_ip_mat_apply(RA, a->c, ca);
+        gn_ip_mat_apply(RB, b->c, cb);
+        gn_ip_slerp(ca, cb, tt, c);
         double s2 = (1 - tt) * a->sig * a->sig + tt * b->sig * b->sig;
         int rc = qs_push(q, c, sqrt(s2), p->e[k].m * vt, o);
         if (rc)
@@ -514,11 +514,11 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, 
         return GN_ENOMEM;
     double(*rb)[3] = ra + da->n, (*rcc)[3] = rb + db->n;
     for (size_t k = 0; k < da->n; k++)
-        ip_mat_apply(RA, da->l[k].c, ra[k]);
+        gn_ip_mat_apply(RA, da->l[k].c, ra[k]);
     for (size_t k = 0; k < db->n; k++)
-        ip_mat_apply(RB, db->l[k].c, rb[k]);
+        gn_ip_mat_apply(RB, db->l[k].c, rb[k]);
     for (size_t k = 0; k < dc->n; k++)
-        ip_mat_apply(RC, dc->l[k].c, rcc[k]);
+        gn_ip_mat_apply(RC, dc->l[k].c, rcc[k]);
     int fromA = eab->v[0] == tv[0];
     const ip_plan *pab = &eab->p[part];
     for (size_t k = 0; k < pab->n; k++) {
@@ -526,7 +526,7 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, 
         double mxy = pab->e[k].m;
         const ip_lobe *a = &da->l[x], *b = &db->l[y];
         double pab_c[3];
-        ip_slerp(ra[x], rb[y], s, pab_c);
+        gn_ip_slerp(ra[x], rb[y], s, pab_c);
         double s2ab = (1 - s) * a->sig * a->sig + s * b->sig * b->sig;
         double fa = a->m / da->vtot, fb = b->m / db->vtot;
         for (int side = 0; side < 2; side++) {
@@ -542,7 +542,7 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, 
                 const ip_lobe *c = &dc->l[kc];
                 double frac = mxy * wside * mk / norm;
                 double pc[3];
-                ip_slerp(pab_c, rcc[kc], t, pc);
+                gn_ip_slerp(pab_c, rcc[kc], t, pc);
                 double s2 = (1 - t) * s2ab + t * c->sig * c->sig;
                 int rc = qs_push(q, pc, sqrt(s2), frac * vt, o);
                 if (rc) {
@@ -566,20 +566,20 @@ static int tri_coords(const ip_mesh *m, size_t ti, const double q[3], double *s,
     cross(A, B, n1);
     cross(B, C, n2);
     cross(C, A, n3);
-    double o = ip_dot(n1, C) >= 0 ? 1 : -1; /* orientation */
+    double o = gn_ip_dot(n1, C) >= 0 ? 1 : -1; /* orientation */
     double eps = -1e-12;
-    if (o * ip_dot(n1, q) < eps || o * ip_dot(n2, q) < eps || o * ip_dot(n3, q) < eps)
+    if (o * gn_ip_dot(n1, q) < eps || o * gn_ip_dot(n2, q) < eps || o * gn_ip_dot(n3, q) < eps)
         return 0;
     double cq[3], P[3];
     cross(C, q, cq);
-    if (ip_dot(cq, cq) < 1e-24) { /* q at C */
+    if (gn_ip_dot(cq, cq) < 1e-24) { /* q at C */
         *s = 0;
         *t = 1;
         return 1;
     }
     cross(n1, cq, P);
-    ip_norm(P);
-    if (ip_dot(P, A) + ip_dot(P, B) < 0)
+    gn_ip_norm(P);
+    if (gn_ip_dot(P, A) + gn_ip_dot(P, B) < 0)
         for (int k = 0; k < 3; k++)
             P[k] = -P[k];
     double ab = angle(A, B), pc = angle(P, C);
@@ -631,17 +631,17 @@ static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, dou
         const double *u = m->v[e->v[0]].d, *w = m->v[e->v[1]].d;
         double n[3], pp[3];
         cross(u, w, n);
-        ip_norm(n);
-        double qn = ip_dot(q, n);
+        gn_ip_norm(n);
+        double qn = gn_ip_dot(q, n);
         for (int k = 0; k < 3; k++)
             pp[k] = q[k] - qn * n[k];
-        if (ip_dot(pp, pp) < 1e-24)
+        if (gn_ip_dot(pp, pp) < 1e-24)
             continue;
-        ip_norm(pp);
+        gn_ip_norm(pp);
         double c1[3], c2[3];
         cross(u, pp, c1);
         cross(pp, w, c2);
-        if (ip_dot(c1, n) < 0 || ip_dot(c2, n) < 0)
+        if (gn_ip_dot(c1, n) < 0 || gn_ip_dot(c2, n) < 0)
             continue;
         double a = angle(q, pp);
         if (a < best) {
@@ -655,7 +655,7 @@ static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, dou
 
 static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q);
 
-int ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
+int gn_ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
 {
     q->n = 0;
     q->vtot = 0;
@@ -693,7 +693,7 @@ static int query_raw(const ip_mesh *m, const double i[3], int part, const double
     return edge_lobes(m, &m->e[edge], m->e[edge].v[0], t, part, i, o, q);
 }
 
-int ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3], double oo[3])
+int gn_ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3], double oo[3])
 {
     int side = i[2] >= 0 ? 0 : 1;
     memcpy(ii, i, 3 * sizeof *ii);
@@ -725,7 +725,7 @@ int ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[
 static void unit(const double v[3], double u[3])
 {
     memcpy(u, v, 3 * sizeof *u);
-    ip_norm(u);
+    gn_ip_norm(u);
 }
 
 double gn_interp_eval(const gn_interp *ip, const double i[3], const double o[3])
@@ -735,15 +735,15 @@ double gn_interp_eval(const gn_interp *ip, const double i[3], const double o[3])
     unit(o, ou);
     if (iu[2] == 0 || ou[2] == 0)
         return 0;
-    int side = ip_map(ip, iu, ou, ii, oo);
+    int side = gn_ip_map(ip, iu, ou, ii, oo);
     int part = oo[2] > 0 ? 0 : 1;
     ip_qset q = {0};
-    if (ip_query(&ip->side[side], ii, part, oo, &q)) {
-        ip_qset_free(&q);
+    if (gn_ip_query(&ip->side[side], ii, part, oo, &q)) {
+        gn_ip_qset_free(&q);
         return 0;
     }
-    double f = ip_qset_eval(&q, oo) / fabs(oo[2]);
-    ip_qset_free(&q);
+    double f = gn_ip_qset_eval(&q, oo) / fabs(oo[2]);
+    gn_ip_qset_free(&q);
     return f;
 }
 
@@ -754,14 +754,14 @@ void gn_interp_albedo(const gn_interp *ip, const double i[3], double *R, double 
     *R = *T = 0;
     if (iu[2] == 0)
         return;
-    int side = ip_map(ip, iu, NULL, ii, NULL);
+    int side = gn_ip_map(ip, iu, NULL, ii, NULL);
     for (int part = 0; part < 2; part++) {
         ip_qset q = {0};
         double sum = 0;
-        if (!ip_query(&ip->side[side], ii, part, NULL, &q))
+        if (!gn_ip_query(&ip->side[side], ii, part, NULL, &q))
             for (size_t k = 0; k < q.n; k++)
-                sum += q.l[k].a * ip_lobe_hemi(q.l[k].c, 1 / sqrt(q.l[k].k), part ? -1 : 1);
-        ip_qset_free(&q);
+                sum += q.l[k].a * gn_ip_lobe_hemi(q.l[k].c, 1 / sqrt(q.l[k].k), part ? -1 : 1);
+        gn_ip_qset_free(&q);
         if (part)
             *T = sum;
         else

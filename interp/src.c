@@ -162,7 +162,7 @@ static void slice_free(void *p)
     if (!sl)
         return;
     for (int k = 0; k < 2; k++) {
-        ip_qset_free(&sl->b[k].q);
+        gn_ip_qset_free(&sl->b[k].q);
         free(sl->b[k].off);
         free(sl->b[k].ids);
         free(sl->b[k].wide);
@@ -181,19 +181,19 @@ static void *slice_new(void *ctx, const double i[3])
     sl->s = x->s;
     double a[3], ii[3];
     to_pab(x, i, a);
-    ip_norm(a);
+    gn_ip_norm(a);
     if (a[2] == 0) {
         sl->valid = 0;
         return sl;
     }
-    sl->side = ip_map(x->ip, a, NULL, ii, NULL);
+    sl->side = gn_ip_map(x->ip, a, NULL, ii, NULL);
     sl->iso = x->ip->side[sl->side].iso;
     double r = hypot(a[0], a[1]);
     sl->rc = r > 1e-300 ? a[0] / r : 1;
     sl->rs = r > 1e-300 ? a[1] / r : 0;
     sl->valid = 1;
     for (int part = 0; part < 2; part++) {
-        if (ip_query(&x->ip->side[sl->side], ii, part, NULL, &sl->b[part].q) ||
+        if (gn_ip_query(&x->ip->side[sl->side], ii, part, NULL, &sl->b[part].q) ||
             bucket_build(&sl->b[part])) {
             slice_free(sl);
             return NULL;
@@ -208,7 +208,7 @@ static double slice_eval(void *p, const double o[3])
     if (!sl->valid)
         return 0;
     double v[3] = {sl->c * o[0] + sl->s * o[1], -sl->s * o[0] + sl->c * o[1], o[2]};
-    ip_norm(v);
+    gn_ip_norm(v);
     if (v[2] == 0)
         return 0;
     if (sl->side)
@@ -227,13 +227,13 @@ static double slice_eval(void *p, const double o[3])
     double f = 0;
     for (int k = b->off[bin]; k < b->off[bin + 1]; k++) {
         const ip_qlobe *l = &b->q.l[b->ids[k]];
-        double d = ip_dot(l->c, v);
+        double d = gn_ip_dot(l->c, v);
         if (d >= l->cmin)
             f += l->a * exp((d - 1) * l->k);
     }
     for (size_t k = 0; k < b->nwide; k++) {
         const ip_qlobe *l = &b->q.l[b->wide[k]];
-        double d = ip_dot(l->c, v);
+        double d = gn_ip_dot(l->c, v);
         if (d >= l->cmin)
             f += l->a * exp((d - 1) * l->k);
     }
@@ -258,7 +258,7 @@ void gn_interp_src(const gn_interp *ip, double rot_deg, gn_bsdf_src *src)
     src->slice_free = slice_free;
 }
 
-void ip_srcs_free(gn_interp *ip)
+void gn_ip_srcs_free(gn_interp *ip)
 {
     for (ip_src *x = ip->srcs; x;) {
         ip_src *n = x->next;

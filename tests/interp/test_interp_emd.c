@@ -122,7 +122,7 @@ int main(void)
             ip_pent *e;
             size_t n;
             double cost;
-            CHECK(ip_emd(sa, (size_t)na, sb, (size_t)nb, c, &e, &n, &cost) == 0);
+            CHECK(gn_ip_emd(sa, (size_t)na, sb, (size_t)nb, c, &e, &n, &cost) == 0);
             double ref = brute(na, nb, sa, sb, c);
             if (!(fabs(cost - ref) <= 1e-12 + 1e-10 * ref))
                 nbad++, fprintf(stderr, "%dx%d rep %d: emd %.17g brute %.17g\n", na, nb, rep, cost,
@@ -166,7 +166,7 @@ int main(void)
         ip_pent *e;
         size_t n;
         double cost;
-        CHECK(ip_emd(sa, NA, sb, NB, c, &e, &n, &cost) == 0);
+        CHECK(gn_ip_emd(sa, NA, sb, NB, c, &e, &n, &cost) == 0);
         CHECK_NEAR(cost, ref, 1e-9, 1e-14);
         check_solution(NA, NB, sa, sb, c, e, n, cost);
         free(e);
@@ -184,14 +184,14 @@ int main(void)
         ip_dsf a = {la, 5, 15};
         double sp[3] = {0, 0, 1};
         ip_plan p;
-        CHECK(ip_plan_dsf(&a, &a, sp, sp, &p) == 0);
+        CHECK(gn_ip_plan_dsf(&a, &a, sp, sp, &p) == 0);
         CHECK_NEAR(p.cost, 0, 0, 1e-12);
         CHECK(p.n == 5);
         for (size_t k = 0; k < p.n; k++) {
             CHECK(p.e[k].a == p.e[k].b);
             CHECK_NEAR(p.e[k].m, la[p.e[k].a].m / 15, 1e-12, 0);
         }
-        ip_plan_free(&p);
+        gn_ip_plan_free(&p);
     }
     return check_done("test_interp_emd");
 }

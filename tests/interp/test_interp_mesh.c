@@ -20,10 +20,10 @@ static void counts(double (*p)[3], int n, size_t V, size_t E, size_t T, size_t H
     ip_mesh m;
     memset(&m, 0, sizeof m);
     m.nv = (size_t)n;
-    CHECK(ip_delaunay((const double(*)[3])p, (size_t)n, &m.tri, &m.ntri) == 0);
+    CHECK(gn_ip_delaunay((const double(*)[3])p, (size_t)n, &m.tri, &m.ntri) == 0);
     int ok = 0;
     size_t h = 0;
-    CHECK(ip_mesh_edges(&m, &ok, &h) == 0);
+    CHECK(gn_ip_mesh_edges(&m, &ok, &h) == 0);
     CHECK_MSG(m.nv == V && m.ne == E && m.ntri == T && h == H && ok,
               "V %zu E %zu T %zu h %zu ok %d, expected %zu %zu %zu %zu", m.nv, m.ne, m.ntri, h, ok,
               V, E, T, H);
@@ -115,8 +115,8 @@ int main(void)
         gn_dir_from_pab(0, 0, q[0]);
         gn_dir_from_pab(30, 0, q[1]);
         gn_dir_from_pab(60, 180, q[2]);
-        CHECK(ip_delaunay((const double(*)[3])q, 2, &tri, &nt) == GN_EINVAL);
-        CHECK(ip_delaunay((const double(*)[3])q, 3, &tri, &nt) == GN_EINVAL);
+        CHECK(gn_ip_delaunay((const double(*)[3])q, 2, &tri, &nt) == GN_EINVAL);
+        CHECK(gn_ip_delaunay((const double(*)[3])q, 3, &tri, &nt) == GN_EINVAL);
     }
 
     gn_interp_stats st;
