@@ -50,9 +50,9 @@ static int load_truth_model(const char *dir, gn_walter *m)
     js[n] = 0;
     gn_walter_params p;
     memset(&p, 0, sizeof p);
-    p.model = strstr(js, "\"thin\"") ? GN_MODEL_THIN
+    p.model = strstr(js, "\"thin\"")    ? GN_MODEL_THIN
               : strstr(js, "\"aniso\"") ? GN_MODEL_ANISO
-                                         : GN_MODEL_WALTER;
+                                        : GN_MODEL_WALTER;
     p.kd = jnum(js, "kd", 0);
     p.ksr = jnum(js, "ksr", 0);
     p.f0r = jnum(js, "f0r", 0);
@@ -204,8 +204,8 @@ int main(int argc, char **argv)
                 double v = (double)(s >> 11) * 0x1.0p-53;
                 double z = cos(85 * M_PI / 180) + (1 - cos(85 * M_PI / 180)) * u;
                 int side = j & 1;
-                double o2[3] = {sqrt(1 - z * z) * cos(2 * M_PI * v), sqrt(1 - z * z) * sin(2 * M_PI * v),
-                                side ? -z : z};
+                double o2[3] = {sqrt(1 - z * z) * cos(2 * M_PI * v),
+                                sqrt(1 - z * z) * sin(2 * M_PI * v), side ? -z : z};
                 double y = gn_walter_value(&m, i, o2), fh = gn_interp_eval(ip, i, o2);
                 if (side) {
                     if (gn_interp_parts(ip) & (1u << GN_PART_TF))
@@ -217,8 +217,7 @@ int main(int argc, char **argv)
         printf("unmeasured incidences (θi 7.5 … 67.5°) against params.json:\n");
         acc_print("R", &ur);
         acc_print("T", &ut);
-        printf("albedo against gn_walter_albedo:\n");
-        double worst = 0;
+        printf("albedo against gn_walter_albedo (θi in 5° steps, φi 0):\n");
         for (double th = 0; th <= 85.01; th += 5) {
             double i[3], R, T, Rm, Tm;
             gn_dir_from_pab(th, 0, i);
@@ -226,15 +225,22 @@ int main(int argc, char **argv)
             gn_interp_albedo(ip, i, &R, &T);
             double ta = now() - t1;
             gn_walter_albedo(&m, i, 64, &Rm, &Tm);
-            printf("  θi %4.1f  R %.4f (%.4f, %+5.1f %%)  T %.4f (%.4f, %+5.1f %%)  %.1f ms\n", th, R,
-                   Rm, 100 * (R - Rm) / Rm, T, Tm, Tm > 0 ? 100 * (T - Tm) / Tm : 0, 1e3 * ta);
-            if (th <= st.theta_i_max_deg + 1e-9) {
-                worst = fmax(worst, fabs(R - Rm) / Rm);
-                if (Tm > 1e-3)
-                    worst = fmax(worst, fabs(T - Tm) / Tm);
-            }
+            printf("  θi %4.1f  R %.4f (%.4f, %+5.1f %%)  T %.4f (%.4f, %+5.1f %%)  %.1f ms\n", th,
+                   R, Rm, 100 * (R - Rm) / Rm, T, Tm, Tm > 0 ? 100 * (T - Tm) / Tm : 0, 1e3 * ta);
         }
-        printf("  worst relative albedo error within the measured θi: %.2f %%\n", 100 * worst);
+        /* at the measured incidences (the data's groups) */
+        double worst = 0;
+        for (size_t g = 0; g < d.ngroups; g++) {
+            double i[3], R, T, Rm, Tm;
+            gn_dir_from_pab(d.groups[g].theta_i, d.groups[g].phi_i, i);
+            gn_interp_albedo(ip, i, &R, &T);
+            gn_walter_albedo(&m, i, 64, &Rm, &Tm);
+            if (d.groups[g].hemisphere == 'r')
+                worst = fmax(worst, fabs(R - Rm) / Rm);
+            else if (Tm > 1e-3)
+                worst = fmax(worst, fabs(T - Tm) / Tm);
+        }
+        printf("  worst relative albedo error at the measured incidences: %.2f %%\n", 100 * worst);
     }
     /* slice fast path: one incidence, a 128² sweep of the hemisphere */
     {
@@ -255,19 +261,21 @@ int main(int argc, char **argv)
             }
         double tsl = now() - t1;
         t1 = now();
-        for (int a = 0; a < 128; a++)
-            for (int b = 0; b < 128; b++) {
-                double th = (a + 0.5) / 128 * 85, ph = (b + 0.5) / 128 * 360, o2[3];
+        double sum1 = 0;
+        for (int a = 0; a < 32; a++) /* eval against slice_eval on a 32² subset */
+            for (int b = 0; b < 32; b++) {
+                double th = (a + 0.5) / 32 * 85, ph = (b + 0.5) / 32 * 360, o2[3];
                 gn_dir_from_pab(th, ph, o2);
                 double x = src.eval(src.ctx, i, o2);
                 sum2 += x;
+                sum1 += src.slice_eval(sl, o2);
                 maxd = fmax(maxd, fabs(x - src.slice_eval(sl, o2)) / (fabs(x) + 1e-12));
             }
         double tev = now() - t1;
         src.slice_free(sl);
-        printf("slice: new %.2f ms, %.3f µs per slice_eval vs %.3f µs per eval (max rel diff "
-               "%.2g, sums %.6g / %.6g)\n",
-               1e3 * tnew, 1e6 * tsl / 16384, 1e6 * tev / 16384 / 1, maxd, sum, sum2);
+        printf("slice: new %.2f ms, %.3f µs per slice_eval (128² sweep, sum %.6g) vs %.1f µs per "
+               "eval (32²; max rel diff %.2g, sums %.6g / %.6g)\n",
+               1e3 * tnew, 1e6 * tsl / 16384, sum, 1e6 * tev / 1024, maxd, sum1, sum2);
     }
     gn_interp_free(ip);
     gn_fit_data_free(&d);

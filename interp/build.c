@@ -54,7 +54,7 @@ static void *pworker(void *arg)
     }
 }
 
-void ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx)
+void gn_ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx)
 {
     if (nthreads <= 1 || n <= 1) {
         for (size_t k = 0; k < n; k++)
@@ -74,8 +74,7 @@ void ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx)
 
 /* ------------------------------------------------------------------ symmetry */
 
-static const char *SYM_NAMES[] = {"isotropic", "quadrilateral", "bilateral", "up",
-                                  "anisotropic"};
+static const char *SYM_NAMES[] = {"isotropic", "quadrilateral", "bilateral", "up", "anisotropic"};
 
 int gn_symmetry_from_name(const char *name, gn_symmetry *s, gn_err *e)
 {
@@ -157,6 +156,8 @@ typedef struct inc {
     size_t n[2], cap[2];
     ip_dsf dsf[2];
     double sse[2], ssy[2];
+    size_t filled; /* samples supplied in the shadow hole (hole.c) */
+    int hemis;     /* bit 0 reflection, bit 1 transmission groups seen */
 } inc;
 
 typedef struct bctx {
@@ -176,7 +177,7 @@ static void fit_job(void *ctx, size_t k)
     size_t n = c->n[part];
     if (n == 0)
         return;
-    double (*o)[3] = malloc(n * sizeof *o);
+    double(*o)[3] = malloc(n * sizeof *o);
     double *y = malloc(n * sizeof *y), *w = malloc(n * sizeof *w);
     int rc = GN_ENOMEM;
     if (o && y && w) {
@@ -186,9 +187,19 @@ static void fit_job(void *ctx, size_t k)
             y[s] = b->L->s[j].y;
             w[s] = b->L->s[j].w;
         }
-        ip_fit_in fi = {(const double (*)[3])o, y, w, n, part ? -1 : 1};
+        /* a reflection peak hidden by the detector's shadow: filled from its shoulders */
+        size_t added = 0;
+        rc = 0;
+        if (part == 0) {
+            double sp[3];
+            gn_ip_spec(c->d, 0, 1, sp);
+            rc = gn_ip_fill_hole(sp, &o, &y, &w, &n, &added);
+            c->filled = added;
+        }
+        ip_fit_in fi = {(const double(*)[3])o, y, w, n, part ? -1 : 1};
         ip_fit_out fo;
-        rc = ip_fit_dsf(&fi, &fo);
+        if (!rc)
+            rc = gn_ip_fit_dsf(&fi, &fo);
         if (!rc) {
             c->dsf[part] = fo.dsf;
             c->sse[part] = fo.sse;
@@ -230,7 +241,7 @@ static int copy_dsf(const ip_dsf *s, const double *M, double scale, ip_dsf *d, s
         d->l[k] = s->l[k];
         d->l[k].m *= scale;
         if (M)
-            ip_mat_apply(M, s->l[k].c, d->l[k].c);
+            gn_ip_mat_apply(M, s->l[k].c, d->l[k].c);
     }
     return 0;
 }
@@ -274,17 +285,17 @@ static double estimate_eta(const ip_mesh *m)
             continue;
         double amax = 0;
         for (size_t k = 0; k < d->n; k++) {
-            double a = ip_amp(d->l[k].m, d->l[k].sig) / fabs(d->l[k].c[2] + 1e-9);
+            double a = gn_ip_amp(d->l[k].m, d->l[k].sig) / fabs(d->l[k].c[2] + 1e-9);
             amax = a > amax ? a : amax;
         }
         double c[3] = {0, 0, 0};
         for (size_t k = 0; k < d->n; k++) {
-            double a = ip_amp(d->l[k].m, d->l[k].sig) / fabs(d->l[k].c[2] + 1e-9);
+            double a = gn_ip_amp(d->l[k].m, d->l[k].sig) / fabs(d->l[k].c[2] + 1e-9);
             if (a >= 0.5 * amax)
                 for (int j = 0; j < 3; j++)
                     c[j] += d->l[k].m * d->l[k].c[j];
         }
-        ip_norm(c);
+        gn_ip_norm(c);
         double sto = hypot(c[0], c[1]);
         if (sto > 1e-3)
             est[n++] = st / sto;
@@ -298,6 +309,8 @@ static double estimate_eta(const ip_mesh *m)
             est[b - 1] = t;
         }
     double e = n % 2 ? est[n / 2] : 0.5 * (est[n / 2 - 1] + est[n / 2]);
+    if (fabs(e - 1) < 0.05)
+        return 1; /* undeviated (a thin sheet): the estimate's scatter, not refraction */
     return e < 0.2 ? 0.2 : e > 5 ? 5 : e;
 }
 
@@ -314,8 +327,8 @@ static void note(gn_interp_stats *st, const char *fmt, ...)
     va_end(ap);
 }
 
-/* Synthesised vertex at direction to from vertex src: lobes rotated with the specular
- * direction, and for mirror (non-NULL) a mirrored half added (masses halved). */
+/* Synthesised vertex at direction to from vertex src: lobes rotated with the specular direction,
+ * and for mirror (non-NULL) a mirrored half added (masses halved). */
 static int synth_vert(const ip_mesh *m, const ip_vert *src, const double to[3],
                       const double *mirror, ip_vert *out)
 {
@@ -325,16 +338,16 @@ static int synth_vert(const ip_mesh *m, const ip_vert *src, const double to[3],
     for (int part = 0; part < 2; part++) {
         const ip_dsf *s = &src->dsf[part];
         double a[3], b[3], R[9];
-        ip_spec(src->d, part, m->eta, a);
-        ip_spec(to, part, m->eta, b);
-        ip_rot_between(a, b, R);
+        gn_ip_spec(src->d, part, m->eta, a);
+        gn_ip_spec(to, part, m->eta, b);
+        gn_ip_rot_between(a, b, R);
         if (copy_dsf(s, R, mirror ? 0.5 : 1, &out->dsf[part], mirror ? s->n : 0))
             return GN_ENOMEM;
         if (mirror) {
             ip_dsf *d = &out->dsf[part];
             for (size_t k = 0; k < s->n; k++) {
                 d->l[s->n + k] = d->l[k];
-                ip_mat_apply(mirror, d->l[k].c, d->l[s->n + k].c);
+                gn_ip_mat_apply(mirror, d->l[k].c, d->l[s->n + k].c);
             }
             d->n = 2 * s->n;
             d->vtot = s->vtot;
@@ -360,9 +373,9 @@ static void plan_job(void *ctx, size_t k)
     int part = (int)(j % 2);
     const ip_vert *a = &m->v[e->v[0]], *b = &m->v[e->v[1]];
     double sa[3], sb[3];
-    ip_spec(a->d, part, m->eta, sa);
-    ip_spec(b->d, part, m->eta, sb);
-    int rc = ip_plan_dsf(&a->dsf[part], &b->dsf[part], sa, sb, &e->p[part]);
+    gn_ip_spec(a->d, part, m->eta, sa);
+    gn_ip_spec(b->d, part, m->eta, sb);
+    int rc = gn_ip_plan_dsf(&a->dsf[part], &b->dsf[part], sa, sb, &e->p[part]);
     if (rc) {
         pthread_mutex_lock(&p->mu);
         p->err = rc;
@@ -370,7 +383,7 @@ static void plan_job(void *ctx, size_t k)
     }
 }
 
-gn_interp *ip_alloc(void)
+gn_interp *gn_ip_alloc(void)
 {
     gn_interp *ip = calloc(1, sizeof *ip);
     if (ip)
@@ -378,7 +391,7 @@ gn_interp *ip_alloc(void)
     return ip;
 }
 
-void ip_mesh_free(ip_mesh *m)
+void gn_ip_mesh_free(ip_mesh *m)
 {
     for (size_t v = 0; v < m->nv; v++)
         for (int p = 0; p < 2; p++)
@@ -386,7 +399,7 @@ void ip_mesh_free(ip_mesh *m)
     free(m->v);
     for (size_t e = 0; e < m->ne; e++)
         for (int p = 0; p < 2; p++)
-            ip_plan_free(&m->e[e].p[p]);
+            gn_ip_plan_free(&m->e[e].p[p]);
     free(m->e);
     free(m->tri);
     free(m->tri_e);
@@ -399,8 +412,8 @@ void gn_interp_free(gn_interp *ip)
     if (!ip)
         return;
     for (int s = 0; s < 2; s++)
-        ip_mesh_free(&ip->side[s]);
-    ip_srcs_free(ip);
+        gn_ip_mesh_free(&ip->side[s]);
+    gn_ip_srcs_free(ip);
     pthread_mutex_destroy(&ip->lock);
     free(ip);
 }
@@ -416,12 +429,8 @@ static int sym_mats(gn_symmetry s, int axis, double M[3][9])
         memcpy(M[1], MY, sizeof MY);
         memcpy(M[2], MXY, sizeof MXY);
         return 3;
-    case GN_SYM_BILAT:
-        memcpy(M[0], axis == 'x' ? MX : MY, sizeof MX);
-        return 1;
-    case GN_SYM_UP:
-        memcpy(M[0], MXY, sizeof MXY);
-        return 1;
+    case GN_SYM_BILAT: memcpy(M[0], axis == 'x' ? MX : MY, sizeof MX); return 1;
+    case GN_SYM_UP: memcpy(M[0], MXY, sizeof MXY); return 1;
     default: return 0;
     }
 }
@@ -430,7 +439,7 @@ static int sym_mats(gn_symmetry s, int axis, double M[3][9])
  * triangulated? */
 static int meshable(const inc *in, size_t nin, int side, gn_symmetry s, int axis)
 {
-    double (*p)[3] = malloc((4 * nin + 2) * sizeof *p);
+    double(*p)[3] = malloc((4 * nin + 2) * sizeof *p);
     if (!p)
         return 0;
     size_t n = 0;
@@ -445,10 +454,10 @@ static int meshable(const inc *in, size_t nin, int side, gn_symmetry s, int axis
             if (t < 0)
                 memcpy(d, in[k].d, sizeof d);
             else
-                ip_mat_apply(M[t], in[k].d, d);
+                gn_ip_mat_apply(M[t], in[k].d, d);
             int dup = 0;
             for (size_t j = 0; j < n && !dup; j++)
-                dup = ip_dot(p[j], d) > cm;
+                dup = gn_ip_dot(p[j], d) > cm;
             if (!dup)
                 memcpy(p[n++], d, sizeof d);
         }
@@ -458,9 +467,9 @@ static int meshable(const inc *in, size_t nin, int side, gn_symmetry s, int axis
         pole |= p[j][2] > cm;
     if (!pole)
         p[n][0] = p[n][1] = 0, p[n][2] = 1, n++;
-    int (*tri)[3] = NULL;
+    int(*tri)[3] = NULL;
     size_t nt = 0;
-    int rc = ip_delaunay((const double (*)[3])p, n, &tri, &nt);
+    int rc = gn_ip_delaunay((const double(*)[3])p, n, &tri, &nt);
     free(tri);
     free(p);
     return rc == 0 && nt > 0;
@@ -488,10 +497,10 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
         long c = sysconf(_SC_NPROCESSORS_ONLN);
         nthreads = c < 1 ? 1 : c > 8 ? 8 : (int)c;
     }
-    gn_interp *ip = ip_alloc();
+    gn_interp *ip = gn_ip_alloc();
     gn_fit_data L;
     gn_fit_data_init(&L);
-    double (*om)[3] = NULL;
+    double(*om)[3] = NULL;
     inc *in = NULL;
     size_t nin = 0;
     int rc = 0;
@@ -548,7 +557,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
         free(in);
         in = calloc(ng + 1, sizeof *in);
         int *g2i = malloc((ng + 1) * sizeof *g2i);
-        double (*grot)[2] = malloc((ng + 1) * sizeof *grot);
+        double(*grot)[2] = malloc((ng + 1) * sizeof *grot);
         if (!in || !g2i || !grot) {
             free(g2i);
             free(grot);
@@ -574,15 +583,17 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
                 grot[g][1] = 0;
             }
             size_t k = 0;
+            int hb = L.groups[g].hemisphere == 't' ? 2 : 1;
             for (; k < nin; k++)
-                if (in[k].side == side && ip_dot(in[k].d, dir) > cm)
+                if (in[k].side == side && gn_ip_dot(in[k].d, dir) > cm)
                     break;
             if (k == nin) {
                 memcpy(in[nin].d, dir, sizeof dir);
                 in[nin].side = side;
                 nin++;
-            } else
-                merged++;
+            } else if (in[k].hemis & hb)
+                merged++; /* a second group of the same incidence and hemisphere */
+            in[k].hemis |= hb;
             g2i[g] = (int)k;
         }
         culled = 0;
@@ -624,8 +635,9 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
         }
         if (ok)
             break;
-        note(st, "%s incidences cannot be triangulated (fewer than 3 or one great circle): "
-                 "treated as isotropic",
+        note(st,
+             "%s incidences cannot be triangulated (fewer than 3 or one great circle): "
+             "treated as isotropic",
              gn_symmetry_name(sym));
         sym = GN_SYM_ISO;
         iso = 1;
@@ -654,8 +666,8 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
     /* lobe fits */
     double tl = now();
     {
-        bctx b = {&L, (const double (*)[3])om, in, nin, 0, PTHREAD_MUTEX_INITIALIZER};
-        ip_parallel(2 * nin, nthreads, fit_job, &b);
+        bctx b = {&L, (const double(*)[3])om, in, nin, 0, PTHREAD_MUTEX_INITIALIZER};
+        gn_ip_parallel(2 * nin, nthreads, fit_job, &b);
         if (b.err) {
             rc = gn_err_set(e, b.err, "interp: out of memory (lobe fit)");
             goto fail;
@@ -670,6 +682,17 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
         for (int p = 0; p < 2; p++)
             sse += in[k].sse[p], ssy += in[k].ssy[p];
     st->fit_rel_rms = ssy > 0 ? sqrt(sse / ssy) : 0;
+    {
+        size_t nf = 0, nh = 0;
+        for (size_t k = 0; k < nin; k++)
+            if (in[k].filled)
+                nf++, nh += in[k].filled;
+        if (nf)
+            note(st,
+                 "%zu incidences: the specular peak in the detector's shadow, filled with "
+                 "%zu samples of a local peak fit to its shoulders",
+                 nf, nh);
+    }
     st->nincident = nin;
     /* meshes */
     for (int side = 0; side < 2; side++) {
@@ -721,8 +744,9 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
                 }
                 qsort(m->v, m->nv, sizeof *m->v, cmp_theta);
                 st->synthesized_normal = 1;
-                note(st, "%s side: normal incidence not measured: the %.1f° DSF rotated to it "
-                         "and mirrored",
+                note(st,
+                     "%s side: normal incidence not measured: the %.1f° DSF rotated to it "
+                     "and mirrored",
                      side ? "back" : "front", theta_of(m->v[1].d) / IP_DEG);
             }
             m->ne = m->nv - 1;
@@ -740,10 +764,10 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
             for (size_t k = 0; k < nmeas; k++)
                 for (int t = 0; t < nm; t++) {
                     double dd[3];
-                    ip_mat_apply(M[t], m->v[k].d, dd);
+                    gn_ip_mat_apply(M[t], m->v[k].d, dd);
                     int dup = 0;
                     for (size_t j = 0; j < m->nv && !dup; j++)
-                        dup = ip_dot(m->v[j].d, dd) > cm;
+                        dup = gn_ip_dot(m->v[j].d, dd) > cm;
                     if (dup)
                         continue;
                     ip_vert nv;
@@ -776,27 +800,27 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
                     goto fail;
                 }
                 st->synthesized_normal = 1;
-                note(st, "%s side: normal incidence not measured: the nearest DSF (θ %.1f°) "
-                         "rotated to it",
+                note(st,
+                     "%s side: normal incidence not measured: the nearest DSF (θ %.1f°) "
+                     "shifted to it",
                      side ? "back" : "front", theta_of(m->v[near].d) / IP_DEG);
             }
-            double (*pts)[3] = malloc(m->nv * sizeof *pts);
+            double(*pts)[3] = malloc(m->nv * sizeof *pts);
             if (!pts) {
                 rc = gn_err_set(e, GN_ENOMEM, "interp: out of memory");
                 goto fail;
             }
             for (size_t j = 0; j < m->nv; j++)
                 memcpy(pts[j], m->v[j].d, sizeof pts[j]);
-            rc = ip_delaunay((const double (*)[3])pts, m->nv, &m->tri, &m->ntri);
+            rc = gn_ip_delaunay((const double(*)[3])pts, m->nv, &m->tri, &m->ntri);
             free(pts);
             if (rc) {
-                gn_err_set(e, rc, "interp: triangulation of %zu incident directions failed",
-                           m->nv);
+                gn_err_set(e, rc, "interp: triangulation of %zu incident directions failed", m->nv);
                 goto fail;
             }
             int ok;
             size_t h;
-            if ((rc = ip_mesh_edges(m, &ok, &h))) {
+            if ((rc = gn_ip_mesh_edges(m, &ok, &h))) {
                 gn_err_set(e, rc, "interp: out of memory");
                 goto fail;
             }
@@ -814,7 +838,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
     double tp = now();
     {
         pctx p = {ip, 2 * ip->side[0].ne, 0, PTHREAD_MUTEX_INITIALIZER};
-        ip_parallel(2 * (ip->side[0].ne + ip->side[1].ne), nthreads, plan_job, &p);
+        gn_ip_parallel(2 * (ip->side[0].ne + ip->side[1].ne), nthreads, plan_job, &p);
         if (p.err) {
             rc = gn_err_set(e, p.err, "interp: out of memory (transport plans)");
             goto fail;
@@ -827,17 +851,12 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
         ip_mesh *m = &ip->side[side];
         if (!m->present)
             continue;
-        if (m->iso && m->nv >= 2)
-            for (int p = 0; p < 2; p++) {
-                const ip_vert *a = &m->v[m->nv - 2], *b = &m->v[m->nv - 1];
-                m->vslope[p] = (b->dsf[p].vtot - a->dsf[p].vtot) /
-                               (theta_of(b->d) - theta_of(a->d));
-            }
+        gn_ip_mesh_profile(m);
         if (m->theta_max < 89.9 * IP_DEG)
-            note(st, "%s side: beyond θi %.1f° extrapolated: the most grazing DSF%s advected "
-                     "with the mirror/refracted direction (η %.3f)%s",
-                 side ? "back" : "front", m->theta_max / IP_DEG, m->iso ? "" : "s of the boundary",
-                 m->eta, m->iso ? ", its log mass continued with the end slope (×0.5–2)" : "");
+            note(st,
+                 "%s: beyond θi %.1f° extrapolated: nearest boundary DSF moved with the "
+                 "mirror/refracted direction (η %.3f), energy on the θ profile's end slope",
+                 side ? "back" : "front", m->theta_max / IP_DEG, m->eta);
     }
     st->seconds = now() - t0;
     st->peak_rss_kb = peak_rss_kb();

@@ -80,8 +80,6 @@ int gn_interp_save(const gn_interp *ip, const char *path, gn_err *e)
         put_i32(&w, m->parts);
         put_f64(&w, m->eta);
         put_f64(&w, m->theta_max);
-        put_f64(&w, m->vslope[0]);
-        put_f64(&w, m->vslope[1]);
         put_u64(&w, m->nv);
         for (size_t v = 0; v < m->nv; v++) {
             const ip_vert *x = &m->v[v];
@@ -161,8 +159,9 @@ static int get(rbuf *r, void *p, size_t n, const char *what)
     if (r->rc)
         return r->rc;
     if (n > r->n - r->off)
-        return r->rc = gn_err_set(r->e, GN_EFORMAT, "%s:%zu: truncated: %s needs %zu bytes, %zu left",
-                                  r->path, r->off, what, n, r->n - r->off);
+        return r->rc =
+                   gn_err_set(r->e, GN_EFORMAT, "%s:%zu: truncated: %s needs %zu bytes, %zu left",
+                              r->path, r->off, what, n, r->n - r->off);
     memcpy(p, r->b + r->off, n);
     r->off += n;
     return 0;
@@ -189,8 +188,8 @@ static size_t get_count(rbuf *r, size_t item, const char *what)
     if (get(r, &v, sizeof v, what))
         return 0;
     if (v > (r->n - r->off) / (item ? item : 1)) {
-        r->rc = gn_err_set(r->e, GN_EFORMAT, "%s:%zu: %s %llu exceeds the %zu bytes left",
-                           r->path, at, what, (unsigned long long)v, r->n - r->off);
+        r->rc = gn_err_set(r->e, GN_EFORMAT, "%s:%zu: %s %llu exceeds the %zu bytes left", r->path,
+                           at, what, (unsigned long long)v, r->n - r->off);
         return 0;
     }
     return (size_t)v;
@@ -198,8 +197,8 @@ static size_t get_count(rbuf *r, size_t item, const char *what)
 
 static int bad(rbuf *r, size_t at, const char *what, long long v)
 {
-    return r->rc = gn_err_set(r->e, GN_EFORMAT, "%s:%zu: %s %lld out of range", r->path, at,
-                              what, v);
+    return r->rc =
+               gn_err_set(r->e, GN_EFORMAT, "%s:%zu: %s %lld out of range", r->path, at, what, v);
 }
 
 static int read_mesh(rbuf *r, ip_mesh *m)
@@ -209,8 +208,6 @@ static int read_mesh(rbuf *r, ip_mesh *m)
     m->parts = get_i32(r, "parts");
     m->eta = get_f64(r, "eta");
     m->theta_max = get_f64(r, "theta_max");
-    m->vslope[0] = get_f64(r, "vslope");
-    m->vslope[1] = get_f64(r, "vslope");
     m->nv = get_count(r, 28, "vertex count");
     if (r->rc)
         return r->rc;
@@ -294,7 +291,7 @@ static int read_mesh(rbuf *r, ip_mesh *m)
                                (size_t)pl->e[j].b >= nb || !(pl->e[j].m >= 0)))
                     return bad(r, at, "plan entry", (long long)j);
             }
-            if (!r->rc && ip_plan_index(pl, na, nb))
+            if (!r->rc && gn_ip_plan_index(pl, na, nb))
                 return r->rc = gn_err_set(r->e, GN_ENOMEM, "%s: out of memory", r->path);
         }
     }
@@ -345,8 +342,8 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
         return gn_err_set(e, GN_EIO, "%s: read error", path);
     }
     rbuf r = {b, n, 0, path, e, 0};
-    char magic[8];
-    uint32_t hv[3];
+    char magic[8] = {0};
+    uint32_t hv[3] = {0, 0, 0};
     gn_interp *ip = NULL;
     if (get(&r, magic, 8, "magic"))
         goto done;
@@ -357,8 +354,9 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
     if (get(&r, hv, sizeof hv, "header"))
         goto done;
     if (hv[1] != BOM) {
-        r.rc = gn_err_set(e, GN_EFORMAT, "%s:12: byte-order mark 0x%08x: written on a host of "
-                                         "another byte order",
+        r.rc = gn_err_set(e, GN_EFORMAT,
+                          "%s:12: byte-order mark 0x%08x: written on a host of "
+                          "another byte order",
                           path, hv[1]);
         goto done;
     }
@@ -368,8 +366,8 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
         goto done;
     }
     if (hv[2] != sizeof ip->st) {
-        r.rc = gn_err_set(e, GN_EFORMAT, "%s:16: statistics block of %u bytes, expected %zu",
-                          path, hv[2], sizeof ip->st);
+        r.rc = gn_err_set(e, GN_EFORMAT, "%s:16: statistics block of %u bytes, expected %zu", path,
+                          hv[2], sizeof ip->st);
         goto done;
     }
     size_t body = r.off;
@@ -386,7 +384,7 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
         goto done;
     }
     r.n = n - 8;
-    ip = ip_alloc();
+    ip = gn_ip_alloc();
     if (!ip) {
         r.rc = gn_err_set(e, GN_ENOMEM, "%s: out of memory", path);
         goto done;
@@ -399,8 +397,10 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
     }
     ip->sym = (gn_symmetry)sym;
     get(&r, &ip->st, sizeof ip->st, "statistics");
-    for (int s = 0; s < 2 && !r.rc; s++)
+    for (int s = 0; s < 2 && !r.rc; s++) {
         read_mesh(&r, &ip->side[s]);
+        gn_ip_mesh_profile(&ip->side[s]);
+    }
     if (!r.rc && r.off != r.n)
         r.rc = gn_err_set(e, GN_EFORMAT, "%s:%zu: %zu unexpected bytes before the checksum", path,
                           r.off, r.n - r.off);

@@ -10,14 +10,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-double ip_dot(const double a[3], const double b[3])
+double gn_ip_dot(const double a[3], const double b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-void ip_norm(double a[3])
+void gn_ip_norm(double a[3])
 {
-    double n = sqrt(ip_dot(a, a));
+    double n = sqrt(gn_ip_dot(a, a));
     if (n > 0) {
         a[0] /= n;
         a[1] /= n;
@@ -36,16 +36,16 @@ static double angle(const double a[3], const double b[3])
 {
     double c[3];
     cross(a, b, c);
-    return atan2(sqrt(ip_dot(c, c)), ip_dot(a, b));
+    return atan2(sqrt(gn_ip_dot(c, c)), gn_ip_dot(a, b));
 }
 
-void ip_slerp(const double a[3], const double b[3], double t, double out[3])
+void gn_ip_slerp(const double a[3], const double b[3], double t, double out[3])
 {
     double th = angle(a, b);
     if (th < 1e-9) {
         for (int k = 0; k < 3; k++)
             out[k] = a[k] + t * (b[k] - a[k]);
-        ip_norm(out);
+        gn_ip_norm(out);
         return;
     }
     if (th > IP_PI - 1e-6) { /* antipodal: any great circle; keep a */
@@ -55,22 +55,22 @@ void ip_slerp(const double a[3], const double b[3], double t, double out[3])
     double s = sin(th), wa = sin((1 - t) * th) / s, wb = sin(t * th) / s;
     for (int k = 0; k < 3; k++)
         out[k] = wa * a[k] + wb * b[k];
-    ip_norm(out);
+    gn_ip_norm(out);
 }
 
-void ip_rot_between(const double a[3], const double b[3], double R[9])
+void gn_ip_rot_between(const double a[3], const double b[3], double R[9])
 {
     double v[3];
     cross(a, b, v);
-    double s = sqrt(ip_dot(v, v)), c = ip_dot(a, b);
+    double s = sqrt(gn_ip_dot(v, v)), c = gn_ip_dot(a, b);
     if (s < 1e-12) {
         memset(R, 0, 9 * sizeof *R);
         R[0] = R[4] = R[8] = 1;
         if (c < 0) { /* half turn about an axis ⟂ a */
             double ax[3] = {-a[1], a[0], 0};
-            if (ip_dot(ax, ax) < 1e-12)
+            if (gn_ip_dot(ax, ax) < 1e-12)
                 ax[0] = 1, ax[1] = 0, ax[2] = 0;
-            ip_norm(ax);
+            gn_ip_norm(ax);
             for (int i = 0; i < 3; i++)
                 for (int j = 0; j < 3; j++)
                     R[3 * i + j] = 2 * ax[i] * ax[j] - (i == j);
@@ -89,7 +89,7 @@ void ip_rot_between(const double a[3], const double b[3], double R[9])
     R[8] = c + k[2] * k[2] * t;
 }
 
-void ip_mat_apply(const double R[9], const double v[3], double out[3])
+void gn_ip_mat_apply(const double R[9], const double v[3], double out[3])
 {
     double x = R[0] * v[0] + R[1] * v[1] + R[2] * v[2];
     double y = R[3] * v[0] + R[4] * v[1] + R[5] * v[2];
@@ -99,7 +99,7 @@ void ip_mat_apply(const double R[9], const double v[3], double out[3])
     out[2] = z;
 }
 
-void ip_spec(const double i[3], int part, double eta, double out[3])
+void gn_ip_spec(const double i[3], int part, double eta, double out[3])
 {
     if (part == 0) {
         out[0] = -i[0];
@@ -113,10 +113,10 @@ void ip_spec(const double i[3], int part, double eta, double out[3])
     out[0] = -i[0] / eta;
     out[1] = -i[1] / eta;
     out[2] = -sqrt(1 - s2);
-    ip_norm(out);
+    gn_ip_norm(out);
 }
 
-double ip_amp(double m, double sig)
+double gn_ip_amp(double m, double sig)
 {
     double s2 = sig * sig;
     return m / (2 * IP_PI * s2 * (1 - exp(-2 / s2)));
@@ -137,7 +137,7 @@ static double above(double e, double r)
     return acos(x) / IP_PI;
 }
 
-double ip_lobe_hemi(const double c[3], double sig, int sgn)
+double gn_ip_lobe_hemi(const double c[3], double sig, int sgn)
 {
     double cz = sgn * c[2];
     cz = cz > 1 ? 1 : cz < -1 ? -1 : cz;
@@ -161,12 +161,23 @@ double ip_lobe_hemi(const double c[3], double sig, int sgn)
 
 /* ------------------------------------------------------------------ lobe sets */
 
+/* The visible fraction of a lobe on its part's side (sgn·z > 0): a Gaussian of width σ
+ * whose centre sits at elevation e, ½·erfc(−e/(√2σ)). Used consistently for vertices and
+ * queries, so the energy normalisation is exact at a vertex. */
+static double vis_frac(const double c[3], double sig, int sgn)
+{
+    double z = sgn * c[2];
+    z = z > 1 ? 1 : z < -1 ? -1 : z;
+    return 0.5 * erfc(-asin(z) / (sqrt(2.0) * sig));
+}
+
 static int qs_push(ip_qset *q, const double c[3], double sig, double m, const double *o)
 {
     if (!(m > 0) || !(sig > 0))
         return 0;
+    q->evis += m * vis_frac(c, sig, q->sgn);
     double r = 5.5 * sig, cmin = r >= IP_PI ? -2 : cos(r);
-    if (o && ip_dot(c, o) < cmin)
+    if (o && gn_ip_dot(c, o) < cmin)
         return 0;
     if (q->n == q->cap) {
         size_t nc = q->cap ? 2 * q->cap : 256;
@@ -179,38 +190,38 @@ static int qs_push(ip_qset *q, const double c[3], double sig, double m, const do
     ip_qlobe *l = &q->l[q->n++];
     memcpy(l->c, c, 3 * sizeof *c);
     l->k = 1 / (sig * sig);
-    l->a = ip_amp(m, sig);
+    l->a = gn_ip_amp(m, sig);
     l->cmin = cmin;
     return 0;
 }
 
-double ip_qset_eval(const ip_qset *q, const double o[3])
+double gn_ip_qset_eval(const ip_qset *q, const double o[3])
 {
     double f = 0;
     for (size_t k = 0; k < q->n; k++) {
         const ip_qlobe *l = &q->l[k];
-        double d = ip_dot(l->c, o);
+        double d = gn_ip_dot(l->c, o);
         if (d >= l->cmin)
             f += l->a * exp((d - 1) * l->k);
     }
     return f;
 }
 
-void ip_qset_free(ip_qset *q)
+void gn_ip_qset_free(ip_qset *q)
 {
     free(q->l);
     memset(q, 0, sizeof *q);
 }
 
 /* Lobes of vertex v's DSF, rotated by R (NULL: none), masses × scale. */
-static int vert_lobes(const ip_vert *v, int part, const double *R, double scale,
-                      const double *o, ip_qset *q)
+static int vert_lobes(const ip_vert *v, int part, const double *R, double scale, const double *o,
+                      ip_qset *q)
 {
     const ip_dsf *d = &v->dsf[part];
     for (size_t k = 0; k < d->n; k++) {
         double c[3];
         if (R)
-            ip_mat_apply(R, d->l[k].c, c);
+            gn_ip_mat_apply(R, d->l[k].c, c);
         else
             memcpy(c, d->l[k].c, sizeof c);
         int rc = qs_push(q, c, d->l[k].sig, d->l[k].m * scale, o);
@@ -221,32 +232,215 @@ static int vert_lobes(const ip_vert *v, int part, const double *R, double scale,
     return 0;
 }
 
-/* Lobes at fraction t along edge e from vertex `from` (the edge's v[0] or v[1]), then
- * rotated by R (NULL: none) and masses × scale. A missing part at one end fades linearly. */
-static int edge_lobes(const ip_mesh *m, const ip_edge *e, int from, double t, int part,
-                      const double *R, double scale, double vt_set, const double *o,
-                      ip_qset *q)
+static double theta_of(const double v[3])
 {
-    int fa = from == e->v[0];
-    double tt = fa ? t : 1 - t; /* fraction from e->v[0] */
+    double z = v[2] > 1 ? 1 : v[2] < -1 ? -1 : v[2];
+    return acos(z);
+}
+
+/* ------------------------------------------------------------------ the radial profile */
+
+void gn_ip_mesh_profile(ip_mesh *m)
+{
+    double sth[IP_MAXPROF] = {0}, sg[2][IP_MAXPROF] = {{0}};
+    int cnt[IP_MAXPROF] = {0}, bad[2][IP_MAXPROF] = {{0}};
+    int n = 0;
+    for (size_t v = 0; v < m->nv; v++) {
+        double th = theta_of(m->v[v].d);
+        int k = 0;
+        for (; k < n; k++)
+            if (fabs(th - sth[k] / cnt[k]) < 1 * IP_DEG)
+                break;
+        if (k == n) {
+            if (n == IP_MAXPROF)
+                continue;
+            n++;
+        }
+        sth[k] += th;
+        cnt[k]++;
+        for (int p = 0; p < 2; p++) {
+            const ip_dsf *d = &m->v[v].dsf[p];
+            double ev = 0;
+            for (size_t j = 0; j < d->n; j++)
+                ev += d->l[j].m * vis_frac(d->l[j].c, d->l[j].sig, p ? -1 : 1);
+            m->v[v].evis[p] = ev;
+            if (ev > 0)
+                sg[p][k] += log(ev);
+            else
+                bad[p][k] = 1;
+        }
+    }
+    for (int k = 0; k < n; k++) {
+        m->prof_th[k] = sth[k] / cnt[k];
+        for (int p = 0; p < 2; p++)
+            m->prof_g[p][k] = bad[p][k] ? NAN : sg[p][k] / cnt[k];
+    }
+    /* sort by θ */
+    for (int a = 1; a < n; a++)
+        for (int b = a; b > 0 && m->prof_th[b] < m->prof_th[b - 1]; b--) {
+            double t = m->prof_th[b];
+            m->prof_th[b] = m->prof_th[b - 1];
+            m->prof_th[b - 1] = t;
+            for (int p = 0; p < 2; p++) {
+                t = m->prof_g[p][b];
+                m->prof_g[p][b] = m->prof_g[p][b - 1];
+                m->prof_g[p][b - 1] = t;
+            }
+        }
+    m->nprof = n;
+}
+
+/* Fritsch–Carlson slope of the profile at point k (0 where the data turn, one-sided at
+ * the ends). */
+static double prof_slope(const ip_mesh *m, int part, int k)
+{
+    int n = m->nprof;
+    const double *x = m->prof_th, *y = m->prof_g[part];
+    double dl = 0, dr = 0, hl = 0, hr = 0;
+    if (k > 0)
+        hl = x[k] - x[k - 1], dl = (y[k] - y[k - 1]) / hl;
+    if (k + 1 < n)
+        hr = x[k + 1] - x[k], dr = (y[k + 1] - y[k]) / hr;
+    if (k == 0)
+        return dr;
+    if (k + 1 == n)
+        return dl;
+    if (dl * dr <= 0)
+        return 0;
+    double w1 = 2 * hr + hl, w2 = hr + 2 * hl;
+    return (w1 + w2) / (w1 / dl + w2 / dr);
+}
+
+/* The profile (log total mass against θ) at th: a monotone cubic between its points, the
+ * end slope beyond the last, constant before the first. NAN when unusable. */
+static double prof_eval(const ip_mesh *m, int part, double th)
+{
+    int n = m->nprof;
+    if (n < 2)
+        return NAN;
+    const double *x = m->prof_th, *y = m->prof_g[part];
+    for (int k = 0; k < n; k++)
+        if (isnan(y[k]))
+            return NAN;
+    if (th <= x[0])
+        return y[0];
+    if (th >= x[n - 1])
+        return y[n - 1] + prof_slope(m, part, n - 1) * (th - x[n - 1]);
+    int k = 0;
+    while (k + 2 < n && x[k + 1] <= th)
+        k++;
+    double h = x[k + 1] - x[k], u = (th - x[k]) / h, u2 = u * u, u3 = u2 * u;
+    double d0 = prof_slope(m, part, k) * h, d1 = prof_slope(m, part, k + 1) * h;
+    return (2 * u3 - 3 * u2 + 1) * y[k] + (u3 - 2 * u2 + u) * d0 + (-2 * u3 + 3 * u2) * y[k + 1] +
+           (u3 - u2) * d1;
+}
+
+/* Energy correction of a linear (barycentric) energy interpolation at query θq from the
+ * vertices vs with weights w: exp(g(θq)) / Σ w·exp(g(θv)), the ratio of the smooth radial
+ * profile to its own linear interpolation (reflectance grows convexly toward grazing,
+ * which linear interpolation overshoots); beyond the measured θ it continues the
+ * profile's end slope. Clamped to ×0.5–2; 1 without a profile. */
+static double prof_corr(const ip_mesh *m, int part, double thq, const int *vs, const double *w,
+                        int n);
+
+/* The vertices and weights a query's lobes came from (for the energy normalisation). */
+static void q_from(ip_qset *q, const int *vs, const double *w, int n)
+{
+    q->nfrom = n;
+    for (int k = 0; k < n; k++)
+        q->from[k] = vs[k], q->fromw[k] = w[k];
+}
+
+/* Scale the query's lobes so their visible energy is the barycentric energy of the source
+ * vertices × the profile correction (the profile of log visible energy against θ; at a
+ * vertex the factor is exactly 1). */
+static void q_normalise(const ip_mesh *m, int part, const double iq[3], ip_qset *q)
+{
+    if (!(q->evis > 0) || q->nfrom == 0)
+        return;
+    double target = 0;
+    for (int k = 0; k < q->nfrom; k++)
+        target += q->fromw[k] * m->v[q->from[k]].evis[part];
+    target *= prof_corr(m, part, theta_of(iq), q->from, q->fromw, q->nfrom);
+    double f = target / q->evis;
+    f = f < 0.25 ? 0.25 : f > 4 ? 4 : f;
+    for (size_t k = 0; k < q->n; k++)
+        q->l[k].a *= f;
+    q->vtot *= f;
+    q->evis *= f;
+}
+
+static double prof_corr(const ip_mesh *m, int part, double thq, const int *vs, const double *w,
+                        int n)
+{
+    double gq = prof_eval(m, part, thq);
+    if (isnan(gq))
+        return 1;
+    double lin = 0;
+    for (int k = 0; k < n; k++) {
+        double g = prof_eval(m, part, theta_of(m->v[vs[k]].d));
+        if (isnan(g))
+            return 1;
+        lin += w[k] * exp(g);
+    }
+    if (!(lin > 0))
+        return 1;
+    double r = exp(gq) / lin;
+    return r < 0.5 ? 0.5 : r > 2 ? 2 : r;
+}
+
+/* ------------------------------------------------------------------ displaced lobes */
+
+/* The specular shift from vertex direction vd to the query iq: the minimal rotation taking
+ * vd's specular direction to iq's. (A translation of the projected (x, y) instead, which
+ * keeps a lobe's orientation in the surface frame, measured worse: walter-iso unmeasured
+ * R rel 0.42 against 0.09.) */
+static void spec_rot(const ip_mesh *m, int part, const double vd[3], const double iq[3],
+                     double R[9])
+{
+    double a[3], b[3];
+    gn_ip_spec(vd, part, m->eta, a);
+    gn_ip_spec(iq, part, m->eta, b);
+    gn_ip_rot_between(a, b, R);
+}
+
+/* Lobes for query iq at fraction t along edge e from vertex `from`: each plan entry's two
+ * lobe centres are first moved with their vertex's specular shift to iq's specular
+ * direction (spec_rot), then interpolated along the geodesic between them (a peak stays on the
+ * specular direction instead of cutting the chord between two off-plane peaks), σ² and mass linear,
+ * the total mass linear × the profile correction. A part missing at one end fades linearly. */
+static int edge_lobes(const ip_mesh *m, const ip_edge *e, int from, double t, int part,
+                      const double iq[3], const double *o, ip_qset *q)
+{
+    double tt = from == e->v[0] ? t : 1 - t; /* fraction from e->v[0] */
     const ip_vert *A = &m->v[e->v[0]], *B = &m->v[e->v[1]];
     const ip_dsf *da = &A->dsf[part], *db = &B->dsf[part];
-    if (tt <= 1e-12)
-        return vert_lobes(A, part, R, scale, o, q);
-    if (tt >= 1 - 1e-12)
-        return vert_lobes(B, part, R, scale, o, q);
+    double RA[9], RB[9];
+    spec_rot(m, part, A->d, iq, RA);
+    spec_rot(m, part, B->d, iq, RB);
+    double thq = theta_of(iq);
+    (void)thq;
+    if (tt <= 1e-12 || tt >= 1 - 1e-12) {
+        const ip_vert *V = tt <= 1e-12 ? A : B;
+        int vi = tt <= 1e-12 ? e->v[0] : e->v[1];
+        double one = 1;
+        q_from(q, &vi, &one, 1);
+        return vert_lobes(V, part, tt <= 1e-12 ? RA : RB, 1, o, q);
+    }
+    double w[2] = {1 - tt, tt}, corr = 1;
+    q_from(q, e->v, w, 2);
     if (da->n == 0 || db->n == 0) {
-        int rc = vert_lobes(A, part, R, scale * (1 - tt), o, q);
-        return rc ? rc : vert_lobes(B, part, R, scale * tt, o, q);
+        int rc = vert_lobes(A, part, RA, corr * (1 - tt), o, q);
+        return rc ? rc : vert_lobes(B, part, RB, corr * tt, o, q);
     }
     const ip_plan *p = &e->p[part];
-    double vt = (vt_set > 0 ? vt_set : (1 - tt) * da->vtot + tt * db->vtot) * scale;
+    double vt = ((1 - tt) * da->vtot + tt * db->vtot) * corr;
     for (size_t k = 0; k < p->n; k++) {
         const ip_lobe *a = &da->l[p->e[k].a], *b = &db->l[p->e[k].b];
-        double c[3];
-        ip_slerp(a->c, b->c, tt, c);
-        if (R)
-            ip_mat_apply(R, c, c);
+        double ca[3], cb[3], c[3];
+        gn_ip_mat_apply(RA, a->c, ca);
+        gn_ip_mat_apply(RB, b->c, cb);
+        gn_ip_slerp(ca, cb, tt, c);
         double s2 = (1 - tt) * a->sig * a->sig + tt * b->sig * b->sig;
         int rc = qs_push(q, c, sqrt(s2), p->e[k].m * vt, o);
         if (rc)
@@ -288,8 +482,11 @@ static int row_next(row_it *it, int *other, double *m)
     return 1;
 }
 
-/* Triangle (A, B, C) = tri vertices 0, 1, 2 at parameters s (along AB) and t (towards C). */
-static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
+/* Triangle (A, B, C) = tri vertices 0, 1, 2 at parameters s (along AB) and t (towards C):
+ * a lobe per plan entry (x, y) of AB and each entry of row x of AC (weight 1 − s) and row y
+ * of BC (weight s), at geodesic(geodesic(a_x, b_y, s), c_k, t) after the specular shifts,
+ * σ² = (1−s)(1−t)σa² + s(1−t)σb² + tσc², the total barycentric × the profile correction. */
+static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, const double iq[3],
                      const double *o, ip_qset *q)
 {
     const int *tv = m->tri[ti];
@@ -297,14 +494,31 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
     const ip_dsf *da = &A->dsf[part], *db = &B->dsf[part], *dc = &C->dsf[part];
     const ip_edge *eab = &m->e[m->tri_e[ti][2]], *ebc = &m->e[m->tri_e[ti][0]],
                   *eac = &m->e[m->tri_e[ti][1]];
-    double vt = (1 - t) * ((1 - s) * da->vtot + s * db->vtot) + t * dc->vtot;
+    double w[3] = {(1 - t) * (1 - s), (1 - t) * s, t}, corr = 1;
+    q_from(q, tv, w, 3);
+    double RA[9], RB[9], RC[9];
+    spec_rot(m, part, A->d, iq, RA);
+    spec_rot(m, part, B->d, iq, RB);
+    spec_rot(m, part, C->d, iq, RC);
     if (da->n == 0 || db->n == 0 || dc->n == 0) { /* a part missing: blend without transport */
-        double w[3] = {(1 - t) * (1 - s), (1 - t) * s, t};
+        const double *Rs[3] = {RA, RB, RC};
         int rc = 0;
         for (int k = 0; k < 3 && !rc; k++)
-            rc = vert_lobes(&m->v[tv[k]], part, NULL, w[k], o, q);
+            rc = vert_lobes(&m->v[tv[k]], part, Rs[k], w[k] * corr, o, q);
         return rc;
     }
+    double vt = (w[0] * da->vtot + w[1] * db->vtot + w[2] * dc->vtot) * corr;
+    /* the three vertices' lobe centres after their specular shifts, once */
+    double(*ra)[3] = malloc((da->n + db->n + dc->n) * sizeof *ra);
+    if (!ra)
+        return GN_ENOMEM;
+    double(*rb)[3] = ra + da->n, (*rcc)[3] = rb + db->n;
+    for (size_t k = 0; k < da->n; k++)
+        gn_ip_mat_apply(RA, da->l[k].c, ra[k]);
+    for (size_t k = 0; k < db->n; k++)
+        gn_ip_mat_apply(RB, db->l[k].c, rb[k]);
+    for (size_t k = 0; k < dc->n; k++)
+        gn_ip_mat_apply(RC, dc->l[k].c, rcc[k]);
     int fromA = eab->v[0] == tv[0];
     const ip_plan *pab = &eab->p[part];
     for (size_t k = 0; k < pab->n; k++) {
@@ -312,7 +526,7 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
         double mxy = pab->e[k].m;
         const ip_lobe *a = &da->l[x], *b = &db->l[y];
         double pab_c[3];
-        ip_slerp(a->c, b->c, s, pab_c);
+        gn_ip_slerp(ra[x], rb[y], s, pab_c);
         double s2ab = (1 - s) * a->sig * a->sig + s * b->sig * b->sig;
         double fa = a->m / da->vtot, fb = b->m / db->vtot;
         for (int side = 0; side < 2; side++) {
@@ -328,23 +542,17 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
                 const ip_lobe *c = &dc->l[kc];
                 double frac = mxy * wside * mk / norm;
                 double pc[3];
-                if (o) { /* cheap reach test on the enclosing cap of the three centres */
-                    double cen[3] = {a->c[0] + b->c[0] + c->c[0], a->c[1] + b->c[1] + c->c[1],
-                                     a->c[2] + b->c[2] + c->c[2]};
-                    ip_norm(cen);
-                    double rr = fmax(angle(cen, a->c), fmax(angle(cen, b->c), angle(cen, c->c)));
-                    double smax = fmax(a->sig, fmax(b->sig, c->sig));
-                    if (rr + 5.5 * smax < IP_PI && ip_dot(cen, o) < cos(rr + 5.5 * smax))
-                        continue;
-                }
-                ip_slerp(pab_c, c->c, t, pc);
+                gn_ip_slerp(pab_c, rcc[kc], t, pc);
                 double s2 = (1 - t) * s2ab + t * c->sig * c->sig;
                 int rc = qs_push(q, pc, sqrt(s2), frac * vt, o);
-                if (rc)
+                if (rc) {
+                    free(ra);
                     return rc;
+                }
             }
         }
     }
+    free(ra);
     q->vtot += vt;
     return 0;
 }
@@ -353,26 +561,25 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part,
  * through C and q; s = |AP|/|AB|, t = |Pq|/|PC|. Returns 1 when q is inside. */
 static int tri_coords(const ip_mesh *m, size_t ti, const double q[3], double *s, double *t)
 {
-    const double *A = m->v[m->tri[ti][0]].d, *B = m->v[m->tri[ti][1]].d,
-                 *C = m->v[m->tri[ti][2]].d;
+    const double *A = m->v[m->tri[ti][0]].d, *B = m->v[m->tri[ti][1]].d, *C = m->v[m->tri[ti][2]].d;
     double n1[3], n2[3], n3[3];
     cross(A, B, n1);
     cross(B, C, n2);
     cross(C, A, n3);
-    double o = ip_dot(n1, C) >= 0 ? 1 : -1; /* orientation */
+    double o = gn_ip_dot(n1, C) >= 0 ? 1 : -1; /* orientation */
     double eps = -1e-12;
-    if (o * ip_dot(n1, q) < eps || o * ip_dot(n2, q) < eps || o * ip_dot(n3, q) < eps)
+    if (o * gn_ip_dot(n1, q) < eps || o * gn_ip_dot(n2, q) < eps || o * gn_ip_dot(n3, q) < eps)
         return 0;
     double cq[3], P[3];
     cross(C, q, cq);
-    if (ip_dot(cq, cq) < 1e-24) { /* q at C */
+    if (gn_ip_dot(cq, cq) < 1e-24) { /* q at C */
         *s = 0;
         *t = 1;
         return 1;
     }
     cross(n1, cq, P);
-    ip_norm(P);
-    if (ip_dot(P, A) + ip_dot(P, B) < 0)
+    gn_ip_norm(P);
+    if (gn_ip_dot(P, A) + gn_ip_dot(P, B) < 0)
         for (int k = 0; k < 3; k++)
             P[k] = -P[k];
     double ab = angle(A, B), pc = angle(P, C);
@@ -383,100 +590,31 @@ static int tri_coords(const ip_mesh *m, size_t ti, const double q[3], double *s,
     return 1;
 }
 
-static double theta_of(const double v[3])
-{
-    double z = v[2] > 1 ? 1 : v[2] < -1 ? -1 : v[2];
-    return acos(z);
-}
-
-/* Fritsch–Carlson slope of the chain's log total mass at vertex k (0 where the data
- * turn, one-sided at the ends). */
-static double chain_slope(const ip_mesh *m, int part, size_t k)
-{
-    size_t n = m->nv;
-    double dl = 0, dr = 0, hl = 0, hr = 0;
-    if (k > 0) {
-        hl = theta_of(m->v[k].d) - theta_of(m->v[k - 1].d);
-        dl = (log(m->v[k].dsf[part].vtot) - log(m->v[k - 1].dsf[part].vtot)) / hl;
-    }
-    if (k + 1 < n) {
-        hr = theta_of(m->v[k + 1].d) - theta_of(m->v[k].d);
-        dr = (log(m->v[k + 1].dsf[part].vtot) - log(m->v[k].dsf[part].vtot)) / hr;
-    }
-    if (k == 0)
-        return dr;
-    if (k + 1 == n)
-        return dl;
-    if (dl * dr <= 0)
-        return 0;
-    double w1 = 2 * hr + hl, w2 = hr + 2 * hl;
-    return (w1 + w2) / (w1 / dl + w2 / dr);
-}
-
-/* Total mass along the chain at θ: a monotone cubic (PCHIP) in log mass, which follows
- * the convex growth of reflectance toward grazing that linear interpolation overshoots;
- * beyond the last vertex the end slope continues (clamped to ×0.5–2). −1 when a mass is
- * not positive (then the edges interpolate linearly). */
-static double chain_vtot(const ip_mesh *m, int part, double th)
-{
-    size_t n = m->nv;
-    if (n < 2)
-        return -1;
-    for (size_t k = 0; k < n; k++)
-        if (!(m->v[k].dsf[part].vtot > 0))
-            return -1;
-    double tl = theta_of(m->v[n - 1].d);
-    if (th >= tl) {
-        double v = m->v[n - 1].dsf[part].vtot, r = exp(chain_slope(m, part, n - 1) * (th - tl));
-        return v * (r < 0.5 ? 0.5 : r > 2 ? 2 : r);
-    }
-    size_t k = 0;
-    while (k + 2 < n && theta_of(m->v[k + 1].d) <= th)
-        k++;
-    double t0 = theta_of(m->v[k].d), t1 = theta_of(m->v[k + 1].d), h = t1 - t0;
-    double x = (th - t0) / h, y0 = log(m->v[k].dsf[part].vtot),
-           y1 = log(m->v[k + 1].dsf[part].vtot);
-    double d0 = chain_slope(m, part, k) * h, d1 = chain_slope(m, part, k + 1) * h;
-    double x2 = x * x, x3 = x2 * x;
-    double y = (2 * x3 - 3 * x2 + 1) * y0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * y1 +
-               (x3 - x2) * d1;
-    return exp(y);
-}
-
-/* Chain (isotropic) query: i has φ = 0. */
-static int iso_query(const ip_mesh *m, const double i[3], int part, const double *o,
-                     ip_qset *q)
+/* Chain (isotropic) query: i has φ = 0. Outside the chain the end vertex, moved with the
+ * specular direction, its mass following the profile. */
+static int iso_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
 {
     double th = theta_of(i);
     size_t nv = m->nv;
     if (nv == 0)
         return 0;
-    double R[9], sp0[3], sp1[3];
     if (nv == 1 || th <= theta_of(m->v[0].d) || th >= theta_of(m->v[nv - 1].d)) {
-        const ip_vert *v = th <= theta_of(m->v[0].d) ? &m->v[0] : &m->v[nv - 1];
-        double scale = 1;
-        if (v == &m->v[nv - 1] && nv > 1 && v->dsf[part].vtot > 0) {
-            double vt = chain_vtot(m, part, th);
-            if (vt > 0)
-                scale = vt / v->dsf[part].vtot;
-        }
-        ip_spec(v->d, part, m->eta, sp0);
-        ip_spec(i, part, m->eta, sp1);
-        ip_rot_between(sp0, sp1, R);
-        return vert_lobes(v, part, R, scale, o, q);
+        int vi = (nv == 1 || th <= theta_of(m->v[0].d)) ? 0 : (int)nv - 1;
+        double R[9], one = 1;
+        spec_rot(m, part, m->v[vi].d, i, R);
+        q_from(q, &vi, &one, 1);
+        return vert_lobes(&m->v[vi], part, R, 1, o, q);
     }
     size_t k = 0;
     while (k + 1 < nv - 1 && theta_of(m->v[k + 1].d) <= th)
         k++;
     double t0 = theta_of(m->v[k].d), t1 = theta_of(m->v[k + 1].d);
-    double t = (th - t0) / (t1 - t0);
-    return edge_lobes(m, &m->e[k], (int)k, t, part, NULL, 1, chain_vtot(m, part, th), o, q);
+    return edge_lobes(m, &m->e[k], (int)k, (th - t0) / (t1 - t0), part, i, o, q);
 }
 
 /* Nearest point of the mesh to q outside it: on a boundary edge (edge index, fraction
  * from its v[0]) or a vertex (edge −1). */
-static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, double *t,
-                             int *vert, double p[3])
+static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, double *t, int *vert)
 {
     double best = INFINITY;
     *edge = -1;
@@ -486,7 +624,6 @@ static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, dou
         if (a < best) {
             best = a;
             *vert = (int)k;
-            memcpy(p, m->v[k].d, 3 * sizeof *p);
         }
     }
     for (size_t b = 0; b < m->nbnd; b++) {
@@ -494,17 +631,17 @@ static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, dou
         const double *u = m->v[e->v[0]].d, *w = m->v[e->v[1]].d;
         double n[3], pp[3];
         cross(u, w, n);
-        ip_norm(n);
-        double qn = ip_dot(q, n);
+        gn_ip_norm(n);
+        double qn = gn_ip_dot(q, n);
         for (int k = 0; k < 3; k++)
             pp[k] = q[k] - qn * n[k];
-        if (ip_dot(pp, pp) < 1e-24)
+        if (gn_ip_dot(pp, pp) < 1e-24)
             continue;
-        ip_norm(pp);
+        gn_ip_norm(pp);
         double c1[3], c2[3];
         cross(u, pp, c1);
         cross(pp, w, c2);
-        if (ip_dot(c1, n) < 0 || ip_dot(c2, n) < 0)
+        if (gn_ip_dot(c1, n) < 0 || gn_ip_dot(c2, n) < 0)
             continue;
         double a = angle(q, pp);
         if (a < best) {
@@ -512,15 +649,27 @@ static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, dou
             *edge = m->bnd[b];
             double uw = angle(u, w);
             *t = uw > 0 ? angle(u, pp) / uw : 0;
-            memcpy(p, pp, 3 * sizeof *p);
         }
     }
 }
 
-int ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
+static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q);
+
+int gn_ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
 {
     q->n = 0;
     q->vtot = 0;
+    q->evis = 0;
+    q->nfrom = 0;
+    q->sgn = part ? -1 : 1;
+    int rc = query_raw(m, i, part, o, q);
+    if (!rc)
+        q_normalise(m, part, i, q);
+    return rc;
+}
+
+static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
+{
     if (!m->present || !(m->parts & (1 << part)))
         return 0;
     if (m->iso)
@@ -528,22 +677,23 @@ int ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_
     for (size_t t = 0; t < m->ntri; t++) {
         double s, tt;
         if (tri_coords(m, t, i, &s, &tt))
-            return tri_lobes(m, t, s, tt, part, o, q);
+            return tri_lobes(m, t, s, tt, part, i, o, q);
     }
-    /* outside: the nearest boundary DSF advected with the specular direction */
+    /* outside: the nearest boundary point's DSF, moved with the specular direction to i's,
+     * its mass following the profile */
     int edge, vert;
-    double t = 0, p[3], sp0[3], sp1[3], R[9];
-    nearest_boundary(m, i, &edge, &t, &vert, p);
-    ip_spec(p, part, m->eta, sp0);
-    ip_spec(i, part, m->eta, sp1);
-    ip_rot_between(sp0, sp1, R);
-    if (edge < 0)
+    double t = 0;
+    nearest_boundary(m, i, &edge, &t, &vert);
+    if (edge < 0) {
+        double R[9], one = 1;
+        spec_rot(m, part, m->v[vert].d, i, R);
+        q_from(q, &vert, &one, 1);
         return vert_lobes(&m->v[vert], part, R, 1, o, q);
-    return edge_lobes(m, &m->e[edge], m->e[edge].v[0], t, part, R, 1, -1, o, q);
+    }
+    return edge_lobes(m, &m->e[edge], m->e[edge].v[0], t, part, i, o, q);
 }
 
-int ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3],
-           double oo[3])
+int gn_ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3], double oo[3])
 {
     int side = i[2] >= 0 ? 0 : 1;
     memcpy(ii, i, 3 * sizeof *ii);
@@ -575,7 +725,7 @@ int ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[
 static void unit(const double v[3], double u[3])
 {
     memcpy(u, v, 3 * sizeof *u);
-    ip_norm(u);
+    gn_ip_norm(u);
 }
 
 double gn_interp_eval(const gn_interp *ip, const double i[3], const double o[3])
@@ -585,15 +735,15 @@ double gn_interp_eval(const gn_interp *ip, const double i[3], const double o[3])
     unit(o, ou);
     if (iu[2] == 0 || ou[2] == 0)
         return 0;
-    int side = ip_map(ip, iu, ou, ii, oo);
+    int side = gn_ip_map(ip, iu, ou, ii, oo);
     int part = oo[2] > 0 ? 0 : 1;
     ip_qset q = {0};
-    if (ip_query(&ip->side[side], ii, part, oo, &q)) {
-        ip_qset_free(&q);
+    if (gn_ip_query(&ip->side[side], ii, part, oo, &q)) {
+        gn_ip_qset_free(&q);
         return 0;
     }
-    double f = ip_qset_eval(&q, oo) / fabs(oo[2]);
-    ip_qset_free(&q);
+    double f = gn_ip_qset_eval(&q, oo) / fabs(oo[2]);
+    gn_ip_qset_free(&q);
     return f;
 }
 
@@ -604,14 +754,14 @@ void gn_interp_albedo(const gn_interp *ip, const double i[3], double *R, double 
     *R = *T = 0;
     if (iu[2] == 0)
         return;
-    int side = ip_map(ip, iu, NULL, ii, NULL);
+    int side = gn_ip_map(ip, iu, NULL, ii, NULL);
     for (int part = 0; part < 2; part++) {
         ip_qset q = {0};
         double sum = 0;
-        if (!ip_query(&ip->side[side], ii, part, NULL, &q))
+        if (!gn_ip_query(&ip->side[side], ii, part, NULL, &q))
             for (size_t k = 0; k < q.n; k++)
-                sum += q.l[k].a * ip_lobe_hemi(q.l[k].c, 1 / sqrt(q.l[k].k), part ? -1 : 1);
-        ip_qset_free(&q);
+                sum += q.l[k].a * gn_ip_lobe_hemi(q.l[k].c, 1 / sqrt(q.l[k].k), part ? -1 : 1);
+        gn_ip_qset_free(&q);
         if (part)
             *T = sum;
         else
@@ -641,4 +791,3 @@ gn_symmetry gn_interp_symmetry(const gn_interp *ip)
 {
     return ip->sym;
 }
-

@@ -40,6 +40,10 @@ int main(void)
     for (int k = 0; k < st.nnotes; k++)
         extrap |= strstr(st.notes[k], "extrapolated") != NULL;
     CHECK(extrap);
+    int filled = 0; /* normal incidence: the mirror peak in the detector's shadow */
+    for (int k = 0; k < st.nnotes; k++)
+        filled |= strstr(st.notes[k], "shadow") != NULL;
+    CHECK(filled);
     CHECK(gn_interp_parts(ip) == ((1u << GN_PART_RF) | (1u << GN_PART_TF)));
 
     /* held-out truth at the measured incidences */
@@ -58,7 +62,7 @@ int main(void)
         tu_model(ip, &p, th[k], 25.0 * k, 800, 2, &s, &ur, &ut);
     fprintf(stderr, "unmeasured: R rel %.4f log %.4f | T rel %.4f log %.4f\n", tu_rel(&ur),
             tu_log(&ur), tu_rel(&ut), tu_log(&ut));
-    CHECK(tu_rel(&ur) <= 0.15);
+    CHECK(tu_rel(&ur) <= 0.12);
     CHECK(tu_rel(&ut) <= 0.10);
 
     /* directional albedo at the measured incidences against the quadrature of the truth */
@@ -68,7 +72,8 @@ int main(void)
         gn_interp_albedo(ip, i, &R, &T);
         CHECK(gn_walter_albedo(&m, i, 64, &Rm, &Tm) == 0);
         fprintf(stderr, "albedo θi %4.1f: R %.4f / %.4f  T %.4f / %.4f\n", ti, R, Rm, T, Tm);
-        CHECK_NEAR(R, Rm, ti == 0 ? 0.06 : 0.02, 0);
+        /* 75°: part of the lobe's energy lies beyond the scans' θo 85° */
+        CHECK_NEAR(R, Rm, ti == 75 ? 0.03 : 0.02, 0);
         CHECK_NEAR(T, Tm, 0.02, 0);
     }
 
@@ -123,7 +128,8 @@ int main(void)
             gn_interp_albedo(ip, i, &R1, &T1);
             gn_interp_albedo(lp, i, &R2, &T2);
             CHECK(R1 == R2 && T1 == T2);
-            CHECK(gn_interp_symmetry(lp) == GN_SYM_ISO && gn_interp_parts(lp) == gn_interp_parts(ip));
+            CHECK(gn_interp_symmetry(lp) == GN_SYM_ISO &&
+                  gn_interp_parts(lp) == gn_interp_parts(ip));
             gn_interp_free(lp);
         }
         FILE *f = fopen(path, "rb");
