@@ -76,7 +76,7 @@ void gn_ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx)
 
 static const char *SYM_NAMES[] = {"isotropic", "quadrilateral", "bilateral", "up", "anisotropic"};
 
-int gn_symmetry_from_name(const char *name, gn_symmetry *s, gn_err *e)
+int gn_symmetry_from_name(const char *name, gn_isym *s, gn_err *e)
 {
     if (name && strcmp(name, "auto") == 0) {
         *s = GN_SYM_AUTO;
@@ -84,7 +84,7 @@ int gn_symmetry_from_name(const char *name, gn_symmetry *s, gn_err *e)
     }
     for (int k = 0; k < 5; k++)
         if (name && strcmp(name, SYM_NAMES[k]) == 0) {
-            *s = (gn_symmetry)k;
+            *s = (gn_isym)k;
             return 0;
         }
     return gn_err_set(e, GN_EINVAL,
@@ -93,7 +93,7 @@ int gn_symmetry_from_name(const char *name, gn_symmetry *s, gn_err *e)
                       name ? name : "(null)");
 }
 
-const char *gn_symmetry_name(gn_symmetry s)
+const char *gn_symmetry_name(gn_isym s)
 {
     return s == GN_SYM_AUTO ? "auto" : (s >= 0 && s <= 4) ? SYM_NAMES[s] : "?";
 }
@@ -123,7 +123,7 @@ static int within(const double *ph, size_t n, double a, double span)
 
 /* Symmetry of the φ set (incidences with θ ≥ 1°) and, for BILAT, the mirror: 'x'
  * (x → −x, data in x ≥ 0 or x ≤ 0) or 'y'. */
-static gn_symmetry detect(const double *ph, size_t n, int *axis)
+static gn_isym detect(const double *ph, size_t n, int *axis)
 {
     *axis = 'y';
     if (n == 0)
@@ -419,7 +419,7 @@ void gn_interp_free(gn_interp *ip)
 }
 
 /* Symmetry transforms (diagonal matrices) for the copies. */
-static int sym_mats(gn_symmetry s, int axis, double M[3][9])
+static int sym_mats(gn_isym s, int axis, double M[3][9])
 {
     static const double MX[9] = {-1, 0, 0, 0, 1, 0, 0, 0, 1}, MY[9] = {1, 0, 0, 0, -1, 0, 0, 0, 1},
                         MXY[9] = {-1, 0, 0, 0, -1, 0, 0, 0, 1};
@@ -437,7 +437,7 @@ static int sym_mats(gn_symmetry s, int axis, double M[3][9])
 
 /* The incident directions of one side after symmetry copies and the pole: can they be
  * triangulated? */
-static int meshable(const inc *in, size_t nin, int side, gn_symmetry s, int axis)
+static int meshable(const inc *in, size_t nin, int side, gn_isym s, int axis)
 {
     double(*p)[3] = malloc((4 * nin + 2) * sizeof *p);
     if (!p)
@@ -540,9 +540,9 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
             ph[nph++] = L.groups[g].phi_i;
     }
     int axis = 'y';
-    gn_symmetry det = detect(ph, nph, &axis);
+    gn_isym det = detect(ph, nph, &axis);
     free(ph);
-    gn_symmetry sym = o->symmetry == GN_SYM_AUTO ? det : o->symmetry;
+    gn_isym sym = o->symmetry == GN_SYM_AUTO ? det : o->symmetry;
     int iso = sym == GN_SYM_ISO;
     om = malloc(L.n * sizeof *om);
     if (!om) {

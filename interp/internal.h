@@ -91,7 +91,7 @@ typedef struct ip_mesh {
 typedef struct ip_src ip_src;
 
 struct gn_interp {
-    gn_symmetry sym;
+    gn_isym sym;
     pthread_mutex_t lock; /* guards srcs */
     ip_src *srcs;         /* contexts handed out by gn_interp_src (src.c) */
     ip_mesh side[2];      /* 0: light from the front (z > 0), 1: from the back (mirrored) */

@@ -22,23 +22,23 @@ typedef struct gn_interp gn_interp;
 
 /* Symmetry of the incident set (notes/interp.md §1.1), detected from the incident φ with
  * tolerances unless forced. */
-typedef enum gn_symmetry {
+typedef enum gn_isym {
     GN_SYM_AUTO = -1,
     GN_SYM_ISO = 0,   /* all φi equal: f depends on θi, θo, φo − φi */
     GN_SYM_QUAD = 1,  /* one quadrant measured, mirrored about x and y */
     GN_SYM_BILAT = 2, /* two adjacent quadrants, mirrored about one axis */
     GN_SYM_UP = 3,    /* f(φi, φo) = f(φi + 180°, φo + 180°) */
     GN_SYM_ANISO = 4, /* full circle measured, no symmetry used */
-} gn_symmetry;
+} gn_isym;
 
 /* "auto", "isotropic", "quadrilateral", "bilateral", "up", "anisotropic". */
-int gn_symmetry_from_name(const char *name, gn_symmetry *s, gn_err *e);
-const char *gn_symmetry_name(gn_symmetry s);
+int gn_symmetry_from_name(const char *name, gn_isym *s, gn_err *e);
+const char *gn_symmetry_name(gn_isym s);
 
 typedef void (*gn_interp_progress_fn)(void *ctx, const char *stage, double frac);
 
 typedef struct gn_interp_opts {
-    gn_symmetry symmetry;    /* default AUTO */
+    gn_isym symmetry;    /* default AUTO */
     double grazing_cull_deg; /* drop samples with θo beyond 90 − this (default 0: none) */
     int nthreads;            /* ≤ 0: online CPUs, at most 8 */
     gn_interp_progress_fn progress;
@@ -50,7 +50,7 @@ void gn_interp_opts_default(gn_interp_opts *o);
 typedef struct gn_interp_stats {
     double seconds, seconds_lobes, seconds_mesh, seconds_plans;
     long peak_rss_kb;
-    gn_symmetry symmetry;      /* as detected or forced */
+    gn_isym symmetry;      /* as detected or forced */
     size_t nincident;          /* incident directions (after merging repeats) */
     size_t nlobes;             /* total over all incident directions and sides */
     size_t nvertices, nedges, ntriangles; /* of the mesh, symmetry copies included */
@@ -77,7 +77,7 @@ void gn_interp_src(const gn_interp *ip, double rot_deg, gn_bsdf_src *src);
 
 /* Which components were measured: bit gn_part (GN_PART_RF …) set. */
 unsigned gn_interp_parts(const gn_interp *ip);
-gn_symmetry gn_interp_symmetry(const gn_interp *ip);
+gn_isym gn_interp_symmetry(const gn_interp *ip);
 
 /* Directional albedo of the interpolant for light from i: R (i's side) and T (other side),
  * by quadrature of its lobes. */

@@ -395,7 +395,7 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
         bad(&r, at, "symmetry", sym);
         goto done;
     }
-    ip->sym = (gn_symmetry)sym;
+    ip->sym = (gn_isym)sym;
     get(&r, &ip->st, sizeof ip->st, "statistics");
     for (int s = 0; s < 2 && !r.rc; s++) {
         read_mesh(&r, &ip->side[s]);

@@ -787,7 +787,7 @@ unsigned gn_interp_parts(const gn_interp *ip)
     return p;
 }
 
-gn_symmetry gn_interp_symmetry(const gn_interp *ip)
+gn_isym gn_interp_symmetry(const gn_interp *ip)
 {
     return ip->sym;
 }

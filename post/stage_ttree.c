@@ -1,7 +1,8 @@
 /* stage_ttree.c — the tensor-tree stage of `gonio process`: the interpolant of the interp
  * stage's artifact (read back from its file) tabulated as what `gonio ttree INTERP -o
  * OUT/bsdf.xml` writes with its defaults — TT3 for isotropic data, TT4 otherwise, depth and
- * tolerance chosen for a 0.05 relative-RMS budget against the interpolant, one block per
+ * tolerance chosen for a 0.05 relative-RMS budget against the interpolant within 440 kB a
+ * component (R + T no larger than RADIANCE's -g 6 file), one block per
  * measured component — then read back through the XML reader and scored on the same
  * held-out samples as the interp stage, in both argument orders. Input hash: the interp
  * artifact's input hash, the options and the version. */
@@ -13,6 +14,7 @@
 
 #define TTREE_VERSION "ttree/1"
 #define TTREE_BUDGET 0.05
+#define TTREE_MAX_BYTES 440000 /* per component: R + T within RADIANCE's -g 6 file size */
 #define TTREE_CACHE_STEP 1.0 /* degrees between cached slices (post/srccache.c) */
 #define TTREE_CACHE_RES 256  /* and the cells per side of their tables */
 
@@ -30,6 +32,7 @@ int proc_ttree_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *
     gn_hash_str(&x, TTREE_VERSION);
     gn_hash_str(&x, ih);
     gn_hash_f64(&x, TTREE_BUDGET);
+    gn_hash_u64(&x, TTREE_MAX_BYTES);
     *h = x.h;
     return 0;
 }
@@ -79,6 +82,7 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
         gn_ttree_opts_default(&o);
         o.rank = r.isotropic ? 3 : 4;
         o.error_budget = TTREE_BUDGET;
+        o.max_bytes = TTREE_MAX_BYTES;
         o.progress = on_progress;
         o.progress_ctx = c;
         gn_ttree_stats st;

@@ -136,8 +136,9 @@ int main(void)
     CHECK_MSG(r_ho < 0.15, "interp held-out R rel-RMS %g", r_ho);
     CHECK_MSG(t_tr < 0.15, "interp truth T rel-RMS %g", t_tr);
     json_decref(o);
-    /* values: at the specular peak, off-peak, in transmission, at an unmeasured θi */
-    static const double q[][4] = {{30, 0, 30, 180}, {30, 0, 50, 120}, {45, 0, 160, 180},
+    /* values: at the specular peak, off-peak, at the refracted peak (sin θt = sin 45°/1.5),
+     * at an unmeasured θi */
+    static const double q[][4] = {{30, 0, 30, 180}, {30, 0, 50, 120}, {45, 0, 151.87, 180},
                                   {22.5, 0, 22.5, 180}, {52, 40, 35, 250}};
     for (size_t k = 0; k < sizeof q / sizeof q[0]; k++) {
         double y = truth(q[k][0], q[k][1], q[k][2], q[k][3]);

@@ -16,7 +16,7 @@ add_executable(gonio_fit_test ${CMAKE_CURRENT_LIST_DIR}/gonio_fit_main.c
                ${CMAKE_SOURCE_DIR}/cli/args.c ${CMAKE_SOURCE_DIR}/cli/cmd_import.c
                ${CMAKE_SOURCE_DIR}/cli/cmd_fit.c ${CMAKE_SOURCE_DIR}/cli/cmd_eval.c)
 target_include_directories(gonio_fit_test PRIVATE ${CMAKE_SOURCE_DIR}/cli)
-target_link_libraries(gonio_fit_test PRIVATE gn_fit gn_store gn_pabopto gn_base
+target_link_libraries(gonio_fit_test PRIVATE gn_post gn_interp gn_fit gn_store gn_pabopto gn_base
                       PkgConfig::JANSSON m)
 
 # Smoke run of the fit benchmark (bench/bench_fit.c; the full 1 M run is by hand). Also

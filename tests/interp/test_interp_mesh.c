@@ -35,7 +35,7 @@ static void counts(double (*p)[3], int n, size_t V, size_t E, size_t T, size_t H
 
 /* Build from a synthetic walter-iso-like material on the incidences; check symmetry and
  * counts (0 = don't check), and that the interpolant is usable. */
-static gn_interp *build(const double *th, const double *ph, int n, gn_symmetry want, size_t nin,
+static gn_interp *build(const double *th, const double *ph, int n, gn_isym want, size_t nin,
                         size_t V, size_t E, size_t T, gn_interp_stats *st)
 {
     gn_walter_params p = {
@@ -233,12 +233,12 @@ int main(void)
         const char *names[] = {"auto",      "isotropic", "quadrilateral",
                                "bilateral", "up",        "anisotropic"};
         for (int k = 0; k < 6; k++) {
-            gn_symmetry s;
+            gn_isym s;
             CHECK(gn_symmetry_from_name(names[k], &s, NULL) == 0);
-            CHECK(s == (gn_symmetry)(k - 1));
+            CHECK(s == (gn_isym)(k - 1));
             CHECK(strcmp(gn_symmetry_name(s), names[k]) == 0);
         }
-        gn_symmetry s;
+        gn_isym s;
         gn_err e;
         gn_err_clear(&e);
         CHECK(gn_symmetry_from_name("sideways", &s, &e) == GN_EINVAL && strstr(e.msg, "sideways"));

@@ -146,7 +146,10 @@ int main(void)
     CHECK(strcmp(status_of(o, "normalise"), "ran") == 0);
     CHECK(strcmp(status_of(o, "fit"), "ran") == 0);
     CHECK(strcmp(status_of(o, "export"), "ran") == 0);
-    CHECK(json_integer_value(json_object_get(o, "artifacts_added")) == 6);
+    CHECK(strcmp(status_of(o, "interp"), "ran") == 0);
+    CHECK(strcmp(status_of(o, "ttree"), "ran") == 0);
+    /* normalise, fit, four exports, the interpolant, the tree */
+    CHECK(json_integer_value(json_object_get(o, "artifacts_added")) == 8);
     json_t *nm = json_array_get(json_object_get(stage_of(o, "normalise"), "metrics"), 0);
     CHECK(json_integer_value(json_object_get(nm, "samples")) == (json_int_t)co.primary);
     CHECK(json_integer_value(json_object_get(nm, "streams")) == 4);
@@ -190,12 +193,12 @@ int main(void)
     json_decref(o);
     /* the rows in the database */
     snprintf(sql, sizeof sql, "SELECT count(*) FROM artifact WHERE run_id=%lld", run);
-    CHECK(sql_int(db, sql) == 6);
+    CHECK(sql_int(db, sql) == 8);
     snprintf(sql, sizeof sql,
              "SELECT count(*) FROM artifact WHERE run_id=%lld AND wall_s > 0 AND peak_rss_kb > 0 "
              "AND json_extract(metrics,'$.input_hash') IS NOT NULL",
              run);
-    CHECK(sql_int(db, sql) == 6);
+    CHECK(sql_int(db, sql) == 8);
     snprintf(sql, sizeof sql,
              "SELECT count(*) FROM artifact WHERE run_id=%lld AND stage='fit' AND "
              "json_extract(CAST(content AS TEXT),'$.parameters.alpha_r') > 0 AND path LIKE "
@@ -207,10 +210,11 @@ int main(void)
     cli_run(&r, tmp, "process %lld --db %s", run, db);
     CHECK_MSG(r.status == 0, "%s", r.err);
     CHECK(strstr(r.out, "normalise  unchanged") && strstr(r.out, "fit        unchanged") &&
-          strstr(r.out, "export     unchanged") && strstr(r.out, "alpha_r 0.1"));
+          strstr(r.out, "export     unchanged") && strstr(r.out, "interp     unchanged") &&
+          strstr(r.out, "ttree      unchanged") && strstr(r.out, "alpha_r 0.1"));
     CHECK(strstr(r.out, "0 artifacts added") != NULL);
     snprintf(sql, sizeof sql, "SELECT count(*) FROM artifact WHERE run_id=%lld", run);
-    CHECK(sql_int(db, sql) == 6);
+    CHECK(sql_int(db, sql) == 8);
     CHECK(r.err[0] == 0); /* quiet when stderr is not a terminal */
 
     /* 3. a deleted export file reruns the exports only */
@@ -241,7 +245,7 @@ int main(void)
     o = process(tmp, args);
     CHECK(o && strcmp(status_of(o, "normalise"), "ran") == 0 &&
           strcmp(status_of(o, "fit"), "ran") == 0 && strcmp(status_of(o, "export"), "ran") == 0);
-    CHECK(o && json_integer_value(json_object_get(o, "artifacts_added")) == 4);
+    CHECK(o && json_integer_value(json_object_get(o, "artifacts_added")) == 6);
     if (o)
         check_fit(o);
     json_decref(o);
@@ -304,7 +308,7 @@ int main(void)
           strcmp(status_of(o, "fit"), "ran") == 0 && strcmp(status_of(o, "export"), "ran") == 0);
     CHECK(o && strstr(json_string_value(json_object_get(stage_of(o, "normalise"), "note")),
                       "already normalised"));
-    CHECK(o && json_integer_value(json_object_get(o, "artifacts_added")) == 2);
+    CHECK(o && json_integer_value(json_object_get(o, "artifacts_added")) == 4);
     if (o)
         check_fit(o);
     json_decref(o);
