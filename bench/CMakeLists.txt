@@ -29,3 +29,7 @@ target_include_directories(bench_normalise PRIVATE ${CMAKE_SOURCE_DIR}/tests/pos
 target_link_libraries(bench_normalise PRIVATE gn_post gn_bsdf gn_store m)
 add_test(NAME bench_normalise_smoke COMMAND bench_normalise 300000 bench_normalise_smoke.db)
 set_tests_properties(bench_normalise_smoke PROPERTIES LABELS bench)
+add_executable(bench_bxml bench_bxml.c)
+target_link_libraries(bench_bxml PRIVATE gn_bsdf m)
+add_test(NAME bench_bxml_smoke COMMAND bench_bxml bench_bxml_smoke.xml "" 16)
+set_tests_properties(bench_bxml_smoke PROPERTIES LABELS bench)
