@@ -437,7 +437,9 @@ int gn_bxml_write(const gn_bxml *x, const char *path, long long *bytes, gn_err *
 /* The value RADIANCE's bsdfquery prints for this file and the direction pair (i, o) given
  * to it (file frame, both vectors away from the surface): the component chosen by the
  * sides, RADIANCE's argument order and transmission swap, nearest cell (tree) or patch
- * (Klems), negatives as 0. 0 for a component the file does not have. */
+ * (Klems), negatives as 0, the Lambertian split and the dropping of insignificant
+ * components at load. 0 for a reflection the file does not have; a missing transmission
+ * side reads the other one, as RADIANCE does (bxml_eval.c lists the lines mirrored). */
 double gn_bxml_eval(const gn_bxml *x, const double i[3], const double o[3]);
 
 #endif

@@ -361,7 +361,7 @@ void gn_bxml_prepare(gn_bxml *x)
  *    absent); value = Lambertian hemispherical/π + the component's coefficient (a float).
  *  - bsdf.c:230-241 SDloadFile drops a component whose maxHemi (after the Lambertian split)
  *    is ≤ .001 (the Lambertian part stays); tLambFront/Back copy the other side when only
- *    one transmission was read (bsdf_t.c:1412-1419, bsdf_m.c:709-716).
+ *    one transmission was read (bsdf_t.c:1433-1440, bsdf_m.c:711-718).
  *  - Tensor trees: bsdf_t.c:1195-1224 subtract_min_Y (TT3 min over the used half of
  *    dimension 0, capped at 1.5/π, ignored ≤ .01/π; subtracted in float, clamped at 0);
  *    bsdf_t.c:1031-1067 get_extrema (π × max mean over strips, SDavgTreBox :283);
@@ -369,13 +369,14 @@ void gn_bxml_prepare(gn_bxml *x)
  *    swap, TT3 spin by −atan2(−in.y, −in.x) and (0.5 − FTINY) − 0.5·sin θ, TT4
  *    disk2square(−in.x, −in.y), disk2square.c:82 literally), :466-510 SDlookupTre (cell
  *    value, no interpolation, via gn_ttree_lookup).
- *  - Klems: bsdf_m.c:725-748 SDgetMtxBSDF (fi/bi_getndx of inVec, fo/bo_getndx of outVec per
+ *  - Klems: bsdf_m.c:725-746 SDgetMtxBSDF (fi/bi_getndx of inVec, fo/bo_getndx of outVec per
  *    component, :166-300; reciprocal retry when both fail); values stored as float
- *    (:524-534, negatives 0); bsdf_m.c:593-612 subtract_min (min over the matrix if
+ *    (:508-528, negatives 0); bsdf_m.c:593-636 subtract_min (min over the matrix if
  *    > .01/π); bsdf_m.c:367-398 get_extrema (max_i Σ_o Λ_o m[o][i]).
  * Not mirrored: colour (CIE-u/v trees, CIE-X/Z matrices) — RADIANCE then returns the sum of
- * RGB coefficients, equal to Y up to float rounding; SDsimplifyTre before get_extrema (it can
- * only change the strip width used for the .001 test). */
+ * RGB coefficients, equal to Y up to float rounding. SDsimplifyTre (bsdf_t.c:154) only
+ * re-lays equal-depth grids into one; lookups, minima and the smallest leaf are unchanged
+ * (strip means may differ in the last bits: only the .001 test uses them). */
 double gn_bxml_eval(const gn_bxml *x, const double i[3], const double o[3])
 {
     double inVec[3] = { o[0], o[1], o[2] }, outVec[3] = { i[0], i[1], i[2] };

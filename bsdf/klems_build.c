@@ -127,19 +127,16 @@ int gn_klems_build(gn_klems *k, gn_part part, const gn_bsdf_src *src, const gn_k
     kb_job job = { .src = src, .b = b, .part = part, .r = r, .m = m, .next = 0 };
     pthread_mutex_init(&job.mu, NULL);
     pthread_t th[8];
-    int started = 0, fail = 0;
+    int started = 0;
     for (int t = 1; t < nthreads && t < 8; t++)
         if (pthread_create(&th[started], NULL, kb_worker, &job) == 0)
             started++;
-    if (kb_worker(&job))
-        fail = 1;
-    for (int t = 0; t < started; t++) {
-        void *rv = NULL;
-        pthread_join(th[t], &rv);
-        if (rv)
-            fail = 1;
-    }
+    kb_worker(&job);
+    for (int t = 0; t < started; t++)
+        pthread_join(th[t], NULL);
     pthread_mutex_destroy(&job.mu);
+    /* a worker that could not allocate took no patch; the others finish every patch */
+    int fail = job.next < b->n;
     if (fail) {
         free(m);
         return gn_err_set(e, GN_ENOMEM, "klems build: out of memory");

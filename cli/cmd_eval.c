@@ -39,7 +39,7 @@ static int looks_xml(const char *path)
     size_t n = strlen(path);
     if (n >= 4 && strcasecmp(path + n - 4, ".xml") == 0)
         return 1;
-    FILE *f = fopen(path, "rb");
+    FILE *f = gn_fopen_regular(path, NULL); /* never blocks on a FIFO */
     if (!f)
         return 0;
     int c;
