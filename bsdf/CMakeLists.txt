@@ -14,6 +14,11 @@ add_library(gn_bsdf STATIC
   sc.c
   ttree.c
   ttree_text.c
+  ttree_sample.c
+  ttree_master.c
+  ttree_prune.c
+  ttree_holdout.c
+  ttree_build.c
   ttree_parse.c
   klems_basis.c
   klems_build.c
@@ -23,4 +28,4 @@ add_library(gn_bsdf STATIC
   bxml_eval.c)
 target_include_directories(gn_bsdf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(Threads REQUIRED)
-target_link_libraries(gn_bsdf PUBLIC gn_base m PRIVATE PkgConfig::LIBXML2 Threads::Threads)
+target_link_libraries(gn_bsdf PUBLIC gn_base Threads::Threads m PRIVATE PkgConfig::LIBXML2)
