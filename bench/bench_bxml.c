@@ -1,7 +1,8 @@
 /* bench_bxml.c — Klems and BSDF XML figures: building Klems Full (4 components, 256
  * stratified pairs per patch pair) from the exact Walter model on the online cores, writing
  * it as XML (bytes), reading it back, and RADIANCE-query throughput; with a directory of
- * real files (e.g. /work/shared/data/xml), the read time of each. Peak RSS at the end.
+ * real files (e.g. /work/shared/data/xml), the read time of each; a TT3 of the same model
+ * (gn_ttree_build) written and read back. Peak RSS at the end.
  * usage: bench_bxml [OUT.xml [XMLDIR [NSAMPLES=256]]]  (OUT.xml is kept: scripts/xml-check
  * validates it against the LBNL XSD) */
 #include "bsdf.h"
@@ -84,6 +85,35 @@ int main(int argc, char **argv)
     double t4 = wall();
     printf("klems query: %.0f ns per query (%d queries, checksum %.6g)\n", 1e9 * (t4 - t3) / nq,
            nq, sum);
+    gn_bxml_free(&x);
+    gn_bxml_free(&y);
+    /* a TT3 of the same model (rf and tf, gn_ttree_build with its own choice of depth and
+     * tolerance) written next to OUT.xml as OUT.xml.tt3.xml */
+    gn_bxml_init(&x, GN_BXML_TT3);
+    snprintf(x.name, sizeof x.name, "gonio bench_bxml Walter TT3");
+    gn_ttree_opts to;
+    gn_ttree_opts_default(&to);
+    to.rank = 3;
+    const gn_part tparts[2] = { GN_PART_RF, GN_PART_TF };
+    for (int k = 0; k < 2; k++) {
+        gn_ttree_stats st;
+        double a = wall();
+        if (gn_ttree_build(&x.tt[tparts[k]], tparts[k], &src, &to, &st, &e)) {
+            fprintf(stderr, "bench_bxml: %s\n", e.msg);
+            return 1;
+        }
+        x.has[tparts[k]] = 1;
+        printf("tt3 build %s: %.3f s, %zu leaves, text %zu bytes\n", gn_part_name(tparts[k]),
+               wall() - a, st.leaves, st.text_bytes);
+    }
+    char tpath[4200];
+    snprintf(tpath, sizeof tpath, "%s.tt3.xml", out);
+    double a = wall();
+    if (gn_bxml_write(&x, tpath, &bytes, &e) || gn_bxml_read(tpath, &y, &e)) {
+        fprintf(stderr, "bench_bxml: %s\n", e.msg);
+        return 1;
+    }
+    printf("tt3 write + read: %s, %lld bytes, %.3f s\n", tpath, bytes, wall() - a);
     gn_bxml_free(&x);
     gn_bxml_free(&y);
     if (xdir) {
