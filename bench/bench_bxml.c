@@ -27,9 +27,17 @@ int main(int argc, char **argv)
     const char *out = argc > 1 ? argv[1] : "bench_bxml.xml";
     const char *xdir = argc > 2 ? argv[2] : NULL;
     int ns = argc > 3 ? atoi(argv[3]) : 256;
-    gn_walter_params P = { .model = GN_MODEL_WALTER, .kd = 0.1, .ksr = 1, .f0r = 0.04,
-                           .alpha_r = 0.2, .kst = 1, .f0t = 0.04, .alpha_t = 0.25,
-                           .eta_i = 1, .eta_o = 1.5, .kdt = 0.05 };
+    gn_walter_params P = {.model = GN_MODEL_WALTER,
+                          .kd = 0.1,
+                          .ksr = 1,
+                          .f0r = 0.04,
+                          .alpha_r = 0.2,
+                          .kst = 1,
+                          .f0t = 0.04,
+                          .alpha_t = 0.25,
+                          .eta_i = 1,
+                          .eta_o = 1.5,
+                          .kdt = 0.05};
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
@@ -83,8 +91,8 @@ int main(int argc, char **argv)
         sum += gn_bxml_eval(&y, v, v + 3);
     }
     double t4 = wall();
-    printf("klems query: %.0f ns per query (%d queries, checksum %.6g)\n", 1e9 * (t4 - t3) / nq,
-           nq, sum);
+    printf("klems query: %.0f ns per query (%d queries, checksum %.6g)\n", 1e9 * (t4 - t3) / nq, nq,
+           sum);
     gn_bxml_free(&x);
     gn_bxml_free(&y);
     /* a TT3 of the same model (rf and tf, gn_ttree_build with its own choice of depth and
@@ -94,7 +102,7 @@ int main(int argc, char **argv)
     gn_ttree_opts to;
     gn_ttree_opts_default(&to);
     to.rank = 3;
-    const gn_part tparts[2] = { GN_PART_RF, GN_PART_TF };
+    const gn_part tparts[2] = {GN_PART_RF, GN_PART_TF};
     for (int k = 0; k < 2; k++) {
         gn_ttree_stats st;
         double a = wall();

@@ -209,8 +209,7 @@ static double tree_max_hemi(const gn_ttree *t)
 }
 
 /* SDqueryTre: side checks, the transmission swap, the grid position, the cell's value. */
-static float tree_query(const gn_ttree *t, gn_part side, const double *inVec,
-                        const double *outVec)
+static float tree_query(const gn_ttree *t, gn_part side, const double *inVec, const double *outVec)
 {
     const double *tmp;
     switch (side) {
@@ -243,7 +242,7 @@ static float tree_query(const gn_ttree *t, gn_part side, const double *inVec,
             return 0;
         break;
     }
-    double pos[4] = { 0, 0, 0, 0 };
+    double pos[4] = {0, 0, 0, 0};
     if (t->rank == 3) {
         double theta = -atan2(-inVec[1], -inVec[0]), rx = outVec[0], ry = outVec[1];
         if (theta != 0.0) { /* spinvector about +z */
@@ -265,7 +264,7 @@ static float tree_query(const gn_ttree *t, gn_part side, const double *inVec,
 /* fo_getndx: front-exiting; −1 for z < 0. */
 static int fo_ndx(const gn_klems_basis *b, double x, double y, double z)
 {
-    double v[3] = { x, y, z };
+    double v[3] = {x, y, z};
     if (z < 0)
         return -1;
     return gn_klems_patch(b, v);
@@ -379,7 +378,7 @@ void gn_bxml_prepare(gn_bxml *x)
  * (strip means may differ in the last bits: only the .001 test uses them). */
 double gn_bxml_eval(const gn_bxml *x, const double i[3], const double o[3])
 {
-    double inVec[3] = { o[0], o[1], o[2] }, outVec[3] = { i[0], i[1], i[2] };
+    double inVec[3] = {o[0], o[1], o[2]}, outVec[3] = {i[0], i[1], i[2]};
     if (rad_normalize(inVec) == 0.0 || rad_normalize(outVec) == 0.0)
         return 0.0;
     part_state tmp[4];

@@ -107,9 +107,11 @@ static void copy_field(xmlNodePtr mat, const char *name, char *dst, size_t n)
  * no unit: meter). */
 static int thickness(rd *r, xmlNodePtr th, double *mm)
 {
-    static const struct { const char *u; double f; } units[] = {
-        { "meter", 1000 }, { "foot", 304.8 }, { "inch", 25.4 }, { "centimeter", 10 },
-        { "millimeter", 1 },
+    static const struct {
+        const char *u;
+        double f;
+    } units[] = {
+        {"meter", 1000}, {"foot", 304.8}, {"inch", 25.4}, {"centimeter", 10}, {"millimeter", 1},
     };
     char *s = text_of(th);
     xmlChar *u = xmlGetProp(th, (const xmlChar *)"unit");
@@ -182,16 +184,17 @@ static int load_basis(rd *r, xmlNodePtr ab)
     gn_klems_basis *b = &r->bases[r->nbases];
     memset(b, 0, sizeof *b);
     snprintf(b->name, sizeof b->name, "%s", name);
-    for (xmlNodePtr blk = child(ab, "AngleBasisBlock"); blk; blk = next_sib(blk, "AngleBasisBlock")) {
+    for (xmlNodePtr blk = child(ab, "AngleBasisBlock"); blk;
+         blk = next_sib(blk, "AngleBasisBlock")) {
         if (b->nbands >= GN_KLEMS_MAXBANDS) {
-            rc = err_at(r, blk, GN_ERANGE, "AngleBasis \"%s\": more than 16 AngleBasisBlocks",
-                        name, NULL);
+            rc = err_at(r, blk, GN_ERANGE, "AngleBasis \"%s\": more than 16 AngleBasisBlocks", name,
+                        NULL);
             goto out;
         }
         xmlNodePtr tb = child(blk, "ThetaBounds");
         if (!tb) {
-            rc = err_at(r, blk, GN_EFORMAT, "AngleBasisBlock of \"%s\": no ThetaBounds", name,
-                        NULL);
+            rc =
+                err_at(r, blk, GN_EFORMAT, "AngleBasisBlock of \"%s\": no ThetaBounds", name, NULL);
             goto out;
         }
         double lo, hi, np;
@@ -297,8 +300,8 @@ static int load_block(rd *r, xmlNodePtr blk, gn_bxml *x, int rows)
 {
     xmlNodePtr dn = child(blk, "WavelengthDataDirection");
     if (!dn)
-        return err_at(r, blk, GN_EFORMAT, "WavelengthDataBlock: no WavelengthDataDirection",
-                      NULL, NULL);
+        return err_at(r, blk, GN_EFORMAT, "WavelengthDataBlock: no WavelengthDataDirection", NULL,
+                      NULL);
     char *dir = text_of(dn);
     if (!dir)
         return gn_err_set(r->e, GN_ENOMEM, "%s: out of memory", r->path);
@@ -336,7 +339,7 @@ static int load_block(rd *r, xmlNodePtr blk, gn_bxml *x, int rows)
             x->has[part] = 1;
         goto out;
     }
-    const char *which[2] = { "ColumnAngleBasis", "RowAngleBasis" };
+    const char *which[2] = {"ColumnAngleBasis", "RowAngleBasis"};
     const gn_klems_basis *bs[2];
     for (int w = 0; w < 2; w++) {
         xmlNodePtr bn = child(blk, which[w]);
@@ -511,9 +514,8 @@ static int check_start(const char *path, const char *buf, gn_err *e)
     for (; k < 40 && p[k] && p[k] != '\n' && p[k] != '\r'; k++)
         snip[k] = (p[k] >= 32 && p[k] < 127) ? p[k] : '?';
     snip[k] = 0;
-    return gn_err_set(e, GN_EFORMAT,
-                      "%s:%d: not an XML document: text before '<?xml' (\"%s%s\")", path, line,
-                      snip, p[k] && p[k] != '\n' && p[k] != '\r' ? "…" : "");
+    return gn_err_set(e, GN_EFORMAT, "%s:%d: not an XML document: text before '<?xml' (\"%s%s\")",
+                      path, line, snip, p[k] && p[k] != '\n' && p[k] != '\r' ? "…" : "");
 }
 
 int gn_bxml_read(const char *path, gn_bxml *x, gn_err *e)
@@ -548,8 +550,8 @@ int gn_bxml_read(const char *path, gn_bxml *x, gn_err *e)
         xmlFreeParserCtxt(ctxt);
         return rc;
     }
-    rd r = { .path = path, .e = e, .nbases = 0 };
-    const char *names[3] = { "LBNL/Klems Full", "LBNL/Klems Half", "LBNL/Klems Quarter" };
+    rd r = {.path = path, .e = e, .nbases = 0};
+    const char *names[3] = {"LBNL/Klems Full", "LBNL/Klems Half", "LBNL/Klems Quarter"};
     for (int k = 0; k < 3; k++)
         gn_klems_basis_named(names[k], &r.bases[r.nbases++], NULL);
     rc = load_doc(&r, xmlDocGetRootElement(doc), x);

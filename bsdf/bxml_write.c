@@ -16,8 +16,16 @@
 #define X(s) ((const xmlChar *)(s))
 
 static const char *const device_types[] = {
-    "Venetian blind horizontal", "Venetian blind vertical", "Woven shade", "Diffusing glass",
-    "Specular glass", "Fritted Glass", "Cellular Shade", "Pleated Shade", "Solid Layer", "Other",
+    "Venetian blind horizontal",
+    "Venetian blind vertical",
+    "Woven shade",
+    "Diffusing glass",
+    "Specular glass",
+    "Fritted Glass",
+    "Cellular Shade",
+    "Pleated Shade",
+    "Solid Layer",
+    "Other",
 };
 
 static const char *device_type(const gn_bxml *x)
@@ -43,7 +51,8 @@ static int elem_fmt(xmlTextWriterPtr w, const char *name, double v)
 /* One AngleBasis element: name, then per band Theta (centre), ThetaBounds, nPhis. */
 static int write_basis(xmlTextWriterPtr w, const gn_klems_basis *b)
 {
-    int bad = xmlTextWriterStartElement(w, X("AngleBasis")) < 0 || elem(w, "AngleBasisName", b->name);
+    int bad =
+        xmlTextWriterStartElement(w, X("AngleBasis")) < 0 || elem(w, "AngleBasisName", b->name);
     for (int j = 0; !bad && j < b->nbands; j++) {
         double th = (j == 0 && b->nphi[0] == 1 && b->theta_lo[0] <= 0)
                         ? 0.0
@@ -52,9 +61,9 @@ static int write_basis(xmlTextWriterPtr w, const gn_klems_basis *b)
         snprintf(np, sizeof np, "%d", b->nphi[j]);
         bad = xmlTextWriterStartElement(w, X("AngleBasisBlock")) < 0 || elem_fmt(w, "Theta", th) ||
               xmlTextWriterStartElement(w, X("ThetaBounds")) < 0 ||
-              elem_fmt(w, "LowerTheta", b->theta_lo[j]) || elem_fmt(w, "UpperTheta", b->theta_hi[j]) ||
-              xmlTextWriterEndElement(w) < 0 || elem(w, "nPhis", np) ||
-              xmlTextWriterEndElement(w) < 0;
+              elem_fmt(w, "LowerTheta", b->theta_lo[j]) ||
+              elem_fmt(w, "UpperTheta", b->theta_hi[j]) || xmlTextWriterEndElement(w) < 0 ||
+              elem(w, "nPhis", np) || xmlTextWriterEndElement(w) < 0;
     }
     return bad || xmlTextWriterEndElement(w) < 0;
 }
@@ -119,7 +128,7 @@ static int klems_bases(const gn_bxml *x, const gn_klems_basis **out)
     for (int p = 0; p < 4; p++) {
         if (!x->has[p])
             continue;
-        const gn_klems_basis *c[2] = { &x->kl[p].in, &x->kl[p].out };
+        const gn_klems_basis *c[2] = {&x->kl[p].in, &x->kl[p].out};
         for (int k = 0; k < 2; k++) {
             int seen = 0;
             for (int j = 0; j < n; j++)
@@ -188,8 +197,8 @@ int gn_bxml_write(const gn_bxml *x, const char *path, long long *bytes, gn_err *
             continue;
         if (x->kind == GN_BXML_KLEMS ? (!x->kl[p].m || x->kl[p].in.n <= 0 || x->kl[p].out.n <= 0)
                                      : (x->tt[p].nnodes == 0 || x->tt[p].rank != (int)x->kind))
-            return gn_err_set(e, GN_EINVAL, "%s: component %s is empty or of the wrong rank",
-                              path, gn_part_name((gn_part)p));
+            return gn_err_set(e, GN_EINVAL, "%s: component %s is empty or of the wrong rank", path,
+                              gn_part_name((gn_part)p));
     }
     xmlBufferPtr buf = xmlBufferCreate();
     xmlTextWriterPtr w = buf ? xmlNewTextWriterMemory(buf, 0) : NULL;
@@ -205,7 +214,8 @@ int gn_bxml_write(const gn_bxml *x, const char *path, long long *bytes, gn_err *
     if (rc) {
         xmlBufferFree(buf);
         return gn_err_set(e, rc, "%s: %s while writing the XML", path,
-                          rc == GN_ENOMEM ? "out of memory" : "libxml2 failed (bad UTF-8 in a name?)");
+                          rc == GN_ENOMEM ? "out of memory"
+                                          : "libxml2 failed (bad UTF-8 in a name?)");
     }
     FILE *f = fopen(path, "w");
     if (!f) {

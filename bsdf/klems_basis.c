@@ -16,11 +16,12 @@ typedef struct named_basis {
 } named_basis;
 
 static const named_basis named[] = {
-    { "LBNL/Klems Full", 9, { 0, 5, 15, 25, 35, 45, 55, 65, 75, 90 },
-      { 1, 8, 16, 20, 24, 24, 24, 16, 12 } },
-    { "LBNL/Klems Half", 7, { 0, 6.5, 19.5, 32.5, 46.5, 61.5, 76.5, 90 },
-      { 1, 8, 12, 16, 20, 12, 4 } },
-    { "LBNL/Klems Quarter", 5, { 0, 9, 27, 46, 66, 90 }, { 1, 8, 12, 12, 8 } },
+    {"LBNL/Klems Full",
+     9,
+     {0, 5, 15, 25, 35, 45, 55, 65, 75, 90},
+     {1, 8, 16, 20, 24, 24, 24, 16, 12}},
+    {"LBNL/Klems Half", 7, {0, 6.5, 19.5, 32.5, 46.5, 61.5, 76.5, 90}, {1, 8, 12, 16, 20, 12, 4}},
+    {"LBNL/Klems Quarter", 5, {0, 9, 27, 46, 66, 90}, {1, 8, 12, 12, 8}},
 };
 
 /* Case-insensitive name match, as RADIANCE (strcasecmp). */

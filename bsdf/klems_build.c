@@ -18,9 +18,9 @@ typedef struct kb_job {
     const gn_bsdf_src *src;
     const gn_klems_basis *b;
     gn_part part;
-    int r;         /* strata per patch side */
-    double *m;     /* n × n, m[o·n + i] */
-    int next;      /* next incident patch to do (under mu) */
+    int r;     /* strata per patch side */
+    double *m; /* n × n, m[o·n + i] */
+    int next;  /* next incident patch to do (under mu) */
     pthread_mutex_t mu;
 } kb_job;
 
@@ -124,7 +124,7 @@ int gn_klems_build(gn_klems *k, gn_part part, const gn_bsdf_src *src, const gn_k
     double *m = calloc((size_t)b->n * (size_t)b->n, sizeof *m);
     if (!m)
         return gn_err_set(e, GN_ENOMEM, "klems build: out of memory (%d patches)", b->n);
-    kb_job job = { .src = src, .b = b, .part = part, .r = r, .m = m, .next = 0 };
+    kb_job job = {.src = src, .b = b, .part = part, .r = r, .m = m, .next = 0};
     pthread_mutex_init(&job.mu, NULL);
     pthread_t th[8];
     int started = 0;

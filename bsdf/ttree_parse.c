@@ -33,8 +33,7 @@ static int line_at(const parser *ps, const char *at)
 
 static int fail(parser *ps, const char *at, int code, const char *what)
 {
-    return gn_err_set(ps->e, code, "%s:%d: ScatteringData: %s", ps->where, line_at(ps, at),
-                      what);
+    return gn_err_set(ps->e, code, "%s:%d: ScatteringData: %s", ps->where, line_at(ps, at), what);
 }
 
 static void skip_blanks(parser *ps)
@@ -92,8 +91,8 @@ static int parse_node(parser *ps, size_t n, int depth)
             skip_blanks(ps);
             if (*ps->p != '{') {
                 snprintf(msg, sizeof msg,
-                         "branch has %d children, a branch needs exactly %d (2^rank, rank %d)",
-                         c, nk, t->rank);
+                         "branch has %d children, a branch needs exactly %d (2^rank, rank %d)", c,
+                         nk, t->rank);
                 return fail(ps, ps->p, GN_EFORMAT, msg);
             }
             int rc = parse_node(ps, first + (size_t)c, depth + 1);
@@ -108,7 +107,8 @@ static int parse_node(parser *ps, size_t n, int depth)
         }
         if (*ps->p != '}')
             return fail(ps, ps->p, GN_EFORMAT,
-                        *ps->p ? "expected '}' closing a branch" : "text ends inside a branch (missing '}')");
+                        *ps->p ? "expected '}' closing a branch"
+                               : "text ends inside a branch (missing '}')");
         ps->p++;
         skip_comma(ps);
         return 0;
@@ -122,8 +122,9 @@ static int parse_node(parser *ps, size_t n, int depth)
             return fail(ps, ps->p, GN_EFORMAT, "'{' inside a leaf of values");
         char *end;
         double v = strtod(ps->p, &end);
-        if (end == ps->p || !(*end == '\0' || *end == ',' || *end == '}' ||
-                              isspace((unsigned char)*end)) || !isfinite(v)) {
+        if (end == ps->p ||
+            !(*end == '\0' || *end == ',' || *end == '}' || isspace((unsigned char)*end)) ||
+            !isfinite(v)) {
             return fail(ps, ps->p, GN_EFORMAT, "expected a number or '}' in a leaf");
         }
         size_t at;
@@ -136,9 +137,8 @@ static int parse_node(parser *ps, size_t n, int depth)
     }
     int lg = grid_lg(t->rank, count);
     if (lg < 0 || lg > 20) {
-        snprintf(msg, sizeof msg,
-                 "leaf has %zu values, a leaf needs 2^(%d·k) (1, %d, %d, …)", count, t->rank,
-                 1 << t->rank, 1 << (2 * t->rank));
+        snprintf(msg, sizeof msg, "leaf has %zu values, a leaf needs 2^(%d·k) (1, %d, %d, …)",
+                 count, t->rank, 1 << t->rank, 1 << (2 * t->rank));
         return fail(ps, open, GN_EFORMAT, msg);
     }
     t->kid[n] = -1;
@@ -149,16 +149,15 @@ static int parse_node(parser *ps, size_t n, int depth)
     return 0;
 }
 
-int gn_ttree_parse(gn_ttree *t, int rank, const char *text, const char *where, int line0,
-                   gn_err *e)
+int gn_ttree_parse(gn_ttree *t, int rank, const char *text, const char *where, int line0, gn_err *e)
 {
     gn_ttree_free(t);
     if (rank < 1 || rank > 4)
         return gn_err_set(e, GN_EINVAL, "%s:%d: ScatteringData: rank %d (need 3 or 4)",
                           where ? where : "?", line0, rank);
     gn_ttree_init(t, rank);
-    parser ps = { .t = t, .text = text ? text : "", .where = where ? where : "?",
-                  .line0 = line0, .e = e };
+    parser ps = {
+        .t = t, .text = text ? text : "", .where = where ? where : "?", .line0 = line0, .e = e};
     ps.p = ps.text;
     skip_blanks(&ps);
     if (!*ps.p) {

@@ -101,7 +101,8 @@ int main(void)
     CHECK(strcmp(slurp("o2", out, sizeof out), "43\n") == 0);
     snprintf(cmd, sizeof cmd,
              "printf '45 0 170 90\\n# comment\\n\\n75 100 130 0\\n170 90 45 0\\n30 0 30 180\\n' | "
-             "%s eval %s/k.xml - > %s/o3", GONIO, dir, dir);
+             "%s eval %s/k.xml - > %s/o3",
+             GONIO, dir, dir);
     CHECK(sh(cmd) == 0);
     /* the third line is the reverse pair (tf absent → tb, reciprocal lookup); the last is
      * front reflection, which the file does not have */

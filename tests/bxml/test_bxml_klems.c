@@ -29,8 +29,8 @@ static void test_tables(void)
     gn_err_clear(&e);
     CHECK(gn_klems_basis_named("LBNL/Klems Full", &b, &e) == 0);
     CHECK(b.n == 145 && b.nbands == 9);
-    const double full_lo[9] = { 0, 5, 15, 25, 35, 45, 55, 65, 75 };
-    const int full_np[9] = { 1, 8, 16, 20, 24, 24, 24, 16, 12 };
+    const double full_lo[9] = {0, 5, 15, 25, 35, 45, 55, 65, 75};
+    const int full_np[9] = {1, 8, 16, 20, 24, 24, 24, 16, 12};
     for (int j = 0; j < 9; j++) {
         CHECK(b.theta_lo[j] == full_lo[j] && b.nphi[j] == full_np[j]);
         CHECK(b.theta_hi[j] == (j < 8 ? full_lo[j + 1] : 90));
@@ -44,7 +44,7 @@ static void test_tables(void)
     CHECK(gn_klems_basis_named("LBNL/Klems Eighth", &b, &e) == GN_ENOTFOUND);
     CHECK(strstr(e.msg, "Eighth") != NULL);
 
-    const char *names[3] = { "LBNL/Klems Full", "LBNL/Klems Half", "LBNL/Klems Quarter" };
+    const char *names[3] = {"LBNL/Klems Full", "LBNL/Klems Half", "LBNL/Klems Quarter"};
     for (int k = 0; k < 3; k++) {
         gn_klems_basis_named(names[k], &b, NULL);
         double sum = 0;
@@ -79,7 +79,7 @@ static void test_tables(void)
     CHECK(gn_klems_patch(&b, v) == 134);
     pol(50, 100, v); /* band 5 (24 from 1+8+16+20+24 = 69), 100/15 = 6.7 → 7 */
     CHECK(gn_klems_patch(&b, v) == 76);
-    double h[3] = { 1, 0, 0 };
+    double h[3] = {1, 0, 0};
     CHECK(gn_klems_patch(&b, h) == -1);
     /* Λ of the cap: π sin²5° */
     CHECK_NEAR(gn_klems_lambda(&b, 0), M_PI * pow(sin(5 * M_PI / 180), 2), 1e-14, 0);
@@ -98,7 +98,7 @@ static void test_lambert(void)
     gn_klems_basis b;
     gn_klems_basis_named("LBNL/Klems Full", &b, NULL);
     double kd = 0.37, f = kd / M_PI;
-    gn_bsdf_src src = { .ctx = &f, .eval = const_eval };
+    gn_bsdf_src src = {.ctx = &f, .eval = const_eval};
     gn_err e;
     gn_err_clear(&e);
     for (int p = 0; p < 4; p++) {
@@ -118,9 +118,17 @@ static void test_lambert(void)
  * incident patch (4×4 stratified incident points, as the builder uses). */
 static void test_walter_albedo(void)
 {
-    gn_walter_params P = { .model = GN_MODEL_WALTER, .kd = 0.1, .ksr = 1, .f0r = 0.04,
-                           .alpha_r = 0.35, .kst = 1, .f0t = 0.04, .alpha_t = 0.4,
-                           .eta_i = 1, .eta_o = 1.5, .kdt = 0.05 };
+    gn_walter_params P = {.model = GN_MODEL_WALTER,
+                          .kd = 0.1,
+                          .ksr = 1,
+                          .f0r = 0.04,
+                          .alpha_r = 0.35,
+                          .kst = 1,
+                          .f0t = 0.04,
+                          .alpha_t = 0.4,
+                          .eta_i = 1,
+                          .eta_o = 1.5,
+                          .kdt = 0.05};
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
@@ -135,7 +143,7 @@ static void test_walter_albedo(void)
     CHECK(gn_klems_build(&kr, GN_PART_RF, &src, &b, 256, 0, &e) == 0);
     CHECK(gn_klems_build(&kt, GN_PART_TF, &src, &b, 256, 0, &e) == 0);
     double worst_r = 0, worst_t = 0;
-    const int pats[6] = { 0, 3, 30, 70, 110, 130 };
+    const int pats[6] = {0, 3, 30, 70, 110, 130};
     for (int q = 0; q < 6; q++) {
         int i = pats[q];
         double sr = 0, st = 0;
@@ -153,7 +161,7 @@ static void test_walter_albedo(void)
             double u = (s / 4 + 0.5) / 4, w = (s % 4 + 0.5) / 4;
             double c0 = cos(b.theta_lo[li] * M_PI / 180), c1 = cos(b.theta_hi[li] * M_PI / 180);
             double d = (1 - u) * c0 * c0 + u * c1 * c1, az = 2 * M_PI * (kk + w - 0.5) / b.nphi[li];
-            double iv[3] = { -cos(az) * sqrt(1 - d), -sin(az) * sqrt(1 - d), sqrt(d) };
+            double iv[3] = {-cos(az) * sqrt(1 - d), -sin(az) * sqrt(1 - d), sqrt(d)};
             double R, T;
             gn_walter_albedo(&m, iv, 64, &R, &T);
             rr += R / 16;
@@ -181,9 +189,17 @@ static double bxml_src_eval(void *ctx, const double i[3], const double o[3])
 
 static void test_import_export(void)
 {
-    gn_walter_params P = { .model = GN_MODEL_WALTER, .kd = 0.2, .ksr = 1, .f0r = 0.04,
-                           .alpha_r = 0.5, .kst = 1, .f0t = 0.04, .alpha_t = 0.5,
-                           .eta_i = 1, .eta_o = 1.5, .kdt = 0.1 };
+    gn_walter_params P = {.model = GN_MODEL_WALTER,
+                          .kd = 0.2,
+                          .ksr = 1,
+                          .f0r = 0.04,
+                          .alpha_r = 0.5,
+                          .kst = 1,
+                          .f0t = 0.04,
+                          .alpha_t = 0.5,
+                          .eta_i = 1,
+                          .eta_o = 1.5,
+                          .kdt = 0.1};
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
@@ -220,7 +236,7 @@ static void test_import_export(void)
     CHECK_MSG(exact == 4 * n, "%d of %d values read as printed", exact, 4 * n);
     /* the read file as a source, tabulated again: the same matrix (float storage and the
      * Lambertian split of the reader: 1e-6 relative) */
-    gn_bsdf_src s2 = { .ctx = &y, .eval = bxml_src_eval };
+    gn_bsdf_src s2 = {.ctx = &y, .eval = bxml_src_eval};
     double worst = 0;
     for (int p = 0; p < 4; p++) {
         gn_klems k2;

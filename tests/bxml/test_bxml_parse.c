@@ -11,7 +11,7 @@
 
 static double at3(const gn_ttree *t, double a, double b, double c)
 {
-    double p[3] = { a, b, c };
+    double p[3] = {a, b, c};
     return gn_ttree_lookup(t, p);
 }
 
@@ -57,27 +57,28 @@ int main(void)
     CHECK(t.nnodes == 9 && t.kid[0] == 1 && t.nval == 15);
     CHECK(t.kid[8] < 0 && t.lg[8] == 1);
     CHECK(at3(&t, 0.1, 0.1, 0.1) == 1);
-    CHECK(at3(&t, 0.6, 0.1, 0.1) == 2);   /* c = 1 */
-    CHECK(at3(&t, 0.1, 0.6, 0.1) == 3);   /* c = 2 */
-    CHECK(at3(&t, 0.1, 0.1, 0.6) == 5);   /* c = 4 */
-    CHECK(at3(&t, 0.9, 0.9, 0.9) == 17);  /* c = 7, inner (0.8,0.8,0.8) → (1,1,1) */
-    CHECK(at3(&t, 0.6, 0.6, 0.9) == 11);  /* c = 7, inner (0.2,0.2,0.8) → (0,0,1) */
-    CHECK(at3(&t, 0.6, 0.9, 0.6) == 12);  /* c = 7, inner (0.2,0.8,0.2) → (0,1,0) → 2 */
+    CHECK(at3(&t, 0.6, 0.1, 0.1) == 2);  /* c = 1 */
+    CHECK(at3(&t, 0.1, 0.6, 0.1) == 3);  /* c = 2 */
+    CHECK(at3(&t, 0.1, 0.1, 0.6) == 5);  /* c = 4 */
+    CHECK(at3(&t, 0.9, 0.9, 0.9) == 17); /* c = 7, inner (0.8,0.8,0.8) → (1,1,1) */
+    CHECK(at3(&t, 0.6, 0.6, 0.9) == 11); /* c = 7, inner (0.2,0.2,0.8) → (0,0,1) */
+    CHECK(at3(&t, 0.6, 0.9, 0.6) == 12); /* c = 7, inner (0.2,0.8,0.2) → (0,1,0) → 2 */
 
     /* two levels; negatives are 0; exponents */
-    const char *deep = "{ { {-1} {2e0} {3} {4} {5} {6} {7} {8} } {0} {0} {0} {0} {0} {0} {9.5E-1} }";
+    const char *deep =
+        "{ { {-1} {2e0} {3} {4} {5} {6} {7} {8} } {0} {0} {0} {0} {0} {0} {9.5E-1} }";
     CHECK(gn_ttree_parse(&t, 3, deep, "f", 1, &e) == 0);
     CHECK(t.nnodes == 17);
-    CHECK(at3(&t, 0.1, 0.1, 0.1) == 0);     /* −1 → 0 */
-    CHECK(at3(&t, 0.3, 0.1, 0.1) == 2);     /* inner child 1 */
-    CHECK(at3(&t, 0.3, 0.3, 0.3) == 8);     /* inner child 7 */
+    CHECK(at3(&t, 0.1, 0.1, 0.1) == 0); /* −1 → 0 */
+    CHECK(at3(&t, 0.3, 0.1, 0.1) == 2); /* inner child 1 */
+    CHECK(at3(&t, 0.3, 0.3, 0.3) == 8); /* inner child 7 */
     CHECK(fabs(at3(&t, 0.9, 0.9, 0.9) - 0.95) < 1e-7);
 
     /* rank 4: leaf of 16, index = 8·i0 + 4·i1 + 2·i2 + i3 */
     gn_ttree t4;
     gn_ttree_init(&t4, 4);
     CHECK(gn_ttree_parse(&t4, 4, "{0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15}", "f", 1, &e) == 0);
-    double p4[4] = { 0.7, 0.2, 0.7, 0.7 }; /* (1,0,1,1) → 11 */
+    double p4[4] = {0.7, 0.2, 0.7, 0.7}; /* (1,0,1,1) → 11 */
     CHECK(gn_ttree_lookup(&t4, p4) == 11);
     /* rank 4 branch needs 16 children */
     check_error(4, "{ {1} {2} {3} {4} {5} {6} {7} {8} }", 3, 3, "8 children");

@@ -127,7 +127,8 @@ static void test_klems_comma(void)
           !x.has[GN_PART_TF] && x.has[GN_PART_TB]);
     CHECK(x.kl[GN_PART_TB].in.n == 7 && x.kl[GN_PART_TB].out.nbands == 3 &&
           x.kl[GN_PART_TB].in.theta_lo[2] == 60);
-    CHECK(x.thickness_mm == 2.5 && strcmp(x.name, "Test") == 0 && strcmp(x.manufacturer, "Us") == 0);
+    CHECK(x.thickness_mm == 2.5 && strcmp(x.name, "Test") == 0 &&
+          strcmp(x.manufacturer, "Us") == 0);
     /* i = a (front, θ 45 φ 0: band 1, patch 1), o = b (back, θ 170 φ 90): RADIANCE's
      * incident slot is b, back-incident patch of −b (θ 10: patch 0) → v(1, 0) = 11 */
     CHECK_NEAR(q(&x, 45, 0, 170, 90), 11, 1e-12, 0);
@@ -161,8 +162,10 @@ static void test_klems_tab(void)
                      "\t\t\t<RowAngleBasis>LBNL/Klems Full</RowAngleBasis>\n";
     block(blk1, sizeof blk1, "Solar", "Reflection Back", kb, "1 2 3");
     block(blk2, cap + 4096, "Visible", "Reflection Front", kb, data);
-    snprintf(doc, cap + 16384, "%s\t<DataDefinition>\n\t\t<IncidentDataStructure>Columns"
-             "</IncidentDataStructure>\n\t</DataDefinition>\n%s%s%s", head, blk1, blk2, tail);
+    snprintf(doc, cap + 16384,
+             "%s\t<DataDefinition>\n\t\t<IncidentDataStructure>Columns"
+             "</IncidentDataStructure>\n\t</DataDefinition>\n%s%s%s",
+             head, blk1, blk2, tail);
     gn_bxml x;
     if (!read_ok(write_file("tab.xml", doc), &x)) {
         CHECK(x.has[GN_PART_RB] && !x.has[GN_PART_RF] && !x.has[GN_PART_TF] && !x.has[GN_PART_TB]);
@@ -179,8 +182,10 @@ static void test_klems_tab(void)
     }
     /* the same with only 4 values (like 2011-SA1-Small): the count is reported */
     block(blk2, cap + 4096, "Visible", "Reflection Front", kb, "\n2.06,   0.01,\n0.01,   2.03,\n");
-    snprintf(doc, cap + 16384, "%s\t<DataDefinition>\n\t\t<IncidentDataStructure>Columns"
-             "</IncidentDataStructure>\n\t</DataDefinition>\n%s%s", head, blk2, tail);
+    snprintf(doc, cap + 16384,
+             "%s\t<DataDefinition>\n\t\t<IncidentDataStructure>Columns"
+             "</IncidentDataStructure>\n\t</DataDefinition>\n%s%s",
+             head, blk2, tail);
     /* ScatteringData is on line 23 of this document (11 head, 3 DataDefinition, 9) */
     read_fails(write_file("short.xml", doc), GN_EFORMAT, "short.xml:23:", "4 values");
     read_fails(write_file("short.xml", doc), GN_EFORMAT, "21025", "Reflection Front");
@@ -189,9 +194,12 @@ static void test_klems_tab(void)
           "\t\t\t<ColumnAngleBasis>LBNL/Klems Eighth</ColumnAngleBasis>\n"
           "\t\t\t<RowAngleBasis>LBNL/Klems Full</RowAngleBasis>\n",
           "1");
-    snprintf(doc, cap + 16384, "%s\t<DataDefinition>\n\t\t<IncidentDataStructure>Columns"
-             "</IncidentDataStructure>\n\t</DataDefinition>\n%s%s", head, blk2, tail);
-    read_fails(write_file("eighth.xml", doc), GN_ENOTFOUND, "LBNL/Klems Eighth", "ColumnAngleBasis");
+    snprintf(doc, cap + 16384,
+             "%s\t<DataDefinition>\n\t\t<IncidentDataStructure>Columns"
+             "</IncidentDataStructure>\n\t</DataDefinition>\n%s%s",
+             head, blk2, tail);
+    read_fails(write_file("eighth.xml", doc), GN_ENOTFOUND, "LBNL/Klems Eighth",
+               "ColumnAngleBasis");
     free(data);
     free(doc);
     free(blk2);
@@ -277,23 +285,25 @@ static void test_errors(void)
     snprintf(doc, sizeof doc, "%s%s%s", head, tt3def, tail);
     read_fails(write_file("nodata.xml", doc), GN_EFORMAT, "Visible", "Layer");
     read_fails(write_file("malformed.xml", "<?xml version=\"1.0\"?>\n<WindowElement>\n<Optical>\n"
-                                            "</WindowElement>\n"),
+                                           "</WindowElement>\n"),
                GN_EFORMAT, "malformed.xml:5:", "XML");
     read_fails(write_file("nolayer.xml", "<?xml version=\"1.0\"?>\n<WindowElement "
-                                          "xmlns=\"http://windows.lbl.gov\">\n<FileType>BSDF"
-                                          "</FileType>\n</WindowElement>\n"),
+                                         "xmlns=\"http://windows.lbl.gov\">\n<FileType>BSDF"
+                                         "</FileType>\n</WindowElement>\n"),
                GN_EFORMAT, "Optical/Layer", "nolayer.xml:2:");
     read_fails(write_file("prefix.xml", "<?xml version=\"1.0\"?>\n<w:WindowElement "
-                                         "xmlns:w=\"http://windows.lbl.gov\"/>\n"),
+                                        "xmlns:w=\"http://windows.lbl.gov\"/>\n"),
                GN_EFORMAT, "WindowElement", "default namespace");
     read_fails(write_file("nonbsdf.xml", "<WindowElement><FileType>Non-BSDF</FileType>"
-                                          "<Optical><Layer/></Optical></WindowElement>"),
+                                         "<Optical><Layer/></Optical></WindowElement>"),
                GN_EFORMAT, "Non-BSDF", "nonbsdf.xml:1:");
     read_fails(write_file("noids.xml", "<WindowElement><Optical><Layer><DataDefinition/>"
-                                        "</Layer></Optical></WindowElement>"),
+                                       "</Layer></Optical></WindowElement>"),
                GN_EFORMAT, "IncidentDataStructure", "noids.xml:1:");
-    snprintf(doc, sizeof doc, "%s\t<DataDefinition><IncidentDataStructure>Rows3"
-             "</IncidentDataStructure></DataDefinition>\n%s", head, tail);
+    snprintf(doc, sizeof doc,
+             "%s\t<DataDefinition><IncidentDataStructure>Rows3"
+             "</IncidentDataStructure></DataDefinition>\n%s",
+             head, tail);
     read_fails(write_file("rows3.xml", doc), GN_EFORMAT, "Rows3", "rows3.xml:12:");
     read_fails(dir, GN_EINVAL, dir, "regular");
     gn_bxml x;
@@ -311,7 +321,8 @@ static void test_roundtrip(void)
     gn_err_clear(&e);
     CHECK(gn_ttree_parse(&x.tt[GN_PART_TB], 3,
                          "{ { 0.123456 1.5e-7 2 3.14159 0 7 8 9 } {0} { 0.5 } {0} { 1e3 } {0} "
-                         "{ 0.333333333 } {0} }", "t", 1, &e) == 0);
+                         "{ 0.333333333 } {0} }",
+                         "t", 1, &e) == 0);
     CHECK(gn_ttree_parse(&x.tt[GN_PART_RF], 3, "{ 0.25 }", "t", 1, &e) == 0);
     x.has[GN_PART_TB] = x.has[GN_PART_RF] = 1;
     snprintf(x.name, sizeof x.name, "round <trip> & \"quotes\"");
