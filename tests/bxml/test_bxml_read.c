@@ -236,6 +236,9 @@ static void test_tt3(void)
     /* the same pair turned about z together: b at φ 0 turns a by −atan2(0, −sin θ) = −π, so
      * a at (40, 170) reads the cell of (40, 350) */
     CHECK(q(&x, 40, 170, 50, 0) == 13);
+    /* normal incidence in the incident slot: RADIANCE's (0.5 − FTINY) keeps it in the lower
+     * half, and atan2(−0, −0) = −π turns a by π: (30, 10) reads the cell of (30, 190) */
+    CHECK(q(&x, 30, 10, 0, 0) == 2);
     /* the back side has no data */
     CHECK(q(&x, 150, 10, 160, 180) == 0);
     gn_bxml_free(&x);
