@@ -39,3 +39,7 @@ target_include_directories(bench_ttree PRIVATE ${CMAKE_SOURCE_DIR}/tests/ttree
 target_link_libraries(bench_ttree PRIVATE gn_bsdf m)
 add_test(NAME bench_ttree_smoke COMMAND bench_ttree quick)
 set_tests_properties(bench_ttree_smoke PROPERTIES LABELS bench)
+add_executable(bench_bxml bench_bxml.c)
+target_link_libraries(bench_bxml PRIVATE gn_bsdf m)
+add_test(NAME bench_bxml_smoke COMMAND bench_bxml bench_bxml_smoke.xml "" 16)
+set_tests_properties(bench_bxml_smoke PROPERTIES LABELS bench)
