@@ -16,6 +16,6 @@ gn_test(test_cli_import_refuse SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_import
 add_dependencies(test_cli_import_refuse gonio)
 # gonio interp / ttree / klems / eval on their files (issue 10).
 gn_test(test_table_cli SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_table_cli.c
-        LIBS gn_bsdf PkgConfig::JANSSON TIMEOUT 600 LABELS post)
+        LIBS gn_bsdf PkgConfig::JANSSON TIMEOUT 600 LABELS "post;heavy")
 target_include_directories(test_table_cli PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
 add_dependencies(test_table_cli gonio gn_testdata)
