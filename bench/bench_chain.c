@@ -214,6 +214,15 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
     gn_repr_src(ip, 90, &src);
     double t0 = now();
     char what[64];
+    gn_src_cache *cache = NULL;
+    if (ip->isotropic) { /* as gonio ttree reads an isotropic interpolant */
+        if (gn_src_cache_new(&src, 1.0, 256, 1, 0, &cache, &e)) {
+            fprintf(stderr, "bench_chain: cache: %s\n", e.msg);
+            return 1;
+        }
+        gn_src_cache_src(cache, &src);
+        printf("  slice cache %.2f s\n", now() - t0);
+    }
     for (int p = 0; p < 4; p++) {
         if (!(ip->parts & (1u << p)))
             continue;
@@ -223,6 +232,8 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
         if (lg) {
             o.max_lg = lg;
             o.tolerance = 0;
+        } else if (rank == 3) {
+            o.max_bytes = 440000; /* R + T within RADIANCE's -g 6 file (0.89 MB) */
         }
         gn_ttree_stats st;
         if (gn_ttree_build(&x.tt[p], (gn_part)p, &src, &o, &st, &e)) {
@@ -236,6 +247,7 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
                st.seconds, st.est_rel_rms, st.recip_gap);
     }
     double tb = now() - t0;
+    gn_src_cache_free(cache);
     long long bytes = 0;
     if (gn_bxml_write(&x, path, &bytes, &e)) {
         fprintf(stderr, "bench_chain: write: %s\n", e.msg);

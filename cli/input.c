@@ -93,53 +93,6 @@ gn_interp_progress_fn cli_progress(int quiet)
     return !quiet && isatty(2) ? progress_fn : NULL;
 }
 
-json_t *cli_herr_json(const gn_herr2 *h, int reverse)
-{
-    json_t *o = json_object();
-    json_object_set_new(o, "n", json_integer((json_int_t)h->fwd.n));
-    json_object_set_new(o, "rel_rms", isfinite(h->fwd.rel_rms) ? json_real(h->fwd.rel_rms) : json_null());
-    json_object_set_new(o, "log_rms", isfinite(h->fwd.log_rms) ? json_real(h->fwd.log_rms) : json_null());
-    if (reverse) {
-        json_object_set_new(o, "rel_rms_reversed",
-                            isfinite(h->rev.rel_rms) ? json_real(h->rev.rel_rms) : json_null());
-        json_object_set_new(o, "log_rms_reversed",
-                            isfinite(h->rev.log_rms) ? json_real(h->rev.log_rms) : json_null());
-        json_object_set_new(o, "reciprocity_gap", json_real(h->recip_gap));
-    }
-    return o;
-}
-
-json_t *cli_errors_json(const gn_bsdf_src *src, unsigned parts, const gn_fit_data *d,
-                        const gn_truth *truth, int reverse_t)
-{
-    json_t *o = json_object();
-    static const struct {
-        const char *name;
-        int hemi;
-        unsigned mask;
-    } sides[] = {{"reflection", 'r', (1u << GN_PART_RF) | (1u << GN_PART_RB)},
-                 {"transmission", 't', (1u << GN_PART_TF) | (1u << GN_PART_TB)}};
-    for (int k = 0; k < 2; k++) {
-        if (!(parts & sides[k].mask))
-            continue;
-        int rev = sides[k].hemi == 'r' || reverse_t;
-        json_t *s = json_object();
-        gn_herr2 h;
-        if (d) {
-            gn_data_errors(d, 1, src, sides[k].hemi, rev, &h);
-            if (h.fwd.n)
-                json_object_set_new(s, "held_out_samples", cli_herr_json(&h, rev));
-        }
-        if (truth) {
-            gn_truth_errors(truth, src, sides[k].hemi, rev, &h);
-            if (h.fwd.n)
-                json_object_set_new(s, "truth", cli_herr_json(&h, rev));
-        }
-        json_object_set_new(o, sides[k].name, s);
-    }
-    return o;
-}
-
 void cli_errors_print(const json_t *errs)
 {
     const char *side;

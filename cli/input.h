@@ -26,14 +26,8 @@ int cli_is_repr(const char *path);
 /* Progress to stderr (ctx: the command name) when stderr is a terminal and not quiet. */
 gn_interp_progress_fn cli_progress(int quiet);
 
-/* {"n", "rel_rms", "log_rms"[, reversed figures and the reciprocity gap]}. */
-json_t *cli_herr_json(const gn_herr2 *h, int reverse);
-
-/* Errors of src (pab-opto frame) per side it holds: on the held-out samples of d (may be
- * NULL) and at truth (may be NULL); reflection in both argument orders, transmission too
- * when reverse_t. */
-json_t *cli_errors_json(const gn_bsdf_src *src, unsigned parts, const gn_fit_data *d,
-                        const gn_truth *truth, int reverse_t);
+/* gn_errors_json (post.h) as a json_t. */
+#define cli_errors_json(src, parts, d, truth, rev) ((json_t *)gn_errors_json(src, parts, d, truth, rev))
 
 /* One line per side and set of cli_errors_json's object. */
 void cli_errors_print(const json_t *errs);

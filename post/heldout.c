@@ -7,6 +7,8 @@
  * unweighted over the points, as notes/interp.md §2 defines them. */
 #include "post.h"
 
+#include <jansson.h>
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -165,4 +167,52 @@ void gn_src_albedo(const gn_bsdf_src *src, const double i[3], int n, double *R, 
     /* ∫ f cos dω = π × the mean over the square (equal projected solid angle). */
     *R = M_PI * sr / ((double)n * n);
     *T = M_PI * st / ((double)n * n);
+}
+
+/* {"n", "rel_rms", "log_rms"[, reversed figures, the gap]}; NaN as null. */
+static json_t *herr_json(const gn_herr2 *h, int reverse)
+{
+#define NUM(v) (isfinite(v) ? json_real(v) : json_null())
+    json_t *o = json_object();
+    json_object_set_new(o, "n", json_integer((json_int_t)h->fwd.n));
+    json_object_set_new(o, "rel_rms", NUM(h->fwd.rel_rms));
+    json_object_set_new(o, "log_rms", NUM(h->fwd.log_rms));
+    if (reverse) {
+        json_object_set_new(o, "rel_rms_reversed", NUM(h->rev.rel_rms));
+        json_object_set_new(o, "log_rms_reversed", NUM(h->rev.log_rms));
+        json_object_set_new(o, "reciprocity_gap", json_real(h->recip_gap));
+    }
+    return o;
+#undef NUM
+}
+
+void *gn_errors_json(const gn_bsdf_src *src, unsigned parts, const gn_fit_data *d,
+                     const gn_truth *truth, int reverse_t)
+{
+    json_t *o = json_object();
+    static const struct {
+        const char *name;
+        int hemi;
+        unsigned mask;
+    } sides[] = {{"reflection", 'r', (1u << GN_PART_RF) | (1u << GN_PART_RB)},
+                 {"transmission", 't', (1u << GN_PART_TF) | (1u << GN_PART_TB)}};
+    for (int k = 0; k < 2; k++) {
+        if (!(parts & sides[k].mask))
+            continue;
+        int rev = sides[k].hemi == 'r' || reverse_t;
+        json_t *s = json_object();
+        gn_herr2 h;
+        if (d) {
+            gn_data_errors(d, 1, src, sides[k].hemi, rev, &h);
+            if (h.fwd.n)
+                json_object_set_new(s, "held_out_samples", herr_json(&h, rev));
+        }
+        if (truth) {
+            gn_truth_errors(truth, src, sides[k].hemi, rev, &h);
+            if (h.fwd.n)
+                json_object_set_new(s, "truth", herr_json(&h, rev));
+        }
+        json_object_set_new(o, sides[k].name, s);
+    }
+    return o;
 }

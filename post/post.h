@@ -222,6 +222,14 @@ void gn_truth_errors(const gn_truth *t, const gn_bsdf_src *src, int hemisphere, 
 void gn_data_errors(const gn_fit_data *d, int held, const gn_bsdf_src *src, int hemisphere,
                     int reverse, gn_herr2 *out);
 
+/* The error figures of src per side it holds (parts), as a jansson object (json_t *, the
+ * caller's reference): {"reflection": {"held_out_samples": {...}, "truth": {...}},
+ * "transmission": ...}, each {"n", "rel_rms", "log_rms"} plus, in both argument orders
+ * (reflection always, transmission when reverse_t), "rel_rms_reversed",
+ * "log_rms_reversed", "reciprocity_gap". d (its held-out samples) or truth may be NULL. */
+void *gn_errors_json(const gn_bsdf_src *src, unsigned parts, const gn_fit_data *d,
+                     const gn_truth *truth, int reverse_t);
+
 /* Directional albedo of src for light from i by an n × n midpoint rule over the
  * Shirley–Chiu square (equal projected solid angle; n ≤ 0: 512): R on i's side, T the other. */
 void gn_src_albedo(const gn_bsdf_src *src, const double i[3], int n, double *R, double *T);

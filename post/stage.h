@@ -100,11 +100,6 @@ void proc_ttree_figure(const json_t *metrics, char *buf, size_t n);
  * left out, 8-neighbour weights, 10 % held out with seed 1 (stage_interp.c). */
 int proc_load_heldout(proc_ctx *c, gn_fit_data *d, gn_err *e);
 
-/* Errors of src on d's held-out samples per measured side (reflection in both argument
- * orders, transmission too when reverse_t), as a JSON object. */
-json_t *proc_errors_json(const gn_bsdf_src *src, unsigned parts, const gn_fit_data *d,
-                         int reverse_t);
-
 /* Hash the streams of a run that pass `keep` (id, kind, direction, hemisphere, quantity,
  * source, sample count, highest sample id); *n gets how many passed. */
 int proc_hash_streams(proc_ctx *c, gn_hash *h, int (*keep)(const gn_stream_info *si), int *n,

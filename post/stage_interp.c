@@ -57,35 +57,6 @@ static void on_progress(void *ctx, const char *stage, double frac)
         c->progress(c->progress_ctx, 2, c->stage, stage, frac, GN_STAGE_RAN, 0);
 }
 
-json_t *proc_errors_json(const gn_bsdf_src *src, unsigned parts, const gn_fit_data *d,
-                         int reverse_t)
-{
-    json_t *o = json_object();
-    static const struct {
-        const char *name;
-        int hemi;
-        unsigned mask;
-    } sides[] = {{"reflection", 'r', (1u << GN_PART_RF) | (1u << GN_PART_RB)},
-                 {"transmission", 't', (1u << GN_PART_TF) | (1u << GN_PART_TB)}};
-    for (int k = 0; k < 2; k++) {
-        if (!(parts & sides[k].mask))
-            continue;
-        int rev = sides[k].hemi == 'r' || reverse_t;
-        gn_herr2 h;
-        gn_data_errors(d, 1, src, sides[k].hemi, rev, &h);
-        json_t *s = json_pack("{s:I,s:f,s:f}", "n", (json_int_t)h.fwd.n, "rel_rms",
-                              isfinite(h.fwd.rel_rms) ? h.fwd.rel_rms : -1, "log_rms",
-                              isfinite(h.fwd.log_rms) ? h.fwd.log_rms : -1);
-        if (rev) {
-            json_object_set_new(s, "rel_rms_reversed", json_real(isfinite(h.rev.rel_rms) ? h.rev.rel_rms : -1));
-            json_object_set_new(s, "log_rms_reversed", json_real(isfinite(h.rev.log_rms) ? h.rev.log_rms : -1));
-            json_object_set_new(s, "reciprocity_gap", json_real(h.recip_gap));
-        }
-        json_object_set_new(o, sides[k].name, s);
-    }
-    return o;
-}
-
 int proc_interp_run(proc_ctx *c, proc_rows *out, gn_err *e)
 {
     gn_fit_data d;
@@ -122,7 +93,7 @@ int proc_interp_run(proc_ctx *c, proc_rows *out, gn_err *e)
                       "vertices", (json_int_t)st.nvertices, "edges", (json_int_t)st.nedges,
                       "triangles", (json_int_t)st.ntriangles, "theta_i_max", st.theta_i_max_deg,
                       "synthesized_normal", st.synthesized_normal, "build_seconds", st.seconds,
-                      "held_out", proc_errors_json(&src, gn_interp_parts(ip), &d, 0), "notes",
+                      "held_out", (json_t *)gn_errors_json(&src, gn_interp_parts(ip), &d, NULL, 0), "notes",
                       notes);
         json_t *files = json_array();
         proc_files_add(files, path);
@@ -141,7 +112,8 @@ void proc_interp_figure(const json_t *metrics, char *buf, size_t n)
 {
     json_t *m = json_array_get(metrics, 0);
     json_t *h = json_object_get(m, "held_out");
-    json_t *r = json_object_get(h, "reflection"), *t = json_object_get(h, "transmission");
+    json_t *r = json_object_get(json_object_get(h, "reflection"), "held_out_samples");
+    json_t *t = json_object_get(json_object_get(h, "transmission"), "held_out_samples");
     int k = snprintf(buf, n, "%lld lobes, held-out rel-RMS R %.4g",
                      (long long)json_integer_value(json_object_get(m, "lobes")),
                      json_number_value(json_object_get(r, "rel_rms")));

@@ -124,7 +124,7 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
                 m = json_pack("{s:s,s:I,s:o,s:o}", "kind",
                               xr.isotropic ? "TensorTree3" : "TensorTree4", "bytes",
                               (json_int_t)bytes, "parts", parts, "held_out",
-                              proc_errors_json(&xs, xr.parts, &d, 1));
+                              (json_t *)gn_errors_json(&xs, xr.parts, &d, NULL, 1));
                 parts = NULL;
                 gn_fit_data_free(&d);
             }
@@ -146,7 +146,8 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
 void proc_ttree_figure(const json_t *metrics, char *buf, size_t n)
 {
     json_t *m = json_array_get(metrics, 0);
-    json_t *r = json_object_get(json_object_get(m, "held_out"), "reflection");
+    json_t *r = json_object_get(json_object_get(json_object_get(m, "held_out"), "reflection"),
+                                "held_out_samples");
     snprintf(buf, n, "%s, %lld bytes, held-out rel-RMS R %.4g (reversed %.4g)",
              json_string_value(json_object_get(m, "kind")),
              (long long)json_integer_value(json_object_get(m, "bytes")),
