@@ -4,7 +4,7 @@
  * (--out, --json) with a short summary, flags included; optional renderer exports. Progress
  * goes to stderr when it is a terminal. Exit 0 with a fit (flags do not fail it), 1 on
  * failure, 2 on usage errors. */
-#include "cli.h"
+#include "input.h"
 #include "fit.h"
 
 #include <stdio.h>
@@ -47,19 +47,6 @@ static void progress(void *ctx, const char *stage, double f)
     if (strcmp(stage, "done") == 0)
         fputc('\n', stderr);
     fflush(stderr);
-}
-
-/* Parse a number option; 0 ok. */
-static int num_opt(const char *s, double lo, double hi, double *v)
-{
-    if (!s)
-        return 0;
-    char *end;
-    double x = strtod(s, &end);
-    if (end == s || *end || !(x >= lo && x <= hi))
-        return -1;
-    *v = x;
-    return 0;
 }
 
 static void summary(const gn_fit_result *r, const gn_fit_data *d)
@@ -134,11 +121,11 @@ int cmd_fit(int argc, char **argv)
         bad = "--variant: physical, cal, thin or auto";
     else if (metric && gn_fit_metric_from_name(metric, &o.metric, &e))
         bad = "--metric: log, cosl2 or rel";
-    else if (num_opt(holdout, 0, 0.9, &hold) || num_opt(grazing, 1, 90, &graz) ||
-             num_opt(starts, 4, GN_FIT_MAX_STARTS, &ns) || num_opt(robust, 0, 10, &rob) ||
-             num_opt(f0r, 0, 1, &f0) || num_opt(resol, 0, 10, &res) ||
-             num_opt(subs, 0, 1e12, &sub) || num_opt(knn, 1, 32, &kn) ||
-             num_opt(threads, 1, 8, &th))
+    else if (cli_num(holdout, 0, 0.9, &hold) || cli_num(grazing, 1, 90, &graz) ||
+             cli_num(starts, 4, GN_FIT_MAX_STARTS, &ns) || cli_num(robust, 0, 10, &rob) ||
+             cli_num(f0r, 0, 1, &f0) || cli_num(resol, 0, 10, &res) ||
+             cli_num(subs, 0, 1e12, &sub) || cli_num(knn, 1, 32, &kn) ||
+             cli_num(threads, 1, 8, &th))
         bad = "a numeric option is out of range (see --help)";
     else if (nexports && !exdir)
         bad = "--export needs --export-dir D";

@@ -65,12 +65,6 @@ int cli_is_repr(const char *path)
     int c;
     while ((c = fgetc(f)) != EOF && (c == ' ' || c == '\t' || c == '\r' || c == '\n'))
         ;
-    unsigned char magic[4] = {0};
-    if (c != EOF) {
-        magic[0] = (unsigned char)c;
-        if (fread(magic + 1, 1, 3, f) != 3)
-            magic[1] = 0;
-    }
     fclose(f);
     if (c == '{' || c == '<')
         return 1;

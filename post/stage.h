@@ -100,6 +100,10 @@ void proc_ttree_figure(const json_t *metrics, char *buf, size_t n);
  * left out, 8-neighbour weights, 10 % held out with seed 1 (stage_interp.c). */
 int proc_load_heldout(proc_ctx *c, gn_fit_data *d, gn_err *e);
 
+/* The streams gn_fit_data_load_store reads (fit/data_store.c): normalised primary streams
+ * with a hemisphere. */
+int proc_is_fittable(const gn_stream_info *si);
+
 /* Hash the streams of a run that pass `keep` (id, kind, direction, hemisphere, quantity,
  * source, sample count, highest sample id); *n gets how many passed. */
 int proc_hash_streams(proc_ctx *c, gn_hash *h, int (*keep)(const gn_stream_info *si), int *n,

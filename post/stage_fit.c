@@ -18,12 +18,6 @@
 #define FIT_KNN 8
 #define FIT_GRAZING 90.0
 
-/* The streams gn_fit_data_load_store reads (fit/data_store.c). */
-static int is_fittable(const gn_stream_info *si)
-{
-    return strcmp(si->kind, "primary") == 0 && si->normalised && si->hemisphere &&
-           strcmp(si->quantity, "raw") != 0;
-}
 
 static void hash_opts(gn_hash *h, const gn_fit_opts *o)
 {
@@ -58,7 +52,7 @@ int proc_fit_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e)
     gn_fit_opts_default(&o);
     hash_opts(&x, &o);
     int n = 0;
-    int rc = proc_hash_streams(c, &x, is_fittable, &n, e);
+    int rc = proc_hash_streams(c, &x, proc_is_fittable, &n, e);
     if (!rc && n == 0)
         rc = gn_err_set(e, GN_ENOTFOUND, "%s: run %lld has no normalised primary streams", c->db,
                         (long long)c->run);

@@ -15,11 +15,6 @@
 #define INTERP_SEED 1
 #define INTERP_KNN 8
 
-static int is_fittable(const gn_stream_info *si)
-{
-    return strcmp(si->kind, "primary") == 0 && si->normalised && si->hemisphere &&
-           strcmp(si->quantity, "raw") != 0;
-}
 
 int proc_interp_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e)
 {
@@ -31,7 +26,7 @@ int proc_interp_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err 
     gn_hash_u64(&x, INTERP_SEED);
     gn_hash_u64(&x, INTERP_KNN);
     int n = 0;
-    int rc = proc_hash_streams(c, &x, is_fittable, &n, e);
+    int rc = proc_hash_streams(c, &x, proc_is_fittable, &n, e);
     if (!rc && n == 0)
         rc = gn_err_set(e, GN_ENOTFOUND, "%s: run %lld has no normalised primary streams", c->db,
                         (long long)c->run);

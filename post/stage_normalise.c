@@ -29,11 +29,6 @@ static int is_raw_primary(const gn_stream_info *si)
            strcmp(si->quantity, "raw") == 0;
 }
 
-static int is_fittable(const gn_stream_info *si)
-{
-    return strcmp(si->kind, "primary") == 0 && si->normalised && si->hemisphere &&
-           strcmp(si->quantity, "raw") != 0;
-}
 
 typedef struct counter {
     int (*keep)(const gn_stream_info *si);
@@ -76,7 +71,7 @@ int proc_normalise_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_e
     int nraw = 0, nfit = 0;
     int rc = count_streams(c, is_raw_primary, &nraw, e);
     if (!rc && nraw == 0)
-        rc = count_streams(c, is_fittable, &nfit, e);
+        rc = count_streams(c, proc_is_fittable, &nfit, e);
     if (rc)
         return rc;
     if (nraw == 0 && strcmp(c->ri.origin, "goniod") != 0) {

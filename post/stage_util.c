@@ -114,3 +114,9 @@ int proc_out_dir(proc_ctx *c, gn_err *e)
     }
     return rc;
 }
+
+int proc_is_fittable(const gn_stream_info *si)
+{
+    return strcmp(si->kind, "primary") == 0 && si->normalised && si->hemisphere &&
+           strcmp(si->quantity, "raw") != 0;
+}

@@ -14,7 +14,8 @@ endforeach()
 # A private gonio with the fit subcommands (cli/main.c is wired by the lead).
 add_executable(gonio_fit_test ${CMAKE_CURRENT_LIST_DIR}/gonio_fit_main.c
                ${CMAKE_SOURCE_DIR}/cli/args.c ${CMAKE_SOURCE_DIR}/cli/cmd_import.c
-               ${CMAKE_SOURCE_DIR}/cli/cmd_fit.c ${CMAKE_SOURCE_DIR}/cli/cmd_eval.c)
+               ${CMAKE_SOURCE_DIR}/cli/cmd_fit.c ${CMAKE_SOURCE_DIR}/cli/cmd_eval.c
+               ${CMAKE_SOURCE_DIR}/cli/input.c)
 target_include_directories(gonio_fit_test PRIVATE ${CMAKE_SOURCE_DIR}/cli)
 target_link_libraries(gonio_fit_test PRIVATE gn_post gn_interp gn_fit gn_store gn_pabopto gn_base
                       PkgConfig::JANSSON m)
