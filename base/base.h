@@ -96,6 +96,12 @@ gn_clock *gn_clock_wall_new(void);
 /* The same, with now() starting at t0 (a run clock that carries on after a restart). */
 gn_clock *gn_clock_wall_at(double t0);
 
+/* A wall clock that runs `speed` times faster than CLOCK_MONOTONIC (now() starts at t0,
+ * sleeping waits the scaled real time): a wire-level simulator and goniod on real
+ * drivers both on it run a plan `speed` times faster while their real timeouts still
+ * hold. speed <= 0 is 1. */
+gn_clock *gn_clock_wall_scaled_new(double t0, double speed);
+
 /* A virtual clock starting at t0 seconds. */
 gn_clock *gn_clock_virtual_new(double t0);
 

@@ -9,7 +9,8 @@ struct gn_clock {
     int is_virtual;
     double t;      /* virtual: current time (atomic: read by any thread, set by one) */
     double origin; /* wall: CLOCK_MONOTONIC at creation */
-    double speed;  /* paced virtual: simulated s per wall s (0: unpaced) */
+    double speed;  /* paced virtual: simulated s per wall s (0: unpaced); wall: the
+                      scale of CLOCK_MONOTONIC (0 means 1) */
 };
 
 static double mono(void)
@@ -32,6 +33,17 @@ gn_clock *gn_clock_wall_at(double t0)
     gn_clock *c = calloc(1, sizeof *c);
     if (c)
         c->origin = mono() - t0;
+    return c;
+}
+
+gn_clock *gn_clock_wall_scaled_new(double t0, double speed)
+{
+    gn_clock *c = calloc(1, sizeof *c);
+    if (c) {
+        c->origin = mono();
+        c->speed = speed > 0 ? speed : 1;
+        c->t = t0; /* wall: the offset added to the scaled elapsed time */
+    }
     return c;
 }
 
@@ -76,7 +88,11 @@ static double vt(gn_clock *c)
 
 double gn_clock_now(gn_clock *c)
 {
-    return c->is_virtual ? vt(c) : mono() - c->origin;
+    if (c->is_virtual)
+        return vt(c);
+    if (c->speed > 0)
+        return c->t + (mono() - c->origin) * c->speed;
+    return mono() - c->origin;
 }
 
 void gn_clock_sleep_until(gn_clock *c, double t)
@@ -90,7 +106,7 @@ void gn_clock_sleep_until(gn_clock *c, double t)
         }
         return;
     }
-    wall_sleep(t - gn_clock_now(c));
+    wall_sleep((t - gn_clock_now(c)) / (c->speed > 0 ? c->speed : 1));
 }
 
 int gn_clock_is_virtual(const gn_clock *c)

@@ -10,7 +10,16 @@
 static const char *const class_names[GN_DEV_NCLASSES] = {"axis", "source", "shutter",
                                                          "detector", "monitor"};
 
-const gn_driver *gn_registry_find(const gn_registry *r, const char *name)
+const gn_driver *gn_registry_find(const gn_registry *r, const char *name, gn_dev_class cls)
+{
+    for (size_t k = 0; k < r->n; k++)
+        if (strcmp(r->drivers[k]->name, name) == 0 && r->drivers[k]->cls == cls)
+            return r->drivers[k];
+    return NULL;
+}
+
+/* Any driver of that name, whatever its class (for the "makes a X, not a Y" message). */
+static const gn_driver *find_any(const gn_registry *r, const char *name)
 {
     for (size_t k = 0; k < r->n; k++)
         if (strcmp(r->drivers[k]->name, name) == 0)
@@ -18,12 +27,30 @@ const gn_driver *gn_registry_find(const gn_registry *r, const char *name)
     return NULL;
 }
 
+int gn_registry_join(gn_registry *out, const gn_driver **storage, size_t cap,
+                     const gn_registry *a, const gn_registry *b, gn_err *e)
+{
+    size_t n = (a ? a->n : 0) + (b ? b->n : 0);
+    if (n > cap)
+        return gn_err_set(e, GN_ERANGE, "registry: %zu drivers, room for %zu", n, cap);
+    size_t k = 0;
+    for (size_t j = 0; a && j < a->n; j++)
+        storage[k++] = a->drivers[j];
+    for (size_t j = 0; b && j < b->n; j++)
+        storage[k++] = b->drivers[j];
+    out->drivers = storage;
+    out->n = k;
+    return 0;
+}
+
 int gn_dev_open(gn_dev *d, const gn_registry *r, gn_dev_class want, const gn_dev_config *cfg,
                 gn_clock *clk, void *env, gn_err *e)
 {
     memset(d, 0, sizeof *d);
     const char *where = cfg->where ? cfg->where : cfg->name;
-    const gn_driver *drv = cfg->driver ? gn_registry_find(r, cfg->driver) : NULL;
+    const gn_driver *drv = cfg->driver ? gn_registry_find(r, cfg->driver, want) : NULL;
+    if (!drv && cfg->driver)
+        drv = find_any(r, cfg->driver);
     if (!drv)
         return gn_err_set(e, GN_ENOTFOUND, "%s: device %s: unknown driver '%s'", where,
                           cfg->name, cfg->driver ? cfg->driver : "(none)");

@@ -175,7 +175,21 @@ typedef struct gn_registry {
     size_t n;
 } gn_registry;
 
-const gn_driver *gn_registry_find(const gn_registry *r, const char *name);
+/* The driver called name that makes class cls (one name, e.g. "serial", may serve
+ * several classes); NULL if none. */
+const gn_driver *gn_registry_find(const gn_registry *r, const char *name, gn_dev_class cls);
+
+/* Every real (hardware) driver gonio ships, one static table (drivers/registry.c):
+ * "modbus-tcp" and "modbus-rtu" (axis, drivers/modbus/), "serial" (source: SCPI lamp
+ * supply; shutter: shutter controller; detector and monitor: SR830-style lock-in;
+ * drivers/serial/), "usb" (detector and monitor: the USB photometer head, drivers/usb/).
+ * Hardware drivers take env = NULL and ignore it. */
+const gn_registry *gn_drivers_registry(void);
+
+/* Two registries searched in order (e.g. the sim drivers, then the real ones): a
+ * caller-owned table of n ≤ 64 drivers built into out->drivers from storage. */
+int gn_registry_join(gn_registry *out, const gn_driver **storage, size_t cap,
+                     const gn_registry *a, const gn_registry *b, gn_err *e);
 
 typedef struct gn_dev {
     char name[48];
@@ -214,6 +228,111 @@ int gn_detector_stream_start(gn_dev *d, gn_err *e);
 int gn_detector_stream_read(gn_dev *d, gn_reading *buf, size_t cap, size_t *n, gn_err *e);
 int gn_detector_stream_stop(gn_dev *d, gn_err *e);
 int gn_monitor_read(gn_dev *d, double *v, gn_err *e);
+
+/* ---- transports (drivers/transport*.c) ------------------------------------------- */
+
+/* A byte stream under the serial-style drivers, written once: TCP, a serial port through
+ * libserialport, a tty through termios (ptys, which libserialport cannot open), or a
+ * plain file descriptor (tests). Line framing, timeouts, pacing and reconnect live here,
+ * not in the drivers. Timeouts are real (poll) seconds, whatever gn_clock the driver
+ * runs on: a device's latency is physical. */
+typedef enum {
+    GN_TR_TCP = 0, /* host, port */
+    GN_TR_SERIAL,  /* libserialport: path "/dev/ttyUSB0", or by USB id (usb_vid/pid/serial) */
+    GN_TR_TTY,     /* termios on path (raw, baud): ptys and plain ttys */
+    GN_TR_FD,      /* fd given by the caller; never reopened; closed only if own_fd */
+} gn_tr_kind;
+
+typedef struct gn_tr_cfg {
+    gn_tr_kind kind;
+    char host[64];
+    int port;
+    char path[160];
+    int usb_vid, usb_pid; /* GN_TR_SERIAL without path: the port whose USB ids match */
+    char usb_serial[64];  /* and serial number, when not empty */
+    int baud;             /* default 9600 */
+    int fd, own_fd;
+    double timeout;       /* s to wait for a reply line or a read (default 1) */
+    char eol[4];          /* line terminator written after commands and expected ("\n") */
+    double pace;          /* s kept between the end of one write and the next (default 0) */
+    int retries;          /* reconnects (TCP, serial, tty) after a lost link, per call
+                             (default 2); 0: none */
+} gn_tr_cfg;
+
+/* Transport options of a device section: "port" is one of tcp:HOST:PORT,
+ * serial:/dev/ttyUSB0, serial:usb:VID:PID[:SERIAL] (hex ids), tty:/path, fd:N; plus
+ * "baud", "timeout", "eol" (lf, crlf, cr), "pace", "retries". eol_default is used when
+ * "eol" is absent. A missing or malformed value is an error naming cfg->where and key. */
+int gn_tr_cfg_from_dev(gn_tr_cfg *t, const gn_dev_config *cfg, const char *eol_default,
+                       gn_err *e);
+
+typedef struct gn_tr gn_tr;
+
+/* Open (connect) the transport. who names it in every message ("device source"). */
+int gn_tr_open(gn_tr **t, const gn_tr_cfg *c, const char *who, gn_err *e);
+void gn_tr_close(gn_tr *t);
+/* Close and open the link again (not for GN_TR_FD). */
+int gn_tr_reconnect(gn_tr *t, gn_err *e);
+/* Discard whatever input is pending (stale replies after a timeout). */
+void gn_tr_flush_input(gn_tr *t);
+/* Write all n bytes (honouring pace); GN_EIO on a lost link. */
+int gn_tr_write(gn_tr *t, const void *buf, size_t n, gn_err *e);
+/* Read what arrives: at least 1 byte, at most cap, within timeout s (< 0: the configured
+ * one). Timeout → GN_EIO "timeout"; a closed link → GN_EIO "connection lost". */
+int gn_tr_read(gn_tr *t, void *buf, size_t cap, size_t *got, double timeout, gn_err *e);
+/* Write line + eol. */
+int gn_tr_send_line(gn_tr *t, const char *line, gn_err *e);
+/* Read one line up to eol (terminator stripped, NUL-terminated) within the timeout. A
+ * line longer than cap − 1, bytes that are not printable ASCII (garbage) → GN_EFORMAT;
+ * silence or a partial line at the timeout → GN_EIO "timeout" (the partial bytes are
+ * dropped). */
+int gn_tr_read_line(gn_tr *t, char *buf, size_t cap, gn_err *e);
+/* One exchange: flush stale input, send cmd, read the reply line. A lost link is
+ * reconnected and the exchange tried again up to retries times. */
+int gn_tr_query(gn_tr *t, const char *cmd, char *reply, size_t cap, gn_err *e);
+/* Bytes written and read so far (benchmarks, transcripts). */
+void gn_tr_counts(const gn_tr *t, unsigned long long *written, unsigned long long *read);
+
+/* ---- recording and replay (drivers/record.c, drivers/replay.c) --------------------- */
+
+/* One device exchange as the transcript keeps it: the clock time of the call, device
+ * and operation names, the arguments and the results as compact JSON objects
+ * ({"target":30} / {"position":29.99,"flags":2}), and the return code. */
+typedef struct gn_xrec {
+    double t;
+    const char *device;
+    const char *op;
+    const char *request;  /* JSON object text */
+    const char *response; /* JSON object text ("{}" when the op returns nothing) */
+    int rc;               /* 0 or the GN_E* code; the error text is in response "error" */
+} gn_xrec;
+
+/* Receives each exchange (called on the thread that made the call). Non-zero return
+ * is ignored by the wrapper: recording never changes what the driver does. */
+typedef void (*gn_xrec_fn)(void *ctx, const gn_xrec *r);
+
+/* Put a recording wrapper around an open device: every op is passed to the driver,
+ * then written to fn with its clock time (d's clock, clk). The device keeps its name;
+ * its driver name becomes "record(INNER)" in messages. gn_dev_close closes both. */
+int gn_record_wrap(gn_dev *d, gn_clock *clk, gn_xrec_fn fn, void *ctx, gn_err *e);
+
+/* A transcript to replay: records in call order (all devices interleaved). */
+typedef struct gn_replay gn_replay;
+int gn_replay_new(gn_replay **r, gn_err *e);
+/* Append one record (strings are copied). */
+int gn_replay_add(gn_replay *r, const gn_xrec *x, gn_err *e);
+void gn_replay_free(gn_replay *r);
+/* The replay drivers ("replay-axis", ..., "replay-monitor", registry below; pass the
+ * gn_replay as env): each op call takes the next record of its device, and must match
+ * it — same op, same request — and returns the recorded response and code. A call that
+ * does not match (or has no record left) is the divergence: the first one is kept,
+ * and the call fails GN_ESTATE "replay diverged". */
+const gn_registry *gn_replay_registry(void);
+/* 1 and the first divergence in words ("step?: device det_axis1: op move_abs:
+ * recorded {"target":30} at t=12.5, got {"target":31}") if any, else 0. */
+int gn_replay_divergence(const gn_replay *r, char *buf, size_t n);
+/* Records not consumed (a sequencer that stopped early also diverges). */
+size_t gn_replay_left(const gn_replay *r);
 
 /* ---- the instrument --------------------------------------------------------------- */
 

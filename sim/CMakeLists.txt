@@ -27,6 +27,8 @@ add_library(gn_sim STATIC
   rig.c
   route.c
   measure.c
-  sample.c)
+  sample.c
+  wire.c)
+find_package(Threads REQUIRED)
 target_include_directories(gn_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gn_sim PUBLIC gn_drivers gn_bsdf gn_base PkgConfig::INIH m)
+target_link_libraries(gn_sim PUBLIC gn_drivers gn_bsdf gn_base PkgConfig::INIH Threads::Threads m)

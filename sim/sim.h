@@ -333,4 +333,40 @@ int gn_sim_beam_ok(gn_instr *in, int reopen, gn_err *e);
 int gn_sim_run_scan(gn_instr *in, const gn_sim_reach_cfg *r, const gn_scan *s, gn_reading_fn fn,
                     void *ctx, gn_err *e);
 
+
+/* ---- wire-level simulators (sim/wire*.c) -------------------------------------------- */
+
+/* The hub behind every wire-level simulator: one world with the eight sim devices
+ * (a gn_sim_rig), and the lock that serialises the server threads' access to it. A
+ * wire server speaks a real protocol (Modbus TCP/RTU, a line protocol, the USB head's
+ * bulk frames) on one side and calls the sim device of its name on the other, holding
+ * the lock for each call: the world model drives what the wire says. Use a wall clock
+ * (optionally scaled, gn_clock_wall_scaled_new) so the client's timeouts mean
+ * something. */
+typedef struct gn_wire gn_wire;
+
+int gn_wire_new(gn_wire **w, const gn_sim_config *cfg, gn_sim_sample *sample, gn_clock *clk,
+                gn_err *e);
+void gn_wire_free(gn_wire *w);
+gn_sim_world *gn_wire_world(gn_wire *w);
+gn_clock *gn_wire_clock(gn_wire *w);
+/* The sim device named name (gn_axis_names, "source", ...), or NULL. Call it only
+ * between gn_wire_lock and gn_wire_unlock. */
+gn_dev *gn_wire_device(gn_wire *w, const char *name);
+void gn_wire_lock(gn_wire *w);
+void gn_wire_unlock(gn_wire *w);
+
+/* Faults a wire server can be told to inject on its next `count` exchanges (tests, and
+ * [wirefault.N] sections of `gonio sim --serve --config`). Each server documents the
+ * ones its protocol has; others are refused with GN_EINVAL. */
+typedef enum {
+    GN_WF_SILENCE = 1, /* read the request, answer nothing (client timeout) */
+    GN_WF_GARBAGE,     /* answer bytes that are not the protocol */
+    GN_WF_PARTIAL,     /* answer half a reply, then nothing */
+    GN_WF_EXCEPTION,   /* Modbus exception reply (slave device failure) */
+    GN_WF_CRC,         /* Modbus RTU reply with a wrong CRC */
+    GN_WF_DROP,        /* close the connection (TCP) instead of answering */
+    GN_WF_UNPLUG,      /* USB: the device is gone until gn_wire_*_replug */
+} gn_wire_fault;
+
 #endif

@@ -1,0 +1,9 @@
+/* families.h — internal: the driver structs each hardware family defines, for the
+ * static table in registry.c. A new family adds its folder, its line here and its
+ * entries in registry.c. */
+#ifndef GN_DRIVERS_FAMILIES_H
+#define GN_DRIVERS_FAMILIES_H
+
+#include "drivers.h"
+
+#endif

@@ -1,0 +1,18 @@
+/* registry.c — the one static table of gonio's hardware drivers (no linker-section
+ * magic): one line per driver, defined in its family folder (drivers/modbus/,
+ * drivers/serial/, drivers/usb/) and declared in families.h. */
+#include "families.h"
+
+static const gn_driver *const table[] = {
+    /* drivers/modbus/ */
+    /* drivers/serial/ */
+    /* drivers/usb/ */
+    NULL, /* end marker, not counted */
+};
+
+static const gn_registry reg = {table, sizeof table / sizeof table[0] - 1};
+
+const gn_registry *gn_drivers_registry(void)
+{
+    return &reg;
+}
