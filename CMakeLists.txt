@@ -48,6 +48,14 @@ pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
+# Hardware drivers (drivers/modbus, drivers/serial, drivers/usb) and their wire-level test
+# fixtures (umockdev fakes a USB device or a /dev/ttyUSB under LD_PRELOAD).
+pkg_check_modules(LIBMODBUS REQUIRED IMPORTED_TARGET libmodbus)
+pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
+find_program(UMOCKDEV_RUN umockdev-run REQUIRED)
+find_program(UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
 
 enable_testing()
 
