@@ -20,6 +20,7 @@ enum {
     GN_ESTATE = -8,   /* operation not allowed in the current state */
     GN_ECANCELED = -9,/* interrupted on request (pause, abort) */
     GN_EBUSY = -10,   /* a resource is held elsewhere for now: try again later */
+    GN_ESOURCE = -11, /* the light source failed (seen from the beam path or warm-up) */
 };
 
 #define GN_ERR_MSG_MAX 512
@@ -29,6 +30,10 @@ enum {
 typedef struct gn_err {
     int code;
     char msg[GN_ERR_MSG_MAX];
+    /* The device whose operation failed, when the failure came through a device wrapper
+     * (drivers.h), else empty: the sequencer classifies faults by it and by code, never
+     * by the message text. */
+    char device[48];
 } gn_err;
 
 /* Clear an error context before reuse. */

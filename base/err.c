@@ -11,6 +11,7 @@ void gn_err_clear(gn_err *e)
         return;
     e->code = 0;
     e->msg[0] = '\0';
+    e->device[0] = '\0';
 }
 
 int gn_err_set(gn_err *e, int code, const char *fmt, ...)
@@ -39,6 +40,7 @@ const char *gn_strerror(int code)
     case GN_ESTATE: return "wrong state";
     case GN_ECANCELED: return "interrupted";
     case GN_EBUSY: return "busy";
+    case GN_ESOURCE: return "source failed";
     default: return "unknown error";
     }
 }

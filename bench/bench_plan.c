@@ -6,6 +6,7 @@
  * usage: bench_plan [--compile-only] [PLAN=etc/plans/two-day-transmitting.json]
  *                   [DB (default: temp)] */
 #include "daemon.h"
+#include "sim.h"
 
 #include "bench_util.h"
 
@@ -40,7 +41,7 @@ static int bench_compile(const char *path, const char *text, size_t len, int rep
     for (int r = 0; r < repeats; r++) {
         gn_plan p;
         double t0 = wall(), c0 = clock_s(CLOCK_PROCESS_CPUTIME_ID);
-        if (gn_plan_parse(&p, text, len, path, &e) || gn_plan_compile(&p, &sc, &g, &e)) {
+        if (gn_plan_parse(&p, text, len, path, &e) || gn_plan_compile(&p, &sc.model, &g, &e)) {
             fprintf(stderr, "bench_plan: %s\n", e.msg);
             return 1;
         }

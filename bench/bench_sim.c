@@ -47,16 +47,16 @@ int main(int argc, char **argv)
             fprintf(stderr, "bench_sim: %s\n", e.msg);
             return 1;
         }
-        int rc = gn_sim_prepare(&rig.instr, &dc, 200, &dark, &e);
+        int rc = gn_instr_prepare(&rig.instr, &dc, 200, &dark, &e);
         double t_scan0 = gn_clock_now(clk), w1 = wall();
         long long n = 0;
         for (int h = 0; h < 2 && !rc; h++) {
             gn_scan s;
-            rc = gn_scan_build(&s, &sc, &cfg, theta, 0, h ? 't' : 'r', &e);
+            rc = gn_scan_build(&s, &sc, &cfg.model, theta, 0, h ? 't' : 'r', &e);
             if (!rc)
-                rc = gn_scan_order(&s, cfg.axis, rig.instr.last, &e);
+                rc = gn_scan_order(&s, cfg.model.axis, rig.instr.last, &e);
             if (!rc)
-                rc = gn_sim_run_scan(&rig.instr, &cfg.reach, &s, count, &n, &e);
+                rc = gn_instr_run_scan(&rig.instr, &cfg.model.reach, &s, count, &n, &e);
             gn_scan_free(&s);
         }
         double w2 = wall();

@@ -3,6 +3,7 @@
  * optimised order over the literal one, and every problem with its JSON path. */
 #include "cli.h"
 #include "daemon.h"
+#include "sim.h"
 
 #include <jansson.h>
 #include <stdio.h>
@@ -61,7 +62,7 @@ int cmd_plan(int argc, char **argv)
         gn_err_set(&e, rc, "%s: $.instrument: %s", pos[1], se.msg);
     else if (rc)
         gn_err_set(&e, rc, "%s", se.msg);
-    if (rc || (rc = gn_plan_compile(&plan, &cfg, &prog, &e))) {
+    if (rc || (rc = gn_plan_compile(&plan, &cfg.model, &prog, &e))) {
         gn_sim_sample_free(sample);
         gn_plan_free(&plan);
         return cli_fail("plan", &e);

@@ -198,7 +198,7 @@ int cmd_sim(int argc, char **argv)
         goto out;
     rig_open = 1;
     gn_detector_cfg dcfg = {.gain = -1, .integ = 1e-3, .rate_hz = sc.rate_hz};
-    if ((rc = gn_sim_prepare(&rig.instr, &dcfg, 200, &dark, &e)))
+    if ((rc = gn_instr_prepare(&rig.instr, &dcfg, 200, &dark, &e)))
         goto out;
     char desc[256];
     gn_sim_sample_describe(sample, desc, sizeof desc);
@@ -206,9 +206,9 @@ int cmd_sim(int argc, char **argv)
     for (int k = 0; k < nincident && !rc; k++) {
         for (int h = 0; h < nh && !rc; h++) {
             gn_scan scan;
-            if ((rc = gn_scan_build(&scan, &sc, &cfg, inc[k][0], inc[k][1], hemis[h], &e)))
+            if ((rc = gn_scan_build(&scan, &sc, &cfg.model, inc[k][0], inc[k][1], hemis[h], &e)))
                 break;
-            rc = gn_scan_order(&scan, cfg.axis, rig.instr.last, &e);
+            rc = gn_scan_order(&scan, cfg.model.axis, rig.instr.last, &e);
             for (int j = 0; j < 5; j++)
                 skipped[j] += scan.skipped[j];
             char path[4096], ti[40], pi[40], ang[90], seed[32];
@@ -234,7 +234,7 @@ int cmd_sim(int argc, char **argv)
             if (!rc)
                 rc = gn_pab_writer_open(&oc.w, path, keys, sizeof keys / sizeof keys[0], 1, &e);
             if (!rc)
-                rc = gn_sim_run_scan(&rig.instr, &cfg.reach, &scan, put_readings, &oc, &e);
+                rc = gn_instr_run_scan(&rig.instr, &cfg.model.reach, &scan, put_readings, &oc, &e);
             int crc = gn_pab_writer_close(oc.w, rc ? NULL : &e);
             if (!rc)
                 rc = crc;

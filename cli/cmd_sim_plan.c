@@ -4,6 +4,7 @@
  * the files hold exactly the samples goniod stores for that plan. */
 #include "cli.h"
 #include "daemon.h"
+#include "sim.h"
 #include "pabopto.h"
 
 #include <errno.h>
@@ -74,7 +75,7 @@ int cmd_sim_plan(const char *plan_path, const char *config, const char *seed_s, 
         return cli_fail("sim", &e);
     }
     if ((config && (rc = gn_sim_config_load(&cfg, config, gn_sim_sample_kv, sample, &e))) ||
-        (rc = gn_sim_sample_ready(sample, &e)) || (rc = gn_plan_compile(&p, &cfg, &g, &e))) {
+        (rc = gn_sim_sample_ready(sample, &e)) || (rc = gn_plan_compile(&p, &cfg.model, &g, &e))) {
         gn_plan_free(&p);
         gn_sim_sample_free(sample);
         return cli_fail("sim", &e);
@@ -127,7 +128,7 @@ int cmd_sim_plan(const char *plan_path, const char *config, const char *seed_s, 
             sink.ctx = &d;
             sink.dark = on_dark;
         }
-        rc = gn_exec_step(&rig.instr, &cfg, &p, &g, k, &sink, &e);
+        rc = gn_exec_step(&rig.instr, &cfg.model, &p, &g, k, &sink, &e);
         if (!rc && d.n)
             ps.dark = d.sum / (double)d.n;
     }

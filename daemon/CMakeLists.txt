@@ -4,7 +4,7 @@ add_library(gn_daemon STATIC jsonv.c plan.c plan_dup.c compile.c compile_limits.
   server.c server_listen.c server_client.c server_req.c server_status.c notify.c)
 target_include_directories(gn_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(Threads REQUIRED)
-target_link_libraries(gn_daemon PUBLIC gn_proto gn_sim gn_store gn_drivers gn_base PkgConfig::JANSSON
+target_link_libraries(gn_daemon PUBLIC gn_proto gn_sim gn_instrument gn_store gn_drivers gn_base PkgConfig::JANSSON
                       PkgConfig::SQLITE3 Threads::Threads PRIVATE PkgConfig::INIH m)
 
 add_executable(goniod goniod.c)

@@ -46,7 +46,7 @@ static int on_row(void *ctx, const gn_reading *r, size_t n, gn_err *e)
     return rc->sink->reference ? rc->sink->reference(rc->sink->ctx, r, n, e) : 0;
 }
 
-int gn_exec_beam_scan(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
+int gn_exec_beam_scan(gn_instr *in, const gn_instr_model *instr, const gn_plan *p,
                       const gn_exec_sink *sink, gn_err *e)
 {
     const gn_beam_scan *b = &p->beam;
@@ -58,7 +58,7 @@ int gn_exec_beam_scan(gn_instr *in, const gn_sim_config *instr, const gn_plan *p
     int rc = gn_shutter_open(&in->shutter, 1, e);
     row_way(b, 0, phi, way);
     if (!rc)
-        rc = gn_sim_goto(in, &instr->reach, way[0], e);
+        rc = gn_goto(in, &instr->reach, way[0], e);
     ref_ctx cx = {sink};
     for (size_t k = 0; k < n && !rc; k++) {
         if (sink->stop && sink->stop(sink->ctx)) {
@@ -72,7 +72,7 @@ int gn_exec_beam_scan(gn_instr *in, const gn_sim_config *instr, const gn_plan *p
     return rc;
 }
 
-double gn_beam_scan_time(const gn_plan *p, const gn_sim_config *instr, const double from[GN_NAXES],
+double gn_beam_scan_time(const gn_plan *p, const gn_instr_model *instr, const double from[GN_NAXES],
                          double end[GN_NAXES])
 {
     const gn_beam_scan *b = &p->beam;
@@ -82,7 +82,7 @@ double gn_beam_scan_time(const gn_plan *p, const gn_sim_config *instr, const dou
         return NAN;
     row_way(b, 0, from[GN_AX_SAMPLE_PHI], way);
     int blocked;
-    double t = gn_sim_route_time(instr, from, way[0], &blocked);
+    double t = gn_route_time(instr, from, way[0], &blocked);
     double last[GN_NAXES];
     for (size_t k = 0; k < n; k++) {
         row_way(b, k, from[GN_AX_SAMPLE_PHI], way);

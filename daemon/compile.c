@@ -68,7 +68,7 @@ static double track_time(const gn_scan_track *t)
 
 /* Duration of the scans in the given order, tracks as stored, from start; adds travel
  * and counts blocked moves when asked. */
-static double scans_time(const gn_program *g, const size_t *order, const gn_sim_config *c,
+static double scans_time(const gn_program *g, const size_t *order, const gn_instr_model *c,
                          const double start[GN_NAXES], double travel[GN_NAXES], int *blocked)
 {
     double t = 0, pos[GN_NAXES];
@@ -78,7 +78,7 @@ static double scans_time(const gn_program *g, const size_t *order, const gn_sim_
         for (size_t k = 0; k < s->ntrack; k++) {
             const double *a = s->way[s->track[k].first];
             int b = 0;
-            t += gn_sim_route_time(c, pos, a, &b) + track_time(&s->track[k]);
+            t += gn_route_time(c, pos, a, &b) + track_time(&s->track[k]);
             if (blocked)
                 *blocked += b;
             if (travel) {
@@ -94,13 +94,13 @@ static double scans_time(const gn_program *g, const size_t *order, const gn_sim_
     return t;
 }
 
-static double warm_time(const gn_plan *p, const gn_sim_config *c)
+static double warm_time(const gn_plan *p, const gn_instr_model *c)
 {
     double band = c->lamp.warm_band > 0 ? c->lamp.warm_band : 0.005;
     return fmax(p->warmup_s, c->lamp.warmup_tau * log(1.0 / band));
 }
 
-int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_err *e)
+int gn_plan_compile(const gn_plan *p, const gn_instr_model *c, gn_program *g, gn_err *e)
 {
     memset(g, 0, sizeof *g);
     int rc = gn_compile_limits(p, c, g);
@@ -162,8 +162,8 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
         const char *path = p->incident_path[k];
         if (k && ph != p->incident[0][1] && th != 0)
             isotropic_phis++;
-        const gn_sim_axis_cfg *st = &c->axis[GN_AX_SAMPLE_THETA];
-        const gn_sim_axis_cfg *sp = &c->axis[GN_AX_SAMPLE_PHI];
+        const gn_axis_model *st = &c->axis[GN_AX_SAMPLE_THETA];
+        const gn_axis_model *sp = &c->axis[GN_AX_SAMPLE_PHI];
         if (th < st->soft_lo || th > st->soft_hi)
             rc = gn_program_problem(g, 1, path,
                                     "theta_i %g outside sample_theta soft limits [%g, %g]", th,
@@ -291,7 +291,7 @@ int gn_plan_compile(const gn_plan *p, const gn_sim_config *c, gn_program *g, gn_
             }
             const gn_scan_track *tr = &s->track[k];
             int b;
-            double dur = gn_sim_route_time(c, pos, s->way[tr->first], &b) + track_time(tr);
+            double dur = gn_route_time(c, pos, s->way[tr->first], &b) + track_time(tr);
             if (push_step(g, (gn_step){.kind = GN_STEP_TRACK, .scan = (int)q, .track = k,
                                        .t_start = t, .t_dur = dur}))
                 goto nomem;

@@ -6,7 +6,7 @@
 
 #include <math.h>
 
-int gn_compile_limits(const gn_plan *p, const gn_sim_config *c, gn_program *g)
+int gn_compile_limits(const gn_plan *p, const gn_instr_model *c, gn_program *g)
 {
     if (p->nincident > GN_PLAN_MAX_DIRECTIONS)
         return gn_program_problem(g, 1, "$.incident", "%zu directions, limit %d", p->nincident,

@@ -10,7 +10,7 @@
 typedef struct build_job {
     gn_program *g;
     const gn_plan *p;
-    const gn_sim_config *c;
+    const gn_instr_model *c;
     const gn_scan_pattern *pat;
     size_t next, to; /* next scan to hand out, end of the range */
     size_t fail_at;  /* lowest failing scan index (to when none) */
@@ -45,7 +45,7 @@ static void *worker(void *arg)
 }
 
 int gn_compile_build_scans(gn_program *g, size_t from, size_t to, const gn_plan *p,
-                           const gn_sim_config *c, const gn_scan_pattern *pat, gn_err *e)
+                           const gn_instr_model *c, const gn_scan_pattern *pat, gn_err *e)
 {
     build_job j = {.g = g, .p = p, .c = c, .pat = pat, .next = from, .to = to, .fail_at = to};
     gn_err_clear(&j.fail_err);

@@ -2,7 +2,10 @@
  * commit_interval, suspend_retry_s, max_retries; [instrument] backend (sim) and config
  * (the simulator's INI); [device.NAME] driver = ... for each of the eight devices. Unknown
  * sections and keys and bad values are errors "path:line: ...". Command-line flags
- * override socket and database afterwards. */
+ * override socket and database afterwards. [instrument] config names the instrument
+ * ini (model + simulation) and record = 1 keeps device transcripts; each [device.NAME]
+ * has driver = (sim-*, modbus-tcp, modbus-rtu, serial, usb) and the driver's options,
+ * which the driver itself checks when goniod opens it (naming "path [device.NAME]"). */
 #include "daemon_int.h"
 
 #include <ini.h>
@@ -14,6 +17,7 @@
 typedef struct cfg_ctx {
     gn_goniod_cfg *c;
     char msg[256];
+    const char *path;
 } cfg_ctx;
 
 static int fail(cfg_ctx *x, const char *fmt, const char *a, const char *b)
@@ -53,11 +57,6 @@ static int copy(cfg_ctx *x, char *dst, size_t n, const char *name, const char *v
     return 1;
 }
 
-static const char *const devices[] = {"sample_theta", "sample_phi", "det_axis1", "det_axis2",
-                                      "source", "shutter", "detector", "monitor", NULL};
-static const char *const drivers[] = {"sim-axis", "sim-axis", "sim-axis", "sim-axis",
-                                      "sim-source", "sim-shutter", "sim-detector", "sim-monitor"};
-
 static int handler(void *user, const char *section, const char *name, const char *value)
 {
     cfg_ctx *x = user;
@@ -86,25 +85,35 @@ static int handler(void *user, const char *section, const char *name, const char
         return fail(x, "unknown key '%s' in [%s]", name, section);
     }
     if (strcmp(section, "instrument") == 0) {
-        if (!strcmp(name, "backend")) {
-            if (strcmp(value, "sim"))
-                return fail(x, "%s = '%s': only the sim backend exists so far", name, value);
-            return 1;
-        }
         if (!strcmp(name, "config"))
             return copy(x, c->sim_config, sizeof c->sim_config, name, value);
+        if (!strcmp(name, "record")) {
+            if (strcmp(value, "0") && strcmp(value, "1"))
+                return fail(x, "%s = '%s': expected 0 or 1", name, value);
+            c->record = value[0] == '1';
+            return 1;
+        }
         return fail(x, "unknown key '%s' in [%s]", name, section);
     }
     if (strncmp(section, "device.", 7) == 0) {
-        int k = 0;
-        while (devices[k] && strcmp(devices[k], section + 7))
-            k++;
-        if (!devices[k])
+        const gn_instr_device *d = gn_instr_device_find(section + 7);
+        if (!d)
             return fail(x, "unknown device [%s]%s", section, "");
-        if (strcmp(name, "driver"))
-            return fail(x, "unknown key '%s' in [%s]", name, section);
-        if (strcmp(value, drivers[k]))
-            return fail(x, "driver = '%s': device needs %s", value, drivers[k]);
+        gn_goniod_dev *g = &c->dev[d - gn_instr_devices];
+        if (!g->where[0])
+            snprintf(g->where, sizeof g->where, "%s [%s]", x->path, section);
+        if (!strcmp(name, "driver"))
+            return copy(x, g->driver, sizeof g->driver, name, value);
+        /* Anything else is an option of the driver, checked when the driver opens. */
+        if (g->nopts == GN_GONIOD_MAX_OPTS)
+            return fail(x, "[%s]: more than 40 options%s", section, "");
+        for (size_t k = 0; k < g->nopts; k++)
+            if (!strcmp(g->key[k], name))
+                return fail(x, "key '%s' given twice in [%s]", name, section);
+        if (!copy(x, g->key[g->nopts], sizeof g->key[0], name, name) ||
+            !copy(x, g->value[g->nopts], sizeof g->value[0], name, value))
+            return 0;
+        g->nopts++;
         return 1;
     }
     return fail(x, "unknown section [%s]%s", section, "");
@@ -113,14 +122,33 @@ static int handler(void *user, const char *section, const char *name, const char
 void gn_goniod_cfg_default(gn_goniod_cfg *c)
 {
     memset(c, 0, sizeof *c);
+    for (int k = 0; k < GN_INSTR_NDEVICES; k++)
+        snprintf(c->dev[k].name, sizeof c->dev[k].name, "%s", gn_instr_devices[k].name);
     c->commit_interval = 0.5;
     c->suspend_retry_s = 30;
     c->max_retries = 3;
 }
 
+void gn_goniod_cfg_devices(gn_goniod_cfg *c, gn_dev_config out[GN_INSTR_NDEVICES])
+{
+    for (int k = 0; k < GN_INSTR_NDEVICES; k++) {
+        gn_goniod_dev *g = &c->dev[k];
+        for (size_t j = 0; j < g->nopts; j++)
+            g->opt[j] = (gn_dev_opt){g->key[j], g->value[j]};
+        if (!g->where[0])
+            snprintf(g->where, sizeof g->where, "[device.%s]", g->name);
+        out[k] = (gn_dev_config){.name = g->name,
+                                 .driver = g->driver[0] ? g->driver
+                                                        : gn_instr_devices[k].sim_driver,
+                                 .opts = g->opt,
+                                 .nopts = g->nopts,
+                                 .where = g->where};
+    }
+}
+
 int gn_goniod_cfg_load(gn_goniod_cfg *c, const char *path, gn_err *e)
 {
-    cfg_ctx x = {c, ""};
+    cfg_ctx x = {c, "", path};
     gn_err oe;
     gn_err_clear(&oe);
     FILE *f = gn_fopen_regular(path, &oe);

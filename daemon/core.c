@@ -278,17 +278,19 @@ static int create_run(gn_store *s, void *arg, gn_err *e)
      * detector's aperture (a measurement fact, for the resolution flag and a later
      * deconvolution), its shot-noise figure and gain ranges, and how references are
      * taken. Nothing the simulator alone knows. */
-    const gn_sim_config *ic = &cc->c->instr;
+    const gn_sim_config *ic = &cc->c->sim;
     json_t *meta = json_pack("{s:s,s:I,s:I,s:f,s:{s:f,s:f,s:i,s:s}}", "hash", cc->g->hash,
                              "steps", (json_int_t)cc->g->nstep, "scans",
                              (json_int_t)cc->g->nscan, "estimated_s", cc->g->duration,
-                             "instrument", "aperture_sr", ic->det.aperture_sr, "shot",
-                             ic->det.shot, "gains", ic->det.ngains, "reference", "beam_scan");
+                             "instrument", "aperture_sr", ic->model.det.aperture_sr, "shot",
+                             ic->det.shot, "gains", ic->model.det.ngains, "reference", "beam_scan");
     /* The simulated backend records its sample, the truth a simulated run is judged by
      * (a normaliser never reads it: only what a real instrument records). */
-    char desc[256];
-    gn_sim_sample_describe(cc->c->sample, desc, sizeof desc);
-    json_object_set_new(meta, "simulator", json_pack("{s:s}", "sample", desc));
+    if (cc->c->world) {
+        char desc[256];
+        gn_sim_sample_describe(cc->c->sample, desc, sizeof desc);
+        json_object_set_new(meta, "simulator", json_pack("{s:s}", "sample", desc));
+    }
     char *mt = json_dumps(meta, JSON_COMPACT);
     json_decref(meta);
     gn_run_new rn = {.origin = "goniod",
@@ -704,6 +706,51 @@ static int lock_db(gn_core *c, gn_err *e)
     return 0;
 }
 
+/* The devices goniod drives: cfg->devices, or every device simulated. A world (and the
+ * simulated sample in it) exists only when some device is sim-*; replay-* devices take
+ * the transcript being replayed as env; hardware drivers take none. A sim-* and a
+ * replay-* device cannot share one instrument (their env differs). */
+static int open_instrument(gn_core *c, const gn_core_cfg *cfg, gn_err *e)
+{
+    size_t n = cfg->devices ? cfg->ndevices : GN_INSTR_NDEVICES;
+    c->devcfg = calloc(n ? n : 1, sizeof *c->devcfg);
+    if (!c->devcfg)
+        return gn_err_set(e, GN_ENOMEM, "out of memory");
+    c->ndev = n;
+    int nsim = 0, nreplay = 0;
+    for (size_t k = 0; k < n; k++) {
+        if (cfg->devices)
+            c->devcfg[k] = cfg->devices[k];
+        else
+            c->devcfg[k] = (gn_dev_config){.name = gn_instr_devices[k].name,
+                                           .driver = gn_instr_devices[k].sim_driver,
+                                           .where = "built-in sim"};
+        const char *d = c->devcfg[k].driver ? c->devcfg[k].driver : "";
+        nsim += strncmp(d, "sim-", 4) == 0;
+        nreplay += strncmp(d, "replay-", 7) == 0;
+    }
+    if (nsim && nreplay)
+        return gn_err_set(e, GN_EINVAL, "instrument: sim-* and replay-* devices cannot be mixed");
+    if (nreplay && !cfg->replay)
+        return gn_err_set(e, GN_EINVAL, "instrument: replay-* devices need a transcript");
+    gn_registry two;
+    int rc;
+    if ((rc = gn_registry_join(&two, c->regs, 48, gn_sim_registry(), gn_drivers_registry(), e)) ||
+        (rc = gn_registry_join(&c->reg, c->regs + 48, 48, &two, gn_replay_registry(), e)))
+        return rc;
+    void *env = cfg->replay;
+    if (nsim) {
+        if ((rc = gn_sim_world_new(&c->world, &c->sim, c->clk, e)))
+            return rc;
+        gn_sim_world_set_sample_vec(c->world, gn_sim_sample_bsdf_vec, c->sample);
+        env = c->world;
+    }
+    if ((rc = gn_instr_open(&c->ins, &c->reg, c->devcfg, n, c->clk, env, e)))
+        return rc;
+    c->ins_open = 1;
+    return 0;
+}
+
 int gn_core_open(gn_core **out, const gn_core_cfg *cfg, gn_err *e)
 {
     *out = NULL;
@@ -728,18 +775,21 @@ int gn_core_open(gn_core **out, const gn_core_cfg *cfg, gn_err *e)
     for (int k = 0; k < 2; k++)
         fcntl(c->evpipe[k], F_SETFL, O_NONBLOCK), fcntl(c->evpipe[k], F_SETFD, FD_CLOEXEC);
     c->sample = gn_sim_sample_new();
-    gn_sim_config_default(&c->instr);
+    gn_sim_config_default(&c->sim);
     if (!c->sample) {
         rc = gn_err_set(e, GN_ENOMEM, "out of memory");
         goto fail;
     }
     if ((cfg->sim_config &&
-         (rc = gn_sim_config_load(&c->instr, cfg->sim_config, gn_sim_sample_kv, c->sample, e))) ||
-        (rc = gn_sim_sample_ready(c->sample, e)) ||
-        (rc = gn_store_open(&c->store, cfg->db_path, GN_STORE_RW, e)) || (rc = recover(c, e)))
+         (rc = gn_sim_config_load(&c->sim, cfg->sim_config, gn_sim_sample_kv, c->sample, e))) ||
+        (rc = gn_sim_sample_ready(c->sample, e)))
+        goto fail;
+    c->instr = c->sim.model; /* recovery recompiles the interrupted run against it */
+    if ((rc = gn_store_open(&c->store, cfg->db_path, GN_STORE_RW, e)) || (rc = recover(c, e)))
         goto fail;
     c->clk = cfg->clock_virtual ? gn_clock_paced_new(c->clock_t0, cfg->clock_speed)
-                                : gn_clock_wall_at(c->clock_t0);
+             : cfg->clock_speed > 0 ? gn_clock_wall_scaled_new(c->clock_t0, cfg->clock_speed)
+                                    : gn_clock_wall_at(c->clock_t0);
     if (!c->clk) {
         rc = gn_err_set(e, GN_ENOMEM, "out of memory");
         goto fail;
@@ -747,15 +797,14 @@ int gn_core_open(gn_core **out, const gn_core_cfg *cfg, gn_err *e)
     c->t_resume = gn_clock_now(c->clk);
     if ((rc = gn_wq_start(&c->wq, c->store, cfg->queue_cap ? cfg->queue_cap : 1 << 16,
                           cfg->commit_interval > 0 ? cfg->commit_interval : 0.5, e)) ||
-        (rc = gn_sim_rig_open(&c->rig, &c->instr, c->sample, c->clk, e)))
+        (rc = open_instrument(c, cfg, e)))
         goto fail;
-    c->rig_open = 1;
-    c->rig.instr.cancel = gn_core_seq_interrupted;
-    c->rig.instr.cancel_ctx = c;
+    c->ins.cancel = gn_core_seq_interrupted;
+    c->ins.cancel_ctx = c;
     /* The instrument starts in its safe state, before anyone is told the daemon is up. */
     gn_err se;
     gn_err_clear(&se);
-    if (gn_instr_safe(&c->rig.instr, &se)) {
+    if (gn_instr_safe(&c->ins, &se)) {
         rc = gn_err_set(e, GN_EIO, "safe state at start-up: %s", se.msg);
         goto fail;
     }
@@ -793,12 +842,14 @@ void gn_core_close(gn_core *c)
         pthread_mutex_unlock(&c->mu);
         pthread_join(c->seq, NULL);
     }
-    if (c->rig_open) {
+    if (c->ins_open) {
         gn_err ign;
         gn_err_clear(&ign);
-        gn_instr_safe(&c->rig.instr, &ign);
-        gn_sim_rig_close(&c->rig);
+        gn_instr_safe(&c->ins, &ign);
+        gn_instr_close(&c->ins);
     }
+    gn_sim_world_free(c->world);
+    free(c->devcfg);
     gn_wq_stop(c->wq);
     gn_store_close(c->reader);
     gn_store_close(c->store);

@@ -5,6 +5,7 @@
 
 #include "core_msg.h"
 #include "daemon_int.h"
+#include "sim.h"
 
 #include <pthread.h>
 
@@ -20,10 +21,16 @@ struct gn_core {
     gn_store *reader; /* read-only connection for listings (server thread) */
     gn_wq *wq;
     gn_clock *clk;
-    gn_sim_config instr;
-    gn_sim_sample *sample;
-    gn_sim_rig rig;
-    int rig_open;
+    gn_instr_model instr;  /* the model the compiler and the routes use (= sim.model) */
+    gn_sim_config sim;     /* the instrument file as read (model + simulation) */
+    gn_sim_sample *sample; /* the simulated sample, when a device is sim-* */
+    gn_sim_world *world;   /* the world of the sim-* devices, else NULL */
+    gn_instr ins;          /* the devices, opened from cfg.devices */
+    int ins_open;
+    gn_dev_config *devcfg; /* the device list in use (cfg.devices, or all sim) */
+    size_t ndev;
+    const gn_driver *regs[96];
+    gn_registry reg;       /* sim, hardware and replay drivers */
 
     pthread_mutex_t mu;
     pthread_cond_t cv;

@@ -6,7 +6,7 @@
 #define GN_DAEMON_H
 
 #include "base.h"
-#include "sim.h"
+#include "instrument.h"
 
 #include <jansson.h>
 #include <stddef.h>
@@ -129,7 +129,7 @@ typedef struct gn_program {
 /* Compile a plan against an instrument (kinematics, limits, reachability). Problems do
  * not fail the compile: they are listed in prog->problem (fatal ones stop a submit);
  * only resource failures return an error. Deterministic: same plan → same program. */
-int gn_plan_compile(const gn_plan *p, const gn_sim_config *instr, gn_program *prog, gn_err *e);
+int gn_plan_compile(const gn_plan *p, const gn_instr_model *instr, gn_program *prog, gn_err *e);
 void gn_program_free(gn_program *prog);
 
 /* 64-bit digest of the program as the sequencer executes it: every step (kind, scan,
@@ -141,7 +141,7 @@ uint64_t gn_program_digest(const gn_program *prog);
  * instrument model (axes, reach and collision zones, shutter time, lamp warm-up: what the
  * compiler and the executor's routes read, not simulator noise, faults or the sample) and
  * gn_program_digest. gn_plan_compile fills prog->hash with it. */
-void gn_program_hash(const gn_program *prog, const gn_plan *p, const gn_sim_config *instr,
+void gn_program_hash(const gn_program *prog, const gn_plan *p, const gn_instr_model *instr,
                      char out[17]);
 
 const char *gn_step_kind_name(gn_step_kind k);
@@ -162,7 +162,7 @@ typedef struct gn_exec_sink {
 /* Run step k of the program on an instrument (instr: its kinematic and reachability
  * model, for routes). Device errors come back naming the device; an obstacle on the way
  * is GN_ERANGE; a lamp that fails or a shutter that closes during a track is GN_EIO. */
-int gn_exec_step(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
+int gn_exec_step(gn_instr *in, const gn_instr_model *instr, const gn_plan *p,
                  const gn_program *g, size_t k, const gn_exec_sink *sink, gn_err *e);
 
 /* What step k is, in words ("track 12/80 of 30,0 r"). */
@@ -184,10 +184,19 @@ typedef struct gn_core gn_core;
 /* How goniod opens its core. */
 typedef struct gn_core_cfg {
     const char *db_path;     /* session database (created if missing) */
-    const char *sim_config;  /* INI of the simulated instrument (kinematics, devices, sample);
-                                NULL = built-in default */
+    const char *sim_config;  /* INI of the instrument model and, for sim-* devices, of the
+                                simulation (noise, faults, sample); NULL = built-in default */
+    /* The eight devices (gn_instr_devices names) with their drivers and options, from
+     * goniod.ini's [device.NAME] sections; NULL = every device simulated. Any mix of sim-*,
+     * hardware (gn_drivers_registry) and replay-* drivers; sim-* ones share one world. */
+    const gn_dev_config *devices;
+    size_t ndevices;
+    gn_replay *replay;       /* env of replay-* devices (gonio replay), else NULL */
+    int record;              /* 1: every device exchange goes into the run's transcript */
     int clock_virtual;       /* 1: virtual clock (simulator runs as fast as it can) */
-    double clock_speed;      /* virtual clock pacing, simulated s per wall s (0: unpaced) */
+    double clock_speed;      /* virtual clock pacing, simulated s per wall s (0: unpaced);
+                                with a wall clock, > 0 runs it that many times faster
+                                (against wire-level simulators on the same speed) */
     double commit_interval;  /* s between durable commits (0.25–1) */
     double suspend_retry_s;  /* clock s a suspended run waits before retrying */
     int max_retries;         /* suspensions in a row before the run fails */

@@ -82,14 +82,27 @@ void gn_wq_stop(gn_wq *q);
 /* The reference step (beamscan.c): the unscattered beam scanned with the sample edge-on.
  * Readings go to sink->reference. gn_beam_scan_time: its duration from axis position
  * `from` on the kinematic model, and where it ends (end). */
-int gn_exec_beam_scan(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
+int gn_exec_beam_scan(gn_instr *in, const gn_instr_model *instr, const gn_plan *p,
                       const gn_exec_sink *sink, gn_err *e);
-double gn_beam_scan_time(const gn_plan *p, const gn_sim_config *instr, const double from[4],
+double gn_beam_scan_time(const gn_plan *p, const gn_instr_model *instr, const double from[4],
                          double end[4]);
 
 /* goniod.ini (config.c). */
+#define GN_GONIOD_MAX_OPTS 40 /* options per [device.NAME] section */
+
+/* One [device.NAME] section: the driver and its options, as gn_dev_config wants them. */
+typedef struct gn_goniod_dev {
+    char name[48], driver[48], where[600];
+    char key[GN_GONIOD_MAX_OPTS][48], value[GN_GONIOD_MAX_OPTS][160];
+    gn_dev_opt opt[GN_GONIOD_MAX_OPTS];
+    size_t nopts;
+} gn_goniod_dev;
+
 typedef struct gn_goniod_cfg {
     char socket[512], db[512], sim_config[512];
+    /* The devices in gn_instr_devices order; driver "" = the sim driver (not configured). */
+    gn_goniod_dev dev[GN_INSTR_NDEVICES];
+    int record; /* [instrument] record = 1: keep the device transcript of every run */
     int tcp_port;         /* 0: no TCP listener (127.0.0.1 only otherwise) */
     int clock_virtual;
     double speed;         /* paced virtual clock (0: as fast as possible) */
@@ -98,6 +111,9 @@ typedef struct gn_goniod_cfg {
 } gn_goniod_cfg;
 
 void gn_goniod_cfg_default(gn_goniod_cfg *c);
+/* The device list for gn_core_cfg.devices: every device of gn_instr_devices, its
+ * configured driver and options, or its sim driver when the ini names none. */
+void gn_goniod_cfg_devices(gn_goniod_cfg *c, gn_dev_config out[GN_INSTR_NDEVICES]);
 int gn_goniod_cfg_load(gn_goniod_cfg *c, const char *path, gn_err *e);
 
 /* The plan compiler's own (compile.c, compile_limits.c). */
@@ -106,13 +122,13 @@ int gn_program_problem(gn_program *g, int fatal, const char *path, const char *f
     __attribute__((format(printf, 4, 5)));
 /* Directions and bytes of the program p would compile to, counted before any scan is
  * built: over a limit adds a fatal problem naming the JSON path. 0, or GN_ENOMEM. */
-int gn_compile_limits(const gn_plan *p, const gn_sim_config *c, gn_program *g);
+int gn_compile_limits(const gn_plan *p, const gn_instr_model *c, gn_program *g);
 /* Build scans [from, to) of g (incident and hemisphere set, scans zeroed) from the plan's
  * pattern on up to GN_COMPILE_THREADS threads (compile_scans.c). The result does not
  * depend on the threads. 0, or the error of the lowest failing scan (left empty). */
 #define GN_COMPILE_THREADS 2
 int gn_compile_build_scans(gn_program *g, size_t from, size_t to, const gn_plan *p,
-                           const gn_sim_config *c, const gn_scan_pattern *pat, gn_err *e);
+                           const gn_instr_model *c, const gn_scan_pattern *pat, gn_err *e);
 /* steps (what: how they were counted) over GN_PLAN_MAX_STEPS adds a fatal problem. */
 int gn_compile_limit_steps(gn_program *g, size_t steps, const char *what);
 

@@ -50,7 +50,7 @@ static int warmup(gn_instr *in, const gn_plan *p, const gn_exec_sink *sink, gn_e
         if ((rc = gn_source_status_get(&in->source, &st, e)))
             return rc;
         if (st.flags & GN_SOURCE_FAULT)
-            return gn_err_set(e, GN_EIO, "device %s (%s): lamp failed during warm-up",
+            return gn_err_set(e, GN_ESOURCE, "device %s (%s): lamp failed during warm-up",
                               in->source.name, in->source.drv->name);
         if ((st.flags & GN_SOURCE_WARM) && st.on_for >= p->warmup_s)
             return 0;
@@ -66,7 +66,7 @@ static int warmup(gn_instr *in, const gn_plan *p, const gn_exec_sink *sink, gn_e
 /* A dark: the shutter closed, `reads` readings at every gain range of the detector (a
  * normaliser subtracts the dark of the range a sample was read in, never another's),
  * then the plan's own detector setting again. */
-static int dark(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
+static int dark(gn_instr *in, const gn_instr_model *instr, const gn_plan *p,
                 const gn_exec_sink *sink, gn_err *e)
 {
     int rc = gn_shutter_open(&in->shutter, 0, e);
@@ -83,7 +83,7 @@ static int dark(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
     return rc ? rc : gn_shutter_open(&in->shutter, 1, e);
 }
 
-int gn_exec_step(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
+int gn_exec_step(gn_instr *in, const gn_instr_model *instr, const gn_plan *p,
                  const gn_program *g, size_t k, const gn_exec_sink *sink, gn_err *e)
 {
     if (k >= g->nstep)
@@ -102,7 +102,7 @@ int gn_exec_step(gn_instr *in, const gn_sim_config *instr, const gn_plan *p,
     case GN_STEP_TRACK: {
         const gn_scan *sc = &g->scan[s->scan].scan;
         const gn_scan_track *tr = &sc->track[s->track];
-        if ((rc = gn_sim_beam_ok(in, 1, e)) || (rc = gn_sim_goto(in, &instr->reach, sc->way[tr->first], e)))
+        if ((rc = gn_instr_beam_ok(in, 1, e)) || (rc = gn_goto(in, &instr->reach, sc->way[tr->first], e)))
             return rc;
         track_ctx tc = {sink, s->scan};
         return gn_instr_track(in, (const double(*)[4])sc->way + tr->first, tr->n, tr->dt,

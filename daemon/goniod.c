@@ -27,7 +27,9 @@ static const char usage_text[] =
     "  the session database. CONFIG defaults to /etc/gonio/goniod.ini (root, if present).\n"
     "  Flags override the config: socket and database paths (several daemons can run side\n"
     "  by side), TCP port on 127.0.0.1, the clock (virtual: the simulator runs as fast as\n"
-    "  it can, or --speed simulated seconds per wall second) and the simulator's INI.\n";
+    "  it can, or --speed simulated seconds per wall second; wall with --speed X: the wall\n"
+    "  clock X times faster, against wire-level simulators at the same speed) and the\n"
+    "  instrument INI.\n";
 
 static double mono(void)
 {
@@ -166,7 +168,12 @@ int main(int argc, char **argv)
     signal(SIGPIPE, SIG_IGN);
 
     make_parent(cfg.db);
+    gn_dev_config devs[GN_INSTR_NDEVICES];
+    gn_goniod_cfg_devices(&cfg, devs);
     gn_core_cfg cc = {.db_path = cfg.db,
+                      .devices = devs,
+                      .ndevices = GN_INSTR_NDEVICES,
+                      .record = cfg.record,
                       .sim_config = cfg.sim_config[0] ? cfg.sim_config : NULL,
                       .clock_virtual = cfg.clock_virtual,
                       .clock_speed = cfg.speed,

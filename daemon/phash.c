@@ -83,10 +83,10 @@ uint64_t gn_program_digest(const gn_program *g)
 
 /* The instrument model: what the compiler reads and what the step executor plans its
  * routes with (axes, reach and collision zones, shutter and lamp warm-up timing). */
-static void h_model(hstate *s, const gn_sim_config *c)
+static void h_model(hstate *s, const gn_instr_model *c)
 {
     for (int k = 0; k < GN_NAXES; k++) {
-        const gn_sim_axis_cfg *a = &c->axis[k];
+        const gn_axis_model *a = &c->axis[k];
         const double v[] = {a->vmax,    a->amax,    a->settle,    a->soft_lo,   a->soft_hi,
                             a->hard_lo, a->hard_hi, a->home_time, a->start_pos, a->home_pos};
         for (size_t j = 0; j < sizeof v / sizeof v[0]; j++)
@@ -97,7 +97,7 @@ static void h_model(hstate *s, const gn_sim_config *c)
     h_dbl(s, c->reach.column_cone);
     h_u64(s, (uint64_t)c->reach.nzones);
     for (int k = 0; k < c->reach.nzones; k++) {
-        const gn_sim_zone *z = &c->reach.zones[k];
+        const gn_zone *z = &c->reach.zones[k];
         h_dbl(s, z->az_lo), h_dbl(s, z->az_hi), h_dbl(s, z->el_lo), h_dbl(s, z->el_hi);
     }
     h_dbl(s, c->shutter_time);
@@ -105,7 +105,7 @@ static void h_model(hstate *s, const gn_sim_config *c)
     h_dbl(s, c->lamp.warm_band);
 }
 
-void gn_program_hash(const gn_program *g, const gn_plan *p, const gn_sim_config *c, char out[17])
+void gn_program_hash(const gn_program *g, const gn_plan *p, const gn_instr_model *c, char out[17])
 {
     hstate s = {0x84222325cbf29ce4ull};
     h_u64(&s, GN_COMPILER_VERSION);

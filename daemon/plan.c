@@ -275,7 +275,7 @@ static int parse_root(gn_plan *p, json_t *root, gn_jv *v)
         json_t *g = json_object_get(d, "gain");
         if (g && !(json_is_string(g) && strcmp(json_string_value(g), "auto") == 0)) {
             if (!json_is_integer(g) || json_integer_value(g) < 0 ||
-                json_integer_value(g) >= GN_SIM_MAX_GAINS)
+                json_integer_value(g) >= GN_MAX_GAINS)
                 return gn_jv_fail(v, "$.detector.gain",
                                   "expected \"auto\" or a gain range index 0-7%s", NULL);
             p->detector.gain = (int)json_integer_value(g);

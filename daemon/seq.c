@@ -143,7 +143,7 @@ static void safe_state(gn_core *c)
 {
     gn_err e;
     gn_err_clear(&e);
-    if (gn_instr_safe(&c->rig.instr, &e))
+    if (gn_instr_safe(&c->ins, &e))
         gn_core_event(c, "safe_state_incomplete", NULL);
 }
 
@@ -154,10 +154,10 @@ static void pause_state(gn_core *c)
     gn_err e;
     gn_err_clear(&e);
     pthread_mutex_unlock(&c->mu);
-    int rc = gn_instr_halt(&c->rig.instr, &e);
+    int rc = gn_instr_halt(&c->ins, &e);
     gn_err se;
     gn_err_clear(&se);
-    int src = gn_shutter_open(&c->rig.instr.shutter, 0, &se);
+    int src = gn_shutter_open(&c->ins.shutter, 0, &se);
     pthread_mutex_lock(&c->mu);
     if (rc || src)
         gn_core_event(c, "safe_state_incomplete", NULL);
@@ -179,12 +179,13 @@ static void checkpoint_next(gn_core *c)
     c->retries = 0;
 }
 
-/* Which fault class an error belongs to: the lamp's own device, or a lamp that failed
- * as seen from the beam path; everything else is a device fault. */
-static int fault_class(const char *msg)
+/* Which fault class an error belongs to, from its code and the failing device (never
+ * the message text): a lamp that failed as seen from the beam path or the warm-up
+ * (GN_ESOURCE), or any failure of the source device itself; everything else is a
+ * device fault. */
+static int fault_class(int rc, const gn_err *e)
 {
-    if (strncmp(msg, "device " GN_INSTR_SOURCE " ", 7 + strlen(GN_INSTR_SOURCE) + 1) == 0 ||
-        strstr(msg, "lamp failed"))
+    if (rc == GN_ESOURCE || strcmp(e->device, GN_INSTR_SOURCE) == 0)
         return GN_FC_LAMP;
     return GN_FC_DEVICE;
 }
@@ -204,7 +205,7 @@ static int run_step(gn_core *c, long k, gn_err *e)
     gn_exec_sink sink = {c, sink_primary, sink_dark, sink_ref, gn_core_seq_interrupted};
     gn_exec_describe(&c->plan, &c->prog, (size_t)k, c->current, sizeof c->current);
     pthread_mutex_unlock(&c->mu);
-    int rc = gn_exec_step(&c->rig.instr, &c->instr, &c->plan, &c->prog, (size_t)k, &sink, e);
+    int rc = gn_exec_step(&c->ins, &c->instr, &c->plan, &c->prog, (size_t)k, &sink, e);
     pthread_mutex_lock(&c->mu);
     return rc;
 }
@@ -224,7 +225,7 @@ static int prepare(gn_core *c, gn_err *e)
     pthread_mutex_unlock(&c->mu);
     int rc = 0;
     for (size_t k = 0; k < 4 && !rc; k++)
-        rc = gn_exec_step(&c->rig.instr, &c->instr, &c->plan, &mini, k, &sink, e);
+        rc = gn_exec_step(&c->ins, &c->instr, &c->plan, &mini, k, &sink, e);
     pthread_mutex_lock(&c->mu);
     if (!rc && c->ref_n > 0)
         c->ref_monitor = c->ref_sum / (double)c->ref_n;
@@ -254,7 +255,7 @@ static int suspender(gn_core *c, gn_err *e)
     gn_source_status st;
     gn_err se;
     gn_err_clear(&se);
-    if (gn_source_status_get(&c->rig.instr.source, &st, &se) == 0 && (st.flags & GN_SOURCE_ON) &&
+    if (gn_source_status_get(&c->ins.source, &st, &se) == 0 && (st.flags & GN_SOURCE_ON) &&
         (st.flags & GN_SOURCE_WARM) && fabs(st.power - 1.0) > c->plan.lamp_band) {
         gn_err_set(e, GN_ERANGE, "device %s: lamp output %.4f outside 1 +- %g", GN_INSTR_SOURCE,
                    st.power, c->plan.lamp_band);
@@ -407,7 +408,7 @@ static void step_failed(gn_core *c, int rc, int at, gn_err *e)
     } else if (rc == GN_EBUSY) {
         storage_stall(c, e);
     } else {
-        on_fault(c, fault_class(e->msg), at, e);
+        on_fault(c, fault_class(rc, e), at, e);
     }
 }
 

@@ -480,7 +480,7 @@ int gn_wq_push(gn_wq *q, const gn_wq_msg *m)
 /* Push a message that carries a sync record and wait until the writer has handled it. */
 static int push_wait(gn_wq *q, gn_wq_msg *m, gn_err *e)
 {
-    struct gn_wq_sync sy = {0, 0, {0, ""}};
+    struct gn_wq_sync sy = {0, 0, {0, "", ""}};
     m->sync = &sy;
     pthread_mutex_lock(&q->mu);
     if (wait_room(q, m)) {

@@ -116,6 +116,15 @@ int gn_dev_opt_double(const gn_dev_config *cfg, const char *key, double dflt, do
     return 0;
 }
 
+/* A failed op: "device NAME (DRIVER): OP: message", and the device named in e. */
+static int dev_fail(const gn_dev *d, gn_err *e, int rc, const char *op, const gn_err *in)
+{
+    if (e && !e->code)
+        snprintf(e->device, sizeof e->device, "%s", d->name);
+    return gn_err_set(e, rc, "device %s (%s): %s: %s", d->name, d->drv->name, op,
+                      in->msg[0] ? in->msg : gn_strerror(rc));
+}
+
 /* Run one op of class TYPE with a private error context, then report it with the
  * device's name, driver and the operation. An absent optional op is GN_ESTATE. */
 #define DEV_CALL(d, TYPE, OP, ...)                                                          \
@@ -130,8 +139,7 @@ int gn_dev_opt_double(const gn_dev_config *cfg, const char *key, double dflt, do
         gn_err_clear(&in_);                                                                 \
         int rc_ = ops_->OP((d)->dev, __VA_ARGS__, &in_);                                    \
         if (rc_)                                                                            \
-            return gn_err_set(e, rc_, "device %s (%s): %s: %s", (d)->name, (d)->drv->name,  \
-                              #OP, in_.msg[0] ? in_.msg : gn_strerror(rc_));                \
+            return dev_fail(d, e, rc_, #OP, &in_);                                          \
         return 0;                                                                           \
     } while (0)
 
@@ -145,8 +153,7 @@ int gn_dev_opt_double(const gn_dev_config *cfg, const char *key, double dflt, do
         gn_err_clear(&in_);                                                                 \
         int rc_ = ops_->OP((d)->dev, &in_);                                                 \
         if (rc_)                                                                            \
-            return gn_err_set(e, rc_, "device %s (%s): %s: %s", (d)->name, (d)->drv->name,  \
-                              #OP, in_.msg[0] ? in_.msg : gn_strerror(rc_));                \
+            return dev_fail(d, e, rc_, #OP, &in_);                                          \
         return 0;                                                                           \
     } while (0)
 

@@ -6,5 +6,5 @@ file(GLOB GN_SIM_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 add_library(gn_sim STATIC ${GN_SIM_SRC})
 find_package(Threads REQUIRED)
 target_include_directories(gn_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gn_sim PUBLIC gn_drivers gn_bsdf gn_base PkgConfig::INIH Threads::Threads
+target_link_libraries(gn_sim PUBLIC gn_instrument gn_drivers gn_bsdf gn_base PkgConfig::INIH Threads::Threads
                       PRIVATE PkgConfig::LIBMODBUS m)

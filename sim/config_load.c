@@ -35,7 +35,7 @@ typedef struct loader {
     gn_err err;
     enum sect kind;
     int idx; /* axis role, zone or fault index */
-    pending_zone zones[GN_SIM_MAX_ZONES];
+    pending_zone zones[GN_MAX_ZONES];
     int nzones;
     char flabel[GN_SIM_MAX_FAULTS][32];
     int fline[GN_SIM_MAX_FAULTS], fkind_set[GN_SIM_MAX_FAULTS];
@@ -55,43 +55,43 @@ typedef struct key_spec {
 #define ANY (-INFINITY), INFINITY, 0
 
 static const key_spec axis_keys[] = {
-    {"vmax", offsetof(gn_sim_axis_cfg, vmax), 0, INFINITY, 1},
-    {"amax", offsetof(gn_sim_axis_cfg, amax), 0, INFINITY, 1},
-    {"settle", offsetof(gn_sim_axis_cfg, settle), 0, INFINITY, 0},
-    {"soft_lo", offsetof(gn_sim_axis_cfg, soft_lo), ANY},
-    {"soft_hi", offsetof(gn_sim_axis_cfg, soft_hi), ANY},
-    {"hard_lo", offsetof(gn_sim_axis_cfg, hard_lo), ANY},
-    {"hard_hi", offsetof(gn_sim_axis_cfg, hard_hi), ANY},
-    {"home_time", offsetof(gn_sim_axis_cfg, home_time), 0, INFINITY, 0},
-    {"start_pos", offsetof(gn_sim_axis_cfg, start_pos), ANY},
-    {"home_pos", offsetof(gn_sim_axis_cfg, home_pos), ANY},
+    {"vmax", offsetof(gn_axis_model, vmax), 0, INFINITY, 1},
+    {"amax", offsetof(gn_axis_model, amax), 0, INFINITY, 1},
+    {"settle", offsetof(gn_axis_model, settle), 0, INFINITY, 0},
+    {"soft_lo", offsetof(gn_axis_model, soft_lo), ANY},
+    {"soft_hi", offsetof(gn_axis_model, soft_hi), ANY},
+    {"hard_lo", offsetof(gn_axis_model, hard_lo), ANY},
+    {"hard_hi", offsetof(gn_axis_model, hard_hi), ANY},
+    {"home_time", offsetof(gn_axis_model, home_time), 0, INFINITY, 0},
+    {"start_pos", offsetof(gn_axis_model, start_pos), ANY},
+    {"home_pos", offsetof(gn_axis_model, home_pos), ANY},
     {NULL, 0, 0, 0, 0}};
 
 static const key_spec lamp_keys[] = {
-    {"warmup_tau", offsetof(gn_sim_lamp_cfg, warmup_tau), 0, INFINITY, 0},
-    {"warm_band", offsetof(gn_sim_lamp_cfg, warm_band), 0, 1, 3},
-    {"drift_per_h", offsetof(gn_sim_lamp_cfg, drift_per_h), -1, 1, 3},
-    {"noise", offsetof(gn_sim_lamp_cfg, noise), 0, 0.5, 2},
-    {"standby", offsetof(gn_sim_lamp_cfg, standby), 0, 1, 3},
-    {"beam_sigma", offsetof(gn_sim_lamp_cfg, beam_sigma), 0, 10, 1},
+    {"warmup_tau", offsetof(gn_sim_config, model.lamp.warmup_tau), 0, INFINITY, 0},
+    {"warm_band", offsetof(gn_sim_config, model.lamp.warm_band), 0, 1, 3},
+    {"drift_per_h", offsetof(gn_sim_config, lamp.drift_per_h), -1, 1, 3},
+    {"noise", offsetof(gn_sim_config, lamp.noise), 0, 0.5, 2},
+    {"standby", offsetof(gn_sim_config, model.lamp.standby), 0, 1, 3},
+    {"beam_sigma", offsetof(gn_sim_config, model.lamp.beam_sigma), 0, 10, 1},
     {NULL, 0, 0, 0, 0}};
 
 static const key_spec det_keys[] = {
-    {"dark_offset", offsetof(gn_sim_detector_cfg, dark_offset), ANY},
-    {"shot", offsetof(gn_sim_detector_cfg, shot), 0, INFINITY, 0},
-    {"scale", offsetof(gn_sim_detector_cfg, scale), 0, INFINITY, 1},
-    {"rate_hz", offsetof(gn_sim_detector_cfg, rate_hz), 0, 1e6, 1},
-    {"aperture_sr", offsetof(gn_sim_detector_cfg, aperture_sr), 0, 0.1, 1},
+    {"dark_offset", offsetof(gn_sim_config, det.dark_offset), ANY},
+    {"shot", offsetof(gn_sim_config, det.shot), 0, INFINITY, 0},
+    {"scale", offsetof(gn_sim_config, det.scale), 0, INFINITY, 1},
+    {"rate_hz", offsetof(gn_sim_config, model.det.rate_hz), 0, 1e6, 1},
+    {"aperture_sr", offsetof(gn_sim_config, model.det.aperture_sr), 0, 0.1, 1},
     {NULL, 0, 0, 0, 0}};
 
 static const key_spec reach_keys[] = {
-    {"shadow_cone", offsetof(gn_sim_reach_cfg, shadow_cone), 0, 90, 2},
-    {"max_theta_o", offsetof(gn_sim_reach_cfg, max_theta_o), 0, 90, 1},
-    {"column_cone", offsetof(gn_sim_reach_cfg, column_cone), 0, 90, 2},
+    {"shadow_cone", offsetof(gn_reach_cfg, shadow_cone), 0, 90, 2},
+    {"max_theta_o", offsetof(gn_reach_cfg, max_theta_o), 0, 90, 1},
+    {"column_cone", offsetof(gn_reach_cfg, column_cone), 0, 90, 2},
     {NULL, 0, 0, 0, 0}};
 
 static const key_spec sim_keys[] = {
-    {"shutter_time", offsetof(gn_sim_config, shutter_time), 0, INFINITY, 0}, {NULL, 0, 0, 0, 0}};
+    {"shutter_time", offsetof(gn_sim_config, model.shutter_time), 0, INFINITY, 0}, {NULL, 0, 0, 0, 0}};
 
 static const key_spec zone_keys[] = {{"az_lo", offsetof(pending_zone, az_lo), -360, 720, 0},
                                      {"az_hi", offsetof(pending_zone, az_hi), -360, 720, 0},
@@ -162,7 +162,7 @@ static int set_table(loader *L, const key_spec *t, void *base, const char *key, 
     return -1;
 }
 
-/* A list of up to GN_SIM_MAX_GAINS positive numbers separated by commas or blanks. */
+/* A list of up to GN_MAX_GAINS positive numbers separated by commas or blanks. */
 static int parse_list(loader *L, const char *key, const char *value, double *out, int *n)
 {
     const char *p = value;
@@ -172,8 +172,8 @@ static int parse_list(loader *L, const char *key, const char *value, double *out
             p++;
         if (!*p)
             break;
-        if (k == GN_SIM_MAX_GAINS)
-            return fail(L, GN_ERANGE, "%s: more than %d values", key, GN_SIM_MAX_GAINS);
+        if (k == GN_MAX_GAINS)
+            return fail(L, GN_ERANGE, "%s: more than %d values", key, GN_MAX_GAINS);
         char *end;
         double x = strtod(p, &end);
         if (end == p || !isfinite(x) || (*end && !strchr(" \t,", *end)))
@@ -191,13 +191,13 @@ static int parse_list(loader *L, const char *key, const char *value, double *out
 
 static int key_detector(loader *L, const char *key, const char *value)
 {
-    double v[GN_SIM_MAX_GAINS];
+    double v[GN_MAX_GAINS];
     int n;
     if (strcmp(key, "full_scale") == 0) {
         if (!parse_list(L, key, value, v, &n))
             return 0;
-        L->c.det.ngains = n;
-        memcpy(L->c.det.full_scale, v, (size_t)n * sizeof v[0]);
+        L->c.model.det.ngains = n;
+        memcpy(L->c.model.det.full_scale, v, (size_t)n * sizeof v[0]);
         L->nfs = n;
         return 1;
     }
@@ -209,7 +209,7 @@ static int key_detector(loader *L, const char *key, const char *value)
         L->nf_line = L->line;
         return 1;
     }
-    int r = set_table(L, det_keys, &L->c.det, key, value);
+    int r = set_table(L, det_keys, &L->c, key, value);
     return r >= 0 ? r : fail(L, GN_ENOTFOUND, "unknown key '%s' in [%s]", key, "detector");
 }
 
@@ -285,16 +285,16 @@ static int handler(void *user, const char *section, const char *name, const char
     case S_BAD: return 0; /* the section header already failed */
     case S_SIM: return key_sim(L, name, value);
     case S_AXIS:
-        r = set_table(L, axis_keys, &L->c.axis[L->idx], name, value);
+        r = set_table(L, axis_keys, &L->c.model.axis[L->idx], name, value);
         return r >= 0 ? r
                       : fail(L, GN_ENOTFOUND, "unknown key '%s' in [axis.%s]", name,
                              gn_axis_names[L->idx]);
     case S_LAMP:
-        r = set_table(L, lamp_keys, &L->c.lamp, name, value);
+        r = set_table(L, lamp_keys, &L->c, name, value);
         return r >= 0 ? r : fail(L, GN_ENOTFOUND, "unknown key '%s' in [%s]", name, "lamp");
     case S_DETECTOR: return key_detector(L, name, value);
     case S_REACH:
-        r = set_table(L, reach_keys, &L->c.reach, name, value);
+        r = set_table(L, reach_keys, &L->c.model.reach, name, value);
         return r >= 0 ? r : fail(L, GN_ENOTFOUND, "unknown key '%s' in [%s]", name, "reach");
     case S_ZONE: return key_zone(L, name, value);
     case S_FAULT: return key_fault(L, name, value);
@@ -321,14 +321,14 @@ static void begin_zone(loader *L, const char *name)
             L->idx = k;
             return;
         }
-    gn_sim_reach_cfg *r = &L->c.reach;
+    gn_reach_cfg *r = &L->c.model.reach;
     int out = 0;
     for (int k = 0; k < r->nzones; k++)
         if (strcmp(r->zones[k].name, name) != 0)
             r->zones[out++] = r->zones[k];
     r->nzones = out;
-    if (L->nzones == GN_SIM_MAX_ZONES) {
-        fail(L, GN_ERANGE, "[zone.%s]: more than %d zones", name, GN_SIM_MAX_ZONES);
+    if (L->nzones == GN_MAX_ZONES) {
+        fail(L, GN_ERANGE, "[zone.%s]: more than %d zones", name, GN_MAX_ZONES);
         L->kind = S_BAD;
         return;
     }
@@ -451,7 +451,7 @@ static char *reader(char *str, int num, void *stream)
  * required fault keys, gain-list lengths. */
 static int finish(loader *L)
 {
-    gn_sim_reach_cfg *r = &L->c.reach;
+    gn_reach_cfg *r = &L->c.model.reach;
     for (int k = 0; k < L->nzones; k++) {
         pending_zone *z = &L->zones[k];
         L->line = z->line;
@@ -474,15 +474,15 @@ static int finish(loader *L)
         }
         double hi = lo + width;
         int split = hi > 360;
-        if (r->nzones + 1 + split > GN_SIM_MAX_ZONES)
+        if (r->nzones + 1 + split > GN_MAX_ZONES)
             return fail(L, GN_ERANGE, "[zone.%s]: more than %d zone boxes", z->name,
-                        GN_SIM_MAX_ZONES);
-        gn_sim_zone *o = &r->zones[r->nzones++];
-        *o = (gn_sim_zone){lo, split ? 360 : hi, z->el_lo, z->el_hi, ""};
+                        GN_MAX_ZONES);
+        gn_zone *o = &r->zones[r->nzones++];
+        *o = (gn_zone){lo, split ? 360 : hi, z->el_lo, z->el_hi, ""};
         snprintf(o->name, sizeof o->name, "%s", z->name);
         if (split) {
             o = &r->zones[r->nzones++];
-            *o = (gn_sim_zone){0, hi - 360, z->el_lo, z->el_hi, ""};
+            *o = (gn_zone){0, hi - 360, z->el_lo, z->el_hi, ""};
             snprintf(o->name, sizeof o->name, "%s", z->name);
         }
     }
@@ -497,13 +497,13 @@ static int finish(loader *L)
     }
     if (L->nnf) {
         L->line = L->nf_line;
-        if (L->nnf != L->c.det.ngains) {
+        if (L->nnf != L->c.model.det.ngains) {
             return fail(L, GN_EINVAL, "noise_floor has %d values for %d gain ranges", L->nnf,
-                        L->c.det.ngains);
+                        L->c.model.det.ngains);
         }
     } else if (L->nfs) {
         for (int g = 0; g < L->nfs; g++)
-            L->c.det.noise_floor[g] = 1e-4 * L->c.det.full_scale[g];
+            L->c.det.noise_floor[g] = 1e-4 * L->c.model.det.full_scale[g];
     }
     return 1;
 }

@@ -291,7 +291,7 @@ static int ax_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **de
     if (!tmp)
         return gn_err_set(e, GN_ENOMEM, "out of memory");
     *tmp = w->cfg;
-    gn_sim_axis_cfg *c = &tmp->axis[role];
+    gn_axis_model *c = &tmp->model.axis[role];
     *c = a->cfg;
     double timeout = 1.0;
     if ((rc = gn_simi_opt(cfg, "vmax", &c->vmax, e)) ||
@@ -311,7 +311,7 @@ static int ax_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **de
     gn_err in;
     gn_err_clear(&in);
     rc = gn_sim_config_check(tmp, &in);
-    gn_sim_axis_cfg nc = *c;
+    gn_axis_model nc = *c;
     free(tmp);
     if (rc)
         return gn_err_set(e, rc, "%s: %s", cfg->where ? cfg->where : cfg->name, in.msg);

@@ -26,6 +26,7 @@ typedef struct sim_det {
     gn_sim_world *w;
     char name[GN_SIMI_NAME];
     gn_sim_detector_cfg dc;
+    gn_detector_model dm; /* ranges and rate of this head */
     double timeout;
     gn_detector_cfg cfg; /* gain (-1 auto), integ, rate_hz as configured */
     int cur_gain;        /* the range of the last reading (auto-range memory) */
@@ -46,8 +47,8 @@ static void take(sim_det *d, double t, double integ, int gain, gn_reading *r)
     double lamp = gn_simi_lamp_sample(w, t);
     gn_simi_read_in in = {d->dc.scale * gn_simi_signal(w, t, lamp), integ, gain};
     if (gn_simi_fault_fire(w, d->name, GN_SIMI_F(GN_FAULT_SATURATE), t) == GN_FAULT_SATURATE)
-        in.signal = 10 * d->dc.full_scale[0]; /* beyond every range */
-    gn_simi_electronics(w, &d->dc, &in, &d->cur_gain, r);
+        in.signal = 10 * d->dm.full_scale[0]; /* beyond every range */
+    gn_simi_electronics(w, &d->dm, &d->dc, &in, &d->cur_gain, r);
     r->t = t;
 }
 
@@ -119,17 +120,17 @@ static int det_configure(void *dev, const gn_detector_cfg *c, gn_err *e)
         return rc;
     if (d->streaming)
         return gn_err_set(e, GN_ESTATE, "streaming: stop the stream before configuring");
-    if (c->gain < -1 || c->gain >= d->dc.ngains)
+    if (c->gain < -1 || c->gain >= d->dm.ngains)
         return gn_err_set(e, GN_ERANGE, "gain %d: ranges are 0..%d, or -1 for auto", c->gain,
-                          d->dc.ngains - 1);
+                          d->dm.ngains - 1);
     if (!(c->rate_hz >= 0 && c->rate_hz <= 1e6))
         return gn_err_set(e, GN_ERANGE, "rate %g Hz outside [0, 1e6] (0: default %g Hz)",
-                          c->rate_hz, d->dc.rate_hz);
+                          c->rate_hz, d->dm.rate_hz);
     if (!(c->integ >= 0 && c->integ <= 3600))
         return gn_err_set(e, GN_ERANGE, "integration time %g s outside [0, 3600] (0: 1/rate)",
                           c->integ);
     d->cfg.gain = c->gain;
-    d->cfg.rate_hz = c->rate_hz > 0 ? c->rate_hz : d->dc.rate_hz;
+    d->cfg.rate_hz = c->rate_hz > 0 ? c->rate_hz : d->dm.rate_hz;
     d->cfg.integ = c->integ > 0 ? c->integ : 1.0 / d->cfg.rate_hz;
     if (c->gain >= 0)
         d->cur_gain = c->gain;
@@ -244,15 +245,16 @@ static int det_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **d
         (rc = gn_simi_opts_known(cfg, "sim-detector", det_opts, e)))
         return rc;
     gn_sim_detector_cfg dc = w->cfg.det;
+    gn_detector_model dm = w->cfg.model.det;
     double timeout = 1.0;
     if ((rc = gn_simi_opt(cfg, "scale", &dc.scale, e)) ||
         (rc = gn_simi_opt(cfg, "dark_offset", &dc.dark_offset, e)) ||
         (rc = gn_simi_opt(cfg, "shot", &dc.shot, e)) ||
-        (rc = gn_simi_opt(cfg, "rate_hz", &dc.rate_hz, e)) ||
+        (rc = gn_simi_opt(cfg, "rate_hz", &dm.rate_hz, e)) ||
         (rc = gn_simi_opt(cfg, "timeout", &timeout, e)))
         return rc;
     const char *where = cfg->where ? cfg->where : cfg->name;
-    if (!(dc.scale > 0) || !(dc.shot >= 0) || !(dc.rate_hz > 0 && dc.rate_hz <= 1e6) ||
+    if (!(dc.scale > 0) || !(dc.shot >= 0) || !(dm.rate_hz > 0 && dm.rate_hz <= 1e6) ||
         !(timeout >= 0))
         return gn_err_set(e, GN_ERANGE,
                           "%s: need scale > 0, shot >= 0, 0 < rate_hz <= 1e6, timeout >= 0", where);
@@ -261,9 +263,10 @@ static int det_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **d
         return gn_err_set(e, GN_ENOMEM, "out of memory");
     d->w = w;
     d->dc = dc;
+    d->dm = dm;
     d->timeout = timeout;
     snprintf(d->name, sizeof d->name, "%s", cfg->name);
-    d->cfg = (gn_detector_cfg){-1, 1.0 / dc.rate_hz, dc.rate_hz};
+    d->cfg = (gn_detector_cfg){-1, 1.0 / dm.rate_hz, dm.rate_hz};
     if ((rc = gn_simi_world_add_det(w, d, catch_up, e))) {
         free(d);
         return rc;

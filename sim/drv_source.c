@@ -50,7 +50,7 @@ static int src_set_on(void *dev, int on, gn_err *e)
 static int src_set_power(void *dev, double p, gn_err *e)
 {
     sim_source *d = dev;
-    int rc = link(d, p > 0 && p <= d->w->lamp.cfg.standby, e);
+    int rc = link(d, p > 0 && p <= d->w->lamp.m.standby, e);
     if (rc)
         return rc;
     if (!(p > 0 && p <= 1))
@@ -95,15 +95,17 @@ static int src_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **d
         return gn_err_set(e, GN_ENOMEM, "out of memory");
     *tmp = w->cfg;
     gn_sim_lamp_cfg *c = &tmp->lamp;
+    gn_lamp_model *m = &tmp->model.lamp;
     *c = w->lamp.cfg;
+    *m = w->lamp.m;
     double timeout = 1.0;
     gn_err in;
     gn_err_clear(&in);
-    if ((rc = gn_simi_opt(cfg, "warmup_tau", &c->warmup_tau, e)) ||
-        (rc = gn_simi_opt(cfg, "warm_band", &c->warm_band, e)) ||
+    if ((rc = gn_simi_opt(cfg, "warmup_tau", &m->warmup_tau, e)) ||
+        (rc = gn_simi_opt(cfg, "warm_band", &m->warm_band, e)) ||
         (rc = gn_simi_opt(cfg, "drift_per_h", &c->drift_per_h, e)) ||
         (rc = gn_simi_opt(cfg, "noise", &c->noise, e)) ||
-        (rc = gn_simi_opt(cfg, "standby", &c->standby, e)) ||
+        (rc = gn_simi_opt(cfg, "standby", &m->standby, e)) ||
         (rc = gn_simi_opt(cfg, "timeout", &timeout, e)) || (rc = gn_sim_config_check(tmp, &in))) {
         if (in.code)
             gn_err_set(e, rc, "%s: %s", cfg->where ? cfg->where : cfg->name, in.msg);
@@ -111,6 +113,7 @@ static int src_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **d
         return rc;
     }
     gn_sim_lamp_cfg nc = *c;
+    gn_lamp_model nm = *m;
     free(tmp);
     if (!(timeout >= 0))
         return gn_err_set(e, GN_ERANGE, "option timeout = %g: must be >= 0", timeout);
@@ -125,6 +128,7 @@ static int src_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **d
     d->timeout = timeout;
     snprintf(d->name, sizeof d->name, "%s", cfg->name);
     w->lamp.cfg = nc;
+    w->lamp.m = nm;
     *dev = d;
     return 0;
 }

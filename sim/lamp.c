@@ -11,6 +11,7 @@ void gn_simi_lamp_init(gn_simi_lamp *l, const gn_sim_config *c)
 {
     memset(l, 0, sizeof *l);
     l->cfg = c->lamp;
+    l->m = c->model.lamp;
     l->sp = 1;
     /* A lamp fault certain to fire (prob 1) is a failure at a known time: exact for every
      * reading, whichever device asks. Lower probabilities fire on source operations. */
@@ -24,11 +25,11 @@ double gn_simi_lamp_level(const gn_simi_lamp *l, double t)
 {
     if (!l->on)
         return 0;
-    if (l->cfg.warmup_tau <= 0)
+    if (l->m.warmup_tau <= 0)
         return l->sp; /* no warm-up: at the setpoint at once */
     if (t <= l->t_ref)
         return l->l_ref;
-    return l->sp + (l->l_ref - l->sp) * exp(-(t - l->t_ref) / l->cfg.warmup_tau);
+    return l->sp + (l->l_ref - l->sp) * exp(-(t - l->t_ref) / l->m.warmup_tau);
 }
 
 double gn_simi_lamp_output(const gn_simi_lamp *l, double t)
@@ -48,9 +49,9 @@ unsigned gn_simi_lamp_flags(const gn_simi_lamp *l, double t)
         return f | GN_SOURCE_FAULT;
     if (!l->on)
         return f;
-    if (fabs(gn_simi_lamp_level(l, t) - l->sp) < l->cfg.warm_band * l->sp)
+    if (fabs(gn_simi_lamp_level(l, t) - l->sp) < l->m.warm_band * l->sp)
         f |= GN_SOURCE_WARM;
-    if (l->sp <= l->cfg.standby * (1 + 1e-12))
+    if (l->sp <= l->m.standby * (1 + 1e-12))
         f |= GN_SOURCE_STANDBY;
     return f;
 }

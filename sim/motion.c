@@ -7,7 +7,7 @@
 #include <math.h>
 #include <string.h>
 
-void gn_simi_axis_init(gn_simi_axis *a, const gn_sim_axis_cfg *cfg, double now)
+void gn_simi_axis_init(gn_simi_axis *a, const gn_axis_model *cfg, double now)
 {
     memset(a, 0, sizeof *a);
     a->cfg = *cfg;

@@ -14,17 +14,12 @@ int gn_sim_rig_open(gn_sim_rig *rig, const gn_sim_config *cfg, gn_sim_sample *sa
         return rc;
     if (sample)
         gn_sim_world_set_sample_vec(rig->world, gn_sim_sample_bsdf_vec, sample);
-    gn_dev_config dc[8] = {
-        {.name = gn_axis_names[0], .driver = "sim-axis", .where = "sim"},
-        {.name = gn_axis_names[1], .driver = "sim-axis", .where = "sim"},
-        {.name = gn_axis_names[2], .driver = "sim-axis", .where = "sim"},
-        {.name = gn_axis_names[3], .driver = "sim-axis", .where = "sim"},
-        {.name = GN_INSTR_SOURCE, .driver = "sim-source", .where = "sim"},
-        {.name = GN_INSTR_SHUTTER, .driver = "sim-shutter", .where = "sim"},
-        {.name = GN_INSTR_DETECTOR, .driver = "sim-detector", .where = "sim"},
-        {.name = GN_INSTR_MONITOR, .driver = "sim-monitor", .where = "sim"},
-    };
-    rc = gn_instr_open(&rig->instr, gn_sim_registry(), dc, 8, clk, rig->world, e);
+    gn_dev_config dc[GN_INSTR_NDEVICES];
+    for (int k = 0; k < GN_INSTR_NDEVICES; k++)
+        dc[k] = (gn_dev_config){.name = gn_instr_devices[k].name,
+                                .driver = gn_instr_devices[k].sim_driver,
+                                .where = "sim"};
+    rc = gn_instr_open(&rig->instr, gn_sim_registry(), dc, GN_INSTR_NDEVICES, clk, rig->world, e);
     if (rc) {
         gn_sim_world_free(rig->world);
         rig->world = NULL;

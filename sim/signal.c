@@ -35,7 +35,7 @@ double gn_simi_signal(gn_sim_world *w, double t, double lamp_rel)
         ax[k] = gn_simi_traj_pos(&w->ax[k].tr, t);
     /* Unlit when the head shades the beam or sits in the column (the same tests as
      * gn_sim_reach, written without the angle conversions: this runs per reading). */
-    const gn_sim_reach_cfg *rc = &w->cfg.reach;
+    const gn_reach_cfg *rc = &w->cfg.model.reach;
     if (rc->column_cone > 0 && ax[GN_AX_DET2] < -90.0 + rc->column_cone)
         return 0;
     double lamp_dot = cos(ax[GN_AX_DET2] * (M_PI / 180.0)) * cos(ax[GN_AX_DET1] * (M_PI / 180.0));
@@ -62,25 +62,25 @@ double gn_simi_beam_profile(const gn_sim_world *w, const double ax[GN_NAXES])
     double e = ax[GN_AX_DET2] * d2r, a = ax[GN_AX_DET1] * d2r;
     double c = -cos(e) * cos(a); /* head direction · (−x) */
     double psi = acos(fmax(-1.0, fmin(1.0, c)));
-    double sb = w->cfg.lamp.beam_sigma * d2r;
-    double var = sb * sb + w->cfg.det.aperture_sr / (4.0 * M_PI);
+    double sb = w->cfg.model.lamp.beam_sigma * d2r;
+    double var = sb * sb + w->cfg.model.det.aperture_sr / (4.0 * M_PI);
     return exp(-psi * psi / (2.0 * var)) / (2.0 * M_PI * var);
 }
 
 /* The most sensitive range whose full scale keeps 10 % headroom over |mean|. */
-static int auto_gain(const gn_sim_detector_cfg *dc, double mean)
+static int auto_gain(const gn_detector_model *dm, double mean)
 {
-    for (int g = dc->ngains - 1; g > 0; g--)
-        if (fabs(mean) <= 0.9 * dc->full_scale[g])
+    for (int g = dm->ngains - 1; g > 0; g--)
+        if (fabs(mean) <= 0.9 * dm->full_scale[g])
             return g;
     return 0;
 }
 
-void gn_simi_electronics(gn_sim_world *w, const gn_sim_detector_cfg *dc, const gn_simi_read_in *in,
-                         int *cur, gn_reading *r)
+void gn_simi_electronics(gn_sim_world *w, const gn_detector_model *dm, const gn_sim_detector_cfg *dc,
+                         const gn_simi_read_in *in, int *cur, gn_reading *r)
 {
     double mean = in->signal + dc->dark_offset;
-    int g = in->gain >= 0 ? in->gain : auto_gain(dc, mean);
+    int g = in->gain >= 0 ? in->gain : auto_gain(dm, mean);
     double n = fmax(1.0, in->integ / 1e-3);
     double var = (dc->noise_floor[g] * dc->noise_floor[g] + dc->shot * fabs(in->signal)) / n;
     double v = mean + sqrt(var) * gn_simi_rng_gauss(&w->rng);
@@ -88,7 +88,7 @@ void gn_simi_electronics(gn_sim_world *w, const gn_sim_detector_cfg *dc, const g
     if (in->gain < 0 && g != *cur)
         flags |= GN_READ_RANGED;
     *cur = g;
-    double fs = dc->full_scale[g];
+    double fs = dm->full_scale[g];
     if (v > fs || v < -fs) {
         v = v > 0 ? fs : -fs;
         flags |= GN_READ_SATURATED;

@@ -6,67 +6,34 @@
  * The world holds what the devices share: the clock, a seeded random generator (same
  * seed → same bytes), the four axes by role so the detector can see the geometry, the
  * lamp (warm-up, drift, noise, failure) that both detector and monitor see, the sample's
- * BSDF, the reachability model and the injected faults. */
+ * BSDF and the injected faults. The instrument model itself (kinematics, limits,
+ * reachability, routes, scan patterns) is instrument/'s: the simulator obeys it, it does
+ * not own it. */
 #ifndef GN_SIM_H
 #define GN_SIM_H
 
 #include "base.h"
 #include "drivers.h"
+#include "instrument.h"
 
 #include <stdint.h>
 
 /* ---- configuration ----------------------------------------------------------------- */
 
-typedef struct gn_sim_axis_cfg {
-    double vmax;          /* deg/s */
-    double amax;          /* deg/s² */
-    double settle;        /* s after each point-to-point move */
-    double soft_lo, soft_hi; /* moves beyond are refused */
-    double hard_lo, hard_hi; /* limit switches: motion stops here with LIMIT_* flag */
-    double home_time;     /* s a homing run takes */
-    double start_pos;     /* position at power-up (not homed) */
-    double home_pos;      /* where a homing run leaves the axis (reference position) */
-} gn_sim_axis_cfg;
-
+/* What the simulator adds to the instrument model (instrument.h): the noise and the
+ * signal scale of its lamp and detector. */
 typedef struct gn_sim_lamp_cfg {
-    double warmup_tau;    /* s: output = 1 − exp(−t/tau) after switch-on */
-    double warm_band;     /* relative: WARM once |output − setpoint| < band */
     double drift_per_h;   /* relative linear drift per hour of on-time */
     double noise;         /* relative rms noise per reading */
-    double standby;       /* relative output in standby */
-    double beam_sigma;    /* deg: rms angular spread of the beam (a Gaussian profile) */
 } gn_sim_lamp_cfg;
 
-#define GN_SIM_MAX_GAINS 8
-
 typedef struct gn_sim_detector_cfg {
-    int ngains;
-    double full_scale[GN_SIM_MAX_GAINS]; /* µA at the top of each range, descending */
-    double noise_floor[GN_SIM_MAX_GAINS];/* µA rms additive noise per range */
+    double noise_floor[GN_MAX_GAINS];/* µA rms additive noise per range */
     double dark_offset;   /* µA added to every reading (dark current) */
     double shot;          /* shot-noise coefficient: rms = sqrt(shot · signal) µA */
     double scale;         /* µA per (sr⁻¹ · cos θo) at nominal lamp power: P·R·Ω_det, the
                              beam's power P times the responsivity R times the aperture */
-    double rate_hz;       /* default streaming rate */
-    double aperture_sr;   /* Ω_det: the detector aperture's solid angle, sr */
 } gn_sim_detector_cfg;
-
-/* Reachability (also used by the scan planner, so plans skip what cannot be measured). */
-typedef struct gn_sim_zone {
-    /* A forbidden box in head coordinates (det1 azimuth, det2 elevation), degrees. */
-    double az_lo, az_hi, el_lo, el_hi;
-    char name[32];
-} gn_sim_zone;
-
-#define GN_SIM_MAX_ZONES 8
-
-typedef struct gn_sim_reach_cfg {
-    double shadow_cone;   /* deg: head within this of the lamp shades the beam */
-    double max_theta_o;   /* deg from the normal (either side) beyond which data is invalid */
-    double column_cone;   /* deg around straight down: the sample-support column */
-    int nzones;
-    gn_sim_zone zones[GN_SIM_MAX_ZONES]; /* collisions: arm vs source optics and others */
-} gn_sim_reach_cfg;
 
 typedef enum {
     GN_FAULT_NONE = 0,
@@ -91,11 +58,9 @@ typedef struct gn_sim_fault {
 
 typedef struct gn_sim_config {
     uint64_t seed;
-    gn_sim_axis_cfg axis[GN_NAXES];
+    gn_instr_model model; /* the instrument being simulated (kinematics, zones, ranges) */
     gn_sim_lamp_cfg lamp;
     gn_sim_detector_cfg det;
-    gn_sim_reach_cfg reach;
-    double shutter_time; /* s to open or close */
     int nfaults;
     gn_sim_fault faults[GN_SIM_MAX_FAULTS];
 } gn_sim_config;
@@ -163,45 +128,6 @@ int gn_sim_world_safe(gn_sim_world *w, char *why, size_t n);
  * transmission. ctx points to the albedo (double), or NULL for 0.5. */
 double gn_sim_bsdf_lambert(void *ctx, const gn_angles *a);
 
-/* ---- reachability ---------------------------------------------------------------------- */
-
-enum {
-    GN_REACH_OK = 0,
-    GN_REACH_SHADOW = 1,  /* head shades the incident beam */
-    GN_REACH_GRAZING = 2, /* θo beyond max_theta_o */
-    GN_REACH_COLUMN = 3,  /* inside the support column's cone */
-    GN_REACH_ZONE = 4,    /* inside a collision zone */
-};
-
-/* Planning clearance (degrees) kept from the column and every zone by gn_sim_reach and
- * gn_sim_box_free; gn_sim_path_check (the simulator's own collision test) is exact. */
-#define GN_SIM_PLAN_MARGIN 0.5
-
-/* Classify axis positions (obstacles grown by GN_SIM_PLAN_MARGIN). */
-int gn_sim_reach(const gn_sim_reach_cfg *r, const double ax[GN_NAXES]);
-
-/* Check the straight-line joint path from a to b (sampled finely enough that no zone or
- * cone is jumped): GN_REACH_OK, or the first COLUMN/ZONE hit with *where = the fraction
- * of the path at which it happens. Shadow and grazing do not block motion. */
-int gn_sim_path_check(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
-                      const double b[GN_NAXES], double *where);
-
-const char *gn_sim_reach_name(int code);
-
-/* Routes (sim/route.c). A move a → b is safe under any timing of the axes when the box
- * it spans in (det_axis1, det_axis2) holds no obstacle: gn_sim_box_free. gn_sim_route
- * gives the straight move (*nvia = 0) or a detour with 1 or 2 corners (via points);
- * -1 when none is free. gn_sim_route_time is what the route takes; gn_sim_goto drives it
- * on an instrument. */
-int gn_sim_box_free(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
-                    const double b[GN_NAXES]);
-int gn_sim_route(const gn_sim_reach_cfg *r, const double a[GN_NAXES], const double b[GN_NAXES],
-                 double via[2][GN_NAXES], int *nvia);
-double gn_sim_route_time(const gn_sim_config *c, const double a[GN_NAXES],
-                         const double b[GN_NAXES], int *blocked);
-int gn_sim_goto(gn_instr *in, const gn_sim_reach_cfg *r, const double target[GN_NAXES],
-                gn_err *e);
-
 /* ---- a whole simulated rig (sim/rig.c) -------------------------------------------------- */
 
 /* The world plus an instrument whose eight devices are the sim drivers, named as
@@ -246,93 +172,6 @@ int gn_sim_sample_transmits(const gn_sim_sample *s);
 
 /* Model name and parameters as a one-line text for headers ("walter kd=0.02 ..."). */
 void gn_sim_sample_describe(const gn_sim_sample *s, char *buf, size_t n);
-
-/* ---- scan patterns (sim/scan.c) ---------------------------------------------------------- */
-
-/* The standard pgII scan of one incident direction and hemisphere: tracks of constant θo
- * every track_step (first at theta_first), waypoints every along_step of arc along each
- * track; with peak mode, a patch of rows peak_step apart, points peak_step apart, within
- * peak_radius of the specular (reflection) or undeviated (transmission) direction. */
-typedef struct gn_scan_cfg {
-    double track_step, theta_first, along_step;
-    int peak;
-    double peak_radius, peak_step;
-    double rate_hz; /* detector rate: one waypoint per reading where the axes allow */
-} gn_scan_cfg;
-
-void gn_scan_cfg_default(gn_scan_cfg *c);
-
-/* One on-the-fly track: waypoints way[first .. first+n) run at dt s per waypoint. */
-typedef struct gn_scan_track {
-    size_t first, n;
-    double dt;
-    int peak;
-} gn_scan_track;
-
-typedef struct gn_scan {
-    double (*way)[4]; /* axis positions of every waypoint */
-    size_t nway, cap_way;
-    gn_scan_track *track;
-    size_t ntrack, cap_track;
-    size_t skipped[5]; /* unreachable waypoints left out, by GN_REACH_* code */
-} gn_scan;
-
-/* Build the scan of incident (theta_i, phi_i) for hemisphere 'r' or 't'. Waypoints that
- * are unreachable are skipped (never faked): a track is cut into runs at every gap and
- * wherever the head azimuth would wrap. Each track's dt is 1/rate_hz, or longer where
- * the head axes' velocity limits (sim->axis[].vmax) would otherwise be exceeded. */
-int gn_scan_build(gn_scan *s, const gn_scan_cfg *c, const gn_sim_config *sim, double theta_i,
-                  double phi_i, int hemisphere, gn_err *e);
-
-void gn_scan_free(gn_scan *s);
-
-/* The incident-independent part of a scan pattern (scan_pattern.c): the tracks' θo and
- * the sines and cosines of their φo, the peak patch's rows and tangents. Compute it once
- * for many scans of the same configuration and sim->reach.max_theta_o, and build each
- * scan from it: gn_scan_build_from gives exactly gn_scan_build's scan. */
-typedef struct gn_scan_pattern gn_scan_pattern;
-int gn_scan_pattern_new(gn_scan_pattern **p, const gn_scan_cfg *c, const gn_sim_config *sim,
-                        gn_err *e);
-void gn_scan_pattern_free(gn_scan_pattern *p);
-int gn_scan_build_from(gn_scan *s, const gn_scan_pattern *p, const gn_scan_cfg *c,
-                       const gn_sim_config *sim, double theta_i, double phi_i, int hemisphere,
-                       gn_err *e);
-
-/* Candidate directions of one scan of this configuration (an upper bound of its
- * waypoints: every track point and every patch point, reachable or not), counted without
- * allocating; NAN for an invalid configuration. For refusing oversized plans early. */
-double gn_scan_points(const gn_scan_cfg *c, const gn_sim_config *sim);
-
-/* Time (s) a point-to-point move a → b takes: per axis a trapezoidal (or triangular)
- * velocity profile at vmax/amax plus settle, the slowest axis decides. */
-double gn_scan_move_time(const gn_sim_axis_cfg ax[GN_NAXES], const double a[GN_NAXES],
-                         const double b[GN_NAXES]);
-
-/* Duration of the scan from start in its current track order: moves + tracks. */
-double gn_scan_duration(const gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES],
-                        const double start[GN_NAXES]);
-
-/* Reorder (and reverse) tracks to shorten the total time from start: greedy nearest
- * track end on the move-time metric, then 2-opt passes on the track sequence.
- * Deterministic. */
-int gn_scan_order(gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES], const double start[GN_NAXES],
-                  gn_err *e);
-
-/* ---- measuring (sim/measure.c) ---------------------------------------------------------- */
-
-/* Configure the detector, lamp on at full power, home all axes, wait until the lamp is
- * warm (error after 2 h or on lamp failure), then gn_sim_dark. */
-int gn_sim_prepare(gn_instr *in, const gn_detector_cfg *dc, long dark_reads, double *dark,
-                   gn_err *e);
-/* Shutter closed, mean of `reads` stop-and-go readings into *dark, shutter open. */
-int gn_sim_dark(gn_instr *in, long reads, double *dark, gn_err *e);
-/* The beam path before a track: the lamp not failed (GN_EIO naming the source), the
- * shutter open — opened when reopen, else GN_EIO naming the shutter. */
-int gn_sim_beam_ok(gn_instr *in, int reopen, gn_err *e);
-/* Every track of s in order: collision-free route to its start, then on the fly. */
-int gn_sim_run_scan(gn_instr *in, const gn_sim_reach_cfg *r, const gn_scan *s, gn_reading_fn fn,
-                    void *ctx, gn_err *e);
-
 
 /* ---- wire-level simulators (sim/wire*.c) -------------------------------------------- */
 

@@ -70,7 +70,7 @@ void gn_simi_traj_cut(gn_simi_traj *tr, double t, double p);
 /* One physical axis. It belongs to the world (so it keeps its position when its driver is
  * closed and reopened); a driver instance claims it by role. */
 typedef struct gn_simi_axis {
-    gn_sim_axis_cfg cfg; /* world config with the device's option overrides */
+    gn_axis_model cfg; /* world config with the device's option overrides */
     double vmax, amax;   /* limits for the next moves (set_limits), ≤ cfg */
     gn_simi_traj tr;     /* the current motion */
     double t_done;       /* motion end plus settle (plus home dwell) */
@@ -88,7 +88,8 @@ typedef struct gn_simi_axis {
 } gn_simi_axis;
 
 typedef struct gn_simi_lamp {
-    gn_sim_lamp_cfg cfg;
+    gn_sim_lamp_cfg cfg; /* noise and drift */
+    gn_lamp_model m;     /* warm-up, band, standby, beam */
     int on;
     double sp;           /* relative power setpoint */
     double t_on;         /* switch-on time (drift and on_for count from here) */
@@ -139,7 +140,7 @@ int gn_simi_claim(char slot[GN_SIMI_NAME], const char *what, const char *dev, gn
 
 /* ---- axes (motion.c, collide.c) ----------------------------------------------------- */
 
-void gn_simi_axis_init(gn_simi_axis *a, const gn_sim_axis_cfg *cfg, double now);
+void gn_simi_axis_init(gn_simi_axis *a, const gn_axis_model *cfg, double now);
 /* Apply events that happened by now (homing done, stall fault). */
 void gn_simi_axis_sync(gn_simi_axis *a, double now);
 /* Install a new motion for role (after hard-limit and collision checks); settle is added
@@ -202,8 +203,8 @@ typedef struct gn_simi_read_in {
     double integ;
     int gain; /* fixed index or -1 for auto */
 } gn_simi_read_in;
-void gn_simi_electronics(gn_sim_world *w, const gn_sim_detector_cfg *dc, const gn_simi_read_in *in,
-                         int *cur, gn_reading *r);
+void gn_simi_electronics(gn_sim_world *w, const gn_detector_model *dm, const gn_sim_detector_cfg *dc,
+                         const gn_simi_read_in *in, int *cur, gn_reading *r);
 
 /* ---- device options (options.c) ------------------------------------------------------ */
 
@@ -218,51 +219,5 @@ extern const gn_driver gn_simi_drv_source;
 extern const gn_driver gn_simi_drv_shutter;
 extern const gn_driver gn_simi_drv_detector;
 extern const gn_driver gn_simi_drv_monitor;
-
-/* ---- reachability for the scan builder (reach.c) ---------------------------------- */
-
-/* gn_sim_reach for axes computed from a known direction, without its trigonometry where
- * the answer is clear: d is the head's lab direction (unit) and theta_o the sample-frame
- * θo the axes were computed from (gn_geom_frame_to_axes). The shadow-cone and grazing
- * tests are decided from d and theta_o when they are farther than a safety margin (1e-9
- * in cos, 1e-6°, many orders above the round trip's rounding) from the boundary, else by
- * gn_sim_reach itself: the result is always exactly gn_sim_reach(r, ax). */
-typedef struct gn_simi_reach_hint {
-    const gn_sim_reach_cfg *r;
-    double cos_cone; /* cos(shadow_cone) */
-} gn_simi_reach_hint;
-void gn_simi_reach_hint_init(gn_simi_reach_hint *f, const gn_sim_reach_cfg *r);
-int gn_simi_reach_hinted(const gn_simi_reach_hint *f, const double ax[GN_NAXES], const double d[3],
-                         double theta_o);
-
-/* ---- scan patterns (scan_pattern.c) ------------------------------------------------- */
-
-/* One track of constant θo: m points, their (sin φo, cos φo) at trig[first ..). */
-typedef struct gn_simi_ptrack {
-    double th;
-    int m;
-    size_t first;
-} gn_simi_ptrack;
-
-/* One row of the peak patch: offset y, half-width, npts points with tan(x) at tx[first ..). */
-typedef struct gn_simi_prow {
-    double y, half, ty;
-    int npts;
-    size_t first;
-} gn_simi_prow;
-
-struct gn_scan_pattern {
-    gn_simi_ptrack *track;
-    size_t ntrack;
-    double (*trig)[2];
-    gn_simi_prow *row;
-    size_t nrow;
-    double *tx;
-    int peak;
-    size_t npoints; /* candidate directions per scan */
-};
-
-/* The scan configuration's own checks (steps, radius and rate > 0); e may be NULL. */
-int gn_simi_scan_cfg_check(const gn_scan_cfg *c, gn_err *e);
 
 #endif

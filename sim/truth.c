@@ -62,7 +62,7 @@ int gn_sim_world_safe(gn_sim_world *w, char *why, size_t n)
     unsigned lf = gn_simi_lamp_flags(&w->lamp, now);
     if ((lf & GN_SOURCE_ON) && !(lf & (GN_SOURCE_STANDBY | GN_SOURCE_FAULT))) {
         snprintf(why, n, "lamp on at power %.3g (standby is %.3g)", w->lamp.sp,
-                 w->lamp.cfg.standby);
+                 w->lamp.m.standby);
         return 0;
     }
     snprintf(why, n, "safe");

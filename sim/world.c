@@ -27,9 +27,9 @@ int gn_sim_world_new(gn_sim_world **out, const gn_sim_config *cfg, gn_clock *clk
     gn_simi_rng_seed(&w->rng, cfg->seed);
     double now = gn_clock_now(clk);
     for (int k = 0; k < GN_NAXES; k++)
-        gn_simi_axis_init(&w->ax[k], &cfg->axis[k], now);
+        gn_simi_axis_init(&w->ax[k], &cfg->model.axis[k], now);
     gn_simi_lamp_init(&w->lamp, cfg);
-    w->sh.time = cfg->shutter_time;
+    w->sh.time = cfg->model.shutter_time;
     w->sh.t_change = now;
     w->bsdf = gn_sim_bsdf_lambert;
     *out = w;

@@ -42,7 +42,7 @@ static int end_run(gn_scan *s, size_t first, int peak, const gn_sim_config *sim,
     double dt = 1.0 / rate_hz;
     for (size_t j = first + 1; j < s->nway; j++)
         for (int k = GN_AX_DET1; k <= GN_AX_DET2; k++) {
-            double need = fabs(s->way[j][k] - s->way[j - 1][k]) / sim->axis[k].vmax;
+            double need = fabs(s->way[j][k] - s->way[j - 1][k]) / sim->model.axis[k].vmax;
             if (need > dt)
                 dt = need;
         }
@@ -66,7 +66,7 @@ static int add_dir(builder *b, const gn_angles *a, gn_err *e)
 {
     double ax[4];
     gn_geom_to_axes(a, b->prev_det1, ax);
-    int code = gn_sim_reach(&b->sim->reach, ax);
+    int code = gn_reach(&b->sim->model.reach, ax);
     int rc = 0;
     if (code != GN_REACH_OK) {
         b->s->skipped[code]++;
@@ -78,7 +78,7 @@ static int add_dir(builder *b, const gn_angles *a, gn_err *e)
      * the previous waypoint would graze an obstacle (a corner between two free points). */
     if (b->s->nway > b->run_first &&
         (fabs(ax[GN_AX_DET1] - b->prev_det1) > 90.0 ||
-         !gn_sim_box_free(&b->sim->reach, b->s->way[b->s->nway - 1], ax))) {
+         !gn_box_free(&b->sim->model.reach, b->s->way[b->s->nway - 1], ax))) {
         rc = end_run(b->s, b->run_first, b->peak, b->sim, b->rate_hz, e);
         b->run_first = b->s->nway;
     }
@@ -117,7 +117,7 @@ int ref_scan_build(gn_scan *s, const gn_scan_cfg *c, const gn_sim_config *sim, d
     int front_out = hemisphere == 'r' ? front_in : !front_in;
     builder b = {s, sim, c->rate_hz, 0, 0, 180.0};
     int rc = 0;
-    for (double th = c->theta_first; th <= sim->reach.max_theta_o + 1e-9 && !rc;
+    for (double th = c->theta_first; th <= sim->model.reach.max_theta_o + 1e-9 && !rc;
          th += c->track_step) {
         int m = (int)ceil(360.0 * sin(th * DEG) / c->along_step);
         if (m < 1)
@@ -196,7 +196,7 @@ static void reverse_track(gn_scan *s, gn_scan_track *t)
     }
 }
 
-int ref_scan_order(gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES], const double start[GN_NAXES],
+int ref_scan_order(gn_scan *s, const gn_axis_model ax[GN_NAXES], const double start[GN_NAXES],
                    gn_err *e)
 {
     size_t n = s->ntrack;

@@ -6,6 +6,7 @@
  * differs. */
 #include "check.h"
 #include "daemon.h"
+#include "sim.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -38,7 +39,7 @@ static int hash_of(const char *plan_path, const char *ini_text, char hash[17], u
     }
     gn_plan p;
     gn_program g;
-    if (gn_plan_load(&p, plan_path, &e) || gn_plan_compile(&p, &sc, &g, &e)) {
+    if (gn_plan_load(&p, plan_path, &e) || gn_plan_compile(&p, &sc.model, &g, &e)) {
         fprintf(stderr, "%s\n", e.msg);
         return -1;
     }

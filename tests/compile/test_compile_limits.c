@@ -5,6 +5,7 @@
  * them with "plan: PATH: what". The example two-day plans fit (test_compile_ref). */
 #include "check.h"
 #include "daemon.h"
+#include "sim.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -51,7 +52,7 @@ static void compile_text(const char *text, char *buf, size_t n, double *secs)
     CHECK_MSG(rc == 0, "%s", e.msg);
     if (rc)
         return;
-    rc = gn_plan_compile(&p, &sc, &g, &e);
+    rc = gn_plan_compile(&p, &sc.model, &g, &e);
     *secs = now() - t0;
     CHECK_MSG(rc == 0, "%s", e.msg);
     for (size_t k = 0; !rc && k < g.nproblem; k++)

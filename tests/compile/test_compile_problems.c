@@ -8,6 +8,7 @@
  * warm_band meaning the default 0.5 %); and the step kind names. */
 #include "check.h"
 #include "daemon.h"
+#include "sim.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -22,7 +23,7 @@ static int compile(const char *text, const gn_sim_config *c, gn_program *g)
         fprintf(stderr, "parse: %s\n", e.msg);
         return -1;
     }
-    int rc = gn_plan_compile(&p, c, g, &e);
+    int rc = gn_plan_compile(&p, &c->model, g, &e);
     if (rc)
         fprintf(stderr, "compile: %s\n", e.msg);
     gn_plan_free(&p);
@@ -49,23 +50,23 @@ int main(void)
 
     /* θi 70 with sample_theta limited to 60. */
     gn_sim_config_default(&c);
-    c.axis[GN_AX_SAMPLE_THETA].soft_hi = 60;
+    c.model.axis[GN_AX_SAMPLE_THETA].soft_hi = 60;
     if (compile("{\"sample\":{\"name\":\"s\"},\"incident\":{\"list\":[[30,0],[70,0]]}}", &c, &g) ==
         0) {
         snprintf(want, sizeof want, "theta_i 70 outside sample_theta soft limits [%g, 60]",
-                 c.axis[GN_AX_SAMPLE_THETA].soft_lo);
+                 c.model.axis[GN_AX_SAMPLE_THETA].soft_lo);
         problem_is(&g, 1, "$.incident.list[1]", want);
         CHECK(g.fatal == 1);
         gn_program_free(&g);
     }
     /* φi 120 with sample_phi limited to 90 (θ inside its limits). */
     gn_sim_config_default(&c);
-    c.axis[GN_AX_SAMPLE_PHI].soft_hi = 90;
+    c.model.axis[GN_AX_SAMPLE_PHI].soft_hi = 90;
     if (compile("{\"sample\":{\"name\":\"s\",\"symmetry\":\"anisotropic\"},\"incident\":{\"list\":"
                 "[[30,0],[30,45],[30,120]]}}",
                 &c, &g) == 0) {
         snprintf(want, sizeof want, "phi_i 120 outside sample_phi soft limits [%g, 90]",
-                 c.axis[GN_AX_SAMPLE_PHI].soft_lo);
+                 c.model.axis[GN_AX_SAMPLE_PHI].soft_lo);
         problem_is(&g, 1, "$.incident.list[2]", want);
         CHECK(g.fatal == 1);
         gn_program_free(&g);
@@ -118,16 +119,16 @@ int main(void)
         CHECK(g.step[2].kind == GN_STEP_DARK && g.step[3].kind == GN_STEP_REFERENCE &&
               g.step[4].kind == GN_STEP_TRACK);
         /* warmup_s 0: the warm-up lasts what the lamp needs, tau * ln(1 / warm_band) */
-        CHECK_NEAR(g.step[0].t_dur, c.lamp.warmup_tau * log(1.0 / c.lamp.warm_band), 1e-12, 0);
+        CHECK_NEAR(g.step[0].t_dur, c.model.lamp.warmup_tau * log(1.0 / c.model.lamp.warm_band), 1e-12, 0);
         gn_program_free(&g);
     }
     /* A warm_band of 0 means the default band, 0.5 %. */
     gn_sim_config_default(&c);
-    c.lamp.warm_band = 0;
+    c.model.lamp.warm_band = 0;
     if (compile("{\"sample\":{\"name\":\"s\"},\"incident\":{\"list\":[[30,0]]},"
                 "\"lamp\":{\"warmup_s\":0}}",
                 &c, &g) == 0) {
-        CHECK_NEAR(g.step[0].t_dur, c.lamp.warmup_tau * log(1.0 / 0.005), 1e-12, 0);
+        CHECK_NEAR(g.step[0].t_dur, c.model.lamp.warmup_tau * log(1.0 / 0.005), 1e-12, 0);
         gn_program_free(&g);
     }
 

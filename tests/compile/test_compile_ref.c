@@ -14,8 +14,9 @@
  * it, and then (1) still holds. */
 #include "check.h"
 #include "daemon.h"
+#include "sim.h"
 #include "scan_ref.h"
-#include "sim_int.h"
+#include "instrument_int.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -48,17 +49,17 @@ static void check_scans(const gn_scan_cfg *sc, const gn_sim_config *sim, const c
     gn_err_clear(&e);
     double start[GN_NAXES];
     for (int k = 0; k < GN_NAXES; k++)
-        start[k] = sim->axis[k].start_pos;
+        start[k] = sim->model.axis[k].start_pos;
     for (size_t d = 0; d < sizeof dirs / sizeof dirs[0]; d++)
         for (int h = 0; h < 2; h++) {
             int hemi = h ? 't' : 'r';
             gn_scan a, b;
-            CHECK(gn_scan_build(&a, sc, sim, dirs[d][0], dirs[d][1], hemi, &e) == 0);
+            CHECK(gn_scan_build(&a, sc, &sim->model, dirs[d][0], dirs[d][1], hemi, &e) == 0);
             CHECK(ref_scan_build(&b, sc, sim, dirs[d][0], dirs[d][1], hemi, &e) == 0);
             CHECK_MSG(same_scan(&a, &b), "%s: built scan %g,%g %c differs", what, dirs[d][0],
                       dirs[d][1], hemi);
-            CHECK(gn_scan_order(&a, sim->axis, start, &e) == 0);
-            CHECK(ref_scan_order(&b, sim->axis, start, &e) == 0);
+            CHECK(gn_scan_order(&a, sim->model.axis, start, &e) == 0);
+            CHECK(ref_scan_order(&b, sim->model.axis, start, &e) == 0);
             CHECK_MSG(same_scan(&a, &b), "%s: ordered scan %g,%g %c differs", what, dirs[d][0],
                       dirs[d][1], hemi);
             /* From somewhere else, as the compiler starts each scan where the last ended. */
@@ -66,8 +67,8 @@ static void check_scans(const gn_scan_cfg *sc, const gn_sim_config *sim, const c
                 double from[GN_NAXES];
                 memcpy(from, a.way[a.track[a.ntrack / 2].first], sizeof from);
                 from[GN_AX_SAMPLE_THETA] += 7;
-                CHECK(gn_scan_order(&a, sim->axis, from, &e) == 0);
-                CHECK(ref_scan_order(&b, sim->axis, from, &e) == 0);
+                CHECK(gn_scan_order(&a, sim->model.axis, from, &e) == 0);
+                CHECK(ref_scan_order(&b, sim->model.axis, from, &e) == 0);
                 CHECK_MSG(same_scan(&a, &b), "%s: reordered scan %g,%g %c differs", what,
                           dirs[d][0], dirs[d][1], hemi);
             }
@@ -96,10 +97,10 @@ static void axes_of(double ti, double pi, double to, double po, double ax[4], do
                           d);
 }
 
-static void check_reach(const gn_sim_reach_cfg *r)
+static void check_reach(const gn_reach_cfg *r)
 {
-    gn_simi_reach_hint h;
-    gn_simi_reach_hint_init(&h, r);
+    gn_insti_reach_hint h;
+    gn_insti_reach_hint_init(&h, r);
     uint64_t seed = 0x9e3779b97f4a7c15ull;
     long n = 0, bad = 0;
     for (int k = 0; k < 200000; k++) {
@@ -121,7 +122,7 @@ static void check_reach(const gn_sim_reach_cfg *r)
             to = g.theta_o;
         }
         n++;
-        bad += gn_simi_reach_hinted(&h, ax, d, to) != gn_sim_reach(r, ax);
+        bad += gn_insti_reach_hinted(&h, ax, d, to) != gn_reach(r, ax);
     }
     CHECK_MSG(bad == 0, "%ld of %ld reach answers differ", bad, n);
 }
@@ -136,7 +137,7 @@ static uint64_t plan_digest(const char *name, char hash[17])
     gn_sim_config_default(&sc);
     gn_err e;
     gn_err_clear(&e);
-    if (gn_plan_load(&p, path, &e) || gn_plan_compile(&p, &sc, &g, &e)) {
+    if (gn_plan_load(&p, path, &e) || gn_plan_compile(&p, &sc.model, &g, &e)) {
         fprintf(stderr, "%s: %s\n", name, e.msg);
         return 0;
     }
@@ -163,11 +164,11 @@ int main(void)
     gn_scan_cfg fine = sc;
     fine.peak_radius = 20, fine.peak_step = 0.5, fine.along_step = 0.7, fine.rate_hz = 20;
     gn_sim_config odd = sim;
-    odd.reach.shadow_cone = 15, odd.reach.max_theta_o = 70, odd.reach.column_cone = 25;
-    odd.axis[GN_AX_DET1].vmax = 40, odd.axis[GN_AX_DET2].amax = 30;
+    odd.model.reach.shadow_cone = 15, odd.model.reach.max_theta_o = 70, odd.model.reach.column_cone = 25;
+    odd.model.axis[GN_AX_DET1].vmax = 40, odd.model.axis[GN_AX_DET2].amax = 30;
     check_scans(&fine, &odd, "wide cone, slow head");
     gn_sim_config none = sim;
-    none.reach.shadow_cone = 0, none.reach.column_cone = 0, none.reach.nzones = 0;
+    none.model.reach.shadow_cone = 0, none.model.reach.column_cone = 0, none.model.reach.nzones = 0;
     check_scans(&coarse, &none, "no obstacles");
 
     /* Over 1024 tracks the order computes move times as it needs them (no table). */
@@ -177,19 +178,19 @@ int main(void)
     gn_err e;
     gn_err_clear(&e);
     double start[GN_NAXES] = {0, 0, 180, 0};
-    CHECK(gn_scan_build(&a, &many, &sim, 30, 0, 'r', &e) == 0);
+    CHECK(gn_scan_build(&a, &many, &sim.model, 30, 0, 'r', &e) == 0);
     CHECK(ref_scan_build(&b, &many, &sim, 30, 0, 'r', &e) == 0);
     CHECK_MSG(a.ntrack > 1024, "%zu tracks", a.ntrack);
-    CHECK(gn_scan_order(&a, sim.axis, start, &e) == 0);
-    CHECK(ref_scan_order(&b, sim.axis, start, &e) == 0);
+    CHECK(gn_scan_order(&a, sim.model.axis, start, &e) == 0);
+    CHECK(ref_scan_order(&b, sim.model.axis, start, &e) == 0);
     CHECK_MSG(same_scan(&a, &b), "%zu tracks: order differs", a.ntrack);
     gn_scan_free(&a);
     gn_scan_free(&b);
 
     /* (2) Reachability shortcut against the exact test. */
-    check_reach(&sim.reach);
-    check_reach(&odd.reach);
-    check_reach(&none.reach);
+    check_reach(&sim.model.reach);
+    check_reach(&odd.model.reach);
+    check_reach(&none.model.reach);
 
     /* (3) Golden program digests of the pre-optimisation compiler. */
     char hash[17];

@@ -7,6 +7,7 @@
  * carries the reason core_msg.h names (the count itself is checked by hand in
  * test_plan_count.c). */
 #include "check.h"
+#include "sim.h"
 #include "core_msg.h"
 #include "core_util.h"
 
@@ -48,7 +49,7 @@ int main(void)
     gn_sim_config sc;
     gn_sim_config_default(&sc);
     CHECK(gn_plan_parse(&p, plan, len, "quick.json", &e) == 0);
-    CHECK(gn_plan_compile(&p, &sc, &g, &e) == 0);
+    CHECK(gn_plan_compile(&p, &sc.model, &g, &e) == 0);
     long long expect = g.samples;
     gn_program_free(&g);
     gn_plan_free(&p);

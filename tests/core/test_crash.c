@@ -4,6 +4,7 @@
  * uninterrupted one with no duplicates. GN_CRASH_ROUNDS sets the number of kills (20 by
  * default; the soak label runs more). */
 #include "check.h"
+#include "sim.h"
 #include "core_util.h"
 
 #include <signal.h>
@@ -77,7 +78,7 @@ int main(void)
     gn_sim_config_default(&sc);
     CHECK(gn_sim_config_load(&sc, ini, NULL, NULL, &e) == 0);
     CHECK(gn_plan_parse(&p, plan, len, "quick.json", &e) == 0);
-    CHECK(gn_plan_compile(&p, &sc, &g, &e) == 0);
+    CHECK(gn_plan_compile(&p, &sc.model, &g, &e) == 0);
     long long expect = g.samples;
     double dur = g.duration;
     gn_program_free(&g);

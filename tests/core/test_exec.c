@@ -8,6 +8,7 @@
  * minutes still warms for the plan's warmup_s; the step descriptions. */
 #include "check.h"
 #include "daemon.h"
+#include "sim.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -65,9 +66,9 @@ int main(void)
     CHECK(gn_plan_parse(&p, text, strlen(text), "x", &e) == 0);
     gn_sim_config cfg;
     gn_sim_config_default(&cfg);
-    cfg.lamp.warmup_tau = 1e6; /* warms up never, as far as this test is concerned */
+    cfg.model.lamp.warmup_tau = 1e6; /* warms up never, as far as this test is concerned */
     gn_program g;
-    CHECK(gn_plan_compile(&p, &cfg, &g, &e) == 0);
+    CHECK(gn_plan_compile(&p, &cfg.model, &g, &e) == 0);
     gn_sim_sample *sample = gn_sim_sample_new();
     gn_clock *clk = gn_clock_virtual_new(0);
     CHECK(gn_sim_sample_ready(sample, &e) == 0);
@@ -78,7 +79,7 @@ int main(void)
     char want[200], buf[128];
 
     /* Past the end. */
-    CHECK(gn_exec_step(&rig.instr, &cfg, &p, &g, g.nstep, &sink, &e) == GN_EINVAL);
+    CHECK(gn_exec_step(&rig.instr, &cfg.model, &p, &g, g.nstep, &sink, &e) == GN_EINVAL);
     snprintf(want, sizeof want, "step %zu of %zu", g.nstep, g.nstep);
     CHECK_MSG(strcmp(e.msg, want) == 0, "%s", e.msg);
     gn_err_clear(&e);
@@ -91,7 +92,7 @@ int main(void)
     gn_exec_describe(&p, &g, w, buf, sizeof buf);
     CHECK(strcmp(buf, "warmup") == 0);
     double t0 = gn_clock_now(clk);
-    CHECK(gn_exec_step(&rig.instr, &cfg, &p, &g, w, &sink, &e) == GN_EIO);
+    CHECK(gn_exec_step(&rig.instr, &cfg.model, &p, &g, w, &sink, &e) == GN_EIO);
     double took = gn_clock_now(clk) - t0;
     CHECK_MSG(took >= 10000 && took < 10003, "gave up after %g s", took);
     CHECK_MSG(strncmp(e.msg, "device source (sim-source): not warm after ", 43) == 0, "%s", e.msg);
@@ -100,7 +101,7 @@ int main(void)
     gn_err_clear(&e);
     /* A stop request on the third poll interrupts it. */
     n.stop_after = 2, n.stops = 0;
-    CHECK(gn_exec_step(&rig.instr, &cfg, &p, &g, w, &sink, &e) == GN_ECANCELED);
+    CHECK(gn_exec_step(&rig.instr, &cfg.model, &p, &g, w, &sink, &e) == GN_ECANCELED);
     CHECK_MSG(strcmp(e.msg, "warm-up interrupted") == 0, "%s", e.msg);
     CHECK(n.stops == 3);
     gn_err_clear(&e);
@@ -111,15 +112,15 @@ int main(void)
     CHECK(d < g.nstep);
     gn_exec_describe(&p, &g, d, buf, sizeof buf);
     CHECK(strcmp(buf, "dark") == 0);
-    CHECK_MSG(gn_exec_step(&rig.instr, &cfg, &p, &g, d, &sink, &e) == 0, "%s", e.msg);
-    CHECK_MSG(n.dark == 7L * cfg.det.ngains, "%ld dark readings, %d ranges", n.dark,
-              cfg.det.ngains);
+    CHECK_MSG(gn_exec_step(&rig.instr, &cfg.model, &p, &g, d, &sink, &e) == 0, "%s", e.msg);
+    CHECK_MSG(n.dark == 7L * cfg.model.det.ngains, "%ld dark readings, %d ranges", n.dark,
+              cfg.model.det.ngains);
     CHECK(n.primary == 0 && n.reference == 0);
 
     /* Home, then a track interrupted before its first batch delivers nothing. */
     size_t h = find_step(&g, GN_STEP_HOME);
     CHECK(h < g.nstep);
-    CHECK_MSG(gn_exec_step(&rig.instr, &cfg, &p, &g, h, &sink, &e) == 0, "%s", e.msg);
+    CHECK_MSG(gn_exec_step(&rig.instr, &cfg.model, &p, &g, h, &sink, &e) == 0, "%s", e.msg);
     size_t t = find_step(&g, GN_STEP_TRACK);
     CHECK(t < g.nstep);
     gn_exec_describe(&p, &g, t, buf, sizeof buf);
@@ -127,7 +128,7 @@ int main(void)
              g.scan[g.step[t].scan].scan.ntrack);
     CHECK_MSG(strcmp(buf, want) == 0, "%s", buf);
     n.stop_after = 0, n.stops = 0;
-    int rc = gn_exec_step(&rig.instr, &cfg, &p, &g, t, &sink, &e);
+    int rc = gn_exec_step(&rig.instr, &cfg.model, &p, &g, t, &sink, &e);
     CHECK_MSG(rc == GN_ECANCELED && n.primary == 0, "rc %d, %ld readings: %s", rc, n.primary,
               e.msg);
     gn_err_clear(&e);
@@ -136,11 +137,11 @@ int main(void)
     /* A dark whose readings nobody takes, and one stopped at its first batch. */
     n.dark = 0;
     sink.dark = NULL;
-    CHECK_MSG(gn_exec_step(&rig.instr, &cfg, &p, &g, d, &sink, &e) == 0, "%s", e.msg);
+    CHECK_MSG(gn_exec_step(&rig.instr, &cfg.model, &p, &g, d, &sink, &e) == 0, "%s", e.msg);
     CHECK(n.dark == 0);
     sink.dark = on_dark;
     n.stop_after = 0, n.stops = 0;
-    CHECK(gn_exec_step(&rig.instr, &cfg, &p, &g, d, &sink, &e) == GN_ECANCELED);
+    CHECK(gn_exec_step(&rig.instr, &cfg.model, &p, &g, d, &sink, &e) == GN_ECANCELED);
     CHECK_MSG(strcmp(e.msg, "step interrupted") == 0, "%s", e.msg);
     CHECK(n.dark == 0);
     gn_err_clear(&e);
@@ -149,28 +150,28 @@ int main(void)
     size_t rf = find_step(&g, GN_STEP_REFERENCE);
     CHECK(rf < g.nstep);
     n.primary = n.dark = n.reference = 0;
-    CHECK_MSG(gn_exec_step(&rig.instr, &cfg, &p, &g, rf, &sink, &e) == 0, "%s", e.msg);
+    CHECK_MSG(gn_exec_step(&rig.instr, &cfg.model, &p, &g, rf, &sink, &e) == 0, "%s", e.msg);
     CHECK(n.reference > 0 && n.primary == 0 && n.dark == 0);
     long ref_n = n.reference;
     n.reference = 0;
     n.stop_after = 0, n.stops = 0;
-    CHECK(gn_exec_step(&rig.instr, &cfg, &p, &g, rf, &sink, &e) == GN_ECANCELED);
+    CHECK(gn_exec_step(&rig.instr, &cfg.model, &p, &g, rf, &sink, &e) == GN_ECANCELED);
     CHECK_MSG(strcmp(e.msg, "step interrupted") == 0, "%s", e.msg);
     CHECK(n.reference == 0);
     gn_err_clear(&e);
     n.stop_after = -1;
     /* The same reference again: the same number of readings (the scan is fixed). */
-    CHECK(gn_exec_step(&rig.instr, &cfg, &p, &g, rf, &sink, &e) == 0 && n.reference == ref_n);
+    CHECK(gn_exec_step(&rig.instr, &cfg.model, &p, &g, rf, &sink, &e) == 0 && n.reference == ref_n);
     /* A whole track with nobody taking its readings. */
     sink.primary = NULL;
-    CHECK_MSG(gn_exec_step(&rig.instr, &cfg, &p, &g, t, &sink, &e) == 0, "%s", e.msg);
+    CHECK_MSG(gn_exec_step(&rig.instr, &cfg.model, &p, &g, t, &sink, &e) == 0, "%s", e.msg);
     CHECK(n.primary == 0);
     sink.primary = on_primary;
 
     /* An unknown step kind. */
     gn_step_kind kind = g.step[0].kind;
     g.step[0].kind = (gn_step_kind)42;
-    CHECK(gn_exec_step(&rig.instr, &cfg, &p, &g, 0, &sink, &e) == GN_EINVAL);
+    CHECK(gn_exec_step(&rig.instr, &cfg.model, &p, &g, 0, &sink, &e) == GN_EINVAL);
     CHECK_MSG(strcmp(e.msg, "step 0: unknown kind 42") == 0, "%s", e.msg);
     g.step[0].kind = kind;
 
@@ -182,7 +183,7 @@ int main(void)
     clk = gn_clock_virtual_new(0);
     CHECK(gn_sim_rig_open(&rig, &cfg, sample, clk, &e) == 0);
     t0 = gn_clock_now(clk);
-    CHECK_MSG(gn_exec_step(&rig.instr, &cfg, &p, &g, w, &sink, &e) == 0, "%s", e.msg);
+    CHECK_MSG(gn_exec_step(&rig.instr, &cfg.model, &p, &g, w, &sink, &e) == 0, "%s", e.msg);
     took = gn_clock_now(clk) - t0;
     CHECK_MSG(took >= 5000 && took < 5002, "warm-up took %g s", took);
     gn_sim_rig_close(&rig);

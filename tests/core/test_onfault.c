@@ -10,6 +10,7 @@
  * (stream, θo track) — the plan's tracks are at constant θo — must match bucket by bucket,
  * except one bucket (the faulty step) that may only be smaller. */
 #include "check.h"
+#include "sim.h"
 #include "core_util.h"
 
 #include <math.h>
@@ -160,7 +161,7 @@ static int step_kind(const char *db, const char *kind, const char *name, const c
     int kindv = -1;
     if (gn_sim_config_load(&sc, ini, NULL, NULL, &e) == 0 &&
         gn_plan_parse(&p, text, strlen(text), name, &e) == 0) {
-        if (gn_plan_compile(&p, &sc, &g, &e) == 0) {
+        if (gn_plan_compile(&p, &sc.model, &g, &e) == 0) {
             if (k >= 0 && (size_t)k < g.nstep)
                 kindv = g.step[k].kind;
             gn_program_free(&g);

@@ -15,6 +15,7 @@
  *  - a write lock held by another connection for 8 s with a small writer queue suspends
  *    the run and it finishes with every sample once the lock is gone. */
 #include "check.h"
+#include "sim.h"
 #include "core_int.h"
 #include "core_util.h"
 
@@ -58,8 +59,8 @@ static void lamp_and_shutter(gn_core *c, double *power, int *open)
     gn_err_clear(&e);
     gn_source_status st = {0, -1, 0};
     pthread_mutex_lock(&c->mu); /* the sequencer is idle; the lock orders us after it */
-    CHECK(gn_source_status_get(&c->rig.instr.source, &st, &e) == 0);
-    CHECK(gn_shutter_state(&c->rig.instr.shutter, open, &e) == 0);
+    CHECK(gn_source_status_get(&c->ins.source, &st, &e) == 0);
+    CHECK(gn_shutter_state(&c->ins.shutter, open, &e) == 0);
     pthread_mutex_unlock(&c->mu);
     *power = st.power;
     last_standby = (st.flags & GN_SOURCE_STANDBY) != 0;
@@ -73,7 +74,7 @@ static int axes_moving(gn_core *c)
         gn_axis_status st;
         gn_err e;
         gn_err_clear(&e);
-        CHECK(gn_axis_status_get(&c->rig.instr.axis[k], &st, &e) == 0);
+        CHECK(gn_axis_status_get(&c->ins.axis[k], &st, &e) == 0);
         moving |= (st.flags & GN_AXIS_MOVING) != 0;
     }
     pthread_mutex_unlock(&c->mu);
@@ -366,7 +367,7 @@ int main(void)
     gn_plan p;
     gn_program g;
     CHECK(gn_plan_parse(&p, quick, quick_len, "quick.json", &e) == 0);
-    CHECK(gn_plan_compile(&p, &sc, &g, &e) == 0);
+    CHECK(gn_plan_compile(&p, &sc.model, &g, &e) == 0);
     quick_samples = g.samples;
     gn_program_free(&g);
     gn_plan_free(&p);

@@ -4,6 +4,7 @@
  * timeout and a saturating detector suspend and re-measure the step; a dead lamp fails
  * the run after its retries, in the safe state. Every trip is an event row. */
 #include "check.h"
+#include "sim.h"
 #include "core_util.h"
 
 #include <unistd.h>
@@ -55,7 +56,7 @@ static void run_case(const char *name, const char *ini_text, const char *limits,
     gn_program g;
     CHECK(gn_sim_config_load(&sc, ini, NULL, NULL, &e) == 0);
     CHECK_MSG(gn_plan_parse(&p, text, strlen(text), name, &e) == 0, "%s", e.msg);
-    CHECK(gn_plan_compile(&p, &sc, &g, &e) == 0);
+    CHECK(gn_plan_compile(&p, &sc.model, &g, &e) == 0);
     *expect = g.samples;
     gn_program_free(&g);
     gn_plan_free(&p);

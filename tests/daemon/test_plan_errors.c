@@ -433,13 +433,16 @@ static void ini(void)
                 "suspend_retry_s = '1s': expected a number in range");
     ini_refused("[goniod]\nmax_retries = 2000\n", 2, "max_retries = '2000': expected a number in range");
     ini_refused("[goniod]\nmax_retries = 2.5\n", 2, "max_retries = '2.5': expected an integer");
-    ini_refused("[instrument]\nbackend = modbus\n", 2,
-                "backend = 'modbus': only the sim backend exists so far");
+    ini_refused("[instrument]\nbackend = modbus\n", 2, "unknown key 'backend' in [instrument]");
+    ini_refused("[instrument]\nrecord = yes\n", 2, "record = 'yes': expected 0 or 1");
     ini_refused("[instrument]\nconfig =\n", 2, "config = '': empty or too long");
-    ini_refused("[instrument]\nbackend = sim\nport = 3\n", 3, "unknown key 'port' in [instrument]");
+    ini_refused("[instrument]\nrecord = 1\nport = 3\n", 3, "unknown key 'port' in [instrument]");
     ini_refused("[device.laser]\ndriver = sim-source\n", 2, "unknown device [device.laser]");
-    ini_refused("[device.source]\nmodel = x\n", 2, "unknown key 'model' in [device.source]");
-    ini_refused("[device.source]\ndriver = sim-axis\n", 2, "driver = 'sim-axis': device needs sim-source");
+    /* Driver options are the driver's to check when it opens; the file only refuses an
+     * option given twice or an empty driver. */
+    ini_refused("[device.source]\nport = tcp:h:1\nport = tcp:h:2\n", 3,
+                "key 'port' given twice in [device.source]");
+    ini_refused("[device.source]\ndriver =\n", 2, "driver = '': empty or too long");
     ini_refused("[goniod]\nclock = wall\n[daemon]\nx = 1\n", 4, "unknown section [daemon]");
     ini_refused("[goniod\n", 1, "syntax error");
 
@@ -448,10 +451,10 @@ static void ini(void)
     snprintf(path, sizeof path, "%s/goniod.ini", tmp);
     write_file(path, "; goniod\n[goniod]\nsocket = /tmp/g.sock\ndatabase = /tmp/g.db\n"
                      "tcp_port = 7001\nclock = virtual\nspeed = 250\ncommit_interval = 0.25\n"
-                     "suspend_retry_s = 5\nmax_retries = 9\n[instrument]\nbackend = sim\n"
+                     "suspend_retry_s = 5\nmax_retries = 9\n[instrument]\nrecord = 1\n"
                      "config = /tmp/sim.ini\n[device.sample_theta]\ndriver = sim-axis\n"
                      "[device.monitor]\ndriver = sim-monitor\n[device.shutter]\n"
-                     "driver = sim-shutter\n");
+                     "driver = serial\nport = tcp:127.0.0.1:15026\nprotocol = shutter\n");
     gn_goniod_cfg c;
     gn_goniod_cfg_default(&c);
     CHECK(c.commit_interval == 0.5 && c.suspend_retry_s == 30 && c.max_retries == 3);
@@ -461,7 +464,19 @@ static void ini(void)
     CHECK(strcmp(c.socket, "/tmp/g.sock") == 0 && strcmp(c.db, "/tmp/g.db") == 0);
     CHECK(c.tcp_port == 7001 && c.clock_virtual == 1 && c.speed == 250);
     CHECK(c.commit_interval == 0.25 && c.suspend_retry_s == 5 && c.max_retries == 9);
-    CHECK(strcmp(c.sim_config, "/tmp/sim.ini") == 0);
+    CHECK(strcmp(c.sim_config, "/tmp/sim.ini") == 0 && c.record == 1);
+    /* The device list: configured drivers and options, the sim driver elsewhere, each
+     * naming its file and section for the driver's own messages. */
+    gn_dev_config dv[GN_INSTR_NDEVICES];
+    gn_goniod_cfg_devices(&c, dv);
+    CHECK(strcmp(dv[0].name, "sample_theta") == 0 && strcmp(dv[0].driver, "sim-axis") == 0);
+    CHECK(strcmp(dv[1].name, "sample_phi") == 0 && strcmp(dv[1].driver, "sim-axis") == 0);
+    CHECK(strcmp(dv[5].name, "shutter") == 0 && strcmp(dv[5].driver, "serial") == 0);
+    CHECK(dv[5].nopts == 2 && strcmp(gn_dev_opt_get(&dv[5], "protocol"), "shutter") == 0);
+    CHECK(strcmp(gn_dev_opt_get(&dv[5], "port"), "tcp:127.0.0.1:15026") == 0);
+    CHECK_MSG(strstr(dv[5].where, path) && strstr(dv[5].where, "[device.shutter]"), "%s",
+              dv[5].where);
+    CHECK(strcmp(dv[7].driver, "sim-monitor") == 0 && dv[7].nopts == 0);
     write_file(path, "[goniod]\nclock = wall\n");
     CHECK(gn_goniod_cfg_load(&c, path, &e) == 0 && c.clock_virtual == 0);
     /* A missing file and a directory are refused, naming the path. */

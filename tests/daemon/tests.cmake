@@ -17,7 +17,8 @@ add_executable(gonio_daemon_cli ${CMAKE_CURRENT_LIST_DIR}/cli_main.c
                ${CMAKE_SOURCE_DIR}/cli/cmd_daemon.c ${CMAKE_SOURCE_DIR}/cli/args.c
                ${CMAKE_SOURCE_DIR}/daemon/paths.c)
 target_include_directories(gonio_daemon_cli PRIVATE ${CMAKE_SOURCE_DIR}/cli ${CMAKE_SOURCE_DIR}/daemon
-                           ${CMAKE_SOURCE_DIR}/sim ${CMAKE_SOURCE_DIR}/drivers)
+                           ${CMAKE_SOURCE_DIR}/sim ${CMAKE_SOURCE_DIR}/drivers
+                           ${CMAKE_SOURCE_DIR}/instrument)
 target_link_libraries(gonio_daemon_cli PRIVATE gn_proto gn_base PkgConfig::JANSSON m)
 
 gn_test(test_server SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_server.c LIBS gn_server_test

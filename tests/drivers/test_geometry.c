@@ -3,7 +3,7 @@
  * construction (rotation matrices written out here) agrees, and the singular places
  * (normal incidence, head straight up or down) give finite, consistent answers. */
 #include "check.h"
-#include "drivers.h"
+#include "instrument.h"
 
 #include <math.h>
 

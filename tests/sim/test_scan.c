@@ -41,7 +41,7 @@ int main(void)
         for (int h = 0; h < 2; h++) {
             int hemi = h ? 't' : 'r';
             gn_scan s;
-            CHECK(gn_scan_build(&s, &sc, &cfg, incid[q][0], incid[q][1], hemi, &e) == 0);
+            CHECK(gn_scan_build(&s, &sc, &cfg.model, incid[q][0], incid[q][1], hemi, &e) == 0);
             if (q == 0)
                 total += s.nway;
             double in[3];
@@ -52,16 +52,16 @@ int main(void)
             for (size_t k = 0; k < s.nway; k++) {
                 gn_angles a;
                 gn_geom_to_sample(s.way[k], &a);
-                if (gn_sim_reach(&cfg.reach, s.way[k]) != GN_REACH_OK)
+                if (gn_reach(&cfg.model.reach, s.way[k]) != GN_REACH_OK)
                     bad_reach++;
                 if ((a.theta_o <= 90) != front_out)
                     bad_side++;
                 double o[3];
                 vec(a.theta_o, a.phi_o, o);
                 double c = in[0] * o[0] + in[1] * o[1] + in[2] * o[2];
-                if (acos(fmin(1, c)) / DEG < cfg.reach.shadow_cone - 1e-9)
+                if (acos(fmin(1, c)) / DEG < cfg.model.reach.shadow_cone - 1e-9)
                     in_cone++;
-                if (fabs(cos(a.theta_o * DEG)) < cos(cfg.reach.max_theta_o * DEG) - 1e-12)
+                if (fabs(cos(a.theta_o * DEG)) < cos(cfg.model.reach.max_theta_o * DEG) - 1e-12)
                     grazing++;
                 CHECK_NEAR(s.way[k][GN_AX_SAMPLE_THETA], incid[q][0], 0, 1e-12);
             }
@@ -71,7 +71,7 @@ int main(void)
                 for (size_t k = tr->first + 1; k < tr->first + tr->n; k++)
                     for (int ax = GN_AX_DET1; ax <= GN_AX_DET2; ax++)
                         if (fabs(s.way[k][ax] - s.way[k - 1][ax]) / tr->dt >
-                            cfg.axis[ax].vmax * (1 + 1e-9))
+                            cfg.model.axis[ax].vmax * (1 + 1e-9))
                             too_fast++;
             }
             CHECK_MSG(bad_reach == 0, "%zu unreachable waypoints", bad_reach);
@@ -88,12 +88,12 @@ int main(void)
 
             /* Ordering: deterministic, and no slower than the literal order. */
             double start[4] = {incid[q][0], incid[q][1], 180, 0};
-            double t_lit = gn_scan_duration(&s, cfg.axis, start);
+            double t_lit = gn_scan_duration(&s, cfg.model.axis, start);
             gn_scan s2;
-            CHECK(gn_scan_build(&s2, &sc, &cfg, incid[q][0], incid[q][1], hemi, &e) == 0);
-            CHECK(gn_scan_order(&s, cfg.axis, start, &e) == 0);
-            CHECK(gn_scan_order(&s2, cfg.axis, start, &e) == 0);
-            double t_opt = gn_scan_duration(&s, cfg.axis, start);
+            CHECK(gn_scan_build(&s2, &sc, &cfg.model, incid[q][0], incid[q][1], hemi, &e) == 0);
+            CHECK(gn_scan_order(&s, cfg.model.axis, start, &e) == 0);
+            CHECK(gn_scan_order(&s2, cfg.model.axis, start, &e) == 0);
+            double t_opt = gn_scan_duration(&s, cfg.model.axis, start);
             CHECK_MSG(t_opt <= t_lit + 1e-9, "ordered %.1f s vs literal %.1f s", t_opt, t_lit);
             if (q == 0)
                 CHECK(t_opt < t_lit);
@@ -116,15 +116,15 @@ int main(void)
     double want = 0;
     for (int k = 0; k < 4; k++) {
         double d = b[k] - a[k];
-        double t = d == 0 ? 0 : trap(d, cfg.axis[k].vmax, cfg.axis[k].amax) + cfg.axis[k].settle;
+        double t = d == 0 ? 0 : trap(d, cfg.model.axis[k].vmax, cfg.model.axis[k].amax) + cfg.model.axis[k].settle;
         want = fmax(want, t);
     }
-    CHECK_NEAR(gn_scan_move_time(cfg.axis, a, b), want, 1e-12, 0);
+    CHECK_NEAR(gn_scan_move_time(cfg.model.axis, a, b), want, 1e-12, 0);
 
     /* Bad arguments are refused with a message. */
     gn_scan s;
-    CHECK(gn_scan_build(&s, &sc, &cfg, 30, 0, 'x', &e) == GN_EINVAL);
+    CHECK(gn_scan_build(&s, &sc, &cfg.model, 30, 0, 'x', &e) == GN_EINVAL);
     gn_err_clear(&e);
-    CHECK(gn_scan_build(&s, &sc, &cfg, 190, 0, 'r', &e) == GN_ERANGE);
+    CHECK(gn_scan_build(&s, &sc, &cfg.model, 190, 0, 'r', &e) == GN_ERANGE);
     return check_done("test_scan");
 }

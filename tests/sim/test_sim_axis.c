@@ -42,7 +42,7 @@ static double ref_pos(double tau, double dist, double v, double a, double *vel, 
  * the clock through the move with status. */
 static void check_move(simtest *s, int role, double target, int expect_triangle)
 {
-    const gn_sim_axis_cfg *c = &gn_sim_world_config(s->w)->axis[role];
+    const gn_axis_model *c = &gn_sim_world_config(s->w)->model.axis[role];
     gn_err e;
     gn_err_clear(&e);
     double t0 = gn_clock_now(s->clk), p0 = gn_sim_axis_position(s->w, role, t0);
@@ -155,7 +155,7 @@ static void test_limits_and_stop(void)
     double t0 = gn_clock_now(s.clk);
     CHECK(gn_axis_home(&s.ax[GN_AX_DET1], &e) == 0);
     CHECK(gn_axis_status_get(&s.ax[GN_AX_DET1], &st, &e) == 0);
-    const gn_sim_axis_cfg *c1 = &gn_sim_world_config(s.w)->axis[GN_AX_DET1];
+    const gn_axis_model *c1 = &gn_sim_world_config(s.w)->model.axis[GN_AX_DET1];
     CHECK_NEAR(st.done_at, t0 + c1->home_time + c1->settle, 1e-12, 0); /* already at home */
     gn_clock_sleep_until(s.clk, st.done_at - 1e-6);
     CHECK(gn_axis_status_get(&s.ax[GN_AX_DET1], &st, &e) == 0);
@@ -169,7 +169,7 @@ static void test_limits_and_stop(void)
     /* Homing from elsewhere travels home first: sample_phi starts at 45. */
     gn_sim_config cfg;
     gn_sim_config_default(&cfg);
-    cfg.axis[GN_AX_SAMPLE_PHI].start_pos = 45;
+    cfg.model.axis[GN_AX_SAMPLE_PHI].start_pos = 45;
     st_init(&s, &cfg, 0);
     gn_err_clear(&e);
     t0 = gn_clock_now(s.clk);

@@ -85,18 +85,18 @@ static void good(void)
     gn_err_clear(&e);
     CHECK(gn_sim_config_load(&c, p, sample_kv, &sk, &e) == 0);
     CHECK_MSG(e.code == 0, "%s", e.msg);
-    CHECK(c.seed == 42 && c.shutter_time == 0.5);
-    CHECK(c.axis[GN_AX_DET1].vmax == 150 && c.axis[GN_AX_DET1].amax == 1500);
-    CHECK(c.axis[GN_AX_DET2].vmax == 200); /* untouched default */
-    CHECK(c.axis[GN_AX_SAMPLE_THETA].settle == 3);
-    CHECK(c.lamp.warmup_tau == 120 && c.lamp.drift_per_h == 0.001 && c.lamp.noise == 0.001);
-    CHECK(c.det.ngains == 3 && c.det.full_scale[2] == 1);
+    CHECK(c.seed == 42 && c.model.shutter_time == 0.5);
+    CHECK(c.model.axis[GN_AX_DET1].vmax == 150 && c.model.axis[GN_AX_DET1].amax == 1500);
+    CHECK(c.model.axis[GN_AX_DET2].vmax == 200); /* untouched default */
+    CHECK(c.model.axis[GN_AX_SAMPLE_THETA].settle == 3);
+    CHECK(c.model.lamp.warmup_tau == 120 && c.lamp.drift_per_h == 0.001 && c.lamp.noise == 0.001);
+    CHECK(c.model.det.ngains == 3 && c.model.det.full_scale[2] == 1);
     CHECK_NEAR(c.det.noise_floor[0], 1e-2, 1e-12, 0); /* follows the new ranges */
-    CHECK(c.det.dark_offset == -1e-5 && c.reach.shadow_cone == 7);
-    CHECK(c.reach.nzones == 3);
+    CHECK(c.det.dark_offset == -1e-5 && c.model.reach.shadow_cone == 7);
+    CHECK(c.model.reach.nzones == 3);
     int so = 0;
-    for (int k = 0; k < c.reach.nzones; k++) {
-        const gn_sim_zone *z = &c.reach.zones[k];
+    for (int k = 0; k < c.model.reach.nzones; k++) {
+        const gn_zone *z = &c.model.reach.zones[k];
         if (strcmp(z->name, "source_optics") == 0) {
             so++;
             CHECK((z->az_lo == 350 && z->az_hi == 360) || (z->az_lo == 0 && z->az_hi == 10));

@@ -99,7 +99,7 @@ static void test_noise(void)
     gn_sim_config_default(&cfg);
     cfg.det.shot = 1e-6;
     cfg.lamp.noise = 0;
-    cfg.lamp.warmup_tau = 0;
+    cfg.model.lamp.warmup_tau = 0;
     cfg.lamp.drift_per_h = 0;
     st_init(&s, &cfg, 1);
     CHECK(st_move_wait(&s, GN_AX_DET1, 30, &e) == 0);
@@ -116,7 +116,7 @@ static void test_noise(void)
 
     /* Shadow cone: with the optics zone removed the head can sit in the beam. */
     st_free(&s);
-    cfg.reach.nzones = 0;
+    cfg.model.reach.nzones = 0;
     st_init(&s, &cfg, 1);
     CHECK(st_move_wait(&s, GN_AX_DET1, 3, &e) == 0);
     CHECK(gn_source_on(&s.src, 1, &e) == 0);
@@ -133,7 +133,7 @@ static void test_gain(void)
     gn_sim_config cfg;
     gn_sim_config_default(&cfg);
     cfg.lamp.noise = 0;
-    cfg.lamp.warmup_tau = 0;
+    cfg.model.lamp.warmup_tau = 0;
     cfg.lamp.drift_per_h = 0;
     simtest s;
     st_init(&s, &cfg, 1);
@@ -165,7 +165,7 @@ static void test_gain(void)
             CHECK_MSG(!!(r.flags & GN_READ_RANGED) == ranged, "level %g rep %d: flags %u", level,
                       rep, r.flags);
             if (cases[k].sat)
-                CHECK(r.value == cfg.det.full_scale[0]);
+                CHECK(r.value == cfg.model.det.full_scale[0]);
             else
                 CHECK_NEAR(r.value, level + cfg.det.dark_offset, 0,
                            6 * cfg.det.noise_floor[r.gain] + 1e-9);
@@ -191,11 +191,11 @@ static void test_stream(void)
     gn_sim_config cfg;
     gn_sim_config_default(&cfg);
     cfg.lamp.noise = 0;
-    cfg.lamp.warmup_tau = 0;
+    cfg.model.lamp.warmup_tau = 0;
     cfg.lamp.drift_per_h = 0;
     cfg.det.dark_offset = 0;
     cfg.det.shot = 0;
-    for (int g = 0; g < cfg.det.ngains; g++)
+    for (int g = 0; g < cfg.model.det.ngains; g++)
         cfg.det.noise_floor[g] = 0;
     simtest s;
     st_init(&s, &cfg, 1);

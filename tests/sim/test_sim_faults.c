@@ -99,7 +99,7 @@ int main(void)
     at(&s, 400);
     CHECK(gn_detector_read(&s.det, &r, &e) == 0);
     CHECK(r.flags & GN_READ_SATURATED);
-    CHECK(r.gain == 0 && r.value == cfg.det.full_scale[0]);
+    CHECK(r.gain == 0 && r.value == cfg.model.det.full_scale[0]);
     CHECK(gn_detector_read(&s.det, &r, &e) == 0);
     CHECK(!(r.flags & GN_READ_SATURATED));
 
@@ -120,7 +120,7 @@ int main(void)
     int open = -1;
     CHECK(gn_shutter_state(&s.sh, &open, &e) == GN_EIO);
     CHECK_MSG(contains(e.msg, "device shutter (sim-shutter): state: device gone"), "%s", e.msg);
-    CHECK(gn_sim_shutter_transmission(s.w, 600 + cfg.shutter_time) == 0);
+    CHECK(gn_sim_shutter_transmission(s.w, 600 + cfg.model.shutter_time) == 0);
     gn_err_clear(&e);
     CHECK(gn_shutter_open(&s.sh, 0, &e) == GN_EIO);
     CHECK_MSG(contains(e.msg, "device shutter (sim-shutter): set_open: device gone"), "%s", e.msg);
@@ -146,7 +146,7 @@ int main(void)
         CHECK_MSG(contains(e.msg, "device lamp (sim-source): status: timeout"), "%s", e.msg);
         gn_err_clear(&e);
     }
-    CHECK(gn_source_power(&s.src, cfg.lamp.standby, &e) == 0);
+    CHECK(gn_source_power(&s.src, cfg.model.lamp.standby, &e) == 0);
     CHECK_MSG(e.code == 0, "%s", e.msg);
 
     /* a fault with probability 0.3 per operation */
@@ -187,7 +187,7 @@ int main(void)
     gn_err_clear(&e);
     gn_shutter_open(&s.sh, 0, &e);
     gn_err_clear(&e);
-    CHECK(gn_source_power(&s.src, cfg.lamp.standby, &e) == 0);
+    CHECK(gn_source_power(&s.src, cfg.model.lamp.standby, &e) == 0);
     at(&s, gn_clock_now(s.clk) + 1);
     char why[160];
     CHECK_MSG(gn_sim_world_safe(s.w, why, sizeof why), "%s", why);

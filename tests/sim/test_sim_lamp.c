@@ -14,6 +14,7 @@ int main(void)
     simtest s;
     st_init(&s, NULL, 1);
     const gn_sim_lamp_cfg *lc = &gn_sim_world_config(s.w)->lamp;
+    const gn_lamp_model *lm = &gn_sim_world_config(s.w)->model.lamp;
     gn_err e;
     gn_err_clear(&e);
     CHECK(st_move_wait(&s, GN_AX_DET1, 30, &e) == 0);
@@ -23,10 +24,10 @@ int main(void)
     for (int k = 0; k <= 100; k++) {
         double t = 72.0 * k * k;
         CHECK_NEAR(gn_sim_lamp_output(s.w, t_on + t),
-                   ref_output(t, lc->warmup_tau, lc->drift_per_h), 1e-12, 1e-15);
+                   ref_output(t, lm->warmup_tau, lc->drift_per_h), 1e-12, 1e-15);
     }
     /* WARM once within 0.5 %: t = tau · ln(1 / band) ≈ 1589 s. */
-    double t_warm = lc->warmup_tau * log(1 / lc->warm_band);
+    double t_warm = lm->warmup_tau * log(1 / lm->warm_band);
     gn_source_status ss;
     gn_clock_sleep_until(s.clk, t_on + t_warm - 5);
     CHECK(gn_source_status_get(&s.src, &ss, &e) == 0);
@@ -35,12 +36,13 @@ int main(void)
     gn_clock_sleep_until(s.clk, t_on + t_warm + 5);
     CHECK(gn_source_status_get(&s.src, &ss, &e) == 0);
     CHECK(ss.flags == (GN_SOURCE_ON | GN_SOURCE_WARM));
-    CHECK_NEAR(ss.power, ref_output(t_warm + 5, lc->warmup_tau, lc->drift_per_h), 1e-12, 0);
+    CHECK_NEAR(ss.power, ref_output(t_warm + 5, lm->warmup_tau, lc->drift_per_h), 1e-12, 0);
     st_free(&s);
 
     /* Detector / monitor from a cold start through warm-up and hours of drift. */
     st_init(&s, NULL, 1);
     lc = &gn_sim_world_config(s.w)->lamp;
+    lm = &gn_sim_world_config(s.w)->model.lamp;
     CHECK(st_move_wait(&s, GN_AX_DET1, 30, &e) == 0);
     CHECK(gn_shutter_open(&s.sh, 1, &e) == 0);
     gn_detector_cfg dc = {3, 0.1, 1000};
@@ -97,7 +99,7 @@ int main(void)
 
     /* Standby: a low setpoint, relaxing with the warm-up time constant. */
     double t_sb = gn_clock_now(s.clk), l0 = gn_sim_lamp_output(s.w, t_sb);
-    CHECK(gn_source_power(&s.src, lc->standby, &e) == 0);
+    CHECK(gn_source_power(&s.src, lm->standby, &e) == 0);
     CHECK(gn_source_status_get(&s.src, &ss, &e) == 0);
     CHECK(ss.flags & GN_SOURCE_STANDBY);
     double on_h = (t_sb - t_on) / 3600, d0 = 1 - 0.002 * on_h,

@@ -37,14 +37,14 @@ static void one(gn_fault_kind kind, const char *device, const char *expect)
     CHECK(gn_sim_rig_open(&rig, &cfg, sample, clk, &e) == 0);
     double dark;
     gn_detector_cfg dc = {.gain = -1, .integ = 1e-3, .rate_hz = 1000};
-    CHECK(gn_sim_prepare(&rig.instr, &dc, 50, &dark, &e) == 0);
+    CHECK(gn_instr_prepare(&rig.instr, &dc, 50, &dark, &e) == 0);
     CHECK(gn_clock_now(clk) < 1700);
     gn_scan_cfg sc;
     gn_scan_cfg_default(&sc);
     gn_scan s;
-    CHECK(gn_scan_build(&s, &sc, &cfg, 30, 0, 'r', &e) == 0);
+    CHECK(gn_scan_build(&s, &sc, &cfg.model, 30, 0, 'r', &e) == 0);
     tally t = {0, 0};
-    int rc = gn_sim_run_scan(&rig.instr, &cfg.reach, &s, count, &t, &e);
+    int rc = gn_instr_run_scan(&rig.instr, &cfg.model.reach, &s, count, &t, &e);
     if (kind == GN_FAULT_SATURATE) {
         CHECK_MSG(t.saturated > 0, "saturate on %s: no saturated reading (rc %d: %s)", device,
                   rc, e.msg);

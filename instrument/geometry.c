@@ -1,7 +1,7 @@
 /* geometry.c — the instrument's kinematic chain: axis angles (sample θ, sample φ, head
  * azimuth, head elevation) to sample-frame incident/outgoing directions and back.
  * Conventions in drivers.h; all angles in degrees, vectors in double. */
-#include "drivers.h"
+#include "instrument.h"
 
 #include <math.h>
 

@@ -2,7 +2,7 @@
  * around the incident beam, the grazing limit, the sample-support column and configured
  * collision zones, checked at a point and along a straight joint-space path. The scan
  * planner uses the same functions, so plans never contain what the simulator refuses. */
-#include "sim_int.h"
+#include "instrument_int.h"
 
 #include <math.h>
 
@@ -26,13 +26,13 @@ static double wrap360(double a)
 /* The physical obstacles only: column and zones (these block motion), each grown by
  * margin degrees. No trigonometry: the angle to straight down is 90° + elevation, so the
  * column is an elevation test. */
-static int obstacle(const gn_sim_reach_cfg *r, const double ax[GN_NAXES], double margin)
+static int obstacle(const gn_reach_cfg *r, const double ax[GN_NAXES], double margin)
 {
     if (r->column_cone > 0 && ax[GN_AX_DET2] < -90.0 + r->column_cone + margin)
         return GN_REACH_COLUMN;
     double az = wrap360(ax[GN_AX_DET1]), el = ax[GN_AX_DET2];
     for (int k = 0; k < r->nzones; k++) {
-        const gn_sim_zone *z = &r->zones[k];
+        const gn_zone *z = &r->zones[k];
         if (az >= z->az_lo - margin && az <= z->az_hi + margin && el >= z->el_lo - margin &&
             el <= z->el_hi + margin)
             return GN_REACH_ZONE;
@@ -40,11 +40,11 @@ static int obstacle(const gn_sim_reach_cfg *r, const double ax[GN_NAXES], double
     return GN_REACH_OK;
 }
 
-int gn_sim_reach(const gn_sim_reach_cfg *r, const double ax[GN_NAXES])
+int gn_reach(const gn_reach_cfg *r, const double ax[GN_NAXES])
 {
-    /* Planning keeps GN_SIM_PLAN_MARGIN away from obstacles: the instrument (and the
+    /* Planning keeps GN_PLAN_MARGIN away from obstacles: the instrument (and the
      * simulator, which checks exactly) never meets one through rounding or interpolation. */
-    int o = obstacle(r, ax, GN_SIM_PLAN_MARGIN);
+    int o = obstacle(r, ax, GN_PLAN_MARGIN);
     if (o)
         return o;
     static const double lamp[3] = {1, 0, 0};
@@ -57,17 +57,17 @@ int gn_sim_reach(const gn_sim_reach_cfg *r, const double ax[GN_NAXES])
     return GN_REACH_OK;
 }
 
-void gn_simi_reach_hint_init(gn_simi_reach_hint *f, const gn_sim_reach_cfg *r)
+void gn_insti_reach_hint_init(gn_insti_reach_hint *f, const gn_reach_cfg *r)
 {
     f->r = r;
     f->cos_cone = cos(r->shadow_cone * DEG);
 }
 
-int gn_simi_reach_hinted(const gn_simi_reach_hint *f, const double ax[GN_NAXES], const double d[3],
+int gn_insti_reach_hinted(const gn_insti_reach_hint *f, const double ax[GN_NAXES], const double d[3],
                          double theta_o)
 {
-    const gn_sim_reach_cfg *r = f->r;
-    int o = obstacle(r, ax, GN_SIM_PLAN_MARGIN);
+    const gn_reach_cfg *r = f->r;
+    int o = obstacle(r, ax, GN_PLAN_MARGIN);
     if (o)
         return o;
     /* Shadow: angle to the lamp (+x) < cone ⟺ d[0] > cos(cone); acos has slope ≤ −1, so a
@@ -77,15 +77,15 @@ int gn_simi_reach_hinted(const gn_simi_reach_hint *f, const double ax[GN_NAXES],
         if (d[0] > f->cos_cone + 1e-9)
             return GN_REACH_SHADOW;
         if (!(d[0] < f->cos_cone - 1e-9))
-            return gn_sim_reach(r, ax);
+            return gn_reach(r, ax);
     }
     double lo = r->max_theta_o, hi = 180.0 - r->max_theta_o;
     if (!(fabs(theta_o - lo) > 1e-6 && fabs(theta_o - hi) > 1e-6))
-        return gn_sim_reach(r, ax);
+        return gn_reach(r, ax);
     return theta_o > lo && theta_o < hi ? GN_REACH_GRAZING : GN_REACH_OK;
 }
 
-int gn_sim_path_check(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
+int gn_path_check(const gn_reach_cfg *r, const double a[GN_NAXES],
                       const double b[GN_NAXES], double *where)
 {
     /* Steps of at most 0.25° on any axis: finer than any zone (≥ 0.5°) or cone. */
@@ -111,7 +111,7 @@ int gn_sim_path_check(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
     return GN_REACH_OK;
 }
 
-const char *gn_sim_reach_name(int code)
+const char *gn_reach_name(int code)
 {
     switch (code) {
     case GN_REACH_OK: return "reachable";

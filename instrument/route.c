@@ -5,7 +5,7 @@
  * (azimuth then elevation, or the reverse), or two: over a safe elevation or round by a
  * safe azimuth. The plan compiler
  * times these routes, the sequencer and `gonio sim` drive them. */
-#include "sim.h"
+#include "instrument_int.h"
 
 #include <math.h>
 #include <string.h>
@@ -13,10 +13,10 @@
 /* Elevations tried for the detour, in order. */
 static const double safe_el[] = {45.0, -45.0, 75.0, 20.0, -20.0};
 
-int gn_sim_box_free(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
+int gn_box_free(const gn_reach_cfg *r, const double a[GN_NAXES],
                     const double b[GN_NAXES])
 {
-    const double m = GN_SIM_PLAN_MARGIN;
+    const double m = GN_PLAN_MARGIN;
     /* Plain comparisons rather than fmin/fmax calls (axis positions are never NaN). */
     double a1 = a[GN_AX_DET1], b1 = b[GN_AX_DET1], a2 = a[GN_AX_DET2], b2 = b[GN_AX_DET2];
     double az0 = (a1 < b1 ? a1 : b1) - m, az1 = (a1 > b1 ? a1 : b1) + m;
@@ -25,7 +25,7 @@ int gn_sim_box_free(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
     if (r->column_cone > 0 && el0 < -90.0 + r->column_cone)
         return 0;
     for (int k = 0; k < r->nzones; k++) {
-        const gn_sim_zone *z = &r->zones[k];
+        const gn_zone *z = &r->zones[k];
         /* Joint azimuth may leave [0, 360) by whole turns: test every image of the zone. */
         for (int turn = -1; turn <= 1; turn++) {
             double lo = z->az_lo + 360.0 * turn, hi = z->az_hi + 360.0 * turn;
@@ -37,23 +37,23 @@ int gn_sim_box_free(const gn_sim_reach_cfg *r, const double a[GN_NAXES],
 }
 
 /* Is the chain a → via[0..n) → b free, leg by leg? */
-static int chain_free(const gn_sim_reach_cfg *r, const double *a, double via[2][GN_NAXES], int n,
+static int chain_free(const gn_reach_cfg *r, const double *a, double via[2][GN_NAXES], int n,
                       const double *b)
 {
     const double *p = a;
     for (int k = 0; k < n; k++) {
-        if (!gn_sim_box_free(r, p, via[k]))
+        if (!gn_box_free(r, p, via[k]))
             return 0;
         p = via[k];
     }
-    return gn_sim_box_free(r, p, b);
+    return gn_box_free(r, p, b);
 }
 
-int gn_sim_route(const gn_sim_reach_cfg *r, const double a[GN_NAXES], const double b[GN_NAXES],
+int gn_route(const gn_reach_cfg *r, const double a[GN_NAXES], const double b[GN_NAXES],
                  double via[2][GN_NAXES], int *nvia)
 {
     *nvia = 0;
-    if (gn_sim_box_free(r, a, b))
+    if (gn_box_free(r, a, b))
         return 0;
     /* One corner: azimuth first, or elevation first. The sample axes move on the first leg. */
     for (int order = 0; order < 2; order++) {
@@ -90,12 +90,12 @@ int gn_sim_route(const gn_sim_reach_cfg *r, const double a[GN_NAXES], const doub
     return -1;
 }
 
-double gn_sim_route_time(const gn_sim_config *c, const double a[GN_NAXES],
+double gn_route_time(const gn_instr_model *c, const double a[GN_NAXES],
                          const double b[GN_NAXES], int *blocked)
 {
     double via[2][GN_NAXES];
     int n;
-    *blocked = gn_sim_route(&c->reach, a, b, via, &n) != 0;
+    *blocked = gn_route(&c->reach, a, b, via, &n) != 0;
     double t = 0;
     const double *p = a;
     for (int k = 0; k < n; k++) {
@@ -105,12 +105,12 @@ double gn_sim_route_time(const gn_sim_config *c, const double a[GN_NAXES],
     return t + gn_scan_move_time(c->axis, p, b);
 }
 
-int gn_sim_goto(gn_instr *in, const gn_sim_reach_cfg *r, const double target[GN_NAXES],
+int gn_goto(gn_instr *in, const gn_reach_cfg *r, const double target[GN_NAXES],
                 gn_err *e)
 {
     double via[2][GN_NAXES];
     int n;
-    if (gn_sim_route(r, in->last, target, via, &n))
+    if (gn_route(r, in->last, target, via, &n))
         return gn_err_set(e, GN_ERANGE,
                           "no collision-free route from det_axis1 %.3f det_axis2 %.3f to "
                           "det_axis1 %.3f det_axis2 %.3f",

@@ -2,7 +2,7 @@
  * opened together, with the operations a sequencer composes (home, point-to-point move,
  * on-the-fly track with tagged readings, stop-and-go read, safe state). Backend-neutral:
  * it only speaks the device API, so the simulator and real drivers run the same code. */
-#include "drivers.h"
+#include "instrument.h"
 
 #include <math.h>
 #include <stdlib.h>

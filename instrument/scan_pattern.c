@@ -3,7 +3,7 @@
  * the peak patch's rows with the tangents of their offsets. The plan compiler computes
  * it once for all its scans (scan.c builds each scan from it), and counts the candidate
  * directions before allocating anything (the compiled-size limits). */
-#include "sim_int.h"
+#include "instrument_int.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -11,7 +11,7 @@
 
 #define DEG (M_PI / 180.0)
 
-int gn_simi_scan_cfg_check(const gn_scan_cfg *c, gn_err *e)
+int gn_insti_scan_cfg_check(const gn_scan_cfg *c, gn_err *e)
 {
     if (!(c->track_step > 0) || !(c->along_step > 0) || !(c->rate_hz > 0) ||
         (c->peak && (!(c->peak_step > 0) || !(c->peak_radius > 0))))
@@ -40,9 +40,9 @@ static int patch_rows(const gn_scan_cfg *c)
     return (int)floor(2 * c->peak_radius / c->peak_step + 1e-9) + 1;
 }
 
-double gn_scan_points(const gn_scan_cfg *c, const gn_sim_config *sim)
+double gn_scan_points(const gn_scan_cfg *c, const gn_instr_model *sim)
 {
-    if (gn_simi_scan_cfg_check(c, NULL))
+    if (gn_insti_scan_cfg_check(c, NULL))
         return NAN;
     double n = 0;
     for (double th = c->theta_first; th <= sim->reach.max_theta_o + 1e-9; th += c->track_step)
@@ -71,11 +71,11 @@ void gn_scan_pattern_free(gn_scan_pattern *p)
     free(p);
 }
 
-int gn_scan_pattern_new(gn_scan_pattern **out, const gn_scan_cfg *c, const gn_sim_config *sim,
+int gn_scan_pattern_new(gn_scan_pattern **out, const gn_scan_cfg *c, const gn_instr_model *sim,
                         gn_err *e)
 {
     *out = NULL;
-    int rc = gn_simi_scan_cfg_check(c, e);
+    int rc = gn_insti_scan_cfg_check(c, e);
     if (rc)
         return rc;
     gn_scan_pattern *p = calloc(1, sizeof *p);
@@ -101,7 +101,7 @@ int gn_scan_pattern_new(gn_scan_pattern **out, const gn_scan_cfg *c, const gn_si
     size_t k = 0;
     for (double th = c->theta_first; th <= sim->reach.max_theta_o + 1e-9; th += c->track_step) {
         int m = track_points(c, th);
-        p->track[p->ntrack++] = (gn_simi_ptrack){th, m, k};
+        p->track[p->ntrack++] = (gn_insti_ptrack){th, m, k};
         for (int j = 0; j < m; j++, k++) {
             double phi_o = 360.0 * j / m;
             p->trig[k][0] = sin(phi_o * DEG);
@@ -110,7 +110,7 @@ int gn_scan_pattern_new(gn_scan_pattern **out, const gn_scan_cfg *c, const gn_si
     }
     k = 0;
     for (size_t r = 0; r < nrow; r++) {
-        gn_simi_prow *w = &p->row[p->nrow++];
+        gn_insti_prow *w = &p->row[p->nrow++];
         w->npts = row_points(c, (int)r, &w->y, &w->half);
         w->ty = tan(w->y * DEG);
         w->first = k;

@@ -1,7 +1,7 @@
 /* scan.c — scan patterns: the standard pgII scan of one incident direction and hemisphere
  * (tracks of constant θo plus an optional fine patch around the peak), cut where the head
  * cannot measure, timed with the kinematic model, and ordered to minimise travel time. */
-#include "sim_int.h"
+#include "instrument_int.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -41,7 +41,7 @@ static int push_way(gn_scan *s, const double ax[4], gn_err *e)
 }
 
 /* Close the run of waypoints [first, nway) as a track (if it has any points). */
-static int end_run(gn_scan *s, size_t first, int peak, const gn_sim_config *sim,
+static int end_run(gn_scan *s, size_t first, int peak, const gn_instr_model *sim,
                    double rate_hz, gn_err *e)
 {
     size_t n = s->nway - first;
@@ -69,17 +69,17 @@ static int end_run(gn_scan *s, size_t first, int peak, const gn_sim_config *sim,
 /* A scan direction is added to the current run if reachable; otherwise it is counted as
  * skipped and cuts the run. A head-azimuth jump of more than 90° (the wrap at the lamp)
  * also cuts it. The incident frame is computed once per scan and reachability decided
- * from the direction where it can be (gn_simi_reach_hinted): the same axes and the same
+ * from the direction where it can be (gn_insti_reach_hinted): the same axes and the same
  * answers as gn_geom_to_axes + gn_sim_reach, without their per-point trigonometry. */
 typedef struct builder {
     gn_scan *s;
-    const gn_sim_config *sim;
+    const gn_instr_model *sim;
     double rate_hz;
     size_t run_first;
     int peak;
     double prev_det1;
     gn_geom_frame frame;
-    gn_simi_reach_hint reach;
+    gn_insti_reach_hint reach;
 } builder;
 
 /* Outgoing direction θo (st, ct: its sine and cosine), φo (sp, cp: its sine and cosine). */
@@ -88,7 +88,7 @@ static int add_dir(builder *b, double theta_o, double st, double ct, double sp, 
 {
     double ax[4], d[3];
     gn_geom_frame_to_axes(&b->frame, st, ct, sp, cp, b->prev_det1, ax, d);
-    int code = gn_simi_reach_hinted(&b->reach, ax, d, theta_o);
+    int code = gn_insti_reach_hinted(&b->reach, ax, d, theta_o);
     int rc = 0;
     if (code != GN_REACH_OK) {
         b->s->skipped[code]++;
@@ -100,7 +100,7 @@ static int add_dir(builder *b, double theta_o, double st, double ct, double sp, 
      * the previous waypoint would graze an obstacle (a corner between two free points). */
     if (b->s->nway > b->run_first &&
         (fabs(ax[GN_AX_DET1] - b->prev_det1) > 90.0 ||
-         !gn_sim_box_free(&b->sim->reach, b->s->way[b->s->nway - 1], ax))) {
+         !gn_box_free(&b->sim->reach, b->s->way[b->s->nway - 1], ax))) {
         rc = end_run(b->s, b->run_first, b->peak, b->sim, b->rate_hz, e);
         b->run_first = b->s->nway;
     }
@@ -123,7 +123,7 @@ static void to_angles(const double v[3], double *theta, double *phi)
     *phi = p < 0 ? p + 360 : p;
 }
 
-int gn_scan_build(gn_scan *s, const gn_scan_cfg *c, const gn_sim_config *sim, double theta_i,
+int gn_scan_build(gn_scan *s, const gn_scan_cfg *c, const gn_instr_model *sim, double theta_i,
                   double phi_i, int hemisphere, gn_err *e)
 {
     memset(s, 0, sizeof *s);
@@ -136,13 +136,13 @@ int gn_scan_build(gn_scan *s, const gn_scan_cfg *c, const gn_sim_config *sim, do
 }
 
 int gn_scan_build_from(gn_scan *s, const gn_scan_pattern *pat, const gn_scan_cfg *c,
-                       const gn_sim_config *sim, double theta_i, double phi_i, int hemisphere,
+                       const gn_instr_model *sim, double theta_i, double phi_i, int hemisphere,
                        gn_err *e)
 {
     memset(s, 0, sizeof *s);
     if (hemisphere != 'r' && hemisphere != 't')
         return gn_err_set(e, GN_EINVAL, "scan: hemisphere must be 'r' or 't'");
-    int rc = gn_simi_scan_cfg_check(c, e);
+    int rc = gn_insti_scan_cfg_check(c, e);
     if (rc)
         return rc;
     if (!(theta_i >= 0 && theta_i <= 180))
@@ -156,9 +156,9 @@ int gn_scan_build_from(gn_scan *s, const gn_scan_pattern *pat, const gn_scan_cfg
     int front_out = hemisphere == 'r' ? front_in : !front_in;
     builder b = {.s = s, .sim = sim, .rate_hz = c->rate_hz, .prev_det1 = 180.0};
     gn_geom_frame_init(&b.frame, theta_i, phi_i);
-    gn_simi_reach_hint_init(&b.reach, &sim->reach);
+    gn_insti_reach_hint_init(&b.reach, &sim->reach);
     for (size_t t = 0; t < pat->ntrack && !rc; t++) {
-        const gn_simi_ptrack *tr = &pat->track[t];
+        const gn_insti_ptrack *tr = &pat->track[t];
         double theta_o = front_out ? tr->th : 180.0 - tr->th;
         double st = sin(theta_o * DEG), ct = cos(theta_o * DEG);
         for (int j = 0; j < tr->m && !rc; j++) {
@@ -188,7 +188,7 @@ int gn_scan_build_from(gn_scan *s, const gn_scan_pattern *pat, const gn_scan_cfg
                    p[0] * u[1] - p[1] * u[0]};
     b.peak = 1;
     for (size_t r = 0; r < pat->nrow && !rc; r++) {
-        const gn_simi_prow *row = &pat->row[r];
+        const gn_insti_prow *row = &pat->row[r];
         double ty = row->ty;
         for (int q = 0; q < row->npts && !rc; q++) {
             double tx = pat->tx[row->first + (size_t)q], d[3];
@@ -217,7 +217,7 @@ typedef struct axis_k {
     double vmax, amax, settle, vv, va;
 } axis_k;
 
-static axis_k axis_consts(const gn_sim_axis_cfg *c)
+static axis_k axis_consts(const gn_axis_model *c)
 {
     return (axis_k){c->vmax, c->amax, c->settle, c->vmax * c->vmax, c->vmax / c->amax};
 }
@@ -242,7 +242,7 @@ static double move_time(const axis_k k[GN_NAXES], const double *a, const double 
     return t;
 }
 
-double gn_scan_move_time(const gn_sim_axis_cfg ax[GN_NAXES], const double a[GN_NAXES],
+double gn_scan_move_time(const gn_axis_model ax[GN_NAXES], const double a[GN_NAXES],
                          const double b[GN_NAXES])
 {
     axis_k k[GN_NAXES];
@@ -261,7 +261,7 @@ static const double *track_end(const gn_scan *s, const gn_scan_track *t)
     return s->way[t->first + t->n - 1];
 }
 
-double gn_scan_duration(const gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES],
+double gn_scan_duration(const gn_scan *s, const gn_axis_model ax[GN_NAXES],
                         const double start[GN_NAXES])
 {
     double t = 0;
@@ -293,7 +293,7 @@ static void reverse_track(gn_scan *s, gn_scan_track *t)
  * beyond ORDER_TABLE_MAX_POINTS points every time is computed when asked: the same
  * values, only slower. */
 typedef struct endpoints {
-    const gn_sim_axis_cfg *ax;
+    const gn_axis_model *ax;
     const double **pt; /* 2n + 1 points */
     double *tab;       /* np × np, or NULL */
     size_t np;
@@ -301,7 +301,7 @@ typedef struct endpoints {
 
 #define ORDER_TABLE_MAX_POINTS 2049 /* 32 MiB of table at most */
 
-static int ep_init(endpoints *ep, const gn_scan *s, const gn_sim_axis_cfg *ax, const double *start)
+static int ep_init(endpoints *ep, const gn_scan *s, const gn_axis_model *ax, const double *start)
 {
     size_t n = s->ntrack;
     ep->ax = ax;
@@ -352,7 +352,7 @@ static size_t o_end(const otrack *o)
     return 2 + 2 * o->t - (size_t)o->rev;
 }
 
-int gn_scan_order(gn_scan *s, const gn_sim_axis_cfg ax[GN_NAXES], const double start[GN_NAXES],
+int gn_scan_order(gn_scan *s, const gn_axis_model ax[GN_NAXES], const double start[GN_NAXES],
                   gn_err *e)
 {
     size_t n = s->ntrack;

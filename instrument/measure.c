@@ -2,11 +2,11 @@
  * (lamp on and warm, axes homed, a dark reading) and run a built scan track by track
  * along collision-free routes. Backend-neutral in what it drives (gn_instr), so goniod's
  * steps and `gonio sim` share it. */
-#include "sim.h"
+#include "instrument_int.h"
 
 #include <math.h>
 
-int gn_sim_prepare(gn_instr *in, const gn_detector_cfg *dc, long dark_reads, double *dark,
+int gn_instr_prepare(gn_instr *in, const gn_detector_cfg *dc, long dark_reads, double *dark,
                    gn_err *e)
 {
     int rc;
@@ -23,16 +23,16 @@ int gn_sim_prepare(gn_instr *in, const gn_detector_cfg *dc, long dark_reads, dou
         if (st.flags & GN_SOURCE_WARM)
             break;
         if (st.flags & GN_SOURCE_FAULT)
-            return gn_err_set(e, GN_EIO, "device %s: lamp failed during warm-up",
+            return gn_err_set(e, GN_ESOURCE, "device %s: lamp failed during warm-up",
                               in->source.name);
         if (gn_clock_now(in->clk) > t_give_up)
             return gn_err_set(e, GN_EIO, "device %s: not warm after 2 h", in->source.name);
         gn_clock_sleep_until(in->clk, gn_clock_now(in->clk) + 1.0);
     }
-    return gn_sim_dark(in, dark_reads, dark, e);
+    return gn_instr_dark(in, dark_reads, dark, e);
 }
 
-int gn_sim_dark(gn_instr *in, long reads, double *dark, gn_err *e)
+int gn_instr_dark(gn_instr *in, long reads, double *dark, gn_err *e)
 {
     int rc = gn_shutter_open(&in->shutter, 0, e);
     double sum = 0;
@@ -46,13 +46,13 @@ int gn_sim_dark(gn_instr *in, long reads, double *dark, gn_err *e)
     return rc ? rc : gn_shutter_open(&in->shutter, 1, e);
 }
 
-int gn_sim_beam_ok(gn_instr *in, int reopen, gn_err *e)
+int gn_instr_beam_ok(gn_instr *in, int reopen, gn_err *e)
 {
     gn_source_status st;
     int open = 0;
     int rc = gn_source_status_get(&in->source, &st, e);
     if (!rc && (st.flags & GN_SOURCE_FAULT))
-        rc = gn_err_set(e, GN_EIO, "device %s (%s): lamp failed (output %.3g)", in->source.name,
+        rc = gn_err_set(e, GN_ESOURCE, "device %s (%s): lamp failed (output %.3g)", in->source.name,
                         in->source.drv->name, st.power);
     if (!rc && !(rc = gn_shutter_state(&in->shutter, &open, e)) && !open)
         rc = reopen ? gn_shutter_open(&in->shutter, 1, e)
@@ -61,18 +61,18 @@ int gn_sim_beam_ok(gn_instr *in, int reopen, gn_err *e)
     return rc;
 }
 
-int gn_sim_run_scan(gn_instr *in, const gn_sim_reach_cfg *r, const gn_scan *s, gn_reading_fn fn,
+int gn_instr_run_scan(gn_instr *in, const gn_reach_cfg *r, const gn_scan *s, gn_reading_fn fn,
                     void *ctx, gn_err *e)
 {
     int rc = 0;
     for (size_t t = 0; t < s->ntrack && !rc; t++) {
         const gn_scan_track *tr = &s->track[t];
-        if ((rc = gn_sim_beam_ok(in, 0, e)))
+        if ((rc = gn_instr_beam_ok(in, 0, e)))
             break;
-        rc = gn_sim_goto(in, r, s->way[tr->first], e);
+        rc = gn_goto(in, r, s->way[tr->first], e);
         if (!rc)
             rc = gn_instr_track(in, (const double(*)[4])s->way + tr->first, tr->n, tr->dt, fn,
                                 ctx, e);
     }
-    return rc ? rc : gn_sim_beam_ok(in, 0, e);
+    return rc ? rc : gn_instr_beam_ok(in, 0, e);
 }
