@@ -104,6 +104,26 @@ static const char *const migrations[] = {
     /* 2 → 3, normalise (issue 9): the per-sample uncertainty of normalised values (same
      * unit as v0; NULL for raw samples). */
     "ALTER TABLE sample ADD COLUMN sigma REAL;",
+    /* 3 → 4, recording (issue 11): the transcript in the shape of a gn_xrec — one clock
+     * time per exchange, request and response as JSON text, the return code — replacing
+     * the initial sketch (two times, BLOBs), which nothing wrote; any rows it has are
+     * carried over. */
+    "ALTER TABLE transcript RENAME TO transcript_v1;"
+    "DROP INDEX transcript_run;"
+    "CREATE TABLE transcript("
+    "  seq INTEGER PRIMARY KEY,"
+    "  run_id INTEGER REFERENCES run(id) ON DELETE CASCADE,"
+    "  t REAL,"                                /* clock time of the call, s */
+    "  device TEXT NOT NULL, op TEXT NOT NULL,"
+    "  request TEXT NOT NULL,"                 /* JSON object */
+    "  response TEXT NOT NULL,"                /* JSON object; {"error":...} when rc != 0 */
+    "  rc INTEGER NOT NULL DEFAULT 0"
+    ") STRICT;"
+    "INSERT INTO transcript(seq, run_id, t, device, op, request, response, rc)"
+    "  SELECT id, run_id, t_request, device, op, COALESCE(CAST(request AS TEXT), '{}'),"
+    "         COALESCE(CAST(response AS TEXT), '{}'), status FROM transcript_v1;"
+    "DROP TABLE transcript_v1;"
+    "CREATE INDEX transcript_run ON transcript(run_id, seq);",
 };
 
 #define NMIGRATIONS ((int)(sizeof migrations / sizeof migrations[0]))

@@ -16,7 +16,7 @@
 typedef struct sqlite3 sqlite3;
 
 /* Schema version this build writes (PRAGMA user_version after migration). */
-#define GN_STORE_SCHEMA_VERSION 3
+#define GN_STORE_SCHEMA_VERSION 4
 
 enum { GN_STORE_RDONLY = 0, GN_STORE_RW = 1 };
 
@@ -253,5 +253,23 @@ int gn_store_artifact_count(gn_store *s, int64_t run, int64_t *n, gn_err *e);
 /* The highest sample id of a stream (0: no samples): with the per-stream count, a cheap
  * witness that its samples changed. Fast once the sample index exists (gn_store_index). */
 int gn_store_stream_last_sample(gn_store *s, int64_t stream, int64_t *id, gn_err *e);
+
+/* ---- the device transcript (transcript.c) ---- */
+
+/* One device exchange (defined in drivers/drivers.h: time, device, op, request and
+ * response JSON texts, rc); the store only keeps them. */
+typedef struct gn_xrec gn_xrec;
+
+/* Append n exchanges of a run in order, atomically: inside the caller's (or the batched
+ * writer's) transaction when one is open, else in one transaction of their own. */
+int gn_store_transcript_add(gn_store *s, int64_t run, const gn_xrec *x, size_t n, gn_err *e);
+
+/* Call fn for every exchange of a run in seq (recording) order; the strings live only
+ * during the call. Early stop as gn_store_runs. */
+int gn_store_transcript_each(gn_store *s, int64_t run, int (*fn)(void *ctx, const gn_xrec *x),
+                             void *ctx, gn_err *e);
+
+/* Number of exchanges of a run in *n. */
+int gn_store_transcript_count(gn_store *s, int64_t run, int64_t *n, gn_err *e);
 
 #endif
