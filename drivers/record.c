@@ -25,6 +25,25 @@ typedef struct rec {
 
 #define OPS(r, TYPE) ((const TYPE *)(r)->inner_drv->ops)
 
+/* The error text as a JSON string; a text that is not valid UTF-8 (a driver quoting a
+ * garbled reply) gets its bytes ≥ 0x80 written as \xNN. */
+static json_t *error_text(const char *msg)
+{
+    json_t *j = json_string(msg);
+    if (j)
+        return j;
+    char buf[4 * GN_ERR_MSG_MAX + 1];
+    size_t o = 0;
+    for (const unsigned char *p = (const unsigned char *)msg; *p && o + 5 < sizeof buf; p++) {
+        if (*p < 0x80)
+            buf[o++] = (char)*p;
+        else
+            o += (size_t)snprintf(buf + o, sizeof buf - o, "\\x%02x", *p);
+    }
+    buf[o] = '\0';
+    return json_string(buf);
+}
+
 /* Hand one exchange to the callback. req and resp are consumed (either may be NULL after
  * an allocation failure: then nothing is recorded). On rc != 0 the response is
  * {"error": msg} instead of resp. Copies the inner message into e. */
@@ -35,7 +54,7 @@ static void emit(rec *r, double t, const char *op, json_t *req, json_t *resp, in
         const char *msg = in->msg[0] ? in->msg : gn_strerror(rc);
         gn_err_set(e, rc, "%s", msg);
         json_decref(resp);
-        resp = gn_xj_obj1("error", json_string(msg));
+        resp = gn_xj_obj1("error", error_text(msg));
     }
     char *rq = req ? gn_xj_dump(req) : NULL;
     char *rs = resp ? gn_xj_dump(resp) : NULL;

@@ -9,8 +9,13 @@
  * kept in words for gn_replay_divergence, and that call and every later one on any replay
  * device of the transcript fail GN_ESTATE "replay diverged: ...". A recorded response
  * that does not decode (bad JSON, a missing field) fails the call GN_EFORMAT naming the
- * record and is kept as the divergence too. The drivers never touch the clock.
- * One gn_replay serves one thread at a time (no lock). */
+ * record and is kept as the divergence too.
+ *
+ * Time: on a virtual clock, a matched call first jumps the clock to the record's time if
+ * it is behind (sleep_until), so the clock advances as it did in the recorded session
+ * — time a driver spent inside a call (a timeout, an integration) is restored at the
+ * next replayed call of any device, not when the call returns. A wall clock is never
+ * touched. One gn_replay serves one thread at a time (no lock). */
 #include "xjson.h"
 
 #include <stdarg.h>
@@ -35,6 +40,7 @@ struct gn_replay {
 
 typedef struct rdev {
     gn_replay *rp;
+    gn_clock *clk;
     char name[48];
     size_t next; /* no unused record of this device before index next */
 } rdev;
@@ -186,6 +192,8 @@ static int take(rdev *d, const char *op, json_t *req, json_t **resp, gn_err *e)
     x->used = 1;
     rp->used++;
     d->next = k + 1;
+    if (d->clk && gn_clock_is_virtual(d->clk) && gn_clock_now(d->clk) < x->t)
+        gn_clock_sleep_until(d->clk, x->t);
     json_error_t jerr;
     json_t *rs = json_loads(x->response, JSON_REJECT_DUPLICATES, &jerr);
     if (!json_is_object(rs)) {
@@ -409,13 +417,13 @@ static const gn_monitor_ops monitor_ops = {GN_DRV_API_VERSION, mon_read, rdev_cl
 
 static int rdev_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev, gn_err *e)
 {
-    (void)clk;
     if (!env)
         return gn_err_set(e, GN_EINVAL, "replay driver needs the gn_replay as env");
     rdev *d = calloc(1, sizeof *d);
     if (!d)
         return gn_err_set(e, GN_ENOMEM, "out of memory");
     d->rp = env;
+    d->clk = clk;
     snprintf(d->name, sizeof d->name, "%s", cfg->name);
     *dev = d;
     return 0;
