@@ -163,6 +163,12 @@ int main(void)
                        "DROP TRIGGER stream_count_new;"
                        "DROP TRIGGER sample_count_del; DROP TRIGGER sample_count_move;"
                        "DROP TABLE stream_count; ALTER TABLE sample DROP COLUMN sigma;"
+                       /* the transcript back in its version-1 shape (migration 3 → 4) */
+                       "DROP TABLE transcript; CREATE TABLE transcript(id INTEGER PRIMARY KEY,"
+                       " run_id INTEGER, device TEXT NOT NULL, op TEXT NOT NULL,"
+                       " t_request REAL NOT NULL, t_response REAL, request BLOB,"
+                       " response BLOB, status INTEGER NOT NULL DEFAULT 0) STRICT;"
+                       "CREATE INDEX transcript_run ON transcript(run_id, id);"
                        "PRAGMA user_version=1;",
                        NULL, NULL, NULL) == SQLITE_OK);
     gn_store_close(s);
