@@ -30,8 +30,8 @@ static void on_rec(void *ctx, const gn_xrec *x)
         gn_replay_add(s->rp, x, NULL);
 }
 
-static int open_sim(gn_dev *d, gn_sim_world *w, gn_clock *clk, gn_dev_class cls,
-                    const char *name, const char *drv)
+static int open_sim(gn_dev *d, gn_sim_world *w, gn_clock *clk, gn_dev_class cls, const char *name,
+                    const char *drv)
 {
     gn_dev_config c = {name, drv, NULL, 0, "bench"};
     gn_err e;
@@ -109,8 +109,8 @@ static int round_of(int kind, long n, double us[3])
             clk = gn_clock_virtual_new(t_start);
             gn_dev_config c = {kind ? "det" : "det_axis1", kind ? "replay-detector" : "replay-axis",
                                NULL, 0, "bench"};
-            if (gn_dev_open(&d, gn_replay_registry(), kind ? GN_DEV_DETECTOR : GN_DEV_AXIS, &c,
-                            clk, s.rp, &e))
+            if (gn_dev_open(&d, gn_replay_registry(), kind ? GN_DEV_DETECTOR : GN_DEV_AXIS, &c, clk,
+                            s.rp, &e))
                 return 1;
             us[2] = run(&d, kind, n, clk);
             if (gn_replay_left(s.rp) != 0)

@@ -13,14 +13,14 @@
 #include <string.h>
 
 typedef struct rec {
-    gn_driver self;       /* what d->drv points to: name "record(INNER)", our ops */
+    gn_driver self; /* what d->drv points to: name "record(INNER)", our ops */
     char drv_name[64];
     const gn_driver *inner_drv;
     void *inner;
     gn_clock *clk;
     gn_xrec_fn fn;
     void *ctx;
-    char name[48];        /* the device's name, for the records */
+    char name[48]; /* the device's name, for the records */
 } rec;
 
 #define OPS(r, TYPE) ((const TYPE *)(r)->inner_drv->ops)
@@ -69,10 +69,10 @@ static void emit(rec *r, double t, const char *op, json_t *req, json_t *resp, in
 }
 
 /* The common shape of an op: time, inner call with a private error, record. */
-#define BEGIN_CALL(dev)                                                                    \
-    rec *r = (dev);                                                                        \
-    double t_ = gn_clock_now(r->clk);                                                      \
-    gn_err in_;                                                                            \
+#define BEGIN_CALL(dev)                                                                            \
+    rec *r = (dev);                                                                                \
+    double t_ = gn_clock_now(r->clk);                                                              \
+    gn_err in_;                                                                                    \
     gn_err_clear(&in_)
 
 #define EMPTY() json_object()
@@ -119,8 +119,7 @@ static int ax_stop(void *dev, gn_err *e)
     return rc;
 }
 
-static int ax_move_profile(void *dev, double t0, double dt, const double *pos, size_t n,
-                           gn_err *e)
+static int ax_move_profile(void *dev, double t0, double dt, const double *pos, size_t n, gn_err *e)
 {
     BEGIN_CALL(dev);
     int rc = OPS(r, gn_axis_ops)->move_profile(r->inner, t0, dt, pos, n, &in_);
@@ -135,12 +134,11 @@ static void ax_close(void *dev)
     free(r);
 }
 
-static const gn_axis_ops axis_ops = {GN_DRV_API_VERSION, ax_home, ax_move_abs, ax_set_limits,
-                                     ax_status, ax_stop, ax_move_profile, ax_close};
+static const gn_axis_ops axis_ops = {GN_DRV_API_VERSION, ax_home, ax_move_abs,     ax_set_limits,
+                                     ax_status,          ax_stop, ax_move_profile, ax_close};
 /* For a controller without contoured moves: move_profile stays absent. */
-static const gn_axis_ops axis_ops_noprofile = {GN_DRV_API_VERSION, ax_home, ax_move_abs,
-                                               ax_set_limits, ax_status, ax_stop, NULL,
-                                               ax_close};
+static const gn_axis_ops axis_ops_noprofile = {
+    GN_DRV_API_VERSION, ax_home, ax_move_abs, ax_set_limits, ax_status, ax_stop, NULL, ax_close};
 
 /* ---- source ---- */
 
@@ -175,8 +173,8 @@ static void src_close(void *dev)
     free(r);
 }
 
-static const gn_source_ops source_ops = {GN_DRV_API_VERSION, src_set_on, src_set_power,
-                                         src_status, src_close};
+static const gn_source_ops source_ops = {GN_DRV_API_VERSION, src_set_on, src_set_power, src_status,
+                                         src_close};
 
 /* ---- shutter ---- */
 
@@ -192,8 +190,7 @@ static int sh_state(void *dev, int *open, gn_err *e)
 {
     BEGIN_CALL(dev);
     int rc = OPS(r, gn_shutter_ops)->state(r->inner, open, &in_);
-    emit(r, t_, "state", EMPTY(), rc ? NULL : gn_xj_obj1("open", json_integer(*open)), rc,
-         &in_, e);
+    emit(r, t_, "state", EMPTY(), rc ? NULL : gn_xj_obj1("open", json_integer(*open)), rc, &in_, e);
     return rc;
 }
 
@@ -204,8 +201,7 @@ static void sh_close(void *dev)
     free(r);
 }
 
-static const gn_shutter_ops shutter_ops = {GN_DRV_API_VERSION, sh_set_open, sh_state,
-                                           sh_close};
+static const gn_shutter_ops shutter_ops = {GN_DRV_API_VERSION, sh_set_open, sh_state, sh_close};
 
 /* ---- detector ---- */
 
@@ -292,8 +288,7 @@ int gn_record_wrap(gn_dev *d, gn_clock *clk, gn_xrec_fn fn, void *ctx, gn_err *e
     const void *ops = NULL;
     switch (d->drv->cls) {
     case GN_DEV_AXIS:
-        ops = ((const gn_axis_ops *)d->drv->ops)->move_profile ? &axis_ops
-                                                                : &axis_ops_noprofile;
+        ops = ((const gn_axis_ops *)d->drv->ops)->move_profile ? &axis_ops : &axis_ops_noprofile;
         break;
     case GN_DEV_SOURCE: ops = &source_ops; break;
     case GN_DEV_SHUTTER: ops = &shutter_ops; break;

@@ -75,9 +75,8 @@ int gn_replay_add(gn_replay *r, const gn_xrec *x, gn_err *e)
         return gn_err_set(e, GN_EINVAL, "replay: record %zu: a field is missing", r->n);
     if (!is_object_text(x->request) || !is_object_text(x->response))
         return gn_err_set(e, GN_EFORMAT,
-                          "replay: record %zu (device %s, op %s): %s is not a JSON object",
-                          r->n, x->device, x->op,
-                          is_object_text(x->request) ? "response" : "request");
+                          "replay: record %zu (device %s, op %s): %s is not a JSON object", r->n,
+                          x->device, x->op, is_object_text(x->request) ? "response" : "request");
     if (r->n == r->cap) {
         size_t cap = r->cap ? 2 * r->cap : 64;
         rrec *v = realloc(r->v, cap * sizeof *v);
@@ -175,8 +174,8 @@ static int take(rdev *d, const char *op, json_t *req, json_t **resp, gn_err *e)
         k++;
     d->next = k;
     if (k == rp->n) {
-        rc = diverge(d, GN_ESTATE, e, "device %s: op %s %s: no record left for the device",
-                     d->name, op, got ? got : "?");
+        rc = diverge(d, GN_ESTATE, e, "device %s: op %s %s: no record left for the device", d->name,
+                     op, got ? got : "?");
         goto out;
     }
     rrec *x = &rp->v[k];
@@ -185,8 +184,8 @@ static int take(rdev *d, const char *op, json_t *req, json_t **resp, gn_err *e)
     json_decref(rec_req);
     if (!same) {
         rc = diverge(d, GN_ESTATE, e,
-                     "device %s: record %zu at t=%.17g: recorded op %s %s, got op %s %s",
-                     d->name, k, x->t, x->op, x->request, op, got ? got : "?");
+                     "device %s: record %zu at t=%.17g: recorded op %s %s, got op %s %s", d->name,
+                     k, x->t, x->op, x->request, op, got ? got : "?");
         goto out;
     }
     x->used = 1;
@@ -205,8 +204,8 @@ static int take(rdev *d, const char *op, json_t *req, json_t **resp, gn_err *e)
     }
     if (x->rc) {
         const json_t *m = json_object_get(rs, "error");
-        rc = gn_err_set(e, x->rc, "%s", json_is_string(m) ? json_string_value(m)
-                                                          : gn_strerror(x->rc));
+        rc = gn_err_set(e, x->rc, "%s",
+                        json_is_string(m) ? json_string_value(m) : gn_strerror(x->rc));
         json_decref(rs);
         goto out;
     }
@@ -273,8 +272,7 @@ static int ax_stop(void *dev, gn_err *e)
     return plain(dev, "stop", EMPTY(), e);
 }
 
-static int ax_move_profile(void *dev, double t0, double dt, const double *pos, size_t n,
-                           gn_err *e)
+static int ax_move_profile(void *dev, double t0, double dt, const double *pos, size_t n, gn_err *e)
 {
     return plain(dev, "move_profile", gn_xj_req_profile(t0, dt, pos, n), e);
 }
@@ -284,8 +282,8 @@ static void rdev_close(void *dev)
     free(dev);
 }
 
-static const gn_axis_ops axis_ops = {GN_DRV_API_VERSION, ax_home, ax_move_abs, ax_set_limits,
-                                     ax_status, ax_stop, ax_move_profile, rdev_close};
+static const gn_axis_ops axis_ops = {GN_DRV_API_VERSION, ax_home, ax_move_abs,     ax_set_limits,
+                                     ax_status,          ax_stop, ax_move_profile, rdev_close};
 
 /* ---- source ---- */
 
@@ -313,8 +311,8 @@ static int src_status(void *dev, gn_source_status *st, gn_err *e)
     return rc;
 }
 
-static const gn_source_ops source_ops = {GN_DRV_API_VERSION, src_set_on, src_set_power,
-                                         src_status, rdev_close};
+static const gn_source_ops source_ops = {GN_DRV_API_VERSION, src_set_on, src_set_power, src_status,
+                                         rdev_close};
 
 /* ---- shutter ---- */
 
@@ -340,8 +338,7 @@ static int sh_state(void *dev, int *open, gn_err *e)
     return rc;
 }
 
-static const gn_shutter_ops shutter_ops = {GN_DRV_API_VERSION, sh_set_open, sh_state,
-                                           rdev_close};
+static const gn_shutter_ops shutter_ops = {GN_DRV_API_VERSION, sh_set_open, sh_state, rdev_close};
 
 /* ---- detector ---- */
 
@@ -431,8 +428,8 @@ static int rdev_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **
 
 static const gn_driver drv_axis = {"replay-axis", GN_DEV_AXIS, GN_DRV_API_VERSION, rdev_open,
                                    &axis_ops};
-static const gn_driver drv_source = {"replay-source", GN_DEV_SOURCE, GN_DRV_API_VERSION,
-                                     rdev_open, &source_ops};
+static const gn_driver drv_source = {"replay-source", GN_DEV_SOURCE, GN_DRV_API_VERSION, rdev_open,
+                                     &source_ops};
 static const gn_driver drv_shutter = {"replay-shutter", GN_DEV_SHUTTER, GN_DRV_API_VERSION,
                                       rdev_open, &shutter_ops};
 static const gn_driver drv_detector = {"replay-detector", GN_DEV_DETECTOR, GN_DRV_API_VERSION,

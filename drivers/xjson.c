@@ -109,7 +109,8 @@ int gn_xj_same(const json_t *a, const json_t *b)
             return 0;
         const char *key;
         json_t *v;
-        json_object_foreach((json_t *)a, key, v) {
+        json_object_foreach((json_t *)a, key, v)
+        {
             if (!gn_xj_same(v, json_object_get(b, key)))
                 return 0;
         }
@@ -134,8 +135,7 @@ int gn_xj_get_real(const json_t *o, const char *key, double *v, gn_err *e)
         return 0;
     }
     if (!json_is_number(x))
-        return gn_err_set(e, GN_EFORMAT, "field \"%s\": %s", key,
-                          x ? "not a number" : "missing");
+        return gn_err_set(e, GN_EFORMAT, "field \"%s\": %s", key, x ? "not a number" : "missing");
     *v = json_number_value(x);
     return 0;
 }
@@ -144,15 +144,14 @@ int gn_xj_get_int(const json_t *o, const char *key, long long *v, gn_err *e)
 {
     const json_t *x = json_object_get(o, key);
     if (!json_is_integer(x))
-        return gn_err_set(e, GN_EFORMAT, "field \"%s\": %s", key,
-                          x ? "not an integer" : "missing");
+        return gn_err_set(e, GN_EFORMAT, "field \"%s\": %s", key, x ? "not an integer" : "missing");
     *v = (long long)json_integer_value(x);
     return 0;
 }
 
 /* An integer field that must fit in [lo, hi]. */
-static int get_ranged(const json_t *o, const char *key, long long lo, long long hi,
-                      long long *v, gn_err *e)
+static int get_ranged(const json_t *o, const char *key, long long lo, long long hi, long long *v,
+                      gn_err *e)
 {
     int rc = gn_xj_get_int(o, key, v, e);
     if (!rc && (*v < lo || *v > hi))
@@ -214,8 +213,7 @@ int gn_xj_get_readings(const json_t *o, gn_reading *buf, size_t cap, size_t *n, 
 {
     const json_t *a = json_object_get(o, "readings");
     if (!json_is_array(a))
-        return gn_err_set(e, GN_EFORMAT, "field \"readings\": %s",
-                          a ? "not an array" : "missing");
+        return gn_err_set(e, GN_EFORMAT, "field \"readings\": %s", a ? "not an array" : "missing");
     size_t m = json_array_size(a);
     if (m > cap)
         return gn_err_set(e, GN_EFORMAT, "%zu readings recorded, room for %zu", m, cap);

@@ -48,8 +48,7 @@ int gn_store_transcript_add(gn_store *s, int64_t run, const gn_xrec *x, size_t n
     }
     sqlite3_finalize(st);
     if (rc) {
-        sqlite3_exec(s->db, "ROLLBACK TO transcript_add; RELEASE transcript_add", NULL, NULL,
-                     NULL);
+        sqlite3_exec(s->db, "ROLLBACK TO transcript_add; RELEASE transcript_add", NULL, NULL, NULL);
         if (own)
             gn_store_rollback(s);
         return rc;

@@ -349,8 +349,8 @@ static void check_record(const caprec *r, const call *c, const outs *ref, int k)
 
 /* ---- set-up ---- */
 
-static void open_dev(rig *g, gn_dev *d, const gn_registry *reg, gn_dev_class cls,
-                     const char *name, const char *drv, void *env)
+static void open_dev(rig *g, gn_dev *d, const gn_registry *reg, gn_dev_class cls, const char *name,
+                     const char *drv, void *env)
 {
     gn_dev_config c = {name, drv, NULL, 0, "test"};
     gn_err e;
@@ -466,8 +466,7 @@ int main(void)
     capture cap = {0};
     gn_err e;
     gn_err_clear(&e);
-    gn_dev *all[] = {&sa.ax[0], &sa.ax[1], &sa.ax[2], &sa.ax[3], &sa.src, &sa.sh, &sa.det,
-                     &sa.mon};
+    gn_dev *all[] = {&sa.ax[0], &sa.ax[1], &sa.ax[2], &sa.ax[3], &sa.src, &sa.sh, &sa.det, &sa.mon};
     for (size_t k = 0; k < 8; k++)
         CHECK_MSG(gn_record_wrap(all[k], sa.clk, on_rec, &cap, &e) == 0, "%s", e.msg);
     CHECK(strcmp(sa.ax[2].drv->name, "record(sim-axis)") == 0);
@@ -485,11 +484,12 @@ int main(void)
     CHECK(ob.c[3].ax.position == 30 && (ob.c[3].ax.flags & GN_AXIS_MOVING) == 0);
     CHECK(ob.c[9].open == 1);
     CHECK(ob.c[13].nrds >= 4 && ob.c[13].nrds <= 6); /* 0.1 s at 50 Hz */
-    CHECK(ob.c[16].rc == GN_EIO && strcmp(inner_msg(ob.c[16].msg), "timeout after 1 s waiting for a reply") == 0);
-    CHECK_MSG(strcmp(oa.c[16].msg,
-                     "device det_axis1 (record(sim-axis)): move_abs: timeout after 1 s waiting for a reply") == 0,
+    CHECK(ob.c[16].rc == GN_EIO &&
+          strcmp(inner_msg(ob.c[16].msg), "timeout after 1 s waiting for a reply") == 0);
+    CHECK_MSG(strcmp(oa.c[16].msg, "device det_axis1 (record(sim-axis)): move_abs: timeout after 1 "
+                                   "s waiting for a reply") == 0,
               "%s", oa.c[16].msg);
-    CHECK(ob.c[18].rc == 0);                              /* the profile was accepted */
+    CHECK(ob.c[18].rc == 0); /* the profile was accepted */
     CHECK(ob.c[19].ax.position > 30 && ob.c[19].ax.position < 32);
     CHECK(ob.c[22].rc == GN_EFORMAT);
     CHECK(gn_sim_axis_position(sb.w, GN_AX_DET1, gn_clock_now(sb.clk)) ==
@@ -513,11 +513,13 @@ int main(void)
         CHECK(orp.c[k].t <= oa.c[k].t); /* a call starts at most at its recorded time */
     CHECK(orp.c[22].t == oa.c[22].t && orp.c[18].t == oa.c[18].t);
     CHECK(orp.c[16].rc == GN_EIO);
-    CHECK_MSG(strcmp(orp.c[16].msg,
-                     "device det_axis1 (replay-axis): move_abs: timeout after 1 s waiting for a reply") == 0,
-              "%s", orp.c[16].msg);
-    CHECK(orp.c[22].rc == GN_EFORMAT && strcmp(inner_msg(orp.c[22].msg),
-                                               inner_msg(ob.c[22].msg)) == 0);
+    CHECK_MSG(
+        strcmp(orp.c[16].msg,
+               "device det_axis1 (replay-axis): move_abs: timeout after 1 s waiting for a reply") ==
+            0,
+        "%s", orp.c[16].msg);
+    CHECK(orp.c[22].rc == GN_EFORMAT &&
+          strcmp(inner_msg(orp.c[22].msg), inner_msg(ob.c[22].msg)) == 0);
 
     /* a changed argument: move to 31 instead of 30 (record 1, at t0) */
     char want[512];
@@ -545,8 +547,7 @@ int main(void)
              cap.v[5].t);
     CHECK_MSG(strcmp(div, want) == 0, "%s\nwant %s", div, want);
     f = first_failure(&orp);
-    CHECK(f && strcmp(f->dev, "lamp") == 0 && strcmp(f->op, "status") == 0 &&
-          f->rc == GN_ESTATE);
+    CHECK(f && strcmp(f->dev, "lamp") == 0 && strcmp(f->op, "status") == 0 && f->rc == GN_ESTATE);
 
     /* an extra op in the middle: det_axis1 stop before the move */
     run_variant(&cap, t0, V_EXTRA_MID, &orp, div, sizeof div, &left);
@@ -558,8 +559,8 @@ int main(void)
 
     /* an extra op at the end: the monitor has no record left */
     run_variant(&cap, t0, V_EXTRA, &orp, div, sizeof div, &left);
-    CHECK_MSG(strcmp(div, "device monitor: op read {}: no record left for the device") == 0,
-              "%s", div);
+    CHECK_MSG(strcmp(div, "device monitor: op read {}: no record left for the device") == 0, "%s",
+              div);
     CHECK(left == 0 && orp.n == 24 && orp.c[23].rc == GN_ESTATE);
     for (int k = 0; k < 23; k++) /* everything before it replayed as recorded */
         CHECK(orp.c[k].rc == oa.c[k].rc);
@@ -580,8 +581,8 @@ int main(void)
 /* ---- garbled records ---- */
 
 /* A one-record transcript for device det_axis1 / op status with this response. */
-static int replay_status(const char *response, int add_rc_want, gn_axis_status *st,
-                         char *msg, size_t n)
+static int replay_status(const char *response, int add_rc_want, gn_axis_status *st, char *msg,
+                         size_t n)
 {
     gn_replay *rp;
     gn_err e;
@@ -598,8 +599,8 @@ static int replay_status(const char *response, int add_rc_want, gn_axis_status *
     rig g;
     memset(&g, 0, sizeof g);
     g.clk = gn_clock_virtual_new(0);
-    open_dev(&g, &g.ax[GN_AX_DET1], gn_replay_registry(), GN_DEV_AXIS, "det_axis1",
-             "replay-axis", rp);
+    open_dev(&g, &g.ax[GN_AX_DET1], gn_replay_registry(), GN_DEV_AXIS, "det_axis1", "replay-axis",
+             rp);
     rc = gn_axis_status_get(&g.ax[GN_AX_DET1], st, &e);
     snprintf(msg, n, "%s", e.msg);
     close_rig(&g);
@@ -639,7 +640,10 @@ static void test_garbled(const capture *cap, double t0)
     {
         gn_replay *rp;
         gn_replay_new(&rp, &e);
-        gn_xrec x = {5, "det", "stream_read", "{\"cap\":1}",
+        gn_xrec x = {5,
+                     "det",
+                     "stream_read",
+                     "{\"cap\":1}",
                      "{\"readings\":[{\"t\":1.0,\"value\":2.0,\"gain\":0,\"integ\":0.01,"
                      "\"flags\":0},{\"t\":1.0,\"value\":2.0,\"gain\":0,\"integ\":0.01,"
                      "\"flags\":0}]}",
@@ -648,8 +652,7 @@ static void test_garbled(const capture *cap, double t0)
         rig g;
         memset(&g, 0, sizeof g);
         g.clk = gn_clock_virtual_new(0);
-        open_dev(&g, &g.det, gn_replay_registry(), GN_DEV_DETECTOR, "det", "replay-detector",
-                 rp);
+        open_dev(&g, &g.det, gn_replay_registry(), GN_DEV_DETECTOR, "det", "replay-detector", rp);
         gn_reading buf[1];
         size_t n = 99;
         CHECK(gn_detector_stream_read(&g.det, buf, 1, &n, &e) == GN_EFORMAT && n == 0);

@@ -87,7 +87,10 @@ int main(void)
         {0.1 + 0.2, "det_axis1", "move_abs", "{\"target\":30.0}", "{}", 0},
         {101.00000000000001, "det_axis1", "status", "{}",
          "{\"position\":30.0,\"velocity\":-0.0,\"flags\":2,\"done_at\":null}", 0},
-        {150, "det", "read", "{}", "{\"error\":\"garbled reply \\\"\xc2\xb5" "A?\\\"\"}", GN_EFORMAT},
+        {150, "det", "read", "{}",
+         "{\"error\":\"garbled reply \\\"\xc2\xb5"
+         "A?\\\"\"}",
+         GN_EFORMAT},
     };
     CHECK_MSG(gn_store_transcript_add(s, r1, recs, 3, &e) == 0, "%s", e.msg);
     CHECK(!gn_store_in_txn(s));
