@@ -6,4 +6,7 @@
 
 #include "drivers.h"
 
+/* drivers/usb/ */
+extern const gn_driver gn_usb_detector_driver;
+
 #endif

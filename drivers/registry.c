@@ -7,6 +7,7 @@ static const gn_driver *const table[] = {
     /* drivers/modbus/ */
     /* drivers/serial/ */
     /* drivers/usb/ */
+    &gn_usb_detector_driver,
     NULL, /* end marker, not counted */
 };
 
