@@ -369,4 +369,19 @@ typedef enum {
     GN_WF_UNPLUG,      /* USB: the device is gone until gn_wire_*_replug */
 } gn_wire_fault;
 
+/* ---- the USB head's tunnel simulator (sim/wire_usb.c) ------------------------------- */
+
+typedef struct gn_wire_usb gn_wire_usb;
+/* The USB head's frames over TCP (host:port, 0 = ephemeral), answered from the hub's sim
+ * detector `device` under the hub lock. Own thread, one client at a time. */
+int gn_wire_usb_tcp(gn_wire_usb **s, gn_wire *w, const char *device, const char *host,
+                    int port, gn_err *e);
+int gn_wire_usb_port(const gn_wire_usb *s);
+/* SILENCE, GARBAGE, PARTIAL, UNPLUG (drop the connection and refuse new ones until
+ * gn_wire_usb_replug). */
+int gn_wire_usb_inject(gn_wire_usb *s, gn_wire_fault f, int count, gn_err *e);
+void gn_wire_usb_replug(gn_wire_usb *s);
+unsigned long gn_wire_usb_requests(const gn_wire_usb *s);
+void gn_wire_usb_stop(gn_wire_usb *s);
+
 #endif
