@@ -120,7 +120,7 @@ static int send_all(int fd, const uint8_t *b, size_t n)
 
 static unsigned status_of(int rc)
 {
-    return rc == 0                                 ? GN_USB_ST_OK
+    return rc == 0                                ? GN_USB_ST_OK
            : (rc == GN_ERANGE || rc == GN_EINVAL) ? GN_USB_ST_RANGE
            : rc == GN_ESTATE                      ? GN_USB_ST_STATE
                                                   : GN_USB_ST_FAULT;
@@ -200,8 +200,8 @@ static unsigned execute(gn_wire_usb *s, gn_dev *dev, unsigned cmd, const uint8_t
                 s->have_first = 1;
             }
             double tk = floor((s->rd[k].t - s->first_t) * s->rate + 0.5);
-            s->smp[k] = (gn_usb_sample){tk > 0 ? (uint32_t)tk : 0, s->rd[k].value,
-                                        s->rd[k].gain, wire_flags(s->rd[k].flags)};
+            s->smp[k] = (gn_usb_sample){tk > 0 ? (uint32_t)tk : 0, s->rd[k].value, s->rd[k].gain,
+                                        wire_flags(s->rd[k].flags)};
         }
         *pn = gn_usb_stream_encode(s->pl, s->smp, n);
         return GN_USB_ST_OK;
@@ -342,8 +342,8 @@ static void kick(gn_wire_usb *s)
         pthread_cond_wait(&s->cv, &s->mu);
 }
 
-int gn_wire_usb_tcp(gn_wire_usb **out, gn_wire *w, const char *device, const char *host,
-                    int port, gn_err *e)
+int gn_wire_usb_tcp(gn_wire_usb **out, gn_wire *w, const char *device, const char *host, int port,
+                    gn_err *e)
 {
     *out = NULL;
     gn_wire_usb *s = calloc(1, sizeof *s);
@@ -361,11 +361,16 @@ int gn_wire_usb_tcp(gn_wire_usb **out, gn_wire *w, const char *device, const cha
         free(s);
         return gn_err_set(e, GN_EIO, "usb tunnel simulator: listen %s", why);
     }
+    s->wake[0] = s->wake[1] = -1;
     if (pipe(s->wake) || fcntl(s->wake[0], F_SETFL, O_NONBLOCK) ||
         fcntl(s->wake[1], F_SETFL, O_NONBLOCK)) {
+        int err = errno;
+        for (int k = 0; k < 2; k++)
+            if (s->wake[k] >= 0)
+                close(s->wake[k]);
         close(s->lfd);
         free(s);
-        return gn_err_set(e, GN_EIO, "usb tunnel simulator: pipe: %s", strerror(errno));
+        return gn_err_set(e, GN_EIO, "usb tunnel simulator: pipe: %s", strerror(err));
     }
     pthread_mutex_init(&s->mu, NULL);
     pthread_cond_init(&s->cv, NULL);

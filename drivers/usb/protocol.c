@@ -50,9 +50,8 @@ static double getf64(const uint8_t *p)
 
 const char *gn_usb_cmd_name(unsigned cmd, char *buf, size_t n)
 {
-    static const char *const names[] = {NULL,          "IDENT",       "CONFIGURE",
-                                        "READ",        "STREAM_START", "STREAM_READ",
-                                        "STREAM_STOP", "STATUS"};
+    static const char *const names[] = {NULL,           "IDENT",       "CONFIGURE",   "READ",
+                                        "STREAM_START", "STREAM_READ", "STREAM_STOP", "STATUS"};
     if (cmd >= 1 && cmd <= 7)
         return names[cmd];
     snprintf(buf, n, "cmd 0x%02x", cmd & 0xffu);
@@ -94,8 +93,7 @@ int gn_usb_req_parse(const uint8_t *buf, size_t n, unsigned *cmd, unsigned *seq,
     }
     size_t l = get16(buf + 2);
     if (l != n - GN_USB_REQ_HDR) {
-        snprintf(why, wn, "request length field %zu, but %zu payload bytes", l,
-                 n - GN_USB_REQ_HDR);
+        snprintf(why, wn, "request length field %zu, but %zu payload bytes", l, n - GN_USB_REQ_HDR);
         return -1;
     }
     *cmd = buf[0];
@@ -119,9 +117,8 @@ size_t gn_usb_rep_build(uint8_t *buf, size_t cap, unsigned cmd, unsigned seq, un
     return GN_USB_REP_HDR + len;
 }
 
-int gn_usb_rep_parse(const uint8_t *buf, size_t n, unsigned cmd, unsigned seq,
-                     unsigned *status, const uint8_t **payload, size_t *len, char *why,
-                     size_t wn)
+int gn_usb_rep_parse(const uint8_t *buf, size_t n, unsigned cmd, unsigned seq, unsigned *status,
+                     const uint8_t **payload, size_t *len, char *why, size_t wn)
 {
     if (n < GN_USB_REP_HDR) {
         snprintf(why, wn, "short reply frame: %zu bytes, header is %d", n, GN_USB_REP_HDR);
@@ -138,8 +135,7 @@ int gn_usb_rep_parse(const uint8_t *buf, size_t n, unsigned cmd, unsigned seq,
     }
     size_t l = get16(buf + 4);
     if (l != n - GN_USB_REP_HDR) {
-        snprintf(why, wn, "reply length field %zu, but %zu payload bytes", l,
-                 n - GN_USB_REP_HDR);
+        snprintf(why, wn, "reply length field %zu, but %zu payload bytes", l, n - GN_USB_REP_HDR);
         return -1;
     }
     *status = get16(buf + 2);
@@ -234,8 +230,7 @@ size_t gn_usb_stream_encode(uint8_t *p, const gn_usb_sample *s, size_t n)
     return 2 + n * GN_USB_SAMPLE_SIZE;
 }
 
-int gn_usb_stream_decode(const uint8_t *p, size_t len, gn_usb_sample *s, size_t cap,
-                         size_t *n)
+int gn_usb_stream_decode(const uint8_t *p, size_t len, gn_usb_sample *s, size_t cap, size_t *n)
 {
     *n = 0;
     if (len < 2)

@@ -77,9 +77,8 @@ size_t gn_usb_rep_build(uint8_t *buf, size_t cap, unsigned cmd, unsigned seq, un
                         const uint8_t *payload, size_t len);
 /* Check a reply to request (cmd, seq): reply cmd must be cmd|0x80, seq equal, the frame at
  * least the header and its length field equal to the bytes after it. 0, or -1 with why. */
-int gn_usb_rep_parse(const uint8_t *buf, size_t n, unsigned cmd, unsigned seq,
-                     unsigned *status, const uint8_t **payload, size_t *len, char *why,
-                     size_t wn);
+int gn_usb_rep_parse(const uint8_t *buf, size_t n, unsigned cmd, unsigned seq, unsigned *status,
+                     const uint8_t **payload, size_t *len, char *why, size_t wn);
 
 /* Payload encoders write exactly their *_SIZE bytes (stream: 2 + 14·n) and return it;
  * decoders return 0, or -1 when len is wrong. */
@@ -94,8 +93,7 @@ size_t gn_usb_sreq_encode(uint8_t *p, unsigned max);
 int gn_usb_sreq_decode(const uint8_t *p, size_t len, unsigned *max);
 /* STREAM_READ reply payload: u16 count, then count samples. n ≤ GN_USB_STREAM_MAX. */
 size_t gn_usb_stream_encode(uint8_t *p, const gn_usb_sample *s, size_t n);
-int gn_usb_stream_decode(const uint8_t *p, size_t len, gn_usb_sample *s, size_t cap,
-                         size_t *n);
+int gn_usb_stream_decode(const uint8_t *p, size_t len, gn_usb_sample *s, size_t cap, size_t *n);
 size_t gn_usb_status_encode(uint8_t *p, unsigned err, int streaming);
 int gn_usb_status_decode(const uint8_t *p, size_t len, unsigned *err, int *streaming);
 

@@ -46,13 +46,12 @@ static int lu_out(gn_usb_seam *s, unsigned ep, const uint8_t *buf, size_t n, dou
         snprintf(why, wn, "bulk OUT 0x%02x: %d of %zu bytes sent", ep, done, n);
         return GN_USBS_FAIL;
     }
-    snprintf(why, wn, "bulk OUT 0x%02x: %s (%s)", ep, libusb_error_name(rc),
-             libusb_strerror(rc));
+    snprintf(why, wn, "bulk OUT 0x%02x: %s (%s)", ep, libusb_error_name(rc), libusb_strerror(rc));
     return map_err(rc);
 }
 
-static int lu_in(gn_usb_seam *s, unsigned ep, uint8_t *buf, size_t cap, size_t *got,
-                 double timeout, char *why, size_t wn)
+static int lu_in(gn_usb_seam *s, unsigned ep, uint8_t *buf, size_t cap, size_t *got, double timeout,
+                 char *why, size_t wn)
 {
     lu_seam *l = (lu_seam *)s;
     int done = 0;
@@ -62,8 +61,7 @@ static int lu_in(gn_usb_seam *s, unsigned ep, uint8_t *buf, size_t cap, size_t *
         *got = (size_t)done;
         return GN_USBS_OK;
     }
-    snprintf(why, wn, "bulk IN 0x%02x: %s (%s)", ep, libusb_error_name(rc),
-             libusb_strerror(rc));
+    snprintf(why, wn, "bulk IN 0x%02x: %s (%s)", ep, libusb_error_name(rc), libusb_strerror(rc));
     return map_err(rc);
 }
 
@@ -158,8 +156,8 @@ int gn_usb_seam_libusb_open(gn_usb_seam **out, const gn_usb_target *t, char *why
                  libusb_error_name(last_rc), libusb_strerror(last_rc));
         res = GN_USBS_FAIL;
     } else if (matched)
-        snprintf(why, wn, "%04x:%04x: %d device(s), none with serial '%s'", t->vid, t->pid,
-                 matched, t->serial);
+        snprintf(why, wn, "%04x:%04x: %d device(s), none with serial '%s'", t->vid, t->pid, matched,
+                 t->serial);
     else
         snprintf(why, wn, "no USB device %04x:%04x present", t->vid, t->pid);
     lu_close(&l->base);

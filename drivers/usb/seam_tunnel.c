@@ -108,8 +108,7 @@ static int tn_out(gn_usb_seam *s, unsigned ep, const uint8_t *buf, size_t n, dou
         if (r < 0 && errno == EINTR)
             continue;
         if (r <= 0) {
-            snprintf(why, wn, "tunnel: bulk OUT 0x%02x: connection lost (%s)", ep,
-                     strerror(errno));
+            snprintf(why, wn, "tunnel: bulk OUT 0x%02x: connection lost (%s)", ep, strerror(errno));
             return GN_USBS_GONE;
         }
         sent += (size_t)r;
@@ -117,8 +116,8 @@ static int tn_out(gn_usb_seam *s, unsigned ep, const uint8_t *buf, size_t n, dou
     return GN_USBS_OK;
 }
 
-static int tn_in(gn_usb_seam *s, unsigned ep, uint8_t *buf, size_t cap, size_t *got,
-                 double timeout, char *why, size_t wn)
+static int tn_in(gn_usb_seam *s, unsigned ep, uint8_t *buf, size_t cap, size_t *got, double timeout,
+                 char *why, size_t wn)
 {
     tn_seam *t = (tn_seam *)s;
     *got = 0;
@@ -169,8 +168,8 @@ static void tn_close(gn_usb_seam *s)
 
 static const gn_usb_seam_ops tn_ops = {tn_out, tn_in, tn_close};
 
-int gn_usb_seam_tunnel_open(gn_usb_seam **out, const gn_usb_target *t, double timeout,
-                            char *why, size_t wn)
+int gn_usb_seam_tunnel_open(gn_usb_seam **out, const gn_usb_target *t, double timeout, char *why,
+                            size_t wn)
 {
     *out = NULL;
     char port[16];

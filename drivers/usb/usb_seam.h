@@ -49,7 +49,7 @@ struct gn_usb_seam {
 int gn_usb_seam_libusb_open(gn_usb_seam **s, const gn_usb_target *t, char *why, size_t wn);
 /* Connect to the tunnel simulator at t->host:t->port within timeout s. GN_USBS_GONE if
  * refused (unplugged simulator). */
-int gn_usb_seam_tunnel_open(gn_usb_seam **s, const gn_usb_target *t, double timeout,
-                            char *why, size_t wn);
+int gn_usb_seam_tunnel_open(gn_usb_seam **s, const gn_usb_target *t, double timeout, char *why,
+                            size_t wn);
 
 #endif

@@ -13,8 +13,8 @@ static void test_request(void)
     const uint8_t want_p[10] = {0xff, 0x00, 0x10, 0x27, 0x00, 0x00, 0x90, 0xd0, 0x03, 0x00};
     CHECK(memcmp(p, want_p, 10) == 0);
     size_t n = gn_usb_req_build(b, sizeof b, GN_USB_CONFIGURE, 7, p, 10);
-    const uint8_t want[14] = {0x02, 0x07, 0x0a, 0x00, 0xff, 0x00, 0x10, 0x27,
-                              0x00, 0x00, 0x90, 0xd0, 0x03, 0x00};
+    const uint8_t want[14] = {0x02, 0x07, 0x0a, 0x00, 0xff, 0x00, 0x10,
+                              0x27, 0x00, 0x00, 0x90, 0xd0, 0x03, 0x00};
     CHECK(n == 14 && memcmp(b, want, 14) == 0);
     CHECK(gn_usb_req_build(b, 13, GN_USB_CONFIGURE, 7, p, 10) == 0);
     /* Parse back from the hand bytes. */
@@ -97,9 +97,11 @@ static void test_ident_stream(void)
     CHECK(gn_usb_ident_decode(want, 36, &d) == 0 && strlen(d.model) == 16);
     CHECK(gn_usb_ident_decode(want, 35, &d) == -1);
     /* Stream payload: 2 readings, tick 0 value -0.5 (0xBFE0...), tick 258 value 2 (0x4000...). */
+    /* clang-format off */
     const uint8_t sp[30] = {0x02, 0x00,
                             0x00, 0x00, 0x00, 0x00, 0, 0, 0, 0, 0, 0, 0xe0, 0xbf, 0x05, 0x00,
                             0x02, 0x01, 0x00, 0x00, 0, 0, 0, 0, 0, 0, 0x00, 0x40, 0x04, 0x02};
+    /* clang-format on */
     gn_usb_sample s[4];
     size_t n;
     CHECK(gn_usb_stream_decode(sp, 30, s, 4, &n) == 0 && n == 2);

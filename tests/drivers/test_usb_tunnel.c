@@ -82,8 +82,8 @@ static void truth(rig *r, double t1, double t2, double *lo, double *hi)
     *lo = INFINITY;
     *hi = -INFINITY;
     for (int k = 0; k <= 4; k++) {
-        double v = r->scale * gn_sim_signal_at(gn_wire_world(r->w), t1 + (t2 - t1) * k / 4) +
-                   r->dark;
+        double v =
+            r->scale * gn_sim_signal_at(gn_wire_world(r->w), t1 + (t2 - t1) * k / 4) + r->dark;
         *lo = fmin(*lo, v);
         *hi = fmax(*hi, v);
     }
@@ -108,8 +108,8 @@ static int checked_read(rig *r, const char *what)
     truth(r, t1, t2, &lo, &hi);
     double sig = fmax(hi - r->dark, 0);
     double tol = 6 * (r->dc->noise_floor[rd.gain] + sqrt(r->dc->shot * sig) + r->lamp_noise * sig);
-    CHECK_MSG(rd.value >= lo - tol && rd.value <= hi + tol, "%s: value %.9g, truth [%.9g, %.9g] ± %g",
-              what, rd.value, lo, hi, tol);
+    CHECK_MSG(rd.value >= lo - tol && rd.value <= hi + tol,
+              "%s: value %.9g, truth [%.9g, %.9g] ± %g", what, rd.value, lo, hi, tol);
     CHECK(isnan(rd.ax[0]) && isnan(rd.monitor));
     return rd.gain;
 }
@@ -201,14 +201,15 @@ static void test_faults(rig *r, int gain)
     gn_err_clear(&e);
     CHECK(gn_wire_usb_inject(r->u, GN_WF_GARBAGE, 1, &e) == 0);
     CHECK(gn_detector_read(&r->det, &rd, &e) == GN_EFORMAT);
-    CHECK_MSG(strstr(e.msg, "device detector (usb): read: READ: reply command byte") != NULL,
-              "%s", e.msg);
+    CHECK_MSG(strstr(e.msg, "device detector (usb): read: READ: reply command byte") != NULL, "%s",
+              e.msg);
     checked_read(r, "after garbage");
     /* PARTIAL: half a frame in one short transfer. */
     gn_err_clear(&e);
     CHECK(gn_wire_usb_inject(r->u, GN_WF_PARTIAL, 1, &e) == 0);
     CHECK(gn_detector_read(&r->det, &rd, &e) == GN_EFORMAT);
-    CHECK_MSG(strstr(e.msg, "READ: reply length field 10, but 2 payload bytes") != NULL, "%s", e.msg);
+    CHECK_MSG(strstr(e.msg, "READ: reply length field 10, but 2 payload bytes") != NULL, "%s",
+              e.msg);
     checked_read(r, "after partial");
     /* PARTIAL on a 6-byte reply (CONFIGURE): 3 bytes. */
     gn_err_clear(&e);

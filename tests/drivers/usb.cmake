@@ -14,5 +14,6 @@ add_test(NAME test_usb_umockdev
          COMMAND ${UMOCKDEV_RUN} --device ${GN_USB_DATA}/head.umockdev
                  --ioctl /dev/bus/usb/001/002=${GN_USB_DATA}/head.ioctl
                  -- $<TARGET_FILE:test_usb_umockdev>)
+# umockdev's LD_PRELOAD comes before the ASan runtime (GN_SANITIZE): tell ASan that is fine.
 set_tests_properties(test_usb_umockdev PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30
-                     LABELS "drivers;usb")
+                     LABELS "drivers;usb" ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0")
