@@ -353,7 +353,7 @@ int gn_wire_usb_tcp(gn_wire_usb **out, gn_wire *w, const char *device, const cha
     snprintf(s->device, sizeof s->device, "%s", device);
     snprintf(s->host, sizeof s->host, "%s", host && *host ? host : "127.0.0.1");
     s->cfd = -1;
-    s->rate = gn_sim_world_config(gn_wire_world(w))->det.rate_hz;
+    s->rate = gn_sim_world_config(gn_wire_world(w))->model.det.rate_hz;
     char why[160];
     s->port = port;
     s->lfd = listen_on(s->host, &s->port, why, sizeof why);

@@ -22,6 +22,7 @@ typedef struct rig {
     gn_dev det;
     double scale, dark, lamp_noise;
     const gn_sim_detector_cfg *dc;
+    const gn_detector_model *dm;
 } rig;
 
 static int open_usb(rig *r, gn_dev *d, const char *port, gn_err *e)
@@ -46,6 +47,7 @@ static void setup(rig *r)
         exit(1);
     }
     r->dc = &gn_sim_world_config(gn_wire_world(r->w))->det;
+    r->dm = &gn_sim_world_config(gn_wire_world(r->w))->model.det;
     r->scale = r->dc->scale;
     r->dark = r->dc->dark_offset;
     r->lamp_noise = gn_sim_world_config(gn_wire_world(r->w))->lamp.noise;
@@ -103,7 +105,7 @@ static int checked_read(rig *r, const char *what)
     if (rc)
         return -1;
     CHECK(rd.t >= t1 && rd.t <= t2);
-    CHECK(rd.gain >= 0 && rd.gain < r->dc->ngains);
+    CHECK(rd.gain >= 0 && rd.gain < r->dm->ngains);
     double lo, hi;
     truth(r, t1, t2, &lo, &hi);
     double sig = fmax(hi - r->dark, 0);
@@ -123,12 +125,12 @@ static void test_read(rig *r, int *gain)
     double lo, hi;
     double now = gn_clock_now(r->clk);
     truth(r, now, now, &lo, &hi);
-    CHECK_MSG(lo - r->dark > 100 * r->dc->noise_floor[r->dc->ngains - 1],
+    CHECK_MSG(lo - r->dark > 100 * r->dc->noise_floor[r->dm->ngains - 1],
               "the lit signal %g should stand well above the noise", lo - r->dark);
     for (int k = 0; k < 5; k++)
         *gain = checked_read(r, "read");
     /* A range error from the head comes back as GN_ERANGE naming the command. */
-    gn_detector_cfg bad = {r->dc->ngains + 3, 0.01, 100};
+    gn_detector_cfg bad = {r->dm->ngains + 3, 0.01, 100};
     CHECK(gn_detector_configure(&r->det, &bad, &e) == GN_ERANGE);
     CHECK_MSG(strstr(e.msg, "device detector (usb): configure: CONFIGURE: head status 3") != NULL,
               "%s", e.msg);
