@@ -6,4 +6,8 @@
 
 #include "drivers.h"
 
+/* drivers/modbus/: one axis behind a Modbus TCP / RTU controller (libmodbus). */
+extern const gn_driver gn_modbus_tcp_driver;
+extern const gn_driver gn_modbus_rtu_driver;
+
 #endif

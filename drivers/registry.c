@@ -5,6 +5,8 @@
 
 static const gn_driver *const table[] = {
     /* drivers/modbus/ */
+    &gn_modbus_tcp_driver,
+    &gn_modbus_rtu_driver,
     /* drivers/serial/ */
     /* drivers/usb/ */
     NULL, /* end marker, not counted */
