@@ -8,3 +8,4 @@ find_package(Threads REQUIRED)
 target_include_directories(gn_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gn_sim PUBLIC gn_drivers gn_bsdf gn_base PkgConfig::INIH Threads::Threads
                       PRIVATE PkgConfig::LIBMODBUS m)
+target_include_directories(gn_sim PRIVATE ${CMAKE_SOURCE_DIR}/drivers/modbus)

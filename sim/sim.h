@@ -369,4 +369,24 @@ typedef enum {
     GN_WF_UNPLUG,      /* USB: the device is gone until gn_wire_*_replug */
 } gn_wire_fault;
 
+/* ---- Modbus axis servers (sim/wire_modbus.c) ------------------------------------------ */
+
+typedef struct gn_wire_modbus gn_wire_modbus;
+/* Modbus TCP server on host:port (port 0: an ephemeral port, read it back) for the sim
+ * device `device` of the hub, unit id `unit`, default register map. Own thread. */
+int gn_wire_modbus_tcp(gn_wire_modbus **s, gn_wire *w, const char *device, int unit,
+                       const char *host, int port, gn_err *e);
+/* Modbus RTU over a pty pair: the server owns the master; the slave's path is published
+ * as a symlink at `link` (replaced if it exists) so a client config can name a stable path. */
+int gn_wire_modbus_rtu(gn_wire_modbus **s, gn_wire *w, const char *device, int unit,
+                       const char *link, gn_err *e);
+int gn_wire_modbus_port(const gn_wire_modbus *s);        /* TCP port, 0 for RTU */
+const char *gn_wire_modbus_path(const gn_wire_modbus *s); /* RTU slave path (the pty) */
+/* Inject a fault on the next count requests: SILENCE, EXCEPTION, CRC (RTU), DROP (TCP),
+ * GARBAGE (answer bytes that are not Modbus). */
+int gn_wire_modbus_inject(gn_wire_modbus *s, gn_wire_fault f, int count, gn_err *e);
+/* Requests served so far (tests, benchmarks). */
+unsigned long gn_wire_modbus_requests(const gn_wire_modbus *s);
+void gn_wire_modbus_stop(gn_wire_modbus *s);
+
 #endif
