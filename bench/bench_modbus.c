@@ -37,11 +37,9 @@ static int run(gn_wire *w, gn_clock *clk, int rtu, int n)
         fprintf(stderr, "bench_modbus: server: %s\n", e.msg);
         return 1;
     }
-    gn_dev_opt o[] = {{rtu ? "device" : "host", rtu ? where : "127.0.0.1"},
-                      {"port", where},
-                      {"timeout", "1"}};
-    gn_dev_config c = {"det_axis1", rtu ? "modbus-rtu" : "modbus-tcp", o, rtu ? 2 : 3,
-                       "bench"};
+    gn_dev_opt o[] = {
+        {rtu ? "device" : "host", rtu ? where : "127.0.0.1"}, {"port", where}, {"timeout", "1"}};
+    gn_dev_config c = {"det_axis1", rtu ? "modbus-rtu" : "modbus-tcp", o, rtu ? 2 : 3, "bench"};
     if (rtu)
         o[1] = o[2];
     gn_dev d;

@@ -45,8 +45,8 @@ struct gn_wire_modbus {
     modbus_t *ctx;
     modbus_mapping_t *mb;
     gn_modbus_map map;
-    int listen_fd, client_fd;    /* TCP */
-    int master_fd, slave_fd;     /* RTU */
+    int listen_fd, client_fd; /* TCP */
+    int master_fd, slave_fd;  /* RTU */
     char link[256], path[128];
     int port;
     pthread_t th;
@@ -130,7 +130,7 @@ static void refresh(gn_wire_modbus *s, gn_dev *dev)
     if ((st.flags & GN_AXIS_FAULT) || s->latched)
         w |= 1u << m->bit_fault;
     in[m->reg_status] = (uint16_t)w;
-    in[m->reg_fault] = (uint16_t)(s->latched                      ? s->latched
+    in[m->reg_fault] = (uint16_t)(s->latched                   ? s->latched
                                   : (st.flags & GN_AXIS_FAULT) ? GN_MODBUS_FAULT_DRIVE
                                                                : 0);
 }
@@ -356,8 +356,7 @@ static void *loop(void *arg)
     return NULL;
 }
 
-static int setup(gn_wire_modbus **out, gn_wire *w, const char *device, int unit, int tcp,
-                 gn_err *e)
+static int setup(gn_wire_modbus **out, gn_wire *w, const char *device, int unit, int tcp, gn_err *e)
 {
     *out = NULL;
     if (!w || !device || strlen(device) >= 48)
@@ -367,8 +366,7 @@ static int setup(gn_wire_modbus **out, gn_wire *w, const char *device, int unit,
     int is_axis = d && d->drv && d->drv->cls == GN_DEV_AXIS;
     gn_wire_unlock(w);
     if (!is_axis)
-        return gn_err_set(e, GN_ENOTFOUND, "modbus server: '%s' is not an axis of the hub",
-                          device);
+        return gn_err_set(e, GN_ENOTFOUND, "modbus server: '%s' is not an axis of the hub", device);
     gn_wire_modbus *s = calloc(1, sizeof *s);
     if (!s)
         return gn_err_set(e, GN_ENOMEM, "modbus server: out of memory");
@@ -380,8 +378,8 @@ static int setup(gn_wire_modbus **out, gn_wire *w, const char *device, int unit,
     s->rng = 0x9e3779b9u ^ (uint32_t)unit;
     pthread_mutex_init(&s->mu, NULL);
     gn_modbus_map_default(&s->map);
-    s->mb = modbus_mapping_new(0, 0, gn_modbus_map_holdings(&s->map),
-                               gn_modbus_map_inputs(&s->map));
+    s->mb =
+        modbus_mapping_new(0, 0, gn_modbus_map_holdings(&s->map), gn_modbus_map_inputs(&s->map));
     if (!s->mb) {
         gn_wire_modbus_stop(s);
         return gn_err_set(e, GN_ENOMEM, "modbus server %s: register mapping: %s", device,

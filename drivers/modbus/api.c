@@ -23,8 +23,8 @@ typedef struct mb_axis {
     unsigned fault_code; /* and this code */
 } mb_axis;
 
-static const char *const common_opts[] = {
-    "unit", "timeout", "retries", "counts_per_deg", "soft_lo", "soft_hi", NULL};
+static const char *const common_opts[] = {"unit",    "timeout", "retries", "counts_per_deg",
+                                          "soft_lo", "soft_hi", NULL};
 static const char *const tcp_opts[] = {"host", "port", NULL};
 static const char *const rtu_opts[] = {"device", "baud", "parity", "data_bits", "stop_bits", NULL};
 
@@ -121,15 +121,14 @@ static int mb_set_limits(void *dev, double vmax, double amax, gn_err *e)
 {
     mb_axis *d = dev;
     if (!(vmax > 0) || !(amax > 0) || !isfinite(vmax) || !isfinite(amax))
-        return gn_err_set(e, GN_EINVAL, "limits vmax = %g, amax = %g: need positive numbers",
-                          vmax, amax);
+        return gn_err_set(e, GN_EINVAL, "limits vmax = %g, amax = %g: need positive numbers", vmax,
+                          amax);
     int32_t cv = 0, ca = 0;
     int rc;
     if ((rc = to_counts(d, vmax, "vmax", &cv, e)) || (rc = to_counts(d, amax, "amax", &ca, e)))
         return rc;
     if (cv < 1 || ca < 1)
-        return gn_err_set(e, GN_ERANGE, "limits vmax = %g, amax = %g: below one count", vmax,
-                          amax);
+        return gn_err_set(e, GN_ERANGE, "limits vmax = %g, amax = %g: below one count", vmax, amax);
     uint16_t r[4];
     gn_mbi_put32(r, (uint32_t)cv);
     gn_mbi_put32(r + 2, (uint32_t)ca);
@@ -221,8 +220,8 @@ static int mb_profile(void *dev, double t0, double dt, const double *pos, size_t
     }
     double now = gn_clock_now(d->clk);
     if (t0 < now - dt)
-        return gn_err_set(e, GN_EINVAL, "profile start t0 = %.6f s is in the past (now %.6f s)",
-                          t0, now);
+        return gn_err_set(e, GN_EINVAL, "profile start t0 = %.6f s is in the past (now %.6f s)", t0,
+                          now);
     enum { CHUNK = 60 };
     for (size_t k = 0; k < n; k += CHUNK) {
         size_t len = n - k < CHUNK ? n - k : CHUNK;
@@ -278,8 +277,8 @@ static int opts_known(const gn_dev_config *cfg, int tcp, gn_err *e)
         if (in_list(common_opts, key) || in_list(tcp ? tcp_opts : rtu_opts, key) ||
             gn_modbus_map_is_key(key))
             continue;
-        return gn_err_set(e, GN_EINVAL, "%s: unknown option '%s' for driver %s", where_of(cfg),
-                          key, tcp ? "modbus-tcp" : "modbus-rtu");
+        return gn_err_set(e, GN_EINVAL, "%s: unknown option '%s' for driver %s", where_of(cfg), key,
+                          tcp ? "modbus-tcp" : "modbus-rtu");
     }
     return 0;
 }
@@ -309,8 +308,8 @@ static int new_ctx(mb_axis *d, const gn_dev_config *cfg, int tcp, gn_err *e)
         if (!par)
             par = "N";
         if (strcmp(par, "N") && strcmp(par, "E") && strcmp(par, "O"))
-            return gn_err_set(e, GN_EINVAL, "%s: parity = '%s': expected N, E or O",
-                              where_of(cfg), par);
+            return gn_err_set(e, GN_EINVAL, "%s: parity = '%s': expected N, E or O", where_of(cfg),
+                              par);
         if ((rc = opt_int(cfg, "baud", 19200, 50, 4000000, &baud, e)) ||
             (rc = opt_int(cfg, "data_bits", 8, 5, 8, &bits, e)) ||
             (rc = opt_int(cfg, "stop_bits", 1, 1, 2, &stop, e)))
@@ -357,8 +356,8 @@ static int mb_open(const gn_dev_config *cfg, gn_clock *clk, int tcp, void **dev,
         goto fail;
     }
     if (!(d->soft_lo < d->soft_hi)) {
-        rc = gn_err_set(e, GN_ERANGE, "%s: soft_lo = %g is not below soft_hi = %g",
-                        where_of(cfg), d->soft_lo, d->soft_hi);
+        rc = gn_err_set(e, GN_ERANGE, "%s: soft_lo = %g is not below soft_hi = %g", where_of(cfg),
+                        d->soft_lo, d->soft_hi);
         goto fail;
     }
     d->link.retries = (int)retries;

@@ -125,16 +125,16 @@ int gn_modbus_map_from_opts(gn_modbus_map *m, const gn_dev_config *cfg, gn_err *
             continue;
         long end = (long)get(m, ka) + width(m, ka);
         if (end > 65536)
-            return gn_err_set(e, GN_ERANGE, "%s: %s = %d: its %d registers end beyond 65535",
-                              where, ka->name, get(m, ka), width(m, ka));
+            return gn_err_set(e, GN_ERANGE, "%s: %s = %d: its %d registers end beyond 65535", where,
+                              ka->name, get(m, ka), width(m, ka));
         for (size_t b = a + 1; b < NKEYS; b++) {
             const key *kb = &keys[b];
             if (kb->kind != ka->kind)
                 continue;
             int a0 = get(m, ka), a1 = a0 + width(m, ka), b0 = get(m, kb), b1 = b0 + width(m, kb);
             if (a0 < b1 && b0 < a1)
-                return gn_err_set(e, GN_EINVAL, "%s: %s = %d overlaps %s = %d", where, kb->name,
-                                  b0, ka->name, a0);
+                return gn_err_set(e, GN_EINVAL, "%s: %s = %d overlaps %s = %d", where, kb->name, b0,
+                                  ka->name, a0);
         }
     }
     /* Bits and command codes are distinct. */

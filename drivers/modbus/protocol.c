@@ -68,8 +68,8 @@ static int request(gn_mbi_link *l, int op, int addr, int n, uint16_t *buf, gn_er
         err = rc < 0 ? errno : EMBMDATA;
         stage = "";
         if (is_exception(err))
-            return gn_err_set(e, GN_EIO, "%s %d-%d: exception reply: %s", what, addr,
-                              addr + n - 1, modbus_strerror(err));
+            return gn_err_set(e, GN_EIO, "%s %d-%d: exception reply: %s", what, addr, addr + n - 1,
+                              modbus_strerror(err));
         if (l->tcp || err == ECONNRESET || err == EPIPE || err == EBADF) {
             modbus_close(l->ctx); /* lost, or out of step: a new connection resynchronises */
             l->up = 0;
@@ -92,7 +92,7 @@ int gn_mbi_read_inputs(gn_mbi_link *l, int addr, int n, uint16_t *out, gn_err *e
 int gn_mbi_write(gn_mbi_link *l, int addr, int n, const uint16_t *v, gn_err *e)
 {
     if (n < 1 || n > MODBUS_MAX_WRITE_REGISTERS)
-        return gn_err_set(e, GN_EINVAL, "holding registers %d-%d: %d registers in one write",
-                          addr, addr + n - 1, n);
+        return gn_err_set(e, GN_EINVAL, "holding registers %d-%d: %d registers in one write", addr,
+                          addr + n - 1, n);
     return request(l, OP_WRITE, addr, n, (uint16_t *)v, e);
 }

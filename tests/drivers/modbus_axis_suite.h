@@ -124,11 +124,15 @@ static void suite(int rtu)
     double hub0 = gn_clock_now(f.hub_clk);
     gn_err_clear(&e);
     r0 = gn_wire_modbus_requests(s1);
-    CHECK_MSG(gn_axis_move_profile(&a1, gn_clock_now(f.cli_clk) + 0.2, dt, p, NP, &e) == 0,
-              "%s", e.msg);
-    double hub1 = gn_clock_now(f.hub_clk);
+    CHECK_MSG(gn_axis_move_profile(&a1, gn_clock_now(f.cli_clk) + 0.2, dt, p, NP, &e) == 0, "%s",
+              e.msg);
     /* 1 chunk of points, dt, n, delay+command: 4 requests. */
     CHECK(gn_wire_modbus_requests(s1) - r0 == 4);
+    /* The server acts on a command after replying to it; once it has answered the next
+     * request, the command has reached the world. */
+    gn_err_clear(&e);
+    CHECK(gn_axis_status_get(&a1, &st, &e) == 0);
+    double hub1 = gn_clock_now(f.hub_clk);
     gn_wire_lock(f.w);
     gn_sim_world *world = gn_wire_world(f.w);
     double lo = hub0, hi = hub1 + 0.2 + 1e-6;
@@ -185,8 +189,7 @@ static void suite(int rtu)
         big[k] = here;
     r0 = gn_wire_modbus_requests(s1);
     gn_err_clear(&e);
-    CHECK(gn_axis_move_profile(&a1, gn_clock_now(f.cli_clk) + 1, 0.01, big, 2049, &e) ==
-          GN_ERANGE);
+    CHECK(gn_axis_move_profile(&a1, gn_clock_now(f.cli_clk) + 1, 0.01, big, 2049, &e) == GN_ERANGE);
     CHECK(strstr(e.msg, "profile_cap = 2048") != NULL);
     CHECK(gn_wire_modbus_requests(s1) == r0);
 
