@@ -45,7 +45,7 @@ static const char *where_of(const gn_dev_config *cfg)
 static int opt_int(const gn_dev_config *cfg, const char *key, long dflt, long lo, long hi,
                    long *out, gn_err *e)
 {
-    double v;
+    double v = 0;
     int rc = gn_dev_opt_double(cfg, key, (double)dflt, &v, e);
     if (rc)
         return rc;
@@ -289,7 +289,7 @@ static int new_ctx(mb_axis *d, const gn_dev_config *cfg, int tcp, gn_err *e)
     int rc;
     if (tcp) {
         const char *host = gn_dev_opt_get(cfg, "host");
-        long port;
+        long port = 0;
         if (!host || !*host)
             return gn_err_set(e, GN_EINVAL, "%s: host: missing", where_of(cfg));
         if ((rc = opt_int(cfg, "port", 502, 1, 65535, &port, e)))
@@ -301,7 +301,7 @@ static int new_ctx(mb_axis *d, const gn_dev_config *cfg, int tcp, gn_err *e)
     } else {
         const char *dev = gn_dev_opt_get(cfg, "device");
         const char *par = gn_dev_opt_get(cfg, "parity");
-        long baud, bits, stop;
+        long baud = 0, bits = 0, stop = 0;
         if (!dev || !*dev)
             return gn_err_set(e, GN_EINVAL, "%s: device: missing (a serial port path)",
                               where_of(cfg));
@@ -334,8 +334,8 @@ static int mb_open(const gn_dev_config *cfg, gn_clock *clk, int tcp, void **dev,
         return gn_err_set(e, GN_ENOMEM, "out of memory");
     d->clk = clk;
     d->link.tcp = tcp;
-    long unit, retries;
-    double timeout;
+    long unit = 0, retries = 0;
+    double timeout = 0;
     gn_modbus_map_default(&d->map);
     if ((rc = opt_int(cfg, "unit", 1, tcp ? 0 : 1, tcp ? 255 : 247, &unit, e)) ||
         (rc = opt_int(cfg, "retries", 2, 0, 100, &retries, e)) ||

@@ -102,7 +102,7 @@ int gn_modbus_map_from_opts(gn_modbus_map *m, const gn_dev_config *cfg, gn_err *
     const char *where = cfg->where ? cfg->where : cfg->name;
     for (size_t k = 0; k < NKEYS; k++) {
         const key *ky = &keys[k];
-        double v;
+        double v = 0;
         int rc = gn_dev_opt_double(cfg, ky->name, get(m, ky), &v, e);
         if (rc)
             return rc;

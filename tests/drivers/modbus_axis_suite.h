@@ -191,6 +191,10 @@ static void suite(int rtu)
     gn_err_clear(&e);
     CHECK(gn_axis_move_profile(&a1, gn_clock_now(f.cli_clk) + 1, 0.01, big, 2049, &e) == GN_ERANGE);
     CHECK(strstr(e.msg, "profile_cap = 2048") != NULL);
+    /* A start more than one dt in the past: refused, nothing sent. */
+    gn_err_clear(&e);
+    CHECK(gn_axis_move_profile(&a1, gn_clock_now(f.cli_clk) - 1, 0.05, big, 10, &e) == GN_EINVAL);
+    CHECK(strstr(e.msg, "in the past") != NULL);
     CHECK(gn_wire_modbus_requests(s1) == r0);
 
     /* The controller refuses a move beyond the sim's soft limit (det_axis2 ±90°; the client
