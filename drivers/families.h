@@ -8,5 +8,8 @@
 
 /* drivers/usb/ */
 extern const gn_driver gn_usb_detector_driver;
+/* drivers/modbus/: one axis behind a Modbus TCP / RTU controller (libmodbus). */
+extern const gn_driver gn_modbus_tcp_driver;
+extern const gn_driver gn_modbus_rtu_driver;
 
 #endif
