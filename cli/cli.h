@@ -64,6 +64,7 @@ int cmd_process(int argc, char **argv);
 int cmd_interp(int argc, char **argv);
 int cmd_ttree(int argc, char **argv);
 int cmd_klems(int argc, char **argv);
+int cmd_replay(int argc, char **argv);
 /* The control socket without --socket (daemon/paths.c): $GONIO_SOCKET, else
  * /run/gonio/goniod.sock (root), else $XDG_RUNTIME_DIR/gonio/goniod.sock or
  * /tmp/gonio-$UID/goniod.sock. */

@@ -27,6 +27,7 @@ static const struct {
     {"ttree", cmd_ttree, "tabulate a BSDF as adaptive RADIANCE tensor trees (LBNL XML)"},
     {"klems", cmd_klems, "tabulate a BSDF as Klems matrices (LBNL XML for WINDOW)"},
     {"eval", cmd_eval, "evaluate a fitted representation at direction pairs"},
+    {"replay", cmd_replay, "replay a recorded run: its transcript (--transcript) or its samples as the simulated sample (--sim)"},
 };
 
 static void usage(FILE *f)

@@ -288,7 +288,10 @@ static int create_run(gn_store *s, void *arg, gn_err *e)
      * (a normaliser never reads it: only what a real instrument records). */
     if (cc->c->world) {
         char desc[256];
-        gn_sim_sample_describe(cc->c->sample, desc, sizeof desc);
+        if (cc->c->cfg.sample_fn)
+            snprintf(desc, sizeof desc, "replayed run (an interpolant of its samples)");
+        else
+            gn_sim_sample_describe(cc->c->sample, desc, sizeof desc);
         json_object_set_new(meta, "simulator", json_pack("{s:s}", "sample", desc));
     }
     char *mt = json_dumps(meta, JSON_COMPACT);
@@ -331,6 +334,7 @@ static void drop_run(gn_core *c)
     free(c->stream_primary);
     c->stream_primary = NULL;
     c->have_run = 0;
+    __atomic_store_n(&c->xrun, 0, __ATOMIC_RELAXED);
 }
 
 /* Make run the current one: its plan, program and streams (nscan primaries, then dark,
@@ -345,6 +349,7 @@ static void adopt_run(gn_core *c, gn_plan *p, gn_program *g, int64_t *streams, l
     c->stream_mon = streams[g->nscan + 2];
     c->run = run;
     c->have_run = 1;
+    __atomic_store_n(&c->xrun, run, __ATOMIC_RELAXED);
 }
 
 /* Refusal before any work: a run is active, or another submission is compiling. */
@@ -706,6 +711,16 @@ static int lock_db(gn_core *c, gn_err *e)
     return 0;
 }
 
+/* Each device exchange while a run is current, into that run's transcript (through the
+ * writer: never a database call on the instrument's thread). */
+static void core_xrec(void *ctx, const gn_xrec *x)
+{
+    gn_core *c = ctx;
+    long long run = __atomic_load_n(&c->xrun, __ATOMIC_RELAXED);
+    if (run > 0 && c->wq)
+        gn_wq_push_xrec(c->wq, run, x);
+}
+
 /* The devices goniod drives: cfg->devices, or every device simulated. A world (and the
  * simulated sample in it) exists only when some device is sim-*; replay-* devices take
  * the transcript being replayed as env; hardware drivers take none. A sim-* and a
@@ -742,12 +757,23 @@ static int open_instrument(gn_core *c, const gn_core_cfg *cfg, gn_err *e)
     if (nsim) {
         if ((rc = gn_sim_world_new(&c->world, &c->sim, c->clk, e)))
             return rc;
-        gn_sim_world_set_sample_vec(c->world, gn_sim_sample_bsdf_vec, c->sample);
+        if (cfg->sample_fn)
+            gn_sim_world_set_sample_vec(c->world, cfg->sample_fn, cfg->sample_ctx);
+        else
+            gn_sim_world_set_sample_vec(c->world, gn_sim_sample_bsdf_vec, c->sample);
         env = c->world;
     }
     if ((rc = gn_instr_open(&c->ins, &c->reg, c->devcfg, n, c->clk, env, e)))
         return rc;
     c->ins_open = 1;
+    if (cfg->record) {
+        gn_dev *d[GN_NAXES + 4] = {&c->ins.axis[0], &c->ins.axis[1], &c->ins.axis[2],
+                                   &c->ins.axis[3], &c->ins.source, &c->ins.shutter,
+                                   &c->ins.detector, &c->ins.monitor};
+        for (int k = 0; k < GN_NAXES + 4; k++)
+            if (d[k]->drv && (rc = gn_record_wrap(d[k], c->clk, core_xrec, c, e)))
+                return rc;
+    }
     return 0;
 }
 

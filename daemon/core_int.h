@@ -31,6 +31,7 @@ struct gn_core {
     size_t ndev;
     const gn_driver *regs[96];
     gn_registry reg;       /* sim, hardware and replay drivers */
+    long long xrun;        /* run the transcript records go to, 0: none (atomic) */
 
     pthread_mutex_t mu;
     pthread_cond_t cv;

@@ -193,6 +193,11 @@ typedef struct gn_core_cfg {
     size_t ndevices;
     gn_replay *replay;       /* env of replay-* devices (gonio replay), else NULL */
     int record;              /* 1: every device exchange goes into the run's transcript */
+    /* The simulated sample's BSDF (sample-frame unit vectors, both away from the surface,
+     * sr⁻¹) instead of the instrument ini's [sample]: `gonio replay --sim` measures an
+     * interpolant of a recorded run again. NULL: the ini's sample. */
+    double (*sample_fn)(void *ctx, const double i[3], const double o[3]);
+    void *sample_ctx;
     int clock_virtual;       /* 1: virtual clock (simulator runs as fast as it can) */
     double clock_speed;      /* virtual clock pacing, simulated s per wall s (0: unpaced);
                                 with a wall clock, > 0 runs it that many times faster

@@ -36,17 +36,20 @@ int gn_jv_enum(gn_jv *v, json_t *obj, const char *path, const char *key,
 /* The store writer thread and its bounded queue (wqueue.c). */
 typedef struct gn_wq gn_wq;
 enum { GN_WQ_SAMPLE, GN_WQ_CHECKPOINT, GN_WQ_STATE, GN_WQ_EVENT, GN_WQ_DISCARD, GN_WQ_CALL,
-       GN_WQ_FLUSH, GN_WQ_MARK };
+       GN_WQ_FLUSH, GN_WQ_MARK, GN_WQ_XREC };
 struct gn_wq_sync;
 typedef struct gn_wq_msg {
     int kind;
     gn_sample s;      /* SAMPLE; MARK: s.flags are or-ed into the unfinished step's samples */
     int64_t run;      /* CHECKPOINT, STATE, EVENT, DISCARD, MARK */
     long step;        /* CHECKPOINT: the step to resume at */
-    double t;         /* EVENT: run clock */
+    double t;         /* EVENT: run clock; XREC: the call's time */
+    double t_end;     /* XREC: when the call returned */
     char ev_kind[24]; /* EVENT */
     char from[16], to[16]; /* EVENT transitions; STATE: to */
-    char *detail;     /* EVENT: malloc'd JSON text, freed by the writer */
+    char *detail;     /* EVENT: malloc'd JSON text; XREC: device, op, request and response
+                         as four NUL-terminated strings in one malloc'd block (t: the
+                         call's time, step: its return code); freed by the writer */
     int (*fn)(gn_store *s, void *arg, gn_err *e); /* CALL */
     void *arg;
     struct gn_wq_sync *sync;
@@ -57,6 +60,10 @@ typedef struct gn_wq_msg {
  * the database; DISCARD deletes the run's samples above its checkpoint; MARK or-s flags
  * into them (an interrupted step that the plan keeps). */
 int gn_wq_start(gn_wq **q, gn_store *s, size_t cap, double commit_interval, gn_err *e);
+/* Queue a device exchange of run for its transcript (a copy is made). Counts against the
+ * sample capacity; when the queue is full and the writer stalls on a lock, the record is
+ * dropped and counted (gn_wq_info.xrec_dropped) rather than block the instrument. */
+int gn_wq_push_xrec(gn_wq *q, int64_t run, const gn_xrec *x);
 /* Queue a message (waits only while the queue is full). GN_EDB once the writer failed;
  * GN_EBUSY for a sample when the queue is full and the writer is stalled on a database
  * lock held by another connection (nothing queued: suspend and measure again later). */
@@ -74,6 +81,7 @@ typedef struct gn_wq_info {
     int stalled;
     double stalled_s;
     long long busy_retries, full_waits;
+    long long xrec_dropped;
 } gn_wq_info;
 void gn_wq_backlog(gn_wq *q, gn_wq_info *info);
 /* Drain, commit and join. */

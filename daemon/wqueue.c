@@ -50,7 +50,7 @@ struct gn_wq {
     gn_err err;
     int stalled;          /* the writer is waiting for another connection's lock */
     double stalled_since; /* monotonic s */
-    long long full_waits, busy_retries;
+    long long full_waits, busy_retries, xrec_dropped;
     sqlite3_stmt *ck, *ev, *st, *disc, *mark;
 };
 
@@ -279,6 +279,13 @@ static int apply(gn_wq *q, gn_wq_msg *m, gn_err *e)
         sqlite3_bind_int64(q->disc, 2, m->run);
         rc = step_done(q, q->disc, "discard interrupted step", e);
         break;
+    case GN_WQ_XREC: {
+        const char *dev = m->detail, *op = dev + strlen(dev) + 1, *req = op + strlen(op) + 1,
+                   *res = req + strlen(req) + 1;
+        gn_xrec x = {m->t, dev, op, req, res, (int)m->step, m->t_end};
+        rc = gn_store_transcript_add(q->s, m->run, &x, 1, e);
+        break;
+    }
     case GN_WQ_MARK:
         sqlite3_bind_int64(q->mark, 1, (sqlite3_int64)m->s.flags);
         sqlite3_bind_int64(q->mark, 2, m->run);
@@ -452,9 +459,10 @@ int gn_wq_start(gn_wq **out, gn_store *s, size_t cap, double interval, gn_err *e
  * may use the reserve and waits. GN_EDB once the writer failed. */
 static int wait_room(gn_wq *q, const gn_wq_msg *m)
 {
-    size_t limit = m->kind == GN_WQ_SAMPLE ? q->data_cap : q->cap;
+    int data = m->kind == GN_WQ_SAMPLE || m->kind == GN_WQ_XREC;
+    size_t limit = data ? q->data_cap : q->cap;
     while (q->count >= limit && !q->failed) {
-        if (m->kind == GN_WQ_SAMPLE && q->stalled)
+        if (data && q->stalled)
             return GN_EBUSY;
         q->full_waits++;
         pthread_cond_wait(&q->not_full, &q->mu);
@@ -472,8 +480,30 @@ int gn_wq_push(gn_wq *q, const gn_wq_msg *m)
         pthread_cond_signal(&q->not_empty);
     }
     pthread_mutex_unlock(&q->mu);
-    if (rc && m->kind == GN_WQ_EVENT)
+    if (rc && (m->kind == GN_WQ_EVENT || m->kind == GN_WQ_XREC))
         free(m->detail);
+    return rc;
+}
+
+int gn_wq_push_xrec(gn_wq *q, int64_t run, const gn_xrec *x)
+{
+    size_t n[4] = {strlen(x->device) + 1, strlen(x->op) + 1, strlen(x->request) + 1,
+                   strlen(x->response) + 1};
+    char *b = malloc(n[0] + n[1] + n[2] + n[3]);
+    if (!b)
+        return GN_ENOMEM;
+    memcpy(b, x->device, n[0]);
+    memcpy(b + n[0], x->op, n[1]);
+    memcpy(b + n[0] + n[1], x->request, n[2]);
+    memcpy(b + n[0] + n[1] + n[2], x->response, n[3]);
+    gn_wq_msg m = {.kind = GN_WQ_XREC, .run = run, .t = x->t, .t_end = x->t_end, .step = x->rc,
+                   .detail = b};
+    int rc = gn_wq_push(q, &m);
+    if (rc == GN_EBUSY) {
+        pthread_mutex_lock(&q->mu);
+        q->xrec_dropped++;
+        pthread_mutex_unlock(&q->mu);
+    }
     return rc;
 }
 
@@ -530,6 +560,7 @@ void gn_wq_backlog(gn_wq *q, gn_wq_info *info)
     info->stalled_s = q->stalled ? now_mono() - q->stalled_since : 0;
     info->busy_retries = q->busy_retries;
     info->full_waits = q->full_waits;
+    info->xrec_dropped = q->xrec_dropped;
     pthread_mutex_unlock(&q->mu);
 }
 

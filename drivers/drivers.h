@@ -305,6 +305,8 @@ typedef struct gn_xrec {
     const char *request;  /* JSON object text */
     const char *response; /* JSON object text ("{}" when the op returns nothing) */
     int rc;               /* 0 or the GN_E* code; the error text is in response "error" */
+    double t_end;         /* clock time the call returned (a replay on a virtual clock
+                             makes the call take as long as it did) */
 } gn_xrec;
 
 /* Receives each exchange (called on the thread that made the call). Non-zero return
@@ -331,6 +333,11 @@ const gn_registry *gn_replay_registry(void);
 /* 1 and the first divergence in words ("step?: device det_axis1: op move_abs:
  * recorded {"target":30} at t=12.5, got {"target":31}") if any, else 0. */
 int gn_replay_divergence(const gn_replay *r, char *buf, size_t n);
+/* While held (hold = 1), replay devices answer the calls a core makes as it opens, before
+ * the recorded run (axis status — with the device's first recorded status —, the safe
+ * state), without consuming or checking records; hold = 0, just before the recorded plan
+ * is submitted again, starts the matching. A new gn_replay is not held. */
+void gn_replay_hold(gn_replay *r, int hold);
 /* Records not consumed (a sequencer that stopped early also diverges). */
 size_t gn_replay_left(const gn_replay *r);
 

@@ -59,7 +59,7 @@ static void emit(rec *r, double t, const char *op, json_t *req, json_t *resp, in
     char *rq = req ? gn_xj_dump(req) : NULL;
     char *rs = resp ? gn_xj_dump(resp) : NULL;
     if (rq && rs) {
-        gn_xrec x = {t, r->name, op, rq, rs, rc};
+        gn_xrec x = {t, r->name, op, rq, rs, rc, gn_clock_now(r->clk)};
         r->fn(r->ctx, &x);
     }
     free(rq);

@@ -24,7 +24,7 @@
 #include <string.h>
 
 typedef struct rrec {
-    double t;
+    double t, t_end;
     char *device, *op, *request, *response;
     int rc;
     int used;
@@ -35,6 +35,7 @@ struct gn_replay {
     size_t n, cap;
     size_t used;
     int diverged;
+    int held; /* 1: the replayed core is still opening (calls before the run) */
     char div[1024];
 };
 
@@ -88,6 +89,7 @@ int gn_replay_add(gn_replay *r, const gn_xrec *x, gn_err *e)
     rrec *d = &r->v[r->n];
     memset(d, 0, sizeof *d);
     d->t = x->t;
+    d->t_end = x->t_end;
     d->rc = x->rc;
     d->device = dup_str(x->device);
     d->op = dup_str(x->op);
@@ -130,6 +132,11 @@ int gn_replay_divergence(const gn_replay *r, char *buf, size_t n)
     return 1;
 }
 
+void gn_replay_hold(gn_replay *r, int hold)
+{
+    r->held = hold != 0;
+}
+
 size_t gn_replay_left(const gn_replay *r)
 {
     return r->n - r->used;
@@ -165,6 +172,26 @@ static int take(rdev *d, const char *op, json_t *req, json_t **resp, gn_err *e)
         return gn_err_set(e, GN_ENOMEM, "replay: out of memory");
     char *got = gn_xj_dump(req);
     int rc = 0;
+    if (rp->held) {
+        /* Before the run: the calls a core makes while it opens (status for the axes'
+         * positions, the safe state) are not in the run's transcript. A status gets the
+         * device's first recorded status; everything else succeeds with {}. Nothing is
+         * consumed or checked. */
+        const char *text = "{}";
+        if (strcmp(op, "status") == 0)
+            for (size_t j = 0; j < rp->n; j++)
+                if (!strcmp(rp->v[j].device, d->name) && !strcmp(rp->v[j].op, op) &&
+                    !rp->v[j].rc) {
+                    text = rp->v[j].response;
+                    break;
+                }
+        *resp = json_loads(text, 0, NULL);
+        if (!json_is_object(*resp)) {
+            json_decref(*resp);
+            *resp = json_object();
+        }
+        goto out;
+    }
     if (rp->diverged) {
         rc = gn_err_set(e, GN_ESTATE, "replay diverged: %s", rp->div);
         goto out;
@@ -191,8 +218,10 @@ static int take(rdev *d, const char *op, json_t *req, json_t **resp, gn_err *e)
     x->used = 1;
     rp->used++;
     d->next = k + 1;
-    if (d->clk && gn_clock_is_virtual(d->clk) && gn_clock_now(d->clk) < x->t)
-        gn_clock_sleep_until(d->clk, x->t);
+    /* The call takes as long as it did: the clock goes to when it returned. */
+    double t_back = x->t_end > x->t ? x->t_end : x->t;
+    if (d->clk && gn_clock_is_virtual(d->clk) && gn_clock_now(d->clk) < t_back)
+        gn_clock_sleep_until(d->clk, t_back);
     json_error_t jerr;
     json_t *rs = json_loads(x->response, JSON_REJECT_DUPLICATES, &jerr);
     if (!json_is_object(rs)) {

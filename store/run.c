@@ -211,11 +211,12 @@ int gn_store_index(gn_store *s, gn_err *e)
     return 0;
 }
 
-int gn_store_run_meta(gn_store *s, int64_t run, char **meta, gn_err *e)
+/* One text column of a run row (meta or plan). */
+static int run_text(gn_store *s, int64_t run, const char *sql, char **meta, gn_err *e)
 {
     *meta = NULL;
     sqlite3_stmt *st = NULL;
-    if (sqlite3_prepare_v2(s->db, "SELECT meta FROM run WHERE id=?", -1, &st, NULL) != SQLITE_OK)
+    if (sqlite3_prepare_v2(s->db, sql, -1, &st, NULL) != SQLITE_OK)
         return gn_store_fail(s, "read run meta", e);
     sqlite3_bind_int64(st, 1, run);
     int step = sqlite3_step(st), rc = 0;
@@ -230,6 +231,16 @@ int gn_store_run_meta(gn_store *s, int64_t run, char **meta, gn_err *e)
     }
     sqlite3_finalize(st);
     return rc;
+}
+
+int gn_store_run_meta(gn_store *s, int64_t run, char **meta, gn_err *e)
+{
+    return run_text(s, run, "SELECT meta FROM run WHERE id=?", meta, e);
+}
+
+int gn_store_run_plan(gn_store *s, int64_t run, char **plan, gn_err *e)
+{
+    return run_text(s, run, "SELECT plan FROM run WHERE id=?", plan, e);
 }
 
 int gn_store_run_meta_set(gn_store *s, int64_t run, const char *meta_json, gn_err *e)

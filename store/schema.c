@@ -117,11 +117,12 @@ static const char *const migrations[] = {
     "  device TEXT NOT NULL, op TEXT NOT NULL,"
     "  request TEXT NOT NULL,"                 /* JSON object */
     "  response TEXT NOT NULL,"                /* JSON object; {"error":...} when rc != 0 */
-    "  rc INTEGER NOT NULL DEFAULT 0"
+    "  rc INTEGER NOT NULL DEFAULT 0,"
+    "  t_end REAL"                             /* clock time the call returned, s */
     ") STRICT;"
-    "INSERT INTO transcript(seq, run_id, t, device, op, request, response, rc)"
+    "INSERT INTO transcript(seq, run_id, t, device, op, request, response, rc, t_end)"
     "  SELECT id, run_id, t_request, device, op, COALESCE(CAST(request AS TEXT), '{}'),"
-    "         COALESCE(CAST(response AS TEXT), '{}'), status FROM transcript_v1;"
+    "         COALESCE(CAST(response AS TEXT), '{}'), status, t_response FROM transcript_v1;"
     "DROP TABLE transcript_v1;"
     "CREATE INDEX transcript_run ON transcript(run_id, seq);",
 };

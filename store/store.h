@@ -149,6 +149,8 @@ int gn_store_run_get(gn_store *s, int64_t id, gn_run_info *ri, gn_err *e);
  * and replacing it (meta_json an object text, or NULL). GN_ENOTFOUND for no such run. */
 int gn_store_run_meta(gn_store *s, int64_t run, char **meta, gn_err *e);
 int gn_store_run_meta_set(gn_store *s, int64_t run, const char *meta_json, gn_err *e);
+/* The plan JSON a goniod run executed (malloc'd; NULL for an imported run). */
+int gn_store_run_plan(gn_store *s, int64_t run, char **plan, gn_err *e);
 
 /* Delete one stream and its samples (cascade), inside the caller's transaction or its own. */
 int gn_store_stream_delete(gn_store *s, int64_t stream, gn_err *e);

@@ -26,8 +26,8 @@ int gn_store_transcript_add(gn_store *s, int64_t run, const gn_xrec *x, size_t n
     }
     sqlite3_stmt *st = NULL;
     if (sqlite3_prepare_v2(s->db,
-                           "INSERT INTO transcript(run_id,t,device,op,request,response,rc) "
-                           "VALUES(?,?,?,?,?,?,?)",
+                           "INSERT INTO transcript(run_id,t,device,op,request,response,rc,t_end) "
+                           "VALUES(?,?,?,?,?,?,?,?)",
                            -1, &st, NULL) != SQLITE_OK)
         rc = gn_store_fail(s, "add transcript", e);
     for (size_t k = 0; !rc && k < n; k++) {
@@ -43,6 +43,10 @@ int gn_store_transcript_add(gn_store *s, int64_t run, const gn_xrec *x, size_t n
         sqlite3_bind_text(st, 5, x[k].request, -1, SQLITE_STATIC);
         sqlite3_bind_text(st, 6, x[k].response, -1, SQLITE_STATIC);
         sqlite3_bind_int(st, 7, x[k].rc);
+        if (x[k].t_end >= x[k].t)
+            sqlite3_bind_double(st, 8, x[k].t_end);
+        else
+            sqlite3_bind_null(st, 8);
         if (sqlite3_step(st) != SQLITE_DONE)
             rc = gn_store_fail(s, "add transcript", e);
     }
@@ -67,7 +71,7 @@ int gn_store_transcript_each(gn_store *s, int64_t run, int (*fn)(void *ctx, cons
 {
     sqlite3_stmt *st = NULL;
     if (sqlite3_prepare_v2(s->db,
-                           "SELECT t,device,op,request,response,rc FROM transcript "
+                           "SELECT t,device,op,request,response,rc,t_end FROM transcript "
                            "WHERE run_id=? ORDER BY seq",
                            -1, &st, NULL) != SQLITE_OK)
         return gn_store_fail(s, "read transcript", e);
@@ -81,6 +85,7 @@ int gn_store_transcript_each(gn_store *s, int64_t run, int (*fn)(void *ctx, cons
         x.request = (const char *)sqlite3_column_text(st, 3);
         x.response = (const char *)sqlite3_column_text(st, 4);
         x.rc = sqlite3_column_int(st, 5);
+        x.t_end = sqlite3_column_type(st, 6) == SQLITE_NULL ? x.t : sqlite3_column_double(st, 6);
         if ((rc = fn(ctx, &x)))
             break;
     }

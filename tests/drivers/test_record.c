@@ -64,7 +64,7 @@ static void capture_free(capture *c)
 
 static gn_xrec as_xrec(const caprec *r)
 {
-    gn_xrec x = {r->t, r->device, r->op, r->request, r->response, r->rc};
+    gn_xrec x = {r->t, r->device, r->op, r->request, r->response, r->rc, r->t};
     return x;
 }
 
@@ -588,7 +588,7 @@ static int replay_status(const char *response, int add_rc_want, gn_axis_status *
     gn_err e;
     gn_err_clear(&e);
     gn_replay_new(&rp, &e);
-    gn_xrec x = {5, "det_axis1", "status", "{}", response, 0};
+    gn_xrec x = {5, "det_axis1", "status", "{}", response, 0, 5};
     int rc = gn_replay_add(rp, &x, &e);
     CHECK_MSG(add_rc_want == 2 || rc == add_rc_want, "add %s: %d %s", response, rc, e.msg);
     if (rc) {
@@ -647,7 +647,8 @@ static void test_garbled(const capture *cap, double t0)
                      "{\"readings\":[{\"t\":1.0,\"value\":2.0,\"gain\":0,\"integ\":0.01,"
                      "\"flags\":0},{\"t\":1.0,\"value\":2.0,\"gain\":0,\"integ\":0.01,"
                      "\"flags\":0}]}",
-                     0};
+                     0,
+                     5};
         CHECK(gn_replay_add(rp, &x, &e) == 0);
         rig g;
         memset(&g, 0, sizeof g);

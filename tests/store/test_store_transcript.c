@@ -46,7 +46,8 @@ static int same_rec(const gn_xrec *a, const gn_xrec *b)
 {
     return memcmp(&a->t, &b->t, sizeof a->t) == 0 && strcmp(a->device, b->device) == 0 &&
            strcmp(a->op, b->op) == 0 && strcmp(a->request, b->request) == 0 &&
-           strcmp(a->response, b->response) == 0 && a->rc == b->rc;
+           strcmp(a->response, b->response) == 0 && a->rc == b->rc &&
+           memcmp(&a->t_end, &b->t_end, sizeof a->t_end) == 0;
 }
 
 static int64_t count(gn_store *s, int64_t run)
@@ -84,13 +85,14 @@ int main(void)
     int64_t r1 = new_run(s), r2 = new_run(s);
 
     const gn_xrec recs[3] = {
-        {0.1 + 0.2, "det_axis1", "move_abs", "{\"target\":30.0}", "{}", 0},
+        {0.1 + 0.2, "det_axis1", "move_abs", "{\"target\":30.0}", "{}", 0, 0.5},
         {101.00000000000001, "det_axis1", "status", "{}",
-         "{\"position\":30.0,\"velocity\":-0.0,\"flags\":2,\"done_at\":null}", 0},
+         "{\"position\":30.0,\"velocity\":-0.0,\"flags\":2,\"done_at\":null}", 0,
+         101.00000000000003},
         {150, "det", "read", "{}",
          "{\"error\":\"garbled reply \\\"\xc2\xb5"
          "A?\\\"\"}",
-         GN_EFORMAT},
+         GN_EFORMAT, 151.25},
     };
     CHECK_MSG(gn_store_transcript_add(s, r1, recs, 3, &e) == 0, "%s", e.msg);
     CHECK(!gn_store_in_txn(s));
@@ -194,7 +196,7 @@ int main(void)
         sqlite3_finalize(st);
         memset(&g, 0, sizeof g);
         CHECK(gn_store_transcript_each(s, r3, collect, &g, &e) == 0 && g.n == 1);
-        gn_xrec want = {2.5, "lamp", "set_on", "{\"on\":1}", "{}", -3};
+        gn_xrec want = {2.5, "lamp", "set_on", "{\"on\":1}", "{}", -3, 2.75}; /* t_response */
         CHECK(g.n == 1 && same_rec(&g.v[0], &want));
         CHECK(sqlite3_prepare_v2(gn_store_db(s), "SELECT seq FROM transcript", -1, &st, NULL) == 0);
         CHECK(sqlite3_step(st) == SQLITE_ROW && sqlite3_column_int(st, 0) == 5);
