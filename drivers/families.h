@@ -6,4 +6,10 @@
 
 #include "drivers.h"
 
+/* drivers/serial/ */
+extern const gn_driver gn_serial_source_driver;
+extern const gn_driver gn_serial_shutter_driver;
+extern const gn_driver gn_serial_detector_driver;
+extern const gn_driver gn_serial_monitor_driver;
+
 #endif

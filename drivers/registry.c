@@ -6,6 +6,10 @@
 static const gn_driver *const table[] = {
     /* drivers/modbus/ */
     /* drivers/serial/ */
+    &gn_serial_source_driver,
+    &gn_serial_shutter_driver,
+    &gn_serial_detector_driver,
+    &gn_serial_monitor_driver,
     /* drivers/usb/ */
     NULL, /* end marker, not counted */
 };
