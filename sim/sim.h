@@ -369,4 +369,25 @@ typedef enum {
     GN_WF_UNPLUG,      /* USB: the device is gone until gn_wire_*_replug */
 } gn_wire_fault;
 
+/* ---- line-protocol instruments (sim/wire_line*.c) ------------------------------------- */
+
+typedef struct gn_wire_line gn_wire_line;
+/* A line-protocol instrument (protocol "scpi-lamp", "shutter" or "sr830") in front of the
+ * hub's sim device `device`, listening on host:port (0: ephemeral), one client at a time,
+ * going back to accept after a disconnect. Own thread. Command sets and faults:
+ * drivers/serial/README.md. */
+int gn_wire_line_tcp(gn_wire_line **s, gn_wire *w, const char *device, const char *protocol,
+                     const char *host, int port, gn_err *e);
+/* The same over a pty pair: the slave path is published as a symlink at link. */
+int gn_wire_line_pty(gn_wire_line **s, gn_wire *w, const char *device, const char *protocol,
+                     const char *link, gn_err *e);
+int gn_wire_line_port(const gn_wire_line *s);
+const char *gn_wire_line_path(const gn_wire_line *s);
+/* SILENCE, GARBAGE, PARTIAL, DROP on the next count replies (commands that answer;
+ * settings without a reply are executed and not counted). DROP only over TCP. */
+int gn_wire_line_inject(gn_wire_line *s, gn_wire_fault f, int count, gn_err *e);
+/* Command lines received so far. */
+unsigned long gn_wire_line_requests(const gn_wire_line *s);
+void gn_wire_line_stop(gn_wire_line *s);
+
 #endif
