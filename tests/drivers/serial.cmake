@@ -4,3 +4,12 @@ gn_test(test_tr_fd SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_tr_fd.c LIBS gn_driver
         TIMEOUT 30 LABELS drivers tsan)
 gn_test(test_tr_net SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_tr_net.c LIBS gn_drivers pthread
         TIMEOUT 30 LABELS drivers tsan)
+# libserialport on umockdev (notes/drivers.md §2): LD_PRELOAD through umockdev-wrapper;
+# exit 77 only when umockdev cannot set up (it says why). Built like gn_test, but run
+# only under the wrapper.
+add_executable(test_tr_sp ${CMAKE_CURRENT_LIST_DIR}/test_tr_sp.c)
+target_link_libraries(test_tr_sp PRIVATE gn_drivers PkgConfig::UMOCKDEV pthread m)
+target_compile_definitions(test_tr_sp PRIVATE GN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_include_directories(test_tr_sp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME test_tr_sp COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:test_tr_sp>)
+set_tests_properties(test_tr_sp PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30 LABELS drivers)
