@@ -312,6 +312,33 @@ static const char *excerpt(const gn_tr *t, size_t n, char *buf, size_t cap)
     return buf;
 }
 
+/* After garbage: drop input through the end of the bad line (the next terminator),
+ * waiting for it until the deadline, so its tail cannot pose as the next reply. */
+static void skip_line(gn_tr *t, double deadline)
+{
+    size_t el = strlen(t->c.eol);
+    for (;;) {
+        for (size_t k = 0; k + el <= t->nin; k++)
+            if (memcmp(t->in + k, t->c.eol, el) == 0) {
+                memmove(t->in, t->in + k + el, t->nin - k - el);
+                t->nin -= k + el;
+                gn_tr_flush_input(t);
+                return;
+            }
+        if (t->nin > el) { /* keep a possible partial terminator */
+            memmove(t->in, t->in + t->nin - el, el);
+            t->nin = el;
+        }
+        double left = deadline - gn_tri_mono();
+        size_t got = 0;
+        if (left <= 0 || fill(t, t->in + t->nin, sizeof t->in - t->nin, &got, left, NULL)) {
+            t->nin = 0;
+            return;
+        }
+        t->nin += got;
+    }
+}
+
 int gn_tr_read_line(gn_tr *t, char *buf, size_t cap, gn_err *e)
 {
     size_t el = strlen(t->c.eol), scanned = 0;
@@ -336,7 +363,7 @@ int gn_tr_read_line(gn_tr *t, char *buf, size_t cap, gn_err *e)
             }
             if (!text_byte(c) && !in_eol(t, c)) {
                 excerpt(t, scanned + 1 < 24 ? scanned + 1 : 24, ex, sizeof ex);
-                gn_tr_flush_input(t);
+                skip_line(t, deadline);
                 return gn_err_set(e, GN_EFORMAT, "%s: garbage (byte 0x%02x at %zu: '%s')",
                                   t->who, c, scanned, ex);
             }

@@ -11,6 +11,7 @@
 #include <fcntl.h>
 #include <netdb.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <pthread.h>
 #include <pty.h>
@@ -94,10 +95,10 @@ static int one_line(gn_wire_line *s, int fd, const char *line, const char *eol)
     case GN_WF_SILENCE: return 0;
     case GN_WF_DROP: return -1;
     case GN_WF_GARBAGE: {
-        static const char junk[] = "\x15\xfe\x80#\x07\xff\x01";
-        if (write_all(fd, junk, sizeof junk - 1))
-            return -1;
-        return write_all(fd, eol, strlen(eol));
+        char junk[16] = "\x15\xfe\x80#\x07\xff\x01"; /* then the terminator, one write */
+        size_t j = strlen(junk);
+        memcpy(junk + j, eol, strlen(eol) + 1);
+        return write_all(fd, junk, strlen(junk));
     }
     case GN_WF_PARTIAL: return write_all(fd, s->reply, n > 1 ? n / 2 : 1);
     default: break;
@@ -172,6 +173,8 @@ static void *run(void *arg)
         int c = accept4(s->lfd, NULL, NULL, SOCK_NONBLOCK | SOCK_CLOEXEC);
         if (c < 0)
             continue;
+        int one = 1; /* one reply, one segment: no Nagle delay between parts */
+        setsockopt(c, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
         serve(s, c);
         close(c);
     }
