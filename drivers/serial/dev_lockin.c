@@ -3,7 +3,8 @@
  * stepping to less sensitive ranges), integration time → OFLT, streaming rate → SRAT.
  * Stop-and-go waits integ on the driver's clock then reads OUTP? 3 (R); streaming uses
  * the instrument's buffer (REST, STRT, SPTS?, TRCA?, PAUS) and stamps reading k at
- * t0 + (k + 0.5)/rate, t0 the clock time STRT was sent. */
+ * t0 + (k + 0.5)/rate, t0 the clock time STRT was sent. After stream_stop (PAUS) the
+ * points buffered up to the stop can still be collected. */
 #include "serial_int.h"
 
 #include <math.h>
@@ -20,6 +21,7 @@ typedef struct lockin {
     int sens;            /* current SENS index */
     double rate;         /* actual buffer rate of the SRAT index */
     int streaming;
+    int drainable;       /* a stream exists (running, or stopped and not yet collected) */
     double t0;           /* clock time of STRT */
     long taken;          /* buffered points already collected */
     char buf[BLOCK * 24 + 64];
@@ -122,7 +124,7 @@ static int li_stream_start(void *dev, gn_err *e)
         return rc;
     d->t0 = gn_clock_now(d->s.clk);
     d->taken = 0;
-    d->streaming = 1;
+    d->streaming = d->drainable = 1;
     return 0;
 }
 
@@ -130,7 +132,7 @@ static int li_stream_read(void *dev, gn_reading *out, size_t cap, size_t *n, gn_
 {
     lockin *d = dev;
     *n = 0;
-    if (!d->streaming)
+    if (!d->drainable)
         return gn_err_set(e, GN_ESTATE, "not streaming (stream_start first)");
     double pts;
     int rc = gn_serd_number(&d->s, "SPTS?", &pts, e);
