@@ -17,3 +17,5 @@ foreach(t lamp shutter lockin)
   gn_test(test_serial_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_serial_${t}.c
           LIBS gn_sim gn_drivers pthread TIMEOUT 60 LABELS drivers tsan)
 endforeach()
+gn_test(test_serial_protocol SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_serial_protocol.c
+        LIBS gn_drivers TIMEOUT 30 LABELS drivers)
