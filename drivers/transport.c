@@ -22,10 +22,10 @@
 struct gn_tr {
     gn_tr_cfg c;
     char who[96];
-    int fd;              /* -1 while closed */
-    struct sp_port *sp;  /* GN_TR_SERIAL */
-    int lost;            /* the link broke (EOF, reset): reconnect before the next query */
-    double last_write;   /* CLOCK_MONOTONIC end of the last write, for pacing */
+    int fd;             /* -1 while closed */
+    struct sp_port *sp; /* GN_TR_SERIAL */
+    int lost;           /* the link broke (EOF, reset): reconnect before the next query */
+    double last_write;  /* CLOCK_MONOTONIC end of the last write, for pacing */
     char in[INBUF];
     size_t nin;
     unsigned long long nw, nr;
@@ -281,8 +281,7 @@ int gn_tr_send_line(gn_tr *t, const char *line, gn_err *e)
     char buf[1024];
     int n = snprintf(buf, sizeof buf, "%s%s", line, t->c.eol);
     if (n < 0 || (size_t)n >= sizeof buf)
-        return gn_err_set(e, GN_EINVAL, "%s: command too long (%zu bytes)", t->who,
-                          strlen(line));
+        return gn_err_set(e, GN_EINVAL, "%s: command too long (%zu bytes)", t->who, strlen(line));
     return gn_tr_write(t, buf, (size_t)n, e);
 }
 
@@ -351,8 +350,10 @@ int gn_tr_read_line(gn_tr *t, char *buf, size_t cap, gn_err *e)
             if (scanned + el <= t->nin && memcmp(t->in + scanned, t->c.eol, el) == 0) {
                 if (scanned >= cap) {
                     gn_tr_flush_input(t);
-                    return gn_err_set(e, GN_EFORMAT, "%s: reply line too long (%zu bytes, "
-                                      "room for %zu)", t->who, scanned, cap - 1);
+                    return gn_err_set(e, GN_EFORMAT,
+                                      "%s: reply line too long (%zu bytes, "
+                                      "room for %zu)",
+                                      t->who, scanned, cap - 1);
                 }
                 memcpy(buf, t->in, scanned);
                 buf[scanned] = '\0';
@@ -364,23 +365,23 @@ int gn_tr_read_line(gn_tr *t, char *buf, size_t cap, gn_err *e)
             if (!text_byte(c) && !in_eol(t, c)) {
                 excerpt(t, scanned + 1 < 24 ? scanned + 1 : 24, ex, sizeof ex);
                 skip_line(t, deadline);
-                return gn_err_set(e, GN_EFORMAT, "%s: garbage (byte 0x%02x at %zu: '%s')",
-                                  t->who, c, scanned, ex);
+                return gn_err_set(e, GN_EFORMAT, "%s: garbage (byte 0x%02x at %zu: '%s')", t->who,
+                                  c, scanned, ex);
             }
             if (in_eol(t, c) && scanned + el > t->nin)
                 break; /* maybe the start of a terminator still arriving */
         }
         if (t->nin >= cap + el || t->nin == sizeof t->in) {
             gn_tr_flush_input(t);
-            return gn_err_set(e, GN_EFORMAT, "%s: reply line too long (over %zu bytes)",
-                              t->who, cap - 1);
+            return gn_err_set(e, GN_EFORMAT, "%s: reply line too long (over %zu bytes)", t->who,
+                              cap - 1);
         }
         double left = deadline - gn_tri_mono();
         size_t got = 0;
         gn_err in;
         gn_err_clear(&in);
-        int rc = left > 0 ? fill(t, t->in + t->nin, sizeof t->in - t->nin, &got, left, &in)
-                          : GN_EIO;
+        int rc =
+            left > 0 ? fill(t, t->in + t->nin, sizeof t->in - t->nin, &got, left, &in) : GN_EIO;
         if (rc == 0) {
             t->nin += got;
             continue;
@@ -393,8 +394,7 @@ int gn_tr_read_line(gn_tr *t, char *buf, size_t cap, gn_err *e)
             return gn_err_set(e, GN_EIO, "%s: timeout after %g s (partial line '%s')", t->who,
                               t->c.timeout, ex);
         }
-        return gn_err_set(e, GN_EIO, "%s: timeout after %g s (no reply)", t->who,
-                          t->c.timeout);
+        return gn_err_set(e, GN_EIO, "%s: timeout after %g s (no reply)", t->who, t->c.timeout);
     }
 }
 

@@ -92,8 +92,10 @@ static int parse_port(gn_tr_cfg *t, const gn_dev_config *cfg, const char *v, gn_
         t->own_fd = 0;
         return 0;
     }
-    return bad_port(cfg, v, "expected tcp:HOST:PORT, serial:/dev/..., serial:usb:VID:PID"
-                            "[:SERIAL], tty:/path or fd:N", e);
+    return bad_port(cfg, v,
+                    "expected tcp:HOST:PORT, serial:/dev/..., serial:usb:VID:PID"
+                    "[:SERIAL], tty:/path or fd:N",
+                    e);
 }
 
 static int set_eol(char eol[4], const char *v)
@@ -109,8 +111,7 @@ static int set_eol(char eol[4], const char *v)
     return 0;
 }
 
-int gn_tr_cfg_from_dev(gn_tr_cfg *t, const gn_dev_config *cfg, const char *eol_default,
-                       gn_err *e)
+int gn_tr_cfg_from_dev(gn_tr_cfg *t, const gn_dev_config *cfg, const char *eol_default, gn_err *e)
 {
     memset(t, 0, sizeof *t);
     t->fd = -1;
@@ -120,8 +121,10 @@ int gn_tr_cfg_from_dev(gn_tr_cfg *t, const gn_dev_config *cfg, const char *eol_d
     const char *w = where_of(cfg);
     const char *port = gn_dev_opt_get(cfg, "port");
     if (!port)
-        return gn_err_set(e, GN_EINVAL, "%s: port: missing (tcp:HOST:PORT, serial:..., "
-                          "tty:/path or fd:N)", w);
+        return gn_err_set(e, GN_EINVAL,
+                          "%s: port: missing (tcp:HOST:PORT, serial:..., "
+                          "tty:/path or fd:N)",
+                          w);
     int rc = parse_port(t, cfg, port, e);
     if (rc)
         return rc;
@@ -134,8 +137,7 @@ int gn_tr_cfg_from_dev(gn_tr_cfg *t, const gn_dev_config *cfg, const char *eol_d
     if ((rc = gn_dev_opt_double(cfg, "timeout", 1.0, &t->timeout, e)))
         return rc;
     if (!(t->timeout > 0 && t->timeout <= 3600))
-        return gn_err_set(e, GN_ERANGE, "%s: timeout = %g: expected (0, 3600] s", w,
-                          t->timeout);
+        return gn_err_set(e, GN_ERANGE, "%s: timeout = %g: expected (0, 3600] s", w, t->timeout);
     if ((rc = gn_dev_opt_double(cfg, "pace", 0.0, &t->pace, e)))
         return rc;
     if (!(t->pace >= 0 && t->pace <= 10))

@@ -36,8 +36,7 @@ static int find_usb(const gn_tr_cfg *c, struct sp_port **out, char *where, size_
             rc = sp_fail(e, where, "cannot copy the port");
             break;
         }
-        snprintf(where, nw, "%s (usb %04x:%04x)", sp_get_port_name(*out), c->usb_vid,
-                 c->usb_pid);
+        snprintf(where, nw, "%s (usb %04x:%04x)", sp_get_port_name(*out), c->usb_vid, c->usb_pid);
         rc = 0;
         break;
     }

@@ -17,8 +17,7 @@
 /* Connect one resolved address before the deadline; 0 with *fd, or -errno. */
 static int try_addr(const struct addrinfo *ai, double deadline, int *fd)
 {
-    int s = socket(ai->ai_family, ai->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC,
-                   ai->ai_protocol);
+    int s = socket(ai->ai_family, ai->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, ai->ai_protocol);
     if (s < 0)
         return -errno;
     if (connect(s, ai->ai_addr, ai->ai_addrlen) < 0) {

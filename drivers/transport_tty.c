@@ -15,8 +15,8 @@ static speed_t speed_of(int baud)
     static const struct {
         int baud;
         speed_t s;
-    } t[] = {{1200, B1200},     {2400, B2400},     {4800, B4800},   {9600, B9600},
-             {19200, B19200},   {38400, B38400},   {57600, B57600}, {115200, B115200},
+    } t[] = {{1200, B1200},     {2400, B2400},     {4800, B4800},    {9600, B9600},
+             {19200, B19200},   {38400, B38400},   {57600, B57600},  {115200, B115200},
              {230400, B230400}, {460800, B460800}, {921600, B921600}};
     for (size_t k = 0; k < sizeof t / sizeof t[0]; k++)
         if (t[k].baud == baud)
@@ -28,8 +28,7 @@ int gn_tri_tty_open(const gn_tr_cfg *c, int *fd, gn_err *e)
 {
     speed_t sp = speed_of(c->baud);
     if (!sp)
-        return gn_err_set(e, GN_EINVAL, "tty %s: baud %d is not a standard rate", c->path,
-                          c->baud);
+        return gn_err_set(e, GN_EINVAL, "tty %s: baud %d is not a standard rate", c->path, c->baud);
     int f = open(c->path, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
     if (f < 0)
         return gn_err_set(e, GN_EIO, "tty %s: open: %s", c->path, strerror(errno));

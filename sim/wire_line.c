@@ -26,11 +26,11 @@
 
 struct gn_wire_line {
     gn_wl_state st;
-    int pty;            /* 1: pty pair, 0: TCP */
-    int lfd, port;      /* TCP listener */
-    int master, slave;  /* pty (the slave kept open so the master never hangs up) */
-    char path[256];     /* the published symlink */
-    int wake[2];        /* stop → the thread's poll */
+    int pty;           /* 1: pty pair, 0: TCP */
+    int lfd, port;     /* TCP listener */
+    int master, slave; /* pty (the slave kept open so the master never hangs up) */
+    char path[256];    /* the published symlink */
+    int wake[2];       /* stop → the thread's poll */
     pthread_t th;
     pthread_mutex_t mu; /* fault, count, requests, stop */
     int fault, fcount, stop;
@@ -167,7 +167,8 @@ static void *run(void *arg)
             serve(s, s->master);
             continue;
         }
-        struct pollfd p[2] = {{.fd = s->lfd, .events = POLLIN}, {.fd = s->wake[0], .events = POLLIN}};
+        struct pollfd p[2] = {{.fd = s->lfd, .events = POLLIN},
+                              {.fd = s->wake[0], .events = POLLIN}};
         if (poll(p, 2, 500) <= 0 || !(p[0].revents & POLLIN))
             continue;
         int c = accept4(s->lfd, NULL, NULL, SOCK_NONBLOCK | SOCK_CLOEXEC);
@@ -181,14 +182,15 @@ static void *run(void *arg)
     return NULL;
 }
 
-static int make(gn_wire_line **out, gn_wire *w, const char *device, const char *protocol,
-                gn_err *e)
+static int make(gn_wire_line **out, gn_wire *w, const char *device, const char *protocol, gn_err *e)
 {
     *out = NULL;
     int p = gn_wl_proto(protocol);
     if (p < 0)
-        return gn_err_set(e, GN_EINVAL, "line simulator: unknown protocol '%s' (scpi-lamp, "
-                          "shutter, sr830)", protocol ? protocol : "(null)");
+        return gn_err_set(e, GN_EINVAL,
+                          "line simulator: unknown protocol '%s' (scpi-lamp, "
+                          "shutter, sr830)",
+                          protocol ? protocol : "(null)");
     gn_wire_line *s = calloc(1, sizeof *s);
     if (!s)
         return gn_err_set(e, GN_ENOMEM, "line simulator: out of memory");
@@ -243,8 +245,7 @@ int gn_wire_line_tcp(gn_wire_line **out, gn_wire *w, const char *device, const c
     struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
     if (inet_pton(AF_INET, host ? host : "127.0.0.1", &a.sin_addr) != 1) {
         destroy(s);
-        return gn_err_set(e, GN_EINVAL, "line simulator: host '%s': not an IPv4 address",
-                          host);
+        return gn_err_set(e, GN_EINVAL, "line simulator: host '%s': not an IPv4 address", host);
     }
     s->lfd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
     int one = 1;
@@ -274,8 +275,7 @@ int gn_wire_line_pty(gn_wire_line **out, gn_wire *w, const char *device, const c
     s->pty = 1;
     struct termios tio;
     char name[128];
-    if (openpty(&s->master, &s->slave, NULL, NULL, NULL) < 0 ||
-        tcgetattr(s->slave, &tio) < 0) {
+    if (openpty(&s->master, &s->slave, NULL, NULL, NULL) < 0 || tcgetattr(s->slave, &tio) < 0) {
         int err = errno;
         destroy(s);
         return gn_err_set(e, GN_EIO, "line simulator: openpty: %s", strerror(err));
@@ -314,10 +314,13 @@ const char *gn_wire_line_path(const gn_wire_line *s)
 int gn_wire_line_inject(gn_wire_line *s, gn_wire_fault f, int count, gn_err *e)
 {
     if (f != GN_WF_SILENCE && f != GN_WF_GARBAGE && f != GN_WF_PARTIAL && f != GN_WF_DROP)
-        return gn_err_set(e, GN_EINVAL, "line simulator: fault %d: only SILENCE, GARBAGE, "
-                          "PARTIAL and DROP", (int)f);
+        return gn_err_set(e, GN_EINVAL,
+                          "line simulator: fault %d: only SILENCE, GARBAGE, "
+                          "PARTIAL and DROP",
+                          (int)f);
     if (f == GN_WF_DROP && s->pty)
-        return gn_err_set(e, GN_EINVAL, "line simulator: DROP needs TCP (a pty cannot hang "
+        return gn_err_set(e, GN_EINVAL,
+                          "line simulator: DROP needs TCP (a pty cannot hang "
                           "up on its client)");
     if (count < 0)
         return gn_err_set(e, GN_EINVAL, "line simulator: count %d < 0", count);

@@ -43,8 +43,10 @@ int gn_wl_state_init(gn_wl_state *st, gn_wire *w, const char *device, int proto,
              (proto == GN_WL_SHUTTER && cls == GN_DEV_SHUTTER) ||
              (proto == GN_WL_SR830 && (cls == GN_DEV_DETECTOR || cls == GN_DEV_MONITOR));
     if (!ok)
-        return gn_err_set(e, GN_EINVAL, "line simulator: no sim device '%s' of the class "
-                          "this protocol serves", device);
+        return gn_err_set(e, GN_EINVAL,
+                          "line simulator: no sim device '%s' of the class "
+                          "this protocol serves",
+                          device);
     const gn_sim_config *c = gn_sim_world_config(gn_wire_world(w));
     st->sens = c->det.ngains > 3 ? 3 : 0;
     st->oflt = 6;  /* 10 ms */
@@ -100,8 +102,7 @@ static int arg_number(const char *s, double *v)
     return 0;
 }
 
-static void scpi(gn_wl_state *st, const char *cmd, const char *arg, char *out, size_t cap,
-                 int *has)
+static void scpi(gn_wl_state *st, const char *cmd, const char *arg, char *out, size_t cap, int *has)
 {
     gn_dev *d = gn_wire_device(st->w, st->device);
     gn_err e;
@@ -176,8 +177,8 @@ static void shutter(gn_wl_state *st, const char *cmd, char *out, size_t cap, int
         if (gn_shutter_open(d, cmd[0] == 'O', &e))
             snprintf(st->sh_err, sizeof st->sh_err, "%.120s", e.msg);
     } else if (strcmp(cmd, "STATE?") == 0) {
-        double tr = gn_sim_shutter_transmission(gn_wire_world(st->w),
-                                                gn_clock_now(gn_wire_clock(st->w)));
+        double tr =
+            gn_sim_shutter_transmission(gn_wire_world(st->w), gn_clock_now(gn_wire_clock(st->w)));
         snprintf(out, cap, "%s", tr <= 0 ? "CLOSED" : (tr >= 1 ? "OPEN" : "MOVING"));
     } else if (strcmp(cmd, "ERR?") == 0) {
         if (st->sh_err[0])
@@ -246,8 +247,7 @@ static void sr830(gn_wl_state *st, const char *cmd, const char *arg, char *out, 
     *has = 1;
     if (strcmp(cmd, "*IDN?") == 0) {
         snprintf(out, cap, "GONIO,SIM-LOCKIN,SIM0003,1.07");
-    } else if (strcmp(cmd, "SENS") == 0 || strcmp(cmd, "OFLT") == 0 ||
-               strcmp(cmd, "SRAT") == 0) {
+    } else if (strcmp(cmd, "SENS") == 0 || strcmp(cmd, "OFLT") == 0 || strcmp(cmd, "SRAT") == 0) {
         int hi = cmd[1] == 'E' ? c->det.ngains : (cmd[1] == 'F' ? 20 : 14);
         int *field = cmd[1] == 'E' ? &st->sens : (cmd[1] == 'F' ? &st->oflt : &st->srat);
         if ((i = arg_index(arg, hi)) < 0 || st->streaming) {
@@ -319,15 +319,14 @@ static void sr830(gn_wl_state *st, const char *cmd, const char *arg, char *out, 
     } else if (det && strcmp(cmd, "TRCA?") == 0) {
         long ch, j, n;
         char tail;
-        if (sscanf(arg, "%ld,%ld,%ld%c", &ch, &j, &n, &tail) != 3 || ch < 1 || ch > 2 ||
-            j < 0 || n < 1 || n > GN_WL_TRCA_MAX || (size_t)(j + n) > st->npts) {
+        if (sscanf(arg, "%ld,%ld,%ld%c", &ch, &j, &n, &tail) != 3 || ch < 1 || ch > 2 || j < 0 ||
+            n < 1 || n > GN_WL_TRCA_MAX || (size_t)(j + n) > st->npts) {
             snprintf(out, cap, "ERR TRCA?: bad range '%.40s' (%zu points)", arg, st->npts);
             return;
         }
         size_t k = 0;
         for (long q = 0; q < n && k + 20 < cap; q++)
-            k += (size_t)snprintf(out + k, cap - k, "%s%.6e", q ? "," : "",
-                                  st->pts[j + q]);
+            k += (size_t)snprintf(out + k, cap - k, "%s%.6e", q ? "," : "", st->pts[j + q]);
     } else {
         snprintf(out, cap, "ERR unknown command '%.60s'", cmd);
     }

@@ -9,10 +9,10 @@
 
 enum { GN_WL_SCPI = 0, GN_WL_SHUTTER, GN_WL_SR830 };
 
-#define GN_WL_ERRQ 16       /* SCPI error queue depth */
-#define GN_WL_BUFPTS 16383  /* SR830 buffer points (then it stops filling) */
-#define GN_WL_TRCA_MAX 512  /* values per TRCA? reply */
-#define GN_WL_REPLY 16384   /* reply bytes */
+#define GN_WL_ERRQ 16      /* SCPI error queue depth */
+#define GN_WL_BUFPTS 16383 /* SR830 buffer points (then it stops filling) */
+#define GN_WL_TRCA_MAX 512 /* values per TRCA? reply */
+#define GN_WL_REPLY 16384  /* reply bytes */
 
 typedef struct gn_wl_state {
     int proto;

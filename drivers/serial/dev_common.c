@@ -7,7 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
-static const char *const link_keys[] = {"port", "protocol", "baud", "timeout",
+static const char *const link_keys[] = {"port", "protocol", "baud",    "timeout",
                                         "eol",  "pace",     "retries", NULL};
 
 static int known(const char *key, const char *const *list)
@@ -28,8 +28,8 @@ int gn_serd_open(gn_serd *d, const gn_dev_config *cfg, gn_clock *clk, const char
             return gn_err_set(e, GN_EINVAL, "%s: unknown option '%s'", w, cfg->opts[k].key);
     const char *proto = gn_dev_opt_get(cfg, "protocol");
     if (proto && strcmp(proto, want) != 0)
-        return gn_err_set(e, GN_EINVAL, "%s: protocol = '%s': this device class speaks '%s'",
-                          w, proto, want);
+        return gn_err_set(e, GN_EINVAL, "%s: protocol = '%s': this device class speaks '%s'", w,
+                          proto, want);
     gn_tr_cfg tc;
     int rc = gn_tr_cfg_from_dev(&tc, cfg, "lf", e);
     if (rc)
@@ -70,8 +70,8 @@ int gn_serd_number(gn_serd *d, const char *cmd, double *v, gn_err *e)
     if (rc)
         return rc;
     if (gn_serp_number(reply, v))
-        return gn_err_set(e, GN_EFORMAT, "'%s': unexpected reply '%s' (a number expected)",
-                          cmd, reply);
+        return gn_err_set(e, GN_EFORMAT, "'%s': unexpected reply '%s' (a number expected)", cmd,
+                          reply);
     return 0;
 }
 

@@ -31,8 +31,8 @@ static int check_err(lamp *l, const char *cmd, gn_err *e)
         if (rc)
             return rc;
         if (gn_serp_scpi_error(reply, &code, msg, sizeof msg))
-            return gn_err_set(e, GN_EFORMAT, "'SYST:ERR?' after '%s': unexpected reply '%s'",
-                              cmd, reply);
+            return gn_err_set(e, GN_EFORMAT, "'SYST:ERR?' after '%s': unexpected reply '%s'", cmd,
+                              reply);
         if (code == 0)
             break;
         if (!first) {

@@ -12,18 +12,18 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define BLOCK 256        /* buffered points per TRCA? */
-#define MAX_AUTORANGE 8  /* range steps one auto-ranged read may take */
+#define BLOCK 256       /* buffered points per TRCA? */
+#define MAX_AUTORANGE 8 /* range steps one auto-ranged read may take */
 
 typedef struct lockin {
     gn_serd s;
     gn_detector_cfg cfg;
-    int sens;            /* current SENS index */
-    double rate;         /* actual buffer rate of the SRAT index */
+    int sens;    /* current SENS index */
+    double rate; /* actual buffer rate of the SRAT index */
     int streaming;
-    int drainable;       /* a stream exists (running, or stopped and not yet collected) */
-    double t0;           /* clock time of STRT */
-    long taken;          /* buffered points already collected */
+    int drainable; /* a stream exists (running, or stopped and not yet collected) */
+    double t0;     /* clock time of STRT */
+    long taken;    /* buffered points already collected */
     char buf[BLOCK * 24 + 64];
 } lockin;
 
@@ -52,8 +52,8 @@ static int li_configure(void *dev, const gn_detector_cfg *c, gn_err *e)
     if (d->streaming)
         return gn_err_set(e, GN_ESTATE, "streaming: stop the stream before configuring");
     if (c->gain < -1 || !(c->integ >= 0) || !(c->rate_hz >= 0))
-        return gn_err_set(e, GN_ERANGE, "gain %d, integ %g s, rate %g Hz: out of range",
-                          c->gain, c->integ, c->rate_hz);
+        return gn_err_set(e, GN_ERANGE, "gain %d, integ %g s, rate %g Hz: out of range", c->gain,
+                          c->integ, c->rate_hz);
     int rc;
     if (c->gain >= 0 && (rc = set_index(d, "SENS", c->gain, e)))
         return rc;
@@ -141,8 +141,10 @@ static int li_stream_read(void *dev, gn_reading *out, size_t cap, size_t *n, gn_
     if (!(pts >= 0) || pts != floor(pts) || pts > 1e7)
         return gn_err_set(e, GN_EFORMAT, "'SPTS?': unexpected count %g", pts);
     if ((long)pts < d->taken)
-        return gn_err_set(e, GN_EIO, "'SPTS?': buffer went back from %ld to %ld points "
-                          "(reset behind our back)", d->taken, (long)pts);
+        return gn_err_set(e, GN_EIO,
+                          "'SPTS?': buffer went back from %ld to %ld points "
+                          "(reset behind our back)",
+                          d->taken, (long)pts);
     size_t got = 0;
     double v[BLOCK];
     while (got < cap && d->taken < (long)pts) {
@@ -157,8 +159,8 @@ static int li_stream_read(void *dev, gn_reading *out, size_t cap, size_t *n, gn_
         if ((rc = gn_serd_query(&d->s, cmd, d->buf, sizeof d->buf, e)))
             return rc;
         if (gn_serp_sr830_values(d->buf, v, BLOCK, &m) || (long)m != want)
-            return gn_err_set(e, GN_EFORMAT, "'%s': expected %ld values, got '%.40s%s'", cmd,
-                              want, d->buf, strlen(d->buf) > 40 ? "..." : "");
+            return gn_err_set(e, GN_EFORMAT, "'%s': expected %ld values, got '%.40s%s'", cmd, want,
+                              d->buf, strlen(d->buf) > 40 ? "..." : "");
         for (size_t k = 0; k < m; k++, got++) {
             gn_reading *r = &out[got];
             memset(r, 0, sizeof *r);
@@ -217,8 +219,7 @@ static int open_common(lockin *d, const gn_dev_config *cfg, gn_clock *clk, gn_er
     return rc;
 }
 
-int gn_serd_lockin_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev,
-                        gn_err *e)
+int gn_serd_lockin_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev, gn_err *e)
 {
     (void)env;
     lockin *d = calloc(1, sizeof *d);
@@ -239,8 +240,7 @@ static int mon_read(void *dev, double *value, gn_err *e)
     return gn_serd_number(&d->s, "OUTP? 3", value, e);
 }
 
-int gn_serd_monitor_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev,
-                         gn_err *e)
+int gn_serd_monitor_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev, gn_err *e)
 {
     return gn_serd_lockin_open(cfg, clk, env, dev, e);
 }

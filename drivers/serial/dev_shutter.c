@@ -89,8 +89,7 @@ static void sh_close(void *dev)
     free(d);
 }
 
-int gn_serd_shutter_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev,
-                         gn_err *e)
+int gn_serd_shutter_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev, gn_err *e)
 {
     (void)env;
     shutter *d = calloc(1, sizeof *d);

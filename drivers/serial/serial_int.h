@@ -83,13 +83,9 @@ extern const gn_source_ops gn_serd_lamp_ops;
 extern const gn_shutter_ops gn_serd_shutter_ops;
 extern const gn_detector_ops gn_serd_lockin_ops;
 extern const gn_monitor_ops gn_serd_monitor_ops;
-int gn_serd_lamp_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev,
-                      gn_err *e);
-int gn_serd_shutter_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev,
-                         gn_err *e);
-int gn_serd_lockin_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev,
-                        gn_err *e);
-int gn_serd_monitor_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev,
-                         gn_err *e);
+int gn_serd_lamp_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev, gn_err *e);
+int gn_serd_shutter_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev, gn_err *e);
+int gn_serd_lockin_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev, gn_err *e);
+int gn_serd_monitor_open(const gn_dev_config *cfg, gn_clock *clk, void *env, void **dev, gn_err *e);
 
 #endif

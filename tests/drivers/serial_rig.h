@@ -44,8 +44,8 @@ static inline int rig_new(rig *r, const char *sim_dev, const char *protocol)
 
 /* Open the serial device name of class cls with port and extra "key", "value" pairs
  * (NULL-terminated); the error (if any) in e. */
-static inline int rig_open(rig *r, gn_dev *d, gn_dev_class cls, const char *name,
-                           const char *port, gn_err *e, const char *const *kv)
+static inline int rig_open(rig *r, gn_dev *d, gn_dev_class cls, const char *name, const char *port,
+                           gn_err *e, const char *const *kv)
 {
     gn_dev_opt o[16];
     size_t n = 0;

@@ -86,8 +86,7 @@ int main(void)
         CHECK(gn_tr_query(raw, "MEAS:VOLT?", line, sizeof line, &e) == 0);
         gn_tr_close(raw);
     }
-    CHECK_MSG(rig_open(&r, &r.dev, GN_DEV_SOURCE, "source", r.port, &e, NULL) == 0, "%s",
-              e.msg);
+    CHECK_MSG(rig_open(&r, &r.dev, GN_DEV_SOURCE, "source", r.port, &e, NULL) == 0, "%s", e.msg);
 
     /* Faults on the next reply; each time the following call works again. */
     static const struct {
@@ -121,8 +120,8 @@ int main(void)
     /* Bad options name the section and the key. */
     gn_dev bad;
     CHECK(rig_open(&r, &bad, GN_DEV_SOURCE, "source", "tcp:host", &e, NULL) == GN_EINVAL);
-    CHECK_MSG(strstr(e.msg, "test:[device.source]") && strstr(e.msg, "port = 'tcp:host'"),
-              "%s", e.msg);
+    CHECK_MSG(strstr(e.msg, "test:[device.source]") && strstr(e.msg, "port = 'tcp:host'"), "%s",
+              e.msg);
     const char *badp[] = {"protocol", "x", NULL};
     CHECK(rig_open(&r, &bad, GN_DEV_SOURCE, "source", r.port, &e, badp) == GN_EINVAL);
     CHECK_MSG(strstr(e.msg, "test:[device.source]") && strstr(e.msg, "protocol = 'x'"), "%s",

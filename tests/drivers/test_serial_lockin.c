@@ -54,8 +54,8 @@ static void scene(rig *r)
         wait_axis(r, gn_axis_names[k]);
     }
     gn_wire_lock(r->w);
-    CHECK_MSG(gn_axis_move(gn_wire_device(r->w, gn_axis_names[GN_AX_DET1]), 30, &e) == 0,
-              "%s", e.msg);
+    CHECK_MSG(gn_axis_move(gn_wire_device(r->w, gn_axis_names[GN_AX_DET1]), 30, &e) == 0, "%s",
+              e.msg);
     CHECK(gn_source_on(gn_wire_device(r->w, "source"), 1, &e) == 0);
     gn_wire_unlock(r->w);
     wait_axis(r, gn_axis_names[GN_AX_DET1]);
@@ -185,14 +185,12 @@ int main(void)
     /* The monitor lock-in: the lamp's output (sim-monitor scale 1). */
     gn_wire_line *ml = NULL;
     gn_err_clear(&e);
-    CHECK_MSG(gn_wire_line_tcp(&ml, r.w, "monitor", "sr830", "127.0.0.1", 0, &e) == 0, "%s",
-              e.msg);
+    CHECK_MSG(gn_wire_line_tcp(&ml, r.w, "monitor", "sr830", "127.0.0.1", 0, &e) == 0, "%s", e.msg);
     if (ml) {
         char port[64];
         snprintf(port, sizeof port, "tcp:127.0.0.1:%d", gn_wire_line_port(ml));
         gn_dev mon;
-        CHECK_MSG(rig_open(&r, &mon, GN_DEV_MONITOR, "monitor", port, &e, NULL) == 0, "%s",
-                  e.msg);
+        CHECK_MSG(rig_open(&r, &mon, GN_DEV_MONITOR, "monitor", port, &e, NULL) == 0, "%s", e.msg);
         double v = 0;
         gn_err_clear(&e);
         CHECK_MSG(gn_monitor_read(&mon, &v, &e) == 0, "%s", e.msg);
@@ -209,8 +207,7 @@ int main(void)
     const char *kv[] = {"protocol", "scpi-lamp", NULL};
     gn_dev bad;
     CHECK(rig_open(&r, &bad, GN_DEV_DETECTOR, "detector", r.port, &e, kv) == GN_EINVAL);
-    CHECK_MSG(strstr(e.msg, "test:[device.detector]") && strstr(e.msg, "protocol"), "%s",
-              e.msg);
+    CHECK_MSG(strstr(e.msg, "test:[device.detector]") && strstr(e.msg, "protocol"), "%s", e.msg);
     rig_free(&r);
     return check_done("test_serial_lockin");
 }

@@ -71,8 +71,8 @@ int main(void)
 
     double vals[4];
     size_t m;
-    CHECK(gn_serp_sr830_values("1.5e-01,2,-3.25", vals, 4, &m) == 0 && m == 3 &&
-          vals[0] == 0.15 && vals[1] == 2 && vals[2] == -3.25);
+    CHECK(gn_serp_sr830_values("1.5e-01,2,-3.25", vals, 4, &m) == 0 && m == 3 && vals[0] == 0.15 &&
+          vals[1] == 2 && vals[2] == -3.25);
     CHECK(gn_serp_sr830_values("1,2,", vals, 4, &m) == 0 && m == 2);
     CHECK(gn_serp_sr830_values("", vals, 4, &m) == 0 && m == 0);
     CHECK(gn_serp_sr830_values("1,x,3", vals, 4, &m) == -1);

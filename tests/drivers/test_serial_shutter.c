@@ -28,8 +28,7 @@ int main(void)
     int open;
     if (rig_new(&r, "shutter", "shutter"))
         return 1;
-    CHECK_MSG(rig_open(&r, &r.dev, GN_DEV_SHUTTER, "shutter", r.port, &e, NULL) == 0, "%s",
-              e.msg);
+    CHECK_MSG(rig_open(&r, &r.dev, GN_DEV_SHUTTER, "shutter", r.port, &e, NULL) == 0, "%s", e.msg);
     CHECK(gn_shutter_state(&r.dev, &open, &e) == 0 && open == 0);
     CHECK(gn_sim_shutter_transmission(rig_world(&r), gn_clock_now(r.clk)) == 0);
     cycle(&r, &r.dev, "tcp");
@@ -38,8 +37,7 @@ int main(void)
     CHECK(gn_wire_line_inject(r.line, GN_WF_SILENCE, 1, &e) == 0);
     gn_err_clear(&e);
     CHECK(gn_shutter_state(&r.dev, &open, &e) == GN_EIO);
-    CHECK_MSG(strstr(e.msg, "device shutter (serial): state: 'STATE?'") &&
-                  strstr(e.msg, "timeout"),
+    CHECK_MSG(strstr(e.msg, "device shutter (serial): state: 'STATE?'") && strstr(e.msg, "timeout"),
               "%s", e.msg);
     CHECK(gn_shutter_state(&r.dev, &open, &e) == 0 && open == 0);
     /* Garbage while set_open waits: an error, the shutter itself still moved. */

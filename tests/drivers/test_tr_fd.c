@@ -121,7 +121,10 @@ int main(void)
     CHECK(gn_tr_read_line(t, line, sizeof line, &e) == 0 && strcmp(line, "OK") == 0);
 
     /* Garbage bytes. */
-    put(sv[1], "AB\x01\xff" "CD\n", 7);
+    put(sv[1],
+        "AB\x01\xff"
+        "CD\n",
+        7);
     gn_err_clear(&e);
     CHECK(gn_tr_read_line(t, line, sizeof line, &e) == GN_EFORMAT);
     CHECK_MSG(strstr(e.msg, "garbage") && strstr(e.msg, "0x01"), "%s", e.msg);

@@ -55,8 +55,7 @@ static void *instrument(void *arg)
             break;
     }
     buf[n] = '\0';
-    const char *reply = strcmp(buf, "*IDN?\r\n") == 0 ? "GONIO,SimLockIn,SIM0001\r\n"
-                                                       : "WRONG\r\n";
+    const char *reply = strcmp(buf, "*IDN?\r\n") == 0 ? "GONIO,SimLockIn,SIM0001\r\n" : "WRONG\r\n";
     (void)!write(m, reply, strlen(reply));
     return NULL;
 }
@@ -108,8 +107,8 @@ int main(void)
         return 77;
     }
 
-    gn_tr_cfg c = {.kind = GN_TR_SERIAL, .usb_vid = 0x0403, .usb_pid = 0x6001,
-                   .baud = 115200, .timeout = 0.5};
+    gn_tr_cfg c = {
+        .kind = GN_TR_SERIAL, .usb_vid = 0x0403, .usb_pid = 0x6001, .baud = 115200, .timeout = 0.5};
     snprintf(c.usb_serial, sizeof c.usb_serial, "SIM0001");
     snprintf(c.eol, sizeof c.eol, "\r\n");
     query_idn(&c, master, "by usb id");
@@ -121,8 +120,10 @@ int main(void)
     query_idn(&p, master, "by path");
 
     /* The same ids through the option parser. */
-    gn_dev_opt o[] = {{"port", "serial:usb:0403:6001:SIM0001"}, {"eol", "crlf"},
-                      {"timeout", "0.5"}, {"baud", "115200"}};
+    gn_dev_opt o[] = {{"port", "serial:usb:0403:6001:SIM0001"},
+                      {"eol", "crlf"},
+                      {"timeout", "0.5"},
+                      {"baud", "115200"}};
     gn_dev_config dc = {.name = "lockin", .opts = o, .nopts = 4, .where = "test:[device.lockin]"};
     gn_tr_cfg q;
     gn_err e;
