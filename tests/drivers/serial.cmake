@@ -12,7 +12,9 @@ target_link_libraries(test_tr_sp PRIVATE gn_drivers PkgConfig::UMOCKDEV pthread 
 target_compile_definitions(test_tr_sp PRIVATE GN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_include_directories(test_tr_sp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME test_tr_sp COMMAND ${UMOCKDEV_WRAPPER} $<TARGET_FILE:test_tr_sp>)
-set_tests_properties(test_tr_sp PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30 LABELS drivers)
+# Under GN_SANITIZE the wrapper's LD_PRELOAD library comes before the ASan runtime.
+set_tests_properties(test_tr_sp PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30 LABELS drivers
+                     ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0")
 foreach(t lamp shutter lockin)
   gn_test(test_serial_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_serial_${t}.c
           LIBS gn_sim gn_drivers pthread TIMEOUT 60 LABELS drivers tsan)
