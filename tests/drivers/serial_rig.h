@@ -23,6 +23,23 @@ static inline gn_sim_world *rig_world(rig *r)
     return gn_wire_world(r->w);
 }
 
+/* Ground truth now, read under the hub's lock (the simulator threads change the world). */
+static inline double rig_lamp(rig *r)
+{
+    gn_wire_lock(r->w);
+    double v = gn_sim_lamp_output(gn_wire_world(r->w), gn_clock_now(r->clk));
+    gn_wire_unlock(r->w);
+    return v;
+}
+
+static inline double rig_transmission(rig *r)
+{
+    gn_wire_lock(r->w);
+    double v = gn_sim_shutter_transmission(gn_wire_world(r->w), gn_clock_now(r->clk));
+    gn_wire_unlock(r->w);
+    return v;
+}
+
 /* Hub + a line simulator for device `sim_dev` speaking protocol (0 on success). */
 static inline int rig_new(rig *r, const char *sim_dev, const char *protocol)
 {

@@ -32,14 +32,13 @@ int main(void)
     gn_source_status st;
     if (rig_new(&r, "source", "scpi-lamp"))
         return 1;
-    gn_sim_world *w = rig_world(&r);
     const char *kv[] = {"current_nominal", "8", "protocol", "scpi-lamp", NULL};
     CHECK_MSG(rig_open(&r, &r.dev, GN_DEV_SOURCE, "source", r.port, &e, kv) == 0, "%s", e.msg);
 
     /* Off at power-up. */
     CHECK_MSG(status(&r, &st, &e) == 0, "%s", e.msg);
     CHECK(!(st.flags & GN_SOURCE_ON));
-    CHECK(gn_sim_lamp_output(w, gn_clock_now(r.clk)) == 0);
+    CHECK(rig_lamp(&r) == 0);
 
     /* On: ON at once, WARM only after the warm-up. */
     gn_err_clear(&e);
@@ -48,10 +47,10 @@ int main(void)
     CHECK(st.flags & GN_SOURCE_ON);
     CHECK(!(st.flags & GN_SOURCE_WARM));
     CHECK(wait_warm(&r));
-    double out = gn_sim_lamp_output(w, gn_clock_now(r.clk));
+    double out = rig_lamp(&r);
     CHECK_NEAR(out, 1.0, 0, 0.006); /* warm band 0.005 */
     CHECK(status(&r, &st, &e) == 0);
-    CHECK_NEAR(st.power, gn_sim_lamp_output(w, gn_clock_now(r.clk)), 0, 0.003);
+    CHECK_NEAR(st.power, rig_lamp(&r), 0, 0.003);
     CHECK(st.on_for > 0);
 
     /* Power setpoint 0.6 → CURR 4.8 → the world's lamp settles at 0.6. */
@@ -59,7 +58,7 @@ int main(void)
     CHECK_MSG(gn_source_power(&r.dev, 0.6, &e) == 0, "%s", e.msg);
     rig_sleep(&r, 0.05);
     CHECK(wait_warm(&r));
-    CHECK_NEAR(gn_sim_lamp_output(w, gn_clock_now(r.clk)), 0.6, 0, 0.006);
+    CHECK_NEAR(rig_lamp(&r), 0.6, 0, 0.006);
 
     /* Out of range: 1.5 × 8 A = 12 A, refused by the supply's error queue. */
     gn_err_clear(&e);
@@ -67,7 +66,7 @@ int main(void)
     CHECK_MSG(strstr(e.msg, "device source (serial)") && strstr(e.msg, "'CURR 12'") &&
                   strstr(e.msg, "-222") && strstr(e.msg, "Data out of range"),
               "%s", e.msg);
-    CHECK_NEAR(gn_sim_lamp_output(w, gn_clock_now(r.clk)), 0.6, 0, 0.006);
+    CHECK_NEAR(rig_lamp(&r), 0.6, 0, 0.006);
 
     /* Unknown command, over a raw transport to the same simulator: -113 in the queue. */
     gn_tr_cfg tc = {.kind = GN_TR_TCP, .port = gn_wire_line_port(r.line), .timeout = 0.2};
@@ -115,7 +114,7 @@ int main(void)
     /* Off. */
     gn_err_clear(&e);
     CHECK(gn_source_on(&r.dev, 0, &e) == 0);
-    CHECK(gn_sim_lamp_output(w, gn_clock_now(r.clk)) == 0);
+    CHECK(rig_lamp(&r) == 0);
 
     /* Bad options name the section and the key. */
     gn_dev bad;

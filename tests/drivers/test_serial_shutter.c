@@ -10,14 +10,13 @@ static void cycle(rig *r, gn_dev *d, const char *what)
 {
     gn_err e;
     int open = -1;
-    gn_sim_world *w = rig_world(r);
     gn_err_clear(&e);
     CHECK_MSG(gn_shutter_open(d, 1, &e) == 0, "%s: %s", what, e.msg);
-    CHECK(gn_sim_shutter_transmission(w, gn_clock_now(r->clk)) == 1);
+    CHECK(rig_transmission(r) == 1);
     CHECK(gn_shutter_state(d, &open, &e) == 0 && open == 1);
     gn_err_clear(&e);
     CHECK_MSG(gn_shutter_open(d, 0, &e) == 0, "%s: %s", what, e.msg);
-    CHECK(gn_sim_shutter_transmission(w, gn_clock_now(r->clk)) == 0);
+    CHECK(rig_transmission(r) == 0);
     CHECK(gn_shutter_state(d, &open, &e) == 0 && open == 0);
 }
 
@@ -30,7 +29,7 @@ int main(void)
         return 1;
     CHECK_MSG(rig_open(&r, &r.dev, GN_DEV_SHUTTER, "shutter", r.port, &e, NULL) == 0, "%s", e.msg);
     CHECK(gn_shutter_state(&r.dev, &open, &e) == 0 && open == 0);
-    CHECK(gn_sim_shutter_transmission(rig_world(&r), gn_clock_now(r.clk)) == 0);
+    CHECK(rig_transmission(&r) == 0);
     cycle(&r, &r.dev, "tcp");
 
     /* A silent STATE? reply: the error names device, op and command; then it works. */
