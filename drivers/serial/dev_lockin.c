@@ -95,7 +95,7 @@ static int li_read(void *dev, gn_reading *r, gn_err *e)
         double t0 = gn_clock_now(d->s.clk);
         gn_clock_sleep_until(d->s.clk, t0 + d->cfg.integ);
         double v;
-        int ovl, rc;
+        int ovl = 0, rc;
         if ((rc = gn_serd_number(&d->s, "OUTP? 3", &v, e)) || (rc = overload(d, &ovl, e)))
             return rc;
         if (ovl && d->cfg.gain < 0 && d->sens > 0 && step < MAX_AUTORANGE) {
@@ -173,7 +173,7 @@ static int li_stream_read(void *dev, gn_reading *out, size_t cap, size_t *n, gn_
         d->taken += (long)m;
     }
     if (got) { /* the buffer carries no per-point status: the overload bit flags the batch */
-        int ovl;
+        int ovl = 0;
         if ((rc = overload(d, &ovl, e)))
             return rc;
         for (size_t k = 0; ovl && k < got; k++)
