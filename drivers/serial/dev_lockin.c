@@ -29,7 +29,7 @@ typedef struct lockin {
 
 static int set_index(lockin *d, const char *hdr, int i, gn_err *e)
 {
-    char cmd[32], reply[32];
+    char cmd[32], reply[96];
     long got;
     snprintf(cmd, sizeof cmd, "%s %d", hdr, i);
     int rc = gn_serd_send(&d->s, cmd, e);
@@ -39,6 +39,12 @@ static int set_index(lockin *d, const char *hdr, int i, gn_err *e)
     snprintf(q, sizeof q, "%s?", hdr);
     if ((rc = gn_serd_query(&d->s, q, reply, sizeof reply, e)))
         return rc;
+    if (strncmp(reply, "ERR", 3) == 0) {
+        /* The refusal arrived after the query's flush: the query's own reply follows. */
+        char rest[32];
+        gn_tr_read_line(d->s.tr, rest, sizeof rest, NULL);
+        return gn_err_set(e, GN_ERANGE, "'%s': refused (%s)", cmd, reply);
+    }
     if (gn_serp_int(reply, &got))
         return gn_err_set(e, GN_EFORMAT, "'%s': unexpected reply '%s'", q, reply);
     if (got != i)
@@ -145,6 +151,11 @@ static int li_stream_read(void *dev, gn_reading *out, size_t cap, size_t *n, gn_
                           "'SPTS?': buffer went back from %ld to %ld points "
                           "(reset behind our back)",
                           d->taken, (long)pts);
+    if ((long)pts >= GN_SERP_SR830_BUFPTS && d->taken >= (long)pts && d->streaming)
+        return gn_err_set(e, GN_EIO,
+                          "'SPTS?': buffer full (%d points): the stream stopped "
+                          "filling, later readings are lost",
+                          GN_SERP_SR830_BUFPTS);
     size_t got = 0;
     double v[BLOCK];
     while (got < cap && d->taken < (long)pts) {

@@ -38,8 +38,9 @@ int gn_serp_shutter_err(const char *reply, int *code, char *msg, size_t n);
 
 /* ---- SR830-style lock-in (protocol_sr830.c) ---- */
 
-#define GN_SERP_OFLT_N 20 /* time constants 10 µs … 30 ks */
-#define GN_SERP_SRAT_N 14 /* buffer rates 62.5 mHz … 512 Hz */
+#define GN_SERP_OFLT_N 20          /* time constants 10 µs … 30 ks */
+#define GN_SERP_SRAT_N 14          /* buffer rates 62.5 mHz … 512 Hz */
+#define GN_SERP_SR830_BUFPTS 16383 /* buffer size; it stops filling when full */
 /* Time constant of OFLT index i: 10 µs, 30 µs, 100 µs, … (1-3-10 steps). */
 double gn_serp_sr830_tc(int i);
 /* The smallest time constant index whose tc ≥ integ (the last one if none). */

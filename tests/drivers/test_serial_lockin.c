@@ -109,7 +109,12 @@ int main(void)
     dc.gain = 9;
     gn_err_clear(&e);
     CHECK(gn_detector_configure(&r.dev, &dc, &e) == GN_ERANGE);
-    CHECK_MSG(strstr(e.msg, "'SENS 9'") && strstr(e.msg, "not accepted"), "%s", e.msg);
+    CHECK_MSG(strstr(e.msg, "'SENS 9'") &&
+                  (strstr(e.msg, "not accepted") || strstr(e.msg, "refused (ERR SENS")),
+              "%s", e.msg);
+    dc.gain = 3; /* and the next exchange works */
+    gn_err_clear(&e);
+    CHECK_MSG(gn_detector_configure(&r.dev, &dc, &e) == 0, "%s", e.msg);
 
     /* Faults on a read: silence is an error naming the command; the next read works;
      * a dropped connection is reconnected and the read succeeds. */
