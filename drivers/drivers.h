@@ -268,7 +268,8 @@ int gn_tr_cfg_from_dev(gn_tr_cfg *t, const gn_dev_config *cfg, const char *eol_d
 
 typedef struct gn_tr gn_tr;
 
-/* Open (connect) the transport. who names it in every message ("device source"). */
+/* Open (connect) the transport. who names it in every message (the serial drivers pass
+ * the port, "tcp:127.0.0.1:5025"). A GN_TR_FD descriptor is switched to O_NONBLOCK. */
 int gn_tr_open(gn_tr **t, const gn_tr_cfg *c, const char *who, gn_err *e);
 void gn_tr_close(gn_tr *t);
 /* Close and open the link again (not for GN_TR_FD). */
@@ -283,9 +284,10 @@ int gn_tr_read(gn_tr *t, void *buf, size_t cap, size_t *got, double timeout, gn_
 /* Write line + eol. */
 int gn_tr_send_line(gn_tr *t, const char *line, gn_err *e);
 /* Read one line up to eol (terminator stripped, NUL-terminated) within the timeout. A
- * line longer than cap − 1, bytes that are not printable ASCII (garbage) → GN_EFORMAT;
- * silence or a partial line at the timeout → GN_EIO "timeout" (the partial bytes are
- * dropped). */
+ * line longer than cap − 1, bytes that are not printable ASCII or tab (garbage) →
+ * GN_EFORMAT, and the rest of that line is discarded (waiting for its terminator at most
+ * until the timeout); silence or a partial line at the timeout → GN_EIO "timeout (no
+ * reply)" / "timeout (partial line 'XY')" (the partial bytes are dropped). */
 int gn_tr_read_line(gn_tr *t, char *buf, size_t cap, gn_err *e);
 /* One exchange: flush stale input, send cmd, read the reply line. A lost link is
  * reconnected and the exchange tried again up to retries times. */
