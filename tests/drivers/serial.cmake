@@ -21,3 +21,5 @@ foreach(t lamp shutter lockin)
 endforeach()
 gn_test(test_serial_protocol SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_serial_protocol.c
         LIBS gn_drivers TIMEOUT 30 LABELS drivers)
+gn_test(test_tr_opts SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_tr_opts.c LIBS gn_drivers
+        TIMEOUT 30 LABELS drivers)
