@@ -320,8 +320,7 @@ static void skip_line(gn_tr *t, double deadline)
         for (size_t k = 0; k + el <= t->nin; k++)
             if (memcmp(t->in + k, t->c.eol, el) == 0) {
                 memmove(t->in, t->in + k + el, t->nin - k - el);
-                t->nin -= k + el;
-                gn_tr_flush_input(t);
+                t->nin -= k + el; /* what follows is kept: the next line */
                 return;
             }
         if (t->nin > el) { /* keep a possible partial terminator */
@@ -372,7 +371,7 @@ int gn_tr_read_line(gn_tr *t, char *buf, size_t cap, gn_err *e)
                 break; /* maybe the start of a terminator still arriving */
         }
         if (t->nin >= cap + el || t->nin == sizeof t->in) {
-            gn_tr_flush_input(t);
+            skip_line(t, deadline); /* its tail must not pose as the next reply */
             return gn_err_set(e, GN_EFORMAT, "%s: reply line too long (over %zu bytes)", t->who,
                               cap - 1);
         }

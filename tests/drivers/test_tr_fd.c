@@ -120,6 +120,14 @@ int main(void)
     put(sv[1], "OK\n", 3);
     CHECK(gn_tr_read_line(t, line, sizeof line, &e) == 0 && strcmp(line, "OK") == 0);
 
+    /* Over-long with its tail still arriving: the tail is not taken for the next line. */
+    chunks lc = {sv[1], {"AAAAAAAAAAAAAAAAAAAA", "BBB\nOK3\n", NULL, NULL}};
+    pthread_create(&th, NULL, write_chunks, &lc);
+    gn_err_clear(&e);
+    CHECK(gn_tr_read_line(t, line, 8, &e) == GN_EFORMAT);
+    pthread_join(th, NULL);
+    CHECK(gn_tr_read_line(t, line, sizeof line, &e) == 0 && strcmp(line, "OK3") == 0);
+
     /* Garbage bytes. */
     put(sv[1],
         "AB\x01\xff"
@@ -151,12 +159,12 @@ int main(void)
     CHECK(strcmp(line, "ANS") == 0);
     pthread_join(th, NULL);
 
-    /* Counts, by hand: the peer wrote 3+2+1 +6 +17 +3 +7 +4 +2 +2 +6 +4 = 57 bytes; we
-     * wrote "Q?\n" = 3. */
+    /* Counts, by hand: the peer wrote 3+2+1 +6 +17 +3 +20+8 +7 +4 +2 +2 +6 +4 = 85 bytes;
+     * we wrote "Q?\n" = 3. */
     unsigned long long nw, nr;
     gn_tr_counts(t, &nw, &nr);
     CHECK(nw == 3);
-    CHECK_MSG(nr == 57, "read %llu", nr);
+    CHECK_MSG(nr == 85, "read %llu", nr);
     gn_tr_close(t);
 
     /* Terminators: CR LF and CR, both ways. */
