@@ -40,13 +40,20 @@ static inline double rig_transmission(rig *r)
     return v;
 }
 
-/* Hub + a line simulator for device `sim_dev` speaking protocol (0 on success). */
-static inline int rig_new(rig *r, const char *sim_dev, const char *protocol)
+/* The tests' simulator config: the defaults with a short lamp warm-up. */
+static inline void rig_config(gn_sim_config *c)
+{
+    gn_sim_config_default(c);
+    c->lamp.warmup_tau = 1.0; /* s: warm in a few simulated seconds */
+}
+
+/* Hub on config c + a line simulator for device `sim_dev` speaking protocol (0 on
+ * success). */
+static inline int rig_new_cfg(rig *r, const char *sim_dev, const char *protocol,
+                              const gn_sim_config *cp)
 {
     memset(r, 0, sizeof *r);
-    gn_sim_config c;
-    gn_sim_config_default(&c);
-    c.lamp.warmup_tau = 1.0; /* s: warm in a few simulated seconds */
+    gn_sim_config c = *cp;
     gn_err e;
     gn_err_clear(&e);
     r->clk = gn_clock_wall_scaled_new(0, RIG_SPEED);
@@ -57,6 +64,13 @@ static inline int rig_new(rig *r, const char *sim_dev, const char *protocol)
     }
     snprintf(r->port, sizeof r->port, "tcp:127.0.0.1:%d", gn_wire_line_port(r->line));
     return 0;
+}
+
+static inline int rig_new(rig *r, const char *sim_dev, const char *protocol)
+{
+    gn_sim_config c;
+    rig_config(&c);
+    return rig_new_cfg(r, sim_dev, protocol, &c);
 }
 
 /* Open the serial device name of class cls with port and extra "key", "value" pairs

@@ -132,5 +132,21 @@ int main(void)
     CHECK(rig_open(&r, &bad, GN_DEV_SOURCE, "source", r.port, &e, bade) == GN_EINVAL);
     CHECK_MSG(strstr(e.msg, "eol = 'lfcr'") != NULL, "%s", e.msg);
     rig_free(&r);
+
+    /* A lamp that fails on its first status query after switch-on: FAULT reaches the
+     * driver's status (the sequencer suspends on it), never WARM, output 0. */
+    gn_sim_config c;
+    rig_config(&c);
+    c.faults[c.nfaults++] = (gn_sim_fault){GN_FAULT_LAMP, "source", 0, 1, 1};
+    if (rig_new_cfg(&r, "source", "scpi-lamp", &c))
+        return 1;
+    CHECK_MSG(rig_open(&r, &r.dev, GN_DEV_SOURCE, "source", r.port, &e, NULL) == 0, "%s", e.msg);
+    CHECK(gn_source_on(&r.dev, 1, &e) == 0);
+    rig_sleep(&r, 1.0);
+    CHECK_MSG(status(&r, &st, &e) == 0, "%s", e.msg);
+    CHECK((st.flags & GN_SOURCE_FAULT) && !(st.flags & GN_SOURCE_WARM));
+    CHECK(rig_lamp(&r) == 0);
+    CHECK(st.power == 0);
+    rig_free(&r);
     return check_done("test_serial_lamp");
 }
