@@ -11,5 +11,10 @@ extern const gn_driver gn_usb_detector_driver;
 /* drivers/modbus/: one axis behind a Modbus TCP / RTU controller (libmodbus). */
 extern const gn_driver gn_modbus_tcp_driver;
 extern const gn_driver gn_modbus_rtu_driver;
+/* drivers/serial/ */
+extern const gn_driver gn_serial_source_driver;
+extern const gn_driver gn_serial_shutter_driver;
+extern const gn_driver gn_serial_detector_driver;
+extern const gn_driver gn_serial_monitor_driver;
 
 #endif

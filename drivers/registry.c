@@ -8,6 +8,10 @@ static const gn_driver *const table[] = {
     &gn_modbus_tcp_driver,
     &gn_modbus_rtu_driver,
     /* drivers/serial/ */
+    &gn_serial_source_driver,
+    &gn_serial_shutter_driver,
+    &gn_serial_detector_driver,
+    &gn_serial_monitor_driver,
     /* drivers/usb/ */
     &gn_usb_detector_driver,
     NULL, /* end marker, not counted */

@@ -2,3 +2,4 @@ gn_test(test_geometry SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_geometry.c LIBS gn_
 include(${CMAKE_CURRENT_LIST_DIR}/rec.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/usb.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/modbus.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/serial.cmake)
