@@ -48,7 +48,7 @@ int gn_wl_state_init(gn_wl_state *st, gn_wire *w, const char *device, int proto,
                           "this protocol serves",
                           device);
     const gn_sim_config *c = gn_sim_world_config(gn_wire_world(w));
-    st->sens = c->det.ngains > 3 ? 3 : 0;
+    st->sens = c->model.det.ngains > 3 ? 3 : 0;
     st->oflt = 6;  /* 10 ms */
     st->srat = 10; /* 64 Hz */
     if (proto == GN_WL_SR830 && cls == GN_DEV_DETECTOR) {
@@ -248,7 +248,7 @@ static void sr830(gn_wl_state *st, const char *cmd, const char *arg, char *out, 
     if (strcmp(cmd, "*IDN?") == 0) {
         snprintf(out, cap, "GONIO,SIM-LOCKIN,SIM0003,1.07");
     } else if (strcmp(cmd, "SENS") == 0 || strcmp(cmd, "OFLT") == 0 || strcmp(cmd, "SRAT") == 0) {
-        int hi = cmd[1] == 'E' ? c->det.ngains : (cmd[1] == 'F' ? 20 : 14);
+        int hi = cmd[1] == 'E' ? c->model.det.ngains : (cmd[1] == 'F' ? 20 : 14);
         int *field = cmd[1] == 'E' ? &st->sens : (cmd[1] == 'F' ? &st->oflt : &st->srat);
         if ((i = arg_index(arg, hi)) < 0 || st->streaming) {
             snprintf(out, cap, "ERR %s: bad parameter '%.40s'%s", cmd, arg,

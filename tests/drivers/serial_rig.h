@@ -44,7 +44,7 @@ static inline double rig_transmission(rig *r)
 static inline void rig_config(gn_sim_config *c)
 {
     gn_sim_config_default(c);
-    c->lamp.warmup_tau = 1.0; /* s: warm in a few simulated seconds */
+    c->model.lamp.warmup_tau = 1.0; /* s: warm in a few simulated seconds */
 }
 
 /* Hub on config c + a line simulator for device `sim_dev` speaking protocol (0 on
