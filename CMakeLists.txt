@@ -54,6 +54,8 @@ pkg_check_modules(LIBMODBUS REQUIRED IMPORTED_TARGET libmodbus)
 pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
+# The report's plots and preview renders (report/).
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_program(UMOCKDEV_RUN umockdev-run REQUIRED)
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
 
