@@ -48,6 +48,7 @@ int cmd_export(int argc, char **argv);
 int cmd_runs(int argc, char **argv);
 int cmd_show(int argc, char **argv);
 int cmd_sim(int argc, char **argv);
+int cmd_sim_serve(int argc, char **argv);
 int cmd_sim_plan(const char *plan, const char *config, const char *seed, const char *out,
                  int raw, int json);
 int cmd_plan(int argc, char **argv);

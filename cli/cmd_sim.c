@@ -30,7 +30,9 @@ static const char usage_text[] =
     "                  BSDF normalised by the dark reading, the monitor and the scale\n"
     "  --json          print the summary as JSON: samples, simulated_s, travel_deg, files\n"
     "  --plan PLAN     run a measurement plan's program (as goniod does) instead; one file\n"
-    "                  per scan in DIR: the same samples goniod stores for that plan\n";
+    "                  per scan in DIR: the same samples goniod stores for that plan\n"
+    "       gonio sim --serve [--config SIM.INI] [--speed X] [--base-port N] [--json]\n"
+    "  Serve the simulated instrument over the real protocols (gonio sim --serve --help)\n";
 
 typedef struct out_ctx {
     gn_pab_writer *w;
@@ -98,6 +100,9 @@ static int parse_num(const char *s, double *v)
 
 int cmd_sim(int argc, char **argv)
 {
+    for (int k = 2; k < argc; k++)
+        if (strcmp(argv[k], "--serve") == 0)
+            return cmd_sim_serve(argc, argv);
     const char *incident[256];
     int nincident = 0, json = 0, no_peak = 0, raw = 0;
     const char *hemi_s = NULL, *out = ".", *config = NULL, *seed_s = NULL;

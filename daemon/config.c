@@ -87,6 +87,8 @@ static int handler(void *user, const char *section, const char *name, const char
     if (strcmp(section, "instrument") == 0) {
         if (!strcmp(name, "config"))
             return copy(x, c->sim_config, sizeof c->sim_config, name, value);
+        if (!strcmp(name, "track_lead"))
+            return num(x, name, value, 0, 60, &c->track_lead);
         if (!strcmp(name, "record")) {
             if (strcmp(value, "0") && strcmp(value, "1"))
                 return fail(x, "%s = '%s': expected 0 or 1", name, value);

@@ -825,6 +825,7 @@ int gn_core_open(gn_core **out, const gn_core_cfg *cfg, gn_err *e)
                           cfg->commit_interval > 0 ? cfg->commit_interval : 0.5, e)) ||
         (rc = open_instrument(c, cfg, e)))
         goto fail;
+    c->ins.track_lead = cfg->track_lead;
     c->ins.cancel = gn_core_seq_interrupted;
     c->ins.cancel_ctx = c;
     /* The instrument starts in its safe state, before anyone is told the daemon is up. */

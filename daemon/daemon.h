@@ -193,6 +193,7 @@ typedef struct gn_core_cfg {
     size_t ndevices;
     gn_replay *replay;       /* env of replay-* devices (gonio replay), else NULL */
     int record;              /* 1: every device exchange goes into the run's transcript */
+    double track_lead;       /* clock s a track is commanded before it starts (gn_instr) */
     /* The simulated sample's BSDF (sample-frame unit vectors, both away from the surface,
      * sr⁻¹) instead of the instrument ini's [sample]: `gonio replay --sim` measures an
      * interpolant of a recorded run again. NULL: the ini's sample. */

@@ -111,6 +111,7 @@ typedef struct gn_goniod_cfg {
     /* The devices in gn_instr_devices order; driver "" = the sim driver (not configured). */
     gn_goniod_dev dev[GN_INSTR_NDEVICES];
     int record; /* [instrument] record = 1: keep the device transcript of every run */
+    double track_lead; /* [instrument] track_lead: clock s a track is commanded ahead */
     int tcp_port;         /* 0: no TCP listener (127.0.0.1 only otherwise) */
     int clock_virtual;
     double speed;         /* paced virtual clock (0: as fast as possible) */

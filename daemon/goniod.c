@@ -174,6 +174,7 @@ int main(int argc, char **argv)
                       .devices = devs,
                       .ndevices = GN_INSTR_NDEVICES,
                       .record = cfg.record,
+                      .track_lead = cfg.track_lead,
                       .sim_config = cfg.sim_config[0] ? cfg.sim_config : NULL,
                       .clock_virtual = cfg.clock_virtual,
                       .clock_speed = cfg.speed,

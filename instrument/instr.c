@@ -214,8 +214,10 @@ int gn_instr_track(gn_instr *in, const double (*way)[4], size_t n, double dt, gn
             in->travel[GN_AX_DET2] += fabs(p2[j] - p2[j - 1]);
         }
     }
-    double t0 = gn_clock_now(in->clk);
-    if (in->rate_hz > 0) { /* next tick of the detector's grid, never in the past */
+    double t0 = gn_clock_now(in->clk) + (in->track_lead > 0 ? in->track_lead : 0);
+    if (in->track_lead > 0 && in->rate_hz > 0) {
+        t0 = ceil(t0 * in->rate_hz) / in->rate_hz; /* a tick of the detector's grid */
+    } else if (in->rate_hz > 0) { /* next tick of the detector's grid, never in the past */
         double k = ceil(t0 * in->rate_hz);
         while (k / in->rate_hz < t0)
             k += 1;

@@ -31,6 +31,10 @@ typedef struct gn_instr {
     double rate_hz;  /* detector streaming rate: tracks start on its 1/rate grid, so a
                         track's reading count depends only on its length (0: no grid) */
     double standby;  /* lamp power setpoint of the safe state */
+    /* Clock s between the start of a track's commands and the track's start: real
+     * controllers need the contour before it starts (the commands' latency). 0 (the
+     * simulator): sleep to the next detector tick, then command it to start at once. */
+    double track_lead;
     double last[4];  /* last commanded axis positions */
     double travel[4];/* accumulated |Δ| per axis, degrees */
     /* Every wait for the axes has a deadline on the clock (s from the command): a move or

@@ -1,6 +1,6 @@
 /* wire_modbus.c — Modbus TCP and RTU servers in front of one sim axis of the wire hub:
  * the controller a modbus-tcp / modbus-rtu driver talks to, on the default register map
- * (drivers/modbus/modbus_map.h) at 1000 counts per degree.
+ * (drivers/modbus/modbus_map.h) at 100000 counts per degree (10 µdeg).
  *
  * One thread per server: wait (poll, 50 ms, so stop is prompt) → modbus_receive → under
  * the hub lock refresh the input registers from the sim axis's status → modbus_reply →
@@ -36,7 +36,7 @@
 #include <termios.h>
 #include <unistd.h>
 
-#define CPD 1000.0 /* counts per degree of the simulated controller */
+#define CPD 100000.0 /* counts per degree of the simulated controller (10 µdeg) */
 
 struct gn_wire_modbus {
     gn_wire *w;
@@ -200,8 +200,12 @@ static void act(gn_wire_modbus *s, gn_dev *dev)
     } else {
         s->latched = GN_MODBUS_FAULT_UNKNOWN;
     }
-    if (rc)
+    if (rc) {
         s->latched = (unsigned)code_of(rc);
+        /* The controller's own log: why it latched the fault. */
+        gn_log(4, "wire modbus", "%s: command %d refused (fault code %u): %s", s->device, cmd,
+               s->latched, e.msg);
+    }
 }
 
 static int fd_now(const gn_wire_modbus *s)

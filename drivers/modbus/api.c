@@ -1,6 +1,6 @@
 /* api.c — the Modbus axis drivers "modbus-tcp" and "modbus-rtu": one motion controller
  * axis behind a register map (modbus_map.h), spoken to through libmodbus with the retry
- * policy of protocol.c. Positions are counts (counts_per_deg, default 1000: millidegrees);
+ * policy of protocol.c. Positions are counts (counts_per_deg, default 100000: 10 µdeg);
  * soft limits are enforced here before any bus traffic; a status word with the fault bit
  * set is reported as GN_AXIS_FAULT and refuses the next move with the controller's fault
  * code until a homing run. Options: README.md in this folder. */
@@ -222,6 +222,20 @@ static int mb_profile(void *dev, double t0, double dt, const double *pos, size_t
     if (t0 < now - dt)
         return gn_err_set(e, GN_EINVAL, "profile start t0 = %.6f s is in the past (now %.6f s)", t0,
                           now);
+    /* Whole counts can make a segment up to one count longer than commanded: at the
+     * profile's peak speed (the instrument plans its fastest segment at the axis' vmax)
+     * that would ask the controller for more than its limit. The segment time is
+     * stretched just enough that no quantised segment is faster than the profile's own
+     * peak, and rounded up to whole µs. */
+    double peak = 0, need = dt;
+    for (size_t k = 1; k < n; k++)
+        peak = fmax(peak, fabs(pos[k] - pos[k - 1]) / dt);
+    for (size_t k = 1; peak > 0 && k < n; k++) {
+        int32_t a = 0, b = 0;
+        to_counts(d, pos[k - 1], "point", &a, e);
+        to_counts(d, pos[k], "point", &b, e);
+        need = fmax(need, fabs((double)b - (double)a) / d->cpd / peak);
+    }
     enum { CHUNK = 60 };
     for (size_t k = 0; k < n; k += CHUNK) {
         size_t len = n - k < CHUNK ? n - k : CHUNK;
@@ -235,7 +249,7 @@ static int mb_profile(void *dev, double t0, double dt, const double *pos, size_t
             return rc;
     }
     uint16_t r[3];
-    gn_mbi_put32(r, (uint32_t)llround(dt * 1e6));
+    gn_mbi_put32(r, (uint32_t)ceil(need * 1e6 - 1e-6));
     if ((rc = gn_mbi_write(&d->link, m->reg_profile_dt, 2, r, e)))
         return rc;
     r[0] = (uint16_t)n;
@@ -340,7 +354,7 @@ static int mb_open(const gn_dev_config *cfg, gn_clock *clk, int tcp, void **dev,
     if ((rc = opt_int(cfg, "unit", 1, tcp ? 0 : 1, tcp ? 255 : 247, &unit, e)) ||
         (rc = opt_int(cfg, "retries", 2, 0, 100, &retries, e)) ||
         (rc = gn_dev_opt_double(cfg, "timeout", 0.5, &timeout, e)) ||
-        (rc = gn_dev_opt_double(cfg, "counts_per_deg", 1000, &d->cpd, e)) ||
+        (rc = gn_dev_opt_double(cfg, "counts_per_deg", 100000, &d->cpd, e)) ||
         (rc = gn_dev_opt_double(cfg, "soft_lo", -INFINITY, &d->soft_lo, e)) ||
         (rc = gn_dev_opt_double(cfg, "soft_hi", INFINITY, &d->soft_hi, e)) ||
         (rc = gn_modbus_map_from_opts(&d->map, cfg, e)))

@@ -8,7 +8,7 @@
 
 #include <math.h>
 
-#define COUNT 1e-3 /* one count at the default 1000 counts/deg */
+#define COUNT 1e-5 /* one count at the default 100000 counts/deg */
 
 /* Move both axes, poll them in turn; 1 if a finished first, 2 if b, 0 on error. */
 static int first_done(gn_dev *a, double ta, gn_dev *b, double tb)
