@@ -54,9 +54,31 @@ static int add_rec(void *ctx, const gn_xrec *x)
     return gn_replay_add(ctx, x, &e);
 }
 
+/* How the run was clocked (run.meta "clock"): a wall-clock recording, its track lead. */
+typedef struct rec_clock {
+    int wall;
+    double track_lead;
+} rec_clock;
+
+static void read_clock(gn_store *s, long long run, rec_clock *rc)
+{
+    memset(rc, 0, sizeof *rc);
+    char *meta = NULL;
+    gn_err e;
+    gn_err_clear(&e);
+    if (gn_store_run_meta(s, run, &meta, &e) || !meta)
+        return;
+    json_t *m = json_loads(meta, 0, NULL), *c = json_object_get(m, "clock");
+    const char *kind = json_string_value(json_object_get(c, "kind"));
+    rc->wall = kind && strcmp(kind, "wall") == 0;
+    rc->track_lead = json_number_value(json_object_get(c, "track_lead"));
+    json_decref(m);
+    free(meta);
+}
+
 /* The recorded plan text and, for --transcript, the transcript into r. */
 static int load_recorded(const replay_args *a, char **plan, gn_replay *r, int64_t *nrec,
-                         int64_t *samples, gn_err *e)
+                         int64_t *samples, rec_clock *clk, gn_err *e)
 {
     gn_store *s = NULL;
     int rc = gn_store_open(&s, a->db, GN_STORE_RDONLY, e);
@@ -68,6 +90,8 @@ static int load_recorded(const replay_args *a, char **plan, gn_replay *r, int64_
         rc = gn_err_set(e, GN_EINVAL, "%s: run %lld has no plan (imported, not measured by goniod)",
                         a->db, a->run);
     *samples = rc ? 0 : ri.samples;
+    if (!rc)
+        read_clock(s, a->run, clk);
     if (!rc && r) {
         if ((rc = gn_store_transcript_count(s, a->run, nrec, e)))
             ;
@@ -180,9 +204,14 @@ static int replay_transcript(const replay_args *a)
     gn_replay *r = NULL;
     char *plan = NULL;
     int64_t nrec = 0, rec_samples = 0;
+    rec_clock rclk;
     int rc = gn_replay_new(&r, &e);
     if (!rc)
-        rc = load_recorded(a, &plan, r, &nrec, &rec_samples, &e);
+        rc = load_recorded(a, &plan, r, &nrec, &rec_samples, &rclk, &e);
+    /* A wall-clock session: the sequencer read the time between calls, so a track's start
+     * may differ by a little; everything else is still matched exactly. */
+    if (!rc && rclk.wall)
+        gn_replay_time_tolerance(r, 1.0);
     if (rc) {
         free(plan);
         gn_replay_free(r);
@@ -213,6 +242,7 @@ static int replay_transcript(const replay_args *a)
                       .devices = dev,
                       .ndevices = GN_INSTR_NDEVICES,
                       .replay = r,
+                      .track_lead = rclk.track_lead,
                       .clock_virtual = 1,
                       .commit_interval = 0.5,
                       .suspend_retry_s = 30,
@@ -261,6 +291,12 @@ static int replay_transcript(const replay_args *a)
         if (div_step >= 0)
             printf(" at step %ld", div_step);
         printf(": %s\n", div);
+        if (rclk.wall)
+            printf("note: run %lld was recorded on a wall clock: the time the sequencer read "
+                   "between calls is not recorded, so a replay may part from it at a loop "
+                   "that waits on time (track starts are matched within 1 s); virtual-clock "
+                   "sessions replay exactly\n",
+                   a->run);
     }
     gn_replay_free(r);
     return same ? CLI_OK : CLI_FAIL;
@@ -277,7 +313,8 @@ static int replay_sim(const replay_args *a)
     gn_err_clear(&e);
     char *plan = NULL;
     int64_t nrec = 0, rec_samples = 0;
-    int rc = load_recorded(a, &plan, NULL, &nrec, &rec_samples, &e);
+    rec_clock rclk;
+    int rc = load_recorded(a, &plan, NULL, &nrec, &rec_samples, &rclk, &e);
     size_t len = plan ? strlen(plan) : 0;
     if (!rc && a->plan) {
         free(plan);

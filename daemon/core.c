@@ -123,6 +123,9 @@ void gn_core_finish(gn_core *c, const char *to, const char *reason)
     char from[16], why[128];
     snprintf(from, sizeof from, "%s", c->state);
     snprintf(why, sizeof why, "%s", reason ? reason : "");
+    /* The run's device exchanges end here (its safe state came first); what the idle
+     * daemon does later is no part of its transcript. */
+    __atomic_store_n(&c->xrun, 0, __ATOMIC_RELAXED);
     if (c->have_run) {
         record_transition(c, from, to, why);
         gn_err fe;
@@ -286,6 +289,10 @@ static int create_run(gn_store *s, void *arg, gn_err *e)
                              ic->det.shot, "gains", ic->model.det.ngains, "reference", "beam_scan");
     /* The simulated backend records its sample, the truth a simulated run is judged by
      * (a normaliser never reads it: only what a real instrument records). */
+    json_object_set_new(meta, "clock",
+                        json_pack("{s:s,s:f,s:f}", "kind",
+                                  gn_clock_is_virtual(cc->c->clk) ? "virtual" : "wall", "speed",
+                                  cc->c->cfg.clock_speed, "track_lead", cc->c->cfg.track_lead));
     if (cc->c->world) {
         char desc[256];
         if (cc->c->cfg.sample_fn)
@@ -862,6 +869,9 @@ void gn_core_close(gn_core *c)
     pthread_mutex_lock(&c->mu);
     join_submit(c); /* a compile in flight finishes first: it uses the writer */
     pthread_mutex_unlock(&c->mu);
+    /* A run interrupted by the shutdown keeps its transcript up to here: the closing safe
+     * state is the daemon's, not the run's (a replay would not make it). */
+    __atomic_store_n(&c->xrun, 0, __ATOMIC_RELAXED);
     if (c->seq_started) {
         pthread_mutex_lock(&c->mu);
         __atomic_store_n(&c->quit, 1, __ATOMIC_RELAXED); /* interrupts the current step (its samples are discarded) */

@@ -340,6 +340,10 @@ int gn_replay_divergence(const gn_replay *r, char *buf, size_t n);
  * state), without consuming or checking records; hold = 0, just before the recorded plan
  * is submitted again, starts the matching. A new gn_replay is not held. */
 void gn_replay_hold(gn_replay *r, int hold);
+/* A start time "t0" in a request (move_profile) may differ from the recorded one by up to
+ * s clock seconds (default 0: exact). For sessions recorded on a wall clock, where the
+ * sequencer reads the time between calls; everything else must still be equal. */
+void gn_replay_time_tolerance(gn_replay *r, double s);
 /* Records not consumed (a sequencer that stopped early also diverges). */
 size_t gn_replay_left(const gn_replay *r);
 

@@ -19,6 +19,7 @@
 #include "xjson.h"
 
 #include <stdarg.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -36,6 +37,7 @@ struct gn_replay {
     size_t used;
     int diverged;
     int held; /* 1: the replayed core is still opening (calls before the run) */
+    double time_tol; /* clock s a request's "t0" may differ by (wall-clock recordings) */
     char div[1024];
 };
 
@@ -132,6 +134,11 @@ int gn_replay_divergence(const gn_replay *r, char *buf, size_t n)
     return 1;
 }
 
+void gn_replay_time_tolerance(gn_replay *r, double s)
+{
+    r->time_tol = s > 0 ? s : 0;
+}
+
 void gn_replay_hold(gn_replay *r, int hold)
 {
     r->held = hold != 0;
@@ -157,6 +164,30 @@ static int diverge(rdev *d, int code, gn_err *e, const char *fmt, ...)
         rp->diverged = 1;
     }
     return gn_err_set(e, code, "replay diverged: %s", rp->div);
+}
+
+/* Requests are equal, number for number — except a start time "t0" (a track's contour),
+ * which may differ by tol: a sequencer on a wall clock reads the time between calls. */
+static int same_request(const json_t *rec, const json_t *got, double tol)
+{
+    if (gn_xj_same(rec, got))
+        return 1;
+    if (!(tol > 0) || !json_is_object(rec) || !json_is_object(got))
+        return 0;
+    const json_t *a = json_object_get(rec, "t0"), *b = json_object_get(got, "t0");
+    if (!json_is_number(a) || !json_is_number(b) ||
+        !(fabs(json_number_value(a) - json_number_value(b)) <= tol))
+        return 0;
+    json_t *ca = json_copy((json_t *)rec), *cb = json_copy((json_t *)got);
+    int same = 0;
+    if (ca && cb) {
+        json_object_del(ca, "t0");
+        json_object_del(cb, "t0");
+        same = gn_xj_same(ca, cb);
+    }
+    json_decref(ca);
+    json_decref(cb);
+    return same;
 }
 
 /* Match one call: op and request against the device's next record. On a match the
@@ -207,7 +238,7 @@ static int take(rdev *d, const char *op, json_t *req, json_t **resp, gn_err *e)
     }
     rrec *x = &rp->v[k];
     json_t *rec_req = json_loads(x->request, 0, NULL);
-    int same = strcmp(x->op, op) == 0 && gn_xj_same(rec_req, req);
+    int same = strcmp(x->op, op) == 0 && same_request(rec_req, req, rp->time_tol);
     json_decref(rec_req);
     if (!same) {
         rc = diverge(d, GN_ESTATE, e,
