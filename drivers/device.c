@@ -55,8 +55,9 @@ int gn_dev_open(gn_dev *d, const gn_registry *r, gn_dev_class want, const gn_dev
         return gn_err_set(e, GN_ENOTFOUND, "%s: device %s: unknown driver '%s'", where,
                           cfg->name, cfg->driver ? cfg->driver : "(none)");
     if (drv->cls != want)
-        return gn_err_set(e, GN_EINVAL, "%s: device %s: driver '%s' makes a %s, not a %s",
-                          where, cfg->name, drv->name, class_names[drv->cls],
+        return gn_err_set(e, GN_EINVAL, "%s: device %s: driver '%s' makes %s %s, not %s %s",
+                          where, cfg->name, drv->name, drv->cls == GN_DEV_AXIS ? "an" : "a",
+                          class_names[drv->cls], want == GN_DEV_AXIS ? "an" : "a",
                           class_names[want]);
     if (drv->api_version != GN_DRV_API_VERSION ||
         *(const int *)drv->ops != GN_DRV_API_VERSION)

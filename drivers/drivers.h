@@ -269,10 +269,13 @@ int gn_tr_cfg_from_dev(gn_tr_cfg *t, const gn_dev_config *cfg, const char *eol_d
 typedef struct gn_tr gn_tr;
 
 /* Open (connect) the transport. who names it in every message (the serial drivers pass
- * the port, "tcp:127.0.0.1:5025"). A GN_TR_FD descriptor is switched to O_NONBLOCK. */
+ * the port, "tcp:127.0.0.1:5025"). A GN_TR_FD descriptor is switched to O_NONBLOCK. A
+ * TCP peer that refuses the connection (nobody listening) is GN_ENOTFOUND, other
+ * failures GN_EIO. */
 int gn_tr_open(gn_tr **t, const gn_tr_cfg *c, const char *who, gn_err *e);
 void gn_tr_close(gn_tr *t);
-/* Close and open the link again (not for GN_TR_FD). */
+/* Close and open the link again (not for GN_TR_FD); any failure is GN_EIO (a refused
+ * connection too: the link was there). */
 int gn_tr_reconnect(gn_tr *t, gn_err *e);
 /* Discard whatever input is pending (stale replies after a timeout). */
 void gn_tr_flush_input(gn_tr *t);
@@ -292,6 +295,9 @@ int gn_tr_read_line(gn_tr *t, char *buf, size_t cap, gn_err *e);
 /* One exchange: flush stale input, send cmd, read the reply line. A lost link is
  * reconnected and the exchange tried again up to retries times. */
 int gn_tr_query(gn_tr *t, const char *cmd, char *reply, size_t cap, gn_err *e);
+/* 1 once the link was found lost (EOF, reset, not connected) and not reconnected since:
+ * tells a lost link from a timeout, both GN_EIO. */
+int gn_tr_lost(const gn_tr *t);
 /* Bytes written and read so far (benchmarks, transcripts). */
 void gn_tr_counts(const gn_tr *t, unsigned long long *written, unsigned long long *read);
 

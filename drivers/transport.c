@@ -126,9 +126,10 @@ int gn_tr_reconnect(gn_tr *t, gn_err *e)
     gn_err in;
     gn_err_clear(&in);
     int rc = link_open(t, &in);
-    if (rc) {
+    if (rc) { /* a link that was there and is gone is an I/O failure, refused or not */
         t->lost = 1;
-        return gn_err_set(e, rc, "%s: reconnect: %s", t->who, in.msg);
+        return gn_err_set(e, rc == GN_ENOTFOUND ? GN_EIO : rc, "%s: reconnect: %s", t->who,
+                          in.msg);
     }
     return 0;
 }
@@ -227,6 +228,11 @@ int gn_tr_read(gn_tr *t, void *buf, size_t cap, size_t *got, double timeout, gn_
         return 0;
     }
     return fill(t, buf, cap, got, timeout < 0 ? t->c.timeout : timeout, e);
+}
+
+int gn_tr_lost(const gn_tr *t)
+{
+    return t->fd < 0 || t->lost;
 }
 
 void gn_tr_flush_input(gn_tr *t)

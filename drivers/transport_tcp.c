@@ -68,7 +68,8 @@ int gn_tri_tcp_open(const gn_tr_cfg *c, int *fd, gn_err *e)
         if ((rc = try_addr(ai, deadline, fd)) == 0)
             break;
     freeaddrinfo(res);
-    if (rc)
-        return gn_err_set(e, GN_EIO, "tcp %s:%d: connect: %s", c->host, c->port, strerror(-rc));
+    if (rc) /* nobody listening is GN_ENOTFOUND (an unplugged device), the rest GN_EIO */
+        return gn_err_set(e, rc == -ECONNREFUSED ? GN_ENOTFOUND : GN_EIO, "tcp %s:%d: connect: %s",
+                          c->host, c->port, strerror(-rc));
     return 0;
 }

@@ -97,9 +97,9 @@ int main(void)
     }
     gn_tr_close(t);
 
-    /* Refused connection at open names host and port. */
+    /* Refused connection at open (nobody listening: GN_ENOTFOUND) names host and port. */
     gn_err_clear(&e);
-    CHECK(gn_tr_open(&t, &c, "tcp-test", &e) == GN_EIO);
+    CHECK(gn_tr_open(&t, &c, "tcp-test", &e) == GN_ENOTFOUND);
     CHECK_MSG(strstr(e.msg, "127.0.0.1") != NULL, "%s", e.msg);
 
     /* tty: a pty pair. */

@@ -251,7 +251,7 @@ static void test_open_errors(rig *r)
     gn_err_clear(&e);
     CHECK(gn_wire_usb_inject(r->u, GN_WF_UNPLUG, 1, &e) == 0);
     CHECK(open_usb(r, &d, "tcp:127.0.0.1:1", &e) == GN_EIO);
-    CHECK_MSG(strstr(e.msg, "device detector (usb): open: tunnel 127.0.0.1:1") != NULL, "%s",
+    CHECK_MSG(strstr(e.msg, "device detector (usb): open: tunnel: tcp 127.0.0.1:1: connect") != NULL, "%s",
               e.msg);
     gn_wire_usb_replug(r->u);
 }
