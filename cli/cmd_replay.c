@@ -85,8 +85,8 @@ static int load_recorded(const replay_args *a, char **plan, gn_replay *r, int64_
     if (rc)
         return rc;
     gn_run_info ri;
-    if (!(rc = gn_store_run_get(s, a->run, &ri, e)) && !(rc = gn_store_run_plan(s, a->run, plan, e)) &&
-        !*plan)
+    if (!(rc = gn_store_run_get(s, a->run, &ri, e)) &&
+        !(rc = gn_store_run_plan(s, a->run, plan, e)) && !*plan)
         rc = gn_err_set(e, GN_EINVAL, "%s: run %lld has no plan (imported, not measured by goniod)",
                         a->db, a->run);
     *samples = rc ? 0 : ri.samples;
@@ -230,9 +230,8 @@ static int replay_transcript(const replay_args *a)
         out = dbp;
     }
     gn_dev_config dev[GN_INSTR_NDEVICES];
-    static const char *const drv[GN_DEV_NCLASSES] = {"replay-axis", "replay-source",
-                                                      "replay-shutter", "replay-detector",
-                                                      "replay-monitor"};
+    static const char *const drv[GN_DEV_NCLASSES] = {
+        "replay-axis", "replay-source", "replay-shutter", "replay-detector", "replay-monitor"};
     for (int k = 0; k < GN_INSTR_NDEVICES; k++)
         dev[k] = (gn_dev_config){.name = gn_instr_devices[k].name,
                                  .driver = drv[gn_instr_devices[k].cls],
@@ -394,11 +393,11 @@ int cmd_replay(int argc, char **argv)
     const char *pos[1];
     int npos = 0;
     cli_opt opts[] = {CLI_VAL("db", &a.db),         CLI_FLAG("transcript", &a.transcript),
-                      CLI_FLAG("sim", &a.sim),       CLI_VAL("plan", &a.plan),
+                      CLI_FLAG("sim", &a.sim),      CLI_VAL("plan", &a.plan),
                       CLI_VAL("config", &a.config), CLI_VAL("out", &a.out),
                       CLI_FLAG("json", &a.json)};
-    int rc = cli_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], pos, 1, &npos,
-                       usage_text);
+    int rc =
+        cli_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], pos, 1, &npos, usage_text);
     if (rc)
         return rc;
     if (npos != 1 || cli_run_id(pos[0], &a.run))

@@ -84,8 +84,8 @@ int cmd_sim_serve(int argc, char **argv)
                       CLI_VAL("pty-dir", &dir),       CLI_FLAG("json", &json)};
     int npos = 0;
     const char *pos[1];
-    int rc = cli_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], pos, 0, &npos,
-                       usage_text);
+    int rc =
+        cli_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], pos, 0, &npos, usage_text);
     if (rc)
         return rc;
     double speed = 1, base = SERVE_BASE_PORT;
@@ -117,7 +117,8 @@ int cmd_sim_serve(int argc, char **argv)
     snprintf(link_phi, sizeof link_phi, "%s/sample_phi", dir);
     snprintf(link_sh, sizeof link_sh, "%s/shutter", dir);
     if (!rc)
-        rc = gn_wire_modbus_tcp(&s.mb[0], s.hub, "sample_theta", 1, "127.0.0.1", port_of(bp, 1), &e);
+        rc =
+            gn_wire_modbus_tcp(&s.mb[0], s.hub, "sample_theta", 1, "127.0.0.1", port_of(bp, 1), &e);
     if (!rc)
         rc = gn_wire_modbus_rtu(&s.mb[1], s.hub, "sample_phi", 1, link_phi, &e);
     if (!rc)
@@ -132,8 +133,7 @@ int cmd_sim_serve(int argc, char **argv)
     if (!rc)
         rc = gn_wire_usb_tcp(&s.usb, s.hub, "detector", "127.0.0.1", port_of(bp, 7), &e);
     if (!rc)
-        rc = gn_wire_line_tcp(&s.ln[2], s.hub, "monitor", "sr830", "127.0.0.1", port_of(bp, 8),
-                              &e);
+        rc = gn_wire_line_tcp(&s.ln[2], s.hub, "monitor", "sr830", "127.0.0.1", port_of(bp, 8), &e);
     if (rc) {
         serve_stop(&s);
         gn_sim_sample_free(sample);
@@ -147,10 +147,9 @@ int cmd_sim_serve(int argc, char **argv)
             "speed", speed, "sample_theta", "modbus-tcp", "port", gn_wire_modbus_port(s.mb[0]),
             "sample_phi", "modbus-rtu", "device", link_phi, "det_axis1", "modbus-tcp", "port",
             gn_wire_modbus_port(s.mb[2]), "det_axis2", "modbus-tcp", "port",
-            gn_wire_modbus_port(s.mb[3]), "source", "scpi-lamp", "port",
-            gn_wire_line_port(s.ln[0]), "shutter", "shutter", "device", link_sh, "detector",
-            "usb-tunnel", "port", gn_wire_usb_port(s.usb), "monitor", "sr830", "port",
-            gn_wire_line_port(s.ln[2]));
+            gn_wire_modbus_port(s.mb[3]), "source", "scpi-lamp", "port", gn_wire_line_port(s.ln[0]),
+            "shutter", "shutter", "device", link_sh, "detector", "usb-tunnel", "port",
+            gn_wire_usb_port(s.usb), "monitor", "sr830", "port", gn_wire_line_port(s.ln[2]));
         char *t = json_dumps(o, JSON_COMPACT);
         puts(t ? t : "{}");
         free(t);

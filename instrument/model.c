@@ -158,8 +158,7 @@ static int check_reach(const gn_reach_cfg *r, gn_err *e)
     if (!(r->column_cone >= 0 && r->column_cone < 90))
         return bad(e, "[reach]", "column_cone", r->column_cone, "must be in [0, 90)");
     if (r->nzones < 0 || r->nzones > GN_MAX_ZONES)
-        return gn_err_set(e, GN_ERANGE, "[reach]: %d zones (at most %d)", r->nzones,
-                          GN_MAX_ZONES);
+        return gn_err_set(e, GN_ERANGE, "[reach]: %d zones (at most %d)", r->nzones, GN_MAX_ZONES);
     for (int k = 0; k < r->nzones; k++) {
         const gn_zone *z = &r->zones[k];
         if (!(z->az_lo >= 0 && z->az_lo <= z->az_hi && z->az_hi <= 360 && z->el_lo <= z->el_hi))

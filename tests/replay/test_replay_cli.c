@@ -44,8 +44,12 @@ static char *slurp(const char *path)
 /* Measure the quick plan into db on the simulator; returns the core's primary count. */
 static long long record(const char *db, int rec)
 {
-    gn_core_cfg cfg = {.db_path = db, .clock_virtual = 1, .record = rec, .commit_interval = 0.1,
-                       .suspend_retry_s = 30, .max_retries = 3};
+    gn_core_cfg cfg = {.db_path = db,
+                       .clock_virtual = 1,
+                       .record = rec,
+                       .commit_interval = 0.1,
+                       .suspend_retry_s = 30,
+                       .max_retries = 3};
     gn_core *c = NULL;
     gn_err e;
     gn_err_clear(&e);
@@ -93,7 +97,8 @@ static long long scalar(const char *db, const char *sql)
     long long v = -1;
     if (sqlite3_open_v2(db, &h, SQLITE_OPEN_READWRITE, NULL) == SQLITE_OK) {
         sqlite3_stmt *st = NULL;
-        if (sqlite3_prepare_v2(h, sql, -1, &st, NULL) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
+        if (sqlite3_prepare_v2(h, sql, -1, &st, NULL) == SQLITE_OK &&
+            sqlite3_step(st) == SQLITE_ROW)
             v = sqlite3_column_int64(st, 0);
         sqlite3_finalize(st);
     }
@@ -124,11 +129,12 @@ static size_t raws(const char *db, raw **out)
     if (sqlite3_open_v2(db, &h, SQLITE_OPEN_READONLY, NULL) != SQLITE_OK)
         return 0;
     sqlite3_stmt *st = NULL;
-    sqlite3_prepare_v2(h,
-                       "SELECT ax1, ax2, ax3, ax4, v0 FROM sample JOIN stream s ON s.id = stream_id "
-                       "WHERE s.run_id = 1 AND s.kind = 'primary' AND s.quantity = 'raw' "
-                       "ORDER BY sample.id",
-                       -1, &st, NULL);
+    sqlite3_prepare_v2(
+        h,
+        "SELECT ax1, ax2, ax3, ax4, v0 FROM sample JOIN stream s ON s.id = stream_id "
+        "WHERE s.run_id = 1 AND s.kind = 'primary' AND s.quantity = 'raw' "
+        "ORDER BY sample.id",
+        -1, &st, NULL);
     while (st && sqlite3_step(st) == SQLITE_ROW) {
         if (n == cap) {
             cap = cap ? 2 * cap : 4096;
@@ -189,7 +195,8 @@ int main(void)
                                "AND device = 'det_axis2' ORDER BY seq LIMIT 1 OFFSET 5");
     long long idx = 0;
     char sql[512];
-    snprintf(sql, sizeof sql, "SELECT count(*) FROM transcript WHERE run_id = 1 AND seq < %lld", seq);
+    snprintf(sql, sizeof sql, "SELECT count(*) FROM transcript WHERE run_id = 1 AND seq < %lld",
+             seq);
     idx = scalar(db, sql);
     snprintf(sql, sizeof sql,
              "UPDATE transcript SET request = json_set(request, '$.target', "
@@ -238,7 +245,8 @@ int main(void)
 
     /* (5) Bad invocations. */
     CHECK(run(out, sizeof out, "%s replay 1 --db %s 2>/dev/null", gonio, db) == 2);
-    CHECK(run(out, sizeof out, "%s replay 1 --db %s --transcript --sim 2>/dev/null", gonio, db) == 2);
+    CHECK(run(out, sizeof out, "%s replay 1 --db %s --transcript --sim 2>/dev/null", gonio, db) ==
+          2);
     CHECK(run(out, sizeof out, "%s replay 1 --db %s --transcript --plan x.json 2>/dev/null", gonio,
               db) == 2);
     CHECK(run(out, sizeof out, "%s replay 1 --transcript 2>/dev/null", gonio) == 2);

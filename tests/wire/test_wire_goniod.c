@@ -54,8 +54,8 @@ static pid_t serve_start(void)
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_adddup2(&fa, fd[1], 1);
     posix_spawn_file_actions_addclose(&fa, fd[0]);
-    char *argv[] = {GN_BINARY_DIR "/cli/gonio", "sim", "--serve", "--config",
-                    "etc/sim-wire.ini", "--speed", "10", NULL};
+    char *argv[] = {GN_BINARY_DIR "/cli/gonio", "sim",     "--serve", "--config",
+                    "etc/sim-wire.ini",         "--speed", "10",      NULL};
     pid_t pid = -1;
     int rc = posix_spawn(&pid, argv[0], &fa, NULL, argv, environ);
     posix_spawn_file_actions_destroy(&fa);
@@ -110,8 +110,8 @@ static long long measure(const gn_core_cfg *cfg, double timeout_s)
         struct timespec ts = {0, 10000000};
         nanosleep(&ts, NULL);
     }
-    CHECK_MSG(!strcmp(st.state, GN_STATE_DONE), "state %s (%s), last event %s", st.state,
-              st.reason, st.last_event);
+    CHECK_MSG(!strcmp(st.state, GN_STATE_DONE), "state %s (%s), last event %s", st.state, st.reason,
+              st.last_event);
     gn_core_close(c);
     return st.samples;
 }
@@ -122,7 +122,8 @@ static double scalar(const char *db, const char *sql)
     double v = NAN;
     if (sqlite3_open_v2(db, &h, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK) {
         sqlite3_stmt *st = NULL;
-        if (sqlite3_prepare_v2(h, sql, -1, &st, NULL) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
+        if (sqlite3_prepare_v2(h, sql, -1, &st, NULL) == SQLITE_OK &&
+            sqlite3_step(st) == SQLITE_ROW)
             v = sqlite3_column_double(st, 0);
         else
             fprintf(stderr, "%s: %s\n", sql, sqlite3_errmsg(h));
@@ -148,8 +149,7 @@ int main(void)
     gn_dev_config dev[GN_INSTR_NDEVICES];
     gn_goniod_cfg_devices(&gc, dev);
     for (int k = 0; k < GN_INSTR_NDEVICES; k++)
-        CHECK_MSG(strncmp(dev[k].driver, "sim-", 4) != 0, "%s uses %s", dev[k].name,
-                  dev[k].driver);
+        CHECK_MSG(strncmp(dev[k].driver, "sim-", 4) != 0, "%s uses %s", dev[k].name, dev[k].driver);
 
     pid_t srv = serve_start();
     CHECK(srv > 0);
@@ -172,8 +172,12 @@ int main(void)
         waitpid(srv, &st, 0);
         CHECK_MSG(WIFEXITED(st) && WEXITSTATUS(st) == 0, "gonio sim --serve exit status %d", st);
     }
-    gn_core_cfg sc = {.db_path = dbs, .sim_config = gc.sim_config, .clock_virtual = 1,
-                      .commit_interval = 0.5, .suspend_retry_s = 30, .max_retries = 3};
+    gn_core_cfg sc = {.db_path = dbs,
+                      .sim_config = gc.sim_config,
+                      .clock_virtual = 1,
+                      .commit_interval = 0.5,
+                      .suspend_retry_s = 30,
+                      .max_retries = 3};
     long long ns = measure(&sc, 120);
     printf("primary samples: %lld through the wire, %lld on the sim backend\n", nw, ns);
     CHECK(ns > 1000);
@@ -188,11 +192,12 @@ int main(void)
     /* The transcript: every device, and every detector sample from a recorded reading. */
     double ndev = scalar(dbw, "SELECT count(DISTINCT device) FROM transcript WHERE run_id = 1");
     CHECK_MSG(ndev == 8, "%g devices in the transcript", ndev);
-    double readings = scalar(dbw, "SELECT coalesce(sum(json_array_length(response, '$.readings')), 0)"
-                                  " FROM transcript WHERE device = 'detector' AND op = 'stream_read'"
-                                  " AND rc = 0") +
-                      scalar(dbw, "SELECT count(*) FROM transcript WHERE device = 'detector' AND "
-                                  "op = 'read' AND rc = 0");
+    double readings =
+        scalar(dbw, "SELECT coalesce(sum(json_array_length(response, '$.readings')), 0)"
+                    " FROM transcript WHERE device = 'detector' AND op = 'stream_read'"
+                    " AND rc = 0") +
+        scalar(dbw, "SELECT count(*) FROM transcript WHERE device = 'detector' AND "
+                    "op = 'read' AND rc = 0");
     double stored = scalar(dbw, "SELECT count(*) FROM sample JOIN stream s ON s.id = stream_id "
                                 "WHERE s.kind IN ('primary', 'dark', 'reference')");
     printf("detector readings recorded %.0f, detector samples stored %.0f\n", readings, stored);
