@@ -138,7 +138,7 @@ void gn_goniod_cfg_devices(gn_goniod_cfg *c, gn_dev_config out[GN_INSTR_NDEVICES
         for (size_t j = 0; j < g->nopts; j++)
             g->opt[j] = (gn_dev_opt){g->key[j], g->value[j]};
         if (!g->where[0])
-            snprintf(g->where, sizeof g->where, "[device.%s]", g->name);
+            snprintf(g->where, sizeof g->where, "[device.%s]", gn_instr_devices[k].name);
         out[k] = (gn_dev_config){.name = g->name,
                                  .driver = g->driver[0] ? g->driver
                                                         : gn_instr_devices[k].sim_driver,
