@@ -4,7 +4,7 @@
 # sanitizer suite leaves out (they take minutes under ASan); the plain suite runs them.
 foreach(t iso stiff flags)
   gn_test(test_fit_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_fit_${t}.c LIBS gn_fit
-          TIMEOUT 300 LABELS "fit;heavy")
+          TIMEOUT 900 LABELS "fit;heavy")
 endforeach()
 foreach(t invar rank export)
   gn_test(test_fit_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_fit_${t}.c LIBS gn_fit

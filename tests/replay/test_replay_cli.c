@@ -10,6 +10,7 @@
  *    virtual clock), values within a few % of the first measurement;
  *  - bad invocations: usage errors (exit 2), a missing run, a run with no transcript. */
 #include "check.h"
+#include "core/core_util.h"
 #include "daemon.h"
 #include "post.h"
 
@@ -26,21 +27,6 @@
 static const char *const gonio = GN_BINARY_DIR "/cli/gonio";
 static char dir[] = "/tmp/gn-test-replay-XXXXXX";
 
-static char *slurp(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *b = malloc((size_t)n + 1);
-    size_t got = fread(b, 1, (size_t)n, f);
-    b[got] = 0;
-    fclose(f);
-    return b;
-}
-
 /* Measure the quick plan into db on the simulator; returns the core's primary count. */
 static long long record(const char *db, int rec)
 {
@@ -56,7 +42,8 @@ static long long record(const char *db, int rec)
     CHECK_MSG(gn_core_open(&c, &cfg, &e) == 0, "%s", e.msg);
     if (!c)
         return -1;
-    char *plan = slurp(GN_SOURCE_DIR "/etc/plans/quick.json");
+    size_t plan_len = 0;
+    char *plan = slurp_file(GN_SOURCE_DIR "/etc/plans/quick.json", &plan_len);
     long long run = 0;
     CHECK_MSG(plan && gn_core_submit(c, plan, strlen(plan), NAN, &run, &e) == 0, "%s", e.msg);
     free(plan);

@@ -8,6 +8,7 @@
  * transcript: every device in it, and every stored detector sample accounted for by a
  * recorded detector reading. */
 #include "check.h"
+#include "core/core_util.h"
 #include "daemon.h"
 #include "daemon_int.h"
 
@@ -28,21 +29,6 @@
 extern char **environ;
 
 static char dir[] = "/tmp/gn-test-wire-XXXXXX";
-
-static char *slurp(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *b = malloc((size_t)n + 1);
-    size_t got = fread(b, 1, (size_t)n, f);
-    b[got] = 0;
-    fclose(f);
-    return b;
-}
 
 /* Start `gonio sim --serve` and wait (up to 20 s) for its "serving" line. */
 static pid_t serve_start(void)
@@ -97,7 +83,8 @@ static long long measure(const gn_core_cfg *cfg, double timeout_s)
     CHECK_MSG(gn_core_open(&c, cfg, &e) == 0, "%s", e.msg);
     if (!c)
         return -1;
-    char *plan = slurp("etc/plans/quick.json");
+    size_t plan_len = 0;
+    char *plan = slurp_file("etc/plans/quick.json", &plan_len);
     long long run = 0;
     CHECK_MSG(plan && gn_core_submit(c, plan, strlen(plan), NAN, &run, &e) == 0, "%s", e.msg);
     free(plan);
