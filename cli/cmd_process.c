@@ -1,6 +1,7 @@
-/* cmd_process.c — `gonio process RUN --db DB [--out DIR] [--export T]... [--force]
- * [--json]`: the post stages of a run in order (post/post.h: normalise, Walter fit,
- * renderer exports), each stored as artifacts of the run and skipped when its inputs are
+/* cmd_process.c — `gonio process RUN --db DB [--out DIR] [--export T]... [--scene
+ * SCENE.json] [--force] [--json]`: the post stages of a run in order (post/post.h:
+ * normalise, Walter fit, renderer exports, interpolant, tensor tree; with a scene spec only
+ * what the scene needs), each stored as artifacts of the run and skipped when its inputs are
  * unchanged. Prints a table of the stages (ran / unchanged / not needed, wall seconds,
  * peak RSS, key figure) and the recovered Walter parameters; --json the same as one
  * object. Progress on stderr when it is a terminal. */
@@ -16,7 +17,7 @@
 
 static const char usage_text[] =
     "usage: gonio process RUN --db DB [--out DIR] [--export radiance|mitsuba|pbrt|gltf|all]...\n"
-    "                     [--force] [--json]\n"
+    "                     [--scene SCENE.json] [--force] [--json]\n"
     "  Run the post stages of run RUN in order: normalise (goniod captures; an imported,\n"
     "  already normalised run skips it), the Walter fit (gonio fit walter's defaults) and\n"
     "  its renderer exports. Each stage's results are stored as artifacts of the run with\n"
@@ -24,6 +25,9 @@ static const char usage_text[] =
     "  still exist is skipped (\"unchanged\").\n"
     "  --out DIR   fit.json and export/ go here (default gonio-run-RUN in the current directory)\n"
     "  --export T  renderer targets (repeatable; default all)\n"
+    "  --scene S   a scene spec (README \"Scene spec\"): only its components, renderers and\n"
+    "              error budget; the tensor tree only for radiance; artifacts it does not\n"
+    "              need are removed (not with --export)\n"
     "  --force     run every stage again\n"
     "  --json      print the stages and the parameters as one JSON object\n";
 
@@ -118,7 +122,10 @@ static void print_table(const gn_process_report *r)
         printf("\n");
     }
     json_decref(p);
-    printf("%lld artifacts added\n", (long long)r->artifacts_added);
+    printf("%lld artifacts added", (long long)r->artifacts_added);
+    if (r->artifacts_removed)
+        printf(", %lld removed (not needed by the scene)", (long long)r->artifacts_removed);
+    printf("\n");
 }
 
 static int print_json(const gn_process_report *r)
@@ -139,9 +146,10 @@ static int print_json(const gn_process_report *r)
         json_array_append_new(st, o);
     }
     json_t *p = params_of(r->fit_json);
-    json_t *o = json_pack("{s:I,s:s,s:o,s:o,s:I}", "run", (json_int_t)r->run, "out", r->out_dir,
-                          "stages", st, "parameters", p ? p : json_null(), "artifacts_added",
-                          (json_int_t)r->artifacts_added);
+    json_t *o = json_pack("{s:I,s:s,s:o,s:o,s:I,s:I}", "run", (json_int_t)r->run, "out",
+                          r->out_dir, "stages", st, "parameters", p ? p : json_null(),
+                          "artifacts_added", (json_int_t)r->artifacts_added, "artifacts_removed",
+                          (json_int_t)r->artifacts_removed);
     char *txt = o ? json_dumps(o, JSON_COMPACT | JSON_REAL_PRECISION(17)) : NULL;
     json_decref(o);
     if (!txt)
@@ -153,11 +161,12 @@ static int print_json(const gn_process_report *r)
 
 int cmd_process(int argc, char **argv)
 {
-    const char *db = NULL, *out = NULL;
+    const char *db = NULL, *out = NULL, *scene_path = NULL;
     const char *exports[8];
     int nexports = 0, force = 0, json = 0;
     cli_opt opts[] = {CLI_VAL("db", &db), CLI_VAL("out", &out),
-                      CLI_LIST("export", exports, &nexports, 8), CLI_FLAG("force", &force),
+                      CLI_LIST("export", exports, &nexports, 8), CLI_VAL("scene", &scene_path),
+                      CLI_FLAG("force", &force),
                       CLI_FLAG("json", &json)};
     const char *pos[1];
     int npos = 0;
@@ -178,6 +187,14 @@ int cmd_process(int argc, char **argv)
                 badx);
         return CLI_USAGE;
     }
+    if (scene_path && nexports)
+        return cli_usage("process", usage_text,
+                         "--scene and --export exclude each other (the scene names its renderers)");
+    gn_err e;
+    gn_err_clear(&e);
+    gn_scene scene;
+    if (scene_path && gn_scene_load(scene_path, &scene, &e))
+        return cli_fail("process", &e);
     char defout[64];
     if (!out) {
         snprintf(defout, sizeof defout, "gonio-run-%lld", run);
@@ -185,9 +202,12 @@ int cmd_process(int argc, char **argv)
     }
     prog pr = {isatty(2), 0};
     gn_process_opts o = {
-        .out_dir = out, .exports = mask, .force = force, .progress = progress, .progress_ctx = &pr};
-    gn_err e;
-    gn_err_clear(&e);
+        .out_dir = out,
+        .exports = mask,
+        .force = force,
+        .scene = scene_path ? &scene : NULL,
+        .progress = progress,
+        .progress_ctx = &pr};
     gn_process_report r;
     rc = gn_process(db, run, &o, &r, &e);
     if (pr.on && rc)

@@ -126,6 +126,8 @@ typedef struct gn_process_opts {
     const char *out_dir; /* where files go (fit.json, export/); created if missing */
     unsigned exports;    /* export targets (bits); 0: GN_PROCESS_EXPORT_ALL */
     int force;           /* 1: run every stage */
+    const struct gn_scene *scene; /* NULL: every stage and every export (exports above); else only
+                              what the scene needs (see gn_process) */
     gn_process_progress_fn progress;
     void *progress_ctx;
 } gn_process_opts;
@@ -150,16 +152,60 @@ typedef struct gn_process_report {
     int nstages;
     gn_stage_report stage[GN_PROCESS_MAX_STAGES];
     int64_t artifacts_added;
+    int64_t artifacts_removed; /* with a scene: rows (and their files) it no longer needs */
     char *fit_json; /* the fit artifact's content (malloc'd; NULL when no fit) */
 } gn_process_report;
 
-/* Run the post stages of run `run` of the session database db (opened read-write).
+/* With a scene (opts.scene) the run is first checked against it (gn_scene_check: a
+ * component it did not measure fails before any work and writes nothing); the exports are
+ * the scene's renderers; the interp and ttree stages run only for a renderer that takes
+ * the tensor-tree XML (radiance), the tree holding only the scene's components, sized for
+ * its error_budget; a stage's input hash covers the scene fields it reads. After the
+ * chain, the run's artifact rows of these stages other than the latest execution of each
+ * stage that ran or was unchanged are removed, with the files they name inside the output
+ * directory that no kept row names: what is kept is what the scene needs.
+ * Run the post stages of run `run` of the session database db (opened read-write).
  * GN_ENOTFOUND for no such run, or a run that is neither a goniod capture nor has
  * normalised streams; a failing stage stops the chain with its error (what ran before it
  * stays stored). Release the report with gn_process_report_free. */
 int gn_process(const char *db, int64_t run, const gn_process_opts *o, gn_process_report *r,
                gn_err *e);
 void gn_process_report_free(gn_process_report *r);
+
+/* ------------------------------------------------------------ the scene spec (scene.c) */
+
+/* What a scene uses of a material (SCENE.json, read strictly):
+ *   {"name": "...", "comment": "...",                      optional strings
+ *    "components": ["r_front", "t_front"],                any of r_front, r_back, t_front, t_back
+ *    "colour": "Y",                                       "Y" or "XYZ"
+ *    "error_budget": 0.1,                                 held-out relative RMS, in (0, 1]
+ *    "renderers": ["radiance", "gltf"]}                   any of radiance, mitsuba, pbrt, gltf
+ * Lists are non-empty with no name twice. r_front is reflection with light on the front
+ * side (gn_part GN_PART_RF), t_back transmission with light on the back (GN_PART_TB). */
+typedef enum gn_scene_colour { GN_SCENE_Y = 0, GN_SCENE_XYZ = 1 } gn_scene_colour;
+
+typedef struct gn_scene {
+    char file[256]; /* as given, for messages */
+    char name[128];
+    char comment[512];
+    unsigned components;    /* bit gn_part set for each component */
+    int component_index[4]; /* position of each gn_part in $.components (−1: absent) */
+    gn_scene_colour colour;
+    double error_budget;
+    unsigned renderers; /* bit gn_export_target set for each renderer */
+} gn_scene;
+
+/* Parse a scene spec held in text (file names it in messages: "file: $.path: what"). */
+int gn_scene_parse(const char *file, const char *text, size_t len, gn_scene *s, gn_err *e);
+/* Read and parse the file at path. */
+int gn_scene_load(const char *path, gn_scene *s, gn_err *e);
+/* "r_front", "r_back", "t_front", "t_back". */
+const char *gn_scene_component_name(gn_part p);
+/* Whether run `run`, which measured the components `measured` (bits gn_part), can serve
+ * the scene: an error naming the first component it lacks ("window.json:
+ * $.components[1]: t_front: run 3 measured no transmission"), or the colour the chain
+ * cannot write yet. */
+int gn_scene_check(const gn_scene *s, unsigned measured, int64_t run, gn_err *e);
 
 /* ------------------------------------------------------------ representations (repr.c) */
 

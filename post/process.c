@@ -249,6 +249,29 @@ static int stage_failed(const char *name, int rc, gn_err *e)
     return rc;
 }
 
+/* 1 (with the reason in note) when the scene needs no output of this stage: the
+ * interpolant and its tensor tree serve only renderers that take the tree XML. */
+static int scene_skips(const proc_ctx *c, const char *stage, char *note, size_t n)
+{
+    if (!c->scene || (c->scene->renderers & (1u << GN_EXPORT_RADIANCE)))
+        return 0;
+    if (strcmp(stage, "interp") != 0 && strcmp(stage, "ttree") != 0)
+        return 0;
+    snprintf(note, n, "not needed: the scene has no renderer that takes the tensor-tree XML "
+                      "(radiance)");
+    return 1;
+}
+
+/* With a scene: the run must have measured every component it asks for, before any work. */
+static int scene_check(proc_ctx *c, gn_err *e)
+{
+    unsigned measured = 0;
+    int rc = proc_measured_parts(c, &measured, e);
+    if (!rc)
+        rc = gn_scene_check(c->scene, measured, c->run, e);
+    return rc;
+}
+
 /* One stage: hash, skip or run, store, and load what it left. */
 static int do_stage(proc_ctx *c, const proc_stage *st, int force, gn_stage_report *sr,
                     int64_t *added, gn_err *e)
@@ -259,7 +282,9 @@ static int do_stage(proc_ctx *c, const proc_stage *st, int force, gn_stage_repor
     if (c->progress)
         c->progress(c->progress_ctx, 0, st->name, NULL, 0, GN_STAGE_RAN, 0);
     uint64_t h = 0;
-    int rc = st->input_hash(c, &h, sr->note, sizeof sr->note, e);
+    int rc = scene_skips(c, st->name, sr->note, sizeof sr->note)
+                 ? GN_STAGE_NOT_NEEDED
+                 : st->input_hash(c, &h, sr->note, sizeof sr->note, e);
     if (rc == GN_STAGE_NOT_NEEDED) {
         sr->status = GN_STAGE_NOT_NEEDED;
         snprintf(sr->figure, sizeof sr->figure, "%s", sr->note);
@@ -329,6 +354,14 @@ int gn_process(const char *db, int64_t run, const gn_process_opts *o, gn_process
     c.db = db;
     c.run = run;
     c.exports = o->exports ? o->exports : GN_PROCESS_EXPORT_ALL;
+    c.scene = o->scene;
+    c.components = 0xFu;
+    c.budget = 0.05;
+    if (c.scene) {
+        c.exports = c.scene->renderers;
+        c.components = c.scene->components;
+        c.budget = c.scene->error_budget;
+    }
     c.progress = o->progress;
     c.progress_ctx = o->progress_ctx;
     if (!o->out_dir || !o->out_dir[0])
@@ -344,12 +377,16 @@ int gn_process(const char *db, int64_t run, const gn_process_opts *o, gn_process
     if (!rc)
         rc = abs_path(o->out_dir, r->out_dir, e);
     c.out_dir = r->out_dir;
+    if (!rc && c.scene)
+        rc = scene_check(&c, e);
     for (int k = 0; k < NSTAGES && !rc; k++) {
         rc = do_stage(&c, &stages[k], o->force, &r->stage[k], &r->artifacts_added, e);
         if (rc)
             stage_failed(stages[k].name, rc, e);
         r->nstages = k + 1;
     }
+    if (!rc && c.scene)
+        rc = proc_scene_prune(&c, r->stage, r->nstages, &r->artifacts_removed, e);
     const proc_latest *fit = proc_done(&c, "fit");
     if (fit && fit->content)
         r->fit_json = strdup(fit->content);

@@ -48,6 +48,9 @@ typedef struct proc_ctx {
     char *out_dir; /* absolute (4096 bytes); proc_out_dir makes it exist */
     int out_made;
     unsigned exports;
+    const gn_scene *scene; /* NULL: no scene */
+    unsigned components;   /* the components the tree stage writes: the scene's, or all (0xF) */
+    double budget;         /* the tree's error budget: the scene's, or 0.05 */
     const char *stage; /* the stage now running */
     gn_process_progress_fn progress;
     void *progress_ctx;
@@ -108,6 +111,16 @@ int proc_is_fittable(const gn_stream_info *si);
  * source, sample count, highest sample id); *n gets how many passed. */
 int proc_hash_streams(proc_ctx *c, gn_hash *h, int (*keep)(const gn_stream_info *si), int *n,
                       gn_err *e);
+
+/* The components run c->run measured (bits gn_part), from its primary streams with a
+ * hemisphere and samples: θi > 90° is light on the back side (stage_scene.c). */
+int proc_measured_parts(proc_ctx *c, unsigned *parts, gn_err *e);
+
+/* After a chain run for a scene: remove the run's artifact rows of the stages st[0..nst)
+ * other than the latest execution of those that ran or were unchanged, and the files they
+ * name inside c->out_dir that no remaining row names; *removed counts the rows. */
+int proc_scene_prune(proc_ctx *c, const gn_stage_report *st, int nst, int64_t *removed,
+                     gn_err *e);
 
 /* Create the output directory (mkdir -p) before the first file is written, and make
  * c->out_dir its real path. */

@@ -3,9 +3,10 @@
  * OUT/bsdf.xml` writes with its defaults — TT3 for isotropic data, TT4 otherwise, depth and
  * tolerance chosen for a 0.05 relative-RMS budget against the interpolant within 440 kB a
  * component (R + T no larger than RADIANCE's -g 6 file), one block per
- * measured component — then read back through the XML reader and scored on the same
+ * measured component; with a scene spec the scene's error_budget, and only the measured
+ * components the scene lists (the others omitted, not zero-filled) — then read back through the XML reader and scored on the same
  * held-out samples as the interp stage, in both argument orders. Input hash: the interp
- * artifact's input hash, the options and the version. */
+ * artifact's input hash, the options (budget, components) and the version. */
 #include "stage.h"
 
 #include <math.h>
@@ -13,7 +14,6 @@
 #include <string.h>
 
 #define TTREE_VERSION "ttree/1"
-#define TTREE_BUDGET 0.05
 #define TTREE_MAX_BYTES 440000 /* per component: R + T within RADIANCE's -g 6 file size */
 #define TTREE_CACHE_STEP 1.0 /* degrees between cached slices (post/srccache.c) */
 #define TTREE_CACHE_RES 256  /* and the cells per side of their tables */
@@ -31,8 +31,9 @@ int proc_ttree_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *
     gn_hash_init(&x);
     gn_hash_str(&x, TTREE_VERSION);
     gn_hash_str(&x, ih);
-    gn_hash_f64(&x, TTREE_BUDGET);
+    gn_hash_f64(&x, c->budget);
     gn_hash_u64(&x, TTREE_MAX_BYTES);
+    gn_hash_u64(&x, c->components);
     *h = x.h;
     return 0;
 }
@@ -63,9 +64,10 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
     gn_bsdf_src src;
     gn_repr_src(&r, 90, &src);
     gn_src_cache *cache = NULL;
+    unsigned want = r.parts & c->components; /* measured and asked for */
     if (r.isotropic) {
-        unsigned sides = ((r.parts & ((1u << GN_PART_RF) | (1u << GN_PART_TF))) ? 1u : 0u) |
-                         ((r.parts & ((1u << GN_PART_RB) | (1u << GN_PART_TB))) ? 2u : 0u);
+        unsigned sides = ((want & ((1u << GN_PART_RF) | (1u << GN_PART_TF))) ? 1u : 0u) |
+                         ((want & ((1u << GN_PART_RB) | (1u << GN_PART_TB))) ? 2u : 0u);
         rc = gn_src_cache_new(&src, TTREE_CACHE_STEP, TTREE_CACHE_RES, sides, 0, &cache, e);
         if (rc) {
             gn_bxml_free(&x);
@@ -76,12 +78,12 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
     }
     json_t *parts = json_object();
     for (int p = 0; p < 4 && !rc; p++) {
-        if (!(r.parts & (1u << p)))
+        if (!(want & (1u << p)))
             continue;
         gn_ttree_opts o;
         gn_ttree_opts_default(&o);
         o.rank = r.isotropic ? 3 : 4;
-        o.error_budget = TTREE_BUDGET;
+        o.error_budget = c->budget;
         o.max_bytes = TTREE_MAX_BYTES;
         o.progress = on_progress;
         o.progress_ctx = c;
@@ -126,6 +128,12 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
                               (json_int_t)bytes, "parts", parts, "held_out",
                               (json_t *)gn_errors_json(&xs, xr.parts, &d, NULL, 1));
                 parts = NULL;
+                json_t *comps = json_array();
+                for (int p = 0; p < 4; p++)
+                    if (want & (1u << p))
+                        json_array_append_new(comps, json_string(gn_part_name((gn_part)p)));
+                json_object_set_new(m, "components", comps);
+                json_object_set_new(m, "error_budget", json_real(c->budget));
                 gn_fit_data_free(&d);
             }
             gn_repr_close(&xr);
@@ -146,11 +154,16 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
 void proc_ttree_figure(const json_t *metrics, char *buf, size_t n)
 {
     json_t *m = json_array_get(metrics, 0);
-    json_t *r = json_object_get(json_object_get(json_object_get(m, "held_out"), "reflection"),
-                                "held_out_samples");
-    snprintf(buf, n, "%s, %lld bytes, held-out rel-RMS R %.4g (reversed %.4g)",
-             json_string_value(json_object_get(m, "kind")),
-             (long long)json_integer_value(json_object_get(m, "bytes")),
-             json_number_value(json_object_get(r, "rel_rms")),
-             json_number_value(json_object_get(r, "rel_rms_reversed")));
+    json_t *h = json_object_get(m, "held_out");
+    json_t *r = json_object_get(json_object_get(h, "reflection"), "held_out_samples");
+    json_t *t = json_object_get(json_object_get(h, "transmission"), "held_out_samples");
+    int k = snprintf(buf, n, "%s, %lld bytes, held-out rel-RMS",
+                     json_string_value(json_object_get(m, "kind")),
+                     (long long)json_integer_value(json_object_get(m, "bytes")));
+    if (r && k > 0 && (size_t)k < n)
+        k += snprintf(buf + k, n - (size_t)k, " R %.4g (reversed %.4g)",
+                      json_number_value(json_object_get(r, "rel_rms")),
+                      json_number_value(json_object_get(r, "rel_rms_reversed")));
+    if (t && k > 0 && (size_t)k < n)
+        snprintf(buf + k, n - (size_t)k, " T %.4g", json_number_value(json_object_get(t, "rel_rms")));
 }

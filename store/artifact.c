@@ -111,3 +111,18 @@ int gn_store_stream_last_sample(gn_store *s, int64_t stream, int64_t *id, gn_err
     sqlite3_finalize(st);
     return rc;
 }
+
+int gn_store_artifact_delete(gn_store *s, int64_t run, int64_t id, int *gone, gn_err *e)
+{
+    sqlite3_stmt *st = NULL;
+    if (sqlite3_prepare_v2(s->db, "DELETE FROM artifact WHERE run_id=? AND id=?", -1, &st, NULL) !=
+        SQLITE_OK)
+        return gn_store_fail(s, "delete artifact", e);
+    sqlite3_bind_int64(st, 1, run);
+    sqlite3_bind_int64(st, 2, id);
+    int rc = sqlite3_step(st) == SQLITE_DONE ? 0 : gn_store_fail(s, "delete artifact", e);
+    sqlite3_finalize(st);
+    if (gone)
+        *gone = !rc && sqlite3_changes(s->db) > 0;
+    return rc;
+}

@@ -252,6 +252,9 @@ int gn_store_artifacts(gn_store *s, int64_t run, const char *stage,
 /* Number of artifact rows of a run. */
 int gn_store_artifact_count(gn_store *s, int64_t run, int64_t *n, gn_err *e);
 
+/* Remove artifact row id of run (its files are the caller's); *gone 1 when a row went. */
+int gn_store_artifact_delete(gn_store *s, int64_t run, int64_t id, int *gone, gn_err *e);
+
 /* The highest sample id of a stream (0: no samples): with the per-stream count, a cheap
  * witness that its samples changed. Fast once the sample index exists (gn_store_index). */
 int gn_store_stream_last_sample(gn_store *s, int64_t stream, int64_t *id, gn_err *e);
