@@ -1,6 +1,15 @@
 # scene tests: the scene spec reader (post/scene.c) and `gonio process --scene` through the
-# real binary on a synthetic goniod capture (tests/post/capture.c), the tree XML read back
-# with libxml2.
+# real binary on synthetic goniod captures (tests/post/capture.c), the tree XML read back
+# with libxml2 (scene_util.h).
 set(GN_SCENE_TEST_DIR ${CMAKE_CURRENT_LIST_DIR})
 gn_test(test_scene_parse SOURCES ${GN_SCENE_TEST_DIR}/test_scene_parse.c LIBS gn_post
         TIMEOUT 60 LABELS scene)
+foreach(t process window)
+  gn_test(test_scene_${t} SOURCES ${GN_SCENE_TEST_DIR}/test_scene_${t}.c
+          ${CMAKE_SOURCE_DIR}/tests/post/capture.c
+          LIBS gn_post gn_bsdf gn_store PkgConfig::JANSSON PkgConfig::SQLITE3 PkgConfig::LIBXML2
+          TIMEOUT 300 LABELS scene)
+  target_include_directories(test_scene_${t} PRIVATE ${GN_SCENE_TEST_DIR}
+                             ${CMAKE_SOURCE_DIR}/tests/post ${CMAKE_SOURCE_DIR}/tests/cli)
+  add_dependencies(test_scene_${t} gonio)
+endforeach()
