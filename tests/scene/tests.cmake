@@ -4,11 +4,16 @@
 set(GN_SCENE_TEST_DIR ${CMAKE_CURRENT_LIST_DIR})
 gn_test(test_scene_parse SOURCES ${GN_SCENE_TEST_DIR}/test_scene_parse.c LIBS gn_post
         TIMEOUT 60 LABELS scene)
+# one tensor-tree build each is ~13 s on 2 cores: the window test builds two (heavy)
 foreach(t process window)
+  set(labels scene)
+  if(t STREQUAL "window")
+    set(labels scene heavy)
+  endif()
   gn_test(test_scene_${t} SOURCES ${GN_SCENE_TEST_DIR}/test_scene_${t}.c
           ${CMAKE_SOURCE_DIR}/tests/post/capture.c
           LIBS gn_post gn_bsdf gn_store PkgConfig::JANSSON PkgConfig::SQLITE3 PkgConfig::LIBXML2
-          TIMEOUT 300 LABELS scene)
+          TIMEOUT 300 LABELS ${labels})
   target_include_directories(test_scene_${t} PRIVATE ${GN_SCENE_TEST_DIR}
                              ${CMAKE_SOURCE_DIR}/tests/post ${CMAKE_SOURCE_DIR}/tests/cli)
   add_dependencies(test_scene_${t} gonio)
