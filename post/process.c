@@ -257,8 +257,9 @@ static int scene_skips(const proc_ctx *c, const char *stage, char *note, size_t 
         return 0;
     if (strcmp(stage, "interp") != 0 && strcmp(stage, "ttree") != 0)
         return 0;
-    snprintf(note, n, "not needed: the scene has no renderer that takes the tensor-tree XML "
-                      "(radiance)");
+    snprintf(note, n,
+             "not needed: the scene has no renderer that takes the tensor-tree XML "
+             "(radiance)");
     return 1;
 }
 

@@ -22,8 +22,8 @@ static int on_stream(void *ctx, const gn_stream_info *si)
         (si->hemisphere != 'r' && si->hemisphere != 't'))
         return 0;
     int back = si->theta_i > 90;
-    gn_part p = si->hemisphere == 'r' ? (back ? GN_PART_RB : GN_PART_RF)
-                                      : (back ? GN_PART_TB : GN_PART_TF);
+    gn_part p =
+        si->hemisphere == 'r' ? (back ? GN_PART_RB : GN_PART_RF) : (back ? GN_PART_TB : GN_PART_TF);
     x->parts |= 1u << p;
     return 0;
 }
@@ -150,8 +150,10 @@ int proc_scene_prune(proc_ctx *c, const gn_stage_report *st, int nst, int64_t *r
             const char *p = json_string_value(f);
             if (strncmp(p, c->out_dir, n) == 0 && p[n] == '/' && !kept_file(&x, p) &&
                 remove(p) != 0 && errno != ENOENT)
-                rc = gn_err_set(e, GN_EIO, "%s: cannot remove (an artifact the scene does not "
-                                "need): %s", p, strerror(errno));
+                rc = gn_err_set(e, GN_EIO,
+                                "%s: cannot remove (an artifact the scene does not "
+                                "need): %s",
+                                p, strerror(errno));
         }
     }
     for (size_t k = 0; k < x.n; k++) {

@@ -4,9 +4,10 @@
  * tolerance chosen for a 0.05 relative-RMS budget against the interpolant within 440 kB a
  * component (R + T no larger than RADIANCE's -g 6 file), one block per
  * measured component; with a scene spec the scene's error_budget, and only the measured
- * components the scene lists (the others omitted, not zero-filled) — then read back through the XML reader and scored on the same
- * held-out samples as the interp stage, in both argument orders. Input hash: the interp
- * artifact's input hash, the options (budget, components) and the version. */
+ * components the scene lists (the others omitted, not zero-filled) — then read back
+ * through the XML reader and scored on the same held-out samples as the interp stage, in
+ * both argument orders. Input hash: the interp artifact's input hash, the options
+ * (budget, components) and the version. */
 #include "stage.h"
 
 #include <math.h>
@@ -65,6 +66,13 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
     gn_repr_src(&r, 90, &src);
     gn_src_cache *cache = NULL;
     unsigned want = r.parts & c->components; /* measured and asked for */
+    if (!want) {
+        gn_bxml_free(&x);
+        gn_repr_close(&r);
+        return gn_err_set(e, GN_ENOTFOUND,
+                          "run %lld: the interpolant holds none of the components asked for",
+                          (long long)c->run);
+    }
     if (r.isotropic) {
         unsigned sides = ((want & ((1u << GN_PART_RF) | (1u << GN_PART_TF))) ? 1u : 0u) |
                          ((want & ((1u << GN_PART_RB) | (1u << GN_PART_TB))) ? 2u : 0u);
@@ -165,5 +173,6 @@ void proc_ttree_figure(const json_t *metrics, char *buf, size_t n)
                       json_number_value(json_object_get(r, "rel_rms")),
                       json_number_value(json_object_get(r, "rel_rms_reversed")));
     if (t && k > 0 && (size_t)k < n)
-        snprintf(buf + k, n - (size_t)k, " T %.4g", json_number_value(json_object_get(t, "rel_rms")));
+        snprintf(buf + k, n - (size_t)k, " T %.4g",
+                 json_number_value(json_object_get(t, "rel_rms")));
 }

@@ -106,9 +106,9 @@ static inline const char *status_of(json_t *o, const char *name)
 
 /* What the tree XML holds, read with libxml2's DOM (no gonio code). */
 typedef struct xml_facts {
-    int blocks;           /* WavelengthData elements */
-    char dirs[8][64];     /* their WavelengthDataDirection texts */
-    int tt3, tt4;         /* IncidentDataStructure texts seen */
+    int blocks;       /* WavelengthData elements */
+    char dirs[8][64]; /* their WavelengthDataDirection texts */
+    int tt3, tt4;     /* IncidentDataStructure texts seen */
     int ok;
 } xml_facts;
 
@@ -120,7 +120,8 @@ static inline void walk(xmlNode *n, xml_facts *f)
         const char *name = (const char *)n->name;
         if (strcmp(name, "WavelengthData") == 0)
             f->blocks++;
-        if (strcmp(name, "WavelengthDataDirection") == 0 || strcmp(name, "IncidentDataStructure") == 0) {
+        if (strcmp(name, "WavelengthDataDirection") == 0 ||
+            strcmp(name, "IncidentDataStructure") == 0) {
             xmlChar *t = xmlNodeGetContent(n);
             if (strcmp(name, "IncidentDataStructure") == 0) {
                 f->tt3 += strcmp((const char *)t, "TensorTree3") == 0;

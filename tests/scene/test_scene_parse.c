@@ -19,11 +19,11 @@ static int parse(const char *text)
 }
 
 /* The text fails and its message starts with want. */
-#define BAD(text, want)                                                                      \
-    do {                                                                                     \
-        int rc_ = parse(text);                                                               \
-        CHECK_MSG(rc_ == GN_EFORMAT && strncmp(e.msg, want, strlen(want)) == 0,              \
-                  "rc %d: got \"%s\", want \"%s...\"", rc_, e.msg, want);                    \
+#define BAD(text, want)                                                                            \
+    do {                                                                                           \
+        int rc_ = parse(text);                                                                     \
+        CHECK_MSG(rc_ == GN_EFORMAT && strncmp(e.msg, want, strlen(want)) == 0,                    \
+                  "rc %d: got \"%s\", want \"%s...\"", rc_, e.msg, want);                          \
     } while (0)
 
 #define OK_BODY "\"colour\":\"Y\",\"error_budget\":0.1"
@@ -92,7 +92,8 @@ int main(void)
         "\"renderers\":[\"pbrt\"]}",
         "s.json: $.colour: expected \"Y\" or \"XYZ\", found \"RGB\"");
     /* the budget: (0, 1] */
-    BAD("{\"components\":[\"r_front\"],\"colour\":\"Y\",\"error_budget\":0,\"renderers\":[\"pbrt\"]}",
+    BAD("{\"components\":[\"r_front\"],\"colour\":\"Y\",\"error_budget\":0,\"renderers\":[\"pbrt\"]"
+        "}",
         "s.json: $.error_budget: expected a number in (0, 1], found 0");
     BAD("{\"components\":[\"r_front\"],\"colour\":\"Y\",\"error_budget\":-0.1,"
         "\"renderers\":[\"pbrt\"]}",
@@ -119,21 +120,21 @@ int main(void)
     CHECK(sc.components == ((1u << 0) | (1u << 2)) && sc.colour == GN_SCENE_Y);
     CHECK(sc.error_budget == 0.1 && sc.renderers == ((1u << 0) | (1u << 3)));
     gn_err_clear(&e);
-    CHECK_MSG(gn_scene_load(GN_SOURCE_DIR "/etc/scenes/reflector.json", &sc, &e) == 0, "%s",
-              e.msg);
+    CHECK_MSG(gn_scene_load(GN_SOURCE_DIR "/etc/scenes/reflector.json", &sc, &e) == 0, "%s", e.msg);
     CHECK(sc.components == 1u && sc.renderers == ((1u << 1) | (1u << 2)));
     gn_err_clear(&e);
     CHECK(gn_scene_load(GN_BINARY_DIR "/no/such/scene.json", &sc, &e) == GN_ENOTFOUND);
     CHECK(strstr(e.msg, "no/such/scene.json: cannot open") != NULL);
 
     /* the run check: the first listed component the run lacks */
-    CHECK(parse("{\"components\":[\"r_front\",\"t_front\"]," OK_BODY ",\"renderers\":[\"pbrt\"]}") ==
-          0);
+    CHECK(parse("{\"components\":[\"r_front\",\"t_front\"]," OK_BODY
+                ",\"renderers\":[\"pbrt\"]}") == 0);
     gn_err_clear(&e);
     CHECK(gn_scene_check(&sc, 1u << GN_PART_RF | 1u << GN_PART_TF, 3, &e) == 0);
     CHECK(gn_scene_check(&sc, 0xFu, 3, &e) == 0);
     CHECK(gn_scene_check(&sc, 1u << GN_PART_RF, 3, &e) == GN_EINVAL);
-    CHECK_MSG(strcmp(e.msg, "s.json: $.components[1]: t_front: run 3 measured no transmission") == 0,
+    CHECK_MSG(strcmp(e.msg, "s.json: $.components[1]: t_front: run 3 measured no transmission") ==
+                  0,
               "%s", e.msg);
     gn_err_clear(&e);
     CHECK(gn_scene_check(&sc, 1u << GN_PART_RF | 1u << GN_PART_TB, 3, &e) == GN_EINVAL);

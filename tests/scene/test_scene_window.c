@@ -22,16 +22,16 @@ int main(void)
     snprintf(rmcmd, sizeof rmcmd, "rm -rf '%s'", out);
     CHECK(system(rmcmd) == 0);
 
-    snprintf(args, sizeof args, "%lld --db %s --out %s --scene %s/etc/scenes/window.json", run,
-             db, out, GN_SOURCE_DIR);
+    snprintf(args, sizeof args, "%lld --db %s --out %s --scene %s/etc/scenes/window.json", run, db,
+             out, GN_SOURCE_DIR);
     json_t *o = process(tmp, args);
     CHECK(o != NULL);
     CHECK(strcmp(status_of(o, "ttree"), "ran") == 0);
     xml_facts f = read_xml(xml);
     CHECK(f.ok && f.blocks == 2 && f.tt3 == 1 && f.tt4 == 0);
     int rb = strcmp(f.dirs[0], "Reflection Back") == 0 || strcmp(f.dirs[1], "Reflection Back") == 0;
-    int tb = strcmp(f.dirs[0], "Transmission Back") == 0 ||
-             strcmp(f.dirs[1], "Transmission Back") == 0;
+    int tb =
+        strcmp(f.dirs[0], "Transmission Back") == 0 || strcmp(f.dirs[1], "Transmission Back") == 0;
     CHECK_MSG(rb && tb, "%s / %s", f.dirs[0], f.dirs[1]);
     json_t *tm = json_array_get(json_object_get(stage_of(o, "ttree"), "metrics"), 0);
     CHECK(json_number_value(json_object_get(tm, "error_budget")) == 0.1);
