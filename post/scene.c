@@ -64,12 +64,12 @@ static int name_list(json_t *root, const char *file, const char *key, const char
     }
     json_t *a = json_object_get(root, key);
     if (!a) {
-        char m[160];
+        char m[256];
         snprintf(m, sizeof m, "required list of %ss missing (any of %s)", what, list);
         return fail(e, file, path, "%s", m);
     }
     if (!json_is_array(a)) {
-        char m[160];
+        char m[256];
         snprintf(m, sizeof m, "expected an array of %ss (any of %s)", what, list);
         return fail(e, file, path, "%s", m);
     }
@@ -87,12 +87,12 @@ static int name_list(json_t *root, const char *file, const char *key, const char
         while (k < 4 && strcmp(names[k], s) != 0)
             k++;
         if (k == 4) {
-            char m[200];
+            char m[256];
             snprintf(m, sizeof m, "expected one of %s, found \"%.40s\"", list, s);
             return fail(e, file, sub, "%s", m);
         }
         if (*mask & (1u << k)) {
-            char m[120];
+            char m[256];
             snprintf(m, sizeof m, "%s listed twice (first at %s[%d])", s, path, index[k]);
             return fail(e, file, sub, "%s", m);
         }
