@@ -5,6 +5,7 @@
  * goes to stderr when it is a terminal. Exit 0 with a fit (flags do not fail it), 1 on
  * failure, 2 on usage errors. */
 #include "input.h"
+#include "export.h"
 #include "fit.h"
 
 #include <stdio.h>
@@ -182,7 +183,15 @@ int cmd_fit(int argc, char **argv)
         rc = gn_err_set(&e, GN_EIO, "%s: cannot create directory: %s", exdir, strerror(errno));
     for (int k = 0; k < ntargets && !rc; k++) {
         char *notes = NULL;
-        rc = gn_export_write(&r, targets[k], exdir, "walter", &notes, &e);
+        gn_export_repr rep = {GN_EXPORT_FIT, &r, NULL};
+        gn_export_files fl;
+        rc = gn_export_repr_write(&rep, targets[k], exdir, "walter", NULL, &fl, &notes, &e);
+        if (!rc && !json) {
+            printf("export %s:", gn_export_target_name(targets[k]));
+            for (int f = 0; f < fl.n; f++)
+                printf(" %s/%s", exdir, fl.name[f]);
+            printf("\n");
+        }
         if (!rc && notes && !json)
             printf("export %s: not representable:\n%s", gn_export_target_name(targets[k]), notes);
         free(notes);

@@ -5,6 +5,7 @@
  * peak RSS, key figure) and the recovered Walter parameters; --json the same as one
  * object. Progress on stderr when it is a terminal. */
 #include "cli.h"
+#include "export.h"
 #include "fit.h"
 #include "post.h"
 

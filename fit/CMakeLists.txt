@@ -32,11 +32,6 @@ add_library(gn_fit STATIC
   walter.c
   naive.c
   json.c
-  export.c
-  export_radiance.c
-  export_mitsuba.c
-  export_pbrt.c
-  export_gltf.c
   par.c)
 target_include_directories(gn_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gn_fit PUBLIC gn_bsdf gn_base PRIVATE gn_lsq gn_pabopto gn_store

@@ -3,8 +3,8 @@
  * fit in its well-posed form (notes/walter-fit.md §4: nonlinear θ = (αr, αt, η) bounded,
  * linear c = (kd, ksr·f0r, ksr·(1−f0r), kst·(1−f0t) [, kdt]) ≥ 0 projected out by an
  * exact NNLS, grid + multistart + log polish), its diagnostics and error figures, the
- * naive 9-parameter fit kept as the reference it improves on, the fit's JSON form, and
- * exports to renderers, each re-evaluated with the target's conventions.
+ * naive 9-parameter fit kept as the reference it improves on, and the fit's JSON form.
+ * The renderer exports of a fit live in export/ (export.h).
  *
  * Everything here is C11 and double precision; the only C++ is the Ceres bridge behind
  * fit/lsq.h (private). Directions follow bsdf.h: unit vectors pointing away from the
@@ -286,32 +286,5 @@ char *gn_fit_json_text(const gn_fit_result *r, const gn_fit_data *d);
 
 /* Read a fit written by gn_fit_json_write back into an evaluable model. */
 int gn_fit_json_load(const char *path, gn_walter *m, gn_walter_params *p, gn_err *e);
-
-/* ------------------------------------------------------------------ exports */
-
-typedef enum gn_export_target {
-    GN_EXPORT_RADIANCE = 0, /* generated .cal (same χ⁺ convention) + BSDF material */
-    GN_EXPORT_MITSUBA = 1,  /* Mitsuba 3 XML */
-    GN_EXPORT_PBRT = 2,     /* pbrt-v4 scene fragment */
-    GN_EXPORT_GLTF = 3,     /* glTF 2.0 material JSON */
-} gn_export_target;
-
-int gn_export_target_from_name(const char *name, gn_export_target *t, gn_err *e);
-const char *gn_export_target_name(gn_export_target t);
-
-/* Write the export of a fit into dir (file names "<base>.cal", "<base>.rad",
- * "<base>.xml", "<base>.pbrt", "<base>.gltf.json"); the list of what the target cannot
- * represent goes into the file as comments/extras and into notes (malloc'd text,
- * one item a line; may be NULL). */
-int gn_export_write(const gn_fit_result *r, gn_export_target t, const char *dir,
-                    const char *base, char **notes, gn_err *e);
-
-/* The exported material's BSDF f(i, o) in sr⁻¹, evaluated in C with the target's own
- * conventions (Mitsuba: eval() returns f·|cos θo| and this divides it back; pbrt: the
- * roughness as written with remaproughness false, exact Fresnel, height-correlated G,
- * 1/η² radiance scaling; glTF: thin-walled mirrored lobe with α = roughness²; RADIANCE:
- * the generated .cal's formula plus the material's Lambert arguments). */
-double gn_export_eval(const gn_fit_result *r, gn_export_target t, const double i[3],
-                      const double o[3]);
 
 #endif

@@ -207,41 +207,6 @@ void gn_flags_eval(gn_fit_result *r, const gn_design *g, const gn_fit_data *d,
 void gn_flag_note(gn_fit_result *r, unsigned flag, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
-/* ------------------------------------------------------------------ export*.c */
-
-/* A growing text (notes lists); failures only drop text. */
-typedef struct gn_text {
-    char *s;
-    size_t n, cap;
-} gn_text;
-void gn_text_add(gn_text *t, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-
-/* Microfacet pieces in the renderers' own terms, written independently of bsdf/ so that
- * the re-evaluation checks the exports rather than repeating the fit's code:
- * isotropic GGX D(m) for unit m (mz > 0), Smith G1 of the uncorrelated (separable) form
- * 2/(1 + √(1 + α² tan²θ)), Smith Λ (height-correlated G = 1/(1 + Λ(i) + Λ(o))), the exact
- * unpolarised dielectric Fresnel reflectance for cos θ on the side of relative index eta
- * (1 on total internal reflection), and Schlick. */
-double gn_x_ggx_d(const double m[3], double a);
-double gn_x_g1(const double v[3], double a);
-double gn_x_lambda(const double v[3], double a);
-double gn_x_fresnel(double cos_i, double eta);
-double gn_x_schlick(double f0, double c);
-
-/* Per target: write the files, and evaluate f(i, o) in sr⁻¹ with the target's formulas. */
-int gn_export_radiance(const gn_fit_result *r, const char *dir, const char *base, gn_text *nt,
-                       gn_err *e);
-double gn_export_radiance_eval(const gn_fit_result *r, const double i[3], const double o[3]);
-int gn_export_mitsuba(const gn_fit_result *r, const char *dir, const char *base, gn_text *nt,
-                      gn_err *e);
-double gn_export_mitsuba_eval(const gn_fit_result *r, const double i[3], const double o[3]);
-int gn_export_pbrt(const gn_fit_result *r, const char *dir, const char *base, gn_text *nt,
-                   gn_err *e);
-double gn_export_pbrt_eval(const gn_fit_result *r, const double i[3], const double o[3]);
-int gn_export_gltf(const gn_fit_result *r, const char *dir, const char *base, gn_text *nt,
-                   gn_err *e);
-double gn_export_gltf_eval(const gn_fit_result *r, const double i[3], const double o[3]);
-
 /* ------------------------------------------------------------------ misc */
 
 double gn_fit_now(void);       /* monotonic seconds */

@@ -1,10 +1,12 @@
 /* stage_export.c — the renderer exports stage of `gonio process`: the fit of the fit
  * stage's artifact (read back from its stored JSON, so the exports are a function of that
  * artifact whether the fit ran now or earlier) written for each requested target into
- * OUT/export/ as walter.* — one artifact row per target with its files and bytes and what
- * the target cannot represent. Input hash: the fit artifact's input hash, the targets and
- * the stage's version. */
+ * OUT/export/ by export/ (export.h: walter.rad + walter.radiance.xml + walter.cal,
+ * walter.mitsuba.xml, walter.pbrt, walter.gltf) — one artifact row per target with its
+ * files and bytes and what the target cannot represent. Input hash: the fit artifact's
+ * input hash, the targets and the stage's version. */
 #include "stage.h"
+#include "export.h"
 #include "fit.h"
 
 #include <errno.h>
@@ -13,7 +15,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#define EXPORT_VERSION "export/1"
+#define EXPORT_VERSION "export/2" /* 2: per-target names, RADIANCE tree built here */
 #define EXPORT_BASE "walter"
 
 int proc_export_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e)
@@ -85,17 +87,12 @@ static int restore(const char *text, gn_fit_result *r, gn_err *e)
     return rc;
 }
 
-/* The files gn_export_write writes for target t (fit/export_*.c). */
-static int target_files(gn_export_target t, const char *dir, char paths[2][4096])
+/* Progress of the RADIANCE tree build. */
+static void on_progress(void *ctx, double frac)
 {
-    static const char *const ext[4][2] = {
-        {".cal", ".rad"}, {".xml", NULL}, {".pbrt", NULL}, {".gltf.json", NULL}};
-    int n = 0;
-    for (int k = 0; k < 2 && ext[t][k]; k++, n++)
-        if (snprintf(paths[k], sizeof paths[k], "%s/%s%s", dir, EXPORT_BASE, ext[t][k]) >=
-            (int)sizeof paths[k])
-            return 0;
-    return n;
+    proc_ctx *c = ctx;
+    if (c->progress)
+        c->progress(c->progress_ctx, 2, c->stage, "radiance tree", frac, GN_STAGE_RAN, 0);
 }
 
 int proc_export_run(proc_ctx *c, proc_rows *out, gn_err *e)
@@ -112,29 +109,34 @@ int proc_export_run(proc_ctx *c, proc_rows *out, gn_err *e)
         return gn_err_set(e, GN_EINVAL, "%s: path too long", c->out_dir);
     if (mkdir(dir, 0777) != 0 && errno != EEXIST)
         return gn_err_set(e, GN_EIO, "%s: cannot create directory: %s", dir, strerror(errno));
-    for (int t = 0; t < 4 && !rc; t++) {
+    gn_export_opts eo;
+    gn_export_opts_default(&eo);
+    eo.progress = on_progress;
+    eo.progress_ctx = c;
+    gn_export_repr rep = {GN_EXPORT_FIT, &r, NULL};
+    for (int t = 0; t < GN_EXPORT_NTARGETS && !rc; t++) {
         if (!(c->exports & (1u << t)))
             continue;
         char *notes = NULL;
-        rc = gn_export_write(&r, (gn_export_target)t, dir, EXPORT_BASE, &notes, e);
+        gn_export_files fl;
+        rc = gn_export_repr_write(&rep, (gn_export_target)t, dir, EXPORT_BASE, &eo, &fl, &notes,
+                                  e);
+        if (!rc && fl.n == 0)
+            rc = gn_err_set(e, GN_EINVAL, "export %s: nothing written",
+                            gn_export_target_name((gn_export_target)t));
         if (rc) {
             free(notes);
             break;
         }
-        char paths[2][4096];
-        int nf = target_files((gn_export_target)t, dir, paths);
-        if (nf == 0) {
-            free(notes);
-            rc = gn_err_set(e, GN_EINVAL, "%s: path too long", dir);
-            break;
-        }
         json_t *files = json_array();
         long long bytes = 0;
-        for (int k = 0; k < nf; k++) {
-            proc_files_add(files, paths[k]);
-            long long b = proc_file_size(paths[k]);
+        char path[4096 + 300];
+        for (int k = 0; k < fl.n; k++) {
+            snprintf(path, sizeof path, "%s/%s", dir, fl.name[k]);
+            proc_files_add(files, path);
+            long long b = proc_file_size(path);
             if (b < 0) {
-                rc = gn_err_set(e, GN_EIO, "%s: the %s export did not write it", paths[k],
+                rc = gn_err_set(e, GN_EIO, "%s: the %s export did not write it", path,
                                 gn_export_target_name((gn_export_target)t));
                 break;
             }
@@ -148,7 +150,7 @@ int proc_export_run(proc_ctx *c, proc_rows *out, gn_err *e)
             json_decref(m);
             break;
         }
-        char *main_path = strdup(paths[nf - 1]);
+        char *main_path = strdup(path); /* the last file: the main one */
         rc = proc_rows_add(out, gn_export_target_name((gn_export_target)t), main_path, NULL, 0, m,
                            e);
     }

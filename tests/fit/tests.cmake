@@ -6,7 +6,7 @@ foreach(t iso stiff flags)
   gn_test(test_fit_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_fit_${t}.c LIBS gn_fit
           TIMEOUT 300 LABELS "fit;heavy")
 endforeach()
-foreach(t invar rank export)
+foreach(t invar rank)
   gn_test(test_fit_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_fit_${t}.c LIBS gn_fit
           TIMEOUT 300 LABELS fit)
 endforeach()

@@ -84,8 +84,8 @@ static void check_fit(json_t *o)
     CHECK_NEAR(eta, 1.5, 0.03, 0);
 }
 
-static const char *const export_files[] = {"walter.cal", "walter.rad", "walter.xml", "walter.pbrt",
-                                           "walter.gltf.json"};
+static const char *const export_files[] = {"walter.cal", "walter.radiance.xml", "walter.rad",
+                                           "walter.mitsuba.xml", "walter.pbrt", "walter.gltf"};
 
 int main(void)
 {
@@ -181,7 +181,7 @@ int main(void)
         bytes += json_integer_value(json_object_get(x, "bytes"));
     }
     long long disk = 0;
-    for (size_t f = 0; f < 5; f++) {
+    for (size_t f = 0; f < 6; f++) {
         snprintf(path, sizeof path, "%s/export/%s", outdir, export_files[f]);
         struct stat st;
         CHECK_MSG(stat(path, &st) == 0 && st.st_size > 0, "%s", path);

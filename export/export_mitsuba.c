@@ -30,17 +30,19 @@ static void mts_of(const gn_fit_result *r, mts *x)
     x->st = x->trans ? 2.0 * m->c[GN_COL_T] / (1 - f0 * f0) : 0.0;
 }
 
-int gn_export_mitsuba(const gn_fit_result *r, const char *dir, const char *base, gn_text *nt,
-                      gn_err *e)
+int gn_export_mitsuba(const gn_fit_result *r, const char *dir, const char *base,
+                      gn_export_files *files, gn_text *nt, gn_err *e)
 {
     mts x;
     mts_of(r, &x);
     char path[4096];
-    snprintf(path, sizeof path, "%s/%s.xml", dir, base);
+    int rc = gn_export_name(dir, base, ".mitsuba.xml", path, sizeof path, files, e);
+    if (rc)
+        return rc;
     FILE *f = fopen(path, "w");
     if (!f)
         return gn_err_set(e, GN_EIO, "%s: cannot create", path);
-    fprintf(f, "<!-- %s.xml: Mitsuba 3 BSDF from gonio fit walter (variant %s). Blend weights\n"
+    fprintf(f, "<!-- %s.mitsuba.xml: Mitsuba 3 BSDF from gonio fit walter (variant %s). Blend weights\n"
                "     0.5 are folded into the reflectances; see the list of what is not\n"
                "     representable in the comment at the end. -->\n"
                "<bsdf type=\"blendbsdf\" id=\"%s\">\n  <float name=\"weight\" value=\"0.5\"/>\n"

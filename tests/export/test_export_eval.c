@@ -1,4 +1,4 @@
-/* test_fit_export.c — exports re-evaluated in C with each target's own conventions
+/* test_export_eval.c — exports of a Walter fit re-evaluated in C with each target's own conventions
  * (issue §3–§4): the RADIANCE .cal transcription equals the fit for all three variants; the
  * Mitsuba evaluator (eval() = f·|cos θ|, divided back), pbrt's (remaproughness false,
  * height-correlated G, 1/η²) and glTF's (α = roughness², mirrored thin lobe) agree with
@@ -6,7 +6,14 @@
  * within the stated Fresnel/G differences; glTF's reflection of a thin fit exactly); the
  * files are written with their "not representable" lists; the fit JSON reloads to the
  * same model. */
-#include "fitdata.h"
+#include "check.h"
+#include "export.h"
+#include "fit.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -132,7 +139,7 @@ int main(void)
     char dir[] = "/tmp/gonio-fit-export-XXXXXX";
     CHECK(mkdtemp(dir) != NULL);
     gn_fit_result w = make(GN_MODEL_WALTER, 0.02, 0.9, 0.04, 0.08, 0.85, 0.15, 1.5, 0.03);
-    const char *ext[4] = {"cal", "xml", "pbrt", "gltf.json"};
+    const char *ext[4] = {"rad", "mitsuba.xml", "pbrt", "gltf"};
     for (int t = 0; t < 4; t++) {
         char *notes = NULL;
         CHECK_MSG(gn_export_write(&w, (gn_export_target)t, dir, "m", &notes, &e) == 0, "%s", e.msg);
@@ -145,7 +152,9 @@ int main(void)
         free(notes);
     }
     char path[4200];
-    snprintf(path, sizeof path, "%s/m.rad", dir);
+    snprintf(path, sizeof path, "%s/m.cal", dir);
+    unlink(path);
+    snprintf(path, sizeof path, "%s/m.radiance.xml", dir);
     unlink(path);
 
     /* JSON round trip */
@@ -168,5 +177,5 @@ int main(void)
     CHECK(worst < 1e-14);
     unlink(path);
     rmdir(dir);
-    return check_done("test_fit_export");
+    return check_done("test_export_eval");
 }

@@ -33,8 +33,8 @@ static void pb_of(const gn_fit_result *r, pb *x)
     x->T = x->amount > 0 ? fmin(1.0, kdt / x->amount) : 0;
 }
 
-int gn_export_pbrt(const gn_fit_result *r, const char *dir, const char *base, gn_text *nt,
-                   gn_err *e)
+int gn_export_pbrt(const gn_fit_result *r, const char *dir, const char *base,
+                   gn_export_files *files, gn_text *nt, gn_err *e)
 {
     pb x;
     pb_of(r, &x);
@@ -54,7 +54,9 @@ int gn_export_pbrt(const gn_fit_result *r, const char *dir, const char *base, gn
         gn_text_add(nt, "- alpha %.3g < 1e-3: pbrt-v4 renders the dielectric as perfectly specular\n",
                     x.alpha);
     char path[4096];
-    snprintf(path, sizeof path, "%s/%s.pbrt", dir, base);
+    int rc = gn_export_name(dir, base, ".pbrt", path, sizeof path, files, e);
+    if (rc)
+        return rc;
     FILE *f = fopen(path, "w");
     if (!f)
         return gn_err_set(e, GN_EIO, "%s: cannot create", path);
