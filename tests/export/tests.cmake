@@ -3,3 +3,5 @@
 # Khronos glTF-Validator (node + tools/gltf, npm ci by scripts/setup-deps).
 gn_test(test_export_eval SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_export_eval.c
         LIBS gn_export TIMEOUT 300 LABELS export)
+gn_test(test_export_files SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_export_files.c
+        LIBS gn_export TIMEOUT 300 LABELS export)
