@@ -51,6 +51,7 @@ int gn_export_supports(gn_export_kind k, gn_export_target t);
 typedef struct gn_export_opts {
     double tree_budget;    /* relative RMS of the tree against the fit (default 0.05) */
     size_t tree_max_bytes; /* bound on each component's text (default 440000; 0: none) */
+    int tree_max_lg;       /* deepest tree level (side 2^lg; 0: the builder's, 10 for TT3) */
     int nthreads;          /* ≤ 0: online CPUs, at most 8 */
     void (*progress)(void *ctx, double frac); /* tree build, rising to 1 per component */
     void *progress_ctx;
@@ -84,8 +85,8 @@ int gn_export_repr_write(const gn_export_repr *r, gn_export_target t, const char
                          char **notes, gn_err *e);
 
 /* gn_export_repr_write of a fit with default options. */
-int gn_export_write(const gn_fit_result *r, gn_export_target t, const char *dir,
-                    const char *base, char **notes, gn_err *e);
+int gn_export_write(const gn_fit_result *r, gn_export_target t, const char *dir, const char *base,
+                    char **notes, gn_err *e);
 
 /* The exported material's BSDF f(i, o) in sr⁻¹, evaluated in C with the target's own
  * conventions (Mitsuba: eval() returns f·|cos θo| and this divides it back; pbrt: the

@@ -115,6 +115,7 @@ int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_e
         to.rank = iso ? 3 : 4;
         to.error_budget = budget;
         to.max_bytes = o->tree_max_bytes;
+        to.max_lg = o->tree_max_lg;
         to.nthreads = o->nthreads;
         to.progress = o->progress;
         to.progress_ctx = o->progress_ctx;
@@ -155,7 +156,8 @@ int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_e
             if (x.has[p]) {
                 double err = check_part(&x, &spec, !iso, (gn_part)p);
                 worst = fmax(worst, err);
-                gn_text_add(nt, "- tensor tree %s (%s, %zu bytes, %.1f s): relative RMS %.3g "
+                gn_text_add(nt,
+                            "- tensor tree %s (%s, %zu bytes, %.1f s): relative RMS %.3g "
                             "against the fit's specular part on random direction pairs (budget "
                             "%.3g)\n",
                             gn_part_name((gn_part)p), iso ? "TT3" : "TT4", bytes[p], secs[p], err,
@@ -163,7 +165,7 @@ int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_e
             }
         (void)worst;
         gn_text_add(nt, "- the tree holds cell means: narrow peaks keep their energy, their "
-                    "shape only to the finest cells\n");
+                        "shape only to the finest cells\n");
     }
     gn_bxml_free(&x);
     if (rc)

@@ -60,12 +60,14 @@ int gn_export_radiance_xml(const char *xml_path, const char *dir, const char *ba
     FILE *f = fopen(rad, "w");
     if (!f)
         return gn_err_set(e, GN_EIO, "%s: cannot create", rad);
-    const char *kn = kind == GN_BXML_KLEMS ? "Klems" : kind == GN_BXML_TT3 ? "TensorTree3"
-                                                                            : "TensorTree4";
-    fprintf(f, "# %s.rad - RADIANCE BSDF material from gonio: the %s file %s.radiance.xml\n"
-               "# (keep it beside this file or on RAYPATH); every component is in the file,\n"
-               "# so the material has no diffuse arguments.\n"
-               "# Up vector 0 0 1 (world +Z is the file's +Y): change it for a horizontal surface.\n",
+    const char *kn = kind == GN_BXML_KLEMS ? "Klems"
+                     : kind == GN_BXML_TT3 ? "TensorTree3"
+                                           : "TensorTree4";
+    fprintf(f,
+            "# %s.rad - RADIANCE BSDF material from gonio: the %s file %s.radiance.xml\n"
+            "# (keep it beside this file or on RAYPATH); every component is in the file,\n"
+            "# so the material has no diffuse arguments.\n"
+            "# Up vector 0 0 1 (world +Z is the file's +Y): change it for a horizontal surface.\n",
             base, kn, base);
     char xname[300];
     snprintf(xname, sizeof xname, "%s.radiance.xml", base);
@@ -79,8 +81,9 @@ int gn_export_radiance_xml(const char *xml_path, const char *dir, const char *ba
             gn_text_add(nt, "- %s: not in the file (RADIANCE %s)\n", pn[p],
                         p < 2 ? "reflects nothing there" : "uses the other transmission");
     gn_text_add(nt, "- colour: RADIANCE gets the file's own channels (gonio writes CIE-Y only: "
-                "grey)\n");
+                    "grey)\n");
     if (kind == GN_BXML_KLEMS)
-        gn_text_add(nt, "- Klems patches (~5-15 deg): peaks narrower than a patch are spread over it\n");
+        gn_text_add(
+            nt, "- Klems patches (~5-15 deg): peaks narrower than a patch are spread over it\n");
     return 0;
 }

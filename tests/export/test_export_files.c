@@ -149,7 +149,8 @@ int main(void)
         CHECK_MSG(gn_export_repr_write(&rep, (gn_export_target)t, dir, "m", NULL, &fl[t], &notes,
                                        &e) == 0,
                   "%s: %s", gn_export_target_name((gn_export_target)t), e.msg);
-        CHECK_MSG(notes && strlen(notes) > 10, "%s: no notes", gn_export_target_name((gn_export_target)t));
+        CHECK_MSG(notes && strlen(notes) > 10, "%s: no notes",
+                  gn_export_target_name((gn_export_target)t));
         fprintf(stderr, "%s notes:\n%s", gn_export_target_name((gn_export_target)t),
                 notes ? notes : "");
         free(notes);
@@ -204,10 +205,10 @@ int main(void)
      * tolerances are the tree's accuracy on smooth parts: 5 % for the wide reflection lobe,
      * 15 % for the steeper transmission lobes (a wrong argument order is a factor η² = 2.25
      * off, a missing Lambert part > 20 % at most of these directions). */
-    static const double dirs[][4] = {
-        {0, 0, 40, 0},     {30, 0, 10, 90},   {45, 90, 20, 0},   {20, 0, 60, 180},
-        {0, 0, 150, 0},    {30, 0, 130, 90},  {40, 0, 135, 180}, {150, 0, 140, 90},
-        {160, 0, 20, 0},   {140, 45, 30, 200}};
+    static const double dirs[][4] = {{0, 0, 40, 0},     {30, 0, 10, 90},   {45, 90, 20, 0},
+                                     {20, 0, 60, 180},  {0, 0, 150, 0},    {30, 0, 130, 90},
+                                     {40, 0, 135, 180}, {150, 0, 140, 90}, {160, 0, 20, 0},
+                                     {140, 45, 30, 200}};
     double worst = 0;
     for (size_t k = 0; k < sizeof dirs / sizeof dirs[0]; k++) {
         double i[3], o[3], f;
@@ -218,8 +219,8 @@ int main(void)
         double g = gn_bxml_eval(&x, i, o) + lam;
         double rel = fabs(g - f) / f;
         worst = fmax(worst, rel);
-        fprintf(stderr, "tree (%g %g %g %g): model %.5g tree+diffuse %.5g rel %.3f\n",
-                dirs[k][0], dirs[k][1], dirs[k][2], dirs[k][3], f, g, rel);
+        fprintf(stderr, "tree (%g %g %g %g): model %.5g tree+diffuse %.5g rel %.3f\n", dirs[k][0],
+                dirs[k][1], dirs[k][2], dirs[k][3], f, g, rel);
         CHECK_MSG(rel < (i[2] * o[2] > 0 ? 0.05 : 0.15), "(%g %g %g %g): model %.5g, tree %.5g",
                   dirs[k][0], dirs[k][1], dirs[k][2], dirs[k][3], f, g);
     }
@@ -245,7 +246,8 @@ int main(void)
                 }
             fprintf(stderr, "%s energy, light from the %s: model %.5f tree+diffuse %.5f\n",
                     refl ? "reflected" : "transmitted", side ? "back" : "front", ef, et);
-            CHECK_MSG(fabs(et - ef) < 0.03 * ef, "%s %s", refl ? "R" : "T", side ? "back" : "front");
+            CHECK_MSG(fabs(et - ef) < 0.03 * ef, "%s %s", refl ? "R" : "T",
+                      side ? "back" : "front");
         }
     gn_bxml_free(&x);
 
@@ -256,8 +258,9 @@ int main(void)
     for (int t = 0; t < GN_EXPORT_NTARGETS; t++) {
         char *notes = NULL;
         gn_export_files f2;
-        CHECK_MSG(gn_export_repr_write(&xr, (gn_export_target)t, dir2, "t", NULL, &f2, &notes, &e) == 0,
-                  "%s", e.msg);
+        CHECK_MSG(
+            gn_export_repr_write(&xr, (gn_export_target)t, dir2, "t", NULL, &f2, &notes, &e) == 0,
+            "%s", e.msg);
         if (t == GN_EXPORT_RADIANCE) {
             CHECK(f2.n == 2 && strcmp(f2.name[0], "t.radiance.xml") == 0 &&
                   strcmp(f2.name[1], "t.rad") == 0);

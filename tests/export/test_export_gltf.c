@@ -63,7 +63,8 @@ int main(void)
     gn_fit_result r;
     memset(&r, 0, sizeof r);
     CHECK_MSG(gn_fit_walter(&d, &o, &r, &e) == 0, "%s", e.msg);
-    fprintf(stderr, "fit: alpha_r %.4f alpha_t %.4f eta %.4f, held-out rel-RMS %.4f (%zu samples)\n",
+    fprintf(stderr,
+            "fit: alpha_r %.4f alpha_t %.4f eta %.4f, held-out rel-RMS %.4f (%zu samples)\n",
             r.model.nl.alpha_rx, r.model.nl.alpha_t, r.model.nl.eta, r.held.rel_rms, d.n);
     CHECK_NEAR(r.model.nl.alpha_t, 0.25, 0.1, 0);
 
