@@ -113,9 +113,10 @@ int gn_export_radiance(const gn_fit_result *r, const char *dir, const char *base
         return gn_err_set(e, GN_EIO, "%s: cannot create", path);
     double kd = m->c[GN_COL_KD], kdt = m->c[GN_COL_KDT];
     fprintf(f, "# %s.rad - RADIANCE BSDF material from gonio (Walter fit, variant %s).\n"
-               "# The specular parts are the tensor tree %s.radiance.xml (keep it beside this\n"
-               "# file or on RAYPATH); the Lambert parts are the diffuse arguments below (front\n"
-               "# reflectance, back reflectance, diffuse transmittance), not part of the tree.\n"
+               "# The specular parts are the tensor tree %s.radiance.xml (RADIANCE looks it up\n"
+               "# on RAYPATH, which starts with the current directory); the Lambert parts are\n"
+               "# the diffuse arguments below (front reflectance, back reflectance, diffuse\n"
+               "# transmittance), not part of the tree.\n"
                "# Up vector 0 0 1 (world +Z is the tree's +Y): change it for a horizontal surface.\n",
             base, gn_fit_variant_name(r->variant), base);
     char xname[300];

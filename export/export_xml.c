@@ -65,8 +65,8 @@ int gn_export_radiance_xml(const char *xml_path, const char *dir, const char *ba
                                            : "TensorTree4";
     fprintf(f,
             "# %s.rad - RADIANCE BSDF material from gonio: the %s file %s.radiance.xml\n"
-            "# (keep it beside this file or on RAYPATH); every component is in the file,\n"
-            "# so the material has no diffuse arguments.\n"
+            "# (looked up on RAYPATH, which starts with the current directory); every\n"
+            "# component is in the file, so the material has no diffuse arguments.\n"
             "# Up vector 0 0 1 (world +Z is the file's +Y): change it for a horizontal surface.\n",
             base, kn, base);
     char xname[300];
