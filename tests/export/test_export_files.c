@@ -4,9 +4,10 @@
  * tree it names, that file parses with bsdf/'s reader, and its values plus the .rad's
  * diffuse arguments match the Walter model — evaluated from the paper's parameters with
  * gn_walter_eval, not through the export — within the tree's accuracy at a few
- * directions away from the peaks; an XML representation exports to RADIANCE (a byte copy
- * and a .rad with no diffuse arguments) and to nothing else, with the reason in the notes;
- * a broken XML file is refused and writes nothing. */
+ * directions away from the peaks and in directional reflectance/transmittance from both
+ * sides; an XML representation (that tree, and a Klems file built here) exports to
+ * RADIANCE (a byte copy and a .rad with no diffuse arguments) and to nothing else, with
+ * the reason in the notes; a broken XML file is refused and writes nothing. */
 #include "check.h"
 #include "export.h"
 #include "fit.h"
@@ -284,6 +285,42 @@ int main(void)
     CHECK_MSG(nv == 0 && strcmp(name, "t") == 0 && strcmp(xml, "t.radiance.xml") == 0, "%s",
               rad ? rad : "(none)");
     free(rad);
+
+    /* 5. a Klems file (front reflection of the model, Klems Full) to RADIANCE */
+    {
+        gn_walter wm;
+        CHECK_MSG(gn_walter_init(&wm, &p, &e) == 0, "%s", e.msg);
+        gn_bsdf_src ws;
+        gn_walter_src(&wm, &ws);
+        gn_bxml k;
+        gn_bxml_init(&k, GN_BXML_KLEMS);
+        snprintf(k.name, sizeof k.name, "klems test");
+        gn_klems_basis kb;
+        CHECK(gn_klems_basis_named("LBNL/Klems Full", &kb, &e) == 0);
+        CHECK_MSG(gn_klems_build(&k.kl[GN_PART_RF], GN_PART_RF, &ws, &kb, 4, 2, &e) == 0, "%s",
+                  e.msg);
+        k.has[GN_PART_RF] = 1;
+        snprintf(p2, sizeof p2, "%s/klems.xml", dir);
+        CHECK_MSG(gn_bxml_write(&k, p2, NULL, &e) == 0, "%s", e.msg);
+        gn_bxml_free(&k);
+        fresh_dir(dir2);
+        gn_export_repr kr = {GN_EXPORT_XML, NULL, p2};
+        char *notes = NULL;
+        gn_export_files f3;
+        CHECK_MSG(gn_export_repr_write(&kr, GN_EXPORT_RADIANCE, dir2, "k", NULL, &f3, &notes, &e) ==
+                      0,
+                  "%s", e.msg);
+        CHECK(f3.n == 2 && strcmp(f3.name[1], "k.rad") == 0);
+        CHECK(notes && strstr(notes, "Klems") && strstr(notes, "back reflection: not in the file"));
+        free(notes);
+        snprintf(path, sizeof path, "%s/k.rad", dir2);
+        rad = slurp(path, NULL);
+        CHECK(rad && strstr(rad, "Klems"));
+        nv = rad ? parse_rad(rad, name, xml, up, v) : -1;
+        CHECK(nv == 0 && strcmp(xml, "k.radiance.xml") == 0);
+        free(rad);
+        unlink(p2);
+    }
 
     /* 5. a broken XML file: refused, nothing written */
     fresh_dir(dir2);
