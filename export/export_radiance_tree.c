@@ -45,6 +45,18 @@ static double fit_eval(void *ctx, const double a[3], const double b[3])
     return gn_walter_value(s->m, i, o) / (a[2] < 0 ? s->div : 1.0);
 }
 
+/* The user's progress over all components: component k of n at frac → (k + frac)/n. */
+typedef struct prog {
+    const gn_export_opts *o;
+    int k, n;
+} prog;
+
+static void on_progress(void *ctx, double frac)
+{
+    const prog *pg = ctx;
+    pg->o->progress(pg->o->progress_ctx, (pg->k + frac) / pg->n);
+}
+
 static double urand(uint64_t *s)
 {
     *s = *s * 6364136223846793005ull + 1442695040888963407ull;
@@ -105,6 +117,7 @@ int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_e
     int rc = 0;
     size_t bytes[4] = {0};
     double secs[4] = {0};
+    int done = 0;
     static const int order[4] = {GN_PART_RF, GN_PART_RB, GN_PART_TF, GN_PART_TB};
     for (int k = 0; k < 4 && !rc; k++) {
         int p = order[k], trans = p == GN_PART_TF || p == GN_PART_TB;
@@ -117,8 +130,9 @@ int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_e
         to.max_bytes = o->tree_max_bytes;
         to.max_lg = o->tree_max_lg;
         to.nthreads = o->nthreads;
-        to.progress = o->progress;
-        to.progress_ctx = o->progress_ctx;
+        prog pg = {o, done, ntrans ? 4 : 2};
+        to.progress = o->progress ? on_progress : NULL;
+        to.progress_ctx = &pg;
         /* The builder chooses the tolerance on the worse argument order, which a refracting
          * BTDF cannot meet: f(i,o)/n_o² = f(o,i)/n_i². So it tabulates the reciprocal
          * h(view, light) = f(light, view)/n_view² (n = 1 in front, η behind the physical
@@ -139,6 +153,7 @@ int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_e
         gn_ttree_stats st;
         memset(&st, 0, sizeof st);
         rc = gn_ttree_build(&x.tt[p], (gn_part)p, &src, &to, &st, e);
+        done++;
         if (!rc) {
             x.has[p] = 1;
             bytes[p] = st.text_bytes;
