@@ -7,6 +7,7 @@
  * output directory and (if the stage has one) its output hash still matches; otherwise it
  * runs the stage, measures wall time and peak RSS (getrusage), and writes the rows in one
  * transaction. */
+#include "export.h"
 #include "stage.h"
 
 #include <errno.h>
