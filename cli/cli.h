@@ -61,6 +61,7 @@ int cmd_fit(int argc, char **argv);
 int cmd_eval(int argc, char **argv);
 int cmd_normalise(int argc, char **argv);
 int cmd_process(int argc, char **argv);
+int cmd_report(int argc, char **argv);
 int cmd_interp(int argc, char **argv);
 int cmd_ttree(int argc, char **argv);
 int cmd_klems(int argc, char **argv);

@@ -23,6 +23,7 @@ static const struct {
     {"normalise", cmd_normalise, "normalise a goniod run: raw detector streams to BSDF"},
     {"fit", cmd_fit, "fit a model (walter) to a run or Mountain files"},
     {"process", cmd_process, "run the post stages of a run (normalise, fit, exports), skip unchanged"},
+    {"report", cmd_report, "write the error-against-run-time report of a run (HTML, Markdown, PNG plots)"},
     {"interp", cmd_interp, "interpolate measured incidences (Ward-Kurt-Bonneel 2014) into a BSDF"},
     {"ttree", cmd_ttree, "tabulate a BSDF as adaptive RADIANCE tensor trees (LBNL XML)"},
     {"klems", cmd_klems, "tabulate a BSDF as Klems matrices (LBNL XML for WINDOW)"},

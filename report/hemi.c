@@ -1,0 +1,2 @@
+/* hemi.c — hemisphere disks (stub). */
+#include "internal.h"

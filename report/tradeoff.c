@@ -1,0 +1,8 @@
+/* tradeoff.c — report section (stub). */
+#include "internal.h"
+
+int rp_tradeoff(rp_ctx *c, gn_err *e)
+{
+    (void)c, (void)e;
+    return 0;
+}
