@@ -106,6 +106,22 @@ extern const char *const rp_repr_name[3]; /* "Walter fit", "interpolant", "tenso
 
 void rp_progress(rp_ctx *c, const char *step, double frac_of_step);
 
+/* One incident direction of a source, evaluated at many outgoing ones (its slice when the
+ * source has one): report.c. */
+typedef struct rp_slice {
+    const gn_bsdf_src *src;
+    void *sl;
+    double i[3];
+} rp_slice;
+void rp_slice_open(rp_slice *s, const gn_bsdf_src *src, const double i[3]);
+double rp_slice_eval(void *s, const double o[3]); /* s: an rp_slice */
+void rp_slice_close(rp_slice *s);
+
+/* The incident directions of the data (distinct θi, φi of the groups, by θi): up to max of
+ * them spread evenly, as group indices of their reflection group (or transmission when
+ * there is none); returns how many. */
+int rp_incidents(const rp_ctx *c, int max, double *theta, double *phi);
+
 /* ---- page.c: both documents at once */
 int rp_page_open(rp_ctx *c, gn_err *e);
 void rp_heading(rp_ctx *c, int level, const char *text);

@@ -20,6 +20,58 @@ void rp_progress(rp_ctx *c, const char *step, double frac_of_step)
         c->o->progress(c->o->progress_ctx, step, c->step_base + c->step_span * frac_of_step);
 }
 
+void rp_slice_open(rp_slice *s, const gn_bsdf_src *src, const double i[3])
+{
+    s->src = src;
+    s->i[0] = i[0], s->i[1] = i[1], s->i[2] = i[2];
+    s->sl = src->slice_new ? src->slice_new(src->ctx, i) : NULL;
+}
+
+double rp_slice_eval(void *p, const double o[3])
+{
+    rp_slice *s = p;
+    return s->sl ? s->src->slice_eval(s->sl, o) : s->src->eval(s->src->ctx, s->i, o);
+}
+
+void rp_slice_close(rp_slice *s)
+{
+    if (s->sl)
+        s->src->slice_free(s->sl);
+    s->sl = NULL;
+}
+
+int rp_incidents(const rp_ctx *c, int max, double *theta, double *phi)
+{
+    double th[256], ph[256];
+    int n = 0;
+    for (size_t g = 0; g < c->d.ngroups && n < 256; g++) {
+        const gn_fit_group *G = &c->d.groups[g];
+        int dup = 0;
+        for (int k = 0; k < n && !dup; k++)
+            dup = fabs(th[k] - G->theta_i) < 1e-6 && fabs(ph[k] - G->phi_i) < 1e-6;
+        if (!dup)
+            th[n] = G->theta_i, ph[n++] = G->phi_i;
+    }
+    for (int a = 1; a < n; a++) /* insertion sort by θi, then φi */
+        for (int b = a; b > 0 && (th[b] < th[b - 1] || (th[b] == th[b - 1] && ph[b] < ph[b - 1]));
+             b--) {
+            double t = th[b];
+            th[b] = th[b - 1], th[b - 1] = t;
+            t = ph[b];
+            ph[b] = ph[b - 1], ph[b - 1] = t;
+        }
+    if (max <= 0 || max >= n) {
+        for (int k = 0; k < n; k++)
+            theta[k] = th[k], phi[k] = ph[k];
+        return n;
+    }
+    for (int k = 0; k < max; k++) {
+        int j = max == 1 ? 0 : (int)lround((double)k * (n - 1) / (max - 1));
+        theta[k] = th[j], phi[k] = ph[j];
+    }
+    return max;
+}
+
 static void step(rp_ctx *c, double base, double span)
 {
     c->step_base = base;
