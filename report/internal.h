@@ -49,13 +49,14 @@ void rp_line(cairo_t *cr, const rp_axes *a, const double *x, const double *y, in
 void rp_points(cairo_t *cr, const rp_axes *a, const double *x, const double *y, int n, rp_rgb c,
                double size, int shape);
 
-/* Legend entries top-right inside a (kind 0 line, 1 marker of shape). */
+/* Legend entries inside a (kind 0 line, 1 marker of shape) at where: 0 top right, 1 top
+ * left, 2 bottom left, 3 bottom right. */
 typedef struct rp_legend_item {
     const char *label;
     rp_rgb c;
     int kind, shape, dash;
 } rp_legend_item;
-void rp_legend(cairo_t *cr, const rp_axes *a, const rp_legend_item *it, int n, int left);
+void rp_legend(cairo_t *cr, const rp_axes *a, const rp_legend_item *it, int n, int where);
 
 /* Text at (x, y): align 0 left, 1 centre, 2 right; rotated by angle (radians). */
 void rp_text(cairo_t *cr, double x, double y, const char *s, double size, int align,

@@ -282,7 +282,7 @@ void rp_points(cairo_t *cr, const rp_axes *a, const double *x, const double *y, 
     cairo_restore(cr);
 }
 
-void rp_legend(cairo_t *cr, const rp_axes *a, const rp_legend_item *it, int n, int left)
+void rp_legend(cairo_t *cr, const rp_axes *a, const rp_legend_item *it, int n, int where)
 {
     cairo_save(cr);
     cairo_set_font_size(cr, 11);
@@ -294,7 +294,9 @@ void rp_legend(cairo_t *cr, const rp_axes *a, const rp_legend_item *it, int n, i
             wmax = ex.x_advance;
     }
     double bw = wmax + 40, bh = 16.0 * n + 8;
-    double x0 = left ? a->x + 8 : a->x + a->w - bw - 8, y0 = a->y + 8;
+    int left = where == 1 || where == 2, bottom = where >= 2;
+    double x0 = left ? a->x + 8 : a->x + a->w - bw - 8;
+    double y0 = bottom ? a->y + a->h - bh - 8 : a->y + 8;
     cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
     cairo_rectangle(cr, x0, y0, bw, bh);
     cairo_fill_preserve(cr);
