@@ -63,7 +63,7 @@ int rp_albedo(rp_ctx *c, gn_err *e)
         rp_range(all, na, 0, &lo, &hi);
         if (lo > 0)
             lo = 0;
-        rp_axes a = {.x = 80 + 520 * side, .y = 40, .w = 430, .h = 300, .xmin = 0, .xmax = 90,
+        rp_axes a = {.x = 95 + 520 * side, .y = 40, .w = 420, .h = 300, .xmin = 0, .xmax = 90,
                      .ymin = lo, .ymax = hi};
         rp_axes_draw(cr, &a, "incident θi (deg)", side ? "T(θi)" : "R(θi)",
                      side ? "directional transmittance" : "directional reflectance");

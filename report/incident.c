@@ -256,7 +256,7 @@ int rp_incident(rp_ctx *c, gn_err *e)
             for (int s = 0; s < 2; s++) {
                 if (!ok[s])
                     continue;
-                rp_axes a = {.x = 80 + 520 * col++, .y = 40, .w = 430, .h = 300, .xmin = -90,
+                rp_axes a = {.x = 95 + 520 * col++, .y = 40, .w = 420, .h = 300, .xmin = -90,
                              .xmax = 90, .ylog = 1};
                 char t2[96];
                 snprintf(t2, sizeof t2, "%s, θi = %g°: in-plane", s ? "transmission" : "reflection",

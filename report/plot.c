@@ -118,10 +118,17 @@ static void ticks(double lo, double hi, int lg, int want,
             fmt_decade(b, sizeof b, k);
             out(ctx, pow(10, k), (k - k0) % every == 0 ? b : NULL, 1);
             for (int m = 2; m <= 9 && k1 - k0 < 5; m++)
-                if (pow(10, k) * m <= hi)
-                    out(ctx, pow(10, k) * m, NULL, 0);
+                if (pow(10, k) * m <= hi) {
+                    snprintf(b, sizeof b, "%g", pow(10, k) * m);
+                    out(ctx, pow(10, k) * m, k1 - k0 < 2 && (m == 2 || m == 5) ? b : NULL, 0);
+                }
         }
-        if (k1 < k0 || k1 - k0 < 1) { /* less than a decade: label the ends too */
+        for (int m = 2; m <= 9 && k1 - k0 < 2; m++) /* below the first decade */
+            if (pow(10, k0 - 1) * m >= lo) {
+                snprintf(b, sizeof b, "%g", pow(10, k0 - 1) * m);
+                out(ctx, pow(10, k0 - 1) * m, m == 2 || m == 5 ? b : NULL, 0);
+            }
+        if (k1 < k0) { /* inside one decade: label the ends too */
             snprintf(b, sizeof b, "%.2g", lo);
             out(ctx, lo, b, 1);
             snprintf(b, sizeof b, "%.2g", hi);
@@ -197,7 +204,7 @@ void rp_axes_draw(cairo_t *cr, const rp_axes *a, const char *xlabel, const char 
     if (xlabel)
         rp_text(cr, a->x + a->w / 2, a->y + a->h + 32, xlabel, 12, 1, 0);
     if (ylabel)
-        rp_text(cr, a->x - 52, a->y + a->h / 2, ylabel, 12, 1, -M_PI / 2);
+        rp_text(cr, a->x - 62, a->y + a->h / 2, ylabel, 12, 1, -M_PI / 2);
     if (title)
         rp_text(cr, a->x + a->w / 2, a->y - 12, title, 13, 1, 0);
     cairo_restore(cr);
@@ -348,7 +355,7 @@ void rp_range(const double *v, int n, int logscale, double *lo, double *hi)
             a = m / 4;
             b = m * 4;
         }
-        a /= 1.3, b *= 1.3;
+        a /= 1.4, b *= 1.6;
     } else {
         double pad = (b - a) * 0.06;
         if (pad == 0)

@@ -234,21 +234,25 @@ int gn_report(const char *db, int64_t run, const gn_report_opts *o, gn_report_re
         step(&c, 0.3, 0.02);
         rc = rp_table1(&c, e);
     }
-    if (!rc) {
-        step(&c, 0.32, 0.2);
-        rc = rp_incident(&c, e);
-    }
-    if (!rc) {
-        step(&c, 0.52, 0.1);
-        rc = rp_albedo(&c, e);
-    }
-    if (!rc) {
-        step(&c, 0.62, 0.23);
-        rc = rp_tradeoff(&c, e);
-    }
-    if (!rc) {
-        step(&c, 0.85, 0.15);
-        rc = rp_render(&c, e);
+    /* the sections after the table, with their shares of the progress bar */
+    static const struct {
+        const char *name;
+        int (*fn)(rp_ctx *, gn_err *);
+        double base, span;
+    } sec[] = {{"hemispheres", rp_incident, 0.32, 0.2},
+               {"R and T", rp_albedo, 0.52, 0.1},
+               {"error vs time", rp_tradeoff, 0.62, 0.23},
+               {"render", rp_render, 0.85, 0.15}};
+    char times[512] = "";
+    double tp = gn_store_monotonic();
+    snprintf(times, sizeof times, "stages and loading %.2f s", tp - t0);
+    for (size_t k = 0; k < sizeof sec / sizeof sec[0] && !rc; k++) {
+        step(&c, sec[k].base, sec[k].span);
+        rc = sec[k].fn(&c, e);
+        double tn = gn_store_monotonic();
+        size_t len = strlen(times);
+        snprintf(times + len, sizeof times - len, ", %s %.2f s", sec[k].name, tn - tp);
+        tp = tn;
     }
     if (c.md || c.html) {
         if (!rc) {
@@ -256,7 +260,7 @@ int gn_report(const char *db, int64_t run, const gn_report_opts *o, gn_report_re
             rp_para(&c, "Acquisition error against measurement duration (plans of different "
                         "density run on the simulator with the fitted material as the sample) "
                         "is not part of this report yet.");
-            rp_para(&c, "Report written in %.1f s.", gn_store_monotonic() - t0);
+            rp_para(&c, "Report written in %.1f s (%s).", gn_store_monotonic() - t0, times);
         }
         int rc2 = rp_page_close(&c, e);
         if (!rc)
