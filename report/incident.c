@@ -11,7 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define PLANE_TOL_DEG 4.0 /* samples within this azimuth of the plane count as in-plane */
+#define PLANE_TOL_DEG 0.5 /* samples within this angle of the plane count as in-plane (×3,
+                             ×9 when fewer than 20 are that close) */
 #define DECADES 4.0       /* colour range below the maximum */
 
 static int group_of(const rp_ctx *c, double th, double ph, int hemi)
@@ -110,7 +111,7 @@ static void hemi_row(rp_ctx *c, cairo_t *cr, double cy, const pts *p, int back, 
     for (size_t k = 0; k < p->n; k++)
         t[k] = p->v[k] > 0 ? (log10(p->v[k]) - lo) / (hi - lo) : 0;
     double size = 1.6 * rad * sqrt(M_PI / (double)(p->n ? p->n : 1));
-    size = size < 2 ? 2 : size > 9 ? 9 : size;
+    size = size < 3 ? 3 : size > 9 ? 9 : size;
     char title[96];
     snprintf(title, sizeof title, "%s: measured (%zu samples)", side, p->n);
     rp_hemi_dots(cr, 130, cy, rad, p->x, p->y, t, p->n, 0, size);
@@ -143,24 +144,31 @@ static void hemi_row(rp_ctx *c, cairo_t *cr, double cy, const pts *p, int back, 
 static void plane_panel(rp_ctx *c, cairo_t *cr, rp_axes *a, const pts *p, int g, int back,
                         const char *title)
 {
+    (void)back;
     const gn_fit_group *G = &c->d.groups[g];
     /* measured points near the plane: x = signed angle from the normal of the out side,
      * negative on the incident side (φo ≈ φi), positive opposite (φo ≈ φi + 180°) */
     double *mx = malloc((p->n + 1) * sizeof *mx), *my = malloc((p->n + 1) * sizeof *my);
+    double pn[3] = {-sin(G->phi_i * M_PI / 180), cos(G->phi_i * M_PI / 180), 0};
+    double tol = PLANE_TOL_DEG;
     int nm = 0;
-    for (size_t k = 0; k < c->d.n; k++) {
-        const gn_fit_sample *s = &c->d.s[k];
-        if (s->group != g)
-            continue;
-        double th, ph;
-        gn_dir_to_pab(s->o, &th, &ph);
-        double dphi = fmod(ph - G->phi_i + 720.0, 360.0);
-        double tp = back ? 180 - th : th;
-        if (dphi < PLANE_TOL_DEG || dphi > 360 - PLANE_TOL_DEG)
-            mx[nm] = -tp, my[nm++] = s->y;
-        else if (fabs(dphi - 180) < PLANE_TOL_DEG)
-            mx[nm] = tp, my[nm++] = s->y;
+    for (int pass = 0; pass < 3 && nm < 20; pass++, tol *= 3) {
+        nm = 0;
+        for (size_t k = 0; k < c->d.n; k++) {
+            const gn_fit_sample *s = &c->d.s[k];
+            if (s->group != g)
+                continue;
+            double off = asin(fmin(1, fabs(s->o[0] * pn[0] + s->o[1] * pn[1]))) * 180 / M_PI;
+            if (off > tol)
+                continue;
+            double th = acos(fmin(1, fabs(s->o[2]))) * 180 / M_PI;
+            /* the side of the normal: towards the light (φo ≈ φi) is negative */
+            double along = s->o[0] * cos(G->phi_i * M_PI / 180) + s->o[1] * sin(G->phi_i * M_PI / 180);
+            mx[nm] = along >= 0 ? -th : th;
+            my[nm++] = s->y;
+        }
     }
+    tol /= 3;
     enum { NX = 357 };
     double x[NX], y[4][NX];
     for (int k = 0; k < NX; k++)
@@ -194,8 +202,10 @@ static void plane_panel(rp_ctx *c, cairo_t *cr, rp_axes *a, const pts *p, int g,
     static const int dash[3] = {0, 1, 0};
     for (int m = 0; m < 3; m++)
         rp_line(cr, a, x, y[m], NX, rp_series[m + 1], m == 2 ? 1.2 : 1.8, dash[m]);
-    rp_points(cr, a, mx, my, nm, rp_series[0], 2.5, 0);
-    rp_legend_item it[4] = {{"measured (±4° of the plane)", rp_series[0], 1, 0, 0},
+    rp_points(cr, a, mx, my, nm, rp_series[0], 2.2, 0);
+    char ml[64];
+    snprintf(ml, sizeof ml, "measured (within %.2g° of the plane)", tol);
+    rp_legend_item it[4] = {{ml, rp_series[0], 1, 0, 0},
                             {"Walter fit", rp_series[1], 0, 0, 0},
                             {"interpolant", rp_series[2], 0, 0, 1},
                             {"tensor tree", rp_series[3], 0, 0, 0}};

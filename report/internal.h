@@ -101,6 +101,7 @@ typedef struct rp_ctx {
     FILE *md;
     char *html;       /* growing body of index.html */
     size_t html_len, html_cap;
+    int html_oom;     /* a growth of html failed: the page is incomplete */
 } rp_ctx;
 
 extern const char *const rp_repr_name[3]; /* "Walter fit", "interpolant", "tensor tree" */

@@ -14,8 +14,10 @@ static void html_add(rp_ctx *c, const char *s, size_t n)
         while (cap < c->html_len + n + 1)
             cap *= 2;
         char *p = realloc(c->html, cap);
-        if (!p)
-            return; /* rp_page_close reports it */
+        if (!p) {
+            c->html_oom = 1; /* rp_page_close reports it */
+            return;
+        }
         c->html = p;
         c->html_cap = cap;
     }
@@ -148,7 +150,7 @@ int rp_page_close(rp_ctx *c, gn_err *e)
     c->md = NULL;
     char path[4200];
     snprintf(path, sizeof path, "%s/index.html", c->r->out_dir);
-    if (!c->html)
+    if (!c->html || c->html_oom)
         return rc ? rc : gn_err_set(e, GN_ENOMEM, "%s: out of memory", path);
     FILE *f = fopen(path, "w");
     if (!f)

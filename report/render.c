@@ -21,7 +21,7 @@
 #define SKY_L 0.5
 #define ND_R 3 /* disc strata: radial × azimuthal */
 #define ND_A 6
-#define NS 6 /* sky strata per side of the square */
+#define NS 10 /* sky strata per side of the square */
 #define NL (ND_R * ND_A + NS * NS)
 
 typedef struct lights {
@@ -231,7 +231,7 @@ int rp_render(rp_ctx *c, gn_err *e)
         rp_text(cr, x0 + n / 2.0, 26, t, 12, 1, 0);
         rp_colorbar(cr, x0 + n + 10, 40, 12, n, 0, dmax / white, 0, 0, NULL);
         rp_text(cr, x0 + n + 16, n + 52, "× white", 10, 1, 0);
-        snprintf(t, sizeof t, "same exposure; white = %.3g W/(m² sr) per unit source", white);
+        snprintf(t, sizeof t, "one exposure for all: white = %.3g (disc radiance %.0f, sky %.1f)", white, DISC_L, SKY_L);
         rp_text(cr, 10, n + 60, t, 11, 0, 0);
         rc = rp_save(cr, c->r->out_dir, "render.png", c->r, e);
     }
