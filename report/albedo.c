@@ -1,7 +1,7 @@
 /* albedo.c — R(θi) and T(θi): the directional-hemispherical reflectance and
  * transmittance of each representation (gn_src_albedo's quadrature over the Shirley–Chiu
- * square) against θi, with the measured hemispheres' estimates Σ w·y·|cos θo| (the
- * samples' solid-angle weights) as points. */
+ * square) against θi, with the measured hemispheres' estimates as points: the samples
+ * binned on a coarser grid of the same square, π × the mean of the cell means. */
 #include "internal.h"
 
 #include <math.h>
@@ -27,16 +27,37 @@ int rp_albedo(rp_ctx *c, gn_err *e)
             gn_src_albedo(&c->src[m], i, nq, &R[m][k], &T[m][k]);
         }
     }
-    /* measured estimates per group */
-    double mr[256], mrx[256], mt[256], mtx[256];
+    /* measured estimates per group: the samples binned into NB × NB cells of the
+     * Shirley–Chiu square (equal projected solid angle), π × Σ cell means / NB² over the
+     * cells that hold samples (empty cells count 0: unreachable regions are left out) */
+    enum { NB = 16 };
+    double mr[256], mrx[256], mt[256], mtx[256], cover_min = 1;
     int nr = 0, nt = 0;
     for (size_t g = 0; g < c->d.ngroups && g < 256; g++) {
-        double s = 0;
+        double sum[NB * NB] = {0};
+        int cnt[NB * NB] = {0};
         for (size_t k = 0; k < c->d.n; k++) {
             const gn_fit_sample *q = &c->d.s[k];
-            if (q->group == (int32_t)g)
-                s += q->w * q->y * fabs(q->o[2]);
+            if (q->group != (int32_t)g || !isfinite(q->y))
+                continue;
+            double sq[2];
+            gn_sc_disk_to_square(q->o[0], q->o[1], sq);
+            int a = (int)(sq[0] * NB), b = (int)(sq[1] * NB);
+            a = a < 0 ? 0 : a >= NB ? NB - 1 : a;
+            b = b < 0 ? 0 : b >= NB ? NB - 1 : b;
+            sum[a * NB + b] += q->y;
+            cnt[a * NB + b]++;
         }
+        double s = 0;
+        int covered = 0;
+        for (int k = 0; k < NB * NB; k++)
+            if (cnt[k]) {
+                s += sum[k] / cnt[k];
+                covered++;
+            }
+        s *= M_PI / (NB * NB);
+        if ((double)covered / (NB * NB) < cover_min)
+            cover_min = (double)covered / (NB * NB);
         const gn_fit_group *G = &c->d.groups[g];
         if (G->hemisphere == 't')
             mtx[nt] = G->theta_i, mt[nt++] = s;
@@ -46,9 +67,10 @@ int rp_albedo(rp_ctx *c, gn_err *e)
     rp_heading(c, 2, "Directional reflectance R(θi) and transmittance T(θi)");
     rp_para(c, "Curves: each representation integrated over the outgoing hemisphere "
                "(%d × %d midpoint rule on the Shirley–Chiu square, φi = %g°). Points: the measured "
-               "hemispheres, Σ w·f·|cos θo| over the samples with their solid-angle weights "
-               "(regions the instrument cannot reach are missing from these sums).",
-            nq, nq, phi);
+               "hemispheres, the samples binned into %d × %d cells of the same square (equal "
+               "projected solid angle), π × the sum of the cell means / %d; cells without samples "
+               "count 0 (at least %.0f %% of the cells held samples).",
+            nq, nq, phi, NB, NB, NB * NB, 100 * cover_min);
     cairo_t *cr = rp_canvas(1060, 400);
     for (int side = 0; side < 2; side++) {
         double (*v)[NTH] = side ? T : R;
