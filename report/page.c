@@ -59,7 +59,7 @@ int rp_page_open(rp_ctx *c, gn_err *e)
                 "color:#222}\n"
                 "table{border-collapse:collapse;margin:1em 0}\n"
                 "td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}\n"
-                "th{background:#eee}td:first-child,th:first-child{text-align:left}\n"
+                "th{background:#eee}td:first-child,th:first-child,td:nth-child(2),th:nth-child(2){text-align:left}\n"
                 "img{max-width:100%;border:1px solid #ddd;margin:0.5em 0}\n"
                 "</style></head><body>\n");
     return 0;
@@ -106,7 +106,7 @@ void rp_table(rp_ctx *c, int ncols, int nrows, const char *const *cells)
         if (r == 0) {
             fputs("|", c->md);
             for (int k = 0; k < ncols; k++)
-                fputs(k == 0 ? "---|" : "---:|", c->md);
+                fputs(k < 2 ? "---|" : "---:|", c->md);
             fputs("\n", c->md);
         }
     }

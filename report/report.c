@@ -194,6 +194,7 @@ int gn_report(const char *db, int64_t run, const gn_report_opts *o, gn_report_re
     memset(r, 0, sizeof *r);
     r->run = run;
     double t0 = gn_store_monotonic();
+    char times[512] = "";
     rp_ctx c;
     memset(&c, 0, sizeof c);
     c.db = db;
@@ -243,7 +244,6 @@ int gn_report(const char *db, int64_t run, const gn_report_opts *o, gn_report_re
                {"R and T", rp_albedo, 0.52, 0.1},
                {"error vs time", rp_tradeoff, 0.62, 0.23},
                {"render", rp_render, 0.85, 0.15}};
-    char times[512] = "";
     double tp = gn_store_monotonic();
     snprintf(times, sizeof times, "stages and loading %.2f s", tp - t0);
     for (size_t k = 0; k < sizeof sec / sizeof sec[0] && !rc; k++) {
@@ -273,6 +273,7 @@ int gn_report(const char *db, int64_t run, const gn_report_opts *o, gn_report_re
     gn_fit_data_free(&c.d);
     gn_process_report_free(&c.pr);
     r->seconds = gn_store_monotonic() - t0;
+    snprintf(r->timing, sizeof r->timing, "%s", times);
     if (o->progress && !rc)
         o->progress(o->progress_ctx, "done", 1);
     return rc;

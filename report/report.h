@@ -55,6 +55,7 @@ typedef struct gn_report_result {
     int nimages;
     char image[GN_REPORT_MAX_IMAGES][64]; /* PNG file names in out_dir */
     double seconds;                       /* wall time of the whole report */
+    char timing[512]; /* wall seconds per part: "stages and loading 3.2 s, hemispheres …" */
 } gn_report_result;
 
 /* Write the report of run `run` of session database db (see the top of this file).

@@ -119,6 +119,10 @@ static void fmt2(char *b, size_t n, double r, double t, double all)
         snprintf(b, n, "%.4g (R+T)", all);
         return;
     }
+    if (!isfinite(r) && !isfinite(t)) {
+        snprintf(b, n, "–");
+        return;
+    }
     fmt(x, sizeof x, r);
     fmt(y, sizeof y, t);
     if (isfinite(t))
