@@ -91,6 +91,7 @@ int cmd_report(int argc, char **argv)
     gn_err e;
     gn_err_clear(&e);
     rc = gn_report(db, run, &o, &r, &e);
+    gn_report_release_caches();
     if (on && rc)
         fputs("\r\033[K", stderr);
     if (rc)

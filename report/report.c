@@ -5,6 +5,7 @@
 #include "internal.h"
 
 #include <errno.h>
+#include <fontconfig/fontconfig.h>
 #include <jansson.h>
 #include <libgen.h>
 #include <math.h>
@@ -277,4 +278,10 @@ int gn_report(const char *db, int64_t run, const gn_report_opts *o, gn_report_re
     if (o->progress && !rc)
         o->progress(o->progress_ctx, "done", 1);
     return rc;
+}
+
+void gn_report_release_caches(void)
+{
+    cairo_debug_reset_static_data();
+    FcFini();
 }

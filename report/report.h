@@ -64,4 +64,8 @@ typedef struct gn_report_result {
 int gn_report(const char *db, int64_t run, const gn_report_opts *o, gn_report_result *r,
               gn_err *e);
 
+/* Release the process-wide caches cairo and fontconfig keep for text (so that leak checkers
+ * see a clean exit). Call once, at exit, when no cairo object is alive anywhere. */
+void gn_report_release_caches(void);
+
 #endif

@@ -231,8 +231,12 @@ int main(void)
     CHECK(md != NULL);
     snprintf(path, sizeof path, "%s/report.json", out);
     CHECK(fsize(path) > 0);
-    if (!html || !md || !o)
+    if (!html || !md || !o) {
+        free(html);
+        free(md);
+        json_decref(o);
         return check_done("test_report");
+    }
 
     /* every PNG decodes, is embedded byte for byte, and is linked from the markdown */
     json_t *imgs = json_object_get(o, "images");
