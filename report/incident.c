@@ -194,9 +194,9 @@ static void plane_panel(rp_ctx *c, cairo_t *cr, rp_axes *a, const pts *p, int g,
     for (int k = 0; k < nm; k++)
         if (my[k] > hi)
             hi = my[k];
-    hi = hi > 0 ? hi * 2 : 1;
-    lo = hi * pow(10, -DECADES - 0.5);
-    a->ymin = lo, a->ymax = hi;
+    hi = hi > 0 ? hi : 1;
+    lo = 2 * hi * pow(10, -DECADES - 0.5);
+    a->ymin = lo, a->ymax = 30 * hi; /* headroom for the legend */
     rp_axes_draw(cr, a, "signed θo in the plane of incidence (deg; < 0: φo = φi)",
                  "BSDF (1/sr)", title);
     static const int dash[3] = {0, 1, 0};
@@ -204,12 +204,22 @@ static void plane_panel(rp_ctx *c, cairo_t *cr, rp_axes *a, const pts *p, int g,
         rp_line(cr, a, x, y[m], NX, rp_series[m + 1], m == 2 ? 1.2 : 1.8, dash[m]);
     rp_points(cr, a, mx, my, nm, rp_series[0], 2.2, 0);
     char ml[64];
-    snprintf(ml, sizeof ml, "measured (within %.2g° of the plane)", tol);
+    snprintf(ml, sizeof ml, "measured (≤ %.2g° off plane)", tol);
     rp_legend_item it[4] = {{ml, rp_series[0], 1, 0, 0},
                             {"Walter fit", rp_series[1], 0, 0, 0},
                             {"interpolant", rp_series[2], 0, 0, 1},
                             {"tensor tree", rp_series[3], 0, 0, 0}};
-    rp_legend(cr, a, it, 4, 1);
+    /* the legend where it hides the fewest points of the curves and samples */
+    int np = 0;
+    double *ax = malloc((size_t)(3 * NX + nm + 1) * sizeof *ax);
+    double *ay = malloc((size_t)(3 * NX + nm + 1) * sizeof *ay);
+    for (int m = 0; ax && ay && m < 3; m++)
+        for (int k = 0; k < NX; k++)
+            ax[np] = x[k], ay[np++] = y[m][k];
+    for (int k = 0; ax && ay && k < nm; k++)
+        ax[np] = mx[k], ay[np++] = my[k];
+    rp_legend(cr, a, it, 4, ax && ay ? rp_legend_corner(cr, a, it, 4, ax, ay, np) : 1);
+    free(ax), free(ay);
     free(mx), free(my);
 }
 

@@ -57,6 +57,9 @@ typedef struct rp_legend_item {
     int kind, shape, dash;
 } rp_legend_item;
 void rp_legend(cairo_t *cr, const rp_axes *a, const rp_legend_item *it, int n, int where);
+/* The corner (as rp_legend's where) whose legend box covers the fewest of the points. */
+int rp_legend_corner(cairo_t *cr, const rp_axes *a, const rp_legend_item *it, int n,
+                     const double *x, const double *y, int npts);
 
 /* Text at (x, y): align 0 left, 1 centre, 2 right; rotated by angle (radians). */
 void rp_text(cairo_t *cr, double x, double y, const char *s, double size, int align,

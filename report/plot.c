@@ -289,7 +289,9 @@ void rp_points(cairo_t *cr, const rp_axes *a, const double *x, const double *y, 
     cairo_restore(cr);
 }
 
-void rp_legend(cairo_t *cr, const rp_axes *a, const rp_legend_item *it, int n, int where)
+/* The legend box of it[0..n) at corner where. */
+static void legend_box(cairo_t *cr, const rp_axes *a, const rp_legend_item *it, int n, int where,
+                       double *x0, double *y0, double *bw, double *bh)
 {
     cairo_save(cr);
     cairo_set_font_size(cr, 11);
@@ -300,10 +302,41 @@ void rp_legend(cairo_t *cr, const rp_axes *a, const rp_legend_item *it, int n, i
         if (ex.x_advance > wmax)
             wmax = ex.x_advance;
     }
-    double bw = wmax + 40, bh = 16.0 * n + 8;
+    cairo_restore(cr);
+    *bw = wmax + 40, *bh = 16.0 * n + 8;
     int left = where == 1 || where == 2, bottom = where >= 2;
-    double x0 = left ? a->x + 8 : a->x + a->w - bw - 8;
-    double y0 = bottom ? a->y + a->h - bh - 8 : a->y + 8;
+    *x0 = left ? a->x + 8 : a->x + a->w - *bw - 8;
+    *y0 = bottom ? a->y + a->h - *bh - 8 : a->y + 8;
+}
+
+int rp_legend_corner(cairo_t *cr, const rp_axes *a, const rp_legend_item *it, int n,
+                     const double *x, const double *y, int npts)
+{
+    int best = 0;
+    long bestc = -1;
+    for (int w = 0; w < 4; w++) {
+        double x0, y0, bw, bh;
+        legend_box(cr, a, it, n, w, &x0, &y0, &bw, &bh);
+        long cnt = 0;
+        for (int k = 0; k < npts; k++) {
+            if (!isfinite(x[k]) || !isfinite(y[k]) || (a->ylog && y[k] <= 0) ||
+                (a->xlog && x[k] <= 0))
+                continue;
+            double px = rp_px(a, x[k]), py = rp_py(a, y[k]);
+            cnt += px >= x0 && px <= x0 + bw && py >= y0 && py <= y0 + bh;
+        }
+        if (bestc < 0 || cnt < bestc)
+            bestc = cnt, best = w;
+    }
+    return best;
+}
+
+void rp_legend(cairo_t *cr, const rp_axes *a, const rp_legend_item *it, int n, int where)
+{
+    cairo_save(cr);
+    cairo_set_font_size(cr, 11);
+    double x0, y0, bw, bh;
+    legend_box(cr, a, it, n, where, &x0, &y0, &bw, &bh);
     cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
     cairo_rectangle(cr, x0, y0, bw, bh);
     cairo_fill_preserve(cr);
