@@ -101,6 +101,7 @@ typedef struct rp_ctx {
     int has_t;        /* transmission measured */
     const char *fit_json; /* artifact content */
     double step_base, step_span; /* progress: fraction at the start of a step, its share */
+    int stages_started;          /* progress of the stage runner: stages begun */
     FILE *md;
     char *html;       /* growing body of index.html */
     size_t html_len, html_cap;

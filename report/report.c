@@ -141,7 +141,11 @@ static void on_stage(void *ctx, int event, const char *stage, const char *sub, d
     rp_ctx *c = ctx;
     char b[64];
     snprintf(b, sizeof b, "process: %s", stage);
-    rp_progress(c, b, event == 2 ? frac : event == 1 ? 1 : 0);
+    if (event == 0)
+        c->stages_started++;
+    double f = event == 2 ? frac : event == 1 ? 1 : 0;
+    int k = c->stages_started > 0 ? c->stages_started - 1 : 0;
+    rp_progress(c, b, fmin(1, (k + f) / 5.0)); /* the runner has 5 stages today */
 }
 
 /* The file the first artifact row of a stage names (metrics.files[0].path). */
