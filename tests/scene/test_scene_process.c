@@ -42,8 +42,8 @@ int main(void)
     xml_facts f = read_xml(xml);
     CHECK(f.ok && f.blocks == 1 && f.tt3 == 1 && f.tt4 == 0);
     CHECK_MSG(strcmp(f.dirs[0], "Reflection Back") == 0, "%s", f.dirs[0]);
-    CHECK(exists(xdir, "walter.cal") && exists(xdir, "walter.rad"));
-    CHECK(!exists(xdir, "walter.pbrt") && !exists(xdir, "walter.gltf.json"));
+    CHECK(exists(xdir, "walter.cal") && exists(xdir, "walter.rad") && exists(xdir, "walter.radiance.xml"));
+    CHECK(!exists(xdir, "walter.pbrt") && !exists(xdir, "walter.gltf"));
     /* normalise, fit, one export (radiance), interp, ttree */
     CHECK(rows(db, run, NULL) == 5);
     CHECK(rows(db, run, "export") == 1);
@@ -80,9 +80,9 @@ int main(void)
     CHECK(rows(db, run, "interp") == 0 && rows(db, run, "ttree") == 0);
     CHECK(rows(db, run, "export") == 1 && rows(db, run, NULL) == 3);
     CHECK(!exists(out, "bsdf.xml") && !exists(out, "interp.bin"));
-    CHECK(!exists(xdir, "walter.cal") && !exists(xdir, "walter.rad"));
+    CHECK(!exists(xdir, "walter.cal") && !exists(xdir, "walter.rad") && !exists(xdir, "walter.radiance.xml"));
     CHECK(!exists(xdir, "walter.pbrt"));
-    CHECK(exists(xdir, "walter.gltf.json") && exists(out, "fit.json"));
+    CHECK(exists(xdir, "walter.gltf") && exists(out, "fit.json"));
     json_decref(o);
 
     /* 4. a reflection-only run: t_front is refused before any work */

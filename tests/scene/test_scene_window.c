@@ -41,8 +41,8 @@ int main(void)
     CHECK(strcmp(json_string_value(json_array_get(comps, 1)), "tf") == 0);
     long long bytes1 = json_integer_value(json_object_get(tm, "bytes"));
     CHECK(exists(xdir, "walter.cal") && exists(xdir, "walter.rad") &&
-          exists(xdir, "walter.gltf.json"));
-    CHECK(!exists(xdir, "walter.pbrt") && !exists(xdir, "walter.xml"));
+          exists(xdir, "walter.gltf"));
+    CHECK(!exists(xdir, "walter.pbrt") && !exists(xdir, "walter.mitsuba.xml"));
     /* normalise, fit, two exports, interp, ttree */
     CHECK(rows(db, run, NULL) == 6);
     json_decref(o);
