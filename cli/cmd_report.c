@@ -4,6 +4,7 @@
  * DIR/report.md, DIR/report.json and the PNG plots. Prints where they are and the table;
  * --json the table as one object. Progress on stderr when it is a terminal. */
 #include "cli.h"
+#include "post.h"
 #include "report.h"
 
 #include <jansson.h>
@@ -14,12 +15,15 @@
 #include <unistd.h>
 
 static const char usage_text[] =
-    "usage: gonio report RUN --db DB --out DIR [--artifacts ADIR] [--quick] [--json]\n"
+    "usage: gonio report RUN --db DB --out DIR [--artifacts ADIR] [--scene SCENE.json] [--quick]\n"
+    "                    [--json]\n"
     "  Write the error-against-run-time report of run RUN: DIR/index.html (self-contained,\n"
     "  opens offline), DIR/report.md with the PNG plots beside it, DIR/report.json. Post\n"
     "  stages that have not run (or are out of date) are run first, as gonio process does.\n"
     "  --artifacts ADIR  where gonio process keeps the run's files (default: where its last\n"
     "                    fit went, else gonio-run-RUN)\n"
+    "  --scene SCENE     the scene gonio process ran with: the stages run first are that\n"
+    "                    scene's (without it, every export is made)\n"
     "  --quick           fewer budgets and smaller renders\n"
     "  --json            print the table as one JSON object\n";
 
@@ -67,10 +71,11 @@ static int print_json(const gn_report_result *r)
 
 int cmd_report(int argc, char **argv)
 {
-    const char *db = NULL, *out = NULL, *adir = NULL;
+    const char *db = NULL, *out = NULL, *adir = NULL, *scene_p = NULL;
     int json = 0, quick = 0;
-    cli_opt opts[] = {CLI_VAL("db", &db), CLI_VAL("out", &out), CLI_VAL("artifacts", &adir),
-                      CLI_FLAG("quick", &quick), CLI_FLAG("json", &json)};
+    cli_opt opts[] = {CLI_VAL("db", &db),           CLI_VAL("out", &out),
+                      CLI_VAL("artifacts", &adir),  CLI_VAL("scene", &scene_p),
+                      CLI_FLAG("quick", &quick),    CLI_FLAG("json", &json)};
     const char *pos[1];
     int npos = 0;
     int rc =
@@ -84,12 +89,16 @@ int cmd_report(int argc, char **argv)
         return cli_usage("report", usage_text, "--db is required");
     if (!out)
         return cli_usage("report", usage_text, "--out is required");
-    int on = isatty(2);
-    gn_report_opts o = {.out_dir = out, .artifacts_dir = adir, .quick = quick,
-                        .progress = progress, .progress_ctx = &on};
-    gn_report_result r;
     gn_err e;
     gn_err_clear(&e);
+    gn_scene scene;
+    if (scene_p && gn_scene_load(scene_p, &scene, &e))
+        return cli_fail("report", &e);
+    int on = isatty(2);
+    gn_report_opts o = {.out_dir = out, .artifacts_dir = adir, .quick = quick,
+                        .scene = scene_p ? &scene : NULL, .progress = progress,
+                        .progress_ctx = &on};
+    gn_report_result r;
     rc = gn_report(db, run, &o, &r, &e);
     gn_report_release_caches();
     if (on && rc)

@@ -222,8 +222,8 @@ int gn_report(const char *db, int64_t run, const gn_report_opts *o, gn_report_re
     }
     if (!rc) {
         step(&c, 0, 0.3);
-        gn_process_opts po = {.out_dir = r->artifacts_dir, .progress = on_stage,
-                              .progress_ctx = &c};
+        gn_process_opts po = {.out_dir = r->artifacts_dir, .scene = o->scene,
+                              .progress = on_stage, .progress_ctx = &c};
         rc = gn_process(db, run, &po, &c.pr, e);
         if (!rc)
             snprintf(r->artifacts_dir, sizeof r->artifacts_dir, "%s", c.pr.out_dir);

@@ -29,6 +29,8 @@ typedef struct gn_report_opts {
                                   the run's latest fit artifact, else gonio-run-RUN */
     int max_incident;          /* incident directions plotted (≤ 0: 4) */
     int quick;                 /* 1: fewer budgets and smaller renders (tests) */
+    const struct gn_scene *scene; /* the scene `gonio process` ran with (NULL: none), so the
+                                     stages run first are that scene's, not every export */
     gn_report_progress_fn progress;
     void *progress_ctx;
 } gn_report_opts;
