@@ -156,8 +156,8 @@ typedef struct inc {
     size_t n[2], cap[2];
     ip_dsf dsf[2];
     double sse[2], ssy[2];
-    size_t filled; /* samples supplied in the shadow hole (hole.c) */
-    int hemis;     /* bit 0 reflection, bit 1 transmission groups seen */
+    size_t filled[2]; /* samples supplied in a hole at the peak, per part (hole.c) */
+    int hemis;        /* bit 0 reflection, bit 1 transmission groups seen */
 } inc;
 
 typedef struct bctx {
@@ -168,6 +168,29 @@ typedef struct bctx {
     int err;
     pthread_mutex_t mu;
 } bctx;
+
+/* The direction of a DSF's peak from its samples: the highest finite value, then the
+ * solid-angle-weighted mean direction of the samples within 10° of it that reach half of
+ * it (a ring of shoulders around a hole centres on the hole). 0 when there is none. */
+static int peak_dir(const double (*o)[3], const double *y, const double *w, size_t n, double out[3])
+{
+    size_t best = n;
+    for (size_t s = 0; s < n; s++)
+        if (isfinite(y[s]) && (best == n || y[s] > y[best]))
+            best = s;
+    if (best == n || !(y[best] > 0))
+        return 0;
+    double c[3] = {0, 0, 0}, cmin = cos(10 * IP_DEG);
+    for (size_t s = 0; s < n; s++)
+        if (isfinite(y[s]) && y[s] >= 0.5 * y[best] && gn_ip_dot(o[s], o[best]) >= cmin)
+            for (int k = 0; k < 3; k++)
+                c[k] += w[s] * o[s][k];
+    if (!(gn_ip_dot(c, c) > 0))
+        return 0;
+    gn_ip_norm(c);
+    memcpy(out, c, sizeof c);
+    return 1;
+}
 
 static void fit_job(void *ctx, size_t k)
 {
@@ -187,14 +210,17 @@ static void fit_job(void *ctx, size_t k)
             y[s] = b->L->s[j].y;
             w[s] = b->L->s[j].w;
         }
-        /* a reflection peak hidden by the detector's shadow: filled from its shoulders */
+        /* a peak hidden by the detector's shadow or missed by the scan's peak patch:
+         * filled from its shoulders. Reflection: around the mirror direction. Transmission:
+         * η is not known yet, so around the peak the data show (peak_dir) */
         size_t added = 0;
         rc = 0;
-        if (part == 0) {
-            double sp[3];
+        double sp[3];
+        if (part == 0)
             gn_ip_spec(c->d, 0, 1, sp);
+        if (part == 0 || peak_dir((const double(*)[3])o, y, w, n, sp)) {
             rc = gn_ip_fill_hole(sp, &o, &y, &w, &n, &added);
-            c->filled = added;
+            c->filled[part] = added;
         }
         ip_fit_in fi = {(const double(*)[3])o, y, w, n, part ? -1 : 1};
         ip_fit_out fo;
@@ -683,15 +709,19 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
             sse += in[k].sse[p], ssy += in[k].ssy[p];
     st->fit_rel_rms = ssy > 0 ? sqrt(sse / ssy) : 0;
     {
-        size_t nf = 0, nh = 0;
-        for (size_t k = 0; k < nin; k++)
-            if (in[k].filled)
-                nf++, nh += in[k].filled;
-        if (nf)
-            note(st,
-                 "%zu incidences: the specular peak in the detector's shadow, filled with "
-                 "%zu samples of a local peak fit to its shoulders",
-                 nf, nh);
+        static const char *what[2] = {"the specular peak in the detector's shadow",
+                                      "the transmission peak in a hole of the scan"};
+        for (int p = 0; p < 2; p++) {
+            size_t nf = 0, nh = 0;
+            for (size_t k = 0; k < nin; k++)
+                if (in[k].filled[p])
+                    nf++, nh += in[k].filled[p];
+            if (nf)
+                note(st,
+                     "%zu incidences: %s, filled with %zu samples "
+                     "of a local peak fit to its shoulders",
+                     nf, what[p], nh);
+        }
     }
     st->nincident = nin;
     /* meshes */

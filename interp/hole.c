@@ -13,6 +13,10 @@
 #include <string.h>
 
 #define NB 24 /* widths per axis on the grid */
+/* The smallest hole filled: a finest lobe cell of lobes.c is ≈ 1.1° wide, so a hole of
+ * radius ≥ ≈ 0.75° can hold a lobe no sample sees but through its tail, whose amplitude
+ * the least squares then leaves to chance (θi = 30° of a goniod capture: T 1.58) */
+#define HOLE_MIN_DEG 0.75
 
 static void basis(const double s[3], double e1[3], double e2[3])
 {
@@ -44,7 +48,7 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
         if (a < rh)
             rh = a;
     }
-    if (rh < 2 * IP_DEG || rh > 15 * IP_DEG)
+    if (rh < HOLE_MIN_DEG * IP_DEG || rh > 15 * IP_DEG)
         return 0; /* no hole at the peak, or no peak data near it */
     double e1[3], e2[3];
     basis(spec, e1, e2);
@@ -64,72 +68,107 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
         double u = gn_ip_dot(o[s], e1) / d, v = gn_ip_dot(o[s], e2) / d; /* gnomonic */
         xs[m] = u, ys[m] = v, vs[m] = y[s], ws[m] = w[s], m++;
     }
-    double best = INFINITY, ba = 0, bc = 0, bbx = 0, bby = 0;
-    for (int ix = 0; ix < NB && m >= 8; ix++)
-        for (int iy = 0; iy < NB; iy++) {
-            double bx = tan(0.3 * IP_DEG * pow(100.0, ix / (NB - 1.0)));
-            double by = tan(0.3 * IP_DEG * pow(100.0, iy / (NB - 1.0)));
-            double sgg = 0, sg = 0, s1 = 0, sgy = 0, sy = 0;
-            for (size_t k = 0; k < m; k++) {
-                double q = 1 + xs[k] * xs[k] / (bx * bx) + ys[k] * ys[k] / (by * by);
-                double g = 1 / (q * q);
-                sgg += ws[k] * g * g, sg += ws[k] * g, s1 += ws[k];
-                sgy += ws[k] * g * vs[k], sy += ws[k] * vs[k];
+    /* the top need not sit at the hole's centre (a transmission peak's direction comes
+     * from the data, a scan's peak patch from the planned η): centres on a grid of
+     * NO × NO offsets within half the hole's radius */
+    enum { NO = 5 };
+    double best = INFINITY, ba = 0, bc = 0, bbx = 0, bby = 0, box = 0, boy = 0;
+    for (int io = 0; io < NO * NO && m >= 8; io++)
+        for (int ix = 0; ix < NB; ix++)
+            for (int iy = 0; iy < NB; iy++) {
+                double ox = tan(rh) * 0.5 * (2.0 * (io % NO) / (NO - 1) - 1);
+                double oy = tan(rh) * 0.5 * (2.0 * (io / NO) / (NO - 1) - 1);
+                double bx = tan(0.3 * IP_DEG * pow(100.0, ix / (NB - 1.0)));
+                double by = tan(0.3 * IP_DEG * pow(100.0, iy / (NB - 1.0)));
+                /* a peak narrower than the hole is not seen by the shoulders: its height
+                 * would be the least squares' guess (θi = 45° of a goniod capture: 6× the
+                 * true top), so the widths start at the hole's radius */
+                if (bx < tan(rh) || by < tan(rh))
+                    continue;
+                double sgg = 0, sg = 0, s1 = 0, sgy = 0, sy = 0;
+                for (size_t k = 0; k < m; k++) {
+                    double dx = (xs[k] - ox) / bx, dy = (ys[k] - oy) / by;
+                    double q = 1 + dx * dx + dy * dy;
+                    double g = 1 / (q * q);
+                    sgg += ws[k] * g * g, sg += ws[k] * g, s1 += ws[k];
+                    sgy += ws[k] * g * vs[k], sy += ws[k] * vs[k];
+                }
+                double det = sgg * s1 - sg * sg, a, c;
+                if (!(fabs(det) > 1e-300))
+                    continue;
+                a = (sgy * s1 - sg * sy) / det;
+                c = (sgg * sy - sg * sgy) / det;
+                if (c < 0)
+                    c = 0, a = sgy / sgg;
+                if (a < 0)
+                    a = 0, c = sy / s1;
+                double sse = 0;
+                for (size_t k = 0; k < m; k++) {
+                    double dx = (xs[k] - ox) / bx, dy = (ys[k] - oy) / by;
+                    double q = 1 + dx * dx + dy * dy;
+                    double r = a / (q * q) + c - vs[k];
+                    sse += ws[k] * r * r;
+                }
+                if (sse < best)
+                    best = sse, ba = a, bc = c, bbx = bx, bby = by, box = ox, boy = oy;
             }
-            double det = sgg * s1 - sg * sg, a, c;
-            if (!(fabs(det) > 1e-300))
-                continue;
-            a = (sgy * s1 - sg * sy) / det;
-            c = (sgg * sy - sg * sgy) / det;
-            if (c < 0)
-                c = 0, a = sgy / sgg;
-            if (a < 0)
-                a = 0, c = sy / s1;
-            double sse = 0;
-            for (size_t k = 0; k < m; k++) {
-                double q = 1 + xs[k] * xs[k] / (bx * bx) + ys[k] * ys[k] / (by * by);
-                double r = a / (q * q) + c - vs[k];
-                sse += ws[k] * r * r;
-            }
-            if (sse < best)
-                best = sse, ba = a, bc = c, bbx = bx, bby = by;
-        }
-    free(xs), free(ys), free(vs), free(ws);
-    if (!isfinite(best))
+    if (!isfinite(best)) {
+        free(xs), free(ys), free(vs), free(ws);
         return 0;
-    /* rings inside the hole */
-    enum { K = 8 };
+    }
+    /* the local model supplies samples on rings of spacing ST out to rout wherever no
+     * measured sample lies within GAP: the hole itself and the empty sectors a scan's
+     * peak patch can leave around it (goniod's, off the true peak) */
+    const double ST = 0.3 * IP_DEG, GAP = 0.6 * IP_DEG;
+    int nr = (int)ceil(rout / ST);
+    double dr = rout / nr;
+    size_t cap = 0;
+    for (int k = 0; k < nr; k++) {
+        double r = (k + 0.5) * dr;
+        int na = (int)ceil(2 * IP_PI * sin(r) / dr);
+        cap += (size_t)(na < 6 ? 6 : na);
+    }
+    double(*no)[3] = realloc(o, (n + cap) * sizeof *no);
+    double *ny = no ? realloc(y, (n + cap) * sizeof *ny) : NULL;
+    double *nw = ny ? realloc(w, (n + cap) * sizeof *nw) : NULL;
+    if (no)
+        *po = o = no;
+    if (ny)
+        *py = y = ny;
+    if (nw)
+        *pw = w = nw;
+    if (!nw) {
+        free(xs), free(ys), free(vs), free(ws);
+        return GN_ENOMEM;
+    }
     size_t np = 0;
-    for (int k = 0; k < K; k++)
-        np += 6 * (size_t)(k + 1);
-    double(*no)[3] = realloc(o, (n + np) * sizeof *no);
-    if (!no)
-        return GN_ENOMEM;
-    *po = o = no;
-    double *ny = realloc(y, (n + np) * sizeof *ny);
-    if (!ny)
-        return GN_ENOMEM;
-    *py = y = ny;
-    double *nw = realloc(w, (n + np) * sizeof *nw);
-    if (!nw)
-        return GN_ENOMEM;
-    *pw = w = nw;
-    for (int k = 0; k < K; k++) {
-        double r0 = rh * k / K, r1 = rh * (k + 1) / K, r = 0.5 * (r0 + r1);
-        int na = 6 * (k + 1);
+    double tg2 = tan(GAP) * tan(GAP);
+    for (int k = 0; k < nr; k++) {
+        double r0 = k * dr, r1 = (k + 1) * dr, r = 0.5 * (r0 + r1);
+        int na = (int)ceil(2 * IP_PI * sin(r) / dr);
+        na = na < 6 ? 6 : na;
         double wk = 2 * IP_PI * (cos(r0) - cos(r1)) / na;
         for (int j = 0; j < na; j++) {
             double ph = 2 * IP_PI * (j + 0.5 * (k & 1)) / na;
+            double x = tan(r) * cos(ph), yy = tan(r) * sin(ph);
+            int near = 0;
+            for (size_t q = 0; q < m && !near; q++) {
+                double ex = xs[q] - x, ey = ys[q] - yy;
+                near = ex * ex + ey * ey < tg2;
+            }
+            if (near)
+                continue;
             double *d = o[n];
             for (int q = 0; q < 3; q++)
                 d[q] = cos(r) * spec[q] + sin(r) * (cos(ph) * e1[q] + sin(ph) * e2[q]);
-            double u = tan(r) * cos(ph), v = tan(r) * sin(ph);
-            double q2 = 1 + u * u / (bbx * bbx) + v * v / (bby * bby);
+            double u = (x - box) / bbx, v = (yy - boy) / bby;
+            double q2 = 1 + u * u + v * v;
             y[n] = ba / (q2 * q2) + bc;
             w[n] = wk;
-            n++;
+            n++, np++;
         }
     }
+    free(xs), free(ys), free(vs), free(ws);
     *pn = n;
     *added = np;
     return 0;
