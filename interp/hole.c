@@ -1,11 +1,15 @@
-/* hole.c — filling the detector's shadow when it hides a specular peak. The pgII cannot
- * measure within a few degrees of the incident direction, so near normal incidence the
- * mirror peak's top is missing and a lobe fit can only guess it from the shoulders (it
- * comes out low: −5 % reflectance at θi = 0 on walter-iso). Here the shoulders around
- * the hole are fitted with a local elliptical peak a/(1 + (x/bx)² + (y/by)²)² + c in the
- * tangent plane of the specular direction (GGX's shape near its top; bx, by on a grid, a
- * and c ≥ 0 by least squares with the solid-angle weights), and that local model
- * supplies samples inside the hole only. Everywhere else the data stand alone. */
+/* hole.c — filling the gaps of the samples around a peak. The pgII cannot measure within a
+ * few degrees of the incident direction, so near normal incidence the mirror peak's top is
+ * missing; goniod's transmission scan has rows of constant θo 4° apart and a peak patch
+ * planned for an η that may be wrong, so the refracted peak can sit between rows with whole
+ * sectors around it unsampled. There a lobe fit's finest lobes are seen only through their
+ * tails and the least squares sets them at will (T(30°) = 1.58 instead of 0.81 on a goniod
+ * capture of the Walter sample). Here the samples within ≈ 6° of the peak are fitted with a
+ * local elliptical peak a/(1 + ((x−x0)/bx)² + ((y−y0)/by)²)² + c in the tangent plane of
+ * the peak direction (GGX's shape near its top; centre offset, bx, by on a grid, widths no
+ * narrower than the hole, a and c ≥ 0 by least squares with the solid-angle weights), and
+ * that local model supplies samples where no measured sample lies within 0.6° only.
+ * Everywhere else the data stand alone. */
 #include "internal.h"
 
 #include <math.h>
@@ -13,10 +17,6 @@
 #include <string.h>
 
 #define NB 24 /* widths per axis on the grid */
-/* The smallest hole filled: a finest lobe cell of lobes.c is ≈ 1.1° wide, so a hole of
- * radius ≥ ≈ 0.75° can hold a lobe no sample sees but through its tail, whose amplitude
- * the least squares then leaves to chance (θi = 30° of a goniod capture: T 1.58) */
-#define HOLE_MIN_DEG 0.75
 
 static void basis(const double s[3], double e1[3], double e2[3])
 {
@@ -48,8 +48,8 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
         if (a < rh)
             rh = a;
     }
-    if (rh < HOLE_MIN_DEG * IP_DEG || rh > 15 * IP_DEG)
-        return 0; /* no hole at the peak, or no peak data near it */
+    if (rh > 15 * IP_DEG)
+        return 0; /* no peak data near it */
     double e1[3], e2[3];
     basis(spec, e1, e2);
     double rout = rh + fmax(6 * IP_DEG, rh);
@@ -76,8 +76,8 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
     for (int io = 0; io < NO * NO && m >= 8; io++)
         for (int ix = 0; ix < NB; ix++)
             for (int iy = 0; iy < NB; iy++) {
-                double ox = tan(rh) * 0.5 * (2.0 * (io % NO) / (NO - 1) - 1);
-                double oy = tan(rh) * 0.5 * (2.0 * (io / NO) / (NO - 1) - 1);
+                double ox = tan(fmax(rh, IP_DEG)) * 0.5 * (2.0 * (io % NO) / (NO - 1) - 1);
+                double oy = tan(fmax(rh, IP_DEG)) * 0.5 * (2.0 * (io / NO) / (NO - 1) - 1);
                 double bx = tan(0.3 * IP_DEG * pow(100.0, ix / (NB - 1.0)));
                 double by = tan(0.3 * IP_DEG * pow(100.0, iy / (NB - 1.0)));
                 /* a peak narrower than the hole is not seen by the shoulders: its height

@@ -129,10 +129,11 @@ typedef struct ip_fit_out {
 
 int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out);
 
-/* ---- the detector's shadow (hole.c) ---- */
-/* When no sample lies within 2° of spec but some within 15°, append samples inside the
- * hole (radius = the nearest sample's distance) from a local elliptical peak fitted to the
- * shoulders; arrays are realloc'd, *added the count. Returns 0 or GN_ENOMEM. */
+/* ---- gaps around a peak: the detector's shadow, a scan's rows (hole.c) ---- */
+/* When some sample lies within 15° of the peak direction spec, fit a local elliptical peak
+ * to the samples within rh + max(6°, rh) of it (rh: the nearest sample's distance) and
+ * append its values on rings of 0.3° out to that radius wherever no sample lies within
+ * 0.6°; arrays are realloc'd, *added the count. Returns 0 or GN_ENOMEM. */
 int gn_ip_fill_hole(const double spec[3], double (**o)[3], double **y, double **w, size_t *n,
                     size_t *added);
 

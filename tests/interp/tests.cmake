@@ -1,8 +1,9 @@
 # interp module tests: exact transport against a brute-force LP, mesh counts derived by
 # hand and degenerate incident sets, the shared-style data sets against truth.txt and the
 # reference model (also at unmeasured incidences), a two-lobe material, albedo, file
-# round trip and corruption.
-foreach(t emd mesh twolobe)
+# round trip and corruption; a goniod-like capture whose peak patch misses the refracted
+# peak (the albedo at every measured incidence against the model's quadrature).
+foreach(t emd mesh twolobe peakpatch)
   gn_test(test_interp_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_${t}.c LIBS gn_interp
           TIMEOUT 300 LABELS interp)
 endforeach()
