@@ -17,8 +17,10 @@ gn_test(test_norm_goniod SOURCES ${GN_POST_TEST_DIR}/test_norm_goniod.c
         LABELS post heavy)
 target_include_directories(test_norm_goniod PRIVATE ${GN_POST_TEST_DIR} ${CMAKE_SOURCE_DIR}/tests/bsdf)
 add_dependencies(test_norm_goniod gonio)
-# gonio process: the stage runner through the real binary (several Walter fits).
+# gonio process: the stage runner through the real binary (several Walter fits, RADIANCE
+# exports that build tensor trees: minutes, so heavy — the sanitizer pass leaves it out).
 gn_test(test_process SOURCES ${GN_POST_TEST_DIR}/test_process.c ${GN_POST_TEST_DIR}/capture.c
-        LIBS gn_post gn_bsdf gn_store PkgConfig::JANSSON PkgConfig::SQLITE3 TIMEOUT 600 LABELS post)
+        LIBS gn_post gn_bsdf gn_store PkgConfig::JANSSON PkgConfig::SQLITE3 TIMEOUT 900
+        LABELS post heavy)
 target_include_directories(test_process PRIVATE ${GN_POST_TEST_DIR} ${CMAKE_SOURCE_DIR}/tests/cli)
 add_dependencies(test_process gonio)
