@@ -20,6 +20,7 @@
 
 #include <stdarg.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -39,7 +40,21 @@ struct gn_replay {
     int held; /* 1: the replayed core is still opening (calls before the run) */
     double time_tol; /* clock s a request's "t0" may differ by (wall-clock recordings) */
     char div[1024];
+    /* The replayed sequencer's thread makes the calls while another (gonio replay's)
+     * watches the divergence and holds or releases the replay: everything above is
+     * guarded by mu. */
+    pthread_mutex_t mu;
 };
+
+static void lock(const gn_replay *r)
+{
+    pthread_mutex_lock(&((gn_replay *)r)->mu);
+}
+
+static void unlock(const gn_replay *r)
+{
+    pthread_mutex_unlock(&((gn_replay *)r)->mu);
+}
 
 typedef struct rdev {
     gn_replay *rp;
@@ -51,7 +66,10 @@ typedef struct rdev {
 int gn_replay_new(gn_replay **r, gn_err *e)
 {
     *r = calloc(1, sizeof **r);
-    return *r ? 0 : gn_err_set(e, GN_ENOMEM, "replay: out of memory");
+    if (!*r)
+        return gn_err_set(e, GN_ENOMEM, "replay: out of memory");
+    pthread_mutex_init(&(*r)->mu, NULL);
+    return 0;
 }
 
 static char *dup_str(const char *s)
@@ -119,34 +137,40 @@ void gn_replay_free(gn_replay *r)
         free(r->v[k].response);
     }
     free(r->v);
+    pthread_mutex_destroy(&r->mu);
     free(r);
 }
 
 int gn_replay_divergence(const gn_replay *r, char *buf, size_t n)
 {
-    if (!r->diverged) {
-        if (n)
-            buf[0] = '\0';
-        return 0;
-    }
+    lock(r);
+    int d = r->diverged;
     if (n)
-        snprintf(buf, n, "%s", r->div);
-    return 1;
+        snprintf(buf, n, "%s", d ? r->div : "");
+    unlock(r);
+    return d;
 }
 
 void gn_replay_time_tolerance(gn_replay *r, double s)
 {
+    lock(r);
     r->time_tol = s > 0 ? s : 0;
+    unlock(r);
 }
 
 void gn_replay_hold(gn_replay *r, int hold)
 {
+    lock(r);
     r->held = hold != 0;
+    unlock(r);
 }
 
 size_t gn_replay_left(const gn_replay *r)
 {
-    return r->n - r->used;
+    lock(r);
+    size_t left = r->n - r->used;
+    unlock(r);
+    return left;
 }
 
 /* Keep the first divergence and fail the call with it. */
@@ -203,6 +227,7 @@ static int take(rdev *d, const char *op, json_t *req, json_t **resp, gn_err *e)
         return gn_err_set(e, GN_ENOMEM, "replay: out of memory");
     char *got = gn_xj_dump(req);
     int rc = 0;
+    lock(rp);
     if (rp->held) {
         /* Before the run: the calls a core makes while it opens (status for the axes'
          * positions, the safe state) are not in the run's transcript. A status gets the
@@ -271,6 +296,7 @@ static int take(rdev *d, const char *op, json_t *req, json_t **resp, gn_err *e)
     }
     *resp = rs;
 out:
+    unlock(rp);
     free(got);
     json_decref(req);
     return rc;
@@ -281,8 +307,11 @@ static int bad_response(rdev *d, const char *op, const gn_err *in, gn_err *e)
 {
     gn_replay *rp = d->rp;
     size_t k = d->next - 1;
-    return diverge(d, GN_EFORMAT, e, "device %s: op %s: record %zu at t=%.17g: response %s",
-                   d->name, op, k, rp->v[k].t, in->msg);
+    lock(rp);
+    int rc = diverge(d, GN_EFORMAT, e, "device %s: op %s: record %zu at t=%.17g: response %s",
+                     d->name, op, k, rp->v[k].t, in->msg);
+    unlock(rp);
+    return rc;
 }
 
 /* Ops whose response is {} (nothing to decode). */
