@@ -107,36 +107,6 @@ static int load_recorded(const replay_args *a, char **plan, gn_replay *r, int64_
     return rc;
 }
 
-static char *read_file(const char *path, size_t *len, gn_err *e)
-{
-    FILE *f = gn_fopen_regular(path, e);
-    if (!f)
-        return NULL;
-    char *b = NULL;
-    size_t cap = 0, n = 0;
-    for (;;) {
-        if (n + 4096 + 1 > cap) {
-            cap = 2 * cap + 8192;
-            char *nb = realloc(b, cap);
-            if (!nb) {
-                free(b);
-                fclose(f);
-                gn_err_set(e, GN_ENOMEM, "%s: out of memory", path);
-                return NULL;
-            }
-            b = nb;
-        }
-        size_t got = fread(b + n, 1, 4096, f);
-        n += got;
-        if (got < 4096)
-            break;
-    }
-    fclose(f);
-    b[n] = 0;
-    *len = n;
-    return b;
-}
-
 static void nap(double s)
 {
     struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
@@ -271,7 +241,7 @@ static int replay_transcript(const replay_args *a)
     if (a->json) {
         json_t *o = json_pack("{s:I,s:s,s:I,s:I,s:I,s:s}", "run", (json_int_t)a->run, "outcome",
                               same ? "identical" : "diverged", "records", (json_int_t)nrec,
-                              "samples_recorded", (json_int_t)rec_samples, "samples_replayed",
+                              "samples_in_run", (json_int_t)rec_samples, "samples_replayed",
                               (json_int_t)st.samples, "state", st.state);
         if (!same) {
             json_object_set_new(o, "divergence", json_string(div));
@@ -283,7 +253,8 @@ static int replay_transcript(const replay_args *a)
         free(t);
         json_decref(o);
     } else if (same) {
-        printf("identical: %lld exchanges replayed, %lld samples (recorded %lld)\n",
+        printf("identical: %lld exchanges replayed, %lld samples (the recorded run holds %lld "
+               "in all its streams)\n",
                (long long)nrec, st.samples, (long long)rec_samples);
     } else {
         printf("diverged");
@@ -315,10 +286,16 @@ static int replay_sim(const replay_args *a)
     rec_clock rclk;
     int rc = load_recorded(a, &plan, NULL, &nrec, &rec_samples, &rclk, &e);
     size_t len = plan ? strlen(plan) : 0;
-    if (!rc && a->plan) {
+    if (!rc && a->plan) { /* the new plan, checked as goniod checks it, then submitted */
+        gn_plan np;
         free(plan);
-        plan = read_file(a->plan, &len, &e);
-        rc = plan ? 0 : e.code;
+        plan = NULL;
+        if (!(rc = gn_plan_load(&np, a->plan, &e))) {
+            plan = strdup(np.json);
+            len = plan ? strlen(plan) : 0;
+            rc = plan ? 0 : gn_err_set(&e, GN_ENOMEM, "out of memory");
+            gn_plan_free(&np);
+        }
     }
     gn_fit_data d;
     gn_fit_data_init(&d);
@@ -371,15 +348,15 @@ static int replay_sim(const replay_args *a)
     if (a->json) {
         json_t *o = json_pack("{s:I,s:I,s:s,s:s,s:I,s:I,s:b}", "from_run", (json_int_t)a->run,
                               "run", (json_int_t)run, "db", cc.db_path, "state", st.state,
-                              "samples", (json_int_t)st.samples, "samples_recorded",
+                              "samples", (json_int_t)st.samples, "samples_in_run",
                               (json_int_t)rec_samples, "normalised_first", normalised);
         char *t = json_dumps(o, JSON_COMPACT);
         puts(t ? t : "{}");
         free(t);
         json_decref(o);
     } else {
-        printf("run %lld in %s: %s, %lld samples (run %lld had %lld)%s\n", run, cc.db_path,
-               st.state, st.samples, a->run, (long long)rec_samples,
+        printf("run %lld in %s: %s, %lld samples (run %lld holds %lld in all its streams)%s\n", run,
+               cc.db_path, st.state, st.samples, a->run, (long long)rec_samples,
                normalised ? "; run normalised first" : "");
         if (!ok)
             printf("%s\n", st.reason);

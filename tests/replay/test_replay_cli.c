@@ -78,21 +78,6 @@ static int run(char *out, size_t cap, const char *fmt, ...)
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
-static long long scalar(const char *db, const char *sql)
-{
-    sqlite3 *h = NULL;
-    long long v = -1;
-    if (sqlite3_open_v2(db, &h, SQLITE_OPEN_READWRITE, NULL) == SQLITE_OK) {
-        sqlite3_stmt *st = NULL;
-        if (sqlite3_prepare_v2(h, sql, -1, &st, NULL) == SQLITE_OK &&
-            sqlite3_step(st) == SQLITE_ROW)
-            v = sqlite3_column_int64(st, 0);
-        sqlite3_finalize(st);
-    }
-    sqlite3_close(h);
-    return v;
-}
-
 static void exec_sql(const char *db, const char *sql)
 {
     sqlite3 *h = NULL;
@@ -154,10 +139,10 @@ int main(void)
     CHECK(primary > 1000);
 
     /* The transcript: all eight devices, every record of the run. */
-    long long nrec = scalar(db, "SELECT count(*) FROM transcript WHERE run_id = 1");
+    long long nrec = db_scalar(db, "SELECT count(*) FROM transcript WHERE run_id = 1");
     CHECK_MSG(nrec > 1000, "%lld records", nrec);
-    CHECK(scalar(db, "SELECT count(DISTINCT device) FROM transcript") == 8);
-    CHECK(scalar(db, "SELECT count(*) FROM transcript WHERE t_end < t") == 0);
+    CHECK(db_scalar(db, "SELECT count(DISTINCT device) FROM transcript") == 8);
+    CHECK(db_scalar(db, "SELECT count(*) FROM transcript WHERE t_end < t") == 0);
 
     /* (1) Identical. */
     int rc = run(out, sizeof out, "%s replay 1 --db %s --transcript", gonio, db);
@@ -178,13 +163,13 @@ int main(void)
               rc, out);
 
     /* (3) One recorded move differs from what the sequencer commands. */
-    long long seq = scalar(db, "SELECT seq FROM transcript WHERE run_id = 1 AND op = 'move_abs' "
+    long long seq = db_scalar(db, "SELECT seq FROM transcript WHERE run_id = 1 AND op = 'move_abs' "
                                "AND device = 'det_axis2' ORDER BY seq LIMIT 1 OFFSET 5");
     long long idx = 0;
     char sql[512];
     snprintf(sql, sizeof sql, "SELECT count(*) FROM transcript WHERE run_id = 1 AND seq < %lld",
              seq);
-    idx = scalar(db, sql);
+    idx = db_scalar(db, sql);
     snprintf(sql, sizeof sql,
              "UPDATE transcript SET request = json_set(request, '$.target', "
              "json_extract(request, '$.target') + 1) WHERE seq = %lld",
