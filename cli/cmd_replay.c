@@ -9,7 +9,8 @@
  *
  * --sim makes the run's normalised samples the simulated sample (a WKB14 interpolant of
  * them) and measures it again with the recorded plan or a new one: a virtual
- * re-measurement that writes a new run into --out (default: the same database). */
+ * re-measurement that writes a new run into --out (default: the same database), through
+ * gn_sim_measure (daemon/simmeasure.c), which also gives its instrument duration. */
 #include "cli.h"
 #include "daemon.h"
 #include "fit.h"
@@ -328,38 +329,34 @@ static int replay_sim(const replay_args *a)
         free(plan);
         return cli_fail("replay", &e);
     }
-    gn_core_cfg cc = {.db_path = a->out ? a->out : a->db,
-                      .sim_config = a->config,
-                      .sample_fn = interp_fn,
-                      .sample_ctx = ip,
-                      .clock_virtual = 1,
-                      .commit_interval = 0.5,
-                      .suspend_retry_s = 30,
-                      .max_retries = 3};
-    gn_core_status st;
-    long ds;
-    long long run = 0;
-    rc = run_plan(&cc, plan, len, NULL, &ds, &st, &run, &e);
+    gn_sim_measure_cfg mc = {.db_path = a->out ? a->out : a->db,
+                             .sim_config = a->config,
+                             .sample_fn = interp_fn,
+                             .sample_ctx = ip};
+    gn_sim_measure_result mr;
+    rc = gn_sim_measure(&mc, plan, len, &mr, &e);
     free(plan);
     gn_interp_free(ip);
     if (rc)
         return cli_fail("replay", &e);
-    int ok = !strcmp(st.state, GN_STATE_DONE);
+    int ok = !strcmp(mr.state, GN_STATE_DONE);
     if (a->json) {
         json_t *o = json_pack("{s:I,s:I,s:s,s:s,s:I,s:I,s:b}", "from_run", (json_int_t)a->run,
-                              "run", (json_int_t)run, "db", cc.db_path, "state", st.state,
-                              "samples", (json_int_t)st.samples, "samples_in_run",
+                              "run", (json_int_t)mr.run, "db", mc.db_path, "state", mr.state,
+                              "samples", (json_int_t)mr.samples, "samples_in_run",
                               (json_int_t)rec_samples, "normalised_first", normalised);
+        json_object_set_new(o, "duration_s", json_real(mr.duration_s));
         char *t = json_dumps(o, JSON_COMPACT);
         puts(t ? t : "{}");
         free(t);
         json_decref(o);
     } else {
-        printf("run %lld in %s: %s, %lld samples (run %lld holds %lld in all its streams)%s\n", run,
-               cc.db_path, st.state, st.samples, a->run, (long long)rec_samples,
-               normalised ? "; run normalised first" : "");
+        printf("run %lld in %s: %s, %lld samples in %.0f s of instrument time (run %lld holds "
+               "%lld in all its streams)%s\n",
+               mr.run, mc.db_path, mr.state, mr.samples, mr.duration_s, a->run,
+               (long long)rec_samples, normalised ? "; run normalised first" : "");
         if (!ok)
-            printf("%s\n", st.reason);
+            printf("%s\n", mr.reason);
     }
     return ok ? CLI_OK : CLI_FAIL;
 }

@@ -353,4 +353,35 @@ int gn_notify_extend_timeout(unsigned long long usec);
  * gn_notify_watchdog at least every half of it, from the main loop. */
 unsigned long long gn_notify_watchdog_usec(void);
 
+/* ---- measuring a plan on the simulator in-process (daemon/simmeasure.c) ------------ */
+
+/* Where the run goes and what is measured: every device simulated, a virtual clock. */
+typedef struct gn_sim_measure_cfg {
+    const char *db_path;    /* session database the run goes into (created if missing) */
+    const char *sim_config; /* instrument + simulation INI; NULL: the built-in default */
+    /* The sample's BSDF (sample-frame unit vectors, both away from the surface, sr⁻¹). */
+    double (*sample_fn)(void *ctx, const double i[3], const double o[3]);
+    void *sample_ctx;
+    void (*progress)(void *ctx, double frac); /* the run's progress 0..1, polled; may be NULL */
+    void *progress_ctx;
+} gn_sim_measure_cfg;
+
+typedef struct gn_sim_measure_result {
+    long long run;      /* the new run's id in db_path */
+    long long samples;  /* primary samples measured */
+    double duration_s;  /* instrument (virtual) seconds from the run's start to its end */
+    double estimated_s; /* the compiler's estimate of it */
+    double wall_s;      /* wall seconds the whole call took */
+    char state[16];     /* GN_STATE_DONE, or how else the run ended */
+    char reason[128];
+} gn_sim_measure_result;
+
+/* Submit plan_json (goniod's checks: a plan with fatal problems is refused with the first
+ * one) to a core on cfg->db_path with the sample cfg->sample_fn, wait until the run ends,
+ * close the core (everything committed) and read the run's duration from its event rows.
+ * Returns 0 once the run ended, done or not (r->state says which); an error when the core
+ * cannot open, the plan is refused or the times cannot be read. */
+int gn_sim_measure(const gn_sim_measure_cfg *cfg, const char *plan_json, size_t len,
+                   gn_sim_measure_result *r, gn_err *e);
+
 #endif
