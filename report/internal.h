@@ -144,5 +144,6 @@ int rp_incident(rp_ctx *c, gn_err *e);        /* incident.c */
 int rp_albedo(rp_ctx *c, gn_err *e);          /* albedo.c */
 int rp_tradeoff(rp_ctx *c, gn_err *e);        /* tradeoff.c */
 int rp_render(rp_ctx *c, gn_err *e);          /* render.c */
+int rp_acq(rp_ctx *c, gn_err *e);             /* acq.c */
 
 #endif

@@ -247,8 +247,9 @@ int gn_report(const char *db, int64_t run, const gn_report_opts *o, gn_report_re
         double base, span;
     } sec[] = {{"hemispheres", rp_incident, 0.32, 0.2},
                {"R and T", rp_albedo, 0.52, 0.1},
-               {"error vs time", rp_tradeoff, 0.62, 0.23},
-               {"render", rp_render, 0.85, 0.15}};
+               {"error vs time", rp_tradeoff, 0.62, 0.16},
+               {"acquisition", rp_acq, 0.78, 0.12},
+               {"render", rp_render, 0.90, 0.10}};
     double tp = gn_store_monotonic();
     snprintf(times, sizeof times, "stages and loading %.2f s", tp - t0);
     for (size_t k = 0; k < sizeof sec / sizeof sec[0] && !rc; k++) {
@@ -261,10 +262,6 @@ int gn_report(const char *db, int64_t run, const gn_report_opts *o, gn_report_re
     }
     if (c.md || c.html) {
         if (!rc) {
-            rp_heading(&c, 2, "Left out");
-            rp_para(&c, "Acquisition error against measurement duration (plans of different "
-                        "density run on the simulator with the fitted material as the sample) "
-                        "is not part of this report yet.");
             rp_para(&c, "Report written in %.1f s (%s).", gn_store_monotonic() - t0, times);
         }
         int rc2 = rp_page_close(&c, e);

@@ -12,7 +12,10 @@
  * interpolant, fit residuals) and in-plane curves; R(θi) and T(θi) of each representation
  * with the measured hemispherical estimates; the fit's error over its wall time for
  * several budgets and the tensor tree's error and size over its build time for several
- * resolutions; a Figure-3-like render of the sample as a window (report/render.c). */
+ * resolutions; the acquisition's error against measurement duration — plans of
+ * different density derived from the run's, measured on the simulator with the Walter fit
+ * as the sample (report/acq.c); a Figure-3-like render of the sample as a window
+ * (report/render.c). */
 #ifndef GN_REPORT_H
 #define GN_REPORT_H
 
@@ -45,6 +48,20 @@ typedef struct gn_report_row {
     double rel_rms, log_rms;                           /* held-out, both sides (the fit) */
 } gn_report_row;
 
+/* One acquisition plan measured on the simulator with the Walter fit as the sample
+ * (report/acq.c): its size, instrument duration and the interpolant's error per side. */
+typedef struct gn_report_acq {
+    char plan[96];      /* "tracks 8°, 250 Hz, 6 incident" */
+    double track_step, peak_step, rate_hz; /* peak_step NAN without peak patches */
+    int nincident;
+    long long samples;  /* primary samples measured */
+    double duration_s;  /* instrument (virtual) clock, start to end */
+    double rel_rms_r, rel_rms_t; /* interpolant vs the Walter fit; NAN for an unmeasured side */
+    double wall_s;      /* measuring, normalising, interpolating and scoring */
+} gn_report_acq;
+
+#define GN_REPORT_MAX_ACQ 4
+
 #define GN_REPORT_ROWS 4
 #define GN_REPORT_MAX_IMAGES 48
 
@@ -56,6 +73,8 @@ typedef struct gn_report_result {
     int nrows;
     int nimages;
     char image[GN_REPORT_MAX_IMAGES][64]; /* PNG file names in out_dir */
+    gn_report_acq acq[GN_REPORT_MAX_ACQ]; /* the acquisition plans, sparsest first */
+    int nacq;
     double seconds;                       /* wall time of the whole report */
     char timing[512]; /* wall seconds per part: "stages and loading 3.2 s, hemispheres …" */
 } gn_report_result;
