@@ -1,6 +1,7 @@
 /* acq.c — the acquisition's error against measurement duration (issue 12 §3). Plans of
  * increasing density are derived from the run's own plan (coarser tracks, peak patches and
- * along-track reading rate; the sparsest also every other incident direction) and each is
+ * along-track readings; the sparsest without peak patches and, outside quick mode, with
+ * every other incident direction) and each is
  * measured on the simulator in-process (gn_sim_measure, a virtual clock) with the run's
  * Walter fit as the sample — the fitted material is the truth here. Each new run is
  * normalised from its own darks and beam scans, the WKB14 interpolant is built from it
@@ -131,11 +132,11 @@ static double rel_rms(const gn_interp *ip, const pairs *P, int sd)
 
 /* One derived plan's JSON: the run's plan with the track and peak-patch spacings × m, the
  * reading rate × f/m and the waypoint spacing along the tracks × m/f, and, when thin, every
- * other incident direction (and the last). Along a track the head runs at the speed its
+ * other incident direction (and the last) and no peak patches. Along a track the head runs at the speed its
  * axes allow between waypoints, but never faster than one waypoint per reading: scaling the
  * waypoint spacing inversely to the rate keeps a track's speed (and so the duration) while
  * the readings along it become f/m times as many. */
-static char *derive(json_t *root, const gn_plan *p, double m, double f, int thin)
+static char *derive(json_t *root, const gn_plan *p, double m, double f, int sparsest, int thin)
 {
     json_t *r = json_deep_copy(root);
     json_t *sc = json_object_get(r, "scan"), *det = json_object_get(r, "detector");
@@ -149,7 +150,9 @@ static char *derive(json_t *root, const gn_plan *p, double m, double f, int thin
     }
     json_object_set_new(sc, "track_step", json_real(fmin(45, p->scan.track_step * m)));
     json_object_set_new(sc, "along_step", json_real(fmin(45, p->scan.along_step * m / f)));
-    if (p->scan.peak)
+    if (p->scan.peak && sparsest)
+        json_object_set_new(sc, "peak", json_false());
+    else if (p->scan.peak)
         json_object_set_new(sc, "peak_step", json_real(fmin(10, p->scan.peak_step * m)));
     json_object_set_new(det, "rate_hz", json_real(fmax(1, p->detector.rate_hz * f / m)));
     json_t *list = json_array();
@@ -408,7 +411,7 @@ int rp_acq(rp_ctx *c, gn_err *e)
      * about proportional to it: a few compiles settle it) */
     double rate_f = 1;
     for (int it = 0; it < 4; it++) {
-        char *dense = derive(root, &p, lv[n - 1], rate_f, 0);
+        char *dense = derive(root, &p, lv[n - 1], rate_f, 0, 0);
         long long ns = dense ? compiled_samples(dense) : -1;
         free(dense);
         if (ns <= ACQ_BUDGET(c))
@@ -428,7 +431,7 @@ int rp_acq(rp_ctx *c, gn_err *e)
     int done = 0;
     for (int k = 0; k < n && !rc; k++) {
         int thin = !c->o->quick && k == 0 && p.nincident >= 3;
-        char *t = derive(root, &p, lv[k], rate_f, thin);
+        char *t = derive(root, &p, lv[k], rate_f, k == 0, thin);
         if (!t) {
             rc = gn_err_set(e, GN_ENOMEM, "report: out of memory for a derived plan");
             break;
@@ -436,11 +439,12 @@ int rp_acq(rp_ctx *c, gn_err *e)
         gn_report_acq *w = &row[k];
         memset(w, 0, sizeof *w);
         w->track_step = fmin(45, p.scan.track_step * lv[k]);
-        w->peak_step = p.scan.peak ? fmin(10, p.scan.peak_step * lv[k]) : NAN;
+        w->peak_step = p.scan.peak && k > 0 ? fmin(10, p.scan.peak_step * lv[k]) : NAN;
         w->rate_hz = fmax(1, p.detector.rate_hz * rate_f / lv[k]);
         w->nincident = thin ? (int)((p.nincident + 1) / 2 + (p.nincident % 2 == 0)) : (int)p.nincident;
-        snprintf(w->plan, sizeof w->plan, "tracks %.3g°, %.4g Hz, %d incident", w->track_step,
-                 w->rate_hz, w->nincident);
+        snprintf(w->plan, sizeof w->plan, "tracks %.3g°, %.4g Hz, %d incident%s", w->track_step,
+                 w->rate_hz, w->nincident,
+                 isfinite(w->peak_step) ? "" : p.scan.peak ? ", no peak patch" : "");
         prog_fwd pf = {c, k, n, ""};
         snprintf(pf.what, sizeof pf.what, "acquisition: plan %d/%d", k + 1, n);
         rc = one_plan(c, db, t, &P, &pf, w, e);
@@ -458,20 +462,25 @@ int rp_acq(rp_ctx *c, gn_err *e)
         return rc;
     }
     c->r->nacq = done;
+    char extra[160] = "";
+    int thin = !c->o->quick && p.nincident >= 3;
+    if (p.scan.peak || thin)
+        snprintf(extra, sizeof extra, "; the sparsest%s%s%s", p.scan.peak ? " without peak patches" : "",
+                 p.scan.peak && thin ? " and" : "",
+                 thin ? " with every other incident direction (and the last)" : "");
     rp_para(c, "Plans derived from the run's own plan (tracks every %.3g°, %g readings/s, %zu "
                "incident directions), sparsest first: the track and peak-patch spacings and the "
                "spacing of the readings along the tracks × %s (the reading rate lowered, the "
-               "head's speed along a track kept), the densest at most %d samples%s. Each was measured on the simulator (built-in instrument, virtual "
-               "clock) with the run's Walter fit as the sample, normalised from its own darks and "
-               "beam scans, and interpolated (WKB14). Error: relative RMS "
-               "sqrt(sum (f^-f)^2 / sum f^2) of the interpolant against the Walter fit over %d "
-               "fixed direction pairs per side (half uniform in projected solid angle, half drawn "
-               "from the Walter model; θo ≤ %.0f°; θi across the plan's range). Duration: the "
-               "instrument clock from the run's start to its end (warm-up, darks, references, "
-               "moves and tracks).",
+               "head's speed along a track kept), the densest at most %d samples%s. Each was "
+               "measured on the simulator (built-in instrument, virtual clock) with the run's "
+               "Walter fit as the sample, normalised from its own darks and beam scans, and "
+               "interpolated (WKB14). Error: relative RMS sqrt(sum (f^-f)^2 / sum f^2) of the "
+               "interpolant against the Walter fit over %d fixed direction pairs per side (half "
+               "uniform in projected solid angle, half drawn from the Walter model; θo ≤ %.0f°; "
+               "θi across the plan's range). Duration: the instrument clock from the run's start "
+               "to its end (warm-up, darks, references, moves and tracks).",
             p.scan.track_step, p.detector.rate_hz, p.nincident, c->o->quick ? "2, 1" : "4, 2, 1",
-            ACQ_BUDGET(c), !c->o->quick && p.nincident >= 3 ? "; the sparsest also every other incident direction (and the last)" : "",
-            ACQ_PAIRS, ACQ_MAX_THETA_O);
+            ACQ_BUDGET(c), extra, ACQ_PAIRS, ACQ_MAX_THETA_O);
     gn_plan_free(&p);
     table(c, row, done);
     rc = plot(c, row, done, e);

@@ -1,0 +1,4 @@
+# acquisition error against measurement duration: gn_sim_measure (daemon/simmeasure.c) against
+# the compiled program and the sample function; the report's acquisition rows (report/acq.c).
+gn_test(test_acq_measure SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_acq_measure.c
+        LIBS gn_daemon gn_post PkgConfig::SQLITE3 TIMEOUT 120 LABELS daemon acq)
