@@ -327,14 +327,21 @@ static int add_json(rp_ctx *c, const gn_report_acq *r, int n, gn_err *e)
     if (!o)
         o = json_object();
     json_t *a = json_array();
-    for (int k = 0; k < n; k++)
-        json_array_append_new(
-            a, json_pack("{s:s,s:I,s:o,s:o,s:o,s:o,s:f,s:f,s:f,s:I}", "plan", r[k].plan, "samples",
-                         (json_int_t)r[k].samples, "duration_s", jnum(r[k].duration_s),
-                         "rel_rms_r", jnum(r[k].rel_rms_r), "rel_rms_t", jnum(r[k].rel_rms_t),
-                         "wall_s", jnum(r[k].wall_s), "track_step", r[k].track_step, "peak_step",
-                         r[k].peak_step, "rate_hz", r[k].rate_hz, "incident",
-                         (json_int_t)r[k].nincident));
+    int bad = 0;
+    for (int k = 0; k < n; k++) {
+        json_t *w = json_pack(
+            "{s:s,s:I,s:o,s:o,s:o,s:o,s:f,s:o,s:f,s:I}", "plan", r[k].plan, "samples",
+            (json_int_t)r[k].samples, "duration_s", jnum(r[k].duration_s), "rel_rms_r",
+            jnum(r[k].rel_rms_r), "rel_rms_t", jnum(r[k].rel_rms_t), "wall_s", jnum(r[k].wall_s),
+            "track_step", r[k].track_step, "peak_step", jnum(r[k].peak_step), "rate_hz",
+            r[k].rate_hz, "incident", (json_int_t)r[k].nincident);
+        bad |= !w || json_array_append_new(a, w) != 0;
+    }
+    if (bad) {
+        json_decref(a);
+        json_decref(o);
+        return gn_err_set(e, GN_ENOMEM, "%s: cannot build the acquisition rows", path);
+    }
     json_object_set_new(o, "acquisition", a);
     int rc = json_dump_file(o, path, JSON_INDENT(1) | JSON_REAL_PRECISION(17));
     json_decref(o);
