@@ -1,8 +1,10 @@
 /* bench_report.c — how long `gonio report` takes on a processed run, part by part (the
  * stage check and loading, hemisphere plots, R/T curves, the error-against-time re-runs,
- * the window render), e.g. on the main job's run:
+ * the acquisition plans measured on the simulator, the window render), e.g. on the main
+ * job's run:
  *   scripts/run main && build/bench/bench_report out/session.db 1 /tmp/report-bench
- * Prints the total wall time, the per-part split, CPU seconds and the load average. */
+ * Prints the total wall time, the per-part split, CPU seconds and the load average, and per
+ * acquisition plan its samples, instrument duration, wall time and samples per wall second. */
 #include "report.h"
 
 #include <stdio.h>
@@ -38,5 +40,10 @@ int main(int argc, char **argv)
     printf("report of run %s: %.2f s wall, %.2f s CPU, %d images, load average %.2f\n",
            argv[2], r.seconds, cpu, r.nimages, load[0]);
     printf("  %s\n", r.timing);
+    for (int k = 0; k < r.nacq; k++)
+        printf("  acquisition %s: %lld samples, %.0f s instrument, %.2f s wall (%.0f samples/s "
+               "measured, normalised, interpolated and scored)\n",
+               r.acq[k].plan, r.acq[k].samples, r.acq[k].duration_s, r.acq[k].wall_s,
+               r.acq[k].wall_s > 0 ? (double)r.acq[k].samples / r.acq[k].wall_s : 0.0);
     return 0;
 }
