@@ -62,8 +62,8 @@ static int read_times(const char *db_path, gn_sim_measure_result *r, gn_err *e)
                             r->run);
     gn_store_close(s);
     if (!isfinite(t0) || !isfinite(t1))
-        return gn_err_set(e, GN_ENOTFOUND, "%s: run %lld: no start or end event recorded",
-                          db_path, r->run);
+        return gn_err_set(e, GN_ENOTFOUND, "%s: run %lld: no start or end event recorded", db_path,
+                          r->run);
     r->duration_s = t1 - t0;
     return 0;
 }

@@ -24,8 +24,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#define ACQ_MAX 4
-#define ACQ_PAIRS 1200      /* direction pairs per side */
+#define ACQ_MAX GN_REPORT_MAX_ACQ
+#define ACQ_PAIRS 1200       /* direction pairs per side */
 #define ACQ_MAX_THETA_O 85.0 /* the simulated instrument's reach (sim.ini [reach]) */
 /* Primary samples of the densest derived plan: its reading rate is lowered to stay under
  * (the main job's run holds 660 000; measuring runs at roughly 10⁴ samples per wall s). */
@@ -132,10 +132,10 @@ static double rel_rms(const gn_interp *ip, const pairs *P, int sd)
 
 /* One derived plan's JSON: the run's plan with the track and peak-patch spacings × m, the
  * reading rate × f/m and the waypoint spacing along the tracks × m/f, and, when thin, every
- * other incident direction (and the last) and no peak patches. Along a track the head runs at the speed its
- * axes allow between waypoints, but never faster than one waypoint per reading: scaling the
- * waypoint spacing inversely to the rate keeps a track's speed (and so the duration) while
- * the readings along it become f/m times as many. */
+ * other incident direction (and the last) and no peak patches. Along a track the head runs at the
+ * speed its axes allow between waypoints, but never faster than one waypoint per reading: scaling
+ * the waypoint spacing inversely to the rate keeps a track's speed (and so the duration) while the
+ * readings along it become f/m times as many. */
 static char *derive(json_t *root, const gn_plan *p, double m, double f, int sparsest, int thin)
 {
     json_t *r = json_deep_copy(root);
@@ -231,8 +231,9 @@ static int one_plan(rp_ctx *c, const char *db, const char *text, const pairs *P,
     if (rc)
         return rc;
     if (strcmp(mr.state, GN_STATE_DONE) != 0)
-        return gn_err_set(e, GN_ESTATE, "report: acquisition plan %s: the simulated run ended %s: %s",
-                          row->plan, mr.state, mr.reason);
+        return gn_err_set(e, GN_ESTATE,
+                          "report: acquisition plan %s: the simulated run ended %s: %s", row->plan,
+                          mr.state, mr.reason);
     row->samples = mr.samples;
     row->duration_s = mr.duration_s;
     rp_progress(c, pf->what, (pf->k + 0.85) / pf->n);
@@ -289,8 +290,8 @@ static int plot(rp_ctx *c, const gn_report_acq *r, int n, gn_err *e)
     a.xmin = fmax(0, a.xmin - pad), a.xmax += 3 * pad; /* room for the labels */
     rp_range(all, 2 * n, 1, &a.ymin, &a.ymax);
     a.ymin /= 1.5, a.ymax *= 1.5;
-    rp_axes_draw(cr, &a, "measurement duration (h, instrument clock)",
-                 "rel. RMS vs the Walter fit", "acquisition: interpolant error vs duration");
+    rp_axes_draw(cr, &a, "measurement duration (h, instrument clock)", "rel. RMS vs the Walter fit",
+                 "acquisition: interpolant error vs duration");
     rp_line(cr, &a, x, yr, n, rp_series[2], 1.2, 0);
     rp_points(cr, &a, x, yr, n, rp_series[2], 5, 0);
     labels(cr, &a, r, yr, n);
@@ -329,12 +330,12 @@ static int add_json(rp_ctx *c, const gn_report_acq *r, int n, gn_err *e)
     json_t *a = json_array();
     int bad = 0;
     for (int k = 0; k < n; k++) {
-        json_t *w = json_pack(
-            "{s:s,s:I,s:o,s:o,s:o,s:o,s:f,s:o,s:f,s:I}", "plan", r[k].plan, "samples",
-            (json_int_t)r[k].samples, "duration_s", jnum(r[k].duration_s), "rel_rms_r",
-            jnum(r[k].rel_rms_r), "rel_rms_t", jnum(r[k].rel_rms_t), "wall_s", jnum(r[k].wall_s),
-            "track_step", r[k].track_step, "peak_step", jnum(r[k].peak_step), "rate_hz",
-            r[k].rate_hz, "incident", (json_int_t)r[k].nincident);
+        json_t *w = json_pack("{s:s,s:I,s:o,s:o,s:o,s:o,s:f,s:o,s:f,s:I}", "plan", r[k].plan,
+                              "samples", (json_int_t)r[k].samples, "duration_s",
+                              jnum(r[k].duration_s), "rel_rms_r", jnum(r[k].rel_rms_r), "rel_rms_t",
+                              jnum(r[k].rel_rms_t), "wall_s", jnum(r[k].wall_s), "track_step",
+                              r[k].track_step, "peak_step", jnum(r[k].peak_step), "rate_hz",
+                              r[k].rate_hz, "incident", (json_int_t)r[k].nincident);
         bad |= !w || json_array_append_new(a, w) != 0;
     }
     if (bad) {
@@ -359,11 +360,10 @@ static void fmtg(char *b, size_t n, double v)
 static void table(rp_ctx *c, const gn_report_acq *r, int n)
 {
     enum { NC = 7 };
-    char cells[(ACQ_MAX + 1) * NC][sizeof ((gn_report_acq *)0)->plan];
+    char cells[(ACQ_MAX + 1) * NC][sizeof((gn_report_acq *)0)->plan];
     const char *ptr[(ACQ_MAX + 1) * NC];
-    static const char *const head[NC] = {"plan",           "samples",          "duration (s)",
-                                         "duration (h)",   "rel. RMS R",       "rel. RMS T",
-                                         "wall time (s)"};
+    static const char *const head[NC] = {"plan",       "samples",    "duration (s)", "duration (h)",
+                                         "rel. RMS R", "rel. RMS T", "wall time (s)"};
     for (int k = 0; k < NC; k++)
         snprintf(cells[k], sizeof cells[k], "%s", head[k]);
     for (int k = 0; k < n; k++) {
@@ -393,8 +393,9 @@ int rp_acq(rp_ctx *c, gn_err *e)
     if (rc)
         return rc;
     if (!text || c->rep[0].kind != GN_REPR_FIT) {
-        rp_para(c, "Run %lld has no measurement plan (it was imported, not measured by goniod): "
-                   "no plans to derive.",
+        rp_para(c,
+                "Run %lld has no measurement plan (it was imported, not measured by goniod): "
+                "no plans to derive.",
                 (long long)c->run);
         free(text);
         return 0;
@@ -436,6 +437,7 @@ int rp_acq(rp_ctx *c, gn_err *e)
     snprintf(db, sizeof db, "%s/acq.db", dir);
     gn_report_acq *row = c->r->acq;
     int done = 0;
+    char failed[600] = "";
     for (int k = 0; k < n && !rc; k++) {
         int thin = !c->o->quick && k == 0 && p.nincident >= 3;
         char *t = derive(root, &p, lv[k], rate_f, k == 0, thin);
@@ -448,15 +450,27 @@ int rp_acq(rp_ctx *c, gn_err *e)
         w->track_step = fmin(45, p.scan.track_step * lv[k]);
         w->peak_step = p.scan.peak && k > 0 ? fmin(10, p.scan.peak_step * lv[k]) : NAN;
         w->rate_hz = fmax(1, p.detector.rate_hz * rate_f / lv[k]);
-        w->nincident = thin ? (int)((p.nincident + 1) / 2 + (p.nincident % 2 == 0)) : (int)p.nincident;
+        w->nincident =
+            thin ? (int)((p.nincident + 1) / 2 + (p.nincident % 2 == 0)) : (int)p.nincident;
         snprintf(w->plan, sizeof w->plan, "tracks %.3g°, %.4g Hz, %d incident%s", w->track_step,
                  w->rate_hz, w->nincident,
-                 isfinite(w->peak_step) ? "" : p.scan.peak ? ", no peak patch" : "");
+                 isfinite(w->peak_step) ? ""
+                 : p.scan.peak          ? ", no peak patch"
+                                        : "");
         prog_fwd pf = {c, k, n, ""};
         snprintf(pf.what, sizeof pf.what, "acquisition: plan %d/%d", k + 1, n);
-        rc = one_plan(c, db, t, &P, &pf, w, e);
+        gn_err pe;
+        gn_err_clear(&pe);
+        int prc = one_plan(c, db, t, &P, &pf, w, &pe);
         free(t);
-        done += !rc;
+        if (prc == GN_ENOMEM) {
+            rc = gn_err_set(e, prc, "%s", pe.msg);
+        } else if (prc) { /* a plan the simulator cannot run: said in the report, not fatal */
+            snprintf(failed, sizeof failed, "plan %d (%s): %s", k + 1, w->plan, pe.msg);
+            break;
+        } else {
+            done++;
+        }
     }
     if (dir[strlen(dir) - 1] != 'X') {
         rm_db(db);
@@ -469,26 +483,31 @@ int rp_acq(rp_ctx *c, gn_err *e)
         return rc;
     }
     c->r->nacq = done;
+    if (failed[0])
+        rp_para(c, "Not measured: %s.", failed);
     char extra[160] = "";
     int thin = !c->o->quick && p.nincident >= 3;
     if (p.scan.peak || thin)
-        snprintf(extra, sizeof extra, "; the sparsest%s%s%s", p.scan.peak ? " without peak patches" : "",
-                 p.scan.peak && thin ? " and" : "",
+        snprintf(extra, sizeof extra, "; the sparsest%s%s%s",
+                 p.scan.peak ? " without peak patches" : "", p.scan.peak && thin ? " and" : "",
                  thin ? " with every other incident direction (and the last)" : "");
-    rp_para(c, "Plans derived from the run's own plan (tracks every %.3g°, %g readings/s, %zu "
-               "incident directions), sparsest first: the track and peak-patch spacings and the "
-               "spacing of the readings along the tracks × %s (the reading rate lowered, the "
-               "head's speed along a track kept), the densest at most %d samples%s. Each was "
-               "measured on the simulator (built-in instrument, virtual clock) with the run's "
-               "Walter fit as the sample, normalised from its own darks and beam scans, and "
-               "interpolated (WKB14). Error: relative RMS sqrt(sum (f^-f)^2 / sum f^2) of the "
-               "interpolant against the Walter fit over %d fixed direction pairs per side (half "
-               "uniform in projected solid angle, half drawn from the Walter model; θo ≤ %.0f°; "
-               "θi across the plan's range). Duration: the instrument clock from the run's start "
-               "to its end (warm-up, darks, references, moves and tracks).",
+    rp_para(c,
+            "Plans derived from the run's own plan (tracks every %.3g°, %g readings/s, %zu "
+            "incident directions), sparsest first: the track and peak-patch spacings and the "
+            "spacing of the readings along the tracks × %s (the reading rate lowered, the "
+            "head's speed along a track kept), the densest at most %d samples%s. Each was "
+            "measured on the simulator (built-in instrument, virtual clock) with the run's "
+            "Walter fit as the sample, normalised from its own darks and beam scans, and "
+            "interpolated (WKB14). Error: relative RMS sqrt(sum (f^-f)^2 / sum f^2) of the "
+            "interpolant against the Walter fit over %d fixed direction pairs per side (half "
+            "uniform in projected solid angle, half drawn from the Walter model; θo ≤ %.0f°; "
+            "θi across the plan's range). Duration: the instrument clock from the run's start "
+            "to its end (warm-up, darks, references, moves and tracks).",
             p.scan.track_step, p.detector.rate_hz, p.nincident, c->o->quick ? "2, 1" : "4, 2, 1",
             ACQ_BUDGET(c), extra, ACQ_PAIRS, ACQ_MAX_THETA_O);
     gn_plan_free(&p);
+    if (done == 0)
+        return 0;
     table(c, row, done);
     rc = plot(c, row, done, e);
     if (!rc)

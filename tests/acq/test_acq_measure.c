@@ -124,8 +124,7 @@ int main(void)
         }
         CHECK_MSG(bad == 0, "%zu of %zu normalised values off by more than 0.5 %% (worst %.3g)",
                   bad, d.n, worst);
-        fprintf(stderr, "  normalised vs sample function: worst relative difference %.2e\n",
-                worst);
+        fprintf(stderr, "  normalised vs sample function: worst relative difference %.2e\n", worst);
         gn_fit_data_free(&d);
     }
     CHECK(mr[1].samples > mr[0].samples);

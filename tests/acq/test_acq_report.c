@@ -66,7 +66,7 @@ static int md_rows(const char *md, char cell[4][7][128])
     const char *p = strstr(md, "## Acquisition");
     if (!p || !(p = strstr(p, "\n| plan |")))
         return -1;
-    p = strchr(p + 1, '\n'); /* header */
+    p = strchr(p + 1, '\n');            /* header */
     p = p ? strchr(p + 1, '\n') : NULL; /* separator */
     int n = 0;
     while (p && p[1] == '|' && n < 4) {
@@ -98,9 +98,17 @@ int main(void)
     snprintf(out, sizeof out, "%s/report", dir);
     snprintf(art, sizeof art, "%s/process", dir);
 
-    gn_walter_params wp = {.model = GN_MODEL_WALTER, .kd = 0.05, .ksr = 0.9, .f0r = 0.5,
-                           .alpha_r = 0.03, .kst = 0, .f0t = 0.04, .alpha_t = 0.1,
-                           .eta_i = 1, .eta_o = 1.5, .kdt = 0};
+    gn_walter_params wp = {.model = GN_MODEL_WALTER,
+                           .kd = 0.05,
+                           .ksr = 0.9,
+                           .f0r = 0.5,
+                           .alpha_r = 0.03,
+                           .kst = 0,
+                           .f0t = 0.04,
+                           .alpha_t = 0.1,
+                           .eta_i = 1,
+                           .eta_o = 1.5,
+                           .kdt = 0};
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
