@@ -30,6 +30,8 @@
 /* Primary samples of the densest derived plan: its reading rate is lowered to stay under
  * (the main job's run holds 660 000; measuring runs at roughly 10⁴ samples per wall s). */
 #define ACQ_BUDGET(c) ((c)->o->quick ? 6000 : 50000)
+#define ACQ_MIN_RATE 20.0 /* readings/s: the budget gives way below this */
+#define ACQ_REF_READS 8.0 /* readings per beam-scan row at least */
 
 /* Spacing factors of the derived plans, sparsest first. */
 static const double full_levels[] = {4, 2, 1};
@@ -130,12 +132,22 @@ static double rel_rms(const gn_interp *ip, const pairs *P, int sd)
     return ss > 0 ? sqrt(se / ss) : NAN;
 }
 
+/* The reading rate of a derived plan: the run's × f/m, but not below ACQ_MIN_RATE (or the
+ * run's own rate when that is lower). */
+static double derived_rate(const gn_plan *p, double f, double m)
+{
+    return fmax(fmin(p->detector.rate_hz, ACQ_MIN_RATE), p->detector.rate_hz * f / m);
+}
+
 /* One derived plan's JSON: the run's plan with the track and peak-patch spacings × m, the
- * reading rate × f/m and the waypoint spacing along the tracks × m/f, and, when thin, every
- * other incident direction (and the last) and no peak patches. Along a track the head runs at the
- * speed its axes allow between waypoints, but never faster than one waypoint per reading: scaling
- * the waypoint spacing inversely to the rate keeps a track's speed (and so the duration) while the
- * readings along it become f/m times as many. */
+ * reading rate r' = derived_rate (the run's r × f/m) and the waypoint spacing along the
+ * tracks × r/r', and, when sparsest, no peak patches and, when thin, every other incident
+ * direction (and the last). Along a track the head runs at the speed its axes allow between
+ * waypoints, but never faster than one waypoint per reading: scaling the waypoint spacing
+ * inversely to the rate keeps a track's speed (and so its duration) while the readings along
+ * it become r'/r times as many. The beam scans' dwell per step grows where the rate would
+ * leave fewer than ACQ_REF_READS readings per row, so that the references (the calibration)
+ * stay sampled. */
 static char *derive(json_t *root, const gn_plan *p, double m, double f, int sparsest, int thin)
 {
     json_t *r = json_deep_copy(root);
@@ -149,12 +161,19 @@ static char *derive(json_t *root, const gn_plan *p, double m, double f, int spar
         json_object_set_new(r, "detector", det);
     }
     json_object_set_new(sc, "track_step", json_real(fmin(45, p->scan.track_step * m)));
-    json_object_set_new(sc, "along_step", json_real(fmin(45, p->scan.along_step * m / f)));
+    double rate = derived_rate(p, f, m);
+    json_object_set_new(sc, "along_step",
+                        json_real(fmin(45, p->scan.along_step * p->detector.rate_hz / rate)));
     if (p->scan.peak && sparsest)
         json_object_set_new(sc, "peak", json_false());
     else if (p->scan.peak)
         json_object_set_new(sc, "peak_step", json_real(fmin(10, p->scan.peak_step * m)));
-    json_object_set_new(det, "rate_hz", json_real(fmax(1, p->detector.rate_hz * f / m)));
+    json_object_set_new(det, "rate_hz", json_real(rate));
+    json_t *ref = json_object_get(r, "reference");
+    double steps = 2 * floor(p->beam.radius / p->beam.step + 1e-9); /* per row */
+    double dwell = fmin(1, fmax(p->beam.dwell, ACQ_REF_READS / (rate * fmax(1, steps))));
+    if (json_is_object(ref) && dwell > p->beam.dwell)
+        json_object_set_new(ref, "dwell_s", json_real(dwell));
     json_t *list = json_array();
     for (size_t k = 0; k < p->nincident; k++)
         if (!thin || k % 2 == 0 || k + 1 == p->nincident)
@@ -422,7 +441,7 @@ int rp_acq(rp_ctx *c, gn_err *e)
         char *dense = derive(root, &p, lv[n - 1], rate_f, 0, 0);
         long long ns = dense ? compiled_samples(dense) : -1;
         free(dense);
-        if (ns <= ACQ_BUDGET(c))
+        if (ns <= ACQ_BUDGET(c) || derived_rate(&p, rate_f, lv[n - 1]) <= ACQ_MIN_RATE)
             break;
         rate_f *= 0.97 * ACQ_BUDGET(c) / (double)ns;
     }
@@ -449,7 +468,7 @@ int rp_acq(rp_ctx *c, gn_err *e)
         memset(w, 0, sizeof *w);
         w->track_step = fmin(45, p.scan.track_step * lv[k]);
         w->peak_step = p.scan.peak && k > 0 ? fmin(10, p.scan.peak_step * lv[k]) : NAN;
-        w->rate_hz = fmax(1, p.detector.rate_hz * rate_f / lv[k]);
+        w->rate_hz = derived_rate(&p, rate_f, lv[k]);
         w->nincident =
             thin ? (int)((p.nincident + 1) / 2 + (p.nincident % 2 == 0)) : (int)p.nincident;
         snprintf(w->plan, sizeof w->plan, "tracks %.3g°, %.4g Hz, %d incident%s", w->track_step,
@@ -495,7 +514,8 @@ int rp_acq(rp_ctx *c, gn_err *e)
             "Plans derived from the run's own plan (tracks every %.3g°, %g readings/s, %zu "
             "incident directions), sparsest first: the track and peak-patch spacings and the "
             "spacing of the readings along the tracks × %s (the reading rate lowered, the "
-            "head's speed along a track kept), the densest at most %d samples%s. Each was "
+            "head's speed along a track kept; not below %g readings/s), the densest aimed at %d "
+            "samples%s. Each was "
             "measured on the simulator (built-in instrument, virtual clock) with the run's "
             "Walter fit as the sample, normalised from its own darks and beam scans, and "
             "interpolated (WKB14). Error: relative RMS sqrt(sum (f^-f)^2 / sum f^2) of the "
@@ -504,7 +524,7 @@ int rp_acq(rp_ctx *c, gn_err *e)
             "θi across the plan's range). Duration: the instrument clock from the run's start "
             "to its end (warm-up, darks, references, moves and tracks).",
             p.scan.track_step, p.detector.rate_hz, p.nincident, c->o->quick ? "2, 1" : "4, 2, 1",
-            ACQ_BUDGET(c), extra, ACQ_PAIRS, ACQ_MAX_THETA_O);
+            ACQ_MIN_RATE, ACQ_BUDGET(c), extra, ACQ_PAIRS, ACQ_MAX_THETA_O);
     gn_plan_free(&p);
     if (done == 0)
         return 0;
