@@ -311,15 +311,15 @@ static int plot(rp_ctx *c, const gn_report_acq *r, int n, gn_err *e)
     a.ymin /= 1.5, a.ymax *= 1.5;
     rp_axes_draw(cr, &a, "measurement duration (h, instrument clock)", "rel. RMS vs the Walter fit",
                  "acquisition: interpolant error vs duration");
-    rp_line(cr, &a, x, yr, n, rp_series[2], 1.2, 0);
-    rp_points(cr, &a, x, yr, n, rp_series[2], 5, 0);
-    labels(cr, &a, r, yr, n);
     int nl = 1;
-    if (c->has_t) {
+    if (c->has_t) { /* under R: R's dots stay visible where the two meet */
         rp_line(cr, &a, x, yt, n, rp_series[1], 1.2, 1);
-        rp_points(cr, &a, x, yt, n, rp_series[1], 5, 2);
+        rp_points(cr, &a, x, yt, n, rp_series[1], 6, 2);
         nl = 2;
     }
+    rp_line(cr, &a, x, yr, n, rp_series[2], 1.2, 0);
+    rp_points(cr, &a, x, yr, n, rp_series[2], 4, 0);
+    labels(cr, &a, r, yr, n);
     rp_legend_item it[2] = {{"reflection (R)", rp_series[2], 1, 0, 0},
                             {"transmission (T)", rp_series[1], 1, 2, 1}};
     double ly[2 * ACQ_MAX], lx[2 * ACQ_MAX];
