@@ -456,7 +456,7 @@ int rp_acq(rp_ctx *c, gn_err *e)
     snprintf(db, sizeof db, "%s/acq.db", dir);
     gn_report_acq *row = c->r->acq;
     int done = 0;
-    char failed[600] = "";
+    char failed[sizeof row->plan + sizeof((gn_err *)0)->msg + 32] = "";
     for (int k = 0; k < n && !rc; k++) {
         int thin = !c->o->quick && k == 0 && p.nincident >= 3;
         char *t = derive(root, &p, lv[k], rate_f, k == 0, thin);
