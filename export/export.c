@@ -72,6 +72,7 @@ int gn_export_name(const char *dir, const char *base, const char *suffix, char *
 void gn_export_opts_default(gn_export_opts *o)
 {
     memset(o, 0, sizeof *o);
+    o->parts = 0xFu;
     o->tree_budget = 0.05;
     o->tree_max_bytes = 440000;
 }
@@ -116,7 +117,8 @@ int gn_export_repr_write(const gn_export_repr *r, gn_export_target t, const char
     gn_export_files fl;
     if (!files)
         files = &fl;
-    files->n = 0;
+    memset(files, 0, sizeof *files);
+    unsigned parts = gn_x_parts(o->parts);
     int rc = 0;
     if (t < 0 || t >= GN_EXPORT_NTARGETS)
         rc = gn_err_set(e, GN_EINVAL, "export: unknown target %d", (int)t);
@@ -126,13 +128,13 @@ int gn_export_repr_write(const gn_export_repr *r, gn_export_target t, const char
             rc = gn_export_radiance(r->fit, dir, base, o, files, &nt, e);
             break;
         case GN_EXPORT_MITSUBA:
-            rc = gn_export_mitsuba(r->fit, dir, base, files, &nt, e);
+            rc = gn_export_mitsuba(r->fit, dir, base, parts, files, &nt, e);
             break;
         case GN_EXPORT_PBRT:
-            rc = gn_export_pbrt(r->fit, dir, base, files, &nt, e);
+            rc = gn_export_pbrt(r->fit, dir, base, parts, files, &nt, e);
             break;
         case GN_EXPORT_GLTF:
-            rc = gn_export_gltf(r->fit, dir, base, files, &nt, e);
+            rc = gn_export_gltf(r->fit, dir, base, parts, files, &nt, e);
             break;
         }
     } else if (r->kind == GN_EXPORT_XML && r->xml_path) {
@@ -161,15 +163,22 @@ int gn_export_write(const gn_fit_result *r, gn_export_target t, const char *dir,
 double gn_export_eval(const gn_fit_result *r, gn_export_target t, const double i[3],
                       const double o[3])
 {
+    return gn_export_eval_parts(r, t, 0xFu, i, o);
+}
+
+double gn_export_eval_parts(const gn_fit_result *r, gn_export_target t, unsigned parts,
+                            const double i[3], const double o[3])
+{
+    parts = gn_x_parts(parts);
     switch (t) {
     case GN_EXPORT_RADIANCE:
-        return gn_export_radiance_eval(r, i, o);
+        return gn_export_radiance_eval(r, parts, i, o);
     case GN_EXPORT_MITSUBA:
-        return gn_export_mitsuba_eval(r, i, o);
+        return gn_export_mitsuba_eval(r, parts, i, o);
     case GN_EXPORT_PBRT:
-        return gn_export_pbrt_eval(r, i, o);
+        return gn_export_pbrt_eval(r, parts, i, o);
     case GN_EXPORT_GLTF:
-        return gn_export_gltf_eval(r, i, o);
+        return gn_export_gltf_eval(r, parts, i, o);
     }
     return 0.0;
 }

@@ -49,7 +49,12 @@ int gn_export_supports(gn_export_kind k, gn_export_target t);
  * (gn_ttree_build on the fit's specular parts; the Lambert parts are the material's
  * diffuse arguments). */
 typedef struct gn_export_opts {
-    double tree_budget;    /* relative RMS of the tree against the fit (default 0.05) */
+    unsigned parts;        /* components exported (bits 1u << gn_part, like the tree's; 0 or
+                              0xF: all): every writer omits the others (export/README.md says
+                              what each target can leave out) */
+    double tree_budget;    /* relative RMS of the tree against the fit (default 0.05), measured
+                              by the export on random direction pairs; met within
+                              tree_max_bytes when possible (see gn_export_files.tree) */
     size_t tree_max_bytes; /* bound on each component's text (default 440000; 0: none) */
     int tree_max_lg;       /* deepest tree level (side 2^lg; 0: the builder's, 10 for TT3) */
     int nthreads;          /* ≤ 0: online CPUs, at most 8 */
@@ -64,9 +69,22 @@ void gn_export_opts_default(gn_export_opts *o);
 /* The files an export wrote, names relative to its directory, the main file last (the
  * .rad for RADIANCE). n == 0: nothing written (the target cannot load the representation;
  * the notes say why). */
+/* What the RADIANCE export of a fit made of its tensor tree (built = 0 otherwise): the
+ * worst component's relative RMS against the fit's specular part, the budget, whether it
+ * was met, the total text bytes and the largest component's, and a one-line summary
+ * ("tensor tree: budget 0.05 missed by 0.021 (error 0.071) at 439812 bytes (cap 440000 per
+ * component)" or "tensor tree: error 0.041 meets budget 0.05 at 120345 bytes"). */
+typedef struct gn_export_tree_info {
+    int built, met;
+    double error, budget;
+    size_t bytes, max_component_bytes, cap;
+    char line[256];
+} gn_export_tree_info;
+
 typedef struct gn_export_files {
     int n;
     char name[GN_EXPORT_MAX_FILES][256];
+    gn_export_tree_info tree;
 } gn_export_files;
 
 /* Write the export of r for target t into dir with file names built on base:
@@ -96,5 +114,11 @@ int gn_export_write(const gn_fit_result *r, gn_export_target t, const char *dir,
  * itself is read back with gn_bxml_read / gn_bxml_eval). */
 double gn_export_eval(const gn_fit_result *r, gn_export_target t, const double i[3],
                       const double o[3]);
+
+/* gn_export_eval of the export written with opts.parts = parts (0: all): what the export
+ * omits evaluates to 0 where the target can omit it (export/README.md lists what it
+ * cannot). */
+double gn_export_eval_parts(const gn_fit_result *r, gn_export_target t, unsigned parts,
+                            const double i[3], const double o[3]);
 
 #endif

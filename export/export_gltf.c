@@ -8,7 +8,11 @@
  * thin-walled transmission lobe mirrored through the surface — the fit's thin variant.
  * Mapping: specularFactor = ksr and ior from f0r reproduce the reflection lobe exactly;
  * transmission and the diffuse parts match at normal incidence. gn_export_gltf_eval
- * re-evaluates the written material with the spec's formulas (V = viewer = our o). */
+ * re-evaluates the written material with the spec's formulas (V = viewer = our o).
+ * Components not wanted: reflection only has no transmission extension (transmission,
+ * volume, diffuse transmission), and front-only reflection is single-sided; transmission
+ * only turns the specular layer off (specularFactor 0) and sends the diffuse part through
+ * (diffuseTransmissionFactor 1): no reflection at all. */
 #include "internal.h"
 
 #include <stdint.h>
@@ -17,15 +21,18 @@
 
 typedef struct gl {
     double alpha, ior, f0, spec, trans, base, dtrans;
+    int two; /* doubleSided */
 } gl;
 
-static void gl_of(const gn_fit_result *r, gl *x)
+static void gl_of(const gn_fit_result *r, unsigned parts, gl *x)
 {
     const gn_walter *m = &r->model;
-    double a = m->c[GN_COL_RA], b = m->c[GN_COL_RB], t = m->c[GN_COL_T];
-    double kd = m->c[GN_COL_KD], kdt = m->c[GN_COL_KDT];
+    int R = (parts & GN_X_R) != 0, T = (parts & GN_X_T) != 0;
+    double a = m->c[GN_COL_RA], b = m->c[GN_COL_RB], t = T ? m->c[GN_COL_T] : 0;
+    double kd = R ? m->c[GN_COL_KD] : 0, kdt = T ? m->c[GN_COL_KDT] : 0;
+    x->two = T || (parts & GN_X_RB);
     x->alpha = r->active[GN_FP_ALPHA_T] && t > 0 ? m->nl.alpha_t : m->nl.alpha_rx;
-    x->spec = fmin(1.0, a + b);
+    x->spec = R ? fmin(1.0, a + b) : 0.0;
     x->f0 = a + b > 0 ? fmin(fmax(a / (a + b), 1e-6), 0.9) : 0.04;
     double s = sqrt(x->f0);
     x->ior = (1 + s) / (1 - s);
@@ -35,6 +42,7 @@ static void gl_of(const gn_fit_result *r, gl *x)
     x->base = fmin(1.0, diffuse);
     x->dtrans = kd + kdt > 0 ? kdt / (kd + kdt) : 0;
 }
+
 
 /* The quad's vertex data, little-endian: 4 positions (xy unit square at z = 0, facing
  * +z), 4 normals, 4 texture coordinates, then 6 uint16 indices (two counter-clockwise
@@ -91,22 +99,34 @@ static void json_str(FILE *f, const char *s, size_t len)
     }
 }
 
-int gn_export_gltf(const gn_fit_result *r, const char *dir, const char *base,
+int gn_export_gltf(const gn_fit_result *r, const char *dir, const char *base, unsigned parts,
                    gn_export_files *files, gn_text *nt, gn_err *e)
 {
     gl x;
-    gl_of(r, &x);
+    gl_of(r, parts, &x);
     const gn_walter *m = &r->model;
-    if (m->nl.tlobe != GN_TLOBE_THIN && m->c[GN_COL_T] > 0)
+    if (!(parts & GN_X_T))
+        gn_text_add(nt, "- transmission: not wanted, omitted (no transmission extensions)\n");
+    if (!(parts & GN_X_R))
+        gn_text_add(nt, "- reflection: not wanted, omitted (specularFactor 0, diffuse part all "
+                    "transmitted)\n");
+    if ((parts & GN_X_R) == GN_X_RB && !(parts & GN_X_T))
+        gn_text_add(nt, "- r_back only: glTF has no back-only material, doubleSided reflects on "
+                    "both sides\n");
+    if ((parts & GN_X_T) && (parts & GN_X_T) != GN_X_T)
+        gn_text_add(nt, "- glTF's transmission goes both ways: %s comes with %s\n",
+                    parts & GN_X_TF ? "t_front" : "t_back", parts & GN_X_TF ? "t_back" : "t_front");
+    if ((parts & GN_X_T) && m->nl.tlobe != GN_TLOBE_THIN && m->c[GN_COL_T] > 0)
         gn_text_add(nt, "- refraction through eta %.6g: glTF's thin-walled lobe goes straight "
                     "through (no offset); fit --variant thin for a lossless export\n",
                     m->nl.eta);
-    if (r->active[GN_FP_ALPHA_T] && fabs(m->nl.alpha_rx - m->nl.alpha_t) > 1e-6 * m->nl.alpha_t)
+    if ((parts & GN_X_R) && (parts & GN_X_T) && r->active[GN_FP_ALPHA_T] &&
+        fabs(m->nl.alpha_rx - m->nl.alpha_t) > 1e-6 * m->nl.alpha_t)
         gn_text_add(nt, "- one roughness for both lobes: alpha_r %.6g replaced by %.6g\n",
                     m->nl.alpha_rx, x.alpha);
     gn_text_add(nt, "- transmission and diffuse carry the spec's (1 - specular F) factor: exact at "
                 "normal incidence only\n");
-    if (m->c[GN_COL_RA] + m->c[GN_COL_RB] > 1)
+    if ((parts & GN_X_R) && m->c[GN_COL_RA] + m->c[GN_COL_RB] > 1)
         gn_text_add(nt, "- ksr > 1: specularFactor clamped to 1\n");
     if (x.base >= 1.0)
         gn_text_add(nt, "- diffuse parts too large for baseColor <= 1: clamped\n");
@@ -166,11 +186,11 @@ int gn_export_gltf(const gn_fit_result *r, const char *dir, const char *base,
             QUAD_BYTES, b64);
     fputs(" \"materials\": [{\n  \"name\": \"", f);
     json_str(f, base, strlen(base));
-    fprintf(f, "\",\n  \"doubleSided\": true,\n"
+    fprintf(f, "\",\n  \"doubleSided\": %s,\n"
                "  \"pbrMetallicRoughness\": {\"baseColorFactor\": [%.9g, %.9g, %.9g, 1], "
                "\"metallicFactor\": 0, \"roughnessFactor\": %.9g},\n"
                "  \"extensions\": {\n",
-            x.base, x.base, x.base, sqrt(x.alpha));
+            x.two ? "true" : "false", x.base, x.base, x.base, sqrt(x.alpha));
     if (trans)
         fprintf(f, "   \"KHR_materials_transmission\": {\"transmissionFactor\": %.9g},\n", x.trans);
     fprintf(f, "   \"KHR_materials_ior\": {\"ior\": %.9g},\n"
@@ -206,11 +226,12 @@ static double dot3(const double a[3], const double b[3])
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-double gn_export_gltf_eval(const gn_fit_result *r, const double i[3], const double o[3])
+double gn_export_gltf_eval(const gn_fit_result *r, unsigned parts, const double i[3],
+                           const double o[3])
 {
     gl x;
-    gl_of(r, &x);
-    if (i[2] == 0 || o[2] == 0)
+    gl_of(r, parts, &x);
+    if (i[2] == 0 || o[2] == 0 || (!x.two && o[2] < 0))
         return 0.0;
     /* double-sided: evaluate with the normal facing the viewer */
     double V[3] = {o[0], o[1], fabs(o[2])}, L[3] = {i[0], i[1], o[2] > 0 ? i[2] : -i[2]};

@@ -5,7 +5,12 @@
  * as written; <base>.rad is the BSDF material that references the tree and whose diffuse
  * arguments carry the Lambert parts exactly (front and back reflectance kd, diffuse
  * transmittance kdt). gn_export_radiance_eval is a C transcription of the generated .cal
- * expressions plus the material's Lambert terms. */
+ * expressions plus the material's Lambert terms. Components outside the export's parts
+ * are omitted: no refl()/tran() definitions for a side not wanted, the bsdf function gated
+ * to the wanted (light side, view side) pairs, the tree without their blocks, and the
+ * material's diffuse arguments cut after the last wanted one (RADIANCE reads them in the
+ * order front reflectance, back reflectance, transmittance: 3, 6 or 9 values; a wanted
+ * later one needs the earlier ones written, as 0). */
 #include "internal.h"
 
 #include <stdio.h>
@@ -25,10 +30,37 @@ void gn_export_rad_material(FILE *f, const char *base, const char *xml_name, int
     fputc('\n', f);
 }
 
+/* The top function, gated to the wanted components: a reflection side pair is
+ * if(iz*oz, refl) for both sides, if(iz, if(oz, refl, 0), 0) for one; likewise
+ * transmission with -iz*oz; wanted terms are summed (the gates are disjoint). */
+static void cal_bsdf(FILE *f, const char *base, unsigned parts)
+{
+    static const char *const args = "(ix,iy,iz,ox,oy,oz)";
+    fprintf(f, "%s_bsdf%s : ", base, args);
+    int nterm = 0;
+    for (int t = 0; t < 2; t++) {
+        unsigned both = t ? GN_X_T : GN_X_R, front = t ? GN_X_TF : GN_X_RF;
+        const char *fn = t ? "tran" : "refl";
+        unsigned have = parts & both;
+        if (!have)
+            continue;
+        if (nterm++)
+            fputs(" + ", f);
+        if (have == both)
+            fprintf(f, "if(%siz*oz, %s%s, 0)", t ? "-" : "", fn, args);
+        else if (have == front) /* light in front; the view on the front (r) or back (t) */
+            fprintf(f, "if(iz, if(%soz, %s%s, 0), 0)", t ? "-" : "", fn, args);
+        else /* light behind */
+            fprintf(f, "if(-iz, if(%soz, %s%s, 0), 0)", t ? "" : "-", fn, args);
+    }
+    fputs(nterm ? ";\n" : "0;\n", f);
+}
+
 int gn_export_radiance(const gn_fit_result *r, const char *dir, const char *base,
                        const gn_export_opts *o, gn_export_files *files, gn_text *nt, gn_err *e)
 {
     const gn_walter *m = &r->model;
+    unsigned parts = gn_x_parts(o->parts);
     char path[4096], ar[32], at[32], eta[32], cra[32], crb[32], ct[32];
     int rc;
     g17(ar, sizeof ar, m->nl.alpha_rx);
@@ -48,20 +80,26 @@ int gn_export_radiance(const gn_fit_result *r, const char *dir, const char *base
                "  ix iy iz ox oy oz, unit vectors pointing away from the surface, +Z the front\n"
                "  normal; i towards the light. }\n",
             base, gn_fit_variant_name(r->variant), base, base);
-    fprintf(f, "ar = %s; at = %s; eta = %s;\ncra = %s; crb = %s; ct = %s;\n", ar, at, eta, cra,
-            crb, ct);
+    if (parts & GN_X_R)
+        fprintf(f, "ar = %s; cra = %s; crb = %s;\n", ar, cra, crb);
+    if (parts & GN_X_T)
+        fprintf(f, "at = %s; eta = %s; ct = %s;\n", at, eta, ct);
     fputs("sq(x) : x*x;\nabsv(x) : if(x, x, -x);\ns5(c) : sq(sq(1-c))*(1-c);\n"
           "hn(x,y,z) : sqrt(sq(x)+sq(y)+sq(z));\n"
           "{ GGX D (even in h) and V = G1/|cos| }\n"
           "D(hx,hy,hz,a) : sq(a)/(PI*sq(sq(hx)+sq(hy)+sq(a)*sq(hz)));\n"
-          "V(x,y,z,a) : 2/(absv(z)+sqrt(sq(z)+sq(a)*(sq(x)+sq(y))));\n"
-          "{ reflection, mirrored to the front: (cra + crb (1 - i.h)^5) D Vi Vo / 4 }\n"
+          "V(x,y,z,a) : 2/(absv(z)+sqrt(sq(z)+sq(a)*(sq(x)+sq(y))));\n",
+          f);
+    if (parts & GN_X_R)
+        fputs("{ reflection, mirrored to the front: (cra + crb (1 - i.h)^5) D Vi Vo / 4 }\n"
           "refl(ix,iy,iz,ox,oy,oz) : refl2(ix,iy,absv(iz),ox,oy,absv(oz),"
           "hn(ix+ox,iy+oy,absv(iz)+absv(oz)));\n"
           "refl2(ix,iy,iz,ox,oy,oz,n) : (cra + crb*s5((ix*(ix+ox)+iy*(iy+oy)+iz*(iz+oz))/n)) *\n"
           "\tD((ix+ox)/n,(iy+oy)/n,(iz+oz)/n,ar) * V(ix,iy,iz,ar) * V(ox,oy,oz,ar) / 4;\n",
-          f);
-    switch (m->nl.tlobe) {
+              f);
+    switch ((parts & GN_X_T) ? (int)m->nl.tlobe : -1) {
+    case -1:
+        break;
     case GN_TLOBE_THIN:
         fputs("{ thin sheet: the reflection lobe of the mirrored outgoing direction }\n"
               "tran(ix,iy,iz,ox,oy,oz) : if(iz, th(ix,iy,iz,ox,oy,-oz), th(ix,iy,-iz,ox,oy,oz));\n"
@@ -98,13 +136,12 @@ int gn_export_radiance(const gn_fit_result *r, const char *dir, const char *base
               "sq(no)/n2*D(hx,hy,hz,at)*vv, 0), 0);\n",
               f);
     }
-    fprintf(f, "%s_bsdf(ix,iy,iz,ox,oy,oz) : if(iz*oz, refl(ix,iy,iz,ox,oy,oz), "
-               "if(-iz*oz, tran(ix,iy,iz,ox,oy,oz), 0));\n", base);
+    cal_bsdf(f, base, parts);
     if (fclose(f) != 0)
         return gn_err_set(e, GN_EIO, "%s: write failed", path);
     char xml[4096];
     if ((rc = gn_export_name(dir, base, ".radiance.xml", xml, sizeof xml, files, e)) ||
-        (rc = gn_export_radiance_tree(r, xml, o, nt, e)))
+        (rc = gn_export_radiance_tree(r, xml, o, &files->tree, nt, e)))
         return rc;
     if ((rc = gn_export_name(dir, base, ".rad", path, sizeof path, files, e)))
         return rc;
@@ -121,10 +158,17 @@ int gn_export_radiance(const gn_fit_result *r, const char *dir, const char *base
             base, gn_fit_variant_name(r->variant), base);
     char xname[300];
     snprintf(xname, sizeof xname, "%s.radiance.xml", base);
-    double dif[9] = {kd, kd, kd, kd, kd, kd, kdt, kdt, kdt};
-    gn_export_rad_material(f, base, xname, 9, dif);
+    double rf = parts & GN_X_RF ? kd : 0, rb = parts & GN_X_RB ? kd : 0;
+    double tt = parts & GN_X_T ? kdt : 0;
+    double dif[9] = {rf, rf, rf, rb, rb, rb, tt, tt, tt};
+    int nd = parts & GN_X_T ? 9 : parts & GN_X_RB ? 6 : parts & GN_X_RF ? 3 : 0;
+    gn_export_rad_material(f, base, xname, nd, dif);
     if (fclose(f) != 0)
         return gn_err_set(e, GN_EIO, "%s: write failed", path);
+    for (int p = 0; p < 4; p++)
+        if (!(parts & (1u << p)))
+            gn_text_add(nt, "- %s: not wanted, omitted (no terms in the .cal, no tree block, no "
+                        "diffuse argument)\n", gn_part_name((gn_part)p));
     double hw = fmin(r->halfwidth_r_deg, isfinite(r->halfwidth_t_deg) ? r->halfwidth_t_deg : 90);
     if (hw < 3.0)
         gn_text_add(nt, "- lobe half-width %.3g deg: the tree holds cell means (energy kept), the "
@@ -155,8 +199,11 @@ static double Df(const double h[3], double a)
     return a * a / (M_PI * t * t);
 }
 
-double gn_export_radiance_eval(const gn_fit_result *r, const double i[3], const double o[3])
+double gn_export_radiance_eval(const gn_fit_result *r, unsigned parts, const double i[3],
+                               const double o[3])
 {
+    if (!(gn_x_part_of(i, o) & parts))
+        return 0.0;
     const gn_walter *m = &r->model;
     double ar = m->nl.alpha_rx, at = m->nl.alpha_t, eta = m->nl.eta;
     double side = i[2] * o[2];

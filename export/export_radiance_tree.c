@@ -45,16 +45,18 @@ static double fit_eval(void *ctx, const double a[3], const double b[3])
     return gn_walter_value(s->m, i, o) / (a[2] < 0 ? s->div : 1.0);
 }
 
-/* The user's progress over all components: component k of n at frac → (k + frac)/n. */
+/* The user's progress over all components: component k of n, build attempt a at frac →
+ * (k + 1 − 2^−a (1 − frac/2))/n, rising through the rebuilds. */
 typedef struct prog {
     const gn_export_opts *o;
-    int k, n;
+    int k, n, a;
 } prog;
 
 static void on_progress(void *ctx, double frac)
 {
     const prog *pg = ctx;
-    pg->o->progress(pg->o->progress_ctx, (pg->k + frac) / pg->n);
+    double v = 1.0 - ldexp(1.0 - 0.5 * frac, -pg->a);
+    pg->o->progress(pg->o->progress_ctx, (pg->k + v) / pg->n);
 }
 
 static double urand(uint64_t *s)
@@ -99,12 +101,103 @@ static double check_part(const gn_bxml *x, const gn_walter *m, int rot, gn_part 
     return den > 0 ? sqrt(num / den) : 0;
 }
 
+#define TREE_ATTEMPTS 3 /* builds per component at most: the first and two rebuilds */
+
+/* One component p of the tree: built with the builder's choice (tolerance < 0) for
+ * builder budget b, capped at o->tree_max_bytes, its error then measured with check_part
+ * (the export's own measure: uniform random pairs in the user's argument order, which
+ * weighs the grazing peaks the builder's per-incidence estimate plays down). While that
+ * misses the budget and the size stays under the cap, rebuilt with the builder's budget
+ * scaled by 0.8·budget/error and, when the tree reached its depth limit, one level
+ * deeper (TT3 up to 12, TT4 up to 8). The best tree (least error) stays in x->tt[p];
+ * *err, *bytes, *secs (summed), *capped (the cap bound it) and *attempts describe it. */
+static int build_part(gn_bxml *x, gn_part p, gn_walter *spec, int iso, double budget,
+                      const gn_export_opts *o, prog *pg, double *err, size_t *bytes, double *secs,
+                      int *capped, int *attempts, gn_err *e)
+{
+    int trans = p == GN_PART_TF || p == GN_PART_TB;
+    /* The builder chooses the tolerance on the worse argument order, which a refracting
+     * BTDF cannot meet: f(i,o)/n_o² = f(o,i)/n_i². So it tabulates the reciprocal
+     * h(view, light) = f(light, view)/n_view² (n = 1 in front, η behind the physical and
+     * cal lobes, 1 for the thin sheet), and the values are scaled back by n_view², a
+     * constant of the component (the view is the tree's "in": back for tb). check_part
+     * measures the result in the user's order. */
+    double nb2 = spec->nl.tlobe != GN_TLOBE_THIN ? spec->nl.eta * spec->nl.eta : 1;
+    double nv2 = p == GN_PART_TB ? nb2 : 1;
+    fit_src fs = {spec, !iso, trans, nb2};
+    gn_bsdf_src src;
+    if (iso && !trans) {
+        gn_walter_src(spec, &src); /* reciprocal, rotation-invariant: the fast slices */
+    } else {
+        memset(&src, 0, sizeof src);
+        src.ctx = &fs;
+        src.eval = fit_eval;
+    }
+    int lg_cap = iso ? 12 : 8, lg = o->tree_max_lg;
+    double b = budget;
+    gn_ttree best;
+    gn_ttree_init(&best, iso ? 3 : 4);
+    double best_err = INFINITY;
+    *secs = 0;
+    *attempts = 0;
+    int rc = 0;
+    for (int a = 0; a < TREE_ATTEMPTS && !rc; a++) {
+        gn_ttree_opts to;
+        gn_ttree_opts_default(&to);
+        to.rank = iso ? 3 : 4;
+        to.error_budget = b;
+        to.max_bytes = o->tree_max_bytes;
+        to.max_lg = lg;
+        to.nthreads = o->nthreads;
+        pg->a = a;
+        to.progress = o->progress ? on_progress : NULL;
+        to.progress_ctx = pg;
+        gn_ttree_stats st;
+        memset(&st, 0, sizeof st);
+        rc = gn_ttree_build(&x->tt[p], p, &src, &to, &st, e);
+        if (rc)
+            break;
+        (*attempts)++;
+        *secs += st.seconds;
+        for (size_t v = 0; v < x->tt[p].nval && nv2 != 1; v++)
+            x->tt[p].val[v] = (float)(x->tt[p].val[v] * nv2);
+        x->has[p] = 1;
+        gn_bxml_prepare(x);
+        double ep = check_part(x, spec, !iso, p);
+        int at_cap = o->tree_max_bytes && st.text_bytes >= 0.95 * (double)o->tree_max_bytes;
+        if (ep < best_err) {
+            gn_ttree tmp = best;
+            best = x->tt[p];
+            x->tt[p] = tmp;
+            best_err = ep;
+            *bytes = st.text_bytes;
+            *capped = at_cap;
+        }
+        if (ep <= budget || at_cap)
+            break;
+        int deepest = lg > 0 ? lg : (iso ? 10 : 6);
+        if (st.max_lg >= deepest && deepest < lg_cap)
+            lg = deepest + 1;
+        b = fmax(1e-3, b * 0.8 * budget / ep);
+    }
+    gn_ttree_free(&x->tt[p]);
+    x->tt[p] = best;
+    if (rc) {
+        x->has[p] = 0;
+        return rc;
+    }
+    gn_bxml_prepare(x);
+    *err = best_err;
+    return 0;
+}
+
 int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_export_opts *o,
-                            gn_text *nt, gn_err *e)
+                            gn_export_tree_info *ti, gn_text *nt, gn_err *e)
 {
     gn_walter spec = r->model;
     spec.c[GN_COL_KD] = 0; /* the material's diffuse arguments */
     spec.c[GN_COL_KDT] = 0;
+    unsigned parts = gn_x_parts(o->parts);
     int iso = spec.nl.alpha_rx == spec.nl.alpha_ry;
     double budget = o->tree_budget > 0 ? o->tree_budget : 0.05;
     gn_bxml x;
@@ -114,78 +207,79 @@ int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_e
     snprintf(x.manufacturer, sizeof x.manufacturer, "gonio");
     snprintf(x.device_type, sizeof x.device_type, "Other");
     int ntrans = spec.c[GN_COL_T] > 0;
-    int rc = 0;
+    int rc = 0, n = 0;
+    static const gn_part order[4] = {GN_PART_RF, GN_PART_RB, GN_PART_TF, GN_PART_TB};
+    for (int k = 0; k < 4; k++)
+        n += (parts & (1u << order[k])) && (ntrans || order[k] < GN_PART_TF);
     size_t bytes[4] = {0};
-    double secs[4] = {0};
-    int done = 0;
-    static const int order[4] = {GN_PART_RF, GN_PART_RB, GN_PART_TF, GN_PART_TB};
+    double secs[4] = {0}, err[4] = {0};
+    int capped[4] = {0}, tries[4] = {0}, done = 0;
+    memset(ti, 0, sizeof *ti);
+    ti->budget = budget;
+    ti->cap = o->tree_max_bytes;
     for (int k = 0; k < 4 && !rc; k++) {
-        int p = order[k], trans = p == GN_PART_TF || p == GN_PART_TB;
-        if (trans && !ntrans)
+        gn_part p = order[k];
+        int trans = p == GN_PART_TF || p == GN_PART_TB;
+        if (!(parts & (1u << p)) || (trans && !ntrans))
             continue;
-        gn_ttree_opts to;
-        gn_ttree_opts_default(&to);
-        to.rank = iso ? 3 : 4;
-        to.error_budget = budget;
-        to.max_bytes = o->tree_max_bytes;
-        to.max_lg = o->tree_max_lg;
-        to.nthreads = o->nthreads;
-        prog pg = {o, done, ntrans ? 4 : 2};
-        to.progress = o->progress ? on_progress : NULL;
-        to.progress_ctx = &pg;
-        /* The builder chooses the tolerance on the worse argument order, which a refracting
-         * BTDF cannot meet: f(i,o)/n_o² = f(o,i)/n_i². So it tabulates the reciprocal
-         * h(view, light) = f(light, view)/n_view² (n = 1 in front, η behind the physical
-         * and cal lobes, 1 for the thin sheet), and the values are scaled back by n_view²,
-         * a constant of the component (the view is the tree's "in": back for tb). check_part
-         * below measures the result in the user's order. */
-        double nb2 = spec.nl.tlobe != GN_TLOBE_THIN ? spec.nl.eta * spec.nl.eta : 1;
-        double nv2 = p == GN_PART_TB ? nb2 : 1;
-        fit_src fs = {&spec, !iso, trans, nb2};
-        gn_bsdf_src src;
-        if (iso && !trans) {
-            gn_walter_src(&spec, &src); /* reciprocal, rotation-invariant: the fast slices */
-        } else {
-            memset(&src, 0, sizeof src);
-            src.ctx = &fs;
-            src.eval = fit_eval;
-        }
-        gn_ttree_stats st;
-        memset(&st, 0, sizeof st);
-        rc = gn_ttree_build(&x.tt[p], (gn_part)p, &src, &to, &st, e);
+        prog pg = {o, done, n, 0};
+        rc = build_part(&x, p, &spec, iso, budget, o, &pg, &err[p], &bytes[p], &secs[p],
+                        &capped[p], &tries[p], e);
         done++;
-        if (!rc) {
-            x.has[p] = 1;
-            bytes[p] = st.text_bytes;
-            secs[p] = st.seconds;
-            for (size_t v = 0; v < x.tt[p].nval && nv2 != 1; v++)
-                x.tt[p].val[v] = (float)(x.tt[p].val[v] * nv2);
-        }
+        if (!rc && o->progress)
+            o->progress(o->progress_ctx, (double)done / n);
     }
+    if (!rc && n == 0)
+        rc = gn_err_set(e, GN_EINVAL,
+                        "export radiance: no specular component to tabulate (the fit has no "
+                        "specular transmission and the export wants transmission only)");
     if (!rc)
         rc = gn_bxml_write(&x, path, NULL, e);
     if (!rc) {
-        gn_bxml_prepare(&x);
-        double worst = 0;
+        int worst = -1, anycap = 0;
+        ti->built = 1;
+        ti->met = 1;
         for (int p = 0; p < 4; p++)
             if (x.has[p]) {
-                double err = check_part(&x, &spec, !iso, (gn_part)p);
-                worst = fmax(worst, err);
                 gn_text_add(nt,
-                            "- tensor tree %s (%s, %zu bytes, %.1f s): relative RMS %.3g "
-                            "against the fit's specular part on random direction pairs (budget "
-                            "%.3g)\n",
-                            gn_part_name((gn_part)p), iso ? "TT3" : "TT4", bytes[p], secs[p], err,
-                            budget);
+                            "- tensor tree %s (%s, %zu bytes, %.1f s, %d build%s): relative RMS "
+                            "%.3g against the fit's specular part on random direction pairs "
+                            "(budget %.3g)\n",
+                            gn_part_name((gn_part)p), iso ? "TT3" : "TT4", bytes[p], secs[p],
+                            tries[p], tries[p] == 1 ? "" : "s", err[p], budget);
+                if (worst < 0 || err[p] > err[worst])
+                    worst = p;
+                ti->bytes += bytes[p];
+                if (bytes[p] > ti->max_component_bytes)
+                    ti->max_component_bytes = bytes[p];
+                anycap |= capped[p] && err[p] > budget;
             }
-        (void)worst;
+        ti->error = err[worst];
+        ti->met = ti->error <= budget;
+        if (ti->met)
+            snprintf(ti->line, sizeof ti->line,
+                     "tensor tree: error %.3g meets budget %.3g at %zu bytes (%d component%s)",
+                     ti->error, budget, ti->bytes, n, n == 1 ? "" : "s");
+        else if (anycap)
+            snprintf(ti->line, sizeof ti->line,
+                     "tensor tree: budget %.3g missed by %.3g (error %.3g, %s) at %zu bytes: the "
+                     "cap of %zu bytes per component binds (raise max_tree_bytes)",
+                     budget, ti->error - budget, ti->error, gn_part_name((gn_part)worst),
+                     ti->bytes, ti->cap);
+        else
+            snprintf(ti->line, sizeof ti->line,
+                     "tensor tree: budget %.3g missed by %.3g (error %.3g, %s) at %zu bytes: "
+                     "the closest of %d builds (deeper trees stopped helping)",
+                     budget, ti->error - budget, ti->error, gn_part_name((gn_part)worst),
+                     ti->bytes, tries[worst]);
+        gn_text_add(nt, "- %s\n", ti->line);
         gn_text_add(nt, "- the tree holds cell means: narrow peaks keep their energy, their "
                         "shape only to the finest cells\n");
     }
     gn_bxml_free(&x);
     if (rc)
         return rc;
-    if (!ntrans)
+    if (!ntrans && (parts & GN_X_T))
         gn_text_add(nt, "- no specular transmission in the fit: the tree has reflection only\n");
     return 0;
 }

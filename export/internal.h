@@ -37,25 +37,55 @@ double gn_x_lambda(const double v[3], double a);
 double gn_x_fresnel(double cos_i, double eta);
 double gn_x_schlick(double f0, double c);
 
-/* Per target: write the files of a fit, and evaluate f(i, o) in sr⁻¹ with the target's
- * formulas. */
+/* The component bits (gn_part) of a parts mask: 0 means all four. */
+#define GN_X_RF (1u << GN_PART_RF)
+#define GN_X_RB (1u << GN_PART_RB)
+#define GN_X_TF (1u << GN_PART_TF)
+#define GN_X_TB (1u << GN_PART_TB)
+#define GN_X_R (GN_X_RF | GN_X_RB)
+#define GN_X_T (GN_X_TF | GN_X_TB)
+static inline unsigned gn_x_parts(unsigned parts)
+{
+    parts &= 0xFu;
+    return parts ? parts : 0xFu;
+}
+
+/* The component a pair (i towards the light, o towards the viewer) belongs to, as a bit:
+ * same side → reflection (front: light in front), else transmission (front: light in
+ * front); 0 for a grazing pair. */
+static inline unsigned gn_x_part_of(const double i[3], const double o[3])
+{
+    if (i[2] == 0 || o[2] == 0)
+        return 0;
+    if (i[2] * o[2] > 0)
+        return i[2] > 0 ? GN_X_RF : GN_X_RB;
+    return i[2] > 0 ? GN_X_TF : GN_X_TB;
+}
+
+/* Per target: write the files of a fit holding only the components parts (bits, already
+ * through gn_x_parts), and evaluate f(i, o) in sr⁻¹ with the target's formulas. */
 int gn_export_radiance(const gn_fit_result *r, const char *dir, const char *base,
                        const gn_export_opts *o, gn_export_files *files, gn_text *nt, gn_err *e);
-double gn_export_radiance_eval(const gn_fit_result *r, const double i[3], const double o[3]);
-int gn_export_mitsuba(const gn_fit_result *r, const char *dir, const char *base,
+double gn_export_radiance_eval(const gn_fit_result *r, unsigned parts, const double i[3],
+                               const double o[3]);
+int gn_export_mitsuba(const gn_fit_result *r, const char *dir, const char *base, unsigned parts,
                       gn_export_files *files, gn_text *nt, gn_err *e);
-double gn_export_mitsuba_eval(const gn_fit_result *r, const double i[3], const double o[3]);
-int gn_export_pbrt(const gn_fit_result *r, const char *dir, const char *base,
+double gn_export_mitsuba_eval(const gn_fit_result *r, unsigned parts, const double i[3],
+                              const double o[3]);
+int gn_export_pbrt(const gn_fit_result *r, const char *dir, const char *base, unsigned parts,
                    gn_export_files *files, gn_text *nt, gn_err *e);
-double gn_export_pbrt_eval(const gn_fit_result *r, const double i[3], const double o[3]);
-int gn_export_gltf(const gn_fit_result *r, const char *dir, const char *base,
+double gn_export_pbrt_eval(const gn_fit_result *r, unsigned parts, const double i[3],
+                           const double o[3]);
+int gn_export_gltf(const gn_fit_result *r, const char *dir, const char *base, unsigned parts,
                    gn_export_files *files, gn_text *nt, gn_err *e);
-double gn_export_gltf_eval(const gn_fit_result *r, const double i[3], const double o[3]);
+double gn_export_gltf_eval(const gn_fit_result *r, unsigned parts, const double i[3],
+                           const double o[3]);
 
 /* export_radiance_tree.c: the tensor tree of a fit's specular parts (Lambert parts left
- * to the material), written as an XML file at path. */
+ * to the material) for the components o->parts, written as an XML file at path; what it
+ * made (error, bytes, budget met or missed) into *ti. */
 int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_export_opts *o,
-                            gn_text *nt, gn_err *e);
+                            gn_export_tree_info *ti, gn_text *nt, gn_err *e);
 
 /* export_xml.c: a tensor-tree / Klems XML file for RADIANCE: checked with the reader,
  * copied to <base>.radiance.xml, referenced by <base>.rad. */

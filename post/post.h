@@ -179,7 +179,8 @@ void gn_process_report_free(gn_process_report *r);
  *    "components": ["r_front", "t_front"],                any of r_front, r_back, t_front, t_back
  *    "colour": "Y",                                       "Y" or "XYZ"
  *    "error_budget": 0.1,                                 held-out relative RMS, in (0, 1]
- *    "renderers": ["radiance", "gltf"]}                   any of radiance, mitsuba, pbrt, gltf
+ *    "renderers": ["radiance", "gltf"],                   any of radiance, mitsuba, pbrt, gltf
+ *    "max_tree_bytes": 440000}                            optional: RADIANCE tree cap
  * Lists are non-empty with no name twice. r_front is reflection with light on the front
  * side (gn_part GN_PART_RF), t_back transmission with light on the back (GN_PART_TB). */
 typedef enum gn_scene_colour { GN_SCENE_Y = 0, GN_SCENE_XYZ = 1 } gn_scene_colour;
@@ -193,6 +194,8 @@ typedef struct gn_scene {
     gn_scene_colour colour;
     double error_budget;
     unsigned renderers; /* bit gn_export_target set for each renderer */
+    size_t max_tree_bytes; /* "max_tree_bytes" (optional integer, 10000 … 1e9): the RADIANCE
+                              export's tree cap per component; 0: not given (440000) */
 } gn_scene;
 
 /* Parse a scene spec held in text (file names it in messages: "file: $.path: what"). */
@@ -201,10 +204,13 @@ int gn_scene_parse(const char *file, const char *text, size_t len, gn_scene *s, 
 int gn_scene_load(const char *path, gn_scene *s, gn_err *e);
 /* "r_front", "r_back", "t_front", "t_back". */
 const char *gn_scene_component_name(gn_part p);
-/* Whether run `run`, which measured the components `measured` (bits gn_part), can serve
- * the scene: an error naming the first component it lacks ("window.json:
- * $.components[1]: t_front: run 3 measured no transmission"), or the colour the chain
- * cannot write yet. */
+/* Set in gn_scene_check's measured when some primary stream of the run has 3 channels. */
+#define GN_SCENE_MEASURED_3CH (1u << 8)
+/* Whether run `run`, which measured the components `measured` (bits gn_part, plus
+ * GN_SCENE_MEASURED_3CH), can serve the scene: XYZ is refused naming $.colour and what
+ * the run measured ("window.json: $.colour: XYZ: run 3 measured luminance (Y) only"), else
+ * an error naming the first component it lacks ("window.json: $.components[1]: t_front:
+ * run 3 measured no transmission"). */
 int gn_scene_check(const gn_scene *s, unsigned measured, int64_t run, gn_err *e);
 
 /* ------------------------------------------------------------ representations (repr.c) */

@@ -145,8 +145,8 @@ int gn_scene_parse(const char *file, const char *text, size_t len, gn_scene *s, 
             return duplicate(file, text, len, &je, e);
         return gn_err_set(e, GN_EFORMAT, "%s:%d:%d: %s", file, je.line, je.column, je.text);
     }
-    static const char *const known[] = {"name",         "comment",   "components", "colour",
-                                        "error_budget", "renderers", NULL};
+    static const char *const known[] = {"name",         "comment",   "components",     "colour",
+                                        "error_budget", "renderers", "max_tree_bytes", NULL};
     int rc = 0;
     if (!json_is_object(root))
         rc = fail(e, file, "$", "expected a JSON object%s", NULL);
@@ -163,7 +163,7 @@ int gn_scene_parse(const char *file, const char *text, size_t len, gn_scene *s, 
                 snprintf(path, sizeof path, "$.%.64s", k);
                 rc = fail(e, file, path,
                           "unknown key (known: name, comment, components, colour, error_budget, "
-                          "renderers)%s",
+                          "renderers, max_tree_bytes)%s",
                           NULL);
                 break;
             }
@@ -205,6 +205,23 @@ int gn_scene_parse(const char *file, const char *text, size_t len, gn_scene *s, 
                 rc = fail(e, file, "$.error_budget", "expected a number in (0, 1], found %s", f);
             } else
                 s->error_budget = d;
+        }
+    }
+    if (!rc) {
+        json_t *b = json_object_get(root, "max_tree_bytes");
+        if (b && !json_is_integer(b))
+            rc = fail(e, file, "$.max_tree_bytes",
+                      "expected an integer (bytes per tree component, 10000 to 1000000000)%s",
+                      NULL);
+        else if (b) {
+            json_int_t v = json_integer_value(b);
+            if (v < 10000 || v > 1000000000) {
+                char f[48];
+                snprintf(f, sizeof f, "%lld", (long long)v);
+                rc = fail(e, file, "$.max_tree_bytes",
+                          "expected an integer from 10000 to 1000000000, found %s", f);
+            } else
+                s->max_tree_bytes = (size_t)v;
         }
     }
     int rindex[4];
@@ -255,11 +272,17 @@ int gn_scene_load(const char *path, gn_scene *s, gn_err *e)
 
 int gn_scene_check(const gn_scene *s, unsigned measured, int64_t run, gn_err *e)
 {
+    if (s->colour == GN_SCENE_XYZ && !(measured & GN_SCENE_MEASURED_3CH))
+        return gn_err_set(e, GN_EINVAL,
+                          "%s: $.colour: XYZ: run %lld measured luminance (Y) only (one channel "
+                          "per stream; use \"Y\")",
+                          s->file, (long long)run);
     if (s->colour == GN_SCENE_XYZ)
         return gn_err_set(e, GN_EINVAL,
-                          "%s: $.colour: XYZ: not supported yet: the XML colour blocks are not "
-                          "written (use \"Y\")",
-                          s->file);
+                          "%s: $.colour: XYZ: run %lld has 3-channel streams, but its "
+                          "normalised BSDF is luminance (Y) only (the normaliser keeps one "
+                          "channel; use \"Y\")",
+                          s->file, (long long)run);
     int first = -1;
     for (int p = 0; p < 4; p++)
         if ((s->components & (1u << p)) && !(measured & (1u << p)) &&

@@ -3,20 +3,34 @@
  * artifact whether the fit ran now or earlier) written for each requested target into
  * OUT/export/ by export/ (export.h: walter.rad + walter.radiance.xml + walter.cal,
  * walter.mitsuba.xml, walter.pbrt, walter.gltf) — one artifact row per target with its
- * files and bytes and what the target cannot represent. Input hash: the fit artifact's
- * input hash, the targets and the stage's version. */
+ * files and bytes and what the target cannot represent. The exports hold the scene's
+ * components only (all four without a scene), and the RADIANCE tree is built to the
+ * scene's error_budget within its max_tree_bytes (defaults 0.05 and 440000 bytes per
+ * component); its row's metrics.tree says what it reached, and the stage's figure says
+ * when the budget was missed, by how much and at what size. Input hash: the fit
+ * artifact's input hash, the targets, the components, budget and cap, and the stage's
+ * version. */
 #include "stage.h"
 #include "export.h"
 #include "fit.h"
 
 #include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
-#define EXPORT_VERSION "export/2" /* 2: per-target names, RADIANCE tree built here */
+#define EXPORT_VERSION "export/3" /* 2: per-target names, RADIANCE tree built here; 3: the
+                                     scene's components, budget met or missed */
+#define TREE_CAP_DEFAULT 440000
 #define EXPORT_BASE "walter"
+
+/* The RADIANCE tree's bytes cap per component: the scene's max_tree_bytes or the default. */
+static size_t tree_cap(const proc_ctx *c)
+{
+    return c->scene && c->scene->max_tree_bytes ? c->scene->max_tree_bytes : TREE_CAP_DEFAULT;
+}
 
 int proc_export_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e)
 {
@@ -34,6 +48,10 @@ int proc_export_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err 
     gn_hash_str(&x, EXPORT_VERSION);
     gn_hash_str(&x, fh);
     gn_hash_u64(&x, c->exports);
+    gn_hash_u64(&x, c->components);
+    char b[64];
+    snprintf(b, sizeof b, "%.17g %zu", c->budget, tree_cap(c));
+    gn_hash_str(&x, b);
     *h = x.h;
     return 0;
 }
@@ -111,6 +129,9 @@ int proc_export_run(proc_ctx *c, proc_rows *out, gn_err *e)
         return gn_err_set(e, GN_EIO, "%s: cannot create directory: %s", dir, strerror(errno));
     gn_export_opts eo;
     gn_export_opts_default(&eo);
+    eo.parts = c->components;
+    eo.tree_budget = c->budget;
+    eo.tree_max_bytes = tree_cap(c);
     eo.progress = on_progress;
     eo.progress_ctx = c;
     gn_export_repr rep = {GN_EXPORT_FIT, &r, NULL};
@@ -146,6 +167,17 @@ int proc_export_run(proc_ctx *c, proc_rows *out, gn_err *e)
                               gn_export_target_name((gn_export_target)t), "files", files, "bytes",
                               (json_int_t)bytes, "not_representable", notes ? notes : "");
         free(notes);
+        if (!rc && fl.tree.built) {
+            const gn_export_tree_info *ti = &fl.tree;
+            json_t *tj = json_pack("{s:f,s:f,s:b,s:I,s:I,s:I,s:s}", "error", ti->error, "budget",
+                                   ti->budget, "met", ti->met, "bytes", (json_int_t)ti->bytes,
+                                   "max_component_bytes", (json_int_t)ti->max_component_bytes,
+                                   "cap", (json_int_t)ti->cap, "line", ti->line);
+            if (m && tj)
+                json_object_set_new(m, "tree", tj);
+            else
+                json_decref(tj);
+        }
         if (rc) {
             json_decref(m);
             break;
@@ -161,11 +193,27 @@ void proc_export_figure(const json_t *metrics, char *buf, size_t n)
 {
     long long files = 0, bytes = 0;
     size_t k;
-    json_t *m;
+    json_t *m, *tree = NULL;
     json_array_foreach(metrics, k, m)
     {
         files += (long long)json_array_size(json_object_get(m, "files"));
         bytes += (long long)json_integer_value(json_object_get(m, "bytes"));
+        if (json_is_object(json_object_get(m, "tree")))
+            tree = json_object_get(m, "tree");
     }
-    snprintf(buf, n, "%lld file%s, %lld bytes", files, files == 1 ? "" : "s", bytes);
+    int len = snprintf(buf, n, "%lld file%s, %lld bytes", files, files == 1 ? "" : "s", bytes);
+    if (!tree || len < 0 || (size_t)len >= n)
+        return;
+    double err = json_number_value(json_object_get(tree, "error"));
+    double bud = json_number_value(json_object_get(tree, "budget"));
+    long long tb = (long long)json_integer_value(json_object_get(tree, "bytes"));
+    if (json_is_true(json_object_get(tree, "met")))
+        snprintf(buf + len, n - (size_t)len, "; tree error %.3g meets budget %.3g (%lld bytes)",
+                 err, bud, tb);
+    else
+        snprintf(buf + len, n - (size_t)len,
+                 "; tree BUDGET MISSED: %.3g over budget %.3g by %.3g at %lld bytes (cap %lld "
+                 "per component)",
+                 err, bud, err - bud, tb,
+                 (long long)json_integer_value(json_object_get(tree, "cap")));
 }

@@ -25,6 +25,8 @@ static int on_stream(void *ctx, const gn_stream_info *si)
     gn_part p =
         si->hemisphere == 'r' ? (back ? GN_PART_RB : GN_PART_RF) : (back ? GN_PART_TB : GN_PART_TF);
     x->parts |= 1u << p;
+    if (si->channels == 3)
+        x->parts |= GN_SCENE_MEASURED_3CH;
     return 0;
 }
 

@@ -3,7 +3,8 @@
  * duplicate key, empty or repeated lists, unknown names, budget out of (0, 1], missing
  * fields, not an object, bad JSON) fails with the exact "file: $.path: ..." message a user
  * sees; the example scenes in etc/scenes/ parse; and the run check (gn_scene_check) names
- * the first component a run lacks and refuses XYZ. */
+ * the first component a run lacks and refuses XYZ saying what the run measured (Y only);
+ * max_tree_bytes is an optional integer in [10000, 1e9]. */
 #include "check.h"
 #include "post.h"
 
@@ -149,8 +150,34 @@ int main(void)
                 "\"renderers\":[\"pbrt\"]}") == 0);
     gn_err_clear(&e);
     CHECK(gn_scene_check(&sc, 0xFu, 3, &e) == GN_EINVAL);
-    CHECK_MSG(strstr(e.msg, "s.json: $.colour: XYZ: not supported yet: the XML colour blocks are "
-                            "not written") == e.msg,
+    CHECK_MSG(strcmp(e.msg, "s.json: $.colour: XYZ: run 3 measured luminance (Y) only (one "
+                            "channel per stream; use \"Y\")") == 0,
               "%s", e.msg);
+    /* a run with 3-channel streams: still refused, saying the normalised data is Y */
+    gn_err_clear(&e);
+    CHECK(gn_scene_check(&sc, 0xFu | GN_SCENE_MEASURED_3CH, 7, &e) == GN_EINVAL);
+    CHECK_MSG(strncmp(e.msg, "s.json: $.colour: XYZ: run 7 has 3-channel streams, but its "
+                             "normalised BSDF is luminance (Y) only", 96) == 0,
+              "%s", e.msg);
+    /* the colour is checked before the components */
+    gn_err_clear(&e);
+    CHECK(gn_scene_check(&sc, 1u << GN_PART_TF, 3, &e) == GN_EINVAL);
+    CHECK(strstr(e.msg, "$.colour") != NULL);
+
+    /* max_tree_bytes: optional integer in [10000, 1e9] */
+    CHECK(parse("{\"components\":[\"r_front\"]," OK_BODY ",\"renderers\":[\"radiance\"]}") == 0);
+    CHECK(sc.max_tree_bytes == 0);
+    CHECK(parse("{\"components\":[\"r_front\"]," OK_BODY
+                ",\"renderers\":[\"radiance\"],\"max_tree_bytes\":123456}") == 0);
+    CHECK(sc.max_tree_bytes == 123456);
+    BAD("{\"components\":[\"r_front\"]," OK_BODY
+        ",\"renderers\":[\"radiance\"],\"max_tree_bytes\":9999}",
+        "s.json: $.max_tree_bytes: expected an integer from 10000 to 1000000000, found 9999");
+    BAD("{\"components\":[\"r_front\"]," OK_BODY
+        ",\"renderers\":[\"radiance\"],\"max_tree_bytes\":2e5}",
+        "s.json: $.max_tree_bytes: expected an integer (bytes per tree component");
+    BAD("{\"components\":[\"r_front\"]," OK_BODY
+        ",\"renderers\":[\"radiance\"],\"max_tree_bytes\":\"1M\"}",
+        "s.json: $.max_tree_bytes: expected an integer");
     return check_done("test_scene_parse");
 }
