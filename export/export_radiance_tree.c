@@ -164,7 +164,7 @@ static int build_part(gn_bxml *x, gn_part p, gn_walter *spec, int iso, double bu
         x->has[p] = 1;
         gn_bxml_prepare(x);
         double ep = check_part(x, spec, !iso, p);
-        int at_cap = o->tree_max_bytes && st.text_bytes >= 0.95 * (double)o->tree_max_bytes;
+        int at_cap = o->tree_max_bytes && st.text_bytes >= 0.8 * (double)o->tree_max_bytes;
         if (ep < best_err) {
             gn_ttree tmp = best;
             best = x->tt[p];
