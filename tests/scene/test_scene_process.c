@@ -11,7 +11,12 @@
  *      pbrt exports', are removed; three rows remain (normalise, fit, gltf).
  *   4. a reflection-only run and a scene asking for t_front: fails before any work naming
  *      $.components[1], writes no row, no normalised stream and no output directory; XYZ
- *      and a bad budget are refused likewise; a reflection scene on it works. */
+ *      ("run N measured luminance (Y) only": the capture's streams have one channel) and a
+ *      bad budget are refused likewise; a reflection scene on it works.
+ * In 1 the RADIANCE export follows the scene too: its .rad has 3 real arguments (front
+ * reflectance only, read by hand), its tree one reflection block (libxml2), and the export
+ * row's metrics.tree states the budget (the scene's) met or missed, within the scene's
+ * max_tree_bytes. */
 #include "scene_util.h"
 
 int main(void)
@@ -32,7 +37,7 @@ int main(void)
 
     /* 1. reflection only, for RADIANCE */
     write_file(scene, "{\"components\":[\"r_front\"],\"colour\":\"Y\",\"error_budget\":0.1,"
-                      "\"renderers\":[\"radiance\"]}");
+                      "\"renderers\":[\"radiance\"],\"max_tree_bytes\":60000}");
     snprintf(args, sizeof args, "%lld --db %s --out %s --scene %s", run, db, out, scene);
     json_t *o = process(tmp, args);
     CHECK(o != NULL);
@@ -50,6 +55,31 @@ int main(void)
     json_t *tm = json_array_get(json_object_get(stage_of(o, "ttree"), "metrics"), 0);
     CHECK(json_number_value(json_object_get(tm, "error_budget")) == 0.1);
     CHECK(json_array_size(json_object_get(tm, "components")) == 1);
+    /* the RADIANCE export of the fit: front reflection only, the scene's budget and cap */
+    char rx[800];
+    snprintf(rx, sizeof rx, "%s/walter.radiance.xml", xdir);
+    xml_facts fx = read_xml(rx);
+    CHECK(fx.ok && fx.blocks == 1 && strcmp(fx.dirs[0], "Reflection Back") == 0);
+    snprintf(rx, sizeof rx, "%s/walter.rad", xdir);
+    FILE *rf = fopen(rx, "r");
+    char line[512];
+    int nreal = -1, nline = 0;
+    while (rf && fgets(line, sizeof line, rf))
+        if (line[0] != '#' && ++nline == 4)
+            nreal = atoi(line);
+    if (rf)
+        fclose(rf);
+    CHECK_MSG(nreal == 3, "walter.rad: %d real arguments", nreal);
+    json_t *em = json_array_get(json_object_get(stage_of(o, "export"), "metrics"), 0);
+    json_t *tree = json_object_get(em, "tree");
+    CHECK(json_number_value(json_object_get(tree, "budget")) == 0.1);
+    CHECK(json_integer_value(json_object_get(tree, "cap")) == 60000);
+    CHECK(json_integer_value(json_object_get(tree, "bytes")) <= 60000);
+    double terr = json_number_value(json_object_get(tree, "error"));
+    CHECK(json_is_true(json_object_get(tree, "met")) == (terr <= 0.1));
+    const char *fig = json_string_value(json_object_get(stage_of(o, "export"), "figure"));
+    CHECK_MSG(fig && strstr(fig, terr <= 0.1 ? "meets budget 0.1" : "BUDGET MISSED"), "%s",
+              fig ? fig : "(none)");
     json_decref(o);
 
     /* 2. one renderer more: the exports only */
@@ -107,7 +137,12 @@ int main(void)
     write_file(scene, "{\"components\":[\"r_front\"],\"colour\":\"XYZ\",\"error_budget\":0.1,"
                       "\"renderers\":[\"radiance\"]}");
     cli_run(&r, tmp, "process %lld --db %s --out %s --scene %s", run2, db2, out2, scene);
-    CHECK(r.status == 1 && strstr(r.err, "$.colour: XYZ: not supported yet") != NULL);
+    snprintf(want, sizeof want,
+             "gonio process: %s: $.colour: XYZ: run %lld measured luminance (Y) only (one channel "
+             "per stream; use \"Y\")\n",
+             scene, run2);
+    CHECK(r.status == 1);
+    CHECK_MSG(strcmp(r.err, want) == 0, "got \"%s\"", r.err);
     CHECK(rows(db2, run2, NULL) == 0 && !exists(out2, "."));
     write_file(scene, "{\"components\":[\"r_front\"],\"colour\":\"Y\",\"error_budget\":2,"
                       "\"renderers\":[\"radiance\"]}");
