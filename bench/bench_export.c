@@ -1,8 +1,10 @@
 /* bench_export.c — the cost of each renderer export of a Walter fit: wall time and bytes
  * per target, the RADIANCE one dominated by its tensor tree (export_radiance_tree.c), whose
  * per-component sizes, build times and measured accuracy the notes carry (printed).
- *   bench_export [alpha_r alpha_t [DIR [MAX_LG]]]
- * (default 0.15 0.25, DIR /tmp/gonio-bench-export, MAX_LG the export's default) */
+ *   bench_export [alpha_r alpha_t [DIR [MAX_LG [MAX_BYTES [BUDGET [PARTS]]]]]]
+ * (default 0.15 0.25, DIR /tmp/gonio-bench-export, MAX_LG the export's default, MAX_BYTES
+ * 440000 per component, BUDGET 0.05, PARTS the components as bits rf 1, rb 2, tf 4, tb 8:
+ * default 15). The verdict line of the tree (budget met or missed) is printed too. */
 #include "export.h"
 #include "fit.h"
 
@@ -27,6 +29,12 @@ int main(int argc, char **argv)
     gn_export_opts_default(&eo);
     if (argc > 4)
         eo.tree_max_lg = atoi(argv[4]);
+    if (argc > 5)
+        eo.tree_max_bytes = (size_t)atoll(argv[5]);
+    if (argc > 6)
+        eo.tree_budget = atof(argv[6]);
+    if (argc > 7)
+        eo.parts = (unsigned)atoi(argv[7]);
     mkdir(dir, 0777);
     gn_fit_result r;
     memset(&r, 0, sizeof r);

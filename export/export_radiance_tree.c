@@ -109,9 +109,10 @@ static double check_part(const gn_bxml *x, const gn_walter *m, int rot, gn_part 
  * weighs the grazing peaks the builder's per-incidence estimate plays down). While that
  * misses the budget and the size stays under the cap, rebuilt with the builder's budget
  * scaled by 0.8·budget/error and, when the tree reached its depth limit, one level
- * deeper (TT3 up to 12, TT4 up to 8). The best tree (least error) stays in x->tt[p];
+ * deeper (TT3 up to 12, TT4 up to 8). p is the block built, u the user's component it
+ * serves (check_part's pairs; see user_part). The best tree (least error) stays in x->tt[p];
  * *err, *bytes, *secs (summed), *capped (the cap bound it) and *attempts describe it. */
-static int build_part(gn_bxml *x, gn_part p, gn_walter *spec, int iso, double budget,
+static int build_part(gn_bxml *x, gn_part p, gn_part u, gn_walter *spec, int iso, double budget,
                       const gn_export_opts *o, prog *pg, double *err, size_t *bytes, double *secs,
                       int *capped, int *attempts, gn_err *e)
 {
@@ -163,7 +164,7 @@ static int build_part(gn_bxml *x, gn_part p, gn_walter *spec, int iso, double bu
             x->tt[p].val[v] = (float)(x->tt[p].val[v] * nv2);
         x->has[p] = 1;
         gn_bxml_prepare(x);
-        double ep = check_part(x, spec, !iso, p);
+        double ep = check_part(x, spec, !iso, u);
         int at_cap = o->tree_max_bytes && st.text_bytes >= 0.8 * (double)o->tree_max_bytes;
         if (ep < best_err) {
             gn_ttree tmp = best;
@@ -191,6 +192,23 @@ static int build_part(gn_bxml *x, gn_part p, gn_walter *spec, int iso, double bu
     return 0;
 }
 
+/* The user's component (light side, view side; the scene's r_front … t_back) that block p
+ * serves: the reader picks a transmission block by the view's side (gn_bxml_eval: its
+ * "in" is the view), so light in front with the view behind (t_front) is read from block
+ * tb and t_back from tf. A file with one transmission block would otherwise be read
+ * through RADIANCE's fallback to the other side, which assumes reciprocity: off by η² for
+ * a refracting lobe. */
+static gn_part user_part(gn_part p)
+{
+    return p == GN_PART_TF ? GN_PART_TB : p == GN_PART_TB ? GN_PART_TF : p;
+}
+
+static const char *user_name(gn_part u)
+{
+    static const char *const n[4] = {"r_front", "r_back", "t_front", "t_back"};
+    return n[u];
+}
+
 int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_export_opts *o,
                             gn_export_tree_info *ti, gn_text *nt, gn_err *e)
 {
@@ -210,7 +228,7 @@ int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_e
     int rc = 0, n = 0;
     static const gn_part order[4] = {GN_PART_RF, GN_PART_RB, GN_PART_TF, GN_PART_TB};
     for (int k = 0; k < 4; k++)
-        n += (parts & (1u << order[k])) && (ntrans || order[k] < GN_PART_TF);
+        n += (parts & (1u << user_part(order[k]))) && (ntrans || order[k] < GN_PART_TF);
     size_t bytes[4] = {0};
     double secs[4] = {0}, err[4] = {0};
     int capped[4] = {0}, tries[4] = {0}, done = 0;
@@ -220,10 +238,10 @@ int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_e
     for (int k = 0; k < 4 && !rc; k++) {
         gn_part p = order[k];
         int trans = p == GN_PART_TF || p == GN_PART_TB;
-        if (!(parts & (1u << p)) || (trans && !ntrans))
+        if (!(parts & (1u << user_part(p))) || (trans && !ntrans))
             continue;
         prog pg = {o, done, n, 0};
-        rc = build_part(&x, p, &spec, iso, budget, o, &pg, &err[p], &bytes[p], &secs[p],
+        rc = build_part(&x, p, user_part(p), &spec, iso, budget, o, &pg, &err[p], &bytes[p], &secs[p],
                         &capped[p], &tries[p], e);
         done++;
         if (!rc && o->progress)
@@ -242,10 +260,11 @@ int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_e
         for (int p = 0; p < 4; p++)
             if (x.has[p]) {
                 gn_text_add(nt,
-                            "- tensor tree %s (%s, %zu bytes, %.1f s, %d build%s): relative RMS "
-                            "%.3g against the fit's specular part on random direction pairs "
-                            "(budget %.3g)\n",
-                            gn_part_name((gn_part)p), iso ? "TT3" : "TT4", bytes[p], secs[p],
+                            "- tensor tree %s (block %s, %s, %zu bytes, %.1f s, %d build%s): "
+                            "relative RMS %.3g against the fit's specular part on random "
+                            "direction pairs (budget %.3g)\n",
+                            user_name(user_part((gn_part)p)), gn_part_name((gn_part)p),
+                            iso ? "TT3" : "TT4", bytes[p], secs[p],
                             tries[p], tries[p] == 1 ? "" : "s", err[p], budget);
                 if (worst < 0 || err[p] > err[worst])
                     worst = p;
@@ -264,13 +283,13 @@ int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_e
             snprintf(ti->line, sizeof ti->line,
                      "tensor tree: budget %.3g missed by %.3g (error %.3g, %s) at %zu bytes: the "
                      "cap of %zu bytes per component binds (raise max_tree_bytes)",
-                     budget, ti->error - budget, ti->error, gn_part_name((gn_part)worst),
+                     budget, ti->error - budget, ti->error, user_name(user_part((gn_part)worst)),
                      ti->bytes, ti->cap);
         else
             snprintf(ti->line, sizeof ti->line,
                      "tensor tree: budget %.3g missed by %.3g (error %.3g, %s) at %zu bytes: "
                      "the closest of %d builds (deeper trees stopped helping)",
-                     budget, ti->error - budget, ti->error, gn_part_name((gn_part)worst),
+                     budget, ti->error - budget, ti->error, user_name(user_part((gn_part)worst)),
                      ti->bytes, tries[worst]);
         gn_text_add(nt, "- %s\n", ti->line);
         gn_text_add(nt, "- the tree holds cell means: narrow peaks keep their energy, their "

@@ -600,6 +600,49 @@ static void check_budget(const gn_fit_result *r, const char *root)
     CHECK_MSG(err <= 0.35 * 1.25, "re-measured %g against budget 0.35", err);
 }
 
+/* A transmission-only export read back (gn_bxml_read) serves the user's pairs of the
+ * wanted direction: light in front for t_front, behind for t_back (RADIANCE's reader,
+ * gn_bxml_eval, picks the block by the view's side, so the block written must be the one
+ * it reads, not merely one named after the part). */
+static void check_trans_blocks(const gn_fit_result *r, const char *root)
+{
+    static const unsigned sets[2] = {TF, TB};
+    for (int k = 0; k < 2; k++) {
+        gn_err e;
+        gn_err_clear(&e);
+        char dir[4200], path[4400];
+        snprintf(dir, sizeof dir, "%s/trans%d", root, k);
+        fresh_dir(dir);
+        gn_export_repr rep = {GN_EXPORT_FIT, r, NULL};
+        gn_export_opts o;
+        gn_export_opts_default(&o);
+        o.parts = sets[k];
+        o.nthreads = 2;
+        o.tree_budget = 0.2;
+        o.tree_max_bytes = 100000;
+        gn_export_files fl;
+        CHECK_MSG(gn_export_repr_write(&rep, GN_EXPORT_RADIANCE, dir, "w", &o, &fl, NULL, &e) == 0,
+                  "%s", e.msg);
+        snprintf(path, sizeof path, "%s/w.radiance.xml", dir);
+        for (int p = GN_PART_TF; p <= GN_PART_TB; p++) {
+            if (!(sets[k] & (1u << p)))
+                continue;
+            double err = tree_err(path, r, (gn_part)p);
+            fprintf(stderr, "transmission-only export %u: %s pairs relative RMS %.3g (export says "
+                            "%.3g)\n",
+                    sets[k], p == GN_PART_TF ? "t_front" : "t_back", err, fl.tree.error);
+            /* a wrong block read through RADIANCE's reciprocal fallback is off by η² = 2.25:
+             * relative RMS ≈ 0.56 (t_front) and 1.25 (t_back) */
+            CHECK_MSG(err < 0.45, "parts %u: %s pairs read back with relative RMS %g", sets[k],
+                      p == GN_PART_TF ? "t_front" : "t_back", err);
+            CHECK(fl.tree.met == (fl.tree.error <= 0.2));
+            CHECK_MSG(err <= fl.tree.error * 1.25 + 1e-3,
+                      "parts %u: read back %g, the export reports %g", sets[k], err,
+                      fl.tree.error);
+        }
+    }
+}
+
 int main(void)
 {
     char root[4096];
@@ -610,6 +653,7 @@ int main(void)
     for (int k = 0; k < 4; k++)
         check_set(&r, sets[k], root);
     check_budget(&r, root);
+    check_trans_blocks(&r, root);
     gn_fit_result_free(&r);
     return check_done("test_export_parts");
 }

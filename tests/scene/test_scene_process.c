@@ -36,7 +36,9 @@ int main(void)
     CHECK(system(rmcmd) == 0);
 
     /* 1. reflection only, for RADIANCE */
-    write_file(scene, "{\"components\":[\"r_front\"],\"colour\":\"Y\",\"error_budget\":0.1,"
+    /* budget 0.3: the trees (the ttree stage's and the export's) meet it in a few seconds;
+     * a tighter one costs the ttree stage half a minute and checks nothing more here */
+    write_file(scene, "{\"components\":[\"r_front\"],\"colour\":\"Y\",\"error_budget\":0.3,"
                       "\"renderers\":[\"radiance\"],\"max_tree_bytes\":60000}");
     snprintf(args, sizeof args, "%lld --db %s --out %s --scene %s", run, db, out, scene);
     json_t *o = process(tmp, args);
@@ -53,7 +55,7 @@ int main(void)
     CHECK(rows(db, run, NULL) == 5);
     CHECK(rows(db, run, "export") == 1);
     json_t *tm = json_array_get(json_object_get(stage_of(o, "ttree"), "metrics"), 0);
-    CHECK(json_number_value(json_object_get(tm, "error_budget")) == 0.1);
+    CHECK(json_number_value(json_object_get(tm, "error_budget")) == 0.3);
     CHECK(json_array_size(json_object_get(tm, "components")) == 1);
     /* the RADIANCE export of the fit: front reflection only, the scene's budget and cap */
     char rx[800];
@@ -72,19 +74,19 @@ int main(void)
     CHECK_MSG(nreal == 3, "walter.rad: %d real arguments", nreal);
     json_t *em = json_array_get(json_object_get(stage_of(o, "export"), "metrics"), 0);
     json_t *tree = json_object_get(em, "tree");
-    CHECK(json_number_value(json_object_get(tree, "budget")) == 0.1);
+    CHECK(json_number_value(json_object_get(tree, "budget")) == 0.3);
     CHECK(json_integer_value(json_object_get(tree, "cap")) == 60000);
     CHECK(json_integer_value(json_object_get(tree, "bytes")) <= 60000);
     double terr = json_number_value(json_object_get(tree, "error"));
-    CHECK(json_is_true(json_object_get(tree, "met")) == (terr <= 0.1));
+    CHECK(json_is_true(json_object_get(tree, "met")) == (terr <= 0.3));
     const char *fig = json_string_value(json_object_get(stage_of(o, "export"), "figure"));
-    CHECK_MSG(fig && strstr(fig, terr <= 0.1 ? "meets budget 0.1" : "BUDGET MISSED"), "%s",
+    CHECK_MSG(fig && strstr(fig, terr <= 0.3 ? "meets budget 0.3" : "BUDGET MISSED"), "%s",
               fig ? fig : "(none)");
     json_decref(o);
 
     /* 2. one renderer more: the exports only */
-    write_file(scene, "{\"components\":[\"r_front\"],\"colour\":\"Y\",\"error_budget\":0.1,"
-                      "\"renderers\":[\"pbrt\",\"radiance\"]}");
+    write_file(scene, "{\"components\":[\"r_front\"],\"colour\":\"Y\",\"error_budget\":0.3,"
+                      "\"renderers\":[\"pbrt\",\"radiance\"],\"max_tree_bytes\":60000}");
     o = process(tmp, args);
     CHECK(o != NULL);
     for (int k = 0; k < 5; k++)

@@ -5,7 +5,9 @@
  * Back", "Transmission Back"), TT3; the tree records the scene's budget and components;
  * the exports are RADIANCE's and glTF's only. The same components listed in another order
  * with another name and comment change nothing (the stages depend on the set, not the
- * text); a budget change reruns the tree only. */
+ * text); a budget change reruns the tree and the exports (the RADIANCE export's own tree
+ * is built to the scene's budget: its metrics.tree records it), nothing else. The
+ * RADIANCE export holds the scene's two components too (libxml2: the same two blocks). */
 #include "scene_util.h"
 
 int main(void)
@@ -62,13 +64,35 @@ int main(void)
     CHECK(json_integer_value(json_object_get(o, "artifacts_removed")) == 0);
     json_decref(o);
 
-    /* a looser budget: the tree only, no larger than before */
+    /* a looser budget: the trees (ttree stage, RADIANCE export), no larger than before */
     write_file(scene, "{\"components\":[\"t_front\",\"r_front\"],\"colour\":\"Y\","
                       "\"error_budget\":0.3,\"renderers\":[\"gltf\",\"radiance\"]}");
     o = process(tmp, args);
     CHECK(o != NULL);
     for (int k = 0; k < 5; k++)
-        CHECK_MSG(strcmp(status_of(o, st[k]), k == 4 ? "ran" : "unchanged") == 0, "%s", st[k]);
+        CHECK_MSG(strcmp(status_of(o, st[k]), k == 4 || k == 2 ? "ran" : "unchanged") == 0, "%s",
+                  st[k]);
+    size_t xk;
+    json_t *x;
+    json_array_foreach(json_object_get(stage_of(o, "export"), "metrics"), xk, x)
+    {
+        const char *tg = json_string_value(json_object_get(x, "target"));
+        json_t *tr = json_object_get(x, "tree");
+        CHECK(tg && (strcmp(tg, "radiance") == 0) == (tr != NULL));
+        if (tr)
+            CHECK(json_number_value(json_object_get(tr, "budget")) == 0.3);
+    }
+    char rx[800];
+    snprintf(rx, sizeof rx, "%s/walter.radiance.xml", xdir);
+    xml_facts fx = read_xml(rx);
+    CHECK(fx.ok && fx.blocks == 2);
+    /* one reflection and one transmission block (which transmission block serves t_front
+     * is export/'s business, checked by reading values back in test_export_parts) */
+    CHECK_MSG(fx.blocks == 2 && ((strncmp(fx.dirs[0], "Reflection", 10) == 0 &&
+                                  strncmp(fx.dirs[1], "Transmission", 12) == 0) ||
+                                 (strncmp(fx.dirs[1], "Reflection", 10) == 0 &&
+                                  strncmp(fx.dirs[0], "Transmission", 12) == 0)),
+              "%s / %s", fx.dirs[0], fx.dirs[1]);
     tm = json_array_get(json_object_get(stage_of(o, "ttree"), "metrics"), 0);
     CHECK(json_number_value(json_object_get(tm, "error_budget")) == 0.3);
     long long bytes2 = json_integer_value(json_object_get(tm, "bytes"));
