@@ -18,7 +18,8 @@
 
 static const char usage_text[] =
     "usage: gonio process RUN --db DB [--out DIR] [--export radiance|mitsuba|pbrt|gltf|all]...\n"
-    "                     [--scene SCENE.json] [--force] [--json]\n"
+    "                     [--scene SCENE.json] [--tree-budget B] [--max-tree-bytes N]\n"
+    "                     [--force] [--json]\n"
     "  Run the post stages of run RUN in order: normalise (goniod captures; an imported,\n"
     "  already normalised run skips it), the Walter fit (gonio fit walter's defaults) and\n"
     "  its renderer exports. Each stage's results are stored as artifacts of the run with\n"
@@ -29,6 +30,9 @@ static const char usage_text[] =
     "  --scene S   a scene spec (README \"Scene spec\"): only its components, renderers and\n"
     "              error budget; the tensor tree only for radiance; artifacts it does not\n"
     "              need are removed (not with --export)\n"
+    "  --tree-budget B     without a scene: the tensor trees' error budget (default 0.05)\n"
+    "  --max-tree-bytes N  without a scene: the RADIANCE export tree's cap per component\n"
+    "                      (default 440000)\n"
     "  --force     run every stage again\n"
     "  --json      print the stages and the parameters as one JSON object\n";
 
@@ -162,11 +166,12 @@ static int print_json(const gn_process_report *r)
 
 int cmd_process(int argc, char **argv)
 {
-    const char *db = NULL, *out = NULL, *scene_path = NULL;
+    const char *db = NULL, *out = NULL, *scene_path = NULL, *tbudget = NULL, *tbytes = NULL;
     const char *exports[8];
     int nexports = 0, force = 0, json = 0;
     cli_opt opts[] = {CLI_VAL("db", &db), CLI_VAL("out", &out),
                       CLI_LIST("export", exports, &nexports, 8), CLI_VAL("scene", &scene_path),
+                      CLI_VAL("tree-budget", &tbudget), CLI_VAL("max-tree-bytes", &tbytes),
                       CLI_FLAG("force", &force),
                       CLI_FLAG("json", &json)};
     const char *pos[1];
@@ -191,6 +196,18 @@ int cmd_process(int argc, char **argv)
     if (scene_path && nexports)
         return cli_usage("process", usage_text,
                          "--scene and --export exclude each other (the scene names its renderers)");
+    if (scene_path && (tbudget || tbytes))
+        return cli_usage("process", usage_text,
+                         "--scene and --tree-budget/--max-tree-bytes exclude each other (the "
+                         "scene has error_budget and max_tree_bytes)");
+    double tb = 0;
+    long long tn = 0;
+    char *end = NULL;
+    if (tbudget && (tb = strtod(tbudget, &end), !end || *end || !(tb > 0 && tb <= 1)))
+        return cli_usage("process", usage_text, "--tree-budget: expected a number in (0, 1]");
+    if (tbytes && (tn = strtoll(tbytes, &end, 10), !end || *end || tn < 10000 || tn > 1000000000))
+        return cli_usage("process", usage_text,
+                         "--max-tree-bytes: expected an integer from 10000 to 1000000000");
     gn_err e;
     gn_err_clear(&e);
     gn_scene scene;
@@ -207,6 +224,8 @@ int cmd_process(int argc, char **argv)
         .exports = mask,
         .force = force,
         .scene = scene_path ? &scene : NULL,
+        .tree_budget = tb,
+        .tree_max_bytes = (size_t)tn,
         .progress = progress,
         .progress_ctx = &pr};
     gn_process_report r;

@@ -128,6 +128,10 @@ typedef struct gn_process_opts {
     int force;           /* 1: run every stage */
     const struct gn_scene *scene; /* NULL: every stage and every export (exports above); else only
                               what the scene needs (see gn_process) */
+    double tree_budget;    /* without a scene: the trees' error budget (ttree stage and the
+                              RADIANCE export; 0: 0.05) */
+    size_t tree_max_bytes; /* without a scene: the RADIANCE export tree's cap per component
+                              (0: 440000) */
     gn_process_progress_fn progress;
     void *progress_ctx;
 } gn_process_opts;

@@ -358,8 +358,10 @@ int gn_process(const char *db, int64_t run, const gn_process_opts *o, gn_process
     c.exports = o->exports ? o->exports : GN_PROCESS_EXPORT_ALL;
     c.scene = o->scene;
     c.components = 0xFu;
-    c.budget = 0.05;
+    c.budget = o->tree_budget > 0 ? o->tree_budget : 0.05;
+    c.tree_max_bytes = o->tree_max_bytes;
     if (c.scene) {
+        c.tree_max_bytes = c.scene->max_tree_bytes;
         c.exports = c.scene->renderers;
         c.components = c.scene->components;
         c.budget = c.scene->error_budget;

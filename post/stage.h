@@ -51,6 +51,8 @@ typedef struct proc_ctx {
     const gn_scene *scene; /* NULL: no scene */
     unsigned components;   /* the components the tree stage writes: the scene's, or all (0xF) */
     double budget;         /* the tree's error budget: the scene's, or 0.05 */
+    size_t tree_max_bytes; /* the RADIANCE export tree's cap: the scene's or the option's (0:
+                              stage_export.c's default) */
     const char *stage; /* the stage now running */
     gn_process_progress_fn progress;
     void *progress_ctx;

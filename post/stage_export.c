@@ -29,7 +29,7 @@
 /* The RADIANCE tree's bytes cap per component: the scene's max_tree_bytes or the default. */
 static size_t tree_cap(const proc_ctx *c)
 {
-    return c->scene && c->scene->max_tree_bytes ? c->scene->max_tree_bytes : TREE_CAP_DEFAULT;
+    return c->tree_max_bytes ? c->tree_max_bytes : TREE_CAP_DEFAULT;
 }
 
 int proc_export_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e)

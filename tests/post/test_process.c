@@ -18,6 +18,11 @@
 
 static cli_result r;
 
+/* Coarse trees (the ttree stage's and the RADIANCE export's): what this test checks does
+ * not depend on their accuracy, and at the defaults (0.05, 440 kB a component) each
+ * invocation that builds them takes half a minute. */
+#define TREE_OPTS "--tree-budget 0.3 --max-tree-bytes 50000"
+
 static json_t *stage_of(json_t *o, const char *name)
 {
     size_t k;
@@ -59,7 +64,7 @@ static long long sql_int(const char *db, const char *sql)
 /* gonio process ... --json, parsed (NULL on a non-zero exit). */
 static json_t *process(const char *tmp, const char *args)
 {
-    cli_run(&r, tmp, "process %s --json", args);
+    cli_run(&r, tmp, "process %s " TREE_OPTS " --json", args);
     if (r.status != 0) {
         fprintf(stderr, "gonio process %s: exit %d: %s\n", args, r.status, r.err);
         return NULL;
@@ -188,6 +193,18 @@ int main(void)
         disk += st.st_size;
     }
     CHECK(bytes == disk && bytes > 0);
+    /* the tree options reached both trees */
+    json_array_foreach(xm, k, x)
+    {
+        json_t *tr = json_object_get(x, "tree");
+        if (strcmp(json_string_value(json_object_get(x, "target")), "radiance") != 0)
+            continue;
+        CHECK(json_number_value(json_object_get(tr, "budget")) == 0.3);
+        CHECK(json_integer_value(json_object_get(tr, "cap")) == 50000);
+        CHECK(json_integer_value(json_object_get(tr, "max_component_bytes")) <= 50000);
+    }
+    json_t *tsm = json_array_get(json_object_get(stage_of(o, "ttree"), "metrics"), 0);
+    CHECK(json_number_value(json_object_get(tsm, "error_budget")) == 0.3);
     snprintf(path, sizeof path, "%s/fit.json", outdir);
     CHECK(access(path, F_OK) == 0);
     json_decref(o);
@@ -207,7 +224,7 @@ int main(void)
     CHECK(sql_int(db, sql) == 1);
 
     /* 2. again: nothing changed, nothing runs, no rows */
-    cli_run(&r, tmp, "process %lld --db %s", run, db);
+    cli_run(&r, tmp, "process %lld --db %s " TREE_OPTS, run, db);
     CHECK_MSG(r.status == 0, "%s", r.err);
     CHECK(strstr(r.out, "normalise  unchanged") && strstr(r.out, "fit        unchanged") &&
           strstr(r.out, "export     unchanged") && strstr(r.out, "interp     unchanged") &&
@@ -258,6 +275,10 @@ int main(void)
     cli_run(&r, tmp, "process 99 --db %s", db);
     CHECK(r.status == 1 && strstr(r.err, "no run 99") &&
           strchr(r.err, '\n') == strrchr(r.err, '\n'));
+    cli_run(&r, tmp, "process %lld --db %s --tree-budget 0", run, db);
+    CHECK(r.status == 2 && strstr(r.err, "--tree-budget: expected a number in (0, 1]"));
+    cli_run(&r, tmp, "process %lld --db %s --max-tree-bytes 5k", run, db);
+    CHECK(r.status == 2 && strstr(r.err, "--max-tree-bytes: expected an integer"));
     cli_run(&r, tmp, "process %lld --db %s --export povray", run, db);
     CHECK(r.status == 2 && strstr(r.err, "--export povray") &&
           strchr(r.err, '\n') == strrchr(r.err, '\n'));
