@@ -92,7 +92,8 @@ typedef struct gn_export_files {
  *             input of bsdf2ttree -f if a user wants another resolution),
  *             <base>.radiance.xml (fit: the tensor tree built here; XML: a copy of the
  *             file), <base>.rad (void BSDF <base> 6 0 <base>.radiance.xml 0 0 1 . 0 9
- *             with the Lambert parts as diffuse arguments; XML: 0 real arguments)
+ *             with the Lambert parts as diffuse arguments — 3 or 6 when the export wants
+ *             no transmission, see o->parts; XML: 0 real arguments)
  *   MITSUBA   <base>.mitsuba.xml         PBRT  <base>.pbrt         GLTF  <base>.gltf
  * No two targets share a name. The list of what the target cannot represent goes into the
  * files as comments/extras and into *notes (malloc'd text, one item a line; notes may be

@@ -165,10 +165,11 @@ int gn_export_radiance(const gn_fit_result *r, const char *dir, const char *base
     gn_export_rad_material(f, base, xname, nd, dif);
     if (fclose(f) != 0)
         return gn_err_set(e, GN_EIO, "%s: write failed", path);
+    static const char *const comp[4] = {"r_front", "r_back", "t_front", "t_back"};
     for (int p = 0; p < 4; p++)
         if (!(parts & (1u << p)))
-            gn_text_add(nt, "- %s: not wanted, omitted (no terms in the .cal, no tree block, no "
-                        "diffuse argument)\n", gn_part_name((gn_part)p));
+            gn_text_add(nt, "- %s: not wanted, omitted (no .cal terms, no tree block; its diffuse "
+                        "argument only as a positional 0 before a wanted one)\n", comp[p]);
     double hw = fmin(r->halfwidth_r_deg, isfinite(r->halfwidth_t_deg) ? r->halfwidth_t_deg : 90);
     if (hw < 3.0)
         gn_text_add(nt, "- lobe half-width %.3g deg: the tree holds cell means (energy kept), the "
