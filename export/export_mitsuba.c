@@ -40,10 +40,14 @@ static void mts_of(const gn_fit_result *r, unsigned parts, mts *x)
     x->st = x->trans ? w * m->c[GN_COL_T] / (1 - f0 * f0) : 0.0;
 }
 
-/* The reflection element (diffuse + GGX conductor, blended 0.5), indented by ind. */
-static void refl_element(FILE *f, const mts *x, int ind)
+/* The reflection element (diffuse + GGX conductor, blended 0.5), indented by ind, with
+ * the id attribute when id is not NULL. */
+static void refl_element(FILE *f, const mts *x, int ind, const char *id)
 {
-    fprintf(f, "%*s<bsdf type=\"blendbsdf\">\n"
+    fprintf(f, "%*s<bsdf type=\"blendbsdf\"", ind, "");
+    if (id)
+        fprintf(f, " id=\"%s\"", id);
+    fprintf(f, ">\n"
                "%*s  <float name=\"weight\" value=\"0.5\"/>\n"
                "%*s  <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"%.9g\"/></bsdf>\n"
                "%*s  <bsdf type=\"roughconductor\">\n"
@@ -52,7 +56,7 @@ static void refl_element(FILE *f, const mts *x, int ind)
                "%*s    <string name=\"material\" value=\"none\"/>\n"
                "%*s    <rgb name=\"specular_reflectance\" value=\"%.9g\"/>\n"
                "%*s  </bsdf>\n%*s</bsdf>\n",
-            ind, "", ind, "", ind, "", x->rd, ind, "", ind, "", ind, "", x->ar, ind, "", ind, "",
+            ind, "", ind, "", x->rd, ind, "", ind, "", ind, "", x->ar, ind, "", ind, "",
             x->sr, ind, "", ind, "");
 }
 
@@ -84,9 +88,7 @@ int gn_export_mitsuba(const gn_fit_result *r, const char *dir, const char *base,
         ind = 2;
     }
     if (x.refl == GN_X_RF) {
-        if (!x.outer)
-            fprintf(f, "<!-- id %s: front-side reflection only -->\n", base);
-        refl_element(f, &x, ind);
+        refl_element(f, &x, ind, x.outer ? NULL : base);
     } else if (x.refl) {
         if (x.outer)
             fprintf(f, "%*s<bsdf type=\"twosided\">\n", ind, "");
@@ -95,7 +97,7 @@ int gn_export_mitsuba(const gn_fit_result *r, const char *dir, const char *base,
         if (x.refl == GN_X_RB)
             fprintf(f, "%*s  <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"0\"/></bsdf>\n",
                     ind, "");
-        refl_element(f, &x, ind + 2);
+        refl_element(f, &x, ind + 2, NULL);
         fprintf(f, "%*s</bsdf>\n", ind, "");
     }
     if (x.trans)

@@ -9,7 +9,7 @@
  *             names the bsdf function calls; the tree XML with libxml2 (its
  *             WavelengthDataDirection blocks counted: RADIANCE names "Reflection" /
  *             "Transmission")
- *   Mitsuba   libxml2: the set of <bsdf type> plugins anywhere in the file
+ *   Mitsuba   libxml2: the set of <bsdf type> plugins anywhere in the file, the root's id
  *   pbrt      a tokenizer: MakeNamedMaterial types and their parameter names/values
  *   glTF      jansson: extensionsUsed and the material's extensions and factors, and the
  *             Khronos glTF-Validator (node tools/gltf) accepts the files: 0 errors
@@ -211,6 +211,10 @@ static void mitsuba_types(const char *path, char *out, size_t n)
     CHECK_MSG(d != NULL, "%s: not XML", path);
     if (!d)
         return;
+    xmlChar *id = xmlGetProp(xmlDocGetRootElement(d), BAD_CAST "id");
+    CHECK_MSG(id && strcmp((const char *)id, "w") == 0, "%s: the root bsdf has id %s", path,
+              id ? (const char *)id : "(none)");
+    xmlFree(id);
     xmlNodePtr stack[64];
     int sp = 0;
     stack[sp++] = xmlDocGetRootElement(d);
