@@ -109,7 +109,9 @@ static double check_part(const gn_bxml *x, const gn_walter *m, int rot, gn_part 
  * weighs the grazing peaks the builder's per-incidence estimate plays down). While that
  * misses the budget and the size stays under the cap, rebuilt with the builder's budget
  * scaled by 0.8·budget/error and, when the tree reached its depth limit, one level
- * deeper (TT3 up to 12, TT4 up to 8). p is the block built, u the user's component it
+ * deeper (TT3 up to 12, TT4 up to 8); when the cap bound it, rebuilt once with twice the
+ * builder's budget (the builder's cut to the cap follows its own estimate, and an uncut
+ * smaller tree can be closer by this measure). p is the block built, u the user's component it
  * serves (check_part's pairs; see user_part). The best tree (least error) stays in x->tt[p];
  * *err, *bytes, *secs (summed), *capped (the cap bound it) and *attempts describe it. */
 static int build_part(gn_bxml *x, gn_part p, gn_part u, gn_walter *spec, int iso, double budget,
@@ -139,6 +141,7 @@ static int build_part(gn_bxml *x, gn_part p, gn_part u, gn_walter *spec, int iso
     gn_ttree best;
     gn_ttree_init(&best, iso ? 3 : 4);
     double best_err = INFINITY;
+    int loosened = 0;
     *secs = 0;
     *attempts = 0;
     int rc = 0;
@@ -174,8 +177,18 @@ static int build_part(gn_bxml *x, gn_part p, gn_part u, gn_walter *spec, int iso
             *bytes = st.text_bytes;
             *capped = at_cap;
         }
-        if (ep <= budget || at_cap)
+        if (ep <= budget)
             break;
+        if (at_cap) {
+            /* the builder fitted its choice into the cap by its own estimate, which need
+             * not be the best tree of that size by this measure: once, a looser builder
+             * budget (a tree it did not have to cut) */
+            if (loosened)
+                break;
+            loosened = 1;
+            b = fmin(1.0, 2 * b);
+            continue;
+        }
         int deepest = lg > 0 ? lg : (iso ? 10 : 6);
         if (st.max_lg >= deepest && deepest < lg_cap)
             lg = deepest + 1;
