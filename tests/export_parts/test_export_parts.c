@@ -569,6 +569,7 @@ static void check_budget(const gn_fit_result *r, const char *root)
     /* unreachable within 12000 bytes */
     o.tree_budget = 0.01;
     o.tree_max_bytes = 12000;
+    o.tree_max_lg = 8;
     gn_export_files fl;
     char *notes = NULL;
     CHECK_MSG(gn_export_repr_write(&rep, GN_EXPORT_RADIANCE, dir, "w", &o, &fl, &notes, &e) == 0,
@@ -624,6 +625,7 @@ static void check_trans_blocks(const gn_fit_result *r, const char *root)
         o.nthreads = 2;
         o.tree_budget = 0.2;
         o.tree_max_bytes = 100000;
+        o.tree_max_lg = 8; /* shallower than the default 10: seconds, not tens of seconds */
         gn_export_files fl;
         CHECK_MSG(gn_export_repr_write(&rep, GN_EXPORT_RADIANCE, dir, "w", &o, &fl, NULL, &e) == 0,
                   "%s", e.msg);

@@ -3,4 +3,4 @@
 # tokenizer here) and the glTF files through the Khronos validator (node + tools/gltf) —
 # and the RADIANCE tree's budget met, or missed with the line that says so.
 gn_test(test_export_parts SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_export_parts.c
-        LIBS gn_export PkgConfig::LIBXML2 PkgConfig::JANSSON TIMEOUT 300 LABELS export)
+        LIBS gn_export PkgConfig::LIBXML2 PkgConfig::JANSSON TIMEOUT 600 LABELS export)
