@@ -165,6 +165,7 @@ typedef struct bctx {
     const double (*o)[3]; /* mapped sample directions */
     inc *in;
     size_t nin;
+    int nthreads; /* also for the peak fit inside a job (the one hole dominates) */
     int err;
     pthread_mutex_t mu;
 } bctx;
@@ -219,7 +220,7 @@ static void fit_job(void *ctx, size_t k)
         if (part == 0)
             gn_ip_spec(c->d, 0, 1, sp);
         if (part == 0 || peak_dir((const double(*)[3])o, y, w, n, sp)) {
-            rc = gn_ip_fill_hole(sp, &o, &y, &w, &n, &added);
+            rc = gn_ip_fill_hole(sp, &o, &y, &w, &n, &added, b->nthreads);
             c->filled[part] = added;
         }
         ip_fit_in fi = {(const double(*)[3])o, y, w, n, part ? -1 : 1};
@@ -692,7 +693,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
     /* lobe fits */
     double tl = now();
     {
-        bctx b = {&L, (const double(*)[3])om, in, nin, 0, PTHREAD_MUTEX_INITIALIZER};
+        bctx b = {&L, (const double(*)[3])om, in, nin, nthreads, 0, PTHREAD_MUTEX_INITIALIZER};
         gn_ip_parallel(2 * nin, nthreads, fit_job, &b);
         if (b.err) {
             rc = gn_err_set(e, b.err, "interp: out of memory (lobe fit)");

@@ -35,8 +35,146 @@ static void basis(const double s[3], double e1[3], double e2[3])
     e2[2] = s[0] * e1[1] - s[1] * e1[0];
 }
 
+/* The shoulders bucketed on a square grid of cell h in the tangent plane, so that "is any
+ * sample within h of (x, y)" reads 3 × 3 cells instead of scanning all of them. The grid
+ * spans ±ext (+2 cells); coordinates beyond it are clamped to the border cells. */
+typedef struct sgrid {
+    double h;
+    int ng;      /* cells per axis: 2·ng + 1, centred on the peak */
+    size_t *off; /* (2ng + 1)² + 1 */
+    size_t *ids;
+} sgrid;
+
+static void sgrid_free(sgrid *g)
+{
+    free(g->off);
+    free(g->ids);
+    g->off = NULL;
+    g->ids = NULL;
+}
+
+static int sgrid_cell(const sgrid *g, double v)
+{
+    long c = lround(v / g->h) + g->ng, w = 2L * g->ng;
+    return (int)(c < 0 ? 0 : c > w ? w : c);
+}
+
+static int sgrid_build(sgrid *g, const double *xs, const double *ys, size_t m, double h,
+                       double ext)
+{
+    g->h = h;
+    g->ng = (int)ceil(ext / h) + 2;
+    size_t w = 2 * (size_t)g->ng + 1, nc = w * w;
+    g->off = calloc(nc + 1, sizeof *g->off);
+    g->ids = malloc((m ? m : 1) * sizeof *g->ids);
+    size_t *fill = calloc(nc, sizeof *fill);
+    if (!g->off || !g->ids || !fill) {
+        free(fill);
+        sgrid_free(g);
+        return GN_ENOMEM;
+    }
+    for (size_t k = 0; k < m; k++)
+        g->off[(size_t)sgrid_cell(g, xs[k]) * w + (size_t)sgrid_cell(g, ys[k]) + 1]++;
+    for (size_t c = 0; c < nc; c++)
+        g->off[c + 1] += g->off[c];
+    for (size_t k = 0; k < m; k++) {
+        size_t c = (size_t)sgrid_cell(g, xs[k]) * w + (size_t)sgrid_cell(g, ys[k]);
+        g->ids[g->off[c] + fill[c]++] = k;
+    }
+    free(fill);
+    return 0;
+}
+
+/* 1 when some sample lies closer than √r2 (r2 ≤ h²) to (x, y). */
+static int near_any(const sgrid *g, const double *xs, const double *ys, double x, double y,
+                    double r2)
+{
+    int cx = sgrid_cell(g, x), cy = sgrid_cell(g, y), w = 2 * g->ng + 1;
+    for (int a = cx - 1; a <= cx + 1; a++) {
+        if (a < 0 || a >= w)
+            continue;
+        for (int b = cy - 1; b <= cy + 1; b++) {
+            if (b < 0 || b >= w)
+                continue;
+            size_t c = (size_t)a * (size_t)w + (size_t)b;
+            for (size_t k = g->off[c]; k < g->off[c + 1]; k++) {
+                double ex = xs[g->ids[k]] - x, ey = ys[g->ids[k]] - y;
+                if (ex * ex + ey * ey < r2)
+                    return 1;
+            }
+        }
+    }
+    return 0;
+}
+
+enum { NO = 5 }; /* centre offsets per axis */
+
+/* The shoulders in tangent-plane coordinates and their weighted sums, and per centre offset
+ * the best (sse, a, c, bx, by, ox, oy) over the width grid. */
+typedef struct hfit {
+    const double *xs, *ys, *vs, *ws;
+    size_t m;
+    double rh, sw, swy, swyy;
+    double res[NO * NO][7];
+} hfit;
+
+/* One centre offset io: a least-squares (a, c ≥ 0) per width pair (bx, by), the first
+ * smallest sse kept in (ix, iy) order. The sse comes from the normal sums in closed form
+ * (Σw(ag + c − v)² expanded), one pass over the samples per pair. */
+static void fit_offset(void *ctx, size_t io)
+{
+    hfit *h = ctx;
+    double *out = h->res[io];
+    out[0] = INFINITY;
+    double ox = tan(fmax(h->rh, IP_DEG)) * 0.5 * (2.0 * (double)(io % NO) / (NO - 1) - 1);
+    double oy = tan(fmax(h->rh, IP_DEG)) * 0.5 * (2.0 * (double)(io / NO) / (NO - 1) - 1);
+    size_t m = h->m;
+    double *dx2 = malloc(2 * m * sizeof *dx2);
+    if (!dx2)
+        return; /* this offset is left out */
+    double *dy2 = dx2 + m;
+    for (size_t k = 0; k < m; k++) {
+        double dx = h->xs[k] - ox, dy = h->ys[k] - oy;
+        dx2[k] = dx * dx, dy2[k] = dy * dy;
+    }
+    const double *ws = h->ws, *vs = h->vs;
+    double s1 = h->sw, sy = h->swy, syy = h->swyy;
+    for (int ix = 0; ix < NB; ix++)
+        for (int iy = 0; iy < NB; iy++) {
+            double bx = tan(0.3 * IP_DEG * pow(100.0, ix / (NB - 1.0)));
+            double by = tan(0.3 * IP_DEG * pow(100.0, iy / (NB - 1.0)));
+            /* a peak narrower than the hole is not seen by the shoulders: its height
+             * would be the least squares' guess (θi = 45° of a goniod capture: 6× the
+             * true top), so the widths start at the hole's radius */
+            if (bx < tan(h->rh) || by < tan(h->rh))
+                continue;
+            double ibx = 1 / (bx * bx), iby = 1 / (by * by);
+            double sgg = 0, sg = 0, sgy = 0;
+            for (size_t k = 0; k < m; k++) {
+                double q = 1 + dx2[k] * ibx + dy2[k] * iby;
+                double g = 1 / (q * q), wg = ws[k] * g;
+                sgg += wg * g, sg += wg, sgy += wg * vs[k];
+            }
+            double det = sgg * s1 - sg * sg, a, c;
+            if (!(fabs(det) > 1e-300))
+                continue;
+            a = (sgy * s1 - sg * sy) / det;
+            c = (sgg * sy - sg * sgy) / det;
+            if (c < 0)
+                c = 0, a = sgy / sgg;
+            if (a < 0)
+                a = 0, c = sy / s1;
+            double sse = a * a * sgg + 2 * a * c * sg + c * c * s1 - 2 * a * sgy - 2 * c * sy + syy;
+            if (sse < out[0]) {
+                out[0] = sse, out[1] = a, out[2] = c, out[3] = bx, out[4] = by;
+                out[5] = ox, out[6] = oy;
+            }
+        }
+    free(dx2);
+}
+
 int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double **pw, size_t *pn,
-                    size_t *added)
+                    size_t *added, int nthreads)
 {
     *added = 0;
     size_t n = *pn;
@@ -70,48 +208,19 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
     }
     /* the top need not sit at the hole's centre (a transmission peak's direction comes
      * from the data, a scan's peak patch from the planned η): centres on a grid of
-     * NO × NO offsets within half the hole's radius */
-    enum { NO = 5 };
+     * NO × NO offsets within half the hole's radius; one job per offset */
+    double sw = 0, swy = 0, swyy = 0;
+    for (size_t k = 0; k < m; k++)
+        sw += ws[k], swy += ws[k] * vs[k], swyy += ws[k] * vs[k] * vs[k];
+    hfit hf = {xs, ys, vs, ws, m, rh, sw, swy, swyy, {{0}}};
+    if (m >= 8)
+        gn_ip_parallel(NO * NO, nthreads, fit_offset, &hf);
     double best = INFINITY, ba = 0, bc = 0, bbx = 0, bby = 0, box = 0, boy = 0;
-    for (int io = 0; io < NO * NO && m >= 8; io++)
-        for (int ix = 0; ix < NB; ix++)
-            for (int iy = 0; iy < NB; iy++) {
-                double ox = tan(fmax(rh, IP_DEG)) * 0.5 * (2.0 * (io % NO) / (NO - 1) - 1);
-                double oy = tan(fmax(rh, IP_DEG)) * 0.5 * (2.0 * (io / NO) / (NO - 1) - 1);
-                double bx = tan(0.3 * IP_DEG * pow(100.0, ix / (NB - 1.0)));
-                double by = tan(0.3 * IP_DEG * pow(100.0, iy / (NB - 1.0)));
-                /* a peak narrower than the hole is not seen by the shoulders: its height
-                 * would be the least squares' guess (θi = 45° of a goniod capture: 6× the
-                 * true top), so the widths start at the hole's radius */
-                if (bx < tan(rh) || by < tan(rh))
-                    continue;
-                double sgg = 0, sg = 0, s1 = 0, sgy = 0, sy = 0;
-                for (size_t k = 0; k < m; k++) {
-                    double dx = (xs[k] - ox) / bx, dy = (ys[k] - oy) / by;
-                    double q = 1 + dx * dx + dy * dy;
-                    double g = 1 / (q * q);
-                    sgg += ws[k] * g * g, sg += ws[k] * g, s1 += ws[k];
-                    sgy += ws[k] * g * vs[k], sy += ws[k] * vs[k];
-                }
-                double det = sgg * s1 - sg * sg, a, c;
-                if (!(fabs(det) > 1e-300))
-                    continue;
-                a = (sgy * s1 - sg * sy) / det;
-                c = (sgg * sy - sg * sgy) / det;
-                if (c < 0)
-                    c = 0, a = sgy / sgg;
-                if (a < 0)
-                    a = 0, c = sy / s1;
-                double sse = 0;
-                for (size_t k = 0; k < m; k++) {
-                    double dx = (xs[k] - ox) / bx, dy = (ys[k] - oy) / by;
-                    double q = 1 + dx * dx + dy * dy;
-                    double r = a / (q * q) + c - vs[k];
-                    sse += ws[k] * r * r;
-                }
-                if (sse < best)
-                    best = sse, ba = a, bc = c, bbx = bx, bby = by, box = ox, boy = oy;
-            }
+    for (int io = 0; io < NO * NO && m >= 8; io++) {
+        const double *r = hf.res[io];
+        if (r[0] < best)
+            best = r[0], ba = r[1], bc = r[2], bbx = r[3], bby = r[4], box = r[5], boy = r[6];
+    }
     if (!isfinite(best)) {
         free(xs), free(ys), free(vs), free(ws);
         return 0;
@@ -143,6 +252,11 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
     }
     size_t np = 0;
     double tg2 = tan(GAP) * tan(GAP);
+    sgrid gr;
+    if (sgrid_build(&gr, xs, ys, m, tan(GAP), tan(rout))) {
+        free(xs), free(ys), free(vs), free(ws);
+        return GN_ENOMEM;
+    }
     for (int k = 0; k < nr; k++) {
         double r0 = k * dr, r1 = (k + 1) * dr, r = 0.5 * (r0 + r1);
         int na = (int)ceil(2 * IP_PI * sin(r) / dr);
@@ -151,12 +265,7 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
         for (int j = 0; j < na; j++) {
             double ph = 2 * IP_PI * (j + 0.5 * (k & 1)) / na;
             double x = tan(r) * cos(ph), yy = tan(r) * sin(ph);
-            int near = 0;
-            for (size_t q = 0; q < m && !near; q++) {
-                double ex = xs[q] - x, ey = ys[q] - yy;
-                near = ex * ex + ey * ey < tg2;
-            }
-            if (near)
+            if (near_any(&gr, xs, ys, x, yy, tg2))
                 continue;
             double *d = o[n];
             for (int q = 0; q < 3; q++)
@@ -168,6 +277,7 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
             n++, np++;
         }
     }
+    sgrid_free(&gr);
     free(xs), free(ys), free(vs), free(ws);
     *pn = n;
     *added = np;
