@@ -21,6 +21,15 @@ static double now(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+/* CPU seconds of the process (all threads): on a shared machine a steadier figure than
+ * the wall clock; with 2 threads an idle machine's wall is about half of it. */
+static double cpu(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
 static int cmp_str(const void *a, const void *b)
 {
     return strcmp(*(char *const *)a, *(char *const *)b);
@@ -117,7 +126,7 @@ int main(int argc, char **argv)
     gn_fit_data_init(&d);
     gn_err e;
     gn_err_clear(&e);
-    double t0 = now();
+    double t0 = now(), c0 = cpu();
     for (int k = 0; k < nn; k++) {
         char path[8192];
         snprintf(path, sizeof path, "%s/%s", dir, names[k]);
@@ -127,13 +136,15 @@ int main(int argc, char **argv)
         }
         free(names[k]);
     }
-    double tload = now() - t0;
+    double tload = now() - t0, cload = cpu() - c0;
     t0 = now();
+    c0 = cpu();
     if (gn_fit_data_weights(&d, 8, &e)) {
         fprintf(stderr, "bench_interp: %s\n", e.msg);
         return 1;
     }
-    double tw = now() - t0;
+    double tw = now() - t0, cw = cpu() - c0;
+    c0 = cpu();
     gn_interp_opts o;
     gn_interp_opts_default(&o);
     o.nthreads = nth;
@@ -143,10 +154,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_interp: %s\n", e.msg);
         return 1;
     }
+    double cb = cpu() - c0;
     printf("bench_interp %s (%zu samples, %zu groups, %d threads)\n", dir, d.n, d.ngroups, nth);
-    printf("  load %.3f s, weights %.3f s\n", tload, tw);
-    printf("  build %.3f s: lobes %.3f, mesh %.3f, plans %.3f; peak RSS %ld kB\n", st.seconds,
-           st.seconds_lobes, st.seconds_mesh, st.seconds_plans, st.peak_rss_kb);
+    printf("  load %.3f s, weights %.3f s (cpu %.3f, %.3f s)\n", tload, tw, cload, cw);
+    printf("  build %.3f s (cpu %.3f s): lobes %.3f, mesh %.3f, plans %.3f; peak RSS %ld kB\n",
+           st.seconds, cb, st.seconds_lobes, st.seconds_mesh, st.seconds_plans, st.peak_rss_kb);
     printf("  symmetry %s, incidences %zu, lobes %zu, V %zu E %zu T %zu, θi max %.1f°, "
            "synthesized normal %d, fit rel_rms %.4f\n",
            gn_symmetry_name(st.symmetry), st.nincident, st.nlobes, st.nvertices, st.nedges,

@@ -5,6 +5,7 @@ find_package(Threads REQUIRED)
 add_library(gn_interp STATIC
   build.c
   lobes.c
+  lbucket.c
   hole.c
   mesh.c
   plan.c

@@ -206,6 +206,34 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
         double u = gn_ip_dot(o[s], e1) / d, v = gn_ip_dot(o[s], e2) / d; /* gnomonic */
         xs[m] = u, ys[m] = v, vs[m] = y[s], ws[m] = w[s], m++;
     }
+    /* the local model supplies samples on rings of spacing ST out to rout wherever no
+     * measured sample lies within GAP: the hole itself and the empty sectors a scan's
+     * peak patch can leave around it (goniod's, off the true peak). No such place: the
+     * model would supply nothing, so it is not fitted. */
+    const double ST = 0.3 * IP_DEG, GAP = 0.6 * IP_DEG;
+    int nr = (int)ceil(rout / ST);
+    double dr = rout / nr, tg2 = tan(GAP) * tan(GAP);
+    sgrid gr;
+    if (sgrid_build(&gr, xs, ys, m, tan(GAP), tan(rout))) {
+        free(xs), free(ys), free(vs), free(ws);
+        return GN_ENOMEM;
+    }
+    size_t cap = 0, gaps = 0;
+    for (int k = 0; k < nr; k++) {
+        double r = (k + 0.5) * dr;
+        int na = (int)ceil(2 * IP_PI * sin(r) / dr);
+        na = na < 6 ? 6 : na;
+        cap += (size_t)na;
+        for (int j = 0; j < na && m >= 8; j++) {
+            double ph = 2 * IP_PI * (j + 0.5 * (k & 1)) / na;
+            gaps += !near_any(&gr, xs, ys, tan(r) * cos(ph), tan(r) * sin(ph), tg2);
+        }
+    }
+    if (gaps == 0) {
+        sgrid_free(&gr);
+        free(xs), free(ys), free(vs), free(ws);
+        return 0;
+    }
     /* the top need not sit at the hole's centre (a transmission peak's direction comes
      * from the data, a scan's peak patch from the planned η): centres on a grid of
      * NO × NO offsets within half the hole's radius; one job per offset */
@@ -222,20 +250,9 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
             best = r[0], ba = r[1], bc = r[2], bbx = r[3], bby = r[4], box = r[5], boy = r[6];
     }
     if (!isfinite(best)) {
+        sgrid_free(&gr);
         free(xs), free(ys), free(vs), free(ws);
         return 0;
-    }
-    /* the local model supplies samples on rings of spacing ST out to rout wherever no
-     * measured sample lies within GAP: the hole itself and the empty sectors a scan's
-     * peak patch can leave around it (goniod's, off the true peak) */
-    const double ST = 0.3 * IP_DEG, GAP = 0.6 * IP_DEG;
-    int nr = (int)ceil(rout / ST);
-    double dr = rout / nr;
-    size_t cap = 0;
-    for (int k = 0; k < nr; k++) {
-        double r = (k + 0.5) * dr;
-        int na = (int)ceil(2 * IP_PI * sin(r) / dr);
-        cap += (size_t)(na < 6 ? 6 : na);
     }
     double(*no)[3] = realloc(o, (n + cap) * sizeof *no);
     double *ny = no ? realloc(y, (n + cap) * sizeof *ny) : NULL;
@@ -247,16 +264,11 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
     if (nw)
         *pw = w = nw;
     if (!nw) {
+        sgrid_free(&gr);
         free(xs), free(ys), free(vs), free(ws);
         return GN_ENOMEM;
     }
     size_t np = 0;
-    double tg2 = tan(GAP) * tan(GAP);
-    sgrid gr;
-    if (sgrid_build(&gr, xs, ys, m, tan(GAP), tan(rout))) {
-        free(xs), free(ys), free(vs), free(ws);
-        return GN_ENOMEM;
-    }
     for (int k = 0; k < nr; k++) {
         double r0 = k * dr, r1 = (k + 1) * dr, r = 0.5 * (r0 + r1);
         int na = (int)ceil(2 * IP_PI * sin(r) / dr);

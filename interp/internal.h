@@ -192,6 +192,23 @@ void gn_ip_qset_free(ip_qset *q);
 int gn_ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3],
               double oo[3]);
 
+/* ---- a spatial index of lobes (lbucket.c) ---- */
+#define IP_LB_NTH 60 /* 3° bands over [0°, 180°] */
+#define IP_LB_NPH 60 /* 6° sectors */
+typedef struct ip_lbuck {
+    int *off;  /* IP_LB_NTH·IP_LB_NPH + 1 offsets into ids */
+    int *ids;  /* per bin, the lobe indices in increasing order */
+    int *wide; /* lobes with a cap radius ≥ the build's `wide`, increasing */
+    size_t nwide;
+} ip_lbuck;
+/* Index n lobes with centres at c + k·stride (doubles) and cap radii r[k] (rad); caps of
+ * radius ≥ wide go to the wide list. Returns 0 or GN_ENOMEM (b then empty). */
+int gn_ip_lbuck_build(ip_lbuck *b, const double *c, size_t stride, const double *r, size_t n,
+                      double wide);
+/* The bin of a unit direction. */
+int gn_ip_lbuck_bin(const double v[3]);
+void gn_ip_lbuck_free(ip_lbuck *b);
+
 /* ---- threads (build.c) ---- */
 typedef void (*ip_job_fn)(void *ctx, size_t k);
 void gn_ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx);

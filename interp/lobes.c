@@ -12,6 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+_Static_assert(sizeof(ip_lobe) == 5 * sizeof(double), "ip_lobe: five doubles (lbucket stride)");
+
 #define LMAX 7       /* finest grid 128² (cells ≈ (1.1°)²) */
 #define LMIN 3       /* coarsest leaves 8² (≈ 18°) */
 #define KAPPA 0.7    /* σ = KAPPA × leaf angular size */
@@ -376,15 +378,24 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
         rc = GN_ENOMEM;
         goto out;
     }
+    ip_lbuck lb;
     for (size_t k = 0; k < nl; k++) {
         double r = 4.5 * lv.l[k].sig; /* e^{-10}: below the data's noise */
         cut[k] = r >= IP_PI ? -2 : cos(r);
+        gv[k] = r; /* the radii for the index, before gv is used */
+    }
+    /* every lobe binned (no wide list), so a bin's lobes come in increasing order */
+    if (gn_ip_lbuck_build(&lb, lv.l[0].c, sizeof *lv.l / sizeof(double), gv, nl, INFINITY)) {
+        free(cut);
+        rc = GN_ENOMEM;
+        goto out;
     }
     for (size_t s = 0; s < in->n; s++) {
         const double *o = in->o[s];
         double ic = 1.0 / fabs(o[2]), sw = sqrt(in->w[s]);
-        int m = 0;
-        for (size_t k = 0; k < nl; k++) {
+        int m = 0, bin = gn_ip_lbuck_bin(o);
+        for (int j = lb.off[bin]; j < lb.off[bin + 1]; j++) {
+            size_t k = (size_t)lb.ids[j];
             double d = gn_ip_dot(lv.l[k].c, o);
             if (d < cut[k])
                 continue;
@@ -411,6 +422,7 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
         G[k * nl + k] += 1e-9 * tr / (double)nl;
     rc = nnls(G, b, x, nl);
     if (rc) {
+        gn_ip_lbuck_free(&lb);
         free(cut);
         goto out;
     }
@@ -418,7 +430,9 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
     for (size_t s = 0; s < in->n; s++) {
         const double *o = in->o[s];
         double f = 0;
-        for (size_t k = 0; k < nl; k++) {
+        int bin = gn_ip_lbuck_bin(o);
+        for (int j = lb.off[bin]; j < lb.off[bin + 1]; j++) {
+            size_t k = (size_t)lb.ids[j];
             if (x[k] <= 0)
                 continue;
             double d = gn_ip_dot(lv.l[k].c, o);
@@ -430,6 +444,7 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
         f /= fabs(o[2]);
         out->sse += in->w[s] * (f - in->y[s]) * (f - in->y[s]);
     }
+    gn_ip_lbuck_free(&lb);
     free(cut);
     {
         size_t n = 0;

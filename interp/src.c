@@ -10,9 +10,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define NTH 60 /* 3° bands over [0°, 180°] */
-#define NPH 60 /* 6° sectors */
-#define WIDE (30 * IP_DEG)
+#define WIDE (30 * IP_DEG) /* caps at least this wide: summed by every evaluation */
+
+_Static_assert(sizeof(ip_qlobe) == 6 * sizeof(double), "ip_qlobe: six doubles (lbucket stride)");
 
 struct ip_src {
     const gn_interp *ip;
@@ -37,10 +37,7 @@ static ip_src *ip_src_alloc(const gn_interp *cip)
 
 typedef struct bucket {
     ip_qset q;
-    int *off; /* NTH·NPH + 1 */
-    int *ids;
-    int *wide;
-    size_t nwide;
+    ip_lbuck ix; /* the lobes of q by cap */
 } bucket;
 
 typedef struct ip_slice {
@@ -69,91 +66,18 @@ static double src_eval(void *ctx, const double i[3], const double o[3])
     return gn_interp_eval(x->ip, a, b);
 }
 
-static void ang(const double v[3], double *th, double *ph)
-{
-    double z = v[2] > 1 ? 1 : v[2] < -1 ? -1 : v[2];
-    *th = acos(z);
-    *ph = atan2(v[1], v[0]);
-    if (*ph < 0)
-        *ph += 2 * IP_PI;
-}
-
-static int bin_th(double th)
-{
-    int k = (int)(th / IP_PI * NTH);
-    return k < 0 ? 0 : k >= NTH ? NTH - 1 : k;
-}
-
-static int bin_ph(double ph)
-{
-    int k = (int)(ph / (2 * IP_PI) * NPH);
-    return ((k % NPH) + NPH) % NPH;
-}
-
-/* Bins of the cap of radius r about a lobe centre, visited by fn (count or fill). */
-static void cap_bins(const double c[3], double r, int *cnt, int *ids, int *fill, int id)
-{
-    double th, ph;
-    ang(c, &th, &ph);
-    int t0 = bin_th(th - r), t1 = bin_th(th + r);
-    int allph = th - r <= 0 || th + r >= IP_PI;
-    double dph = 0;
-    if (!allph) {
-        double x = sin(r) / sin(th);
-        if (x >= 1)
-            allph = 1;
-        else
-            dph = asin(x);
-    }
-    int p0 = 0, np = NPH;
-    if (!allph) {
-        p0 = (int)floor((ph - dph) / (2 * IP_PI) * NPH);
-        int p1 = (int)floor((ph + dph) / (2 * IP_PI) * NPH);
-        np = p1 - p0 + 1;
-        if (np > NPH)
-            np = NPH;
-    }
-    for (int t = t0; t <= t1; t++)
-        for (int k = 0; k < np; k++) {
-            int p = ((p0 + k) % NPH + NPH) % NPH, b = t * NPH + p;
-            if (ids)
-                ids[cnt[b] + fill[b]++] = id;
-            else
-                cnt[b + 1]++;
-        }
-}
-
 static int bucket_build(bucket *b)
 {
-    size_t nb = (size_t)NTH * NPH;
-    b->off = calloc(nb + 1, sizeof *b->off);
-    b->wide = malloc((b->q.n ? b->q.n : 1) * sizeof *b->wide);
-    int *fill = calloc(nb, sizeof *fill);
-    if (!b->off || !b->wide || !fill) {
-        free(fill);
+    size_t n = b->q.n;
+    double *r = malloc((n ? n : 1) * sizeof *r);
+    if (!r)
         return GN_ENOMEM;
-    }
-    for (size_t k = 0; k < b->q.n; k++) {
-        double r = 5.5 / sqrt(b->q.l[k].k);
-        if (r >= WIDE)
-            b->wide[b->nwide++] = (int)k;
-        else
-            cap_bins(b->q.l[k].c, r, b->off, NULL, NULL, 0);
-    }
-    for (size_t k = 0; k < nb; k++)
-        b->off[k + 1] += b->off[k];
-    b->ids = malloc(((size_t)b->off[nb] + 1) * sizeof *b->ids);
-    if (!b->ids) {
-        free(fill);
-        return GN_ENOMEM;
-    }
-    for (size_t k = 0; k < b->q.n; k++) {
-        double r = 5.5 / sqrt(b->q.l[k].k);
-        if (r < WIDE)
-            cap_bins(b->q.l[k].c, r, b->off, b->ids, fill, (int)k);
-    }
-    free(fill);
-    return 0;
+    for (size_t k = 0; k < n; k++)
+        r[k] = 5.5 / sqrt(b->q.l[k].k);
+    int rc = gn_ip_lbuck_build(&b->ix, n ? b->q.l[0].c : NULL, sizeof *b->q.l / sizeof(double), r,
+                               n, WIDE);
+    free(r);
+    return rc;
 }
 
 static void slice_free(void *p)
@@ -163,9 +87,7 @@ static void slice_free(void *p)
         return;
     for (int k = 0; k < 2; k++) {
         gn_ip_qset_free(&sl->b[k].q);
-        free(sl->b[k].off);
-        free(sl->b[k].ids);
-        free(sl->b[k].wide);
+        gn_ip_lbuck_free(&sl->b[k].ix);
     }
     free(sl);
 }
@@ -221,18 +143,16 @@ static double slice_eval(void *p, const double o[3])
     const bucket *b = &sl->b[v[2] > 0 ? 0 : 1];
     if (b->q.n == 0)
         return 0;
-    double th, ph;
-    ang(v, &th, &ph);
-    int bin = bin_th(th) * NPH + bin_ph(ph);
+    int bin = gn_ip_lbuck_bin(v);
     double f = 0;
-    for (int k = b->off[bin]; k < b->off[bin + 1]; k++) {
-        const ip_qlobe *l = &b->q.l[b->ids[k]];
+    for (int k = b->ix.off[bin]; k < b->ix.off[bin + 1]; k++) {
+        const ip_qlobe *l = &b->q.l[b->ix.ids[k]];
         double d = gn_ip_dot(l->c, v);
         if (d >= l->cmin)
             f += l->a * exp((d - 1) * l->k);
     }
-    for (size_t k = 0; k < b->nwide; k++) {
-        const ip_qlobe *l = &b->q.l[b->wide[k]];
+    for (size_t k = 0; k < b->ix.nwide; k++) {
+        const ip_qlobe *l = &b->q.l[b->ix.wide[k]];
         double d = gn_ip_dot(l->c, v);
         if (d >= l->cmin)
             f += l->a * exp((d - 1) * l->k);
