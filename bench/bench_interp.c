@@ -30,6 +30,10 @@ static double cpu(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+/* The interpolation as built, not symmetrised (interp/internal.h; unit vectors): the
+ * bench prints its errors next to gn_interp_eval's reciprocal ones. */
+double gn_ip_eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3]);
+
 static int cmp_str(const void *a, const void *b)
 {
     return strcmp(*(char *const *)a, *(char *const *)b);
@@ -170,7 +174,7 @@ int main(int argc, char **argv)
     char path[4200];
     snprintf(path, sizeof path, "%s/truth.txt", dir);
     FILE *f = fopen(path, "r");
-    acc ar = {0}, at = {0}, arr = {0};
+    acc ar = {0}, at = {0}, arr = {0}, af = {0}, afr = {0};
     double teval = 0;
     size_t neval = 0;
     if (f) {
@@ -189,6 +193,8 @@ int main(int argc, char **argv)
             if (i[2] * ov[2] > 0) {
                 acc_add(&ar, fh, y);
                 acc_add(&arr, gn_interp_eval(ip, ov, i), y); /* the other argument order */
+                acc_add(&af, gn_ip_eval_fwd(ip, i, ov), y);
+                acc_add(&afr, gn_ip_eval_fwd(ip, ov, i), y);
             } else
                 acc_add(&at, fh, y);
         }
@@ -196,13 +202,15 @@ int main(int argc, char **argv)
         printf("held-out truth.txt:\n");
         acc_print("R (as measured order)", &ar);
         acc_print("R (arguments swapped)", &arr);
+        acc_print("R as built, not symmetrised", &af);
+        acc_print("R as built, swapped", &afr);
         acc_print("T", &at);
         printf("  eval %.2f µs per call\n", neval ? 1e6 * teval / (double)neval : 0);
     }
     gn_walter m;
     if (load_truth_model(dir, &m) == 0) {
         /* unmeasured incidences: θi halfway between measured ones (and beyond), random o */
-        acc ur = {0}, ut = {0};
+        acc ur = {0}, ut = {0}, uf = {0}, ufr = {0};
         uint64_t s = 12345;
         const double ths[] = {7.5, 22.5, 37.5, 52.5, 67.5, 10, 50};
         for (int k = 0; k < 7; k++) {
@@ -222,12 +230,17 @@ int main(int argc, char **argv)
                 if (side) {
                     if (gn_interp_parts(ip) & (1u << GN_PART_TF))
                         acc_add(&ut, fh, y);
-                } else
+                } else {
                     acc_add(&ur, fh, y);
+                    acc_add(&uf, gn_ip_eval_fwd(ip, i, o2), y);
+                    acc_add(&ufr, gn_ip_eval_fwd(ip, o2, i), y);
+                }
             }
         }
         printf("unmeasured incidences (θi 7.5 … 67.5°) against params.json:\n");
         acc_print("R", &ur);
+        acc_print("R as built, not symmetrised", &uf);
+        acc_print("R as built, swapped", &ufr);
         acc_print("T", &ut);
         printf("albedo against gn_walter_albedo (θi in 5° steps, φi 0):\n");
         for (double th = 0; th <= 85.01; th += 5) {

@@ -209,6 +209,21 @@ int gn_ip_lbuck_build(ip_lbuck *b, const double *c, size_t stride, const double 
 int gn_ip_lbuck_bin(const double v[3]);
 void gn_ip_lbuck_free(ip_lbuck *b);
 
+/* The interpolant as built, f̂(i, o) (unit vectors, pab-opto frame): one displacement
+ * interpolation at i, not symmetrised (gn_interp_eval averages both orders). */
+double gn_ip_eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3]);
+/* Confidence in f̂ with u (unit, pab frame) as the incident direction: cos⁴θu/(δ² + d²),
+ * d the angle from u to the nearest measured incidence of its side (symmetry copies
+ * count, a synthesized normal does not), δ = 1°: high at a measurement, low between and
+ * beyond, and low toward grazing, where the DSF changes fastest with θi and the last
+ * ring is extrapolated. The cos⁴ was chosen on walter-iso and aniso (unmeasured R rel
+ * RMS with cos⁰ / cos¹ / cos² / cos⁴: 0.211 / 0.164 / 0.134 / 0.110 on walter-iso; the
+ * as-built order 0.107, the reversed 0.315). */
+double gn_ip_conf(const gn_interp *ip, const double u[3]);
+/* The reciprocal reflection value from both orders, weighted by their confidences:
+ * (ci·f̂(i,o) + co·f̂(o,i)) / (ci + co) — symmetric in its two pairs, bit for bit. */
+double gn_ip_recip(double ci, double fio, double co, double foi);
+
 /* ---- threads (build.c) ---- */
 typedef void (*ip_job_fn)(void *ctx, size_t k);
 void gn_ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx);

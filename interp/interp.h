@@ -67,13 +67,38 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
                     gn_interp_stats *st, gn_err *e);
 void gn_interp_free(gn_interp *ip);
 
-/* f(i, o) in sr⁻¹, pab-opto frame; 0 for a component that was not measured. Thread-safe. */
+/* f(i, o) in sr⁻¹, pab-opto frame; 0 for a component that was not measured. Thread-safe.
+ * Reciprocal where the physics is: reflection (i, o on one side) is
+ * (c(i)·f̂(i,o) + c(o)·f̂(o,i)) / (c(i) + c(o)) of the displacement interpolation f̂ (not
+ * reciprocal by itself: its lobes are advected along the incident direction only),
+ * weighted by the confidence c(x) = cos⁴θx/(1°² + d(x)²) in f̂ with x incident, d(x) the
+ * angle from x to the nearest measured incidence — so a pair with i measured keeps nearly
+ * the as-measured f̂(i,o), and the less grazing incidence counts more; bitwise equal in
+ * both argument orders. gn_interp_albedo integrates the as-built f̂(i, ·).
+ * Transmission is f̂(i, o) as measured, light from i's side: Helmholtz reciprocity across
+ * an interface relates f_t(i,o)/η_o² to f_t(o,i)/η_i², and the back side's transmission
+ * is a measurement of its own, so nothing is averaged. */
 double gn_interp_eval(const gn_interp *ip, const double i[3], const double o[3]);
 
 /* A gn_bsdf_src for ip with the slice fast path (the displaced lobes for one incident
  * direction computed once). The frame is rotated about z by rot_deg first (90 − upphi for
- * RADIANCE's XML frame: src's vectors are in the rotated frame). */
+ * RADIANCE's XML frame: src's vectors are in the rotated frame). eval and slice_eval are
+ * gn_interp_eval's values (reciprocal reflection); a reflection slice_eval then costs one
+ * displacement interpolation at o for the reversed term, a transmission one a lookup. */
 void gn_interp_src(const gn_interp *ip, double rot_deg, gn_bsdf_src *src);
+
+/* For a source made by gn_interp_src: the as-built (forward, not symmetrised) values
+ * f̂(i, o) at the centres of res × res Shirley–Chiu cells (gn_sc_square_to_disk of
+ * ((a + ½)/res, (b + ½)/res), o = (d, ±√(1 − |d|²)) in src's frame) of each out
+ * hemisphere, out[(h·res + a)·res + b] with h 0 for o·z > 0; each lobe is added to the
+ * cells its cut-off cap reaches, not every lobe to every cell. The tabulators of an
+ * isotropic interpolant (post/srccache.c) store these and symmetrise at lookup. Returns 0,
+ * GN_EINVAL for another source or res < 2, GN_ENOMEM. Thread-safe. */
+int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, float *out);
+/* For such a source: the confidence c(i) of gn_interp_eval's reciprocal weighting (i in
+ * src's frame), for tabulators that symmetrise their own tables the same way. 0 or
+ * GN_EINVAL for another source. */
+int gn_interp_src_conf(const gn_bsdf_src *src, const double i[3], double *conf);
 
 /* Which components were measured: bit gn_part (GN_PART_RF …) set. */
 unsigned gn_interp_parts(const gn_interp *ip);

@@ -728,11 +728,9 @@ static void unit(const double v[3], double u[3])
     gn_ip_norm(u);
 }
 
-double gn_interp_eval(const gn_interp *ip, const double i[3], const double o[3])
+double gn_ip_eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3])
 {
-    double iu[3], ou[3], ii[3], oo[3];
-    unit(i, iu);
-    unit(o, ou);
+    double ii[3], oo[3];
     if (iu[2] == 0 || ou[2] == 0)
         return 0;
     int side = gn_ip_map(ip, iu, ou, ii, oo);
@@ -745,6 +743,46 @@ double gn_interp_eval(const gn_interp *ip, const double i[3], const double o[3])
     double f = gn_ip_qset_eval(&q, oo) / fabs(oo[2]);
     gn_ip_qset_free(&q);
     return f;
+}
+
+#define CONF_DELTA (1.0 * IP_DEG) /* the confidence's core: cos⁴θ/(δ² + d²) */
+
+double gn_ip_conf(const gn_interp *ip, const double u[3])
+{
+    double ii[3];
+    int side = gn_ip_map(ip, u, NULL, ii, NULL);
+    const ip_mesh *m = &ip->side[side];
+    double best = IP_PI;
+    for (size_t k = 0; k < m->nv; k++) {
+        if (m->v[k].kind == 2) /* synthesized: not a measurement */
+            continue;
+        double a = angle(ii, m->v[k].d);
+        if (a < best)
+            best = a;
+    }
+    double c2 = u[2] * u[2];
+    return c2 * c2 / (CONF_DELTA * CONF_DELTA + best * best);
+}
+
+double gn_ip_recip(double ci, double fio, double co, double foi)
+{
+    return (ci * fio + co * foi) / (ci + co);
+}
+
+/* Reflection is symmetrised (gn_ip_recip): the same two products in either argument
+ * order, so the result is bitwise reciprocal. Transmission is the measured direction
+ * only: light from i's side into the other medium (see interp.h). */
+double gn_interp_eval(const gn_interp *ip, const double i[3], const double o[3])
+{
+    double iu[3], ou[3];
+    unit(i, iu);
+    unit(o, ou);
+    if (iu[2] == 0 || ou[2] == 0)
+        return 0;
+    if ((iu[2] > 0) != (ou[2] > 0))
+        return gn_ip_eval_fwd(ip, iu, ou);
+    return gn_ip_recip(gn_ip_conf(ip, iu), gn_ip_eval_fwd(ip, iu, ou), gn_ip_conf(ip, ou),
+                       gn_ip_eval_fwd(ip, ou, iu));
 }
 
 void gn_interp_albedo(const gn_interp *ip, const double i[3], double *R, double *T)

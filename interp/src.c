@@ -2,7 +2,10 @@
  * gn_interp_eval in a frame rotated about z, and the slice fast path computes the
  * displaced lobes of one incident direction once, then buckets them on a (θ, φ) grid so
  * that an evaluation sums only the lobes whose 5.5σ cap can reach o (very wide lobes are
- * kept in one list that every evaluation sums). */
+ * kept in one list that every evaluation sums); a reflection value adds the reversed
+ * term f̂(o, i) (one interpolation at o) so the slice agrees with gn_interp_eval. Also
+ * gn_interp_src_table: a slice's forward values on Shirley–Chiu cell centres, each lobe
+ * scattered onto the cells of its cap. */
 #include "internal.h"
 
 #include <math.h>
@@ -18,6 +21,10 @@ struct ip_src {
     const gn_interp *ip;
     double c, s; /* rotation of the source frame: v_pab = Rz(−rot)·v_src */
     ip_src *next;
+    /* gn_interp_src_table's cell centres (x, y, |z|) for cres × cres cells, made once under
+     * ip->lock and read-only after */
+    double *cells;
+    int cres;
 };
 
 /* A source context kept in the interpolant's list (under its lock), freed with it:
@@ -43,6 +50,8 @@ typedef struct bucket {
 typedef struct ip_slice {
     const gn_interp *ip;
     double c, s;
+    double ipab[3]; /* the incident direction, unit, pab-opto frame (the reversed term) */
+    double conf;    /* gn_ip_conf of ipab */
     int side, valid;
     double rc, rs; /* the ISO rotation applied to o */
     int iso;
@@ -108,6 +117,8 @@ static void *slice_new(void *ctx, const double i[3])
         sl->valid = 0;
         return sl;
     }
+    memcpy(sl->ipab, a, sizeof a);
+    sl->conf = gn_ip_conf(x->ip, a);
     sl->side = gn_ip_map(x->ip, a, NULL, ii, NULL);
     sl->iso = x->ip->side[sl->side].iso;
     double r = hypot(a[0], a[1]);
@@ -124,15 +135,11 @@ static void *slice_new(void *ctx, const double i[3])
     return sl;
 }
 
-static double slice_eval(void *p, const double o[3])
+/* The slice's forward value f̂(i, o) at v (o in the pab-opto frame, unit); *refl 1 when
+ * v is on i's side. */
+static double slice_fwd(const ip_slice *sl, const double vp[3], int *refl)
 {
-    ip_slice *sl = p;
-    if (!sl->valid)
-        return 0;
-    double v[3] = {sl->c * o[0] + sl->s * o[1], -sl->s * o[0] + sl->c * o[1], o[2]};
-    gn_ip_norm(v);
-    if (v[2] == 0)
-        return 0;
+    double v[3] = {vp[0], vp[1], vp[2]};
     if (sl->side)
         v[2] = -v[2];
     if (sl->iso) {
@@ -140,6 +147,7 @@ static double slice_eval(void *p, const double o[3])
         v[0] = x;
         v[1] = y;
     }
+    *refl = v[2] > 0;
     const bucket *b = &sl->b[v[2] > 0 ? 0 : 1];
     if (b->q.n == 0)
         return 0;
@@ -158,6 +166,152 @@ static double slice_eval(void *p, const double o[3])
             f += l->a * exp((d - 1) * l->k);
     }
     return f / fabs(v[2]);
+}
+
+static double slice_eval(void *p, const double o[3])
+{
+    ip_slice *sl = p;
+    if (!sl->valid)
+        return 0;
+    double v[3] = {sl->c * o[0] + sl->s * o[1], -sl->s * o[0] + sl->c * o[1], o[2]};
+    gn_ip_norm(v);
+    if (v[2] == 0)
+        return 0;
+    int refl = 0;
+    double f = slice_fwd(sl, v, &refl);
+    return refl ? gn_ip_recip(sl->conf, f, gn_ip_conf(sl->ip, v), gn_ip_eval_fwd(sl->ip, v, sl->ipab))
+                : f;
+}
+
+/* The cell centres of a res × res table (x, y, √(1 − x² − y²)), from x's cache when it
+ * was made for res, else made into *own (the caller frees it). NULL when out of memory. */
+static const double *table_cells(ip_src *x, int res, double **own)
+{
+    *own = NULL;
+    gn_interp *ip = (gn_interp *)x->ip; /* its lock guards x->cells */
+    pthread_mutex_lock(&ip->lock);
+    const double *c = x->cres == res ? x->cells : NULL;
+    int make = x->cres == 0;
+    pthread_mutex_unlock(&ip->lock);
+    if (c)
+        return c;
+    size_t n = (size_t)res * (size_t)res;
+    double *t = malloc(3 * n * sizeof *t);
+    if (!t)
+        return NULL;
+    for (int a = 0; a < res; a++)
+        for (int b = 0; b < res; b++) {
+            double d[2], *p = t + 3 * ((size_t)a * res + b);
+            gn_sc_square_to_disk((a + 0.5) / res, (b + 0.5) / res, d);
+            p[0] = d[0];
+            p[1] = d[1];
+            p[2] = sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
+        }
+    if (make) {
+        pthread_mutex_lock(&ip->lock);
+        if (x->cres == 0) { /* first: kept for every later table of this size */
+            x->cells = t;
+            x->cres = res;
+            t = NULL;
+        }
+        c = x->cres == res ? x->cells : NULL;
+        pthread_mutex_unlock(&ip->lock);
+        if (c) {
+            free(t);
+            return c;
+        }
+    }
+    *own = t;
+    return t;
+}
+
+/* Mesh frame of the slice → src's frame (the inverse of slice_eval's maps). */
+static void mesh_to_src(const ip_slice *sl, const double v[3], double o[3])
+{
+    double x = v[0], y = v[1], z = v[2];
+    if (sl->iso) {
+        double a = sl->rc * x - sl->rs * y, b = sl->rs * x + sl->rc * y;
+        x = a, y = b;
+    }
+    if (sl->side)
+        z = -z;
+    o[0] = sl->c * x - sl->s * y;
+    o[1] = sl->s * x + sl->c * y;
+    o[2] = z;
+}
+
+int gn_interp_src_conf(const gn_bsdf_src *src, const double i[3], double *conf)
+{
+    if (!src || src->slice_eval != slice_eval)
+        return GN_EINVAL;
+    const ip_src *x = src->ctx;
+    double a[3];
+    to_pab(x, i, a);
+    gn_ip_norm(a);
+    *conf = gn_ip_conf(x->ip, a);
+    return 0;
+}
+
+int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, float *out)
+{
+    if (!src || src->slice_eval != slice_eval || res < 2)
+        return GN_EINVAL;
+    ip_src *x = src->ctx;
+    size_t n = (size_t)res * (size_t)res;
+    double *own = NULL, *acc = calloc(2 * n, sizeof *acc);
+    const double *cells = acc ? table_cells(x, res, &own) : NULL;
+    ip_slice *sl = cells ? slice_new(x, i) : NULL;
+    if (!sl) {
+        free(acc);
+        free(own);
+        return GN_ENOMEM;
+    }
+    for (int part = 0; part < 2 && sl->valid; part++) {
+        const ip_qset *q = &sl->b[part].q;
+        /* the hemisphere of src's frame this part's lobes light: mesh z > 0 is part 0 */
+        int zs = (part ? -1 : 1) * (sl->side ? -1 : 1), h = zs < 0;
+        double *ah = acc + (size_t)h * n;
+        for (size_t k = 0; k < q->n; k++) {
+            const ip_qlobe *l = &q->l[k];
+            double c[3];
+            mesh_to_src(sl, l->c, c);
+            int a0 = 0, a1 = res - 1, b0 = 0, b1 = res - 1;
+            if (l->cmin > -1) {
+                /* cells within the cap: their disk points lie within the chord of the
+                 * cap radius of c's (projection is 1-Lipschitz), and the concentric map's
+                 * square moves at most 0.95× as far (its gradient bound); 1.25× + 2 cells */
+                double chord = sqrt(2 * (1 - l->cmin)), sq[2];
+                double pr = hypot(c[0], c[1]), px = c[0], py = c[1];
+                if (pr > 1)
+                    px /= pr, py /= pr;
+                gn_sc_disk_to_square(px, py, sq);
+                double hw = 1.25 * chord * res + 2;
+                a0 = (int)floor(sq[0] * res - hw), a1 = (int)ceil(sq[0] * res + hw);
+                b0 = (int)floor(sq[1] * res - hw), b1 = (int)ceil(sq[1] * res + hw);
+                a0 = a0 < 0 ? 0 : a0, b0 = b0 < 0 ? 0 : b0;
+                a1 = a1 > res - 1 ? res - 1 : a1, b1 = b1 > res - 1 ? res - 1 : b1;
+            }
+            for (int a = a0; a <= a1; a++) {
+                const double *p = cells + 3 * ((size_t)a * res);
+                double *row = ah + (size_t)a * res;
+                for (int b = b0; b <= b1; b++) {
+                    const double *o = p + 3 * b;
+                    double d = c[0] * o[0] + c[1] * o[1] + zs * c[2] * o[2];
+                    if (d >= l->cmin)
+                        row[b] += l->a * exp((d - 1) * l->k);
+                }
+            }
+        }
+    }
+    for (int h = 0; h < 2; h++)
+        for (size_t k = 0; k < n; k++) {
+            double z = cells[3 * k + 2];
+            out[(size_t)h * n + k] = z > 0 ? (float)(acc[(size_t)h * n + k] / z) : 0.0f;
+        }
+    slice_free(sl);
+    free(acc);
+    free(own);
+    return 0;
 }
 
 /* src->ctx is owned by ip (released by gn_interp_free); on allocation failure src is
@@ -182,6 +336,7 @@ void gn_ip_srcs_free(gn_interp *ip)
 {
     for (ip_src *x = ip->srcs; x;) {
         ip_src *n = x->next;
+        free(x->cells);
         free(x);
         x = n;
     }

@@ -3,13 +3,21 @@
  * and blending the two slices that bracket θi linearly. The WKB14 interpolant costs
  * ~0.2 ms per pair (a displacement interpolation) or ~3 ms per slice between measured
  * incidences; the tree builder asks for millions of pairs in both argument orders, so it
- * reads this cache instead (two slice evaluations, ~3 µs). At 0.5° steps the blend moves a
- * lobe by at most 0.25° — well inside the lobes a measurement resolves — and it is exact at
- * every node. With a table resolution each node's slice is further tabulated at the
+ * reads this cache instead. With a table resolution each node's slice is tabulated at the
  * centres of res × res Shirley–Chiu cells per out hemisphere (equal projected solid
- * angle; 256 gives cells of ≈ 0.5°) and read bilinearly (~50 ns a pair), the slice then
- * released. The slices are built on nthreads threads; their slice_eval must be read-only
- * (the interpolant's and gn_walter_src's are). */
+ * angle; 256 gives cells of ≈ 0.5°) and read bilinearly (~50 ns a lookup), the slice then
+ * released; an interpolant's source is tabulated by gn_interp_src_table (its forward
+ * values, each lobe scattered onto the cells it reaches), any other source by slice_eval
+ * at every cell. Without one the slices are kept and evaluated.
+ *
+ * Reciprocity: reflection (i, o on one side) is read as
+ * (c(i)·T(i→o) + c(o)·T(o→i)) / (c(i) + c(o)) — the forward table at θi looked up at o and
+ * the one at θo looked up at i, c the source's confidence at the nodes blended like the
+ * tables (gn_interp_src_conf; 1 for other sources: the plain mean). The same two terms
+ * come in either argument order, so it is bitwise reciprocal; for the interpolant it is
+ * gn_interp_eval's symmetrisation, from the tables. Transmission is T(i→o) only. The
+ * slices are built on nthreads threads; their slice_eval must be read-only (the
+ * interpolant's and gn_walter_src's are). */
 #include "post.h"
 
 #include <math.h>
@@ -27,6 +35,7 @@ struct gn_src_cache {
     int res;         /* > 0: each slice tabulated on res × res Shirley–Chiu cell centres per
                         out hemisphere, then released */
     float **tab[2];  /* tab[side][k]: 2·res² values (o front, then o back) */
+    double *conf[2]; /* conf[side][k]: the source's confidence at node k (1: none given) */
 };
 
 typedef struct job {
@@ -52,13 +61,29 @@ static void *worker(void *p)
             return NULL;
         double t = node_theta(j->c, k);
         double i[3] = {sin(t), 0, j->side ? -cos(t) : cos(t)};
-        void *s = j->c->src.slice_new(j->c->src.ctx, i);
+        gn_src_cache *c = j->c;
+        if (c->res > 0) { /* an interpolant's source: its own tabulation */
+            float *tb = malloc(2 * (size_t)c->res * (size_t)c->res * sizeof *tb);
+            int rc = tb ? gn_interp_src_table(&c->src, i, c->res, tb) : GN_ENOMEM;
+            if (rc != GN_EINVAL) {
+                if (rc) {
+                    free(tb);
+                    tb = NULL;
+                    pthread_mutex_lock(&j->lock);
+                    j->fail = 1;
+                    pthread_mutex_unlock(&j->lock);
+                }
+                c->tab[j->side][k] = tb;
+                continue;
+            }
+            free(tb);
+        }
+        void *s = c->src.slice_new(c->src.ctx, i);
         if (!s) {
             pthread_mutex_lock(&j->lock);
             j->fail = 1;
             pthread_mutex_unlock(&j->lock);
         }
-        gn_src_cache *c = j->c;
         c->sl[j->side][k] = s;
         if (s && c->res > 0) {
             int r = c->res;
@@ -108,9 +133,15 @@ int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, int table_res, uns
         if (!(sides & (1u << side)))
             continue;
         if (!(c->sl[side] = calloc((size_t)c->n, sizeof *c->sl[side])) ||
-            !(c->tab[side] = calloc((size_t)c->n, sizeof *c->tab[side]))) {
+            !(c->tab[side] = calloc((size_t)c->n, sizeof *c->tab[side])) ||
+            !(c->conf[side] = malloc((size_t)c->n * sizeof *c->conf[side]))) {
             rc = gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
             break;
+        }
+        for (int k = 0; k < c->n; k++) {
+            double t = node_theta(c, k), i[3] = {sin(t), 0, side ? -cos(t) : cos(t)};
+            if (gn_interp_src_conf(&c->src, i, &c->conf[side][k]))
+                c->conf[side][k] = 1;
         }
         job j = {c, side, 0, 0, PTHREAD_MUTEX_INITIALIZER};
         pthread_t th[8];
@@ -148,6 +179,7 @@ void gn_src_cache_free(gn_src_cache *c)
             for (int k = 0; k < c->n; k++)
                 free(c->tab[side][k]);
         free(c->tab[side]);
+        free(c->conf[side]);
     }
     free(c);
 }
@@ -218,26 +250,72 @@ static double blend(const cslice *q, const double o[3])
     return (1 - q->w) * a + q->w * b;
 }
 
-static double cache_eval(void *ctx, const double i[3], const double o[3])
+/* The confidence at a prepared incidence: the nodes' blended like the tables. */
+static double conf_at(const cslice *q)
+{
+    const double *w = q->c->conf[q->side];
+    return (1 - q->w) * w[q->k] + q->w * w[q->k + 1];
+}
+
+/* The forward term T(i→o) and its confidence (*cf); 0 and 1 where i's side is not
+ * tabulated. */
+static double forward(const gn_src_cache *c, const double i[3], const double o[3], double *cf)
 {
     cslice q;
-    if (prepare(ctx, i, &q))
+    if (prepare(c, i, &q)) {
+        *cf = 1;
         return 0;
+    }
+    *cf = conf_at(&q);
     return blend(&q, o);
 }
 
+/* (ci·fio + co·foi) / (ci + co): the same value with the pairs swapped, bit for bit. */
+static double recip(double ci, double fio, double co, double foi)
+{
+    return (ci * fio + co * foi) / (ci + co);
+}
+
+static double cache_eval(void *ctx, const double i[3], const double o[3])
+{
+    double ci, co;
+    if ((i[2] > 0) != (o[2] > 0)) /* transmission; a grazing 0 falls in prepare or blend */
+        return forward(ctx, i, o, &ci);
+    double a = forward(ctx, i, o, &ci), b = forward(ctx, o, i, &co);
+    return recip(ci, a, co, b);
+}
+
+/* A cache slice keeps i (the reversed term of reflection) with its prepared lookup. */
+typedef struct cslice_i {
+    cslice q;
+    double i[3];
+    double conf; /* of i */
+} cslice_i;
+
 static void *cache_slice_new(void *ctx, const double i[3])
 {
-    cslice *q = malloc(sizeof *q);
-    if (q && prepare(ctx, i, q))
-        q->k = -1;
+    cslice_i *q = malloc(sizeof *q);
+    if (!q)
+        return NULL;
+    memcpy(q->i, i, sizeof q->i);
+    q->conf = 1;
+    if (prepare(ctx, i, &q->q))
+        q->q.k = -1;
+    else
+        q->conf = conf_at(&q->q);
+    q->q.c = ctx;
     return q;
 }
 
+/* The same sums as cache_eval: bitwise equal to it and to the reversed order. */
 static double cache_slice_eval(void *p, const double o[3])
 {
-    const cslice *q = p;
-    return q->k < 0 ? 0 : blend(q, o);
+    const cslice_i *q = p;
+    double f = q->q.k < 0 ? 0 : blend(&q->q, o);
+    if ((q->i[2] > 0) != (o[2] > 0))
+        return f;
+    double co, b = forward(q->q.c, o, q->i, &co);
+    return recip(q->conf, f, co, b);
 }
 
 static void cache_slice_free(void *p)
