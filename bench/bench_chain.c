@@ -202,6 +202,34 @@ static void albedo(const char *what, const gn_bsdf_src *src, const truth_model *
     printf("\n");
 }
 
+/* CPU seconds of the process, all threads (steadier than the wall on a shared machine). */
+static double cpu_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* Nanoseconds per src->eval over n pseudo-random reflection pairs (front hemisphere). */
+static double ns_per_eval(const gn_bsdf_src *src, int n, double *sum)
+{
+    uint64_t s = 777;
+    double acc = 0, t0 = now();
+    for (int k = 0; k < n; k++) {
+        double v[4];
+        for (int j = 0; j < 4; j++) {
+            s = s * 6364136223846793005ull + 1442695040888963407ull;
+            v[j] = (double)(s >> 11) * 0x1.0p-53;
+        }
+        double zi = 0.05 + 0.95 * v[0], zo = 0.05 + 0.95 * v[1];
+        double i[3] = {sqrt(1 - zi * zi) * cos(2 * M_PI * v[2]), sqrt(1 - zi * zi) * sin(2 * M_PI * v[2]), zi};
+        double o[3] = {sqrt(1 - zo * zo) * cos(2 * M_PI * v[3]), sqrt(1 - zo * zo) * sin(2 * M_PI * v[3]), zo};
+        acc += src->eval(src->ctx, i, o);
+    }
+    *sum = acc;
+    return 1e9 * (now() - t0) / n;
+}
+
 static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth *t1,
                 const gn_truth *t2, const truth_model *tm, int transmits, double thmax)
 {
@@ -216,12 +244,17 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
     char what[64];
     gn_src_cache *cache = NULL;
     if (ip->isotropic) { /* as gonio ttree reads an isotropic interpolant */
+        double c0 = cpu_s();
         if (gn_src_cache_new(&src, 1.0, 256, 1, 0, &cache, &e)) {
             fprintf(stderr, "bench_chain: cache: %s\n", e.msg);
             return 1;
         }
+        double tc = now() - t0, cc = cpu_s() - c0, sum;
         gn_src_cache_src(cache, &src);
-        printf("  slice cache %.2f s\n", now() - t0);
+        double ns = ns_per_eval(&src, 1000000, &sum);
+        printf("  slice cache %.2f s (cpu %.2f s), %.0f ns per reflection eval (sum %.6g)\n", tc, cc,
+               ns, sum);
+        t0 = now();
     }
     for (int p = 0; p < 4; p++) {
         if (!(ip->parts & (1u << p)))

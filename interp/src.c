@@ -10,6 +10,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -25,7 +26,14 @@ struct ip_src {
      * ip->lock and read-only after */
     double *cells;
     int cres;
+    /* an isotropic side's reflection nodes (iso_nodes): slices at θ = k·RSTEP, made once
+     * under ip->lock on first use; rstate 0 not yet, 1 made, −1 failed or not isotropic */
+    struct ip_slice **rn[2];
+    int rnn;
+    _Atomic int rstate;
 };
+
+#define RSTEP (0.5 * IP_DEG)
 
 /* A source context kept in the interpolant's list (under its lock), freed with it:
  * gn_bsdf_src has no release function. */
@@ -49,6 +57,7 @@ typedef struct bucket {
 
 typedef struct ip_slice {
     const gn_interp *ip;
+    ip_src *x; /* the source it came from (its reflection nodes) */
     double c, s;
     double ipab[3]; /* the incident direction, unit, pab-opto frame (the reversed term) */
     double conf;    /* gn_ip_conf of ipab */
@@ -108,6 +117,7 @@ static void *slice_new(void *ctx, const double i[3])
     if (!sl)
         return NULL;
     sl->ip = x->ip;
+    sl->x = x;
     sl->c = x->c;
     sl->s = x->s;
     double a[3], ii[3];
@@ -168,6 +178,69 @@ static double slice_fwd(const ip_slice *sl, const double vp[3], int *refl)
     return f / fabs(v[2]);
 }
 
+/* The reflection nodes of x (NULL where a side is not isotropic or present), made on the
+ * first call. Returns 0 when there are none. */
+static int iso_nodes(ip_src *x)
+{
+    int st = atomic_load(&x->rstate);
+    if (st)
+        return st == 1;
+    gn_interp *ip = (gn_interp *)x->ip;
+    pthread_mutex_lock(&ip->lock);
+    if (atomic_load(&x->rstate) == 0) {
+        int state = -1;
+        x->rnn = (int)ceil((IP_PI / 2) / RSTEP) + 1;
+        ip_src id; /* the pab frame */
+        memset(&id, 0, sizeof id);
+        id.ip = x->ip;
+        id.c = 1;
+        int any = 0, bad = 0;
+        for (int side = 0; side < 2 && !bad; side++) {
+            if (!ip->side[side].present || !ip->side[side].iso || !(ip->side[side].parts & 1))
+                continue;
+            x->rn[side] = calloc((size_t)x->rnn, sizeof *x->rn[side]);
+            bad = !x->rn[side];
+            for (int k = 0; k < x->rnn && !bad; k++) {
+                double t = fmin(k * RSTEP, IP_PI / 2 - 1e-6);
+                double d[3] = {sin(t), 0, side ? -cos(t) : cos(t)};
+                bad = !(x->rn[side][k] = slice_new(&id, d));
+                if (!bad)
+                    x->rn[side][k]->x = x;
+            }
+            any = 1;
+        }
+        if (any && !bad)
+            state = 1;
+        atomic_store(&x->rstate, state);
+    }
+    int ok = atomic_load(&x->rstate) == 1;
+    pthread_mutex_unlock(&ip->lock);
+    return ok;
+}
+
+/* The forward reflection a → b (unit, pab frame, one side) from the nodes bracketing θa,
+ * blended linearly; b is first turned by −φa. */
+static double node_fwd(const ip_src *x, const double a[3], const double b[3])
+{
+    int side = a[2] < 0;
+    ip_slice *const *rn = x->rn[side];
+    if (!rn)
+        return 0;
+    double r = hypot(a[0], a[1]), c = r > 0 ? a[0] / r : 1, s = r > 0 ? a[1] / r : 0;
+    double v[3] = {c * b[0] + s * b[1], -s * b[0] + c * b[1], b[2]};
+    double u = atan2(r, fabs(a[2])) / RSTEP;
+    int k = (int)floor(u);
+    if (k >= x->rnn - 1)
+        k = x->rnn - 2, u = k + 1;
+    double w = u - k, f = 0;
+    int refl;
+    if (w < 1)
+        f += (1 - w) * slice_fwd(rn[k], v, &refl);
+    if (w > 0)
+        f += w * slice_fwd(rn[k + 1], v, &refl);
+    return f;
+}
+
 static double slice_eval(void *p, const double o[3])
 {
     ip_slice *sl = p;
@@ -179,8 +252,12 @@ static double slice_eval(void *p, const double o[3])
         return 0;
     int refl = 0;
     double f = slice_fwd(sl, v, &refl);
-    return refl ? gn_ip_recip(sl->conf, f, gn_ip_conf(sl->ip, v), gn_ip_eval_fwd(sl->ip, v, sl->ipab))
-                : f;
+    if (!refl)
+        return f;
+    double co = gn_ip_conf(sl->ip, v);
+    if (sl->iso && iso_nodes(sl->x)) /* both orders from the nodes: bitwise reciprocal */
+        return gn_ip_recip(sl->conf, node_fwd(sl->x, sl->ipab, v), co, node_fwd(sl->x, v, sl->ipab));
+    return gn_ip_recip(sl->conf, f, co, gn_ip_eval_fwd(sl->ip, v, sl->ipab));
 }
 
 /* The cell centres of a res × res table (x, y, √(1 − x² − y²)), from x's cache when it
@@ -337,6 +414,11 @@ void gn_ip_srcs_free(gn_interp *ip)
     for (ip_src *x = ip->srcs; x;) {
         ip_src *n = x->next;
         free(x->cells);
+        for (int side = 0; side < 2; side++) {
+            for (int k = 0; x->rn[side] && k < x->rnn; k++)
+                slice_free(x->rn[side][k]);
+            free(x->rn[side]);
+        }
         free(x);
         x = n;
     }

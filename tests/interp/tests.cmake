@@ -12,3 +12,7 @@ foreach(t iso aniso)
   gn_test(test_interp_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_${t}.c LIBS gn_interp
           TIMEOUT 300 LABELS "interp;heavy")
 endforeach()
+# reciprocity of reflection: eval, slice source and slice cache in both argument orders,
+# the error in the worse order against the reference model within the derived bound
+gn_test(test_interp_recip SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_recip.c
+        LIBS gn_interp gn_post TIMEOUT 300 LABELS interp)
