@@ -11,6 +11,7 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -302,6 +303,23 @@ static const double *table_cells(ip_src *x, int res, double **own)
     return t;
 }
 
+/* e^x for x ≤ 0 (a lobe's exponent, ≥ −15.2 inside its cut-off): x = n·ln 2 + r with
+ * |r| ≤ ln 2 / 2, e^r by its Taylor series to r⁹ (relative error < 3e-10, far below the
+ * table's float), times 2^n exactly. Below −700 it returns 0. */
+static double exp_neg(double x)
+{
+    if (x < -700)
+        return 0;
+    double n = nearbyint(x * 1.4426950408889634);
+    double r = (x - n * 0.693145751953125) - n * 1.4286068203094172e-6;
+    double p = 1 + r * (1 + r * (1.0 / 2 + r * (1.0 / 6 + r * (1.0 / 24 + r * (1.0 / 120 +
+               r * (1.0 / 720 + r * (1.0 / 5040 + r * (1.0 / 40320 + r * (1.0 / 362880)))))))));
+    uint64_t bits = (uint64_t)((int64_t)n + 1023) << 52; /* 2^n, n ≥ −1010: normal */
+    double two_n;
+    memcpy(&two_n, &bits, sizeof two_n);
+    return p * two_n;
+}
+
 /* Mesh frame of the slice → src's frame (the inverse of slice_eval's maps). */
 static void mesh_to_src(const ip_slice *sl, const double v[3], double o[3])
 {
@@ -356,13 +374,14 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
             if (l->cmin > -1) {
                 /* cells within the cap: their disk points lie within the chord of the
                  * cap radius of c's (projection is 1-Lipschitz), and the concentric map's
-                 * square moves at most 0.95× as far (its gradient bound); 1.25× + 2 cells */
+                 * square point moves at most 0.95× as far (|∇a| = 1, |∇b| ≤ √(1 + 16/π²)
+                 * in [−1,1]² units, halved for [0,1]²); 1.0× + 2 cells */
                 double chord = sqrt(2 * (1 - l->cmin)), sq[2];
                 double pr = hypot(c[0], c[1]), px = c[0], py = c[1];
                 if (pr > 1)
                     px /= pr, py /= pr;
                 gn_sc_disk_to_square(px, py, sq);
-                double hw = 1.25 * chord * res + 2;
+                double hw = chord * res + 2;
                 a0 = (int)floor(sq[0] * res - hw), a1 = (int)ceil(sq[0] * res + hw);
                 b0 = (int)floor(sq[1] * res - hw), b1 = (int)ceil(sq[1] * res + hw);
                 a0 = a0 < 0 ? 0 : a0, b0 = b0 < 0 ? 0 : b0;
@@ -375,7 +394,7 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
                     const double *o = p + 3 * b;
                     double d = c[0] * o[0] + c[1] * o[1] + zs * c[2] * o[2];
                     if (d >= l->cmin)
-                        row[b] += l->a * exp((d - 1) * l->k);
+                        row[b] += l->a * exp_neg((d - 1) * l->k);
                 }
             }
         }

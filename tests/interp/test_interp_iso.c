@@ -77,12 +77,13 @@ int main(void)
         CHECK_NEAR(T, Tm, 0.02, 0);
     }
 
-    /* the slice fast path equals eval (same lobes, bucketed) */
+    /* the slice fast path equals eval (same lobes, bucketed) for transmission; reflection
+     * (reciprocal) reads both orders from slices at 0.5° nodes blended linearly */
     {
         gn_bsdf_src src;
         gn_interp_src(ip, 90, &src);
         CHECK(src.eval && src.slice_new && src.slice_eval && src.slice_free);
-        double worst = 0;
+        double worst = 0, worst_r = 0;
         for (int k = 0; k < 6; k++) {
             double i[3];
             gn_dir_from_pab(5 + 14.0 * k, 30.0 * k, i);
@@ -92,11 +93,16 @@ int main(void)
                 double z = 2 * tu_u01(&s) - 1, ph = 2 * M_PI * tu_u01(&s);
                 double ov[3] = {sqrt(1 - z * z) * cos(ph), sqrt(1 - z * z) * sin(ph), z};
                 double a = src.slice_eval(sl, ov), b = src.eval(src.ctx, i, ov);
-                worst = fmax(worst, fabs(a - b) / (fabs(b) + 1e-9));
+                double r = fabs(a - b) / (fabs(b) + 1e-9);
+                if (ov[2] * i[2] > 0)
+                    worst_r = fmax(worst_r, r);
+                else
+                    worst = fmax(worst, r);
             }
             src.slice_free(sl);
         }
-        CHECK_MSG(worst < 1e-9, "slice vs eval %g", worst);
+        CHECK_MSG(worst < 1e-9, "slice vs eval, transmission %g", worst);
+        CHECK_MSG(worst_r < 0.03, "slice vs eval, reflection %g", worst_r);
         /* the rotation: src's frame is the pab-opto frame turned by 90° about z */
         double i[3], ov[3], ir[3], orr[3];
         gn_dir_from_pab(40, 10, i);
