@@ -59,8 +59,7 @@ static int sgrid_cell(const sgrid *g, double v)
     return (int)(c < 0 ? 0 : c > w ? w : c);
 }
 
-static int sgrid_build(sgrid *g, const double *xs, const double *ys, size_t m, double h,
-                       double ext)
+static int sgrid_build(sgrid *g, const double *xs, const double *ys, size_t m, double h, double ext)
 {
     g->h = h;
     g->ng = (int)ceil(ext / h) + 2;

@@ -257,7 +257,8 @@ static double slice_eval(void *p, const double o[3])
         return f;
     double co = gn_ip_conf(sl->ip, v);
     if (sl->iso && iso_nodes(sl->x)) /* both orders from the nodes: bitwise reciprocal */
-        return gn_ip_recip(sl->conf, node_fwd(sl->x, sl->ipab, v), co, node_fwd(sl->x, v, sl->ipab));
+        return gn_ip_recip(sl->conf, node_fwd(sl->x, sl->ipab, v), co,
+                           node_fwd(sl->x, v, sl->ipab));
     return gn_ip_recip(sl->conf, f, co, gn_ip_eval_fwd(sl->ip, v, sl->ipab));
 }
 
@@ -312,8 +313,15 @@ static double exp_neg(double x)
         return 0;
     double n = nearbyint(x * 1.4426950408889634);
     double r = (x - n * 0.693145751953125) - n * 1.4286068203094172e-6;
-    double p = 1 + r * (1 + r * (1.0 / 2 + r * (1.0 / 6 + r * (1.0 / 24 + r * (1.0 / 120 +
-               r * (1.0 / 720 + r * (1.0 / 5040 + r * (1.0 / 40320 + r * (1.0 / 362880)))))))));
+    double p =
+        1 +
+        r * (1 +
+             r * (1.0 / 2 +
+                  r * (1.0 / 6 +
+                       r * (1.0 / 24 +
+                            r * (1.0 / 120 +
+                                 r * (1.0 / 720 + r * (1.0 / 5040 + r * (1.0 / 40320 +
+                                                                         r * (1.0 / 362880)))))))));
     uint64_t bits = (uint64_t)((int64_t)n + 1023) << 52; /* 2^n, n ≥ −1010: normal */
     double two_n;
     memcpy(&two_n, &bits, sizeof two_n);

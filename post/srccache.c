@@ -115,8 +115,9 @@ int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, int table_res, uns
 {
     *out = NULL;
     if (!src->slice_new || !(step_deg > 0 && step_deg <= 10) || !(sides & 3u))
-        return gn_err_set(e, GN_EINVAL, "source cache: needs a source with slices, a step in "
-                                        "(0, 10] degrees and a side");
+        return gn_err_set(e, GN_EINVAL,
+                          "source cache: needs a source with slices, a step in "
+                          "(0, 10] degrees and a side");
     gn_src_cache *c = calloc(1, sizeof *c);
     if (!c)
         return gn_err_set(e, GN_ENOMEM, "source cache: out of memory");

@@ -46,7 +46,8 @@ static int same_bits(double a, double b)
 
 int main(void)
 {
-    gn_walter_params p = {GN_MODEL_WALTER, 0.05, 0.6, 0.04, 0.1, 0.1, 0.1, 0.3, 0.04, 0.2, 1, 1.5, 0};
+    gn_walter_params p = {
+        GN_MODEL_WALTER, 0.05, 0.6, 0.04, 0.1, 0.1, 0.1, 0.3, 0.04, 0.2, 1, 1.5, 0};
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
@@ -161,8 +162,7 @@ int main(void)
         src.slice_free(b);
     }
     CHECK_MSG(bad == 0, "slice source: %d of 60 pairs differ between the orders", bad);
-    CHECK_MSG(tu_rel(&esl) < 0.02, "slice source vs eval rel %.4f (0.5° node blend)",
-              tu_rel(&esl));
+    CHECK_MSG(tu_rel(&esl) < 0.02, "slice source vs eval rel %.4f (0.5° node blend)", tu_rel(&esl));
 
     /* gn_interp_src_table against the forward interpolation at cell centres */
     {
