@@ -21,6 +21,19 @@ static double now(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+/* CPU seconds of the process (all threads): on a shared machine a steadier figure than
+ * the wall clock; with 2 threads an idle machine's wall is about half of it. */
+static double cpu(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* The interpolation as built, not symmetrised (interp/internal.h; unit vectors): the
+ * bench prints its errors next to gn_interp_eval's reciprocal ones. */
+double gn_ip_eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3]);
+
 static int cmp_str(const void *a, const void *b)
 {
     return strcmp(*(char *const *)a, *(char *const *)b);
@@ -117,7 +130,7 @@ int main(int argc, char **argv)
     gn_fit_data_init(&d);
     gn_err e;
     gn_err_clear(&e);
-    double t0 = now();
+    double t0 = now(), c0 = cpu();
     for (int k = 0; k < nn; k++) {
         char path[8192];
         snprintf(path, sizeof path, "%s/%s", dir, names[k]);
@@ -127,13 +140,15 @@ int main(int argc, char **argv)
         }
         free(names[k]);
     }
-    double tload = now() - t0;
+    double tload = now() - t0, cload = cpu() - c0;
     t0 = now();
+    c0 = cpu();
     if (gn_fit_data_weights(&d, 8, &e)) {
         fprintf(stderr, "bench_interp: %s\n", e.msg);
         return 1;
     }
-    double tw = now() - t0;
+    double tw = now() - t0, cw = cpu() - c0;
+    c0 = cpu();
     gn_interp_opts o;
     gn_interp_opts_default(&o);
     o.nthreads = nth;
@@ -143,10 +158,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_interp: %s\n", e.msg);
         return 1;
     }
+    double cb = cpu() - c0;
     printf("bench_interp %s (%zu samples, %zu groups, %d threads)\n", dir, d.n, d.ngroups, nth);
-    printf("  load %.3f s, weights %.3f s\n", tload, tw);
-    printf("  build %.3f s: lobes %.3f, mesh %.3f, plans %.3f; peak RSS %ld kB\n", st.seconds,
-           st.seconds_lobes, st.seconds_mesh, st.seconds_plans, st.peak_rss_kb);
+    printf("  load %.3f s, weights %.3f s (cpu %.3f, %.3f s)\n", tload, tw, cload, cw);
+    printf("  build %.3f s (cpu %.3f s): lobes %.3f, mesh %.3f, plans %.3f; peak RSS %ld kB\n",
+           st.seconds, cb, st.seconds_lobes, st.seconds_mesh, st.seconds_plans, st.peak_rss_kb);
     printf("  symmetry %s, incidences %zu, lobes %zu, V %zu E %zu T %zu, θi max %.1f°, "
            "synthesized normal %d, fit rel_rms %.4f\n",
            gn_symmetry_name(st.symmetry), st.nincident, st.nlobes, st.nvertices, st.nedges,
@@ -158,7 +174,7 @@ int main(int argc, char **argv)
     char path[4200];
     snprintf(path, sizeof path, "%s/truth.txt", dir);
     FILE *f = fopen(path, "r");
-    acc ar = {0}, at = {0}, arr = {0};
+    acc ar = {0}, at = {0}, arr = {0}, af = {0}, afr = {0};
     double teval = 0;
     size_t neval = 0;
     if (f) {
@@ -177,6 +193,8 @@ int main(int argc, char **argv)
             if (i[2] * ov[2] > 0) {
                 acc_add(&ar, fh, y);
                 acc_add(&arr, gn_interp_eval(ip, ov, i), y); /* the other argument order */
+                acc_add(&af, gn_ip_eval_fwd(ip, i, ov), y);
+                acc_add(&afr, gn_ip_eval_fwd(ip, ov, i), y);
             } else
                 acc_add(&at, fh, y);
         }
@@ -184,13 +202,15 @@ int main(int argc, char **argv)
         printf("held-out truth.txt:\n");
         acc_print("R (as measured order)", &ar);
         acc_print("R (arguments swapped)", &arr);
+        acc_print("R as built, not symmetrised", &af);
+        acc_print("R as built, swapped", &afr);
         acc_print("T", &at);
         printf("  eval %.2f µs per call\n", neval ? 1e6 * teval / (double)neval : 0);
     }
     gn_walter m;
     if (load_truth_model(dir, &m) == 0) {
         /* unmeasured incidences: θi halfway between measured ones (and beyond), random o */
-        acc ur = {0}, ut = {0};
+        acc ur = {0}, ut = {0}, uf = {0}, ufr = {0};
         uint64_t s = 12345;
         const double ths[] = {7.5, 22.5, 37.5, 52.5, 67.5, 10, 50};
         for (int k = 0; k < 7; k++) {
@@ -210,12 +230,17 @@ int main(int argc, char **argv)
                 if (side) {
                     if (gn_interp_parts(ip) & (1u << GN_PART_TF))
                         acc_add(&ut, fh, y);
-                } else
+                } else {
                     acc_add(&ur, fh, y);
+                    acc_add(&uf, gn_ip_eval_fwd(ip, i, o2), y);
+                    acc_add(&ufr, gn_ip_eval_fwd(ip, o2, i), y);
+                }
             }
         }
         printf("unmeasured incidences (θi 7.5 … 67.5°) against params.json:\n");
         acc_print("R", &ur);
+        acc_print("R as built, not symmetrised", &uf);
+        acc_print("R as built, swapped", &ufr);
         acc_print("T", &ut);
         printf("albedo against gn_walter_albedo (θi in 5° steps, φi 0):\n");
         for (double th = 0; th <= 85.01; th += 5) {

@@ -133,9 +133,10 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out);
 /* When some sample lies within 15° of the peak direction spec, fit a local elliptical peak
  * to the samples within rh + max(6°, rh) of it (rh: the nearest sample's distance) and
  * append its values on rings of 0.3° out to that radius wherever no sample lies within
- * 0.6°; arrays are realloc'd, *added the count. Returns 0 or GN_ENOMEM. */
+ * 0.6°; arrays are realloc'd, *added the count. The grid search of the peak fit runs on
+ * nthreads threads. Returns 0 or GN_ENOMEM. */
 int gn_ip_fill_hole(const double spec[3], double (**o)[3], double **y, double **w, size_t *n,
-                    size_t *added);
+                    size_t *added, int nthreads);
 
 /* ---- exact transport (plan.c) ---- */
 /* Optimal transport between supplies sa (na, Σ = 1) and demands sb (nb, Σ = 1) with the
@@ -190,6 +191,38 @@ void gn_ip_qset_free(ip_qset *q);
  * Returns the side; ii, oo the mapped vectors. */
 int gn_ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3],
               double oo[3]);
+
+/* ---- a spatial index of lobes (lbucket.c) ---- */
+#define IP_LB_NTH 60 /* 3° bands over [0°, 180°] */
+#define IP_LB_NPH 60 /* 6° sectors */
+typedef struct ip_lbuck {
+    int *off;  /* IP_LB_NTH·IP_LB_NPH + 1 offsets into ids */
+    int *ids;  /* per bin, the lobe indices in increasing order */
+    int *wide; /* lobes with a cap radius ≥ the build's `wide`, increasing */
+    size_t nwide;
+} ip_lbuck;
+/* Index n lobes with centres at c + k·stride (doubles) and cap radii r[k] (rad); caps of
+ * radius ≥ wide go to the wide list. Returns 0 or GN_ENOMEM (b then empty). */
+int gn_ip_lbuck_build(ip_lbuck *b, const double *c, size_t stride, const double *r, size_t n,
+                      double wide);
+/* The bin of a unit direction. */
+int gn_ip_lbuck_bin(const double v[3]);
+void gn_ip_lbuck_free(ip_lbuck *b);
+
+/* The interpolant as built, f̂(i, o) (unit vectors, pab-opto frame): one displacement
+ * interpolation at i, not symmetrised (gn_interp_eval averages both orders). */
+double gn_ip_eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3]);
+/* Confidence in f̂ with u (unit, pab frame) as the incident direction: cos⁴θu/(δ² + d²),
+ * d the angle from u to the nearest measured incidence of its side (symmetry copies
+ * count, a synthesized normal does not), δ = 1°: high at a measurement, low between and
+ * beyond, and low toward grazing, where the DSF changes fastest with θi and the last
+ * ring is extrapolated. The cos⁴ was chosen on walter-iso and aniso (unmeasured R rel
+ * RMS with cos⁰ / cos¹ / cos² / cos⁴: 0.211 / 0.164 / 0.134 / 0.110 on walter-iso; the
+ * as-built order 0.107, the reversed 0.315). */
+double gn_ip_conf(const gn_interp *ip, const double u[3]);
+/* The reciprocal reflection value from both orders, weighted by their confidences:
+ * (ci·f̂(i,o) + co·f̂(o,i)) / (ci + co) — symmetric in its two pairs, bit for bit. */
+double gn_ip_recip(double ci, double fio, double co, double foi);
 
 /* ---- threads (build.c) ---- */
 typedef void (*ip_job_fn)(void *ctx, size_t k);

@@ -2,23 +2,39 @@
  * gn_interp_eval in a frame rotated about z, and the slice fast path computes the
  * displaced lobes of one incident direction once, then buckets them on a (θ, φ) grid so
  * that an evaluation sums only the lobes whose 5.5σ cap can reach o (very wide lobes are
- * kept in one list that every evaluation sums). */
+ * kept in one list that every evaluation sums); a reflection value adds the reversed
+ * term f̂(o, i) (one interpolation at o) so the slice agrees with gn_interp_eval. Also
+ * gn_interp_src_table: a slice's forward values on Shirley–Chiu cell centres, each lobe
+ * scattered onto the cells of its cap. */
 #include "internal.h"
 
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define NTH 60 /* 3° bands over [0°, 180°] */
-#define NPH 60 /* 6° sectors */
-#define WIDE (30 * IP_DEG)
+#define WIDE (30 * IP_DEG) /* caps at least this wide: summed by every evaluation */
+
+_Static_assert(sizeof(ip_qlobe) == 6 * sizeof(double), "ip_qlobe: six doubles (lbucket stride)");
 
 struct ip_src {
     const gn_interp *ip;
     double c, s; /* rotation of the source frame: v_pab = Rz(−rot)·v_src */
     ip_src *next;
+    /* gn_interp_src_table's cell centres (x, y, |z|) for cres × cres cells, made once under
+     * ip->lock and read-only after */
+    double *cells;
+    int cres;
+    /* an isotropic side's reflection nodes (iso_nodes): slices at θ = k·RSTEP, made once
+     * under ip->lock on first use; rstate 0 not yet, 1 made, −1 failed or not isotropic */
+    struct ip_slice **rn[2];
+    int rnn;
+    _Atomic int rstate;
 };
+
+#define RSTEP (0.5 * IP_DEG)
 
 /* A source context kept in the interpolant's list (under its lock), freed with it:
  * gn_bsdf_src has no release function. */
@@ -37,15 +53,15 @@ static ip_src *ip_src_alloc(const gn_interp *cip)
 
 typedef struct bucket {
     ip_qset q;
-    int *off; /* NTH·NPH + 1 */
-    int *ids;
-    int *wide;
-    size_t nwide;
+    ip_lbuck ix; /* the lobes of q by cap */
 } bucket;
 
 typedef struct ip_slice {
     const gn_interp *ip;
+    ip_src *x; /* the source it came from (its reflection nodes) */
     double c, s;
+    double ipab[3]; /* the incident direction, unit, pab-opto frame (the reversed term) */
+    double conf;    /* gn_ip_conf of ipab */
     int side, valid;
     double rc, rs; /* the ISO rotation applied to o */
     int iso;
@@ -69,91 +85,18 @@ static double src_eval(void *ctx, const double i[3], const double o[3])
     return gn_interp_eval(x->ip, a, b);
 }
 
-static void ang(const double v[3], double *th, double *ph)
-{
-    double z = v[2] > 1 ? 1 : v[2] < -1 ? -1 : v[2];
-    *th = acos(z);
-    *ph = atan2(v[1], v[0]);
-    if (*ph < 0)
-        *ph += 2 * IP_PI;
-}
-
-static int bin_th(double th)
-{
-    int k = (int)(th / IP_PI * NTH);
-    return k < 0 ? 0 : k >= NTH ? NTH - 1 : k;
-}
-
-static int bin_ph(double ph)
-{
-    int k = (int)(ph / (2 * IP_PI) * NPH);
-    return ((k % NPH) + NPH) % NPH;
-}
-
-/* Bins of the cap of radius r about a lobe centre, visited by fn (count or fill). */
-static void cap_bins(const double c[3], double r, int *cnt, int *ids, int *fill, int id)
-{
-    double th, ph;
-    ang(c, &th, &ph);
-    int t0 = bin_th(th - r), t1 = bin_th(th + r);
-    int allph = th - r <= 0 || th + r >= IP_PI;
-    double dph = 0;
-    if (!allph) {
-        double x = sin(r) / sin(th);
-        if (x >= 1)
-            allph = 1;
-        else
-            dph = asin(x);
-    }
-    int p0 = 0, np = NPH;
-    if (!allph) {
-        p0 = (int)floor((ph - dph) / (2 * IP_PI) * NPH);
-        int p1 = (int)floor((ph + dph) / (2 * IP_PI) * NPH);
-        np = p1 - p0 + 1;
-        if (np > NPH)
-            np = NPH;
-    }
-    for (int t = t0; t <= t1; t++)
-        for (int k = 0; k < np; k++) {
-            int p = ((p0 + k) % NPH + NPH) % NPH, b = t * NPH + p;
-            if (ids)
-                ids[cnt[b] + fill[b]++] = id;
-            else
-                cnt[b + 1]++;
-        }
-}
-
 static int bucket_build(bucket *b)
 {
-    size_t nb = (size_t)NTH * NPH;
-    b->off = calloc(nb + 1, sizeof *b->off);
-    b->wide = malloc((b->q.n ? b->q.n : 1) * sizeof *b->wide);
-    int *fill = calloc(nb, sizeof *fill);
-    if (!b->off || !b->wide || !fill) {
-        free(fill);
+    size_t n = b->q.n;
+    double *r = malloc((n ? n : 1) * sizeof *r);
+    if (!r)
         return GN_ENOMEM;
-    }
-    for (size_t k = 0; k < b->q.n; k++) {
-        double r = 5.5 / sqrt(b->q.l[k].k);
-        if (r >= WIDE)
-            b->wide[b->nwide++] = (int)k;
-        else
-            cap_bins(b->q.l[k].c, r, b->off, NULL, NULL, 0);
-    }
-    for (size_t k = 0; k < nb; k++)
-        b->off[k + 1] += b->off[k];
-    b->ids = malloc(((size_t)b->off[nb] + 1) * sizeof *b->ids);
-    if (!b->ids) {
-        free(fill);
-        return GN_ENOMEM;
-    }
-    for (size_t k = 0; k < b->q.n; k++) {
-        double r = 5.5 / sqrt(b->q.l[k].k);
-        if (r < WIDE)
-            cap_bins(b->q.l[k].c, r, b->off, b->ids, fill, (int)k);
-    }
-    free(fill);
-    return 0;
+    for (size_t k = 0; k < n; k++)
+        r[k] = 5.5 / sqrt(b->q.l[k].k);
+    int rc = gn_ip_lbuck_build(&b->ix, n ? b->q.l[0].c : NULL, sizeof *b->q.l / sizeof(double), r,
+                               n, WIDE);
+    free(r);
+    return rc;
 }
 
 static void slice_free(void *p)
@@ -163,9 +106,7 @@ static void slice_free(void *p)
         return;
     for (int k = 0; k < 2; k++) {
         gn_ip_qset_free(&sl->b[k].q);
-        free(sl->b[k].off);
-        free(sl->b[k].ids);
-        free(sl->b[k].wide);
+        gn_ip_lbuck_free(&sl->b[k].ix);
     }
     free(sl);
 }
@@ -177,6 +118,7 @@ static void *slice_new(void *ctx, const double i[3])
     if (!sl)
         return NULL;
     sl->ip = x->ip;
+    sl->x = x;
     sl->c = x->c;
     sl->s = x->s;
     double a[3], ii[3];
@@ -186,6 +128,8 @@ static void *slice_new(void *ctx, const double i[3])
         sl->valid = 0;
         return sl;
     }
+    memcpy(sl->ipab, a, sizeof a);
+    sl->conf = gn_ip_conf(x->ip, a);
     sl->side = gn_ip_map(x->ip, a, NULL, ii, NULL);
     sl->iso = x->ip->side[sl->side].iso;
     double r = hypot(a[0], a[1]);
@@ -202,6 +146,102 @@ static void *slice_new(void *ctx, const double i[3])
     return sl;
 }
 
+/* The slice's forward value f̂(i, o) at v (o in the pab-opto frame, unit); *refl 1 when
+ * v is on i's side. */
+static double slice_fwd(const ip_slice *sl, const double vp[3], int *refl)
+{
+    double v[3] = {vp[0], vp[1], vp[2]};
+    if (sl->side)
+        v[2] = -v[2];
+    if (sl->iso) {
+        double x = sl->rc * v[0] + sl->rs * v[1], y = -sl->rs * v[0] + sl->rc * v[1];
+        v[0] = x;
+        v[1] = y;
+    }
+    *refl = v[2] > 0;
+    const bucket *b = &sl->b[v[2] > 0 ? 0 : 1];
+    if (b->q.n == 0)
+        return 0;
+    int bin = gn_ip_lbuck_bin(v);
+    double f = 0;
+    for (int k = b->ix.off[bin]; k < b->ix.off[bin + 1]; k++) {
+        const ip_qlobe *l = &b->q.l[b->ix.ids[k]];
+        double d = gn_ip_dot(l->c, v);
+        if (d >= l->cmin)
+            f += l->a * exp((d - 1) * l->k);
+    }
+    for (size_t k = 0; k < b->ix.nwide; k++) {
+        const ip_qlobe *l = &b->q.l[b->ix.wide[k]];
+        double d = gn_ip_dot(l->c, v);
+        if (d >= l->cmin)
+            f += l->a * exp((d - 1) * l->k);
+    }
+    return f / fabs(v[2]);
+}
+
+/* The reflection nodes of x (NULL where a side is not isotropic or present), made on the
+ * first call. Returns 0 when there are none. */
+static int iso_nodes(ip_src *x)
+{
+    int st = atomic_load(&x->rstate);
+    if (st)
+        return st == 1;
+    gn_interp *ip = (gn_interp *)x->ip;
+    pthread_mutex_lock(&ip->lock);
+    if (atomic_load(&x->rstate) == 0) {
+        int state = -1;
+        x->rnn = (int)ceil((IP_PI / 2) / RSTEP) + 1;
+        ip_src id; /* the pab frame */
+        memset(&id, 0, sizeof id);
+        id.ip = x->ip;
+        id.c = 1;
+        int any = 0, bad = 0;
+        for (int side = 0; side < 2 && !bad; side++) {
+            if (!ip->side[side].present || !ip->side[side].iso || !(ip->side[side].parts & 1))
+                continue;
+            x->rn[side] = calloc((size_t)x->rnn, sizeof *x->rn[side]);
+            bad = !x->rn[side];
+            for (int k = 0; k < x->rnn && !bad; k++) {
+                double t = fmin(k * RSTEP, IP_PI / 2 - 1e-6);
+                double d[3] = {sin(t), 0, side ? -cos(t) : cos(t)};
+                bad = !(x->rn[side][k] = slice_new(&id, d));
+                if (!bad)
+                    x->rn[side][k]->x = x;
+            }
+            any = 1;
+        }
+        if (any && !bad)
+            state = 1;
+        atomic_store(&x->rstate, state);
+    }
+    int ok = atomic_load(&x->rstate) == 1;
+    pthread_mutex_unlock(&ip->lock);
+    return ok;
+}
+
+/* The forward reflection a → b (unit, pab frame, one side) from the nodes bracketing θa,
+ * blended linearly; b is first turned by −φa. */
+static double node_fwd(const ip_src *x, const double a[3], const double b[3])
+{
+    int side = a[2] < 0;
+    ip_slice *const *rn = x->rn[side];
+    if (!rn)
+        return 0;
+    double r = hypot(a[0], a[1]), c = r > 0 ? a[0] / r : 1, s = r > 0 ? a[1] / r : 0;
+    double v[3] = {c * b[0] + s * b[1], -s * b[0] + c * b[1], b[2]};
+    double u = atan2(r, fabs(a[2])) / RSTEP;
+    int k = (int)floor(u);
+    if (k >= x->rnn - 1)
+        k = x->rnn - 2, u = k + 1;
+    double w = u - k, f = 0;
+    int refl;
+    if (w < 1)
+        f += (1 - w) * slice_fwd(rn[k], v, &refl);
+    if (w > 0)
+        f += w * slice_fwd(rn[k + 1], v, &refl);
+    return f;
+}
+
 static double slice_eval(void *p, const double o[3])
 {
     ip_slice *sl = p;
@@ -211,33 +251,171 @@ static double slice_eval(void *p, const double o[3])
     gn_ip_norm(v);
     if (v[2] == 0)
         return 0;
-    if (sl->side)
-        v[2] = -v[2];
-    if (sl->iso) {
-        double x = sl->rc * v[0] + sl->rs * v[1], y = -sl->rs * v[0] + sl->rc * v[1];
-        v[0] = x;
-        v[1] = y;
+    int refl = 0;
+    double f = slice_fwd(sl, v, &refl);
+    if (!refl)
+        return f;
+    double co = gn_ip_conf(sl->ip, v);
+    if (sl->iso && iso_nodes(sl->x)) /* both orders from the nodes: bitwise reciprocal */
+        return gn_ip_recip(sl->conf, node_fwd(sl->x, sl->ipab, v), co,
+                           node_fwd(sl->x, v, sl->ipab));
+    return gn_ip_recip(sl->conf, f, co, gn_ip_eval_fwd(sl->ip, v, sl->ipab));
+}
+
+/* The cell centres of a res × res table (x, y, √(1 − x² − y²)), from x's cache when it
+ * was made for res, else made into *own (the caller frees it). NULL when out of memory. */
+static const double *table_cells(ip_src *x, int res, double **own)
+{
+    *own = NULL;
+    gn_interp *ip = (gn_interp *)x->ip; /* its lock guards x->cells */
+    pthread_mutex_lock(&ip->lock);
+    const double *c = x->cres == res ? x->cells : NULL;
+    int make = x->cres == 0;
+    pthread_mutex_unlock(&ip->lock);
+    if (c)
+        return c;
+    size_t n = (size_t)res * (size_t)res;
+    double *t = malloc(3 * n * sizeof *t);
+    if (!t)
+        return NULL;
+    for (int a = 0; a < res; a++)
+        for (int b = 0; b < res; b++) {
+            double d[2], *p = t + 3 * ((size_t)a * res + b);
+            gn_sc_square_to_disk((a + 0.5) / res, (b + 0.5) / res, d);
+            p[0] = d[0];
+            p[1] = d[1];
+            p[2] = sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
+        }
+    if (make) {
+        pthread_mutex_lock(&ip->lock);
+        if (x->cres == 0) { /* first: kept for every later table of this size */
+            x->cells = t;
+            x->cres = res;
+            t = NULL;
+        }
+        c = x->cres == res ? x->cells : NULL;
+        pthread_mutex_unlock(&ip->lock);
+        if (c) {
+            free(t);
+            return c;
+        }
     }
-    const bucket *b = &sl->b[v[2] > 0 ? 0 : 1];
-    if (b->q.n == 0)
+    *own = t;
+    return t;
+}
+
+/* e^x for x ≤ 0 (a lobe's exponent, ≥ −15.2 inside its cut-off): x = n·ln 2 + r with
+ * |r| ≤ ln 2 / 2, e^r by its Taylor series to r⁹ (relative error < 3e-10, far below the
+ * table's float), times 2^n exactly. Below −700 it returns 0. */
+static double exp_neg(double x)
+{
+    if (x < -700)
         return 0;
-    double th, ph;
-    ang(v, &th, &ph);
-    int bin = bin_th(th) * NPH + bin_ph(ph);
-    double f = 0;
-    for (int k = b->off[bin]; k < b->off[bin + 1]; k++) {
-        const ip_qlobe *l = &b->q.l[b->ids[k]];
-        double d = gn_ip_dot(l->c, v);
-        if (d >= l->cmin)
-            f += l->a * exp((d - 1) * l->k);
+    double n = nearbyint(x * 1.4426950408889634);
+    double r = (x - n * 0.693145751953125) - n * 1.4286068203094172e-6;
+    double p =
+        1 +
+        r * (1 +
+             r * (1.0 / 2 +
+                  r * (1.0 / 6 +
+                       r * (1.0 / 24 +
+                            r * (1.0 / 120 +
+                                 r * (1.0 / 720 + r * (1.0 / 5040 + r * (1.0 / 40320 +
+                                                                         r * (1.0 / 362880)))))))));
+    uint64_t bits = (uint64_t)((int64_t)n + 1023) << 52; /* 2^n, n ≥ −1010: normal */
+    double two_n;
+    memcpy(&two_n, &bits, sizeof two_n);
+    return p * two_n;
+}
+
+/* Mesh frame of the slice → src's frame (the inverse of slice_eval's maps). */
+static void mesh_to_src(const ip_slice *sl, const double v[3], double o[3])
+{
+    double x = v[0], y = v[1], z = v[2];
+    if (sl->iso) {
+        double a = sl->rc * x - sl->rs * y, b = sl->rs * x + sl->rc * y;
+        x = a, y = b;
     }
-    for (size_t k = 0; k < b->nwide; k++) {
-        const ip_qlobe *l = &b->q.l[b->wide[k]];
-        double d = gn_ip_dot(l->c, v);
-        if (d >= l->cmin)
-            f += l->a * exp((d - 1) * l->k);
+    if (sl->side)
+        z = -z;
+    o[0] = sl->c * x - sl->s * y;
+    o[1] = sl->s * x + sl->c * y;
+    o[2] = z;
+}
+
+int gn_interp_src_conf(const gn_bsdf_src *src, const double i[3], double *conf)
+{
+    if (!src || src->slice_eval != slice_eval)
+        return GN_EINVAL;
+    const ip_src *x = src->ctx;
+    double a[3];
+    to_pab(x, i, a);
+    gn_ip_norm(a);
+    *conf = gn_ip_conf(x->ip, a);
+    return 0;
+}
+
+int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, float *out)
+{
+    if (!src || src->slice_eval != slice_eval || res < 2)
+        return GN_EINVAL;
+    ip_src *x = src->ctx;
+    size_t n = (size_t)res * (size_t)res;
+    double *own = NULL, *acc = calloc(2 * n, sizeof *acc);
+    const double *cells = acc ? table_cells(x, res, &own) : NULL;
+    ip_slice *sl = cells ? slice_new(x, i) : NULL;
+    if (!sl) {
+        free(acc);
+        free(own);
+        return GN_ENOMEM;
     }
-    return f / fabs(v[2]);
+    for (int part = 0; part < 2 && sl->valid; part++) {
+        const ip_qset *q = &sl->b[part].q;
+        /* the hemisphere of src's frame this part's lobes light: mesh z > 0 is part 0 */
+        int zs = (part ? -1 : 1) * (sl->side ? -1 : 1), h = zs < 0;
+        double *ah = acc + (size_t)h * n;
+        for (size_t k = 0; k < q->n; k++) {
+            const ip_qlobe *l = &q->l[k];
+            double c[3];
+            mesh_to_src(sl, l->c, c);
+            int a0 = 0, a1 = res - 1, b0 = 0, b1 = res - 1;
+            if (l->cmin > -1) {
+                /* cells within the cap: their disk points lie within the chord of the
+                 * cap radius of c's (projection is 1-Lipschitz), and the concentric map's
+                 * square point moves at most 0.95× as far (|∇a| = 1, |∇b| ≤ √(1 + 16/π²)
+                 * in [−1,1]² units, halved for [0,1]²); 1.0× + 2 cells */
+                double chord = sqrt(2 * (1 - l->cmin)), sq[2];
+                double pr = hypot(c[0], c[1]), px = c[0], py = c[1];
+                if (pr > 1)
+                    px /= pr, py /= pr;
+                gn_sc_disk_to_square(px, py, sq);
+                double hw = chord * res + 2;
+                a0 = (int)floor(sq[0] * res - hw), a1 = (int)ceil(sq[0] * res + hw);
+                b0 = (int)floor(sq[1] * res - hw), b1 = (int)ceil(sq[1] * res + hw);
+                a0 = a0 < 0 ? 0 : a0, b0 = b0 < 0 ? 0 : b0;
+                a1 = a1 > res - 1 ? res - 1 : a1, b1 = b1 > res - 1 ? res - 1 : b1;
+            }
+            for (int a = a0; a <= a1; a++) {
+                const double *p = cells + 3 * ((size_t)a * res);
+                double *row = ah + (size_t)a * res;
+                for (int b = b0; b <= b1; b++) {
+                    const double *o = p + 3 * b;
+                    double d = c[0] * o[0] + c[1] * o[1] + zs * c[2] * o[2];
+                    if (d >= l->cmin)
+                        row[b] += l->a * exp_neg((d - 1) * l->k);
+                }
+            }
+        }
+    }
+    for (int h = 0; h < 2; h++)
+        for (size_t k = 0; k < n; k++) {
+            double z = cells[3 * k + 2];
+            out[(size_t)h * n + k] = z > 0 ? (float)(acc[(size_t)h * n + k] / z) : 0.0f;
+        }
+    slice_free(sl);
+    free(acc);
+    free(own);
+    return 0;
 }
 
 /* src->ctx is owned by ip (released by gn_interp_free); on allocation failure src is
@@ -262,6 +440,12 @@ void gn_ip_srcs_free(gn_interp *ip)
 {
     for (ip_src *x = ip->srcs; x;) {
         ip_src *n = x->next;
+        free(x->cells);
+        for (int side = 0; side < 2; side++) {
+            for (int k = 0; x->rn[side] && k < x->rnn; k++)
+                slice_free(x->rn[side][k]);
+            free(x->rn[side]);
+        }
         free(x);
         x = n;
     }
