@@ -334,7 +334,12 @@ typedef struct gn_ttree_opts {
     int reciprocal;      /* 1 (default): reflection trees give the same value in both
                             argument orders (exact for TT4, to the budget for TT3) */
     int nthreads;        /* ≤ 0: online CPUs, at most 8 */
-    size_t max_bytes;    /* bound on the text size when choosing (0: none) */
+    size_t max_bytes;    /* bound on the text size when choosing (0: none); a budget that
+                            cannot be met within it gets the least error that fits */
+    int deep_lg;         /* local refinement beyond max_lg (0: none): a cell at max_lg or
+                            deeper whose samples still vary by more than 35 % of its mean is
+                            split on, down to deep_lg (≤ the rank's max_lg cap), where the
+                            error warrants — the narrow lobe's cells, not the whole grid */
     void (*progress)(void *ctx, double frac); /* rising fractions up to 1.0; may be called
                                                  from worker threads, one call at a time */
     void *progress_ctx;

@@ -138,6 +138,12 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     ms.fn.recip = o->reciprocal && (part == GN_PART_RF || part == GN_PART_RB);
     ms.max_lg = o->max_lg > 0 ? o->max_lg : (R == 3 ? 10 : 6);
     ms.min_lg = ms.max_lg < (R == 3 ? 4 : 3) ? ms.max_lg : (R == 3 ? 4 : 3);
+    if (o->deep_lg < 0 || o->deep_lg > lg_cap)
+        return gn_err_set(e, GN_ERANGE, "ttree: deep_lg %d: need 0 (none) … %d for rank %d",
+                          o->deep_lg, lg_cap, R);
+    ms.uni_lg = ms.max_lg;
+    if (o->deep_lg > ms.max_lg)
+        ms.max_lg = o->deep_lg; /* the master's (and the pruning's) depth limit */
     size_t evals = 0;
     double *qinv = NULL;
     /* every incidence weighs the same: for TT3 3× fewer bytes at the same per-incidence
@@ -203,9 +209,12 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
             tt_holdout_score(&ho, look_master, &ml, &coarser_est, NULL, NULL, NULL);
         }
         /* an unreachable budget: the smallest tree within 3 % of the best reachable error
-         * (the finest tree costs many times the bytes for the last few per cent) */
+         * (the finest tree costs many times the bytes for the last few per cent) — or,
+         * with a size bound, the least error within it (below) */
         double target = met ? o->error_budget : 1.03 * est;
-        for (int it = 0; it < 16; it++) {
+        if (!met && o->max_bytes)
+            hi = lo; /* the finest tolerance, then capped to the bound */
+        for (int it = 0; it < 16 && hi > lo; it++) {
             double mid = 0.5 * (lo + hi);
             tt_prune(&ms, lam_of(exp(mid), qtot), ms.max_lg, mark, cost, NULL);
             tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL, NULL);

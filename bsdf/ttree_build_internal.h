@@ -68,6 +68,8 @@ typedef struct tt_master {
     int rank;
     tt_fn fn;
     int max_lg, min_lg; /* deepest level; levels above min_lg are always split */
+    int uni_lg;         /* from this level on, only cells whose samples vary by more than
+                           35 % of the mean (the lobe) split further (= max_lg: none) */
     double thr;         /* split a cell when its weighted variance estimate exceeds thr */
     double ss_abs;      /* super-sample a leaf when max − min > 0.35·(|mean| + ss_abs) */
     size_t n, cap;

@@ -2,11 +2,14 @@
  * [0,1)^rank. Every visited cell is sampled at the centres of its 2^rank children (a
  * stratified estimate of its mean and variance); it is split while its weighted variance
  * estimate (weight × volume × variance) exceeds ms->thr, down to ms->max_lg, and always
- * above ms->min_lg. A leaf whose samples still vary (spread > 35 % of the mean plus 2 % of
- * the RMS level) is super-sampled on a 4^rank stratified grid, so its value is the cell
+ * above ms->min_lg; from ms->uni_lg on (the caller's max_lg when it asks for deeper local
+ * refinement) only cells whose samples still vary like a peak's split. A leaf whose
+ * samples still vary (spread > 35 % of the mean plus 2 % of the RMS level) is super-sampled on a 4^rank stratified grid, so its value is the cell
  * mean even for a narrow peak; smooth leaves keep their 2^rank-point mean (one source slice
- * per incident sample position, each out direction mapped once per cell). A branch holds the mean of its
- * children and the weighted squared error of collapsing it (ttree_prune.c uses both).
+ * per incident sample position, each out direction mapped once per cell). A branch holds
+ * the mean of its children and the weighted squared error of collapsing it (ttree_prune.c
+ * uses both). TT4 values are kept to 3 significant digits (0.05 % at most, far below any
+ * cell's error), which "%.4g" prints without the fourth: ~13 % fewer bytes.
  *
  * Threads: the top levels (down to a fixed level) are laid out by the calling thread;
  * their cells are work items taken by nthreads workers from a shared counter, each
@@ -171,11 +174,21 @@ static void agg_add(agg *s, const agg *a)
     s->C += a->C;
 }
 
+/* v to the digits a rank's values keep (TT4: 3 significant; TT3: all, "%.4g" prints 4). */
+static double keep_digits(int rank, double v)
+{
+    if (rank != 4 || !(v > 0))
+        return v;
+    char b[32];
+    snprintf(b, sizeof b, "%.3g", v);
+    return strtod(b, NULL);
+}
+
 /* Branch node values from the children's aggregate. */
-static tt_mnode branch_node(int32_t kid, int level, const agg *a)
+static tt_mnode branch_node(int rank, int32_t kid, int level, const agg *a)
 {
     tt_mnode r = { .kid = kid, .mir = -1, .level = (uint8_t)level };
-    double m = a->V > 0 ? a->M1 / a->V : 0;
+    double m = keep_digits(rank, a->V > 0 ? a->M1 / a->V : 0);
     double e = a->C - 2 * m * a->B + m * m * a->A;
     r.m = (float)m;
     r.e = (float)fmax(e, 0);
@@ -199,12 +212,15 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
         m = sample_cell(w, lo, wd, 2, &var, &spread);
         if (split)
             split = W * var > ms->thr && var > 1e-14 * m * m;
+        if (split && level >= ms->uni_lg)
+            split = spread > 0.35 * (fabs(m) + ms->ss_abs);
     }
     if (!split) {
         if (spread > 0.35 * (fabs(m) + ms->ss_abs))
             m = sample_cell(w, lo, wd, 4, &var, &spread);
         if (m < 0)
             m = 0;
+        m = keep_digits(R, m);
         leaf_agg(a, vol, W, m, var);
         tt_mnode r = { .kid = -1, .mir = -1, .m = (float)m, .e = (float)(W * var),
                        .level = (uint8_t)level };
@@ -237,7 +253,7 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
         agg_add(&sum, &ca[c]);
     }
     *a = sum;
-    return branch_node((int32_t)k0, level, &sum);
+    return branch_node(R, (int32_t)k0, level, &sum);
 }
 
 static void *work(void *arg)
@@ -369,7 +385,7 @@ static agg top_finish(tt_master *ms, size_t n, const int32_t *item_of, const ite
         }
         agg_add(&sum, &ca[c]);
     }
-    tt_mnode b = branch_node((int32_t)k0, level, &sum);
+    tt_mnode b = branch_node(R, (int32_t)k0, level, &sum);
     ms->nd[n] = b;
     return sum;
 }

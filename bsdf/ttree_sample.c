@@ -108,6 +108,23 @@ static double inv_cos_mean(double x0, double x1, double w)
     return s / 8;
 }
 
+/* Held-out pairs crowd the peak: half of them lie within 15° of it, 28× the density of
+ * the uniform half (solid angle 2π(1 − cos 15°) against 2π(1 − cos 88°)). For reflection
+ * the peak is near the mirror direction, whose grid position is the incident one
+ * (disk2square(−i.xy) = disk2square(mirror.xy)): a cell whose in and out centres are
+ * within 15° of mirroring each other weighs 1 + 28 (symmetric in in and out, so partner
+ * cells weigh the same). */
+static double cap_factor(const double *lo, double w)
+{
+    double di[2], dout[2];
+    gn_sc_square_to_disk(lo[0] + w / 2, lo[1] + w / 2, di);
+    gn_sc_square_to_disk(lo[2] + w / 2, lo[3] + w / 2, dout);
+    double zi = sqrt(fmax(0, 1 - di[0] * di[0] - di[1] * di[1]));
+    double zo = sqrt(fmax(0, 1 - dout[0] * dout[0] - dout[1] * dout[1]));
+    double c = di[0] * dout[0] + di[1] * dout[1] + zi * zo; /* mirror(i) · o */
+    return c >= cos(15 * M_PI / 180) ? 1 + 28 : 1;
+}
+
 /* The per-incidence normalisation at incident position (x0[, x1]) (nearest column). */
 static double qinv_at(const tt_fn *fn, double x0, double x1)
 {
@@ -136,7 +153,8 @@ double tt_weight(const tt_fn *fn, const double *lo, double w)
     double a = inv_cos_mean(lo[0], lo[1], w) * qinv_at(fn, lo[0] + w / 2, lo[1] + w / 2);
     if (!fn->recip)
         return a;
-    return 0.5 * (a + inv_cos_mean(lo[2], lo[3], w) * qinv_at(fn, lo[2] + w / 2, lo[3] + w / 2));
+    a = 0.5 * (a + inv_cos_mean(lo[2], lo[3], w) * qinv_at(fn, lo[2] + w / 2, lo[3] + w / 2));
+    return a * cap_factor(lo, w);
 }
 
 int tt_qinv_make(tt_fn *fn, int nq, int nout, double **qinv, size_t *evals)
