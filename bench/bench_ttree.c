@@ -1,11 +1,13 @@
 /* bench_ttree.c — tensor-tree builder figures: TT3 of the exact walter-iso model (rf + tf)
  * with the depth and tolerance chosen (default budget, and limited to RADIANCE's -g 6
  * size), with max_lg fixed at 5…8 (tolerance chosen) and uniform (tolerance 0); TT4 of the
- * anisotropic GGX reflection at max_lg 5 and 6. Per row: text bytes, wall seconds, peak
+ * anisotropic GGX reflection at max_lg 5 and 6, and at max_lg 5 refined locally to 2^8
+ * where the lobe is (deep_lg 8: to a size bound, or at a fixed tolerance). Per row: text bytes, wall seconds, peak
  * RSS of a child process that does only that build, held-out relative RMS (worse argument
  * order) against the long-double reference on RADIANCE-style held-out pairs
  * (tests/ttree/tt_heldout.h), the RMS reciprocity gap of R on those pairs
- * √(Σ(f(i,o)−f(o,i))²/Σ mean²), the builder's own estimate and its largest relative gap.
+ * √(Σ(f(i,o)−f(o,i))²/Σ mean²), the builder's own estimate and its largest relative gap
+ * (TT4 rows also the child's CPU seconds: wall time on a shared machine overstates).
  * Usage: bench_ttree [quick | tt4]. */
 #include "bsdf.h"
 #include "tt_heldout.h"
@@ -32,6 +34,7 @@ typedef struct row {
     int rank, max_lg;
     double tol;
     size_t max_bytes; /* per part */
+    int deep_lg;      /* local refinement beyond max_lg (gn_ttree_opts.deep_lg; 0: none) */
 } row;
 
 /* Build the parts of one row (in this process), print one line. */
@@ -56,6 +59,7 @@ static int run_row(const row *r)
         o.max_lg = r->max_lg;
         o.tolerance = r->tol;
         o.max_bytes = r->max_bytes;
+        o.deep_lg = r->deep_lg;
         o.nthreads = 2;
         gn_ttree t;
         gn_ttree_init(&t, r->rank);
@@ -94,8 +98,10 @@ static int run_row(const row *r)
                gap);
     else
         printf("%-28s %9.3f MB %7.2f s %6ld MB  depth %2d  R %.3f  (48 random θi ≤ 77.5: %.3f)  "
-               "(est %.3f, gap %.2g)\n",
-               r->name, bytes / 1e6, secs, ru.ru_maxrss / 1024, depth, err[0], err775, est, gap);
+               "(est %.3f, gap %.2g, cpu %.1f s)\n",
+               r->name, bytes / 1e6, secs, ru.ru_maxrss / 1024, depth, err[0], err775, est, gap,
+               (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
+                   (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec);
     fflush(stdout);
     return 0;
 }
@@ -224,20 +230,24 @@ int main(int argc, char **argv)
 {
     int quick = argc > 1 && strcmp(argv[1], "quick") == 0;
     int only4 = argc > 1 && strcmp(argv[1], "tt4") == 0;
-    static const row quick_rows[] = { { "TT3 uniform max_lg 4", 3, 4, 0, 0 } };
+    static const row quick_rows[] = { { "TT3 uniform max_lg 4", 3, 4, 0, 0, 0 } };
     static const row rows[] = {
-        { "TT3 auto (budget 0.05)", 3, 0, -1, 0 },
-        { "TT3 auto, ≤ 0.89 MB (R+T)", 3, 0, -1, 445000 },
-        { "TT3 max_lg 5, tol chosen", 3, 5, -1, 0 },
-        { "TT3 max_lg 6, tol chosen", 3, 6, -1, 0 },
-        { "TT3 max_lg 7, tol chosen", 3, 7, -1, 0 },
-        { "TT3 max_lg 8, tol chosen", 3, 8, -1, 0 },
-        { "TT3 uniform max_lg 5", 3, 5, 0, 0 },
-        { "TT3 uniform max_lg 6", 3, 6, 0, 0 },
-        { "TT3 uniform max_lg 7", 3, 7, 0, 0 },
-        { "TT4 aniso max_lg 5, tol chosen", 4, 5, -1, 0 },
-        { "TT4 aniso max_lg 6, tol chosen", 4, 6, -1, 0 },
-        { "TT4 aniso max_lg 5, ≤ 3.0 MB", 4, 5, -1, 3000000 },
+        { "TT3 auto (budget 0.05)", 3, 0, -1, 0, 0 },
+        { "TT3 auto, ≤ 0.89 MB (R+T)", 3, 0, -1, 445000, 0 },
+        { "TT3 max_lg 5, tol chosen", 3, 5, -1, 0, 0 },
+        { "TT3 max_lg 6, tol chosen", 3, 6, -1, 0, 0 },
+        { "TT3 max_lg 7, tol chosen", 3, 7, -1, 0, 0 },
+        { "TT3 max_lg 8, tol chosen", 3, 8, -1, 0, 0 },
+        { "TT3 uniform max_lg 5", 3, 5, 0, 0, 0 },
+        { "TT3 uniform max_lg 6", 3, 6, 0, 0, 0 },
+        { "TT3 uniform max_lg 7", 3, 7, 0, 0, 0 },
+        { "TT4 aniso max_lg 5, tol chosen", 4, 5, -1, 0, 0 },
+        { "TT4 aniso max_lg 6, tol chosen", 4, 6, -1, 0, 0 },
+        { "TT4 aniso max_lg 5, ≤ 3.0 MB", 4, 5, -1, 3000000, 0 },
+        { "TT4 max_lg 5 deep 8, ≤ 3.0 MB", 4, 5, -1, 3000000, 8 },
+        { "TT4 max_lg 5 deep 8, tol 0.05", 4, 5, 0.05, 0, 8 },
+        { "TT4 max_lg 5 deep 8, tol 0.03", 4, 5, 0.03, 0, 8 },
+        { "TT4 max_lg 5 deep 8, ≤ 5.0 MB", 4, 5, -1, 5000000, 8 },
     };
     const row *rs = quick ? quick_rows : rows;
     int n = quick ? 1 : (int)(sizeof rows / sizeof rows[0]);
