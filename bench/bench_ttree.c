@@ -2,10 +2,10 @@
  * with the depth and tolerance chosen (default budget, and limited to RADIANCE's -g 6
  * size), with max_lg fixed at 5…8 (tolerance chosen) and uniform (tolerance 0); TT4 of the
  * anisotropic GGX reflection at max_lg 5 and 6, and at max_lg 5 refined locally to 2^8
- * where the lobe is (deep_lg 8: to a size bound, or at a fixed tolerance). Per row: text bytes, wall seconds, peak
- * RSS of a child process that does only that build, held-out relative RMS (worse argument
- * order) against the long-double reference on RADIANCE-style held-out pairs
- * (tests/ttree/tt_heldout.h), the RMS reciprocity gap of R on those pairs
+ * where the lobe is (deep_lg 8: to a size bound, or at a fixed tolerance). Per row: text
+ * bytes, wall seconds, peak RSS of a child process that does only that build, held-out
+ * relative RMS (worse argument order) against the long-double reference on RADIANCE-style
+ * held-out pairs (tests/ttree/tt_heldout.h), the RMS reciprocity gap of R on those pairs
  * √(Σ(f(i,o)−f(o,i))²/Σ mean²), the builder's own estimate and its largest relative gap
  * (TT4 rows also the child's CPU seconds: wall time on a shared machine overstates).
  * Usage: bench_ttree [quick | tt4]. */

@@ -5,6 +5,9 @@
  * Lagrange multiplier derived from the tolerance — or searched so that the held-out
  * relative RMS (worse argument order) meets error_budget at the fewest bytes — packing,
  * and the final figures measured on the packed tree through gn_ttree_pos/gn_ttree_lookup.
+ * With deep_lg > max_lg the master (and the pruning) may go down to deep_lg, but beyond
+ * max_lg only in cells whose samples vary like a peak's (ttree_master.c). With max_bytes
+ * and a budget the tree cannot meet, the tree is the least-error one within the bound.
  *
  * Tolerance t means: a split is kept when it lowers the (query-weighted) relative mean
  * square error of the tree by more than t² per 10⁶ bytes of text it adds; t = 0 keeps every

@@ -50,7 +50,8 @@ void tt_eval_grid(const tt_fn *fn, int ni, const double *xi, int no, const doubl
 /* Query weight of a cell (lo, width w in every dimension): the held-out measure
  * relative to the grid's volume — TT3 uniform in θin (Δθ/(π·Δx0)), TT4 uniform in solid
  * angle for in (1/cos θ, and for reciprocal trees the mean of the in and out factors so
- * that partner cells weigh the same). */
+ * that partner cells weigh the same, × 29 where the in and out centres lie within 15° of
+ * mirroring each other: the held-out pairs' peak cap). */
 double tt_weight(const tt_fn *fn, const double *lo, double w);
 
 /* ------------------------------------------------------------------ master tree */

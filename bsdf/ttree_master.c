@@ -4,12 +4,13 @@
  * estimate (weight × volume × variance) exceeds ms->thr, down to ms->max_lg, and always
  * above ms->min_lg; from ms->uni_lg on (the caller's max_lg when it asks for deeper local
  * refinement) only cells whose samples still vary like a peak's split. A leaf whose
- * samples still vary (spread > 35 % of the mean plus 2 % of the RMS level) is super-sampled on a 4^rank stratified grid, so its value is the cell
- * mean even for a narrow peak; smooth leaves keep their 2^rank-point mean (one source slice
- * per incident sample position, each out direction mapped once per cell). A branch holds
- * the mean of its children and the weighted squared error of collapsing it (ttree_prune.c
- * uses both). TT4 values are kept to 3 significant digits (0.05 % at most, far below any
- * cell's error), which "%.4g" prints without the fourth: ~13 % fewer bytes.
+ * samples still vary (spread > 35 % of the mean plus 2 % of the RMS level) is super-sampled
+ * on a 4^rank stratified grid, so its value is the cell mean even for a narrow peak; smooth
+ * leaves keep their 2^rank-point mean (one source slice per incident sample position,
+ * each out direction mapped once per cell). A branch holds the mean of its children and
+ * the weighted squared error of collapsing it (ttree_prune.c uses both). TT4 values are
+ * kept to 3 significant digits (0.05 % at most, far below any cell's error), which "%.4g"
+ * then prints without a fourth: ~13 % fewer bytes.
  *
  * Threads: the top levels (down to a fixed level) are laid out by the calling thread;
  * their cells are work items taken by nthreads workers from a shared counter, each
