@@ -10,5 +10,5 @@ gn_test(test_ttree_small SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_small.c LI
         TIMEOUT 120 LABELS ttree)
 target_include_directories(test_ttree_small PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
 gn_test(test_ttree_deep SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_deep.c LIBS gn_bsdf
-        TIMEOUT 300 LABELS "ttree;heavy")
+        TIMEOUT 300 LABELS ttree)
 target_include_directories(test_ttree_deep PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
