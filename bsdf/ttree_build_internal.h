@@ -50,7 +50,8 @@ void tt_eval_grid(const tt_fn *fn, int ni, const double *xi, int no, const doubl
 /* Query weight of a cell (lo, width w in every dimension): the held-out measure
  * relative to the grid's volume — TT3 uniform in θin (Δθ/(π·Δx0)), TT4 uniform in solid
  * angle for in (1/cos θ, and for reciprocal trees the mean of the in and out factors so
- * that partner cells weigh the same). */
+ * that partner cells weigh the same, × 29 where the in and out centres lie within 15° of
+ * mirroring each other: the held-out pairs' peak cap). */
 double tt_weight(const tt_fn *fn, const double *lo, double w);
 
 /* ------------------------------------------------------------------ master tree */
@@ -68,6 +69,8 @@ typedef struct tt_master {
     int rank;
     tt_fn fn;
     int max_lg, min_lg; /* deepest level; levels above min_lg are always split */
+    int uni_lg;         /* from this level on, only cells whose samples vary by more than
+                           35 % of the mean (the lobe) split further (= max_lg: none) */
     double thr;         /* split a cell when its weighted variance estimate exceeds thr */
     double ss_abs;      /* super-sample a leaf when max − min > 0.35·(|mean| + ss_abs) */
     size_t n, cap;
