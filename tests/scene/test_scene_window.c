@@ -53,7 +53,7 @@ int main(void)
     snprintf(scene, sizeof scene, "%s/scene.json", tmp);
     write_file(scene, "{\"name\":\"other\",\"comment\":\"same needs\",\"components\":[\"t_front\","
                       "\"r_front\"],\"colour\":\"Y\",\"error_budget\":0.1,"
-                      "\"renderers\":[\"gltf\",\"radiance\"]}");
+                      "\"max_tree_bytes\":1000000,\"renderers\":[\"gltf\",\"radiance\"]}");
     snprintf(args, sizeof args, "%lld --db %s --out %s --scene %s", run, db, out, scene);
     o = process(tmp, args);
     CHECK(o != NULL);
