@@ -298,6 +298,23 @@ int main(int argc, char **argv)
             }
         double tev = now() - t1;
         src.slice_free(sl);
+        /* the slice cache's tabulation (post/srccache.c in gonio ttree): 91 nodes at 1°, 256²
+         * cells per hemisphere, one thread */
+        {
+            int res = 256;
+            float *tab = malloc(2 * (size_t)res * res * sizeof *tab);
+            double c0 = cpu(), tsum = 0;
+            for (int k = 0; tab && k <= 90; k++) {
+                double d[3];
+                gn_dir_from_pab(k < 90 ? k : 90 - 1e-4, 0, d);
+                if (gn_interp_src_table(&src, d, res, tab) == 0)
+                    for (size_t j = 0; j < 2 * (size_t)res * res; j += 97)
+                        tsum += tab[j];
+            }
+            printf("src table: 91 nodes at 256² × 2, %.2f s cpu (checksum %.6g)\n", cpu() - c0,
+                   tsum);
+            free(tab);
+        }
         printf("slice: new %.2f ms, %.3f µs per slice_eval (128² sweep, sum %.6g) vs %.1f µs per "
                "eval (32²; max rel diff %.2g, sums %.6g / %.6g)\n",
                1e3 * tnew, 1e6 * tsl / 16384, sum, 1e6 * tev / 1024, maxd, sum1, sum2);

@@ -100,19 +100,30 @@ static void tree_progress(void *ctx, double frac)
     fflush(stderr);
 }
 
-/* Albedo of source and XML at the incidences of a list (pab-opto θ, φ = 0). */
-static json_t *albedo_json(gn_repr *src_r, gn_repr *xml_r, unsigned parts)
+/* Albedo of source and XML at the incidences of a list (pab-opto θ, φ = 0). cached: when
+ * not NULL, the source is read through it (the slice cache the tree was built from, in
+ * the frame rotated by rot_deg about z: i is turned into it) — the interpolant's own
+ * slices cost a displacement interpolation per reflection value. */
+static json_t *albedo_json(gn_repr *src_r, const gn_bsdf_src *cached, double rot_deg,
+                           gn_repr *xml_r, unsigned parts)
 {
     json_t *a = json_array();
     static const double th[] = {0, 15, 30, 45, 60, 75, 85};
     gn_bsdf_src s1, s2;
-    gn_repr_src(src_r, 0, &s1);
+    if (cached)
+        s1 = *cached;
+    else
+        gn_repr_src(src_r, 0, &s1);
     gn_repr_src(xml_r, 0, &s2);
+    double rc = cos(rot_deg * M_PI / 180), rs = sin(rot_deg * M_PI / 180);
     for (size_t k = 0; k < sizeof th / sizeof th[0]; k++) {
-        double i[3];
+        double i[3], is[3];
         gn_dir_from_pab(th[k], 0, i);
+        is[0] = cached ? rc * i[0] - rs * i[1] : i[0];
+        is[1] = cached ? rs * i[0] + rc * i[1] : i[1];
+        is[2] = i[2];
         double R1, T1, R2, T2;
-        gn_src_albedo(&s1, i, 256, &R1, &T1);
+        gn_src_albedo(&s1, is, 256, &R1, &T1);
         gn_src_albedo(&s2, i, 256, &R2, &T2);
         json_t *o = json_pack("{s:f,s:f,s:f}", "theta_i", th[k], "R_source", R1, "R_xml", R2);
         if (parts & ((1u << GN_PART_TF) | (1u << GN_PART_TB))) {
@@ -270,7 +281,6 @@ static int run_table(int argc, char **argv, int klems)
             x.has[p] = 1;
     }
     double t_build = cli_wall() - t1;
-    gn_src_cache_free(cache);
     long long bytes = 0;
     if (!rc)
         rc = gn_bxml_write(&x, out, &bytes, &e);
@@ -282,6 +292,7 @@ static int run_table(int argc, char **argv, int klems)
         rc = gn_repr_open(out, &xr, &e);
     if (rc) {
         json_decref(jparts);
+        gn_src_cache_free(cache);
         gn_truth_free(&truth);
         close_input(&in);
         return cli_fail(cmd, &e);
@@ -290,7 +301,9 @@ static int run_table(int argc, char **argv, int klems)
     gn_repr_src(&xr, 0, &xs);
     json_t *errs = cli_errors_json(&xs, xr.parts, in.have_data ? &in.d : NULL,
                                    truth_p ? &truth : NULL, 1);
-    json_t *alb = albedo_json(&in.r, &xr, xr.parts);
+    /* the cache holds the front side when a front part was asked for */
+    json_t *alb = albedo_json(&in.r, cache && (sides & 1u) ? &src : NULL, 90, &xr, xr.parts);
+    gn_src_cache_free(cache);
     json_t *o = json_object();
     json_object_set_new(o, "xml", json_string(out));
     json_object_set_new(o, "kind", json_string(klems ? "klems" : rk == 3 ? "TensorTree3" : "TensorTree4"));

@@ -35,6 +35,8 @@ struct ip_src {
 };
 
 #define RSTEP (0.5 * IP_DEG)
+/* gn_interp_src_table leaves out a lobe's cells below 1e-4 of its peak (e^−9.21) */
+#define TAB_LNCUT 9.2103403719761836
 
 /* A source context kept in the interpolant's list (under its lock), freed with it:
  * gn_bsdf_src has no release function. */
@@ -304,27 +306,32 @@ static const double *table_cells(ip_src *x, int res, double **own)
     return t;
 }
 
-/* e^x for x ≤ 0 (a lobe's exponent, ≥ −15.2 inside its cut-off): x = n·ln 2 + r with
- * |r| ≤ ln 2 / 2, e^r by its Taylor series to r⁹ (relative error < 3e-10, far below the
- * table's float), times 2^n exactly. Below −700 it returns 0. */
-static double exp_neg(double x)
+/* Four floats at a time (GCC/Clang vector extensions, SSE2 on x86-64) for
+ * gn_interp_src_table's splats. */
+typedef float v4f __attribute__((vector_size(16)));
+typedef int32_t v4i __attribute__((vector_size(16)));
+
+/* e^x for x in [−87, 0], four at a time: x = n·ln 2 + r, |r| ≤ ln 2 / 2, e^r by its
+ * Taylor series to r⁷ (relative error < 1e-8 from the series, float rounding above it),
+ * times 2^n from its exponent bits. n is rounded by the 1.5·2²³ trick (default rounding
+ * mode; no fast-math). */
+static v4f exp4(v4f x)
 {
-    if (x < -700)
-        return 0;
-    double n = nearbyint(x * 1.4426950408889634);
-    double r = (x - n * 0.693145751953125) - n * 1.4286068203094172e-6;
-    double p =
-        1 +
-        r * (1 +
-             r * (1.0 / 2 +
-                  r * (1.0 / 6 +
-                       r * (1.0 / 24 +
-                            r * (1.0 / 120 +
-                                 r * (1.0 / 720 + r * (1.0 / 5040 + r * (1.0 / 40320 +
-                                                                         r * (1.0 / 362880)))))))));
-    uint64_t bits = (uint64_t)((int64_t)n + 1023) << 52; /* 2^n, n ≥ −1010: normal */
-    double two_n;
-    memcpy(&two_n, &bits, sizeof two_n);
+    const v4f big = {12582912.0f, 12582912.0f, 12582912.0f, 12582912.0f};
+    v4f t = x * 1.44269504f;
+    v4f n = (t + big) - big;
+    v4f r = (x - n * 0.693359375f) - n * -2.12194440e-4f;
+    v4f p = 1.0f / 5040 + r * 0.0f;
+    p = p * r + 1.0f / 720;
+    p = p * r + 1.0f / 120;
+    p = p * r + 1.0f / 24;
+    p = p * r + 1.0f / 6;
+    p = p * r + 0.5f;
+    p = p * r + 1.0f;
+    p = p * r + 1.0f;
+    v4i e = (__builtin_convertvector(n, v4i) + 127) << 23;
+    v4f two_n;
+    memcpy(&two_n, &e, sizeof two_n);
     return p * two_n;
 }
 
@@ -361,7 +368,11 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
         return GN_EINVAL;
     ip_src *x = src->ctx;
     size_t n = (size_t)res * (size_t)res;
-    double *own = NULL, *acc = calloc(2 * n, sizeof *acc);
+    /* rows padded to a multiple of 4 floats; cells as x, y, z planes (pads: 0, never read) */
+    int rs = (res + 3) & ~3;
+    size_t np = (size_t)res * (size_t)rs;
+    double *own = NULL;
+    float *acc = calloc(5 * np + 4, sizeof *acc);
     const double *cells = acc ? table_cells(x, res, &own) : NULL;
     ip_slice *sl = cells ? slice_new(x, i) : NULL;
     if (!sl) {
@@ -369,49 +380,88 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
         free(own);
         return GN_ENOMEM;
     }
+    float *cx = acc + 2 * np, *cy = cx + np, *cz = cy + np;
+    for (int a = 0; a < res; a++)
+        for (int b = 0; b < res; b++) {
+            const double *p = cells + 3 * ((size_t)a * res + b);
+            size_t j = (size_t)a * rs + b;
+            cx[j] = (float)p[0], cy[j] = (float)p[1], cz[j] = (float)p[2];
+        }
     for (int part = 0; part < 2 && sl->valid; part++) {
         const ip_qset *q = &sl->b[part].q;
         /* the hemisphere of src's frame this part's lobes light: mesh z > 0 is part 0 */
         int zs = (part ? -1 : 1) * (sl->side ? -1 : 1), h = zs < 0;
-        double *ah = acc + (size_t)h * n;
+        float *ah = acc + (size_t)h * np;
         for (size_t k = 0; k < q->n; k++) {
             const ip_qlobe *l = &q->l[k];
             double c[3];
             mesh_to_src(sl, l->c, c);
+            /* the splat stops where the lobe falls below 1e-4 of its peak (or at its
+             * cut-off cap, when that is nearer) */
+            double cmin = fmax(l->cmin, 1 - TAB_LNCUT / l->k);
             int a0 = 0, a1 = res - 1, b0 = 0, b1 = res - 1;
-            if (l->cmin > -1) {
-                /* cells within the cap: their disk points lie within the chord of the
-                 * cap radius of c's (projection is 1-Lipschitz), and the concentric map's
-                 * square point moves at most 0.95× as far (|∇a| = 1, |∇b| ≤ √(1 + 16/π²)
-                 * in [−1,1]² units, halved for [0,1]²); 1.0× + 2 cells */
-                double chord = sqrt(2 * (1 - l->cmin)), sq[2];
+            if (cmin > -1) {
+                /* cells within the cap: their disk points lie within the chord of the cap
+                 * radius of c's (projection to the disk is 1-Lipschitz); the concentric
+                 * map's square coordinates (a = r, b = (4/π)·r·φ in its octant, [−1,1]²)
+                 * have |∇a| = 1 and |∇b| = (4/π)√(1 + φ²) ≤ √(16/π² + 1) < 1.28, halved
+                 * for [0,1]²: each moves at most 0.64× the chord; + 1.5 cells */
+                double chord = sqrt(2 * (1 - cmin)), sq[2];
                 double pr = hypot(c[0], c[1]), px = c[0], py = c[1];
                 if (pr > 1)
                     px /= pr, py /= pr;
                 gn_sc_disk_to_square(px, py, sq);
-                double hw = chord * res + 2;
-                a0 = (int)floor(sq[0] * res - hw), a1 = (int)ceil(sq[0] * res + hw);
-                b0 = (int)floor(sq[1] * res - hw), b1 = (int)ceil(sq[1] * res + hw);
+                double hw = 0.64 * chord * res + 1.5;
+                a0 = (int)floor(sq[0] * res - 0.5 - hw), a1 = (int)ceil(sq[0] * res - 0.5 + hw);
+                b0 = (int)floor(sq[1] * res - 0.5 - hw), b1 = (int)ceil(sq[1] * res - 0.5 + hw);
                 a0 = a0 < 0 ? 0 : a0, b0 = b0 < 0 ? 0 : b0;
                 a1 = a1 > res - 1 ? res - 1 : a1, b1 = b1 > res - 1 ? res - 1 : b1;
             }
+            if (a0 > a1 || b0 > b1)
+                continue;
+            /* e^{k(c·o − 1)} = e^{−k|c − o|²/2}: the squared distance keeps the exponent
+             * accurate in float for narrow lobes; cells beyond the cap are masked */
+            float fx = (float)c[0], fy = (float)c[1], fz = (float)(zs * c[2]);
+            float hk = (float)(-0.5 * l->k), qmax = (float)(2 * (1 - cmin)), amp = (float)l->a;
+            v4f vx = {fx, fx, fx, fx}, vy = {fy, fy, fy, fy}, vz = {fz, fz, fz, fz};
+            v4f vq = {qmax, qmax, qmax, qmax}, lo = {-87.0f, -87.0f, -87.0f, -87.0f};
+            int bs = b0 & ~3, be = (b1 + 4) & ~3; /* [bs, be) in whole vectors, ≤ rs */
             for (int a = a0; a <= a1; a++) {
-                const double *p = cells + 3 * ((size_t)a * res);
-                double *row = ah + (size_t)a * res;
-                for (int b = b0; b <= b1; b++) {
-                    const double *o = p + 3 * b;
-                    double d = c[0] * o[0] + c[1] * o[1] + zs * c[2] * o[2];
-                    if (d >= l->cmin)
-                        row[b] += l->a * exp_neg((d - 1) * l->k);
+                size_t r0 = (size_t)a * rs;
+                for (int b = bs; b < be; b += 4) {
+                    v4f ox, oy, oz, ac;
+                    memcpy(&ox, cx + r0 + b, sizeof ox);
+                    memcpy(&oy, cy + r0 + b, sizeof oy);
+                    memcpy(&oz, cz + r0 + b, sizeof oz);
+                    v4f dx = vx - ox, dy = vy - oy, dz = vz - oz;
+                    v4f qd = dx * dx + dy * dy + dz * dz;
+                    v4f ex = qd * hk;
+                    v4i ei, li, below = ex < lo; /* ex = max(ex, lo), bitwise */
+                    memcpy(&ei, &ex, sizeof ei);
+                    memcpy(&li, &lo, sizeof li);
+                    ei = (ei & ~below) | (li & below);
+                    memcpy(&ex, &ei, sizeof ex);
+                    v4f f = exp4(ex) * amp;
+                    v4i m = qd <= vq;
+                    v4i fb;
+                    memcpy(&fb, &f, sizeof fb);
+                    fb &= m;
+                    memcpy(&f, &fb, sizeof f);
+                    memcpy(&ac, ah + r0 + b, sizeof ac);
+                    ac += f;
+                    memcpy(ah + r0 + b, &ac, sizeof ac);
                 }
             }
         }
     }
     for (int h = 0; h < 2; h++)
-        for (size_t k = 0; k < n; k++) {
-            double z = cells[3 * k + 2];
-            out[(size_t)h * n + k] = z > 0 ? (float)(acc[(size_t)h * n + k] / z) : 0.0f;
-        }
+        for (int a = 0; a < res; a++)
+            for (int b = 0; b < res; b++) {
+                size_t k = (size_t)a * res + b;
+                double z = cells[3 * k + 2];
+                double v = acc[(size_t)h * np + (size_t)a * rs + b];
+                out[(size_t)h * n + k] = z > 0 ? (float)(v / z) : 0.0f;
+            }
     slice_free(sl);
     free(acc);
     free(own);
