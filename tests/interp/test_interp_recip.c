@@ -164,28 +164,44 @@ int main(void)
     CHECK_MSG(bad == 0, "slice source: %d of 60 pairs differ between the orders", bad);
     CHECK_MSG(tu_rel(&esl) < 0.02, "slice source vs eval rel %.4f (0.5° node blend)", tu_rel(&esl));
 
-    /* gn_interp_src_table against the forward interpolation at cell centres */
+    /* gn_interp_src_table against the forward interpolation at cell centres: each lobe
+     * is splatted down to 1e-4 of its peak (the interpolation cuts at 5.5σ, e^−15), in
+     * float — so in DSF units (BSDF·|cos θo|) a cell may lose a few 1e-4 of the DSF's
+     * peak, and carries float rounding on top */
     {
         int res = 32;
         float *tab = malloc(2 * (size_t)res * res * sizeof *tab);
         double t = 30 * M_PI / 180, i[3] = {sin(t), 0, cos(t)};
         CHECK(tab && gn_interp_src_table(&src, i, res, tab) == 0);
-        double worst = 0, peak = 0;
-        for (int h = 0; tab && h < 2; h++)
-            for (int a = 0; a < res; a++)
-                for (int b = 0; b < res; b++) {
-                    double dk[2];
-                    gn_sc_square_to_disk((a + 0.5) / res, (b + 0.5) / res, dk);
-                    double z = sqrt(fmax(0, 1 - dk[0] * dk[0] - dk[1] * dk[1]));
-                    double ov[3] = {dk[0], dk[1], h ? -z : z};
-                    /* src's frame is pab turned by 90°: v_pab = Rz(−90°)·v_src */
-                    double ip3[3] = {i[1], -i[0], i[2]}, op3[3] = {ov[1], -ov[0], ov[2]};
-                    double ref = gn_ip_eval_fwd(ip, ip3, op3);
-                    double got = tab[((size_t)h * res + a) * res + b];
-                    worst = fmax(worst, fabs(got - ref) / (fabs(ref) + 1e-6));
-                    peak = fmax(peak, ref);
-                }
-        CHECK_MSG(worst < 1e-5, "table vs forward interpolation: worst relative %.3g", worst);
+        double peak = 0, dpeak = 0, worst = 0, worst_rel = 0;
+        for (int pass = 0; pass < 2; pass++)
+            for (int h = 0; tab && h < 2; h++)
+                for (int a = 0; a < res; a++)
+                    for (int b = 0; b < res; b++) {
+                        double dk[2];
+                        gn_sc_square_to_disk((a + 0.5) / res, (b + 0.5) / res, dk);
+                        double z = sqrt(fmax(0, 1 - dk[0] * dk[0] - dk[1] * dk[1]));
+                        double ov[3] = {dk[0], dk[1], h ? -z : z};
+                        /* src's frame is pab turned by 90°: v_pab = Rz(−90°)·v_src */
+                        double ip3[3] = {i[1], -i[0], i[2]}, op3[3] = {ov[1], -ov[0], ov[2]};
+                        double ref = gn_ip_eval_fwd(ip, ip3, op3);
+                        double got = tab[((size_t)h * res + a) * res + b];
+                        if (pass == 0) {
+                            peak = fmax(peak, ref);
+                            dpeak = fmax(dpeak, ref * z);
+                            continue;
+                        }
+                        /* the DSF's error beyond float rounding, against its peak */
+                        double ex = fabs(got - ref) * z - 2e-6 * fabs(ref) * z;
+                        worst = fmax(worst, ex / dpeak);
+                        if (ref * z > 1e-2 * dpeak) /* where the DSF matters: relative */
+                            worst_rel = fmax(worst_rel, fabs(got - ref) / ref);
+                    }
+        printf("table vs forward: worst DSF error %.3g of its peak, %.3g relative where "
+               "above 1%% of the peak\n", worst, worst_rel);
+        CHECK_MSG(worst < 2e-4, "table vs forward interpolation: DSF error %.3g of its peak",
+                  worst);
+        CHECK_MSG(worst_rel < 5e-3, "table vs forward interpolation: relative %.3g", worst_rel);
         CHECK(peak > 1);
         gn_bsdf_src other = src;
         other.slice_eval = NULL;
