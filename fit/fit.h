@@ -86,6 +86,9 @@ int gn_fit_data_load_store_flags(gn_fit_data *d, const char *db_path, int64_t ru
  * points at a coverage edge must not dominate); also sets gn_fit_sample.nn. k ≤ 0: 8.
  * Groups with fewer than k + 1 samples get 2π/n each. */
 int gn_fit_data_weights(gn_fit_data *d, int k, gn_err *e);
+/* The same on nthreads threads (≤ 0: online CPUs, at most 8; groups in parallel): the
+ * values are bitwise those of one thread. gn_fit_data_weights uses ≤ 0. */
+int gn_fit_data_weights_threads(gn_fit_data *d, int k, int nthreads, gn_err *e);
 
 /* Remove samples whose θi or θo (measured from the normal on its own side) exceeds
  * theta_max_deg; counted in dropped_grazing. theta_max_deg ≥ 90 does nothing. */

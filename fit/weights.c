@@ -3,11 +3,15 @@
  * directions gives each sample's k nearest neighbours; the weight is the area of the
  * spherical cap reaching the k-th one divided by k (the solid angle per sample there),
  * capped at 4× the group median so points at a coverage edge stay bounded. The nearest
- * neighbour is kept for the residual-structure test. */
+ * neighbour is kept for the residual-structure test. Groups are independent (each writes
+ * only its own samples), so they are weighed on threads that take the next group in turn:
+ * the values do not depend on the thread count. */
 #include "internal.h"
 
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static int cmp_double(const void *a, const void *b)
 {
@@ -62,7 +66,41 @@ static int weigh_group(gn_fit_data *d, const size_t *ids, size_t n, int k)
     return 0;
 }
 
+/* The groups shared by the threads: each takes the next one under the lock. */
+typedef struct wjob {
+    gn_fit_data *d;
+    const size_t *ids, *start;
+    int k;
+    size_t next;
+    int rc;
+    pthread_mutex_t lock;
+} wjob;
+
+static void *wworker(void *p)
+{
+    wjob *j = p;
+    for (;;) {
+        pthread_mutex_lock(&j->lock);
+        size_t g = j->next++;
+        int stop = j->rc != 0 || g >= j->d->ngroups;
+        pthread_mutex_unlock(&j->lock);
+        if (stop)
+            return NULL;
+        int rc = weigh_group(j->d, j->ids + j->start[g], j->start[g + 1] - j->start[g], j->k);
+        if (rc) {
+            pthread_mutex_lock(&j->lock);
+            j->rc = rc;
+            pthread_mutex_unlock(&j->lock);
+        }
+    }
+}
+
 int gn_fit_data_weights(gn_fit_data *d, int k, gn_err *e)
+{
+    return gn_fit_data_weights_threads(d, k, 0, e);
+}
+
+int gn_fit_data_weights_threads(gn_fit_data *d, int k, int nthreads, gn_err *e)
 {
     if (k <= 0)
         k = 8;
@@ -90,9 +128,25 @@ int gn_fit_data_weights(gn_fit_data *d, int k, gn_err *e)
         int g = d->s[j].group;
         ids[start[g] + fill[g]++] = j;
     }
-    int rc = 0;
-    for (size_t g = 0; g < d->ngroups && !rc; g++)
-        rc = weigh_group(d, ids + start[g], start[g + 1] - start[g], k);
+    wjob j = {d, ids, start, k, 0, 0, PTHREAD_MUTEX_INITIALIZER};
+    if (nthreads <= 0) {
+        long nc = sysconf(_SC_NPROCESSORS_ONLN);
+        nthreads = nc > 0 ? (int)nc : 1;
+    }
+    if (nthreads > 8)
+        nthreads = 8;
+    if ((size_t)nthreads > d->ngroups)
+        nthreads = d->ngroups ? (int)d->ngroups : 1;
+    pthread_t th[8];
+    int started = 0;
+    for (int t = 0; t < nthreads - 1; t++)
+        if (pthread_create(&th[started], NULL, wworker, &j) == 0)
+            started++;
+    wworker(&j);
+    for (int t = 0; t < started; t++)
+        pthread_join(th[t], NULL);
+    pthread_mutex_destroy(&j.lock);
+    int rc = j.rc;
     free(fill);
     free(start);
     free(ids);
