@@ -198,7 +198,8 @@ int main(void)
                             worst_rel = fmax(worst_rel, fabs(got - ref) / ref);
                     }
         printf("table vs forward: worst DSF error %.3g of its peak, %.3g relative where "
-               "above 1%% of the peak\n", worst, worst_rel);
+               "above 1%% of the peak\n",
+               worst, worst_rel);
         CHECK_MSG(worst < 2e-4, "table vs forward interpolation: DSF error %.3g of its peak",
                   worst);
         CHECK_MSG(worst_rel < 5e-3, "table vs forward interpolation: relative %.3g", worst_rel);

@@ -53,8 +53,7 @@ int main(void)
         int bad = 0;
         for (size_t j = 0; j < d.n; j++)
             bad += memcmp(&w1[j], &d.s[j].w, sizeof w1[j]) != 0 || nn1[j] != d.s[j].nn;
-        CHECK_MSG(bad == 0, "%d threads: %d of %zu samples differ from one thread", nt, bad,
-                  d.n);
+        CHECK_MSG(bad == 0, "%d threads: %d of %zu samples differ from one thread", nt, bad, d.n);
     }
     /* brute force per group */
     double worst = 0;
@@ -102,7 +101,8 @@ int main(void)
         free(ws);
     }
     printf("%zu weights against brute force: worst relative %.3g, %d nearest-neighbour "
-           "mismatches\n", checked, worst, nnbad);
+           "mismatches\n",
+           checked, worst, nnbad);
     CHECK(checked > 5000);
     CHECK_MSG(worst < 1e-12, "weights vs brute force: worst relative %.3g", worst);
     CHECK_MSG(nnbad == 0, "%d nearest neighbours are not the nearest", nnbad);
