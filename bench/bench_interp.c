@@ -143,7 +143,15 @@ int main(int argc, char **argv)
     double tload = now() - t0, cload = cpu() - c0;
     t0 = now();
     c0 = cpu();
-    if (gn_fit_data_weights(&d, 8, &e)) {
+    /* the weights once on one thread (its wall for comparison), then on nth */
+    if (gn_fit_data_weights_threads(&d, 8, 1, &e)) {
+        fprintf(stderr, "bench_interp: %s\n", e.msg);
+        return 1;
+    }
+    double tw1 = now() - t0;
+    t0 = now();
+    c0 = cpu();
+    if (gn_fit_data_weights_threads(&d, 8, nth, &e)) {
         fprintf(stderr, "bench_interp: %s\n", e.msg);
         return 1;
     }
@@ -160,7 +168,8 @@ int main(int argc, char **argv)
     }
     double cb = cpu() - c0;
     printf("bench_interp %s (%zu samples, %zu groups, %d threads)\n", dir, d.n, d.ngroups, nth);
-    printf("  load %.3f s, weights %.3f s (cpu %.3f, %.3f s)\n", tload, tw, cload, cw);
+    printf("  load %.3f s, weights %.3f s (cpu %.3f, %.3f s; one thread %.3f s wall)\n", tload, tw,
+           cload, cw, tw1);
     printf("  build %.3f s (cpu %.3f s): lobes %.3f, mesh %.3f, plans %.3f; peak RSS %ld kB\n",
            st.seconds, cb, st.seconds_lobes, st.seconds_mesh, st.seconds_plans, st.peak_rss_kb);
     printf("  symmetry %s, incidences %zu, lobes %zu, V %zu E %zu T %zu, θi max %.1f°, "
