@@ -90,8 +90,10 @@ void gn_interp_src(const gn_interp *ip, double rot_deg, gn_bsdf_src *src);
 /* For a source made by gn_interp_src: the as-built (forward, not symmetrised) values
  * f̂(i, o) at the centres of res × res Shirley–Chiu cells (gn_sc_square_to_disk of
  * ((a + ½)/res, (b + ½)/res), o = (d, ±√(1 − |d|²)) in src's frame) of each out
- * hemisphere, out[(h·res + a)·res + b] with h 0 for o·z > 0; each lobe is added to the
- * cells its cut-off cap reaches, not every lobe to every cell. The tabulators of an
+ * hemisphere, out[(h·res + a)·res + b] with h 0 for o·z > 0; each lobe is added (in
+ * float, four cells at a time) to the cells where it is above 1e-4 of its peak and inside
+ * its cut-off cap, not every lobe to every cell: in DSF units a cell can lack a few 1e-4
+ * of the DSF's peak against gn_interp_eval's forward term. The tabulators of an
  * isotropic interpolant (post/srccache.c) store these and symmetrise at lookup. Returns 0,
  * GN_EINVAL for another source or res < 2, GN_ENOMEM. Thread-safe. */
 int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, float *out);
