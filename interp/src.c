@@ -435,6 +435,9 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
                     memcpy(&oz, cz + r0 + b, sizeof oz);
                     v4f dx = vx - ox, dy = vy - oy, dz = vz - oz;
                     v4f qd = dx * dx + dy * dy + dz * dz;
+                    v4i m = qd <= vq;
+                    if (!(m[0] | m[1] | m[2] | m[3])) /* the box's corners: no cell in the cap */
+                        continue;
                     v4f ex = qd * hk;
                     v4i ei, li, below = ex < lo; /* ex = max(ex, lo), bitwise */
                     memcpy(&ei, &ex, sizeof ei);
@@ -442,7 +445,6 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
                     ei = (ei & ~below) | (li & below);
                     memcpy(&ex, &ei, sizeof ex);
                     v4f f = exp4(ex) * amp;
-                    v4i m = qd <= vq;
                     v4i fb;
                     memcpy(&fb, &f, sizeof fb);
                     fb &= m;
