@@ -143,7 +143,15 @@ int main(int argc, char **argv)
     double tload = now() - t0, cload = cpu() - c0;
     t0 = now();
     c0 = cpu();
-    if (gn_fit_data_weights(&d, 8, &e)) {
+    /* the weights once on one thread (its wall for comparison), then on nth */
+    if (gn_fit_data_weights_threads(&d, 8, 1, &e)) {
+        fprintf(stderr, "bench_interp: %s\n", e.msg);
+        return 1;
+    }
+    double tw1 = now() - t0;
+    t0 = now();
+    c0 = cpu();
+    if (gn_fit_data_weights_threads(&d, 8, nth, &e)) {
         fprintf(stderr, "bench_interp: %s\n", e.msg);
         return 1;
     }
@@ -160,7 +168,8 @@ int main(int argc, char **argv)
     }
     double cb = cpu() - c0;
     printf("bench_interp %s (%zu samples, %zu groups, %d threads)\n", dir, d.n, d.ngroups, nth);
-    printf("  load %.3f s, weights %.3f s (cpu %.3f, %.3f s)\n", tload, tw, cload, cw);
+    printf("  load %.3f s, weights %.3f s (cpu %.3f, %.3f s; one thread %.3f s wall)\n", tload, tw,
+           cload, cw, tw1);
     printf("  build %.3f s (cpu %.3f s): lobes %.3f, mesh %.3f, plans %.3f; peak RSS %ld kB\n",
            st.seconds, cb, st.seconds_lobes, st.seconds_mesh, st.seconds_plans, st.peak_rss_kb);
     printf("  symmetry %s, incidences %zu, lobes %zu, V %zu E %zu T %zu, θi max %.1f°, "
@@ -298,6 +307,23 @@ int main(int argc, char **argv)
             }
         double tev = now() - t1;
         src.slice_free(sl);
+        /* the slice cache's tabulation (post/srccache.c in gonio ttree): 91 nodes at 1°, 256²
+         * cells per hemisphere, one thread */
+        {
+            int res = 256;
+            float *tab = malloc(2 * (size_t)res * res * sizeof *tab);
+            double c0 = cpu(), tsum = 0;
+            for (int k = 0; tab && k <= 90; k++) {
+                double d[3];
+                gn_dir_from_pab(k < 90 ? k : 90 - 1e-4, 0, d);
+                if (gn_interp_src_table(&src, d, res, tab) == 0)
+                    for (size_t j = 0; j < 2 * (size_t)res * res; j += 97)
+                        tsum += tab[j];
+            }
+            printf("src table: 91 nodes at 256² × 2, %.2f s cpu (checksum %.6g)\n", cpu() - c0,
+                   tsum);
+            free(tab);
+        }
         printf("slice: new %.2f ms, %.3f µs per slice_eval (128² sweep, sum %.6g) vs %.1f µs per "
                "eval (32²; max rel diff %.2g, sums %.6g / %.6g)\n",
                1e3 * tnew, 1e6 * tsl / 16384, sum, 1e6 * tev / 1024, maxd, sum1, sum2);
