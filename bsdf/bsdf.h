@@ -340,6 +340,14 @@ typedef struct gn_ttree_opts {
                             deeper whose samples still vary by more than 35 % of its mean is
                             split on, down to deep_lg (≤ the rank's max_lg cap), where the
                             error warrants — the narrow lobe's cells, not the whole grid */
+    int src_reciprocal;  /* 1: the source is reciprocal itself (f(i,o) = f(o,i), e.g. the
+                            WKB14 interpolant's reflection): a reciprocal tree evaluates
+                            f(i,o) once per sample instead of averaging both orders (half
+                            the evaluations); 0 (default): averaged */
+    double sample_tolerance; /* the tolerance the sampling (master) tree is built for; 0:
+                            the tolerance given, or as the chooser needs (reported in the
+                            stats): a tree built with the chooser's tolerance and
+                            sample_tolerance equals the chosen tree cell for cell */
     void (*progress)(void *ctx, double frac); /* rising fractions up to 1.0; may be called
                                                  from worker threads, one call at a time */
     void *progress_ctx;
@@ -353,6 +361,7 @@ typedef struct gn_ttree_stats {
     size_t nodes, leaves, values, text_bytes;
     int max_lg;            /* as chosen */
     double tolerance;      /* as chosen */
+    double sample_tolerance; /* the master tree's tolerance (opts.sample_tolerance) */
     size_t evals;          /* source evaluations */
     double est_rel_rms;    /* tree vs source on random direction pairs (not the build's), the
                               worse argument order, per incidence: √(mean over incidences of

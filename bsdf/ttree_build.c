@@ -139,6 +139,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     ms.fn.zi = (part == GN_PART_RF || part == GN_PART_TF) ? 1 : -1;
     ms.fn.zo = (part == GN_PART_RF || part == GN_PART_TB) ? 1 : -1;
     ms.fn.recip = o->reciprocal && (part == GN_PART_RF || part == GN_PART_RB);
+    ms.fn.src_recip = o->src_reciprocal != 0;
     ms.max_lg = o->max_lg > 0 ? o->max_lg : (R == 3 ? 10 : 6);
     ms.min_lg = ms.max_lg < (R == 3 ? 4 : 3) ? ms.max_lg : (R == 3 ? 4 : 3);
     if (o->deep_lg < 0 || o->deep_lg > lg_cap)
@@ -159,6 +160,8 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     /* values below 2 % of the RMS level are never worth super-sampling */
     ms.ss_abs = 0.02 * sqrt(q / (R == 3 ? 0.5 : 1.0));
     double tol = choose ? o->error_budget : o->tolerance, tol_m = choose ? 2 * tol : tol;
+    if (o->sample_tolerance > 0)
+        tol_m = o->sample_tolerance;
     double qtot = q;
 
     tt_holdout ho;
@@ -174,13 +177,19 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     /* Choosing: the master is sampled finely enough for tolerances down to tol_m (first
      * 2 × the budget); when the choice ends near tol_m, or misses the budget while a finer
      * tolerance still lowers the error, the master is rebuilt with tol_m / 4 (at most
-     * three times): the work grows only as far as the answer needs. */
+     * three times): the work grows only as far as the answer needs. A rebuild refines the
+     * master in place (tt_master_refine: only the new cells are sampled), with the same
+     * result as building it at tol_m / 4 from the start. */
     for (int attempt = 0;; attempt++) {
-        tt_master_free(&ms);
-        ms.thr = 0.25 * lam_of(tol_m, q) * split_bytes;
+        double thr = 0.25 * lam_of(tol_m, q) * split_bytes;
         static const double stage[5] = { 0, 0.4, 0.65, 0.8, 0.9 };
         prog pg = { .o = o, .a = stage[attempt], .b = stage[attempt + 1] };
-        rc = tt_master_build(&ms, nth, o->progress ? prog_cb : NULL, &pg);
+        if (attempt == 0) {
+            ms.thr = thr;
+            rc = tt_master_build(&ms, nth, o->progress ? prog_cb : NULL, &pg);
+        } else {
+            rc = tt_master_refine(&ms, thr, nth, o->progress ? prog_cb : NULL, &pg);
+        }
         free(mark);
         free(cost);
         mark = rc ? NULL : malloc(ms.n ? ms.n : 1);
@@ -295,6 +304,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         st->text_bytes = gn_ttree_text_bytes(t);
         st->max_lg = tree_depth(t, 0, 0);
         st->tolerance = tol;
+        st->sample_tolerance = tol_m;
         st->evals = evals;
         st->est_rel_rms = est;
         st->recip_gap = gap;

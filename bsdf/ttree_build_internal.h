@@ -26,7 +26,10 @@ typedef struct tt_fn {
     const gn_bsdf_src *src;
     int rank;
     double zi, zo; /* +1 / −1: the side of in and of out */
-    int recip;     /* average f(i,o) and f(o,i) (reflection, opts.reciprocal) */
+    int recip;     /* reciprocal tree (reflection, opts.reciprocal): TT4 mirror cells, symmetric
+                      weights, and values averaged over f(i,o) and f(o,i) ... */
+    int src_recip; /* ... unless the source is reciprocal itself (opts.src_reciprocal):
+                      then f(i,o) alone, one evaluation per sample */
     /* 1 / ∫ f² over out per incident position, on a grid of nq columns (TT3: along
      * dimension 0's lower half; TT4: nq × nq incident cells): each incidence counts the
      * same in the weights, as in a held-out error normalised per incidence. NULL: 1. */
@@ -61,6 +64,8 @@ typedef struct tt_mnode {
     int32_t mir;  /* ≥ 0: this node is the TT4 reciprocity mirror of node mir */
     float m;      /* cell mean (children's mean for a branch) */
     float e;      /* weighted squared error of replacing the subtree by m */
+    float sv;     /* the split metric of the cell's 2^rank samples: the cell splits when
+                     sv > thr (−1: never at this level by the other rules, +inf: always) */
     uint8_t len;  /* text length of m as printed ("%.4g") */
     uint8_t level;
 } tt_mnode;
@@ -91,6 +96,14 @@ int tt_qinv_make(tt_fn *fn, int nq, int nout, double **qinv, size_t *evals);
  * [0, 1]. 0 or GN_ENOMEM. */
 int tt_master_build(tt_master *ms, int nthreads, void (*progress)(void *, double), void *pctx);
 void tt_master_free(tt_master *ms);
+
+/* Refine a built master in place to the lower threshold thr (≤ ms->thr): every leaf whose
+ * sv now exceeds thr is split down as tt_master_build would, and the branch values and
+ * errors are recomputed. The result equals, node for node (not in array order), the master
+ * tt_master_build gives at thr: the split rule is monotone in thr and a leaf's value
+ * depends on its own samples only. 0 or GN_ENOMEM (the master is then unusable). */
+int tt_master_refine(tt_master *ms, double thr, int nthreads, void (*progress)(void *, double),
+                     void *pctx);
 
 /* ------------------------------------------------------------------ pruning */
 

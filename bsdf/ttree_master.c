@@ -157,13 +157,16 @@ static double sample_cell(worker *w, const double *lo, double wd, int s, double 
     return m;
 }
 
-static void leaf_agg(agg *a, double vol, double W, double m, double var)
+/* A leaf's aggregate from what its node keeps (the float value and error), so that a
+ * master refined in place (tt_master_refine) recomputes every branch bit for bit. */
+static void leaf_agg(agg *a, double vol, double W, const tt_mnode *r)
 {
+    double m = r->m;
     a->V = vol;
     a->M1 = vol * m;
     a->A = W;
     a->B = W * m;
-    a->C = W * (m * m + var);
+    a->C = W * m * m + r->e;
 }
 
 static void agg_add(agg *s, const agg *a)
@@ -197,6 +200,19 @@ static tt_mnode branch_node(int rank, int32_t kid, int level, const agg *a)
     return r;
 }
 
+/* The split metric of a cell sampled at 2^rank points (see tt_mnode.sv): the weighted
+ * variance estimate W·var, or −1 where the cell may not split whatever the threshold (at
+ * max_lg, constant, or from uni_lg on without a peak's spread). */
+static float split_metric(const tt_master *ms, int level, double W, double m, double var,
+                          double spread)
+{
+    if (level >= ms->max_lg || !(var > 1e-14 * m * m))
+        return -1;
+    if (level >= ms->uni_lg && !(spread > 0.35 * (fabs(m) + ms->ss_abs)))
+        return -1;
+    return (float)(W * var);
+}
+
 /* Build the subtree of cell (level, ix) in w's pool; returns its node, *a its aggregate.
  * self: the cell is its own σ-partner (TT4 reciprocal). */
 static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a)
@@ -207,25 +223,23 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
     for (int d = 0; d < R; d++)
         lo[d] = ix[d] * wd;
     double W = vol * tt_weight(&ms->fn, lo, wd);
-    int split = level < ms->max_lg;
     double m = 0, var = 0, spread = 0;
+    float sv = INFINITY; /* above min_lg: always split */
     if (level >= ms->min_lg) {
         m = sample_cell(w, lo, wd, 2, &var, &spread);
-        if (split)
-            split = W * var > ms->thr && var > 1e-14 * m * m;
-        if (split && level >= ms->uni_lg)
-            split = spread > 0.35 * (fabs(m) + ms->ss_abs);
+        sv = split_metric(ms, level, W, m, var, spread);
     }
+    int split = level < ms->max_lg && (level < ms->min_lg || (double)sv > ms->thr);
     if (!split) {
         if (spread > 0.35 * (fabs(m) + ms->ss_abs))
             m = sample_cell(w, lo, wd, 4, &var, &spread);
         if (m < 0)
             m = 0;
         m = keep_digits(R, m);
-        leaf_agg(a, vol, W, m, var);
-        tt_mnode r = { .kid = -1, .mir = -1, .m = (float)m, .e = (float)(W * var),
+        tt_mnode r = { .kid = -1, .mir = -1, .m = (float)m, .e = (float)(W * var), .sv = sv,
                        .level = (uint8_t)level };
         r.len = val_len(r.m);
+        leaf_agg(a, vol, W, &r);
         return r;
     }
     size_t k0;
@@ -254,7 +268,9 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
         agg_add(&sum, &ca[c]);
     }
     *a = sum;
-    return branch_node(R, (int32_t)k0, level, &sum);
+    tt_mnode b = branch_node(R, (int32_t)k0, level, &sum);
+    b.sv = sv;
+    return b;
 }
 
 static void *work(void *arg)
@@ -342,6 +358,7 @@ static void top_layout(top *tp, size_t node, int level, const uint32_t *ix, int 
         r->mir = -1;
         r->m = 0;
         r->e = 0;
+        r->sv = -1;
         r->len = 1;
         r->level = (uint8_t)(level + 1);
         if (R == 3 && level == 0 && (c & 1))
@@ -360,16 +377,22 @@ static void top_layout(top *tp, size_t node, int level, const uint32_t *ix, int 
     }
 }
 
-/* Aggregates of the top levels once the items are in: node n's aggregate; sets the m, e
- * of branches; mirror children copy their partner (an earlier sibling). */
-static agg top_finish(tt_master *ms, size_t n, const int32_t *item_of, const item *items)
+/* Aggregates of the subtree of non-mirror node n (cell level, ix), recomputed from the
+ * leaves up: branches get their m and e from their children, mirror children copy their
+ * partner (an earlier sibling). The same sums in the same order as build(), so the values
+ * do not depend on whether the master was built at once or refined. */
+static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
 {
-    if (item_of[n] >= 0)
-        return items[item_of[n]].a;
     int R = ms->rank, nk = 1 << R;
     agg sum = { 0 }, ca[16];
+    if (ms->nd[n].kid < 0) {
+        double wd = ldexp(1.0, -level), lo[4], vol = pow(wd, R);
+        for (int d = 0; d < R; d++)
+            lo[d] = ix[d] * wd;
+        leaf_agg(&sum, vol, vol * tt_weight(&ms->fn, lo, wd), &ms->nd[n]);
+        return sum;
+    }
     size_t k0 = (size_t)ms->nd[n].kid;
-    int level = ms->nd[n].level;
     for (int c = 0; c < nk; c++) {
         tt_mnode *r = &ms->nd[k0 + (size_t)c];
         if (r->mir >= 0) {
@@ -382,40 +405,34 @@ static agg top_finish(tt_master *ms, size_t n, const int32_t *item_of, const ite
             memset(&ca[c], 0, sizeof ca[c]);
             ca[c].V = 0.125; /* zero-valued, never queried */
         } else {
-            ca[c] = top_finish(ms, k0 + (size_t)c, item_of, items);
+            uint32_t cx[4] = { 0 };
+            for (int d = 0; d < R; d++)
+                cx[d] = 2 * ix[d] + ((c >> d) & 1);
+            ca[c] = recompute(ms, k0 + (size_t)c, level + 1, cx);
         }
         agg_add(&sum, &ca[c]);
     }
-    tt_mnode b = branch_node(R, (int32_t)k0, level, &sum);
-    ms->nd[n] = b;
+    float sv = ms->nd[n].sv;
+    ms->nd[n] = branch_node(R, (int32_t)k0, level, &sum);
+    ms->nd[n].sv = sv;
     return sum;
 }
 
-int tt_master_build(tt_master *ms, int nthreads, void (*progress)(void *, double), void *pctx)
+/* Build the items' subtrees over nthreads workers and splice them into ms->nd: each
+ * item's node is replaced by its subtree's root. 0 or GN_ENOMEM. */
+static int run_items(tt_master *ms, item *items, size_t nitems, int nthreads,
+                     void (*progress)(void *, double), void *pctx)
 {
     int R = ms->rank, rc = 0;
-    ms->n = 0;
-    size_t root;
-    if (top_add(ms, 1, &root))
-        return GN_ENOMEM;
-    ms->nd[0] = (tt_mnode){ .kid = -1, .mir = -1, .len = 1 };
-    top tp = { .ms = ms, .ls = ms->min_lg < (R == 3 ? 3 : 2) ? ms->min_lg : (R == 3 ? 3 : 2) };
-    if (R == 3 && tp.ls < 1)
-        tp.ls = 1; /* the TT3 root is always a branch */
-    uint32_t ix0[4] = { 0 };
-    top_layout(&tp, 0, 0, ix0, ms->fn.recip && R == 4);
-    if (tp.fail) {
-        free(tp.items);
-        return GN_ENOMEM;
-    }
     if (nthreads < 1)
         nthreads = 1;
     worker *ws = calloc((size_t)nthreads, sizeof *ws);
-    shared sh = { .items = tp.items, .nitems = tp.nitems, .progress = progress, .pctx = pctx };
+    shared sh = { .items = items, .nitems = nitems, .progress = progress, .pctx = pctx };
     pthread_mutex_init(&sh.mu, NULL);
     pthread_t *th = calloc((size_t)nthreads, sizeof *th);
     size_t nbuf = (size_t)1 << (2 * R); /* 4^rank samples at most */
-    if (!ws || !th) {
+    size_t *base = calloc((size_t)nthreads, sizeof *base);
+    if (!ws || !th || !base) {
         rc = GN_ENOMEM;
         goto out;
     }
@@ -437,38 +454,28 @@ int tt_master_build(tt_master *ms, int nthreads, void (*progress)(void *, double
     for (int k = 1; k < nthreads; k++)
         if (ws[k].fail != 2)
             pthread_join(th[k], NULL);
-    size_t total = ms->n, bufb = 0;
+    size_t total = ms->n, bufb = 0, poolb = 0;
     for (int k = 0; k < nthreads; k++) {
         if (ws[k].fail == 1)
             rc = GN_ENOMEM;
         total += ws[k].n;
         ms->evals += ws[k].evals;
         bufb += nbuf * (size_t)(R + 1) * sizeof(double);
+        poolb += ws[k].cap * sizeof(tt_mnode);
     }
     if (rc)
         goto out;
-    {
-        size_t poolb = 0;
-        for (int k = 0; k < nthreads; k++)
-            poolb += ws[k].cap * sizeof(tt_mnode);
-        /* peak: the pools while the spliced array is allocated */
-        ms->work_bytes = poolb + bufb + total * sizeof(tt_mnode) + ms->cap * sizeof(tt_mnode);
-    }
-    size_t ntop = ms->n;
-    tt_mnode *nd = realloc(ms->nd, total * sizeof *nd);
-    if (!nd) {
-        rc = GN_ENOMEM;
-        goto out;
-    }
-    ms->nd = nd;
-    ms->cap = total;
-    size_t *base = calloc((size_t)nthreads, sizeof *base);
-    int32_t *item_of = malloc(ntop * sizeof *item_of);
-    if (!base || !item_of) {
-        free(base);
-        free(item_of);
-        rc = GN_ENOMEM;
-        goto out;
+    /* peak: the pools while the spliced array is allocated */
+    size_t wb = poolb + bufb + total * sizeof(tt_mnode) + ms->cap * sizeof(tt_mnode);
+    ms->work_bytes = wb > ms->work_bytes ? wb : ms->work_bytes;
+    if (total > ms->cap) {
+        tt_mnode *nd = realloc(ms->nd, total * sizeof *nd);
+        if (!nd) {
+            rc = GN_ENOMEM;
+            goto out;
+        }
+        ms->nd = nd;
+        ms->cap = total;
     }
     for (int k = 0; k < nthreads; k++) {
         base[k] = ms->n;
@@ -484,24 +491,12 @@ int tt_master_build(tt_master *ms, int nthreads, void (*progress)(void *, double
         ws[k].nd = NULL;
         ws[k].n = ws[k].cap = 0;
     }
-    for (size_t j = 0; j < ntop; j++)
-        item_of[j] = -1;
-    for (size_t j = 0; j < tp.nitems; j++) {
-        item *it = &tp.items[j];
-        tt_mnode r = it->res;
+    for (size_t j = 0; j < nitems; j++) {
+        tt_mnode r = items[j].res;
         if (r.kid >= 0)
-            r.kid += (int32_t)base[it->worker];
-        ms->nd[it->node] = r;
-        item_of[it->node] = (int32_t)j;
+            r.kid += (int32_t)base[items[j].worker];
+        ms->nd[items[j].node] = r;
     }
-    if (ms->nd[0].kid >= 0 && item_of[0] < 0) {
-        agg a = top_finish(ms, 0, item_of, tp.items);
-        ms->qtot = a.C;
-    } else if (tp.nitems) {
-        ms->qtot = tp.items[0].a.C;
-    }
-    free(base);
-    free(item_of);
 out:
     if (ws)
         for (int k = 0; k < nthreads; k++) {
@@ -511,9 +506,85 @@ out:
         }
     free(ws);
     free(th);
-    free(tp.items);
+    free(base);
     pthread_mutex_destroy(&sh.mu);
     return rc;
+}
+
+int tt_master_build(tt_master *ms, int nthreads, void (*progress)(void *, double), void *pctx)
+{
+    int R = ms->rank;
+    ms->n = 0;
+    ms->work_bytes = 0;
+    size_t root;
+    if (top_add(ms, 1, &root))
+        return GN_ENOMEM;
+    ms->nd[0] = (tt_mnode){ .kid = -1, .mir = -1, .sv = -1, .len = 1 };
+    top tp = { .ms = ms, .ls = ms->min_lg < (R == 3 ? 3 : 2) ? ms->min_lg : (R == 3 ? 3 : 2) };
+    if (R == 3 && tp.ls < 1)
+        tp.ls = 1; /* the TT3 root is always a branch */
+    uint32_t ix0[4] = { 0 };
+    top_layout(&tp, 0, 0, ix0, ms->fn.recip && R == 4);
+    int rc = tp.fail ? GN_ENOMEM : run_items(ms, tp.items, tp.nitems, nthreads, progress, pctx);
+    free(tp.items);
+    if (rc)
+        return rc;
+    ms->qtot = recompute(ms, 0, 0, ix0).C;
+    return 0;
+}
+
+/* The leaves of the subtree of non-mirror node n that split at ms->thr, as items. */
+static void collect(top *tp, size_t n, int level, const uint32_t *ix, int self)
+{
+    tt_master *ms = tp->ms;
+    const tt_mnode *r = &ms->nd[n];
+    int R = ms->rank, nk = 1 << R;
+    if (r->kid < 0) {
+        if (level >= ms->max_lg || !((double)r->sv > ms->thr))
+            return;
+        if (tp->nitems == tp->capitems) {
+            size_t cap = tp->capitems ? 2 * tp->capitems : 256;
+            item *it = realloc(tp->items, cap * sizeof *it);
+            if (!it) {
+                tp->fail = 1;
+                return;
+            }
+            tp->items = it;
+            tp->capitems = cap;
+        }
+        item *it = &tp->items[tp->nitems++];
+        memset(it, 0, sizeof *it);
+        it->level = level;
+        it->self = self;
+        memcpy(it->ix, ix, sizeof it->ix);
+        it->node = n;
+        return;
+    }
+    size_t k0 = (size_t)r->kid;
+    for (int c = 0; c < nk && !tp->fail; c++) {
+        if (ms->nd[k0 + (size_t)c].mir >= 0)
+            continue; /* follows its partner */
+        int sc = self ? sigma_child(c) : c;
+        uint32_t cx[4] = { 0 };
+        for (int d = 0; d < R; d++)
+            cx[d] = 2 * ix[d] + ((c >> d) & 1);
+        collect(tp, k0 + (size_t)c, level + 1, cx, self && sc == c);
+    }
+}
+
+int tt_master_refine(tt_master *ms, double thr, int nthreads, void (*progress)(void *, double),
+                     void *pctx)
+{
+    ms->thr = thr;
+    top tp = { .ms = ms };
+    uint32_t ix0[4] = { 0 };
+    collect(&tp, 0, 0, ix0, ms->fn.recip && ms->rank == 4);
+    int rc = tp.fail ? GN_ENOMEM : run_items(ms, tp.items, tp.nitems, nthreads, progress, pctx);
+    free(tp.items);
+    if (rc)
+        return rc;
+    ms->qtot = recompute(ms, 0, 0, ix0).C;
+    return 0;
 }
 
 void tt_master_free(tt_master *ms)

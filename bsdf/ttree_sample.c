@@ -1,7 +1,8 @@
 /* ttree_sample.c — the tensor-tree builder's view of a source: the direction pair that
  * RADIANCE's reader maps to a grid position (the inverse of gn_ttree_pos), source values
  * there (one slice per incident position when the source has slices; the mean of both
- * argument orders for a reciprocal reflection tree), and the weight of a cell under the
+ * argument orders for a reciprocal reflection tree, unless the source is reciprocal
+ * itself), and the weight of a cell under the
  * held-out query measure. See ttree_build_internal.h. */
 #include "ttree_build_internal.h"
 
@@ -46,7 +47,7 @@ void tt_eval(const tt_fn *fn, int n, const double *x, double *v, size_t *evals)
         for (int j = k; j < e; j++) {
             tt_dirs(fn, x + j * R, i, o);
             double f = sl ? src->slice_eval(sl, o) : src->eval(src->ctx, i, o);
-            if (fn->recip) {
+            if (fn->recip && !fn->src_recip) {
                 f = 0.5 * (f + src->eval(src->ctx, o, i));
                 (*evals)++;
             }
@@ -82,7 +83,7 @@ void tt_eval_grid(const tt_fn *fn, int ni, const double *xi, int no, const doubl
         for (int b = 0; b < no; b++) {
             const double *o = scratch + 3 * b;
             double f = sl ? src->slice_eval(sl, o) : src->eval(src->ctx, i, o);
-            if (fn->recip) {
+            if (fn->recip && !fn->src_recip) {
                 f = 0.5 * (f + src->eval(src->ctx, o, i));
                 (*evals)++;
             }

@@ -12,3 +12,5 @@ target_include_directories(test_ttree_small PRIVATE ${CMAKE_SOURCE_DIR}/tests/bs
 gn_test(test_ttree_deep SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_deep.c LIBS gn_bsdf
         TIMEOUT 300 LABELS ttree)
 target_include_directories(test_ttree_deep PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
+gn_test(test_ttree_reuse SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_reuse.c LIBS gn_bsdf
+        TIMEOUT 300 LABELS ttree)
