@@ -8,7 +8,7 @@
  * held-out pairs (tests/ttree/tt_heldout.h), the RMS reciprocity gap of R on those pairs
  * √(Σ(f(i,o)−f(o,i))²/Σ mean²), the builder's own estimate and its largest relative gap
  * (TT4 rows also the child's CPU seconds: wall time on a shared machine overstates).
- * Usage: bench_ttree [quick | tt4]. */
+ * Usage: bench_ttree [quick | tt4 | deep] (deep: only the deep_lg TT4 rows). */
 #include "bsdf.h"
 #include "tt_heldout.h"
 #include "ttree_internal.h"
@@ -230,6 +230,8 @@ int main(int argc, char **argv)
 {
     int quick = argc > 1 && strcmp(argv[1], "quick") == 0;
     int only4 = argc > 1 && strcmp(argv[1], "tt4") == 0;
+    int deep = argc > 1 && strcmp(argv[1], "deep") == 0; /* only the deep TT4 rows */
+    only4 |= deep;
     static const row quick_rows[] = { { "TT3 uniform max_lg 4", 3, 4, 0, 0, 0 } };
     static const row rows[] = {
         { "TT3 auto (budget 0.05)", 3, 0, -1, 0, 0 },
@@ -256,9 +258,9 @@ int main(int argc, char **argv)
     printf("%-28s %12s %9s %9s\n", "case", "bytes", "wall", "peak RSS");
     int rc = 0;
     for (int k = 0; k < n; k++)
-        if (!only4 || rs[k].rank == 4)
+        if ((!only4 || rs[k].rank == 4) && (!deep || rs[k].deep_lg))
             rc |= run(&rs[k]);
-    if (!quick) {
+    if (!quick && !deep) {
         if (!only4)
             rc |= run_centre(3, 6);
         rc |= run_centre(4, 5);

@@ -66,7 +66,10 @@ typedef struct tt_mnode {
     float e;      /* weighted squared error of replacing the subtree by m */
     float sv;     /* the split metric of the cell's 2^rank samples: the cell splits when
                      sv > thr (−1: never at this level by the other rules, +inf: always) */
+    float m2, e2; /* TT4: m to 2 significant digits and the collapse error with it (the
+                     pruning prints it where the bytes saved outweigh the error; TT3: m, e) */
     uint8_t len;  /* text length of m as printed ("%.4g") */
+    uint8_t len2; /* text length of m2 */
     uint8_t level;
 } tt_mnode;
 
@@ -108,7 +111,8 @@ int tt_master_refine(tt_master *ms, double thr, int nthreads, void (*progress)(v
 /* ------------------------------------------------------------------ pruning */
 
 /* Leaf marks of the pruned tree for Lagrange multiplier lam (bytes cost lam each) and a
- * depth limit: mark[n] = 1 where the pruned tree has a leaf. Returns the estimated text
+ * depth limit: mark[n] bit 0 where the pruned tree has a leaf, bit 2 where that leaf's
+ * value is printed to 2 significant digits (m2). Returns the estimated text
  * bytes; *err gets the summed collapse error. */
 double tt_prune(const tt_master *ms, double lam, int max_lg, uint8_t *mark, double *cost,
                 double *err);

@@ -377,6 +377,26 @@ static void top_layout(top *tp, size_t node, int level, const uint32_t *ix, int 
     }
 }
 
+/* The 2-digit alternative of node r with aggregate a (TT4; TT3 and values that have no
+ * third digit: the value itself): m2, its length and the collapse error with it. */
+static void set_alt(int rank, tt_mnode *r, const agg *a)
+{
+    r->m2 = r->m;
+    r->e2 = r->e;
+    r->len2 = r->len;
+    if (rank != 4 || !(r->m > 0))
+        return;
+    char b[32];
+    snprintf(b, sizeof b, "%.2g", (double)r->m);
+    float m2 = strtof(b, NULL);
+    if (m2 == r->m)
+        return;
+    double m = m2;
+    r->m2 = m2;
+    r->e2 = (float)fmax(a->C - 2 * m * a->B + m * m * a->A, 0);
+    r->len2 = val_len(m2);
+}
+
 /* Aggregates of the subtree of non-mirror node n (cell level, ix), recomputed from the
  * leaves up: branches get their m and e from their children, mirror children copy their
  * partner (an earlier sibling). The same sums in the same order as build(), so the values
@@ -390,6 +410,7 @@ static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
         for (int d = 0; d < R; d++)
             lo[d] = ix[d] * wd;
         leaf_agg(&sum, vol, vol * tt_weight(&ms->fn, lo, wd), &ms->nd[n]);
+        set_alt(R, &ms->nd[n], &sum);
         return sum;
     }
     size_t k0 = (size_t)ms->nd[n].kid;
@@ -415,6 +436,7 @@ static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
     float sv = ms->nd[n].sv;
     ms->nd[n] = branch_node(R, (int32_t)k0, level, &sum);
     ms->nd[n].sv = sv;
+    set_alt(R, &ms->nd[n], &sum);
     return sum;
 }
 

@@ -9,7 +9,9 @@
  * Packing writes the pruned tree as a gn_ttree: a subtree becomes one leaf grid of side
  * 2^h (its leaves' values replicated) when that prints fewer bytes than the branch; a
  * mirror subtree is emitted from its partner with children permuted by σ, values rounded
- * to the printed "%.4g" so that the tree in memory equals the one read back from text. */
+ * to the printed "%.4g" so that the tree in memory equals the one read back from text.
+ * A TT4 leaf may print its value to 2 significant digits instead of 3 (a byte or two
+ * less) where the pruning finds the error that adds worth less than the bytes. */
 #include "ttree_build_internal.h"
 
 #include <math.h>
@@ -38,9 +40,14 @@ static double dp(pr *p, size_t n)
         p->mark[n] = p->mark[r->mir];
         return p->cost[n] = p->cost[r->mir];
     }
-    double leaf = r->e + p->lam * (r->len + 5);
+    double leaf = r->e + p->lam * (r->len + 5), leaf2 = r->e2 + p->lam * (r->len2 + 5);
+    uint8_t lm = 1;
+    if (leaf2 < leaf) { /* the 2-digit value costs less error than its bytes are worth */
+        leaf = leaf2;
+        lm = 5;
+    }
     if (r->kid < 0 || r->level >= p->max_lg) {
-        p->mark[n] = 1;
+        p->mark[n] = lm;
         return p->cost[n] = leaf;
     }
     int nk = 1 << p->ms->rank;
@@ -48,7 +55,7 @@ static double dp(pr *p, size_t n)
     for (int c = 0; c < nk; c++)
         br += dp(p, (size_t)r->kid + (size_t)c);
     int force = n == 0 && p->ms->rank == 3;
-    p->mark[n] = !force && leaf <= br;
+    p->mark[n] = !force && leaf <= br ? lm : 0;
     return p->cost[n] = p->mark[n] ? leaf : br;
 }
 
@@ -58,6 +65,11 @@ static void tally(const tt_master *ms, const uint8_t *mark, size_t n, double *er
     while (ms->nd[n].mir >= 0)
         n = (size_t)ms->nd[n].mir;
     const tt_mnode *r = &ms->nd[n];
+    if (mark[n] & 4) {
+        *err += r->e2;
+        *bytes += r->len2 + 5;
+        return;
+    }
     if (mark[n]) {
         *err += r->e;
         *bytes += r->len + 5;
@@ -95,8 +107,10 @@ double tt_prune_lookup(const tt_master *ms, const uint8_t *mark, const double *x
                 p[d] = q[d] > top ? top : q[d];
             n = (size_t)ms->nd[n].mir;
         }
-        if (mark[n] & 1)
-            return ms->nd[n].m > 0 ? ms->nd[n].m : 0;
+        if (mark[n] & 1) {
+            float v = (mark[n] & 4) ? ms->nd[n].m2 : ms->nd[n].m;
+            return v > 0 ? v : 0;
+        }
         int c = 0;
         for (int d = 0; d < R; d++) {
             double s = 2 * p[d];
@@ -131,7 +145,7 @@ static hg plan(pk *k, size_t n)
     hg out;
     if (k->mark[n] & 1) {
         out.h = 0;
-        out.g = r->len + 1;
+        out.g = ((k->mark[n] & 4) ? r->len2 : r->len) + 1;
         out.best = out.g + 4;
         k->h[n] = 0;
         return out;
@@ -183,7 +197,7 @@ static void fill(pk *k, size_t n, int flag, float *g, size_t side, const size_t 
         flag ^= 1;
     }
     if (k->mark[n] & 1) {
-        float v = printed(ms->nd[n].m);
+        float v = printed((k->mark[n] & 4) ? ms->nd[n].m2 : ms->nd[n].m);
         size_t cnt = 1;
         for (int d = 0; d < R; d++)
             cnt *= bs;
@@ -253,7 +267,7 @@ int tt_pack(const tt_master *ms, const uint8_t *mark, gn_ttree *t)
     }
     memcpy(k.mark, mark, ms->n);
     for (size_t j = 0; j < ms->n; j++)
-        k.mark[j] &= 1;
+        k.mark[j] &= 5;
     gn_ttree_free(t);
     gn_ttree_init(t, ms->rank);
     plan(&k, 0);

@@ -18,7 +18,8 @@
 
 static const char ttree_usage[] =
     "usage: gonio ttree (INTERP | FIT.json | FILES... | --db DB --run RUN) -o OUT.xml\n"
-    "                   [--rank 3|4] [--res K] [--tolerance T] [--budget E] [--max-bytes N]\n"
+    "                   [--rank 3|4] [--res K] [--deep K] [--tolerance T] [--budget E]\n"
+    "                   [--max-bytes N]\n"
     "                   [--parts rf,tf,...] [--name NAME] [--holdout F] [--truth FILE]\n"
     "                   [--no-reciprocal] [--threads N] [--json] [--quiet]\n"
     "  Tabulate a BSDF as adaptive RADIANCE tensor trees in an LBNL WindowElement XML file.\n"
@@ -26,6 +27,8 @@ static const char ttree_usage[] =
     "  (relative RMS of the tree against its source, default 0.05) at the smallest size.\n"
     "  --rank R       3 (isotropic) or 4; default from the input's symmetry\n"
     "  --res K        deepest level: 2^K cells per dimension      --tolerance T  merge tolerance\n"
+    "  --deep K       refine beyond --res, down to 2^K, only where the lobe is (0: off;\n"
+    "                 rank 4 default 8, and then --res defaults to 5; rank 3 default 0)\n"
     "  --parts P      components to write (default: all the input holds): rf rb tf tb\n"
     "  --truth FILE   score the XML against exact values \"ti pi to po bsdf\" (pab-opto angles)\n"
     "  --no-reciprocal  tabulate f(i,o) as is (default: reflection as (f(i,o)+f(o,i))/2)\n";
@@ -131,6 +134,7 @@ static int run_table(int argc, char **argv, int klems)
     const char *db = NULL, *run_s = NULL, *out = NULL, *rank_s = NULL, *res_s = NULL;
     const char *tol_s = NULL, *bud_s = NULL, *maxb_s = NULL, *parts_s = NULL, *name = NULL;
     const char *hold_s = NULL, *truth_p = NULL, *threads = NULL, *basis_s = NULL, *ns_s = NULL;
+    const char *deep_s = NULL;
     int json = 0, quiet = 0, norecip = 0;
     cli_opt opts[] = {CLI_FLAG("no-reciprocal", &norecip),CLI_VAL("db", &db),           CLI_VAL("run", &run_s),
                       CLI_VAL("o", &out),           CLI_VAL("out", &out),
@@ -140,7 +144,8 @@ static int run_table(int argc, char **argv, int klems)
                       CLI_VAL("name", &name),       CLI_VAL("holdout", &hold_s),
                       CLI_VAL("truth", &truth_p),   CLI_VAL("threads", &threads),
                       CLI_VAL("basis", &basis_s),   CLI_VAL("samples", &ns_s),
-                      CLI_FLAG("json", &json),      CLI_FLAG("quiet", &quiet)};
+                      CLI_FLAG("json", &json),      CLI_FLAG("quiet", &quiet),
+                      CLI_VAL("deep", &deep_s)};
     size_t nopts = sizeof opts / sizeof opts[0];
     const char **pos = malloc((size_t)(argc + 1) * sizeof *pos);
     if (!pos)
@@ -154,6 +159,7 @@ static int run_table(int argc, char **argv, int klems)
     gn_err e;
     gn_err_clear(&e);
     double hold = 0.1, th = 0, rank = 0, res = 0, tol = -1, bud = 0.05, maxb = 0, ns = 256;
+    double deep = -1;
     long long run = 0;
     unsigned want = 0xF;
     gn_klems_basis basis;
@@ -172,12 +178,13 @@ static int run_table(int argc, char **argv, int klems)
              cli_num(rank_s, 3, 4, &rank) || cli_num(res_s, 1, 12, &res) ||
              cli_num(tol_s, 0, 10, &tol) || cli_num(bud_s, 1e-4, 1, &bud) ||
              cli_num(maxb_s, 1, 1e12, &maxb) || cli_num(ns_s, 1, 65536, &ns) ||
+             cli_num(deep_s, 0, 12, &deep) || deep != floor(deep) ||
              (rank_s && rank != 3 && rank != 4) || res != floor(res))
         bad = "a numeric option is out of range (see --help)";
     else if (parts_s && !(want = parse_parts(parts_s)))
         bad = "--parts: a comma-separated list of rf, rb, tf, tb";
-    else if (klems && (rank_s || res_s || tol_s || bud_s || maxb_s))
-        bad = "--rank, --res, --tolerance, --budget, --max-bytes are gonio ttree options";
+    else if (klems && (rank_s || res_s || tol_s || bud_s || maxb_s || deep_s))
+        bad = "--rank, --res, --deep, --tolerance, --budget, --max-bytes are gonio ttree options";
     else if (klems && norecip)
         bad = "--no-reciprocal is a gonio ttree option";
     else if (!klems && (basis_s || ns_s))
@@ -243,6 +250,11 @@ static int run_table(int argc, char **argv, int klems)
             gn_ttree_opts_default(&to);
             to.rank = rk;
             to.max_lg = (int)res;
+            /* TT4: local refinement to 2^8 from a 2^5 grid by default (bench_ttree: 0.23
+             * held-out at 3 MB against 0.65 for a plain 2^6 tree of 2.3 MB) */
+            to.deep_lg = deep >= 0 ? (int)deep : rk == 4 ? 8 : 0;
+            if (rk == 4 && !res_s && to.deep_lg > 5)
+                to.max_lg = 5;
             to.tolerance = tol;
             to.error_budget = bud;
             to.max_bytes = (size_t)maxb;
