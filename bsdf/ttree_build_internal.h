@@ -66,8 +66,9 @@ typedef struct tt_mnode {
     float e;      /* weighted squared error of replacing the subtree by m */
     float sv;     /* the split metric of the cell's 2^rank samples: the cell splits when
                      sv > thr (−1: never at this level by the other rules, +inf: always) */
-    float m2, e2; /* TT4: m to 2 significant digits and the collapse error with it (the
-                     pruning prints it where the bytes saved outweigh the error; TT3: m, e) */
+    float m2, e2; /* TT4: m to 2 significant digits (where within 1 % of m) and the
+                     collapse error with it (the pruning prints it where the bytes saved
+                     outweigh the error); TT3 and otherwise: m, e */
     uint8_t len;  /* text length of m as printed ("%.4g") */
     uint8_t len2; /* text length of m2 */
     uint8_t level;

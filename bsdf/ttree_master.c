@@ -377,8 +377,8 @@ static void top_layout(top *tp, size_t node, int level, const uint32_t *ix, int 
     }
 }
 
-/* The 2-digit alternative of node r with aggregate a (TT4; TT3 and values that have no
- * third digit: the value itself): m2, its length and the collapse error with it. */
+/* The 2-digit alternative of node r with aggregate a (TT4, where it is within 1 % of m;
+ * TT3, values that have no third digit, and others: the value itself): m2, its length and the collapse error with it. */
 static void set_alt(int rank, tt_mnode *r, const agg *a)
 {
     r->m2 = r->m;
@@ -389,8 +389,8 @@ static void set_alt(int rank, tt_mnode *r, const agg *a)
     char b[32];
     snprintf(b, sizeof b, "%.2g", (double)r->m);
     float m2 = strtof(b, NULL);
-    if (m2 == r->m)
-        return;
+    if (m2 == r->m || fabs(m2 - r->m) > 0.01 * r->m)
+        return; /* within 1 %: a cell's value stays its mean to a few per cent */
     double m = m2;
     r->m2 = m2;
     r->e2 = (float)fmax(a->C - 2 * m * a->B + m * m * a->A, 0);

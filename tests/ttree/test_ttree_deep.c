@@ -169,7 +169,8 @@ int main(void)
             in &= pos[d] >= lo[c][d] && pos[d] < lo[c][d] + wd[c];
         ok_pos += in && gn_ttree_lookup(&p, pos) == (val[c] > 0 ? val[c] : 0) &&
                   tth_query(&p, GN_PART_RF, i, v) == gn_ttree_lookup(&p, pos);
-        /* the model's mean over the cell (the tree rounds to 4 digits; reciprocal mean) */
+        /* the model's mean over the cell (reciprocal mean) to 3 %, + 1 % where the tree
+         * prints 2 significant digits (the builder allows that only within 1 %) */
         const int S = 8;
         double sum = 0;
         for (int a = 0; a < S * S * S * S; a++) {
@@ -182,7 +183,7 @@ int main(void)
             sum += 0.5 * (gn_walter_value(&w, ii, oo) + gn_walter_value(&w, oo, ii));
         }
         double mean = sum / (S * S * S * S);
-        int good = fabs(val[c] - mean) <= 0.03 * mean + 1e-3;
+        int good = fabs(val[c] - mean) <= 0.04 * mean + 1e-3;
         ok_val += good;
         big += mean > 1;
         if (!good && nc - ok_val < 5)
