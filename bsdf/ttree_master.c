@@ -359,7 +359,10 @@ static void top_layout(top *tp, size_t node, int level, const uint32_t *ix, int 
         r->m = 0;
         r->e = 0;
         r->sv = -1;
+        r->m2 = 0; /* TT3's unused half keeps these; recompute sets the others' */
+        r->e2 = 0;
         r->len = 1;
+        r->len2 = 1;
         r->level = (uint8_t)(level + 1);
         if (R == 3 && level == 0 && (c & 1))
             continue; /* TT3: the unused upper half of dimension 0, "{ 0 }" */
