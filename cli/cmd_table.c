@@ -271,6 +271,8 @@ static int run_table(int argc, char **argv, int klems)
             to.max_bytes = (size_t)maxb;
             to.nthreads = (int)th;
             to.reciprocal = !norecip;
+            /* the interpolant's reflection is reciprocal itself: no second evaluation */
+            to.src_reciprocal = in.r.kind == GN_REPR_INTERP;
             if (!quiet && cli_progress(0)) {
                 to.progress = tree_progress;
                 to.progress_ctx = (void *)pn;

@@ -93,6 +93,7 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
         o.rank = r.isotropic ? 3 : 4;
         o.error_budget = c->budget;
         o.max_bytes = TTREE_MAX_BYTES;
+        o.src_reciprocal = 1; /* the interpolant's reflection is reciprocal itself */
         o.progress = on_progress;
         o.progress_ctx = c;
         gn_ttree_stats st;
