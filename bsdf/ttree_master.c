@@ -191,7 +191,7 @@ static double keep_digits(int rank, double v)
 /* Branch node values from the children's aggregate. */
 static tt_mnode branch_node(int rank, int32_t kid, int level, const agg *a)
 {
-    tt_mnode r = { .kid = kid, .mir = -1, .level = (uint8_t)level };
+    tt_mnode r = {.kid = kid, .mir = -1, .level = (uint8_t)level};
     double m = keep_digits(rank, a->V > 0 ? a->M1 / a->V : 0);
     double e = a->C - 2 * m * a->B + m * m * a->A;
     r.m = (float)m;
@@ -236,8 +236,12 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
         if (m < 0)
             m = 0;
         m = keep_digits(R, m);
-        tt_mnode r = { .kid = -1, .mir = -1, .m = (float)m, .e = (float)(W * var), .sv = sv,
-                       .level = (uint8_t)level };
+        tt_mnode r = {.kid = -1,
+                      .mir = -1,
+                      .m = (float)m,
+                      .e = (float)(W * var),
+                      .sv = sv,
+                      .level = (uint8_t)level};
         r.len = val_len(r.m);
         leaf_agg(a, vol, W, &r);
         return r;
@@ -246,10 +250,10 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
     if (pool_add(w, (size_t)nk, &k0)) {
         w->fail = 1;
         memset(a, 0, sizeof *a);
-        tt_mnode r = { .kid = -1, .mir = -1, .level = (uint8_t)level };
+        tt_mnode r = {.kid = -1, .mir = -1, .level = (uint8_t)level};
         return r;
     }
-    agg sum = { 0 };
+    agg sum = {0};
     agg ca[16];
     for (int c = 0; c < nk; c++) {
         uint32_t cx[4];
@@ -322,28 +326,36 @@ static int top_add(tt_master *ms, size_t n, size_t *first)
     return 0;
 }
 
+/* Append a work item for node (its level, grid index and mirror flag) to tp's list.
+ * Returns 1, or 0 with tp->fail set when the list cannot grow. */
+static int push_item(top *tp, int level, const uint32_t *ix, int self, size_t node)
+{
+    if (tp->nitems == tp->capitems) {
+        size_t cap = tp->capitems ? 2 * tp->capitems : 256;
+        item *it = realloc(tp->items, cap * sizeof *it);
+        if (!it) {
+            tp->fail = 1;
+            return 0;
+        }
+        tp->items = it;
+        tp->capitems = cap;
+    }
+    item *it = &tp->items[tp->nitems++];
+    memset(it, 0, sizeof *it);
+    it->level = level;
+    it->self = self;
+    memcpy(it->ix, ix, sizeof it->ix);
+    it->node = node;
+    return 1;
+}
+
 static void top_layout(top *tp, size_t node, int level, const uint32_t *ix, int self)
 {
     tt_master *ms = tp->ms;
     int R = ms->rank, nk = 1 << R;
     if (level == tp->ls) {
-        if (tp->nitems == tp->capitems) {
-            size_t cap = tp->capitems ? 2 * tp->capitems : 256;
-            item *it = realloc(tp->items, cap * sizeof *it);
-            if (!it) {
-                tp->fail = 1;
-                return;
-            }
-            tp->items = it;
-            tp->capitems = cap;
-        }
-        item *it = &tp->items[tp->nitems++];
-        memset(it, 0, sizeof *it);
-        it->level = level;
-        it->self = self;
-        memcpy(it->ix, ix, sizeof it->ix);
-        it->node = node;
-        ms->nd[node].kid = -3; /* filled by an item */
+        if (push_item(tp, level, ix, self, node))
+            ms->nd[node].kid = -3; /* filled by an item */
         return;
     }
     size_t k0;
@@ -371,7 +383,7 @@ static void top_layout(top *tp, size_t node, int level, const uint32_t *ix, int 
             r->mir = (int32_t)(k0 + (size_t)sc);
             continue;
         }
-        uint32_t cx[4] = { 0 };
+        uint32_t cx[4] = {0};
         for (int d = 0; d < R; d++)
             cx[d] = 2 * ix[d] + ((c >> d) & 1);
         top_layout(tp, k0 + (size_t)c, level + 1, cx, self && sc == c);
@@ -381,7 +393,8 @@ static void top_layout(top *tp, size_t node, int level, const uint32_t *ix, int 
 }
 
 /* The 2-digit alternative of node r with aggregate a (TT4, where it is within 1 % of m;
- * TT3, values that have no third digit, and others: the value itself): m2, its length and the collapse error with it. */
+ * TT3, values that have no third digit, and others: the value itself): m2, its length and the
+ * collapse error with it. */
 static void set_alt(int rank, tt_mnode *r, const agg *a)
 {
     r->m2 = r->m;
@@ -407,7 +420,7 @@ static void set_alt(int rank, tt_mnode *r, const agg *a)
 static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
 {
     int R = ms->rank, nk = 1 << R;
-    agg sum = { 0 }, ca[16];
+    agg sum = {0}, ca[16];
     if (ms->nd[n].kid < 0) {
         double wd = ldexp(1.0, -level), lo[4], vol = pow(wd, R);
         for (int d = 0; d < R; d++)
@@ -429,7 +442,7 @@ static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
             memset(&ca[c], 0, sizeof ca[c]);
             ca[c].V = 0.125; /* zero-valued, never queried */
         } else {
-            uint32_t cx[4] = { 0 };
+            uint32_t cx[4] = {0};
             for (int d = 0; d < R; d++)
                 cx[d] = 2 * ix[d] + ((c >> d) & 1);
             ca[c] = recompute(ms, k0 + (size_t)c, level + 1, cx);
@@ -452,7 +465,7 @@ static int run_items(tt_master *ms, item *items, size_t nitems, int nthreads,
     if (nthreads < 1)
         nthreads = 1;
     worker *ws = calloc((size_t)nthreads, sizeof *ws);
-    shared sh = { .items = items, .nitems = nitems, .progress = progress, .pctx = pctx };
+    shared sh = {.items = items, .nitems = nitems, .progress = progress, .pctx = pctx};
     pthread_mutex_init(&sh.mu, NULL);
     pthread_t *th = calloc((size_t)nthreads, sizeof *th);
     size_t nbuf = (size_t)1 << (2 * R); /* 4^rank samples at most */
@@ -544,11 +557,11 @@ int tt_master_build(tt_master *ms, int nthreads, void (*progress)(void *, double
     size_t root;
     if (top_add(ms, 1, &root))
         return GN_ENOMEM;
-    ms->nd[0] = (tt_mnode){ .kid = -1, .mir = -1, .sv = -1, .len = 1 };
-    top tp = { .ms = ms, .ls = ms->min_lg < (R == 3 ? 3 : 2) ? ms->min_lg : (R == 3 ? 3 : 2) };
+    ms->nd[0] = (tt_mnode){.kid = -1, .mir = -1, .sv = -1, .len = 1};
+    top tp = {.ms = ms, .ls = ms->min_lg < (R == 3 ? 3 : 2) ? ms->min_lg : (R == 3 ? 3 : 2)};
     if (R == 3 && tp.ls < 1)
         tp.ls = 1; /* the TT3 root is always a branch */
-    uint32_t ix0[4] = { 0 };
+    uint32_t ix0[4] = {0};
     top_layout(&tp, 0, 0, ix0, ms->fn.recip && R == 4);
     int rc = tp.fail ? GN_ENOMEM : run_items(ms, tp.items, tp.nitems, nthreads, progress, pctx);
     free(tp.items);
@@ -567,22 +580,7 @@ static void collect(top *tp, size_t n, int level, const uint32_t *ix, int self)
     if (r->kid < 0) {
         if (level >= ms->max_lg || !((double)r->sv > ms->thr))
             return;
-        if (tp->nitems == tp->capitems) {
-            size_t cap = tp->capitems ? 2 * tp->capitems : 256;
-            item *it = realloc(tp->items, cap * sizeof *it);
-            if (!it) {
-                tp->fail = 1;
-                return;
-            }
-            tp->items = it;
-            tp->capitems = cap;
-        }
-        item *it = &tp->items[tp->nitems++];
-        memset(it, 0, sizeof *it);
-        it->level = level;
-        it->self = self;
-        memcpy(it->ix, ix, sizeof it->ix);
-        it->node = n;
+        push_item(tp, level, ix, self, n);
         return;
     }
     size_t k0 = (size_t)r->kid;
@@ -590,7 +588,7 @@ static void collect(top *tp, size_t n, int level, const uint32_t *ix, int self)
         if (ms->nd[k0 + (size_t)c].mir >= 0)
             continue; /* follows its partner */
         int sc = self ? sigma_child(c) : c;
-        uint32_t cx[4] = { 0 };
+        uint32_t cx[4] = {0};
         for (int d = 0; d < R; d++)
             cx[d] = 2 * ix[d] + ((c >> d) & 1);
         collect(tp, k0 + (size_t)c, level + 1, cx, self && sc == c);
@@ -601,8 +599,8 @@ int tt_master_refine(tt_master *ms, double thr, int nthreads, void (*progress)(v
                      void *pctx)
 {
     ms->thr = thr;
-    top tp = { .ms = ms };
-    uint32_t ix0[4] = { 0 };
+    top tp = {.ms = ms};
+    uint32_t ix0[4] = {0};
     collect(&tp, 0, 0, ix0, ms->fn.recip && ms->rank == 4);
     int rc = tp.fail ? GN_ENOMEM : run_items(ms, tp.items, tp.nitems, nthreads, progress, pctx);
     free(tp.items);
