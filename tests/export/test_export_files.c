@@ -9,6 +9,7 @@
  * RADIANCE (a byte copy and a .rad with no diffuse arguments) and to nothing else, with
  * the reason in the notes; a broken XML file is refused and writes nothing. */
 #include "check.h"
+#include "export/export_util.h"
 #include "export.h"
 #include "fit.h"
 
@@ -23,39 +24,6 @@
 
 #define KD 0.05
 #define KDT 0.03
-
-/* A fit result as the fit stage leaves it, from the paper's parameters p. */
-static gn_fit_result make(const gn_walter_params *p)
-{
-    gn_fit_result r;
-    memset(&r, 0, sizeof r);
-    r.params = *p;
-    gn_err e;
-    gn_err_clear(&e);
-    CHECK_MSG(gn_walter_init(&r.model, p, &e) == 0, "%s", e.msg);
-    r.variant = GN_FIT_PHYSICAL;
-    for (int k = 0; k < GN_FP_N; k++)
-        r.active[k] = 1;
-    r.halfwidth_r_deg = 2 * 0.644 * p->alpha_r * 180 / M_PI;
-    r.halfwidth_t_deg = 0.644 * p->alpha_t * 180 / M_PI;
-    return r;
-}
-
-static void fresh_dir(const char *dir)
-{
-    DIR *d = opendir(dir);
-    if (d) {
-        struct dirent *de;
-        char p[4400];
-        while ((de = readdir(d)))
-            if (de->d_name[0] != '.') {
-                snprintf(p, sizeof p, "%s/%s", dir, de->d_name);
-                unlink(p);
-            }
-        closedir(d);
-    }
-    CHECK_MSG(mkdir(dir, 0777) == 0 || errno == EEXIST, "%s", dir);
-}
 
 static int count_files(const char *dir)
 {
@@ -137,7 +105,7 @@ int main(void)
     p.model = GN_MODEL_WALTER;
     p.kd = KD, p.ksr = 0.9, p.f0r = 0.04, p.alpha_r = p.alpha_rx = p.alpha_ry = 0.3;
     p.kst = 0.85, p.alpha_t = 0.35, p.eta_i = 1, p.eta_o = 1.5, p.f0t = 0.04, p.kdt = KDT;
-    gn_fit_result r = make(&p);
+    gn_fit_result r = export_fit_of(&p);
 
     /* 1. every target's names, by hand */
     static const char *const want[GN_EXPORT_NTARGETS][3] = {

@@ -21,6 +21,7 @@
  * back (gn_bxml_read) against the fit's specular part evaluated with gn_walter_value on
  * random pairs of this test's own; with a reachable budget it says met. */
 #include "check.h"
+#include "export/export_util.h"
 #include "export.h"
 #include "fit.h"
 
@@ -52,18 +53,7 @@ static gn_fit_result make(void)
     p.model = GN_MODEL_WALTER;
     p.kd = KD, p.ksr = 0.9, p.f0r = 0.04, p.alpha_r = p.alpha_rx = p.alpha_ry = 0.3;
     p.kst = 0.85, p.alpha_t = 0.35, p.eta_i = 1, p.eta_o = 1.5, p.f0t = 0.04, p.kdt = KDT;
-    gn_fit_result r;
-    memset(&r, 0, sizeof r);
-    r.params = p;
-    gn_err e;
-    gn_err_clear(&e);
-    CHECK_MSG(gn_walter_init(&r.model, &p, &e) == 0, "%s", e.msg);
-    r.variant = GN_FIT_PHYSICAL;
-    for (int k = 0; k < GN_FP_N; k++)
-        r.active[k] = 1;
-    r.halfwidth_r_deg = 2 * 0.644 * p.alpha_r * 180 / M_PI;
-    r.halfwidth_t_deg = 0.644 * p.alpha_t * 180 / M_PI;
-    return r;
+    return export_fit_of(&p);
 }
 
 static char *slurp(const char *path)
@@ -83,22 +73,6 @@ static char *slurp(const char *path)
     if (s)
         s[n] = 0;
     return s;
-}
-
-static void fresh_dir(const char *dir)
-{
-    DIR *d = opendir(dir);
-    if (d) {
-        struct dirent *de;
-        char p[4400];
-        while ((de = readdir(d)))
-            if (de->d_name[0] != '.') {
-                snprintf(p, sizeof p, "%s/%s", dir, de->d_name);
-                unlink(p);
-            }
-        closedir(d);
-    }
-    CHECK_MSG(mkdir(dir, 0777) == 0 || errno == EEXIST, "%s", dir);
 }
 
 /* ---------------------------------------------------------------- RADIANCE .rad / .cal */
@@ -274,7 +248,8 @@ static int pbrt_parse(const char *text, pbrt_mat *m, int max)
             if (expect_name && n >= 0) {
                 snprintf(m[n].name, sizeof m[n].name, "%.63s", tok);
                 expect_name = 0;
-            } else if (n >= 0 && in_param >= 0 && strncmp(m[n].params[in_param], "string ", 7) == 0) {
+            } else if (n >= 0 && in_param >= 0 &&
+                       strncmp(m[n].params[in_param], "string ", 7) == 0) {
                 if (strcmp(m[n].params[in_param], "string type") == 0)
                     snprintf(m[n].type, sizeof m[n].type, "%.63s", tok);
                 in_param = -1;
@@ -365,14 +340,10 @@ static void dir_of(double th, double ph, int up, double v[3])
 static const char *pname(unsigned parts)
 {
     switch (parts) {
-    case RF | RB:
-        return "refl";
-    case TF | TB:
-        return "trans";
-    case RF:
-        return "rfront";
-    default:
-        return "all";
+    case RF | RB: return "refl";
+    case TF | TB: return "trans";
+    case RF: return "rfront";
+    default: return "all";
     }
 }
 
@@ -421,10 +392,11 @@ static void check_set(const gn_fit_result *r, unsigned parts, const char *root)
     cal_parse(txt ? txt : "", defs, sizeof defs, "w_bsdf", body, sizeof body);
     free(txt);
     CHECK_MSG(body[0] != 0, "%s: no w_bsdf in the .cal", pname(parts));
-    CHECK_MSG(has_word(defs, "refl") == R && has_word(defs, "cra") == R && has_word(defs, "ar") == R,
+    CHECK_MSG(has_word(defs, "refl") == R && has_word(defs, "cra") == R &&
+                  has_word(defs, "ar") == R,
               "%s: .cal reflection terms: %s", pname(parts), defs);
-    CHECK_MSG(has_word(defs, "tran") == T && has_word(defs, "ct") == T && has_word(defs, "at") == T &&
-                  has_word(defs, "tw") == T,
+    CHECK_MSG(has_word(defs, "tran") == T && has_word(defs, "ct") == T &&
+                  has_word(defs, "at") == T && has_word(defs, "tw") == T,
               "%s: .cal transmission terms: %s", pname(parts), defs);
     CHECK_MSG((strstr(body, "refl(") != NULL) == R && (strstr(body, "tran(") != NULL) == T,
               "%s: w_bsdf %s", pname(parts), body);
@@ -441,7 +413,8 @@ static void check_set(const gn_fit_result *r, unsigned parts, const char *root)
     snprintf(path, sizeof path, "%s/w.mitsuba.xml", dir);
     mitsuba_types(path, mt, sizeof mt);
     CHECK_MSG((strstr(mt, " roughdielectric ") != NULL) == T, "%s: mitsuba %s", pname(parts), mt);
-    CHECK_MSG((strstr(mt, " roughconductor ") != NULL) == R && (strstr(mt, " diffuse ") != NULL) == R,
+    CHECK_MSG((strstr(mt, " roughconductor ") != NULL) == R &&
+                  (strstr(mt, " diffuse ") != NULL) == R,
               "%s: mitsuba %s", pname(parts), mt);
     CHECK_MSG(strstr(mt, " null ") == NULL, "%s: mitsuba %s", pname(parts), mt);
     CHECK_MSG((strstr(mt, " twosided ") != NULL) == ((parts & RB) != 0), "%s: mitsuba %s",
@@ -457,11 +430,13 @@ static void check_set(const gn_fit_result *r, unsigned parts, const char *root)
     const pbrt_mat *mix = pbrt_type(pm, np, "mix");
     CHECK_MSG(mix && strcmp(mix->name, "w") == 0, "%s: pbrt: no mix named w", pname(parts));
     const pbrt_mat *die = pbrt_type(pm, np, "dielectric"), *con = pbrt_type(pm, np, "conductor");
-    const pbrt_mat *dt = pbrt_type(pm, np, "diffusetransmission"), *df = pbrt_type(pm, np, "diffuse");
+    const pbrt_mat *dt = pbrt_type(pm, np, "diffusetransmission"),
+                   *df = pbrt_type(pm, np, "diffuse");
     if (T) {
         CHECK_MSG(die && dt && !con && !df, "%s: pbrt types", pname(parts));
         int k = dt ? pbrt_param(dt, "reflectance") : -1;
-        CHECK_MSG(k >= 0 && dt->nv[k] == 3, "%s: pbrt diffusetransmission reflectance", pname(parts));
+        CHECK_MSG(k >= 0 && dt->nv[k] == 3, "%s: pbrt diffusetransmission reflectance",
+                  pname(parts));
         if (k >= 0)
             for (int j = 0; j < 3; j++)
                 CHECK_MSG(R ? dt->vals[k][j] > 0 : dt->vals[k][j] == 0,
@@ -485,7 +460,7 @@ static void check_set(const gn_fit_result *r, unsigned parts, const char *root)
     json_t *mat = json_array_get(json_object_get(g, "materials"), 0);
     json_t *ext = json_object_get(mat, "extensions");
     static const char *const text[] = {"KHR_materials_transmission", "KHR_materials_volume",
-                                        "KHR_materials_diffuse_transmission"};
+                                       "KHR_materials_diffuse_transmission"};
     for (int k = 0; k < 3; k++) {
         CHECK_MSG(json_list_has(used, text[k]) == T, "%s: glTF extensionsUsed %s", pname(parts),
                   text[k]);
@@ -634,8 +609,9 @@ static void check_trans_blocks(const gn_fit_result *r, const char *root)
             if (!(sets[k] & (1u << p)))
                 continue;
             double err = tree_err(path, r, (gn_part)p);
-            fprintf(stderr, "transmission-only export %u: %s pairs relative RMS %.3g (export says "
-                            "%.3g)\n",
+            fprintf(stderr,
+                    "transmission-only export %u: %s pairs relative RMS %.3g (export says "
+                    "%.3g)\n",
                     sets[k], p == GN_PART_TF ? "t_front" : "t_back", err, fl.tree.error);
             /* a wrong block read through RADIANCE's reciprocal fallback is off by η² = 2.25:
              * relative RMS ≈ 0.56 (t_front) and 1.25 (t_back) */
@@ -643,8 +619,7 @@ static void check_trans_blocks(const gn_fit_result *r, const char *root)
                       p == GN_PART_TF ? "t_front" : "t_back", err);
             CHECK(fl.tree.met == (fl.tree.error <= 0.2));
             CHECK_MSG(err <= fl.tree.error * 1.25 + 1e-3,
-                      "parts %u: read back %g, the export reports %g", sets[k], err,
-                      fl.tree.error);
+                      "parts %u: read back %g, the export reports %g", sets[k], err, fl.tree.error);
         }
     }
 }
