@@ -192,6 +192,8 @@ static int run_table(int argc, char **argv, int klems)
              cli_num(deep_s, 0, 12, &deep) || deep != floor(deep) ||
              (rank_s && rank != 3 && rank != 4) || res != floor(res))
         bad = "a numeric option is out of range (see --help)";
+    else if (res_s && deep > 0 && deep <= res)
+        bad = "--deep K refines below --res: give 0 (off) or a K deeper than --res";
     else if (parts_s && !(want = parse_parts(parts_s)))
         bad = "--parts: a comma-separated list of rf, rb, tf, tb";
     else if (klems && (rank_s || res_s || tol_s || bud_s || maxb_s || deep_s))

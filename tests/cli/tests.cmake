@@ -19,3 +19,8 @@ gn_test(test_table_cli SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_table_cli.c
         LIBS gn_bsdf PkgConfig::JANSSON TIMEOUT 600 LABELS "post;heavy")
 target_include_directories(test_table_cli PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
 add_dependencies(test_table_cli gonio gn_testdata)
+# gonio ttree --deep (TT4 local refinement) through the binary (issue 10).
+gn_test(test_ttree_deep_cli SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_deep_cli.c
+        LIBS gn_bsdf PkgConfig::JANSSON TIMEOUT 300 LABELS post)
+target_include_directories(test_ttree_deep_cli PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
+add_dependencies(test_ttree_deep_cli gonio)
