@@ -174,6 +174,39 @@ static void score(const char *what, const gn_bsdf_src *src, unsigned parts, cons
     }
 }
 
+/* Where the reflection error sits: per incident θ of the truth (its first column), the
+ * relative RMS in that group and its share of the total Σ(f̂ − f)², as built (i, o) and
+ * reversed (o, i). */
+static void breakdown(const char *what, const gn_bsdf_src *src, const gn_truth *t)
+{
+    double th[64], e2[64][2], f2[64], tot[2] = {0, 0};
+    int nth = 0;
+    for (size_t k = 0; k < t->n; k++) {
+        const double *v = t->v + 5 * k;
+        double i[3], o[3];
+        gn_dir_from_pab(v[0], v[1], i);
+        gn_dir_from_pab(v[2], v[3], o);
+        if (i[2] * o[2] <= 0)
+            continue;
+        int g = 0;
+        while (g < nth && th[g] != v[0])
+            g++;
+        if (g == nth) {
+            if (nth == 64)
+                continue;
+            th[nth] = v[0], e2[nth][0] = e2[nth][1] = f2[nth] = 0, nth++;
+        }
+        double a = src->eval(src->ctx, i, o) - v[4], b = src->eval(src->ctx, o, i) - v[4];
+        e2[g][0] += a * a, e2[g][1] += b * b, f2[g] += v[4] * v[4];
+        tot[0] += a * a, tot[1] += b * b;
+    }
+    printf("  %s R per θi (rel-RMS as built / reversed, share of Σerr²):", what);
+    for (int g = 0; g < nth; g++)
+        printf(" %g: %.3f/%.3f (%.0f%%/%.0f%%)", th[g], sqrt(e2[g][0] / f2[g]),
+               sqrt(e2[g][1] / f2[g]), 100 * e2[g][0] / tot[0], 100 * e2[g][1] / tot[1]);
+    printf("\n");
+}
+
 static void albedo(const char *what, const gn_bsdf_src *src, const truth_model *tm, int transmits,
                    double thmax)
 {
@@ -243,9 +276,30 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
     double t0 = now();
     char what[64];
     gn_src_cache *cache = NULL;
+    if (ip->isotropic && t1 && getenv("BENCH_CHAIN_CACHES")) {
+        /* where the cache's own error comes from: "step:res,step:res,..." */
+        const char *p = getenv("BENCH_CHAIN_CACHES");
+        double stp;
+        int rs, used;
+        while (sscanf(p, "%lf:%d%n", &stp, &rs, &used) == 2) {
+            gn_src_cache *c2 = NULL;
+            double c0 = cpu_s();
+            if (!gn_src_cache_new(&src, stp, rs, 1, 0, &c2, &e)) {
+                gn_bsdf_src s2;
+                gn_src_cache_src(c2, &s2);
+                char w[64];
+                snprintf(w, sizeof w, "cache %g° %d² (cpu %.2f s)", stp, rs, cpu_s() - c0);
+                breakdown(w, &s2, t1);
+                gn_src_cache_free(c2);
+            }
+            p += used;
+            if (*p == ',')
+                p++;
+        }
+    }
     if (ip->isotropic) { /* as gonio ttree reads an isotropic interpolant */
         double c0 = cpu_s();
-        if (gn_src_cache_new(&src, 1.0, 256, 1, 0, &cache, &e)) {
+        if (gn_src_cache_new(&src, 3.0, 256, 1, 0, &cache, &e)) {
             fprintf(stderr, "bench_chain: cache: %s\n", e.msg);
             return 1;
         }
@@ -254,6 +308,8 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
         double ns = ns_per_eval(&src, 1000000, &sum);
         printf("  slice cache %.2f s (cpu %.2f s), %.0f ns per reflection eval (sum %.6g)\n", tc, cc,
                ns, sum);
+        if (t1)
+            breakdown("slice cache", &src, t1);
         t0 = now();
     }
     for (int p = 0; p < 4; p++) {
@@ -297,7 +353,11 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
            lg, tb, bytes, rss_mb());
     gn_bsdf_src xs;
     gn_repr_src(&xr, 0, &xs);
+    double ts0 = now(), cs0 = cpu_s();
     score(what, &xs, xr.parts, t1, t2, 1);
+    printf("  scoring the XML: %.2f s (cpu %.2f s)\n", now() - ts0, cpu_s() - cs0);
+    if (t1)
+        breakdown(what, &xs, t1);
     albedo(what, &xs, tm, transmits, thmax);
     gn_repr_close(&xr);
     return 0;
@@ -438,6 +498,7 @@ int main(int argc, char **argv)
     gn_bsdf_src src;
     gn_repr_src(&ip, 0, &src);
     score("interpolant", &src, ip.parts, &t1, &t2, 0);
+    breakdown("interpolant", &src, &t1);
     albedo("interpolant", &src, &tm, transmits, thmax);
 
     int rank = ip.isotropic ? 3 : 4;

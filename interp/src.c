@@ -362,111 +362,187 @@ int gn_interp_src_conf(const gn_bsdf_src *src, const double i[3], double *conf)
     return 0;
 }
 
+/* One table's float planes for the splats: cell centres as x, y, z planes in rows padded to
+ * a multiple of 4 floats (pads 0, never read back), and the accumulators of both out
+ * hemispheres (acc + h·np). */
+typedef struct splat_grid {
+    int res, rs;
+    size_t np;
+    float *acc, *cx, *cy, *cz;
+    const double *cells; /* table_cells' (x, y, z) per cell */
+} splat_grid;
+
+/* Allocates g for res (cells from x's cache or own, *own to free); GN_ENOMEM. */
+static int grid_new(ip_src *x, int res, splat_grid *g, double **own)
+{
+    g->res = res;
+    g->rs = (res + 3) & ~3;
+    g->np = (size_t)res * (size_t)g->rs;
+    g->acc = calloc(5 * g->np + 4, sizeof *g->acc);
+    const double *cells = g->acc ? table_cells(x, res, own) : NULL;
+    g->cells = cells;
+    if (!cells) {
+        free(g->acc);
+        g->acc = NULL;
+        return GN_ENOMEM;
+    }
+    g->cx = g->acc + 2 * g->np, g->cy = g->cx + g->np, g->cz = g->cy + g->np;
+    for (int a = 0; a < res; a++)
+        for (int b = 0; b < res; b++) {
+            const double *p = cells + 3 * ((size_t)a * res + b);
+            size_t j = (size_t)a * g->rs + b;
+            g->cx[j] = (float)p[0], g->cy[j] = (float)p[1], g->cz[j] = (float)p[2];
+        }
+    return 0;
+}
+
+/* Adds lobe l (centre c in src's frame, zs the sign of its hemisphere's z) to the cells of
+ * hemisphere h of g where it is above 1e-4 of its peak and inside its cut-off cap. */
+static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int zs, int h)
+{
+    int res = g->res, rs = g->rs;
+    float *ah = g->acc + (size_t)h * g->np;
+    /* the splat stops where the lobe falls below 1e-4 of its peak (or at its cut-off cap,
+     * when that is nearer) */
+    double cmin = fmax(l->cmin, 1 - TAB_LNCUT / l->k);
+    int a0 = 0, a1 = res - 1, b0 = 0, b1 = res - 1;
+    if (cmin > -1) {
+        /* cells within the cap: their disk points lie within the chord of the cap radius
+         * of c's (projection to the disk is 1-Lipschitz); the concentric map's square
+         * coordinates (a = r, b = (4/π)·r·φ in its octant, [−1,1]²) have |∇a| = 1 and
+         * |∇b| = (4/π)√(1 + φ²) ≤ √(16/π² + 1) < 1.28, halved for [0,1]²: each moves at
+         * most 0.64× the chord; + 1.5 cells */
+        double chord = sqrt(2 * (1 - cmin)), sq[2];
+        double pr = hypot(c[0], c[1]), px = c[0], py = c[1];
+        if (pr > 1)
+            px /= pr, py /= pr;
+        gn_sc_disk_to_square(px, py, sq);
+        double hw = 0.64 * chord * res + 1.5;
+        a0 = (int)floor(sq[0] * res - 0.5 - hw), a1 = (int)ceil(sq[0] * res - 0.5 + hw);
+        b0 = (int)floor(sq[1] * res - 0.5 - hw), b1 = (int)ceil(sq[1] * res - 0.5 + hw);
+        a0 = a0 < 0 ? 0 : a0, b0 = b0 < 0 ? 0 : b0;
+        a1 = a1 > res - 1 ? res - 1 : a1, b1 = b1 > res - 1 ? res - 1 : b1;
+    }
+    if (a0 > a1 || b0 > b1)
+        return;
+    /* e^{k(c·o − 1)} = e^{−k|c − o|²/2}: the squared distance keeps the exponent accurate
+     * in float for narrow lobes; cells beyond the cap are masked */
+    float fx = (float)c[0], fy = (float)c[1], fz = (float)(zs * c[2]);
+    float hk = (float)(-0.5 * l->k), qmax = (float)(2 * (1 - cmin)), amp = (float)l->a;
+    v4f vx = {fx, fx, fx, fx}, vy = {fy, fy, fy, fy}, vz = {fz, fz, fz, fz};
+    v4f vq = {qmax, qmax, qmax, qmax}, lo = {-87.0f, -87.0f, -87.0f, -87.0f};
+    int bs = b0 & ~3, be = (b1 + 4) & ~3; /* [bs, be) in whole vectors, ≤ rs */
+    for (int a = a0; a <= a1; a++) {
+        size_t r0 = (size_t)a * rs;
+        for (int b = bs; b < be; b += 4) {
+            v4f ox, oy, oz, ac;
+            memcpy(&ox, g->cx + r0 + b, sizeof ox);
+            memcpy(&oy, g->cy + r0 + b, sizeof oy);
+            memcpy(&oz, g->cz + r0 + b, sizeof oz);
+            v4f dx = vx - ox, dy = vy - oy, dz = vz - oz;
+            v4f qd = dx * dx + dy * dy + dz * dz;
+            v4i m = qd <= vq;
+            if (!(m[0] | m[1] | m[2] | m[3])) /* the box's corners: no cell in the cap */
+                continue;
+            v4f ex = qd * hk;
+            v4i ei, li, below = ex < lo; /* ex = max(ex, lo), bitwise */
+            memcpy(&ei, &ex, sizeof ei);
+            memcpy(&li, &lo, sizeof li);
+            ei = (ei & ~below) | (li & below);
+            memcpy(&ex, &ei, sizeof ex);
+            v4f f = exp4(ex) * amp;
+            v4i fb;
+            memcpy(&fb, &f, sizeof fb);
+            fb &= m;
+            memcpy(&f, &fb, sizeof f);
+            memcpy(&ac, ah + r0 + b, sizeof ac);
+            ac += f;
+            memcpy(ah + r0 + b, &ac, sizeof ac);
+        }
+    }
+}
+
+/* Two resolutions: a lobe whose σ spans at least TAB_WIDE cells of the coarse table
+ * (res / TAB_COARSE per side, when that is ≥ 16) is splatted there and read bilinearly at
+ * the fine cell centres; the others onto the fine table. A lobe's angular σ = 1/√k maps to
+ * at most σ in disk units (the projection is 1-Lipschitz) and to σ·|z| radially near the
+ * rim, where the fine table is no better (the DSF is √(1 − r²)-steep there at any
+ * resolution). tests/post/test_srccache2res.c bounds the difference from the single table. */
+#define TAB_COARSE 4
+#define TAB_WIDE 3.0
+
 int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, float *out)
 {
     if (!src || src->slice_eval != slice_eval || res < 2)
         return GN_EINVAL;
     ip_src *x = src->ctx;
     size_t n = (size_t)res * (size_t)res;
-    /* rows padded to a multiple of 4 floats; cells as x, y, z planes (pads: 0, never read) */
-    int rs = (res + 3) & ~3;
-    size_t np = (size_t)res * (size_t)rs;
-    double *own = NULL;
-    float *acc = calloc(5 * np + 4, sizeof *acc);
-    const double *cells = acc ? table_cells(x, res, &own) : NULL;
-    ip_slice *sl = cells ? slice_new(x, i) : NULL;
+    int cr = res / TAB_COARSE >= 16 ? res / TAB_COARSE : 0;
+    double *own = NULL, *own2 = NULL;
+    splat_grid g = {0}, gc = {0};
+    int rc = grid_new(x, res, &g, &own);
+    if (!rc && cr)
+        rc = grid_new(x, cr, &gc, &own2);
+    ip_slice *sl = rc ? NULL : slice_new(x, i);
+    const double *cells = g.cells;
     if (!sl) {
-        free(acc);
+        free(g.acc);
+        free(gc.acc);
         free(own);
+        free(own2);
         return GN_ENOMEM;
     }
-    float *cx = acc + 2 * np, *cy = cx + np, *cz = cy + np;
-    for (int a = 0; a < res; a++)
-        for (int b = 0; b < res; b++) {
-            const double *p = cells + 3 * ((size_t)a * res + b);
-            size_t j = (size_t)a * rs + b;
-            cx[j] = (float)p[0], cy[j] = (float)p[1], cz[j] = (float)p[2];
-        }
+    /* σ (radians ≈ disk units) at or above which a lobe goes to the coarse table: TAB_WIDE
+     * coarse cells of the disk's diameter 2 */
+    double wide = cr ? TAB_WIDE * 2.0 / cr : HUGE_VAL, kwide = 1 / (wide * wide);
+    int nc = 0;
     for (int part = 0; part < 2 && sl->valid; part++) {
         const ip_qset *q = &sl->b[part].q;
         /* the hemisphere of src's frame this part's lobes light: mesh z > 0 is part 0 */
         int zs = (part ? -1 : 1) * (sl->side ? -1 : 1), h = zs < 0;
-        float *ah = acc + (size_t)h * np;
         for (size_t k = 0; k < q->n; k++) {
             const ip_qlobe *l = &q->l[k];
             double c[3];
             mesh_to_src(sl, l->c, c);
-            /* the splat stops where the lobe falls below 1e-4 of its peak (or at its
-             * cut-off cap, when that is nearer) */
-            double cmin = fmax(l->cmin, 1 - TAB_LNCUT / l->k);
-            int a0 = 0, a1 = res - 1, b0 = 0, b1 = res - 1;
-            if (cmin > -1) {
-                /* cells within the cap: their disk points lie within the chord of the cap
-                 * radius of c's (projection to the disk is 1-Lipschitz); the concentric
-                 * map's square coordinates (a = r, b = (4/π)·r·φ in its octant, [−1,1]²)
-                 * have |∇a| = 1 and |∇b| = (4/π)√(1 + φ²) ≤ √(16/π² + 1) < 1.28, halved
-                 * for [0,1]²: each moves at most 0.64× the chord; + 1.5 cells */
-                double chord = sqrt(2 * (1 - cmin)), sq[2];
-                double pr = hypot(c[0], c[1]), px = c[0], py = c[1];
-                if (pr > 1)
-                    px /= pr, py /= pr;
-                gn_sc_disk_to_square(px, py, sq);
-                double hw = 0.64 * chord * res + 1.5;
-                a0 = (int)floor(sq[0] * res - 0.5 - hw), a1 = (int)ceil(sq[0] * res - 0.5 + hw);
-                b0 = (int)floor(sq[1] * res - 0.5 - hw), b1 = (int)ceil(sq[1] * res - 0.5 + hw);
-                a0 = a0 < 0 ? 0 : a0, b0 = b0 < 0 ? 0 : b0;
-                a1 = a1 > res - 1 ? res - 1 : a1, b1 = b1 > res - 1 ? res - 1 : b1;
-            }
-            if (a0 > a1 || b0 > b1)
-                continue;
-            /* e^{k(c·o − 1)} = e^{−k|c − o|²/2}: the squared distance keeps the exponent
-             * accurate in float for narrow lobes; cells beyond the cap are masked */
-            float fx = (float)c[0], fy = (float)c[1], fz = (float)(zs * c[2]);
-            float hk = (float)(-0.5 * l->k), qmax = (float)(2 * (1 - cmin)), amp = (float)l->a;
-            v4f vx = {fx, fx, fx, fx}, vy = {fy, fy, fy, fy}, vz = {fz, fz, fz, fz};
-            v4f vq = {qmax, qmax, qmax, qmax}, lo = {-87.0f, -87.0f, -87.0f, -87.0f};
-            int bs = b0 & ~3, be = (b1 + 4) & ~3; /* [bs, be) in whole vectors, ≤ rs */
-            for (int a = a0; a <= a1; a++) {
-                size_t r0 = (size_t)a * rs;
-                for (int b = bs; b < be; b += 4) {
-                    v4f ox, oy, oz, ac;
-                    memcpy(&ox, cx + r0 + b, sizeof ox);
-                    memcpy(&oy, cy + r0 + b, sizeof oy);
-                    memcpy(&oz, cz + r0 + b, sizeof oz);
-                    v4f dx = vx - ox, dy = vy - oy, dz = vz - oz;
-                    v4f qd = dx * dx + dy * dy + dz * dz;
-                    v4i m = qd <= vq;
-                    if (!(m[0] | m[1] | m[2] | m[3])) /* the box's corners: no cell in the cap */
-                        continue;
-                    v4f ex = qd * hk;
-                    v4i ei, li, below = ex < lo; /* ex = max(ex, lo), bitwise */
-                    memcpy(&ei, &ex, sizeof ei);
-                    memcpy(&li, &lo, sizeof li);
-                    ei = (ei & ~below) | (li & below);
-                    memcpy(&ex, &ei, sizeof ex);
-                    v4f f = exp4(ex) * amp;
-                    v4i fb;
-                    memcpy(&fb, &f, sizeof fb);
-                    fb &= m;
-                    memcpy(&f, &fb, sizeof f);
-                    memcpy(&ac, ah + r0 + b, sizeof ac);
-                    ac += f;
-                    memcpy(ah + r0 + b, &ac, sizeof ac);
+            int coarse = l->k <= kwide;
+            nc += coarse;
+            splat(coarse ? &gc : &g, l, c, zs, h);
+        }
+    }
+    if (nc) /* the coarse table read bilinearly at the fine cell centres, added in */
+        for (int h = 0; h < 2; h++) {
+            const float *ch = gc.acc + (size_t)h * gc.np;
+            float *fh = g.acc + (size_t)h * g.np;
+            for (int a = 0; a < res; a++) {
+                double u = (a + 0.5) * cr / res - 0.5;
+                u = u < 0 ? 0 : u > cr - 1 ? cr - 1 : u;
+                int ia = (int)u < cr - 1 ? (int)u : cr - 2;
+                double fa = u - ia;
+                const float *r0 = ch + (size_t)ia * gc.rs, *r1 = r0 + gc.rs;
+                for (int b = 0; b < res; b++) {
+                    double v = (b + 0.5) * cr / res - 0.5;
+                    v = v < 0 ? 0 : v > cr - 1 ? cr - 1 : v;
+                    int ib = (int)v < cr - 1 ? (int)v : cr - 2;
+                    double fb = v - ib;
+                    fh[(size_t)a * g.rs + b] +=
+                        (float)((1 - fa) * ((1 - fb) * r0[ib] + fb * r0[ib + 1]) +
+                                fa * ((1 - fb) * r1[ib] + fb * r1[ib + 1]));
                 }
             }
         }
-    }
     for (int h = 0; h < 2; h++)
         for (int a = 0; a < res; a++)
             for (int b = 0; b < res; b++) {
                 size_t k = (size_t)a * res + b;
                 double z = cells[3 * k + 2];
-                double v = acc[(size_t)h * np + (size_t)a * rs + b];
+                double v = g.acc[(size_t)h * g.np + (size_t)a * g.rs + b];
                 out[(size_t)h * n + k] = z > 0 ? (float)(v / z) : 0.0f;
             }
     slice_free(sl);
-    free(acc);
+    free(g.acc);
+    free(gc.acc);
     free(own);
+    free(own2);
     return 0;
 }
 

@@ -35,8 +35,13 @@ struct gn_src_cache {
     int res;         /* > 0: each slice tabulated on res × res Shirley–Chiu cell centres per
                         out hemisphere, then released */
     float **tab[2];  /* tab[side][k]: 2·res² values (o front, then o back) */
-    double *conf[2]; /* conf[side][k]: the source's confidence at node k (1: none given) */
+    double *conf[2]; /* conf[side][j]: the source's confidence at θ = j·CONF_STEP, j ≤ NCONF
+                        (1: none given), finer than the nodes: it peaks 1° wide at the
+                        measured incidences */
 };
+
+#define CONF_STEP (0.05 * DEG)
+#define NCONF 1800 /* 90° / CONF_STEP */
 
 typedef struct job {
     gn_src_cache *c;
@@ -135,12 +140,13 @@ int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, int table_res, uns
             continue;
         if (!(c->sl[side] = calloc((size_t)c->n, sizeof *c->sl[side])) ||
             !(c->tab[side] = calloc((size_t)c->n, sizeof *c->tab[side])) ||
-            !(c->conf[side] = malloc((size_t)c->n * sizeof *c->conf[side]))) {
+            !(c->conf[side] = malloc((NCONF + 1) * sizeof *c->conf[side]))) {
             rc = gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
             break;
         }
-        for (int k = 0; k < c->n; k++) {
-            double t = node_theta(c, k), i[3] = {sin(t), 0, side ? -cos(t) : cos(t)};
+        for (int k = 0; k <= NCONF; k++) {
+            double t = fmin(k * CONF_STEP, M_PI / 2 - 1e-6);
+            double i[3] = {sin(t), 0, side ? -cos(t) : cos(t)};
             if (gn_interp_src_conf(&c->src, i, &c->conf[side][k]))
                 c->conf[side][k] = 1;
         }
@@ -185,12 +191,63 @@ void gn_src_cache_free(gn_src_cache *c)
     free(c);
 }
 
+/* atan t for t ∈ [0, 1] without libm: above tan(π/12), atan t = π/6 + atan u with
+ * u = (√3·t − 1)/(t + √3) ∈ [−tan(π/12), tan(π/12)]; then the odd Taylor series to u¹³,
+ * whose remainder is below |u|¹⁵/15 < 3e-10 rad (a 512-cell table's cell is 4e-3). */
+static double atan01(double t)
+{
+    double base = 0;
+    if (t > 0.26794919243112270) {
+        t = (1.7320508075688772 * t - 1) / (t + 1.7320508075688772);
+        base = M_PI / 6;
+    }
+    double u2 = t * t;
+    double p = 1.0 / 13;
+    p = p * u2 - 1.0 / 11;
+    p = p * u2 + 1.0 / 9;
+    p = p * u2 - 1.0 / 7;
+    p = p * u2 + 1.0 / 5;
+    p = p * u2 - 1.0 / 3;
+    p = p * u2 + 1;
+    return base + t * p;
+}
+
+/* The polar angle of (r, z), r ≥ 0, z ≥ 0, not both 0: atan2(r, z) by atan01. */
+static double polar(double r, double z)
+{
+    return r <= z ? atan01(r / z) : M_PI / 2 - atan01(z / r);
+}
+
+/* gn_sc_disk_to_square (bsdf/sc.c: the same regions, signs and guard factor) with atan01
+ * for libm's atan: the lookups' position to within 3e-10 of it. */
+static void disk_to_square(double x, double y, double sq[2])
+{
+    double ax = fabs(x), ay = fabs(y), a, b;
+    double r = sqrt(x * x + y * y);
+    if (r == 0) {
+        sq[0] = sq[1] = 0.5;
+        return;
+    }
+    if (ax > ay) {
+        double t = atan01(ay / ax) * (4 / M_PI);
+        a = x > 0 ? r : -r;
+        b = (y >= 0 ? 1 : -1) * t * r;
+    } else {
+        double t = atan01(ax / ay) * (4 / M_PI);
+        b = y > 0 ? r : -r;
+        a = (x >= 0 ? 1 : -1) * t * r;
+    }
+    sq[0] = a * (0.5 / 0.9999999999999) + 0.5;
+    sq[1] = b * (0.5 / 0.9999999999999) + 0.5;
+}
+
 /* A query prepared for one incident direction: bracketing nodes, weight, the rotation that
  * brings i's azimuth to 0. */
 typedef struct cslice {
     const gn_src_cache *c;
     int side, k;
     double w, cs, sn;
+    double th; /* θi, radians */
 } cslice;
 
 static int prepare(const gn_src_cache *c, const double i[3], cslice *q)
@@ -200,7 +257,8 @@ static int prepare(const gn_src_cache *c, const double i[3], cslice *q)
     if (!c->sl[q->side] || i[2] == 0)
         return -1;
     double r = hypot(i[0], i[1]);
-    double t = atan2(r, fabs(i[2]));
+    double t = polar(r, fabs(i[2]));
+    q->th = t;
     q->cs = r > 0 ? i[0] / r : 1;
     q->sn = r > 0 ? i[1] / r : 0;
     double x = t / c->step;
@@ -240,7 +298,7 @@ static double blend(const cslice *q, const double o[3])
         if (v[2] == 0)
             return 0;
         double sq[2];
-        gn_sc_disk_to_square(v[0], v[1], sq);
+        disk_to_square(v[0], v[1], sq);
         int h = v[2] < 0;
         double a = q->w < 1 ? table_at(c, c->tab[q->side][q->k], h, sq[0], sq[1]) : 0;
         double b = q->w > 0 ? table_at(c, c->tab[q->side][q->k + 1], h, sq[0], sq[1]) : 0;
@@ -251,11 +309,17 @@ static double blend(const cslice *q, const double o[3])
     return (1 - q->w) * a + q->w * b;
 }
 
-/* The confidence at a prepared incidence: the nodes' blended like the tables. */
+/* The confidence at a prepared incidence: the fine table's, linearly between its
+ * entries (a function of θi alone, so the same value in either argument order). */
 static double conf_at(const cslice *q)
 {
     const double *w = q->c->conf[q->side];
-    return (1 - q->w) * w[q->k] + q->w * w[q->k + 1];
+    double x = q->th / CONF_STEP;
+    int j = (int)x;
+    if (j >= NCONF)
+        return w[NCONF];
+    double f = x - j;
+    return (1 - f) * w[j] + f * w[j + 1];
 }
 
 /* The forward term T(i→o) and its confidence (*cf); 0 and 1 where i's side is not
