@@ -299,7 +299,7 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
     }
     if (ip->isotropic) { /* as gonio ttree reads an isotropic interpolant */
         double c0 = cpu_s();
-        if (gn_src_cache_new(&src, 3.0, 256, 1, 0, &cache, &e)) {
+        if (gn_src_cache_new(&src, 1.0, 256, 1, 0, &cache, &e)) {
             fprintf(stderr, "bench_chain: cache: %s\n", e.msg);
             return 1;
         }

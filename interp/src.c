@@ -397,8 +397,10 @@ static int grid_new(ip_src *x, int res, splat_grid *g, double **own)
 }
 
 /* Adds lobe l (centre c in src's frame, zs the sign of its hemisphere's z) to the cells of
- * hemisphere h of g where it is above 1e-4 of its peak and inside its cut-off cap. */
-static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int zs, int h)
+ * hemisphere h of g where it is above 1e-4 of its peak and inside its cut-off cap, within
+ * the rows [r0, r1] and columns [c0, c1]. */
+static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int zs, int h,
+                  int r0, int r1, int c0, int c1)
 {
     int res = g->res, rs = g->rs;
     float *ah = g->acc + (size_t)h * g->np;
@@ -423,6 +425,8 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
         a0 = a0 < 0 ? 0 : a0, b0 = b0 < 0 ? 0 : b0;
         a1 = a1 > res - 1 ? res - 1 : a1, b1 = b1 > res - 1 ? res - 1 : b1;
     }
+    a0 = a0 < r0 ? r0 : a0, a1 = a1 > r1 ? r1 : a1;
+    b0 = b0 < c0 ? c0 : b0, b1 = b1 > c1 ? c1 : b1;
     if (a0 > a1 || b0 > b1)
         return;
     /* e^{k(c·o − 1)} = e^{−k|c − o|²/2}: the squared distance keeps the exponent accurate
@@ -433,12 +437,12 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
     v4f vq = {qmax, qmax, qmax, qmax}, lo = {-87.0f, -87.0f, -87.0f, -87.0f};
     int bs = b0 & ~3, be = (b1 + 4) & ~3; /* [bs, be) in whole vectors, ≤ rs */
     for (int a = a0; a <= a1; a++) {
-        size_t r0 = (size_t)a * rs;
+        size_t rw = (size_t)a * rs;
         for (int b = bs; b < be; b += 4) {
             v4f ox, oy, oz, ac;
-            memcpy(&ox, g->cx + r0 + b, sizeof ox);
-            memcpy(&oy, g->cy + r0 + b, sizeof oy);
-            memcpy(&oz, g->cz + r0 + b, sizeof oz);
+            memcpy(&ox, g->cx + rw + b, sizeof ox);
+            memcpy(&oy, g->cy + rw + b, sizeof oy);
+            memcpy(&oz, g->cz + rw + b, sizeof oz);
             v4f dx = vx - ox, dy = vy - oy, dz = vz - oz;
             v4f qd = dx * dx + dy * dy + dz * dz;
             v4i m = qd <= vq;
@@ -455,21 +459,24 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
             memcpy(&fb, &f, sizeof fb);
             fb &= m;
             memcpy(&f, &fb, sizeof f);
-            memcpy(&ac, ah + r0 + b, sizeof ac);
+            memcpy(&ac, ah + rw + b, sizeof ac);
             ac += f;
-            memcpy(ah + r0 + b, &ac, sizeof ac);
+            memcpy(ah + rw + b, &ac, sizeof ac);
         }
     }
 }
 
 /* Two resolutions: a lobe whose σ spans at least TAB_WIDE cells of the coarse table
  * (res / TAB_COARSE per side, when that is ≥ 16) is splatted there and read bilinearly at
- * the fine cell centres; the others onto the fine table. A lobe's angular σ = 1/√k maps to
- * at most σ in disk units (the projection is 1-Lipschitz) and to σ·|z| radially near the
- * rim, where the fine table is no better (the DSF is √(1 − r²)-steep there at any
- * resolution). tests/post/test_srccache2res.c bounds the difference from the single table. */
+ * the fine cell centres inside the square's border band; the others, and the wide ones in
+ * the band, go onto the fine table. A lobe's angular σ = 1/√k maps to at most σ in disk
+ * units (the projection is 1-Lipschitz); the band (TAB_BAND coarse cells from the square's
+ * edge: the disk's rim, where o_z = √(1 − r²) makes any lobe steep in disk coordinates) is
+ * where bilinear coarse values would be wrong. tests/post/test_srccache.c bounds the
+ * error against the forward interpolation. */
 #define TAB_COARSE 4
-#define TAB_WIDE 3.0
+#define TAB_WIDE 4.0
+#define TAB_BAND 4
 
 int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, float *out)
 {
@@ -495,7 +502,7 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
     /* σ (radians ≈ disk units) at or above which a lobe goes to the coarse table: TAB_WIDE
      * coarse cells of the disk's diameter 2 */
     double wide = cr ? TAB_WIDE * 2.0 / cr : HUGE_VAL, kwide = 1 / (wide * wide);
-    int nc = 0;
+    int nc = 0, band = TAB_BAND * TAB_COARSE;
     for (int part = 0; part < 2 && sl->valid; part++) {
         const ip_qset *q = &sl->b[part].q;
         /* the hemisphere of src's frame this part's lobes light: mesh z > 0 is part 0 */
@@ -504,22 +511,30 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
             const ip_qlobe *l = &q->l[k];
             double c[3];
             mesh_to_src(sl, l->c, c);
-            int coarse = l->k <= kwide;
-            nc += coarse;
-            splat(coarse ? &gc : &g, l, c, zs, h);
+            if (l->k > kwide) {
+                splat(&g, l, c, zs, h, 0, res - 1, 0, res - 1);
+                continue;
+            }
+            nc++;
+            splat(&gc, l, c, zs, h, 0, cr - 1, 0, cr - 1);
+            /* the band on the fine table: two row strips, two column strips */
+            splat(&g, l, c, zs, h, 0, band - 1, 0, res - 1);
+            splat(&g, l, c, zs, h, res - band, res - 1, 0, res - 1);
+            splat(&g, l, c, zs, h, band, res - band - 1, 0, band - 1);
+            splat(&g, l, c, zs, h, band, res - band - 1, res - band, res - 1);
         }
     }
     if (nc) /* the coarse table read bilinearly at the fine cell centres, added in */
         for (int h = 0; h < 2; h++) {
             const float *ch = gc.acc + (size_t)h * gc.np;
             float *fh = g.acc + (size_t)h * g.np;
-            for (int a = 0; a < res; a++) {
+            for (int a = band; a < res - band; a++) {
                 double u = (a + 0.5) * cr / res - 0.5;
                 u = u < 0 ? 0 : u > cr - 1 ? cr - 1 : u;
                 int ia = (int)u < cr - 1 ? (int)u : cr - 2;
                 double fa = u - ia;
                 const float *r0 = ch + (size_t)ia * gc.rs, *r1 = r0 + gc.rs;
-                for (int b = 0; b < res; b++) {
+                for (int b = band; b < res - band; b++) {
                     double v = (b + 0.5) * cr / res - 0.5;
                     v = v < 0 ? 0 : v > cr - 1 ? cr - 1 : v;
                     int ib = (int)v < cr - 1 ? (int)v : cr - 2;

@@ -12,8 +12,10 @@
  *
  * Reciprocity: reflection (i, o on one side) is read as
  * (c(i)·T(i→o) + c(o)·T(o→i)) / (c(i) + c(o)) — the forward table at θi looked up at o and
- * the one at θo looked up at i, c the source's confidence at the nodes blended like the
- * tables (gn_interp_src_conf; 1 for other sources: the plain mean). The same two terms
+ * the one at θo looked up at i, c the source's confidence (gn_interp_src_conf; 1 for other
+ * sources: the plain mean) tabulated every 0.05° of θ — it peaks 1° wide at the measured
+ * incidences, so a lerp between the slice nodes would misweigh the terms. The lookups map
+ * o to the table's square with one polynomial atan (atan01, no libm). The same two terms
  * come in either argument order, so it is bitwise reciprocal; for the interpolant it is
  * gn_interp_eval's symmetrisation, from the tables. Transmission is T(i→o) only. The
  * slices are built on nthreads threads; their slice_eval must be read-only (the

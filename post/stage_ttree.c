@@ -16,7 +16,7 @@
 
 #define TTREE_VERSION "ttree/1"
 #define TTREE_MAX_BYTES 440000 /* per component: R + T within RADIANCE's -g 6 file size */
-#define TTREE_CACHE_STEP 3.0 /* degrees between cached slices (post/srccache.c) */
+#define TTREE_CACHE_STEP 1.0 /* degrees between cached slices (post/srccache.c) */
 #define TTREE_CACHE_RES 256  /* and the cells per side of their tables */
 
 int proc_ttree_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e)

@@ -24,3 +24,8 @@ gn_test(test_process SOURCES ${GN_POST_TEST_DIR}/test_process.c ${GN_POST_TEST_D
         LABELS post heavy)
 target_include_directories(test_process PRIVATE ${GN_POST_TEST_DIR} ${CMAKE_SOURCE_DIR}/tests/cli)
 add_dependencies(test_process gonio)
+# The slice cache of an isotropic interpolant: two-resolution tables and lookups against
+# the interpolant's direct evaluation.
+gn_test(test_srccache SOURCES ${GN_POST_TEST_DIR}/test_srccache.c LIBS gn_interp gn_post
+        TIMEOUT 300 LABELS post)
+target_include_directories(test_srccache PRIVATE ${CMAKE_SOURCE_DIR}/tests/interp)
