@@ -15,6 +15,10 @@
 #define DEG (M_PI / 180.0)
 #define CLI_CACHE_STEP 1.0 /* degrees between the cached slices of an isotropic interpolant */
 #define CLI_CACHE_RES 256  /* Shirley–Chiu cells per side of each cached slice's table */
+/* the albedo quadrature's cells per side (midpoint rule on the Shirley–Chiu square):
+ * 128² would cost a quarter but moves walter-iso's R at 85° by 3 % (source) and the XML's
+ * T at 30° by 1 % against 256² */
+#define CLI_ALBEDO_N 256
 
 static const char ttree_usage[] =
     "usage: gonio ttree (INTERP | FIT.json | FILES... | --db DB --run RUN) -o OUT.xml\n"
@@ -126,8 +130,8 @@ static json_t *albedo_json(gn_repr *src_r, const gn_bsdf_src *cached, double rot
         is[1] = cached ? rs * i[0] + rc * i[1] : i[1];
         is[2] = i[2];
         double R1, T1, R2, T2;
-        gn_src_albedo(&s1, is, 256, &R1, &T1);
-        gn_src_albedo(&s2, i, 256, &R2, &T2);
+        gn_src_albedo(&s1, is, CLI_ALBEDO_N, &R1, &T1);
+        gn_src_albedo(&s2, i, CLI_ALBEDO_N, &R2, &T2);
         json_t *o = json_pack("{s:f,s:f,s:f}", "theta_i", th[k], "R_source", R1, "R_xml", R2);
         if (parts & ((1u << GN_PART_TF) | (1u << GN_PART_TB))) {
             json_object_set_new(o, "T_source", json_real(T1));
@@ -316,7 +320,9 @@ static int run_table(int argc, char **argv, int klems)
     json_t *errs = cli_errors_json(&xs, xr.parts, in.have_data ? &in.d : NULL,
                                    truth_p ? &truth : NULL, 1);
     /* the cache holds the front side when a front part was asked for */
+    double t_alb = cli_wall();
     json_t *alb = albedo_json(&in.r, cache && (sides & 1u) ? &src : NULL, 90, &xr, xr.parts);
+    t_alb = cli_wall() - t_alb;
     gn_src_cache_free(cache);
     json_t *o = json_object();
     json_object_set_new(o, "xml", json_string(out));
@@ -325,6 +331,7 @@ static int run_table(int argc, char **argv, int klems)
     json_object_set_new(o, "parts", jparts);
     json_object_set_new(o, "input_s", json_real(t_in));
     json_object_set_new(o, "wall_s", json_real(t_build));
+    json_object_set_new(o, "albedo_s", json_real(t_alb));
     json_object_set_new(o, "peak_memory_kb", json_integer(rss));
     json_object_set_new(o, "bytes", json_integer(bytes));
     json_object_set_new(o, "errors", errs);
