@@ -399,8 +399,8 @@ static int grid_new(ip_src *x, int res, splat_grid *g, double **own)
 /* Adds lobe l (centre c in src's frame, zs the sign of its hemisphere's z) to the cells of
  * hemisphere h of g where it is above 1e-4 of its peak and inside its cut-off cap, within
  * the rows [r0, r1] and columns [c0, c1]. */
-static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int zs, int h,
-                  int r0, int r1, int c0, int c1)
+static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int zs, int h, int r0,
+                  int r1, int c0, int c1)
 {
     int res = g->res, rs = g->rs;
     float *ah = g->acc + (size_t)h * g->np;
