@@ -112,10 +112,11 @@ static void tree_progress(void *ctx, double frac)
  * the frame rotated by rot_deg about z: i is turned into it) — the interpolant's own
  * slices cost a displacement interpolation per reflection value. */
 static json_t *albedo_json(gn_repr *src_r, const gn_bsdf_src *cached, double rot_deg,
-                           gn_repr *xml_r, unsigned parts)
+                           gn_repr *xml_r, unsigned parts, int nthreads)
 {
     json_t *a = json_array();
     static const double th[] = {0, 15, 30, 45, 60, 75, 85};
+    enum { NT = sizeof th / sizeof th[0] };
     gn_bsdf_src s1, s2;
     if (cached)
         s1 = *cached;
@@ -123,19 +124,25 @@ static json_t *albedo_json(gn_repr *src_r, const gn_bsdf_src *cached, double rot
         gn_repr_src(src_r, 0, &s1);
     gn_repr_src(xml_r, 0, &s2);
     double rc = cos(rot_deg * M_PI / 180), rs = sin(rot_deg * M_PI / 180);
-    for (size_t k = 0; k < sizeof th / sizeof th[0]; k++) {
-        double i[3], is[3];
+    /* jobs 0 … NT−1 the source, NT … 2·NT−1 the XML */
+    const gn_bsdf_src *srcs[2 * NT];
+    double dirs[2 * NT][3], R[2 * NT], T[2 * NT];
+    for (int k = 0; k < NT; k++) {
+        double *i = dirs[NT + k], *is = dirs[k];
         gn_dir_from_pab(th[k], 0, i);
         is[0] = cached ? rc * i[0] - rs * i[1] : i[0];
         is[1] = cached ? rs * i[0] + rc * i[1] : i[1];
         is[2] = i[2];
-        double R1, T1, R2, T2;
-        gn_src_albedo(&s1, is, CLI_ALBEDO_N, &R1, &T1);
-        gn_src_albedo(&s2, i, CLI_ALBEDO_N, &R2, &T2);
-        json_t *o = json_pack("{s:f,s:f,s:f}", "theta_i", th[k], "R_source", R1, "R_xml", R2);
+        srcs[k] = &s1;
+        srcs[NT + k] = &s2;
+    }
+    gn_src_albedo_many(2 * NT, srcs, (const double(*)[3])dirs, CLI_ALBEDO_N, nthreads, R, T);
+    for (int k = 0; k < NT; k++) {
+        json_t *o =
+            json_pack("{s:f,s:f,s:f}", "theta_i", th[k], "R_source", R[k], "R_xml", R[NT + k]);
         if (parts & ((1u << GN_PART_TF) | (1u << GN_PART_TB))) {
-            json_object_set_new(o, "T_source", json_real(T1));
-            json_object_set_new(o, "T_xml", json_real(T2));
+            json_object_set_new(o, "T_source", json_real(T[k]));
+            json_object_set_new(o, "T_xml", json_real(T[NT + k]));
         }
         json_array_append_new(a, o);
     }
@@ -323,7 +330,8 @@ static int run_table(int argc, char **argv, int klems)
                                    truth_p ? &truth : NULL, 1);
     /* the cache holds the front side when a front part was asked for */
     double t_alb = cli_wall();
-    json_t *alb = albedo_json(&in.r, cache && (sides & 1u) ? &src : NULL, 90, &xr, xr.parts);
+    json_t *alb =
+        albedo_json(&in.r, cache && (sides & 1u) ? &src : NULL, 90, &xr, xr.parts, (int)th);
     t_alb = cli_wall() - t_alb;
     gn_src_cache_free(cache);
     json_t *o = json_object();

@@ -289,6 +289,11 @@ void *gn_errors_json(const gn_bsdf_src *src, unsigned parts, const gn_fit_data *
 /* Directional albedo of src for light from i by an n × n midpoint rule over the
  * Shirley–Chiu square (equal projected solid angle; n ≤ 0: 512): R on i's side, T the other. */
 void gn_src_albedo(const gn_bsdf_src *src, const double i[3], int n, double *R, double *T);
+/* gn_src_albedo(srcs[k], dirs[k], quad, R + k, T + k) for k < n, the jobs shared by
+ * nthreads threads (≤ 0: 2; albedo_many.c); each source's eval and slices must be
+ * thread-safe. The values are those of the single calls. */
+void gn_src_albedo_many(int n, const gn_bsdf_src *const *srcs, const double (*dirs)[3], int quad,
+                        int nthreads, double *R, double *T);
 
 /* ------------------------------------------------------------ a slice cache (srccache.c) */
 
