@@ -4,10 +4,14 @@
  * against truth.txt per part, the same against the exact model of params.json at incident
  * directions that were not measured, directional albedo against gn_walter_albedo, and
  * the speed of eval and of the slice fast path.
- * Usage: bench_interp DIR [nthreads]. */
+ * Usage: bench_interp DIR [nthreads], or bench_interp aniso DIR|FILE.interp [nthreads] [DUMP]:
+ * the build (or a saved interpolant) and then only the query speeds (µs per gn_interp_eval
+ * and per forward term on random reflection pairs, ms per slice_new, ns per slice_eval),
+ * with checksums; DUMP gets every value ("%.17g" a line) for comparing two builds. */
 #include "interp.h"
 
 #include <dirent.h>
+#include <stdint.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -102,11 +106,117 @@ static void acc_print(const char *tag, const acc *a)
                sqrt(a->sl / (double)a->n));
 }
 
+static uint64_t rnd_state(uint64_t *s)
+{
+    *s = *s * 6364136223846793005ull + 1442695040888963407ull;
+    return *s >> 11;
+}
+
+/* A direction uniform in solid angle on the front hemisphere up to θ 85°. */
+static void rnd_dir(uint64_t *s, double v[3])
+{
+    double zmin = cos(85 * M_PI / 180);
+    double z = zmin + (1 - zmin) * (double)rnd_state(s) * 0x1.0p-53;
+    double ph = 2 * M_PI * (double)rnd_state(s) * 0x1.0p-53, r = sqrt(1 - z * z);
+    v[0] = r * cos(ph);
+    v[1] = r * sin(ph);
+    v[2] = z;
+}
+
+/* The query speeds of the aniso mode (see the header), values also written to dump. */
+static void query_speed(const gn_interp *ip, FILE *dump)
+{
+    enum { NPAIR = 2000, NSL = 8, NSE = 4096 };
+    uint64_t s = 99;
+    double sum = 0, sumf = 0, t1 = now(), c1 = cpu();
+    for (int k = 0; k < NPAIR; k++) {
+        double i[3], o[3];
+        rnd_dir(&s, i);
+        rnd_dir(&s, o);
+        double f = gn_interp_eval(ip, i, o);
+        sum += f;
+        if (dump)
+            fprintf(dump, "%.17g\n", f);
+    }
+    double te = now() - t1, ce = cpu() - c1;
+    s = 99;
+    t1 = now();
+    for (int k = 0; k < NPAIR; k++) {
+        double i[3], o[3];
+        rnd_dir(&s, i);
+        rnd_dir(&s, o);
+        sumf += gn_ip_eval_fwd(ip, i, o);
+    }
+    double tf = now() - t1;
+    printf("  gn_interp_eval: %.1f µs per call (%.1f µs cpu; %d random reflection pairs, sum "
+           "%.10g); forward term alone %.1f µs (sum %.10g)\n",
+           1e6 * te / NPAIR, 1e6 * ce / NPAIR, NPAIR, sum, 1e6 * tf / NPAIR, sumf);
+    gn_bsdf_src src;
+    gn_interp_src(ip, 0, &src);
+    double tn = 0, tv = 0, ssum = 0, cn = 0, cv = 0;
+    for (int k = 0; k < NSL; k++) {
+        double i[3];
+        rnd_dir(&s, i);
+        t1 = now();
+        c1 = cpu();
+        void *sl = src.slice_new(src.ctx, i);
+        tn += now() - t1;
+        cn += cpu() - c1;
+        if (!sl)
+            continue;
+        t1 = now();
+        c1 = cpu();
+        for (int j = 0; j < NSE; j++) {
+            double o[3];
+            rnd_dir(&s, o);
+            double f = src.slice_eval(sl, o);
+            ssum += f;
+            if (dump)
+                fprintf(dump, "%.17g\n", f);
+        }
+        tv += now() - t1;
+        cv += cpu() - c1;
+        src.slice_free(sl);
+    }
+    printf("  slice_new %.2f ms (%.2f ms cpu; mean of %d), slice_eval %.0f ns (%.0f ns cpu; %d "
+           "random o each, reflection: the reversed term included; sum %.10g)\n",
+           1e3 * tn / NSL, 1e3 * cn / NSL, NSL, 1e9 * tv / (NSL * NSE), 1e9 * cv / (NSL * NSE),
+           NSE, ssum);
+}
+
 int main(int argc, char **argv)
 {
+    int aniso_mode = argc > 1 && strcmp(argv[1], "aniso") == 0;
+    FILE *dump = NULL;
+    if (aniso_mode) {
+        if (argc > 4 && !(dump = fopen(argv[4], "w"))) {
+            fprintf(stderr, "bench_interp: %s: cannot write\n", argv[4]);
+            return 1;
+        }
+        argv++;
+        argc = argc > 3 ? 3 : argc - 1;
+    }
     if (argc < 2) {
-        fprintf(stderr, "usage: bench_interp DIR [nthreads]\n");
+        fprintf(stderr, "usage: bench_interp DIR [nthreads] | bench_interp aniso DIR|FILE.interp "
+                        "[nthreads] [DUMP]\n");
         return 2;
+    }
+    size_t al = strlen(argv[1]);
+    if (aniso_mode && al > 7 && strcmp(argv[1] + al - 7, ".interp") == 0) {
+        gn_interp *ip;
+        gn_err e;
+        gn_err_clear(&e);
+        double t0 = now();
+        if (gn_interp_load(argv[1], &ip, &e)) {
+            fprintf(stderr, "bench_interp: %s\n", e.msg);
+            return 1;
+        }
+        printf("bench_interp aniso %s: loaded in %.3f s\n", argv[1], now() - t0);
+        query_speed(ip, dump);
+        if (dump)
+            fclose(dump);
+        gn_interp_free(ip);
+        return 0;
     }
     const char *dir = argv[1];
     int nth = argc > 2 ? atoi(argv[2]) : 2;
@@ -178,6 +288,14 @@ int main(int argc, char **argv)
            st.ntriangles, st.theta_i_max_deg, st.synthesized_normal, st.fit_rel_rms);
     for (int k = 0; k < st.nnotes; k++)
         printf("  note: %s\n", st.notes[k]);
+    if (aniso_mode) {
+        query_speed(ip, dump);
+        if (dump)
+            fclose(dump);
+        gn_interp_free(ip);
+        gn_fit_data_free(&d);
+        return 0;
+    }
 
     /* held-out truth */
     char path[4200];

@@ -185,6 +185,10 @@ typedef struct ip_qset {
 /* Lobes of part for the (front-mapped, symmetry-rotated) incident direction i on mesh m.
  * o_near: when not NULL, only lobes that can reach o. Returns 0 or GN_ENOMEM. */
 int gn_ip_query(const ip_mesh *m, const double i[3], int part, const double *o_near, ip_qset *q);
+/* gn_ip_query by the exact triangle path it replaced (every lobe's centre by gn_ip_slerp,
+ * exact visible fractions): the reference the tests compare the fast path with. */
+int gn_ip_query_ref(const ip_mesh *m, const double i[3], int part, const double *o_near,
+                    ip_qset *q);
 double gn_ip_qset_eval(const ip_qset *q, const double o[3]);
 void gn_ip_qset_free(ip_qset *q);
 /* Map (i, o) to the mesh frame: side (0 front, 1 back), z-mirror and the ISO rotation.
@@ -212,6 +216,8 @@ void gn_ip_lbuck_free(ip_lbuck *b);
 /* The interpolant as built, f̂(i, o) (unit vectors, pab-opto frame): one displacement
  * interpolation at i, not symmetrised (gn_interp_eval averages both orders). */
 double gn_ip_eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3]);
+/* The same by gn_ip_query_ref (the tests' reference). */
+double gn_ip_eval_fwd_ref(const gn_interp *ip, const double iu[3], const double ou[3]);
 /* Confidence in f̂ with u (unit, pab frame) as the incident direction: cos⁴θu/(δ² + d²),
  * d the angle from u to the nearest measured incidence of its side (symmetry copies
  * count, a synthesized normal does not), δ = 1°: high at a measurement, low between and

@@ -486,8 +486,8 @@ static int row_next(row_it *it, int *other, double *m)
  * a lobe per plan entry (x, y) of AB and each entry of row x of AC (weight 1 − s) and row y
  * of BC (weight s), at geodesic(geodesic(a_x, b_y, s), c_k, t) after the specular shifts,
  * σ² = (1−s)(1−t)σa² + s(1−t)σb² + tσc², the total barycentric × the profile correction. */
-static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, const double iq[3],
-                     const double *o, ip_qset *q)
+static int tri_lobes_ref(const ip_mesh *m, size_t ti, double s, double t, int part,
+                         const double iq[3], const double *o, ip_qset *q)
 {
     const int *tv = m->tri[ti];
     const ip_vert *A = &m->v[tv[0]], *B = &m->v[tv[1]], *C = &m->v[tv[2]];
@@ -555,6 +555,174 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, 
     free(ra);
     q->vtot += vt;
     return 0;
+}
+
+/* ------------------------------------------------------------------ the fast triangle path */
+
+/* gn_ip_slerp with one sin/cos pair: sin((1−t)θ)/sin θ = cos tθ − cos θ·sin tθ/sin θ. The
+ * same branches (near-equal, antipodal); differs from it by rounding only. */
+static void slerp_fast(const double a[3], const double b[3], double t, double out[3])
+{
+    double x[3];
+    cross(a, b, x);
+    double sn = sqrt(gn_ip_dot(x, x)), cs = gn_ip_dot(a, b), th = atan2(sn, cs);
+    if (th < 1e-9) {
+        for (int k = 0; k < 3; k++)
+            out[k] = a[k] + t * (b[k] - a[k]);
+        gn_ip_norm(out);
+        return;
+    }
+    if (th > IP_PI - 1e-6) {
+        memcpy(out, a, 3 * sizeof *out);
+        return;
+    }
+    double r = 1 / sqrt(sn * sn + cs * cs); /* (sn, cs)·r = (sin θ, cos θ) exactly unit */
+    double st = sin(t * th), ct = cos(t * th), wb = st / (sn * r), wa = ct - cs * r * wb;
+    for (int k = 0; k < 3; k++)
+        out[k] = wa * a[k] + wb * b[k];
+    gn_ip_norm(out);
+}
+
+static double chord(const double a[3], const double b[3])
+{
+    double d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
+    return sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+}
+
+/* 5.5² (the cut-off cap in σ) and a relative margin for the rounding of the bounds. */
+#define CAP2 30.25
+#define CAP2_SAFE (30.25 * (1 + 1e-9))
+
+/* The visible fraction as vis_frac, but 1 without erfc when the centre's elevation e has
+ * sin e ≥ 5.5σ (then e ≥ 5.5σ and ½erfc(−e/(√2σ)) > 1 − 2e-8). */
+static double vis_fast(const double c[3], double s2, int sgn)
+{
+    double z = sgn * c[2];
+    if (z > 0 && z * z >= CAP2 * s2)
+        return 1;
+    return vis_frac(c, sqrt(s2), sgn);
+}
+
+/* qs_push for the triangle path: σ² given, the visible fraction by vis_fast, the cap's
+ * cosine only for lobes that are kept, the amplitude's e^{−2/σ²} left out where it is below
+ * 2^−54 (1 − it rounds to 1: the same double). */
+static int qs_push_fast(ip_qset *q, const double c[3], double s2, double m, const double *o)
+{
+    if (!(m > 0) || !(s2 > 0))
+        return 0;
+    q->evis += m * vis_fast(c, s2, q->sgn);
+    double sig = sqrt(s2), r = 5.5 * sig, cmin = r >= IP_PI ? -2 : cos(r);
+    if (o && gn_ip_dot(c, o) < cmin)
+        return 0;
+    if (q->n == q->cap) {
+        size_t nc = q->cap ? 2 * q->cap : 256;
+        ip_qlobe *nl = realloc(q->l, nc * sizeof *nl);
+        if (!nl)
+            return GN_ENOMEM;
+        q->l = nl;
+        q->cap = nc;
+    }
+    ip_qlobe *l = &q->l[q->n++];
+    memcpy(l->c, c, 3 * sizeof *c);
+    l->k = 1 / s2;
+    double ex = 2 / s2 > 38 ? 0 : exp(-2 / s2);
+    l->a = m / (2 * IP_PI * s2 * (1 - ex));
+    l->cmin = cmin;
+    return 0;
+}
+
+/* tri_lobes_ref's lobes (the same plan entries, centres, σ² and masses) computed faster:
+ * the centres by slerp_fast, and for a point query (o given) a lobe is dropped before its
+ * second slerp when it cannot reach o. Its centre pc lies on the minor arc from P (the AB
+ * point) to Q (the C lobe), so in chords |o − pc| ≥ max(|o − P|, |o − Q|) − |P − Q|; when
+ * that exceeds 5.5σmax (σmax² = max(σab², σc²) ≥ σ², and 5.5σ ≥ the chord of the 5.5σ
+ * cap) tri_lobes_ref would cull it too. Its visible energy still counts: its mass when
+ * both P and Q are above 5.5σmax in elevation (pc's z is at least the smaller of theirs),
+ * else from its centre. Values equal tri_lobes_ref's to rounding and the < 2e-8 of vis_fast
+ * (tests/interp/test_interp_fastq.c). */
+static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, const double iq[3],
+                     const double *o, ip_qset *q)
+{
+    const int *tv = m->tri[ti];
+    const ip_vert *A = &m->v[tv[0]], *B = &m->v[tv[1]], *C = &m->v[tv[2]];
+    const ip_dsf *da = &A->dsf[part], *db = &B->dsf[part], *dc = &C->dsf[part];
+    const ip_edge *eab = &m->e[m->tri_e[ti][2]], *ebc = &m->e[m->tri_e[ti][0]],
+                  *eac = &m->e[m->tri_e[ti][1]];
+    double w[3] = {(1 - t) * (1 - s), (1 - t) * s, t};
+    q_from(q, tv, w, 3);
+    double RA[9], RB[9], RC[9];
+    spec_rot(m, part, A->d, iq, RA);
+    spec_rot(m, part, B->d, iq, RB);
+    spec_rot(m, part, C->d, iq, RC);
+    if (da->n == 0 || db->n == 0 || dc->n == 0) { /* a part missing: blend without transport */
+        const double *Rs[3] = {RA, RB, RC};
+        int rc = 0;
+        for (int k = 0; k < 3 && !rc; k++)
+            rc = vert_lobes(&m->v[tv[k]], part, Rs[k], w[k], o, q);
+        return rc;
+    }
+    double vt = w[0] * da->vtot + w[1] * db->vtot + w[2] * dc->vtot;
+    /* rotated centres of A, B, C, and for a point query the chords from o to C's */
+    size_t nall = da->n + db->n + dc->n;
+    double(*ra)[3] = malloc(nall * sizeof *ra + dc->n * sizeof(double));
+    if (!ra)
+        return GN_ENOMEM;
+    double(*rb)[3] = ra + da->n, (*rcc)[3] = rb + db->n, *dq = (double *)(rcc + dc->n);
+    for (size_t k = 0; k < da->n; k++)
+        gn_ip_mat_apply(RA, da->l[k].c, ra[k]);
+    for (size_t k = 0; k < db->n; k++)
+        gn_ip_mat_apply(RB, db->l[k].c, rb[k]);
+    for (size_t k = 0; k < dc->n; k++) {
+        gn_ip_mat_apply(RC, dc->l[k].c, rcc[k]);
+        dq[k] = o ? chord(o, rcc[k]) : 0;
+    }
+    int fromA = eab->v[0] == tv[0], sgn = q->sgn, rc = 0;
+    const ip_plan *pab = &eab->p[part];
+    for (size_t k = 0; k < pab->n && !rc; k++) {
+        int x = fromA ? pab->e[k].a : pab->e[k].b, y = fromA ? pab->e[k].b : pab->e[k].a;
+        double mxy = pab->e[k].m;
+        const ip_lobe *a = &da->l[x], *b = &db->l[y];
+        double P[3];
+        slerp_fast(ra[x], rb[y], s, P);
+        double s2ab = (1 - s) * a->sig * a->sig + s * b->sig * b->sig;
+        double fa = a->m / da->vtot, fb = b->m / db->vtot, dp = o ? chord(o, P) : 0;
+        for (int side = 0; side < 2 && !rc; side++) {
+            double wside = side ? s : 1 - s;
+            if (wside <= 0)
+                continue;
+            row_it it;
+            row_begin(&it, side ? ebc : eac, side ? tv[1] : tv[0], side ? y : x, part);
+            int kc;
+            double mk, norm = side ? fb : fa;
+            while (!rc && row_next(&it, &kc, &mk)) {
+                const ip_lobe *c = &dc->l[kc];
+                double mass = mxy * wside * mk / norm * vt, s2c = c->sig * c->sig;
+                double s2 = (1 - t) * s2ab + t * s2c, pc[3];
+                if (!(mass > 0) || !(s2 > 0))
+                    continue;
+                if (o) {
+                    double s2max = s2ab > s2c ? s2ab : s2c;
+                    double dmin = (dp > dq[kc] ? dp : dq[kc]) - chord(P, rcc[kc]);
+                    if (dmin > 0 && dmin * dmin > CAP2_SAFE * s2max) { /* cannot reach o */
+                        double zl = sgn * P[2] < sgn * rcc[kc][2] ? sgn * P[2] : sgn * rcc[kc][2];
+                        if (zl > 0 && zl * zl >= CAP2 * s2max) {
+                            q->evis += mass;
+                        } else {
+                            slerp_fast(P, rcc[kc], t, pc);
+                            q->evis += mass * vis_fast(pc, s2, sgn);
+                        }
+                        continue;
+                    }
+                }
+                slerp_fast(P, rcc[kc], t, pc);
+                rc = qs_push_fast(q, pc, s2, mass, o);
+            }
+        }
+    }
+    free(ra);
+    if (!rc)
+        q->vtot += vt;
+    return rc;
 }
 
 /* Inside test and (s, t) of q in triangle ti: P = the point of arc AB on the great circle
@@ -653,22 +821,35 @@ static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, dou
     }
 }
 
-static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q);
+static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, int ref,
+                     ip_qset *q);
 
-int gn_ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
+static int query_any(const ip_mesh *m, const double i[3], int part, const double *o, int ref,
+                     ip_qset *q)
 {
     q->n = 0;
     q->vtot = 0;
     q->evis = 0;
     q->nfrom = 0;
     q->sgn = part ? -1 : 1;
-    int rc = query_raw(m, i, part, o, q);
+    int rc = query_raw(m, i, part, o, ref, q);
     if (!rc)
         q_normalise(m, part, i, q);
     return rc;
 }
 
-static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
+int gn_ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
+{
+    return query_any(m, i, part, o, 0, q);
+}
+
+int gn_ip_query_ref(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
+{
+    return query_any(m, i, part, o, 1, q);
+}
+
+static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, int ref,
+                     ip_qset *q)
 {
     if (!m->present || !(m->parts & (1 << part)))
         return 0;
@@ -677,7 +858,7 @@ static int query_raw(const ip_mesh *m, const double i[3], int part, const double
     for (size_t t = 0; t < m->ntri; t++) {
         double s, tt;
         if (tri_coords(m, t, i, &s, &tt))
-            return tri_lobes(m, t, s, tt, part, i, o, q);
+            return (ref ? tri_lobes_ref : tri_lobes)(m, t, s, tt, part, i, o, q);
     }
     /* outside: the nearest boundary point's DSF, moved with the specular direction to i's,
      * its mass following the profile */
@@ -728,7 +909,7 @@ static void unit(const double v[3], double u[3])
     gn_ip_norm(u);
 }
 
-double gn_ip_eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3])
+static double eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3], int ref)
 {
     double ii[3], oo[3];
     if (iu[2] == 0 || ou[2] == 0)
@@ -736,13 +917,23 @@ double gn_ip_eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3
     int side = gn_ip_map(ip, iu, ou, ii, oo);
     int part = oo[2] > 0 ? 0 : 1;
     ip_qset q = {0};
-    if (gn_ip_query(&ip->side[side], ii, part, oo, &q)) {
+    if (query_any(&ip->side[side], ii, part, oo, ref, &q)) {
         gn_ip_qset_free(&q);
         return 0;
     }
     double f = gn_ip_qset_eval(&q, oo) / fabs(oo[2]);
     gn_ip_qset_free(&q);
     return f;
+}
+
+double gn_ip_eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3])
+{
+    return eval_fwd(ip, iu, ou, 0);
+}
+
+double gn_ip_eval_fwd_ref(const gn_interp *ip, const double iu[3], const double ou[3])
+{
+    return eval_fwd(ip, iu, ou, 1);
 }
 
 #define CONF_DELTA (1.0 * IP_DEG) /* the confidence's core: cos⁴θ/(δ² + d²) */
