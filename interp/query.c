@@ -583,6 +583,72 @@ static void slerp_fast(const double a[3], const double b[3], double t, double ou
     gn_ip_norm(out);
 }
 
+/* A slerp at one fraction t for many pairs. The point is wa·a + wb·b normalised, with
+ * wa = sin((1−t)θ)/sin θ and wb = sin tθ/sin θ, so only their ratio matters: r = wb/wa for
+ * t ≤ ½ (else wa/wb, the roles of a and b swapped), even in θ and so analytic in
+ * u = 1 − cos θ, singular only at θ = π (u = 2). On [0, SP_UMAX] (θ ≤ 41.4°) its Chebyshev
+ * interpolant at SP_N nodes, turned into a polynomial in x = 2u/SP_UMAX − 1, has an error
+ * near ρ^−SP_N with ρ ≈ 30 (the singularity 15 half-widths out): < 1e-13. No atan2 or sin
+ * per pair; wider pairs go to slerp_fast. */
+#define SP_N 10
+#define SP_UMAX 0.25
+typedef struct slerp_poly {
+    double t;
+    int swap;        /* t > ½: the ratio is wa/wb */
+    double p[SP_N]; /* r(x) = Σ p_k x^k */
+} slerp_poly;
+
+static void slerp_poly_init(slerp_poly *sp, double t)
+{
+    double f[SP_N], c[SP_N], T[SP_N][SP_N];
+    sp->t = t;
+    sp->swap = t > 0.5;
+    double tr = sp->swap ? 1 - t : t; /* the ratio sin(tr·θ)/sin((1 − tr)·θ) */
+    for (int j = 0; j < SP_N; j++) {
+        double x = cos(IP_PI * (j + 0.5) / SP_N), u = 0.5 * SP_UMAX * (1 + x);
+        double th = acos(1 - u);
+        f[j] = th > 1e-9 ? sin(tr * th) / sin((1 - tr) * th) : tr / (1 - tr);
+    }
+    for (int k = 0; k < SP_N; k++) {
+        double a = 0;
+        for (int j = 0; j < SP_N; j++)
+            a += f[j] * cos(IP_PI * k * (j + 0.5) / SP_N);
+        c[k] = (k ? 2.0 : 1.0) / SP_N * a;
+    }
+    /* T_k's monomial coefficients by T_{k+1} = 2x·T_k − T_{k−1} */
+    memset(T, 0, sizeof T);
+    T[0][0] = 1;
+    T[1][1] = 1;
+    for (int k = 1; k + 1 < SP_N; k++)
+        for (int i = 0; i < SP_N; i++)
+            T[k + 1][i] = (i ? 2 * T[k][i - 1] : 0) - T[k - 1][i];
+    for (int i = 0; i < SP_N; i++) {
+        double a = 0;
+        for (int k = 0; k < SP_N; k++)
+            a += c[k] * T[k][i];
+        sp->p[i] = a;
+    }
+}
+
+static void slerp_poly_do(const slerp_poly *sp, const double a[3], const double b[3],
+                          double out[3])
+{
+    double u = 1 - gn_ip_dot(a, b);
+    if (!(u <= SP_UMAX)) {
+        slerp_fast(a, b, sp->t, out);
+        return;
+    }
+    double x = 2 * u / SP_UMAX - 1, r = sp->p[SP_N - 1];
+    for (int k = SP_N - 2; k >= 0; k--)
+        r = r * x + sp->p[k];
+    double wa = sp->swap ? r : 1, wb = sp->swap ? 1 : r;
+    double o0 = wa * a[0] + wb * b[0], o1 = wa * a[1] + wb * b[1], o2 = wa * a[2] + wb * b[2];
+    double in = 1 / sqrt(o0 * o0 + o1 * o1 + o2 * o2);
+    out[0] = o0 * in;
+    out[1] = o1 * in;
+    out[2] = o2 * in;
+}
+
 static double chord(const double a[3], const double b[3])
 {
     double d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
@@ -594,12 +660,14 @@ static double chord(const double a[3], const double b[3])
 #define CAP2_SAFE (30.25 * (1 + 1e-9))
 
 /* The visible fraction as vis_frac, but 1 without erfc when the centre's elevation e has
- * sin e ≥ 5.5σ (then e ≥ 5.5σ and ½erfc(−e/(√2σ)) > 1 − 2e-8). */
+ * sin e ≥ 5.5σ (then e ≥ 5.5σ and ½erfc(−e/(√2σ)) > 1 − 2e-8), 0 when sin(−e) ≥ 8.3σ. */
 static double vis_fast(const double c[3], double s2, int sgn)
 {
     double z = sgn * c[2];
     if (z > 0 && z * z >= CAP2 * s2)
         return 1;
+    if (z < 0 && z * z >= 69 * s2) /* e ≤ −8.3σ: ½erfc(5.87) < 1e-16 */
+        return 0;
     return vis_frac(c, sqrt(s2), sgn);
 }
 
@@ -632,7 +700,7 @@ static int qs_push_fast(ip_qset *q, const double c[3], double s2, double m, cons
 }
 
 /* tri_lobes_ref's lobes (the same plan entries, centres, σ² and masses) computed faster:
- * the centres by slerp_fast, and for a point query (o given) a lobe is dropped before its
+ * the centres by slerp_poly_do, and for a point query (o given) a lobe is dropped before its
  * second slerp when it cannot reach o. Its centre pc lies on the minor arc from P (the AB
  * point) to Q (the C lobe), so in chords |o − pc| ≥ max(|o − P|, |o − Q|) − |P − Q|; when
  * that exceeds 5.5σmax (σmax² = max(σab², σc²) ≥ σ², and 5.5σ ≥ the chord of the 5.5σ
@@ -678,14 +746,17 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, 
     }
     int fromA = eab->v[0] == tv[0], sgn = q->sgn, rc = 0;
     const ip_plan *pab = &eab->p[part];
+    slerp_poly sps, spt;
+    slerp_poly_init(&sps, s);
+    slerp_poly_init(&spt, t);
     for (size_t k = 0; k < pab->n && !rc; k++) {
         int x = fromA ? pab->e[k].a : pab->e[k].b, y = fromA ? pab->e[k].b : pab->e[k].a;
         double mxy = pab->e[k].m;
         const ip_lobe *a = &da->l[x], *b = &db->l[y];
         double P[3];
-        slerp_fast(ra[x], rb[y], s, P);
+        slerp_poly_do(&sps, ra[x], rb[y], P);
         double s2ab = (1 - s) * a->sig * a->sig + s * b->sig * b->sig;
-        double fa = a->m / da->vtot, fb = b->m / db->vtot, dp = o ? chord(o, P) : 0;
+        double ifa = da->vtot / a->m, ifb = db->vtot / b->m, dp = o ? chord(o, P) : 0;
         for (int side = 0; side < 2 && !rc; side++) {
             double wside = side ? s : 1 - s;
             if (wside <= 0)
@@ -693,10 +764,10 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, 
             row_it it;
             row_begin(&it, side ? ebc : eac, side ? tv[1] : tv[0], side ? y : x, part);
             int kc;
-            double mk, norm = side ? fb : fa;
+            double mk, wm = mxy * wside * (side ? ifb : ifa) * vt;
             while (!rc && row_next(&it, &kc, &mk)) {
                 const ip_lobe *c = &dc->l[kc];
-                double mass = mxy * wside * mk / norm * vt, s2c = c->sig * c->sig;
+                double mass = wm * mk, s2c = c->sig * c->sig;
                 double s2 = (1 - t) * s2ab + t * s2c, pc[3];
                 if (!(mass > 0) || !(s2 > 0))
                     continue;
@@ -708,13 +779,13 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, 
                         if (zl > 0 && zl * zl >= CAP2 * s2max) {
                             q->evis += mass;
                         } else {
-                            slerp_fast(P, rcc[kc], t, pc);
+                            slerp_poly_do(&spt, P, rcc[kc], pc);
                             q->evis += mass * vis_fast(pc, s2, sgn);
                         }
                         continue;
                     }
                 }
-                slerp_fast(P, rcc[kc], t, pc);
+                slerp_poly_do(&spt, P, rcc[kc], pc);
                 rc = qs_push_fast(q, pc, s2, mass, o);
             }
         }
