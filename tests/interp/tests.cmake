@@ -16,3 +16,6 @@ endforeach()
 # the error in the worse order against the reference model within the derived bound
 gn_test(test_interp_recip SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_recip.c
         LIBS gn_interp gn_post TIMEOUT 300 LABELS interp)
+# the fast anisotropic triangle path against the exact one it replaced (gn_ip_query_ref)
+gn_test(test_interp_fastq SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_fastq.c LIBS gn_interp
+        TIMEOUT 300 LABELS interp)
