@@ -180,8 +180,8 @@ static void query_speed(const gn_interp *ip, FILE *dump)
     }
     printf("  slice_new %.2f ms (%.2f ms cpu; mean of %d), slice_eval %.0f ns (%.0f ns cpu; %d "
            "random o each, reflection: the reversed term included; sum %.10g)\n",
-           1e3 * tn / NSL, 1e3 * cn / NSL, NSL, 1e9 * tv / (NSL * NSE), 1e9 * cv / (NSL * NSE),
-           NSE, ssum);
+           1e3 * tn / NSL, 1e3 * cn / NSL, NSL, 1e9 * tv / (NSL * NSE), 1e9 * cv / (NSL * NSE), NSE,
+           ssum);
 }
 
 int main(int argc, char **argv)

@@ -594,7 +594,7 @@ static void slerp_fast(const double a[3], const double b[3], double t, double ou
 #define SP_UMAX 0.25
 typedef struct slerp_poly {
     double t;
-    int swap;        /* t > ½: the ratio is wa/wb */
+    int swap;       /* t > ½: the ratio is wa/wb */
     double p[SP_N]; /* r(x) = Σ p_k x^k */
 } slerp_poly;
 
@@ -630,8 +630,7 @@ static void slerp_poly_init(slerp_poly *sp, double t)
     }
 }
 
-static void slerp_poly_do(const slerp_poly *sp, const double a[3], const double b[3],
-                          double out[3])
+static void slerp_poly_do(const slerp_poly *sp, const double a[3], const double b[3], double out[3])
 {
     double u = 1 - gn_ip_dot(a, b);
     if (!(u <= SP_UMAX)) {
@@ -705,7 +704,7 @@ static int qs_push_fast(ip_qset *q, const double c[3], double s2, double m, cons
  * point) to Q (the C lobe), so in chords |o − pc| ≥ max(|o − P|, |o − Q|) − |P − Q|; when
  * that exceeds 5.5σmax (σmax² = max(σab², σc²) ≥ σ², and 5.5σ ≥ the chord of the 5.5σ
  * cap) tri_lobes_ref would cull it too. Its visible energy still counts: its mass when
- * both P and Q are above 5.5σmax in elevation (pc's z is at least the smaller of theirs),
+ * both P and Q have sin(elevation) ≥ 5.5σ (pc's z is at least the smaller of theirs),
  * else from its centre. Values equal tri_lobes_ref's to rounding and the < 2e-8 of vis_fast
  * (tests/interp/test_interp_fastq.c). */
 static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, const double iq[3],
@@ -776,7 +775,7 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, 
                     double dmin = (dp > dq[kc] ? dp : dq[kc]) - chord(P, rcc[kc]);
                     if (dmin > 0 && dmin * dmin > CAP2_SAFE * s2max) { /* cannot reach o */
                         double zl = sgn * P[2] < sgn * rcc[kc][2] ? sgn * P[2] : sgn * rcc[kc][2];
-                        if (zl > 0 && zl * zl >= CAP2 * s2max) {
+                        if (zl > 0 && zl * zl >= CAP2 * s2) { /* vis_fast's 1 */
                             q->evis += mass;
                         } else {
                             slerp_poly_do(&spt, P, rcc[kc], pc);

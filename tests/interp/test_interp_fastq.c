@@ -2,11 +2,11 @@
  * tri_lobes: the cull before the second slerp, the polynomial slerp, the visible fraction
  * without erfc away from the horizon) against the exact path it replaced, kept as
  * gn_ip_query_ref / gn_ip_eval_fwd_ref, on a synthetic anisotropic set (anisotropic GGX
- * α 0.05 × 0.2; incidences at the pole, a ring of 6 at 20° and 3 at
- * 40°, forced anisotropic): random pairs inside and outside the mesh, both parts, within
- * 1e-6 of the value + 1e-7 of the largest value (transmission too when measured); the slice's lobe sets (every lobe kept,
- * o not given) with the same count and visible energy; slice_eval against gn_interp_eval;
- * reflection still bitwise reciprocal. */
+ * α 0.05 × 0.2; incidences at the pole, a ring of 6 at 20° and 3 at 40°, forced
+ * anisotropic): random pairs inside and outside the mesh within 1e-6 of the value + 1e-7
+ * of the largest value; the slices' lobe sets (every lobe kept, o not given) with the same
+ * lobes, amplitudes and visible energy; slice_eval against gn_interp_eval; reflection
+ * still bitwise reciprocal. */
 #include "check.h"
 #include "internal.h"
 #include "interp_tu.h"
@@ -22,8 +22,8 @@ static void rnd_dir(uint64_t *s, double thmax_deg, int side, double v[3])
 
 int main(void)
 {
-    gn_walter_params p = {GN_MODEL_ANISO, 0.05, 0.5, 0.04, 0.1, 0.05, 0.2, 0.3, 0.04, 0.15,
-                          1,              1.5,  0};
+    gn_walter_params p = {GN_MODEL_ANISO, 0.05, 0.5, 0.04, 0.1, 0.05, 0.2, 0.3,
+                          0.04,           0.15, 1,   1.5,  0};
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
@@ -67,8 +67,9 @@ int main(void)
         worst = fmax(worst, fabs(f - ref[k]) / (fabs(ref[k]) + 1e-300));
         CHECK_MSG(fabs(f - ref[k]) <= tol, "pair %d: %.17g vs ref %.17g", k, f, ref[k]);
     }
-    fprintf(stderr, "%d pairs (%d inside the mesh's inner ring, %d above 1e-3 of the peak "
-                    "%.4g): worst relative difference %.3g\n",
+    fprintf(stderr,
+            "%d pairs (%d inside the mesh's inner ring, %d above 1e-3 of the peak "
+            "%.4g): worst relative difference %.3g\n",
             N, inside, nz, peak, worst);
     CHECK(inside > N / 3 && nz > N / 4);
 
@@ -111,8 +112,8 @@ int main(void)
             double ov[3];
             rnd_dir(&s, 88, j & 1, ov);
             double f = gn_interp_eval(ip, i, ov), g = src.slice_eval(sl, ov);
-            CHECK_MSG(fabs(f - g) <= 1e-6 * fabs(f) + 1e-7 * peak, "slice %.17g vs eval %.17g",
-                      g, f);
+            CHECK_MSG(fabs(f - g) <= 1e-6 * fabs(f) + 1e-7 * peak, "slice %.17g vs eval %.17g", g,
+                      f);
             if (!(j & 1)) {
                 CHECK(gn_interp_eval(ip, ov, i) == f);
                 nrec++;
