@@ -3,7 +3,10 @@
  * centres along geodesics, σ² and masses interpolated linearly, the total mass
  * barycentric), or beyond the measured range the nearest boundary DSF advected with the
  * specular direction. Also the vector helpers the module shares, the mapping of a query
- * into a mesh frame, and lobe-set evaluation. */
+ * into a mesh frame, and lobe-set evaluation. A triangle query has two implementations:
+ * tri_lobes (fast: a per-query polynomial slerp, point queries cull lobes that cannot
+ * reach o before computing them) and tri_lobes_ref (the exact original, gn_ip_query_ref),
+ * which the tests compare. */
 #include "internal.h"
 
 #include <math.h>
