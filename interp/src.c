@@ -17,6 +17,15 @@
 #include <string.h>
 
 #define WIDE (30 * IP_DEG) /* caps at least this wide: summed by every evaluation */
+/* The same for an anisotropic side: its slices hold thousands of displaced lobes, and
+ * binning a cap costs its bin count (~(2r/3°)·(2r/6°)), so a narrower threshold moves the
+ * cost from slice_new to slice_eval, where a reflection value pays a whole displacement
+ * interpolation for its reversed term anyway (bench_interp aniso, 30° → 5°: slice_new 7.6 → 0.72 ms
+ * cpu, slice_eval 513 → 530 µs; a transmission value, which has no reversed term, pays more of it).
+ * Isotropic sides keep WIDE: their sums stay bitwise. */
+#ifndef WIDE_ANISO
+#define WIDE_ANISO (5 * IP_DEG)
+#endif
 
 _Static_assert(sizeof(ip_qlobe) == 6 * sizeof(double), "ip_qlobe: six doubles (lbucket stride)");
 
@@ -88,7 +97,7 @@ static double src_eval(void *ctx, const double i[3], const double o[3])
     return gn_interp_eval(x->ip, a, b);
 }
 
-static int bucket_build(bucket *b)
+static int bucket_build(bucket *b, double wide)
 {
     size_t n = b->q.n;
     double *r = malloc((n ? n : 1) * sizeof *r);
@@ -97,7 +106,7 @@ static int bucket_build(bucket *b)
     for (size_t k = 0; k < n; k++)
         r[k] = 5.5 / sqrt(b->q.l[k].k);
     int rc = gn_ip_lbuck_build(&b->ix, n ? b->q.l[0].c : NULL, sizeof *b->q.l / sizeof(double), r,
-                               n, WIDE);
+                               n, wide);
     free(r);
     return rc;
 }
@@ -141,7 +150,7 @@ static void *slice_new(void *ctx, const double i[3])
     sl->valid = 1;
     for (int part = 0; part < 2; part++) {
         if (gn_ip_query(&x->ip->side[sl->side], ii, part, NULL, &sl->b[part].q) ||
-            bucket_build(&sl->b[part])) {
+            bucket_build(&sl->b[part], sl->iso ? WIDE : WIDE_ANISO)) {
             slice_free(sl);
             return NULL;
         }
