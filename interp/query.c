@@ -3,7 +3,10 @@
  * centres along geodesics, σ² and masses interpolated linearly, the total mass
  * barycentric), or beyond the measured range the nearest boundary DSF advected with the
  * specular direction. Also the vector helpers the module shares, the mapping of a query
- * into a mesh frame, and lobe-set evaluation. */
+ * into a mesh frame, and lobe-set evaluation. A triangle query has two implementations:
+ * tri_lobes (fast: a per-query polynomial slerp, point queries cull lobes that cannot
+ * reach o before computing them) and tri_lobes_ref (the exact original, gn_ip_query_ref),
+ * which the tests compare. */
 #include "internal.h"
 
 #include <math.h>
@@ -486,8 +489,8 @@ static int row_next(row_it *it, int *other, double *m)
  * a lobe per plan entry (x, y) of AB and each entry of row x of AC (weight 1 − s) and row y
  * of BC (weight s), at geodesic(geodesic(a_x, b_y, s), c_k, t) after the specular shifts,
  * σ² = (1−s)(1−t)σa² + s(1−t)σb² + tσc², the total barycentric × the profile correction. */
-static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, const double iq[3],
-                     const double *o, ip_qset *q)
+static int tri_lobes_ref(const ip_mesh *m, size_t ti, double s, double t, int part,
+                         const double iq[3], const double *o, ip_qset *q)
 {
     const int *tv = m->tri[ti];
     const ip_vert *A = &m->v[tv[0]], *B = &m->v[tv[1]], *C = &m->v[tv[2]];
@@ -555,6 +558,244 @@ static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, 
     free(ra);
     q->vtot += vt;
     return 0;
+}
+
+/* ------------------------------------------------------------------ the fast triangle path */
+
+/* gn_ip_slerp with one sin/cos pair: sin((1−t)θ)/sin θ = cos tθ − cos θ·sin tθ/sin θ. The
+ * same branches (near-equal, antipodal); differs from it by rounding only. */
+static void slerp_fast(const double a[3], const double b[3], double t, double out[3])
+{
+    double x[3];
+    cross(a, b, x);
+    double sn = sqrt(gn_ip_dot(x, x)), cs = gn_ip_dot(a, b), th = atan2(sn, cs);
+    if (th < 1e-9) {
+        for (int k = 0; k < 3; k++)
+            out[k] = a[k] + t * (b[k] - a[k]);
+        gn_ip_norm(out);
+        return;
+    }
+    if (th > IP_PI - 1e-6) {
+        memcpy(out, a, 3 * sizeof *out);
+        return;
+    }
+    double r = 1 / sqrt(sn * sn + cs * cs); /* (sn, cs)·r = (sin θ, cos θ) exactly unit */
+    double st = sin(t * th), ct = cos(t * th), wb = st / (sn * r), wa = ct - cs * r * wb;
+    for (int k = 0; k < 3; k++)
+        out[k] = wa * a[k] + wb * b[k];
+    gn_ip_norm(out);
+}
+
+/* A slerp at one fraction t for many pairs. The point is wa·a + wb·b normalised, with
+ * wa = sin((1−t)θ)/sin θ and wb = sin tθ/sin θ, so only their ratio matters: r = wb/wa for
+ * t ≤ ½ (else wa/wb, the roles of a and b swapped), even in θ and so analytic in
+ * u = 1 − cos θ, singular only at θ = π (u = 2). On [0, SP_UMAX] (θ ≤ 41.4°) its Chebyshev
+ * interpolant at SP_N nodes, turned into a polynomial in x = 2u/SP_UMAX − 1, has an error
+ * near ρ^−SP_N with ρ ≈ 30 (the singularity 15 half-widths out): < 1e-13. No atan2 or sin
+ * per pair; wider pairs go to slerp_fast. */
+#define SP_N 10
+#define SP_UMAX 0.25
+typedef struct slerp_poly {
+    double t;
+    int swap;       /* t > ½: the ratio is wa/wb */
+    double p[SP_N]; /* r(x) = Σ p_k x^k */
+} slerp_poly;
+
+static void slerp_poly_init(slerp_poly *sp, double t)
+{
+    double f[SP_N], c[SP_N], T[SP_N][SP_N];
+    sp->t = t;
+    sp->swap = t > 0.5;
+    double tr = sp->swap ? 1 - t : t; /* the ratio sin(tr·θ)/sin((1 − tr)·θ) */
+    for (int j = 0; j < SP_N; j++) {
+        double x = cos(IP_PI * (j + 0.5) / SP_N), u = 0.5 * SP_UMAX * (1 + x);
+        double th = acos(1 - u);
+        f[j] = th > 1e-9 ? sin(tr * th) / sin((1 - tr) * th) : tr / (1 - tr);
+    }
+    for (int k = 0; k < SP_N; k++) {
+        double a = 0;
+        for (int j = 0; j < SP_N; j++)
+            a += f[j] * cos(IP_PI * k * (j + 0.5) / SP_N);
+        c[k] = (k ? 2.0 : 1.0) / SP_N * a;
+    }
+    /* T_k's monomial coefficients by T_{k+1} = 2x·T_k − T_{k−1} */
+    memset(T, 0, sizeof T);
+    T[0][0] = 1;
+    T[1][1] = 1;
+    for (int k = 1; k + 1 < SP_N; k++)
+        for (int i = 0; i < SP_N; i++)
+            T[k + 1][i] = (i ? 2 * T[k][i - 1] : 0) - T[k - 1][i];
+    for (int i = 0; i < SP_N; i++) {
+        double a = 0;
+        for (int k = 0; k < SP_N; k++)
+            a += c[k] * T[k][i];
+        sp->p[i] = a;
+    }
+}
+
+static void slerp_poly_do(const slerp_poly *sp, const double a[3], const double b[3], double out[3])
+{
+    double u = 1 - gn_ip_dot(a, b);
+    if (!(u <= SP_UMAX)) {
+        slerp_fast(a, b, sp->t, out);
+        return;
+    }
+    double x = 2 * u / SP_UMAX - 1, r = sp->p[SP_N - 1];
+    for (int k = SP_N - 2; k >= 0; k--)
+        r = r * x + sp->p[k];
+    double wa = sp->swap ? r : 1, wb = sp->swap ? 1 : r;
+    double o0 = wa * a[0] + wb * b[0], o1 = wa * a[1] + wb * b[1], o2 = wa * a[2] + wb * b[2];
+    double in = 1 / sqrt(o0 * o0 + o1 * o1 + o2 * o2);
+    out[0] = o0 * in;
+    out[1] = o1 * in;
+    out[2] = o2 * in;
+}
+
+static double chord(const double a[3], const double b[3])
+{
+    double d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
+    return sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+}
+
+/* 5.5² (the cut-off cap in σ) and a relative margin for the rounding of the bounds. */
+#define CAP2 30.25
+#define CAP2_SAFE (30.25 * (1 + 1e-9))
+
+/* The visible fraction as vis_frac, but 1 without erfc when the centre's elevation e has
+ * sin e ≥ 5.5σ (then e ≥ 5.5σ and ½erfc(−e/(√2σ)) > 1 − 2e-8), 0 when sin(−e) ≥ 8.3σ. */
+static double vis_fast(const double c[3], double s2, int sgn)
+{
+    double z = sgn * c[2];
+    if (z > 0 && z * z >= CAP2 * s2)
+        return 1;
+    if (z < 0 && z * z >= 69 * s2) /* e ≤ −8.3σ: ½erfc(5.87) < 1e-16 */
+        return 0;
+    return vis_frac(c, sqrt(s2), sgn);
+}
+
+/* qs_push for the triangle path: σ² given, the visible fraction by vis_fast, the cap's
+ * cosine only for lobes that are kept, the amplitude's e^{−2/σ²} left out where it is below
+ * 2^−54 (1 − it rounds to 1: the same double). */
+static int qs_push_fast(ip_qset *q, const double c[3], double s2, double m, const double *o)
+{
+    if (!(m > 0) || !(s2 > 0))
+        return 0;
+    q->evis += m * vis_fast(c, s2, q->sgn);
+    double sig = sqrt(s2), r = 5.5 * sig, cmin = r >= IP_PI ? -2 : cos(r);
+    if (o && gn_ip_dot(c, o) < cmin)
+        return 0;
+    if (q->n == q->cap) {
+        size_t nc = q->cap ? 2 * q->cap : 256;
+        ip_qlobe *nl = realloc(q->l, nc * sizeof *nl);
+        if (!nl)
+            return GN_ENOMEM;
+        q->l = nl;
+        q->cap = nc;
+    }
+    ip_qlobe *l = &q->l[q->n++];
+    memcpy(l->c, c, 3 * sizeof *c);
+    l->k = 1 / s2;
+    double ex = 2 / s2 > 38 ? 0 : exp(-2 / s2);
+    l->a = m / (2 * IP_PI * s2 * (1 - ex));
+    l->cmin = cmin;
+    return 0;
+}
+
+/* tri_lobes_ref's lobes (the same plan entries, centres, σ² and masses) computed faster:
+ * the centres by slerp_poly_do, and for a point query (o given) a lobe is dropped before its
+ * second slerp when it cannot reach o. Its centre pc lies on the minor arc from P (the AB
+ * point) to Q (the C lobe), so in chords |o − pc| ≥ max(|o − P|, |o − Q|) − |P − Q|; when
+ * that exceeds 5.5σmax (σmax² = max(σab², σc²) ≥ σ², and 5.5σ ≥ the chord of the 5.5σ
+ * cap) tri_lobes_ref would cull it too. Its visible energy still counts: its mass when
+ * both P and Q have sin(elevation) ≥ 5.5σ (pc's z is at least the smaller of theirs),
+ * else from its centre. Values equal tri_lobes_ref's to rounding and the < 2e-8 of vis_fast
+ * (tests/interp/test_interp_fastq.c). */
+static int tri_lobes(const ip_mesh *m, size_t ti, double s, double t, int part, const double iq[3],
+                     const double *o, ip_qset *q)
+{
+    const int *tv = m->tri[ti];
+    const ip_vert *A = &m->v[tv[0]], *B = &m->v[tv[1]], *C = &m->v[tv[2]];
+    const ip_dsf *da = &A->dsf[part], *db = &B->dsf[part], *dc = &C->dsf[part];
+    const ip_edge *eab = &m->e[m->tri_e[ti][2]], *ebc = &m->e[m->tri_e[ti][0]],
+                  *eac = &m->e[m->tri_e[ti][1]];
+    double w[3] = {(1 - t) * (1 - s), (1 - t) * s, t};
+    q_from(q, tv, w, 3);
+    double RA[9], RB[9], RC[9];
+    spec_rot(m, part, A->d, iq, RA);
+    spec_rot(m, part, B->d, iq, RB);
+    spec_rot(m, part, C->d, iq, RC);
+    if (da->n == 0 || db->n == 0 || dc->n == 0) { /* a part missing: blend without transport */
+        const double *Rs[3] = {RA, RB, RC};
+        int rc = 0;
+        for (int k = 0; k < 3 && !rc; k++)
+            rc = vert_lobes(&m->v[tv[k]], part, Rs[k], w[k], o, q);
+        return rc;
+    }
+    double vt = w[0] * da->vtot + w[1] * db->vtot + w[2] * dc->vtot;
+    /* rotated centres of A, B, C, and for a point query the chords from o to C's */
+    size_t nall = da->n + db->n + dc->n;
+    double(*ra)[3] = malloc(nall * sizeof *ra + dc->n * sizeof(double));
+    if (!ra)
+        return GN_ENOMEM;
+    double(*rb)[3] = ra + da->n, (*rcc)[3] = rb + db->n, *dq = (double *)(rcc + dc->n);
+    for (size_t k = 0; k < da->n; k++)
+        gn_ip_mat_apply(RA, da->l[k].c, ra[k]);
+    for (size_t k = 0; k < db->n; k++)
+        gn_ip_mat_apply(RB, db->l[k].c, rb[k]);
+    for (size_t k = 0; k < dc->n; k++) {
+        gn_ip_mat_apply(RC, dc->l[k].c, rcc[k]);
+        dq[k] = o ? chord(o, rcc[k]) : 0;
+    }
+    int fromA = eab->v[0] == tv[0], sgn = q->sgn, rc = 0;
+    const ip_plan *pab = &eab->p[part];
+    slerp_poly sps, spt;
+    slerp_poly_init(&sps, s);
+    slerp_poly_init(&spt, t);
+    for (size_t k = 0; k < pab->n && !rc; k++) {
+        int x = fromA ? pab->e[k].a : pab->e[k].b, y = fromA ? pab->e[k].b : pab->e[k].a;
+        double mxy = pab->e[k].m;
+        const ip_lobe *a = &da->l[x], *b = &db->l[y];
+        double P[3];
+        slerp_poly_do(&sps, ra[x], rb[y], P);
+        double s2ab = (1 - s) * a->sig * a->sig + s * b->sig * b->sig;
+        double ifa = da->vtot / a->m, ifb = db->vtot / b->m, dp = o ? chord(o, P) : 0;
+        for (int side = 0; side < 2 && !rc; side++) {
+            double wside = side ? s : 1 - s;
+            if (wside <= 0)
+                continue;
+            row_it it;
+            row_begin(&it, side ? ebc : eac, side ? tv[1] : tv[0], side ? y : x, part);
+            int kc;
+            double mk, wm = mxy * wside * (side ? ifb : ifa) * vt;
+            while (!rc && row_next(&it, &kc, &mk)) {
+                const ip_lobe *c = &dc->l[kc];
+                double mass = wm * mk, s2c = c->sig * c->sig;
+                double s2 = (1 - t) * s2ab + t * s2c, pc[3];
+                if (!(mass > 0) || !(s2 > 0))
+                    continue;
+                if (o) {
+                    double s2max = s2ab > s2c ? s2ab : s2c;
+                    double dmin = (dp > dq[kc] ? dp : dq[kc]) - chord(P, rcc[kc]);
+                    if (dmin > 0 && dmin * dmin > CAP2_SAFE * s2max) { /* cannot reach o */
+                        double zl = sgn * P[2] < sgn * rcc[kc][2] ? sgn * P[2] : sgn * rcc[kc][2];
+                        if (zl > 0 && zl * zl >= CAP2 * s2) { /* vis_fast's 1 */
+                            q->evis += mass;
+                        } else {
+                            slerp_poly_do(&spt, P, rcc[kc], pc);
+                            q->evis += mass * vis_fast(pc, s2, sgn);
+                        }
+                        continue;
+                    }
+                }
+                slerp_poly_do(&spt, P, rcc[kc], pc);
+                rc = qs_push_fast(q, pc, s2, mass, o);
+            }
+        }
+    }
+    free(ra);
+    if (!rc)
+        q->vtot += vt;
+    return rc;
 }
 
 /* Inside test and (s, t) of q in triangle ti: P = the point of arc AB on the great circle
@@ -653,22 +894,35 @@ static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, dou
     }
 }
 
-static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q);
+static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, int ref,
+                     ip_qset *q);
 
-int gn_ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
+static int query_any(const ip_mesh *m, const double i[3], int part, const double *o, int ref,
+                     ip_qset *q)
 {
     q->n = 0;
     q->vtot = 0;
     q->evis = 0;
     q->nfrom = 0;
     q->sgn = part ? -1 : 1;
-    int rc = query_raw(m, i, part, o, q);
+    int rc = query_raw(m, i, part, o, ref, q);
     if (!rc)
         q_normalise(m, part, i, q);
     return rc;
 }
 
-static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
+int gn_ip_query(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
+{
+    return query_any(m, i, part, o, 0, q);
+}
+
+int gn_ip_query_ref(const ip_mesh *m, const double i[3], int part, const double *o, ip_qset *q)
+{
+    return query_any(m, i, part, o, 1, q);
+}
+
+static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, int ref,
+                     ip_qset *q)
 {
     if (!m->present || !(m->parts & (1 << part)))
         return 0;
@@ -677,7 +931,7 @@ static int query_raw(const ip_mesh *m, const double i[3], int part, const double
     for (size_t t = 0; t < m->ntri; t++) {
         double s, tt;
         if (tri_coords(m, t, i, &s, &tt))
-            return tri_lobes(m, t, s, tt, part, i, o, q);
+            return (ref ? tri_lobes_ref : tri_lobes)(m, t, s, tt, part, i, o, q);
     }
     /* outside: the nearest boundary point's DSF, moved with the specular direction to i's,
      * its mass following the profile */
@@ -728,7 +982,7 @@ static void unit(const double v[3], double u[3])
     gn_ip_norm(u);
 }
 
-double gn_ip_eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3])
+static double eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3], int ref)
 {
     double ii[3], oo[3];
     if (iu[2] == 0 || ou[2] == 0)
@@ -736,13 +990,23 @@ double gn_ip_eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3
     int side = gn_ip_map(ip, iu, ou, ii, oo);
     int part = oo[2] > 0 ? 0 : 1;
     ip_qset q = {0};
-    if (gn_ip_query(&ip->side[side], ii, part, oo, &q)) {
+    if (query_any(&ip->side[side], ii, part, oo, ref, &q)) {
         gn_ip_qset_free(&q);
         return 0;
     }
     double f = gn_ip_qset_eval(&q, oo) / fabs(oo[2]);
     gn_ip_qset_free(&q);
     return f;
+}
+
+double gn_ip_eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3])
+{
+    return eval_fwd(ip, iu, ou, 0);
+}
+
+double gn_ip_eval_fwd_ref(const gn_interp *ip, const double iu[3], const double ou[3])
+{
+    return eval_fwd(ip, iu, ou, 1);
 }
 
 #define CONF_DELTA (1.0 * IP_DEG) /* the confidence's core: cos⁴θ/(δ² + d²) */
