@@ -8,7 +8,9 @@
  * held-out pairs (tests/ttree/tt_heldout.h), the RMS reciprocity gap of R on those pairs
  * √(Σ(f(i,o)−f(o,i))²/Σ mean²), the builder's own estimate and its largest relative gap
  * (TT4 rows also the child's CPU seconds: wall time on a shared machine overstates).
- * Usage: bench_ttree [quick | tt4 | deep] (deep: only the deep_lg TT4 rows). */
+ * Below each row, per part: source evaluations and the builder's seconds per phase.
+ * Usage: bench_ttree [quick | tt4 | deep | tt3 | row N] (deep: only the deep_lg TT4 rows;
+ * tt3: the two TT3 auto rows; row N: row N of the full list in this process, for perf). */
 #include "bsdf.h"
 #include "tt_heldout.h"
 #include "ttree_internal.h"
@@ -50,8 +52,10 @@ static int run_row(const row *r)
     gn_part parts[2] = { GN_PART_RF, GN_PART_TF };
     int np = r->rank == 3 ? 2 : 1;
     double secs = 0, est = 0, gap = 0, err[2] = { 0, 0 }, err775 = 0, rgap = 0;
-    size_t bytes = 0;
+    size_t bytes = 0, evals = 0;
     int depth = 0;
+    gn_ttree_stats ps[2];
+    memset(ps, 0, sizeof ps);
     for (int k = 0; k < np; k++) {
         gn_ttree_opts o;
         gn_ttree_opts_default(&o);
@@ -70,6 +74,8 @@ static int run_row(const row *r)
         }
         secs += st.seconds;
         bytes += st.text_bytes;
+        evals += st.evals;
+        ps[k] = st;
         est = fmax(est, st.est_rel_rms);
         gap = fmax(gap, st.recip_gap);
         depth = st.max_lg > depth ? st.max_lg : depth;
@@ -102,6 +108,13 @@ static int run_row(const row *r)
                r->name, bytes / 1e6, secs, ru.ru_maxrss / 1024, depth, err[0], err775, est, gap,
                (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
                    (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec);
+    for (int k = 0; k < np; k++) /* where the builder's time went */
+        printf("    %s: %.3g evals; s: pre %.2f holdout %.2f master %.2f refine %.2f (%d) choose "
+               "%.2f (%d prunes, %d scores) pack %.2f score %.2f; master %zu nodes\n",
+               k ? "tf" : "rf", (double)ps[k].evals, ps[k].t_pre, ps[k].t_holdout,
+               ps[k].t_master, ps[k].t_refine, ps[k].refines, ps[k].t_choose, ps[k].prunes,
+               ps[k].scores, ps[k].t_pack, ps[k].t_score, ps[k].master_nodes);
+    (void)evals;
     fflush(stdout);
     return 0;
 }
@@ -232,6 +245,8 @@ int main(int argc, char **argv)
     int only4 = argc > 1 && strcmp(argv[1], "tt4") == 0;
     int deep = argc > 1 && strcmp(argv[1], "deep") == 0; /* only the deep TT4 rows */
     only4 |= deep;
+    int tt3 = argc > 1 && strcmp(argv[1], "tt3") == 0; /* only the two TT3 auto rows */
+    int one = argc > 2 && strcmp(argv[1], "row") == 0 ? atoi(argv[2]) : -1; /* in-process */
     static const row quick_rows[] = { { "TT3 uniform max_lg 4", 3, 4, 0, 0, 0 } };
     static const row rows[] = {
         { "TT3 auto (budget 0.05)", 3, 0, -1, 0, 0 },
@@ -253,14 +268,16 @@ int main(int argc, char **argv)
     };
     const row *rs = quick ? quick_rows : rows;
     int n = quick ? 1 : (int)(sizeof rows / sizeof rows[0]);
+    if (one >= 0) /* one row in this process (for perf record) */
+        return one < n ? run_row(&rows[one]) : 2;
     printf("bench_ttree: walter-iso (TT3 rf+tf) and aniso GGX (TT4 rf), 2 threads; held-out "
            "rel RMS in the worse argument order, 17 θi 2.5…82.5°\n");
     printf("%-28s %12s %9s %9s\n", "case", "bytes", "wall", "peak RSS");
     int rc = 0;
     for (int k = 0; k < n; k++)
-        if ((!only4 || rs[k].rank == 4) && (!deep || rs[k].deep_lg))
+        if ((!only4 || rs[k].rank == 4) && (!deep || rs[k].deep_lg) && (!tt3 || k < 2))
             rc |= run(&rs[k]);
-    if (!quick && !deep) {
+    if (!quick && !deep && !tt3) {
         if (!only4)
             rc |= run_centre(3, 6);
         rc |= run_centre(4, 5);

@@ -20,6 +20,7 @@ add_library(gn_bsdf STATIC
   ttree_holdout.c
   ttree_build.c
   ttree_parse.c
+  ttree_fmt.c
   klems_basis.c
   klems_build.c
   bxml.c

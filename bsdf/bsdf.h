@@ -369,6 +369,13 @@ typedef struct gn_ttree_stats {
     double recip_gap;      /* max relative |f(i,o) − f(o,i)| of the tree over those pairs */
     size_t master_nodes;   /* nodes of the builder's adaptive sampling tree */
     size_t work_bytes;     /* the builder's own peak buffers: O(master_nodes) + per thread */
+    /* wall seconds per phase: the per-incidence and scale pre-passes (qinv, qtot), the
+     * builder's held-out pairs, the master build, its refinements, the choice of tolerance
+     * (pruning + held-out scoring of candidates), packing (with the size-bound rounds), the
+     * final scoring of the packed tree; and how many prunes / candidate scorings / master
+     * refinements the choice needed */
+    double t_pre, t_holdout, t_master, t_refine, t_choose, t_pack, t_score;
+    int prunes, scores, refines;
 } gn_ttree_stats;
 
 /* Tabulate component part of src into t (any previous contents freed). For rf: in and out

@@ -68,6 +68,28 @@ static double look_tree(const void *ctx, const double *x)
     return gn_ttree_lookup((const gn_ttree *)ctx, x);
 }
 
+/* Phase clocks and counts of one build (gn_ttree_stats t_*, prunes, scores). */
+typedef struct phases {
+    double pre, holdout, master, refine, choose, pack, score;
+    int prunes, scores, refines;
+} phases;
+
+/* tt_prune, counted. */
+static double prune_c(phases *ph, const tt_master *ms, double lam, uint8_t *mark, double *cost)
+{
+    ph->prunes++;
+    return tt_prune(ms, lam, ms->max_lg, mark, cost, NULL);
+}
+
+/* tt_holdout_score of the pruned master, counted. */
+static double score_c(phases *ph, const tt_holdout *ho, const mlook *ml)
+{
+    double est;
+    ph->scores++;
+    tt_holdout_score(ho, look_master, ml, &est, NULL, NULL, NULL);
+    return est;
+}
+
 /* λ per byte for tolerance t (see the file comment). */
 static double lam_of(double t, double qtot)
 {
@@ -87,13 +109,13 @@ static int tree_depth(const gn_ttree *t, size_t n, int level)
 }
 
 /* The smallest tolerance ≥ from whose pruned tree's estimated bytes fit bound. */
-static double cap_tolerance(const tt_master *ms, double qtot, double from, double bound,
-                            uint8_t *mark, double *cost)
+static double cap_tolerance(phases *ph, const tt_master *ms, double qtot, double from,
+                            double bound, uint8_t *mark, double *cost)
 {
     double a = log(fmin(from, 1e-4)), b = log(1e6);
     for (int it = 0; it < 15; it++) {
         double mid = 0.5 * (a + b);
-        if (tt_prune(ms, lam_of(exp(mid), qtot), ms->max_lg, mark, cost, NULL) <= bound)
+        if (prune_c(ph, ms, lam_of(exp(mid), qtot), mark, cost) <= bound)
             b = mid;
         else
             a = mid;
@@ -150,6 +172,9 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         ms.max_lg = o->deep_lg; /* the master's (and the pruning's) depth limit */
     size_t evals = 0;
     double *qinv = NULL;
+    phases ph;
+    memset(&ph, 0, sizeof ph);
+    double tc = now();
     /* every incidence weighs the same: for TT3 3× fewer bytes at the same per-incidence
      * error than absolute weights; for TT4 the same held-out error, but absolute weights
      * merge low-θ incident cells so coarsely that the albedo per cell is off by up to 6 % */
@@ -163,6 +188,8 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     if (o->sample_tolerance > 0)
         tol_m = o->sample_tolerance;
     double qtot = q;
+    ph.pre = now() - tc;
+    tc = now();
 
     tt_holdout ho;
     int rc = tt_holdout_make(&ho, &ms.fn, R == 3 ? 16384 : 12288,
@@ -171,6 +198,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         free(qinv);
         return gn_err_set(e, GN_ENOMEM, "ttree: out of memory for the held-out pairs");
     }
+    ph.holdout = now() - tc;
     uint8_t *mark = NULL;
     double *cost = NULL, est = 0, prev_est = INFINITY, bytes = 0, cap_bound = 0;
     int capped = 0;
@@ -184,12 +212,17 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         double thr = 0.25 * lam_of(tol_m, q) * split_bytes;
         static const double stage[5] = { 0, 0.4, 0.65, 0.8, 0.9 };
         prog pg = { .o = o, .a = stage[attempt], .b = stage[attempt + 1] };
+        tc = now();
         if (attempt == 0) {
             ms.thr = thr;
             rc = tt_master_build(&ms, nth, o->progress ? prog_cb : NULL, &pg);
+            ph.master += now() - tc;
         } else {
             rc = tt_master_refine(&ms, thr, nth, o->progress ? prog_cb : NULL, &pg);
+            ph.refine += now() - tc;
+            ph.refines++;
         }
+        tc = now();
         free(mark);
         free(cost);
         mark = rc ? NULL : malloc(ms.n ? ms.n : 1);
@@ -207,18 +240,19 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         qtot = ms.qtot > 0 ? ms.qtot : q;
         mlook ml = { .ms = &ms, .mark = mark };
         if (!choose) {
-            bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
+            bytes = prune_c(&ph, &ms, lam_of(tol, qtot), mark, cost);
+            ph.choose += now() - tc;
             break;
         }
         /* the largest tolerance (smallest tree) whose held-out error meets the budget */
         double lo = log(1e-4), hi = log(10.0);
-        tt_prune(&ms, lam_of(exp(lo), qtot), ms.max_lg, mark, cost, NULL);
-        tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL, NULL);
+        prune_c(&ph, &ms, lam_of(exp(lo), qtot), mark, cost);
+        est = score_c(&ph, &ho, &ml);
         int met = est <= o->error_budget;
         double fine_est = est, coarser_est = est;
         if (!met) { /* does the tolerance still matter, or only the depth? */
-            tt_prune(&ms, lam_of(4 * tol_m, qtot), ms.max_lg, mark, cost, NULL);
-            tt_holdout_score(&ho, look_master, &ml, &coarser_est, NULL, NULL, NULL);
+            prune_c(&ph, &ms, lam_of(4 * tol_m, qtot), mark, cost);
+            coarser_est = score_c(&ph, &ho, &ml);
         }
         /* an unreachable budget: the smallest tree within 3 % of the best reachable error
          * (the finest tree costs many times the bytes for the last few per cent) — or,
@@ -228,23 +262,24 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
             hi = lo; /* the finest tolerance, then capped to the bound */
         for (int it = 0; it < 16 && hi > lo; it++) {
             double mid = 0.5 * (lo + hi);
-            tt_prune(&ms, lam_of(exp(mid), qtot), ms.max_lg, mark, cost, NULL);
-            tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL, NULL);
+            prune_c(&ph, &ms, lam_of(exp(mid), qtot), mark, cost);
+            est = score_c(&ph, &ho, &ml);
             if (est <= target)
                 lo = mid;
             else
                 hi = mid;
         }
         tol = exp(lo);
-        bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
+        bytes = prune_c(&ph, &ms, lam_of(tol, qtot), mark, cost);
         capped = o->max_bytes && bytes > (double)o->max_bytes;
         double cur = fine_est;
         if (capped) {
             cap_bound = (double)o->max_bytes;
-            tol = cap_tolerance(&ms, qtot, tol, cap_bound, mark, cost);
-            bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
-            tt_holdout_score(&ho, look_master, &ml, &cur, NULL, NULL, NULL);
+            tol = cap_tolerance(&ph, &ms, qtot, tol, cap_bound, mark, cost);
+            bytes = prune_c(&ph, &ms, lam_of(tol, qtot), mark, cost);
+            cur = score_c(&ph, &ho, &ml);
         }
+        ph.choose += now() - tc;
         /* rebuild finer? */
         int limited = (met || capped) ? tol < 1.5 * tol_m : fine_est < 0.95 * coarser_est;
         int helps = met && !capped ? 1 : cur < 0.97 * prev_est;
@@ -254,6 +289,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         tol_m /= 4;
     }
     (void)bytes;
+    tc = now();
     rc = tt_pack(&ms, mark, t);
     /* the size bound is on the packed text (leaf grids print fewer bytes than the pruning
      * estimate): scale the estimate's bound by the measured ratio, a few rounds */
@@ -262,8 +298,8 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         if (actual <= (double)o->max_bytes && actual > 0.95 * (double)o->max_bytes)
             break;
         double nb = cap_bound * (double)o->max_bytes / fmax(actual, 1) * 0.99;
-        double nt = cap_tolerance(&ms, qtot, tol, nb, mark, cost);
-        tt_prune(&ms, lam_of(nt, qtot), ms.max_lg, mark, cost, NULL);
+        double nt = cap_tolerance(&ph, &ms, qtot, tol, nb, mark, cost);
+        prune_c(&ph, &ms, lam_of(nt, qtot), mark, cost);
         gn_ttree tmp;
         gn_ttree_init(&tmp, R);
         rc = tt_pack(&ms, mark, &tmp);
@@ -281,6 +317,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
             cap_bound = nb; /* still over: tighten further */
         }
     }
+    ph.pack = now() - tc;
     size_t master_nodes = ms.n, work_bytes = ms.work_bytes + ms.n * (1 + sizeof *cost);
     free(mark);
     free(cost);
@@ -291,7 +328,9 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         return gn_err_set(e, rc, "ttree: out of memory packing the tree");
     }
     double gap = 0;
+    tc = now();
     tt_holdout_score(&ho, look_tree, t, &est, NULL, &gap, NULL);
+    ph.score = now() - tc;
     tt_holdout_free(&ho);
     if (o->progress)
         o->progress(o->progress_ctx, 1.0);
@@ -314,6 +353,16 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         if (getrusage(RUSAGE_SELF, &ru) == 0)
             st->peak_rss_kb = ru.ru_maxrss;
         st->seconds = now() - t0;
+        st->t_pre = ph.pre;
+        st->t_holdout = ph.holdout;
+        st->t_master = ph.master;
+        st->t_refine = ph.refine;
+        st->t_choose = ph.choose;
+        st->t_pack = ph.pack;
+        st->t_score = ph.score;
+        st->prunes = ph.prunes;
+        st->scores = ph.scores;
+        st->refines = ph.refines;
     }
     return 0;
 }

@@ -72,37 +72,13 @@ static int sigma_child(int c)
     return (1 - c2) | (1 - c3) << 1 | (1 - c0) << 2 | (1 - c1) << 3;
 }
 
-/* Length of v printed "%.4g" (v ≥ 0), without printing: 4 significant digits, trailing
- * zeros dropped, exponent form below 1e-4 and from 1e4. Used for byte estimates only (a
- * rounding tie may differ from printf by one character); the text itself is exact. */
+/* Length of v printed "%.4g" (v ≥ 0; 0 prints "0"), exactly as the text will have it. */
 static uint8_t val_len(float v)
 {
     if (!(v > 0))
         return 1;
-    double x = v;
-    int e = (int)floor(log10(x));
-    double m = nearbyint(x / pow(10, e - 3));
-    if (m >= 10000) {
-        m /= 10;
-        e++;
-    } else if (m < 1000) {
-        m *= 10;
-        e--;
-    }
-    long mi = (long)m;
-    int nd = 4;
-    while (nd > 1 && mi % 10 == 0) {
-        mi /= 10;
-        nd--;
-    }
-    int len;
-    if (e < -4 || e >= 4) /* d[.ddd]e±XX */
-        len = (nd > 1 ? nd + 1 : 1) + 2 + (abs(e) >= 100 ? 3 : 2);
-    else if (e >= 0) /* integer part e+1 digits */
-        len = (e + 1) + (nd > e + 1 ? 1 + nd - (e + 1) : 0);
-    else /* 0.000ddd */
-        len = 2 + (-e - 1) + nd;
-    return (uint8_t)len;
+    char b[32];
+    return (uint8_t)gn_tt_fmt_g((double)v, 4, b);
 }
 
 static int pool_add(worker *w, size_t n, size_t *first)
@@ -183,9 +159,7 @@ static double keep_digits(int rank, double v)
 {
     if (rank != 4 || !(v > 0))
         return v;
-    char b[32];
-    snprintf(b, sizeof b, "%.3g", v);
-    return strtod(b, NULL);
+    return gn_tt_round_g(v, 3); /* = strtod of snprintf "%.3g" */
 }
 
 /* Branch node values from the children's aggregate. */
@@ -402,9 +376,7 @@ static void set_alt(int rank, tt_mnode *r, const agg *a)
     r->len2 = r->len;
     if (rank != 4 || !(r->m > 0))
         return;
-    char b[32];
-    snprintf(b, sizeof b, "%.2g", (double)r->m);
-    float m2 = strtof(b, NULL);
+    float m2 = gn_tt_round_gf(r->m, 2); /* = strtof of snprintf "%.2g" */
     if (m2 == r->m || fabs(m2 - r->m) > 0.01 * r->m)
         return; /* within 1 %: a cell's value stays its mean to a few per cent */
     double m = m2;

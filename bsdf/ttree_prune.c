@@ -181,9 +181,7 @@ static float printed(float v)
 {
     if (!(v > 0))
         return 0;
-    char b[32];
-    snprintf(b, sizeof b, "%.4g", (double)v);
-    return strtof(b, NULL);
+    return gn_tt_round_gf(v, 4); /* = strtof of snprintf "%.4g" */
 }
 
 /* Fill the block of a grid of side `side` at cell origin org (block side bs) with the

@@ -19,7 +19,7 @@ static size_t val_text(float v, char *buf)
         b[1] = 0;
         return 1;
     }
-    int n = snprintf(b, 32, "%.4g", (double)v);
+    int n = gn_tt_fmt_g((double)v, 4, b); /* = snprintf "%.4g" (ttree_fmt.c) */
     return n > 0 ? (size_t)n : 0;
 }
 

@@ -14,3 +14,5 @@ gn_test(test_ttree_deep SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_deep.c LIBS
 target_include_directories(test_ttree_deep PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
 gn_test(test_ttree_reuse SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_reuse.c LIBS gn_bsdf
         TIMEOUT 300 LABELS ttree)
+gn_test(test_ttree_fmt SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_fmt.c LIBS gn_bsdf
+        TIMEOUT 120 LABELS ttree)
