@@ -110,10 +110,11 @@ static int run_row(const row *r)
                    (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec);
     for (int k = 0; k < np; k++) /* where the builder's time went */
         printf("    %s: %.3g evals; s: pre %.2f holdout %.2f master %.2f refine %.2f (%d) choose "
-               "%.2f (%d prunes, %d scores) pack %.2f score %.2f; master %zu nodes\n",
+               "%.2f (%d prunes, %d scores) pack %.2f score %.2f; master %zu nodes%s\n",
                k ? "tf" : "rf", (double)ps[k].evals, ps[k].t_pre, ps[k].t_holdout,
                ps[k].t_master, ps[k].t_refine, ps[k].refines, ps[k].t_choose, ps[k].prunes,
-               ps[k].scores, ps[k].t_pack, ps[k].t_score, ps[k].master_nodes);
+               ps[k].scores, ps[k].t_pack, ps[k].t_score, ps[k].master_nodes,
+               ps[k].src_reciprocal ? "; one eval a sample (reciprocal source)" : "");
     (void)evals;
     fflush(stdout);
     return 0;

@@ -376,6 +376,10 @@ typedef struct gn_ttree_stats {
      * refinements the choice needed */
     double t_pre, t_holdout, t_master, t_refine, t_choose, t_pack, t_score;
     int prunes, scores, refines;
+    int src_reciprocal;    /* 1: sampled with one evaluation per sample — opts.src_reciprocal,
+                              or a reflection source found reciprocal by itself to rounding
+                              (f(i,o) = f(o,i) within 1e-9 on 2048 probe pairs, e.g. a
+                              microfacet model): the averaging would change nothing */
 } gn_ttree_stats;
 
 /* Tabulate component part of src into t (any previous contents freed). For rf: in and out

@@ -90,6 +90,38 @@ static double score_c(phases *ph, const tt_holdout *ho, const mlook *ml)
     return est;
 }
 
+/* Whether the source is reciprocal by itself, to rounding: f(i,o) and f(o,i) agree within
+ * 1e-9 (relative to the larger, and to 1e-12 of the largest value seen) on 2048 seeded
+ * random direction pairs of the component. A reciprocal tree then samples f(i,o) once
+ * instead of averaging both orders (half the evaluations, the same values to rounding). */
+static int probe_reciprocal(const tt_fn *fn, size_t *evals)
+{
+    const gn_bsdf_src *src = fn->src;
+    uint64_t s = 0x9ec1b40c5eedull;
+    double worst = 0, big = 0;
+    for (int k = 0; k < 2048; k++) {
+        double x[4], i[3], o[3];
+        for (int d = 0; d < fn->rank; d++) {
+            uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+            z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+            z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+            x[d] = (double)((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+        }
+        if (fn->rank == 3)
+            x[0] *= 0.5; /* TT3: the used half of dimension 0 */
+        tt_dirs(fn, x, i, o);
+        double a = src->eval(src->ctx, i, o), b = src->eval(src->ctx, o, i);
+        *evals += 2;
+        if (!isfinite(a) || !isfinite(b))
+            return 0;
+        big = fmax(big, fmax(fabs(a), fabs(b)));
+        worst = fmax(worst, fabs(a - b) / fmax(fmax(fabs(a), fabs(b)), 1e-300));
+        if (worst > 1e-9 && fabs(a - b) > 1e-12 * big)
+            return 0;
+    }
+    return big > 0;
+}
+
 /* λ per byte for tolerance t (see the file comment). */
 static double lam_of(double t, double qtot)
 {
@@ -162,6 +194,9 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     ms.fn.zo = (part == GN_PART_RF || part == GN_PART_TB) ? 1 : -1;
     ms.fn.recip = o->reciprocal && (part == GN_PART_RF || part == GN_PART_RB);
     ms.fn.src_recip = o->src_reciprocal != 0;
+    size_t evals = 0;
+    if (ms.fn.recip && !ms.fn.src_recip)
+        ms.fn.src_recip = probe_reciprocal(&ms.fn, &evals);
     ms.max_lg = o->max_lg > 0 ? o->max_lg : (R == 3 ? 10 : 6);
     ms.min_lg = ms.max_lg < (R == 3 ? 4 : 3) ? ms.max_lg : (R == 3 ? 4 : 3);
     if (o->deep_lg < 0 || o->deep_lg > lg_cap)
@@ -170,7 +205,6 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     ms.uni_lg = ms.max_lg;
     if (o->deep_lg > ms.max_lg)
         ms.max_lg = o->deep_lg; /* the master's (and the pruning's) depth limit */
-    size_t evals = 0;
     double *qinv = NULL;
     phases ph;
     memset(&ph, 0, sizeof ph);
@@ -363,6 +397,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         st->prunes = ph.prunes;
         st->scores = ph.scores;
         st->refines = ph.refines;
+        st->src_reciprocal = ms.fn.src_recip;
     }
     return 0;
 }
