@@ -214,6 +214,11 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
      * merge low-θ incident cells so coarsely that the albedo per cell is off by up to 6 % */
     if (tt_qinv_make(&ms.fn, R == 3 ? 128 : 16, R == 3 ? 64 : 32, &qinv, &evals))
         return gn_err_set(e, GN_ENOMEM, "ttree: out of memory");
+    if (tt_wtab_make(&ms.fn, ms.max_lg)) {
+        free(qinv);
+        tt_wtab_free(&ms.fn);
+        return gn_err_set(e, GN_ENOMEM, "ttree: out of memory");
+    }
     double q = tt_qtot_estimate(&ms.fn, R == 3 ? 5 : 4, &evals);
     double split_bytes = (double)((1 << R) - 1) * 7;
     /* values below 2 % of the RMS level are never worth super-sampling */
@@ -230,6 +235,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
                              0x7e57ab1e5eedull + (uint64_t)part, &evals);
     if (rc) {
         free(qinv);
+        tt_wtab_free(&ms.fn);
         return gn_err_set(e, GN_ENOMEM, "ttree: out of memory for the held-out pairs");
     }
     ph.holdout = now() - tc;
@@ -267,6 +273,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
             tt_holdout_free(&ho);
             tt_master_free(&ms);
             free(qinv);
+            tt_wtab_free(&ms.fn);
             return gn_err_set(e, GN_ENOMEM, "ttree: out of memory building the master tree");
         }
         evals += ms.evals;
@@ -357,6 +364,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     free(cost);
     tt_master_free(&ms);
     free(qinv);
+    tt_wtab_free(&ms.fn);
     if (rc) {
         tt_holdout_free(&ho);
         return gn_err_set(e, rc, "ttree: out of memory packing the tree");

@@ -35,6 +35,11 @@ typedef struct tt_fn {
      * same in the weights, as in a held-out error normalised per incidence. NULL: 1. */
     const double *qinv;
     int nq;
+    /* TT4: per level 0 … wt_lg, per 2-D cell (a·2^L + b) of one argument's square: its
+     * inv-cos factor × qinv and its centre's direction (x, y, z), 4 doubles — tt_weight's
+     * inputs, tabulated once (tt_wtab_make) instead of mapped per node. NULL: computed. */
+    double *wt[9];
+    int wt_lg;
 } tt_fn;
 
 /* The direction pair of grid position x (rank coordinates). */
@@ -56,6 +61,11 @@ void tt_eval_grid(const tt_fn *fn, int ni, const double *xi, int no, const doubl
  * that partner cells weigh the same, × 29 where the in and out centres lie within 15° of
  * mirroring each other: the held-out pairs' peak cap). */
 double tt_weight(const tt_fn *fn, const double *lo, double w);
+
+/* Tabulate fn->wt for levels 0 … lg (after fn->qinv is set; TT4 only, else a no-op).
+ * tt_weight gives the same values with or without it. 0 or GN_ENOMEM; tt_wtab_free. */
+int tt_wtab_make(tt_fn *fn, int lg);
+void tt_wtab_free(tt_fn *fn);
 
 /* ------------------------------------------------------------------ master tree */
 

@@ -143,6 +143,63 @@ static double qinv_at(const tt_fn *fn, double x0, double x1)
     return fn->qinv[a * nq + b];
 }
 
+/* The inputs of one argument's factor for 2-D cell (x0, x1, width w): inv-cos mean ×
+ * qinv, and the centre's direction. */
+static void wt_cell(const tt_fn *fn, double x0, double x1, double w, double out[4])
+{
+    double d[2];
+    out[0] = inv_cos_mean(x0, x1, w) * qinv_at(fn, x0 + w / 2, x1 + w / 2);
+    gn_sc_square_to_disk(x0 + w / 2, x1 + w / 2, d);
+    out[1] = d[0];
+    out[2] = d[1];
+    out[3] = sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
+}
+
+/* The tabulated entry of 2-D cell (x0, x1, width w), or NULL (not tabulated). */
+static const double *wt_at(const tt_fn *fn, double x0, double x1, double w)
+{
+    int L = -ilogb(w);
+    if (L < 0 || L > fn->wt_lg || !fn->wt[L] || ldexp(1.0, -L) != w)
+        return NULL;
+    size_t side = (size_t)1 << L, a = (size_t)(x0 / w), b = (size_t)(x1 / w);
+    if (a >= side || b >= side)
+        return NULL;
+    return fn->wt[L] + 4 * (a * side + b);
+}
+
+int tt_wtab_make(tt_fn *fn, int lg)
+{
+    for (int L = 0; L < 9; L++)
+        fn->wt[L] = NULL;
+    fn->wt_lg = -1;
+    if (fn->rank != 4)
+        return 0;
+    lg = lg > 8 ? 8 : lg;
+    for (int L = 0; L <= lg; L++) {
+        size_t side = (size_t)1 << L;
+        double *t = malloc(side * side * 4 * sizeof *t), w = ldexp(1.0, -L);
+        if (!t) {
+            tt_wtab_free(fn);
+            return GN_ENOMEM;
+        }
+        for (size_t a = 0; a < side; a++)
+            for (size_t b = 0; b < side; b++)
+                wt_cell(fn, (double)a * w, (double)b * w, w, t + 4 * (a * side + b));
+        fn->wt[L] = t;
+    }
+    fn->wt_lg = lg;
+    return 0;
+}
+
+void tt_wtab_free(tt_fn *fn)
+{
+    for (int L = 0; L < 9; L++) {
+        free(fn->wt[L]);
+        fn->wt[L] = NULL;
+    }
+    fn->wt_lg = -1;
+}
+
 double tt_weight(const tt_fn *fn, const double *lo, double w)
 {
     if (fn->rank == 3) {
@@ -150,6 +207,14 @@ double tt_weight(const tt_fn *fn, const double *lo, double w)
         s1 = s1 < 0 ? 0 : s1 > 1 ? 1 : s1;
         s2 = s2 < 0 ? 0 : s2 > 1 ? 1 : s2;
         return (asin(s1) - asin(s2)) / (M_PI * w) * qinv_at(fn, lo[0] + w / 2, 0);
+    }
+    const double *ti = wt_at(fn, lo[0], lo[1], w), *to = wt_at(fn, lo[2], lo[3], w);
+    if (ti && to) { /* the tabulated form of the lines below, the same arithmetic */
+        if (!fn->recip)
+            return ti[0];
+        double a = 0.5 * (ti[0] + to[0]);
+        double c = ti[1] * to[1] + ti[2] * to[2] + ti[3] * to[3];
+        return a * (c >= cos(15 * M_PI / 180) ? 1 + 28 : 1);
     }
     double a = inv_cos_mean(lo[0], lo[1], w) * qinv_at(fn, lo[0] + w / 2, lo[1] + w / 2);
     if (!fn->recip)
