@@ -5,8 +5,9 @@
  * above ms->min_lg; from ms->uni_lg on (the caller's max_lg when it asks for deeper local
  * refinement) only cells whose samples still vary like a peak's split. A leaf whose
  * samples still vary (spread > 35 % of the mean plus 2 % of the RMS level) is super-sampled
- * on a stratified grid (TT3 4^3, TT4 3^4: 81 points, a third of 4^4's evaluations at the
- * same held-out error), so its value is the cell mean even for a narrow peak; smooth
+ * on a stratified grid (TT3 4^3; TT4 3^4 = 81 points, and 4^4 only where those still move
+ * the 2^4 mean by more than 3 %: a third of the evaluations of 4^4 everywhere, the same
+ * held-out error and cell means), so its value is the cell mean even for a narrow peak; smooth
  * leaves keep their 2^rank-point mean (one source slice per incident sample position,
  * each out direction mapped once per cell). A branch holds the mean of its children and
  * the weighted squared error of collapsing it (ttree_prune.c uses both). TT4 values are
@@ -206,8 +207,16 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
     }
     int split = level < ms->max_lg && (level < ms->min_lg || (double)sv > ms->thr);
     if (!split) {
-        if (spread > 0.35 * (fabs(m) + ms->ss_abs))
-            m = sample_cell(w, lo, wd, R == 4 ? 3 : 4, &var, &spread);
+        if (spread > 0.35 * (fabs(m) + ms->ss_abs)) {
+            if (R == 3) {
+                m = sample_cell(w, lo, wd, 4, &var, &spread);
+            } else { /* 3^4 points; 4^4 where that still moves the 2^4 mean by > 3 % */
+                double m3 = sample_cell(w, lo, wd, 3, &var, &spread);
+                m = fabs(m3 - m) > 0.03 * fabs(m3) + 0.02 * ms->ss_abs
+                        ? sample_cell(w, lo, wd, 4, &var, &spread)
+                        : m3;
+            }
+        }
         if (m < 0)
             m = 0;
         m = keep_digits(R, m);
