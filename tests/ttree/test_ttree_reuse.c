@@ -8,11 +8,12 @@
  *
  * src_reciprocal: the source here is symmetric by construction, s(i,o) = g(i,o) + g(o,i)
  * with g the anisotropic GGX model (IEEE addition commutes, so s(o,i) == s(i,o) bitwise).
- * Built with src_reciprocal = 1 it must give the same tree as the averaging build (the
- * average of two equal values is that value), with half the source calls counted by the
- * test's own wrapper over the sampling (the held-out pairs query both orders either way:
- * the saving is exactly the number of averaged samples), and the stats' evals must match
- * the wrapper's count; lookups are bitwise equal in both argument orders. */
+ * Built with src_reciprocal = 0 the builder finds that by itself (its probe: 2048 pairs,
+ * 4096 calls, stats.src_reciprocal) and gives the same tree as with src_reciprocal = 1,
+ * with exactly 4096 more calls counted by the test's own wrapper; the stats' evals match
+ * the wrapper's count; lookups are bitwise equal in both argument orders. The same source
+ * skewed by 5 % between the orders is not taken for reciprocal: averaged, its build needs
+ * more than 1.6 × the calls (each sample two). */
 #include "tt_common.h"
 
 #include <stdatomic.h>
@@ -21,13 +22,15 @@
 typedef struct sym {
     const gn_bsdf_src *g;
     atomic_long calls;
+    int skew; /* 1: × (1 + 0.05 (i_z − o_z)), no longer reciprocal */
 } sym;
 
 static double sym_eval(void *ctx, const double i[3], const double o[3])
 {
     sym *s = ctx;
     atomic_fetch_add(&s->calls, 1);
-    return s->g->eval(s->g->ctx, i, o) + s->g->eval(s->g->ctx, o, i);
+    double f = s->g->eval(s->g->ctx, i, o) + s->g->eval(s->g->ctx, o, i);
+    return s->skew ? f * (1 + 0.05 * (i[2] - o[2])) : f;
 }
 
 static int same_tree(const gn_ttree *a, const gn_ttree *b)
@@ -128,10 +131,22 @@ int main(void)
             c1, c0, s1.evals, s0.evals, s1.text_bytes);
     CHECK(s0.evals == (size_t)c0 && s1.evals == (size_t)c1);
     CHECK(same_tree(&t0, &t1));
-    /* c0 = X + 2·S, c1 = X + S: S averaged samples, X the held-out pairs' calls (both
-     * orders, and their peak search), the same in both builds; S dominates */
-    CHECK(c1 < c0 && 2 * c1 > c0);
-    CHECK(c0 - c1 > 3 * (2 * c1 - c0));
+    CHECK(s0.src_reciprocal == 1 && s1.src_reciprocal == 1);
+    CHECK(c0 == c1 + 4096); /* the probe's 2048 pairs, both orders */
+    /* skewed: not reciprocal, so averaged (c = X + 2·S against X + S, S dominating) */
+    s.skew = 1;
+    atomic_store(&s.calls, 0);
+    o.src_reciprocal = 0;
+    gn_ttree t2;
+    gn_ttree_init(&t2, 4);
+    gn_ttree_stats s2;
+    CHECK_MSG(gn_ttree_build(&t2, GN_PART_RF, &ss, &o, &s2, &e) == 0, "%s", e.msg);
+    long c2 = atomic_load(&s.calls);
+    fprintf(stderr, "skewed source: %ld calls, src_reciprocal %d\n", c2, s2.src_reciprocal);
+    CHECK(s2.src_reciprocal == 0);
+    CHECK(s2.evals == (size_t)c2);
+    CHECK(c2 > 1.6 * (double)c1);
+    gn_ttree_free(&t2);
     long same = 0, n = 100000;
     uint64_t r = 0x5EC1ull;
     for (long k = 0; k < n; k++) {
