@@ -140,18 +140,68 @@ static int tree_depth(const gn_ttree *t, size_t n, int level)
     return d;
 }
 
-/* The smallest tolerance ≥ from whose pruned tree's estimated bytes fit bound. */
+/* The smallest tolerance (to 0.1 % in log t, from 1e-4 up) whose pruned tree's estimated
+ * bytes fit bound, or one whose bytes lie within 0.5 % under bound. The bytes fall as the
+ * tolerance grows; from (a nearby tolerance: the budget's choice, or the previous bound's)
+ * starts a bracket that widens ×8 a step, then regula falsi (Illinois) on log bytes against
+ * log t closes it: 6–10 prunes where a bisection over 1e-4 … 1e6 took 15. */
 static double cap_tolerance(phases *ph, const tt_master *ms, double qtot, double from,
                             double bound, uint8_t *mark, double *cost)
 {
-    double a = log(fmin(from, 1e-4)), b = log(1e6);
-    for (int it = 0; it < 15; it++) {
-        double mid = 0.5 * (a + b);
-        if (prune_c(ph, ms, lam_of(exp(mid), qtot), mark, cost) <= bound)
-            b = mid;
-        else
-            a = mid;
+    const double tmin = log(1e-4), tmax = log(1e6), lb = log(bound), step = log(8.0);
+#define CAP_F(t) (log(fmax(prune_c(ph, ms, lam_of(exp(t), qtot), mark, cost), 1)) - lb)
+    double x = log(fmin(fmax(from, 1e-4), 1e6)), fx = CAP_F(x);
+    double a, fa, b, fb; /* a: over the bound (f > 0), b: within (f ≤ 0) */
+    if (fx > 0) {
+        a = x, fa = fx;
+        for (;;) {
+            b = fmin(a + step, tmax);
+            fb = CAP_F(b);
+            if (fb <= 0 || b >= tmax)
+                break;
+            a = b, fa = fb;
+        }
+        if (fb > 0)
+            return exp(b);
+    } else {
+        b = x, fb = fx;
+        for (;;) {
+            if (fb > log(0.995) && b > tmin) { /* close under the bound already: probe */
+                a = fmax(b - 1e-3, tmin);
+                fa = CAP_F(a);
+                if (fa > 0)
+                    return exp(b);
+                b = a, fb = fa;
+                continue;
+            }
+            a = fmax(b - step, tmin);
+            if (a >= b)
+                return exp(b);
+            fa = CAP_F(a);
+            if (fa > 0)
+                break;
+            b = a, fb = fa;
+        }
     }
+    int side = 0;
+    for (int it = 0; it < 40 && b - a > 1e-3 && fb <= log(0.995); it++) {
+        double c = (a * fb - b * fa) / (fb - fa), w = b - a;
+        if (!(c > a + 0.02 * w && c < b - 0.02 * w))
+            c = c <= a + 0.02 * w ? a + 0.02 * w : b - 0.02 * w;
+        double fc = CAP_F(c);
+        if (fc <= 0) {
+            b = c, fb = fc;
+            if (side == -1)
+                fa *= 0.5;
+            side = -1;
+        } else {
+            a = c, fa = fc;
+            if (side == 1)
+                fb *= 0.5;
+            side = 1;
+        }
+    }
+#undef CAP_F
     return exp(b);
 }
 
