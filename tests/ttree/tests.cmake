@@ -16,3 +16,6 @@ gn_test(test_ttree_reuse SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_reuse.c LI
         TIMEOUT 300 LABELS ttree)
 gn_test(test_ttree_fmt SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_fmt.c LIBS gn_bsdf
         TIMEOUT 120 LABELS ttree)
+gn_test(test_ttree_cap SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_cap.c LIBS gn_bsdf
+        TIMEOUT 300 LABELS ttree)
+target_include_directories(test_ttree_cap PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
