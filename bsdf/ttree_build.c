@@ -351,7 +351,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         double target = met ? o->error_budget : 1.03 * est;
         if (!met && o->max_bytes)
             hi = lo; /* the finest tolerance, then capped to the bound */
-        for (int it = 0; it < 16 && hi > lo; it++) {
+        for (int it = 0; it < 16 && hi - lo > 0.005; it++) { /* t to 0.5 % */
             double mid = 0.5 * (lo + hi);
             prune_c(&ph, &ms, lam_of(exp(mid), qtot), mark, cost);
             est = score_c(&ph, &ho, &ml);
