@@ -20,6 +20,7 @@
 #include <string.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 static const gn_walter_params ISO = { .model = GN_MODEL_WALTER, .kd = 0.02, .ksr = 0.9,
@@ -55,6 +56,7 @@ static int run_row(const row *r)
     size_t bytes = 0, evals = 0;
     int depth = 0;
     gn_ttree_stats ps[2];
+    double cpu[2] = { 0, 0 };
     memset(ps, 0, sizeof ps);
     for (int k = 0; k < np; k++) {
         gn_ttree_opts o;
@@ -68,6 +70,7 @@ static int run_row(const row *r)
         gn_ttree t;
         gn_ttree_init(&t, r->rank);
         gn_ttree_stats st;
+        clock_t c0 = clock();
         if (gn_ttree_build(&t, parts[k], &src, &o, &st, &e)) {
             fprintf(stderr, "bench_ttree: %s\n", e.msg);
             return 1;
@@ -76,6 +79,7 @@ static int run_row(const row *r)
         bytes += st.text_bytes;
         evals += st.evals;
         ps[k] = st;
+        cpu[k] = (double)(clock() - c0) / CLOCKS_PER_SEC; /* the builder's, both threads */
         est = fmax(est, st.est_rel_rms);
         gap = fmax(gap, st.recip_gap);
         depth = st.max_lg > depth ? st.max_lg : depth;
@@ -109,9 +113,9 @@ static int run_row(const row *r)
                (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
                    (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec);
     for (int k = 0; k < np; k++) /* where the builder's time went */
-        printf("    %s: %.3g evals; s: pre %.2f holdout %.2f master %.2f refine %.2f (%d) choose "
+        printf("    %s: builder cpu %.2f s, %.3g evals; wall s: pre %.2f holdout %.2f master %.2f refine %.2f (%d) choose "
                "%.2f (%d prunes, %d scores) pack %.2f score %.2f; master %zu nodes%s\n",
-               k ? "tf" : "rf", (double)ps[k].evals, ps[k].t_pre, ps[k].t_holdout,
+               k ? "tf" : "rf", cpu[k], (double)ps[k].evals, ps[k].t_pre, ps[k].t_holdout,
                ps[k].t_master, ps[k].t_refine, ps[k].refines, ps[k].t_choose, ps[k].prunes,
                ps[k].scores, ps[k].t_pack, ps[k].t_score, ps[k].master_nodes,
                ps[k].src_reciprocal ? "; one eval a sample (reciprocal source)" : "");
