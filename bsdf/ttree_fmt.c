@@ -14,9 +14,9 @@
 #include <string.h>
 
 /* 10^k for 0 ≤ k ≤ 22, all exact in a double. */
-static const double P10[23] = { 1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
-                                1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-                                1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22 };
+static const double P10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                               1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                               1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 
 /* v > 0 finite: *m the prec-digit integer (10^(prec−1) ≤ m < 10^prec) and *x the decimal
  * exponent with v ≈ m·10^(x−prec+1), correctly rounded (ties to even as glibc). Returns 0,

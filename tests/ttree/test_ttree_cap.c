@@ -30,9 +30,8 @@ static double score(const gn_ttree *t, gn_part part, const tth_set *h)
 }
 
 /* Build under bound; returns the held-out error; *tol, *stol the chosen tolerances. */
-static double capped(const char *name, const gn_bsdf_src *src, gn_part part, int rank,
-                     int max_lg, int deep_lg, size_t bound, const tth_set *h, double *tol,
-                     double *stol)
+static double capped(const char *name, const gn_bsdf_src *src, gn_part part, int rank, int max_lg,
+                     int deep_lg, size_t bound, const tth_set *h, double *tol, double *stol)
 {
     gn_ttree_opts o;
     gn_ttree_opts_default(&o);
@@ -42,15 +41,16 @@ static double capped(const char *name, const gn_bsdf_src *src, gn_part part, int
     o.deep_lg = deep_lg;
     o.error_budget = 0.001; /* unreachable: the bound decides */
     o.max_bytes = bound;
-    gn_err e = { 0 };
+    gn_err e = {0};
     gn_ttree t;
     gn_ttree_init(&t, rank);
     gn_ttree_stats st;
     CHECK_MSG(gn_ttree_build(&t, part, src, &o, &st, &e) == 0, "%s", e.msg);
     size_t len = text_len(&t);
     double err = score(&t, part, h);
-    fprintf(stderr, "%s ≤ %zu: %zu bytes (stats %zu), tol %.4g, sample tol %.4g, held-out %.4f, "
-                    "%d prunes\n",
+    fprintf(stderr,
+            "%s ≤ %zu: %zu bytes (stats %zu), tol %.4g, sample tol %.4g, held-out %.4f, "
+            "%d prunes\n",
             name, bound, len, st.text_bytes, st.tolerance, st.sample_tolerance, err, st.prunes);
     CHECK(len == st.text_bytes);
     CHECK(len <= bound);
@@ -62,8 +62,8 @@ static double capped(const char *name, const gn_bsdf_src *src, gn_part part, int
 }
 
 /* The best held-out error of fixed-tolerance trees on the same sampling that fit bound. */
-static double best_fixed(const gn_bsdf_src *src, gn_part part, int rank, int max_lg,
-                         int deep_lg, size_t bound, double tol, double stol, const tth_set *h)
+static double best_fixed(const gn_bsdf_src *src, gn_part part, int rank, int max_lg, int deep_lg,
+                         size_t bound, double tol, double stol, const tth_set *h)
 {
     double best = INFINITY;
     for (int k = -3; k <= 3; k++) {
@@ -75,7 +75,7 @@ static double best_fixed(const gn_bsdf_src *src, gn_part part, int rank, int max
         o.deep_lg = deep_lg;
         o.tolerance = tol * pow(1.5, k);
         o.sample_tolerance = stol;
-        gn_err e = { 0 };
+        gn_err e = {0};
         gn_ttree t;
         gn_ttree_init(&t, rank);
         CHECK_MSG(gn_ttree_build(&t, part, src, &o, NULL, &e) == 0, "%s", e.msg);
@@ -86,8 +86,8 @@ static double best_fixed(const gn_bsdf_src *src, gn_part part, int rank, int max
     return best;
 }
 
-static void cases(const char *name, const gn_walter_params *p, gn_part part, int rank,
-                  int max_lg, int deep_lg, size_t loose, size_t tight)
+static void cases(const char *name, const gn_walter_params *p, gn_part part, int rank, int max_lg,
+                  int deep_lg, size_t loose, size_t tight)
 {
     gn_walter w;
     CHECK(gn_walter_init(&w, p, NULL) == 0);
@@ -100,8 +100,8 @@ static void cases(const char *name, const gn_walter_params *p, gn_part part, int
     double et = capped(name, &src, part, rank, max_lg, deep_lg, tight, &h, &tt, &stt);
     CHECK(et >= el); /* less room, no better */
     double bf = best_fixed(&src, part, rank, max_lg, deep_lg, loose, tl, sl, &h);
-    fprintf(stderr, "%s: best fixed-tolerance tree within %zu: held-out %.4f (chosen %.4f)\n",
-            name, loose, bf, el);
+    fprintf(stderr, "%s: best fixed-tolerance tree within %zu: held-out %.4f (chosen %.4f)\n", name,
+            loose, bf, el);
     CHECK(isfinite(bf));
     CHECK(el <= 1.03 * bf);
     tth_free(&h);

@@ -45,8 +45,8 @@ static void one(double v, int prec)
     snprintf(wf, sizeof wf, "%.*g", prec, (double)f);
     float rf = gn_tt_round_gf(f, prec), sf = strtof(wf, NULL);
     if (memcmp(&rf, &sf, sizeof rf) != 0 && bad_roundf++ < 10)
-        fprintf(stderr, "roundf %.9g prec %d: want %.9g got %.9g\n", (double)f, prec,
-                (double)sf, (double)rf);
+        fprintf(stderr, "roundf %.9g prec %d: want %.9g got %.9g\n", (double)f, prec, (double)sf,
+                (double)rf);
 }
 
 static void all_prec(double v)
@@ -58,10 +58,10 @@ static void all_prec(double v)
 int main(void)
 {
     /* hand-picked: signs, zero, the task's examples, style and exponent boundaries */
-    static const double hand[] = { 0.0,    -0.0,   1e-30, 9.995,  9.9995, 0.0001, 0.00009999,
-                                   1e4,    9999.5, 1.0,   0.5,    0.125,  2.5e-5, 123456,
-                                   1e-300, 1e300,  -3.25, 1e-5,   99.95,  999.95,
-                                   FLT_MIN, FLT_TRUE_MIN, FLT_MAX, DBL_MIN, 4.9e-324 };
+    static const double hand[] = {
+        0.0,   -0.0,   1e-30,   9.995,        9.9995,  0.0001,  0.00009999, 1e4,   9999.5,
+        1.0,   0.5,    0.125,   2.5e-5,       123456,  1e-300,  1e300,      -3.25, 1e-5,
+        99.95, 999.95, FLT_MIN, FLT_TRUE_MIN, FLT_MAX, DBL_MIN, 4.9e-324};
     for (size_t k = 0; k < sizeof hand / sizeof hand[0]; k++)
         all_prec(hand[k]);
     all_prec(INFINITY);
