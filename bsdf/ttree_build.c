@@ -68,6 +68,60 @@ static double look_tree(const void *ctx, const double *x)
     return gn_ttree_lookup((const gn_ttree *)ctx, x);
 }
 
+/* Phase clocks and counts of one build (gn_ttree_stats t_*, prunes, scores). */
+typedef struct phases {
+    double pre, holdout, master, refine, choose, pack, score;
+    int prunes, scores, refines;
+} phases;
+
+/* tt_prune, counted. */
+static double prune_c(phases *ph, const tt_master *ms, double lam, uint8_t *mark, double *cost)
+{
+    ph->prunes++;
+    return tt_prune(ms, lam, ms->max_lg, mark, cost, NULL);
+}
+
+/* tt_holdout_score of the pruned master, counted. */
+static double score_c(phases *ph, const tt_holdout *ho, const mlook *ml)
+{
+    double est;
+    ph->scores++;
+    tt_holdout_score(ho, look_master, ml, &est, NULL, NULL, NULL);
+    return est;
+}
+
+/* Whether the source is reciprocal by itself, to rounding: f(i,o) and f(o,i) agree within
+ * 1e-9 (relative to the larger, and to 1e-12 of the largest value seen) on 2048 seeded
+ * random direction pairs of the component. A reciprocal tree then samples f(i,o) once
+ * instead of averaging both orders (half the evaluations, the same values to rounding). */
+static int probe_reciprocal(const tt_fn *fn, size_t *evals)
+{
+    const gn_bsdf_src *src = fn->src;
+    uint64_t s = 0x9ec1b40c5eedull;
+    double worst = 0, big = 0;
+    for (int k = 0; k < 2048; k++) {
+        double x[4], i[3], o[3];
+        for (int d = 0; d < fn->rank; d++) {
+            uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+            z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+            z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+            x[d] = (double)((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+        }
+        if (fn->rank == 3)
+            x[0] *= 0.5; /* TT3: the used half of dimension 0 */
+        tt_dirs(fn, x, i, o);
+        double a = src->eval(src->ctx, i, o), b = src->eval(src->ctx, o, i);
+        *evals += 2;
+        if (!isfinite(a) || !isfinite(b))
+            return 0;
+        big = fmax(big, fmax(fabs(a), fabs(b)));
+        worst = fmax(worst, fabs(a - b) / fmax(fmax(fabs(a), fabs(b)), 1e-300));
+        if (worst > 1e-9 && fabs(a - b) > 1e-12 * big)
+            return 0;
+    }
+    return big > 0;
+}
+
 /* λ per byte for tolerance t (see the file comment). */
 static double lam_of(double t, double qtot)
 {
@@ -86,18 +140,68 @@ static int tree_depth(const gn_ttree *t, size_t n, int level)
     return d;
 }
 
-/* The smallest tolerance ≥ from whose pruned tree's estimated bytes fit bound. */
-static double cap_tolerance(const tt_master *ms, double qtot, double from, double bound,
-                            uint8_t *mark, double *cost)
+/* The smallest tolerance (to 0.1 % in log t, from 1e-4 up) whose pruned tree's estimated
+ * bytes fit bound, or one whose bytes lie within 0.5 % under bound. The bytes fall as the
+ * tolerance grows; from (a nearby tolerance: the budget's choice, or the previous bound's)
+ * starts a bracket that widens ×8 a step, then regula falsi (Illinois) on log bytes against
+ * log t closes it: 6–10 prunes where a bisection over 1e-4 … 1e6 took 15. */
+static double cap_tolerance(phases *ph, const tt_master *ms, double qtot, double from,
+                            double bound, uint8_t *mark, double *cost)
 {
-    double a = log(fmin(from, 1e-4)), b = log(1e6);
-    for (int it = 0; it < 15; it++) {
-        double mid = 0.5 * (a + b);
-        if (tt_prune(ms, lam_of(exp(mid), qtot), ms->max_lg, mark, cost, NULL) <= bound)
-            b = mid;
-        else
-            a = mid;
+    const double tmin = log(1e-4), tmax = log(1e6), lb = log(bound), step = log(8.0);
+#define CAP_F(t) (log(fmax(prune_c(ph, ms, lam_of(exp(t), qtot), mark, cost), 1)) - lb)
+    double x = log(fmin(fmax(from, 1e-4), 1e6)), fx = CAP_F(x);
+    double a, fa, b, fb; /* a: over the bound (f > 0), b: within (f ≤ 0) */
+    if (fx > 0) {
+        a = x, fa = fx;
+        for (;;) {
+            b = fmin(a + step, tmax);
+            fb = CAP_F(b);
+            if (fb <= 0 || b >= tmax)
+                break;
+            a = b, fa = fb;
+        }
+        if (fb > 0)
+            return exp(b);
+    } else {
+        b = x, fb = fx;
+        for (;;) {
+            if (fb > log(0.995) && b > tmin) { /* close under the bound already: probe */
+                a = fmax(b - 1e-3, tmin);
+                fa = CAP_F(a);
+                if (fa > 0)
+                    return exp(b);
+                b = a, fb = fa;
+                continue;
+            }
+            a = fmax(b - step, tmin);
+            if (a >= b)
+                return exp(b);
+            fa = CAP_F(a);
+            if (fa > 0)
+                break;
+            b = a, fb = fa;
+        }
     }
+    int side = 0;
+    for (int it = 0; it < 40 && b - a > 1e-3 && fb <= log(0.995); it++) {
+        double c = (a * fb - b * fa) / (fb - fa), w = b - a;
+        if (!(c > a + 0.02 * w && c < b - 0.02 * w))
+            c = c <= a + 0.02 * w ? a + 0.02 * w : b - 0.02 * w;
+        double fc = CAP_F(c);
+        if (fc <= 0) {
+            b = c, fb = fc;
+            if (side == -1)
+                fa *= 0.5;
+            side = -1;
+        } else {
+            a = c, fa = fc;
+            if (side == 1)
+                fb *= 0.5;
+            side = 1;
+        }
+    }
+#undef CAP_F
     return exp(b);
 }
 
@@ -140,6 +244,9 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     ms.fn.zo = (part == GN_PART_RF || part == GN_PART_TB) ? 1 : -1;
     ms.fn.recip = o->reciprocal && (part == GN_PART_RF || part == GN_PART_RB);
     ms.fn.src_recip = o->src_reciprocal != 0;
+    size_t evals = 0;
+    if (ms.fn.recip && !ms.fn.src_recip)
+        ms.fn.src_recip = probe_reciprocal(&ms.fn, &evals);
     ms.max_lg = o->max_lg > 0 ? o->max_lg : (R == 3 ? 10 : 6);
     ms.min_lg = ms.max_lg < (R == 3 ? 4 : 3) ? ms.max_lg : (R == 3 ? 4 : 3);
     if (o->deep_lg < 0 || o->deep_lg > lg_cap)
@@ -148,13 +255,20 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     ms.uni_lg = ms.max_lg;
     if (o->deep_lg > ms.max_lg)
         ms.max_lg = o->deep_lg; /* the master's (and the pruning's) depth limit */
-    size_t evals = 0;
     double *qinv = NULL;
+    phases ph;
+    memset(&ph, 0, sizeof ph);
+    double tc = now();
     /* every incidence weighs the same: for TT3 3× fewer bytes at the same per-incidence
      * error than absolute weights; for TT4 the same held-out error, but absolute weights
      * merge low-θ incident cells so coarsely that the albedo per cell is off by up to 6 % */
     if (tt_qinv_make(&ms.fn, R == 3 ? 128 : 16, R == 3 ? 64 : 32, &qinv, &evals))
         return gn_err_set(e, GN_ENOMEM, "ttree: out of memory");
+    if (tt_wtab_make(&ms.fn, ms.max_lg)) {
+        free(qinv);
+        tt_wtab_free(&ms.fn);
+        return gn_err_set(e, GN_ENOMEM, "ttree: out of memory");
+    }
     double q = tt_qtot_estimate(&ms.fn, R == 3 ? 5 : 4, &evals);
     double split_bytes = (double)((1 << R) - 1) * 7;
     /* values below 2 % of the RMS level are never worth super-sampling */
@@ -163,14 +277,18 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     if (o->sample_tolerance > 0)
         tol_m = o->sample_tolerance;
     double qtot = q;
+    ph.pre = now() - tc;
+    tc = now();
 
     tt_holdout ho;
     int rc = tt_holdout_make(&ho, &ms.fn, R == 3 ? 16384 : 12288,
                              0x7e57ab1e5eedull + (uint64_t)part, &evals);
     if (rc) {
         free(qinv);
+        tt_wtab_free(&ms.fn);
         return gn_err_set(e, GN_ENOMEM, "ttree: out of memory for the held-out pairs");
     }
+    ph.holdout = now() - tc;
     uint8_t *mark = NULL;
     double *cost = NULL, est = 0, prev_est = INFINITY, bytes = 0, cap_bound = 0;
     int capped = 0;
@@ -184,12 +302,17 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         double thr = 0.25 * lam_of(tol_m, q) * split_bytes;
         static const double stage[5] = { 0, 0.4, 0.65, 0.8, 0.9 };
         prog pg = { .o = o, .a = stage[attempt], .b = stage[attempt + 1] };
+        tc = now();
         if (attempt == 0) {
             ms.thr = thr;
             rc = tt_master_build(&ms, nth, o->progress ? prog_cb : NULL, &pg);
+            ph.master += now() - tc;
         } else {
             rc = tt_master_refine(&ms, thr, nth, o->progress ? prog_cb : NULL, &pg);
+            ph.refine += now() - tc;
+            ph.refines++;
         }
+        tc = now();
         free(mark);
         free(cost);
         mark = rc ? NULL : malloc(ms.n ? ms.n : 1);
@@ -200,6 +323,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
             tt_holdout_free(&ho);
             tt_master_free(&ms);
             free(qinv);
+            tt_wtab_free(&ms.fn);
             return gn_err_set(e, GN_ENOMEM, "ttree: out of memory building the master tree");
         }
         evals += ms.evals;
@@ -207,18 +331,19 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         qtot = ms.qtot > 0 ? ms.qtot : q;
         mlook ml = { .ms = &ms, .mark = mark };
         if (!choose) {
-            bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
+            bytes = prune_c(&ph, &ms, lam_of(tol, qtot), mark, cost);
+            ph.choose += now() - tc;
             break;
         }
         /* the largest tolerance (smallest tree) whose held-out error meets the budget */
         double lo = log(1e-4), hi = log(10.0);
-        tt_prune(&ms, lam_of(exp(lo), qtot), ms.max_lg, mark, cost, NULL);
-        tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL, NULL);
+        prune_c(&ph, &ms, lam_of(exp(lo), qtot), mark, cost);
+        est = score_c(&ph, &ho, &ml);
         int met = est <= o->error_budget;
         double fine_est = est, coarser_est = est;
         if (!met) { /* does the tolerance still matter, or only the depth? */
-            tt_prune(&ms, lam_of(4 * tol_m, qtot), ms.max_lg, mark, cost, NULL);
-            tt_holdout_score(&ho, look_master, &ml, &coarser_est, NULL, NULL, NULL);
+            prune_c(&ph, &ms, lam_of(4 * tol_m, qtot), mark, cost);
+            coarser_est = score_c(&ph, &ho, &ml);
         }
         /* an unreachable budget: the smallest tree within 3 % of the best reachable error
          * (the finest tree costs many times the bytes for the last few per cent) — or,
@@ -226,25 +351,26 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         double target = met ? o->error_budget : 1.03 * est;
         if (!met && o->max_bytes)
             hi = lo; /* the finest tolerance, then capped to the bound */
-        for (int it = 0; it < 16 && hi > lo; it++) {
+        for (int it = 0; it < 16 && hi - lo > 0.005; it++) { /* t to 0.5 % */
             double mid = 0.5 * (lo + hi);
-            tt_prune(&ms, lam_of(exp(mid), qtot), ms.max_lg, mark, cost, NULL);
-            tt_holdout_score(&ho, look_master, &ml, &est, NULL, NULL, NULL);
+            prune_c(&ph, &ms, lam_of(exp(mid), qtot), mark, cost);
+            est = score_c(&ph, &ho, &ml);
             if (est <= target)
                 lo = mid;
             else
                 hi = mid;
         }
         tol = exp(lo);
-        bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
+        bytes = prune_c(&ph, &ms, lam_of(tol, qtot), mark, cost);
         capped = o->max_bytes && bytes > (double)o->max_bytes;
         double cur = fine_est;
         if (capped) {
             cap_bound = (double)o->max_bytes;
-            tol = cap_tolerance(&ms, qtot, tol, cap_bound, mark, cost);
-            bytes = tt_prune(&ms, lam_of(tol, qtot), ms.max_lg, mark, cost, NULL);
-            tt_holdout_score(&ho, look_master, &ml, &cur, NULL, NULL, NULL);
+            tol = cap_tolerance(&ph, &ms, qtot, tol, cap_bound, mark, cost);
+            bytes = prune_c(&ph, &ms, lam_of(tol, qtot), mark, cost);
+            cur = score_c(&ph, &ho, &ml);
         }
+        ph.choose += now() - tc;
         /* rebuild finer? */
         int limited = (met || capped) ? tol < 1.5 * tol_m : fine_est < 0.95 * coarser_est;
         int helps = met && !capped ? 1 : cur < 0.97 * prev_est;
@@ -254,6 +380,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         tol_m /= 4;
     }
     (void)bytes;
+    tc = now();
     rc = tt_pack(&ms, mark, t);
     /* the size bound is on the packed text (leaf grids print fewer bytes than the pruning
      * estimate): scale the estimate's bound by the measured ratio, a few rounds */
@@ -262,8 +389,8 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         if (actual <= (double)o->max_bytes && actual > 0.95 * (double)o->max_bytes)
             break;
         double nb = cap_bound * (double)o->max_bytes / fmax(actual, 1) * 0.99;
-        double nt = cap_tolerance(&ms, qtot, tol, nb, mark, cost);
-        tt_prune(&ms, lam_of(nt, qtot), ms.max_lg, mark, cost, NULL);
+        double nt = cap_tolerance(&ph, &ms, qtot, tol, nb, mark, cost);
+        prune_c(&ph, &ms, lam_of(nt, qtot), mark, cost);
         gn_ttree tmp;
         gn_ttree_init(&tmp, R);
         rc = tt_pack(&ms, mark, &tmp);
@@ -281,17 +408,21 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
             cap_bound = nb; /* still over: tighten further */
         }
     }
+    ph.pack = now() - tc;
     size_t master_nodes = ms.n, work_bytes = ms.work_bytes + ms.n * (1 + sizeof *cost);
     free(mark);
     free(cost);
     tt_master_free(&ms);
     free(qinv);
+    tt_wtab_free(&ms.fn);
     if (rc) {
         tt_holdout_free(&ho);
         return gn_err_set(e, rc, "ttree: out of memory packing the tree");
     }
     double gap = 0;
+    tc = now();
     tt_holdout_score(&ho, look_tree, t, &est, NULL, &gap, NULL);
+    ph.score = now() - tc;
     tt_holdout_free(&ho);
     if (o->progress)
         o->progress(o->progress_ctx, 1.0);
@@ -314,6 +445,17 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         if (getrusage(RUSAGE_SELF, &ru) == 0)
             st->peak_rss_kb = ru.ru_maxrss;
         st->seconds = now() - t0;
+        st->t_pre = ph.pre;
+        st->t_holdout = ph.holdout;
+        st->t_master = ph.master;
+        st->t_refine = ph.refine;
+        st->t_choose = ph.choose;
+        st->t_pack = ph.pack;
+        st->t_score = ph.score;
+        st->prunes = ph.prunes;
+        st->scores = ph.scores;
+        st->refines = ph.refines;
+        st->src_reciprocal = ms.fn.src_recip;
     }
     return 0;
 }
