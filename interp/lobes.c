@@ -210,7 +210,55 @@ static int cholesky_solve(double *A, double *x, size_t n)
     return 0;
 }
 
-static void pgs(const double *G, const double *b, double *x, size_t n, int sweeps)
+/* The nonzero pattern of G's rows (the lobe pairs some sample sees both of): cols[off[k] …
+ * off[k+1]) ascending. G is sparse — most lobe pairs never overlap — so a sweep costs its
+ * nonzeros, not n². */
+typedef struct spat {
+    size_t *off;
+    int *cols;
+} spat;
+
+static int spat_make(const double *G, size_t n, spat *sp)
+{
+    size_t nz = 0;
+    for (size_t k = 0; k < n * n; k++)
+        nz += G[k] != 0;
+    sp->off = malloc((n + 1) * sizeof *sp->off);
+    sp->cols = malloc((nz ? nz : 1) * sizeof *sp->cols);
+    if (!sp->off || !sp->cols) {
+        free(sp->off);
+        free(sp->cols);
+        return GN_ENOMEM;
+    }
+    size_t m = 0;
+    for (size_t k = 0; k < n; k++) {
+        sp->off[k] = m;
+        for (size_t j = 0; j < n; j++)
+            if (G[k * n + j] != 0)
+                sp->cols[m++] = (int)j;
+    }
+    sp->off[n] = m;
+    return 0;
+}
+
+/* dotn(G + k·n, x, n) over row k's nonzeros only, bitwise: each term goes to the partial
+ * sum dotn gives its column (column mod 4, the tail after the last full group of four to the
+ * first), in the same ascending order; the skipped terms are exact zeros (x ≥ 0 finite), and
+ * adding +0 leaves a sum unchanged. */
+static double dot_row(const double *G, const spat *sp, size_t k, const double *x, size_t n)
+{
+    double s[4] = {0, 0, 0, 0};
+    size_t n4 = n - n % 4;
+    const double *row = G + k * n;
+    for (size_t t = sp->off[k]; t < sp->off[k + 1]; t++) {
+        size_t j = (size_t)sp->cols[t];
+        s[j < n4 ? j & 3 : 0] += row[j] * x[j];
+    }
+    return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
+static void pgs(const double *G, const spat *sp, const double *b, double *x, size_t n,
+                int sweeps)
 {
     for (int it = 0; it < sweeps; it++) {
         double change = 0, scale = 0;
@@ -220,7 +268,7 @@ static void pgs(const double *G, const double *b, double *x, size_t n, int sweep
                 x[k] = 0;
                 continue;
             }
-            double r = b[k] - dotn(G + k * n, x, n);
+            double r = b[k] - dot_row(G, sp, k, x, n);
             double nx = x[k] + r / gkk;
             if (nx < 0)
                 nx = 0;
@@ -235,12 +283,18 @@ static void pgs(const double *G, const double *b, double *x, size_t n, int sweep
 
 static int nnls(const double *G, const double *b, double *x, size_t n)
 {
-    pgs(G, b, x, n, 40);
+    spat sp;
+    if (spat_make(G, n, &sp))
+        return GN_ENOMEM;
+    pgs(G, &sp, b, x, n, 40);
     size_t *P = malloc(n * sizeof *P);
     double *A = NULL, *y = NULL;
     size_t np = 0;
-    if (!P)
+    if (!P) {
+        free(sp.off);
+        free(sp.cols);
         return GN_ENOMEM;
+    }
     for (int round = 0; round < 4; round++) {
         np = 0;
         for (size_t k = 0; k < n; k++)
@@ -273,14 +327,14 @@ static int nnls(const double *G, const double *b, double *x, size_t n)
             for (size_t k = 0; k < n && !enter; k++)
                 if (x[k] == 0 && G[k * n + k] > 0) {
                     double r = b[k];
-                    for (size_t j = 0; j < n; j++)
-                        r -= G[k * n + j] * x[j];
+                    for (size_t t = sp.off[k]; t < sp.off[k + 1]; t++) /* zeros skipped */
+                        r -= G[k * n + (size_t)sp.cols[t]] * x[sp.cols[t]];
                     if (r > 1e-9 * (fabs(b[k]) + 1e-300))
                         enter = 1;
                 }
             if (!enter)
                 break;
-            pgs(G, b, x, n, 40);
+            pgs(G, &sp, b, x, n, 40);
         } else {
             /* step from x towards y until the first support variable reaches 0 */
             double step = 1;
@@ -294,12 +348,14 @@ static int nnls(const double *G, const double *b, double *x, size_t n)
                 double v = x[P[i]] + step * (y[i] - x[P[i]]);
                 x[P[i]] = v > 0 ? v : 0;
             }
-            pgs(G, b, x, n, 40);
+            pgs(G, &sp, b, x, n, 40);
         }
     }
     free(A);
     free(y);
     free(P);
+    free(sp.off);
+    free(sp.cols);
     return 0;
 }
 
