@@ -8,7 +8,13 @@
  *   bench_chain DIR [K ...]      DIR: e.g. ../shared/data/mountain/walter-iso; K: also trees
  *                                at fixed depth 2^K (default: only the chosen one)
  *   bench_chain --two-lobe [K ...]  a synthetic material of two GGX lobes of different
- *                                roughness that one Walter lobe cannot represent. */
+ *                                roughness that one Walter lobe cannot represent.
+ *   bench_chain --cache2 INTERP DIR [N:RES ...]  the anisotropic slice cache
+ *                                (post/srccache2.c) of a saved interpolant at N² node cells
+ *                                and RES² table cells (default 32:128), advected and plain:
+ *                                build wall/CPU, bytes, rel RMS against the interpolant at
+ *                                random pairs at and between nodes, errors on DIR's truth.txt
+ *                                and on the model of its params.json at unmeasured θi. */
 #include "post.h"
 
 #include <dirent.h>
@@ -303,8 +309,137 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
     return 0;
 }
 
+static double u2(uint64_t *s)
+{
+    *s = *s * 6364136223846793005ull + 1442695040888963407ull;
+    return (double)(*s >> 11) / 9007199254740992.0;
+}
+
+/* rel RMS of a against the interpolant's eval b at 2000 reflection pairs, i at a node of
+ * the n² square grid (at_nodes) or uniform up to θ 60°, o uniform up to θ 85°. */
+static double cache2_vs_interp(const gn_bsdf_src *a, const gn_bsdf_src *b, int n, int at_nodes,
+                               uint64_t *s)
+{
+    double se = 0, sy = 0;
+    for (int k = 0; k < 2000; k++) {
+        double i[3], o[3];
+        if (at_nodes) {
+            double p[2];
+            for (;;) {
+                double a = (double)(int)(u2(s) * (n + 1)) / n;
+                gn_sc_square_to_disk(a, (double)(int)(u2(s) * (n + 1)) / n, p);
+                if (hypot(p[0], p[1]) <= sin(60 * DEG))
+                    break;
+            }
+            i[0] = p[0], i[1] = p[1], i[2] = sqrt(fmax(0, 1 - p[0] * p[0] - p[1] * p[1]));
+        } else {
+            double z = cos(60 * DEG) + (1 - cos(60 * DEG)) * u2(s), ph = 2 * M_PI * u2(s);
+            i[0] = sqrt(1 - z * z) * cos(ph), i[1] = sqrt(1 - z * z) * sin(ph), i[2] = z;
+        }
+        double z = cos(85 * DEG) + (1 - cos(85 * DEG)) * u2(s), ph = 2 * M_PI * u2(s);
+        o[0] = sqrt(1 - z * z) * cos(ph), o[1] = sqrt(1 - z * z) * sin(ph), o[2] = z;
+        double f = a->eval(a->ctx, i, o), y = b->eval(b->ctx, i, o);
+        se += (f - y) * (f - y);
+        sy += y * y;
+    }
+    return sqrt(se / sy);
+}
+
+static int cache2_mode(int argc, char **argv)
+{
+    if (argc < 4) {
+        fprintf(stderr, "usage: bench_chain --cache2 INTERP DIR [N:RES ...]\n");
+        return 2;
+    }
+    gn_err e;
+    gn_err_clear(&e);
+    gn_repr ip;
+    memset(&ip, 0, sizeof ip);
+    truth_model tm;
+    memset(&tm, 0, sizeof tm);
+    gn_truth t1 = {0}, t2 = {0};
+    char tp[4096];
+    snprintf(tp, sizeof tp, "%s/truth.txt", argv[3]);
+    if (gn_interp_load(argv[2], &ip.ip, &e) || gn_truth_load(tp, &t1, &e) ||
+        load_params(argv[3], &tm)) {
+        fprintf(stderr, "bench_chain: %s\n", e.msg[0] ? e.msg : "cannot read params.json");
+        return 1;
+    }
+    ip.kind = GN_REPR_INTERP;
+    ip.parts = gn_interp_parts(ip.ip);
+    ip.isotropic = gn_interp_symmetry(ip.ip) == GN_SYM_ISO;
+    /* the measured incidences from truth.txt; unmeasured ones between them as main does */
+    double mti[64], mpi[64], uti[64], upi[64], thmax = 0;
+    int nm = 0, nu = 0;
+    for (size_t k = 0; k < t1.n; k++) {
+        int seen = 0;
+        for (int q = 0; q < nm; q++)
+            seen |= mti[q] == t1.v[5 * k] && mpi[q] == t1.v[5 * k + 1];
+        if (!seen && nm < 64)
+            mti[nm] = t1.v[5 * k], mpi[nm++] = t1.v[5 * k + 1];
+    }
+    for (int k = 0; k < nm; k++)
+        thmax = fmax(thmax, mti[k]);
+    for (int k = 0; k < nm; k++)
+        if (mti[k] + 7.5 < thmax + 1e-9)
+            uti[nu] = mti[k] + 7.5, upi[nu++] = mpi[k] + (mti[k] > 0 ? 17 : 0);
+    unmeasured_truth(&tm, uti, upi, nu, 0, &t2);
+    gn_bsdf_src src;
+    gn_repr_src(&ip, 0, &src);
+    printf("%s: %s, %d measured incidences, %zu truth points, %zu unmeasured-θi points\n",
+           argv[2], gn_symmetry_name(gn_interp_symmetry(ip.ip)), nm, t1.n, t2.n);
+    score("interpolant", &src, ip.parts & (1u << GN_PART_RF), &t1, &t2, 0);
+    const char *def[] = {"32:128"};
+    int nconf = argc > 4 ? argc - 4 : 1;
+    for (int k = 0; k < nconf; k++) {
+        const char *cf = argc > 4 ? argv[4 + k] : def[0];
+        int n = 0, res = 0;
+        if (sscanf(cf, "%d:%d", &n, &res) != 2) {
+            fprintf(stderr, "bench_chain: %s: N:RES\n", cf);
+            return 2;
+        }
+        for (int plain = 0; plain < 2; plain++) {
+            double w0 = now(), c0 = cpu_s();
+            gn_src_cache2 *c = NULL;
+            if (gn_src_cache2_new(&src, n, res, 1u, plain ? GN_SC2_PLAIN : 0, 2, &c, &e)) {
+                fprintf(stderr, "bench_chain: %s\n", e.msg);
+                return 1;
+            }
+            double w1 = now() - w0, c1 = cpu_s() - c0;
+            gn_bsdf_src cs;
+            gn_src_cache2_src(c, &cs);
+            uint64_t s = 77;
+            double rn = cache2_vs_interp(&cs, &src, n, 1, &s);
+            double rb = cache2_vs_interp(&cs, &src, n, 0, &s);
+            /* cost of one reflection evaluation */
+            double e0 = now(), acc = 0;
+            for (int q = 0; q < 200000; q++) {
+                double ph = q * 0.001, i[3] = {0.3 * cos(ph), 0.3 * sin(ph), sqrt(1 - 0.09)};
+                double o[3] = {0.5 * sin(ph * 3), 0.5 * cos(ph * 7), sqrt(1 - 0.25)};
+                acc += cs.eval(cs.ctx, i, o);
+            }
+            double ns = (now() - e0) / 200000 * 1e9;
+            printf("cache2 %d:%d %s: build %.2f s wall, %.2f s CPU (2 threads), %.1f MB, "
+                   "eval %.0f ns; vs interpolant rel RMS at nodes %.4f, between %.4f%s\n",
+                   n, res, plain ? "plain" : "advected", w1, c1,
+                   (double)gn_src_cache2_bytes(c) / 1048576.0, ns, rn, rb, acc < 0 ? "!" : "");
+            char w[64];
+            snprintf(w, sizeof w, "cache2 %d:%d %s", n, res, plain ? "plain" : "advected");
+            score(w, &cs, ip.parts & (1u << GN_PART_RF), &t1, &t2, 0);
+            gn_src_cache2_free(c);
+        }
+    }
+    printf("peak RSS %ld MB\n", rss_mb());
+    gn_repr_close(&ip);
+    gn_truth_free(&t1);
+    gn_truth_free(&t2);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc > 1 && !strcmp(argv[1], "--cache2"))
+        return cache2_mode(argc, argv);
     if (argc < 2) {
         fprintf(stderr, "usage: bench_chain DIR [K ...] | bench_chain --two-lobe [K ...]\n");
         return 2;

@@ -15,6 +15,10 @@
 #define DEG (M_PI / 180.0)
 #define CLI_CACHE_STEP 1.0 /* degrees between the cached slices of an isotropic interpolant */
 #define CLI_CACHE_RES 256  /* Shirley–Chiu cells per side of each cached slice's table */
+/* an anisotropic interpolant: nodes at the corners of a 32 × 32 grid on the Shirley–Chiu
+ * square (the TT4's K = 5 incident cells), tables of 128² cells (1089 · 128 KB = 143 MB) */
+#define CLI_CACHE2_NODES 32
+#define CLI_CACHE2_RES 128
 
 static const char ttree_usage[] =
     "usage: gonio ttree (INTERP | FIT.json | FILES... | --db DB --run RUN) -o OUT.xml\n"
@@ -247,6 +251,14 @@ static int run_table(int argc, char **argv, int klems)
         if (!rc)
             gn_src_cache_src(cache, &src);
     }
+    /* an anisotropic one through the 2-D slice cache (post/srccache2.c) */
+    gn_src_cache2 *cache2 = NULL;
+    if (!rc && !klems && in.r.kind == GN_REPR_INTERP && !in.r.isotropic) {
+        rc = gn_src_cache2_new(&src, CLI_CACHE2_NODES, CLI_CACHE2_RES, sides, 0, (int)th,
+                               &cache2, &e);
+        if (!rc)
+            gn_src_cache2_src(cache2, &src);
+    }
     for (int p = 0; p < 4 && !rc; p++) {
         if (!(parts & (1u << p)))
             continue;
@@ -307,6 +319,7 @@ static int run_table(int argc, char **argv, int klems)
     if (rc) {
         json_decref(jparts);
         gn_src_cache_free(cache);
+        gn_src_cache2_free(cache2);
         gn_truth_free(&truth);
         close_input(&in);
         return cli_fail(cmd, &e);
@@ -316,8 +329,10 @@ static int run_table(int argc, char **argv, int klems)
     json_t *errs = cli_errors_json(&xs, xr.parts, in.have_data ? &in.d : NULL,
                                    truth_p ? &truth : NULL, 1);
     /* the cache holds the front side when a front part was asked for */
-    json_t *alb = albedo_json(&in.r, cache && (sides & 1u) ? &src : NULL, 90, &xr, xr.parts);
+    json_t *alb = albedo_json(&in.r, (cache || cache2) && (sides & 1u) ? &src : NULL, 90, &xr,
+                              xr.parts);
     gn_src_cache_free(cache);
+    gn_src_cache2_free(cache2);
     json_t *o = json_object();
     json_object_set_new(o, "xml", json_string(out));
     json_object_set_new(o, "kind", json_string(klems ? "klems" : rk == 3 ? "TensorTree3" : "TensorTree4"));

@@ -306,4 +306,26 @@ void gn_src_cache_free(gn_src_cache *c);
 /* The cache as a source (thread-safe; valid while c lives). */
 void gn_src_cache_src(gn_src_cache *c, gn_bsdf_src *out);
 
+/* ------------------------------------------- an anisotropic slice cache (srccache2.c) */
+
+/* Any source (no symmetry assumed) tabulated as forward slices at the (nodes + 1)² corners
+ * of a nodes × nodes grid on each asked side's Shirley–Chiu square (bit 0 front, bit 1
+ * back), each on table_res² cell centres per out hemisphere (gn_interp_src_table for the
+ * interpolant, slice_eval otherwise), built on nthreads threads (≤ 0: 2). A value blends
+ * the four nodes around i bilinearly, each table read at o rotated by the rotation that
+ * takes i's specular direction to the node's (mirror in reflection, −i in transmission;
+ * flags GN_SC2_PLAIN: at o itself); reflection is made reciprocal with the source's
+ * confidence weights as gn_src_cache does (bitwise in both orders), transmission is
+ * forward only. Exact at the nodes to table resolution. Memory: (nodes + 1)² · 8·table_res²
+ * bytes per side. src must outlive the cache; its slice_eval must be read-only. */
+#define GN_SC2_PLAIN 1u
+typedef struct gn_src_cache2 gn_src_cache2;
+int gn_src_cache2_new(const gn_bsdf_src *src, int nodes, int table_res, unsigned sides,
+                      unsigned flags, int nthreads, gn_src_cache2 **out, gn_err *e);
+void gn_src_cache2_free(gn_src_cache2 *c);
+/* Bytes held by the cache's tables and node lists. */
+size_t gn_src_cache2_bytes(const gn_src_cache2 *c);
+/* The cache as a source (thread-safe; valid while c lives). */
+void gn_src_cache2_src(gn_src_cache2 *c, gn_bsdf_src *out);
+
 #endif

@@ -18,6 +18,9 @@
 #define TTREE_MAX_BYTES 440000 /* per component: R + T within RADIANCE's -g 6 file size */
 #define TTREE_CACHE_STEP 1.0 /* degrees between cached slices (post/srccache.c) */
 #define TTREE_CACHE_RES 256  /* and the cells per side of their tables */
+/* an anisotropic interpolant (post/srccache2.c): nodes on a 32² Shirley–Chiu grid, 128² tables */
+#define TTREE_CACHE2_NODES 32
+#define TTREE_CACHE2_RES 128
 
 int proc_ttree_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e)
 {
@@ -73,16 +76,25 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
                           "run %lld: the interpolant holds none of the components asked for",
                           (long long)c->run);
     }
-    if (r.isotropic) {
+    gn_src_cache2 *cache2 = NULL;
+    {
         unsigned sides = ((want & ((1u << GN_PART_RF) | (1u << GN_PART_TF))) ? 1u : 0u) |
                          ((want & ((1u << GN_PART_RB) | (1u << GN_PART_TB))) ? 2u : 0u);
-        rc = gn_src_cache_new(&src, TTREE_CACHE_STEP, TTREE_CACHE_RES, sides, 0, &cache, e);
+        if (r.isotropic) {
+            rc = gn_src_cache_new(&src, TTREE_CACHE_STEP, TTREE_CACHE_RES, sides, 0, &cache, e);
+            if (!rc)
+                gn_src_cache_src(cache, &src);
+        } else {
+            rc = gn_src_cache2_new(&src, TTREE_CACHE2_NODES, TTREE_CACHE2_RES, sides, 0, 0,
+                                   &cache2, e);
+            if (!rc)
+                gn_src_cache2_src(cache2, &src);
+        }
         if (rc) {
             gn_bxml_free(&x);
             gn_repr_close(&r);
             return rc;
         }
-        gn_src_cache_src(cache, &src);
     }
     json_t *parts = json_object();
     for (int p = 0; p < 4 && !rc; p++) {
@@ -121,6 +133,7 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
     }
     gn_bxml_free(&x);
     gn_src_cache_free(cache);
+    gn_src_cache2_free(cache2);
     gn_repr_close(&r);
     json_t *m = NULL;
     if (!rc) {
