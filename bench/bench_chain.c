@@ -11,7 +11,9 @@
  *                                roughness that one Walter lobe cannot represent.
  *   bench_chain --cache2 INTERP DIR [N:RES ...]  the anisotropic slice cache
  *                                (post/srccache2.c) of a saved interpolant at N² node cells
- *                                and RES² table cells (default 32:128), advected and plain:
+ *                                and RES² table cells (default 32:128; N:RES:t build time
+ *                                and evaluation cost only, N:RES:a advected only, the
+ *                                interpolant not scored), advected and plain:
  *                                build wall/CPU, bytes, rel RMS against the interpolant at
  *                                random pairs at and between nodes, errors on DIR's truth.txt
  *                                and on the model of its params.json at unmeasured θi. */
@@ -351,6 +353,7 @@ static int cache2_mode(int argc, char **argv)
         fprintf(stderr, "usage: bench_chain --cache2 INTERP DIR [N:RES ...]\n");
         return 2;
     }
+    setvbuf(stdout, NULL, _IOLBF, 0); /* progress line by line */
     gn_err e;
     gn_err_clear(&e);
     gn_repr ip;
@@ -388,7 +391,11 @@ static int cache2_mode(int argc, char **argv)
     gn_repr_src(&ip, 0, &src);
     printf("%s: %s, %d measured incidences, %zu truth points, %zu unmeasured-θi points\n",
            argv[2], gn_symmetry_name(gn_interp_symmetry(ip.ip)), nm, t1.n, t2.n);
-    score("interpolant", &src, ip.parts & (1u << GN_PART_RF), &t1, &t2, 0);
+    int full = argc <= 4; /* any N:RES without a suffix: score the interpolant too */
+    for (int k = 4; k < argc; k++)
+        full |= strchr(strchr(argv[k], ':') ? strchr(argv[k], ':') + 1 : argv[k], ':') == NULL;
+    if (full)
+        score("interpolant", &src, ip.parts & (1u << GN_PART_RF), &t1, &t2, 0);
     const char *def[] = {"32:128"};
     int nconf = argc > 4 ? argc - 4 : 1;
     for (int k = 0; k < nconf; k++) {
@@ -398,7 +405,8 @@ static int cache2_mode(int argc, char **argv)
             fprintf(stderr, "bench_chain: %s: N:RES\n", cf);
             return 2;
         }
-        for (int plain = 0; plain < 2; plain++) {
+        int timing = strstr(cf, ":t") != NULL, adv_only = timing || strstr(cf, ":a") != NULL;
+        for (int plain = 0; plain < 2 - adv_only; plain++) {
             double w0 = now(), c0 = cpu_s();
             gn_src_cache2 *c = NULL;
             if (gn_src_cache2_new(&src, n, res, 1u, plain ? GN_SC2_PLAIN : 0, 2, &c, &e)) {
@@ -409,8 +417,8 @@ static int cache2_mode(int argc, char **argv)
             gn_bsdf_src cs;
             gn_src_cache2_src(c, &cs);
             uint64_t s = 77;
-            double rn = cache2_vs_interp(&cs, &src, n, 1, &s);
-            double rb = cache2_vs_interp(&cs, &src, n, 0, &s);
+            double rn = timing ? NAN : cache2_vs_interp(&cs, &src, n, 1, &s);
+            double rb = timing ? NAN : cache2_vs_interp(&cs, &src, n, 0, &s);
             /* cost of one reflection evaluation */
             double e0 = now(), acc = 0;
             for (int q = 0; q < 200000; q++) {
@@ -425,7 +433,8 @@ static int cache2_mode(int argc, char **argv)
                    (double)gn_src_cache2_bytes(c) / 1048576.0, ns, rn, rb, acc < 0 ? "!" : "");
             char w[64];
             snprintf(w, sizeof w, "cache2 %d:%d %s", n, res, plain ? "plain" : "advected");
-            score(w, &cs, ip.parts & (1u << GN_PART_RF), &t1, &t2, 0);
+            if (!timing)
+                score(w, &cs, ip.parts & (1u << GN_PART_RF), &t1, &t2, 0);
             gn_src_cache2_free(c);
         }
     }

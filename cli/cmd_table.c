@@ -16,9 +16,11 @@
 #define CLI_CACHE_STEP 1.0 /* degrees between the cached slices of an isotropic interpolant */
 #define CLI_CACHE_RES 256  /* Shirley–Chiu cells per side of each cached slice's table */
 /* an anisotropic interpolant: nodes at the corners of a 32 × 32 grid on the Shirley–Chiu
- * square (the TT4's K = 5 incident cells), tables of 128² cells (1089 · 128 KB = 143 MB) */
+ * square (the TT4's K = 5 incident cells), tables of 64² cells (1089 · 32 KB = 34 MB):
+ * bench_chain --cache2 on aniso, truth R 0.071 against 0.18 for a 16² grid; 128² tables
+ * cost 3× the build time for no gain */
 #define CLI_CACHE2_NODES 32
-#define CLI_CACHE2_RES 128
+#define CLI_CACHE2_RES 64
 
 static const char ttree_usage[] =
     "usage: gonio ttree (INTERP | FIT.json | FILES... | --db DB --run RUN) -o OUT.xml\n"

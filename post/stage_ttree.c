@@ -18,9 +18,9 @@
 #define TTREE_MAX_BYTES 440000 /* per component: R + T within RADIANCE's -g 6 file size */
 #define TTREE_CACHE_STEP 1.0 /* degrees between cached slices (post/srccache.c) */
 #define TTREE_CACHE_RES 256  /* and the cells per side of their tables */
-/* an anisotropic interpolant (post/srccache2.c): nodes on a 32² Shirley–Chiu grid, 128² tables */
+/* an anisotropic interpolant (post/srccache2.c): nodes on a 32² Shirley–Chiu grid, 64² tables */
 #define TTREE_CACHE2_NODES 32
-#define TTREE_CACHE2_RES 128
+#define TTREE_CACHE2_RES 64
 
 int proc_ttree_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e)
 {

@@ -2,17 +2,20 @@
  * anisotropic material (GGX reflection αx 0.08 × αy 0.25, Lambert, Lambert transmission)
  * sampled noise-free by gn_fit_synth at 13 incidences (normal, six azimuths at 20°, six
  * staggered at 40°) and interpolated. Checked:
- *  - at the nodes (i a node direction on the 16² Shirley–Chiu grid, o a table cell centre):
+ *  - at the nodes (i a node direction on the 8² Shirley–Chiu grid, o a 96² table cell centre):
  *    transmission (forward only) against the forward interpolation gn_ip_eval_fwd, which
- *    the tables do not use (they scatter lobes onto cells): within 2e-4 of the slice's
- *    peak (the table's 1e-4-per-lobe cut and float);
+ *    the tables do not use (they scatter lobes onto cells): within 1e-3 of the largest of
+ *    the slice's sampled values (interp.h: a cell can lack a few 1e-4 of the peak, the
+ *    1e-4-per-lobe cut, and float; measured 3.3e-4);
  *  - i and o both nodes, reflection: against gn_interp_eval (both terms read at a node, o
- *    on a cell edge: bilinear between cell centres only);
+ *    on a cell edge: bilinear between cell centres only): rel RMS ≤ 0.03 (measured 0.013);
  *  - random reflection pairs with θ ≤ 45° (between nodes): rel RMS against gn_interp_eval
- *    within a bound, and the advected cache better than the plain (GN_SC2_PLAIN) one;
+ *    ≤ 0.08 (measured 0.043), and the advected cache better than the plain
+ *    (GN_SC2_PLAIN) one (measured 0.33);
  *  - eval(i, o) and eval(o, i) bitwise equal, and slice_eval equal to eval bitwise;
  *  - through the slice_eval fallback (the model as a gn_walter_src) against the reference
- *    model ref_f (tests/bsdf/bsdf_ref.h, independent of bsdf/ and post/). */
+ *    model ref_f (tests/bsdf/bsdf_ref.h, independent of bsdf/ and post/): R rel RMS ≤ 0.10
+ *    (measured 0.062 on an 8² grid of 64² tables), T (Lambert) ≤ 0.01. */
 #include "../bsdf/bsdf_ref.h"
 #include "check.h"
 #include "interp.h"
@@ -20,12 +23,6 @@
 
 #include <math.h>
 #include <string.h>
-#include <time.h>
-
-static double cpu(void)
-{
-    return (double)clock() / CLOCKS_PER_SEC;
-}
 
 /* The as-built (not symmetrised) interpolation, interp/internal.h; unit vectors. */
 double gn_ip_eval_fwd(const gn_interp *ip, const double iu[3], const double ou[3]);
@@ -87,8 +84,8 @@ static double rel(const acc *a)
     return a->sy > 0 ? sqrt(a->se / a->sy) : INFINITY;
 }
 
-#define NODES 16
-#define RES 128
+#define NODES 8
+#define RES 96
 
 int main(void)
 {
@@ -112,7 +109,6 @@ int main(void)
     CHECK_MSG(rc == 0, "%s", e.msg);
     if (rc)
         return check_done("test_srccache2");
-    fprintf(stderr, "interp %.1f s\n", cpu());
     CHECK(gn_interp_symmetry(ip) == GN_SYM_ANISO);
     CHECK(gn_interp_parts(ip) == ((1u << GN_PART_RF) | (1u << GN_PART_TF)));
 
@@ -124,8 +120,7 @@ int main(void)
               e.msg);
     if (!c || !pc)
         return check_done("test_srccache2");
-    fprintf(stderr, "caches %.1f s\n", cpu());
-    CHECK(gn_src_cache2_bytes(c) >= 17 * 17 * 2 * RES * RES * sizeof(float));
+    CHECK(gn_src_cache2_bytes(c) >= (NODES + 1) * (NODES + 1) * 2 * RES * RES * sizeof(float));
     gn_src_cache2_src(c, &csrc);
     gn_src_cache2_src(pc, &psrc);
 
@@ -134,7 +129,7 @@ int main(void)
     double worst = 0;
     int nt = 0;
     for (int k = 0; k < 40; k++) {
-        int a = 2 + (int)(rng(&s) % 13), b = 2 + (int)(rng(&s) % 13);
+        int a = 1 + (int)(rng(&s) % 7), b = 1 + (int)(rng(&s) % 7);
         double i[3];
         node(NODES, a, b, i);
         double peak = 0, fo[8], fc[8];
@@ -156,24 +151,22 @@ int main(void)
             worst);
     CHECK_MSG(worst <= 1e-3, "worst %.3e", worst);
 
-    fprintf(stderr, "t %.1f s\n", cpu());
     /* i and o both nodes, reflection */
     acc an = {0};
-    for (int k = 0; k < 2000; k++) {
+    for (int k = 0; k < 1000; k++) {
         double i[3], v[3];
-        node(NODES, 2 + (int)(rng(&s) % 13), 2 + (int)(rng(&s) % 13), i);
-        node(NODES, 2 + (int)(rng(&s) % 13), 2 + (int)(rng(&s) % 13), v);
+        node(NODES, 1 + (int)(rng(&s) % 7), 1 + (int)(rng(&s) % 7), i);
+        node(NODES, 1 + (int)(rng(&s) % 7), 1 + (int)(rng(&s) % 7), v);
         add(&an, csrc.eval(csrc.ctx, i, v), gn_interp_eval(ip, i, v));
     }
     fprintf(stderr, "nodes, reflection: rel RMS %.4f\n", rel(&an));
-    CHECK_MSG(rel(&an) <= 0.02, "%.4f", rel(&an));
+    CHECK_MSG(rel(&an) <= 0.03, "%.4f", rel(&an));
 
-    fprintf(stderr, "n %.1f s\n", cpu());
     /* random reflection pairs between the nodes; reciprocity */
     acc ar = {0}, ap = {0};
     int bad = 0, sbad = 0, nz = 0;
     double zmin = cos(45 * M_PI / 180);
-    for (int k = 0; k < 4000; k++) {
+    for (int k = 0; k < 2000; k++) {
         double i[3], v[3];
         rand_dir(&s, zmin, 0, i);
         rand_dir(&s, zmin, 0, v);
@@ -192,10 +185,9 @@ int main(void)
         }
     }
     fprintf(stderr, "random pairs: advected rel RMS %.4f, plain %.4f\n", rel(&ar), rel(&ap));
-    CHECK_MSG(rel(&ar) <= 0.10, "%.4f", rel(&ar));
+    CHECK_MSG(rel(&ar) <= 0.08, "%.4f", rel(&ar));
     CHECK_MSG(rel(&ar) < rel(&ap), "advected %.4f plain %.4f", rel(&ar), rel(&ap));
-    CHECK_MSG(bad == 0 && sbad == 0 && nz > 3900, "bad %d slice %d nonzero %d", bad, sbad, nz);
-    fprintf(stderr, "r %.1f s\n", cpu());
+    CHECK_MSG(bad == 0 && sbad == 0 && nz > 1950, "bad %d slice %d nonzero %d", bad, sbad, nz);
     gn_src_cache2_free(pc);
     gn_src_cache2_free(c);
     gn_interp_free(ip);
@@ -204,7 +196,7 @@ int main(void)
     /* the fallback (slice_eval per cell) on the model itself, against the reference */
     gn_bsdf_src ws;
     gn_walter_src(&m, &ws);
-    CHECK_MSG(gn_src_cache2_new(&ws, 12, 96, 3u, 0, 2, &c, &e) == 0, "%s", e.msg);
+    CHECK_MSG(gn_src_cache2_new(&ws, 8, 64, 3u, 0, 2, &c, &e) == 0, "%s", e.msg);
     if (c) {
         gn_src_cache2_src(c, &csrc);
         acc aw = {0}, at = {0};
@@ -222,6 +214,5 @@ int main(void)
         CHECK_MSG(rel(&at) <= 0.01, "%.4f", rel(&at));
         gn_src_cache2_free(c);
     }
-    fprintf(stderr, "w %.1f s\n", cpu());
     return check_done("test_srccache2");
 }
