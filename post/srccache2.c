@@ -32,11 +32,11 @@
 
 struct gn_src_cache2 {
     gn_bsdf_src src;
-    int n;           /* grid cells per square side: (n + 1)² nodes per incident side */
-    int res;         /* table cells per square side per out hemisphere */
-    int plain;       /* 1: no advection */
-    float **tab[2];  /* tab[side][a·(n+1) + b]: 2·res² values (o front, then o back) */
-    double *conf[2]; /* the source's confidence at each node (1: none given) */
+    int n;               /* grid cells per square side: (n + 1)² nodes per incident side */
+    int res;             /* table cells per square side per out hemisphere */
+    int plain;           /* 1: no advection */
+    float **tab[2];      /* tab[side][a·(n+1) + b]: 2·res² values (o front, then o back) */
+    double *conf[2];     /* the source's confidence at each node (1: none given) */
     double (*dir[2])[3]; /* each node's incident direction (unit, src's frame) */
 };
 

@@ -89,8 +89,8 @@ static double rel(const acc *a)
 
 int main(void)
 {
-    gn_walter_params p = {GN_MODEL_ANISO, 0.05, 0.9, 0.04, 0.1, 0.08, 0.25,
-                          0, 0.04, 0.1, 1, 1.5, 0.1};
+    gn_walter_params p = {GN_MODEL_ANISO, 0.05, 0.9, 0.04, 0.1, 0.08, 0.25, 0,
+                          0.04,           0.1,  1,   1.5,  0.1};
     gn_walter m;
     gn_err e;
     gn_err_clear(&e);
@@ -116,8 +116,7 @@ int main(void)
     gn_interp_src(ip, 0, &isrc);
     gn_src_cache2 *c = NULL, *pc = NULL;
     CHECK_MSG(gn_src_cache2_new(&isrc, NODES, RES, 1u, 0, 2, &c, &e) == 0, "%s", e.msg);
-    CHECK_MSG(gn_src_cache2_new(&isrc, NODES, RES, 1u, GN_SC2_PLAIN, 2, &pc, &e) == 0, "%s",
-              e.msg);
+    CHECK_MSG(gn_src_cache2_new(&isrc, NODES, RES, 1u, GN_SC2_PLAIN, 2, &pc, &e) == 0, "%s", e.msg);
     if (!c || !pc)
         return check_done("test_srccache2");
     CHECK(gn_src_cache2_bytes(c) >= (NODES + 1) * (NODES + 1) * 2 * RES * RES * sizeof(float));
@@ -208,8 +207,7 @@ int main(void)
             add(&aw, csrc.eval(csrc.ctx, i, v), (double)ref_f(&p, i, v));
             add(&at, csrc.eval(csrc.ctx, i, t), (double)ref_f(&p, i, t));
         }
-        fprintf(stderr, "model through the fallback: R rel RMS %.4f, T %.4f\n", rel(&aw),
-                rel(&at));
+        fprintf(stderr, "model through the fallback: R rel RMS %.4f, T %.4f\n", rel(&aw), rel(&at));
         CHECK_MSG(rel(&aw) <= 0.10, "%.4f", rel(&aw));
         CHECK_MSG(rel(&at) <= 0.01, "%.4f", rel(&at));
         gn_src_cache2_free(c);
