@@ -19,6 +19,12 @@
  * 128² would cost a quarter but moves walter-iso's R at 85° by 3 % (source) and the XML's
  * T at 30° by 1 % against 256² */
 #define CLI_ALBEDO_N 256
+/* an anisotropic interpolant: nodes at the corners of a 32 × 32 grid on the Shirley–Chiu
+ * square (the TT4's K = 5 incident cells), tables of 64² cells (1089 · 32 KB = 34 MB):
+ * bench_chain --cache2 on aniso, truth R 0.071 against 0.18 for a 16² grid; 128² tables
+ * cost 3× the build time for no gain */
+#define CLI_CACHE2_NODES 32
+#define CLI_CACHE2_RES 64
 
 static const char ttree_usage[] =
     "usage: gonio ttree (INTERP | FIT.json | FILES... | --db DB --run RUN) -o OUT.xml\n"
@@ -260,6 +266,14 @@ static int run_table(int argc, char **argv, int klems)
         if (!rc)
             gn_src_cache_src(cache, &src);
     }
+    /* an anisotropic one through the 2-D slice cache (post/srccache2.c) */
+    gn_src_cache2 *cache2 = NULL;
+    if (!rc && !klems && in.r.kind == GN_REPR_INTERP && !in.r.isotropic) {
+        rc = gn_src_cache2_new(&src, CLI_CACHE2_NODES, CLI_CACHE2_RES, sides, 0, (int)th,
+                               &cache2, &e);
+        if (!rc)
+            gn_src_cache2_src(cache2, &src);
+    }
     for (int p = 0; p < 4 && !rc; p++) {
         if (!(parts & (1u << p)))
             continue;
@@ -320,6 +334,7 @@ static int run_table(int argc, char **argv, int klems)
     if (rc) {
         json_decref(jparts);
         gn_src_cache_free(cache);
+        gn_src_cache2_free(cache2);
         gn_truth_free(&truth);
         close_input(&in);
         return cli_fail(cmd, &e);
@@ -330,10 +345,11 @@ static int run_table(int argc, char **argv, int klems)
                                    truth_p ? &truth : NULL, 1);
     /* the cache holds the front side when a front part was asked for */
     double t_alb = cli_wall();
-    json_t *alb =
-        albedo_json(&in.r, cache && (sides & 1u) ? &src : NULL, 90, &xr, xr.parts, (int)th);
+    json_t *alb = albedo_json(&in.r, (cache || cache2) && (sides & 1u) ? &src : NULL, 90, &xr,
+                              xr.parts, (int)th);
     t_alb = cli_wall() - t_alb;
     gn_src_cache_free(cache);
+    gn_src_cache2_free(cache2);
     json_t *o = json_object();
     json_object_set_new(o, "xml", json_string(out));
     json_object_set_new(o, "kind", json_string(klems ? "klems" : rk == 3 ? "TensorTree3" : "TensorTree4"));
