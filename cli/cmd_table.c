@@ -23,6 +23,10 @@
  * square (the TT4's K = 5 incident cells), tables of 64² cells (1089 · 32 KB = 34 MB):
  * bench_chain --cache2 on aniso, truth R 0.071 against 0.18 for a 16² grid; 128² tables
  * cost 3× the build time for no gain */
+/* a TT4 with local refinement and no --max-bytes: capped per component at the size of
+ * RADIANCE's t4 -g 5 tree of the exact model (3.0 MB) — a data-driven source rarely meets
+ * the default budget, and without a cap the chooser refines toward it without end */
+#define CLI_TT4_MAX_BYTES 3000000
 #define CLI_CACHE2_NODES 32
 #define CLI_CACHE2_RES 64
 
@@ -39,6 +43,7 @@ static const char ttree_usage[] =
     "  --res K        deepest level: 2^K cells per dimension      --tolerance T  merge tolerance\n"
     "  --deep K       refine beyond --res, down to 2^K, only where the lobe is (0: off;\n"
     "                 rank 4 default 8, and then --res defaults to 5; rank 3 default 0)\n"
+    "  --max-bytes N  cap on each component's text (rank 4 with --deep: default 3000000)\n"
     "  --parts P      components to write (default: all the input holds): rf rb tf tb\n"
     "  --truth FILE   score the XML against exact values \"ti pi to po bsdf\" (pab-opto angles)\n"
     "  --no-reciprocal  tabulate f(i,o) as is (default: reflection as (f(i,o)+f(o,i))/2)\n";
@@ -296,6 +301,8 @@ static int run_table(int argc, char **argv, int klems)
             to.tolerance = tol;
             to.error_budget = bud;
             to.max_bytes = (size_t)maxb;
+            if (rk == 4 && !maxb_s && to.deep_lg > to.max_lg)
+                to.max_bytes = CLI_TT4_MAX_BYTES;
             to.nthreads = (int)th;
             to.reciprocal = !norecip;
             /* the interpolant's reflection is reciprocal itself: no second evaluation */
