@@ -19,3 +19,6 @@ gn_test(test_ttree_fmt SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_fmt.c LIBS g
 gn_test(test_ttree_cap SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_cap.c LIBS gn_bsdf
         TIMEOUT 300 LABELS ttree)
 target_include_directories(test_ttree_cap PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
+gn_test(test_ttree_graze SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_graze.c LIBS gn_bsdf
+        TIMEOUT 120 LABELS ttree)
+target_include_directories(test_ttree_graze PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
