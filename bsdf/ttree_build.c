@@ -264,18 +264,19 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
      * merge low-θ incident cells so coarsely that the albedo per cell is off by up to 6 % */
     if (tt_qinv_make(&ms.fn, R == 3 ? 128 : 16, R == 3 ? 64 : 32, &qinv, &evals))
         return gn_err_set(e, GN_ENOMEM, "ttree: out of memory");
-    /* TT3 under a size bound: the per-incidence weights softened to their square root.
-     * A bounded tree rarely meets the budget, and then what counts is its error on
-     * held-out pairs, which sums over incidences (Σ(t−f)²/Σf²): there the grazing columns,
-     * whose peaks are highest, carry most of the error, while 1/∫f² weighs them least, so
-     * the pruning merged them in θi (walter-iso at 440 kB: one column 73.5°–75.9° holding
-     * the mean of a peak that doubles across it; 91 % of the squared error at θi 75°).
-     * √(1/∫f²) sits between the per-incidence and the summed measure (walter-iso, 440 kB:
-     * R 0.123 → 0.093 as built). Unbounded, the chooser meets its per-incidence budget
-     * most cheaply with the full weights, which are kept. */
+    /* TT3 under a size bound: each incidence weighs the mean of its per-incidence weight
+     * (1/∫f², relative to the mean column) and the summed measure's (1). A bounded tree
+     * rarely meets the budget, and then what counts is its error on held-out pairs, which
+     * sums over incidences (Σ(t−f)²/Σf²): there the grazing columns, whose peaks are
+     * highest, carry most of the error, while 1/∫f² alone weighs them least, so the
+     * pruning merged them in θi (walter-iso at 440 kB: one column 73.5°–75.9° holding the
+     * mean of a peak that rises by half across it; 90 % of the squared error at θi 75°).
+     * With the mean, R 0.123 → 0.094 as built (0.095 → 0.089 reversed); √(1/∫f²) did as
+     * well at the measured incidences but 8 % worse at the unmeasured ones. Unbounded, the
+     * chooser meets its per-incidence budget most cheaply with 1/∫f² alone, kept. */
     if (R == 3 && o->max_bytes)
         for (int c = 0; c < ms.fn.nq; c++)
-            qinv[c] = sqrt(qinv[c]);
+            qinv[c] = 0.5 * (qinv[c] + 1);
     if (tt_wtab_make(&ms.fn, ms.max_lg)) {
         free(qinv);
         tt_wtab_free(&ms.fn);

@@ -8,7 +8,7 @@
  * the tree's relative RMS against the reference is bounded (0.04): a column merged in θi
  * holds one mean of a peak that grows steeply across it. Before the bound softened the
  * per-incidence weights (ttree_build.c) these were 0.047 / 0.049 and 0.057; after,
- * 0.042 / 0.042 and 0.032. */
+ * 0.043 / 0.043 and 0.034. */
 #include "tt_common.h"
 #include "tt_heldout.h"
 
