@@ -348,6 +348,9 @@ typedef struct gn_ttree_opts {
                             the tolerance given, or as the chooser needs (reported in the
                             stats): a tree built with the chooser's tolerance and
                             sample_tolerance equals the chosen tree cell for cell */
+    size_t max_master_nodes; /* memory bound: no cell of the sampling tree is split once it
+                            holds this many nodes (0: none; default 8·2^20, about 256 MB);
+                            the stats say when it was reached */
     void (*progress)(void *ctx, double frac); /* rising fractions up to 1.0; may be called
                                                  from worker threads, one call at a time */
     void *progress_ctx;
@@ -380,6 +383,7 @@ typedef struct gn_ttree_stats {
                               or a reflection source found reciprocal by itself to rounding
                               (f(i,o) = f(o,i) within 1e-9 on 2048 probe pairs, e.g. a
                               microfacet model): the averaging would change nothing */
+    int master_capped;     /* 1: opts.max_master_nodes stopped the sampling tree's refinement */
 } gn_ttree_stats;
 
 /* Tabulate component part of src into t (any previous contents freed). For rf: in and out

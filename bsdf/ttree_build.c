@@ -31,6 +31,7 @@ void gn_ttree_opts_default(gn_ttree_opts *o)
     o->reciprocal = 1;
     o->nthreads = 0;
     o->max_bytes = 0;
+    o->max_master_nodes = (size_t)8 << 20;
 }
 
 static double now(void)
@@ -286,6 +287,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     double split_bytes = (double)((1 << R) - 1) * 7;
     /* values below 2 % of the RMS level are never worth super-sampling */
     ms.ss_abs = 0.02 * sqrt(q / (R == 3 ? 0.5 : 1.0));
+    ms.node_cap = o->max_master_nodes;
     double tol = choose ? o->error_budget : o->tolerance, tol_m = choose ? 2 * tol : tol;
     if (o->sample_tolerance > 0)
         tol_m = o->sample_tolerance;
@@ -387,8 +389,8 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         /* rebuild finer? */
         int limited = (met || capped) ? tol < 1.5 * tol_m : fine_est < 0.95 * coarser_est;
         int helps = met && !capped ? 1 : cur < 0.97 * prev_est;
-        if (!limited || attempt >= 3 || (attempt > 0 && !helps))
-            break;
+        if (!limited || attempt >= 3 || (attempt > 0 && !helps) || ms.capped)
+            break; /* (a master at its node cap cannot be refined further) */
         prev_est = cur;
         tol_m /= 4;
     }
@@ -469,6 +471,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         st->scores = ph.scores;
         st->refines = ph.refines;
         st->src_reciprocal = ms.fn.src_recip;
+        st->master_capped = ms.capped;
     }
     return 0;
 }

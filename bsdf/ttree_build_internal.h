@@ -97,6 +97,10 @@ typedef struct tt_master {
     double qtot;        /* Σ weight·vol·f² over the domain (the relative-error scale) */
     size_t evals;
     size_t work_bytes;  /* peak of the builder's own buffers (master + per-thread) */
+    size_t node_cap;    /* 0: none; else no cell splits once the master (with the pools in
+                           flight) holds node_cap nodes — then capped is set, and a refined
+                           master no longer equals a direct build */
+    int capped;
 } tt_master;
 
 /* Estimate qtot from a coarse uniform grid (2^(rank·lg) points) before building. */

@@ -31,6 +31,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -56,6 +57,7 @@ typedef struct worker {
     double *x, *v;
     int fail;
     int id;
+    int capped; /* a split was refused by ms->node_cap */
     struct shared *sh;
 } worker;
 
@@ -65,6 +67,7 @@ typedef struct shared {
     size_t nitems, next, done;
     void (*progress)(void *, double);
     void *pctx;
+    atomic_size_t nodes; /* the master's nodes plus every pool's (ms->node_cap) */
 } shared;
 
 /* σ on child bits: (c0,c1,c2,c3) → (1−c2, 1−c3, 1−c0, 1−c1). */
@@ -206,6 +209,14 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
         sv = split_metric(ms, level, W, m, var, spread);
     }
     int split = level < ms->max_lg && (level < ms->min_lg || (double)sv > ms->thr);
+    if (split && ms->node_cap) { /* the memory bound (levels above min_lg split anyway) */
+        size_t had = atomic_fetch_add(&w->sh->nodes, (size_t)nk);
+        if (had + (size_t)nk > ms->node_cap && level >= ms->min_lg) {
+            atomic_fetch_sub(&w->sh->nodes, (size_t)nk);
+            split = 0;
+            w->capped = 1;
+        }
+    }
     if (!split) {
         if (spread > 0.35 * (fabs(m) + ms->ss_abs)) {
             if (R == 3) {
@@ -448,6 +459,7 @@ static int run_items(tt_master *ms, item *items, size_t nitems, int nthreads,
         nthreads = 1;
     worker *ws = calloc((size_t)nthreads, sizeof *ws);
     shared sh = {.items = items, .nitems = nitems, .progress = progress, .pctx = pctx};
+    atomic_init(&sh.nodes, ms->n);
     pthread_mutex_init(&sh.mu, NULL);
     pthread_t *th = calloc((size_t)nthreads, sizeof *th);
     size_t nbuf = (size_t)1 << (2 * R); /* 4^rank samples at most */
@@ -480,6 +492,7 @@ static int run_items(tt_master *ms, item *items, size_t nitems, int nthreads,
             rc = GN_ENOMEM;
         total += ws[k].n;
         ms->evals += ws[k].evals;
+        ms->capped |= ws[k].capped;
         bufb += nbuf * (size_t)(R + 1) * sizeof(double);
         poolb += ws[k].cap * sizeof(tt_mnode);
     }

@@ -319,11 +319,17 @@ static int run_table(int argc, char **argv, int klems)
             if (!rc)
                 json_object_set_new(
                     jparts, pn,
-                    json_pack("{s:i,s:f,s:I,s:I,s:I,s:f,s:f,s:f,s:I}", "max_lg", ts.max_lg,
+                    json_pack("{s:i,s:f,s:I,s:I,s:I,s:f,s:f,s:f,s:I,s:b}", "max_lg", ts.max_lg,
                               "tolerance", ts.tolerance, "nodes", (json_int_t)ts.nodes,
                               "leaves", (json_int_t)ts.leaves, "values", (json_int_t)ts.values,
                               "est_rel_rms", ts.est_rel_rms, "reciprocity_gap", ts.recip_gap,
-                              "seconds", ts.seconds, "text_bytes", (json_int_t)ts.text_bytes));
+                              "seconds", ts.seconds, "text_bytes", (json_int_t)ts.text_bytes,
+                              "master_capped", ts.master_capped));
+            if (!rc && ts.master_capped && !quiet)
+                fprintf(stderr,
+                        "gonio ttree: %s: the sampling tree reached its memory bound (%zu "
+                        "nodes); the tree is refined unevenly — give --max-bytes or --res\n",
+                        pn, to.max_master_nodes);
         }
         if (!rc)
             x.has[p] = 1;

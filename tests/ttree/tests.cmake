@@ -22,3 +22,6 @@ target_include_directories(test_ttree_cap PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf
 gn_test(test_ttree_graze SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_graze.c LIBS gn_bsdf
         TIMEOUT 120 LABELS ttree)
 target_include_directories(test_ttree_graze PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
+gn_test(test_ttree_nodecap SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_nodecap.c LIBS gn_bsdf
+        TIMEOUT 300 LABELS ttree)
+target_include_directories(test_ttree_nodecap PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
