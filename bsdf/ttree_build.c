@@ -146,8 +146,8 @@ static int tree_depth(const gn_ttree *t, size_t n, int level)
  * tolerance grows; from (a nearby tolerance: the budget's choice, or the previous bound's)
  * starts a bracket that widens ×8 a step, then regula falsi (Illinois) on log bytes against
  * log t closes it: 6–10 prunes where a bisection over 1e-4 … 1e6 took 15. */
-static double cap_tolerance(phases *ph, const tt_master *ms, double qtot, double from,
-                            double bound, uint8_t *mark, double *cost)
+static double cap_tolerance(phases *ph, const tt_master *ms, double qtot, double from, double bound,
+                            uint8_t *mark, double *cost)
 {
     const double tmin = log(1e-4), tmax = log(1e6), lb = log(bound), step = log(8.0);
 #define CAP_F(t) (log(fmax(prune_c(ph, ms, lam_of(exp(t), qtot), mark, cost), 1)) - lb)
@@ -315,8 +315,8 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
      * result as building it at tol_m / 4 from the start. */
     for (int attempt = 0;; attempt++) {
         double thr = 0.25 * lam_of(tol_m, q) * split_bytes;
-        static const double stage[5] = { 0, 0.4, 0.65, 0.8, 0.9 };
-        prog pg = { .o = o, .a = stage[attempt], .b = stage[attempt + 1] };
+        static const double stage[5] = {0, 0.4, 0.65, 0.8, 0.9};
+        prog pg = {.o = o, .a = stage[attempt], .b = stage[attempt + 1]};
         tc = now();
         if (attempt == 0) {
             ms.thr = thr;
@@ -344,7 +344,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         evals += ms.evals;
         ms.evals = 0;
         qtot = ms.qtot > 0 ? ms.qtot : q;
-        mlook ml = { .ms = &ms, .mark = mark };
+        mlook ml = {.ms = &ms, .mark = mark};
         if (!choose) {
             bytes = prune_c(&ph, &ms, lam_of(tol, qtot), mark, cost);
             ph.choose += now() - tc;

@@ -257,8 +257,7 @@ static double dot_row(const double *G, const spat *sp, size_t k, const double *x
     return (s[0] + s[1]) + (s[2] + s[3]);
 }
 
-static void pgs(const double *G, const spat *sp, const double *b, double *x, size_t n,
-                int sweeps)
+static void pgs(const double *G, const spat *sp, const double *b, double *x, size_t n, int sweeps)
 {
     for (int it = 0; it < sweeps; it++) {
         double change = 0, scale = 0;

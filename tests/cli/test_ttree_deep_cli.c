@@ -16,10 +16,19 @@
 #include <unistd.h>
 
 static char tmp[256];
-static const gn_walter_params TRUTH = {.model = GN_MODEL_ANISO, .kd = 0.02, .ksr = 0.9,
-                                       .f0r = 0.04, .alpha_r = 0.08, .alpha_rx = 0.05,
-                                       .alpha_ry = 0.2, .kst = 0.85, .f0t = 0.04,
-                                       .alpha_t = 0.15, .eta_i = 1, .eta_o = 1.5, .kdt = 0};
+static const gn_walter_params TRUTH = {.model = GN_MODEL_ANISO,
+                                       .kd = 0.02,
+                                       .ksr = 0.9,
+                                       .f0r = 0.04,
+                                       .alpha_r = 0.08,
+                                       .alpha_rx = 0.05,
+                                       .alpha_ry = 0.2,
+                                       .kst = 0.85,
+                                       .f0t = 0.04,
+                                       .alpha_t = 0.15,
+                                       .eta_i = 1,
+                                       .eta_o = 1.5,
+                                       .kdt = 0};
 
 /* The reference in pab-opto angles (the fit's frame). */
 static double truth(double ti, double pi, double to, double po)
@@ -71,10 +80,11 @@ int main(void)
     snprintf(fit, sizeof fit, "%s/aniso.json", tmp);
     FILE *f = fopen(fit, "w");
     CHECK(f != NULL);
-    fprintf(f, "{\"model\": \"aniso\", \"parameters\": {\"kd\": %.17g, \"ksr\": %.17g, "
-               "\"f0r\": %.17g, \"alpha_r\": %.17g, \"alpha_rx\": %.17g, \"alpha_ry\": %.17g, "
-               "\"kst\": %.17g, \"f0t\": %.17g, \"alpha_t\": %.17g, \"eta_i\": %.17g, "
-               "\"eta_o\": %.17g, \"kdt\": %.17g}}\n",
+    fprintf(f,
+            "{\"model\": \"aniso\", \"parameters\": {\"kd\": %.17g, \"ksr\": %.17g, "
+            "\"f0r\": %.17g, \"alpha_r\": %.17g, \"alpha_rx\": %.17g, \"alpha_ry\": %.17g, "
+            "\"kst\": %.17g, \"f0t\": %.17g, \"alpha_t\": %.17g, \"eta_i\": %.17g, "
+            "\"eta_o\": %.17g, \"kdt\": %.17g}}\n",
             TRUTH.kd, TRUTH.ksr, TRUTH.f0r, TRUTH.alpha_r, TRUTH.alpha_rx, TRUTH.alpha_ry,
             TRUTH.kst, TRUTH.f0t, TRUTH.alpha_t, TRUTH.eta_i, TRUTH.eta_o, TRUTH.kdt);
     fclose(f);

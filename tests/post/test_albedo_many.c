@@ -13,10 +13,16 @@ enum { NI = 7, NS = 3, NJ = NI * NS, QUAD = 128 };
 
 int main(void)
 {
-    gn_walter_params lam = {.model = GN_MODEL_WALTER, .kd = 0.3, .alpha_r = 0.2, .alpha_rx = 0.2,
-                            .alpha_ry = 0.2, .alpha_t = 0.2, .eta_i = 1, .eta_o = 1.5};
-    gn_walter_params wal = {GN_MODEL_WALTER, 0.02, 0.9, 0.04, 0.3, 0.3, 0.3,
-                            0.85, 0.04, 0.4, 1.0, 1.5, 0.0};
+    gn_walter_params lam = {.model = GN_MODEL_WALTER,
+                            .kd = 0.3,
+                            .alpha_r = 0.2,
+                            .alpha_rx = 0.2,
+                            .alpha_ry = 0.2,
+                            .alpha_t = 0.2,
+                            .eta_i = 1,
+                            .eta_o = 1.5};
+    gn_walter_params wal = {
+        GN_MODEL_WALTER, 0.02, 0.9, 0.04, 0.3, 0.3, 0.3, 0.85, 0.04, 0.4, 1.0, 1.5, 0.0};
     gn_walter_params tr = lam;
     tr.kd = 0;
     tr.kdt = 0.25;

@@ -5,7 +5,8 @@
  * usable tree: its held-out error against the long-double reference (tests/bsdf
  * bsdf_ref.h via tt_heldout.h, independent of the builder) is below 1 (better than no
  * tree) and not far from a plain 2^3 tree's (a master cut off at its cap is refined
- * unevenly: the cells built first get the nodes). Without the cap the same build needs more nodes than the cap. */
+ * unevenly: the cells built first get the nodes). Without the cap the same build needs more nodes
+ * than the cap. */
 #include "tt_common.h"
 #include "tt_heldout.h"
 
@@ -32,8 +33,8 @@ int main(void)
     CHECK_MSG(gn_ttree_build(&t, GN_PART_RF, &src, &o, &st, &e) == 0, "%s", e.msg);
     /* the levels above min_lg (3) split regardless: 1 + 16 + 256 + 4096 nodes */
     size_t slack = 4369;
-    printf("capped build: %zu master nodes (cap %zu), capped %d, %zu bytes\n", st.master_nodes,
-           cap, st.master_capped, st.text_bytes);
+    printf("capped build: %zu master nodes (cap %zu), capped %d, %zu bytes\n", st.master_nodes, cap,
+           st.master_capped, st.text_bytes);
     CHECK_MSG(st.master_capped == 1, "the cap was not reported");
     CHECK_MSG(st.master_nodes <= cap + slack, "master %zu nodes over the cap %zu", st.master_nodes,
               cap);
