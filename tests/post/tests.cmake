@@ -31,4 +31,4 @@ gn_test(test_srccache SOURCES ${GN_POST_TEST_DIR}/test_srccache.c LIBS gn_interp
 target_include_directories(test_srccache PRIVATE ${CMAKE_SOURCE_DIR}/tests/interp)
 # R/T quadratures of several sources on threads (gonio ttree's albedo step).
 gn_test(test_albedo_many SOURCES ${GN_POST_TEST_DIR}/test_albedo_many.c LIBS gn_post
-        LABELS post)
+        LABELS "post;tsan")
