@@ -321,23 +321,21 @@ static const double *table_cells(ip_src *x, int res, double **own)
 typedef float v4f __attribute__((vector_size(16)));
 typedef int32_t v4i __attribute__((vector_size(16)));
 
-/* e^x for x in [−87, 0], four at a time: x = n·ln 2 + r, |r| ≤ ln 2 / 2, e^r by its
- * Taylor series to r⁷ (relative error < 1e-8 from the series, float rounding above it),
+/* 2^x for x in [−125, 0], four at a time: x = n + r, |r| ≤ 1/2, 2^r = e^{r ln 2} by its
+ * Taylor series to (r ln 2)⁶ (remainder below 0.347⁷/7! < 1.3e-7 relative, float rounding
+ * above it: far inside the tables' 2e-4 budget), evaluated in Estrin's order so that the
+ * chain of dependent operations is short (the splat loop was latency-bound on Horner's),
  * times 2^n from its exponent bits. n is rounded by the 1.5·2²³ trick (default rounding
  * mode; no fast-math). */
-static v4f exp4(v4f x)
+static v4f exp2_4(v4f x)
 {
     const v4f big = {12582912.0f, 12582912.0f, 12582912.0f, 12582912.0f};
-    v4f t = x * 1.44269504f;
-    v4f n = (t + big) - big;
-    v4f r = (x - n * 0.693359375f) - n * -2.12194440e-4f;
-    v4f p = r * (1.0f / 5040) + 1.0f / 720;
-    p = p * r + 1.0f / 120;
-    p = p * r + 1.0f / 24;
-    p = p * r + 1.0f / 6;
-    p = p * r + 0.5f;
-    p = p * r + 1.0f;
-    p = p * r + 1.0f;
+    v4f n = (x + big) - big;
+    v4f r = (x - n) * 0.693147181f; /* r ln 2 ∈ [−0.347, 0.347] */
+    v4f r2 = r * r;
+    v4f p01 = r + 1.0f, p23 = r * (1.0f / 6) + 0.5f, p45 = r * (1.0f / 120) + 1.0f / 24;
+    v4f p6 = r2 * (1.0f / 720);
+    v4f p = p01 + r2 * p23 + (r2 * r2) * (p45 + p6);
     v4i e = (__builtin_convertvector(n, v4i) + 127) << 23;
     v4f two_n;
     memcpy(&two_n, &e, sizeof two_n);
@@ -441,9 +439,9 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
     /* e^{k(c·o − 1)} = e^{−k|c − o|²/2}: the squared distance keeps the exponent accurate
      * in float for narrow lobes; cells beyond the cap are masked */
     float fx = (float)c[0], fy = (float)c[1], fz = (float)(zs * c[2]);
-    float hk = (float)(-0.5 * l->k), qmax = (float)(2 * (1 - cmin)), amp = (float)l->a;
+    float hk = (float)(-0.5 * l->k * 1.4426950408889634) /* log2 e */, qmax = (float)(2 * (1 - cmin)), amp = (float)l->a;
     v4f vx = {fx, fx, fx, fx}, vy = {fy, fy, fy, fy}, vz = {fz, fz, fz, fz};
-    v4f vq = {qmax, qmax, qmax, qmax}, lo = {-87.0f, -87.0f, -87.0f, -87.0f};
+    v4f vq = {qmax, qmax, qmax, qmax}, lo = {-125.0f, -125.0f, -125.0f, -125.0f};
     int bs = b0 & ~3, be = (b1 + 4) & ~3; /* [bs, be) in whole vectors, ≤ rs */
     for (int a = a0; a <= a1; a++) {
         size_t rw = (size_t)a * rs;
@@ -463,7 +461,7 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
             memcpy(&li, &lo, sizeof li);
             ei = (ei & ~below) | (li & below);
             memcpy(&ex, &ei, sizeof ex);
-            v4f f = exp4(ex) * amp;
+            v4f f = exp2_4(ex) * amp;
             v4i fb;
             memcpy(&fb, &f, sizeof fb);
             fb &= m;
