@@ -26,6 +26,7 @@
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 #define DEG (M_PI / 180.0)
 
@@ -36,7 +37,11 @@ struct gn_src_cache {
     void **sl[2];    /* slices per side (0 front, 1 back); NULL side: not tabulated */
     int res;         /* > 0: each slice tabulated on res × res Shirley–Chiu cell centres per
                         out hemisphere, then released */
-    float **tab[2];  /* tab[side][k]: 2·res² values (o front, then o back) */
+    float **tab[2];  /* tab[side][k]: 2·res² values (o front, then o back), inside blk */
+    float *blk[2];   /* one block per side for all its nodes' tables (huge pages asked for:
+                        the lookups jump between nodes, and 4 KiB pages cost a TLB miss
+                        each) */
+    size_t blk_bytes;
     double *conf[2]; /* conf[side][j]: the source's confidence at θ = j·CONF_STEP, j ≤ NCONF
                         (1: none given), finer than the nodes: it peaks 1° wide at the
                         measured incidences */
@@ -70,11 +75,10 @@ static void *worker(void *p)
         double i[3] = {sin(t), 0, j->side ? -cos(t) : cos(t)};
         gn_src_cache *c = j->c;
         if (c->res > 0) { /* an interpolant's source: its own tabulation */
-            float *tb = malloc(2 * (size_t)c->res * (size_t)c->res * sizeof *tb);
-            int rc = tb ? gn_interp_src_table(&c->src, i, c->res, tb) : GN_ENOMEM;
+            float *tb = c->blk[j->side] + 2 * (size_t)c->res * (size_t)c->res * (size_t)k;
+            int rc = gn_interp_src_table(&c->src, i, c->res, tb);
             if (rc != GN_EINVAL) {
                 if (rc) {
-                    free(tb);
                     tb = NULL;
                     pthread_mutex_lock(&j->lock);
                     j->fail = 1;
@@ -83,7 +87,6 @@ static void *worker(void *p)
                 c->tab[j->side][k] = tb;
                 continue;
             }
-            free(tb);
         }
         void *s = c->src.slice_new(c->src.ctx, i);
         if (!s) {
@@ -94,8 +97,8 @@ static void *worker(void *p)
         c->sl[j->side][k] = s;
         if (s && c->res > 0) {
             int r = c->res;
-            float *t = malloc(2 * (size_t)r * (size_t)r * sizeof *t);
-            if (t) {
+            float *t = c->blk[j->side] + 2 * (size_t)r * (size_t)r * (size_t)k;
+            {
                 for (int h = 0; h < 2; h++)
                     for (int a = 0; a < r; a++)
                         for (int b = 0; b < r; b++) {
@@ -105,10 +108,6 @@ static void *worker(void *p)
                             double o[3] = {d[0], d[1], h ? -z : z};
                             t[((size_t)h * r + a) * r + b] = (float)c->src.slice_eval(s, o);
                         }
-            } else {
-                pthread_mutex_lock(&j->lock);
-                j->fail = 1;
-                pthread_mutex_unlock(&j->lock);
             }
             c->tab[j->side][k] = t;
             c->src.slice_free(s);
@@ -145,6 +144,17 @@ int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, int table_res, uns
             !(c->conf[side] = malloc((NCONF + 1) * sizeof *c->conf[side]))) {
             rc = gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
             break;
+        }
+        if (c->res > 0) {
+            size_t hp = (size_t)2 << 20, b = 2 * (size_t)c->res * (size_t)c->res * sizeof(float);
+            c->blk_bytes = (b * (size_t)c->n + hp - 1) / hp * hp;
+            if (!(c->blk[side] = aligned_alloc(hp, c->blk_bytes))) {
+                rc = gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
+                break;
+            }
+#ifdef MADV_HUGEPAGE
+            madvise(c->blk[side], c->blk_bytes, MADV_HUGEPAGE); /* a hint: fine if refused */
+#endif
         }
         for (int k = 0; k <= NCONF; k++) {
             double t = fmin(k * CONF_STEP, M_PI / 2 - 1e-6);
@@ -184,9 +194,7 @@ void gn_src_cache_free(gn_src_cache *c)
             if (c->sl[side][k])
                 c->src.slice_free(c->sl[side][k]);
         free(c->sl[side]);
-        if (c->tab[side])
-            for (int k = 0; k < c->n; k++)
-                free(c->tab[side][k]);
+        free(c->blk[side]);
         free(c->tab[side]);
         free(c->conf[side]);
     }
