@@ -15,7 +15,7 @@
  * the one at θo looked up at i, c the source's confidence (gn_interp_src_conf; 1 for other
  * sources: the plain mean) tabulated every 0.05° of θ — it peaks 1° wide at the measured
  * incidences, so a lerp between the slice nodes would misweigh the terms. The lookups map
- * o to the table's square with one polynomial atan (atan01, no libm). The same two terms
+ * o to the table's square with one polynomial atan (atan_yx, no libm). The same two terms
  * come in either argument order, so it is bitwise reciprocal; for the interpolant it is
  * gn_interp_eval's symmetrisation, from the tables. Transmission is T(i→o) only. The
  * slices are built on nthreads threads; their slice_eval must be read-only (the
@@ -201,34 +201,33 @@ void gn_src_cache_free(gn_src_cache *c)
     free(c);
 }
 
-/* atan t for t ∈ [0, 1] without libm: above tan(π/12), atan t = π/6 + atan u with
- * u = (√3·t − 1)/(t + √3) ∈ [−tan(π/12), tan(π/12)]; then the odd Taylor series to u¹³,
- * whose remainder is below |u|¹⁵/15 < 3e-10 rad (a 512-cell table's cell is 4e-3). */
-static double atan01(double t)
+/* atan(y/x) for 0 ≤ y ≤ x, x > 0, without libm and with one division: above
+ * tan(π/12), atan(y/x) = π/6 + atan u with u = (√3·y − x)/(y + √3·x) ∈ [−tan(π/12),
+ * tan(π/12)]; then the odd Taylor series to u¹³, whose remainder is below |u|¹⁵/15 < 3e-10
+ * rad (a 512-cell table's cell is 4e-3). */
+static double atan_yx(double y, double x)
 {
-    double base = 0;
-    if (t > 0.26794919243112270) {
-        t = (1.7320508075688772 * t - 1) / (t + 1.7320508075688772);
+    double base = 0, t;
+    if (y > 0.26794919243112270 * x) {
+        t = (1.7320508075688772 * y - x) / (y + 1.7320508075688772 * x);
         base = M_PI / 6;
+    } else {
+        t = y / x;
     }
-    double u2 = t * t;
-    double p = 1.0 / 13;
-    p = p * u2 - 1.0 / 11;
-    p = p * u2 + 1.0 / 9;
-    p = p * u2 - 1.0 / 7;
-    p = p * u2 + 1.0 / 5;
-    p = p * u2 - 1.0 / 3;
-    p = p * u2 + 1;
+    double u2 = t * t, u4 = u2 * u2;
+    /* 1 − u²/3 + u⁴/5 − u⁶/7 + u⁸/9 − u¹⁰/11 + u¹²/13 in pairs (a shorter chain) */
+    double p = (1 - u2 * (1.0 / 3)) + u4 * ((1.0 / 5 - u2 * (1.0 / 7)) +
+                                            u4 * ((1.0 / 9 - u2 * (1.0 / 11)) + u4 * (1.0 / 13)));
     return base + t * p;
 }
 
-/* The polar angle of (r, z), r ≥ 0, z ≥ 0, not both 0: atan2(r, z) by atan01. */
+/* The polar angle of (r, z), r ≥ 0, z ≥ 0, not both 0: atan2(r, z) by atan_yx. */
 static double polar(double r, double z)
 {
-    return r <= z ? atan01(r / z) : M_PI / 2 - atan01(z / r);
+    return r <= z ? atan_yx(r, z) : M_PI / 2 - atan_yx(z, r);
 }
 
-/* gn_sc_disk_to_square (bsdf/sc.c: the same regions, signs and guard factor) with atan01
+/* gn_sc_disk_to_square (bsdf/sc.c: the same regions, signs and guard factor) with atan_yx
  * for libm's atan: the lookups' position to within 3e-10 of it. */
 static void disk_to_square(double x, double y, double sq[2])
 {
@@ -239,11 +238,11 @@ static void disk_to_square(double x, double y, double sq[2])
         return;
     }
     if (ax > ay) {
-        double t = atan01(ay / ax) * (4 / M_PI);
+        double t = atan_yx(ay, ax) * (4 / M_PI);
         a = x > 0 ? r : -r;
         b = (y >= 0 ? 1 : -1) * t * r;
     } else {
-        double t = atan01(ax / ay) * (4 / M_PI);
+        double t = atan_yx(ax, ay) * (4 / M_PI);
         b = y > 0 ? r : -r;
         a = (x >= 0 ? 1 : -1) * t * r;
     }
@@ -266,7 +265,7 @@ static int prepare(const gn_src_cache *c, const double i[3], cslice *q)
     q->side = i[2] < 0;
     if (!c->sl[q->side] || i[2] == 0)
         return -1;
-    double r = hypot(i[0], i[1]);
+    double r = sqrt(i[0] * i[0] + i[1] * i[1]); /* unit vectors: no hypot's care */
     double t = polar(r, fabs(i[2]));
     q->th = t;
     q->cs = r > 0 ? i[0] / r : 1;
