@@ -281,10 +281,16 @@ static int prepare(const gn_src_cache *c, const double i[3], cslice *q)
     return 0;
 }
 
-/* Bilinear read of a node's table at the square position (u, v) of hemisphere h. */
-static double table_at(const gn_src_cache *c, const float *t, int h, double u, double v)
+/* A bilinear read's position in a res × res table of hemisphere h at the square position
+ * (u, v): the offset of its low corner and the weights along a and b. Both bracketing
+ * nodes are read at the same position, so it is computed once. */
+typedef struct tpos {
+    size_t off;
+    double fx, fy;
+} tpos;
+
+static tpos table_pos(int r, int h, double u, double v)
 {
-    int r = c->res;
     double x = u * r - 0.5, y = v * r - 0.5;
     x = x < 0 ? 0 : x > r - 1 ? r - 1 : x;
     y = y < 0 ? 0 : y > r - 1 ? r - 1 : y;
@@ -293,8 +299,15 @@ static double table_at(const gn_src_cache *c, const float *t, int h, double u, d
         a = r - 2;
     if (b > r - 2)
         b = r - 2;
-    double fx = x - a, fy = y - b;
-    const float *p = t + ((size_t)h * r + a) * r + b;
+    tpos p = {((size_t)h * r + a) * r + b, x - a, y - b};
+    return p;
+}
+
+/* Bilinear read of a node's table t at a prepared position. */
+static double table_at(const float *t, int r, tpos q)
+{
+    const float *p = t + q.off;
+    double fx = q.fx, fy = q.fy;
     return (1 - fx) * ((1 - fy) * p[0] + fy * p[1]) + fx * ((1 - fy) * p[r] + fy * p[r + 1]);
 }
 
@@ -308,9 +321,9 @@ static double blend(const cslice *q, const double o[3])
             return 0;
         double sq[2];
         disk_to_square(v[0], v[1], sq);
-        int h = v[2] < 0;
-        double a = q->w < 1 ? table_at(c, c->tab[q->side][q->k], h, sq[0], sq[1]) : 0;
-        double b = q->w > 0 ? table_at(c, c->tab[q->side][q->k + 1], h, sq[0], sq[1]) : 0;
+        tpos p = table_pos(c->res, v[2] < 0, sq[0], sq[1]);
+        double a = q->w < 1 ? table_at(c->tab[q->side][q->k], c->res, p) : 0;
+        double b = q->w > 0 ? table_at(c->tab[q->side][q->k + 1], c->res, p) : 0;
         return (1 - q->w) * a + q->w * b;
     }
     double a = q->w < 1 ? c->src.slice_eval(c->sl[q->side][q->k], v) : 0;
