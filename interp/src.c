@@ -317,30 +317,83 @@ static const double *table_cells(ip_src *x, int res, double **own)
 }
 
 /* Four floats at a time (GCC/Clang vector extensions, SSE2 on x86-64) for
- * gn_interp_src_table's splats. */
+ * gn_interp_src_table's splats, or eight where the CPU has AVX2 (the same operations lane
+ * by lane, no FMA: bitwise the same tables either way). */
 typedef float v4f __attribute__((vector_size(16)));
 typedef int32_t v4i __attribute__((vector_size(16)));
+typedef float v8f __attribute__((vector_size(32)));
+typedef int32_t v8i __attribute__((vector_size(32)));
 
-/* 2^x for x in [−125, 0], four at a time: x = n + r, |r| ≤ 1/2, 2^r = e^{r ln 2} by its
- * Taylor series to (r ln 2)⁶ (remainder below 0.347⁷/7! < 1.3e-7 relative, float rounding
- * above it: far inside the tables' 2e-4 budget), evaluated in Estrin's order so that the
- * chain of dependent operations is short (the splat loop was latency-bound on Horner's),
- * times 2^n from its exponent bits. n is rounded by the 1.5·2²³ trick (default rounding
- * mode; no fast-math). */
-static v4f exp2_4(v4f x)
-{
-    const v4f big = {12582912.0f, 12582912.0f, 12582912.0f, 12582912.0f};
-    v4f n = (x + big) - big;
-    v4f r = (x - n) * 0.693147181f; /* r ln 2 ∈ [−0.347, 0.347] */
-    v4f r2 = r * r;
-    v4f p01 = r + 1.0f, p23 = r * (1.0f / 6) + 0.5f, p45 = r * (1.0f / 120) + 1.0f / 24;
-    v4f p6 = r2 * (1.0f / 720);
-    v4f p = p01 + r2 * p23 + (r2 * r2) * (p45 + p6);
-    v4i e = (__builtin_convertvector(n, v4i) + 127) << 23;
-    v4f two_n;
-    memcpy(&two_n, &e, sizeof two_n);
-    return p * two_n;
-}
+/* A lobe as the splat kernels take it: centre (x, y, z with its hemisphere's sign), −k/2
+ * in log2 units, the squared chord of its cut-off cap, amplitude. */
+typedef struct splat_lobe {
+    float x, y, z, hk, qmax, amp;
+} splat_lobe;
+
+/* SPLAT_ROWS(NAME, VF, VI, ATTR) defines NAME(acc, cx, cy, cz, rs, lobe, a0, a1, bs, be):
+ * for the rows a0..a1 and the whole vectors of columns [bs, be), adds the lobe's DSF to the
+ * accumulators where the cell centre lies inside its cap, 0 elsewhere.
+ * The lobe's value e^{k(c·o − 1)} = e^{−k|c − o|²/2} = 2^{hk·|c − o|²} (the squared
+ * distance keeps the exponent accurate in float for narrow lobes), the exponent clamped at
+ * −125; 2^x = 2^n·2^r with x = n + r, |r| ≤ 1/2, n rounded by the 1.5·2²³ trick (default
+ * rounding mode; no fast-math), 2^r = e^{r ln 2} by its Taylor series to (r ln 2)⁶
+ * (remainder below 0.347⁷/7! < 1.3e-7 relative, float rounding above it: far inside the
+ * tables' 2e-4 budget) in Estrin's order, a short chain of dependent operations (the loop
+ * was latency-bound on Horner's), and 2^n from its exponent bits. A vector whose cells
+ * all lie outside the cap (the box's corners) is skipped. */
+#define SPLAT_ROWS(NAME, VF, VI, ATTR)                                                           \
+    ATTR static void NAME(float *acc, const float *cx, const float *cy, const float *cz,     \
+                          int rs, const splat_lobe *l, int a0, int a1, int bs, int be)       \
+    {                                                                                        \
+        const VF zero = {0};                                                                 \
+        VF vx = zero + l->x, vy = zero + l->y, vz = zero + l->z, vq = zero + l->qmax;        \
+        VF hk = zero + l->hk, amp = zero + l->amp, lo = zero - 125.0f;                       \
+        VF big = zero + 12582912.0f;                                                         \
+        for (int a = a0; a <= a1; a++) {                                                     \
+            size_t rw = (size_t)a * rs;                                                      \
+            for (int b = bs; b < be; b += (int)(sizeof(VF) / sizeof(float))) {              \
+                VF ox, oy, oz, ac;                                                           \
+                memcpy(&ox, cx + rw + b, sizeof ox);                                         \
+                memcpy(&oy, cy + rw + b, sizeof oy);                                         \
+                memcpy(&oz, cz + rw + b, sizeof oz);                                         \
+                VF dx = vx - ox, dy = vy - oy, dz = vz - oz;                                 \
+                VF qd = dx * dx + dy * dy + dz * dz;                                         \
+                VI m = qd <= vq;                                                             \
+                VI none = {0};                                                               \
+                if (memcmp(&m, &none, sizeof m) == 0)                                        \
+                    continue;                                                                \
+                VF ex = qd * hk;                                                             \
+                VI ei, li, below = ex < lo; /* ex = max(ex, lo), bitwise */                  \
+                memcpy(&ei, &ex, sizeof ei);                                                 \
+                memcpy(&li, &lo, sizeof li);                                                 \
+                ei = (ei & ~below) | (li & below);                                           \
+                memcpy(&ex, &ei, sizeof ex);                                                 \
+                VF n = (ex + big) - big;                                                     \
+                VF r = (ex - n) * 0.693147181f; /* r ln 2 ∈ [−0.347, 0.347] */               \
+                VF r2 = r * r;                                                               \
+                VF p01 = r + 1.0f, p23 = r * (1.0f / 6) + 0.5f;                              \
+                VF p45 = r * (1.0f / 120) + 1.0f / 24, p6 = r2 * (1.0f / 720);               \
+                VF pe = p01 + r2 * p23 + (r2 * r2) * (p45 + p6);                             \
+                VI e = (__builtin_convertvector(n, VI) + 127) << 23;                         \
+                VF two_n;                                                                    \
+                memcpy(&two_n, &e, sizeof two_n);                                            \
+                VF f = pe * two_n * amp;                                                     \
+                VI fb;                                                                       \
+                memcpy(&fb, &f, sizeof fb);                                                  \
+                fb &= m;                                                                     \
+                memcpy(&f, &fb, sizeof f);                                                   \
+                memcpy(&ac, acc + rw + b, sizeof ac);                                        \
+                ac += f;                                                                     \
+                memcpy(acc + rw + b, &ac, sizeof ac);                                        \
+            }                                                                                \
+        }                                                                                    \
+    }
+
+SPLAT_ROWS(splat_rows4, v4f, v4i, )
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SPLAT_AVX2 1
+SPLAT_ROWS(splat_rows8, v8f, v8i, __attribute__((target("avx2"))))
+#endif
 
 /* Mesh frame of the slice → src's frame (the inverse of slice_eval's maps). */
 static void mesh_to_src(const ip_slice *sl, const double v[3], double o[3])
@@ -373,7 +426,8 @@ int gn_interp_src_conf(const gn_bsdf_src *src, const double i[3], double *conf)
  * a multiple of 4 floats (pads 0, never read back), and the accumulators of both out
  * hemispheres (acc + h·np). */
 typedef struct splat_grid {
-    int res, rs;
+    int res, rs; /* rs: a multiple of 8 */
+    int avx2;    /* the CPU has AVX2: eight cells at a time */
     size_t np;
     float *acc, *cx, *cy, *cz;
     const double *cells; /* table_cells' (x, y, z) per cell */
@@ -383,9 +437,14 @@ typedef struct splat_grid {
 static int grid_new(ip_src *x, int res, splat_grid *g, double **own)
 {
     g->res = res;
-    g->rs = (res + 3) & ~3;
+    g->rs = (res + 7) & ~7;
     g->np = (size_t)res * (size_t)g->rs;
-    g->acc = calloc(5 * g->np + 4, sizeof *g->acc);
+    g->acc = calloc(5 * g->np + 8, sizeof *g->acc);
+#ifdef SPLAT_AVX2
+    g->avx2 = __builtin_cpu_supports("avx2");
+#else
+    g->avx2 = 0;
+#endif
     const double *cells = g->acc ? table_cells(x, res, own) : NULL;
     g->cells = cells;
     if (!cells) {
@@ -436,41 +495,19 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
     b0 = b0 < c0 ? c0 : b0, b1 = b1 > c1 ? c1 : b1;
     if (a0 > a1 || b0 > b1)
         return;
-    /* e^{k(c·o − 1)} = e^{−k|c − o|²/2}: the squared distance keeps the exponent accurate
-     * in float for narrow lobes; cells beyond the cap are masked */
-    float fx = (float)c[0], fy = (float)c[1], fz = (float)(zs * c[2]);
-    float hk = (float)(-0.5 * l->k * 1.4426950408889634) /* log2 e */, qmax = (float)(2 * (1 - cmin)), amp = (float)l->a;
-    v4f vx = {fx, fx, fx, fx}, vy = {fy, fy, fy, fy}, vz = {fz, fz, fz, fz};
-    v4f vq = {qmax, qmax, qmax, qmax}, lo = {-125.0f, -125.0f, -125.0f, -125.0f};
-    int bs = b0 & ~3, be = (b1 + 4) & ~3; /* [bs, be) in whole vectors, ≤ rs */
-    for (int a = a0; a <= a1; a++) {
-        size_t rw = (size_t)a * rs;
-        for (int b = bs; b < be; b += 4) {
-            v4f ox, oy, oz, ac;
-            memcpy(&ox, g->cx + rw + b, sizeof ox);
-            memcpy(&oy, g->cy + rw + b, sizeof oy);
-            memcpy(&oz, g->cz + rw + b, sizeof oz);
-            v4f dx = vx - ox, dy = vy - oy, dz = vz - oz;
-            v4f qd = dx * dx + dy * dy + dz * dz;
-            v4i m = qd <= vq;
-            if (!(m[0] | m[1] | m[2] | m[3])) /* the box's corners: no cell in the cap */
-                continue;
-            v4f ex = qd * hk;
-            v4i ei, li, below = ex < lo; /* ex = max(ex, lo), bitwise */
-            memcpy(&ei, &ex, sizeof ei);
-            memcpy(&li, &lo, sizeof li);
-            ei = (ei & ~below) | (li & below);
-            memcpy(&ex, &ei, sizeof ex);
-            v4f f = exp2_4(ex) * amp;
-            v4i fb;
-            memcpy(&fb, &f, sizeof fb);
-            fb &= m;
-            memcpy(&f, &fb, sizeof f);
-            memcpy(&ac, ah + rw + b, sizeof ac);
-            ac += f;
-            memcpy(ah + rw + b, &ac, sizeof ac);
-        }
+    splat_lobe sl = {(float)c[0], (float)c[1], (float)(zs * c[2]),
+                     (float)(-0.5 * l->k * 1.4426950408889634), /* log2 e */
+                     (float)(2 * (1 - cmin)), (float)l->a};
+    /* whole 8-cell groups, ≤ rs, for both kernels: the same cells (in-cap cells just
+     * outside the box are reached by a group) make the same table */
+    int bs = b0 & ~7, be = (b1 + 8) & ~7;
+#ifdef SPLAT_AVX2
+    if (g->avx2) {
+        splat_rows8(ah, g->cx, g->cy, g->cz, rs, &sl, a0, a1, bs, be);
+        return;
     }
+#endif
+    splat_rows4(ah, g->cx, g->cy, g->cz, rs, &sl, a0, a1, bs, be);
 }
 
 /* Two resolutions: a lobe whose σ spans at least TAB_WIDE cells of the coarse table
