@@ -227,36 +227,32 @@ static double polar(double r, double z)
     return r <= z ? atan_yx(r, z) : M_PI / 2 - atan_yx(z, r);
 }
 
-/* gn_sc_disk_to_square (bsdf/sc.c: the same regions, signs and guard factor) with atan_yx
- * for libm's atan: the lookups' position to within 3e-10 of it. */
-static void disk_to_square(double x, double y, double sq[2])
+/* gn_sc_disk_to_square (bsdf/sc.c: the same regions, signs and guard factor) at unit
+ * radius, for the azimuth of (d, s) ≠ (0, 0) (any positive scale): the square point
+ * (a, b) ∈ [−1, 1]² of the disk's rim there, with atan_yx for libm's atan (to within 3e-10
+ * of it). The point at radius ρ is ρ·(a, b), and the point at the mirrored azimuth
+ * (d, −s) is (a, −b), bit for bit but for b's sign when b = 0. */
+static void square_dir(double d, double s, double ab[2])
 {
-    double ax = fabs(x), ay = fabs(y), a, b;
-    double r = sqrt(x * x + y * y);
-    if (r == 0) {
-        sq[0] = sq[1] = 0.5;
-        return;
-    }
-    if (ax > ay) {
-        double t = atan_yx(ay, ax) * (4 / M_PI);
-        a = x > 0 ? r : -r;
-        b = (y >= 0 ? 1 : -1) * t * r;
+    double ad = fabs(d), as = fabs(s);
+    if (ad > as) {
+        ab[0] = d > 0 ? 1 : -1;
+        ab[1] = (s >= 0 ? 1 : -1) * (atan_yx(as, ad) * (4 / M_PI));
     } else {
-        double t = atan_yx(ax, ay) * (4 / M_PI);
-        b = y > 0 ? r : -r;
-        a = (x >= 0 ? 1 : -1) * t * r;
+        ab[1] = s > 0 ? 1 : -1;
+        ab[0] = (d >= 0 ? 1 : -1) * (atan_yx(ad, as) * (4 / M_PI));
     }
-    sq[0] = a * (0.5 / 0.9999999999999) + 0.5;
-    sq[1] = b * (0.5 / 0.9999999999999) + 0.5;
 }
 
-/* A query prepared for one incident direction: bracketing nodes, weight, the rotation that
- * brings i's azimuth to 0. */
+/* A query prepared for one direction: side, bracketing nodes, weight, θ, the length ρ of
+ * its (x, y) (sin θ for a unit vector), the rotation that brings its azimuth to 0 (the
+ * untabulated path). */
 typedef struct cslice {
     const gn_src_cache *c;
     int side, k;
     double w, cs, sn;
-    double th; /* θi, radians */
+    double th;  /* θ, radians */
+    double rho; /* √(x² + y²) */
 } cslice;
 
 static int prepare(const gn_src_cache *c, const double i[3], cslice *q)
@@ -268,6 +264,7 @@ static int prepare(const gn_src_cache *c, const double i[3], cslice *q)
     double r = sqrt(i[0] * i[0] + i[1] * i[1]); /* unit vectors: no hypot's care */
     double t = polar(r, fabs(i[2]));
     q->th = t;
+    q->rho = r;
     q->cs = r > 0 ? i[0] / r : 1;
     q->sn = r > 0 ? i[1] / r : 0;
     double x = t / c->step;
@@ -311,21 +308,21 @@ static double table_at(const float *t, int r, tpos q)
     return (1 - fx) * ((1 - fy) * p[0] + fy * p[1]) + fx * ((1 - fy) * p[r] + fy * p[r + 1]);
 }
 
-static double blend(const cslice *q, const double o[3])
+/* The node pair of q read at the square position sq of hemisphere h, blended. */
+static double node_pair(const cslice *q, int h, const double sq[2])
 {
-    /* o rotated by −φi */
+    const gn_src_cache *c = q->c;
+    tpos p = table_pos(c->res, h, sq[0], sq[1]);
+    double a = q->w < 1 ? table_at(c->tab[q->side][q->k], c->res, p) : 0;
+    double b = q->w > 0 ? table_at(c->tab[q->side][q->k + 1], c->res, p) : 0;
+    return (1 - q->w) * a + q->w * b;
+}
+
+/* The untabulated path: the slices of q's node pair at o turned by −φ. */
+static double blend_slices(const cslice *q, const double o[3])
+{
     double v[3] = {q->cs * o[0] + q->sn * o[1], -q->sn * o[0] + q->cs * o[1], o[2]};
     const gn_src_cache *c = q->c;
-    if (c->res > 0) {
-        if (v[2] == 0)
-            return 0;
-        double sq[2];
-        disk_to_square(v[0], v[1], sq);
-        tpos p = table_pos(c->res, v[2] < 0, sq[0], sq[1]);
-        double a = q->w < 1 ? table_at(c->tab[q->side][q->k], c->res, p) : 0;
-        double b = q->w > 0 ? table_at(c->tab[q->side][q->k + 1], c->res, p) : 0;
-        return (1 - q->w) * a + q->w * b;
-    }
     double a = q->w < 1 ? c->src.slice_eval(c->sl[q->side][q->k], v) : 0;
     double b = q->w > 0 ? c->src.slice_eval(c->sl[q->side][q->k + 1], v) : 0;
     return (1 - q->w) * a + q->w * b;
@@ -344,17 +341,52 @@ static double conf_at(const cslice *q)
     return (1 - f) * w[j] + f * w[j + 1];
 }
 
-/* The forward term T(i→o) and its confidence (*cf); 0 and 1 where i's side is not
- * tabulated. */
-static double forward(const gn_src_cache *c, const double i[3], const double o[3], double *cf)
+/* The terms of a pair (a, b) prepared as qa, qb (NULL: a's side or b's not tabulated, or
+ * grazing: that term is 0): *fab = T(a→b), the table of a's nodes read at b turned by −φa,
+ * and, when fba is not NULL, *fba = T(b→a). In the tables, the relative azimuth of b in a's
+ * frame comes from the cross and dot products of their (x, y): the same products, the
+ * cross negated, when a and b swap, so T(b→a) here is bitwise T(b→a) computed with b first
+ * (square_dir's mirror) — the sums are reciprocal bit for bit — and one atan serves both
+ * terms. A direction at the pole (ρ = 0) reads the other's own azimuth. */
+static void terms(const cslice *qa, const double a[3], const cslice *qb, const double b[3],
+                  double *fab, double *fba)
 {
-    cslice q;
-    if (prepare(c, i, &q)) {
-        *cf = 1;
-        return 0;
+    *fab = 0;
+    if (fba)
+        *fba = 0;
+    const cslice *q = qa ? qa : qb;
+    if (!q)
+        return;
+    const gn_src_cache *c = q->c;
+    if (c->res <= 0) { /* kept slices, each evaluated at the turned direction */
+        if (qa)
+            *fab = blend_slices(qa, b);
+        if (fba && qb)
+            *fba = blend_slices(qb, a);
+        return;
     }
-    *cf = conf_at(&q);
-    return blend(&q, o);
+    double ra = qa ? qa->rho : sqrt(a[0] * a[0] + a[1] * a[1]);
+    double rb = qb ? qb->rho : sqrt(b[0] * b[0] + b[1] * b[1]);
+    double d, s;
+    if (ra == 0 && rb == 0)
+        d = 1, s = 0;
+    else if (ra == 0) /* T(a→b) at b's own azimuth; T(b→a) at the centre */
+        d = b[0], s = b[1];
+    else if (rb == 0) /* T(b→a) at a's own azimuth (mirrored below); T(a→b) at the centre */
+        d = a[0], s = -a[1];
+    else
+        d = a[0] * b[0] + a[1] * b[1], s = a[0] * b[1] - a[1] * b[0];
+    double ab[2];
+    square_dir(d, s, ab);
+    const double g = 0.5 / 0.9999999999999;
+    if (qa && b[2] != 0) {
+        double sq[2] = {ab[0] * rb * g + 0.5, ab[1] * rb * g + 0.5};
+        *fab = node_pair(qa, b[2] < 0, sq);
+    }
+    if (fba && qb && a[2] != 0) {
+        double sq[2] = {ab[0] * ra * g + 0.5, 0.5 - ab[1] * ra * g};
+        *fba = node_pair(qb, a[2] < 0, sq);
+    }
 }
 
 /* (ci·fio + co·foi) / (ci + co): the same value with the pairs swapped, bit for bit. */
@@ -365,16 +397,23 @@ static double recip(double ci, double fio, double co, double foi)
 
 static double cache_eval(void *ctx, const double i[3], const double o[3])
 {
-    double ci, co;
-    if ((i[2] > 0) != (o[2] > 0)) /* transmission; a grazing 0 falls in prepare or blend */
-        return forward(ctx, i, o, &ci);
-    double a = forward(ctx, i, o, &ci), b = forward(ctx, o, i, &co);
-    return recip(ci, a, co, b);
+    cslice qi, qo;
+    int hi = prepare(ctx, i, &qi) == 0;
+    double fio, foi;
+    if ((i[2] > 0) != (o[2] > 0)) { /* transmission: T(i→o) alone; a grazing 0 falls in
+                                        prepare or terms */
+        terms(hi ? &qi : NULL, i, NULL, o, &fio, NULL);
+        return fio;
+    }
+    int ho = prepare(ctx, o, &qo) == 0;
+    terms(hi ? &qi : NULL, i, ho ? &qo : NULL, o, &fio, &foi);
+    return recip(hi ? conf_at(&qi) : 1, fio, ho ? conf_at(&qo) : 1, foi);
 }
 
 /* A cache slice keeps i (the reversed term of reflection) with its prepared lookup. */
 typedef struct cslice_i {
     cslice q;
+    int ok; /* prepare succeeded */
     double i[3];
     double conf; /* of i */
 } cslice_i;
@@ -386,9 +425,8 @@ static void *cache_slice_new(void *ctx, const double i[3])
         return NULL;
     memcpy(q->i, i, sizeof q->i);
     q->conf = 1;
-    if (prepare(ctx, i, &q->q))
-        q->q.k = -1;
-    else
+    q->ok = prepare(ctx, i, &q->q) == 0;
+    if (q->ok)
         q->conf = conf_at(&q->q);
     q->q.c = ctx;
     return q;
@@ -398,11 +436,15 @@ static void *cache_slice_new(void *ctx, const double i[3])
 static double cache_slice_eval(void *p, const double o[3])
 {
     const cslice_i *q = p;
-    double f = q->q.k < 0 ? 0 : blend(&q->q, o);
-    if ((q->i[2] > 0) != (o[2] > 0))
+    cslice qo;
+    double f, b;
+    if ((q->i[2] > 0) != (o[2] > 0)) {
+        terms(q->ok ? &q->q : NULL, q->i, NULL, o, &f, NULL);
         return f;
-    double co, b = forward(q->q.c, o, q->i, &co);
-    return recip(q->conf, f, co, b);
+    }
+    int ho = prepare(q->q.c, o, &qo) == 0;
+    terms(q->ok ? &q->q : NULL, q->i, ho ? &qo : NULL, o, &f, &b);
+    return recip(q->conf, f, ho ? conf_at(&qo) : 1, b);
 }
 
 static void cache_slice_free(void *p)
