@@ -37,11 +37,12 @@ struct gn_src_cache {
     void **sl[2];    /* slices per side (0 front, 1 back); NULL side: not tabulated */
     int res;         /* > 0: each slice tabulated on res × res Shirley–Chiu cell centres per
                         out hemisphere, then released */
-    float **tab[2];  /* tab[side][k]: 2·res² values (o front, then o back), inside blk */
-    float *blk[2];   /* one block per side for all its nodes' tables (huge pages asked for:
-                        the lookups jump between nodes, and 4 KiB pages cost a TLB miss
-                        each) */
+    float *blk[2];   /* per side, all its nodes' tables (o front, then o back) in 4 × 4-cell
+                        tiles, node-interleaved (tile_index): a bilinear read mostly falls in
+                        one 64-byte tile, and the two nodes it blends sit side by side;
+                        huge pages asked for (the lookups jump about 47 MB) */
     size_t blk_bytes;
+    int ntile;       /* tiles per side of a hemisphere: ⌈res / 4⌉ */
     double *conf[2]; /* conf[side][j]: the source's confidence at θ = j·CONF_STEP, j ≤ NCONF
                         (1: none given), finer than the nodes: it peaks 1° wide at the
                         measured incidences */
@@ -49,6 +50,23 @@ struct gn_src_cache {
 
 #define CONF_STEP (0.05 * DEG)
 #define NCONF 1800 /* 90° / CONF_STEP */
+
+/* Where the value of node k at cell (a, b) of hemisphere h lives in a side's block. */
+static size_t tile_index(const gn_src_cache *c, int h, int a, int b, int k)
+{
+    size_t t = ((size_t)h * c->ntile + (size_t)(a >> 2)) * c->ntile + (size_t)(b >> 2);
+    return (t * c->n + (size_t)k) * 16 + (size_t)((a & 3) * 4 + (b & 3));
+}
+
+/* Node k's row-major table t (2·res² values) into side's block. */
+static void tile_store(gn_src_cache *c, int side, int k, const float *t)
+{
+    int r = c->res;
+    for (int h = 0; h < 2; h++)
+        for (int a = 0; a < r; a++)
+            for (int b = 0; b < r; b++)
+                c->blk[side][tile_index(c, h, a, b, k)] = t[((size_t)h * r + a) * r + b];
+}
 
 typedef struct job {
     gn_src_cache *c;
@@ -65,26 +83,37 @@ static double node_theta(const gn_src_cache *c, int k)
 static void *worker(void *p)
 {
     job *j = p;
+    /* a node's row-major table before tile_store */
+    float *tb = j->c->res > 0 ? malloc(2 * (size_t)j->c->res * (size_t)j->c->res * sizeof *tb)
+                              : NULL;
+    if (j->c->res > 0 && !tb) {
+        pthread_mutex_lock(&j->lock);
+        j->fail = 1;
+        j->next = j->c->n; /* the others stop too */
+        pthread_mutex_unlock(&j->lock);
+        return NULL;
+    }
     for (;;) {
         pthread_mutex_lock(&j->lock);
         int k = j->next++;
         pthread_mutex_unlock(&j->lock);
-        if (k >= j->c->n)
+        if (k >= j->c->n) {
+            free(tb);
             return NULL;
+        }
         double t = node_theta(j->c, k);
         double i[3] = {sin(t), 0, j->side ? -cos(t) : cos(t)};
         gn_src_cache *c = j->c;
         if (c->res > 0) { /* an interpolant's source: its own tabulation */
-            float *tb = c->blk[j->side] + 2 * (size_t)c->res * (size_t)c->res * (size_t)k;
             int rc = gn_interp_src_table(&c->src, i, c->res, tb);
             if (rc != GN_EINVAL) {
                 if (rc) {
-                    tb = NULL;
                     pthread_mutex_lock(&j->lock);
                     j->fail = 1;
                     pthread_mutex_unlock(&j->lock);
+                } else {
+                    tile_store(c, j->side, k, tb);
                 }
-                c->tab[j->side][k] = tb;
                 continue;
             }
         }
@@ -97,7 +126,7 @@ static void *worker(void *p)
         c->sl[j->side][k] = s;
         if (s && c->res > 0) {
             int r = c->res;
-            float *t = c->blk[j->side] + 2 * (size_t)r * (size_t)r * (size_t)k;
+            float *t = tb;
             {
                 for (int h = 0; h < 2; h++)
                     for (int a = 0; a < r; a++)
@@ -109,7 +138,7 @@ static void *worker(void *p)
                             t[((size_t)h * r + a) * r + b] = (float)c->src.slice_eval(s, o);
                         }
             }
-            c->tab[j->side][k] = t;
+            tile_store(c, j->side, k, t);
             c->src.slice_free(s);
             c->sl[j->side][k] = NULL;
         }
@@ -140,13 +169,14 @@ int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, int table_res, uns
         if (!(sides & (1u << side)))
             continue;
         if (!(c->sl[side] = calloc((size_t)c->n, sizeof *c->sl[side])) ||
-            !(c->tab[side] = calloc((size_t)c->n, sizeof *c->tab[side])) ||
             !(c->conf[side] = malloc((NCONF + 1) * sizeof *c->conf[side]))) {
             rc = gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
             break;
         }
         if (c->res > 0) {
-            size_t hp = (size_t)2 << 20, b = 2 * (size_t)c->res * (size_t)c->res * sizeof(float);
+            size_t hp = (size_t)2 << 20;
+            c->ntile = (c->res + 3) / 4;
+            size_t b = 2 * (size_t)c->ntile * (size_t)c->ntile * 16 * sizeof(float);
             c->blk_bytes = (b * (size_t)c->n + hp - 1) / hp * hp;
             if (!(c->blk[side] = aligned_alloc(hp, c->blk_bytes))) {
                 rc = gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
@@ -195,7 +225,6 @@ void gn_src_cache_free(gn_src_cache *c)
                 c->src.slice_free(c->sl[side][k]);
         free(c->sl[side]);
         free(c->blk[side]);
-        free(c->tab[side]);
         free(c->conf[side]);
     }
     free(c);
@@ -278,16 +307,17 @@ static int prepare(const gn_src_cache *c, const double i[3], cslice *q)
     return 0;
 }
 
-/* A bilinear read's position in a res × res table of hemisphere h at the square position
- * (u, v): the offset of its low corner and the weights along a and b. Both bracketing
- * nodes are read at the same position, so it is computed once. */
+/* A bilinear read's position in hemisphere h at the square position (u, v): the block
+ * offsets of its four corners for node 0 (node k: + 16·k) and the weights along a and b.
+ * Both bracketing nodes are read at the same position, so it is computed once. */
 typedef struct tpos {
-    size_t off;
+    size_t off[4]; /* (a, b), (a, b + 1), (a + 1, b), (a + 1, b + 1) */
     double fx, fy;
 } tpos;
 
-static tpos table_pos(int r, int h, double u, double v)
+static tpos table_pos(const gn_src_cache *c, int h, double u, double v)
 {
+    int r = c->res;
     double x = u * r - 0.5, y = v * r - 0.5;
     x = x < 0 ? 0 : x > r - 1 ? r - 1 : x;
     y = y < 0 ? 0 : y > r - 1 ? r - 1 : y;
@@ -296,25 +326,29 @@ static tpos table_pos(int r, int h, double u, double v)
         a = r - 2;
     if (b > r - 2)
         b = r - 2;
-    tpos p = {((size_t)h * r + a) * r + b, x - a, y - b};
+    tpos p = {{tile_index(c, h, a, b, 0), tile_index(c, h, a, b + 1, 0),
+               tile_index(c, h, a + 1, b, 0), tile_index(c, h, a + 1, b + 1, 0)},
+              x - a,
+              y - b};
     return p;
 }
 
-/* Bilinear read of a node's table t at a prepared position. */
-static double table_at(const float *t, int r, tpos q)
+/* Bilinear read of a node's values t (its block + 16·k) at a prepared position. */
+static double table_at(const float *t, const tpos *q)
 {
-    const float *p = t + q.off;
-    double fx = q.fx, fy = q.fy;
-    return (1 - fx) * ((1 - fy) * p[0] + fy * p[1]) + fx * ((1 - fy) * p[r] + fy * p[r + 1]);
+    double fx = q->fx, fy = q->fy;
+    return (1 - fx) * ((1 - fy) * t[q->off[0]] + fy * t[q->off[1]]) +
+           fx * ((1 - fy) * t[q->off[2]] + fy * t[q->off[3]]);
 }
 
 /* The node pair of q read at the square position sq of hemisphere h, blended. */
 static double node_pair(const cslice *q, int h, const double sq[2])
 {
     const gn_src_cache *c = q->c;
-    tpos p = table_pos(c->res, h, sq[0], sq[1]);
-    double a = q->w < 1 ? table_at(c->tab[q->side][q->k], c->res, p) : 0;
-    double b = q->w > 0 ? table_at(c->tab[q->side][q->k + 1], c->res, p) : 0;
+    tpos p = table_pos(c, h, sq[0], sq[1]);
+    const float *t = c->blk[q->side] + 16 * (size_t)q->k;
+    double a = q->w < 1 ? table_at(t, &p) : 0;
+    double b = q->w > 0 ? table_at(t + 16, &p) : 0;
     return (1 - q->w) * a + q->w * b;
 }
 
