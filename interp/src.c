@@ -522,6 +522,33 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
 #define TAB_WIDE 4.0
 #define TAB_BAND 4
 
+/* slice_new without the buckets (the tables sum every lobe; binning them costs ~2 % of a
+ * tree build): the displaced lobes of i and the frame maps, into *sl (zeroed first; freed
+ * by slice_free). GN_ENOMEM. */
+static int table_slice(ip_src *x, const double i[3], ip_slice *sl)
+{
+    memset(sl, 0, sizeof *sl);
+    sl->ip = x->ip;
+    sl->x = x;
+    sl->c = x->c;
+    sl->s = x->s;
+    double a[3], ii[3];
+    to_pab(x, i, a);
+    gn_ip_norm(a);
+    if (a[2] == 0)
+        return 0; /* valid 0: an empty table */
+    sl->side = gn_ip_map(x->ip, a, NULL, ii, NULL);
+    sl->iso = x->ip->side[sl->side].iso;
+    double r = hypot(a[0], a[1]);
+    sl->rc = r > 1e-300 ? a[0] / r : 1;
+    sl->rs = r > 1e-300 ? a[1] / r : 0;
+    sl->valid = 1;
+    for (int part = 0; part < 2; part++)
+        if (gn_ip_query(&x->ip->side[sl->side], ii, part, NULL, &sl->b[part].q))
+            return GN_ENOMEM;
+    return 0;
+}
+
 int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, float *out)
 {
     if (!src || src->slice_eval != slice_eval || res < 2)
@@ -534,7 +561,11 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
     int rc = grid_new(x, res, &g, &own);
     if (!rc && cr)
         rc = grid_new(x, cr, &gc, &own2);
-    ip_slice *sl = rc ? NULL : slice_new(x, i);
+    ip_slice *sl = rc ? NULL : malloc(sizeof *sl);
+    if (sl && table_slice(x, i, sl)) {
+        slice_free(sl);
+        sl = NULL;
+    }
     const double *cells = g.cells;
     if (!sl) {
         free(g.acc);
@@ -568,6 +599,24 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
             splat(&g, l, c, zs, h, band, res - band - 1, res - band, res - 1);
         }
     }
+    int *cib = nc ? malloc((size_t)res * sizeof *cib) : NULL;
+    double *cfb = nc ? malloc((size_t)res * sizeof *cfb) : NULL;
+    if (nc && (!cib || !cfb)) {
+        free(cib);
+        free(cfb);
+        slice_free(sl);
+        free(g.acc);
+        free(gc.acc);
+        free(own);
+        free(own2);
+        return GN_ENOMEM;
+    }
+    for (int b = band; nc && b < res - band; b++) { /* the columns' coarse cells, weights */
+        double v = (b + 0.5) * cr / res - 0.5;
+        v = v < 0 ? 0 : v > cr - 1 ? cr - 1 : v;
+        cib[b] = (int)v < cr - 1 ? (int)v : cr - 2;
+        cfb[b] = v - cib[b];
+    }
     if (nc) /* the coarse table read bilinearly at the fine cell centres, added in */
         for (int h = 0; h < 2; h++) {
             const float *ch = gc.acc + (size_t)h * gc.np;
@@ -579,10 +628,8 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
                 double fa = u - ia;
                 const float *r0 = ch + (size_t)ia * gc.rs, *r1 = r0 + gc.rs;
                 for (int b = band; b < res - band; b++) {
-                    double v = (b + 0.5) * cr / res - 0.5;
-                    v = v < 0 ? 0 : v > cr - 1 ? cr - 1 : v;
-                    int ib = (int)v < cr - 1 ? (int)v : cr - 2;
-                    double fb = v - ib;
+                    int ib = cib[b];
+                    double fb = cfb[b];
                     fh[(size_t)a * g.rs + b] +=
                         (float)((1 - fa) * ((1 - fb) * r0[ib] + fb * r0[ib + 1]) +
                                 fa * ((1 - fb) * r1[ib] + fb * r1[ib + 1]));
@@ -597,6 +644,8 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
                 double v = g.acc[(size_t)h * g.np + (size_t)a * g.rs + b];
                 out[(size_t)h * n + k] = z > 0 ? (float)(v / z) : 0.0f;
             }
+    free(cib);
+    free(cfb);
     slice_free(sl);
     free(g.acc);
     free(gc.acc);
