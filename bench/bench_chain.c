@@ -243,11 +243,12 @@ static double cpu_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-/* Nanoseconds per src->eval over n pseudo-random reflection pairs (front hemisphere). */
+/* CPU nanoseconds per src->eval over n pseudo-random reflection pairs (front hemisphere;
+ * the directions' making included). */
 static double ns_per_eval(const gn_bsdf_src *src, int n, double *sum)
 {
     uint64_t s = 777;
-    double acc = 0, t0 = now();
+    double acc = 0, t0 = cpu_s();
     for (int k = 0; k < n; k++) {
         double v[4];
         for (int j = 0; j < 4; j++) {
@@ -260,7 +261,43 @@ static double ns_per_eval(const gn_bsdf_src *src, int n, double *sum)
         acc += src->eval(src->ctx, i, o);
     }
     *sum = acc;
-    return 1e9 * (now() - t0) / n;
+    return 1e9 * (cpu_s() - t0) / n;
+}
+
+/* CPU nanoseconds per src->slice_eval as the tree builder reads a source: ns slices at
+ * pseudo-random front incidences, each evaluated at the centres of 32 × 32 Shirley–Chiu
+ * cells of both out hemispheres (reflection and transmission; slice_new/free included). */
+static double ns_per_slice_eval(const gn_bsdf_src *src, int ns, double *sum)
+{
+    uint64_t s = 778;
+    double acc = 0, t0 = cpu_s();
+    long m = 0;
+    for (int k = 0; k < ns; k++) {
+        double v[2];
+        for (int j = 0; j < 2; j++) {
+            s = s * 6364136223846793005ull + 1442695040888963407ull;
+            v[j] = (double)(s >> 11) * 0x1.0p-53;
+        }
+        double zi = 0.05 + 0.95 * v[0];
+        double i[3] = {sqrt(1 - zi * zi) * cos(2 * M_PI * v[1]), sqrt(1 - zi * zi) * sin(2 * M_PI * v[1]), zi};
+        void *sl = src->slice_new(src->ctx, i);
+        if (!sl)
+            return -1;
+        for (int a = 0; a < 32; a++)
+            for (int b = 0; b < 32; b++) {
+                double d[2];
+                gn_sc_square_to_disk((a + 0.5) / 32, (b + 0.5) / 32, d);
+                double z = sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
+                double o[3] = {d[0], d[1], z};
+                acc += src->slice_eval(sl, o);
+                o[2] = -z;
+                acc += src->slice_eval(sl, o);
+                m += 2;
+            }
+        src->slice_free(sl);
+    }
+    *sum = acc;
+    return 1e9 * (cpu_s() - t0) / (double)m;
 }
 
 static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth *t1,
@@ -305,9 +342,11 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
         }
         double tc = now() - t0, cc = cpu_s() - c0, sum;
         gn_src_cache_src(cache, &src);
-        double ns = ns_per_eval(&src, 1000000, &sum);
-        printf("  slice cache %.2f s (cpu %.2f s), %.0f ns per reflection eval (sum %.6g)\n", tc, cc,
-               ns, sum);
+        double ns = ns_per_eval(&src, 1000000, &sum), sum2 = 0;
+        double ns2 = ns_per_slice_eval(&src, 1000, &sum2);
+        printf("  slice cache %.2f s (cpu %.2f s), cpu %.0f ns per reflection eval (sum %.6g), "
+               "%.0f ns per slice value (sum %.6g)\n",
+               tc, cc, ns, sum, ns2, sum2);
         if (t1)
             breakdown("slice cache", &src, t1);
         t0 = now();
