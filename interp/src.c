@@ -341,52 +341,52 @@ typedef struct splat_lobe {
  * tables' 2e-4 budget) in Estrin's order, a short chain of dependent operations (the loop
  * was latency-bound on Horner's), and 2^n from its exponent bits. A vector whose cells
  * all lie outside the cap (the box's corners) is skipped. */
-#define SPLAT_ROWS(NAME, VF, VI, ATTR)                                                           \
-    ATTR static void NAME(float *acc, const float *cx, const float *cy, const float *cz,     \
-                          int rs, const splat_lobe *l, int a0, int a1, int bs, int be)       \
-    {                                                                                        \
-        const VF zero = {0};                                                                 \
-        VF vx = zero + l->x, vy = zero + l->y, vz = zero + l->z, vq = zero + l->qmax;        \
-        VF hk = zero + l->hk, amp = zero + l->amp, lo = zero - 125.0f;                       \
-        VF big = zero + 12582912.0f;                                                         \
-        for (int a = a0; a <= a1; a++) {                                                     \
-            size_t rw = (size_t)a * rs;                                                      \
-            for (int b = bs; b < be; b += (int)(sizeof(VF) / sizeof(float))) {              \
-                VF ox, oy, oz, ac;                                                           \
-                memcpy(&ox, cx + rw + b, sizeof ox);                                         \
-                memcpy(&oy, cy + rw + b, sizeof oy);                                         \
-                memcpy(&oz, cz + rw + b, sizeof oz);                                         \
-                VF dx = vx - ox, dy = vy - oy, dz = vz - oz;                                 \
-                VF qd = dx * dx + dy * dy + dz * dz;                                         \
-                VI m = qd <= vq;                                                             \
-                VI none = {0};                                                               \
-                if (memcmp(&m, &none, sizeof m) == 0)                                        \
-                    continue;                                                                \
-                VF ex = qd * hk;                                                             \
-                VI ei, li, below = ex < lo; /* ex = max(ex, lo), bitwise */                  \
-                memcpy(&ei, &ex, sizeof ei);                                                 \
-                memcpy(&li, &lo, sizeof li);                                                 \
-                ei = (ei & ~below) | (li & below);                                           \
-                memcpy(&ex, &ei, sizeof ex);                                                 \
-                VF n = (ex + big) - big;                                                     \
-                VF r = (ex - n) * 0.693147181f; /* r ln 2 ∈ [−0.347, 0.347] */               \
-                VF r2 = r * r;                                                               \
-                VF p01 = r + 1.0f, p23 = r * (1.0f / 6) + 0.5f;                              \
-                VF p45 = r * (1.0f / 120) + 1.0f / 24, p6 = r2 * (1.0f / 720);               \
-                VF pe = p01 + r2 * p23 + (r2 * r2) * (p45 + p6);                             \
-                VI e = (__builtin_convertvector(n, VI) + 127) << 23;                         \
-                VF two_n;                                                                    \
-                memcpy(&two_n, &e, sizeof two_n);                                            \
-                VF f = pe * two_n * amp;                                                     \
-                VI fb;                                                                       \
-                memcpy(&fb, &f, sizeof fb);                                                  \
-                fb &= m;                                                                     \
-                memcpy(&f, &fb, sizeof f);                                                   \
-                memcpy(&ac, acc + rw + b, sizeof ac);                                        \
-                ac += f;                                                                     \
-                memcpy(acc + rw + b, &ac, sizeof ac);                                        \
-            }                                                                                \
-        }                                                                                    \
+#define SPLAT_ROWS(NAME, VF, VI, ATTR)                                                             \
+    ATTR static void NAME(float *acc, const float *cx, const float *cy, const float *cz, int rs,   \
+                          const splat_lobe *l, int a0, int a1, int bs, int be)                     \
+    {                                                                                              \
+        const VF zero = {0};                                                                       \
+        VF vx = zero + l->x, vy = zero + l->y, vz = zero + l->z, vq = zero + l->qmax;              \
+        VF hk = zero + l->hk, amp = zero + l->amp, lo = zero - 125.0f;                             \
+        VF big = zero + 12582912.0f;                                                               \
+        for (int a = a0; a <= a1; a++) {                                                           \
+            size_t rw = (size_t)a * rs;                                                            \
+            for (int b = bs; b < be; b += (int)(sizeof(VF) / sizeof(float))) {                     \
+                VF ox, oy, oz, ac;                                                                 \
+                memcpy(&ox, cx + rw + b, sizeof ox);                                               \
+                memcpy(&oy, cy + rw + b, sizeof oy);                                               \
+                memcpy(&oz, cz + rw + b, sizeof oz);                                               \
+                VF dx = vx - ox, dy = vy - oy, dz = vz - oz;                                       \
+                VF qd = dx * dx + dy * dy + dz * dz;                                               \
+                VI m = qd <= vq;                                                                   \
+                VI none = {0};                                                                     \
+                if (memcmp(&m, &none, sizeof m) == 0)                                              \
+                    continue;                                                                      \
+                VF ex = qd * hk;                                                                   \
+                VI ei, li, below = ex < lo; /* ex = max(ex, lo), bitwise */                        \
+                memcpy(&ei, &ex, sizeof ei);                                                       \
+                memcpy(&li, &lo, sizeof li);                                                       \
+                ei = (ei & ~below) | (li & below);                                                 \
+                memcpy(&ex, &ei, sizeof ex);                                                       \
+                VF n = (ex + big) - big;                                                           \
+                VF r = (ex - n) * 0.693147181f; /* r ln 2 ∈ [−0.347, 0.347] */                 \
+                VF r2 = r * r;                                                                     \
+                VF p01 = r + 1.0f, p23 = r * (1.0f / 6) + 0.5f;                                    \
+                VF p45 = r * (1.0f / 120) + 1.0f / 24, p6 = r2 * (1.0f / 720);                     \
+                VF pe = p01 + r2 * p23 + (r2 * r2) * (p45 + p6);                                   \
+                VI e = (__builtin_convertvector(n, VI) + 127) << 23;                               \
+                VF two_n;                                                                          \
+                memcpy(&two_n, &e, sizeof two_n);                                                  \
+                VF f = pe * two_n * amp;                                                           \
+                VI fb;                                                                             \
+                memcpy(&fb, &f, sizeof fb);                                                        \
+                fb &= m;                                                                           \
+                memcpy(&f, &fb, sizeof f);                                                         \
+                memcpy(&ac, acc + rw + b, sizeof ac);                                              \
+                ac += f;                                                                           \
+                memcpy(acc + rw + b, &ac, sizeof ac);                                              \
+            }                                                                                      \
+        }                                                                                          \
     }
 
 SPLAT_ROWS(splat_rows4, v4f, v4i, )
@@ -495,9 +495,12 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
     b0 = b0 < c0 ? c0 : b0, b1 = b1 > c1 ? c1 : b1;
     if (a0 > a1 || b0 > b1)
         return;
-    splat_lobe sl = {(float)c[0], (float)c[1], (float)(zs * c[2]),
+    splat_lobe sl = {(float)c[0],
+                     (float)c[1],
+                     (float)(zs * c[2]),
                      (float)(-0.5 * l->k * 1.4426950408889634), /* log2 e */
-                     (float)(2 * (1 - cmin)), (float)l->a};
+                     (float)(2 * (1 - cmin)),
+                     (float)l->a};
     /* whole 8-cell groups, ≤ rs, for both kernels: the same cells (in-cap cells just
      * outside the box are reached by a group) make the same table */
     int bs = b0 & ~7, be = (b1 + 8) & ~7;

@@ -84,8 +84,8 @@ static void *worker(void *p)
 {
     job *j = p;
     /* a node's row-major table before tile_store */
-    float *tb = j->c->res > 0 ? malloc(2 * (size_t)j->c->res * (size_t)j->c->res * sizeof *tb)
-                              : NULL;
+    float *tb =
+        j->c->res > 0 ? malloc(2 * (size_t)j->c->res * (size_t)j->c->res * sizeof *tb) : NULL;
     if (j->c->res > 0 && !tb) {
         pthread_mutex_lock(&j->lock);
         j->fail = 1;
