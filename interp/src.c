@@ -5,8 +5,8 @@
  * kept in one list that every evaluation sums); a reflection value adds the reversed
  * term f̂(o, i) (one interpolation at o) so the slice agrees with gn_interp_eval. Also
  * gn_interp_src_table: a slice's forward values on Shirley–Chiu cell centres, each lobe
- * scattered (float, four cells at a time) onto the cells where it exceeds 1e-4 of its
- * peak. */
+ * scattered (float, eight cells at a time with AVX2, else four; a polynomial 2^x) onto the
+ * cells where it exceeds 1e-4 of its peak, wide lobes onto a coarse table read bilinearly. */
 #include "internal.h"
 
 #include <math.h>

@@ -5,7 +5,7 @@
  * incidences; the tree builder asks for millions of pairs in both argument orders, so it
  * reads this cache instead. With a table resolution each node's slice is tabulated at the
  * centres of res × res Shirley–Chiu cells per out hemisphere (equal projected solid
- * angle; 256 gives cells of ≈ 0.5°) and read bilinearly (~50 ns a lookup), the slice then
+ * angle; 256 gives cells of ≈ 0.5°) and read bilinearly, the slice then
  * released; an interpolant's source is tabulated by gn_interp_src_table (its forward
  * values, each lobe scattered onto the cells it reaches), any other source by slice_eval
  * at every cell. Without one the slices are kept and evaluated.
@@ -14,9 +14,12 @@
  * (c(i)·T(i→o) + c(o)·T(o→i)) / (c(i) + c(o)) — the forward table at θi looked up at o and
  * the one at θo looked up at i, c the source's confidence (gn_interp_src_conf; 1 for other
  * sources: the plain mean) tabulated every 0.05° of θ — it peaks 1° wide at the measured
- * incidences, so a lerp between the slice nodes would misweigh the terms. The lookups map
- * o to the table's square with one polynomial atan (atan_yx, no libm). The same two terms
- * come in either argument order, so it is bitwise reciprocal; for the interpolant it is
+ * incidences, so a lerp between the slice nodes would misweigh the terms. Both terms'
+ * square positions come from one relative azimuth (the dot and cross products of i's and
+ * o's (x, y), mapped with one polynomial atan: atan_yx, no libm), and the tables are kept
+ * in 4 × 4-cell tiles with the nodes interleaved (one huge-page block per side), so the
+ * two nodes a read blends share a cache-line pair. The same two terms come in either
+ * argument order, bit for bit, so it is bitwise reciprocal; for the interpolant it is
  * gn_interp_eval's symmetrisation, from the tables. Transmission is T(i→o) only. The
  * slices are built on nthreads threads; their slice_eval must be read-only (the
  * interpolant's and gn_walter_src's are). */
