@@ -15,7 +15,10 @@
  *    value (to 1e-5 relative: the bilinear weights at an exact centre are 1, 0);
  *  - the cache against gn_interp_eval at random reflection and transmission pairs:
  *    relative RMS within 0.025 (R) and 0.01 (T) — measured 0.0190 and 0.0052, as the
- *    single table's 0.0190 and 0.0052 — and bitwise reciprocal reflection. */
+ *    single table's 0.0190 and 0.0052 — and bitwise reciprocal reflection;
+ *  - the slice path (cache_slice_eval, as the tree builder reads) bitwise equal to eval,
+ *    and at normal incidence (no azimuth of its own: the lookups' pole case) reciprocal
+ *    bit for bit and within 0.025 of the interpolant. */
 #include "check.h"
 #include "interp_tu.h"
 #include "post.h"
@@ -149,6 +152,42 @@ int main(void)
             tu_add(&et, cs.eval(cs.ctx, a, w), gn_interp_eval(ip, ap, wp));
         }
         printf("cache vs interpolant: R rel-RMS %.4f, T rel-RMS %.4f\n", tu_rel(&er), tu_rel(&et));
+
+        /* the slice path (as the tree builder reads it) bitwise equal to eval, and at the
+         * pole (normal incidence or exitance: no azimuth of its own) reciprocal and close
+         * to the interpolant */
+        int bad_sl = 0, bad_pole = 0, nsl = 0;
+        tu_err ep = {0};
+        for (int k = 0; k < 300; k++) {
+            double a[3], v[3], w[3];
+            rand_dir(&s, 0.1, 0, a);
+            if (k < 20)
+                a[0] = a[1] = 0, a[2] = 1; /* the pole */
+            void *sl = cs.slice_new(cs.ctx, a);
+            CHECK(sl != NULL);
+            if (!sl)
+                break;
+            for (int m = 0; m < 8; m++) {
+                rand_dir(&s, 0.1, 0, v);
+                rand_dir(&s, 0.1, 1, w);
+                double f1 = cs.slice_eval(sl, v), f2 = cs.eval(cs.ctx, a, v);
+                double g1 = cs.slice_eval(sl, w), g2 = cs.eval(cs.ctx, a, w);
+                bad_sl += memcmp(&f1, &f2, sizeof f1) != 0 || memcmp(&g1, &g2, sizeof g1) != 0;
+                nsl += 2;
+                if (k < 20) {
+                    double r = cs.eval(cs.ctx, v, a), ap[3], vp[3];
+                    bad_pole += memcmp(&r, &f2, sizeof r) != 0;
+                    to_pab(a, ap), to_pab(v, vp);
+                    tu_add(&ep, f2, gn_interp_eval(ip, ap, vp));
+                }
+            }
+            cs.slice_free(sl);
+        }
+        printf("slice path: %d of %d values differ from eval; at the pole R rel-RMS %.4f\n", bad_sl,
+               nsl, tu_rel(&ep));
+        CHECK_MSG(bad_sl == 0, "%d slice values differ from eval", bad_sl);
+        CHECK_MSG(bad_pole == 0, "%d pole pairs differ between the orders", bad_pole);
+        CHECK_MSG(tu_rel(&ep) < 0.025, "cache R at the pole vs interpolant %.4f", tu_rel(&ep));
         CHECK_MSG(bad == 0, "%d of 4000 reflection pairs differ between the orders", bad);
         CHECK_MSG(tu_rel(&er) < 0.025, "cache R vs interpolant %.4f", tu_rel(&er));
         CHECK_MSG(tu_rel(&et) < 0.01, "cache T vs interpolant %.4f", tu_rel(&et));
