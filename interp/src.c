@@ -5,8 +5,8 @@
  * kept in one list that every evaluation sums); a reflection value adds the reversed
  * term f̂(o, i) (one interpolation at o) so the slice agrees with gn_interp_eval. Also
  * gn_interp_src_table: a slice's forward values on Shirley–Chiu cell centres, each lobe
- * scattered (float, four cells at a time) onto the cells where it exceeds 1e-4 of its
- * peak. */
+ * scattered (float, eight cells at a time with AVX2, else four; a polynomial 2^x) onto the
+ * cells where it exceeds 1e-4 of its peak, wide lobes onto a coarse table read bilinearly. */
 #include "internal.h"
 
 #include <math.h>
@@ -317,32 +317,83 @@ static const double *table_cells(ip_src *x, int res, double **own)
 }
 
 /* Four floats at a time (GCC/Clang vector extensions, SSE2 on x86-64) for
- * gn_interp_src_table's splats. */
+ * gn_interp_src_table's splats, or eight where the CPU has AVX2 (the same operations lane
+ * by lane, no FMA: bitwise the same tables either way). */
 typedef float v4f __attribute__((vector_size(16)));
 typedef int32_t v4i __attribute__((vector_size(16)));
+typedef float v8f __attribute__((vector_size(32)));
+typedef int32_t v8i __attribute__((vector_size(32)));
 
-/* e^x for x in [−87, 0], four at a time: x = n·ln 2 + r, |r| ≤ ln 2 / 2, e^r by its
- * Taylor series to r⁷ (relative error < 1e-8 from the series, float rounding above it),
- * times 2^n from its exponent bits. n is rounded by the 1.5·2²³ trick (default rounding
- * mode; no fast-math). */
-static v4f exp4(v4f x)
-{
-    const v4f big = {12582912.0f, 12582912.0f, 12582912.0f, 12582912.0f};
-    v4f t = x * 1.44269504f;
-    v4f n = (t + big) - big;
-    v4f r = (x - n * 0.693359375f) - n * -2.12194440e-4f;
-    v4f p = r * (1.0f / 5040) + 1.0f / 720;
-    p = p * r + 1.0f / 120;
-    p = p * r + 1.0f / 24;
-    p = p * r + 1.0f / 6;
-    p = p * r + 0.5f;
-    p = p * r + 1.0f;
-    p = p * r + 1.0f;
-    v4i e = (__builtin_convertvector(n, v4i) + 127) << 23;
-    v4f two_n;
-    memcpy(&two_n, &e, sizeof two_n);
-    return p * two_n;
-}
+/* A lobe as the splat kernels take it: centre (x, y, z with its hemisphere's sign), −k/2
+ * in log2 units, the squared chord of its cut-off cap, amplitude. */
+typedef struct splat_lobe {
+    float x, y, z, hk, qmax, amp;
+} splat_lobe;
+
+/* SPLAT_ROWS(NAME, VF, VI, ATTR) defines NAME(acc, cx, cy, cz, rs, lobe, a0, a1, bs, be):
+ * for the rows a0..a1 and the whole vectors of columns [bs, be), adds the lobe's DSF to the
+ * accumulators where the cell centre lies inside its cap, 0 elsewhere.
+ * The lobe's value e^{k(c·o − 1)} = e^{−k|c − o|²/2} = 2^{hk·|c − o|²} (the squared
+ * distance keeps the exponent accurate in float for narrow lobes), the exponent clamped at
+ * −125; 2^x = 2^n·2^r with x = n + r, |r| ≤ 1/2, n rounded by the 1.5·2²³ trick (default
+ * rounding mode; no fast-math), 2^r = e^{r ln 2} by its Taylor series to (r ln 2)⁶
+ * (remainder below 0.347⁷/7! < 1.3e-7 relative, float rounding above it: far inside the
+ * tables' 2e-4 budget) in Estrin's order, a short chain of dependent operations (the loop
+ * was latency-bound on Horner's), and 2^n from its exponent bits. A vector whose cells
+ * all lie outside the cap (the box's corners) is skipped. */
+#define SPLAT_ROWS(NAME, VF, VI, ATTR)                                                             \
+    ATTR static void NAME(float *acc, const float *cx, const float *cy, const float *cz, int rs,   \
+                          const splat_lobe *l, int a0, int a1, int bs, int be)                     \
+    {                                                                                              \
+        const VF zero = {0};                                                                       \
+        VF vx = zero + l->x, vy = zero + l->y, vz = zero + l->z, vq = zero + l->qmax;              \
+        VF hk = zero + l->hk, amp = zero + l->amp, lo = zero - 125.0f;                             \
+        VF big = zero + 12582912.0f;                                                               \
+        for (int a = a0; a <= a1; a++) {                                                           \
+            size_t rw = (size_t)a * rs;                                                            \
+            for (int b = bs; b < be; b += (int)(sizeof(VF) / sizeof(float))) {                     \
+                VF ox, oy, oz, ac;                                                                 \
+                memcpy(&ox, cx + rw + b, sizeof ox);                                               \
+                memcpy(&oy, cy + rw + b, sizeof oy);                                               \
+                memcpy(&oz, cz + rw + b, sizeof oz);                                               \
+                VF dx = vx - ox, dy = vy - oy, dz = vz - oz;                                       \
+                VF qd = dx * dx + dy * dy + dz * dz;                                               \
+                VI m = qd <= vq;                                                                   \
+                VI none = {0};                                                                     \
+                if (memcmp(&m, &none, sizeof m) == 0)                                              \
+                    continue;                                                                      \
+                VF ex = qd * hk;                                                                   \
+                VI ei, li, below = ex < lo; /* ex = max(ex, lo), bitwise */                        \
+                memcpy(&ei, &ex, sizeof ei);                                                       \
+                memcpy(&li, &lo, sizeof li);                                                       \
+                ei = (ei & ~below) | (li & below);                                                 \
+                memcpy(&ex, &ei, sizeof ex);                                                       \
+                VF n = (ex + big) - big;                                                           \
+                VF r = (ex - n) * 0.693147181f; /* r ln 2 ∈ [−0.347, 0.347] */                 \
+                VF r2 = r * r;                                                                     \
+                VF p01 = r + 1.0f, p23 = r * (1.0f / 6) + 0.5f;                                    \
+                VF p45 = r * (1.0f / 120) + 1.0f / 24, p6 = r2 * (1.0f / 720);                     \
+                VF pe = p01 + r2 * p23 + (r2 * r2) * (p45 + p6);                                   \
+                VI e = (__builtin_convertvector(n, VI) + 127) << 23;                               \
+                VF two_n;                                                                          \
+                memcpy(&two_n, &e, sizeof two_n);                                                  \
+                VF f = pe * two_n * amp;                                                           \
+                VI fb;                                                                             \
+                memcpy(&fb, &f, sizeof fb);                                                        \
+                fb &= m;                                                                           \
+                memcpy(&f, &fb, sizeof f);                                                         \
+                memcpy(&ac, acc + rw + b, sizeof ac);                                              \
+                ac += f;                                                                           \
+                memcpy(acc + rw + b, &ac, sizeof ac);                                              \
+            }                                                                                      \
+        }                                                                                          \
+    }
+
+SPLAT_ROWS(splat_rows4, v4f, v4i, )
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SPLAT_AVX2 1
+SPLAT_ROWS(splat_rows8, v8f, v8i, __attribute__((target("avx2"))))
+#endif
 
 /* Mesh frame of the slice → src's frame (the inverse of slice_eval's maps). */
 static void mesh_to_src(const ip_slice *sl, const double v[3], double o[3])
@@ -375,7 +426,8 @@ int gn_interp_src_conf(const gn_bsdf_src *src, const double i[3], double *conf)
  * a multiple of 4 floats (pads 0, never read back), and the accumulators of both out
  * hemispheres (acc + h·np). */
 typedef struct splat_grid {
-    int res, rs;
+    int res, rs; /* rs: a multiple of 8 */
+    int avx2;    /* the CPU has AVX2: eight cells at a time */
     size_t np;
     float *acc, *cx, *cy, *cz;
     const double *cells; /* table_cells' (x, y, z) per cell */
@@ -385,9 +437,14 @@ typedef struct splat_grid {
 static int grid_new(ip_src *x, int res, splat_grid *g, double **own)
 {
     g->res = res;
-    g->rs = (res + 3) & ~3;
+    g->rs = (res + 7) & ~7;
     g->np = (size_t)res * (size_t)g->rs;
-    g->acc = calloc(5 * g->np + 4, sizeof *g->acc);
+    g->acc = calloc(5 * g->np + 8, sizeof *g->acc);
+#ifdef SPLAT_AVX2
+    g->avx2 = __builtin_cpu_supports("avx2");
+#else
+    g->avx2 = 0;
+#endif
     const double *cells = g->acc ? table_cells(x, res, own) : NULL;
     g->cells = cells;
     if (!cells) {
@@ -438,41 +495,22 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
     b0 = b0 < c0 ? c0 : b0, b1 = b1 > c1 ? c1 : b1;
     if (a0 > a1 || b0 > b1)
         return;
-    /* e^{k(c·o − 1)} = e^{−k|c − o|²/2}: the squared distance keeps the exponent accurate
-     * in float for narrow lobes; cells beyond the cap are masked */
-    float fx = (float)c[0], fy = (float)c[1], fz = (float)(zs * c[2]);
-    float hk = (float)(-0.5 * l->k), qmax = (float)(2 * (1 - cmin)), amp = (float)l->a;
-    v4f vx = {fx, fx, fx, fx}, vy = {fy, fy, fy, fy}, vz = {fz, fz, fz, fz};
-    v4f vq = {qmax, qmax, qmax, qmax}, lo = {-87.0f, -87.0f, -87.0f, -87.0f};
-    int bs = b0 & ~3, be = (b1 + 4) & ~3; /* [bs, be) in whole vectors, ≤ rs */
-    for (int a = a0; a <= a1; a++) {
-        size_t rw = (size_t)a * rs;
-        for (int b = bs; b < be; b += 4) {
-            v4f ox, oy, oz, ac;
-            memcpy(&ox, g->cx + rw + b, sizeof ox);
-            memcpy(&oy, g->cy + rw + b, sizeof oy);
-            memcpy(&oz, g->cz + rw + b, sizeof oz);
-            v4f dx = vx - ox, dy = vy - oy, dz = vz - oz;
-            v4f qd = dx * dx + dy * dy + dz * dz;
-            v4i m = qd <= vq;
-            if (!(m[0] | m[1] | m[2] | m[3])) /* the box's corners: no cell in the cap */
-                continue;
-            v4f ex = qd * hk;
-            v4i ei, li, below = ex < lo; /* ex = max(ex, lo), bitwise */
-            memcpy(&ei, &ex, sizeof ei);
-            memcpy(&li, &lo, sizeof li);
-            ei = (ei & ~below) | (li & below);
-            memcpy(&ex, &ei, sizeof ex);
-            v4f f = exp4(ex) * amp;
-            v4i fb;
-            memcpy(&fb, &f, sizeof fb);
-            fb &= m;
-            memcpy(&f, &fb, sizeof f);
-            memcpy(&ac, ah + rw + b, sizeof ac);
-            ac += f;
-            memcpy(ah + rw + b, &ac, sizeof ac);
-        }
+    splat_lobe sl = {(float)c[0],
+                     (float)c[1],
+                     (float)(zs * c[2]),
+                     (float)(-0.5 * l->k * 1.4426950408889634), /* log2 e */
+                     (float)(2 * (1 - cmin)),
+                     (float)l->a};
+    /* whole 8-cell groups, ≤ rs, for both kernels: the same cells (in-cap cells just
+     * outside the box are reached by a group) make the same table */
+    int bs = b0 & ~7, be = (b1 + 8) & ~7;
+#ifdef SPLAT_AVX2
+    if (g->avx2) {
+        splat_rows8(ah, g->cx, g->cy, g->cz, rs, &sl, a0, a1, bs, be);
+        return;
     }
+#endif
+    splat_rows4(ah, g->cx, g->cy, g->cz, rs, &sl, a0, a1, bs, be);
 }
 
 /* Two resolutions: a lobe whose σ spans at least TAB_WIDE cells of the coarse table
@@ -487,6 +525,33 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
 #define TAB_WIDE 4.0
 #define TAB_BAND 4
 
+/* slice_new without the buckets (the tables sum every lobe; binning them costs ~2 % of a
+ * tree build): the displaced lobes of i and the frame maps, into *sl (zeroed first; freed
+ * by slice_free). GN_ENOMEM. */
+static int table_slice(ip_src *x, const double i[3], ip_slice *sl)
+{
+    memset(sl, 0, sizeof *sl);
+    sl->ip = x->ip;
+    sl->x = x;
+    sl->c = x->c;
+    sl->s = x->s;
+    double a[3], ii[3];
+    to_pab(x, i, a);
+    gn_ip_norm(a);
+    if (a[2] == 0)
+        return 0; /* valid 0: an empty table */
+    sl->side = gn_ip_map(x->ip, a, NULL, ii, NULL);
+    sl->iso = x->ip->side[sl->side].iso;
+    double r = hypot(a[0], a[1]);
+    sl->rc = r > 1e-300 ? a[0] / r : 1;
+    sl->rs = r > 1e-300 ? a[1] / r : 0;
+    sl->valid = 1;
+    for (int part = 0; part < 2; part++)
+        if (gn_ip_query(&x->ip->side[sl->side], ii, part, NULL, &sl->b[part].q))
+            return GN_ENOMEM;
+    return 0;
+}
+
 int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, float *out)
 {
     if (!src || src->slice_eval != slice_eval || res < 2)
@@ -499,7 +564,11 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
     int rc = grid_new(x, res, &g, &own);
     if (!rc && cr)
         rc = grid_new(x, cr, &gc, &own2);
-    ip_slice *sl = rc ? NULL : slice_new(x, i);
+    ip_slice *sl = rc ? NULL : malloc(sizeof *sl);
+    if (sl && table_slice(x, i, sl)) {
+        slice_free(sl);
+        sl = NULL;
+    }
     const double *cells = g.cells;
     if (!sl) {
         free(g.acc);
@@ -533,6 +602,24 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
             splat(&g, l, c, zs, h, band, res - band - 1, res - band, res - 1);
         }
     }
+    int *cib = nc ? malloc((size_t)res * sizeof *cib) : NULL;
+    double *cfb = nc ? malloc((size_t)res * sizeof *cfb) : NULL;
+    if (nc && (!cib || !cfb)) {
+        free(cib);
+        free(cfb);
+        slice_free(sl);
+        free(g.acc);
+        free(gc.acc);
+        free(own);
+        free(own2);
+        return GN_ENOMEM;
+    }
+    for (int b = band; nc && b < res - band; b++) { /* the columns' coarse cells, weights */
+        double v = (b + 0.5) * cr / res - 0.5;
+        v = v < 0 ? 0 : v > cr - 1 ? cr - 1 : v;
+        cib[b] = (int)v < cr - 1 ? (int)v : cr - 2;
+        cfb[b] = v - cib[b];
+    }
     if (nc) /* the coarse table read bilinearly at the fine cell centres, added in */
         for (int h = 0; h < 2; h++) {
             const float *ch = gc.acc + (size_t)h * gc.np;
@@ -544,10 +631,8 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
                 double fa = u - ia;
                 const float *r0 = ch + (size_t)ia * gc.rs, *r1 = r0 + gc.rs;
                 for (int b = band; b < res - band; b++) {
-                    double v = (b + 0.5) * cr / res - 0.5;
-                    v = v < 0 ? 0 : v > cr - 1 ? cr - 1 : v;
-                    int ib = (int)v < cr - 1 ? (int)v : cr - 2;
-                    double fb = v - ib;
+                    int ib = cib[b];
+                    double fb = cfb[b];
                     fh[(size_t)a * g.rs + b] +=
                         (float)((1 - fa) * ((1 - fb) * r0[ib] + fb * r0[ib + 1]) +
                                 fa * ((1 - fb) * r1[ib] + fb * r1[ib + 1]));
@@ -562,6 +647,8 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
                 double v = g.acc[(size_t)h * g.np + (size_t)a * g.rs + b];
                 out[(size_t)h * n + k] = z > 0 ? (float)(v / z) : 0.0f;
             }
+    free(cib);
+    free(cfb);
     slice_free(sl);
     free(g.acc);
     free(gc.acc);

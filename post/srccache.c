@@ -5,7 +5,7 @@
  * incidences; the tree builder asks for millions of pairs in both argument orders, so it
  * reads this cache instead. With a table resolution each node's slice is tabulated at the
  * centres of res × res Shirley–Chiu cells per out hemisphere (equal projected solid
- * angle; 256 gives cells of ≈ 0.5°) and read bilinearly (~50 ns a lookup), the slice then
+ * angle; 256 gives cells of ≈ 0.5°) and read bilinearly, the slice then
  * released; an interpolant's source is tabulated by gn_interp_src_table (its forward
  * values, each lobe scattered onto the cells it reaches), any other source by slice_eval
  * at every cell. Without one the slices are kept and evaluated.
@@ -14,9 +14,12 @@
  * (c(i)·T(i→o) + c(o)·T(o→i)) / (c(i) + c(o)) — the forward table at θi looked up at o and
  * the one at θo looked up at i, c the source's confidence (gn_interp_src_conf; 1 for other
  * sources: the plain mean) tabulated every 0.05° of θ — it peaks 1° wide at the measured
- * incidences, so a lerp between the slice nodes would misweigh the terms. The lookups map
- * o to the table's square with one polynomial atan (atan01, no libm). The same two terms
- * come in either argument order, so it is bitwise reciprocal; for the interpolant it is
+ * incidences, so a lerp between the slice nodes would misweigh the terms. Both terms'
+ * square positions come from one relative azimuth (the dot and cross products of i's and
+ * o's (x, y), mapped with one polynomial atan: atan_yx, no libm), and the tables are kept
+ * in 4 × 4-cell tiles with the nodes interleaved (one huge-page block per side), so the
+ * two nodes a read blends share a cache-line pair. The same two terms come in either
+ * argument order, bit for bit, so it is bitwise reciprocal; for the interpolant it is
  * gn_interp_eval's symmetrisation, from the tables. Transmission is T(i→o) only. The
  * slices are built on nthreads threads; their slice_eval must be read-only (the
  * interpolant's and gn_walter_src's are). */
@@ -26,6 +29,7 @@
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 #define DEG (M_PI / 180.0)
 
@@ -36,7 +40,12 @@ struct gn_src_cache {
     void **sl[2];    /* slices per side (0 front, 1 back); NULL side: not tabulated */
     int res;         /* > 0: each slice tabulated on res × res Shirley–Chiu cell centres per
                         out hemisphere, then released */
-    float **tab[2];  /* tab[side][k]: 2·res² values (o front, then o back) */
+    float *blk[2];   /* per side, all its nodes' tables (o front, then o back) in 4 × 4-cell
+                        tiles, node-interleaved (tile_index): a bilinear read mostly falls in
+                        one 64-byte tile, and the two nodes it blends sit side by side;
+                        huge pages asked for (the lookups jump about 47 MB) */
+    size_t blk_bytes;
+    int ntile;       /* tiles per side of a hemisphere: ⌈res / 4⌉ */
     double *conf[2]; /* conf[side][j]: the source's confidence at θ = j·CONF_STEP, j ≤ NCONF
                         (1: none given), finer than the nodes: it peaks 1° wide at the
                         measured incidences */
@@ -44,6 +53,23 @@ struct gn_src_cache {
 
 #define CONF_STEP (0.05 * DEG)
 #define NCONF 1800 /* 90° / CONF_STEP */
+
+/* Where the value of node k at cell (a, b) of hemisphere h lives in a side's block. */
+static size_t tile_index(const gn_src_cache *c, int h, int a, int b, int k)
+{
+    size_t t = ((size_t)h * c->ntile + (size_t)(a >> 2)) * c->ntile + (size_t)(b >> 2);
+    return (t * c->n + (size_t)k) * 16 + (size_t)((a & 3) * 4 + (b & 3));
+}
+
+/* Node k's row-major table t (2·res² values) into side's block. */
+static void tile_store(gn_src_cache *c, int side, int k, const float *t)
+{
+    int r = c->res;
+    for (int h = 0; h < 2; h++)
+        for (int a = 0; a < r; a++)
+            for (int b = 0; b < r; b++)
+                c->blk[side][tile_index(c, h, a, b, k)] = t[((size_t)h * r + a) * r + b];
+}
 
 typedef struct job {
     gn_src_cache *c;
@@ -60,30 +86,39 @@ static double node_theta(const gn_src_cache *c, int k)
 static void *worker(void *p)
 {
     job *j = p;
+    /* a node's row-major table before tile_store */
+    float *tb =
+        j->c->res > 0 ? malloc(2 * (size_t)j->c->res * (size_t)j->c->res * sizeof *tb) : NULL;
+    if (j->c->res > 0 && !tb) {
+        pthread_mutex_lock(&j->lock);
+        j->fail = 1;
+        j->next = j->c->n; /* the others stop too */
+        pthread_mutex_unlock(&j->lock);
+        return NULL;
+    }
     for (;;) {
         pthread_mutex_lock(&j->lock);
         int k = j->next++;
         pthread_mutex_unlock(&j->lock);
-        if (k >= j->c->n)
+        if (k >= j->c->n) {
+            free(tb);
             return NULL;
+        }
         double t = node_theta(j->c, k);
         double i[3] = {sin(t), 0, j->side ? -cos(t) : cos(t)};
         gn_src_cache *c = j->c;
         if (c->res > 0) { /* an interpolant's source: its own tabulation */
-            float *tb = malloc(2 * (size_t)c->res * (size_t)c->res * sizeof *tb);
-            int rc = tb ? gn_interp_src_table(&c->src, i, c->res, tb) : GN_ENOMEM;
+            int rc = gn_interp_src_table(&c->src, i, c->res, tb);
             if (rc != GN_EINVAL) {
                 if (rc) {
-                    free(tb);
-                    tb = NULL;
                     pthread_mutex_lock(&j->lock);
                     j->fail = 1;
                     pthread_mutex_unlock(&j->lock);
+                } else {
+                    tile_store(c, j->side, k, tb);
                 }
-                c->tab[j->side][k] = tb;
                 continue;
             }
-            free(tb);
         }
         void *s = c->src.slice_new(c->src.ctx, i);
         if (!s) {
@@ -94,8 +129,8 @@ static void *worker(void *p)
         c->sl[j->side][k] = s;
         if (s && c->res > 0) {
             int r = c->res;
-            float *t = malloc(2 * (size_t)r * (size_t)r * sizeof *t);
-            if (t) {
+            float *t = tb;
+            {
                 for (int h = 0; h < 2; h++)
                     for (int a = 0; a < r; a++)
                         for (int b = 0; b < r; b++) {
@@ -105,12 +140,8 @@ static void *worker(void *p)
                             double o[3] = {d[0], d[1], h ? -z : z};
                             t[((size_t)h * r + a) * r + b] = (float)c->src.slice_eval(s, o);
                         }
-            } else {
-                pthread_mutex_lock(&j->lock);
-                j->fail = 1;
-                pthread_mutex_unlock(&j->lock);
             }
-            c->tab[j->side][k] = t;
+            tile_store(c, j->side, k, t);
             c->src.slice_free(s);
             c->sl[j->side][k] = NULL;
         }
@@ -141,10 +172,22 @@ int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, int table_res, uns
         if (!(sides & (1u << side)))
             continue;
         if (!(c->sl[side] = calloc((size_t)c->n, sizeof *c->sl[side])) ||
-            !(c->tab[side] = calloc((size_t)c->n, sizeof *c->tab[side])) ||
             !(c->conf[side] = malloc((NCONF + 1) * sizeof *c->conf[side]))) {
             rc = gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
             break;
+        }
+        if (c->res > 0) {
+            size_t hp = (size_t)2 << 20;
+            c->ntile = (c->res + 3) / 4;
+            size_t b = 2 * (size_t)c->ntile * (size_t)c->ntile * 16 * sizeof(float);
+            c->blk_bytes = (b * (size_t)c->n + hp - 1) / hp * hp;
+            if (!(c->blk[side] = aligned_alloc(hp, c->blk_bytes))) {
+                rc = gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
+                break;
+            }
+#ifdef MADV_HUGEPAGE
+            madvise(c->blk[side], c->blk_bytes, MADV_HUGEPAGE); /* a hint: fine if refused */
+#endif
         }
         for (int k = 0; k <= NCONF; k++) {
             double t = fmin(k * CONF_STEP, M_PI / 2 - 1e-6);
@@ -184,72 +227,64 @@ void gn_src_cache_free(gn_src_cache *c)
             if (c->sl[side][k])
                 c->src.slice_free(c->sl[side][k]);
         free(c->sl[side]);
-        if (c->tab[side])
-            for (int k = 0; k < c->n; k++)
-                free(c->tab[side][k]);
-        free(c->tab[side]);
+        free(c->blk[side]);
         free(c->conf[side]);
     }
     free(c);
 }
 
-/* atan t for t ∈ [0, 1] without libm: above tan(π/12), atan t = π/6 + atan u with
- * u = (√3·t − 1)/(t + √3) ∈ [−tan(π/12), tan(π/12)]; then the odd Taylor series to u¹³,
- * whose remainder is below |u|¹⁵/15 < 3e-10 rad (a 512-cell table's cell is 4e-3). */
-static double atan01(double t)
+/* atan(y/x) for 0 ≤ y ≤ x, x > 0, without libm and with one division: above
+ * tan(π/12), atan(y/x) = π/6 + atan u with u = (√3·y − x)/(y + √3·x) ∈ [−tan(π/12),
+ * tan(π/12)]; then the odd Taylor series to u¹³, whose remainder is below |u|¹⁵/15 < 3e-10
+ * rad (a 512-cell table's cell is 4e-3). */
+static double atan_yx(double y, double x)
 {
-    double base = 0;
-    if (t > 0.26794919243112270) {
-        t = (1.7320508075688772 * t - 1) / (t + 1.7320508075688772);
+    double base = 0, t;
+    if (y > 0.26794919243112270 * x) {
+        t = (1.7320508075688772 * y - x) / (y + 1.7320508075688772 * x);
         base = M_PI / 6;
+    } else {
+        t = y / x;
     }
-    double u2 = t * t;
-    double p = 1.0 / 13;
-    p = p * u2 - 1.0 / 11;
-    p = p * u2 + 1.0 / 9;
-    p = p * u2 - 1.0 / 7;
-    p = p * u2 + 1.0 / 5;
-    p = p * u2 - 1.0 / 3;
-    p = p * u2 + 1;
+    double u2 = t * t, u4 = u2 * u2;
+    /* 1 − u²/3 + u⁴/5 − u⁶/7 + u⁸/9 − u¹⁰/11 + u¹²/13 in pairs (a shorter chain) */
+    double p = (1 - u2 * (1.0 / 3)) + u4 * ((1.0 / 5 - u2 * (1.0 / 7)) +
+                                            u4 * ((1.0 / 9 - u2 * (1.0 / 11)) + u4 * (1.0 / 13)));
     return base + t * p;
 }
 
-/* The polar angle of (r, z), r ≥ 0, z ≥ 0, not both 0: atan2(r, z) by atan01. */
+/* The polar angle of (r, z), r ≥ 0, z ≥ 0, not both 0: atan2(r, z) by atan_yx. */
 static double polar(double r, double z)
 {
-    return r <= z ? atan01(r / z) : M_PI / 2 - atan01(z / r);
+    return r <= z ? atan_yx(r, z) : M_PI / 2 - atan_yx(z, r);
 }
 
-/* gn_sc_disk_to_square (bsdf/sc.c: the same regions, signs and guard factor) with atan01
- * for libm's atan: the lookups' position to within 3e-10 of it. */
-static void disk_to_square(double x, double y, double sq[2])
+/* gn_sc_disk_to_square (bsdf/sc.c: the same regions, signs and guard factor) at unit
+ * radius, for the azimuth of (d, s) ≠ (0, 0) (any positive scale): the square point
+ * (a, b) ∈ [−1, 1]² of the disk's rim there, with atan_yx for libm's atan (to within 3e-10
+ * of it). The point at radius ρ is ρ·(a, b), and the point at the mirrored azimuth
+ * (d, −s) is (a, −b), bit for bit but for b's sign when b = 0. */
+static void square_dir(double d, double s, double ab[2])
 {
-    double ax = fabs(x), ay = fabs(y), a, b;
-    double r = sqrt(x * x + y * y);
-    if (r == 0) {
-        sq[0] = sq[1] = 0.5;
-        return;
-    }
-    if (ax > ay) {
-        double t = atan01(ay / ax) * (4 / M_PI);
-        a = x > 0 ? r : -r;
-        b = (y >= 0 ? 1 : -1) * t * r;
+    double ad = fabs(d), as = fabs(s);
+    if (ad > as) {
+        ab[0] = d > 0 ? 1 : -1;
+        ab[1] = (s >= 0 ? 1 : -1) * (atan_yx(as, ad) * (4 / M_PI));
     } else {
-        double t = atan01(ax / ay) * (4 / M_PI);
-        b = y > 0 ? r : -r;
-        a = (x >= 0 ? 1 : -1) * t * r;
+        ab[1] = s > 0 ? 1 : -1;
+        ab[0] = (d >= 0 ? 1 : -1) * (atan_yx(ad, as) * (4 / M_PI));
     }
-    sq[0] = a * (0.5 / 0.9999999999999) + 0.5;
-    sq[1] = b * (0.5 / 0.9999999999999) + 0.5;
 }
 
-/* A query prepared for one incident direction: bracketing nodes, weight, the rotation that
- * brings i's azimuth to 0. */
+/* A query prepared for one direction: side, bracketing nodes, weight, θ, the length ρ of
+ * its (x, y) (sin θ for a unit vector), the rotation that brings its azimuth to 0 (the
+ * untabulated path). */
 typedef struct cslice {
     const gn_src_cache *c;
     int side, k;
     double w, cs, sn;
-    double th; /* θi, radians */
+    double th;  /* θ, radians */
+    double rho; /* √(x² + y²) */
 } cslice;
 
 static int prepare(const gn_src_cache *c, const double i[3], cslice *q)
@@ -258,9 +293,10 @@ static int prepare(const gn_src_cache *c, const double i[3], cslice *q)
     q->side = i[2] < 0;
     if (!c->sl[q->side] || i[2] == 0)
         return -1;
-    double r = hypot(i[0], i[1]);
+    double r = sqrt(i[0] * i[0] + i[1] * i[1]); /* unit vectors: no hypot's care */
     double t = polar(r, fabs(i[2]));
     q->th = t;
+    q->rho = r;
     q->cs = r > 0 ? i[0] / r : 1;
     q->sn = r > 0 ? i[1] / r : 0;
     double x = t / c->step;
@@ -274,8 +310,15 @@ static int prepare(const gn_src_cache *c, const double i[3], cslice *q)
     return 0;
 }
 
-/* Bilinear read of a node's table at the square position (u, v) of hemisphere h. */
-static double table_at(const gn_src_cache *c, const float *t, int h, double u, double v)
+/* A bilinear read's position in hemisphere h at the square position (u, v): the block
+ * offsets of its four corners for node 0 (node k: + 16·k) and the weights along a and b.
+ * Both bracketing nodes are read at the same position, so it is computed once. */
+typedef struct tpos {
+    size_t off[4]; /* (a, b), (a, b + 1), (a + 1, b), (a + 1, b + 1) */
+    double fx, fy;
+} tpos;
+
+static tpos table_pos(const gn_src_cache *c, int h, double u, double v)
 {
     int r = c->res;
     double x = u * r - 0.5, y = v * r - 0.5;
@@ -286,26 +329,37 @@ static double table_at(const gn_src_cache *c, const float *t, int h, double u, d
         a = r - 2;
     if (b > r - 2)
         b = r - 2;
-    double fx = x - a, fy = y - b;
-    const float *p = t + ((size_t)h * r + a) * r + b;
-    return (1 - fx) * ((1 - fy) * p[0] + fy * p[1]) + fx * ((1 - fy) * p[r] + fy * p[r + 1]);
+    tpos p = {{tile_index(c, h, a, b, 0), tile_index(c, h, a, b + 1, 0),
+               tile_index(c, h, a + 1, b, 0), tile_index(c, h, a + 1, b + 1, 0)},
+              x - a,
+              y - b};
+    return p;
 }
 
-static double blend(const cslice *q, const double o[3])
+/* Bilinear read of a node's values t (its block + 16·k) at a prepared position. */
+static double table_at(const float *t, const tpos *q)
 {
-    /* o rotated by −φi */
+    double fx = q->fx, fy = q->fy;
+    return (1 - fx) * ((1 - fy) * t[q->off[0]] + fy * t[q->off[1]]) +
+           fx * ((1 - fy) * t[q->off[2]] + fy * t[q->off[3]]);
+}
+
+/* The node pair of q read at the square position sq of hemisphere h, blended. */
+static double node_pair(const cslice *q, int h, const double sq[2])
+{
+    const gn_src_cache *c = q->c;
+    tpos p = table_pos(c, h, sq[0], sq[1]);
+    const float *t = c->blk[q->side] + 16 * (size_t)q->k;
+    double a = q->w < 1 ? table_at(t, &p) : 0;
+    double b = q->w > 0 ? table_at(t + 16, &p) : 0;
+    return (1 - q->w) * a + q->w * b;
+}
+
+/* The untabulated path: the slices of q's node pair at o turned by −φ. */
+static double blend_slices(const cslice *q, const double o[3])
+{
     double v[3] = {q->cs * o[0] + q->sn * o[1], -q->sn * o[0] + q->cs * o[1], o[2]};
     const gn_src_cache *c = q->c;
-    if (c->res > 0) {
-        if (v[2] == 0)
-            return 0;
-        double sq[2];
-        disk_to_square(v[0], v[1], sq);
-        int h = v[2] < 0;
-        double a = q->w < 1 ? table_at(c, c->tab[q->side][q->k], h, sq[0], sq[1]) : 0;
-        double b = q->w > 0 ? table_at(c, c->tab[q->side][q->k + 1], h, sq[0], sq[1]) : 0;
-        return (1 - q->w) * a + q->w * b;
-    }
     double a = q->w < 1 ? c->src.slice_eval(c->sl[q->side][q->k], v) : 0;
     double b = q->w > 0 ? c->src.slice_eval(c->sl[q->side][q->k + 1], v) : 0;
     return (1 - q->w) * a + q->w * b;
@@ -324,17 +378,52 @@ static double conf_at(const cslice *q)
     return (1 - f) * w[j] + f * w[j + 1];
 }
 
-/* The forward term T(i→o) and its confidence (*cf); 0 and 1 where i's side is not
- * tabulated. */
-static double forward(const gn_src_cache *c, const double i[3], const double o[3], double *cf)
+/* The terms of a pair (a, b) prepared as qa, qb (NULL: a's side or b's not tabulated, or
+ * grazing: that term is 0): *fab = T(a→b), the table of a's nodes read at b turned by −φa,
+ * and, when fba is not NULL, *fba = T(b→a). In the tables, the relative azimuth of b in a's
+ * frame comes from the cross and dot products of their (x, y): the same products, the
+ * cross negated, when a and b swap, so T(b→a) here is bitwise T(b→a) computed with b first
+ * (square_dir's mirror) — the sums are reciprocal bit for bit — and one atan serves both
+ * terms. A direction at the pole (ρ = 0) reads the other's own azimuth. */
+static void terms(const cslice *qa, const double a[3], const cslice *qb, const double b[3],
+                  double *fab, double *fba)
 {
-    cslice q;
-    if (prepare(c, i, &q)) {
-        *cf = 1;
-        return 0;
+    *fab = 0;
+    if (fba)
+        *fba = 0;
+    const cslice *q = qa ? qa : qb;
+    if (!q)
+        return;
+    const gn_src_cache *c = q->c;
+    if (c->res <= 0) { /* kept slices, each evaluated at the turned direction */
+        if (qa)
+            *fab = blend_slices(qa, b);
+        if (fba && qb)
+            *fba = blend_slices(qb, a);
+        return;
     }
-    *cf = conf_at(&q);
-    return blend(&q, o);
+    double ra = qa ? qa->rho : sqrt(a[0] * a[0] + a[1] * a[1]);
+    double rb = qb ? qb->rho : sqrt(b[0] * b[0] + b[1] * b[1]);
+    double d, s;
+    if (ra == 0 && rb == 0)
+        d = 1, s = 0;
+    else if (ra == 0) /* T(a→b) at b's own azimuth; T(b→a) at the centre */
+        d = b[0], s = b[1];
+    else if (rb == 0) /* T(b→a) at a's own azimuth (mirrored below); T(a→b) at the centre */
+        d = a[0], s = -a[1];
+    else
+        d = a[0] * b[0] + a[1] * b[1], s = a[0] * b[1] - a[1] * b[0];
+    double ab[2];
+    square_dir(d, s, ab);
+    const double g = 0.5 / 0.9999999999999;
+    if (qa && b[2] != 0) {
+        double sq[2] = {ab[0] * rb * g + 0.5, ab[1] * rb * g + 0.5};
+        *fab = node_pair(qa, b[2] < 0, sq);
+    }
+    if (fba && qb && a[2] != 0) {
+        double sq[2] = {ab[0] * ra * g + 0.5, 0.5 - ab[1] * ra * g};
+        *fba = node_pair(qb, a[2] < 0, sq);
+    }
 }
 
 /* (ci·fio + co·foi) / (ci + co): the same value with the pairs swapped, bit for bit. */
@@ -345,16 +434,23 @@ static double recip(double ci, double fio, double co, double foi)
 
 static double cache_eval(void *ctx, const double i[3], const double o[3])
 {
-    double ci, co;
-    if ((i[2] > 0) != (o[2] > 0)) /* transmission; a grazing 0 falls in prepare or blend */
-        return forward(ctx, i, o, &ci);
-    double a = forward(ctx, i, o, &ci), b = forward(ctx, o, i, &co);
-    return recip(ci, a, co, b);
+    cslice qi, qo;
+    int hi = prepare(ctx, i, &qi) == 0;
+    double fio, foi;
+    if ((i[2] > 0) != (o[2] > 0)) { /* transmission: T(i→o) alone; a grazing 0 falls in
+                                        prepare or terms */
+        terms(hi ? &qi : NULL, i, NULL, o, &fio, NULL);
+        return fio;
+    }
+    int ho = prepare(ctx, o, &qo) == 0;
+    terms(hi ? &qi : NULL, i, ho ? &qo : NULL, o, &fio, &foi);
+    return recip(hi ? conf_at(&qi) : 1, fio, ho ? conf_at(&qo) : 1, foi);
 }
 
 /* A cache slice keeps i (the reversed term of reflection) with its prepared lookup. */
 typedef struct cslice_i {
     cslice q;
+    int ok; /* prepare succeeded */
     double i[3];
     double conf; /* of i */
 } cslice_i;
@@ -366,9 +462,8 @@ static void *cache_slice_new(void *ctx, const double i[3])
         return NULL;
     memcpy(q->i, i, sizeof q->i);
     q->conf = 1;
-    if (prepare(ctx, i, &q->q))
-        q->q.k = -1;
-    else
+    q->ok = prepare(ctx, i, &q->q) == 0;
+    if (q->ok)
         q->conf = conf_at(&q->q);
     q->q.c = ctx;
     return q;
@@ -378,11 +473,15 @@ static void *cache_slice_new(void *ctx, const double i[3])
 static double cache_slice_eval(void *p, const double o[3])
 {
     const cslice_i *q = p;
-    double f = q->q.k < 0 ? 0 : blend(&q->q, o);
-    if ((q->i[2] > 0) != (o[2] > 0))
+    cslice qo;
+    double f, b;
+    if ((q->i[2] > 0) != (o[2] > 0)) {
+        terms(q->ok ? &q->q : NULL, q->i, NULL, o, &f, NULL);
         return f;
-    double co, b = forward(q->q.c, o, q->i, &co);
-    return recip(q->conf, f, co, b);
+    }
+    int ho = prepare(q->q.c, o, &qo) == 0;
+    terms(q->ok ? &q->q : NULL, q->i, ho ? &qo : NULL, o, &f, &b);
+    return recip(q->conf, f, ho ? conf_at(&qo) : 1, b);
 }
 
 static void cache_slice_free(void *p)
