@@ -21,6 +21,7 @@ add_library(gn_bsdf STATIC
   ttree_build.c
   ttree_parse.c
   ttree_fmt.c
+  ttree_many.c
   klems_basis.c
   klems_build.c
   bxml.c

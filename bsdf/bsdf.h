@@ -392,6 +392,14 @@ typedef struct gn_ttree_stats {
 int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_ttree_opts *o,
                    gn_ttree_stats *st, gn_err *e);
 
+/* gn_ttree_build(t[k], parts[k], src, &o[k], st ? &st[k] : NULL) for k < n (≤ 4), on one
+ * thread each when concurrent (src must then be thread-safe, as the builder's own threads
+ * need anyway), else one after another; the trees are the same either way. The first
+ * failing component's code and message; st may be NULL. (ttree_many.c) */
+int gn_ttree_build_parts(int n, gn_ttree *const *t, const gn_part *parts,
+                         const gn_bsdf_src *src, const gn_ttree_opts *o, gn_ttree_stats *st,
+                         int concurrent, gn_err *e);
+
 /* ------------------------------------------------------------------ Klems */
 
 #define GN_KLEMS_MAXBANDS 16

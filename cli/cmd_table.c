@@ -279,60 +279,73 @@ static int run_table(int argc, char **argv, int klems)
         if (!rc)
             gn_src_cache2_src(cache2, &src);
     }
+    /* the tree components: options per part, then built side by side (gn_ttree_build_parts) */
+    gn_ttree_opts tos[4];
+    gn_ttree_stats tss[4];
+    gn_ttree *tts[4];
+    gn_part tps[4];
+    int ntp = 0;
     for (int p = 0; p < 4 && !rc; p++) {
         if (!(parts & (1u << p)))
             continue;
         const char *pn = gn_part_name((gn_part)p);
         if (klems) {
             rc = gn_klems_build(&x.kl[p], (gn_part)p, &src, &basis, (int)ns, (int)th, &e);
-            if (!rc)
+            if (!rc) {
                 json_object_set_new(jparts, pn, json_pack("{s:s,s:i}", "basis", basis.name,
                                                           "samples", (int)ns));
-        } else {
-            gn_ttree_opts to;
-            gn_ttree_opts_default(&to);
-            to.rank = rk;
-            to.max_lg = (int)res;
-            /* TT4: local refinement to 2^8 from a 2^5 grid by default (bench_ttree: 0.23
-             * held-out at 3 MB against 0.65 for a plain 2^6 tree of 2.3 MB) */
-            to.deep_lg = deep >= 0 ? (int)deep : rk == 4 ? 8 : 0;
-            if (rk == 4 && !res_s && to.deep_lg > 5)
-                to.max_lg = 5;
-            to.tolerance = tol;
-            to.error_budget = bud;
-            to.max_bytes = (size_t)maxb;
-            if (rk == 4 && !maxb_s && to.deep_lg > to.max_lg)
-                to.max_bytes = CLI_TT4_MAX_BYTES;
-            to.nthreads = (int)th;
-            to.reciprocal = !norecip;
-            /* the interpolant's reflection is reciprocal itself: no second evaluation */
-            to.src_reciprocal = in.r.kind == GN_REPR_INTERP;
-            if (!quiet && cli_progress(0)) {
-                to.progress = tree_progress;
-                to.progress_ctx = (void *)pn;
+                x.has[p] = 1;
             }
-            gn_ttree_stats ts;
-            memset(&ts, 0, sizeof ts);
-            rc = gn_ttree_build(&x.tt[p], (gn_part)p, &src, &to, &ts, &e);
-            if (to.progress)
-                fputc('\n', stderr);
-            if (!rc)
-                json_object_set_new(
-                    jparts, pn,
-                    json_pack("{s:i,s:f,s:I,s:I,s:I,s:f,s:f,s:f,s:I,s:b}", "max_lg", ts.max_lg,
-                              "tolerance", ts.tolerance, "nodes", (json_int_t)ts.nodes,
-                              "leaves", (json_int_t)ts.leaves, "values", (json_int_t)ts.values,
-                              "est_rel_rms", ts.est_rel_rms, "reciprocity_gap", ts.recip_gap,
-                              "seconds", ts.seconds, "text_bytes", (json_int_t)ts.text_bytes,
-                              "master_capped", ts.master_capped));
-            if (!rc && ts.master_capped && !quiet)
-                fprintf(stderr,
-                        "gonio ttree: %s: the sampling tree reached its memory bound (%zu "
-                        "nodes); the tree is refined unevenly — give --max-bytes or --res\n",
-                        pn, to.max_master_nodes);
+            continue;
         }
-        if (!rc)
-            x.has[p] = 1;
+        gn_ttree_opts *to = &tos[ntp];
+        gn_ttree_opts_default(to);
+        to->rank = rk;
+        to->max_lg = (int)res;
+        /* TT4: local refinement to 2^8 from a 2^5 grid by default (bench_ttree: 0.23
+         * held-out at 3 MB against 0.65 for a plain 2^6 tree of 2.3 MB) */
+        to->deep_lg = deep >= 0 ? (int)deep : rk == 4 ? 8 : 0;
+        if (rk == 4 && !res_s && to->deep_lg > 5)
+            to->max_lg = 5;
+        to->tolerance = tol;
+        to->error_budget = bud;
+        to->max_bytes = (size_t)maxb;
+        if (rk == 4 && !maxb_s && to->deep_lg > to->max_lg)
+            to->max_bytes = CLI_TT4_MAX_BYTES;
+        to->nthreads = (int)th;
+        to->reciprocal = !norecip;
+        /* the interpolant's reflection is reciprocal itself: no second evaluation */
+        to->src_reciprocal = in.r.kind == GN_REPR_INTERP;
+        if (!quiet && cli_progress(0) && ntp == 0) { /* the first component's progress */
+            to->progress = tree_progress;
+            to->progress_ctx = (void *)pn;
+        }
+        memset(&tss[ntp], 0, sizeof tss[ntp]);
+        tts[ntp] = &x.tt[p];
+        tps[ntp++] = (gn_part)p;
+    }
+    /* side by side unless one thread was asked for */
+    if (!rc && ntp)
+        rc = gn_ttree_build_parts(ntp, tts, tps, &src, tos, tss, th != 1, &e);
+    if (ntp && tos[0].progress)
+        fputc('\n', stderr);
+    for (int k = 0; k < ntp && !rc; k++) {
+        const gn_ttree_stats *ts = &tss[k];
+        const char *pn = gn_part_name(tps[k]);
+        json_object_set_new(
+            jparts, pn,
+            json_pack("{s:i,s:f,s:I,s:I,s:I,s:f,s:f,s:f,s:I,s:b}", "max_lg", ts->max_lg,
+                      "tolerance", ts->tolerance, "nodes", (json_int_t)ts->nodes, "leaves",
+                      (json_int_t)ts->leaves, "values", (json_int_t)ts->values, "est_rel_rms",
+                      ts->est_rel_rms, "reciprocity_gap", ts->recip_gap, "seconds",
+                      ts->seconds, "text_bytes", (json_int_t)ts->text_bytes, "master_capped",
+                      ts->master_capped));
+        if (ts->master_capped && !quiet)
+            fprintf(stderr,
+                    "gonio ttree: %s: the sampling tree reached its memory bound (%zu "
+                    "nodes); the tree is refined unevenly — give --max-bytes or --res\n",
+                    pn, tos[k].max_master_nodes);
+        x.has[tps[k]] = 1;
     }
     double t_build = cli_wall() - t1;
     long long bytes = 0;

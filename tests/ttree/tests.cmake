@@ -25,3 +25,5 @@ target_include_directories(test_ttree_graze PRIVATE ${CMAKE_SOURCE_DIR}/tests/bs
 gn_test(test_ttree_nodecap SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_nodecap.c LIBS gn_bsdf
         TIMEOUT 600 LABELS "ttree;tsan")
 target_include_directories(test_ttree_nodecap PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
+gn_test(test_ttree_parts SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_parts.c LIBS gn_bsdf
+        TIMEOUT 300 LABELS "ttree;tsan")
