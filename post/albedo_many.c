@@ -1,9 +1,8 @@
 /* albedo_many.c — gn_src_albedo for a list of (source, incident direction) jobs on
  * threads: `gonio ttree` reports R(θi)/T(θi) of its source and of the written XML at seven
  * incidences, each a 2·n² quadrature; the jobs are independent, so they share the cores. */
-#include "post.h"
+#include "internal.h"
 
-#include <pthread.h>
 #include <stdatomic.h>
 
 typedef struct job {
@@ -32,16 +31,5 @@ void gn_src_albedo_many(int n, const gn_bsdf_src *const *srcs, const double (*di
     atomic_init(&j.next, 0);
     if (nthreads <= 0)
         nthreads = 2;
-    if (nthreads > 8)
-        nthreads = 8;
-    if (nthreads > n)
-        nthreads = n;
-    pthread_t t[8];
-    int started = 0;
-    for (int k = 1; k < nthreads; k++)
-        if (pthread_create(&t[started], NULL, worker, &j) == 0)
-            started++;
-    worker(&j); /* this thread works too; with no helper threads it does all */
-    for (int k = 0; k < started; k++)
-        pthread_join(t[k], NULL);
+    gn_post_team(nthreads < n ? nthreads : n, worker, &j);
 }

@@ -7,6 +7,12 @@
 
 #include <stddef.h>
 
+/* Run fn(arg) on nthreads threads at once (clamped to 1 … GN_POST_TEAM_MAX; the caller is
+ * one of them), and return when all have: fn takes its work from arg, thread-safely, so a
+ * thread that cannot be started leaves its share to the others. (team.c) */
+#define GN_POST_TEAM_MAX 8
+void gn_post_team(int nthreads, void *(*fn)(void *), void *arg);
+
 /* One point of a time series: value v with its uncertainty s at time t. */
 typedef struct norm_pt {
     double t, v, s;

@@ -23,7 +23,7 @@
  * gn_interp_eval's symmetrisation, from the tables. Transmission is T(i→o) only. The
  * slices are built on nthreads threads; their slice_eval must be read-only (the
  * interpolant's and gn_walter_src's are). */
-#include "post.h"
+#include "internal.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -196,14 +196,7 @@ int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, int table_res, uns
                 c->conf[side][k] = 1;
         }
         job j = {c, side, 0, 0, PTHREAD_MUTEX_INITIALIZER};
-        pthread_t th[8];
-        int started = 0;
-        for (int k = 0; k < nthreads - 1; k++)
-            if (pthread_create(&th[k], NULL, worker, &j) == 0)
-                started++;
-        worker(&j);
-        for (int k = 0; k < started; k++)
-            pthread_join(th[k], NULL);
+        gn_post_team(nthreads, worker, &j);
         pthread_mutex_destroy(&j.lock);
         if (j.fail)
             rc = gn_err_set(e, GN_ENOMEM, "source cache: a slice could not be made");

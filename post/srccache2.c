@@ -21,14 +21,13 @@
  * c the source's confidence (gn_interp_src_conf; 1 for other sources) at the nodes,
  * blended with the tables' weights; both orders compute the same two terms with the same
  * operations, so the value is bitwise reciprocal. Transmission is T(i→o) only. */
-#include "post.h"
+#include "internal.h"
 
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define SC2_MAX_THREADS 8
 
 struct gn_src_cache2 {
     gn_bsdf_src src;
@@ -155,18 +154,9 @@ int gn_src_cache2_new(const gn_bsdf_src *src, int nodes, int table_res, unsigned
     }
     if (!rc) {
         if (nthreads <= 0)
-            nthreads = 2;
-        if (nthreads > SC2_MAX_THREADS)
-            nthreads = SC2_MAX_THREADS;
+            nthreads = 2; /* gn_post_team caps it */
         job j = {c, 0, 2 * (int)nn, 0, PTHREAD_MUTEX_INITIALIZER};
-        pthread_t th[SC2_MAX_THREADS];
-        int started = 0;
-        for (int k = 0; k < nthreads - 1; k++)
-            if (pthread_create(&th[k], NULL, worker, &j) == 0)
-                started++;
-        worker(&j);
-        for (int k = 0; k < started; k++)
-            pthread_join(th[k], NULL);
+        gn_post_team(nthreads, worker, &j);
         pthread_mutex_destroy(&j.lock);
         if (j.fail)
             rc = gn_err_set(e, GN_ENOMEM,
