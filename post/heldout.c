@@ -5,9 +5,12 @@
  * §1.8, §5); and directional albedo of a source by quadrature over the projected disk.
  * rel_rms = √(Σ(f̂ − f)²/Σf²) (peak-dominated), log_rms = RMS ln((f̂ + 1e-3)/(f⁺ + 1e-3)),
  * unweighted over the points, as notes/interp.md §2 defines them. */
-#include "post.h"
+#include "internal.h"
 
 #include <jansson.h>
+
+#include <stdatomic.h>
+#include <unistd.h>
 
 #include <math.h>
 #include <stdio.h>
@@ -106,43 +109,127 @@ static void pair(const gn_bsdf_src *src, const double i[3], const double o[3], d
     }
 }
 
-void gn_truth_errors(const gn_truth *t, const gn_bsdf_src *src, int hemisphere, int reverse,
-                     gn_herr2 *out)
+/* The points are scored in chunks of SCORE_CHUNK, taken by the threads in turn; each
+ * chunk's sums are kept apart and added in chunk order at the end, so the figures do not
+ * depend on the number of threads or on which thread took which chunk. */
+#define SCORE_CHUNK 512
+
+typedef struct chunk_acc {
+    acc fw, rv;
+    double gap;
+} chunk_acc;
+
+typedef struct score_job {
+    const gn_bsdf_src *src;
+    int hemisphere, reverse;
+    const gn_truth *t;    /* either a truth list … */
+    const gn_fit_data *d; /* … or a data set's samples with held == held (≥ 0) or all */
+    int held;
+    size_t n, nchunks;
+    chunk_acc *part;
+    atomic_size_t next;
+} score_job;
+
+/* Point k of the job as (i, o, y); 0 when it is not scored (other side, not held out). */
+static int score_point(const score_job *j, size_t k, double i[3], double o[3], double *y)
+{
+    if (j->t) {
+        const double *v = j->t->v + 5 * k;
+        gn_dir_from_pab(v[0], v[1], i);
+        gn_dir_from_pab(v[2], v[3], o);
+        *y = v[4];
+    } else {
+        const gn_fit_sample *s = &j->d->s[k];
+        if (j->held >= 0 && s->held != j->held)
+            return 0;
+        memcpy(i, s->i, sizeof s->i);
+        memcpy(o, s->o, sizeof s->o);
+        *y = s->y;
+    }
+    int refl = i[2] * o[2] > 0;
+    return !((j->hemisphere == 'r' && !refl) || (j->hemisphere == 't' && refl));
+}
+
+static void *score_worker(void *arg)
+{
+    score_job *j = arg;
+    for (;;) {
+        size_t c = atomic_fetch_add(&j->next, 1);
+        if (c >= j->nchunks)
+            return NULL;
+        chunk_acc *a = &j->part[c];
+        size_t end = (c + 1) * SCORE_CHUNK < j->n ? (c + 1) * SCORE_CHUNK : j->n;
+        for (size_t k = c * SCORE_CHUNK; k < end; k++) {
+            double i[3], o[3], y;
+            if (score_point(j, k, i, o, &y))
+                pair(j->src, i, o, y, &a->fw, j->reverse ? &a->rv : NULL, &a->gap);
+        }
+    }
+}
+
+static void acc_merge(acc *into, const acc *a)
+{
+    into->n += a->n;
+    into->se += a->se;
+    into->ss += a->ss;
+    into->sl += a->sl;
+}
+
+/* Score the job on the machine's cores (the source's eval must be thread-safe, as every
+ * gn_bsdf_src's is: they only read their model). Falls back to one thread when the chunk
+ * table cannot be had. */
+static void score_run(score_job *j, gn_herr2 *out)
 {
     acc fw = {0}, rv = {0};
     double gap = 0;
-    for (size_t k = 0; k < t->n; k++) {
-        const double *v = t->v + 5 * k;
-        double i[3], o[3];
-        gn_dir_from_pab(v[0], v[1], i);
-        gn_dir_from_pab(v[2], v[3], o);
-        int refl = i[2] * o[2] > 0;
-        if ((hemisphere == 'r' && !refl) || (hemisphere == 't' && refl))
-            continue;
-        pair(src, i, o, v[4], &fw, reverse ? &rv : NULL, &gap);
+    j->nchunks = (j->n + SCORE_CHUNK - 1) / SCORE_CHUNK;
+    chunk_acc one;
+    j->part = j->nchunks > 1 ? calloc(j->nchunks, sizeof *j->part) : NULL;
+    atomic_init(&j->next, 0);
+    if (j->part) {
+        long nc = sysconf(_SC_NPROCESSORS_ONLN);
+        int nth = nc < 1 ? 1 : (nc > GN_POST_TEAM_MAX ? GN_POST_TEAM_MAX : (int)nc);
+        if ((size_t)nth > j->nchunks)
+            nth = (int)j->nchunks;
+        gn_post_team(nth, score_worker, j);
+    } else {
+        /* one chunk (or no memory for the table): everything in one sum */
+        memset(&one, 0, sizeof one);
+        for (size_t k = 0; k < j->n; k++) {
+            double i[3], o[3], y;
+            if (score_point(j, k, i, o, &y))
+                pair(j->src, i, o, y, &one.fw, j->reverse ? &one.rv : NULL, &one.gap);
+        }
     }
+    size_t nparts = j->part ? j->nchunks : 1;
+    for (size_t c = 0; c < nparts; c++) {
+        const chunk_acc *a = j->part ? &j->part[c] : &one;
+        acc_merge(&fw, &a->fw);
+        acc_merge(&rv, &a->rv);
+        if (a->gap > gap)
+            gap = a->gap;
+    }
+    free(j->part);
+    j->part = NULL;
     out->fwd = acc_done(&fw);
-    out->rev = reverse ? acc_done(&rv) : out->fwd;
-    out->recip_gap = reverse ? gap : 0;
+    out->rev = j->reverse ? acc_done(&rv) : out->fwd;
+    out->recip_gap = j->reverse ? gap : 0;
+}
+
+void gn_truth_errors(const gn_truth *t, const gn_bsdf_src *src, int hemisphere, int reverse,
+                     gn_herr2 *out)
+{
+    score_job j = {
+        .src = src, .hemisphere = hemisphere, .reverse = reverse, .t = t, .held = -1, .n = t->n};
+    score_run(&j, out);
 }
 
 void gn_data_errors(const gn_fit_data *d, int held, const gn_bsdf_src *src, int hemisphere,
                     int reverse, gn_herr2 *out)
 {
-    acc fw = {0}, rv = {0};
-    double gap = 0;
-    for (size_t k = 0; k < d->n; k++) {
-        const gn_fit_sample *s = &d->s[k];
-        if (held >= 0 && s->held != held)
-            continue;
-        int refl = s->i[2] * s->o[2] > 0;
-        if ((hemisphere == 'r' && !refl) || (hemisphere == 't' && refl))
-            continue;
-        pair(src, s->i, s->o, s->y, &fw, reverse ? &rv : NULL, &gap);
-    }
-    out->fwd = acc_done(&fw);
-    out->rev = reverse ? acc_done(&rv) : out->fwd;
-    out->recip_gap = reverse ? gap : 0;
+    score_job j = {
+        .src = src, .hemisphere = hemisphere, .reverse = reverse, .d = d, .held = held, .n = d->n};
+    score_run(&j, out);
 }
 
 void gn_src_albedo(const gn_bsdf_src *src, const double i[3], int n, double *R, double *T)

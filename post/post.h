@@ -269,7 +269,8 @@ typedef struct gn_herr2 {
 } gn_herr2;
 
 /* Errors of src (pab-opto frame) at the truth points of one hemisphere ('r', 't', or 0 for
- * all); reverse 0: rev = fwd and no gap. */
+ * all); reverse 0: rev = fwd and no gap. Scored on all cores in fixed chunks summed in
+ * order (the same figures for any thread count), so src->eval must be thread-safe. */
 void gn_truth_errors(const gn_truth *t, const gn_bsdf_src *src, int hemisphere, int reverse,
                      gn_herr2 *out);
 

@@ -3,11 +3,15 @@
  * whose errors are known by construction (a scaled truth gives rel-RMS = the scale − 1
  * exactly; log-RMS by the formula evaluated here), the reversed argument order on a
  * deliberately non-reciprocal source, and the quadrature albedo against a constant (exact)
- * and against bsdf/'s independent visible-normal quadrature (gn_walter_albedo). */
+ * and against bsdf/'s independent visible-normal quadrature (gn_walter_albedo); and the
+ * threaded scoring of many points (post/heldout.c's chunks on all cores) against sums
+ * written here in long double, with every point evaluated exactly once per order. */
 #include "check.h"
 #include "post.h"
 
 #include <math.h>
+#include <stdatomic.h>
+#include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
@@ -110,7 +114,8 @@ static void albedo(void)
     CHECK_NEAR(T, M_PI * c, 1e-12, 0);
 
     /* a rough Walter model against bsdf/'s visible-normal quadrature */
-    gn_walter_params p = {GN_MODEL_WALTER, 0.1, 0.8, 0.04, 0.3, 0.3, 0.3, 0.6, 0.04, 0.35, 1, 1.5, 0};
+    gn_walter_params p = {
+        GN_MODEL_WALTER, 0.1, 0.8, 0.04, 0.3, 0.3, 0.3, 0.6, 0.04, 0.35, 1, 1.5, 0};
     gn_walter m;
     gn_err e;
     CHECK(gn_walter_init(&m, &p, &e) == 0);
@@ -126,9 +131,95 @@ static void albedo(void)
     }
 }
 
+/* A non-reciprocal source that counts its calls (from any thread). */
+typedef struct counted {
+    atomic_long calls;
+} counted;
+
+static double counted_eval(void *ctx, const double i[3], const double o[3])
+{
+    atomic_fetch_add(&((counted *)ctx)->calls, 1);
+    return 1.05 * model(i, o) + 0.01 * i[0];
+}
+
+static void many_points(void)
+{
+    /* 20 011 samples (not a multiple of the chunk size), a third held out, both sides. */
+    enum { N = 20011 };
+    gn_fit_data d;
+    memset(&d, 0, sizeof d);
+    d.s = calloc(N, sizeof *d.s);
+    CHECK(d.s != NULL);
+    if (!d.s)
+        return;
+    d.n = N;
+    unsigned long long x = 88172645463325252ull;
+    for (size_t k = 0; k < N; k++) {
+        gn_fit_sample *q = &d.s[k];
+        double v[6];
+        for (int c = 0; c < 6; c++) {
+            x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+            v[c] = (double)(x >> 11) / 9007199254740992.0;
+        }
+        double ti = 1.5 * v[0], pi_ = 6.28 * v[1], to = 1.5 * v[2], po = 6.28 * v[3];
+        q->i[0] = sin(ti) * cos(pi_), q->i[1] = sin(ti) * sin(pi_), q->i[2] = cos(ti);
+        q->o[0] = sin(to) * cos(po), q->o[1] = sin(to) * sin(po), q->o[2] = cos(to);
+        if (v[4] < 0.4)
+            q->o[2] = -q->o[2];
+        q->y = model(q->i, q->o) * (0.9 + 0.2 * v[5]);
+        q->held = k % 3 == 1;
+    }
+    const int hemis[3] = {'r', 't', 0};
+    for (int h = 0; h < 3; h++)
+        for (int held = -1; held <= 1; held++) {
+            long double se = 0, ss = 0, sl = 0, ser = 0, slr = 0;
+            long n = 0;
+            double gap = 0;
+            for (size_t k = 0; k < N; k++) {
+                const gn_fit_sample *q = &d.s[k];
+                int refl = q->i[2] * q->o[2] > 0;
+                if ((held >= 0 && q->held != held) || (hemis[h] == 'r' && !refl) ||
+                    (hemis[h] == 't' && refl))
+                    continue;
+                long double a = 1.05L * model(q->i, q->o) + 0.01L * q->i[0];
+                long double b = 1.05L * model(q->o, q->i) + 0.01L * q->o[0];
+                n++;
+                se += (a - q->y) * (a - q->y);
+                ser += (b - q->y) * (b - q->y);
+                ss += (long double)q->y * q->y;
+                long double la = logl((fmaxl(a, 0) + 1e-3L) / (q->y + 1e-3L));
+                long double lb = logl((fmaxl(b, 0) + 1e-3L) / (q->y + 1e-3L));
+                sl += la * la;
+                slr += lb * lb;
+                double m = fmax(fabs((double)a), fabs((double)b));
+                if (fabs((double)(a - b)) / m > gap)
+                    gap = fabs((double)(a - b)) / m;
+            }
+            counted c;
+            atomic_init(&c.calls, 0);
+            gn_bsdf_src src = {.ctx = &c, .eval = counted_eval};
+            gn_herr2 e;
+            gn_data_errors(&d, held, &src, hemis[h], 1, &e);
+            CHECK(e.fwd.n == (size_t)n && e.rev.n == (size_t)n);
+            CHECK_MSG(atomic_load(&c.calls) == 2 * n, "%ld calls for %ld points",
+                      (long)atomic_load(&c.calls), n);
+            CHECK_NEAR(e.fwd.rel_rms, (double)sqrtl(se / ss), 1e-12, 1e-10);
+            CHECK_NEAR(e.rev.rel_rms, (double)sqrtl(ser / ss), 1e-12, 1e-10);
+            CHECK_NEAR(e.fwd.log_rms, (double)sqrtl(sl / n), 1e-12, 1e-10);
+            CHECK_NEAR(e.rev.log_rms, (double)sqrtl(slr / n), 1e-12, 1e-10);
+            CHECK_NEAR(e.recip_gap, gap, 1e-12, 1e-9);
+            atomic_store(&c.calls, 0);
+            gn_data_errors(&d, held, &src, hemis[h], 0, &e);
+            CHECK(atomic_load(&c.calls) == n);
+            CHECK(e.rev.rel_rms == e.fwd.rel_rms && e.recip_gap == 0);
+        }
+    free(d.s);
+}
+
 int main(void)
 {
     truth_file();
     albedo();
+    many_points();
     return check_done("test_heldout");
 }
