@@ -82,9 +82,13 @@ double gn_interp_eval(const gn_interp *ip, const double i[3], const double o[3])
 
 /* A gn_bsdf_src for ip with the slice fast path (the displaced lobes for one incident
  * direction computed once). The frame is rotated about z by rot_deg first (90 − upphi for
- * RADIANCE's XML frame: src's vectors are in the rotated frame). eval and slice_eval are
- * gn_interp_eval's values (reciprocal reflection); a reflection slice_eval then costs one
- * displacement interpolation at o for the reversed term, a transmission one a lookup. */
+ * RADIANCE's XML frame: src's vectors are in the rotated frame). eval is gn_interp_eval.
+ * slice_eval is its transmission exactly (a lookup in the slice's displaced lobes); its
+ * reflection on an isotropic side is the same reciprocal formula with both forward terms
+ * blended linearly between as-built slices every 0.5° of θ (bitwise reciprocal, cheap),
+ * which is within a few per cent of eval where the peak is sharp (3.3 % worst at 200 × 200
+ * pairs of the walter-iso interpolant, at θi 75°), and on other sides the reversed term
+ * is one displacement interpolation at o. */
 void gn_interp_src(const gn_interp *ip, double rot_deg, gn_bsdf_src *src);
 
 /* For a source made by gn_interp_src: the as-built (forward, not symmetrised) values
