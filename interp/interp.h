@@ -86,8 +86,8 @@ double gn_interp_eval(const gn_interp *ip, const double i[3], const double o[3])
  * slice_eval is its transmission exactly (a lookup in the slice's displaced lobes); its
  * reflection on an isotropic side is the same reciprocal formula with both forward terms
  * blended linearly between as-built slices every 0.5° of θ (bitwise reciprocal, cheap),
- * which is within a few per cent of eval where the peak is sharp (3.3 % worst at 200 × 200
- * pairs of the walter-iso interpolant, at θi 75°), and on other sides the reversed term
+ * which is within a few per cent of eval where the peak is sharp (3.3 % worst over 40,000
+ * random o at the six measured θi of the walter-iso interpolant, at θi 75°, θo 60°), and on other sides the reversed term
  * is one displacement interpolation at o. */
 void gn_interp_src(const gn_interp *ip, double rot_deg, gn_bsdf_src *src);
 
