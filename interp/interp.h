@@ -38,7 +38,7 @@ const char *gn_symmetry_name(gn_isym s);
 typedef void (*gn_interp_progress_fn)(void *ctx, const char *stage, double frac);
 
 typedef struct gn_interp_opts {
-    gn_isym symmetry;    /* default AUTO */
+    gn_isym symmetry;        /* default AUTO */
     double grazing_cull_deg; /* drop samples with θo beyond 90 − this (default 0: none) */
     int nthreads;            /* ≤ 0: online CPUs, at most 8 */
     gn_interp_progress_fn progress;
@@ -50,14 +50,14 @@ void gn_interp_opts_default(gn_interp_opts *o);
 typedef struct gn_interp_stats {
     double seconds, seconds_lobes, seconds_mesh, seconds_plans;
     long peak_rss_kb;
-    gn_isym symmetry;      /* as detected or forced */
-    size_t nincident;          /* incident directions (after merging repeats) */
-    size_t nlobes;             /* total over all incident directions and sides */
+    gn_isym symmetry;                     /* as detected or forced */
+    size_t nincident;                     /* incident directions (after merging repeats) */
+    size_t nlobes;                        /* total over all incident directions and sides */
     size_t nvertices, nedges, ntriangles; /* of the mesh, symmetry copies included */
-    double theta_i_max_deg;    /* most grazing measured incidence */
-    int synthesized_normal;    /* 1: normal incidence was filled, not measured */
-    double fit_rel_rms;        /* lobes vs the samples they were fitted to */
-    char notes[8][160];        /* extrapolation, merges, culls — one line each */
+    double theta_i_max_deg;               /* most grazing measured incidence */
+    int synthesized_normal;               /* 1: normal incidence was filled, not measured */
+    double fit_rel_rms;                   /* lobes vs the samples they were fitted to */
+    char notes[8][160];                   /* extrapolation, merges, culls — one line each */
     int nnotes;
 } gn_interp_stats;
 
@@ -87,8 +87,8 @@ double gn_interp_eval(const gn_interp *ip, const double i[3], const double o[3])
  * reflection on an isotropic side is the same reciprocal formula with both forward terms
  * blended linearly between as-built slices every 0.5° of θ (bitwise reciprocal, cheap),
  * which is within a few per cent of eval where the peak is sharp (3.3 % worst over 40,000
- * random o at the six measured θi of the walter-iso interpolant, at θi 75°, θo 60°), and on other sides the reversed term
- * is one displacement interpolation at o. */
+ * random o at the six measured θi of the walter-iso interpolant, at θi 75°, θo 60°), and on other
+ * sides the reversed term is one displacement interpolation at o. */
 void gn_interp_src(const gn_interp *ip, double rot_deg, gn_bsdf_src *src);
 
 /* For a source made by gn_interp_src: the as-built (forward, not symmetrised) values
