@@ -83,7 +83,7 @@ double gn_interp_eval(const gn_interp *ip, const double i[3], const double o[3])
 /* A gn_bsdf_src for ip with the slice fast path (the displaced lobes for one incident
  * direction computed once). The frame is rotated about z by rot_deg first (90 − upphi for
  * RADIANCE's XML frame: src's vectors are in the rotated frame). eval is gn_interp_eval.
- * slice_eval is its transmission exactly (a lookup in the slice's displaced lobes); its
+ * slice_eval is its transmission to rounding (a lookup in the slice's displaced lobes); its
  * reflection on an isotropic side is the same reciprocal formula with both forward terms
  * blended linearly between as-built slices every 0.5° of θ (bitwise reciprocal, cheap),
  * which is within a few per cent of eval where the peak is sharp (3.3 % worst over 40,000
