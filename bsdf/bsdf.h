@@ -254,13 +254,17 @@ double gn_walter_pdf(const gn_walter *m, const double i[3], const double o[3]);
  * (for XML: RADIANCE's frame, DESIGN.md §3). eval must be safe to call from several
  * threads at once. The optional slice functions are a fast path for many o at one i:
  * slice_new(ctx, i) returns per-thread state for that incident direction (NULL: fall back
- * to eval), slice_eval(slice, o) = f(i, o), slice_free releases it. */
+ * to eval), slice_eval(slice, o) = f(i, o) (or the approximation of it that the source's
+ * maker documents), slice_free releases it. recip_refl 1 promises that eval(i, o) and
+ * eval(o, i) are bitwise equal whenever i and o are on one side (reflection), so the
+ * scorers (post/heldout.c) may check that order on probes instead of at every point. */
 typedef struct gn_bsdf_src {
     void *ctx;
     double (*eval)(void *ctx, const double i[3], const double o[3]);
     void *(*slice_new)(void *ctx, const double i[3]);
     double (*slice_eval)(void *slice, const double o[3]);
     void (*slice_free)(void *slice);
+    int recip_refl;
 } gn_bsdf_src;
 
 /* A source that evaluates a gn_walter model (m must outlive src). */

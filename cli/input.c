@@ -101,10 +101,11 @@ void cli_errors_print(const json_t *errs)
                    json_real_value(json_object_get(h, "log_rms")));
             json_t *r = json_object_get(h, "rel_rms_reversed");
             if (r)
-                printf("  reversed rel-RMS %.4g  log-RMS %.4g  reciprocity gap %.3g",
+                printf("  reversed rel-RMS %.4g  log-RMS %.4g  reciprocity gap %.3g (%lld pairs)",
                        json_real_value(r),
                        json_real_value(json_object_get(h, "log_rms_reversed")),
-                       json_real_value(json_object_get(h, "reciprocity_gap")));
+                       json_real_value(json_object_get(h, "reciprocity_gap")),
+                       (long long)json_integer_value(json_object_get(h, "reciprocity_pairs")));
             printf("\n");
         }
     }

@@ -670,6 +670,7 @@ void gn_interp_src(const gn_interp *ip, double rot_deg, gn_bsdf_src *src)
     x->s = sin(rot_deg * IP_DEG);
     src->ctx = x;
     src->eval = src_eval;
+    src->recip_refl = 1; /* gn_interp_eval's reflection: bitwise equal in both orders */
     src->slice_new = slice_new;
     src->slice_eval = slice_eval;
     src->slice_free = slice_free;

@@ -94,34 +94,27 @@ static gn_herr acc_done(const acc *a)
     return h;
 }
 
-/* Accumulate one pair: forward f̂(i, o), reversed f̂(o, i) and the gap between them. */
-static void pair(const gn_bsdf_src *src, const double i[3], const double o[3], double y, acc *fw,
-                 acc *rv, double *gap)
-{
-    double a = src->eval(src->ctx, i, o);
-    acc_add(fw, a, y);
-    if (rv) {
-        double b = src->eval(src->ctx, o, i);
-        acc_add(rv, b, y);
-        double m = fmax(fabs(a), fabs(b));
-        if (m > 1e-6 && fabs(a - b) / m > *gap)
-            *gap = fabs(a - b) / m;
-    }
-}
-
 /* The points are scored in chunks of SCORE_CHUNK, taken by the threads in turn; each
  * chunk's sums are kept apart and added in chunk order at the end, so the figures do not
  * depend on the number of threads or on which thread took which chunk. */
 #define SCORE_CHUNK 512
 
+/* With a source that promises bitwise reciprocal reflection (gn_bsdf_src.recip_refl), a
+ * reflection pair is evaluated in the reversed order only at every PROBE_STRIDE-th point,
+ * the others taking the forward value; one probe that differs and the job is scored again
+ * with both orders everywhere, so the figures never rest on a broken promise. */
+#define PROBE_STRIDE 16
+
 typedef struct chunk_acc {
     acc fw, rv;
     double gap;
+    size_t both; /* pairs evaluated in both orders */
+    int broken;  /* a probe found the two orders different */
 } chunk_acc;
 
 typedef struct score_job {
     const gn_bsdf_src *src;
-    int hemisphere, reverse;
+    int hemisphere, reverse, probe;
     const gn_truth *t;    /* either a truth list … */
     const gn_fit_data *d; /* … or a data set's samples with held == held (≥ 0) or all */
     int held;
@@ -150,6 +143,34 @@ static int score_point(const score_job *j, size_t k, double i[3], double o[3], d
     return !((j->hemisphere == 'r' && !refl) || (j->hemisphere == 't' && refl));
 }
 
+/* Points [begin, end) into a: forward f̂(i, o), with j->reverse also reversed f̂(o, i) and
+ * the largest relative gap between the two. */
+static void score_range(const score_job *j, size_t begin, size_t end, chunk_acc *a)
+{
+    const gn_bsdf_src *src = j->src;
+    for (size_t k = begin; k < end; k++) {
+        double i[3], o[3], y;
+        if (!score_point(j, k, i, o, &y))
+            continue;
+        double f = src->eval(src->ctx, i, o);
+        acc_add(&a->fw, f, y);
+        if (!j->reverse)
+            continue;
+        int promised = j->probe && i[2] * o[2] > 0;
+        double b = f;
+        if (!promised || k % PROBE_STRIDE == 0) {
+            b = src->eval(src->ctx, o, i);
+            a->both++;
+            if (promised && memcmp(&b, &f, sizeof b) != 0)
+                a->broken = 1;
+        }
+        acc_add(&a->rv, b, y);
+        double m = fmax(fabs(f), fabs(b));
+        if (m > 1e-6 && fabs(f - b) / m > a->gap)
+            a->gap = fabs(f - b) / m;
+    }
+}
+
 static void *score_worker(void *arg)
 {
     score_job *j = arg;
@@ -157,13 +178,8 @@ static void *score_worker(void *arg)
         size_t c = atomic_fetch_add(&j->next, 1);
         if (c >= j->nchunks)
             return NULL;
-        chunk_acc *a = &j->part[c];
         size_t end = (c + 1) * SCORE_CHUNK < j->n ? (c + 1) * SCORE_CHUNK : j->n;
-        for (size_t k = c * SCORE_CHUNK; k < end; k++) {
-            double i[3], o[3], y;
-            if (score_point(j, k, i, o, &y))
-                pair(j->src, i, o, y, &a->fw, j->reverse ? &a->rv : NULL, &a->gap);
-        }
+        score_range(j, c * SCORE_CHUNK, end, &j->part[c]);
     }
 }
 
@@ -180,40 +196,47 @@ static void acc_merge(acc *into, const acc *a)
  * table cannot be had. */
 static void score_run(score_job *j, gn_herr2 *out)
 {
-    acc fw = {0}, rv = {0};
-    double gap = 0;
-    j->nchunks = (j->n + SCORE_CHUNK - 1) / SCORE_CHUNK;
-    chunk_acc one;
-    j->part = j->nchunks > 1 ? calloc(j->nchunks, sizeof *j->part) : NULL;
-    atomic_init(&j->next, 0);
-    if (j->part) {
-        long nc = sysconf(_SC_NPROCESSORS_ONLN);
-        int nth = nc < 1 ? 1 : (nc > GN_POST_TEAM_MAX ? GN_POST_TEAM_MAX : (int)nc);
-        if ((size_t)nth > j->nchunks)
-            nth = (int)j->nchunks;
-        gn_post_team(nth, score_worker, j);
-    } else {
-        /* one chunk (or no memory for the table): everything in one sum */
+    j->probe = j->reverse && j->src->recip_refl;
+    for (;;) {
+        acc fw = {0}, rv = {0};
+        double gap = 0;
+        size_t both = 0;
+        int broken = 0;
+        j->nchunks = (j->n + SCORE_CHUNK - 1) / SCORE_CHUNK;
+        chunk_acc one;
         memset(&one, 0, sizeof one);
-        for (size_t k = 0; k < j->n; k++) {
-            double i[3], o[3], y;
-            if (score_point(j, k, i, o, &y))
-                pair(j->src, i, o, y, &one.fw, j->reverse ? &one.rv : NULL, &one.gap);
+        j->part = j->nchunks > 1 ? calloc(j->nchunks, sizeof *j->part) : NULL;
+        atomic_init(&j->next, 0);
+        if (j->part) {
+            long nc = sysconf(_SC_NPROCESSORS_ONLN);
+            int nth = nc < 1 ? 1 : (nc > GN_POST_TEAM_MAX ? GN_POST_TEAM_MAX : (int)nc);
+            if ((size_t)nth > j->nchunks)
+                nth = (int)j->nchunks;
+            gn_post_team(nth, score_worker, j);
+        } else {
+            score_range(j, 0, j->n, &one); /* one chunk, or no memory for the table */
         }
+        size_t nparts = j->part ? j->nchunks : 1;
+        for (size_t c = 0; c < nparts; c++) {
+            const chunk_acc *a = j->part ? &j->part[c] : &one;
+            acc_merge(&fw, &a->fw);
+            acc_merge(&rv, &a->rv);
+            gap = fmax(gap, a->gap);
+            both += a->both;
+            broken |= a->broken;
+        }
+        free(j->part);
+        j->part = NULL;
+        if (broken && j->probe) {
+            j->probe = 0; /* the promise did not hold: both orders everywhere */
+            continue;
+        }
+        out->fwd = acc_done(&fw);
+        out->rev = j->reverse ? acc_done(&rv) : out->fwd;
+        out->recip_gap = j->reverse ? gap : 0;
+        out->recip_pairs = j->reverse ? both : 0;
+        return;
     }
-    size_t nparts = j->part ? j->nchunks : 1;
-    for (size_t c = 0; c < nparts; c++) {
-        const chunk_acc *a = j->part ? &j->part[c] : &one;
-        acc_merge(&fw, &a->fw);
-        acc_merge(&rv, &a->rv);
-        if (a->gap > gap)
-            gap = a->gap;
-    }
-    free(j->part);
-    j->part = NULL;
-    out->fwd = acc_done(&fw);
-    out->rev = j->reverse ? acc_done(&rv) : out->fwd;
-    out->recip_gap = j->reverse ? gap : 0;
 }
 
 void gn_truth_errors(const gn_truth *t, const gn_bsdf_src *src, int hemisphere, int reverse,
@@ -268,6 +291,7 @@ static json_t *herr_json(const gn_herr2 *h, int reverse)
         json_object_set_new(o, "rel_rms_reversed", NUM(h->rev.rel_rms));
         json_object_set_new(o, "log_rms_reversed", NUM(h->rev.log_rms));
         json_object_set_new(o, "reciprocity_gap", json_real(h->recip_gap));
+        json_object_set_new(o, "reciprocity_pairs", json_integer((json_int_t)h->recip_pairs));
     }
     return o;
 #undef NUM

@@ -265,7 +265,10 @@ typedef struct gn_herr {
  * largest relative gap |f̂(i,o) − f̂(o,i)|/max over the points (values > 1e-6). */
 typedef struct gn_herr2 {
     gn_herr fwd, rev;
-    double recip_gap;
+    double recip_gap;   /* largest |f(i,o) − f(o,i)| / max of the two over the pairs below */
+    size_t recip_pairs; /* pairs evaluated in both orders: all of them, or for a source with
+                         * recip_refl every 16th reflection pair (the rest take the forward
+                         * value, after every one of these probes was found bitwise equal) */
 } gn_herr2;
 
 /* Errors of src (pab-opto frame) at the truth points of one hemisphere ('r', 't', or 0 for

@@ -142,6 +142,64 @@ static double counted_eval(void *ctx, const double i[3], const double o[3])
     return 1.05 * model(i, o) + 0.01 * i[0];
 }
 
+/* A reflection-reciprocal source (the model symmetrised), counting its calls. */
+static double recip_eval(void *ctx, const double i[3], const double o[3])
+{
+    atomic_fetch_add(&((counted *)ctx)->calls, 1);
+    double a = model(i, o), b = model(o, i);
+    return i[2] * o[2] > 0 ? 0.5 * (a + b) : a;
+}
+
+/* recip_refl: a true promise is probed at every 16th reflection pair and gives the full
+ * figures; a false one (counted_eval is not reciprocal) is caught by a probe and the job
+ * is scored again with both orders everywhere. */
+static void recip_probe(const gn_fit_data *d)
+{
+    for (int lie = 0; lie < 2; lie++)
+        for (int h = 0; h < 2; h++) {
+            int hemi = h ? 0 : 'r';
+            counted c;
+            atomic_init(&c.calls, 0);
+            gn_bsdf_src full = {.ctx = &c, .eval = lie ? counted_eval : recip_eval};
+            gn_herr2 ef, ep;
+            gn_data_errors(d, -1, &full, hemi, 1, &ef);
+            long nfull = (long)atomic_load(&c.calls);
+            CHECK(nfull == 2 * (long)ef.fwd.n && ef.recip_pairs == ef.fwd.n);
+            gn_bsdf_src pr = full;
+            pr.recip_refl = 1;
+            atomic_store(&c.calls, 0);
+            gn_data_errors(d, -1, &pr, hemi, 1, &ep);
+            long np = (long)atomic_load(&c.calls);
+            CHECK(ep.fwd.n == ef.fwd.n && ep.rev.n == ef.rev.n);
+            CHECK(ep.fwd.rel_rms == ef.fwd.rel_rms && ep.fwd.log_rms == ef.fwd.log_rms);
+            CHECK(ep.rev.rel_rms == ef.rev.rel_rms && ep.rev.log_rms == ef.rev.log_rms);
+            CHECK(ep.recip_gap == ef.recip_gap);
+            if (lie) {
+                CHECK(ef.recip_gap > 0.01);
+                CHECK(ep.recip_pairs == ef.fwd.n); /* the second pass: all pairs */
+                CHECK(np > nfull);
+            } else {
+                CHECK(ef.recip_gap == 0 || hemi == 0);
+                /* reflection points: every 16th index reversed; transmission all */
+                size_t nr = 0, nt = 0, probes = 0;
+                for (size_t k = 0; k < d->n; k++) {
+                    int refl = d->s[k].i[2] * d->s[k].o[2] > 0;
+                    if (hemi == 'r' && !refl)
+                        continue;
+                    if (refl) {
+                        nr++;
+                        probes += k % 16 == 0;
+                    } else {
+                        nt++;
+                    }
+                }
+                CHECK_MSG(ep.recip_pairs == probes + nt, "%zu pairs, %zu probes + %zu",
+                          ep.recip_pairs, probes, nt);
+                CHECK(np == (long)(nr + nt + probes + nt));
+            }
+        }
+}
+
 static void many_points(void)
 {
     /* 20 011 samples (not a multiple of the chunk size), a third held out, both sides. */
@@ -213,6 +271,7 @@ static void many_points(void)
             CHECK(atomic_load(&c.calls) == n);
             CHECK(e.rev.rel_rms == e.fwd.rel_rms && e.recip_gap == 0);
         }
+    recip_probe(&d);
     free(d.s);
 }
 
