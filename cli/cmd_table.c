@@ -42,8 +42,10 @@ static const char ttree_usage[] =
     "  --rank R       3 (isotropic) or 4; default from the input's symmetry\n"
     "  --res K        deepest level: 2^K cells per dimension      --tolerance T  merge tolerance\n"
     "  --deep K       refine beyond --res, down to 2^K, only where the lobe is (0: off;\n"
-    "                 rank 4 default 8, and then --res defaults to 5; rank 3 default 0)\n"
-    "  --max-bytes N  cap on each component's text (rank 4 with --deep: default 3000000)\n"
+    "                 rank 4 from a fit: default 8, and then --res defaults to 5; rank 4\n"
+    "                 from an interpolant: default 0 and --res 6; rank 3: default 0)\n"
+    "  --max-bytes N  cap on each component's text (rank 4 with --deep or from an\n"
+    "                 interpolant: default 3000000)\n"
     "  --parts P      components to write (default: all the input holds): rf rb tf tb\n"
     "  --truth FILE   score the XML against exact values \"ti pi to po bsdf\" (pab-opto angles)\n"
     "  --no-reciprocal  tabulate f(i,o) as is (default: reflection as (f(i,o)+f(o,i))/2)\n";
@@ -302,15 +304,21 @@ static int run_table(int argc, char **argv, int klems)
         gn_ttree_opts_default(to);
         to->rank = rk;
         to->max_lg = (int)res;
-        /* TT4: local refinement to 2^8 from a 2^5 grid by default (bench_ttree: 0.23
-         * held-out at 3 MB against 0.65 for a plain 2^6 tree of 2.3 MB) */
-        to->deep_lg = deep >= 0 ? (int)deep : rk == 4 ? 8 : 0;
+        /* TT4 defaults. A model's narrow peak (a fit): local refinement to 2^8 from a 2^5
+         * grid (bench_ttree, exact GGX: 0.23 held-out at 3 MB against 0.65 for a plain 2^6
+         * tree of 2.3 MB). An interpolant, whose lobes are no narrower than its quadtree
+         * leaves: a plain 2^6 grid pruned to the same 3 MB (aniso: 0.221 / 0.230 in the
+         * two orders at 2.93 MB and 43 s CPU, against 0.232 / 0.238 and 143 s refined). */
+        int tt4_plain = rk == 4 && in.r.kind == GN_REPR_INTERP && deep < 0;
+        to->deep_lg = deep >= 0 ? (int)deep : rk == 4 && !tt4_plain ? 8 : 0;
         if (rk == 4 && !res_s && to->deep_lg > 5)
             to->max_lg = 5;
+        if (tt4_plain && !res_s)
+            to->max_lg = 6;
         to->tolerance = tol;
         to->error_budget = bud;
         to->max_bytes = (size_t)maxb;
-        if (rk == 4 && !maxb_s && to->deep_lg > to->max_lg)
+        if (rk == 4 && !maxb_s && (to->deep_lg > to->max_lg || tt4_plain))
             to->max_bytes = CLI_TT4_MAX_BYTES;
         to->nthreads = (int)th;
         to->reciprocal = !norecip;

@@ -24,3 +24,6 @@ gn_test(test_ttree_deep_cli SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_deep_cl
         LIBS gn_bsdf PkgConfig::JANSSON TIMEOUT 300 LABELS post)
 target_include_directories(test_ttree_deep_cli PRIVATE ${CMAKE_SOURCE_DIR}/tests/bsdf)
 add_dependencies(test_ttree_deep_cli gonio)
+gn_test(test_ttree_tt4_interp SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_tt4_interp.c
+        LIBS PkgConfig::JANSSON TIMEOUT 900 LABELS "post;heavy")
+add_dependencies(test_ttree_tt4_interp gonio gn_testdata)
