@@ -1,8 +1,9 @@
 /* stage_ttree.c — the tensor-tree stage of `gonio process`: the interpolant of the interp
  * stage's artifact (read back from its file) tabulated as what `gonio ttree INTERP -o
- * OUT/bsdf.xml` writes with its defaults — TT3 for isotropic data, TT4 otherwise, depth and
- * tolerance chosen for a 0.05 relative-RMS budget against the interpolant within 440 kB a
- * component (R + T no larger than RADIANCE's -g 6 file), one block per
+ * OUT/bsdf.xml --max-bytes 440000` writes — TT3 for isotropic data, TT4 (2^6 at the deepest)
+ * otherwise, depth and tolerance chosen for a 0.05 relative-RMS budget against the
+ * interpolant within 440 kB a component (R + T no larger than RADIANCE's -g 6 file), the
+ * components built side by side, one block per
  * measured component; with a scene spec the scene's error_budget, and only the measured
  * components the scene lists (the others omitted, not zero-filled) — then read back
  * through the XML reader and scored on the same held-out samples as the interp stage, in
@@ -15,9 +16,9 @@
 #include <string.h>
 
 #define TTREE_VERSION "ttree/2" /* 2: grazing weights, TT4 3^4 sampling, the 2-D cache */
-#define TTREE_MAX_BYTES 440000 /* per component: R + T within RADIANCE's -g 6 file size */
-#define TTREE_CACHE_STEP 1.0 /* degrees between cached slices (post/srccache.c) */
-#define TTREE_CACHE_RES 256  /* and the cells per side of their tables */
+#define TTREE_MAX_BYTES 440000  /* per component: R + T within RADIANCE's -g 6 file size */
+#define TTREE_CACHE_STEP 1.0    /* degrees between cached slices (post/srccache.c) */
+#define TTREE_CACHE_RES 256     /* and the cells per side of their tables */
 /* an anisotropic interpolant (post/srccache2.c): nodes on a 32² Shirley–Chiu grid, 64² tables */
 #define TTREE_CACHE2_NODES 32
 #define TTREE_CACHE2_RES 64
@@ -27,9 +28,11 @@ int proc_ttree_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *
     (void)note, (void)nnote;
     const proc_latest *ip = proc_done(c, "interp");
     json_t *row = ip ? json_array_get(ip->rows, 0) : NULL;
-    const char *ih = json_string_value(json_object_get(json_object_get(row, "metrics"), "input_hash"));
+    const char *ih =
+        json_string_value(json_object_get(json_object_get(row, "metrics"), "input_hash"));
     if (!ih)
-        return gn_err_set(e, GN_ENOTFOUND, "run %lld: tensor trees need the interp stage's artifact",
+        return gn_err_set(e, GN_ENOTFOUND,
+                          "run %lld: tensor trees need the interp stage's artifact",
                           (long long)c->run);
     gn_hash x;
     gn_hash_init(&x);
@@ -85,8 +88,8 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
             if (!rc)
                 gn_src_cache_src(cache, &src);
         } else {
-            rc = gn_src_cache2_new(&src, TTREE_CACHE2_NODES, TTREE_CACHE2_RES, sides, 0, 0,
-                                   &cache2, e);
+            rc = gn_src_cache2_new(&src, TTREE_CACHE2_NODES, TTREE_CACHE2_RES, sides, 0, 0, &cache2,
+                                   e);
             if (!rc)
                 gn_src_cache2_src(cache2, &src);
         }
@@ -96,29 +99,41 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
             return rc;
         }
     }
-    json_t *parts = json_object();
-    for (int p = 0; p < 4 && !rc; p++) {
+    /* the wanted components, built side by side (gn_ttree_build_parts: the same trees as
+     * one after another) */
+    gn_ttree_opts os[4];
+    gn_ttree_stats sts[4];
+    gn_ttree *ts[4];
+    gn_part ps[4];
+    int np = 0;
+    for (int p = 0; p < 4; p++) {
         if (!(want & (1u << p)))
             continue;
-        gn_ttree_opts o;
-        gn_ttree_opts_default(&o);
-        o.rank = r.isotropic ? 3 : 4;
-        o.error_budget = c->budget;
-        o.max_bytes = TTREE_MAX_BYTES;
-        o.src_reciprocal = 1; /* the interpolant's reflection is reciprocal itself */
-        o.progress = on_progress;
-        o.progress_ctx = c;
-        gn_ttree_stats st;
-        memset(&st, 0, sizeof st);
-        rc = gn_ttree_build(&x.tt[p], (gn_part)p, &src, &o, &st, e);
-        if (!rc) {
-            x.has[p] = 1;
-            json_object_set_new(parts, gn_part_name((gn_part)p),
-                                json_pack("{s:i,s:f,s:I,s:f,s:f,s:f}", "max_lg", st.max_lg,
-                                          "tolerance", st.tolerance, "leaves",
-                                          (json_int_t)st.leaves, "est_rel_rms", st.est_rel_rms,
-                                          "reciprocity_gap", st.recip_gap, "seconds", st.seconds));
+        gn_ttree_opts *o = &os[np];
+        gn_ttree_opts_default(o);
+        o->rank = r.isotropic ? 3 : 4;
+        o->error_budget = c->budget;
+        o->max_bytes = TTREE_MAX_BYTES;
+        o->src_reciprocal = 1; /* the interpolant's reflection is reciprocal itself */
+        if (np == 0) {         /* the first component's progress stands for all */
+            o->progress = on_progress;
+            o->progress_ctx = c;
         }
+        memset(&sts[np], 0, sizeof sts[np]);
+        ts[np] = &x.tt[p];
+        ps[np++] = (gn_part)p;
+    }
+    if (!rc && np)
+        rc = gn_ttree_build_parts(np, ts, ps, &src, os, sts, 1, e);
+    json_t *parts = json_object();
+    for (int k = 0; k < np && !rc; k++) {
+        const gn_ttree_stats *st = &sts[k];
+        x.has[ps[k]] = 1;
+        json_object_set_new(parts, gn_part_name(ps[k]),
+                            json_pack("{s:i,s:f,s:I,s:f,s:f,s:f}", "max_lg", st->max_lg,
+                                      "tolerance", st->tolerance, "leaves", (json_int_t)st->leaves,
+                                      "est_rel_rms", st->est_rel_rms, "reciprocity_gap",
+                                      st->recip_gap, "seconds", st->seconds));
     }
     char *path = NULL;
     long long bytes = 0;
