@@ -423,6 +423,8 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
             cap_bound = nb; /* still over: tighten further */
         }
     }
+    if (!rc && R == 3)
+        rc = tt_centre_even(t); /* normal incidence reads the mean at the out centre */
     ph.pack = now() - tc;
     size_t master_nodes = ms.n, work_bytes = ms.work_bytes + ms.n * (1 + sizeof *cost);
     free(mark);

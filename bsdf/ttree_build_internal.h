@@ -138,6 +138,15 @@ double tt_prune_lookup(const tt_master *ms, const uint8_t *mark, const double *x
 /* Emit the pruned master as a gn_ttree (leaf grids where they are smaller). */
 int tt_pack(const tt_master *ms, const uint8_t *mark, gn_ttree *t);
 
+/* TT3: give the four cells that meet at the out square's centre (0.5, 0.5) in each
+ * incident column their mean (unweighted: each quadrant is a quarter of the azimuths). A query whose other direction is exactly
+ * normal (RADIANCE's reversed order at θi = 0, or θo = 0) lands at that corner, where
+ * the reader always takes the upper quadrant — for small θi the one holding the mirror
+ * peak — instead of the average a direction a hair off normal gets as its azimuth turns:
+ * walter-iso R(0°) read +9 % high. A value is never replaced by a longer text (the size
+ * bound holds). Rank 4: no-op. 0 or GN_ENOMEM. */
+int tt_centre_even(gn_ttree *t);
+
 /* ------------------------------------------------------------------ held-out pairs */
 
 typedef struct tt_holdout {

@@ -277,3 +277,73 @@ int tt_pack(const tt_master *ms, const uint8_t *mark, gn_ttree *t)
     free(k.h);
     return rc ? rc : k.fail ? GN_ENOMEM : 0;
 }
+
+/* The slot in t->val of the cell holding pos (the walk of gn_ttree_lookup, rank 3). */
+static size_t slot_at(const gn_ttree *t, const double *pos)
+{
+    double p[3] = { pos[0], pos[1], pos[2] };
+    size_t n = 0;
+    while (t->kid[n] >= 0) {
+        int c = 0;
+        for (int d = 0; d < 3; d++) {
+            double s = 2 * p[d];
+            int up = s >= 1;
+            c |= up << d;
+            p[d] = s - up;
+        }
+        n = (size_t)t->kid[n] + (size_t)c;
+    }
+    size_t side = (size_t)1 << t->lg[n], idx = 0;
+    for (int d = 0; d < 3; d++) {
+        size_t k = (size_t)(p[d] * (double)side);
+        idx = idx * side + (k >= side ? side - 1 : k);
+    }
+    return t->off[n] + idx;
+}
+
+/* Per column (2^13 of dimension 0, finer than any leaf) the four slots around the out
+ * centre; a slot shared by several columns' quadruples gets the mean of their means. */
+int tt_centre_even(gn_ttree *t)
+{
+    if (t->rank != 3 || t->nnodes == 0)
+        return 0;
+    double *num = calloc(t->nval, sizeof *num), *den = calloc(t->nval, sizeof *den);
+    if (!num || !den) {
+        free(num);
+        free(den);
+        return GN_ENOMEM;
+    }
+    const int ncol = 1 << 13;
+    const double eps = 0x1p-30;
+    for (int k = 0; k < ncol; k++) {
+        double x0 = (k + 0.5) * 0.5 / ncol, m = 0;
+        size_t s[4];
+        for (int q = 0; q < 4; q++) {
+            double pos[3] = { x0, 0.5 + ((q & 1) ? eps : -eps), 0.5 + ((q & 2) ? eps : -eps) };
+            s[q] = slot_at(t, pos);
+            double v = t->val[s[q]] > 0 ? t->val[s[q]] : 0;
+            m += 0.25 * v; /* each quadrant alike, as a query a hair off normal averages */
+        }
+        for (int q = 0; q < 4; q++) {
+            num[s[q]] += m;
+            den[s[q]] += 1;
+        }
+    }
+    for (size_t j = 0; j < t->nval; j++) {
+        if (!(den[j] > 0))
+            continue;
+        double v = num[j] / den[j];
+        char b[32];
+        int old = gn_tt_fmt_g(t->val[j] > 0 ? t->val[j] : 0, 4, b);
+        float nv = (float)v;
+        /* never a longer text than the value replaced (the size bound holds) */
+        for (int prec = 4; prec >= 1 && v > 0 && gn_tt_fmt_g((double)nv, 4, b) > old; prec--)
+            nv = (float)gn_tt_round_g(v, prec);
+        if (v > 0 && gn_tt_fmt_g((double)nv, 4, b) > old)
+            continue; /* keep the old value (cannot be shorter) */
+        t->val[j] = v > 0 ? nv : 0;
+    }
+    free(num);
+    free(den);
+    return 0;
+}
