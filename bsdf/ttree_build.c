@@ -423,8 +423,28 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
             cap_bound = nb; /* still over: tighten further */
         }
     }
-    if (!rc && R == 3)
-        rc = tt_centre_even(t); /* normal incidence reads the mean at the out centre */
+    /* TT3: a query with one direction exactly normal reads the mean of the four cells at
+     * the out centre (tt_centre_even) — unless that would lift the held-out error (which
+     * never queries exactly normal, so it only sees the forward cost) over a budget the
+     * tree met: then the values stay as pruned */
+    if (!rc && R == 3) {
+        float *keep = malloc((t->nval ? t->nval : 1) * sizeof *keep);
+        double before = 0, after = 0;
+        if (!keep) {
+            rc = GN_ENOMEM;
+        } else {
+            memcpy(keep, t->val, t->nval * sizeof *keep);
+            if (choose)
+                tt_holdout_score(&ho, look_tree, t, &before, NULL, NULL, NULL);
+            rc = tt_centre_even(t);
+            if (!rc && choose) {
+                tt_holdout_score(&ho, look_tree, t, &after, NULL, NULL, NULL);
+                if (before <= o->error_budget && after > o->error_budget)
+                    memcpy(t->val, keep, t->nval * sizeof *keep);
+            }
+            free(keep);
+        }
+    }
     ph.pack = now() - tc;
     size_t master_nodes = ms.n, work_bytes = ms.work_bytes + ms.n * (1 + sizeof *cost);
     free(mark);
