@@ -44,11 +44,13 @@ int cli_load_data(const char *db, long long run, const char *const *files, int n
     int rc = 0;
     if (db)
         rc = gn_fit_data_load_store(d, db, run, e);
-    for (int k = 0; k < nfiles && !rc; k++)
-        rc = gn_fit_data_load_pab(d, files[k], e);
+    /* the files parsed and weighed on the cores side by side (fit/data_pab_many.c) */
+    int weighted = 0;
+    if (!rc && nfiles > 0)
+        rc = gn_fit_data_load_pab_files(d, files, nfiles, 0, 8, &weighted, e);
     if (!rc && d->n == 0)
         rc = gn_err_set(e, GN_EINVAL, "no samples in the input");
-    if (!rc)
+    if (!rc && !weighted)
         rc = gn_fit_data_weights(d, 8, e);
     if (!rc && holdout > 0)
         gn_fit_data_hold_out(d, holdout, 1);

@@ -17,6 +17,7 @@ target_link_libraries(gn_lsq PRIVATE Ceres::ceres INTERFACE stdc++ m)
 add_library(gn_fit STATIC
   data.c
   data_pab.c
+  data_pab_many.c
   data_store.c
   weights.c
   kdtree.c

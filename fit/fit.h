@@ -69,6 +69,17 @@ int gn_fit_data_add(gn_fit_data *d, int gid, double theta_o, double phi_o, doubl
  * detector files are refused with GN_EFORMAT). */
 int gn_fit_data_load_pab(gn_fit_data *d, const char *path, gn_err *e);
 
+/* Append the samples of nfiles Mountain files as gn_fit_data_load_pab on each in turn
+ * would (groups, samples and counters bitwise the same), the files parsed on nthreads
+ * threads (≤ 0: online CPUs, at most 8). With weighted non-NULL and k > 0, each file's
+ * group is weighed on its thread as gn_fit_data_weights(d, k) would weigh it; *weighted
+ * is then 1 if that covers d (d was empty and no two files share a group: the values are
+ * bitwise gn_fit_data_weights'), else 0 with the weights reset (call it yourself). On an
+ * error the first failing file in argument order is named (path:line: ...), d holds the
+ * files before it, and every buffer of the later files is freed. */
+int gn_fit_data_load_pab_files(gn_fit_data *d, const char *const *files, int nfiles,
+                               int nthreads, int k, int *weighted, gn_err *e);
+
 /* Append the normalised primary streams of a run from a session database (opened
  * read-only). GN_ENOTFOUND for a missing run or a run without normalised streams.
  * Samples with a flag bit in GN_FIT_SKIP_FLAGS are left out and counted in
