@@ -32,9 +32,6 @@ int gn_par_cpus(void);
 typedef struct gn_kdtree gn_kdtree;
 int gn_kdtree_build(gn_kdtree **out, const double *pts, size_t n);
 void gn_kdtree_free(gn_kdtree *t);
-/* The points' indices in the tree's order (n of them): queries taken in this order touch
- * the tree's memory one neighbourhood after another. Valid until gn_kdtree_free. */
-const size_t *gn_kdtree_order(const gn_kdtree *t);
 
 /* The k (≤ 32) nearest points to q other than index self (−1: none excluded), by
  * Euclidean distance: idx[] and squared distances d2[] in ascending order. Returns the

@@ -12,8 +12,6 @@ struct gn_kdtree {
     size_t n;
     size_t *perm;
     unsigned char *axis; /* per position in perm */
-    double *pp;          /* the points in perm order (3 per position): searches read
-                          * memory in tree order instead of through perm */
 };
 
 static double coord(const gn_kdtree *t, size_t pos, int ax)
@@ -97,14 +95,6 @@ int gn_kdtree_build(gn_kdtree **out, const double *pts, size_t n)
     for (size_t j = 0; j < n; j++)
         t->perm[j] = j;
     build(t, 0, n);
-    t->pp = malloc((n ? 3 * n : 1) * sizeof *t->pp);
-    if (!t->pp) {
-        gn_kdtree_free(t);
-        return GN_ENOMEM;
-    }
-    for (size_t j = 0; j < n; j++)
-        for (int a = 0; a < 3; a++)
-            t->pp[3 * j + a] = pts[3 * t->perm[j] + a];
     *out = t;
     return 0;
 }
@@ -115,7 +105,6 @@ void gn_kdtree_free(gn_kdtree *t)
         return;
     free(t->perm);
     free(t->axis);
-    free(t->pp);
     free(t);
 }
 
@@ -149,7 +138,7 @@ static void search(knn *s, size_t lo, size_t hi)
     const gn_kdtree *t = s->t;
     size_t mid = lo + (hi - lo) / 2;
     size_t id = t->perm[mid];
-    const double *p = &t->pp[3 * mid];
+    const double *p = &t->p[3 * id];
     double dx = p[0] - s->q[0], dy = p[1] - s->q[1], dz = p[2] - s->q[2];
     if ((long)id != s->self)
         offer(s, id, dx * dx + dy * dy + dz * dz);
@@ -178,9 +167,4 @@ int gn_kdtree_knn(const gn_kdtree *t, const double q[3], long self, int k, size_
     knn s = {t, q, self, k, 0, idx, d2};
     search(&s, 0, t->n);
     return s.m;
-}
-
-const size_t *gn_kdtree_order(const gn_kdtree *t)
-{
-    return t->perm;
 }

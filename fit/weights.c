@@ -40,11 +40,7 @@ static int weigh_group(gn_fit_data *d, const size_t *ids, size_t n, int k)
         free(w);
         return GN_ENOMEM;
     }
-    /* queries in the tree's order (neighbours after neighbours: the nodes they visit stay
-     * in cache); each writes only its own w[j], so the order changes no value */
-    const size_t *ord = gn_kdtree_order(t);
-    for (size_t q = 0; q < n; q++) {
-        size_t j = ord[q];
+    for (size_t j = 0; j < n; j++) {
         size_t idx[32];
         double d2[32];
         int m = gn_kdtree_knn(t, &pts[3 * j], (long)j, k, idx, d2);
