@@ -358,6 +358,42 @@ static int nnls(const double *G, const double *b, double *x, size_t n)
     return 0;
 }
 
+/* The (lobe, exp value) pairs of every sample within reach of a lobe: sample s owns
+ * [off[s], off[s+1]). */
+typedef struct ecache {
+    size_t *off;
+    int *k;
+    double *e;
+    size_t n, cap;
+} ecache;
+
+/* Room for more pairs after the n held. 0 or GN_ENOMEM (the cache stays valid). */
+static int ec_reserve(ecache *c, size_t more)
+{
+    if (c->n + more <= c->cap)
+        return 0;
+    size_t cap = c->cap ? c->cap : 65536;
+    while (cap < c->n + more)
+        cap *= 2;
+    int *k = realloc(c->k, cap * sizeof *k);
+    if (!k)
+        return GN_ENOMEM;
+    c->k = k;
+    double *e = realloc(c->e, cap * sizeof *e);
+    if (!e)
+        return GN_ENOMEM;
+    c->e = e;
+    c->cap = cap;
+    return 0;
+}
+
+static void ec_free(ecache *c)
+{
+    free(c->off);
+    free(c->k);
+    free(c->e);
+}
+
 int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
 {
     memset(out, 0, sizeof *out);
@@ -445,17 +481,37 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
         rc = GN_ENOMEM;
         goto out;
     }
+    /* each sample's lobe values exp((d − 1)/σ²), kept for the residual below (the same
+     * products in the same order as recomputing them: bitwise, half the exp calls) */
+    ecache ec = {NULL, NULL, NULL, 0, 0};
+    ec.off = malloc((in->n + 1) * sizeof *ec.off);
+    if (!ec.off) {
+        gn_ip_lbuck_free(&lb);
+        free(cut);
+        rc = GN_ENOMEM;
+        goto out;
+    }
     for (size_t s = 0; s < in->n; s++) {
         const double *o = in->o[s];
         double ic = 1.0 / fabs(o[2]), sw = sqrt(in->w[s]);
         int m = 0, bin = gn_ip_lbuck_bin(o);
+        ec.off[s] = ec.n;
+        if (ec_reserve(&ec, (size_t)(lb.off[bin + 1] - lb.off[bin]))) {
+            ec_free(&ec);
+            gn_ip_lbuck_free(&lb);
+            free(cut);
+            rc = GN_ENOMEM;
+            goto out;
+        }
         for (int j = lb.off[bin]; j < lb.off[bin + 1]; j++) {
             size_t k = (size_t)lb.ids[j];
             double d = gn_ip_dot(lv.l[k].c, o);
             if (d < cut[k])
                 continue;
-            double sg = lv.l[k].sig;
-            gv[m] = sw * ic * exp((d - 1) / (sg * sg));
+            double sg = lv.l[k].sig, ev = exp((d - 1) / (sg * sg));
+            ec.k[ec.n] = (int)k;
+            ec.e[ec.n++] = ev;
+            gv[m] = sw * ic * ev;
             gi[m++] = (int)k;
         }
         double yy = sw * in->y[s];
@@ -475,30 +531,28 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
         tr += G[k * nl + k];
     for (size_t k = 0; k < nl; k++)
         G[k * nl + k] += 1e-9 * tr / (double)nl;
+    ec.off[in->n] = ec.n;
     rc = nnls(G, b, x, nl);
     if (rc) {
+        ec_free(&ec);
         gn_ip_lbuck_free(&lb);
         free(cut);
         goto out;
     }
-    /* residual on the samples */
+    /* residual on the samples (the lobes within reach, in bin order, from the cache) */
     for (size_t s = 0; s < in->n; s++) {
         const double *o = in->o[s];
         double f = 0;
-        int bin = gn_ip_lbuck_bin(o);
-        for (int j = lb.off[bin]; j < lb.off[bin + 1]; j++) {
-            size_t k = (size_t)lb.ids[j];
+        for (size_t t = ec.off[s]; t < ec.off[s + 1]; t++) {
+            size_t k = (size_t)ec.k[t];
             if (x[k] <= 0)
                 continue;
-            double d = gn_ip_dot(lv.l[k].c, o);
-            if (d < cut[k])
-                continue;
-            double sg = lv.l[k].sig;
-            f += x[k] * exp((d - 1) / (sg * sg));
+            f += x[k] * ec.e[t];
         }
         f /= fabs(o[2]);
         out->sse += in->w[s] * (f - in->y[s]) * (f - in->y[s]);
     }
+    ec_free(&ec);
     gn_ip_lbuck_free(&lb);
     free(cut);
     {
