@@ -38,6 +38,7 @@ typedef struct pjob {
     size_t n, next;
     ip_job_fn fn;
     void *ctx;
+    const size_t *order; /* NULL: index order */
     pthread_mutex_t mu;
 } pjob;
 
@@ -50,18 +51,23 @@ static void *pworker(void *arg)
         pthread_mutex_unlock(&j->mu);
         if (k >= j->n)
             return NULL;
-        j->fn(j->ctx, k);
+        j->fn(j->ctx, j->order ? j->order[k] : k);
     }
 }
 
 void gn_ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx)
 {
+    gn_ip_parallel_order(n, nthreads, fn, ctx, NULL);
+}
+
+void gn_ip_parallel_order(size_t n, int nthreads, ip_job_fn fn, void *ctx, const size_t *order)
+{
     if (nthreads <= 1 || n <= 1) {
         for (size_t k = 0; k < n; k++)
-            fn(ctx, k);
+            fn(ctx, order ? order[k] : k);
         return;
     }
-    pjob j = {n, 0, fn, ctx, PTHREAD_MUTEX_INITIALIZER};
+    pjob j = {n, 0, fn, ctx, order, PTHREAD_MUTEX_INITIALIZER};
     pthread_t th[8];
     int nt = nthreads > 8 ? 8 : nthreads, started = 0;
     for (int k = 0; k < nt - 1; k++)
@@ -408,6 +414,51 @@ static void plan_job(void *ctx, size_t k)
         p->err = rc;
         pthread_mutex_unlock(&p->mu);
     }
+}
+
+/* A plan's expected cost: the product of its two lobe counts (the transport problem's
+ * cells). */
+static double plan_cost(const gn_interp *ip, size_t nside0, size_t k)
+{
+    int side = k >= nside0;
+    size_t j = side ? k - nside0 : k;
+    const ip_mesh *m = &ip->side[side];
+    const ip_edge *e = &m->e[j / 2];
+    int part = (int)(j % 2);
+    return (double)m->v[e->v[0]].dsf[part].n * (double)m->v[e->v[1]].dsf[part].n;
+}
+
+typedef struct kcost {
+    double c;
+    size_t k;
+} kcost;
+
+static int cmp_kcost(const void *a, const void *b)
+{
+    const kcost *x = a, *y = b;
+    if (x->c != y->c)
+        return x->c < y->c ? 1 : -1; /* larger first */
+    return (x->k > y->k) - (x->k < y->k);
+}
+
+/* The plan jobs 0..n) largest first (ties in index order); NULL without memory. Each job
+ * writes only its own edge's plan, so the order changes no value. */
+static size_t *plan_order(const gn_interp *ip, size_t n)
+{
+    kcost *kc = malloc((n ? n : 1) * sizeof *kc);
+    size_t *ord = malloc((n ? n : 1) * sizeof *ord);
+    if (!kc || !ord) {
+        free(kc);
+        free(ord);
+        return NULL;
+    }
+    for (size_t k = 0; k < n; k++)
+        kc[k] = (kcost){plan_cost(ip, 2 * ip->side[0].ne, k), k};
+    qsort(kc, n, sizeof *kc, cmp_kcost);
+    for (size_t k = 0; k < n; k++)
+        ord[k] = kc[k].k;
+    free(kc);
+    return ord;
 }
 
 gn_interp *gn_ip_alloc(void)
@@ -869,7 +920,10 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
     double tp = now();
     {
         pctx p = {ip, 2 * ip->side[0].ne, 0, PTHREAD_MUTEX_INITIALIZER};
-        gn_ip_parallel(2 * (ip->side[0].ne + ip->side[1].ne), nthreads, plan_job, &p);
+        size_t np = 2 * (ip->side[0].ne + ip->side[1].ne);
+        size_t *ord = plan_order(ip, np); /* NULL (no memory): index order, same result */
+        gn_ip_parallel_order(np, nthreads, plan_job, &p, ord);
+        free(ord);
         if (p.err) {
             rc = gn_err_set(e, p.err, "interp: out of memory (transport plans)");
             goto fail;

@@ -233,6 +233,9 @@ double gn_ip_recip(double ci, double fio, double co, double foi);
 /* ---- threads (build.c) ---- */
 typedef void (*ip_job_fn)(void *ctx, size_t k);
 void gn_ip_parallel(size_t n, int nthreads, ip_job_fn fn, void *ctx);
+/* The same with the jobs handed out in the order order[0..n) (a permutation of 0..n−1;
+ * NULL: index order): the longest first, so no core idles while one finishes a big job. */
+void gn_ip_parallel_order(size_t n, int nthreads, ip_job_fn fn, void *ctx, const size_t *order);
 
 void gn_ip_mesh_free(ip_mesh *m);
 /* The radial profile of m's vertices (after build or load). */
