@@ -225,7 +225,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_interp: %s: cannot open\n", dir);
         return 1;
     }
-    char *names[512];
+    char *names[512], *names2[512];
     int nn = 0;
     struct dirent *de;
     while ((de = readdir(dp)) && nn < 512) {
@@ -248,7 +248,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "bench_interp: %s\n", e.msg);
             return 1;
         }
-        free(names[k]);
+        names2[k] = names[k];
     }
     double tload = now() - t0, cload = cpu() - c0;
     t0 = now();
@@ -266,6 +266,52 @@ int main(int argc, char **argv)
         return 1;
     }
     double tw = now() - t0, cw = cpu() - c0;
+    /* the path gonio interp takes (cli_load_data): files parsed and weighed on the threads
+     * side by side; checked against the sequential load + weights above, bit for bit */
+    double tpw, cpw;
+    int same = 0;
+    {
+        const char **paths = malloc((size_t)(nn ? nn : 1) * sizeof *paths);
+        char(*pbuf)[8192] = malloc((size_t)(nn ? nn : 1) * sizeof *pbuf);
+        if (!paths || !pbuf) {
+            fprintf(stderr, "bench_interp: out of memory\n");
+            return 1;
+        }
+        for (int k = 0; k < nn; k++) {
+            snprintf(pbuf[k], sizeof pbuf[k], "%s/%s", dir, names2[k]);
+            paths[k] = pbuf[k];
+        }
+        gn_fit_data d2;
+        gn_fit_data_init(&d2);
+        int weighted = 0;
+        t0 = now();
+        c0 = cpu();
+        if (gn_fit_data_load_pab_files(&d2, paths, nn, nth, 8, &weighted, &e) ||
+            (!weighted && gn_fit_data_weights_threads(&d2, 8, nth, &e))) {
+            fprintf(stderr, "bench_interp: %s\n", e.msg);
+            return 1;
+        }
+        tpw = now() - t0;
+        cpw = cpu() - c0;
+        same = d2.n == d.n && d2.ngroups == d.ngroups;
+        for (size_t k = 0; same && k < d.n; k++) { /* field by field: the structs have padding */
+            const gn_fit_sample *a = &d2.s[k], *b = &d.s[k];
+            same = memcmp(a->i, b->i, sizeof a->i) == 0 && memcmp(a->o, b->o, sizeof a->o) == 0 &&
+                   memcmp(&a->y, &b->y, sizeof a->y) == 0 &&
+                   memcmp(&a->w, &b->w, sizeof a->w) == 0 && a->group == b->group &&
+                   a->nn == b->nn && a->held == b->held;
+        }
+        for (size_t g = 0; same && g < d.ngroups; g++)
+            same = d2.groups[g].theta_i == d.groups[g].theta_i &&
+                   d2.groups[g].phi_i == d.groups[g].phi_i &&
+                   d2.groups[g].hemisphere == d.groups[g].hemisphere &&
+                   d2.groups[g].n == d.groups[g].n;
+        gn_fit_data_free(&d2);
+        free(paths);
+        free(pbuf);
+        for (int k = 0; k < nn; k++)
+            free(names2[k]);
+    }
     c0 = cpu();
     gn_interp_opts o;
     gn_interp_opts_default(&o);
@@ -280,6 +326,9 @@ int main(int argc, char **argv)
     printf("bench_interp %s (%zu samples, %zu groups, %d threads)\n", dir, d.n, d.ngroups, nth);
     printf("  load %.3f s, weights %.3f s (cpu %.3f, %.3f s; one thread %.3f s wall)\n", tload, tw,
            cload, cw, tw1);
+    printf("  load + weights side by side (gn_fit_data_load_pab_files, %d threads) %.3f s (cpu "
+           "%.3f s), bitwise the sequential: %s\n",
+           nth, tpw, cpw, same ? "yes" : "NO");
     printf("  build %.3f s (cpu %.3f s): lobes %.3f, mesh %.3f, plans %.3f; peak RSS %ld kB\n",
            st.seconds, cb, st.seconds_lobes, st.seconds_mesh, st.seconds_plans, st.peak_rss_kb);
     printf("  symmetry %s, incidences %zu, lobes %zu, V %zu E %zu T %zu, θi max %.1f°, "
