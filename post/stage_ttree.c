@@ -15,10 +15,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define TTREE_VERSION "ttree/2" /* 2: grazing weights, TT4 3^4 sampling, the 2-D cache */
-#define TTREE_MAX_BYTES 440000  /* per component: R + T within RADIANCE's -g 6 file size */
-#define TTREE_CACHE_STEP 1.0    /* degrees between cached slices (post/srccache.c) */
-#define TTREE_CACHE_RES 256     /* and the cells per side of their tables */
+/* 2: grazing weights, TT4 3^4 sampling, the 2-D cache; 3: TT3 normal incidence */
+#define TTREE_VERSION "ttree/3"
+#define TTREE_MAX_BYTES 440000 /* per component: R + T within RADIANCE's -g 6 file size */
+#define TTREE_CACHE_STEP 1.0   /* degrees between cached slices (post/srccache.c) */
+#define TTREE_CACHE_RES 256    /* and the cells per side of their tables */
 /* an anisotropic interpolant (post/srccache2.c): nodes on a 32² Shirley–Chiu grid, 64² tables */
 #define TTREE_CACHE2_NODES 32
 #define TTREE_CACHE2_RES 64
