@@ -27,11 +27,26 @@ typedef struct ip_lobe {
     double m;    /* mass: ∫ over the sphere */
 } ip_lobe;
 
+/* The support of a transmission DSF (lobes.c measures it from the samples, query.c
+ * interpolates and applies it): the DSF is zero beyond an angular radius r[k] from the
+ * centre c, k the bin of the azimuth ψ about c (IP_NSUP bins, ψ from the tangent frame of
+ * gn_ip_sup_frame), r = π where the data reach the edge of the measured range still
+ * significant. A microfacet BTDF ends where the refracting facet would have to face away
+ * (walter-iso: 48° from the peak at normal incidence), and sums of Gaussians cannot end. */
+#define IP_NSUP 32
+#define IP_SUP_RAMP (1.0 * IP_DEG) /* the mask falls from 1 to 0 over this beyond r */
+typedef struct ip_sup {
+    int on; /* 0: no support measured (reflection, copies, synthesized, old files) */
+    double c[3];
+    float r[IP_NSUP];
+} ip_sup;
+
 /* One DSF: lobes and their total mass. */
 typedef struct ip_dsf {
     ip_lobe *l;
     size_t n;
     double vtot;
+    ip_sup sup; /* copies made by build.c are memset: sup.on 0 */
 } ip_dsf;
 
 /* A vertex of the incident mesh (direction with z ≥ 0 in the mesh's frame). */
@@ -180,7 +195,24 @@ typedef struct ip_qset {
     int sgn;            /* +1 reflection side, −1 transmission */
     int from[3], nfrom; /* the vertices and weights it came from */
     double fromw[3];
+    /* the interpolated support (ip_sup) with its tangent frame; son 0: none */
+    int son;
+    double sc[3], se1[3], se2[3];
+    float sr[IP_NSUP];
 } ip_qset;
+
+/* ---- support masks (query.c) ---- */
+/* Tangent frame at unit c for the support's azimuth: e1 the mesh frame's +x (or +y when c
+ * is within 1e-6 of ±x) made orthogonal to c, e2 = c × e1. */
+void gn_ip_sup_frame(const double c[3], double e1[3], double e2[3]);
+/* Bin of the azimuth of unit o about c in that frame, and its angle ρ from c. */
+void gn_ip_sup_polar(const double c[3], const double e1[3], const double e2[3], const double o[3],
+                     double *psi, double *rho);
+/* The radius r(ψ) of radii r[IP_NSUP], linear between bin centres (cyclic). */
+double gn_ip_sup_radius(const float *r, double psi);
+/* The mask of a query set at unit o: 1 without a support, else 1 within r(ψ), 0 beyond
+ * r(ψ) + IP_SUP_RAMP, linear between. */
+double gn_ip_qset_mask(const ip_qset *q, const double o[3]);
 
 /* Lobes of part for the (front-mapped, symmetry-rotated) incident direction i on mesh m.
  * o_near: when not NULL, only lobes that can reach o. Returns 0 or GN_ENOMEM. */

@@ -1,18 +1,20 @@
 /* io.c — the interpolant as a versioned binary file: magic "GNINTERP", version, a byte-order
  * mark, the build statistics, per incident side the mesh (vertices with their lobes,
  * triangles, edges with their transport plans, boundary), and a 64-bit FNV-1a checksum
- * of everything after the header. Little-endian host layout (the byte-order mark
+ * of everything after the header. Version 2 adds each DSF's support after its lobes (on,
+ * centre, IP_NSUP float radii); version 1 files load with no supports. Little-endian host layout (the byte-order mark
  * refuses a foreign file). Loading checks every count against the bytes left and every
  * index against its range, and names path:offset and the field on failure. */
 #include "internal.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #define MAGIC "GNINTERP"
-#define VERSION 1u
+#define VERSION 2u /* 2: each DSF's support (ip_sup) after its lobes; 1 is read too */
 #define BOM 0x01020304u
 
 typedef struct wbuf {
@@ -93,6 +95,10 @@ int gn_interp_save(const gn_interp *ip, const char *path, gn_err *e)
                     put_f64(&w, x->dsf[p].l[k].sig);
                     put_f64(&w, x->dsf[p].l[k].m);
                 }
+                const ip_sup *sp = &x->dsf[p].sup;
+                put_i32(&w, sp->on);
+                put(&w, sp->c, sizeof sp->c);
+                put(&w, sp->r, sizeof sp->r);
             }
         }
         put_u64(&w, m->ntri);
@@ -152,6 +158,7 @@ typedef struct rbuf {
     const char *path;
     gn_err *e;
     int rc;
+    unsigned ver; /* the file's version */
 } rbuf;
 
 static int get(rbuf *r, void *p, size_t n, const char *what)
@@ -234,6 +241,21 @@ static int read_mesh(rbuf *r, ip_mesh *m)
                 l->m = get_f64(r, "lobe mass");
                 if (!r->rc && !(l->sig > 0 && l->sig < 10 && l->m >= 0))
                     return bad(r, at, "lobe width/mass", (long long)k);
+            }
+            if (r->ver >= 2 && !r->rc) {
+                size_t at = r->off;
+                ip_sup *sp = &x->dsf[p].sup;
+                sp->on = get_i32(r, "support flag");
+                get(r, sp->c, sizeof sp->c, "support centre");
+                get(r, sp->r, sizeof sp->r, "support radii");
+                int ok = !r->rc && (sp->on == 0 || sp->on == 1);
+                for (int k = 0; k < IP_NSUP && ok; k++)
+                    ok = sp->r[k] >= 0 && sp->r[k] <= 4;
+                double cc = gn_ip_dot(sp->c, sp->c);
+                if (ok && sp->on && !(fabs(cc - 1) < 1e-6))
+                    ok = 0;
+                if (!r->rc && !ok)
+                    return bad(r, at, "support", (long long)p);
             }
         }
     }
@@ -341,7 +363,7 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
         free(b);
         return gn_err_set(e, GN_EIO, "%s: read error", path);
     }
-    rbuf r = {b, n, 0, path, e, 0};
+    rbuf r = {b, n, 0, path, e, 0, 0};
     char magic[8] = {0};
     uint32_t hv[3] = {0, 0, 0};
     gn_interp *ip = NULL;
@@ -360,7 +382,8 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
                           path, hv[1]);
         goto done;
     }
-    if (hv[0] != VERSION) {
+    r.ver = hv[0];
+    if (hv[0] != VERSION && hv[0] != 1) {
         r.rc = gn_err_set(e, GN_EFORMAT, "%s:8: version %u, this build reads version %u", path,
                           hv[0], VERSION);
         goto done;

@@ -358,6 +358,108 @@ static int nnls(const double *G, const double *b, double *x, size_t n)
     return 0;
 }
 
+/* The support of a transmission DSF from its samples (ip_sup): centre the highest sample
+ * (then the weighted mean direction of the samples within 10° of it above half of it);
+ * samples binned by azimuth about it (IP_NSUP bins) and angle from it (SUP_RING rings);
+ * in each azimuth bin the radius is the outer edge of the outermost ring whose mean BSDF
+ * is significant — above SUP_NSIG × the noise σ/√count, σ the RMS of the negative
+ * samples (additive noise is symmetric about the true zero), and above 1e-9 of the peak —
+ * or π when that ring is the outermost one sampled (the data end before the DSF does).
+ * s->on 0 when there is no positive sample or no memory. */
+#define SUP_RING (1.0 * IP_DEG)
+#define SUP_NR 180
+#define SUP_NSIG 5.0
+static void fit_support(const ip_fit_in *in, ip_sup *sup)
+{
+    memset(sup, 0, sizeof *sup);
+    size_t best = in->n;
+    double sneg = 0;
+    size_t nneg = 0;
+    for (size_t s = 0; s < in->n; s++) {
+        if (!isfinite(in->y[s]))
+            continue;
+        if (best == in->n || in->y[s] > in->y[best])
+            best = s;
+        if (in->y[s] < 0)
+            sneg += in->y[s] * in->y[s], nneg++;
+    }
+    if (best == in->n || !(in->y[best] > 0))
+        return;
+    double ymax = in->y[best], c[3] = {0, 0, 0}, cmin = cos(10 * IP_DEG);
+    for (size_t s = 0; s < in->n; s++)
+        if (isfinite(in->y[s]) && in->y[s] >= 0.5 * ymax && gn_ip_dot(in->o[s], in->o[best]) >= cmin)
+            for (int k = 0; k < 3; k++)
+                c[k] += in->w[s] * in->o[s][k];
+    if (!(gn_ip_dot(c, c) > 0))
+        return;
+    gn_ip_norm(c);
+    double *sum = calloc((size_t)IP_NSUP * SUP_NR, sizeof *sum);
+    int *cnt = calloc((size_t)IP_NSUP * SUP_NR, sizeof *cnt);
+    if (!sum || !cnt) {
+        free(sum);
+        free(cnt);
+        return;
+    }
+    double e1[3], e2[3];
+    gn_ip_sup_frame(c, e1, e2);
+    for (size_t s = 0; s < in->n; s++) {
+        if (!isfinite(in->y[s]))
+            continue;
+        double psi, rho;
+        gn_ip_sup_polar(c, e1, e2, in->o[s], &psi, &rho);
+        int a = (int)((psi + IP_PI) / (2 * IP_PI) * IP_NSUP), b = (int)(rho / SUP_RING);
+        a = a < 0 ? 0 : a >= IP_NSUP ? IP_NSUP - 1 : a;
+        b = b < 0 ? 0 : b >= SUP_NR ? SUP_NR - 1 : b;
+        sum[a * SUP_NR + b] += in->y[s];
+        cnt[a * SUP_NR + b]++;
+    }
+    double sig = nneg ? sqrt(sneg / (double)nneg) : 0;
+    for (int a = 0; a < IP_NSUP; a++) {
+        int outer = -1, edge = -1;
+        for (int b = SUP_NR - 1; b >= 0 && edge < 0; b--) {
+            int n = cnt[a * SUP_NR + b];
+            if (!n)
+                continue;
+            if (outer < 0)
+                outer = b;
+            double mean = sum[a * SUP_NR + b] / n;
+            if (mean > SUP_NSIG * sig / sqrt((double)n) && mean > 1e-9 * ymax)
+                edge = b;
+        }
+        sup->r[a] = (float)(outer >= 0 && edge == outer ? IP_PI : (edge + 1) * SUP_RING);
+    }
+    free(sum);
+    free(cnt);
+    memcpy(sup->c, c, sizeof c);
+    sup->on = 1;
+}
+
+/* The least-squares weight of sample s beside its solid angle. Reflection 1. Transmission
+ * (|y| + REL_EPS)^−REL_P: between absolute and relative error, so the tails a few decades
+ * under the peak are fitted too (they decide the log error; plain least squares in BSDF
+ * leaves them to broad lobes sized by the peak's residuals), REL_EPS the log error's own
+ * floor (post/heldout.c). walter-iso T truth log RMS with the support, REL_P 0 / 0.5 /
+ * 0.75 / 1: 0.45 / 0.33 / 0.30 / 0.29; 1 leaves the unmeasured incidences' T albedo 4 %
+ * light (the transport smears the tail-heavy lobe sets), 0.75 within 0.6 %; 2 loses the
+ * peak (rel RMS 0.97). */
+#define REL_EPS 1e-3
+#define REL_P 0.75
+static double rel_weight(const ip_fit_in *in, size_t s)
+{
+    return in->sgn > 0 ? 1 : pow(fabs(in->y[s]) + REL_EPS, -REL_P);
+}
+
+/* The support's mask at o (gn_ip_qset_mask's rule for one DSF). */
+static double sup_mask(const ip_sup *sp, const double e1[3], const double e2[3], const double o[3])
+{
+    if (!sp->on)
+        return 1;
+    double psi, rho;
+    gn_ip_sup_polar(sp->c, e1, e2, o, &psi, &rho);
+    double r = gn_ip_sup_radius(sp->r, psi);
+    return rho <= r ? 1 : rho >= r + IP_SUP_RAMP ? 0 : 1 - (rho - r) / IP_SUP_RAMP;
+}
+
 int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
 {
     memset(out, 0, sizeof *out);
@@ -445,9 +547,21 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
         rc = GN_ENOMEM;
         goto out;
     }
+    ip_sup sup;
+    double se1[3] = {1, 0, 0}, se2[3] = {0, 1, 0};
+    memset(&sup, 0, sizeof sup);
+    if (in->sgn < 0) {
+        fit_support(in, &sup);
+        if (sup.on)
+            gn_ip_sup_frame(sup.c, se1, se2);
+    }
     for (size_t s = 0; s < in->n; s++) {
         const double *o = in->o[s];
-        double ic = 1.0 / fabs(o[2]), sw = sqrt(in->w[s]);
+        double mk = sup_mask(&sup, se1, se2, o);
+        out->ssy += in->w[s] * in->y[s] * in->y[s];
+        if (mk == 0)
+            continue; /* the model is 0 there whatever the lobes do */
+        double ic = mk / fabs(o[2]), sw = sqrt(in->w[s] * rel_weight(in, s));
         int m = 0, bin = gn_ip_lbuck_bin(o);
         for (int j = lb.off[bin]; j < lb.off[bin + 1]; j++) {
             size_t k = (size_t)lb.ids[j];
@@ -465,7 +579,6 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
             for (int c = a; c < m; c++)
                 row[gi[c]] += ga * gv[c];
         }
-        out->ssy += in->w[s] * in->y[s] * in->y[s];
     }
     for (size_t k = 0; k < nl; k++)
         for (size_t j = 0; j < k; j++)
@@ -481,7 +594,12 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
         free(cut);
         goto out;
     }
-    /* residual on the samples */
+    /* residual on the samples; for transmission the masses are then scaled so the
+     * model's albedo on the samples' quadrature (Σ w·f·|cos θo|) is the data's: the
+     * weighted least squares above trades the peak's absolute error for the tails'
+     * relative one and leaves the peak ≈ 1–2 % light (walter-iso T albedo at 75°: −2.2 %
+     * without, see rel_weight) */
+    double sff = 0, sfy = 0, am = 0, ad = 0;
     for (size_t s = 0; s < in->n; s++) {
         const double *o = in->o[s];
         double f = 0;
@@ -496,9 +614,20 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
             double sg = lv.l[k].sig;
             f += x[k] * exp((d - 1) / (sg * sg));
         }
-        f /= fabs(o[2]);
-        out->sse += in->w[s] * (f - in->y[s]) * (f - in->y[s]);
+        f *= sup_mask(&sup, se1, se2, o) / fabs(o[2]);
+        sff += in->w[s] * f * f;
+        sfy += in->w[s] * f * in->y[s];
+        am += in->w[s] * f * fabs(o[2]);
+        ad += in->w[s] * in->y[s] * fabs(o[2]);
     }
+    double ks = 1;
+    if (in->sgn < 0 && am > 0 && ad > 0) {
+        ks = ad / am;
+        ks = ks < 0.8 ? 0.8 : ks > 1.25 ? 1.25 : ks;
+    }
+    for (size_t k = 0; k < nl; k++)
+        x[k] *= ks;
+    out->sse = fmax(0, ks * ks * sff - 2 * ks * sfy + out->ssy);
     gn_ip_lbuck_free(&lb);
     free(cut);
     {
@@ -514,6 +643,7 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
             vt += L.m;
         }
         out->dsf.l = lv.l;
+        out->dsf.sup = sup;
         out->dsf.n = n;
         out->dsf.vtot = vt;
         lv.l = NULL;

@@ -198,7 +198,8 @@ static int qs_push(ip_qset *q, const double c[3], double sig, double m, const do
     return 0;
 }
 
-double gn_ip_qset_eval(const ip_qset *q, const double o[3])
+/* Σ of the query's lobes at o, no mask. */
+static double qset_sum(const ip_qset *q, const double o[3])
 {
     double f = 0;
     for (size_t k = 0; k < q->n; k++) {
@@ -208,6 +209,81 @@ double gn_ip_qset_eval(const ip_qset *q, const double o[3])
             f += l->a * exp((d - 1) * l->k);
     }
     return f;
+}
+
+double gn_ip_qset_eval(const ip_qset *q, const double o[3])
+{
+    double mk = gn_ip_qset_mask(q, o);
+    return mk == 0 ? 0 : mk * qset_sum(q, o);
+}
+
+/* ∫ (1 − mask)·Σ lobes dω over the hemisphere z·sgn > 0: what the support removes from
+ * the lobes' own integral. Midpoint rule on a grid uniform in z and φ (equal solid angle,
+ * ALB_NZ × ALB_NPH cells ≈ 0.45° × 0.7° at the horizon); outside the support only the
+ * lobes' tails are left, so the coarse grid is enough. */
+#define ALB_NZ 128
+#define ALB_NPH 512
+static double masked_out(const ip_qset *q, int sgn)
+{
+    double s = 0;
+    for (int a = 0; a < ALB_NZ; a++) {
+        double z = (a + 0.5) / ALB_NZ, r = sqrt(1 - z * z);
+        for (int b = 0; b < ALB_NPH; b++) {
+            double ph = 2 * IP_PI * (b + 0.5) / ALB_NPH;
+            double o[3] = {r * cos(ph), r * sin(ph), sgn * z};
+            double w = 1 - gn_ip_qset_mask(q, o);
+            if (w > 0)
+                s += w * qset_sum(q, o);
+        }
+    }
+    return s * (2 * IP_PI) / ((double)ALB_NZ * ALB_NPH);
+}
+
+/* ------------------------------------------------------------------ support masks */
+
+void gn_ip_sup_frame(const double c[3], double e1[3], double e2[3])
+{
+    double a[3] = {1, 0, 0};
+    if (fabs(c[0]) > 1 - 1e-6)
+        a[0] = 0, a[1] = 1;
+    double d = gn_ip_dot(a, c);
+    for (int k = 0; k < 3; k++)
+        e1[k] = a[k] - d * c[k];
+    gn_ip_norm(e1);
+    cross(c, e1, e2);
+}
+
+void gn_ip_sup_polar(const double c[3], const double e1[3], const double e2[3], const double o[3],
+                     double *psi, double *rho)
+{
+    double x = gn_ip_dot(o, e1), y = gn_ip_dot(o, e2), z = gn_ip_dot(o, c);
+    *psi = atan2(y, x);
+    *rho = atan2(hypot(x, y), z);
+}
+
+double gn_ip_sup_radius(const float *r, double psi)
+{
+    double u = (psi + IP_PI) / (2 * IP_PI) * IP_NSUP - 0.5; /* bin centres at integers */
+    double fl = floor(u), t = u - fl;
+    int a = (int)fl % IP_NSUP;
+    if (a < 0)
+        a += IP_NSUP;
+    int b = (a + 1) % IP_NSUP;
+    return (1 - t) * r[a] + t * r[b];
+}
+
+double gn_ip_qset_mask(const ip_qset *q, const double o[3])
+{
+    if (!q->son)
+        return 1;
+    double psi, rho;
+    gn_ip_sup_polar(q->sc, q->se1, q->se2, o, &psi, &rho);
+    double r = gn_ip_sup_radius(q->sr, psi);
+    if (rho <= r)
+        return 1;
+    if (rho >= r + IP_SUP_RAMP)
+        return 0;
+    return 1 - (rho - r) / IP_SUP_RAMP;
 }
 
 void gn_ip_qset_free(ip_qset *q)
@@ -897,6 +973,38 @@ static void nearest_boundary(const ip_mesh *m, const double q[3], int *edge, dou
 static int query_raw(const ip_mesh *m, const double i[3], int part, const double *o, int ref,
                      ip_qset *q);
 
+/* The query's support from its source vertices' (when all of them have one): each
+ * centre moved with its vertex's specular shift to iq's (as the lobes are), the centres
+ * and the radii per azimuth bin averaged with the vertices' weights. */
+static void q_support(const ip_mesh *m, int part, const double iq[3], ip_qset *q)
+{
+    q->son = 0;
+    if (part != 1 || q->nfrom == 0)
+        return;
+    double c[3] = {0, 0, 0}, r[IP_NSUP] = {0};
+    for (int k = 0; k < q->nfrom; k++) {
+        const ip_vert *v = &m->v[q->from[k]];
+        const ip_sup *s = &v->dsf[part].sup;
+        if (!s->on)
+            return;
+        double R[9], cc[3];
+        spec_rot(m, part, v->d, iq, R);
+        gn_ip_mat_apply(R, s->c, cc);
+        for (int j = 0; j < 3; j++)
+            c[j] += q->fromw[k] * cc[j];
+        for (int j = 0; j < IP_NSUP; j++)
+            r[j] += q->fromw[k] * s->r[j];
+    }
+    if (!(gn_ip_dot(c, c) > 0))
+        return;
+    gn_ip_norm(c);
+    memcpy(q->sc, c, sizeof c);
+    gn_ip_sup_frame(c, q->se1, q->se2);
+    for (int j = 0; j < IP_NSUP; j++)
+        q->sr[j] = (float)r[j];
+    q->son = 1;
+}
+
 static int query_any(const ip_mesh *m, const double i[3], int part, const double *o, int ref,
                      ip_qset *q)
 {
@@ -905,9 +1013,12 @@ static int query_any(const ip_mesh *m, const double i[3], int part, const double
     q->evis = 0;
     q->nfrom = 0;
     q->sgn = part ? -1 : 1;
+    q->son = 0;
     int rc = query_raw(m, i, part, o, ref, q);
-    if (!rc)
+    if (!rc) {
         q_normalise(m, part, i, q);
+        q_support(m, part, i, q);
+    }
     return rc;
 }
 
@@ -1063,6 +1174,8 @@ void gn_interp_albedo(const gn_interp *ip, const double i[3], double *R, double 
         if (!gn_ip_query(&ip->side[side], ii, part, NULL, &q))
             for (size_t k = 0; k < q.n; k++)
                 sum += q.l[k].a * gn_ip_lobe_hemi(q.l[k].c, 1 / sqrt(q.l[k].k), part ? -1 : 1);
+        if (q.son)
+            sum = fmax(0, sum - masked_out(&q, part ? -1 : 1));
         gn_ip_qset_free(&q);
         if (part)
             *T = sum;

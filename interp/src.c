@@ -174,6 +174,9 @@ static double slice_fwd(const ip_slice *sl, const double vp[3], int *refl)
     const bucket *b = &sl->b[v[2] > 0 ? 0 : 1];
     if (b->q.n == 0)
         return 0;
+    double mk = b->q.son ? gn_ip_qset_mask(&b->q, v) : 1; /* a transmission's support */
+    if (mk == 0)
+        return 0;
     int bin = gn_ip_lbuck_bin(v);
     double f = 0;
     for (int k = b->ix.off[bin]; k < b->ix.off[bin + 1]; k++) {
@@ -188,7 +191,7 @@ static double slice_fwd(const ip_slice *sl, const double vp[3], int *refl)
         if (d >= l->cmin)
             f += l->a * exp((d - 1) * l->k);
     }
-    return f / fabs(v[2]);
+    return f * mk / fabs(v[2]);
 }
 
 /* The reflection nodes of x (NULL where a side is not isotropic or present), made on the
@@ -408,6 +411,23 @@ static void mesh_to_src(const ip_slice *sl, const double v[3], double o[3])
     o[0] = sl->c * x - sl->s * y;
     o[1] = sl->s * x + sl->c * y;
     o[2] = z;
+}
+
+/* src's frame → the slice's mesh frame (slice_eval's maps: the frame rotation, then the
+ * back side's z-mirror and the ISO rotation), unit o. */
+static void src_to_mesh(const ip_slice *sl, const double o[3], double v[3])
+{
+    double x = sl->c * o[0] + sl->s * o[1], y = -sl->s * o[0] + sl->c * o[1], z = o[2];
+    if (sl->side)
+        z = -z;
+    if (sl->iso) {
+        double a = sl->rc * x + sl->rs * y, b = -sl->rs * x + sl->rc * y;
+        x = a, y = b;
+    }
+    v[0] = x;
+    v[1] = y;
+    v[2] = z;
+    gn_ip_norm(v);
 }
 
 int gn_interp_src_conf(const gn_bsdf_src *src, const double i[3], double *conf)
@@ -639,14 +659,23 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
                 }
             }
         }
-    for (int h = 0; h < 2; h++)
+    for (int h = 0; h < 2; h++) {
+        /* the part this hemisphere holds (as in the splats above) and its support */
+        int part = (h == 1) != (sl->side != 0);
+        const ip_qset *q = sl->valid ? &sl->b[part].q : NULL;
         for (int a = 0; a < res; a++)
             for (int b = 0; b < res; b++) {
                 size_t k = (size_t)a * res + b;
                 double z = cells[3 * k + 2];
                 double v = g.acc[(size_t)h * g.np + (size_t)a * g.rs + b];
+                if (q && q->son && z > 0 && v != 0) {
+                    double o[3] = {cells[3 * k], cells[3 * k + 1], h ? -z : z}, w[3];
+                    src_to_mesh(sl, o, w);
+                    v *= gn_ip_qset_mask(q, w);
+                }
                 out[(size_t)h * n + k] = z > 0 ? (float)(v / z) : 0.0f;
             }
+    }
     free(cib);
     free(cfb);
     slice_free(sl);
