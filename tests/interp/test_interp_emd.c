@@ -181,7 +181,7 @@ int main(void)
             la[k] =
                 (ip_lobe){{sin(th) * cos(ph), sin(th) * sin(ph), cos(th)}, 0.02 + 0.01 * k, 1 + k};
         }
-        ip_dsf a = {la, 5, 15};
+        ip_dsf a = {.l = la, .n = 5, .vtot = 15};
         double sp[3] = {0, 0, 1};
         ip_plan p;
         CHECK(gn_ip_plan_dsf(&a, &a, sp, sp, &p) == 0);
