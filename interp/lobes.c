@@ -5,7 +5,10 @@
  * BSDF space with their solid-angle weights (RADIANCE keeps the one-shot placement
  * amplitudes, which flattens peaks by ≈ 40 %, notes/interp.md §3.1). Leaves without
  * samples inside the measured range (the detector's shadow around the incident
- * direction) get a lobe too: the least squares fills the hole from its shoulders. */
+ * direction) get a lobe too: the least squares fills the hole from its shoulders.
+ * Transmission also gets its support (fit_support: where the data end, a microfacet BTDF's
+ * cone), samples beyond it leave the fit, the rest are weighted toward relative error
+ * (rel_weight) and the masses scaled to the data's albedo. */
 #include "internal.h"
 
 #include <math.h>

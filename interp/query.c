@@ -219,10 +219,10 @@ double gn_ip_qset_eval(const ip_qset *q, const double o[3])
 
 /* ∫ (1 − mask)·Σ lobes dω over the hemisphere z·sgn > 0: what the support removes from
  * the lobes' own integral. Midpoint rule on a grid uniform in z and φ (equal solid angle,
- * ALB_NZ × ALB_NPH cells ≈ 0.45° × 0.7° at the horizon); outside the support only the
+ * ALB_NZ × ALB_NPH cells ≈ 0.9° × 1.4° at the horizon); outside the support only the
  * lobes' tails are left, so the coarse grid is enough. */
-#define ALB_NZ 128
-#define ALB_NPH 512
+#define ALB_NZ 64
+#define ALB_NPH 256
 static double masked_out(const ip_qset *q, int sgn)
 {
     double s = 0;
