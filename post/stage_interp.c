@@ -10,7 +10,8 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#define INTERP_VERSION "interp-wkb14/1"
+/* 2: transmission supports (file version 2), tail-weighted transmission fit */
+#define INTERP_VERSION "interp-wkb14/2"
 #define INTERP_HOLDOUT 0.1
 #define INTERP_SEED 1
 #define INTERP_KNN 8
