@@ -38,6 +38,7 @@ typedef struct row {
     double tol;
     size_t max_bytes; /* per part */
     int deep_lg;      /* local refinement beyond max_lg (gn_ttree_opts.deep_lg; 0: none) */
+    int digits;       /* gn_ttree_opts.digits (0: the default) */
 } row;
 
 /* Build the parts of one row (in this process), print one line. */
@@ -66,7 +67,12 @@ static int run_row(const row *r)
         o.tolerance = r->tol;
         o.max_bytes = r->max_bytes;
         o.deep_lg = r->deep_lg;
+        if (getenv("TT4D_DEEP") && r->deep_lg) /* TEMP */
+            o.deep_lg = atoi(getenv("TT4D_DEEP"));
         o.nthreads = 2;
+        o.digits = r->digits;
+        if (getenv("BENCH_TTREE_DIGITS")) /* an override for measuring (0: the default) */
+            o.digits = atoi(getenv("BENCH_TTREE_DIGITS"));
         gn_ttree t;
         gn_ttree_init(&t, r->rank);
         gn_ttree_stats st;
@@ -114,11 +120,12 @@ static int run_row(const row *r)
                    (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec);
     for (int k = 0; k < np; k++) /* where the builder's time went */
         printf("    %s: builder cpu %.2f s, %.3g evals; wall s: pre %.2f holdout %.2f master %.2f refine %.2f (%d) choose "
-               "%.2f (%d prunes, %d scores) pack %.2f score %.2f; master %zu nodes%s\n",
+               "%.2f (%d prunes, %d scores) pack %.2f score %.2f; master %zu nodes%s; tol %.4g sample tol %.4g; %zu leaves %zu values\n",
                k ? "tf" : "rf", cpu[k], (double)ps[k].evals, ps[k].t_pre, ps[k].t_holdout,
                ps[k].t_master, ps[k].t_refine, ps[k].refines, ps[k].t_choose, ps[k].prunes,
                ps[k].scores, ps[k].t_pack, ps[k].t_score, ps[k].master_nodes,
-               ps[k].src_reciprocal ? "; one eval a sample (reciprocal source)" : "");
+               ps[k].src_reciprocal ? "; one eval a sample (reciprocal source)" : "",
+               ps[k].tolerance, ps[k].sample_tolerance, ps[k].leaves, ps[k].values);
     (void)evals;
     fflush(stdout);
     return 0;
@@ -252,24 +259,24 @@ int main(int argc, char **argv)
     only4 |= deep;
     int tt3 = argc > 1 && strcmp(argv[1], "tt3") == 0; /* only the two TT3 auto rows */
     int one = argc > 2 && strcmp(argv[1], "row") == 0 ? atoi(argv[2]) : -1; /* in-process */
-    static const row quick_rows[] = { { "TT3 uniform max_lg 4", 3, 4, 0, 0, 0 } };
+    static const row quick_rows[] = { { "TT3 uniform max_lg 4", 3, 4, 0, 0, 0, 0 } };
     static const row rows[] = {
-        { "TT3 auto (budget 0.05)", 3, 0, -1, 0, 0 },
-        { "TT3 auto, ≤ 0.89 MB (R+T)", 3, 0, -1, 445000, 0 },
-        { "TT3 max_lg 5, tol chosen", 3, 5, -1, 0, 0 },
-        { "TT3 max_lg 6, tol chosen", 3, 6, -1, 0, 0 },
-        { "TT3 max_lg 7, tol chosen", 3, 7, -1, 0, 0 },
-        { "TT3 max_lg 8, tol chosen", 3, 8, -1, 0, 0 },
-        { "TT3 uniform max_lg 5", 3, 5, 0, 0, 0 },
-        { "TT3 uniform max_lg 6", 3, 6, 0, 0, 0 },
-        { "TT3 uniform max_lg 7", 3, 7, 0, 0, 0 },
-        { "TT4 aniso max_lg 5, tol chosen", 4, 5, -1, 0, 0 },
-        { "TT4 aniso max_lg 6, tol chosen", 4, 6, -1, 0, 0 },
-        { "TT4 aniso max_lg 5, ≤ 3.0 MB", 4, 5, -1, 3000000, 0 },
-        { "TT4 max_lg 5 deep 8, ≤ 3.0 MB", 4, 5, -1, 3000000, 8 },
-        { "TT4 max_lg 5 deep 8, tol 0.05", 4, 5, 0.05, 0, 8 },
-        { "TT4 max_lg 5 deep 8, tol 0.03", 4, 5, 0.03, 0, 8 },
-        { "TT4 max_lg 5 deep 8, ≤ 5.0 MB", 4, 5, -1, 5000000, 8 },
+        { "TT3 auto (budget 0.05)", 3, 0, -1, 0, 0, 0 },
+        { "TT3 auto, ≤ 0.89 MB (R+T)", 3, 0, -1, 445000, 0, 0 },
+        { "TT3 max_lg 5, tol chosen", 3, 5, -1, 0, 0, 0 },
+        { "TT3 max_lg 6, tol chosen", 3, 6, -1, 0, 0, 0 },
+        { "TT3 max_lg 7, tol chosen", 3, 7, -1, 0, 0, 0 },
+        { "TT3 max_lg 8, tol chosen", 3, 8, -1, 0, 0, 0 },
+        { "TT3 uniform max_lg 5", 3, 5, 0, 0, 0, 0 },
+        { "TT3 uniform max_lg 6", 3, 6, 0, 0, 0, 0 },
+        { "TT3 uniform max_lg 7", 3, 7, 0, 0, 0, 0 },
+        { "TT4 aniso max_lg 5, tol chosen", 4, 5, -1, 0, 0, 0 },
+        { "TT4 aniso max_lg 6, tol chosen", 4, 6, -1, 0, 0, 0 },
+        { "TT4 aniso max_lg 5, ≤ 3.0 MB", 4, 5, -1, 3000000, 0, 0 },
+        { "TT4 max_lg 5 deep 8, ≤ 3.0 MB", 4, 5, -1, 3000000, 8, 0 },
+        { "TT4 max_lg 5 deep 8, tol 0.05", 4, 5, 0.05, 0, 8, 0 },
+        { "TT4 max_lg 5 deep 8, tol 0.03", 4, 5, 0.03, 0, 8, 0 },
+        { "TT4 max_lg 5 deep 8, ≤ 5.0 MB", 4, 5, -1, 5000000, 8, 0 },
     };
     const row *rs = quick ? quick_rows : rows;
     int n = quick ? 1 : (int)(sizeof rows / sizeof rows[0]);

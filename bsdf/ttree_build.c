@@ -222,7 +222,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         return gn_err_set(e, GN_EINVAL, "ttree: part %d unknown", (int)part);
     if (!src || !src->eval)
         return gn_err_set(e, GN_EINVAL, "ttree: source without eval");
-    int lg_cap = R == 3 ? 12 : 8;
+    int lg_cap = R == 3 ? 12 : getenv("TT4D_CAP9") ? 9 : 8; /* TEMP */
     if (o->max_lg < 0 || o->max_lg > lg_cap)
         return gn_err_set(e, GN_ERANGE, "ttree: max_lg %d: need 0 (choose) … %d for rank %d",
                           o->max_lg, lg_cap, R);
@@ -254,6 +254,13 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         return gn_err_set(e, GN_ERANGE, "ttree: deep_lg %d: need 0 (none) … %d for rank %d",
                           o->deep_lg, lg_cap, R);
     ms.uni_lg = ms.max_lg;
+    if (o->digits < 0 || o->digits == 1 || o->digits > 4)
+        return gn_err_set(e, GN_ERANGE, "ttree: digits %d: need 0 (default) or 2 … 4",
+                          o->digits);
+    ms.digits = o->digits ? o->digits : (R == 4 ? 3 : 4);
+    if (getenv("TT4D_DIGITS")) /* TEMP */
+        ms.digits = atoi(getenv("TT4D_DIGITS"));
+    ms.split_frac = getenv("TT4D_SPLIT") ? atof(getenv("TT4D_SPLIT")) : 0.35; /* TEMP */
     if (o->deep_lg > ms.max_lg)
         ms.max_lg = o->deep_lg; /* the master's (and the pruning's) depth limit */
     double *qinv = NULL;
@@ -398,12 +405,35 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     tc = now();
     rc = tt_pack(&ms, mark, t);
     /* the size bound is on the packed text (leaf grids print fewer bytes than the pruning
-     * estimate): scale the estimate's bound by the measured ratio, a few rounds */
-    for (int round = 0; !rc && capped && round < 3; round++) {
+     * estimate): search the estimate's bound nb whose packed text lands within 1 % under
+     * the bound — a bracket of (nb, packed bytes) that fit (lo) and that do not (hi),
+     * closed by interpolation in log bytes against log nb (a plain rescale by the measured
+     * ratio, the first step, can overshoot: the ratio moves with the tree), at most 8
+     * rounds; the best fitting tree is kept */
+    double lo_nb = 0, lo_act = 0, hi_nb = 0, hi_act = 0;
+    if (!rc && capped) {
         double actual = (double)gn_ttree_text_bytes(t);
-        if (actual <= (double)o->max_bytes && actual > 0.95 * (double)o->max_bytes)
+        if (actual <= (double)o->max_bytes)
+            lo_nb = cap_bound, lo_act = actual;
+        else
+            hi_nb = cap_bound, hi_act = actual;
+    }
+    for (int round = 0; !rc && capped && round < 8; round++) {
+        double mb = (double)o->max_bytes, want = 0.995 * mb, nb;
+        if (lo_nb > 0 && lo_act > 0.99 * mb)
             break;
-        double nb = cap_bound * (double)o->max_bytes / fmax(actual, 1) * 0.99;
+        if (lo_nb > 0 && hi_nb > 0) {
+            if (hi_nb / lo_nb < 1.0005)
+                break; /* the bracket is closed: lo is as close as the pruning gets */
+            double f = (log(want) - log(fmax(lo_act, 1))) /
+                       (log(fmax(hi_act, 1)) - log(fmax(lo_act, 1)));
+            f = f < 0.05 ? 0.05 : f > 0.95 ? 0.95 : f;
+            nb = exp(log(lo_nb) + f * (log(hi_nb) - log(lo_nb)));
+        } else if (lo_nb > 0) {
+            nb = lo_nb * want / fmax(lo_act, 1);
+        } else {
+            nb = hi_nb * want / fmax(hi_act, 1);
+        }
         double nt = cap_tolerance(&ph, &ms, qtot, tol, nb, mark, cost);
         prune_c(&ph, &ms, lam_of(nt, qtot), mark, cost);
         gn_ttree tmp;
@@ -411,16 +441,29 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         rc = tt_pack(&ms, mark, &tmp);
         if (rc)
             break;
-        if ((double)gn_ttree_text_bytes(&tmp) <= (double)o->max_bytes) {
-            gn_ttree_free(t);
-            *t = tmp;
-            tol = nt;
-            cap_bound = nb;
+        double a = (double)gn_ttree_text_bytes(&tmp);
+        if (a <= mb) {
+            if (a > lo_act || lo_nb == 0) { /* the best fitting tree so far */
+                gn_ttree_free(t);
+                *t = tmp;
+                tol = nt;
+                cap_bound = nb;
+                lo_nb = nb, lo_act = a;
+            } else {
+                gn_ttree_free(&tmp);
+                if (a == lo_act)
+                    break; /* nb moved, the tree did not: the pruning's step */
+            }
         } else {
-            gn_ttree_free(&tmp);
-            if (actual <= (double)o->max_bytes)
-                break;
-            cap_bound = nb; /* still over: tighten further */
+            hi_nb = nb, hi_act = a;
+            if (lo_nb == 0) { /* still over: t is the latest, tightened further */
+                gn_ttree_free(t);
+                *t = tmp;
+                tol = nt;
+                cap_bound = nb;
+            } else {
+                gn_ttree_free(&tmp);
+            }
         }
     }
     /* TT3: a query with one direction exactly normal reads the mean of the four cells at
@@ -436,7 +479,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
             memcpy(keep, t->val, t->nval * sizeof *keep);
             if (choose)
                 tt_holdout_score(&ho, look_tree, t, &before, NULL, NULL, NULL);
-            rc = tt_centre_even(t);
+            rc = tt_centre_even(t, ms.digits);
             if (!rc && choose) {
                 tt_holdout_score(&ho, look_tree, t, &after, NULL, NULL, NULL);
                 if (before <= o->error_budget && after > o->error_budget)

@@ -101,6 +101,8 @@ typedef struct tt_master {
                            flight) holds node_cap nodes — then capped is set, and a refined
                            master no longer equals a direct build */
     int capped;
+    double split_frac;  /* TEMP */
+    int digits;         /* significant digits the values keep (gn_ttree_opts.digits, 2…4) */
 } tt_master;
 
 /* Estimate qtot from a coarse uniform grid (2^(rank·lg) points) before building. */
@@ -143,9 +145,10 @@ int tt_pack(const tt_master *ms, const uint8_t *mark, gn_ttree *t);
  * normal (RADIANCE's reversed order at θi = 0, or θo = 0) lands at that corner, where
  * the reader always takes the upper quadrant — for small θi the one holding the mirror
  * peak — instead of the average a direction a hair off normal gets as its azimuth turns:
- * walter-iso R(0°) read +9 % high. A value is never replaced by a longer text (the size
- * bound holds). Rank 4: no-op. 0 or GN_ENOMEM. */
-int tt_centre_even(gn_ttree *t);
+ * walter-iso R(0°) read +9 % high. The means are rounded to `digits` significant digits
+ * (what the text gives back), fewer where needed, as a value is never replaced by a longer
+ * text (the size bound holds). Rank 4: no-op. 0 or GN_ENOMEM. */
+int tt_centre_even(gn_ttree *t, int digits);
 
 /* ------------------------------------------------------------------ held-out pairs */
 

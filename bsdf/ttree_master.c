@@ -77,13 +77,13 @@ static int sigma_child(int c)
     return (1 - c2) | (1 - c3) << 1 | (1 - c0) << 2 | (1 - c1) << 3;
 }
 
-/* Length of v printed "%.4g" (v ≥ 0; 0 prints "0"), exactly as the text will have it. */
+/* Length of v as the text prints it (gn_tt_fmt_short at 4 digits; v ≥ 0; 0 prints "0"). */
 static uint8_t val_len(float v)
 {
     if (!(v > 0))
         return 1;
     char b[32];
-    return (uint8_t)gn_tt_fmt_g((double)v, 4, b);
+    return (uint8_t)gn_tt_fmt_short((double)v, 4, b);
 }
 
 static int pool_add(worker *w, size_t n, size_t *first)
@@ -159,19 +159,20 @@ static void agg_add(agg *s, const agg *a)
     s->C += a->C;
 }
 
-/* v to the digits a rank's values keep (TT4: 3 significant; TT3: all, "%.4g" prints 4). */
-static double keep_digits(int rank, double v)
+/* v to the significant digits the values keep (ms->digits, gn_ttree_opts.digits: 2 or 3;
+ * 4: all, the text prints 4 and the packer rounds to them). */
+static double keep_digits(int dig, double v)
 {
-    if (rank != 4 || !(v > 0))
+    if (dig >= 4 || !(v > 0))
         return v;
-    return gn_tt_round_g(v, 3); /* = strtod of snprintf "%.3g" */
+    return gn_tt_round_g(v, dig); /* = strtod of snprintf "%.{dig}g" */
 }
 
 /* Branch node values from the children's aggregate. */
-static tt_mnode branch_node(int rank, int32_t kid, int level, const agg *a)
+static tt_mnode branch_node(int dig, int32_t kid, int level, const agg *a)
 {
     tt_mnode r = {.kid = kid, .mir = -1, .level = (uint8_t)level};
-    double m = keep_digits(rank, a->V > 0 ? a->M1 / a->V : 0);
+    double m = keep_digits(dig, a->V > 0 ? a->M1 / a->V : 0);
     double e = a->C - 2 * m * a->B + m * m * a->A;
     r.m = (float)m;
     r.e = (float)fmax(e, 0);
@@ -187,7 +188,7 @@ static float split_metric(const tt_master *ms, int level, double W, double m, do
 {
     if (level >= ms->max_lg || !(var > 1e-14 * m * m))
         return -1;
-    if (level >= ms->uni_lg && !(spread > 0.35 * (fabs(m) + ms->ss_abs)))
+    if (level >= ms->uni_lg && !(spread > ms->split_frac * (fabs(m) + ms->ss_abs)))
         return -1;
     return (float)(W * var);
 }
@@ -230,7 +231,7 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
         }
         if (m < 0)
             m = 0;
-        m = keep_digits(R, m);
+        m = keep_digits(ms->digits, m);
         tt_mnode r = {.kid = -1,
                       .mir = -1,
                       .m = (float)m,
@@ -267,7 +268,7 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
         agg_add(&sum, &ca[c]);
     }
     *a = sum;
-    tt_mnode b = branch_node(R, (int32_t)k0, level, &sum);
+    tt_mnode b = branch_node(ms->digits, (int32_t)k0, level, &sum);
     b.sv = sv;
     return b;
 }
@@ -390,14 +391,14 @@ static void top_layout(top *tp, size_t node, int level, const uint32_t *ix, int 
 /* The 2-digit alternative of node r with aggregate a (TT4, where it is within 1 % of m;
  * TT3, values that have no third digit, and others: the value itself): m2, its length and the
  * collapse error with it. */
-static void set_alt(int rank, tt_mnode *r, const agg *a)
+static void set_alt(int rank, int dig, tt_mnode *r, const agg *a)
 {
     r->m2 = r->m;
     r->e2 = r->e;
     r->len2 = r->len;
-    if (rank != 4 || !(r->m > 0))
+    if (rank != 4 || dig < 3 || !(r->m > 0))
         return;
-    float m2 = gn_tt_round_gf(r->m, 2); /* = strtof of snprintf "%.2g" */
+    float m2 = gn_tt_round_gf(r->m, dig - 1); /* = strtof of snprintf "%.{dig-1}g" */
     if (m2 == r->m || fabs(m2 - r->m) > 0.01 * r->m)
         return; /* within 1 %: a cell's value stays its mean to a few per cent */
     double m = m2;
@@ -419,7 +420,7 @@ static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
         for (int d = 0; d < R; d++)
             lo[d] = ix[d] * wd;
         leaf_agg(&sum, vol, vol * tt_weight(&ms->fn, lo, wd), &ms->nd[n]);
-        set_alt(R, &ms->nd[n], &sum);
+        set_alt(R, ms->digits, &ms->nd[n], &sum);
         return sum;
     }
     size_t k0 = (size_t)ms->nd[n].kid;
@@ -443,9 +444,9 @@ static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
         agg_add(&sum, &ca[c]);
     }
     float sv = ms->nd[n].sv;
-    ms->nd[n] = branch_node(R, (int32_t)k0, level, &sum);
+    ms->nd[n] = branch_node(ms->digits, (int32_t)k0, level, &sum);
     ms->nd[n].sv = sv;
-    set_alt(R, &ms->nd[n], &sum);
+    set_alt(R, ms->digits, &ms->nd[n], &sum);
     return sum;
 }
 

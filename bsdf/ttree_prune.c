@@ -303,7 +303,7 @@ static size_t slot_at(const gn_ttree *t, const double *pos)
 
 /* Per column (2^13 of dimension 0, finer than any leaf) the four slots around the out
  * centre; a slot shared by several columns' quadruples gets the mean of their means. */
-int tt_centre_even(gn_ttree *t)
+int tt_centre_even(gn_ttree *t, int digits)
 {
     if (t->rank != 3 || t->nnodes == 0)
         return 0;
@@ -334,12 +334,13 @@ int tt_centre_even(gn_ttree *t)
             continue;
         double v = num[j] / den[j];
         char b[32];
-        int old = gn_tt_fmt_g(t->val[j] > 0 ? t->val[j] : 0, 4, b);
-        float nv = (float)v;
+        int old = gn_tt_fmt_short(t->val[j] > 0 ? t->val[j] : 0, 4, b);
+        int dig = digits >= 1 && digits <= 4 ? digits : 4;
+        float nv = gn_tt_round_gf((float)v, dig); /* what the text gives back */
         /* never a longer text than the value replaced (the size bound holds) */
-        for (int prec = 4; prec >= 1 && v > 0 && gn_tt_fmt_g((double)nv, 4, b) > old; prec--)
-            nv = (float)gn_tt_round_g(v, prec);
-        if (v > 0 && gn_tt_fmt_g((double)nv, 4, b) > old)
+        for (int prec = dig; prec >= 1 && v > 0 && gn_tt_fmt_short((double)nv, 4, b) > old; prec--)
+            nv = gn_tt_round_gf((float)v, prec);
+        if (v > 0 && gn_tt_fmt_short((double)nv, 4, b) > old)
             continue; /* keep the old value (cannot be shorter) */
         t->val[j] = v > 0 ? nv : 0;
     }
