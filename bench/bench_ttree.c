@@ -9,6 +9,7 @@
  * √(Σ(f(i,o)−f(o,i))²/Σ mean²), the builder's own estimate and its largest relative gap
  * (TT4 rows also the child's CPU seconds: wall time on a shared machine overstates).
  * Below each row, per part: source evaluations and the builder's seconds per phase.
+ * The last two rows: the previous default precision (gn_ttree_opts.digits) for comparison.
  * Usage: bench_ttree [quick | tt4 | deep | tt3 | row N] (deep: only the deep_lg TT4 rows;
  * tt3: the two TT3 auto rows; row N: row N of the full list in this process, for perf). */
 #include "bsdf.h"
@@ -67,12 +68,8 @@ static int run_row(const row *r)
         o.tolerance = r->tol;
         o.max_bytes = r->max_bytes;
         o.deep_lg = r->deep_lg;
-        if (getenv("TT4D_DEEP") && r->deep_lg) /* TEMP */
-            o.deep_lg = atoi(getenv("TT4D_DEEP"));
         o.nthreads = 2;
         o.digits = r->digits;
-        if (getenv("BENCH_TTREE_DIGITS")) /* an override for measuring (0: the default) */
-            o.digits = atoi(getenv("BENCH_TTREE_DIGITS"));
         gn_ttree t;
         gn_ttree_init(&t, r->rank);
         gn_ttree_stats st;
@@ -277,6 +274,8 @@ int main(int argc, char **argv)
         { "TT4 max_lg 5 deep 8, tol 0.05", 4, 5, 0.05, 0, 8, 0 },
         { "TT4 max_lg 5 deep 8, tol 0.03", 4, 5, 0.03, 0, 8, 0 },
         { "TT4 max_lg 5 deep 8, ≤ 5.0 MB", 4, 5, -1, 5000000, 8, 0 },
+        { "TT4 deep 8, ≤ 3.0 MB, 3 digits", 4, 5, -1, 3000000, 8, 3 }, /* the old default */
+        { "TT3 auto, ≤ 0.89 MB, 4 digits", 3, 0, -1, 445000, 0, 4 },   /* the old default */
     };
     const row *rs = quick ? quick_rows : rows;
     int n = quick ? 1 : (int)(sizeof rows / sizeof rows[0]);

@@ -222,7 +222,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         return gn_err_set(e, GN_EINVAL, "ttree: part %d unknown", (int)part);
     if (!src || !src->eval)
         return gn_err_set(e, GN_EINVAL, "ttree: source without eval");
-    int lg_cap = R == 3 ? 12 : getenv("TT4D_CAP9") ? 9 : 8; /* TEMP */
+    int lg_cap = R == 3 ? 12 : 8;
     if (o->max_lg < 0 || o->max_lg > lg_cap)
         return gn_err_set(e, GN_ERANGE, "ttree: max_lg %d: need 0 (choose) … %d for rank %d",
                           o->max_lg, lg_cap, R);
@@ -257,10 +257,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     if (o->digits < 0 || o->digits == 1 || o->digits > 4)
         return gn_err_set(e, GN_ERANGE, "ttree: digits %d: need 0 (default) or 2 … 4",
                           o->digits);
-    ms.digits = o->digits ? o->digits : (R == 4 ? 3 : 4);
-    if (getenv("TT4D_DIGITS")) /* TEMP */
-        ms.digits = atoi(getenv("TT4D_DIGITS"));
-    ms.split_frac = getenv("TT4D_SPLIT") ? atof(getenv("TT4D_SPLIT")) : 0.35; /* TEMP */
+    ms.digits = o->digits ? o->digits : (R == 4 ? 2 : 3);
     if (o->deep_lg > ms.max_lg)
         ms.max_lg = o->deep_lg; /* the master's (and the pruning's) depth limit */
     double *qinv = NULL;

@@ -76,7 +76,7 @@ typedef struct tt_mnode {
     float e;      /* weighted squared error of replacing the subtree by m */
     float sv;     /* the split metric of the cell's 2^rank samples: the cell splits when
                      sv > thr (−1: never at this level by the other rules, +inf: always) */
-    float m2, e2; /* TT4: m to 2 significant digits (where within 1 % of m) and the
+    float m2, e2; /* TT4: m to one digit fewer (where within 1 % of m) and the
                      collapse error with it (the pruning prints it where the bytes saved
                      outweigh the error); TT3 and otherwise: m, e */
     uint8_t len;  /* text length of m as printed ("%.4g") */
@@ -101,7 +101,6 @@ typedef struct tt_master {
                            flight) holds node_cap nodes — then capped is set, and a refined
                            master no longer equals a direct build */
     int capped;
-    double split_frac;  /* TEMP */
     int digits;         /* significant digits the values keep (gn_ttree_opts.digits, 2…4) */
 } tt_master;
 
@@ -129,7 +128,7 @@ int tt_master_refine(tt_master *ms, double thr, int nthreads, void (*progress)(v
 
 /* Leaf marks of the pruned tree for Lagrange multiplier lam (bytes cost lam each) and a
  * depth limit: mark[n] bit 0 where the pruned tree has a leaf, bit 2 where that leaf's
- * value is printed to 2 significant digits (m2). Returns the estimated text
+ * value is printed with one digit fewer (m2). Returns the estimated text
  * bytes; *err gets the summed collapse error. */
 double tt_prune(const tt_master *ms, double lam, int max_lg, uint8_t *mark, double *cost,
                 double *err);

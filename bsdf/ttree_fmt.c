@@ -5,10 +5,7 @@
  * (one correctly rounded multiply or divide, relative error ≤ 2⁻⁵³), rounded to prec
  * digits, and wherever that rounding could be wrong (the scaled value within 1e-9 of a
  * half, a power of ten outside 1e±22, not finite) the work is left to snprintf itself, so
- * the result never differs. See ttree_internal.h.
- *
- * gn_tt_fmt_short prints the same decimal number as "%.Ng" in the fewest characters (no
- * leading zero, the shortest exponent form), which is what the tree text holds. */
+ * the result never differs. See ttree_internal.h. */
 #include "ttree_internal.h"
 
 #include <math.h>
@@ -158,103 +155,4 @@ float gn_tt_round_gf(float v, int prec)
         }
     }
     return (float)r;
-}
-
-/* Append the decimal exponent k ("e-5", "e12"): minimal digits, no '+'. */
-static char *put_exp(char *p, int k)
-{
-    *p++ = 'e';
-    if (k < 0) {
-        *p++ = '-';
-        k = -k;
-    }
-    char t[8];
-    int n = 0;
-    do {
-        t[n++] = (char)('0' + k % 10);
-        k /= 10;
-    } while (k);
-    while (n)
-        *p++ = t[--n];
-    return p;
-}
-
-int gn_tt_fmt_short(double v, int prec, char *buf)
-{
-    static int old = -1; /* TEMP experiment */
-    if (old < 0)
-        old = getenv("TT4D_OLDFMT") != NULL;
-    if (old)
-        return gn_tt_fmt_g(v, prec, buf);
-    if (prec < 1)
-        prec = 1;
-    if (prec > 15 || !isfinite(v))
-        return snprintf(buf, 32, "%.*g", prec, v);
-    char *p = buf;
-    if (signbit(v)) {
-        *p++ = '-';
-        v = -v;
-    }
-    if (v == 0) {
-        *p++ = '0';
-        *p = 0;
-        return (int)(p - buf);
-    }
-    /* the prec digits d and the exponent x of the first: v ≈ d0.d1d2…·10^x, exactly as
-     * "%.*g" rounds (the fast path, else "%.*e", which rounds alike) */
-    char d[24];
-    int nd = prec, x;
-    long m;
-    if (!digits(v, prec, &m, &x)) {
-        for (int j = prec - 1; j >= 0; j--) {
-            d[j] = (char)('0' + m % 10);
-            m /= 10;
-        }
-    } else {
-        char e[48];
-        snprintf(e, sizeof e, "%.*e", prec - 1, v);
-        int j = 0;
-        for (const char *c = e; *c && *c != 'e' && j < prec; c++)
-            if (*c >= '0' && *c <= '9')
-                d[j++] = *c;
-        nd = j;
-        const char *ep = strchr(e, 'e');
-        x = ep ? atoi(ep + 1) : 0;
-    }
-    while (nd > 1 && d[nd - 1] == '0')
-        nd--;
-    /* candidates: fixed (".00123", "12.3", "1230") and integer mantissa ("123e-7") */
-    char fx[48], ex[48];
-    char *q = fx;
-    size_t lf = (size_t)-1;
-    if (x >= -20 && x <= 20) { /* beyond, the exponent form is shorter anyway */
-        if (x >= 0) {
-            for (int j = 0; j <= x; j++)
-                *q++ = j < nd ? d[j] : '0';
-            if (nd > x + 1) {
-                *q++ = '.';
-                memcpy(q, d + x + 1, (size_t)(nd - x - 1));
-                q += nd - x - 1;
-            }
-        } else {
-            *q++ = '.';
-            for (int j = 0; j < -x - 1; j++)
-                *q++ = '0';
-            memcpy(q, d, (size_t)nd);
-            q += nd;
-        }
-        lf = (size_t)(q - fx);
-    }
-    q = ex;
-    memcpy(q, d, (size_t)nd);
-    q += nd;
-    if (x - nd + 1 != 0)
-        q = put_exp(q, x - nd + 1);
-    size_t le = (size_t)(q - ex);
-    const char *best = lf <= le ? fx : ex;
-    size_t lb = lf <= le ? lf : le;
-    memcpy(p, best, lb);
-    p += lb;
-    *p = 0;
-    return (int)(p - buf);
 }

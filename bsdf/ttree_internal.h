@@ -22,12 +22,6 @@ int gn_tt_fmt_g(double v, int prec, char *buf);
 double gn_tt_round_g(double v, int prec);
 float gn_tt_round_gf(float v, int prec);
 
-/* The same decimal number as gn_tt_fmt_g(v, prec) in the fewest characters: no leading zero
- * (".00637"), trailing zeros as an exponent where shorter ("123e-7", "1e5"), never longer
- * than "%.*g". strtod / strtof of it equal those of the "%.*g" text (the same decimal), and
- * RADIANCE's reader (fskip + atof) accepts it. Returns the length (buf ≥ 32 bytes). */
-int gn_tt_fmt_short(double v, int prec, char *buf);
-
 /* Number of children of a branch, 2^rank. */
 static inline int gn_tt_nkids(const gn_ttree *t)
 {

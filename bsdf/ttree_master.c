@@ -10,9 +10,10 @@
  * held-out error and cell means), so its value is the cell mean even for a narrow peak; smooth
  * leaves keep their 2^rank-point mean (one source slice per incident sample position,
  * each out direction mapped once per cell). A branch holds the mean of its children and
- * the weighted squared error of collapsing it (ttree_prune.c uses both). TT4 values are
- * kept to 3 significant digits (0.05 % at most, far below any cell's error), which "%.4g"
- * then prints without a fourth: ~13 % fewer bytes.
+ * the weighted squared error of collapsing it (ttree_prune.c uses both). Values are
+ * kept to ms->digits significant digits (gn_ttree_opts.digits; by default TT4 2, at most
+ * 5 % and ~1.5 % RMS, TT3 3, 0.5 % — both far below a cell's error at a size bound), which
+ * "%.4g" then prints without the rest: a byte or two a value less, more cells in the bytes.
  *
  * Threads: the top levels (down to a fixed level) are laid out by the calling thread;
  * their cells are work items taken by nthreads workers from a shared counter, each
@@ -77,13 +78,13 @@ static int sigma_child(int c)
     return (1 - c2) | (1 - c3) << 1 | (1 - c0) << 2 | (1 - c1) << 3;
 }
 
-/* Length of v as the text prints it (gn_tt_fmt_short at 4 digits; v ≥ 0; 0 prints "0"). */
+/* Length of v printed "%.4g" (v ≥ 0; 0 prints "0"), exactly as the text will have it. */
 static uint8_t val_len(float v)
 {
     if (!(v > 0))
         return 1;
     char b[32];
-    return (uint8_t)gn_tt_fmt_short((double)v, 4, b);
+    return (uint8_t)gn_tt_fmt_g((double)v, 4, b);
 }
 
 static int pool_add(worker *w, size_t n, size_t *first)
@@ -188,7 +189,7 @@ static float split_metric(const tt_master *ms, int level, double W, double m, do
 {
     if (level >= ms->max_lg || !(var > 1e-14 * m * m))
         return -1;
-    if (level >= ms->uni_lg && !(spread > ms->split_frac * (fabs(m) + ms->ss_abs)))
+    if (level >= ms->uni_lg && !(spread > 0.35 * (fabs(m) + ms->ss_abs)))
         return -1;
     return (float)(W * var);
 }
@@ -388,9 +389,9 @@ static void top_layout(top *tp, size_t node, int level, const uint32_t *ix, int 
     }
 }
 
-/* The 2-digit alternative of node r with aggregate a (TT4, where it is within 1 % of m;
- * TT3, values that have no third digit, and others: the value itself): m2, its length and the
- * collapse error with it. */
+/* The alternative of node r with one digit fewer (TT4 keeping ≥ 3 digits, where it is
+ * within 1 % of m; TT3, TT4 at 2 digits, values without that digit, and others: the value
+ * itself): m2, its length and the collapse error with it (aggregate a). */
 static void set_alt(int rank, int dig, tt_mnode *r, const agg *a)
 {
     r->m2 = r->m;

@@ -10,7 +10,7 @@
  * 2^h (its leaves' values replicated) when that prints fewer bytes than the branch; a
  * mirror subtree is emitted from its partner with children permuted by σ, values rounded
  * to the printed "%.4g" so that the tree in memory equals the one read back from text.
- * A TT4 leaf may print its value to 2 significant digits instead of 3 (a byte or two
+ * A TT4 leaf kept at 3 or 4 digits may print its value with one digit fewer (a byte or two
  * less) where the pruning finds the error that adds worth less than the bytes. */
 #include "ttree_build_internal.h"
 
@@ -334,13 +334,13 @@ int tt_centre_even(gn_ttree *t, int digits)
             continue;
         double v = num[j] / den[j];
         char b[32];
-        int old = gn_tt_fmt_short(t->val[j] > 0 ? t->val[j] : 0, 4, b);
+        int old = gn_tt_fmt_g(t->val[j] > 0 ? t->val[j] : 0, 4, b);
         int dig = digits >= 1 && digits <= 4 ? digits : 4;
         float nv = gn_tt_round_gf((float)v, dig); /* what the text gives back */
         /* never a longer text than the value replaced (the size bound holds) */
-        for (int prec = dig; prec >= 1 && v > 0 && gn_tt_fmt_short((double)nv, 4, b) > old; prec--)
+        for (int prec = dig; prec >= 1 && v > 0 && gn_tt_fmt_g((double)nv, 4, b) > old; prec--)
             nv = gn_tt_round_gf((float)v, prec);
-        if (v > 0 && gn_tt_fmt_short((double)nv, 4, b) > old)
+        if (v > 0 && gn_tt_fmt_g((double)nv, 4, b) > old)
             continue; /* keep the old value (cannot be shorter) */
         t->val[j] = v > 0 ? nv : 0;
     }

@@ -1,6 +1,5 @@
 /* ttree_text.c — a gn_ttree as RADIANCE ScatteringData text (bsdf.h gn_ttree_text): tokens
- * "{", "}" and values printed to 4 significant digits in
- * the fewest characters (gn_tt_fmt_short: ".00637", "123e-7"; zero and negative zero "0"), one blank between
+ * "{", "}" and values printed "%.4g" (zero and negative zero as "0"), one blank between
  * tokens, none before the first or after the last. Branch children in index order, leaf
  * values in leaf order — both already the storage order. Iterative (explicit stack), so
  * deep trees cost no C stack. */
@@ -20,7 +19,7 @@ static size_t val_text(float v, char *buf)
         b[1] = 0;
         return 1;
     }
-    int n = gn_tt_fmt_short((double)v, 4, b); /* the "%.4g" decimal, shortest (ttree_fmt.c) */
+    int n = gn_tt_fmt_g((double)v, 4, b); /* = snprintf "%.4g" (ttree_fmt.c) */
     return n > 0 ? (size_t)n : 0;
 }
 
