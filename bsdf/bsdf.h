@@ -358,10 +358,10 @@ typedef struct gn_ttree_opts {
     void (*progress)(void *ctx, double frac); /* rising fractions up to 1.0; may be called
                                                  from worker threads, one call at a time */
     void *progress_ctx;
-    int digits;          /* significant digits the values keep, 2…4 (0: the default, 2 for
-                            TT4 and 3 for TT3: bench_ttree rows 12 vs 16, 1 vs 17): the
-                            builder rounds to them, so its byte counts are the text's
-                            ("%.4g" prints no digit a value does not have) */
+    int digits;          /* significant digits the values keep, 2…4 (0: the default, TT4 3
+                            and TT3 4, one fewer under max_bytes: bench_ttree rows 12 vs 16,
+                            1 vs 17): the builder rounds to them, so its byte counts are the
+                            text's ("%.4g" prints no digit a value does not have) */
 } gn_ttree_opts;
 
 void gn_ttree_opts_default(gn_ttree_opts *o);

@@ -257,7 +257,10 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     if (o->digits < 0 || o->digits == 1 || o->digits > 4)
         return gn_err_set(e, GN_ERANGE, "ttree: digits %d: need 0 (default) or 2 … 4",
                           o->digits);
-    ms.digits = o->digits ? o->digits : (R == 4 ? 2 : 3);
+    /* by default one digit fewer under a size bound, where the held-out error is what
+     * counts and the bytes buy more cells (bench_ttree rows 12 vs 16, 1 vs 17); unbounded,
+     * each cell's value stays its mean to 0.5 % (TT4) */
+    ms.digits = o->digits ? o->digits : (R == 4 ? 3 : 4) - (o->max_bytes ? 1 : 0);
     if (o->deep_lg > ms.max_lg)
         ms.max_lg = o->deep_lg; /* the master's (and the pruning's) depth limit */
     double *qinv = NULL;

@@ -11,8 +11,9 @@
  * leaves keep their 2^rank-point mean (one source slice per incident sample position,
  * each out direction mapped once per cell). A branch holds the mean of its children and
  * the weighted squared error of collapsing it (ttree_prune.c uses both). Values are
- * kept to ms->digits significant digits (gn_ttree_opts.digits; by default TT4 2, at most
- * 5 % and ~1.5 % RMS, TT3 3, 0.5 % — both far below a cell's error at a size bound), which
+ * kept to ms->digits significant digits (gn_ttree_opts.digits; by default TT4 3, 0.5 % at
+ * most, TT3 all — and under a size bound one fewer: TT4 5 % at most, ~1.5 % RMS, far below
+ * a cell's error there), which
  * "%.4g" then prints without the rest: a byte or two a value less, more cells in the bytes.
  *
  * Threads: the top levels (down to a fixed level) are laid out by the calling thread;

@@ -1,4 +1,5 @@
-/* test_tt4d_bound.c — the value precision (gn_ttree_opts.digits; default TT4 2, TT3 3) and
+/* test_tt4d_bound.c — the value precision (gn_ttree_opts.digits; under a size bound by
+ * default TT4 2, TT3 3) and
  * the size-bound search buy accuracy at a fixed byte bound. Two byte-bounded trees of the
  * exact models (tests/ttree/tt_common.h parameters): TT4 of the anisotropic GGX reflection
  * (max_lg 4, deep 6, ≤ 150000 bytes) and TT3 of walter-iso transmission (max_lg 7, ≤ 40000
