@@ -9,7 +9,8 @@
  * √(Σ(f(i,o)−f(o,i))²/Σ mean²), the builder's own estimate and its largest relative gap
  * (TT4 rows also the child's CPU seconds: wall time on a shared machine overstates).
  * Below each row, per part: source evaluations and the builder's seconds per phase.
- * The last two rows: the previous default precision (gn_ttree_opts.digits) for comparison.
+ * Row 12 keeps 2 digits (gn_ttree_opts.digits), row 16 is it at the default 3; row 17 is
+ * row 1 at 3 digits.
  * Usage: bench_ttree [quick | tt4 | deep | tt3 | row N] (deep: only the deep_lg TT4 rows;
  * tt3: the two TT3 auto rows; row N: row N of the full list in this process, for perf). */
 #include "bsdf.h"
@@ -270,12 +271,12 @@ int main(int argc, char **argv)
         { "TT4 aniso max_lg 5, tol chosen", 4, 5, -1, 0, 0, 0 },
         { "TT4 aniso max_lg 6, tol chosen", 4, 6, -1, 0, 0, 0 },
         { "TT4 aniso max_lg 5, ≤ 3.0 MB", 4, 5, -1, 3000000, 0, 0 },
-        { "TT4 max_lg 5 deep 8, ≤ 3.0 MB", 4, 5, -1, 3000000, 8, 0 },
+        { "TT4 deep 8, ≤ 3.0 MB, 2 digits", 4, 5, -1, 3000000, 8, 2 },
         { "TT4 max_lg 5 deep 8, tol 0.05", 4, 5, 0.05, 0, 8, 0 },
         { "TT4 max_lg 5 deep 8, tol 0.03", 4, 5, 0.03, 0, 8, 0 },
         { "TT4 max_lg 5 deep 8, ≤ 5.0 MB", 4, 5, -1, 5000000, 8, 0 },
-        { "TT4 deep 8, ≤ 3.0 MB, 3 digits", 4, 5, -1, 3000000, 8, 3 }, /* the old default */
-        { "TT3 auto, ≤ 0.89 MB, 4 digits", 3, 0, -1, 445000, 0, 4 },   /* the old default */
+        { "TT4 max_lg 5 deep 8, ≤ 3.0 MB", 4, 5, -1, 3000000, 8, 0 }, /* the default, 3 */
+        { "TT3 auto, ≤ 0.89 MB, 3 digits", 3, 0, -1, 445000, 0, 3 },   /* the option */
     };
     const row *rs = quick ? quick_rows : rows;
     int n = quick ? 1 : (int)(sizeof rows / sizeof rows[0]);

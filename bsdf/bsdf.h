@@ -358,9 +358,9 @@ typedef struct gn_ttree_opts {
     void (*progress)(void *ctx, double frac); /* rising fractions up to 1.0; may be called
                                                  from worker threads, one call at a time */
     void *progress_ctx;
-    int digits;          /* significant digits the values keep, 2…4 (0: the default, TT4 3
-                            and TT3 4, one fewer under max_bytes: bench_ttree rows 12 vs 16,
-                            1 vs 17): the builder rounds to them, so its byte counts are the
+    int digits;          /* significant digits the values keep, 2…4 (0: the default, TT4 3,
+                            TT3 4; under max_bytes 2 and 3 give less held-out error:
+                            bench_ttree rows 12 vs 16, 17 vs 1): the builder rounds to them, so its byte counts are the
                             text's ("%.4g" prints no digit a value does not have) */
 } gn_ttree_opts;
 

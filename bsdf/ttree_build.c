@@ -257,10 +257,13 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     if (o->digits < 0 || o->digits == 1 || o->digits > 4)
         return gn_err_set(e, GN_ERANGE, "ttree: digits %d: need 0 (default) or 2 … 4",
                           o->digits);
-    /* by default one digit fewer under a size bound, where the held-out error is what
-     * counts and the bytes buy more cells (bench_ttree rows 12 vs 16, 1 vs 17); unbounded,
-     * each cell's value stays its mean to 0.5 % (TT4) */
-    ms.digits = o->digits ? o->digits : (R == 4 ? 3 : 4) - (o->max_bytes ? 1 : 0);
+    /* the default: TT4 3 (each cell's value its mean to 0.5 %), TT3 4. Under a size bound
+     * fewer pay: TT4 at 2, bench_ttree row 12 vs 16, 0.219 vs 0.223 at 3 MB; TT3 at 3,
+     * row 17 vs 1, and T of the walter-iso interpolant at 440 kB 0.0545 vs 0.0667 (but its
+     * reversed R 0.0907 vs 0.0891). Not the default there: a bounded build would then
+     * differ from the unbounded one at its chosen tolerance (tests/ttree reuse), and the
+     * 2-digit cells are no longer their means to 4 % (tests/ttree deep) */
+    ms.digits = o->digits ? o->digits : R == 4 ? 3 : 4;
     if (o->deep_lg > ms.max_lg)
         ms.max_lg = o->deep_lg; /* the master's (and the pruning's) depth limit */
     double *qinv = NULL;

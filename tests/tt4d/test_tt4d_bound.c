@@ -1,12 +1,12 @@
-/* test_tt4d_bound.c — the value precision (gn_ttree_opts.digits; under a size bound by
- * default TT4 2, TT3 3) and
+/* test_tt4d_bound.c — the value precision (gn_ttree_opts.digits: TT4 2, TT3 3, asked for;
+ * the defaults stay 3 and 4) and
  * the size-bound search buy accuracy at a fixed byte bound. Two byte-bounded trees of the
  * exact models (tests/ttree/tt_common.h parameters): TT4 of the anisotropic GGX reflection
  * (max_lg 4, deep 6, ≤ 150000 bytes) and TT3 of walter-iso transmission (max_lg 7, ≤ 40000
- * bytes). Each, with the default options: the text (strlen of gn_ttree_text) fits the bound,
+ * bytes). Each: the text (strlen of gn_ttree_text) fits the bound,
  * uses at least 97 % of it and equals the builder's byte count; parsed back with
  * gn_ttree_parse it gives the same tree, every value bitwise; every value is the strtof of
- * its own snprintf "%.{d}g" (d = the default digits: the builder kept that rounding, so the
+ * its own snprintf "%.{d}g" (d = the digits kept: the builder kept that rounding, so the
  * text, which prints "%.4g", loses nothing); its held-out error (tests/ttree/tt_heldout.h,
  * truth from the long-double reference bsdf_ref.h, worse argument order) against the figure
  * the previous builder (main at 1a24f87: TT4 3 digits, TT3 4, a size search that stopped
@@ -50,6 +50,9 @@ static double bounded(const char *name, const gn_walter_params *p, gn_part part,
     o.deep_lg = deep_lg;
     o.error_budget = 0.001; /* unreachable: the bound decides */
     o.max_bytes = bound;
+#ifndef TT4D_HEAD
+    o.digits = digits;
+#endif
     gn_err e = { 0 };
     gn_ttree t;
     gn_ttree_init(&t, rank);
