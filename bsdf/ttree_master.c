@@ -13,8 +13,8 @@
  * the weighted squared error of collapsing it (ttree_prune.c uses both). Values are
  * kept to ms->digits significant digits (gn_ttree_opts.digits; by default TT4 3, 0.5 % at
  * most, TT3 all; 2 under a size bound: 5 % at most, ~1.5 % RMS, far below a cell's error
- * there), which
- * "%.4g" then prints without the rest: a byte or two a value less, more cells in the bytes.
+ * there), which "%.4g" then prints without the rest: a byte or two a value less, more
+ * cells in the same bytes.
  *
  * Threads: the top levels (down to a fixed level) are laid out by the calling thread;
  * their cells are work items taken by nthreads workers from a shared counter, each
