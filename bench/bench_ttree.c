@@ -9,6 +9,8 @@
  * √(Σ(f(i,o)−f(o,i))²/Σ mean²), the builder's own estimate and its largest relative gap
  * (TT4 rows also the child's CPU seconds: wall time on a shared machine overstates).
  * Below each row, per part: source evaluations and the builder's seconds per phase.
+ * Row 12 keeps 2 digits (gn_ttree_opts.digits), row 16 is it at the default 3; row 17 is
+ * row 1 at 3 digits.
  * Usage: bench_ttree [quick | tt4 | deep | tt3 | row N] (deep: only the deep_lg TT4 rows;
  * tt3: the two TT3 auto rows; row N: row N of the full list in this process, for perf). */
 #include "bsdf.h"
@@ -38,6 +40,7 @@ typedef struct row {
     double tol;
     size_t max_bytes; /* per part */
     int deep_lg;      /* local refinement beyond max_lg (gn_ttree_opts.deep_lg; 0: none) */
+    int digits;       /* gn_ttree_opts.digits (0: the default) */
 } row;
 
 /* Build the parts of one row (in this process), print one line. */
@@ -67,6 +70,7 @@ static int run_row(const row *r)
         o.max_bytes = r->max_bytes;
         o.deep_lg = r->deep_lg;
         o.nthreads = 2;
+        o.digits = r->digits;
         gn_ttree t;
         gn_ttree_init(&t, r->rank);
         gn_ttree_stats st;
@@ -114,11 +118,12 @@ static int run_row(const row *r)
                    (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec);
     for (int k = 0; k < np; k++) /* where the builder's time went */
         printf("    %s: builder cpu %.2f s, %.3g evals; wall s: pre %.2f holdout %.2f master %.2f refine %.2f (%d) choose "
-               "%.2f (%d prunes, %d scores) pack %.2f score %.2f; master %zu nodes%s\n",
+               "%.2f (%d prunes, %d scores) pack %.2f score %.2f; master %zu nodes%s; tol %.4g sample tol %.4g; %zu leaves %zu values\n",
                k ? "tf" : "rf", cpu[k], (double)ps[k].evals, ps[k].t_pre, ps[k].t_holdout,
                ps[k].t_master, ps[k].t_refine, ps[k].refines, ps[k].t_choose, ps[k].prunes,
                ps[k].scores, ps[k].t_pack, ps[k].t_score, ps[k].master_nodes,
-               ps[k].src_reciprocal ? "; one eval a sample (reciprocal source)" : "");
+               ps[k].src_reciprocal ? "; one eval a sample (reciprocal source)" : "",
+               ps[k].tolerance, ps[k].sample_tolerance, ps[k].leaves, ps[k].values);
     (void)evals;
     fflush(stdout);
     return 0;
@@ -252,24 +257,26 @@ int main(int argc, char **argv)
     only4 |= deep;
     int tt3 = argc > 1 && strcmp(argv[1], "tt3") == 0; /* only the two TT3 auto rows */
     int one = argc > 2 && strcmp(argv[1], "row") == 0 ? atoi(argv[2]) : -1; /* in-process */
-    static const row quick_rows[] = { { "TT3 uniform max_lg 4", 3, 4, 0, 0, 0 } };
+    static const row quick_rows[] = { { "TT3 uniform max_lg 4", 3, 4, 0, 0, 0, 0 } };
     static const row rows[] = {
-        { "TT3 auto (budget 0.05)", 3, 0, -1, 0, 0 },
-        { "TT3 auto, ≤ 0.89 MB (R+T)", 3, 0, -1, 445000, 0 },
-        { "TT3 max_lg 5, tol chosen", 3, 5, -1, 0, 0 },
-        { "TT3 max_lg 6, tol chosen", 3, 6, -1, 0, 0 },
-        { "TT3 max_lg 7, tol chosen", 3, 7, -1, 0, 0 },
-        { "TT3 max_lg 8, tol chosen", 3, 8, -1, 0, 0 },
-        { "TT3 uniform max_lg 5", 3, 5, 0, 0, 0 },
-        { "TT3 uniform max_lg 6", 3, 6, 0, 0, 0 },
-        { "TT3 uniform max_lg 7", 3, 7, 0, 0, 0 },
-        { "TT4 aniso max_lg 5, tol chosen", 4, 5, -1, 0, 0 },
-        { "TT4 aniso max_lg 6, tol chosen", 4, 6, -1, 0, 0 },
-        { "TT4 aniso max_lg 5, ≤ 3.0 MB", 4, 5, -1, 3000000, 0 },
-        { "TT4 max_lg 5 deep 8, ≤ 3.0 MB", 4, 5, -1, 3000000, 8 },
-        { "TT4 max_lg 5 deep 8, tol 0.05", 4, 5, 0.05, 0, 8 },
-        { "TT4 max_lg 5 deep 8, tol 0.03", 4, 5, 0.03, 0, 8 },
-        { "TT4 max_lg 5 deep 8, ≤ 5.0 MB", 4, 5, -1, 5000000, 8 },
+        { "TT3 auto (budget 0.05)", 3, 0, -1, 0, 0, 0 },
+        { "TT3 auto, ≤ 0.89 MB (R+T)", 3, 0, -1, 445000, 0, 0 },
+        { "TT3 max_lg 5, tol chosen", 3, 5, -1, 0, 0, 0 },
+        { "TT3 max_lg 6, tol chosen", 3, 6, -1, 0, 0, 0 },
+        { "TT3 max_lg 7, tol chosen", 3, 7, -1, 0, 0, 0 },
+        { "TT3 max_lg 8, tol chosen", 3, 8, -1, 0, 0, 0 },
+        { "TT3 uniform max_lg 5", 3, 5, 0, 0, 0, 0 },
+        { "TT3 uniform max_lg 6", 3, 6, 0, 0, 0, 0 },
+        { "TT3 uniform max_lg 7", 3, 7, 0, 0, 0, 0 },
+        { "TT4 aniso max_lg 5, tol chosen", 4, 5, -1, 0, 0, 0 },
+        { "TT4 aniso max_lg 6, tol chosen", 4, 6, -1, 0, 0, 0 },
+        { "TT4 aniso max_lg 5, ≤ 3.0 MB", 4, 5, -1, 3000000, 0, 0 },
+        { "TT4 deep 8, ≤ 3.0 MB, 2 digits", 4, 5, -1, 3000000, 8, 2 },
+        { "TT4 max_lg 5 deep 8, tol 0.05", 4, 5, 0.05, 0, 8, 0 },
+        { "TT4 max_lg 5 deep 8, tol 0.03", 4, 5, 0.03, 0, 8, 0 },
+        { "TT4 max_lg 5 deep 8, ≤ 5.0 MB", 4, 5, -1, 5000000, 8, 0 },
+        { "TT4 max_lg 5 deep 8, ≤ 3.0 MB", 4, 5, -1, 3000000, 8, 0 }, /* the default, 3 */
+        { "TT3 auto, ≤ 0.89 MB, 3 digits", 3, 0, -1, 445000, 0, 3 },   /* the option */
     };
     const row *rs = quick ? quick_rows : rows;
     int n = quick ? 1 : (int)(sizeof rows / sizeof rows[0]);

@@ -76,7 +76,7 @@ typedef struct tt_mnode {
     float e;      /* weighted squared error of replacing the subtree by m */
     float sv;     /* the split metric of the cell's 2^rank samples: the cell splits when
                      sv > thr (−1: never at this level by the other rules, +inf: always) */
-    float m2, e2; /* TT4: m to 2 significant digits (where within 1 % of m) and the
+    float m2, e2; /* TT4: m to one digit fewer (where within 1 % of m) and the
                      collapse error with it (the pruning prints it where the bytes saved
                      outweigh the error); TT3 and otherwise: m, e */
     uint8_t len;  /* text length of m as printed ("%.4g") */
@@ -101,6 +101,7 @@ typedef struct tt_master {
                            flight) holds node_cap nodes — then capped is set, and a refined
                            master no longer equals a direct build */
     int capped;
+    int digits;         /* significant digits the values keep (gn_ttree_opts.digits, 2…4) */
 } tt_master;
 
 /* Estimate qtot from a coarse uniform grid (2^(rank·lg) points) before building. */
@@ -127,7 +128,7 @@ int tt_master_refine(tt_master *ms, double thr, int nthreads, void (*progress)(v
 
 /* Leaf marks of the pruned tree for Lagrange multiplier lam (bytes cost lam each) and a
  * depth limit: mark[n] bit 0 where the pruned tree has a leaf, bit 2 where that leaf's
- * value is printed to 2 significant digits (m2). Returns the estimated text
+ * value is printed with one digit fewer (m2). Returns the estimated text
  * bytes; *err gets the summed collapse error. */
 double tt_prune(const tt_master *ms, double lam, int max_lg, uint8_t *mark, double *cost,
                 double *err);
@@ -143,9 +144,10 @@ int tt_pack(const tt_master *ms, const uint8_t *mark, gn_ttree *t);
  * normal (RADIANCE's reversed order at θi = 0, or θo = 0) lands at that corner, where
  * the reader always takes the upper quadrant — for small θi the one holding the mirror
  * peak — instead of the average a direction a hair off normal gets as its azimuth turns:
- * walter-iso R(0°) read +9 % high. A value is never replaced by a longer text (the size
- * bound holds). Rank 4: no-op. 0 or GN_ENOMEM. */
-int tt_centre_even(gn_ttree *t);
+ * walter-iso R(0°) read +9 % high. The means are rounded to `digits` significant digits
+ * (what the text gives back), fewer where needed, as a value is never replaced by a longer
+ * text (the size bound holds). Rank 4: no-op. 0 or GN_ENOMEM. */
+int tt_centre_even(gn_ttree *t, int digits);
 
 /* ------------------------------------------------------------------ held-out pairs */
 

@@ -10,9 +10,11 @@
  * held-out error and cell means), so its value is the cell mean even for a narrow peak; smooth
  * leaves keep their 2^rank-point mean (one source slice per incident sample position,
  * each out direction mapped once per cell). A branch holds the mean of its children and
- * the weighted squared error of collapsing it (ttree_prune.c uses both). TT4 values are
- * kept to 3 significant digits (0.05 % at most, far below any cell's error), which "%.4g"
- * then prints without a fourth: ~13 % fewer bytes.
+ * the weighted squared error of collapsing it (ttree_prune.c uses both). Values are
+ * kept to ms->digits significant digits (gn_ttree_opts.digits; by default TT4 3, 0.5 % at
+ * most, TT3 all; 2 under a size bound: 5 % at most, ~1.5 % RMS, far below a cell's error
+ * there), which "%.4g" then prints without the rest: a byte or two a value less, more
+ * cells in the same bytes.
  *
  * Threads: the top levels (down to a fixed level) are laid out by the calling thread;
  * their cells are work items taken by nthreads workers from a shared counter, each
@@ -159,19 +161,20 @@ static void agg_add(agg *s, const agg *a)
     s->C += a->C;
 }
 
-/* v to the digits a rank's values keep (TT4: 3 significant; TT3: all, "%.4g" prints 4). */
-static double keep_digits(int rank, double v)
+/* v to the significant digits the values keep (ms->digits, gn_ttree_opts.digits: 2 or 3;
+ * 4: all, the text prints 4 and the packer rounds to them). */
+static double keep_digits(int dig, double v)
 {
-    if (rank != 4 || !(v > 0))
+    if (dig >= 4 || !(v > 0))
         return v;
-    return gn_tt_round_g(v, 3); /* = strtod of snprintf "%.3g" */
+    return gn_tt_round_g(v, dig); /* = strtod of snprintf "%.{dig}g" */
 }
 
 /* Branch node values from the children's aggregate. */
-static tt_mnode branch_node(int rank, int32_t kid, int level, const agg *a)
+static tt_mnode branch_node(int dig, int32_t kid, int level, const agg *a)
 {
     tt_mnode r = {.kid = kid, .mir = -1, .level = (uint8_t)level};
-    double m = keep_digits(rank, a->V > 0 ? a->M1 / a->V : 0);
+    double m = keep_digits(dig, a->V > 0 ? a->M1 / a->V : 0);
     double e = a->C - 2 * m * a->B + m * m * a->A;
     r.m = (float)m;
     r.e = (float)fmax(e, 0);
@@ -230,7 +233,7 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
         }
         if (m < 0)
             m = 0;
-        m = keep_digits(R, m);
+        m = keep_digits(ms->digits, m);
         tt_mnode r = {.kid = -1,
                       .mir = -1,
                       .m = (float)m,
@@ -267,7 +270,7 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
         agg_add(&sum, &ca[c]);
     }
     *a = sum;
-    tt_mnode b = branch_node(R, (int32_t)k0, level, &sum);
+    tt_mnode b = branch_node(ms->digits, (int32_t)k0, level, &sum);
     b.sv = sv;
     return b;
 }
@@ -387,17 +390,17 @@ static void top_layout(top *tp, size_t node, int level, const uint32_t *ix, int 
     }
 }
 
-/* The 2-digit alternative of node r with aggregate a (TT4, where it is within 1 % of m;
- * TT3, values that have no third digit, and others: the value itself): m2, its length and the
- * collapse error with it. */
-static void set_alt(int rank, tt_mnode *r, const agg *a)
+/* The alternative of node r with one digit fewer (TT4 keeping ≥ 3 digits, where it is
+ * within 1 % of m; TT3, TT4 at 2 digits, values without that digit, and others: the value
+ * itself): m2, its length and the collapse error with it (aggregate a). */
+static void set_alt(int rank, int dig, tt_mnode *r, const agg *a)
 {
     r->m2 = r->m;
     r->e2 = r->e;
     r->len2 = r->len;
-    if (rank != 4 || !(r->m > 0))
+    if (rank != 4 || dig < 3 || !(r->m > 0))
         return;
-    float m2 = gn_tt_round_gf(r->m, 2); /* = strtof of snprintf "%.2g" */
+    float m2 = gn_tt_round_gf(r->m, dig - 1); /* = strtof of snprintf "%.{dig-1}g" */
     if (m2 == r->m || fabs(m2 - r->m) > 0.01 * r->m)
         return; /* within 1 %: a cell's value stays its mean to a few per cent */
     double m = m2;
@@ -419,7 +422,7 @@ static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
         for (int d = 0; d < R; d++)
             lo[d] = ix[d] * wd;
         leaf_agg(&sum, vol, vol * tt_weight(&ms->fn, lo, wd), &ms->nd[n]);
-        set_alt(R, &ms->nd[n], &sum);
+        set_alt(R, ms->digits, &ms->nd[n], &sum);
         return sum;
     }
     size_t k0 = (size_t)ms->nd[n].kid;
@@ -443,9 +446,9 @@ static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
         agg_add(&sum, &ca[c]);
     }
     float sv = ms->nd[n].sv;
-    ms->nd[n] = branch_node(R, (int32_t)k0, level, &sum);
+    ms->nd[n] = branch_node(ms->digits, (int32_t)k0, level, &sum);
     ms->nd[n].sv = sv;
-    set_alt(R, &ms->nd[n], &sum);
+    set_alt(R, ms->digits, &ms->nd[n], &sum);
     return sum;
 }
 

@@ -10,7 +10,7 @@
  * 2^h (its leaves' values replicated) when that prints fewer bytes than the branch; a
  * mirror subtree is emitted from its partner with children permuted by σ, values rounded
  * to the printed "%.4g" so that the tree in memory equals the one read back from text.
- * A TT4 leaf may print its value to 2 significant digits instead of 3 (a byte or two
+ * A TT4 leaf kept at 3 or 4 digits may print its value with one digit fewer (a byte or two
  * less) where the pruning finds the error that adds worth less than the bytes. */
 #include "ttree_build_internal.h"
 
@@ -303,7 +303,7 @@ static size_t slot_at(const gn_ttree *t, const double *pos)
 
 /* Per column (2^13 of dimension 0, finer than any leaf) the four slots around the out
  * centre; a slot shared by several columns' quadruples gets the mean of their means. */
-int tt_centre_even(gn_ttree *t)
+int tt_centre_even(gn_ttree *t, int digits)
 {
     if (t->rank != 3 || t->nnodes == 0)
         return 0;
@@ -335,10 +335,11 @@ int tt_centre_even(gn_ttree *t)
         double v = num[j] / den[j];
         char b[32];
         int old = gn_tt_fmt_g(t->val[j] > 0 ? t->val[j] : 0, 4, b);
-        float nv = (float)v;
+        int dig = digits >= 1 && digits <= 4 ? digits : 4;
+        float nv = gn_tt_round_gf((float)v, dig); /* what the text gives back */
         /* never a longer text than the value replaced (the size bound holds) */
-        for (int prec = 4; prec >= 1 && v > 0 && gn_tt_fmt_g((double)nv, 4, b) > old; prec--)
-            nv = (float)gn_tt_round_g(v, prec);
+        for (int prec = dig; prec >= 1 && v > 0 && gn_tt_fmt_g((double)nv, 4, b) > old; prec--)
+            nv = gn_tt_round_gf((float)v, prec);
         if (v > 0 && gn_tt_fmt_g((double)nv, 4, b) > old)
             continue; /* keep the old value (cannot be shorter) */
         t->val[j] = v > 0 ? nv : 0;
