@@ -33,7 +33,7 @@
 static const char ttree_usage[] =
     "usage: gonio ttree (INTERP | FIT.json | FILES... | --db DB --run RUN) -o OUT.xml\n"
     "                   [--rank 3|4] [--res K] [--deep K] [--tolerance T] [--budget E]\n"
-    "                   [--max-bytes N]\n"
+    "                   [--max-bytes N] [--digits D]\n"
     "                   [--parts rf,tf,...] [--name NAME] [--holdout F] [--truth FILE]\n"
     "                   [--no-reciprocal] [--threads N] [--json] [--quiet]\n"
     "  Tabulate a BSDF as adaptive RADIANCE tensor trees in an LBNL WindowElement XML file.\n"
@@ -46,6 +46,8 @@ static const char ttree_usage[] =
     "                 from an interpolant: default 0 and --res 6; rank 3: default 0)\n"
     "  --max-bytes N  cap on each component's text (rank 4 with --deep or from an\n"
     "                 interpolant: default 3000000)\n"
+    "  --digits D     significant digits of the values, 2-4 (default: 2 for a rank-4 tree\n"
+    "                 under a size cap, else 3 for rank 4 and 4 for rank 3)\n"
     "  --parts P      components to write (default: all the input holds): rf rb tf tb\n"
     "  --truth FILE   score the XML against exact values \"ti pi to po bsdf\" (pab-opto angles)\n"
     "  --no-reciprocal  tabulate f(i,o) as is (default: reflection as (f(i,o)+f(o,i))/2)\n";
@@ -53,7 +55,8 @@ static const char ttree_usage[] =
 static const char klems_usage[] =
     "usage: gonio klems (INTERP | FIT.json | FILES... | --db DB --run RUN) -o OUT.xml\n"
     "                   [--basis full|half|quarter] [--samples N] [--parts rf,tf,...]\n"
-    "                   [--name NAME] [--holdout F] [--truth FILE] [--threads N] [--json] [--quiet]\n"
+    "                   [--name NAME] [--holdout F] [--truth FILE] [--threads N] [--json] "
+    "[--quiet]\n"
     "  Tabulate a BSDF as Klems matrices (145 x 145 for the full basis) in an LBNL\n"
     "  WindowElement XML file that validates against the LBNL BSDF schema 1.7.7; each patch\n"
     "  pair is the mean of N stratified direction pairs (default 256).\n";
@@ -169,18 +172,29 @@ static int run_table(int argc, char **argv, int klems)
     const char *db = NULL, *run_s = NULL, *out = NULL, *rank_s = NULL, *res_s = NULL;
     const char *tol_s = NULL, *bud_s = NULL, *maxb_s = NULL, *parts_s = NULL, *name = NULL;
     const char *hold_s = NULL, *truth_p = NULL, *threads = NULL, *basis_s = NULL, *ns_s = NULL;
-    const char *deep_s = NULL;
+    const char *deep_s = NULL, *dig_s = NULL;
     int json = 0, quiet = 0, norecip = 0;
-    cli_opt opts[] = {CLI_FLAG("no-reciprocal", &norecip),CLI_VAL("db", &db),           CLI_VAL("run", &run_s),
-                      CLI_VAL("o", &out),           CLI_VAL("out", &out),
-                      CLI_VAL("rank", &rank_s),     CLI_VAL("res", &res_s),
-                      CLI_VAL("tolerance", &tol_s), CLI_VAL("budget", &bud_s),
-                      CLI_VAL("max-bytes", &maxb_s), CLI_VAL("parts", &parts_s),
-                      CLI_VAL("name", &name),       CLI_VAL("holdout", &hold_s),
-                      CLI_VAL("truth", &truth_p),   CLI_VAL("threads", &threads),
-                      CLI_VAL("basis", &basis_s),   CLI_VAL("samples", &ns_s),
-                      CLI_FLAG("json", &json),      CLI_FLAG("quiet", &quiet),
-                      CLI_VAL("deep", &deep_s)};
+    cli_opt opts[] = {CLI_FLAG("no-reciprocal", &norecip),
+                      CLI_VAL("db", &db),
+                      CLI_VAL("run", &run_s),
+                      CLI_VAL("o", &out),
+                      CLI_VAL("out", &out),
+                      CLI_VAL("rank", &rank_s),
+                      CLI_VAL("res", &res_s),
+                      CLI_VAL("tolerance", &tol_s),
+                      CLI_VAL("budget", &bud_s),
+                      CLI_VAL("max-bytes", &maxb_s),
+                      CLI_VAL("parts", &parts_s),
+                      CLI_VAL("name", &name),
+                      CLI_VAL("holdout", &hold_s),
+                      CLI_VAL("truth", &truth_p),
+                      CLI_VAL("threads", &threads),
+                      CLI_VAL("basis", &basis_s),
+                      CLI_VAL("samples", &ns_s),
+                      CLI_FLAG("json", &json),
+                      CLI_FLAG("quiet", &quiet),
+                      CLI_VAL("deep", &deep_s),
+                      CLI_VAL("digits", &dig_s)};
     size_t nopts = sizeof opts / sizeof opts[0];
     const char **pos = malloc((size_t)(argc + 1) * sizeof *pos);
     if (!pos)
@@ -194,7 +208,7 @@ static int run_table(int argc, char **argv, int klems)
     gn_err e;
     gn_err_clear(&e);
     double hold = 0.1, th = 0, rank = 0, res = 0, tol = -1, bud = 0.05, maxb = 0, ns = 256;
-    double deep = -1;
+    double deep = -1, dig = 0;
     long long run = 0;
     unsigned want = 0xF;
     gn_klems_basis basis;
@@ -213,15 +227,16 @@ static int run_table(int argc, char **argv, int klems)
              cli_num(rank_s, 3, 4, &rank) || cli_num(res_s, 1, 12, &res) ||
              cli_num(tol_s, 0, 10, &tol) || cli_num(bud_s, 1e-4, 1, &bud) ||
              cli_num(maxb_s, 1, 1e12, &maxb) || cli_num(ns_s, 1, 65536, &ns) ||
-             cli_num(deep_s, 0, 12, &deep) || deep != floor(deep) ||
-             (rank_s && rank != 3 && rank != 4) || res != floor(res))
+             cli_num(deep_s, 0, 12, &deep) || deep != floor(deep) || cli_num(dig_s, 2, 4, &dig) ||
+             dig != floor(dig) || (rank_s && rank != 3 && rank != 4) || res != floor(res))
         bad = "a numeric option is out of range (see --help)";
     else if (res_s && deep > 0 && deep <= res)
         bad = "--deep K refines below --res: give 0 (off) or a K deeper than --res";
     else if (parts_s && !(want = parse_parts(parts_s)))
         bad = "--parts: a comma-separated list of rf, rb, tf, tb";
-    else if (klems && (rank_s || res_s || tol_s || bud_s || maxb_s || deep_s))
-        bad = "--rank, --res, --deep, --tolerance, --budget, --max-bytes are gonio ttree options";
+    else if (klems && (rank_s || res_s || tol_s || bud_s || maxb_s || deep_s || dig_s))
+        bad = "--rank, --res, --deep, --digits, --tolerance, --budget, --max-bytes are gonio "
+              "ttree options";
     else if (klems && norecip)
         bad = "--no-reciprocal is a gonio ttree option";
     else if (!klems && (basis_s || ns_s))
@@ -276,8 +291,8 @@ static int run_table(int argc, char **argv, int klems)
     /* an anisotropic one through the 2-D slice cache (post/srccache2.c) */
     gn_src_cache2 *cache2 = NULL;
     if (!rc && !klems && in.r.kind == GN_REPR_INTERP && !in.r.isotropic) {
-        rc = gn_src_cache2_new(&src, CLI_CACHE2_NODES, CLI_CACHE2_RES, sides, 0, (int)th,
-                               &cache2, &e);
+        rc = gn_src_cache2_new(&src, CLI_CACHE2_NODES, CLI_CACHE2_RES, sides, 0, (int)th, &cache2,
+                               &e);
         if (!rc)
             gn_src_cache2_src(cache2, &src);
     }
@@ -294,8 +309,8 @@ static int run_table(int argc, char **argv, int klems)
         if (klems) {
             rc = gn_klems_build(&x.kl[p], (gn_part)p, &src, &basis, (int)ns, (int)th, &e);
             if (!rc) {
-                json_object_set_new(jparts, pn, json_pack("{s:s,s:i}", "basis", basis.name,
-                                                          "samples", (int)ns));
+                json_object_set_new(
+                    jparts, pn, json_pack("{s:s,s:i}", "basis", basis.name, "samples", (int)ns));
                 x.has[p] = 1;
             }
             continue;
@@ -320,6 +335,10 @@ static int run_table(int argc, char **argv, int klems)
         to->max_bytes = (size_t)maxb;
         if (rk == 4 && !maxb_s && (to->deep_lg > to->max_lg || tt4_plain))
             to->max_bytes = CLI_TT4_MAX_BYTES;
+        /* a size-bounded TT4 keeps 2 significant digits (quantisation ≤ 5 %, about 1.3 %
+         * RMS) and spends the bytes on cells: bench_ttree row 12 vs 16, exact aniso GGX at
+         * 3 MB, held-out 0.219 against 0.223 with 3 digits */
+        to->digits = dig_s ? (int)dig : rk == 4 && to->max_bytes ? 2 : 0;
         to->nthreads = (int)th;
         to->reciprocal = !norecip;
         /* the interpolant's reflection is reciprocal itself: no second evaluation */
@@ -342,12 +361,15 @@ static int run_table(int argc, char **argv, int klems)
         const char *pn = gn_part_name(tps[k]);
         json_object_set_new(
             jparts, pn,
-            json_pack("{s:i,s:f,s:I,s:I,s:I,s:f,s:f,s:f,s:I,s:b}", "max_lg", ts->max_lg,
-                      "tolerance", ts->tolerance, "nodes", (json_int_t)ts->nodes, "leaves",
-                      (json_int_t)ts->leaves, "values", (json_int_t)ts->values, "est_rel_rms",
-                      ts->est_rel_rms, "reciprocity_gap", ts->recip_gap, "seconds",
-                      ts->seconds, "text_bytes", (json_int_t)ts->text_bytes, "master_capped",
-                      ts->master_capped));
+            json_pack(
+                "{s:i,s:i,s:f,s:I,s:I,s:I,s:f,s:f,s:f,s:I,s:b}", "max_lg", ts->max_lg, "digits",
+                tos[k].digits ? tos[k].digits
+                : rk == 4     ? 3
+                              : 4,
+                "tolerance", ts->tolerance, "nodes", (json_int_t)ts->nodes, "leaves",
+                (json_int_t)ts->leaves, "values", (json_int_t)ts->values, "est_rel_rms",
+                ts->est_rel_rms, "reciprocity_gap", ts->recip_gap, "seconds", ts->seconds,
+                "text_bytes", (json_int_t)ts->text_bytes, "master_capped", ts->master_capped));
         if (ts->master_capped && !quiet)
             fprintf(stderr,
                     "gonio ttree: %s: the sampling tree reached its memory bound (%zu "
@@ -375,8 +397,8 @@ static int run_table(int argc, char **argv, int klems)
     }
     gn_bsdf_src xs;
     gn_repr_src(&xr, 0, &xs);
-    json_t *errs = cli_errors_json(&xs, xr.parts, in.have_data ? &in.d : NULL,
-                                   truth_p ? &truth : NULL, 1);
+    json_t *errs =
+        cli_errors_json(&xs, xr.parts, in.have_data ? &in.d : NULL, truth_p ? &truth : NULL, 1);
     /* the cache holds the front side when a front part was asked for */
     double t_alb = cli_wall();
     json_t *alb = albedo_json(&in.r, (cache || cache2) && (sides & 1u) ? &src : NULL, 90, &xr,
@@ -386,7 +408,10 @@ static int run_table(int argc, char **argv, int klems)
     gn_src_cache2_free(cache2);
     json_t *o = json_object();
     json_object_set_new(o, "xml", json_string(out));
-    json_object_set_new(o, "kind", json_string(klems ? "klems" : rk == 3 ? "TensorTree3" : "TensorTree4"));
+    json_object_set_new(o, "kind",
+                        json_string(klems     ? "klems"
+                                    : rk == 3 ? "TensorTree3"
+                                              : "TensorTree4"));
     json_object_set_new(o, "source", json_string(gn_repr_kind_name(in.r.kind)));
     json_object_set_new(o, "parts", jparts);
     json_object_set_new(o, "input_s", json_real(t_in));
@@ -401,17 +426,18 @@ static int run_table(int argc, char **argv, int klems)
         printf("%s\n", s);
         free(s);
     } else {
-        printf("%s %s: %s, %lld bytes, built in %.2f s (input %.2f s), peak memory %ld MB\n",
-               cmd, out, json_string_value(json_object_get(o, "kind")), bytes, t_build, t_in,
+        printf("%s %s: %s, %lld bytes, built in %.2f s (input %.2f s), peak memory %ld MB\n", cmd,
+               out, json_string_value(json_object_get(o, "kind")), bytes, t_build, t_in,
                rss / 1024);
         const char *pn;
         json_t *pj;
-        json_object_foreach(jparts, pn, pj) {
+        json_object_foreach(jparts, pn, pj)
+        {
             if (klems)
                 continue;
             printf("%s: 2^%lld per dimension at the deepest, tolerance %.3g, %lld leaves, "
-                   "tree vs source rel-RMS %.3g\n", pn,
-                   (long long)json_integer_value(json_object_get(pj, "max_lg")),
+                   "tree vs source rel-RMS %.3g\n",
+                   pn, (long long)json_integer_value(json_object_get(pj, "max_lg")),
                    json_real_value(json_object_get(pj, "tolerance")),
                    (long long)json_integer_value(json_object_get(pj, "leaves")),
                    json_real_value(json_object_get(pj, "est_rel_rms")));
@@ -419,8 +445,10 @@ static int run_table(int argc, char **argv, int klems)
         cli_errors_print(errs);
         size_t k;
         json_t *a;
-        json_array_foreach(alb, k, a) {
-            printf("theta_i %4.0f  R source %.4f xml %.4f", json_real_value(json_object_get(a, "theta_i")),
+        json_array_foreach(alb, k, a)
+        {
+            printf("theta_i %4.0f  R source %.4f xml %.4f",
+                   json_real_value(json_object_get(a, "theta_i")),
                    json_real_value(json_object_get(a, "R_source")),
                    json_real_value(json_object_get(a, "R_xml")));
             if (json_object_get(a, "T_source"))

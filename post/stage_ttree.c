@@ -15,7 +15,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* 2: grazing weights, TT4 3^4 sampling, the 2-D cache; 3: TT3 normal incidence */
+/* 2: grazing weights, TT4 3^4 sampling, the 2-D cache; 3: TT3 normal incidence, TT4 values
+ * to 2 digits, the size bound's bracketing search */
 #define TTREE_VERSION "ttree/3"
 #define TTREE_MAX_BYTES 440000 /* per component: R + T within RADIANCE's -g 6 file size */
 #define TTREE_CACHE_STEP 1.0   /* degrees between cached slices (post/srccache.c) */
@@ -116,6 +117,7 @@ int proc_ttree_run(proc_ctx *c, proc_rows *out, gn_err *e)
         o->error_budget = c->budget;
         o->max_bytes = TTREE_MAX_BYTES;
         o->src_reciprocal = 1; /* the interpolant's reflection is reciprocal itself */
+        o->digits = r.isotropic ? 0 : 2; /* as gonio ttree's size-capped TT4 */
         if (np == 0) {         /* the first component's progress stands for all */
             o->progress = on_progress;
             o->progress_ctx = c;

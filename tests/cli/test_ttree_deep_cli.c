@@ -4,7 +4,9 @@
  * back from the written tree), be more accurate near the specular peaks against the
  * long-double reference of tests/bsdf/bsdf_ref.h (independent of the builder and the
  * reader), and stay reciprocal (TT4 reflection: both argument orders give the same value);
- * --deep values that cannot mean anything are usage errors (exit 2). */
+ * --deep values that cannot mean anything are usage errors (exit 2). A size-capped TT4
+ * keeps 2 significant digits by default (--digits): every number in its tree text has at
+ * most 2, and --digits 3 gives 3. */
 #include "bsdf_ref.h"
 #include "check.h"
 #include "cli_run.h"
@@ -72,6 +74,59 @@ static int build(const char *fit, const char *xml, int deep)
     return d;
 }
 
+/* The largest count of significant digits among the numbers of xml's tree text (between
+ * <ScatteringData> and </ScatteringData>); −1 when there is none. */
+static int max_digits(const char *xml)
+{
+    FILE *f = fopen(xml, "r");
+    CHECK(f != NULL);
+    if (!f)
+        return -1;
+    static char buf[1 << 22];
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = 0;
+    char *p = strstr(buf, "<ScatteringData>"), *end = p ? strstr(p, "</ScatteringData>") : NULL;
+    if (!p || !end)
+        return -1;
+    int worst = -1;
+    for (p += 16; p < end;) {
+        if (!((*p >= '0' && *p <= '9') || *p == '.')) {
+            p++;
+            continue;
+        }
+        int d = 0, lead = 1; /* digits of the mantissa, leading zeros not counted */
+        for (; p < end && ((*p >= '0' && *p <= '9') || *p == '.'); p++)
+            if (*p >= '1' && *p <= '9')
+                d++, lead = 0;
+            else if (*p == '0' && !lead)
+                d++;
+        if (p < end && (*p == 'e' || *p == 'E')) /* the exponent is not the mantissa's */
+            for (p++; p < end && (*p == '-' || *p == '+' || (*p >= '0' && *p <= '9')); p++)
+                ;
+        if (d > worst)
+            worst = d;
+    }
+    return worst;
+}
+
+/* A 2^3 TT4 capped at 20 kB, with --digits as given (NULL: the default); the "digits" the
+ * --json figures give for rf. */
+static int capped(const char *fit, const char *xml, const char *digits)
+{
+    cli_result r;
+    cli_run(&r, tmp,
+            "ttree %s -o %s --parts rf --res 3 --deep 0 --max-bytes 20000 %s%s --json "
+            "--quiet --holdout 0",
+            fit, xml, digits ? "--digits " : "", digits ? digits : "");
+    CHECK_MSG(r.status == 0, "ttree --max-bytes: %s", r.err);
+    json_t *o = json_loads(r.out, 0, NULL);
+    json_t *d = json_object_get(json_object_get(json_object_get(o, "parts"), "rf"), "digits");
+    int v = json_is_integer(d) ? (int)json_integer_value(d) : -1;
+    json_decref(o);
+    return v;
+}
+
 int main(void)
 {
     snprintf(tmp, sizeof tmp, "/tmp/gn_deep_cli_XXXXXX");
@@ -97,6 +152,21 @@ int main(void)
     usage(args, "--deep");
     snprintf(args, sizeof args, "klems %s -o %s/x.xml --deep 6", fit, tmp);
     usage(args, "gonio ttree options");
+    snprintf(args, sizeof args, "ttree %s -o %s/x.xml --digits 5", fit, tmp);
+    usage(args, "out of range");
+    snprintf(args, sizeof args, "ttree %s -o %s/x.xml --digits 2.5", fit, tmp);
+    usage(args, "out of range");
+    snprintf(args, sizeof args, "klems %s -o %s/x.xml --digits 3", fit, tmp);
+    usage(args, "gonio ttree options");
+
+    char c2[512], c3[512];
+    snprintf(c2, sizeof c2, "%s/capped2.xml", tmp);
+    snprintf(c3, sizeof c3, "%s/capped3.xml", tmp);
+    CHECK_MSG(capped(fit, c2, NULL) == 2, "a capped TT4 does not default to 2 digits");
+    CHECK_MSG(capped(fit, c3, "3") == 3, "--digits 3 not taken");
+    int d2 = max_digits(c2), d3 = max_digits(c3);
+    CHECK_MSG(d2 == 2, "default capped TT4: numbers with up to %d digits, want 2", d2);
+    CHECK_MSG(d3 == 3, "--digits 3: numbers with up to %d digits, want 3", d3);
 
     snprintf(a, sizeof a, "%s/flat.xml", tmp);
     snprintf(b, sizeof b, "%s/deep.xml", tmp);
