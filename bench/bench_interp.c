@@ -7,8 +7,11 @@
  * Usage: bench_interp DIR [nthreads], or bench_interp aniso DIR|FILE.interp [nthreads] [DUMP]:
  * the build (or a saved interpolant) and then only the query speeds (µs per gn_interp_eval
  * and per forward term on random reflection pairs, ms per slice_new, ns per slice_eval),
- * with checksums; DUMP gets every value ("%.17g" a line) for comparing two builds. */
-#include "interp.h"
+ * with checksums; DUMP gets every value ("%.17g" a line) for comparing two builds.
+ * bench_interp plans FILE.interp: every transport plan of a saved interpolant solved again
+ * on one thread (interp/plan.c): CPU seconds in all, the slowest plan, the problem sizes,
+ * and the largest relative difference of the optimal cost from the stored plan's. */
+#include "internal.h"
 
 #include <dirent.h>
 #include <stdint.h>
@@ -123,6 +126,47 @@ static void rnd_dir(uint64_t *s, double v[3])
     v[2] = z;
 }
 
+/* The plans mode (see the header). 0 ok, 1 on failure. */
+static int plan_speed(const gn_interp *ip)
+{
+    double tw = now(), tc = cpu(), worst = 0, dmax = 0, cells = 0;
+    size_t np = 0, nmax = 0;
+    for (int side = 0; side < 2; side++) {
+        const ip_mesh *m = &ip->side[side];
+        if (!m->present)
+            continue;
+        for (size_t k = 0; k < m->ne; k++)
+            for (int part = 0; part < 2; part++) {
+                const ip_edge *e = &m->e[k];
+                const ip_vert *a = &m->v[e->v[0]], *b = &m->v[e->v[1]];
+                if (!a->dsf[part].n || !b->dsf[part].n)
+                    continue;
+                double sa[3], sb[3];
+                gn_ip_spec(a->d, part, m->eta, sa);
+                gn_ip_spec(b->d, part, m->eta, sb);
+                ip_plan p;
+                double c0 = cpu();
+                if (gn_ip_plan_dsf(&a->dsf[part], &b->dsf[part], sa, sb, &p)) {
+                    fprintf(stderr, "bench_interp: plan: out of memory\n");
+                    return 1;
+                }
+                double dc = cpu() - c0;
+                if (dc > worst)
+                    worst = dc, nmax = a->dsf[part].n * b->dsf[part].n;
+                cells += (double)(a->dsf[part].n * b->dsf[part].n);
+                double ref = e->p[part].cost, d = fabs(p.cost - ref) / (ref > 0 ? ref : 1);
+                if (d > dmax)
+                    dmax = d;
+                gn_ip_plan_free(&p);
+                np++;
+            }
+    }
+    printf("bench_interp plans: %zu plans (%.0f cells) on 1 thread: %.3f s cpu, %.3f s wall; "
+           "slowest %.3f s cpu (%zu cells); optimal cost vs stored: max rel diff %.3g\n",
+           np, cells, cpu() - tc, now() - tw, worst, nmax, dmax);
+    return 0;
+}
+
 /* The query speeds of the aniso mode (see the header), values also written to dump. */
 static void query_speed(const gn_interp *ip, FILE *dump)
 {
@@ -186,6 +230,18 @@ static void query_speed(const gn_interp *ip, FILE *dump)
 
 int main(int argc, char **argv)
 {
+    if (argc == 3 && strcmp(argv[1], "plans") == 0) {
+        gn_interp *ip;
+        gn_err e;
+        gn_err_clear(&e);
+        if (gn_interp_load(argv[2], &ip, &e)) {
+            fprintf(stderr, "bench_interp: %s\n", e.msg);
+            return 1;
+        }
+        int rc = plan_speed(ip);
+        gn_interp_free(ip);
+        return rc;
+    }
     int aniso_mode = argc > 1 && strcmp(argv[1], "aniso") == 0;
     FILE *dump = NULL;
     if (aniso_mode) {
@@ -198,7 +254,7 @@ int main(int argc, char **argv)
     }
     if (argc < 2) {
         fprintf(stderr, "usage: bench_interp DIR [nthreads] | bench_interp aniso DIR|FILE.interp "
-                        "[nthreads] [DUMP]\n");
+                        "[nthreads] [DUMP] | bench_interp plans FILE.interp\n");
         return 2;
     }
     size_t al = strlen(argv[1]);
