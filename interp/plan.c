@@ -7,6 +7,7 @@
 #include "internal.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -19,6 +20,7 @@ typedef struct tp {
      * column), parent, parent cell, depth, potential */
     int *head, *hnext, *hprev;
     int *par, *parc, *depth, *queue;
+    size_t walked;
     double *u; /* potentials: rows 0..na−1, columns na..na+nb−1 (v) */
 } tp;
 
@@ -72,6 +74,7 @@ static void tp_walk(tp *t, int x)
             t->queue[qt++] = w;
         }
     }
+    t->walked += qt;
 }
 
 /* The whole tree from row 0. */
@@ -305,8 +308,8 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
         rc = GN_ENOMEM;
         goto out;
     }
-    size_t piv = 0;
-    size_t nsp = na * NN, blk = (size_t)sqrt((double)nsp) + 32, spos = 0;
+    size_t piv = 0, st_dense = 0, st_scan = 0;
+    size_t nsp = na * NN, blk = (size_t)sqrt((double)nsp) + 32, spos = 0, srow = 0;
     if (blk > nsp)
         blk = nsp;
     double *csp = malloc(nsp * sizeof *csp); /* the sparse arcs' costs, contiguous */
@@ -333,17 +336,24 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
         for (size_t scanned = 0; ei < 0 && scanned < nsp;) {
             double best = -tol;
             size_t end = scanned + blk < nsp ? scanned + blk : nsp;
-            for (; scanned < end; scanned++) {
-                size_t row = spos / NN;
-                int j = near[spos];
-                double r = csp[spos] - t.u[row] - vv[j];
-                if (r < best)
-                    best = r, ei = (int)row, ej = j;
-                if (++spos == nsp)
-                    spos = 0;
+            st_scan += end - scanned;
+            while (scanned < end) { /* row by row: spos = srow·NN + (offset in the row) */
+                size_t stop = (srow + 1) * NN;
+                if (stop - spos > end - scanned)
+                    stop = spos + (end - scanned);
+                scanned += stop - spos;
+                double ui = t.u[srow];
+                for (; spos < stop; spos++) {
+                    double r = csp[spos] - ui - vv[near[spos]];
+                    if (r < best)
+                        best = r, ei = (int)srow, ej = near[spos];
+                }
+                if (spos == (srow + 1) * NN && ++srow == na)
+                    srow = 0, spos = 0;
             }
         }
         if (ei < 0) { /* no sparse arc prices out: a dense scan, its row-best candidates */
+            st_dense++;
             ncand = cpos = 0;
             for (size_t row = 0; row < na; row++) {
                 const double *cr = c + row * nb;
@@ -407,6 +417,8 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
         else
             tp_reroot(&t, ei, (int)na + ej, (int)leave);
     }
+    if (getenv("EMD_STAT"))
+        fprintf(stderr, "emd %zux%zu piv %zu dense %zu scanned %zu walked %zu\n", na, nb, piv, st_dense, st_scan, t.walked);
     free(cand);
     free(near);
     free(csp);
