@@ -18,7 +18,7 @@ typedef struct tp {
     double *bf;   /* their flows */
     /* the tree: per node a list of half-edges (2k: cell k at its row, 2k + 1: at its
      * column), parent, parent cell, depth, potential */
-    int *head, *hnext, *hprev;
+    int *head, *hnext, *hprev, *hto; /* hto: the node at the half-edge's other end */
     int *par, *parc, *depth, *queue;
     size_t walked;
     double *u; /* potentials: rows 0..na−1, columns na..na+nb−1 (v) */
@@ -33,6 +33,7 @@ static void tp_link(tp *t, int k)
 {
     for (int h = 2 * k; h <= 2 * k + 1; h++) {
         int v = half_node(t, h);
+        t->hto[h ^ 1] = v;
         t->hprev[h] = -1;
         t->hnext[h] = t->head[v];
         if (t->head[v] >= 0)
@@ -55,22 +56,28 @@ static void tp_unlink(tp *t, int k)
 }
 
 /* Parent, depth and potential (u_i + v_j = c on the basis) of every node reachable from
- * x without crossing x's parent cell, breadth first; x's own entries must be set. */
-static void tp_walk(tp *t, int x)
+ * x without crossing x's parent cell, breadth first; x's own entries must be set. exact:
+ * the potentials from the costs; otherwise shifted (rows + dr, columns − dr: the change
+ * of a pivot, which is the same over the whole subtree) — no cost lookups. */
+static void tp_walk(tp *t, int x, int exact, double dr)
 {
     size_t qh = 0, qt = 0;
     t->queue[qt++] = x;
     while (qh < qt) {
         int v = t->queue[qh++];
+        int pc = t->parc[v];
         for (int h = t->head[v]; h >= 0; h = t->hnext[h]) {
             int k = h >> 1;
-            if (k == t->parc[v])
+            if (k == pc)
                 continue;
-            int w = half_node(t, h ^ 1);
+            int w = t->hto[h];
             t->par[w] = v;
             t->parc[w] = k;
             t->depth[w] = t->depth[v] + 1;
-            t->u[w] = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]] - t->u[v];
+            if (exact)
+                t->u[w] = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]] - t->u[v];
+            else
+                t->u[w] += (size_t)w < t->na ? dr : -dr;
             t->queue[qt++] = w;
         }
     }
@@ -89,7 +96,7 @@ static void tp_tree(tp *t)
     t->parc[0] = -1;
     t->depth[0] = 0;
     t->u[0] = 0;
-    tp_walk(t, 0);
+    tp_walk(t, 0, 1, 0);
 }
 
 /* After a pivot: x (cut off from the root by the leaving cell) hangs from y through the
@@ -99,8 +106,10 @@ static void tp_reroot(tp *t, int x, int y, int k)
     t->par[x] = y;
     t->parc[x] = k;
     t->depth[x] = t->depth[y] + 1;
-    t->u[x] = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]] - t->u[y];
-    tp_walk(t, x);
+    double ux = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]] - t->u[y],
+           d = ux - t->u[x];
+    t->u[x] = ux;
+    tp_walk(t, x, 0, (size_t)x < t->na ? d : -d);
 }
 
 /* A lobe's key for the start order, with its index. */
@@ -172,6 +181,7 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
     t.head = malloc(V * sizeof *t.head);
     t.hnext = malloc(2 * B * sizeof *t.hnext);
     t.hprev = malloc(2 * B * sizeof *t.hprev);
+    t.hto = malloc(2 * B * sizeof *t.hto);
     t.par = malloc(V * sizeof *t.par);
     t.parc = malloc(V * sizeof *t.parc);
     t.depth = malloc(V * sizeof *t.depth);
@@ -180,7 +190,7 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
     kidx *oa = malloc(na * sizeof *oa), *ob = malloc(nb * sizeof *ob);
     int *path = malloc(V * sizeof *path), *pathb = malloc(V * sizeof *pathb);
     int rc = 0;
-    if (!t.bi || !t.bj || !t.bf || !t.head || !t.hnext || !t.hprev || !t.par || !t.parc ||
+    if (!t.bi || !t.bj || !t.bf || !t.head || !t.hnext || !t.hprev || !t.hto || !t.par || !t.parc ||
         !t.depth || !t.queue || !t.u || !oa || !ob || !path || !pathb) {
         rc = GN_ENOMEM;
         goto out;
@@ -308,8 +318,8 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
         rc = GN_ENOMEM;
         goto out;
     }
-    size_t piv = 0, st_dense = 0, st_scan = 0;
-    size_t nsp = na * NN, blk = (size_t)sqrt((double)nsp) + 32, spos = 0, srow = 0;
+    size_t piv = 0, st_dense = 0, st_scan = 0, st_degen = 0;
+    size_t nsp = na * NN, blk = (size_t)(getenv("EMD_B") ? atof(getenv("EMD_B")) : 1) * (size_t)sqrt((double)nsp) + 32, spos = 0, srow = 0;
     if (blk > nsp)
         blk = nsp;
     double *csp = malloc(nsp * sizeof *csp); /* the sparse arcs' costs, contiguous */
@@ -354,6 +364,7 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
         }
         if (ei < 0) { /* no sparse arc prices out: a dense scan, its row-best candidates */
             st_dense++;
+            tp_tree(&t); /* the potentials from the costs again (no drift of the shifts) */
             ncand = cpos = 0;
             for (size_t row = 0; row < na; row++) {
                 const double *cr = c + row * nb;
@@ -405,6 +416,7 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
             }
         for (size_t k = 0; k < L; k++)
             t.bf[path[k]] += (k & 1) ? theta : -theta;
+        st_degen += theta <= 0;
         /* the endpoint of the entering cell below the leaving one: the column when the
          * leaving cell is on the column's side of the cycle */
         tp_unlink(&t, (int)leave);
@@ -418,7 +430,7 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
             tp_reroot(&t, ei, (int)na + ej, (int)leave);
     }
     if (getenv("EMD_STAT"))
-        fprintf(stderr, "emd %zux%zu piv %zu dense %zu scanned %zu walked %zu\n", na, nb, piv, st_dense, st_scan, t.walked);
+        fprintf(stderr, "emd degen %zu %zux%zu piv %zu dense %zu scanned %zu walked %zu\n", st_degen, na, nb, piv, st_dense, st_scan, t.walked);
     free(cand);
     free(near);
     free(csp);
@@ -446,6 +458,7 @@ out:
     free(t.head);
     free(t.hnext);
     free(t.hprev);
+    free(t.hto);
     free(t.par);
     free(t.parc);
     free(t.depth);
