@@ -7,7 +7,6 @@
 #include "internal.h"
 
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -20,7 +19,6 @@ typedef struct tp {
      * column), parent, parent cell, depth, potential */
     int *head, *hnext, *hprev, *hto; /* hto: the node at the half-edge's other end */
     int *par, *parc, *depth, *queue;
-    size_t walked;
     double *u; /* potentials: rows 0..na−1, columns na..na+nb−1 (v) */
 } tp;
 
@@ -81,7 +79,6 @@ static void tp_walk(tp *t, int x, int exact, double dr)
             t->queue[qt++] = w;
         }
     }
-    t->walked += qt;
 }
 
 /* The whole tree from row 0. */
@@ -112,36 +109,41 @@ static void tp_reroot(tp *t, int x, int y, int k)
     tp_walk(t, x, 0, (size_t)x < t->na ? d : -d);
 }
 
-/* A lobe's key for the start order, with its index. */
+/* A cell with its cost (the selection of each row's nearest columns, the candidates). */
 typedef struct cell {
     double c;
     int i, j;
 } cell;
 
-static int cmp_cell(const void *a, const void *b)
+/* Rearranges x[0 … n−1] so that its k smallest costs come first (in no particular order):
+ * quickselect with a median-of-three pivot and a three-way partition (so every round
+ * shrinks the range, duplicates included), expected O(n). */
+static void select_k(cell *x, size_t n, size_t k)
 {
-    double x = ((const cell *)a)->c, y = ((const cell *)b)->c;
-    return x < y ? -1 : x > y ? 1 : 0;
-}
-
-/* The k smallest of n costs c[j·stride] (j = 0 … n−1), by insertion into a sorted list of k;
- * their indices into out (ascending cost). tmp holds k cells. */
-static void nearest(const double *c, size_t n, size_t stride, size_t k, int *out, cell *tmp)
-{
-    size_t m = 0;
-    for (size_t j = 0; j < n; j++) {
-        double v = c[j * stride];
-        if (m == k && v >= tmp[m - 1].c)
-            continue;
-        size_t p = m < k ? m++ : k - 1;
-        while (p > 0 && tmp[p - 1].c > v) {
-            tmp[p] = tmp[p - 1];
-            p--;
+    size_t lo = 0, hi = n; /* x[0 … lo−1] ≤ x[lo … hi−1] ≤ x[hi …]; the cut k lies inside */
+    while (hi - lo > 1 && k > lo && k < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        double a = x[lo].c, b = x[mid].c, c = x[hi - 1].c;
+        double pv = a < b ? (b < c ? b : a < c ? c : a) : (a < c ? a : b < c ? c : b);
+        size_t lt = lo, eq = lo, gt = hi; /* [lo,lt) < pv, [lt,eq) = pv, [gt,hi) > pv */
+        while (eq < gt) {
+            cell v = x[eq];
+            if (v.c < pv) {
+                x[eq++] = x[lt];
+                x[lt++] = v;
+            } else if (v.c > pv) {
+                x[eq] = x[--gt];
+                x[gt] = v;
+            } else
+                eq++;
         }
-        tmp[p] = (cell){v, 0, (int)j};
+        if (k < lt)
+            hi = lt;
+        else if (k > gt)
+            lo = gt;
+        else
+            return; /* the cut falls inside the block equal to pv (or at its ends) */
     }
-    for (size_t q = 0; q < m; q++)
-        out[q] = tmp[q].j;
 }
 
 typedef struct kidx {
@@ -161,6 +163,11 @@ int gn_ip_emd(const double *sa, size_t na, const double *sb, size_t nb, const do
     return gn_ip_emd_keyed(sa, na, sb, nb, c, NULL, NULL, ent, nent, cost);
 }
 
+/* Number of columns per row in the sparse pricing: the transport of neighbouring incidences
+ * moves mass by some 10°, past the nearest few dozen lobes; with 96 the dense scans that
+ * prove optimality rarely find more than a handful of cells. */
+#define NEAR 96
+
 /* The solver with optional start keys ka, kb (NULL: index order). */
 int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
                     const double *ka, const double *kb, ip_pent **ent, size_t *nent, double *cost)
@@ -174,7 +181,7 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
     t.na = na;
     t.nb = nb;
     t.c = c;
-    size_t V = na + nb, B = na + nb - 1;
+    size_t V = na + nb, B = na + nb - 1, NN = nb < NEAR ? nb : NEAR, nsp = na * NN;
     t.bi = malloc(B * sizeof *t.bi);
     t.bj = malloc(B * sizeof *t.bj);
     t.bf = malloc(B * sizeof *t.bf);
@@ -189,9 +196,13 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
     t.u = malloc(V * sizeof *t.u);
     kidx *oa = malloc(na * sizeof *oa), *ob = malloc(nb * sizeof *ob);
     int *path = malloc(V * sizeof *path), *pathb = malloc(V * sizeof *pathb);
+    int *near = malloc(nsp * sizeof *near);
+    double *csp = malloc(nsp * sizeof *csp); /* the sparse arcs' costs, contiguous */
+    cell *cand = malloc(na * sizeof *cand), *tmpc = malloc(nb * sizeof *tmpc);
     int rc = 0;
-    if (!t.bi || !t.bj || !t.bf || !t.head || !t.hnext || !t.hprev || !t.hto || !t.par || !t.parc ||
-        !t.depth || !t.queue || !t.u || !oa || !ob || !path || !pathb) {
+    if (!t.bi || !t.bj || !t.bf || !t.head || !t.hnext || !t.hprev || !t.hto || !t.par ||
+        !t.parc || !t.depth || !t.queue || !t.u || !oa || !ob || !path || !pathb || !near ||
+        !csp || !cand || !tmpc) {
         rc = GN_ENOMEM;
         goto out;
     }
@@ -201,85 +212,21 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
         ob[j] = (kidx){kb ? kb[j] : (double)j, (int)j};
     qsort(oa, na, sizeof *oa, cmp_kidx);
     qsort(ob, nb, sizeof *ob, cmp_kidx);
-    /* each row's NN cheapest columns (the sparse pricing below) and each column's NN
-     * cheapest rows */
-    size_t NN = nb < 48 ? nb : 48, NNc = na < 48 ? na : 48;
-    int *near = malloc(na * NN * sizeof *near), *nearc = malloc(nb * NNc * sizeof *nearc);
-    cell *tmpc = malloc((na > nb ? na : nb) * sizeof *tmpc);
-    if (!near || !nearc || !tmpc) {
-        free(near);
-        free(nearc);
-        free(tmpc);
-        rc = GN_ENOMEM;
-        goto out;
-    }
-    for (size_t i = 0; i < na; i++)
-        nearest(c + i * nb, nb, 1, NN, near + i * NN, tmpc);
-    for (size_t j = 0; j < nb; j++)
-        nearest(c + j, na, nb, NNc, nearc + j * NNc, tmpc);
-    free(tmpc);
-    /* least-cost start (cells in increasing cost, each closing its row or column; a tie
-     * closes only the row, so the column gets a degenerate zero cell later): exactly
-     * na + nb − 1 basic cells forming a spanning tree. The cells near each row and column
-     * first; all cells only when those do not complete it; the north-west corner in key
-     * order when memory is short. */
-    {
-        double *rs = malloc(na * sizeof *rs), *rd = malloc(nb * sizeof *rd);
-        unsigned char *rdone = calloc(na, 1), *cdone = calloc(nb, 1);
-        size_t R = na, C = nb, k = 0;
-        for (int pass = 0; pass < 2 && k < B && rs && rd && rdone && cdone; pass++) {
-            size_t ncl = pass ? R * C : na * NN + nb * NNc, q = 0;
-            cell *cl = malloc((ncl ? ncl : 1) * sizeof *cl);
-            if (!cl)
-                break;
-            if (pass) { /* the cells between lines still open */
-                for (size_t i = 0; i < na; i++)
-                    for (size_t j = 0; j < nb && !rdone[i]; j++)
-                        if (!cdone[j])
-                            cl[q++] = (cell){c[i * nb + j], (int)i, (int)j};
-            } else {
-                memcpy(rs, sa, na * sizeof *rs);
-                memcpy(rd, sb, nb * sizeof *rd);
-                for (size_t i = 0; i < na; i++)
-                    for (size_t m = 0; m < NN; m++) {
-                        int j = near[i * NN + m];
-                        cl[q++] = (cell){c[i * nb + (size_t)j], (int)i, j};
-                    }
-                for (size_t j = 0; j < nb; j++)
-                    for (size_t m = 0; m < NNc; m++) {
-                        int i = nearc[j * NNc + m];
-                        cl[q++] = (cell){c[(size_t)i * nb + j], i, (int)j};
-                    }
-            }
-            qsort(cl, q, sizeof *cl, cmp_cell);
-            for (size_t x = 0; x < q && k < B; x++) {
-                int i = cl[x].i, j = cl[x].j;
-                if (rdone[i] || cdone[j])
-                    continue;
-                double f = rs[i] < rd[j] ? rs[i] : rd[j];
-                if (f < 0)
-                    f = 0;
-                t.bi[k] = i;
-                t.bj[k] = j;
-                t.bf[k] = f;
-                k++;
-                rs[i] -= f;
-                rd[j] -= f;
-                if ((rs[i] <= rd[j] && R > 1) || C == 1)
-                    rdone[i] = 1, R--;
-                else
-                    cdone[j] = 1, C--;
-            }
-            free(cl);
+    /* each row's NN cheapest columns: the sparse arcs of the block pricing below */
+    for (size_t i = 0; i < na; i++) {
+        for (size_t j = 0; j < nb; j++)
+            tmpc[j] = (cell){c[i * nb + j], (int)i, (int)j};
+        if (NN < nb)
+            select_k(tmpc, nb, NN);
+        for (size_t q = 0; q < NN; q++) {
+            near[i * NN + q] = tmpc[q].j;
+            csp[i * NN + q] = tmpc[q].c;
         }
-        t.nbas = k;
-        free(rs);
-        free(rd);
-        free(rdone);
-        free(cdone);
-        free(nearc);
     }
-    if (t.nbas != B) { /* north-west corner in key order: exactly na + nb − 1 cells */
+    /* north-west corner in key order (the optimum of the problem projected on the keys'
+     * axis, a better start here than the least-cost rule, whose leftovers travel far):
+     * exactly na + nb − 1 cells forming a spanning tree */
+    {
         size_t i = 0, j = 0;
         double rs = sa[oa[0].i], rd = sb[ob[0].i];
         for (size_t k = 0; k < B; k++) {
@@ -308,31 +255,16 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
             cmax = c[k];
     double tol = 1e-12 * (cmax > 0 ? cmax : 1);
     /* pricing: block pricing over the sparse arcs (each row's NN cheapest columns); when
-     * none of them prices out, a dense scan keeps each row's most negative reduced cost as
-     * candidates, pivoted in turn (each re-priced with the current potentials). A dense
-     * scan without any negative reduced cost is optimality, so the result is exact. */
+     * none of them prices out, a dense scan (with the potentials recomputed from the costs)
+     * keeps each row's most negative reduced cost as candidates, pivoted in turn (each
+     * re-priced with the current potentials). A dense scan without any negative reduced
+     * cost is optimality, so the result is exact. */
     size_t ncand = 0, cpos = 0, maxpiv = 200 * V + 1000;
-    cell *cand = malloc(na * sizeof *cand);
-    if (!cand) {
-        free(near);
-        rc = GN_ENOMEM;
-        goto out;
-    }
-    size_t piv = 0, st_dense = 0, st_scan = 0, st_degen = 0;
-    size_t nsp = na * NN, blk = (size_t)(getenv("EMD_B") ? atof(getenv("EMD_B")) : 1) * (size_t)sqrt((double)nsp) + 32, spos = 0, srow = 0;
+    size_t blk = 2 * (size_t)sqrt((double)nsp) + 32, spos = 0, srow = 0;
     if (blk > nsp)
         blk = nsp;
-    double *csp = malloc(nsp * sizeof *csp); /* the sparse arcs' costs, contiguous */
-    if (!csp) {
-        free(near);
-        free(cand);
-        rc = GN_ENOMEM;
-        goto out;
-    }
-    for (size_t q = 0; q < nsp; q++)
-        csp[q] = c[(q / NN) * nb + (size_t)near[q]];
     tp_tree(&t);
-    for (; piv < maxpiv; piv++) {
+    for (size_t piv = 0; piv < maxpiv; piv++) {
         int ei = -1, ej = -1;
         const double *vv = t.u + na;
         while (ei < 0 && cpos < ncand) {
@@ -346,7 +278,6 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
         for (size_t scanned = 0; ei < 0 && scanned < nsp;) {
             double best = -tol;
             size_t end = scanned + blk < nsp ? scanned + blk : nsp;
-            st_scan += end - scanned;
             while (scanned < end) { /* row by row: spos = srow·NN + (offset in the row) */
                 size_t stop = (srow + 1) * NN;
                 if (stop - spos > end - scanned)
@@ -363,7 +294,6 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
             }
         }
         if (ei < 0) { /* no sparse arc prices out: a dense scan, its row-best candidates */
-            st_dense++;
             tp_tree(&t); /* the potentials from the costs again (no drift of the shifts) */
             ncand = cpos = 0;
             for (size_t row = 0; row < na; row++) {
@@ -416,7 +346,6 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
             }
         for (size_t k = 0; k < L; k++)
             t.bf[path[k]] += (k & 1) ? theta : -theta;
-        st_degen += theta <= 0;
         /* the endpoint of the entering cell below the leaving one: the column when the
          * leaving cell is on the column's side of the cycle */
         tp_unlink(&t, (int)leave);
@@ -429,11 +358,6 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
         else
             tp_reroot(&t, ei, (int)na + ej, (int)leave);
     }
-    if (getenv("EMD_STAT"))
-        fprintf(stderr, "emd degen %zu %zux%zu piv %zu dense %zu scanned %zu walked %zu\n", st_degen, na, nb, piv, st_dense, st_scan, t.walked);
-    free(cand);
-    free(near);
-    free(csp);
     {
         size_t n = 0;
         ip_pent *e = malloc(B * sizeof *e);
@@ -468,6 +392,10 @@ out:
     free(ob);
     free(path);
     free(pathb);
+    free(near);
+    free(csp);
+    free(cand);
+    free(tmpc);
     return rc;
 }
 
