@@ -1,7 +1,9 @@
 /* plan.c — exact earth mover's distance between the lobes of two incident directions: a
  * transportation simplex of our own (MODI potentials on the spanning-tree basis, partial
- * pricing over row blocks, pivots along the tree cycle), started from a north-west
- * corner solution in a 1-D order of the lobes so the start is already close. The basis is
+ * pricing over each row's nearest columns in blocks, a dense scan to prove optimality,
+ * pivots along the tree cycle), started from a north-west corner solution in a 1-D order
+ * of the lobes. After a pivot only the cut-off subtree is walked, its potentials shifted
+ * by the pivot's reduced cost (recomputed from the costs before every dense scan). The basis is
  * a spanning tree of the na + nb row/column nodes, so a solution has at most na + nb − 1
  * non-zero entries. Used by build.c for every mesh edge and part. */
 #include "internal.h"
@@ -97,14 +99,13 @@ static void tp_tree(tp *t)
 }
 
 /* After a pivot: x (cut off from the root by the leaving cell) hangs from y through the
- * entering cell k; only x's side is walked again. */
+ * entering cell k; only x's side is walked again, its potentials shifted by x's change. */
 static void tp_reroot(tp *t, int x, int y, int k)
 {
     t->par[x] = y;
     t->parc[x] = k;
     t->depth[x] = t->depth[y] + 1;
-    double ux = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]] - t->u[y],
-           d = ux - t->u[x];
+    double ux = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]] - t->u[y], d = ux - t->u[x];
     t->u[x] = ux;
     tp_walk(t, x, 0, (size_t)x < t->na ? d : -d);
 }
@@ -200,9 +201,9 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
     double *csp = malloc(nsp * sizeof *csp); /* the sparse arcs' costs, contiguous */
     cell *cand = malloc(na * sizeof *cand), *tmpc = malloc(nb * sizeof *tmpc);
     int rc = 0;
-    if (!t.bi || !t.bj || !t.bf || !t.head || !t.hnext || !t.hprev || !t.hto || !t.par ||
-        !t.parc || !t.depth || !t.queue || !t.u || !oa || !ob || !path || !pathb || !near ||
-        !csp || !cand || !tmpc) {
+    if (!t.bi || !t.bj || !t.bf || !t.head || !t.hnext || !t.hprev || !t.hto || !t.par || !t.parc ||
+        !t.depth || !t.queue || !t.u || !oa || !ob || !path || !pathb || !near || !csp || !cand ||
+        !tmpc) {
         rc = GN_ENOMEM;
         goto out;
     }
@@ -294,7 +295,8 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
             }
         }
         if (ei < 0) { /* no sparse arc prices out: a dense scan, its row-best candidates */
-            tp_tree(&t); /* the potentials from the costs again (no drift of the shifts) */
+            /* the potentials from the costs again (no drift of the shifts) */
+            tp_tree(&t);
             ncand = cpos = 0;
             for (size_t row = 0; row < na; row++) {
                 const double *cr = c + row * nb;
