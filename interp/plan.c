@@ -1,7 +1,9 @@
 /* plan.c — exact earth mover's distance between the lobes of two incident directions: a
  * transportation simplex of our own (MODI potentials on the spanning-tree basis, partial
- * pricing over row blocks, pivots along the tree cycle), started from a north-west
- * corner solution in a 1-D order of the lobes so the start is already close. The basis is
+ * pricing over each row's nearest columns in blocks, a dense scan to prove optimality,
+ * pivots along the tree cycle), started from a north-west corner solution in a 1-D order
+ * of the lobes. After a pivot only the cut-off subtree is walked, its potentials shifted
+ * by the pivot's reduced cost (recomputed from the costs before every dense scan). The basis is
  * a spanning tree of the na + nb row/column nodes, so a solution has at most na + nb − 1
  * non-zero entries. Used by build.c for every mesh edge and part. */
 #include "internal.h"
@@ -17,7 +19,7 @@ typedef struct tp {
     double *bf;   /* their flows */
     /* the tree: per node a list of half-edges (2k: cell k at its row, 2k + 1: at its
      * column), parent, parent cell, depth, potential */
-    int *head, *hnext, *hprev;
+    int *head, *hnext, *hprev, *hto; /* hto: the node at the half-edge's other end */
     int *par, *parc, *depth, *queue;
     double *u; /* potentials: rows 0..na−1, columns na..na+nb−1 (v) */
 } tp;
@@ -31,6 +33,7 @@ static void tp_link(tp *t, int k)
 {
     for (int h = 2 * k; h <= 2 * k + 1; h++) {
         int v = half_node(t, h);
+        t->hto[h ^ 1] = v;
         t->hprev[h] = -1;
         t->hnext[h] = t->head[v];
         if (t->head[v] >= 0)
@@ -53,22 +56,28 @@ static void tp_unlink(tp *t, int k)
 }
 
 /* Parent, depth and potential (u_i + v_j = c on the basis) of every node reachable from
- * x without crossing x's parent cell, breadth first; x's own entries must be set. */
-static void tp_walk(tp *t, int x)
+ * x without crossing x's parent cell, breadth first; x's own entries must be set. exact:
+ * the potentials from the costs; otherwise shifted (rows + dr, columns − dr: the change
+ * of a pivot, which is the same over the whole subtree) — no cost lookups. */
+static void tp_walk(tp *t, int x, int exact, double dr)
 {
     size_t qh = 0, qt = 0;
     t->queue[qt++] = x;
     while (qh < qt) {
         int v = t->queue[qh++];
+        int pc = t->parc[v];
         for (int h = t->head[v]; h >= 0; h = t->hnext[h]) {
             int k = h >> 1;
-            if (k == t->parc[v])
+            if (k == pc)
                 continue;
-            int w = half_node(t, h ^ 1);
+            int w = t->hto[h];
             t->par[w] = v;
             t->parc[w] = k;
             t->depth[w] = t->depth[v] + 1;
-            t->u[w] = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]] - t->u[v];
+            if (exact)
+                t->u[w] = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]] - t->u[v];
+            else
+                t->u[w] += (size_t)w < t->na ? dr : -dr;
             t->queue[qt++] = w;
         }
     }
@@ -86,50 +95,56 @@ static void tp_tree(tp *t)
     t->parc[0] = -1;
     t->depth[0] = 0;
     t->u[0] = 0;
-    tp_walk(t, 0);
+    tp_walk(t, 0, 1, 0);
 }
 
 /* After a pivot: x (cut off from the root by the leaving cell) hangs from y through the
- * entering cell k; only x's side is walked again. */
+ * entering cell k; only x's side is walked again, its potentials shifted by x's change. */
 static void tp_reroot(tp *t, int x, int y, int k)
 {
     t->par[x] = y;
     t->parc[x] = k;
     t->depth[x] = t->depth[y] + 1;
-    t->u[x] = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]] - t->u[y];
-    tp_walk(t, x);
+    double ux = t->c[(size_t)t->bi[k] * t->nb + (size_t)t->bj[k]] - t->u[y], d = ux - t->u[x];
+    t->u[x] = ux;
+    tp_walk(t, x, 0, (size_t)x < t->na ? d : -d);
 }
 
-/* A lobe's key for the start order, with its index. */
+/* A cell with its cost (the selection of each row's nearest columns, the candidates). */
 typedef struct cell {
     double c;
     int i, j;
 } cell;
 
-static int cmp_cell(const void *a, const void *b)
+/* Rearranges x[0 … n−1] so that its k smallest costs come first (in no particular order):
+ * quickselect with a median-of-three pivot and a three-way partition (so every round
+ * shrinks the range, duplicates included), expected O(n). */
+static void select_k(cell *x, size_t n, size_t k)
 {
-    double x = ((const cell *)a)->c, y = ((const cell *)b)->c;
-    return x < y ? -1 : x > y ? 1 : 0;
-}
-
-/* The k smallest of n costs c[j·stride] (j = 0 … n−1), by insertion into a sorted list of k;
- * their indices into out (ascending cost). tmp holds k cells. */
-static void nearest(const double *c, size_t n, size_t stride, size_t k, int *out, cell *tmp)
-{
-    size_t m = 0;
-    for (size_t j = 0; j < n; j++) {
-        double v = c[j * stride];
-        if (m == k && v >= tmp[m - 1].c)
-            continue;
-        size_t p = m < k ? m++ : k - 1;
-        while (p > 0 && tmp[p - 1].c > v) {
-            tmp[p] = tmp[p - 1];
-            p--;
+    size_t lo = 0, hi = n; /* x[0 … lo−1] ≤ x[lo … hi−1] ≤ x[hi …]; the cut k lies inside */
+    while (hi - lo > 1 && k > lo && k < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        double a = x[lo].c, b = x[mid].c, c = x[hi - 1].c;
+        double pv = a < b ? (b < c ? b : a < c ? c : a) : (a < c ? a : b < c ? c : b);
+        size_t lt = lo, eq = lo, gt = hi; /* [lo,lt) < pv, [lt,eq) = pv, [gt,hi) > pv */
+        while (eq < gt) {
+            cell v = x[eq];
+            if (v.c < pv) {
+                x[eq++] = x[lt];
+                x[lt++] = v;
+            } else if (v.c > pv) {
+                x[eq] = x[--gt];
+                x[gt] = v;
+            } else
+                eq++;
         }
-        tmp[p] = (cell){v, 0, (int)j};
+        if (k < lt)
+            hi = lt;
+        else if (k > gt)
+            lo = gt;
+        else
+            return; /* the cut falls inside the block equal to pv (or at its ends) */
     }
-    for (size_t q = 0; q < m; q++)
-        out[q] = tmp[q].j;
 }
 
 typedef struct kidx {
@@ -149,6 +164,11 @@ int gn_ip_emd(const double *sa, size_t na, const double *sb, size_t nb, const do
     return gn_ip_emd_keyed(sa, na, sb, nb, c, NULL, NULL, ent, nent, cost);
 }
 
+/* Number of columns per row in the sparse pricing: the transport of neighbouring incidences
+ * moves mass by some 10°, past the nearest few dozen lobes; with 96 the dense scans that
+ * prove optimality rarely find more than a handful of cells. */
+#define NEAR 96
+
 /* The solver with optional start keys ka, kb (NULL: index order). */
 int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, const double *c,
                     const double *ka, const double *kb, ip_pent **ent, size_t *nent, double *cost)
@@ -162,13 +182,14 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
     t.na = na;
     t.nb = nb;
     t.c = c;
-    size_t V = na + nb, B = na + nb - 1;
+    size_t V = na + nb, B = na + nb - 1, NN = nb < NEAR ? nb : NEAR, nsp = na * NN;
     t.bi = malloc(B * sizeof *t.bi);
     t.bj = malloc(B * sizeof *t.bj);
     t.bf = malloc(B * sizeof *t.bf);
     t.head = malloc(V * sizeof *t.head);
     t.hnext = malloc(2 * B * sizeof *t.hnext);
     t.hprev = malloc(2 * B * sizeof *t.hprev);
+    t.hto = malloc(2 * B * sizeof *t.hto);
     t.par = malloc(V * sizeof *t.par);
     t.parc = malloc(V * sizeof *t.parc);
     t.depth = malloc(V * sizeof *t.depth);
@@ -176,9 +197,13 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
     t.u = malloc(V * sizeof *t.u);
     kidx *oa = malloc(na * sizeof *oa), *ob = malloc(nb * sizeof *ob);
     int *path = malloc(V * sizeof *path), *pathb = malloc(V * sizeof *pathb);
+    int *near = malloc(nsp * sizeof *near);
+    double *csp = malloc(nsp * sizeof *csp); /* the sparse arcs' costs, contiguous */
+    cell *cand = malloc(na * sizeof *cand), *tmpc = malloc(nb * sizeof *tmpc);
     int rc = 0;
-    if (!t.bi || !t.bj || !t.bf || !t.head || !t.hnext || !t.hprev || !t.par || !t.parc ||
-        !t.depth || !t.queue || !t.u || !oa || !ob || !path || !pathb) {
+    if (!t.bi || !t.bj || !t.bf || !t.head || !t.hnext || !t.hprev || !t.hto || !t.par || !t.parc ||
+        !t.depth || !t.queue || !t.u || !oa || !ob || !path || !pathb || !near || !csp || !cand ||
+        !tmpc) {
         rc = GN_ENOMEM;
         goto out;
     }
@@ -188,85 +213,21 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
         ob[j] = (kidx){kb ? kb[j] : (double)j, (int)j};
     qsort(oa, na, sizeof *oa, cmp_kidx);
     qsort(ob, nb, sizeof *ob, cmp_kidx);
-    /* each row's NN cheapest columns (the sparse pricing below) and each column's NN
-     * cheapest rows */
-    size_t NN = nb < 48 ? nb : 48, NNc = na < 48 ? na : 48;
-    int *near = malloc(na * NN * sizeof *near), *nearc = malloc(nb * NNc * sizeof *nearc);
-    cell *tmpc = malloc((na > nb ? na : nb) * sizeof *tmpc);
-    if (!near || !nearc || !tmpc) {
-        free(near);
-        free(nearc);
-        free(tmpc);
-        rc = GN_ENOMEM;
-        goto out;
-    }
-    for (size_t i = 0; i < na; i++)
-        nearest(c + i * nb, nb, 1, NN, near + i * NN, tmpc);
-    for (size_t j = 0; j < nb; j++)
-        nearest(c + j, na, nb, NNc, nearc + j * NNc, tmpc);
-    free(tmpc);
-    /* least-cost start (cells in increasing cost, each closing its row or column; a tie
-     * closes only the row, so the column gets a degenerate zero cell later): exactly
-     * na + nb − 1 basic cells forming a spanning tree. The cells near each row and column
-     * first; all cells only when those do not complete it; the north-west corner in key
-     * order when memory is short. */
-    {
-        double *rs = malloc(na * sizeof *rs), *rd = malloc(nb * sizeof *rd);
-        unsigned char *rdone = calloc(na, 1), *cdone = calloc(nb, 1);
-        size_t R = na, C = nb, k = 0;
-        for (int pass = 0; pass < 2 && k < B && rs && rd && rdone && cdone; pass++) {
-            size_t ncl = pass ? R * C : na * NN + nb * NNc, q = 0;
-            cell *cl = malloc((ncl ? ncl : 1) * sizeof *cl);
-            if (!cl)
-                break;
-            if (pass) { /* the cells between lines still open */
-                for (size_t i = 0; i < na; i++)
-                    for (size_t j = 0; j < nb && !rdone[i]; j++)
-                        if (!cdone[j])
-                            cl[q++] = (cell){c[i * nb + j], (int)i, (int)j};
-            } else {
-                memcpy(rs, sa, na * sizeof *rs);
-                memcpy(rd, sb, nb * sizeof *rd);
-                for (size_t i = 0; i < na; i++)
-                    for (size_t m = 0; m < NN; m++) {
-                        int j = near[i * NN + m];
-                        cl[q++] = (cell){c[i * nb + (size_t)j], (int)i, j};
-                    }
-                for (size_t j = 0; j < nb; j++)
-                    for (size_t m = 0; m < NNc; m++) {
-                        int i = nearc[j * NNc + m];
-                        cl[q++] = (cell){c[(size_t)i * nb + j], i, (int)j};
-                    }
-            }
-            qsort(cl, q, sizeof *cl, cmp_cell);
-            for (size_t x = 0; x < q && k < B; x++) {
-                int i = cl[x].i, j = cl[x].j;
-                if (rdone[i] || cdone[j])
-                    continue;
-                double f = rs[i] < rd[j] ? rs[i] : rd[j];
-                if (f < 0)
-                    f = 0;
-                t.bi[k] = i;
-                t.bj[k] = j;
-                t.bf[k] = f;
-                k++;
-                rs[i] -= f;
-                rd[j] -= f;
-                if ((rs[i] <= rd[j] && R > 1) || C == 1)
-                    rdone[i] = 1, R--;
-                else
-                    cdone[j] = 1, C--;
-            }
-            free(cl);
+    /* each row's NN cheapest columns: the sparse arcs of the block pricing below */
+    for (size_t i = 0; i < na; i++) {
+        for (size_t j = 0; j < nb; j++)
+            tmpc[j] = (cell){c[i * nb + j], (int)i, (int)j};
+        if (NN < nb)
+            select_k(tmpc, nb, NN);
+        for (size_t q = 0; q < NN; q++) {
+            near[i * NN + q] = tmpc[q].j;
+            csp[i * NN + q] = tmpc[q].c;
         }
-        t.nbas = k;
-        free(rs);
-        free(rd);
-        free(rdone);
-        free(cdone);
-        free(nearc);
     }
-    if (t.nbas != B) { /* north-west corner in key order: exactly na + nb − 1 cells */
+    /* north-west corner in key order (the optimum of the problem projected on the keys'
+     * axis, a better start here than the least-cost rule, whose leftovers travel far):
+     * exactly na + nb − 1 cells forming a spanning tree */
+    {
         size_t i = 0, j = 0;
         double rs = sa[oa[0].i], rd = sb[ob[0].i];
         for (size_t k = 0; k < B; k++) {
@@ -295,31 +256,16 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
             cmax = c[k];
     double tol = 1e-12 * (cmax > 0 ? cmax : 1);
     /* pricing: block pricing over the sparse arcs (each row's NN cheapest columns); when
-     * none of them prices out, a dense scan keeps each row's most negative reduced cost as
-     * candidates, pivoted in turn (each re-priced with the current potentials). A dense
-     * scan without any negative reduced cost is optimality, so the result is exact. */
+     * none of them prices out, a dense scan (with the potentials recomputed from the costs)
+     * keeps each row's most negative reduced cost as candidates, pivoted in turn (each
+     * re-priced with the current potentials). A dense scan without any negative reduced
+     * cost is optimality, so the result is exact. */
     size_t ncand = 0, cpos = 0, maxpiv = 200 * V + 1000;
-    cell *cand = malloc(na * sizeof *cand);
-    if (!cand) {
-        free(near);
-        rc = GN_ENOMEM;
-        goto out;
-    }
-    size_t piv = 0;
-    size_t nsp = na * NN, blk = (size_t)sqrt((double)nsp) + 32, spos = 0;
+    size_t blk = 2 * (size_t)sqrt((double)nsp) + 32, spos = 0, srow = 0;
     if (blk > nsp)
         blk = nsp;
-    double *csp = malloc(nsp * sizeof *csp); /* the sparse arcs' costs, contiguous */
-    if (!csp) {
-        free(near);
-        free(cand);
-        rc = GN_ENOMEM;
-        goto out;
-    }
-    for (size_t q = 0; q < nsp; q++)
-        csp[q] = c[(q / NN) * nb + (size_t)near[q]];
     tp_tree(&t);
-    for (; piv < maxpiv; piv++) {
+    for (size_t piv = 0; piv < maxpiv; piv++) {
         int ei = -1, ej = -1;
         const double *vv = t.u + na;
         while (ei < 0 && cpos < ncand) {
@@ -333,17 +279,24 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
         for (size_t scanned = 0; ei < 0 && scanned < nsp;) {
             double best = -tol;
             size_t end = scanned + blk < nsp ? scanned + blk : nsp;
-            for (; scanned < end; scanned++) {
-                size_t row = spos / NN;
-                int j = near[spos];
-                double r = csp[spos] - t.u[row] - vv[j];
-                if (r < best)
-                    best = r, ei = (int)row, ej = j;
-                if (++spos == nsp)
-                    spos = 0;
+            while (scanned < end) { /* row by row: spos = srow·NN + (offset in the row) */
+                size_t stop = (srow + 1) * NN;
+                if (stop - spos > end - scanned)
+                    stop = spos + (end - scanned);
+                scanned += stop - spos;
+                double ui = t.u[srow];
+                for (; spos < stop; spos++) {
+                    double r = csp[spos] - ui - vv[near[spos]];
+                    if (r < best)
+                        best = r, ei = (int)srow, ej = near[spos];
+                }
+                if (spos == (srow + 1) * NN && ++srow == na)
+                    srow = 0, spos = 0;
             }
         }
         if (ei < 0) { /* no sparse arc prices out: a dense scan, its row-best candidates */
+            /* the potentials from the costs again (no drift of the shifts) */
+            tp_tree(&t);
             ncand = cpos = 0;
             for (size_t row = 0; row < na; row++) {
                 const double *cr = c + row * nb;
@@ -407,9 +360,6 @@ int gn_ip_emd_keyed(const double *sa, size_t na, const double *sb, size_t nb, co
         else
             tp_reroot(&t, ei, (int)na + ej, (int)leave);
     }
-    free(cand);
-    free(near);
-    free(csp);
     {
         size_t n = 0;
         ip_pent *e = malloc(B * sizeof *e);
@@ -434,6 +384,7 @@ out:
     free(t.head);
     free(t.hnext);
     free(t.hprev);
+    free(t.hto);
     free(t.par);
     free(t.parc);
     free(t.depth);
@@ -443,6 +394,10 @@ out:
     free(ob);
     free(path);
     free(pathb);
+    free(near);
+    free(csp);
+    free(cand);
+    free(tmpc);
     return rc;
 }
 
