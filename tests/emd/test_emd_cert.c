@@ -253,7 +253,7 @@ int main(void)
             lb[j].m = u01();
             tb += lb[j].m;
         }
-        ip_dsf a = {la, NL, ta}, b = {lb, NM, tb};
+        ip_dsf a = {.l = la, .n = NL, .vtot = ta}, b = {.l = lb, .n = NM, .vtot = tb};
         double sp[3] = {0, 0, 1};
         ip_plan p;
         CHECK(gn_ip_plan_dsf(&a, &b, sp, sp, &p) == 0);
