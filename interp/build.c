@@ -18,6 +18,12 @@
 
 #define MERGE_DEG 0.5
 #define SYM_TOL_DEG 2.0
+/* Reflection: the mirror peak's grazing range beyond the data's last θo, out to this angle
+ * from the mirror direction, filled with the edge samples' BSDF (gn_ip_fill_hole's rgraze):
+ * at θi 75° the pgII data end at θo 84.6° and 4.5 % of the albedo lies beyond 85°, where
+ * the lobes alone kept 58 % of it (R(75°) −2.2 %). 25°: within 1.3 % at every measured
+ * θi on gen_mountain's walter-iso; 12° overshoots (+2.9 %), the lobes spill past the fill. */
+#define GRAZE_R (25.0 * IP_DEG)
 
 static double now(void)
 {
@@ -226,7 +232,7 @@ static void fit_job(void *ctx, size_t k)
         if (part == 0)
             gn_ip_spec(c->d, 0, 1, sp);
         if (part == 0 || peak_dir((const double(*)[3])o, y, w, n, sp)) {
-            rc = gn_ip_fill_hole(sp, &o, &y, &w, &n, &added, b->nthreads);
+            rc = gn_ip_fill_hole(sp, &o, &y, &w, &n, &added, b->nthreads, part ? 0 : GRAZE_R);
             c->filled[part] = added;
         }
         ip_fit_in fi = {(const double(*)[3])o, y, w, n, part ? -1 : 1};

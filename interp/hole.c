@@ -9,7 +9,10 @@
  * the peak direction (GGX's shape near its top; centre offset, bx, by on a grid, widths no
  * narrower than the hole, a and c ≥ 0 by least squares with the solid-angle weights), and
  * that local model supplies samples where no measured sample lies within 0.6° only.
- * Everywhere else the data stand alone. */
+ * Near grazing incidence the mirror peak also runs past the data's last θo (pgII: 84.6° at
+ * θi 75°, where 4.5 % of the albedo lies beyond 85°); there, within rgraze of the peak and
+ * up to θo 89°, the edge's own BSDF is continued outward (the DSF then falls with |cos θo|),
+ * so the lobes are not left to their Gaussian tails. Everywhere else the data stand alone. */
 #include "internal.h"
 
 #include <math.h>
@@ -106,6 +109,73 @@ static int near_any(const sgrid *g, const double *xs, const double *ys, double x
     return 0;
 }
 
+/* The measured samples within EDGE_BAND of the data's most grazing θo: what continues
+ * beyond the edge. */
+#define EDGE_BAND (3.0 * IP_DEG)
+#define EDGE_AVG (0.5 * IP_DEG)
+/* No filling beyond θo 89°: the lobe fit's residuals are in BSDF (DSF/|cos θo|), so fill
+ * samples at the horizon dominate it (filled to 90°: R truth log RMS 0.078 → 0.143 on
+ * walter-iso, the lobes near the peak pulled to fit them; 89°: 0.072). */
+#define GRAZE_ZMAX (89.0 * IP_DEG)
+typedef struct edge {
+    double (*o)[3];
+    double *y;
+    size_t n;
+    double zmin; /* no filling more grazing than this |cos θo| */
+} edge;
+
+/* The BSDF continued past the data's edge at d: the mean of the edge samples within
+ * EDGE_AVG of the nearest one's angle (the last measured values along d's azimuth; the
+ * DSF then falls with |cos θo| to 0 at the horizon). 0 without edge samples. */
+static double edge_value(const edge *g, const double d[3])
+{
+    double best = -2;
+    for (size_t k = 0; k < g->n; k++) {
+        double c = gn_ip_dot(g->o[k], d);
+        best = c > best ? c : best;
+    }
+    if (g->n == 0)
+        return 0;
+    double amin = acos(best > 1 ? 1 : best), cmin = cos(amin + EDGE_AVG), sy = 0;
+    size_t cnt = 0;
+    for (size_t k = 0; k < g->n; k++)
+        if (gn_ip_dot(g->o[k], d) >= cmin)
+            sy += g->y[k], cnt++;
+    return sy / (double)cnt;
+}
+
+/* The nearest edge sample to d (index; g->n when there is none). */
+static size_t edge_nearest(const edge *g, const double d[3])
+{
+    double best = -2;
+    size_t kb = g->n;
+    for (size_t k = 0; k < g->n; k++) {
+        double c = gn_ip_dot(g->o[k], d);
+        if (c > best)
+            best = c, kb = k;
+    }
+    return kb;
+}
+
+/* Whether the point at angle r, azimuth ph about spec (tangent frame e1, e2) may be filled:
+ * on the peak's side of the surface (side·z > 0), and beyond the hole's radius (inner 0)
+ * only past the data's edge: more grazing than the nearest edge sample. */
+static int fill_here(const edge *g, const double spec[3], const double e1[3], const double e2[3],
+                     double r, double ph, int inner, double side)
+{
+    double d[3];
+    for (int q = 0; q < 3; q++)
+        d[q] = cos(r) * spec[q] + sin(r) * (cos(ph) * e1[q] + sin(ph) * e2[q]);
+    if (!(side * d[2] > 0))
+        return 0;
+    if (inner)
+        return 1;
+    if (fabs(d[2]) < g->zmin)
+        return 0;
+    size_t k = edge_nearest(g, d);
+    return k < g->n && fabs(d[2]) < fabs(g->o[k][2]);
+}
+
 enum { NO = 5 }; /* centre offsets per axis */
 
 /* The shoulders in tangent-plane coordinates and their weighted sums, and per centre offset
@@ -173,7 +243,7 @@ static void fit_offset(void *ctx, size_t io)
 }
 
 int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double **pw, size_t *pn,
-                    size_t *added, int nthreads)
+                    size_t *added, int nthreads, double rgraze)
 {
     *added = 0;
     size_t n = *pn;
@@ -190,8 +260,15 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
     double e1[3], e2[3];
     basis(spec, e1, e2);
     double rout = rh + fmax(6 * IP_DEG, rh);
-    /* the ring of shoulders: tangent-plane coordinates */
-    size_t m = 0;
+    /* beyond the data's edge (the most grazing sampled |cos θo|, zedge) the model also
+     * fills out to rfill from the peak, on the peak's side of the surface */
+    double rfill = rgraze > rout ? rgraze : rout, zedge = 1, side = spec[2] >= 0 ? 1 : -1;
+    for (size_t s = 0; s < n; s++)
+        if (fabs(o[s][2]) < zedge)
+            zedge = fabs(o[s][2]);
+    /* the ring of shoulders: tangent-plane coordinates; the first m within rout are the
+     * fit's, then up to mall within rfill for the gap test */
+    size_t m = 0, mall;
     double *xs = malloc(n * sizeof *xs), *ys = malloc(n * sizeof *ys), *vs = malloc(n * sizeof *vs),
            *ws = malloc(n * sizeof *ws);
     if (!xs || !ys || !vs || !ws) {
@@ -205,6 +282,13 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
         double u = gn_ip_dot(o[s], e1) / d, v = gn_ip_dot(o[s], e2) / d; /* gnomonic */
         xs[m] = u, ys[m] = v, vs[m] = y[s], ws[m] = w[s], m++;
     }
+    mall = m;
+    for (size_t s = 0; s < n && rfill > rout; s++) {
+        double d = gn_ip_dot(o[s], spec);
+        if (d >= cos(rout) || d < cos(rfill) || !isfinite(y[s]))
+            continue;
+        xs[mall] = gn_ip_dot(o[s], e1) / d, ys[mall] = gn_ip_dot(o[s], e2) / d, mall++;
+    }
     /* the local model supplies samples on rings of spacing ST out to rout wherever no
      * measured sample lies within GAP: the hole itself and the empty sectors a scan's
      * peak patch can leave around it (goniod's, off the true peak). No such place: the
@@ -212,20 +296,40 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
     const double ST = 0.3 * IP_DEG, GAP = 0.6 * IP_DEG;
     int nr = (int)ceil(rout / ST);
     double dr = rout / nr, tg2 = tan(GAP) * tan(GAP);
+    int nrf = rfill > rout ? (int)ceil(rfill / dr) : nr;
+    /* the edge samples, copied before the arrays move */
+    edge eg = {NULL, NULL, 0, cos(GRAZE_ZMAX)};
+    if (rfill > rout) {
+        double zb = cos(acos(zedge) - EDGE_BAND);
+        eg.o = malloc(n * sizeof *eg.o);
+        eg.y = malloc(n * sizeof *eg.y);
+        if (!eg.o || !eg.y) {
+            free(eg.o), free(eg.y);
+            free(xs), free(ys), free(vs), free(ws);
+            return GN_ENOMEM;
+        }
+        for (size_t s = 0; s < n; s++)
+            if (isfinite(y[s]) && fabs(o[s][2]) <= zb && side * o[s][2] > 0) {
+                memcpy(eg.o[eg.n], o[s], sizeof eg.o[0]);
+                eg.y[eg.n++] = y[s];
+            }
+    }
     sgrid gr;
-    if (sgrid_build(&gr, xs, ys, m, tan(GAP), tan(rout))) {
+    if (sgrid_build(&gr, xs, ys, mall, tan(GAP), tan(rfill))) {
+        free(eg.o), free(eg.y);
         free(xs), free(ys), free(vs), free(ws);
         return GN_ENOMEM;
     }
     size_t cap = 0, gaps = 0;
-    for (int k = 0; k < nr; k++) {
+    for (int k = 0; k < nrf; k++) {
         double r = (k + 0.5) * dr;
         int na = (int)ceil(2 * IP_PI * sin(r) / dr);
         na = na < 6 ? 6 : na;
         cap += (size_t)na;
         for (int j = 0; j < na && m >= 8; j++) {
             double ph = 2 * IP_PI * (j + 0.5 * (k & 1)) / na;
-            gaps += !near_any(&gr, xs, ys, tan(r) * cos(ph), tan(r) * sin(ph), tg2);
+            gaps += fill_here(&eg, spec, e1, e2, r, ph, k < nr, side) &&
+                    !near_any(&gr, xs, ys, tan(r) * cos(ph), tan(r) * sin(ph), tg2);
         }
     }
     if (gaps == 0) {
@@ -263,12 +367,13 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
     if (nw)
         *pw = w = nw;
     if (!nw) {
+        free(eg.o), free(eg.y);
         sgrid_free(&gr);
         free(xs), free(ys), free(vs), free(ws);
         return GN_ENOMEM;
     }
     size_t np = 0;
-    for (int k = 0; k < nr; k++) {
+    for (int k = 0; k < nrf; k++) {
         double r0 = k * dr, r1 = (k + 1) * dr, r = 0.5 * (r0 + r1);
         int na = (int)ceil(2 * IP_PI * sin(r) / dr);
         na = na < 6 ? 6 : na;
@@ -276,18 +381,20 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
         for (int j = 0; j < na; j++) {
             double ph = 2 * IP_PI * (j + 0.5 * (k & 1)) / na;
             double x = tan(r) * cos(ph), yy = tan(r) * sin(ph);
-            if (near_any(&gr, xs, ys, x, yy, tg2))
+            if (!fill_here(&eg, spec, e1, e2, r, ph, k < nr, side) ||
+                near_any(&gr, xs, ys, x, yy, tg2))
                 continue;
             double *d = o[n];
             for (int q = 0; q < 3; q++)
                 d[q] = cos(r) * spec[q] + sin(r) * (cos(ph) * e1[q] + sin(ph) * e2[q]);
             double u = (x - box) / bbx, v = (yy - boy) / bby;
             double q2 = 1 + u * u + v * v;
-            y[n] = ba / (q2 * q2) + bc;
+            y[n] = k < nr ? ba / (q2 * q2) + bc : edge_value(&eg, d);
             w[n] = wk;
             n++, np++;
         }
     }
+    free(eg.o), free(eg.y);
     sgrid_free(&gr);
     free(xs), free(ys), free(vs), free(ws);
     *pn = n;

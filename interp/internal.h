@@ -146,12 +146,14 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out);
 
 /* ---- gaps around a peak: the detector's shadow, a scan's rows (hole.c) ---- */
 /* When some sample lies within 15° of the peak direction spec, fit a local elliptical peak
- * to the samples within rh + max(6°, rh) of it (rh: the nearest sample's distance) and
- * append its values on rings of 0.3° out to that radius wherever no sample lies within
- * 0.6°; arrays are realloc'd, *added the count. The grid search of the peak fit runs on
- * nthreads threads. Returns 0 or GN_ENOMEM. */
+ * to the samples within rout = rh + max(6°, rh) of it (rh: the nearest sample's distance)
+ * and append its values on rings of 0.3° out to that radius wherever no sample lies within
+ * 0.6°, and, when rgraze > rout, also out to rgraze where the ring points lie beyond the
+ * data's most grazing θo (the peak's energy past the last sample at grazing incidence);
+ * only on spec's side of the surface. Arrays are realloc'd, *added the count. The grid
+ * search of the peak fit runs on nthreads threads. Returns 0 or GN_ENOMEM. */
 int gn_ip_fill_hole(const double spec[3], double (**o)[3], double **y, double **w, size_t *n,
-                    size_t *added, int nthreads);
+                    size_t *added, int nthreads, double rgraze);
 
 /* ---- exact transport (plan.c) ---- */
 /* Optimal transport between supplies sa (na, Σ = 1) and demands sb (nb, Σ = 1) with the
