@@ -333,6 +333,7 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
         }
     }
     if (gaps == 0) {
+        free(eg.o), free(eg.y);
         sgrid_free(&gr);
         free(xs), free(ys), free(vs), free(ws);
         return 0;
@@ -353,6 +354,7 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
             best = r[0], ba = r[1], bc = r[2], bbx = r[3], bby = r[4], box = r[5], boy = r[6];
     }
     if (!isfinite(best)) {
+        free(eg.o), free(eg.y);
         sgrid_free(&gr);
         free(xs), free(ys), free(vs), free(ws);
         return 0;
