@@ -10,7 +10,8 @@
 #include <string.h>
 #include <sys/stat.h>
 
-/* 2: transmission supports (file version 2), tail-weighted transmission fit */
+/* 2: transmission supports (file version 2), tail-weighted transmission fit, the grazing
+ * fill of reflection past the last θo */
 #define INTERP_VERSION "interp-wkb14/2"
 #define INTERP_HOLDOUT 0.1
 #define INTERP_SEED 1
