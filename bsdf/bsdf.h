@@ -358,6 +358,10 @@ typedef struct gn_ttree_opts {
     void (*progress)(void *ctx, double frac); /* rising fractions up to 1.0; may be called
                                                  from worker threads, one call at a time */
     void *progress_ctx;
+    double log_weight; /* weight of the mean squared log error ln²((t + 10⁻³)/(f + 10⁻³))
+                          against the relative mean-square error in the builder's split rule
+                          and pruning cost, so that leaves do not straddle zero edges and
+                          tails (0: off; default from gn_ttree_opts_default) */
 } gn_ttree_opts;
 
 void gn_ttree_opts_default(gn_ttree_opts *o);

@@ -21,6 +21,9 @@
 #include <time.h>
 #include <unistd.h>
 
+/* gn_ttree_opts.log_weight's default (see gn_ttree_build's figures) */
+#define TT_LOG_WEIGHT 0.05
+
 void gn_ttree_opts_default(gn_ttree_opts *o)
 {
     memset(o, 0, sizeof *o);
@@ -32,6 +35,30 @@ void gn_ttree_opts_default(gn_ttree_opts *o)
     o->nthreads = 0;
     o->max_bytes = 0;
     o->max_master_nodes = (size_t)8 << 20;
+    o->log_weight = TT_LOG_WEIGHT;
+    if (getenv("TLOG_W")) /* TEMP tuning */
+        o->log_weight = atof(getenv("TLOG_W"));
+}
+
+/* Σ weight·vol over the used grid (TT3: dimension 0's lower half) on the 2^(rank·lg) cells
+ * of level lg: the log error's scale (no source evaluations). */
+static double weight_total(const tt_fn *fn, int lg)
+{
+    int R = fn->rank;
+    double w = ldexp(1.0, -lg), vol = pow(w, R), s = 0;
+    size_t n = (size_t)1 << (R * lg);
+    for (size_t j = 0; j < n; j++) {
+        double lo[4];
+        size_t r = j;
+        for (int d = 0; d < R; d++) {
+            lo[d] = (double)(r & (((size_t)1 << lg) - 1)) * w;
+            r >>= lg;
+        }
+        if (R == 3 && lo[0] >= 0.5)
+            continue;
+        s += vol * tt_weight(fn, lo, w);
+    }
+    return s;
 }
 
 static double now(void)
@@ -288,6 +315,12 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     /* values below 2 % of the RMS level are never worth super-sampling */
     ms.ss_abs = 0.02 * sqrt(q / (R == 3 ? 0.5 : 1.0));
     ms.node_cap = o->max_master_nodes;
+    /* the log error in the units of e: e/qtot + log_weight·el/Σ W, the relative mean
+     * square error plus log_weight × the mean squared log error */
+    if (o->log_weight > 0) {
+        double wt = weight_total(&ms.fn, R == 3 ? 4 : 3);
+        ms.lk = wt > 0 ? o->log_weight * q / wt : 0;
+    }
     double tol = choose ? o->error_budget : o->tolerance, tol_m = choose ? 2 * tol : tol;
     if (o->sample_tolerance > 0)
         tol_m = o->sample_tolerance;

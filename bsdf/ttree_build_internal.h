@@ -20,6 +20,7 @@
 #include <stdint.h>
 
 #define TT_FTINY 1e-6 /* RADIANCE's FTINY in TT3's dimension 0 */
+#define TT_LEPS 1e-3  /* the log error's offset: ln((t + ε)/(f + ε)), as post/heldout.c */
 
 /* What is tabulated: a component of a source in the grid coordinates of one rank. */
 typedef struct tt_fn {
@@ -79,6 +80,9 @@ typedef struct tt_mnode {
     float m2, e2; /* TT4: m to 2 significant digits (where within 1 % of m) and the
                      collapse error with it (the pruning prints it where the bytes saved
                      outweigh the error); TT3 and otherwise: m, e */
+    float lb;     /* leaf: mean of ln(f + TT_LEPS) over its samples (branch: Σ W·ln / Σ W) */
+    float el;     /* weighted squared log error W·mean ln²((f + ε)/(m + ε)) of replacing the
+                     subtree by m (ε = TT_LEPS; the pruning adds it × tt_master.lk to e) */
     uint8_t len;  /* text length of m as printed ("%.4g") */
     uint8_t len2; /* text length of m2 */
     uint8_t level;
@@ -101,6 +105,9 @@ typedef struct tt_master {
                            flight) holds node_cap nodes — then capped is set, and a refined
                            master no longer equals a direct build */
     int capped;
+    double lk;          /* weight of the log error el against e, in the split metric (a cell
+                           also splits when lk·W·var(ln(f + ε)) > thr) and in the pruning's
+                           cost e + lk·el; 0: squared absolute errors only */
 } tt_master;
 
 /* Estimate qtot from a coarse uniform grid (2^(rank·lg) points) before building. */

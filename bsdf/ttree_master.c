@@ -38,6 +38,7 @@
 
 typedef struct agg {
     double V, M1, A, B, C; /* Σ vol, Σ vol·m, Σ W, Σ W·m, Σ W·(m² + var), W = weight·vol */
+    double LB, LC;         /* Σ W·lb, Σ W·(lb² + var of ln(f + ε)): the log error's sums */
 } agg;
 
 typedef struct item {
@@ -103,10 +104,17 @@ static int pool_add(worker *w, size_t n, size_t *first)
     return 0;
 }
 
+/* ln(v + ε), negative values as 0: the log error's variable. */
+static double lnv(double v)
+{
+    return log(fmax(v, 0) + TT_LEPS);
+}
+
 /* Sample a cell on an s^rank stratified grid; returns the mean, *var the population
- * variance, *spread (max − min). */
+ * variance, *spread (max − min), *lmean and *lvar the mean and population variance of
+ * ln(v + ε). */
 static double sample_cell(worker *w, const double *lo, double wd, int s, double *var,
-                          double *spread)
+                          double *spread, double *lmean, double *lvar)
 {
     const tt_fn *fn = &w->ms->fn;
     int R = fn->rank, ni = R == 3 ? s : s * s, no = s * s, n = ni * no;
@@ -135,6 +143,14 @@ static double sample_cell(worker *w, const double *lo, double wd, int s, double 
         ss += (w->v[k] - m) * (w->v[k] - m);
     *var = ss / n;
     *spread = mx - mn;
+    double ls = 0, lss = 0;
+    for (int k = 0; k < n; k++)
+        ls += lnv(w->v[k]);
+    ls /= n;
+    for (int k = 0; k < n; k++)
+        lss += (lnv(w->v[k]) - ls) * (lnv(w->v[k]) - ls);
+    *lmean = ls;
+    *lvar = lss / n;
     return m;
 }
 
@@ -148,6 +164,10 @@ static void leaf_agg(agg *a, double vol, double W, const tt_mnode *r)
     a->A = W;
     a->B = W * m;
     a->C = W * m * m + r->e;
+    /* el = W·(lvar + (lb − ln(m + ε))²) */
+    double d = (double)r->lb - lnv(m);
+    a->LB = W * r->lb;
+    a->LC = W * (double)r->lb * r->lb + fmax((double)r->el - W * d * d, 0);
 }
 
 static void agg_add(agg *s, const agg *a)
@@ -157,6 +177,8 @@ static void agg_add(agg *s, const agg *a)
     s->A += a->A;
     s->B += a->B;
     s->C += a->C;
+    s->LB += a->LB;
+    s->LC += a->LC;
 }
 
 /* v to the digits a rank's values keep (TT4: 3 significant; TT3: all, "%.4g" prints 4). */
@@ -175,21 +197,26 @@ static tt_mnode branch_node(int rank, int32_t kid, int level, const agg *a)
     double e = a->C - 2 * m * a->B + m * m * a->A;
     r.m = (float)m;
     r.e = (float)fmax(e, 0);
+    double L = lnv(m);
+    r.el = (float)fmax(a->LC - 2 * L * a->LB + L * L * a->A, 0);
+    r.lb = (float)(a->A > 0 ? a->LB / a->A : L);
     r.len = val_len(r.m);
     return r;
 }
 
 /* The split metric of a cell sampled at 2^rank points (see tt_mnode.sv): the weighted
- * variance estimate W·var, or −1 where the cell may not split whatever the threshold (at
- * max_lg, constant, or from uni_lg on without a peak's spread). */
+ * variance estimate W·var or, where larger, the log one lk·W·lvar (a tail of 10⁻³ next to
+ * a zero edge varies little in f but much in ln(f + ε)), or −1 where the cell may not
+ * split whatever the threshold (at max_lg, constant, or from uni_lg on without a peak's
+ * spread). */
 static float split_metric(const tt_master *ms, int level, double W, double m, double var,
-                          double spread)
+                          double spread, double lvar)
 {
     if (level >= ms->max_lg || !(var > 1e-14 * m * m))
         return -1;
     if (level >= ms->uni_lg && !(spread > 0.35 * (fabs(m) + ms->ss_abs)))
         return -1;
-    return (float)(W * var);
+    return (float)fmax(W * var, ms->lk * W * lvar);
 }
 
 /* Build the subtree of cell (level, ix) in w's pool; returns its node, *a its aggregate.
@@ -202,11 +229,11 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
     for (int d = 0; d < R; d++)
         lo[d] = ix[d] * wd;
     double W = vol * tt_weight(&ms->fn, lo, wd);
-    double m = 0, var = 0, spread = 0;
+    double m = 0, var = 0, spread = 0, lm = 0, lvar = 0;
     float sv = INFINITY; /* above min_lg: always split */
     if (level >= ms->min_lg) {
-        m = sample_cell(w, lo, wd, 2, &var, &spread);
-        sv = split_metric(ms, level, W, m, var, spread);
+        m = sample_cell(w, lo, wd, 2, &var, &spread, &lm, &lvar);
+        sv = split_metric(ms, level, W, m, var, spread, lvar);
     }
     int split = level < ms->max_lg && (level < ms->min_lg || (double)sv > ms->thr);
     if (split && ms->node_cap) { /* the memory bound (levels above min_lg split anyway) */
@@ -220,22 +247,25 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
     if (!split) {
         if (spread > 0.35 * (fabs(m) + ms->ss_abs)) {
             if (R == 3) {
-                m = sample_cell(w, lo, wd, 4, &var, &spread);
+                m = sample_cell(w, lo, wd, 4, &var, &spread, &lm, &lvar);
             } else { /* 3^4 points; 4^4 where that still moves the 2^4 mean by > 3 % */
-                double m3 = sample_cell(w, lo, wd, 3, &var, &spread);
+                double m3 = sample_cell(w, lo, wd, 3, &var, &spread, &lm, &lvar);
                 m = fabs(m3 - m) > 0.03 * fabs(m3) + 0.02 * ms->ss_abs
-                        ? sample_cell(w, lo, wd, 4, &var, &spread)
+                        ? sample_cell(w, lo, wd, 4, &var, &spread, &lm, &lvar)
                         : m3;
             }
         }
         if (m < 0)
             m = 0;
         m = keep_digits(R, m);
+        double dl = lm - lnv((double)(float)m);
         tt_mnode r = {.kid = -1,
                       .mir = -1,
                       .m = (float)m,
                       .e = (float)(W * var),
                       .sv = sv,
+                      .lb = (float)lm,
+                      .el = (float)(W * (lvar + dl * dl)),
                       .level = (uint8_t)level};
         r.len = val_len(r.m);
         leaf_agg(a, vol, W, &r);
@@ -368,6 +398,8 @@ static void top_layout(top *tp, size_t node, int level, const uint32_t *ix, int 
         r->sv = -1;
         r->m2 = 0; /* TT3's unused half keeps these; recompute sets the others' */
         r->e2 = 0;
+        r->lb = 0;
+        r->el = 0;
         r->len = 1;
         r->len2 = 1;
         r->level = (uint8_t)(level + 1);

@@ -3,7 +3,9 @@
  * Pruning is byte-optimal for a Lagrange multiplier λ (cost-complexity pruning): bottom
  * up, a node stays a leaf when its collapse error + λ·(its text bytes) is no more than the
  * best cost of its children + λ·(the branch's own bytes). Sweeping λ traces the smallest
- * tree for every error (ttree_build.c searches it). Mirror nodes (TT4 reciprocity) take
+ * tree for every error (ttree_build.c searches it). A node's collapse error is its squared
+ * error e plus lk × its squared log error el (ttree_master.c), so that a leaf does not
+ * straddle a zero edge or a tail. Mirror nodes (TT4 reciprocity) take
  * their partner's decision, so the pruned tree stays symmetric.
  *
  * Packing writes the pruned tree as a gn_ttree: a subtree becomes one leaf grid of side
@@ -40,7 +42,8 @@ static double dp(pr *p, size_t n)
         p->mark[n] = p->mark[r->mir];
         return p->cost[n] = p->cost[r->mir];
     }
-    double leaf = r->e + p->lam * (r->len + 5), leaf2 = r->e2 + p->lam * (r->len2 + 5);
+    double el = p->ms->lk * r->el; /* the log error's share (0 when off) */
+    double leaf = r->e + el + p->lam * (r->len + 5), leaf2 = r->e2 + el + p->lam * (r->len2 + 5);
     uint8_t lm = 1;
     if (leaf2 < leaf) { /* the 2-digit value costs less error than its bytes are worth */
         leaf = leaf2;
@@ -66,12 +69,12 @@ static void tally(const tt_master *ms, const uint8_t *mark, size_t n, double *er
         n = (size_t)ms->nd[n].mir;
     const tt_mnode *r = &ms->nd[n];
     if (mark[n] & 4) {
-        *err += r->e2;
+        *err += r->e2 + ms->lk * r->el;
         *bytes += r->len2 + 5;
         return;
     }
     if (mark[n]) {
-        *err += r->e;
+        *err += r->e + ms->lk * r->el;
         *bytes += r->len + 5;
         return;
     }
