@@ -21,7 +21,11 @@
 #include <time.h>
 #include <unistd.h>
 
-/* gn_ttree_opts.log_weight's default (see gn_ttree_build's figures) */
+/* gn_ttree_opts.log_weight's default. walter-iso's interpolant at --max-bytes 440000, TT3,
+ * against truth.txt, T rel / log RMS (R rel reversed): weight 0: 0.0642 / 0.856 (0.0895);
+ * 0.01: 0.0653 / 0.419; 0.02: 0.0653 / 0.406; 0.05: 0.0658 / 0.393 (0.0890); 0.1: 0.0735 /
+ * 0.388; 0.3: 0.0767 / 0.385 — the zeros outside the BTDF's cone, 72 % of the squared log
+ * error before, no longer read 1.5e-3 from leaves straddling the cone's edge. */
 #define TT_LOG_WEIGHT 0.05
 
 void gn_ttree_opts_default(gn_ttree_opts *o)
@@ -36,8 +40,6 @@ void gn_ttree_opts_default(gn_ttree_opts *o)
     o->max_bytes = 0;
     o->max_master_nodes = (size_t)8 << 20;
     o->log_weight = TT_LOG_WEIGHT;
-    if (getenv("TLOG_W")) /* TEMP tuning */
-        o->log_weight = atof(getenv("TLOG_W"));
 }
 
 /* Σ weight·vol over the used grid (TT3: dimension 0's lower half) on the 2^(rank·lg) cells
@@ -431,12 +433,26 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     tc = now();
     rc = tt_pack(&ms, mark, t);
     /* the size bound is on the packed text (leaf grids print fewer bytes than the pruning
-     * estimate): scale the estimate's bound by the measured ratio, a few rounds */
-    for (int round = 0; !rc && capped && round < 3; round++) {
+     * estimate): scale the estimate's bound by the measured ratio, a few rounds; the ratio
+     * jumps where whole regions pack into grids (the log error's zero leaves: a TT4 tree
+     * at 60 kB read 39.7 kB, its ×1.5 rescale 60+ kB), so a rescale that leaves the
+     * bracket of estimate bounds known to fit (fit_b) and not (over_b) bisects it */
+    double fit_b = 0, over_b = INFINITY;
+    for (int round = 0; !rc && capped && round < 6; round++) {
         double actual = (double)gn_ttree_text_bytes(t);
-        if (actual <= (double)o->max_bytes && actual > 0.95 * (double)o->max_bytes)
-            break;
+        if (actual <= (double)o->max_bytes) {
+            if (actual > 0.95 * (double)o->max_bytes)
+                break;
+            fit_b = fmax(fit_b, cap_bound);
+        } else {
+            over_b = fmin(over_b, cap_bound);
+        }
         double nb = cap_bound * (double)o->max_bytes / fmax(actual, 1) * 0.99;
+        if (!(nb > fit_b && nb < over_b) && fit_b > 0 && isfinite(over_b)) {
+            if (over_b < 1.01 * fit_b)
+                break;
+            nb = sqrt(fit_b * over_b);
+        }
         double nt = cap_tolerance(&ph, &ms, qtot, tol, nb, mark, cost);
         prune_c(&ph, &ms, lam_of(nt, qtot), mark, cost);
         gn_ttree tmp;
@@ -451,9 +467,9 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
             cap_bound = nb;
         } else {
             gn_ttree_free(&tmp);
-            if (actual <= (double)o->max_bytes)
-                break;
-            cap_bound = nb; /* still over: tighten further */
+            over_b = fmin(over_b, nb);
+            if (actual > (double)o->max_bytes)
+                cap_bound = nb; /* still over: tighten further */
         }
     }
     /* TT3: a query with one direction exactly normal reads the mean of the four cells at
