@@ -10,8 +10,8 @@
 #include "tt_heldout.h"
 
 #define BYTES 100000
-#define LOG_BOUND 0.6  /* before opts.log_weight: 1.06; with it 0.42 */
-#define REL_BOUND 0.16 /* 0.152 before, 0.149 with */
+#define LOG_BOUND 0.6  /* log_weight 0: 1.045; default 0.05: 0.419 */
+#define REL_BOUND 0.16 /* log_weight 0: 0.145; default: 0.149 */
 
 /* Log RMS and relative RMS of t over h in the forward order. */
 static void score(const gn_ttree *t, const tth_set *h, double *lrms, double *rel)
