@@ -10,7 +10,10 @@
  * held-out error and cell means), so its value is the cell mean even for a narrow peak; smooth
  * leaves keep their 2^rank-point mean (one source slice per incident sample position,
  * each out direction mapped once per cell). A branch holds the mean of its children and
- * the weighted squared error of collapsing it (ttree_prune.c uses both). TT4 values are
+ * the weighted squared error of collapsing it (ttree_prune.c uses both), and the same for
+ * the log error ln((f + ε)/(m + ε)) (ε = TT_LEPS, sums of ln(f + ε) like those of f): with
+ * ms->lk > 0 a cell also splits where its samples spread in ln(f + ε) (lk·W·var of the logs
+ * above the threshold), so that a leaf does not straddle a zero edge or a tail. TT4 values are
  * kept to 3 significant digits (0.05 % at most, far below any cell's error), which "%.4g"
  * then prints without a fourth: ~13 % fewer bytes.
  *
