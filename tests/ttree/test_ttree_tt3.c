@@ -64,8 +64,11 @@ static void one_part(gn_part part, double bound, double uni_lg)
     CHECK(st.max_lg >= 8); /* refined beyond 2^7 where the lobe is */
     if (part == GN_PART_RF)
         CHECK_MSG(gap < 0.08, "TT3 reciprocity gap %.4f", gap);
-    /* memory: O(master nodes), far below a dense 2^(3·depth) array */
-    CHECK(st.work_bytes < 64 * st.master_nodes + ((size_t)8 << 20));
+    /* memory: O(master nodes), far below a dense 2^(3·depth) array (a master node is 40
+     * bytes since it holds its log error too: the pools, the spliced array and the marks
+     * and costs come to ~118 bytes a node on tf) */
+    CHECK_MSG(st.work_bytes < 128 * st.master_nodes + ((size_t)8 << 20), "work %zu B, %zu nodes",
+              st.work_bytes, st.master_nodes);
     CHECK((double)st.master_nodes < 0.01 * ldexp(1.0, 3 * st.max_lg));
 
     /* directional albedo, Σ cell mean × π·area over the out square against the quadrature
