@@ -5,8 +5,8 @@
  * best cost of its children + λ·(the branch's own bytes). Sweeping λ traces the smallest
  * tree for every error (ttree_build.c searches it). A node's collapse error is its squared
  * error e plus lk × its squared log error el (ttree_master.c), so that a leaf does not
- * straddle a zero edge or a tail. Mirror nodes (TT4 reciprocity) take
- * their partner's decision, so the pruned tree stays symmetric.
+ * straddle a zero edge or a tail. Mirror nodes (TT4 reciprocity) take their partner's
+ * decision, so the pruned tree stays symmetric.
  *
  * Packing writes the pruned tree as a gn_ttree: a subtree becomes one leaf grid of side
  * 2^h (its leaves' values replicated) when that prints fewer bytes than the branch; a

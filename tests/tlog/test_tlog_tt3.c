@@ -41,7 +41,7 @@ static int run(const gn_bsdf_src *src, double lw, const tth_set *h, double *lrms
     gn_ttree t;
     gn_ttree_init(&t, 3);
     gn_ttree_stats st;
-    gn_err e = { 0 };
+    gn_err e = {0};
     int rc = gn_ttree_build(&t, GN_PART_TF, src, &o, &st, &e);
     CHECK_MSG(rc == 0, "%s", e.msg);
     if (rc)
@@ -71,8 +71,8 @@ int main(void)
     double l0, r0, l1, r1;
     if (run(&src, 0, &h, &l0, &r0) == 0 && run(&src, -1, &h, &l1, &r1) == 0) {
         CHECK_MSG(l1 <= LOG_BOUND, "log RMS %.4f > %.2f", l1, LOG_BOUND);
-        CHECK_MSG(l0 > LOG_BOUND, "without the log error %.4f ≤ %.2f: the bound tests nothing",
-                  l0, LOG_BOUND);
+        CHECK_MSG(l0 > LOG_BOUND, "without the log error %.4f ≤ %.2f: the bound tests nothing", l0,
+                  LOG_BOUND);
         CHECK_MSG(r1 <= REL_BOUND, "rel RMS %.4f > %.2f", r1, REL_BOUND);
     }
     tth_free(&h);
