@@ -362,6 +362,10 @@ typedef struct gn_ttree_opts {
                             TT3 4; under max_bytes 2 and 3 give less held-out error:
                             bench_ttree rows 12 vs 16, 17 vs 1): the builder rounds to them, so its byte counts are the
                             text's ("%.4g" prints no digit a value does not have) */
+    double log_weight; /* weight of the mean squared log error ln²((t + 10⁻³)/(f + 10⁻³))
+                          against the relative mean-square error in the builder's split rule
+                          and pruning cost, so that leaves do not straddle zero edges and
+                          tails (0: off; default from gn_ttree_opts_default) */
 } gn_ttree_opts;
 
 void gn_ttree_opts_default(gn_ttree_opts *o);

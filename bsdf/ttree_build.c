@@ -21,6 +21,13 @@
 #include <time.h>
 #include <unistd.h>
 
+/* gn_ttree_opts.log_weight's default. walter-iso's interpolant at --max-bytes 440000, TT3,
+ * against truth.txt, T rel / log RMS (R rel reversed): weight 0: 0.0642 / 0.856 (0.0895);
+ * 0.01: 0.0653 / 0.419; 0.02: 0.0653 / 0.406; 0.05: 0.0658 / 0.393 (0.0890); 0.1: 0.0735 /
+ * 0.388; 0.3: 0.0767 / 0.385 — the zeros outside the BTDF's cone, 72 % of the squared log
+ * error before, no longer read 1.5e-3 from leaves straddling the cone's edge. */
+#define TT_LOG_WEIGHT 0.05
+
 void gn_ttree_opts_default(gn_ttree_opts *o)
 {
     memset(o, 0, sizeof *o);
@@ -32,6 +39,28 @@ void gn_ttree_opts_default(gn_ttree_opts *o)
     o->nthreads = 0;
     o->max_bytes = 0;
     o->max_master_nodes = (size_t)8 << 20;
+    o->log_weight = TT_LOG_WEIGHT;
+}
+
+/* Σ weight·vol over the used grid (TT3: dimension 0's lower half) on the 2^(rank·lg) cells
+ * of level lg: the log error's scale (no source evaluations). */
+static double weight_total(const tt_fn *fn, int lg)
+{
+    int R = fn->rank;
+    double w = ldexp(1.0, -lg), vol = pow(w, R), s = 0;
+    size_t n = (size_t)1 << (R * lg);
+    for (size_t j = 0; j < n; j++) {
+        double lo[4];
+        size_t r = j;
+        for (int d = 0; d < R; d++) {
+            lo[d] = (double)(r & (((size_t)1 << lg) - 1)) * w;
+            r >>= lg;
+        }
+        if (R == 3 && lo[0] >= 0.5)
+            continue;
+        s += vol * tt_weight(fn, lo, w);
+    }
+    return s;
 }
 
 static double now(void)
@@ -255,8 +284,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
                           o->deep_lg, lg_cap, R);
     ms.uni_lg = ms.max_lg;
     if (o->digits < 0 || o->digits == 1 || o->digits > 4)
-        return gn_err_set(e, GN_ERANGE, "ttree: digits %d: need 0 (default) or 2 … 4",
-                          o->digits);
+        return gn_err_set(e, GN_ERANGE, "ttree: digits %d: need 0 (default) or 2 … 4", o->digits);
     /* the default: TT4 3 (each cell's value its mean to 0.5 %), TT3 4. Under a size bound
      * fewer pay: TT4 at 2, bench_ttree row 12 vs 16, 0.219 vs 0.223 at 3 MB; TT3 at 3,
      * row 17 vs 1, and T of the walter-iso interpolant at 440 kB 0.0545 vs 0.0667 (but its
@@ -298,6 +326,12 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     /* values below 2 % of the RMS level are never worth super-sampling */
     ms.ss_abs = 0.02 * sqrt(q / (R == 3 ? 0.5 : 1.0));
     ms.node_cap = o->max_master_nodes;
+    /* the log error in the units of e: e/qtot + log_weight·el/Σ W, the relative mean
+     * square error plus log_weight × the mean squared log error */
+    if (o->log_weight > 0) {
+        double wt = weight_total(&ms.fn, R == 3 ? 4 : 3);
+        ms.lk = wt > 0 ? o->log_weight * q / wt : 0;
+    }
     double tol = choose ? o->error_budget : o->tolerance, tol_m = choose ? 2 * tol : tol;
     if (o->sample_tolerance > 0)
         tol_m = o->sample_tolerance;
@@ -428,8 +462,8 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         if (lo_nb > 0 && hi_nb > 0) {
             if (hi_nb / lo_nb < 1.0005)
                 break; /* the bracket is closed: lo is as close as the pruning gets */
-            double f = (log(want) - log(fmax(lo_act, 1))) /
-                       (log(fmax(hi_act, 1)) - log(fmax(lo_act, 1)));
+            double f =
+                (log(want) - log(fmax(lo_act, 1))) / (log(fmax(hi_act, 1)) - log(fmax(lo_act, 1)));
             f = f < 0.05 ? 0.05 : f > 0.95 ? 0.95 : f;
             nb = exp(log(lo_nb) + f * (log(hi_nb) - log(lo_nb)));
         } else if (lo_nb > 0) {

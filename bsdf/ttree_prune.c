@@ -3,8 +3,10 @@
  * Pruning is byte-optimal for a Lagrange multiplier λ (cost-complexity pruning): bottom
  * up, a node stays a leaf when its collapse error + λ·(its text bytes) is no more than the
  * best cost of its children + λ·(the branch's own bytes). Sweeping λ traces the smallest
- * tree for every error (ttree_build.c searches it). Mirror nodes (TT4 reciprocity) take
- * their partner's decision, so the pruned tree stays symmetric.
+ * tree for every error (ttree_build.c searches it). A node's collapse error is its squared
+ * error e plus lk × its squared log error el (ttree_master.c), so that a leaf does not
+ * straddle a zero edge or a tail. Mirror nodes (TT4 reciprocity) take their partner's
+ * decision, so the pruned tree stays symmetric.
  *
  * Packing writes the pruned tree as a gn_ttree: a subtree becomes one leaf grid of side
  * 2^h (its leaves' values replicated) when that prints fewer bytes than the branch; a
@@ -40,7 +42,8 @@ static double dp(pr *p, size_t n)
         p->mark[n] = p->mark[r->mir];
         return p->cost[n] = p->cost[r->mir];
     }
-    double leaf = r->e + p->lam * (r->len + 5), leaf2 = r->e2 + p->lam * (r->len2 + 5);
+    double el = p->ms->lk * r->el; /* the log error's share (0 when off) */
+    double leaf = r->e + el + p->lam * (r->len + 5), leaf2 = r->e2 + el + p->lam * (r->len2 + 5);
     uint8_t lm = 1;
     if (leaf2 < leaf) { /* the 2-digit value costs less error than its bytes are worth */
         leaf = leaf2;
@@ -66,12 +69,12 @@ static void tally(const tt_master *ms, const uint8_t *mark, size_t n, double *er
         n = (size_t)ms->nd[n].mir;
     const tt_mnode *r = &ms->nd[n];
     if (mark[n] & 4) {
-        *err += r->e2;
+        *err += r->e2 + ms->lk * r->el;
         *bytes += r->len2 + 5;
         return;
     }
     if (mark[n]) {
-        *err += r->e;
+        *err += r->e + ms->lk * r->el;
         *bytes += r->len + 5;
         return;
     }
@@ -83,7 +86,7 @@ static void tally(const tt_master *ms, const uint8_t *mark, size_t n, double *er
 double tt_prune(const tt_master *ms, double lam, int max_lg, uint8_t *mark, double *cost,
                 double *err)
 {
-    pr p = { .ms = ms, .lam = lam, .max_lg = max_lg, .mark = mark, .cost = cost };
+    pr p = {.ms = ms, .lam = lam, .max_lg = max_lg, .mark = mark, .cost = cost};
     dp(&p, 0);
     double e = 0, b = 0;
     tally(ms, mark, 0, &e, &b);
@@ -102,7 +105,7 @@ double tt_prune_lookup(const tt_master *ms, const uint8_t *mark, const double *x
     size_t n = 0;
     for (;;) {
         while (ms->nd[n].mir >= 0) { /* the partner at σ of the local position */
-            double q[4] = { 1 - p[2], 1 - p[3], 1 - p[0], 1 - p[1] };
+            double q[4] = {1 - p[2], 1 - p[3], 1 - p[0], 1 - p[1]};
             for (int d = 0; d < 4; d++)
                 p[d] = q[d] > top ? top : q[d];
             n = (size_t)ms->nd[n].mir;
@@ -237,7 +240,7 @@ static void emit(pk *k, size_t n, int flag, size_t slot)
         }
         t->lg[slot] = (uint8_t)h;
         t->off[slot] = v0;
-        size_t org[4] = { 0, 0, 0, 0 };
+        size_t org[4] = {0, 0, 0, 0};
         fill(k, n, flag, t->val + v0, side, org, side);
         return;
     }
@@ -255,7 +258,7 @@ static void emit(pk *k, size_t n, int flag, size_t slot)
 
 int tt_pack(const tt_master *ms, const uint8_t *mark, gn_ttree *t)
 {
-    pk k = { .ms = ms, .t = t };
+    pk k = {.ms = ms, .t = t};
     k.mark = malloc(ms->n);
     k.h = malloc(ms->n);
     if (!k.mark || !k.h) {
@@ -281,7 +284,7 @@ int tt_pack(const tt_master *ms, const uint8_t *mark, gn_ttree *t)
 /* The slot in t->val of the cell holding pos (the walk of gn_ttree_lookup, rank 3). */
 static size_t slot_at(const gn_ttree *t, const double *pos)
 {
-    double p[3] = { pos[0], pos[1], pos[2] };
+    double p[3] = {pos[0], pos[1], pos[2]};
     size_t n = 0;
     while (t->kid[n] >= 0) {
         int c = 0;
@@ -319,7 +322,7 @@ int tt_centre_even(gn_ttree *t, int digits)
         double x0 = (k + 0.5) * 0.5 / ncol, m = 0;
         size_t s[4];
         for (int q = 0; q < 4; q++) {
-            double pos[3] = { x0, 0.5 + ((q & 1) ? eps : -eps), 0.5 + ((q & 2) ? eps : -eps) };
+            double pos[3] = {x0, 0.5 + ((q & 1) ? eps : -eps), 0.5 + ((q & 2) ? eps : -eps)};
             s[q] = slot_at(t, pos);
             double v = t->val[s[q]] > 0 ? t->val[s[q]] : 0;
             m += 0.25 * v; /* each quadrant alike, as a query a hair off normal averages */

@@ -52,6 +52,7 @@ static double bounded(const char *name, const gn_walter_params *p, gn_part part,
     o.max_bytes = bound;
 #ifndef TT4D_HEAD
     o.digits = digits;
+    o.log_weight = 0; /* the digits alone, as the "before" figures were measured (no log term) */
 #endif
     gn_err e = { 0 };
     gn_ttree t;
