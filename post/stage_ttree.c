@@ -16,7 +16,7 @@
 #include <string.h>
 
 /* 2: grazing weights, TT4 3^4 sampling, the 2-D cache; 3: TT3 normal incidence, TT4 values
- * to 2 digits, the size bound's bracketing search */
+ * to 2 digits, the size bound's bracketing search, the log error in the builder's costs */
 #define TTREE_VERSION "ttree/3"
 #define TTREE_MAX_BYTES 440000 /* per component: R + T within RADIANCE's -g 6 file size */
 #define TTREE_CACHE_STEP 1.0   /* degrees between cached slices (post/srccache.c) */
