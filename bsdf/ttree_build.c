@@ -503,11 +503,18 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
             }
         }
     }
-    /* TT3: a query with one direction exactly normal reads the mean of the four cells at
-     * the out centre (tt_centre_even) — unless that would lift the held-out error (which
-     * never queries exactly normal, so it only sees the forward cost) over a budget the
-     * tree met: then the values stay as pruned */
-    if (!rc && R == 3) {
+    /* the size search may end on another tree than the one the chooser scored: its error
+     * estimate is the kept tree's */
+    if (!rc && capped && choose)
+        tt_holdout_score(&ho, look_tree, t, &est, NULL, NULL, NULL);
+    /* TT3 reflection: a query with one direction exactly normal reads the mean of the four
+     * cells at the out centre (tt_centre_even: the mirror peak at small θi) — unless that
+     * would lift the held-out error (which never queries exactly normal, so it only sees
+     * the forward cost) over a budget the tree met: then the values stay as pruned.
+     * Transmission keeps the upper quadrant: there the four cells of a size-capped tree
+     * are coarse and their mean moved a normal-out query of the exact Walter BTDF from
+     * within 15 % to 34 % (test_export_files) */
+    if (!rc && R == 3 && (part == GN_PART_RF || part == GN_PART_RB)) {
         float *keep = malloc((t->nval ? t->nval : 1) * sizeof *keep);
         double before = 0, after = 0;
         if (!keep) {

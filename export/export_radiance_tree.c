@@ -77,13 +77,16 @@ static void rand_dir(uint64_t *s, int up, double v[3])
  * user's argument order (i towards the light), on random direction pairs of part p
  * (cosine-free uniform directions: a check of the whole component, peaks included only as
  * often as they are hit). */
+/* The pairs of check_part: the rel RMS is peak-dominated, so a few peak pairs decide it
+ * and 20 000 pairs read a 12 kB tree 24 % low against 200 000 (test_export_parts). */
+#define CHECK_PAIRS 100000
 static double check_part(const gn_bxml *x, const gn_walter *m, int rot, gn_part p)
 {
     uint64_t s = 0x5eed0000u + (uint64_t)p;
     double num = 0, den = 0;
     int ifront = p == GN_PART_RF || p == GN_PART_TF;
     int ofront = p == GN_PART_RF || p == GN_PART_TB;
-    for (int k = 0; k < 20000; k++) {
+    for (int k = 0; k < CHECK_PAIRS; k++) {
         double i[3], o[3], ip[3], op[3];
         rand_dir(&s, ifront, i);
         rand_dir(&s, ofront, o);

@@ -46,6 +46,10 @@ struct gn_src_cache {
                         huge pages asked for (the lookups jump about 47 MB) */
     size_t blk_bytes;
     int ntile;       /* tiles per side of a hemisphere: ⌈res / 4⌉ */
+    float *zc;       /* res² cell centres' |cos θo|: the tables hold f·|cos θo| (projected,
+                        bounded at the rim), a read divides by the looked-up o's |cos θo| —
+                        f itself grows like 1/cos θo toward the horizon, where a cell spans
+                        ~4° of θo and a bilinear read of f overshoots a grazing peak */
     double *conf[2]; /* conf[side][j]: the source's confidence at θ = j·CONF_STEP, j ≤ NCONF
                         (1: none given), finer than the nodes: it peaks 1° wide at the
                         measured incidences */
@@ -68,7 +72,8 @@ static void tile_store(gn_src_cache *c, int side, int k, const float *t)
     for (int h = 0; h < 2; h++)
         for (int a = 0; a < r; a++)
             for (int b = 0; b < r; b++)
-                c->blk[side][tile_index(c, h, a, b, k)] = t[((size_t)h * r + a) * r + b];
+                c->blk[side][tile_index(c, h, a, b, k)] =
+                    t[((size_t)h * r + a) * r + b] * c->zc[(size_t)a * r + b];
 }
 
 typedef struct job {
@@ -168,6 +173,14 @@ int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, int table_res, uns
     if (nthreads > 8)
         nthreads = 8;
     int rc = 0;
+    if (c->res > 0 && !(c->zc = malloc((size_t)c->res * (size_t)c->res * sizeof *c->zc)))
+        rc = gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
+    for (int a = 0; !rc && a < c->res; a++)
+        for (int b = 0; b < c->res; b++) {
+            double d[2];
+            gn_sc_square_to_disk((a + 0.5) / c->res, (b + 0.5) / c->res, d);
+            c->zc[(size_t)a * c->res + b] = (float)sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
+        }
     for (int side = 0; side < 2 && !rc; side++) {
         if (!(sides & (1u << side)))
             continue;
@@ -223,6 +236,7 @@ void gn_src_cache_free(gn_src_cache *c)
         free(c->blk[side]);
         free(c->conf[side]);
     }
+    free(c->zc);
     free(c);
 }
 
@@ -409,13 +423,13 @@ static void terms(const cslice *qa, const double a[3], const cslice *qb, const d
     double ab[2];
     square_dir(d, s, ab);
     const double g = 0.5 / 0.9999999999999;
-    if (qa && b[2] != 0) {
+    if (qa && b[2] != 0) { /* the tables are projected: ÷ |cos θ| of the read direction */
         double sq[2] = {ab[0] * rb * g + 0.5, ab[1] * rb * g + 0.5};
-        *fab = node_pair(qa, b[2] < 0, sq);
+        *fab = node_pair(qa, b[2] < 0, sq) / fabs(b[2]);
     }
     if (fba && qb && a[2] != 0) {
         double sq[2] = {ab[0] * ra * g + 0.5, 0.5 - ab[1] * ra * g};
-        *fba = node_pair(qb, a[2] < 0, sq);
+        *fba = node_pair(qb, a[2] < 0, sq) / fabs(a[2]);
     }
 }
 
