@@ -1,9 +1,9 @@
-/* ralb_budget.c — where the interpolant's reflection albedo goes at each measured θi of a
+/* bench_albedo_budget.c — where the interpolant's reflection albedo goes at each measured θi of a
  * Mountain folder (r_*.txt with params.json, as gen_mountain writes them): the exact
  * model's albedo (gn_walter_albedo) against gn_interp_albedo; data, model and interpolant on
  * the samples' own quadrature (Σ w·f·|cos θo|); and model against the vertex lobes beyond
  * θo 82.5° and 85° (a 400 × 3600 midpoint grid in cos θo, φo). A diagnosis tool of the
- * grazing fill (interp/hole.c), not a test: `ralb_budget DIR`, about a minute. Scratch
+ * grazing fill (interp/hole.c): `bench_albedo_budget DIR`, about a minute. Scratch
  * style kept compact on purpose. */
 #include "internal.h"
 #include "fit.h"
