@@ -122,39 +122,197 @@ typedef struct edge {
     double *y;
     size_t n;
     double zmin; /* no filling more grazing than this |cos θo| */
+    /* the azimuth index (edge_index): the samples in increasing φ, and the bounds of their
+     * |cos θ| and sin θ that bound a dot product from the azimuth difference alone */
+    size_t *ord;
+    double *phi; /* φ of ord[j] */
+    double zmax, smin, smax;
+    unsigned char *mark; /* edge_value's scratch (n, zero between calls) */
 } edge;
+
+static void edge_free(edge *g)
+{
+    free(g->o);
+    free(g->y);
+    free(g->ord);
+    free(g->phi);
+    free(g->mark);
+}
+
+typedef struct phik {
+    double phi;
+    size_t k;
+} phik;
+
+static int cmp_phik(const void *a, const void *b)
+{
+    const phik *x = a, *y = b;
+    return x->phi < y->phi ? -1 : x->phi > y->phi ? 1 : (x->k > y->k) - (x->k < y->k);
+}
+
+/* Build g's azimuth index. 0 or GN_ENOMEM. */
+static int edge_index(edge *g)
+{
+    g->zmax = 0, g->smin = 1, g->smax = 0;
+    if (g->n == 0)
+        return 0;
+    phik *t = malloc(g->n * sizeof *t);
+    g->ord = malloc(g->n * sizeof *g->ord);
+    g->phi = malloc(g->n * sizeof *g->phi);
+    if (!t || !g->ord || !g->phi) {
+        free(t);
+        return GN_ENOMEM;
+    }
+    for (size_t k = 0; k < g->n; k++) {
+        const double *v = g->o[k];
+        double z = fabs(v[2]), sn = sqrt(fmax(0, 1 - v[2] * v[2]));
+        g->zmax = fmax(g->zmax, z);
+        g->smin = fmin(g->smin, sn);
+        g->smax = fmax(g->smax, sn);
+        t[k].phi = atan2(v[1], v[0]);
+        t[k].k = k;
+    }
+    qsort(t, g->n, sizeof *t, cmp_phik);
+    for (size_t j = 0; j < g->n; j++)
+        g->ord[j] = t[j].k, g->phi[j] = t[j].phi;
+    free(t);
+    return 0;
+}
+
+/* An upper bound of d·o over the edge samples o whose azimuth differs from d's by a
+ * (0 ≤ a ≤ π): z_d·z_o + s_d·s_o·cos a, with |z_o| ≤ zmax (one side) and s_o in
+ * [smin, smax]; a little above it, so rounding cannot cut off the true maximum. */
+static double edge_bound(const edge *g, double zd, double sd, double a)
+{
+    double c = cos(a);
+    return zd * g->zmax + sd * (c >= 0 ? g->smax : g->smin) * c + 1e-12;
+}
+
+/* Visit the edge samples in order of azimuth distance from d's, both ways, while the bound
+ * at that distance is ≥ floor (lower floor: more samples); fn gets each sample's index.
+ * Every sample with d·o ≥ floor is visited (the others may be). */
+static void edge_scan(const edge *g, const double d[3], double (*floorf_)(void *),
+                      void (*fn)(void *, size_t), void *ctx)
+{
+    size_t n = g->n;
+    if (n == 0)
+        return;
+    double pd = atan2(d[1], d[0]), zd = fabs(d[2]), sd = sqrt(fmax(0, 1 - d[2] * d[2]));
+    size_t lo = 0, hi = n; /* first index with phi ≥ pd */
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (g->phi[mid] < pd)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    size_t r = lo % n, l = (lo + n - 1) % n, seen = 0;
+    int rdone = 0, ldone = 0;
+    while (seen < n && !(rdone && ldone)) {
+        if (!rdone) {
+            double a = fabs(g->phi[r] - pd);
+            a = a > M_PI ? 2 * M_PI - a : a;
+            if (edge_bound(g, zd, sd, a) < floorf_(ctx)) {
+                rdone = 1;
+            } else {
+                fn(ctx, g->ord[r]);
+                r = (r + 1) % n;
+                if (++seen >= n)
+                    break;
+            }
+        }
+        if (!ldone) {
+            double a = fabs(g->phi[l] - pd);
+            a = a > M_PI ? 2 * M_PI - a : a;
+            if (edge_bound(g, zd, sd, a) < floorf_(ctx)) {
+                ldone = 1;
+            } else {
+                fn(ctx, g->ord[l]);
+                l = (l + n - 1) % n;
+                ++seen;
+            }
+        }
+    }
+}
+
+/* The nearest search of edge_nearest / edge_value: the largest dot and its sample (the
+ * lowest index among equal dots, as a scan in index order finds it). */
+typedef struct near_s {
+    const edge *g;
+    const double *d;
+    double best;
+    size_t kb;
+} near_s;
+
+static double near_floor(void *p)
+{
+    return ((near_s *)p)->best;
+}
+
+static void near_visit(void *p, size_t k)
+{
+    near_s *q = p;
+    double c = gn_ip_dot(q->g->o[k], q->d);
+    if (c > q->best || (c == q->best && k < q->kb))
+        q->best = c, q->kb = k;
+}
+
+/* The nearest edge sample to d (index; g->n when there is none), found through the
+ * azimuth index: the same sample as a scan of all of them. */
+static size_t edge_nearest(const edge *g, const double d[3], double *best)
+{
+    near_s q = {g, d, -2, g->n};
+    edge_scan(g, d, near_floor, near_visit, &q);
+    if (best)
+        *best = q.best;
+    return q.kb;
+}
+
+/* The samples with d·o ≥ cmin, marked for a sum in index order. */
+typedef struct within_s {
+    const edge *g;
+    const double *d;
+    double cmin;
+    unsigned char *mark;
+    size_t lo, hi; /* the marked index range */
+} within_s;
+
+static double within_floor(void *p)
+{
+    return ((within_s *)p)->cmin;
+}
+
+static void within_visit(void *p, size_t k)
+{
+    within_s *q = p;
+    if (gn_ip_dot(q->g->o[k], q->d) >= q->cmin) {
+        q->mark[k] = 1;
+        q->lo = k < q->lo ? k : q->lo;
+        q->hi = k + 1 > q->hi ? k + 1 : q->hi;
+    }
+}
 
 /* The BSDF continued past the data's edge at d: the mean of the edge samples within
  * EDGE_AVG of the nearest one's angle (the last measured values along d's azimuth; the
- * DSF then falls with |cos θo| to 0 at the horizon). 0 without edge samples. */
+ * DSF then falls with |cos θo| to 0 at the horizon), summed in index order as a plain scan
+ * would. 0 without edge samples. */
 static double edge_value(const edge *g, const double d[3])
 {
-    double best = -2;
-    for (size_t k = 0; k < g->n; k++) {
-        double c = gn_ip_dot(g->o[k], d);
-        best = c > best ? c : best;
-    }
     if (g->n == 0)
         return 0;
+    double best;
+    edge_nearest(g, d, &best);
     double amin = acos(best > 1 ? 1 : best), cmin = cos(amin + EDGE_AVG), sy = 0;
     size_t cnt = 0;
-    for (size_t k = 0; k < g->n; k++)
-        if (gn_ip_dot(g->o[k], d) >= cmin)
+    unsigned char *mark = g->mark;
+    within_s q = {g, d, cmin, mark, g->n, 0};
+    edge_scan(g, d, within_floor, within_visit, &q);
+    for (size_t k = q.lo; k < q.hi; k++)
+        if (mark[k]) {
             sy += g->y[k], cnt++;
+            mark[k] = 0;
+        }
     return sy / (double)cnt;
-}
-
-/* The nearest edge sample to d (index; g->n when there is none). */
-static size_t edge_nearest(const edge *g, const double d[3])
-{
-    double best = -2;
-    size_t kb = g->n;
-    for (size_t k = 0; k < g->n; k++) {
-        double c = gn_ip_dot(g->o[k], d);
-        if (c > best)
-            best = c, kb = k;
-    }
-    return kb;
 }
 
 /* Whether the point at angle r, azimuth ph about spec (tangent frame e1, e2) may be filled:
@@ -172,7 +330,7 @@ static int fill_here(const edge *g, const double spec[3], const double e1[3], co
         return 1;
     if (fabs(d[2]) < g->zmin)
         return 0;
-    size_t k = edge_nearest(g, d);
+    size_t k = edge_nearest(g, d, NULL);
     return k < g->n && fabs(d[2]) < fabs(g->o[k][2]);
 }
 
@@ -298,13 +456,13 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
     double dr = rout / nr, tg2 = tan(GAP) * tan(GAP);
     int nrf = rfill > rout ? (int)ceil(rfill / dr) : nr;
     /* the edge samples, copied before the arrays move */
-    edge eg = {NULL, NULL, 0, cos(GRAZE_ZMAX)};
+    edge eg = {NULL, NULL, 0, cos(GRAZE_ZMAX), NULL, NULL, 0, 0, 0, NULL};
     if (rfill > rout) {
         double zb = cos(acos(zedge) - EDGE_BAND);
         eg.o = malloc(n * sizeof *eg.o);
         eg.y = malloc(n * sizeof *eg.y);
         if (!eg.o || !eg.y) {
-            free(eg.o), free(eg.y);
+            edge_free(&eg);
             free(xs), free(ys), free(vs), free(ws);
             return GN_ENOMEM;
         }
@@ -313,10 +471,15 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
                 memcpy(eg.o[eg.n], o[s], sizeof eg.o[0]);
                 eg.y[eg.n++] = y[s];
             }
+        if (edge_index(&eg) || !(eg.mark = calloc(eg.n ? eg.n : 1, 1))) {
+            edge_free(&eg);
+            free(xs), free(ys), free(vs), free(ws);
+            return GN_ENOMEM;
+        }
     }
     sgrid gr;
     if (sgrid_build(&gr, xs, ys, mall, tan(GAP), tan(rfill))) {
-        free(eg.o), free(eg.y);
+        edge_free(&eg);
         free(xs), free(ys), free(vs), free(ws);
         return GN_ENOMEM;
     }
@@ -333,7 +496,7 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
         }
     }
     if (gaps == 0) {
-        free(eg.o), free(eg.y);
+        edge_free(&eg);
         sgrid_free(&gr);
         free(xs), free(ys), free(vs), free(ws);
         return 0;
@@ -354,7 +517,7 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
             best = r[0], ba = r[1], bc = r[2], bbx = r[3], bby = r[4], box = r[5], boy = r[6];
     }
     if (!isfinite(best)) {
-        free(eg.o), free(eg.y);
+        edge_free(&eg);
         sgrid_free(&gr);
         free(xs), free(ys), free(vs), free(ws);
         return 0;
@@ -369,7 +532,7 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
     if (nw)
         *pw = w = nw;
     if (!nw) {
-        free(eg.o), free(eg.y);
+        edge_free(&eg);
         sgrid_free(&gr);
         free(xs), free(ys), free(vs), free(ws);
         return GN_ENOMEM;
@@ -396,7 +559,7 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
             n++, np++;
         }
     }
-    free(eg.o), free(eg.y);
+    edge_free(&eg);
     sgrid_free(&gr);
     free(xs), free(ys), free(vs), free(ws);
     *pn = n;
