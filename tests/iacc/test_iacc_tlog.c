@@ -40,23 +40,13 @@ static void zero_points(const gn_interp *ip, size_t *nz, size_t *nbad)
 int main(void)
 {
     gn_fit_data d;
-    gn_fit_data_init(&d);
+    gn_walter_params p;
+    gn_walter m;
+    gn_interp *ip = tu_build_set("walter-iso", &d, &p, &m);
+    if (!ip)
+        return check_done("test_iacc_tlog");
     gn_err e;
     gn_err_clear(&e);
-    CHECK_MSG(fd_load_set(&d, "walter-iso", &e) == 0, "%s", e.msg);
-    CHECK(gn_fit_data_weights(&d, 8, &e) == 0);
-    gn_walter_params p;
-    CHECK(fd_truth("walter-iso", &p) == 0);
-    gn_walter m;
-    CHECK(gn_walter_init(&m, &p, &e) == 0);
-    gn_interp_opts o;
-    gn_interp_opts_default(&o);
-    o.nthreads = 2;
-    gn_interp *ip = NULL;
-    int rc = gn_interp_build(&d, &o, &ip, NULL, &e);
-    CHECK_MSG(rc == 0, "%s", e.msg);
-    if (rc)
-        return check_done("test_iacc_tlog");
 
     tu_err r = {0}, t = {0};
     CHECK(tu_truth(ip, "walter-iso", &r, &t) == 6000);

@@ -54,9 +54,10 @@ static void fill_by_hand(void)
             bad += !(o[k][2] > 0) || fabs(y[k] - 1) > 1e-9; /* flat data: 1 everywhere */
             beyond += th > 80.6;
         }
-        fprintf(stderr, "fill %s: added %zu, %zu past θo 80.6°, farthest %.2f° from the peak, "
-                        "θo max %.2f°\n", graze ? "with grazing" : "hole only", added, beyond, far,
-                thmax);
+        fprintf(stderr,
+                "fill %s: added %zu, %zu past θo 80.6°, farthest %.2f° from the peak, "
+                "θo max %.2f°\n",
+                graze ? "with grazing" : "hole only", added, beyond, far, thmax);
         CHECK(bad == 0);
         if (graze) {
             /* by hand: past the edge (θo 79.5°) out to 25° from the peak at θo 75°, up to
@@ -79,22 +80,10 @@ int main(void)
     fill_by_hand();
 
     gn_fit_data d;
-    gn_fit_data_init(&d);
-    gn_err e;
-    gn_err_clear(&e);
-    CHECK_MSG(fd_load_set(&d, "walter-iso", &e) == 0, "%s", e.msg);
-    CHECK(gn_fit_data_weights(&d, 8, &e) == 0);
     gn_walter_params p;
-    CHECK(fd_truth("walter-iso", &p) == 0);
     gn_walter m;
-    CHECK(gn_walter_init(&m, &p, &e) == 0);
-    gn_interp_opts o;
-    gn_interp_opts_default(&o);
-    o.nthreads = 2;
-    gn_interp *ip = NULL;
-    int rc = gn_interp_build(&d, &o, &ip, NULL, &e);
-    CHECK_MSG(rc == 0, "%s", e.msg);
-    if (rc)
+    gn_interp *ip = tu_build_set("walter-iso", &d, &p, &m);
+    if (!ip)
         return check_done("test_ralb_albedo");
 
     /* R(θi) at the measured incidences (the data's reflection groups: 0 … 75° by hand) */
