@@ -39,6 +39,10 @@ void gn_kdtree_free(gn_kdtree *t);
 int gn_kdtree_knn(const gn_kdtree *t, const double q[3], long self, int k, size_t *idx,
                   double *d2);
 
+/* The point indices in the tree's storage order (n of them): queries made in this order
+ * read the tree's memory in runs. */
+const size_t *gn_kdtree_order(const gn_kdtree *t);
+
 /* ------------------------------------------------------------------ nnls.c */
 
 #define GN_NNLS_MAX 6

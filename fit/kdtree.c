@@ -1,17 +1,21 @@
 /* kdtree.c — a static 3-d tree for the k-nearest-neighbour queries of the solid-angle
  * weights (O(N log N) instead of the O(N²) that makes 300 k samples unusable, notes §8).
- * Implicit layout: the points' indices are permuted so that every range [lo, hi) has its
- * splitting point at mid = (lo + hi)/2, left half below, right half above on the axis of
- * largest spread (stored per node). */
+ * Implicit layout: the points' indices are permuted so that every range [lo, hi) of more
+ * than LEAF points has its splitting point at mid = (lo + hi)/2, left half below, right half
+ * above on the axis of largest spread (stored per node); smaller ranges are leaves scanned
+ * whole. The coordinates are copied in that order, so a search reads memory in runs. */
 #include "internal.h"
 
 #include <stdlib.h>
+
+#define LEAF 8 /* ranges this small are scanned, not split */
 
 struct gn_kdtree {
     const double *p;
     size_t n;
     size_t *perm;
     unsigned char *axis; /* per position in perm */
+    double *q;           /* p[perm[pos]] at 3·pos */
 };
 
 static double coord(const gn_kdtree *t, size_t pos, int ax)
@@ -54,7 +58,7 @@ static void select_k(gn_kdtree *t, size_t lo, size_t hi, size_t k, int ax)
 
 static void build(gn_kdtree *t, size_t lo, size_t hi)
 {
-    while (hi - lo > 1) {
+    while (hi - lo > LEAF) {
         double mn[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, mx[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
         for (size_t j = lo; j < hi; j++)
             for (int a = 0; a < 3; a++) {
@@ -74,8 +78,8 @@ static void build(gn_kdtree *t, size_t lo, size_t hi)
         build(t, lo, mid);
         lo = mid + 1; /* right half iteratively */
     }
-    if (hi - lo == 1)
-        t->axis[lo] = 0;
+    for (size_t j = lo; j < hi; j++)
+        t->axis[j] = 0;
 }
 
 int gn_kdtree_build(gn_kdtree **out, const double *pts, size_t n)
@@ -88,13 +92,17 @@ int gn_kdtree_build(gn_kdtree **out, const double *pts, size_t n)
     t->n = n;
     t->perm = malloc((n ? n : 1) * sizeof *t->perm);
     t->axis = malloc(n ? n : 1);
-    if (!t->perm || !t->axis) {
+    t->q = malloc((n ? 3 * n : 1) * sizeof *t->q);
+    if (!t->perm || !t->axis || !t->q) {
         gn_kdtree_free(t);
         return GN_ENOMEM;
     }
     for (size_t j = 0; j < n; j++)
         t->perm[j] = j;
     build(t, 0, n);
+    for (size_t j = 0; j < n; j++)
+        for (int a = 0; a < 3; a++)
+            t->q[3 * j + a] = pts[3 * t->perm[j] + a];
     *out = t;
     return 0;
 }
@@ -105,6 +113,7 @@ void gn_kdtree_free(gn_kdtree *t)
         return;
     free(t->perm);
     free(t->axis);
+    free(t->q);
     free(t);
 }
 
@@ -112,8 +121,8 @@ typedef struct knn {
     const gn_kdtree *t;
     const double *q;
     long self;
-    int k, m;     /* wanted, found */
-    size_t *idx;  /* sorted ascending by d2 */
+    int k, m;    /* wanted, found */
+    size_t *idx; /* sorted ascending by d2 */
     double *d2;
 } knn;
 
@@ -133,19 +142,26 @@ static void offer(knn *s, size_t id, double d2)
 
 static void search(knn *s, size_t lo, size_t hi)
 {
-    if (lo >= hi)
-        return;
     const gn_kdtree *t = s->t;
+    const double *qq = s->q;
+    if (hi - lo <= LEAF) {
+        for (size_t j = lo; j < hi; j++) {
+            const double *p = &t->q[3 * j];
+            double dx = p[0] - qq[0], dy = p[1] - qq[1], dz = p[2] - qq[2];
+            size_t id = t->perm[j];
+            if ((long)id != s->self)
+                offer(s, id, dx * dx + dy * dy + dz * dz);
+        }
+        return;
+    }
     size_t mid = lo + (hi - lo) / 2;
     size_t id = t->perm[mid];
-    const double *p = &t->p[3 * id];
-    double dx = p[0] - s->q[0], dy = p[1] - s->q[1], dz = p[2] - s->q[2];
+    const double *p = &t->q[3 * mid];
+    double dx = p[0] - qq[0], dy = p[1] - qq[1], dz = p[2] - qq[2];
     if ((long)id != s->self)
         offer(s, id, dx * dx + dy * dy + dz * dz);
-    if (hi - lo == 1)
-        return;
     int ax = t->axis[mid];
-    double diff = s->q[ax] - p[ax];
+    double diff = qq[ax] - p[ax];
     if (diff < 0) {
         search(s, lo, mid);
         if (s->m < s->k || diff * diff < s->d2[s->m - 1])
@@ -157,8 +173,12 @@ static void search(knn *s, size_t lo, size_t hi)
     }
 }
 
-int gn_kdtree_knn(const gn_kdtree *t, const double q[3], long self, int k, size_t *idx,
-                  double *d2)
+const size_t *gn_kdtree_order(const gn_kdtree *t)
+{
+    return t->perm;
+}
+
+int gn_kdtree_knn(const gn_kdtree *t, const double q[3], long self, int k, size_t *idx, double *d2)
 {
     if (k > 32)
         k = 32;

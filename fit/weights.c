@@ -40,8 +40,9 @@ static int weigh_group(gn_fit_data *d, const size_t *ids, size_t n, int k)
         free(w);
         return GN_ENOMEM;
     }
-    for (size_t j = 0; j < n; j++) {
-        size_t idx[32];
+    const size_t *ord = gn_kdtree_order(t);
+    for (size_t r = 0; r < n; r++) {
+        size_t j = ord[r], idx[32];
         double d2[32];
         int m = gn_kdtree_knn(t, &pts[3 * j], (long)j, k, idx, d2);
         double chord2 = m > 0 ? d2[m - 1] : 0.0;

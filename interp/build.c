@@ -255,6 +255,47 @@ static void fit_job(void *ctx, size_t k)
     }
 }
 
+/* The lobe fits' order on the threads (job k: incidence k/2, part k%2), longest first so
+ * the last to finish is a short one: reflection before transmission (its narrower peak
+ * gets the finer quadtree and its grazing fill, hole.c), within a part the more grazing
+ * incidence first, then the one with more samples. The fits write only their own slots:
+ * the order changes no value. NULL when out of memory. */
+typedef struct fkey {
+    int part;
+    double z, n;
+    size_t k;
+} fkey;
+
+static int cmp_fkey(const void *a, const void *b)
+{
+    const fkey *x = a, *y = b;
+    if (x->part != y->part)
+        return x->part - y->part;
+    if (x->z != y->z)
+        return x->z < y->z ? -1 : 1;
+    if (x->n != y->n)
+        return x->n > y->n ? -1 : 1;
+    return (x->k > y->k) - (x->k < y->k);
+}
+
+static size_t *fit_order(const inc *in, size_t nin)
+{
+    fkey *t = malloc(2 * nin * sizeof *t);
+    size_t *ord = malloc(2 * nin * sizeof *ord);
+    if (!t || !ord) {
+        free(t);
+        free(ord);
+        return NULL;
+    }
+    for (size_t k = 0; k < 2 * nin; k++)
+        t[k] = (fkey){(int)(k % 2), fabs(in[k / 2].d[2]), (double)in[k / 2].n[k % 2], k};
+    qsort(t, 2 * nin, sizeof *t, cmp_fkey);
+    for (size_t k = 0; k < 2 * nin; k++)
+        ord[k] = t[k].k;
+    free(t);
+    return ord;
+}
+
 static int push_idx(inc *c, int part, size_t j)
 {
     if (c->n[part] == c->cap[part]) {
@@ -751,7 +792,13 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
     double tl = now();
     {
         bctx b = {&L, (const double(*)[3])om, in, nin, nthreads, 0, PTHREAD_MUTEX_INITIALIZER};
-        gn_ip_parallel(2 * nin, nthreads, fit_job, &b);
+        size_t *ford = fit_order(in, nin);
+        if (!ford) {
+            rc = gn_err_set(e, GN_ENOMEM, "interp: out of memory (lobe fit)");
+            goto fail;
+        }
+        gn_ip_parallel_order(2 * nin, nthreads, fit_job, &b, ford);
+        free(ford);
         if (b.err) {
             rc = gn_err_set(e, b.err, "interp: out of memory (lobe fit)");
             goto fail;

@@ -330,6 +330,8 @@ static int fill_here(const edge *g, const double spec[3], const double e1[3], co
         return 1;
     if (fabs(d[2]) < g->zmin)
         return 0;
+    if (fabs(d[2]) >= g->zmax)
+        return 0; /* no edge sample is less grazing than d: none can be the nearest's test */
     size_t k = edge_nearest(g, d, NULL);
     return k < g->n && fabs(d[2]) < fabs(g->o[k][2]);
 }

@@ -186,28 +186,44 @@ static double dotn(const double *a, const double *b, size_t n)
 }
 
 /* Solve A x = b in place (x holds b) by Cholesky, A symmetric positive definite (row-major,
- * overwritten by its factor). −1 when A is not positive definite. */
-static int cholesky_solve(double *A, double *x, size_t n)
+ * overwritten by its factor). Only A's envelope is worked: row i's entries before its first
+ * nonzero f[i] stay zero in the factor too, so every dot product starts at the later of the
+ * two rows' first nonzeros (the lobes come finest first, so the broad lobes that overlap
+ * everything are the last rows and the envelope is narrow). f is scratch (n). −1 when A is
+ * not positive definite. */
+static int cholesky_solve(double *A, double *x, size_t n, size_t *f)
 {
+    for (size_t i = 0; i < n; i++) {
+        size_t j = 0;
+        while (j < i && A[i * n + j] == 0)
+            j++;
+        f[i] = j;
+    }
     for (size_t j = 0; j < n; j++) {
-        double s = A[j * n + j] - dotn(A + j * n, A + j * n, j);
+        const double *rj = A + j * n;
+        double s = A[j * n + j] - dotn(rj + f[j], rj + f[j], j - f[j]);
         if (s <= 0)
             return -1;
         s = sqrt(s);
         A[j * n + j] = s;
-        for (size_t i = j + 1; i < n; i++)
-            A[i * n + j] = (A[i * n + j] - dotn(A + i * n, A + j * n, j)) / s;
+        for (size_t i = j + 1; i < n; i++) {
+            if (f[i] > j)
+                continue; /* L[i][j] is 0 */
+            size_t k0 = f[i] > f[j] ? f[i] : f[j];
+            A[i * n + j] = (A[i * n + j] - dotn(A + i * n + k0, rj + k0, j - k0)) / s;
+        }
     }
     for (size_t i = 0; i < n; i++) {
         double t = x[i];
-        for (size_t k = 0; k < i; k++)
+        for (size_t k = f[i]; k < i; k++)
             t -= A[i * n + k] * x[k];
         x[i] = t / A[i * n + i];
     }
     for (size_t i = n; i-- > 0;) {
         double t = x[i];
         for (size_t k = i + 1; k < n; k++)
-            t -= A[k * n + i] * x[k];
+            if (f[k] <= i)
+                t -= A[k * n + i] * x[k];
         x[i] = t / A[i * n + i];
     }
     return 0;
@@ -283,13 +299,17 @@ static void pgs(const double *G, const spat *sp, const double *b, double *x, siz
     }
 }
 
-static int nnls(const double *G, const double *b, double *x, size_t n)
+/* Non-negative least squares G x = b (G n × n, row-major): projected Gauss–Seidel in
+ * index order, then up to four active-set rounds, each an exact solve on the positive
+ * variables taken in ord's order (a permutation of 0 … n−1: the Cholesky's envelope is
+ * narrow when the variables that couple to most others come last). */
+static int nnls(const double *G, const double *b, double *x, size_t n, const size_t *ord)
 {
     spat sp;
     if (spat_make(G, n, &sp))
         return GN_ENOMEM;
     pgs(G, &sp, b, x, n, 40);
-    size_t *P = malloc(n * sizeof *P);
+    size_t *P = malloc(2 * n * sizeof *P);
     double *A = NULL, *y = NULL;
     size_t np = 0;
     if (!P) {
@@ -299,9 +319,9 @@ static int nnls(const double *G, const double *b, double *x, size_t n)
     }
     for (int round = 0; round < 4; round++) {
         np = 0;
-        for (size_t k = 0; k < n; k++)
-            if (x[k] > 0)
-                P[np++] = k;
+        for (size_t t = 0; t < n; t++)
+            if (x[ord[t]] > 0)
+                P[np++] = ord[t];
         if (np == 0)
             break;
         free(A);
@@ -315,7 +335,7 @@ static int nnls(const double *G, const double *b, double *x, size_t n)
                 A[i * np + j] = G[P[i] * n + P[j]];
             y[i] = b[P[i]];
         }
-        if (cholesky_solve(A, y, np))
+        if (cholesky_solve(A, y, np, P + n))
             break;
         int neg = 0;
         for (size_t i = 0; i < np; i++)
@@ -500,6 +520,48 @@ static double sup_mask(const ip_sup *sp, const double e1[3], const double e2[3],
     return rho <= r ? 1 : rho >= r + IP_SUP_RAMP ? 0 : 1 - (rho - r) / IP_SUP_RAMP;
 }
 
+/* ord[0 … n) sorted by the lobes' σ, ascending, index order among equals (a merge sort:
+ * qsort has no context argument in C11). */
+typedef struct lsort {
+    const ip_lobe *l;
+} lsort;
+
+static int fine_before(const lsort *c, size_t a, size_t b)
+{
+    double x = c->l[a].sig, y = c->l[b].sig;
+    return x < y || (x == y && a < b);
+}
+
+static void sort_fine_first(size_t *ord, size_t n, const lsort *c)
+{
+    if (n < 2)
+        return;
+    size_t *tmp = malloc(n * sizeof *tmp);
+    if (!tmp) { /* insertion sort: slower, same order */
+        for (size_t i = 1; i < n; i++)
+            for (size_t j = i; j > 0 && fine_before(c, ord[j], ord[j - 1]); j--) {
+                size_t t = ord[j];
+                ord[j] = ord[j - 1];
+                ord[j - 1] = t;
+            }
+        return;
+    }
+    for (size_t w = 1; w < n; w *= 2) {
+        for (size_t lo = 0; lo < n; lo += 2 * w) {
+            size_t mid = lo + w < n ? lo + w : n, hi = lo + 2 * w < n ? lo + 2 * w : n;
+            size_t i = lo, j = mid, k = lo;
+            while (i < mid && j < hi)
+                tmp[k++] = fine_before(c, ord[j], ord[i]) ? ord[j++] : ord[i++];
+            while (i < mid)
+                tmp[k++] = ord[i++];
+            while (j < hi)
+                tmp[k++] = ord[j++];
+        }
+        memcpy(ord, tmp, n * sizeof *ord);
+    }
+    free(tmp);
+}
+
 int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
 {
     memset(out, 0, sizeof *out);
@@ -649,7 +711,24 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
     for (size_t k = 0; k < nl; k++)
         G[k * nl + k] += 1e-9 * tr / (double)nl;
     ec.off[in->n] = ec.n;
-    rc = nnls(G, b, x, nl);
+    /* the exact solves' order: finest lobes first, the broad ones that overlap most
+     * others last (cholesky_solve's envelope); gi is free until the residual */
+    size_t *ord = malloc(nl * sizeof *ord);
+    if (!ord) {
+        ec_free(&ec);
+        gn_ip_lbuck_free(&lb);
+        free(cut);
+        rc = GN_ENOMEM;
+        goto out;
+    }
+    for (size_t k = 0; k < nl; k++)
+        ord[k] = k;
+    {
+        lsort ls = {lv.l};
+        sort_fine_first(ord, nl, &ls);
+    }
+    rc = nnls(G, b, x, nl, ord);
+    free(ord);
     if (rc) {
         ec_free(&ec);
         gn_ip_lbuck_free(&lb);
