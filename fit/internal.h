@@ -39,6 +39,11 @@ void gn_kdtree_free(gn_kdtree *t);
 int gn_kdtree_knn(const gn_kdtree *t, const double q[3], long self, int k, size_t *idx,
                   double *d2);
 
+/* gn_kdtree_knn for the tree's own point at storage position pos (gn_kdtree_order()[pos]),
+ * itself excluded: the same neighbours and distances, found faster (the storage
+ * neighbours bound the search from the start). */
+int gn_kdtree_knn_at(const gn_kdtree *t, size_t pos, int k, size_t *idx, double *d2);
+
 /* The point indices in the tree's storage order (n of them): queries made in this order
  * read the tree's memory in runs. */
 const size_t *gn_kdtree_order(const gn_kdtree *t);

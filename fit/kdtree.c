@@ -6,6 +6,7 @@
  * whole. The coordinates are copied in that order, so a search reads memory in runs. */
 #include "internal.h"
 
+#include <math.h>
 #include <stdlib.h>
 
 #define LEAF 8 /* ranges this small are scanned, not split */
@@ -124,11 +125,18 @@ typedef struct knn {
     int k, m;    /* wanted, found */
     size_t *idx; /* sorted ascending by d2 */
     double *d2;
+    double r2; /* while fewer than k are found: the k-th distance is known to be ≤ r2 */
 } knn;
+
+/* Whether a point (or a subtree's half-space) at squared distance d2 can still enter. */
+static int may_enter(const knn *s, double d2)
+{
+    return s->m < s->k ? d2 <= s->r2 : d2 < s->d2[s->m - 1];
+}
 
 static void offer(knn *s, size_t id, double d2)
 {
-    if (s->m == s->k && d2 >= s->d2[s->m - 1])
+    if (!may_enter(s, d2))
         return;
     int j = s->m < s->k ? s->m++ : s->m - 1;
     while (j > 0 && s->d2[j - 1] > d2) {
@@ -164,11 +172,11 @@ static void search(knn *s, size_t lo, size_t hi)
     double diff = qq[ax] - p[ax];
     if (diff < 0) {
         search(s, lo, mid);
-        if (s->m < s->k || diff * diff < s->d2[s->m - 1])
+        if (may_enter(s, diff * diff))
             search(s, mid + 1, hi);
     } else {
         search(s, mid + 1, hi);
-        if (s->m < s->k || diff * diff < s->d2[s->m - 1])
+        if (may_enter(s, diff * diff))
             search(s, lo, mid);
     }
 }
@@ -184,7 +192,38 @@ int gn_kdtree_knn(const gn_kdtree *t, const double q[3], long self, int k, size_
         k = 32;
     if (k <= 0)
         return 0;
-    knn s = {t, q, self, k, 0, idx, d2};
+    knn s = {t, q, self, k, 0, idx, d2, INFINITY};
+    search(&s, 0, t->n);
+    return s.m;
+}
+
+int gn_kdtree_knn_at(const gn_kdtree *t, size_t pos, int k, size_t *idx, double *d2)
+{
+    if (k > 32)
+        k = 32;
+    if (k <= 0)
+        return 0;
+    const double *q = &t->q[3 * pos];
+    /* the k-th smallest distance to the storage neighbours pos ± WIN bounds the k-th
+     * nearest one's: the search then prunes from its first step */
+    enum { WIN = 8 };
+    double best[2 * WIN];
+    int nb = 0;
+    size_t lo = pos >= WIN ? pos - WIN : 0, hi = pos + WIN + 1 < t->n ? pos + WIN + 1 : t->n;
+    for (size_t j = lo; j < hi; j++) {
+        if (j == pos)
+            continue;
+        const double *p = &t->q[3 * j];
+        double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2],
+               dd = dx * dx + dy * dy + dz * dz;
+        int i = nb++;
+        while (i > 0 && best[i - 1] > dd) {
+            best[i] = best[i - 1];
+            i--;
+        }
+        best[i] = dd;
+    }
+    knn s = {t, q, (long)t->perm[pos], k, 0, idx, d2, nb >= k ? best[k - 1] : INFINITY};
     search(&s, 0, t->n);
     return s.m;
 }

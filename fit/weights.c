@@ -44,7 +44,7 @@ static int weigh_group(gn_fit_data *d, const size_t *ids, size_t n, int k)
     for (size_t r = 0; r < n; r++) {
         size_t j = ord[r], idx[32];
         double d2[32];
-        int m = gn_kdtree_knn(t, &pts[3 * j], (long)j, k, idx, d2);
+        int m = gn_kdtree_knn_at(t, r, k, idx, d2);
         double chord2 = m > 0 ? d2[m - 1] : 0.0;
         /* cap through a point at chord c: area 2π(1 − cos ρ) = π c² */
         w[j] = M_PI * chord2 / (double)(m > 0 ? m : 1);

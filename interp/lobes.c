@@ -229,13 +229,21 @@ static int cholesky_solve(double *A, double *x, size_t n, size_t *f)
     return 0;
 }
 
-/* The nonzero pattern of G's rows (the lobe pairs some sample sees both of): cols[off[k] …
- * off[k+1]) ascending. G is sparse — most lobe pairs never overlap — so a sweep costs its
- * nonzeros, not n². */
+/* G's rows compressed (the lobe pairs some sample sees both of): columns cols[off[k] …
+ * off[k+1]) ascending with their values vals[…]. G is sparse — most lobe pairs never
+ * overlap — so a sweep costs its nonzeros, not n², and reads them in one run. */
 typedef struct spat {
     size_t *off;
     int *cols;
+    double *vals;
 } spat;
+
+static void spat_free(spat *sp)
+{
+    free(sp->off);
+    free(sp->cols);
+    free(sp->vals);
+}
 
 static int spat_make(const double *G, size_t n, spat *sp)
 {
@@ -244,36 +252,40 @@ static int spat_make(const double *G, size_t n, spat *sp)
         nz += G[k] != 0;
     sp->off = malloc((n + 1) * sizeof *sp->off);
     sp->cols = malloc((nz ? nz : 1) * sizeof *sp->cols);
-    if (!sp->off || !sp->cols) {
-        free(sp->off);
-        free(sp->cols);
+    sp->vals = malloc((nz ? nz : 1) * sizeof *sp->vals);
+    if (!sp->off || !sp->cols || !sp->vals) {
+        spat_free(sp);
         return GN_ENOMEM;
     }
     size_t m = 0;
     for (size_t k = 0; k < n; k++) {
         sp->off[k] = m;
         for (size_t j = 0; j < n; j++)
-            if (G[k * n + j] != 0)
-                sp->cols[m++] = (int)j;
+            if (G[k * n + j] != 0) {
+                sp->cols[m] = (int)j;
+                sp->vals[m++] = G[k * n + j];
+            }
     }
     sp->off[n] = m;
     return 0;
 }
 
-/* dotn(G + k·n, x, n) over row k's nonzeros only, bitwise: each term goes to the partial
- * sum dotn gives its column (column mod 4, the tail after the last full group of four to the
- * first), in the same ascending order; the skipped terms are exact zeros (x ≥ 0 finite), and
- * adding +0 leaves a sum unchanged. */
-static double dot_row(const double *G, const spat *sp, size_t k, const double *x, size_t n)
+/* Row k of G times x over its nonzeros, in four partial sums taken in turn. */
+static double dot_row(const spat *sp, size_t k, const double *x)
 {
-    double s[4] = {0, 0, 0, 0};
-    size_t n4 = n - n % 4;
-    const double *row = G + k * n;
-    for (size_t t = sp->off[k]; t < sp->off[k + 1]; t++) {
-        size_t j = (size_t)sp->cols[t];
-        s[j < n4 ? j & 3 : 0] += row[j] * x[j];
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    size_t t = sp->off[k], e = sp->off[k + 1];
+    const int *c = sp->cols;
+    const double *v = sp->vals;
+    for (; t + 4 <= e; t += 4) {
+        s0 += v[t] * x[c[t]];
+        s1 += v[t + 1] * x[c[t + 1]];
+        s2 += v[t + 2] * x[c[t + 2]];
+        s3 += v[t + 3] * x[c[t + 3]];
     }
-    return (s[0] + s[1]) + (s[2] + s[3]);
+    for (; t < e; t++)
+        s0 += v[t] * x[c[t]];
+    return (s0 + s1) + (s2 + s3);
 }
 
 static void pgs(const double *G, const spat *sp, const double *b, double *x, size_t n, int sweeps)
@@ -286,7 +298,7 @@ static void pgs(const double *G, const spat *sp, const double *b, double *x, siz
                 x[k] = 0;
                 continue;
             }
-            double r = b[k] - dot_row(G, sp, k, x, n);
+            double r = b[k] - dot_row(sp, k, x);
             double nx = x[k] + r / gkk;
             if (nx < 0)
                 nx = 0;
@@ -313,8 +325,7 @@ static int nnls(const double *G, const double *b, double *x, size_t n, const siz
     double *A = NULL, *y = NULL;
     size_t np = 0;
     if (!P) {
-        free(sp.off);
-        free(sp.cols);
+        spat_free(&sp);
         return GN_ENOMEM;
     }
     for (int round = 0; round < 4; round++) {
@@ -348,9 +359,7 @@ static int nnls(const double *G, const double *b, double *x, size_t n, const siz
             int enter = 0;
             for (size_t k = 0; k < n && !enter; k++)
                 if (x[k] == 0 && G[k * n + k] > 0) {
-                    double r = b[k];
-                    for (size_t t = sp.off[k]; t < sp.off[k + 1]; t++) /* zeros skipped */
-                        r -= G[k * n + (size_t)sp.cols[t]] * x[sp.cols[t]];
+                    double r = b[k] - dot_row(&sp, k, x);
                     if (r > 1e-9 * (fabs(b[k]) + 1e-300))
                         enter = 1;
                 }
@@ -376,8 +385,7 @@ static int nnls(const double *G, const double *b, double *x, size_t n, const siz
     free(A);
     free(y);
     free(P);
-    free(sp.off);
-    free(sp.cols);
+    spat_free(&sp);
     return 0;
 }
 

@@ -128,6 +128,42 @@ static void check_kdtree(void)
             bad += fabs(best[k] - d2[k]) > 1e-15;
     }
     CHECK(bad == 0);
+    /* the tree's own points by storage position: the same distances as the brute force,
+     * the query point itself excluded */
+    const size_t *ord = gn_kdtree_order(t);
+    int bad_at = 0, self_at = 0, nat = 0;
+    for (size_t pos = 0; pos < n; pos += 5) {
+        size_t q = ord[pos], idx[8];
+        double d2[8], best[8];
+        int m = gn_kdtree_knn_at(t, pos, 8, idx, d2), nb = 0;
+        CHECK(m == 8);
+        for (size_t j = 0; j < n; j++) {
+            if (j == q)
+                continue;
+            double dx = p[3 * j] - p[3 * q], dy = p[3 * j + 1] - p[3 * q + 1],
+                   dz = p[3 * j + 2] - p[3 * q + 2], dd = dx * dx + dy * dy + dz * dz;
+            int k;
+            if (nb < 8)
+                k = nb++;
+            else if (dd < best[7])
+                k = 7;
+            else
+                continue;
+            while (k > 0 && best[k - 1] > dd) {
+                best[k] = best[k - 1];
+                k--;
+            }
+            best[k] = dd;
+        }
+        for (int k = 0; k < 8; k++) {
+            bad_at += fabs(best[k] - d2[k]) > 1e-15;
+            self_at += idx[k] == q;
+        }
+        nat++;
+    }
+    CHECK(nat == 600);
+    CHECK(bad_at == 0);
+    CHECK(self_at == 0);
     gn_kdtree_free(t);
     free(p);
 }
