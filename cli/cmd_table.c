@@ -33,7 +33,7 @@
 static const char ttree_usage[] =
     "usage: gonio ttree (INTERP | FIT.json | FILES... | --db DB --run RUN) -o OUT.xml\n"
     "                   [--rank 3|4] [--res K] [--deep K] [--tolerance T] [--budget E]\n"
-    "                   [--max-bytes N] [--digits D]\n"
+    "                   [--max-bytes N] [--digits D] [--log-weight W]\n"
     "                   [--parts rf,tf,...] [--name NAME] [--holdout F] [--truth FILE]\n"
     "                   [--no-reciprocal] [--threads N] [--json] [--quiet]\n"
     "  Tabulate a BSDF as adaptive RADIANCE tensor trees in an LBNL WindowElement XML file.\n"
@@ -48,6 +48,8 @@ static const char ttree_usage[] =
     "                 interpolant: default 3000000)\n"
     "  --digits D     significant digits of the values, 2-4 (default: 2 for a rank-4 tree\n"
     "                 under a size cap, else 3 for rank 4 and 4 for rank 3)\n"
+    "  --log-weight W the weight of the mean squared log error beside the relative one in\n"
+    "                 the choice of cells, 0-10 (default 0.05; 0: relative error only)\n"
     "  --parts P      components to write (default: all the input holds): rf rb tf tb\n"
     "  --truth FILE   score the XML against exact values \"ti pi to po bsdf\" (pab-opto angles)\n"
     "  --no-reciprocal  tabulate f(i,o) as is (default: reflection as (f(i,o)+f(o,i))/2)\n";
@@ -172,7 +174,7 @@ static int run_table(int argc, char **argv, int klems)
     const char *db = NULL, *run_s = NULL, *out = NULL, *rank_s = NULL, *res_s = NULL;
     const char *tol_s = NULL, *bud_s = NULL, *maxb_s = NULL, *parts_s = NULL, *name = NULL;
     const char *hold_s = NULL, *truth_p = NULL, *threads = NULL, *basis_s = NULL, *ns_s = NULL;
-    const char *deep_s = NULL, *dig_s = NULL;
+    const char *deep_s = NULL, *dig_s = NULL, *lw_s = NULL;
     int json = 0, quiet = 0, norecip = 0;
     cli_opt opts[] = {CLI_FLAG("no-reciprocal", &norecip),
                       CLI_VAL("db", &db),
@@ -194,7 +196,8 @@ static int run_table(int argc, char **argv, int klems)
                       CLI_FLAG("json", &json),
                       CLI_FLAG("quiet", &quiet),
                       CLI_VAL("deep", &deep_s),
-                      CLI_VAL("digits", &dig_s)};
+                      CLI_VAL("digits", &dig_s),
+                      CLI_VAL("log-weight", &lw_s)};
     size_t nopts = sizeof opts / sizeof opts[0];
     const char **pos = malloc((size_t)(argc + 1) * sizeof *pos);
     if (!pos)
@@ -208,7 +211,7 @@ static int run_table(int argc, char **argv, int klems)
     gn_err e;
     gn_err_clear(&e);
     double hold = 0.1, th = 0, rank = 0, res = 0, tol = -1, bud = 0.05, maxb = 0, ns = 256;
-    double deep = -1, dig = 0;
+    double deep = -1, dig = 0, lw = 0;
     long long run = 0;
     unsigned want = 0xF;
     gn_klems_basis basis;
@@ -228,15 +231,16 @@ static int run_table(int argc, char **argv, int klems)
              cli_num(tol_s, 0, 10, &tol) || cli_num(bud_s, 1e-4, 1, &bud) ||
              cli_num(maxb_s, 1, 1e12, &maxb) || cli_num(ns_s, 1, 65536, &ns) ||
              cli_num(deep_s, 0, 12, &deep) || deep != floor(deep) || cli_num(dig_s, 2, 4, &dig) ||
-             dig != floor(dig) || (rank_s && rank != 3 && rank != 4) || res != floor(res))
+             dig != floor(dig) || cli_num(lw_s, 0, 10, &lw) ||
+             (rank_s && rank != 3 && rank != 4) || res != floor(res))
         bad = "a numeric option is out of range (see --help)";
     else if (res_s && deep > 0 && deep <= res)
         bad = "--deep K refines below --res: give 0 (off) or a K deeper than --res";
     else if (parts_s && !(want = parse_parts(parts_s)))
         bad = "--parts: a comma-separated list of rf, rb, tf, tb";
-    else if (klems && (rank_s || res_s || tol_s || bud_s || maxb_s || deep_s || dig_s))
-        bad = "--rank, --res, --deep, --digits, --tolerance, --budget, --max-bytes are gonio "
-              "ttree options";
+    else if (klems && (rank_s || res_s || tol_s || bud_s || maxb_s || deep_s || dig_s || lw_s))
+        bad = "--rank, --res, --deep, --digits, --tolerance, --budget, --max-bytes, --log-weight "
+              "are gonio ttree options";
     else if (klems && norecip)
         bad = "--no-reciprocal is a gonio ttree option";
     else if (!klems && (basis_s || ns_s))
@@ -339,6 +343,8 @@ static int run_table(int argc, char **argv, int klems)
          * RMS) and spends the bytes on cells: bench_ttree row 12 vs 16, exact aniso GGX at
          * 3 MB, held-out 0.219 against 0.223 with 3 digits */
         to->digits = dig_s ? (int)dig : rk == 4 && to->max_bytes ? 2 : 0;
+        if (lw_s)
+            to->log_weight = lw;
         to->nthreads = (int)th;
         to->reciprocal = !norecip;
         /* the interpolant's reflection is reciprocal itself: no second evaluation */
@@ -362,11 +368,12 @@ static int run_table(int argc, char **argv, int klems)
         json_object_set_new(
             jparts, pn,
             json_pack(
-                "{s:i,s:i,s:f,s:I,s:I,s:I,s:f,s:f,s:f,s:I,s:b}", "max_lg", ts->max_lg, "digits",
+                "{s:i,s:i,s:f,s:f,s:I,s:I,s:I,s:f,s:f,s:f,s:I,s:b}", "max_lg", ts->max_lg, "digits",
                 tos[k].digits ? tos[k].digits
                 : rk == 4     ? 3
                               : 4,
-                "tolerance", ts->tolerance, "nodes", (json_int_t)ts->nodes, "leaves",
+                "log_weight", tos[k].log_weight, "tolerance", ts->tolerance, "nodes",
+                (json_int_t)ts->nodes, "leaves",
                 (json_int_t)ts->leaves, "values", (json_int_t)ts->values, "est_rel_rms",
                 ts->est_rel_rms, "reciprocity_gap", ts->recip_gap, "seconds", ts->seconds,
                 "text_bytes", (json_int_t)ts->text_bytes, "master_capped", ts->master_capped));

@@ -127,6 +127,23 @@ static int capped(const char *fit, const char *xml, const char *digits)
     return v;
 }
 
+/* The "log_weight" the --json figures give for rf of a small TT4, with --log-weight as
+ * given (NULL: the default); −1 when missing. */
+static double log_weight(const char *fit, const char *xml, const char *w)
+{
+    cli_result r;
+    cli_run(&r, tmp,
+            "ttree %s -o %s --parts rf --res 3 --deep 0 --max-bytes 20000 %s%s --json "
+            "--quiet --holdout 0",
+            fit, xml, w ? "--log-weight " : "", w ? w : "");
+    CHECK_MSG(r.status == 0, "ttree --log-weight: %s", r.err);
+    json_t *o = json_loads(r.out, 0, NULL);
+    json_t *d = json_object_get(json_object_get(json_object_get(o, "parts"), "rf"), "log_weight");
+    double v = json_is_number(d) ? json_number_value(d) : -1;
+    json_decref(o);
+    return v;
+}
+
 int main(void)
 {
     snprintf(tmp, sizeof tmp, "/tmp/gn_deep_cli_XXXXXX");
@@ -158,6 +175,19 @@ int main(void)
     usage(args, "out of range");
     snprintf(args, sizeof args, "klems %s -o %s/x.xml --digits 3", fit, tmp);
     usage(args, "gonio ttree options");
+    snprintf(args, sizeof args, "ttree %s -o %s/x.xml --log-weight -0.5", fit, tmp);
+    usage(args, "out of range");
+    snprintf(args, sizeof args, "ttree %s -o %s/x.xml --log-weight 11", fit, tmp);
+    usage(args, "out of range");
+    snprintf(args, sizeof args, "klems %s -o %s/x.xml --log-weight 0", fit, tmp);
+    usage(args, "gonio ttree options");
+    {
+        char lw[512];
+        snprintf(lw, sizeof lw, "%s/lw.xml", tmp);
+        CHECK_MSG(log_weight(fit, lw, NULL) == 0.05, "default log weight is not 0.05");
+        CHECK_MSG(log_weight(fit, lw, "0") == 0, "--log-weight 0 not taken");
+        CHECK_MSG(log_weight(fit, lw, "0.25") == 0.25, "--log-weight 0.25 not taken");
+    }
 
     char c2[512], c3[512];
     snprintf(c2, sizeof c2, "%s/capped2.xml", tmp);
