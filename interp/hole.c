@@ -367,38 +367,48 @@ static void fit_offset(void *ctx, size_t io)
         dx2[k] = dx * dx, dy2[k] = dy * dy;
     }
     const double *ws = h->ws, *vs = h->vs;
-    double s1 = h->sw, sy = h->swy, syy = h->swyy;
-    for (int ix = 0; ix < NB; ix++)
-        for (int iy = 0; iy < NB; iy++) {
-            double bx = tan(0.3 * IP_DEG * pow(100.0, ix / (NB - 1.0)));
-            double by = tan(0.3 * IP_DEG * pow(100.0, iy / (NB - 1.0)));
-            /* a peak narrower than the hole is not seen by the shoulders: its height
-             * would be the least squares' guess (θi = 45° of a goniod capture: 6× the
-             * true top), so the widths start at the hole's radius */
-            if (bx < tan(h->rh) || by < tan(h->rh))
-                continue;
-            double ibx = 1 / (bx * bx), iby = 1 / (by * by);
-            double sgg = 0, sg = 0, sgy = 0;
-            for (size_t k = 0; k < m; k++) {
-                double q = 1 + dx2[k] * ibx + dy2[k] * iby;
-                double g = 1 / (q * q), wg = ws[k] * g;
-                sgg += wg * g, sg += wg, sgy += wg * vs[k];
+    double s1 = h->sw, sy = h->swy, syy = h->swyy, tb[NB], ib[NB], trh = tan(h->rh);
+    for (int i = 0; i < NB; i++) {
+        tb[i] = tan(0.3 * IP_DEG * pow(100.0, i / (NB - 1.0)));
+        ib[i] = 1 / (tb[i] * tb[i]);
+    }
+    for (int ix = 0; ix < NB; ix++) {
+        /* a peak narrower than the hole is not seen by the shoulders: its height would be
+         * the least squares' guess (θi = 45° of a goniod capture: 6× the true top), so the
+         * widths start at the hole's radius */
+        if (tb[ix] < trh)
+            continue;
+        /* every by at once, each sum over the samples in sample order as one pair alone
+         * would take it (the lanes are independent) */
+        double sgg[NB] = {0}, sg[NB] = {0}, sgy[NB] = {0}, ibx = ib[ix];
+        for (size_t k = 0; k < m; k++) {
+            double t = 1 + dx2[k] * ibx, dy = dy2[k], wk = ws[k], vk = vs[k];
+            for (int iy = 0; iy < NB; iy++) {
+                double q = t + dy * ib[iy];
+                double g = 1 / (q * q), wg = wk * g;
+                sgg[iy] += wg * g, sg[iy] += wg, sgy[iy] += wg * vk;
             }
-            double det = sgg * s1 - sg * sg, a, c;
+        }
+        for (int iy = 0; iy < NB; iy++) {
+            if (tb[iy] < trh)
+                continue;
+            double det = sgg[iy] * s1 - sg[iy] * sg[iy], a, c;
             if (!(fabs(det) > 1e-300))
                 continue;
-            a = (sgy * s1 - sg * sy) / det;
-            c = (sgg * sy - sg * sgy) / det;
+            a = (sgy[iy] * s1 - sg[iy] * sy) / det;
+            c = (sgg[iy] * sy - sg[iy] * sgy[iy]) / det;
             if (c < 0)
-                c = 0, a = sgy / sgg;
+                c = 0, a = sgy[iy] / sgg[iy];
             if (a < 0)
                 a = 0, c = sy / s1;
-            double sse = a * a * sgg + 2 * a * c * sg + c * c * s1 - 2 * a * sgy - 2 * c * sy + syy;
+            double sse = a * a * sgg[iy] + 2 * a * c * sg[iy] + c * c * s1 - 2 * a * sgy[iy] -
+                         2 * c * sy + syy;
             if (sse < out[0]) {
-                out[0] = sse, out[1] = a, out[2] = c, out[3] = bx, out[4] = by;
+                out[0] = sse, out[1] = a, out[2] = c, out[3] = tb[ix], out[4] = tb[iy];
                 out[5] = ox, out[6] = oy;
             }
         }
+    }
     free(dx2);
 }
 
