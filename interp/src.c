@@ -572,6 +572,53 @@ static int table_slice(ip_src *x, const double i[3], ip_slice *sl)
     return 0;
 }
 
+/* Which cells of a table's hemisphere the support of q can reach, exactly as
+ * gn_ip_qset_mask decides, without its two atan2 where the answer is certain: with
+ * rmin, rmax the least and largest of q's radii, the mask is 1 wherever the angle from the
+ * support's centre is below rmin and 0 beyond rmax + IP_SUP_RAMP, and that angle is read
+ * from z = w·c alone (w the cell's unit direction in the mesh frame, c the centre). The
+ * tests keep 1e-7 rad and 1e-12 in z of margin (the frame and w are unit to ~1e-16, atan2
+ * within an ulp), so a cell called certain is certain; cls[k] is 0 (mask 0), 1 (mask 1)
+ * or 2 (the ring: gn_ip_qset_mask decides) for each cell k of the res × res hemisphere,
+ * whose mesh-frame directions the cells give (src_to_mesh of (x, y, ±z)); the bounding
+ * rows [*a0, *a1] and columns [*b0, *b1] of the cells not 0 (a0 > a1: none). Cells with
+ * z ≤ 0 are 0 (the table holds 0 there). */
+static void support_cells(const ip_slice *sl, const ip_qset *q, int h, const double *cells,
+                          int res, uint8_t *cls, int *a0, int *a1, int *b0, int *b1)
+{
+    double rmin = HUGE_VAL, rmax = -HUGE_VAL;
+    int ok = 1;
+    for (int k = 0; k < IP_NSUP; k++) {
+        double r = q->sr[k];
+        ok &= isfinite(r);
+        rmin = r < rmin ? r : rmin;
+        rmax = r > rmax ? r : rmax;
+    }
+    double lim = rmax + IP_SUP_RAMP + 1e-7;
+    /* z above zin: mask 1; below zout: mask 0 (each only where the angle is well inside
+     * (0, π), where cos is steep enough for the margins) */
+    double zin = ok && rmin > 1e-4 && rmin < IP_PI - 1e-4 ? cos(rmin - 1e-7) + 1e-12 : HUGE_VAL;
+    double zout = ok && lim > 1e-4 && lim < IP_PI - 1e-4 ? cos(lim) - 1e-12 : -HUGE_VAL;
+    *a0 = res, *a1 = -1, *b0 = res, *b1 = -1;
+    for (int a = 0; a < res; a++)
+        for (int b = 0; b < res; b++) {
+            size_t k = (size_t)a * res + b;
+            double z = cells[3 * k + 2];
+            uint8_t c = 0;
+            if (z > 0) {
+                double o[3] = {cells[3 * k], cells[3 * k + 1], h ? -z : z}, w[3];
+                src_to_mesh(sl, o, w);
+                double zc = gn_ip_dot(w, q->sc);
+                c = zc > zin ? 1 : zc < zout ? 0 : 2;
+            }
+            cls[k] = c;
+            if (c) {
+                *a0 = a < *a0 ? a : *a0, *a1 = a > *a1 ? a : *a1;
+                *b0 = b < *b0 ? b : *b0, *b1 = b > *b1 ? b : *b1;
+            }
+        }
+}
+
 int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, float *out)
 {
     if (!src || src->slice_eval != slice_eval || res < 2)
@@ -601,32 +648,58 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
      * coarse cells of the disk's diameter 2 */
     double wide = cr ? TAB_WIDE * 2.0 / cr : HUGE_VAL, kwide = 1 / (wide * wide);
     int nc = 0, band = TAB_BAND * TAB_COARSE;
+    /* a part with a support (transmission) is splatted only within the bounding rows and
+     * columns of the cells its mask does not zero (support_cells; the others' values are
+     * multiplied by 0 below, so the table is the same), and the coarse table only where
+     * the bilinear reads of those rows and columns fall */
+    uint8_t *cls[2] = {NULL, NULL};
     for (int part = 0; part < 2 && sl->valid; part++) {
         const ip_qset *q = &sl->b[part].q;
         /* the hemisphere of src's frame this part's lobes light: mesh z > 0 is part 0 */
         int zs = (part ? -1 : 1) * (sl->side ? -1 : 1), h = zs < 0;
+        int A0 = 0, A1 = res - 1, B0 = 0, B1 = res - 1, CA0 = 0, CA1 = cr - 1, CB0 = 0,
+            CB1 = cr - 1;
+        if (q->son && !cls[h] && (cls[h] = malloc(n))) {
+            support_cells(sl, q, h, cells, res, cls[h], &A0, &A1, &B0, &B1);
+            if (cr && A0 <= A1) { /* coarse rows ⌊(a + 0.5)·cr/res − 0.5⌋ and the next */
+                CA0 = (int)floor((A0 + 0.5) * cr / res - 0.5) - 1;
+                CA1 = (int)floor((A1 + 0.5) * cr / res - 0.5) + 2;
+                CB0 = (int)floor((B0 + 0.5) * cr / res - 0.5) - 1;
+                CB1 = (int)floor((B1 + 0.5) * cr / res - 0.5) + 2;
+                CA0 = CA0 < 0 ? 0 : CA0, CB0 = CB0 < 0 ? 0 : CB0;
+                CA1 = CA1 > cr - 1 ? cr - 1 : CA1, CB1 = CB1 > cr - 1 ? cr - 1 : CB1;
+            }
+            if (A0 > A1)
+                continue; /* the mask zeroes every cell */
+        }
+#define CLIP_SPLAT(G, R0, R1, C0, C1, BA0, BA1, BB0, BB1)                                    \
+    splat(G, l, c, zs, h, (R0) > (BA0) ? (R0) : (BA0), (R1) < (BA1) ? (R1) : (BA1),             \
+          (C0) > (BB0) ? (C0) : (BB0), (C1) < (BB1) ? (C1) : (BB1))
         for (size_t k = 0; k < q->n; k++) {
             const ip_qlobe *l = &q->l[k];
             double c[3];
             mesh_to_src(sl, l->c, c);
             if (l->k > kwide) {
-                splat(&g, l, c, zs, h, 0, res - 1, 0, res - 1);
+                CLIP_SPLAT(&g, 0, res - 1, 0, res - 1, A0, A1, B0, B1);
                 continue;
             }
             nc++;
-            splat(&gc, l, c, zs, h, 0, cr - 1, 0, cr - 1);
+            CLIP_SPLAT(&gc, 0, cr - 1, 0, cr - 1, CA0, CA1, CB0, CB1);
             /* the band on the fine table: two row strips, two column strips */
-            splat(&g, l, c, zs, h, 0, band - 1, 0, res - 1);
-            splat(&g, l, c, zs, h, res - band, res - 1, 0, res - 1);
-            splat(&g, l, c, zs, h, band, res - band - 1, 0, band - 1);
-            splat(&g, l, c, zs, h, band, res - band - 1, res - band, res - 1);
+            CLIP_SPLAT(&g, 0, band - 1, 0, res - 1, A0, A1, B0, B1);
+            CLIP_SPLAT(&g, res - band, res - 1, 0, res - 1, A0, A1, B0, B1);
+            CLIP_SPLAT(&g, band, res - band - 1, 0, band - 1, A0, A1, B0, B1);
+            CLIP_SPLAT(&g, band, res - band - 1, res - band, res - 1, A0, A1, B0, B1);
         }
+#undef CLIP_SPLAT
     }
     int *cib = nc ? malloc((size_t)res * sizeof *cib) : NULL;
     double *cfb = nc ? malloc((size_t)res * sizeof *cfb) : NULL;
     if (nc && (!cib || !cfb)) {
         free(cib);
         free(cfb);
+        free(cls[0]);
+        free(cls[1]);
         slice_free(sl);
         free(g.acc);
         free(gc.acc);
@@ -668,16 +741,22 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
                 size_t k = (size_t)a * res + b;
                 double z = cells[3 * k + 2];
                 double v = g.acc[(size_t)h * g.np + (size_t)a * g.rs + b];
-                if (q && q->son && z > 0 && v != 0) {
-                    double o[3] = {cells[3 * k], cells[3 * k + 1], h ? -z : z}, w[3];
-                    src_to_mesh(sl, o, w);
-                    v *= gn_ip_qset_mask(q, w);
+                if (q && q->son && z > 0 && v != 0 && (!cls[h] || cls[h][k] != 1)) {
+                    if (cls[h] && cls[h][k] == 0) {
+                        v = 0;
+                    } else {
+                        double o[3] = {cells[3 * k], cells[3 * k + 1], h ? -z : z}, w[3];
+                        src_to_mesh(sl, o, w);
+                        v *= gn_ip_qset_mask(q, w);
+                    }
                 }
                 out[(size_t)h * n + k] = z > 0 ? (float)(v / z) : 0.0f;
             }
     }
     free(cib);
     free(cfb);
+    free(cls[0]);
+    free(cls[1]);
     slice_free(sl);
     free(g.acc);
     free(gc.acc);
