@@ -98,17 +98,45 @@ static double look_tree(const void *ctx, const double *x)
     return gn_ttree_lookup((const gn_ttree *)ctx, x);
 }
 
-/* Phase clocks and counts of one build (gn_ttree_stats t_*, prunes, scores). */
+#define TT_MEMO 128 /* the prunes of one master remembered for cap_tolerance's brackets */
+
+/* Phase clocks and counts of one build (gn_ttree_stats t_*, prunes, scores), and the
+ * (λ, estimated bytes) of the prunes of the current master (memo_n of them; reset when
+ * the master changes). */
 typedef struct phases {
     double pre, holdout, master, refine, choose, pack, score;
     int prunes, scores, refines;
+    int memo_n;
+    double memo_lam[TT_MEMO], memo_bytes[TT_MEMO];
 } phases;
 
-/* tt_prune, counted. */
+/* tt_prune, counted and remembered. */
 static double prune_c(phases *ph, const tt_master *ms, double lam, uint8_t *mark, double *cost)
 {
     ph->prunes++;
-    return tt_prune(ms, lam, ms->max_lg, mark, cost, NULL);
+    double b = tt_prune(ms, lam, ms->max_lg, mark, cost, NULL);
+    if (ph->memo_n < TT_MEMO) {
+        ph->memo_lam[ph->memo_n] = lam;
+        ph->memo_bytes[ph->memo_n++] = b;
+    }
+    return b;
+}
+
+/* From the remembered prunes, the tightest bracket of bound: the largest λ whose bytes
+ * exceed it (*la, *ba) and the smallest whose bytes fit (*lb, *bb). The bytes fall as λ
+ * grows, so any pair found brackets the crossing. Returns 1 when both ends were found. */
+static int memo_bracket(const phases *ph, double bound, double *la, double *ba, double *lb,
+                        double *bb)
+{
+    int fa = 0, fb = 0;
+    for (int k = 0; k < ph->memo_n; k++) {
+        double l = ph->memo_lam[k], b = ph->memo_bytes[k];
+        if (b > bound && (!fa || l > *la))
+            *la = l, *ba = b, fa = 1;
+        if (b <= bound && (!fb || l < *lb))
+            *lb = l, *bb = b, fb = 1;
+    }
+    return fa && fb && *la < *lb;
 }
 
 /* tt_holdout_score of the pruned master, counted. */
@@ -180,8 +208,20 @@ static double cap_tolerance(phases *ph, const tt_master *ms, double qtot, double
 {
     const double tmin = log(1e-4), tmax = log(1e6), lb = log(bound), step = log(8.0);
 #define CAP_F(t) (log(fmax(prune_c(ph, ms, lam_of(exp(t), qtot), mark, cost), 1)) - lb)
-    double x = log(fmin(fmax(from, 1e-4), 1e6)), fx = CAP_F(x);
     double a, fa, b, fb; /* a: over the bound (f > 0), b: within (f ≤ 0) */
+    double mla = 0, mba = 0, mlb = 0, mbb = 0;
+    if (memo_bracket(ph, bound, &mla, &mba, &mlb, &mbb)) {
+        /* earlier prunes of this master bracket the bound already (the size search's
+         * rounds move it by a few per cent): straight to the interpolation. t of λ is
+         * √(λ / (qtot·1e-6)) (lam_of's inverse) */
+        a = 0.5 * log(mla / (qtot * 1e-6)), fa = log(fmax(mba, 1)) - lb;
+        b = 0.5 * log(mlb / (qtot * 1e-6)), fb = log(fmax(mbb, 1)) - lb;
+        if (!(a < b) || !isfinite(a) || !isfinite(b))
+            goto fresh;
+        goto close;
+    }
+fresh:;
+    double x = log(fmin(fmax(from, 1e-4), 1e6)), fx = CAP_F(x);
     if (fx > 0) {
         a = x, fa = fx;
         for (;;) {
@@ -213,6 +253,7 @@ static double cap_tolerance(phases *ph, const tt_master *ms, double qtot, double
             b = a, fb = fa;
         }
     }
+close:;
     int side = 0;
     for (int it = 0; it < 40 && b - a > 1e-3 && fb <= log(0.995); it++) {
         double c = (a * fb - b * fa) / (fb - fa), w = b - a;
@@ -387,6 +428,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         }
         evals += ms.evals;
         ms.evals = 0;
+        ph.memo_n = 0; /* a new master: its prunes differ */
         qtot = ms.qtot > 0 ? ms.qtot : q;
         mlook ml = {.ms = &ms, .mark = mark};
         if (!choose) {
