@@ -438,7 +438,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         }
         /* the largest tolerance (smallest tree) whose held-out error meets the budget */
         double lo = log(1e-4), hi = log(10.0);
-        prune_c(&ph, &ms, lam_of(exp(lo), qtot), mark, cost);
+        double fine_bytes = prune_c(&ph, &ms, lam_of(exp(lo), qtot), mark, cost);
         est = score_c(&ph, &ho, &ml);
         int met = est <= o->error_budget;
         double fine_est = est, coarser_est = est;
@@ -452,6 +452,21 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         double target = met ? o->error_budget : 1.03 * est;
         if (!met && o->max_bytes)
             hi = lo; /* the finest tolerance, then capped to the bound */
+        /* met under a size bound: the bound's tolerance first. Where the budget's tolerance
+         * lies below it the tree is capped to it anyway (the search below would be spent);
+         * else the budget's lies above and is searched from there */
+        double pre_cap = 0, pre_cur = 0;
+        if (met && o->max_bytes && fine_bytes > (double)o->max_bytes) {
+            double tcap = cap_tolerance(&ph, &ms, qtot, tol_m, (double)o->max_bytes, mark, cost);
+            {
+                prune_c(&ph, &ms, lam_of(tcap, qtot), mark, cost);
+                double ec = score_c(&ph, &ho, &ml);
+                if (ec <= target)
+                    lo = log(tcap);
+                else
+                    pre_cap = tcap, pre_cur = ec, hi = lo;
+            }
+        }
         for (int it = 0; it < 16 && hi - lo > 0.005; it++) { /* t to 0.5 % */
             double mid = 0.5 * (lo + hi);
             prune_c(&ph, &ms, lam_of(exp(mid), qtot), mark, cost);
@@ -462,10 +477,18 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
                 hi = mid;
         }
         tol = exp(lo);
-        bytes = prune_c(&ph, &ms, lam_of(tol, qtot), mark, cost);
-        capped = o->max_bytes && bytes > (double)o->max_bytes;
         double cur = fine_est;
-        if (capped) {
+        if (pre_cap > 0) { /* capped to the bound's tolerance, scored above */
+            tol = pre_cap;
+            bytes = prune_c(&ph, &ms, lam_of(tol, qtot), mark, cost);
+            capped = 1;
+            cap_bound = (double)o->max_bytes;
+            cur = pre_cur;
+        } else {
+            bytes = prune_c(&ph, &ms, lam_of(tol, qtot), mark, cost);
+            capped = o->max_bytes && bytes > (double)o->max_bytes;
+        }
+        if (capped && pre_cap == 0) {
             cap_bound = (double)o->max_bytes;
             tol = cap_tolerance(&ph, &ms, qtot, tol, cap_bound, mark, cost);
             bytes = prune_c(&ph, &ms, lam_of(tol, qtot), mark, cost);
