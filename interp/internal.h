@@ -215,6 +215,9 @@ double gn_ip_sup_radius(const float *r, double psi);
 /* The mask of a query set at unit o: 1 without a support, else 1 within r(ψ), 0 beyond
  * r(ψ) + IP_SUP_RAMP, linear between. */
 double gn_ip_qset_mask(const ip_qset *q, const double o[3]);
+/* (src.c) Where gn_ip_qset_mask is certain from z = o·sc alone (unit o): 1 where z > *zin,
+ * 0 where z < *zout (margins 1e-7 rad and 1e-12 in z; ±HUGE_VAL: no such zone). */
+void gn_ip_sup_zbounds(const ip_qset *q, double *zin, double *zout);
 
 /* Lobes of part for the (front-mapped, symmetry-rotated) incident direction i on mesh m.
  * o_near: when not NULL, only lobes that can reach o. Returns 0 or GN_ENOMEM. */

@@ -572,22 +572,13 @@ static int table_slice(ip_src *x, const double i[3], ip_slice *sl)
     return 0;
 }
 
-/* Which cells of a table's hemisphere the support of q can reach, exactly as
- * gn_ip_qset_mask decides, without its two atan2 where the answer is certain: with
- * rmin, rmax the least and largest of q's radii, the mask is 1 wherever the angle from the
- * support's centre is below rmin and 0 beyond rmax + IP_SUP_RAMP, and that angle is read
- * from z = w·c alone (w the cell's unit direction in the mesh frame, c the centre). The
- * tests keep 1e-7 rad and 1e-12 in z of margin (the frame and w are unit to ~1e-16, atan2
- * within an ulp), so a cell called certain is certain; cls[k] is 0 (mask 0), 1 (mask 1)
- * or 2 (the ring: gn_ip_qset_mask decides) for each cell k of the res × res hemisphere,
- * whose mesh-frame directions the cells give (src_to_mesh of (x, y, ±z)); the bounding
- * rows [*a0, *a1] and columns [*b0, *b1] of the cells not 0 (a0 > a1: none). Cells with
- * z ≤ 0 are 0 (the table holds 0 there). */
-static void support_cells(const ip_slice *sl, const ip_qset *q, int h, const double *cells,
-                          int res, uint8_t *cls, int *a0, int *a1, int *b0, int *b1)
+/* The zones where q's mask is certain from o·sc (internal.h): the least and largest of
+ * the radii bound r(ψ), so the mask is 1 below the angle rmin and 0 beyond
+ * rmax + IP_SUP_RAMP, each tightened by 1e-7 rad and 1e-12 in z. */
+void gn_ip_sup_zbounds(const ip_qset *q, double *zin, double *zout)
 {
     double rmin = HUGE_VAL, rmax = -HUGE_VAL;
-    int ok = 1;
+    int ok = q->son != 0;
     for (int k = 0; k < IP_NSUP; k++) {
         double r = q->sr[k];
         ok &= isfinite(r);
@@ -595,10 +586,23 @@ static void support_cells(const ip_slice *sl, const ip_qset *q, int h, const dou
         rmax = r > rmax ? r : rmax;
     }
     double lim = rmax + IP_SUP_RAMP + 1e-7;
-    /* z above zin: mask 1; below zout: mask 0 (each only where the angle is well inside
-     * (0, π), where cos is steep enough for the margins) */
-    double zin = ok && rmin > 1e-4 && rmin < IP_PI - 1e-4 ? cos(rmin - 1e-7) + 1e-12 : HUGE_VAL;
-    double zout = ok && lim > 1e-4 && lim < IP_PI - 1e-4 ? cos(lim) - 1e-12 : -HUGE_VAL;
+    /* each test only where the angle is well inside (0, π), where cos is steep enough for
+     * the margins: the angle's cosine is z/|w'| with |w'| (w in the frame) 1 to ~1e-15 */
+    *zin = ok && rmin > 1e-4 && rmin < IP_PI - 1e-4 ? cos(rmin - 1e-7) + 1e-12 : HUGE_VAL;
+    *zout = ok && lim > 1e-4 && lim < IP_PI - 1e-4 ? cos(lim) - 1e-12 : -HUGE_VAL;
+}
+
+/* Which cells of a table's hemisphere the support of q can reach (gn_ip_sup_zbounds'
+ * certain zones, else gn_ip_qset_mask decides): cls[k] is 0 (mask 0), 1 (mask 1) or 2
+ * (the ring between) for each cell k of the res × res hemisphere h, whose mesh-frame
+ * directions w the cells give (src_to_mesh of (x, y, ±z)), classified by w·c; the
+ * bounding rows [*a0, *a1] and columns [*b0, *b1] of the cells not 0 (a0 > a1: none).
+ * Cells with z ≤ 0 are 0 (the table holds 0 there). */
+static void support_cells(const ip_slice *sl, const ip_qset *q, int h, const double *cells,
+                          int res, uint8_t *cls, int *a0, int *a1, int *b0, int *b1)
+{
+    double zin, zout;
+    gn_ip_sup_zbounds(q, &zin, &zout);
     *a0 = res, *a1 = -1, *b0 = res, *b1 = -1;
     for (int a = 0; a < res; a++)
         for (int b = 0; b < res; b++) {
