@@ -240,11 +240,15 @@ void gn_src_cache_free(gn_src_cache *c)
     free(c);
 }
 
+/* (the reads below are inlined into the evaluators: they are most of a tree build's
+ * sampling, and calls between them cost a sixth of it) */
+#define CACHE_INLINE static inline __attribute__((always_inline))
+
 /* atan(y/x) for 0 ≤ y ≤ x, x > 0, without libm and with one division: above
  * tan(π/12), atan(y/x) = π/6 + atan u with u = (√3·y − x)/(y + √3·x) ∈ [−tan(π/12),
  * tan(π/12)]; then the odd Taylor series to u¹³, whose remainder is below |u|¹⁵/15 < 3e-10
  * rad (a 512-cell table's cell is 4e-3). */
-static double atan_yx(double y, double x)
+CACHE_INLINE double atan_yx(double y, double x)
 {
     double base = 0, t;
     if (y > 0.26794919243112270 * x) {
@@ -261,7 +265,7 @@ static double atan_yx(double y, double x)
 }
 
 /* The polar angle of (r, z), r ≥ 0, z ≥ 0, not both 0: atan2(r, z) by atan_yx. */
-static double polar(double r, double z)
+CACHE_INLINE double polar(double r, double z)
 {
     return r <= z ? atan_yx(r, z) : M_PI / 2 - atan_yx(z, r);
 }
@@ -271,7 +275,7 @@ static double polar(double r, double z)
  * (a, b) ∈ [−1, 1]² of the disk's rim there, with atan_yx for libm's atan (to within 3e-10
  * of it). The point at radius ρ is ρ·(a, b), and the point at the mirrored azimuth
  * (d, −s) is (a, −b), bit for bit but for b's sign when b = 0. */
-static void square_dir(double d, double s, double ab[2])
+CACHE_INLINE void square_dir(double d, double s, double ab[2])
 {
     double ad = fabs(d), as = fabs(s);
     if (ad > as) {
@@ -294,7 +298,7 @@ typedef struct cslice {
     double rho; /* √(x² + y²) */
 } cslice;
 
-static int prepare(const gn_src_cache *c, const double i[3], cslice *q)
+CACHE_INLINE int prepare(const gn_src_cache *c, const double i[3], cslice *q)
 {
     q->c = c;
     q->side = i[2] < 0;
@@ -325,7 +329,7 @@ typedef struct tpos {
     double fx, fy;
 } tpos;
 
-static tpos table_pos(const gn_src_cache *c, int h, double u, double v)
+CACHE_INLINE tpos table_pos(const gn_src_cache *c, int h, double u, double v)
 {
     int r = c->res;
     double x = u * r - 0.5, y = v * r - 0.5;
@@ -336,15 +340,17 @@ static tpos table_pos(const gn_src_cache *c, int h, double u, double v)
         a = r - 2;
     if (b > r - 2)
         b = r - 2;
-    tpos p = {{tile_index(c, h, a, b, 0), tile_index(c, h, a, b + 1, 0),
-               tile_index(c, h, a + 1, b, 0), tile_index(c, h, a + 1, b + 1, 0)},
-              x - a,
-              y - b};
+    /* tile_index of (a, b) and its neighbours: + 1 (b) or + 4 (a) within a tile, else the
+     * next tile's first column (b) or row (a): + n·16 (b) or + ntile·n·16 (a) less the
+     * step back across the tile */
+    size_t o = tile_index(c, h, a, b, 0), tn = 16 * (size_t)c->n;
+    size_t db = (b & 3) < 3 ? 1 : tn - 3, da = (a & 3) < 3 ? 4 : (size_t)c->ntile * tn - 12;
+    tpos p = {{o, o + db, o + da, o + da + db}, x - a, y - b};
     return p;
 }
 
 /* Bilinear read of a node's values t (its block + 16·k) at a prepared position. */
-static double table_at(const float *t, const tpos *q)
+CACHE_INLINE double table_at(const float *t, const tpos *q)
 {
     double fx = q->fx, fy = q->fy;
     return (1 - fx) * ((1 - fy) * t[q->off[0]] + fy * t[q->off[1]]) +
@@ -352,7 +358,7 @@ static double table_at(const float *t, const tpos *q)
 }
 
 /* The node pair of q read at the square position sq of hemisphere h, blended. */
-static double node_pair(const cslice *q, int h, const double sq[2])
+CACHE_INLINE double node_pair(const cslice *q, int h, const double sq[2])
 {
     const gn_src_cache *c = q->c;
     tpos p = table_pos(c, h, sq[0], sq[1]);
@@ -374,7 +380,7 @@ static double blend_slices(const cslice *q, const double o[3])
 
 /* The confidence at a prepared incidence: the fine table's, linearly between its
  * entries (a function of θi alone, so the same value in either argument order). */
-static double conf_at(const cslice *q)
+CACHE_INLINE double conf_at(const cslice *q)
 {
     const double *w = q->c->conf[q->side];
     double x = q->th / CONF_STEP;
@@ -392,8 +398,8 @@ static double conf_at(const cslice *q)
  * cross negated, when a and b swap, so T(b→a) here is bitwise T(b→a) computed with b first
  * (square_dir's mirror) — the sums are reciprocal bit for bit — and one atan serves both
  * terms. A direction at the pole (ρ = 0) reads the other's own azimuth. */
-static void terms(const cslice *qa, const double a[3], const cslice *qb, const double b[3],
-                  double *fab, double *fba)
+CACHE_INLINE void terms(const cslice *qa, const double a[3], const cslice *qb, const double b[3],
+                        double *fab, double *fba)
 {
     *fab = 0;
     if (fba)
