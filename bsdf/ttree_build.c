@@ -202,7 +202,10 @@ static int tree_depth(const gn_ttree *t, size_t n, int level)
  * bytes fit bound, or one whose bytes lie within 0.5 % under bound. The bytes fall as the
  * tolerance grows; from (a nearby tolerance: the budget's choice, or the previous bound's)
  * starts a bracket that widens ×8 a step, then regula falsi (Illinois) on log bytes against
- * log t closes it: 6–10 prunes where a bisection over 1e-4 … 1e6 took 15. */
+ * log t closes it: 6–10 prunes where a bisection over 1e-4 … 1e6 took 15. When the prunes
+ * of this master remembered in ph already bracket the bound (the size search's later
+ * rounds, a bound met after the chooser's), the interpolation starts from that bracket
+ * (walter-iso at 440 kB: 21 and 28 prunes for rf and tf where 30 and 51 were). */
 static double cap_tolerance(phases *ph, const tt_master *ms, double qtot, double from, double bound,
                             uint8_t *mark, double *cost)
 {
