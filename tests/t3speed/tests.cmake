@@ -2,3 +2,4 @@
 # long-double definition, and the interpolant's tables against its forward interpolation.
 gn_test(test_t3speed_mask SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_t3speed_mask.c LIBS gn_interp
         TIMEOUT 300 LABELS interp)
+add_dependencies(test_t3speed_mask gn_testdata)
