@@ -461,14 +461,12 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         double pre_cap = 0, pre_cur = 0;
         if (met && o->max_bytes && fine_bytes > (double)o->max_bytes) {
             double tcap = cap_tolerance(&ph, &ms, qtot, tol_m, (double)o->max_bytes, mark, cost);
-            {
-                prune_c(&ph, &ms, lam_of(tcap, qtot), mark, cost);
-                double ec = score_c(&ph, &ho, &ml);
-                if (ec <= target)
-                    lo = log(tcap);
-                else
-                    pre_cap = tcap, pre_cur = ec, hi = lo;
-            }
+            prune_c(&ph, &ms, lam_of(tcap, qtot), mark, cost);
+            double ec = score_c(&ph, &ho, &ml);
+            if (ec <= target)
+                lo = log(tcap);
+            else
+                pre_cap = tcap, pre_cur = ec, hi = lo;
         }
         for (int it = 0; it < 16 && hi - lo > 0.005; it++) { /* t to 0.5 % */
             double mid = 0.5 * (lo + hi);
