@@ -598,8 +598,8 @@ void gn_ip_sup_zbounds(const ip_qset *q, double *zin, double *zout)
  * directions w the cells give (src_to_mesh of (x, y, ±z)), classified by w·c; the
  * bounding rows [*a0, *a1] and columns [*b0, *b1] of the cells not 0 (a0 > a1: none).
  * Cells with z ≤ 0 are 0 (the table holds 0 there). */
-static void support_cells(const ip_slice *sl, const ip_qset *q, int h, const double *cells,
-                          int res, uint8_t *cls, int *a0, int *a1, int *b0, int *b1)
+static void support_cells(const ip_slice *sl, const ip_qset *q, int h, const double *cells, int res,
+                          uint8_t *cls, int *a0, int *a1, int *b0, int *b1)
 {
     double zin, zout;
     gn_ip_sup_zbounds(q, &zin, &zout);
@@ -676,8 +676,8 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
             if (A0 > A1)
                 continue; /* the mask zeroes every cell */
         }
-#define CLIP_SPLAT(G, R0, R1, C0, C1, BA0, BA1, BB0, BB1)                                    \
-    splat(G, l, c, zs, h, (R0) > (BA0) ? (R0) : (BA0), (R1) < (BA1) ? (R1) : (BA1),             \
+#define CLIP_SPLAT(G, R0, R1, C0, C1, BA0, BA1, BB0, BB1)                                          \
+    splat(G, l, c, zs, h, (R0) > (BA0) ? (R0) : (BA0), (R1) < (BA1) ? (R1) : (BA1),                \
           (C0) > (BB0) ? (C0) : (BB0), (C1) < (BB1) ? (C1) : (BB1))
         for (size_t k = 0; k < q->n; k++) {
             const ip_qlobe *l = &q->l[k];

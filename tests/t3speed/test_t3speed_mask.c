@@ -204,12 +204,14 @@ static void tables(void)
             CHECK(peak > 0);
             /* the tables are 0 nowhere the forward value is not (measured: 0 at all eight;
              * three rows cut from the support's bounding box leave 1.4e-5 at θi 0° T) */
-            CHECK_MSG(lost < 1e-6, "θi %g h %d: the table is 0 where the forward DSF is %.3g "
-                      "of its peak", ths[k], h, lost);
+            CHECK_MSG(lost < 1e-6,
+                      "θi %g h %d: the table is 0 where the forward DSF is %.3g "
+                      "of its peak",
+                      ths[k], h, lost);
             CHECK_MSG(worst < 2e-4, "θi %g h %d: table vs forward: DSF error %.3g of its peak",
                       ths[k], h, worst);
-            CHECK_MSG(worst_rel < 5e-3, "θi %g h %d: table vs forward: relative %.3g", ths[k],
-                      h, worst_rel);
+            CHECK_MSG(worst_rel < 5e-3, "θi %g h %d: table vs forward: relative %.3g", ths[k], h,
+                      worst_rel);
         }
     }
     printf("transmission cells zero in both in lit rows: %ld\n", zeroed);
