@@ -101,6 +101,22 @@ void gn_interp_src(const gn_interp *ip, double rot_deg, gn_bsdf_src *src);
  * isotropic interpolant (post/srccache.c) store these and symmetrise at lookup. Returns 0,
  * GN_EINVAL for another source or res < 2, GN_ENOMEM. Thread-safe. */
 int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, float *out);
+
+/* Table layouts: GN_TAB_PROJECTED, the cells above (the disk point is o's (x, y): equal
+ * projected solid angle, ≈ 0.5° cells at the pole for res 256 but ≈ 4° of θ at θ 83°);
+ * GN_TAB_EQUAL_AREA, the disk point o's (x, y)/√(1 + |z|) (equal solid angle: ≈ 0.7° at
+ * the pole, ≈ 0.85° at 83°, ≈ 0.9° at the rim). */
+#define GN_TAB_PROJECTED 0
+#define GN_TAB_EQUAL_AREA 1
+/* GN_TAB_EA_REFL: the out hemisphere on i's side (reflection) equal-area, the other
+ * (transmission, whose refracted peak is narrowest near the back pole) projected */
+#define GN_TAB_EA_REFL 2
+/* The centre of cell (a, b) of a res × res table in layout map (GN_TAB_PROJECTED or
+ * GN_TAB_EQUAL_AREA), on the upper hemisphere (the lower one's: z negated). */
+void gn_interp_table_cell(int map, int res, int a, int b, double d[3]);
+/* gn_interp_src_table with the cells of layout map (GN_EINVAL for another). */
+int gn_interp_src_table_map(const gn_bsdf_src *src, const double i[3], int res, int map,
+                            float *out);
 /* For such a source: the confidence c(i) of gn_interp_eval's reciprocal weighting (i in
  * src's frame), for tabulators that symmetrise their own tables the same way. 0 or
  * GN_EINVAL for another source. */

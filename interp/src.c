@@ -29,14 +29,17 @@
 
 _Static_assert(sizeof(ip_qlobe) == 6 * sizeof(double), "ip_qlobe: six doubles (lbucket stride)");
 
+#define NCELLS 4
+
 struct ip_src {
     const gn_interp *ip;
     double c, s; /* rotation of the source frame: v_pab = Rz(−rot)·v_src */
     ip_src *next;
-    /* gn_interp_src_table's cell centres (x, y, |z|) for cres × cres cells, made once under
-     * ip->lock and read-only after */
-    double *cells;
-    int cres;
+    /* gn_interp_src_table's cell centres (x, y, |z|) for cres[j] × cres[j] cells in layout
+     * cmap[j] (the fine and coarse tables of two layouts), made once under ip->lock and
+     * read-only after; cres[j] 0: slot free */
+    double *cells[NCELLS];
+    int cres[NCELLS], cmap[NCELLS];
     /* an isotropic side's reflection nodes (iso_nodes): slices at θ = k·RSTEP, made once
      * under ip->lock on first use; rstate 0 not yet, 1 made, −1 failed or not isotropic */
     struct ip_slice **rn[2];
@@ -277,15 +280,21 @@ static double slice_eval(void *p, const double o[3])
     return gn_ip_recip(sl->conf, f, co, gn_ip_eval_fwd(sl->ip, v, sl->ipab));
 }
 
-/* The cell centres of a res × res table (x, y, √(1 − x² − y²)), from x's cache when it
- * was made for res, else made into *own (the caller frees it). NULL when out of memory. */
-static const double *table_cells(ip_src *x, int res, double **own)
+/* The cell centres of a res × res table in map's layout (gn_interp_table_cell), from x's
+ * cache when it was made for res and map, else made into *own (the caller frees it). NULL
+ * when out of memory. */
+static const double *table_cells(ip_src *x, int res, int map, double **own)
 {
     *own = NULL;
     gn_interp *ip = (gn_interp *)x->ip; /* its lock guards x->cells */
     pthread_mutex_lock(&ip->lock);
-    const double *c = x->cres == res ? x->cells : NULL;
-    int make = x->cres == 0;
+    const double *c = NULL;
+    int make = 0;
+    for (int j = 0; j < NCELLS && !c; j++) {
+        if (x->cres[j] == res && x->cmap[j] == map)
+            c = x->cells[j];
+        make |= x->cres[j] == 0;
+    }
     pthread_mutex_unlock(&ip->lock);
     if (c)
         return c;
@@ -294,21 +303,25 @@ static const double *table_cells(ip_src *x, int res, double **own)
     if (!t)
         return NULL;
     for (int a = 0; a < res; a++)
-        for (int b = 0; b < res; b++) {
-            double d[2], *p = t + 3 * ((size_t)a * res + b);
-            gn_sc_square_to_disk((a + 0.5) / res, (b + 0.5) / res, d);
-            p[0] = d[0];
-            p[1] = d[1];
-            p[2] = sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
-        }
+        for (int b = 0; b < res; b++)
+            gn_interp_table_cell(map, res, a, b, t + 3 * ((size_t)a * res + b));
     if (make) {
         pthread_mutex_lock(&ip->lock);
-        if (x->cres == 0) { /* first: kept for every later table of this size */
-            x->cells = t;
-            x->cres = res;
+        int have = -1, fr = -1; /* another thread may have made it meanwhile */
+        for (int j = 0; j < NCELLS; j++) {
+            if (x->cres[j] == res && x->cmap[j] == map)
+                have = j;
+            if (x->cres[j] == 0 && fr < 0)
+                fr = j;
+        }
+        if (have < 0 && fr >= 0) { /* kept for every later table of this size and map */
+            x->cells[fr] = t;
+            x->cres[fr] = res;
+            x->cmap[fr] = map;
+            have = fr;
             t = NULL;
         }
-        c = x->cres == res ? x->cells : NULL;
+        c = have >= 0 ? x->cells[have] : NULL;
         pthread_mutex_unlock(&ip->lock);
         if (c) {
             free(t);
@@ -447,6 +460,7 @@ int gn_interp_src_conf(const gn_bsdf_src *src, const double i[3], double *conf)
  * hemispheres (acc + h·np). */
 typedef struct splat_grid {
     int res, rs; /* rs: a multiple of 8 */
+    int map;     /* GN_TAB_* */
     int avx2;    /* the CPU has AVX2: eight cells at a time */
     size_t np;
     float *acc, *cx, *cy, *cz;
@@ -454,9 +468,10 @@ typedef struct splat_grid {
 } splat_grid;
 
 /* Allocates g for res (cells from x's cache or own, *own to free); GN_ENOMEM. */
-static int grid_new(ip_src *x, int res, splat_grid *g, double **own)
+static int grid_new(ip_src *x, int res, int map, splat_grid *g, double **own)
 {
     g->res = res;
+    g->map = map;
     g->rs = (res + 7) & ~7;
     g->np = (size_t)res * (size_t)g->rs;
     g->acc = calloc(5 * g->np + 8, sizeof *g->acc);
@@ -465,7 +480,7 @@ static int grid_new(ip_src *x, int res, splat_grid *g, double **own)
 #else
     g->avx2 = 0;
 #endif
-    const double *cells = g->acc ? table_cells(x, res, own) : NULL;
+    const double *cells = g->acc ? table_cells(x, res, map, own) : NULL;
     g->cells = cells;
     if (!cells) {
         free(g->acc);
@@ -502,6 +517,13 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
          * most 0.64× the chord; + 1.5 cells */
         double chord = sqrt(2 * (1 - cmin)), sq[2];
         double pr = hypot(c[0], c[1]), px = c[0], py = c[1];
+        if (g->map == GN_TAB_EQUAL_AREA) {
+            /* the equal-area disk point xy/√(1 + |z|) moves at most the arc (radially
+             * cos(θ/2)/√2, across 1/(√2·cos(θ/2)) ≤ 1 on the hemisphere), not the chord */
+            chord = acos(cmin < -1 ? -1 : cmin);
+            double zz = fabs(c[2]), ea = 1 / sqrt(1 + (zz < 1 ? zz : 1));
+            px *= ea, py *= ea, pr *= ea;
+        }
         if (pr > 1)
             px /= pr, py /= pr;
         gn_sc_disk_to_square(px, py, sq);
@@ -623,25 +645,42 @@ static void support_cells(const ip_slice *sl, const ip_qset *q, int h, const dou
         }
 }
 
+void gn_interp_table_cell(int map, int res, int a, int b, double d[3])
+{
+    double q[2];
+    gn_sc_square_to_disk((a + 0.5) / res, (b + 0.5) / res, q);
+    double r2 = q[0] * q[0] + q[1] * q[1];
+    if (map == GN_TAB_EQUAL_AREA) { /* ρ² = 1 − z, so the (x, y) scale is √(2 − ρ²) */
+        r2 = r2 > 1 ? 1 : r2;
+        double sc = sqrt(2 - r2);
+        d[0] = q[0] * sc;
+        d[1] = q[1] * sc;
+        d[2] = 1 - r2;
+        return;
+    }
+    d[0] = q[0];
+    d[1] = q[1];
+    d[2] = sqrt(fmax(0, 1 - r2));
+}
+
 int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, float *out)
 {
-    if (!src || src->slice_eval != slice_eval || res < 2)
-        return GN_EINVAL;
-    ip_src *x = src->ctx;
+    return gn_interp_src_table_map(src, i, res, GN_TAB_PROJECTED, out);
+}
+
+/* The hemispheres in hmask (bit h) of sl's table in layout map, into out (the others'
+ * values left as they are). 0 or GN_ENOMEM. */
+static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned hmask, float *out)
+{
     size_t n = (size_t)res * (size_t)res;
     int cr = res / TAB_COARSE >= 16 ? res / TAB_COARSE : 0;
     double *own = NULL, *own2 = NULL;
     splat_grid g = {0}, gc = {0};
-    int rc = grid_new(x, res, &g, &own);
+    int rc = grid_new(x, res, map, &g, &own);
     if (!rc && cr)
-        rc = grid_new(x, cr, &gc, &own2);
-    ip_slice *sl = rc ? NULL : malloc(sizeof *sl);
-    if (sl && table_slice(x, i, sl)) {
-        slice_free(sl);
-        sl = NULL;
-    }
+        rc = grid_new(x, cr, map, &gc, &own2);
     const double *cells = g.cells;
-    if (!sl) {
+    if (rc) {
         free(g.acc);
         free(gc.acc);
         free(own);
@@ -650,7 +689,10 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
     }
     /* σ (radians ≈ disk units) at or above which a lobe goes to the coarse table: TAB_WIDE
      * coarse cells of the disk's diameter 2 */
-    double wide = cr ? TAB_WIDE * 2.0 / cr : HUGE_VAL, kwide = 1 / (wide * wide);
+    double wide = cr ? TAB_WIDE * 2.0 / cr : HUGE_VAL;
+    if (map == GN_TAB_EQUAL_AREA) /* its disk moves ≥ 1/√2 of a radian near the pole */
+        wide *= sqrt(2.0);
+    double kwide = 1 / (wide * wide);
     int nc = 0, band = TAB_BAND * TAB_COARSE;
     /* a part with a support (transmission) is splatted only within the bounding rows and
      * columns of the cells its mask does not zero (support_cells; the others' values are
@@ -661,6 +703,8 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
         const ip_qset *q = &sl->b[part].q;
         /* the hemisphere of src's frame this part's lobes light: mesh z > 0 is part 0 */
         int zs = (part ? -1 : 1) * (sl->side ? -1 : 1), h = zs < 0;
+        if (!(hmask >> h & 1u))
+            continue; /* another layout's hemisphere */
         int A0 = 0, A1 = res - 1, B0 = 0, B1 = res - 1, CA0 = 0, CA1 = cr - 1, CB0 = 0,
             CB1 = cr - 1;
         if (q->son && !cls[h] && (cls[h] = malloc(n))) {
@@ -704,7 +748,6 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
         free(cfb);
         free(cls[0]);
         free(cls[1]);
-        slice_free(sl);
         free(g.acc);
         free(gc.acc);
         free(own);
@@ -719,6 +762,8 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
     }
     if (nc) /* the coarse table read bilinearly at the fine cell centres, added in */
         for (int h = 0; h < 2; h++) {
+            if (!(hmask >> h & 1u))
+                continue;
             const float *ch = gc.acc + (size_t)h * gc.np;
             float *fh = g.acc + (size_t)h * g.np;
             for (int a = band; a < res - band; a++) {
@@ -737,6 +782,8 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
             }
         }
     for (int h = 0; h < 2; h++) {
+        if (!(hmask >> h & 1u))
+            continue;
         /* the part this hemisphere holds (as in the splats above) and its support */
         int part = (h == 1) != (sl->side != 0);
         const ip_qset *q = sl->valid ? &sl->b[part].q : NULL;
@@ -761,12 +808,35 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
     free(cfb);
     free(cls[0]);
     free(cls[1]);
-    slice_free(sl);
     free(g.acc);
     free(gc.acc);
     free(own);
     free(own2);
     return 0;
+}
+
+int gn_interp_src_table_map(const gn_bsdf_src *src, const double i[3], int res, int map, float *out)
+{
+    if (!src || src->slice_eval != slice_eval || res < 2 ||
+        (map != GN_TAB_PROJECTED && map != GN_TAB_EQUAL_AREA && map != GN_TAB_EA_REFL))
+        return GN_EINVAL;
+    ip_src *x = src->ctx;
+    ip_slice *sl = malloc(sizeof *sl);
+    if (!sl || table_slice(x, i, sl)) {
+        if (sl)
+            slice_free(sl);
+        return GN_ENOMEM;
+    }
+    int rc;
+    if (map == GN_TAB_EA_REFL) { /* i's own side (reflection) equal-area, the other projected */
+        rc = table_fill(x, sl, res, GN_TAB_EQUAL_AREA, 1u << (sl->side ? 1 : 0), out);
+        if (!rc)
+            rc = table_fill(x, sl, res, GN_TAB_PROJECTED, 1u << (sl->side ? 0 : 1), out);
+    } else {
+        rc = table_fill(x, sl, res, map, 3u, out);
+    }
+    slice_free(sl);
+    return rc;
 }
 
 /* src->ctx is owned by ip (released by gn_interp_free); on allocation failure src is
@@ -792,7 +862,8 @@ void gn_ip_srcs_free(gn_interp *ip)
 {
     for (ip_src *x = ip->srcs; x;) {
         ip_src *n = x->next;
-        free(x->cells);
+        for (int j = 0; j < NCELLS; j++)
+            free(x->cells[j]);
         for (int side = 0; side < 2; side++) {
             for (int k = 0; x->rn[side] && k < x->rnn; k++)
                 slice_free(x->rn[side][k]);

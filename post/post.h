@@ -305,7 +305,8 @@ void gn_src_albedo_many(int n, const gn_bsdf_src *const *srcs, const double (*di
  * θ = 0, step, 2·step, … 90° on the sides asked (bit 0 front, bit 1 back), then evaluated by
  * a linear blend of the two slices bracketing θi with o rotated into their azimuth: exact
  * at the nodes, two slice evaluations per pair (table_res > 0: each node tabulated on
- * table_res² Shirley–Chiu cell centres per out hemisphere and read bilinearly). For the tree and Klems builders on the
+ * table_res² Shirley–Chiu cell centres per out hemisphere, equal-area layout, and read
+ * bilinearly). For the tree and Klems builders on the
  * interpolant, whose own evaluation is a displacement interpolation per pair. src must
  * outlive the cache; its slice_eval must be read-only. */
 typedef struct gn_src_cache gn_src_cache;

@@ -4,9 +4,12 @@
  * ~0.2 ms per pair (a displacement interpolation) or ~3 ms per slice between measured
  * incidences; the tree builder asks for millions of pairs in both argument orders, so it
  * reads this cache instead. With a table resolution each node's slice is tabulated at the
- * centres of res × res Shirley–Chiu cells per out hemisphere (equal projected solid
- * angle; 256 gives cells of ≈ 0.5°) and read bilinearly, the slice then
- * released; an interpolant's source is tabulated by gn_interp_src_table (its forward
+ * centres of res × res Shirley–Chiu cells per out hemisphere in the equal-area layout
+ * (GN_TAB_EQUAL_AREA: the disk point o's (x, y)/√(1 + |z|); 256 gives cells of ≈ 0.7° at
+ * the pole and ≈ 0.9° at the rim, where the projected layout's span ≈ 4° of θo at 83° and
+ * a grazing peak read from them read 10 % high: walter-iso TT3 R as built 0.139 → 0.110)
+ * and read bilinearly, the slice then
+ * released; an interpolant's source is tabulated by gn_interp_src_table_map (its forward
  * values, each lobe scattered onto the cells it reaches), any other source by slice_eval
  * at every cell. Without one the slices are kept and evaluated.
  *
@@ -46,7 +49,9 @@ struct gn_src_cache {
                         huge pages asked for (the lookups jump about 47 MB) */
     size_t blk_bytes;
     int ntile;       /* tiles per side of a hemisphere: ⌈res / 4⌉ */
-    float *zc;       /* res² cell centres' |cos θo|: the tables hold f·|cos θo| (projected,
+    float *zc[2];    /* per layout (GN_TAB_PROJECTED, GN_TAB_EQUAL_AREA: the hemisphere
+                        on the node's side is equal-area, the other projected), res² cell
+                        centres' |cos θo|: the tables hold f·|cos θo| (projected,
                         bounded at the rim), a read divides by the looked-up o's |cos θo| —
                         f itself grows like 1/cos θo toward the horizon, where a cell spans
                         ~4° of θo and a bilinear read of f overshoots a grazing peak */
@@ -65,15 +70,24 @@ static size_t tile_index(const gn_src_cache *c, int h, int a, int b, int k)
     return (t * c->n + (size_t)k) * 16 + (size_t)((a & 3) * 4 + (b & 3));
 }
 
+/* The table layout of out hemisphere h for incidence on side: equal-area on its own side
+ * (reflection), projected on the other (GN_TAB_EA_REFL). */
+static int hlayout(int side, int h)
+{
+    return h == side ? GN_TAB_EQUAL_AREA : GN_TAB_PROJECTED;
+}
+
 /* Node k's row-major table t (2·res² values) into side's block. */
 static void tile_store(gn_src_cache *c, int side, int k, const float *t)
 {
     int r = c->res;
-    for (int h = 0; h < 2; h++)
+    for (int h = 0; h < 2; h++) {
+        const float *zc = c->zc[hlayout(side, h)];
         for (int a = 0; a < r; a++)
             for (int b = 0; b < r; b++)
                 c->blk[side][tile_index(c, h, a, b, k)] =
-                    t[((size_t)h * r + a) * r + b] * c->zc[(size_t)a * r + b];
+                    t[((size_t)h * r + a) * r + b] * zc[(size_t)a * r + b];
+    }
 }
 
 typedef struct job {
@@ -113,7 +127,7 @@ static void *worker(void *p)
         double i[3] = {sin(t), 0, j->side ? -cos(t) : cos(t)};
         gn_src_cache *c = j->c;
         if (c->res > 0) { /* an interpolant's source: its own tabulation */
-            int rc = gn_interp_src_table(&c->src, i, c->res, tb);
+            int rc = gn_interp_src_table_map(&c->src, i, c->res, GN_TAB_EA_REFL, tb);
             if (rc != GN_EINVAL) {
                 if (rc) {
                     pthread_mutex_lock(&j->lock);
@@ -139,10 +153,9 @@ static void *worker(void *p)
                 for (int h = 0; h < 2; h++)
                     for (int a = 0; a < r; a++)
                         for (int b = 0; b < r; b++) {
-                            double d[2];
-                            gn_sc_square_to_disk((a + 0.5) / r, (b + 0.5) / r, d);
-                            double z = sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
-                            double o[3] = {d[0], d[1], h ? -z : z};
+                            double o[3];
+                            gn_interp_table_cell(hlayout(j->side, h), r, a, b, o);
+                            o[2] = h ? -o[2] : o[2];
                             t[((size_t)h * r + a) * r + b] = (float)c->src.slice_eval(s, o);
                         }
             }
@@ -173,14 +186,18 @@ int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, int table_res, uns
     if (nthreads > 8)
         nthreads = 8;
     int rc = 0;
-    if (c->res > 0 && !(c->zc = malloc((size_t)c->res * (size_t)c->res * sizeof *c->zc)))
-        rc = gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
-    for (int a = 0; !rc && a < c->res; a++)
-        for (int b = 0; b < c->res; b++) {
-            double d[2];
-            gn_sc_square_to_disk((a + 0.5) / c->res, (b + 0.5) / c->res, d);
-            c->zc[(size_t)a * c->res + b] = (float)sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
+    for (int m = 0; m < 2 && c->res > 0 && !rc; m++) {
+        if (!(c->zc[m] = malloc((size_t)c->res * (size_t)c->res * sizeof *c->zc[m]))) {
+            rc = gn_err_set(e, GN_ENOMEM, "source cache: out of memory");
+            break;
         }
+        for (int a = 0; a < c->res; a++)
+            for (int b = 0; b < c->res; b++) {
+                double d[3];
+                gn_interp_table_cell(m, c->res, a, b, d);
+                c->zc[m][(size_t)a * c->res + b] = (float)d[2];
+            }
+    }
     for (int side = 0; side < 2 && !rc; side++) {
         if (!(sides & (1u << side)))
             continue;
@@ -236,7 +253,8 @@ void gn_src_cache_free(gn_src_cache *c)
         free(c->blk[side]);
         free(c->conf[side]);
     }
-    free(c->zc);
+    free(c->zc[0]);
+    free(c->zc[1]);
     free(c);
 }
 
@@ -296,6 +314,7 @@ typedef struct cslice {
     double w, cs, sn;
     double th;  /* θ, radians */
     double rho; /* √(x² + y²) */
+    double rq;  /* its radius in an equal-area table: ρ/√(1 + |z|) */
 } cslice;
 
 CACHE_INLINE int prepare(const gn_src_cache *c, const double i[3], cslice *q)
@@ -308,6 +327,7 @@ CACHE_INLINE int prepare(const gn_src_cache *c, const double i[3], cslice *q)
     double t = polar(r, fabs(i[2]));
     q->th = t;
     q->rho = r;
+    q->rq = r / sqrt(1 + fabs(i[2]));
     q->cs = r > 0 ? i[0] / r : 1;
     q->sn = r > 0 ? i[1] / r : 0;
     double x = t / c->step;
@@ -429,12 +449,17 @@ CACHE_INLINE void terms(const cslice *qa, const double a[3], const cslice *qb, c
     double ab[2];
     square_dir(d, s, ab);
     const double g = 0.5 / 0.9999999999999;
+    /* the read direction's radius in the table's layout: equal-area on the node's own
+     * side (reflection: a and b on one side), projected across (transmission) */
+    int refl = (a[2] < 0) == (b[2] < 0);
+    double qra = !refl ? ra : qa ? qa->rq : ra / sqrt(1 + fabs(a[2]));
+    double qrb = !refl ? rb : qb ? qb->rq : rb / sqrt(1 + fabs(b[2]));
     if (qa && b[2] != 0) { /* the tables are projected: ÷ |cos θ| of the read direction */
-        double sq[2] = {ab[0] * rb * g + 0.5, ab[1] * rb * g + 0.5};
+        double sq[2] = {ab[0] * qrb * g + 0.5, ab[1] * qrb * g + 0.5};
         *fab = node_pair(qa, b[2] < 0, sq) / fabs(b[2]);
     }
     if (fba && qb && a[2] != 0) {
-        double sq[2] = {ab[0] * ra * g + 0.5, 0.5 - ab[1] * ra * g};
+        double sq[2] = {ab[0] * qra * g + 0.5, 0.5 - ab[1] * qra * g};
         *fba = node_pair(qb, a[2] < 0, sq) / fabs(a[2]);
     }
 }

@@ -72,20 +72,40 @@ int main(void)
     const int res = 256;
     float *tab = malloc(2 * (size_t)res * res * sizeof *tab);
     CHECK(tab != NULL);
+    /* the equal-area layout's cells hold equal solid angles: the share of cell centres
+     * within θ of the pole is 1 − cos θ (the projected layout's would be sin² θ) */
+    for (int map = 0; map < 2; map++) {
+        int in40 = 0, in60 = 0;
+        for (int a = 0; a < res; a++)
+            for (int b = 0; b < res; b++) {
+                double d[3];
+                gn_interp_table_cell(map, res, a, b, d);
+                CHECK(fabs(d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - 1) < 1e-12);
+                in40 += d[2] >= cos(40 * M_PI / 180);
+                in60 += d[2] >= cos(60 * M_PI / 180);
+            }
+        double f40 = in40 / (double)(res * res), f60 = in60 / (double)(res * res);
+        double w40 = map ? 1 - cos(40 * M_PI / 180) : pow(sin(40 * M_PI / 180), 2);
+        double w60 = map ? 1 - cos(60 * M_PI / 180) : pow(sin(60 * M_PI / 180), 2);
+        printf("layout %d: cells within 40° %.4f (want %.4f), within 60° %.4f (want %.4f)\n", map,
+               f40, w40, f60, w60);
+        CHECK(fabs(f40 - w40) < 0.01 && fabs(f60 - w60) < 0.01);
+    }
     const double tabth[] = {0, 35, 72};
-    for (int q = 0; tab && q < 3; q++) {
-        double t = tabth[q] * M_PI / 180, i[3] = {sin(t), 0, cos(t)}, ip3[3];
+    for (int q = 0; tab && q < 6; q++) {
+        int map = q / 3; /* GN_TAB_PROJECTED, then GN_TAB_EQUAL_AREA (the cache's) */
+        double t = tabth[q % 3] * M_PI / 180, i[3] = {sin(t), 0, cos(t)}, ip3[3];
         to_pab(i, ip3);
-        CHECK(gn_interp_src_table(&src, i, res, tab) == 0);
+        CHECK(gn_interp_src_table_map(&src, i, res, map, tab) == 0);
         double dpeak = 0, worst = 0, worst_rel = 0;
         int wa = -1, wb = -1, wh = -1;
         for (int pass = 0; pass < 2; pass++)
             for (int h = 0; h < 2; h++)
                 for (int a = 1; a < res; a += 3) /* every third cell: 85² a hemisphere */
                     for (int b = 2; b < res; b += 3) {
-                        double dk[2];
-                        gn_sc_square_to_disk((a + 0.5) / res, (b + 0.5) / res, dk);
-                        double z = sqrt(fmax(0, 1 - dk[0] * dk[0] - dk[1] * dk[1]));
+                        double dk[3];
+                        gn_interp_table_cell(map, res, a, b, dk);
+                        double z = dk[2];
                         double ov[3] = {dk[0], dk[1], h ? -z : z}, op3[3];
                         to_pab(ov, op3);
                         double ref = gn_ip_eval_fwd(ip, ip3, op3);
@@ -100,12 +120,12 @@ int main(void)
                             wa = a, wb = b, wh = h;
                         }
                     }
-        printf("θi %2.0f°: table 256² vs forward: DSF error %.3g of its peak, %.3g relative "
-               "above 1%% of the peak\n",
-               tabth[q], worst, worst_rel);
+        printf("θi %2.0f° layout %d: table 256² vs forward: DSF error %.3g of its peak, %.3g "
+               "relative above 1%% of the peak\n",
+               tabth[q % 3], map, worst, worst_rel);
         printf("  (the worst relative at hemisphere %d, cell %d, %d)\n", wh, wa, wb);
-        CHECK_MSG(worst < 2e-4, "θi %g: DSF error %.3g of its peak", tabth[q], worst);
-        CHECK_MSG(worst_rel < 0.02, "θi %g: relative error %.3g", tabth[q], worst_rel);
+        CHECK_MSG(worst < 2e-4, "θi %g: DSF error %.3g of its peak", tabth[q % 3], worst);
+        CHECK_MSG(worst_rel < 0.02, "θi %g: relative error %.3g", tabth[q % 3], worst_rel);
         CHECK(dpeak > 0.1);
     }
 
@@ -117,13 +137,13 @@ int main(void)
         gn_src_cache_src(c, &cs);
         /* the lookup position: transmission at a node is the node's table at cell centres */
         double t = 40 * M_PI / 180, i[3] = {sin(t), 0, cos(t)}, wpos = 0;
-        CHECK(gn_interp_src_table(&src, i, res, tab) == 0);
+        CHECK(gn_interp_src_table_map(&src, i, res, GN_TAB_EA_REFL, tab) == 0);
         int nz = 0;
         for (int k = 0; k < 3000; k++) {
             int a = 1 + (int)(tu_u01(&s) * (res - 2)), b = 1 + (int)(tu_u01(&s) * (res - 2));
-            double dk[2];
-            gn_sc_square_to_disk((a + 0.5) / res, (b + 0.5) / res, dk);
-            double z = sqrt(fmax(0, 1 - dk[0] * dk[0] - dk[1] * dk[1]));
+            double dk[3];
+            gn_interp_table_cell(GN_TAB_PROJECTED, res, a, b, dk); /* T: the projected side */
+            double z = dk[2];
             if (z < 0.05)
                 continue;
             double ov[3] = {dk[0], dk[1], -z};
