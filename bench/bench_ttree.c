@@ -111,7 +111,7 @@ static int run_row(const row *r)
                r->name, bytes / 1e6, secs, ru.ru_maxrss / 1024, depth, err[0], err[1], rgap, est,
                gap);
     else
-        printf("%-28s %9.3f MB %7.2f s %6ld MB  depth %2d  R %.3f  (48 random θi ≤ 77.5: %.3f)  "
+        printf("%-28s %9.3f MB %7.2f s %6ld MB  depth %2d  R %.4f  (48 random θi ≤ 77.5: %.4f)  "
                "(est %.3f, gap %.2g, cpu %.1f s)\n",
                r->name, bytes / 1e6, secs, ru.ru_maxrss / 1024, depth, err[0], err775, est, gap,
                (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
