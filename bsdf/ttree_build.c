@@ -316,16 +316,17 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     if (R == 3 && o->max_bytes)
         for (int c = 0; c < ms.fn.nq; c++)
             qinv[c] = 0.5 * (qinv[c] + 1);
-    /* TT4 under a size bound: each incident cell weighs √(1/∫f²) (relative to the mean
-     * cell), between the per-incidence weight and the summed measure's 1. 1/∫f² alone
-     * spends the bytes on the incident cells whose peaks are lowest and merges the others
-     * in θi, while the bounded tree's error on held-out incidences sums over its cells.
-     * bench_ttree row 12 (exact aniso GGX at 3 MB, 2 digits), held-out / 48 random θi ≤
-     * 77.5°: 1/∫f² 0.2200 / 0.2225; √ 0.2184 / 0.2142 (CPU 35 → 24 s); (1/∫f² + 1)/2
-     * 0.2197 / 0.2157; with log weight 0: 1/∫f² 0.219 / 0.221, √ 0.2183 / 0.2135, the
-     * mean 0.2185 / 0.2141, 1 0.2186 / 0.2127 — but 1 merges the low-θ incident cells so
-     * coarsely that their albedo is off by up to 6 % (above). test_tt4e_spend.
-     * Unbounded, the chooser keeps 1/∫f² (its budget is per incidence). */
+    /* TT4: each incident cell weighs √(1/∫f²) (relative to the mean cell), between the
+     * per-incidence weight and the summed measure's 1. 1/∫f² alone spends the bytes on
+     * the incident cells whose peaks are lowest and merges the others in θi, while a
+     * bounded tree's error on held-out incidences sums over its cells. bench_ttree row 12
+     * (exact aniso GGX at 3 MB, 2 digits), held-out / 48 random θi ≤ 77.5°: 1/∫f² 0.2200
+     * / 0.2225; √ 0.2184 / 0.2142 (CPU 35 → 24 s); (1/∫f² + 1)/2 0.2197 / 0.2157; with
+     * log weight 0: 1/∫f² 0.219 / 0.221, √ 0.2183 / 0.2135, the mean 0.2185 / 0.2141, 1
+     * 0.2186 / 0.2127 — but 1 merges the low-θ incident cells so coarsely that their
+     * albedo is off by up to 6 % (above). Unbounded too (a bounded build must equal the
+     * direct one at its tolerance, test_ttree_reuse): row 13 (tol 0.05) 2.233 MB 0.2268 /
+     * 0.2389 → 1.995 MB 0.2281 / 0.2401. test_tt4e_spend. */
     if (R == 4)
         for (int c = 0; c < ms.fn.nq * ms.fn.nq; c++)
             qinv[c] = sqrt(qinv[c]);

@@ -1,5 +1,5 @@
 /* test_tt4e_spend.c — how a size-bounded TT4 spends its bytes across incident cells
- * (ttree_build.c: the bounded TT4's incidence weights √(1/∫f²), between the per-incidence
+ * (ttree_build.c: TT4's incidence weights √(1/∫f²), between the per-incidence
  * 1/∫f² and the summed measure's 1). A byte-bounded TT4 of the exact anisotropic GGX
  * reflection (tests/ttree/tt_common.h parameters, 2 digits, the default log weight) is
  * scored on RADIANCE-style random incidences (48 θi uniform in solid angle to 77.5°, 1500
