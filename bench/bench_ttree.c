@@ -10,7 +10,7 @@
  * (TT4 rows also the child's CPU seconds: wall time on a shared machine overstates).
  * Below each row, per part: source evaluations and the builder's seconds per phase.
  * Row 12 keeps 2 digits (gn_ttree_opts.digits), row 16 is it at the default 3; row 17 is
- * row 1 at 3 digits.
+ * row 1 at 3 digits. TT4 errors print to 4 digits (row 12's target, issue 10 §5: ≤ 0.2195).
  * Usage: bench_ttree [quick | tt4 | deep | tt3 | row N] (deep: only the deep_lg TT4 rows;
  * tt3: the two TT3 auto rows; row N: row N of the full list in this process, for perf). */
 #include "bsdf.h"

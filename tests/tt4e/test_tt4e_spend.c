@@ -5,7 +5,8 @@
  * scored on RADIANCE-style random incidences (48 θi uniform in solid angle to 77.5°, 1500
  * out directions each; truth from the long-double reference bsdf_ref.h, worse argument
  * order) against the figure the builder gave before the change (main at 8276932, the same
- * test compiled there): it must beat it by 2 %. The text fits the bound and uses 97 % of
+ * test compiled there): it must beat it by 2 % (after:
+ * 0.3969; labelled heavy, ~30 s: the 2^7 refinement). The text fits the bound and uses 97 % of
  * it; the tree parses back to the same tree. */
 #include "tt_common.h"
 #include "tt_heldout.h"
@@ -36,7 +37,7 @@ int main(void)
     o.error_budget = 0.001; /* unreachable: the bound decides */
     o.max_bytes = TT4E_BOUND;
     o.digits = 2;
-    gn_err e = { 0 };
+    gn_err e = {0};
     gn_ttree t;
     gn_ttree_init(&t, 4);
     gn_ttree_stats st;
@@ -68,8 +69,8 @@ int main(void)
     tth_set h2;
     CHECK(tth_make(&h2, &TT_ANISO, GN_PART_RF, 1500, 0x7744Dull) == 0);
     tth_score(&t, GN_PART_RF, &h2, 90, &ra, &rb, NULL);
-    fprintf(stderr, "tt4 ≤ %d: %zu bytes, 48-set %.4f, 17-θi set %.4f\n", TT4E_BOUND,
-            st.text_bytes, err, fmax(ra, rb));
+    fprintf(stderr, "tt4 ≤ %d: %zu bytes, 48-set %.4f, 17-θi set %.4f\n", TT4E_BOUND, st.text_bytes,
+            err, fmax(ra, rb));
     fprintf(stderr, "before: 48-set %.4f\n", TT4_BEFORE);
     CHECK_MSG(err <= 0.98 * TT4_BEFORE, "48-set held-out %.4f, before %.4f", err, TT4_BEFORE);
     tth_free(&h);
