@@ -10,7 +10,7 @@
  * (TT4 rows also the child's CPU seconds: wall time on a shared machine overstates).
  * Below each row, per part: source evaluations and the builder's seconds per phase.
  * Row 12 keeps 2 digits (gn_ttree_opts.digits), row 16 is it at the default 3; row 17 is
- * row 1 at 3 digits.
+ * row 1 at 3 digits. TT4 errors print to 4 digits (row 12's target, issue 10 §5: ≤ 0.2195).
  * Usage: bench_ttree [quick | tt4 | deep | tt3 | row N] (deep: only the deep_lg TT4 rows;
  * tt3: the two TT3 auto rows; row N: row N of the full list in this process, for perf). */
 #include "bsdf.h"
@@ -111,7 +111,7 @@ static int run_row(const row *r)
                r->name, bytes / 1e6, secs, ru.ru_maxrss / 1024, depth, err[0], err[1], rgap, est,
                gap);
     else
-        printf("%-28s %9.3f MB %7.2f s %6ld MB  depth %2d  R %.3f  (48 random θi ≤ 77.5: %.3f)  "
+        printf("%-28s %9.3f MB %7.2f s %6ld MB  depth %2d  R %.4f  (48 random θi ≤ 77.5: %.4f)  "
                "(est %.3f, gap %.2g, cpu %.1f s)\n",
                r->name, bytes / 1e6, secs, ru.ru_maxrss / 1024, depth, err[0], err775, est, gap,
                (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
