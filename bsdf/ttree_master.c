@@ -149,11 +149,13 @@ static double sample_cell(worker *w, const double *lo, double wd, int s, double 
     *var = ss / n;
     *spread = mx - mn;
     double ls = 0, lss = 0;
-    for (int k = 0; k < n; k++)
-        ls += lnv(w->v[k]);
+    for (int k = 0; k < n; k++) { /* the values are not needed again: their logs replace them */
+        w->v[k] = lnv(w->v[k]);
+        ls += w->v[k];
+    }
     ls /= n;
     for (int k = 0; k < n; k++)
-        lss += (lnv(w->v[k]) - ls) * (lnv(w->v[k]) - ls);
+        lss += (w->v[k] - ls) * (w->v[k] - ls);
     *lmean = ls;
     *lvar = lss / n;
     return m;
