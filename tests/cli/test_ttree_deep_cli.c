@@ -110,38 +110,34 @@ static int max_digits(const char *xml)
     return worst;
 }
 
-/* A 2^3 TT4 capped at 20 kB, with --digits as given (NULL: the default); the "digits" the
- * --json figures give for rf. */
-static int capped(const char *fit, const char *xml, const char *digits)
+/* A 2^3 TT4 of rf capped at 20 kB with option opt set to val (val NULL: the default), and
+ * the number the --json figures give for rf under key (−1 when missing). */
+static double capped_key(const char *fit, const char *xml, const char *opt, const char *val,
+                         const char *key)
 {
     cli_result r;
     cli_run(&r, tmp,
-            "ttree %s -o %s --parts rf --res 3 --deep 0 --max-bytes 20000 %s%s --json "
+            "ttree %s -o %s --parts rf --res 3 --deep 0 --max-bytes 20000 %s%s%s --json "
             "--quiet --holdout 0",
-            fit, xml, digits ? "--digits " : "", digits ? digits : "");
-    CHECK_MSG(r.status == 0, "ttree --max-bytes: %s", r.err);
+            fit, xml, val ? opt : "", val ? " " : "", val ? val : "");
+    CHECK_MSG(r.status == 0, "ttree %s: %s", opt, r.err);
     json_t *o = json_loads(r.out, 0, NULL);
-    json_t *d = json_object_get(json_object_get(json_object_get(o, "parts"), "rf"), "digits");
-    int v = json_is_integer(d) ? (int)json_integer_value(d) : -1;
+    json_t *d = json_object_get(json_object_get(json_object_get(o, "parts"), "rf"), key);
+    double v = json_is_number(d) ? json_number_value(d) : -1;
     json_decref(o);
     return v;
 }
 
-/* The "log_weight" the --json figures give for rf of a small TT4, with --log-weight as
- * given (NULL: the default); −1 when missing. */
+/* The "digits" of such a tree with --digits as given. */
+static int capped(const char *fit, const char *xml, const char *digits)
+{
+    return (int)capped_key(fit, xml, "--digits", digits, "digits");
+}
+
+/* Its "log_weight" with --log-weight as given. */
 static double log_weight(const char *fit, const char *xml, const char *w)
 {
-    cli_result r;
-    cli_run(&r, tmp,
-            "ttree %s -o %s --parts rf --res 3 --deep 0 --max-bytes 20000 %s%s --json "
-            "--quiet --holdout 0",
-            fit, xml, w ? "--log-weight " : "", w ? w : "");
-    CHECK_MSG(r.status == 0, "ttree --log-weight: %s", r.err);
-    json_t *o = json_loads(r.out, 0, NULL);
-    json_t *d = json_object_get(json_object_get(json_object_get(o, "parts"), "rf"), "log_weight");
-    double v = json_is_number(d) ? json_number_value(d) : -1;
-    json_decref(o);
-    return v;
+    return capped_key(fit, xml, "--log-weight", w, "log_weight");
 }
 
 int main(void)

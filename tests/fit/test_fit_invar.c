@@ -88,6 +88,30 @@ static void check_nnls(void)
     CHECK(worst < 1e-8);
 }
 
+/* Brute force: the 8 smallest squared distances from point q to the others, ascending. */
+static void brute8(const double *p, size_t n, size_t q, double best[8])
+{
+    int nb = 0;
+    for (size_t j = 0; j < n; j++) {
+        if (j == q)
+            continue;
+        double dx = p[3 * j] - p[3 * q], dy = p[3 * j + 1] - p[3 * q + 1],
+               dz = p[3 * j + 2] - p[3 * q + 2], dd = dx * dx + dy * dy + dz * dz;
+        int k;
+        if (nb < 8)
+            k = nb++;
+        else if (dd < best[7])
+            k = 7;
+        else
+            continue;
+        while (k > 0 && best[k - 1] > dd) {
+            best[k] = best[k - 1];
+            k--;
+        }
+        best[k] = dd;
+    }
+}
+
 static void check_kdtree(void)
 {
     uint64_t s = 9;
@@ -103,27 +127,8 @@ static void check_kdtree(void)
         double d2[8];
         int m = gn_kdtree_knn(t, &p[3 * q], (long)q, 8, idx, d2);
         CHECK(m == 8);
-        /* brute force: the 8th smallest distance */
         double best[8];
-        int nb = 0;
-        for (size_t j = 0; j < n; j++) {
-            if (j == q)
-                continue;
-            double dx = p[3 * j] - p[3 * q], dy = p[3 * j + 1] - p[3 * q + 1],
-                   dz = p[3 * j + 2] - p[3 * q + 2], dd = dx * dx + dy * dy + dz * dz;
-            int k;
-            if (nb < 8)
-                k = nb++;
-            else if (dd < best[7])
-                k = 7;
-            else
-                continue;
-            while (k > 0 && best[k - 1] > dd) {
-                best[k] = best[k - 1];
-                k--;
-            }
-            best[k] = dd;
-        }
+        brute8(p, n, q, best);
         for (int k = 0; k < 8; k++)
             bad += fabs(best[k] - d2[k]) > 1e-15;
     }
@@ -135,26 +140,9 @@ static void check_kdtree(void)
     for (size_t pos = 0; pos < n; pos += 5) {
         size_t q = ord[pos], idx[8];
         double d2[8], best[8];
-        int m = gn_kdtree_knn_at(t, pos, 8, idx, d2), nb = 0;
+        int m = gn_kdtree_knn_at(t, pos, 8, idx, d2);
         CHECK(m == 8);
-        for (size_t j = 0; j < n; j++) {
-            if (j == q)
-                continue;
-            double dx = p[3 * j] - p[3 * q], dy = p[3 * j + 1] - p[3 * q + 1],
-                   dz = p[3 * j + 2] - p[3 * q + 2], dd = dx * dx + dy * dy + dz * dz;
-            int k;
-            if (nb < 8)
-                k = nb++;
-            else if (dd < best[7])
-                k = 7;
-            else
-                continue;
-            while (k > 0 && best[k - 1] > dd) {
-                best[k] = best[k - 1];
-                k--;
-            }
-            best[k] = dd;
-        }
+        brute8(p, n, q, best);
         for (int k = 0; k < 8; k++) {
             bad_at += fabs(best[k] - d2[k]) > 1e-15;
             self_at += idx[k] == q;
