@@ -528,46 +528,37 @@ static double sup_mask(const ip_sup *sp, const double e1[3], const double e2[3],
     return rho <= r ? 1 : rho >= r + IP_SUP_RAMP ? 0 : 1 - (rho - r) / IP_SUP_RAMP;
 }
 
-/* ord[0 … n) sorted by the lobes' σ, ascending, index order among equals (a merge sort:
- * qsort has no context argument in C11). */
-typedef struct lsort {
-    const ip_lobe *l;
-} lsort;
+/* The lobe indices by σ ascending, index order among equals (malloc'd; NULL when out of
+ * memory). */
+typedef struct skey {
+    double sig;
+    size_t k;
+} skey;
 
-static int fine_before(const lsort *c, size_t a, size_t b)
+static int cmp_skey(const void *a, const void *b)
 {
-    double x = c->l[a].sig, y = c->l[b].sig;
-    return x < y || (x == y && a < b);
+    const skey *x = a, *y = b;
+    if (x->sig != y->sig)
+        return x->sig < y->sig ? -1 : 1;
+    return (x->k > y->k) - (x->k < y->k);
 }
 
-static void sort_fine_first(size_t *ord, size_t n, const lsort *c)
+static size_t *fine_first(const ip_lobe *l, size_t n)
 {
-    if (n < 2)
-        return;
-    size_t *tmp = malloc(n * sizeof *tmp);
-    if (!tmp) { /* insertion sort: slower, same order */
-        for (size_t i = 1; i < n; i++)
-            for (size_t j = i; j > 0 && fine_before(c, ord[j], ord[j - 1]); j--) {
-                size_t t = ord[j];
-                ord[j] = ord[j - 1];
-                ord[j - 1] = t;
-            }
-        return;
+    skey *t = malloc((n ? n : 1) * sizeof *t);
+    size_t *ord = malloc((n ? n : 1) * sizeof *ord);
+    if (!t || !ord) {
+        free(t);
+        free(ord);
+        return NULL;
     }
-    for (size_t w = 1; w < n; w *= 2) {
-        for (size_t lo = 0; lo < n; lo += 2 * w) {
-            size_t mid = lo + w < n ? lo + w : n, hi = lo + 2 * w < n ? lo + 2 * w : n;
-            size_t i = lo, j = mid, k = lo;
-            while (i < mid && j < hi)
-                tmp[k++] = fine_before(c, ord[j], ord[i]) ? ord[j++] : ord[i++];
-            while (i < mid)
-                tmp[k++] = ord[i++];
-            while (j < hi)
-                tmp[k++] = ord[j++];
-        }
-        memcpy(ord, tmp, n * sizeof *ord);
-    }
-    free(tmp);
+    for (size_t k = 0; k < n; k++)
+        t[k] = (skey){l[k].sig, k};
+    qsort(t, n, sizeof *t, cmp_skey);
+    for (size_t k = 0; k < n; k++)
+        ord[k] = t[k].k;
+    free(t);
+    return ord;
 }
 
 int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
@@ -720,20 +711,14 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
         G[k * nl + k] += 1e-9 * tr / (double)nl;
     ec.off[in->n] = ec.n;
     /* the exact solves' order: finest lobes first, the broad ones that overlap most
-     * others last (cholesky_solve's envelope); gi is free until the residual */
-    size_t *ord = malloc(nl * sizeof *ord);
+     * others last (cholesky_solve's envelope) */
+    size_t *ord = fine_first(lv.l, nl);
     if (!ord) {
         ec_free(&ec);
         gn_ip_lbuck_free(&lb);
         free(cut);
         rc = GN_ENOMEM;
         goto out;
-    }
-    for (size_t k = 0; k < nl; k++)
-        ord[k] = k;
-    {
-        lsort ls = {lv.l};
-        sort_fine_first(ord, nl, &ls);
     }
     rc = nnls(G, b, x, nl, ord);
     free(ord);
