@@ -1,6 +1,7 @@
 /* main.c — the gonio command: git-style subcommands, daemon client and offline stages. */
 #include "cli.h"
 
+#include <malloc.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -38,8 +39,20 @@ static void usage(FILE *f)
         fprintf(f, "  %-9s %s\n", commands[k].name, commands[k].what);
 }
 
+/* glibc hands blocks above its mmap threshold (128 kB, raised as blocks are freed) to
+ * fresh mappings and gives freed heap tops back at once, so every stage that allocates a
+ * table per incidence or per tree paid its page faults again (interp walter-iso: 30 000
+ * faults, a third of them repeats). Large blocks now come from the heap and freed memory
+ * stays for the next one; the peak RSS is unchanged, it is only kept until exit. */
+static void keep_heap(void)
+{
+    mallopt(M_MMAP_THRESHOLD, 256 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+}
+
 int main(int argc, char **argv)
 {
+    keep_heap();
     if (argc < 2) {
         usage(stderr);
         return CLI_USAGE;

@@ -173,7 +173,7 @@ typedef struct inc {
 } inc;
 
 typedef struct bctx {
-    gn_fit_data *L;
+    const gn_fit_data *L;
     const double (*o)[3]; /* mapped sample directions */
     inc *in;
     size_t nin;
@@ -632,26 +632,30 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
     if (!ip)
         return gn_err_set(e, GN_ENOMEM, "interp: out of memory");
     gn_interp_stats *st = &ip->st;
-    /* a private copy: weights may be computed here */
-    L.s = malloc(d->n * sizeof *L.s);
-    L.groups = malloc(d->ngroups * sizeof *L.groups);
-    if (!L.s || !L.groups) {
-        rc = gn_err_set(e, GN_ENOMEM, "interp: out of memory (%zu samples)", d->n);
-        goto fail;
-    }
-    memcpy(L.s, d->s, d->n * sizeof *L.s);
-    memcpy(L.groups, d->groups, d->ngroups * sizeof *L.groups);
-    L.n = L.cap = d->n;
-    L.ngroups = L.gcap = d->ngroups;
+    /* the samples as given when they are weighed already, else a weighed private copy */
+    const gn_fit_data *D = d;
     {
         int set = 0;
-        for (size_t k = 0; k < L.n && !set; k++)
-            set = L.s[k].w != 1;
-        if (!set && (rc = gn_fit_data_weights(&L, 8, e)))
-            goto fail;
+        for (size_t k = 0; k < d->n && !set; k++)
+            set = d->s[k].w != 1;
+        if (!set) {
+            L.s = malloc(d->n * sizeof *L.s);
+            L.groups = malloc(d->ngroups * sizeof *L.groups);
+            if (!L.s || !L.groups) {
+                rc = gn_err_set(e, GN_ENOMEM, "interp: out of memory (%zu samples)", d->n);
+                goto fail;
+            }
+            memcpy(L.s, d->s, d->n * sizeof *L.s);
+            memcpy(L.groups, d->groups, d->ngroups * sizeof *L.groups);
+            L.n = L.cap = d->n;
+            L.ngroups = L.gcap = d->ngroups;
+            if ((rc = gn_fit_data_weights(&L, 8, e)))
+                goto fail;
+            D = &L;
+        }
     }
     /* symmetry from the incident φ of the groups (θ ≥ 1° on the side's own normal) */
-    size_t ng = L.ngroups;
+    size_t ng = D->ngroups;
     double *ph = malloc((ng + 1) * sizeof *ph);
     if (!ph) {
         rc = gn_err_set(e, GN_ENOMEM, "interp: out of memory");
@@ -659,17 +663,17 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
     }
     size_t nph = 0;
     for (size_t g = 0; g < ng; g++) {
-        double th = L.groups[g].theta_i;
+        double th = D->groups[g].theta_i;
         double tf = th > 90 ? 180 - th : th;
         if (tf >= 1)
-            ph[nph++] = L.groups[g].phi_i;
+            ph[nph++] = D->groups[g].phi_i;
     }
     int axis = 'y';
     gn_isym det = detect(ph, nph, &axis);
     free(ph);
     gn_isym sym = o->symmetry == GN_SYM_AUTO ? det : o->symmetry;
     int iso = sym == GN_SYM_ISO;
-    om = malloc(L.n * sizeof *om);
+    om = malloc(D->n * sizeof *om);
     if (!om) {
         rc = gn_err_set(e, GN_ENOMEM, "interp: out of memory");
         goto fail;
@@ -693,7 +697,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
         merged = 0;
         double cm = cos(MERGE_DEG * IP_DEG);
         for (size_t g = 0; g < ng; g++) {
-            double th = L.groups[g].theta_i, phd = L.groups[g].phi_i;
+            double th = D->groups[g].theta_i, phd = D->groups[g].phi_i;
             int side = th > 90;
             double tf = side ? 180 - th : th, dir[3];
             if (iso) {
@@ -708,7 +712,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
                 grot[g][1] = 0;
             }
             size_t k = 0;
-            int hb = L.groups[g].hemisphere == 't' ? 2 : 1;
+            int hb = D->groups[g].hemisphere == 't' ? 2 : 1;
             for (; k < nin; k++)
                 if (in[k].side == side && gn_ip_dot(in[k].d, dir) > cm)
                     break;
@@ -723,12 +727,12 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
         }
         culled = 0;
         double zcut = o->grazing_cull_deg > 0 ? cos((90 - o->grazing_cull_deg) * IP_DEG) : 0;
-        for (size_t j = 0; j < L.n; j++) {
-            const gn_fit_sample *s = &L.s[j];
+        for (size_t j = 0; j < D->n; j++) {
+            const gn_fit_sample *s = &D->s[j];
             if (s->held || !isfinite(s->y))
                 continue;
             int g = s->group;
-            int side = L.groups[g].theta_i > 90;
+            int side = D->groups[g].theta_i > 90;
             double v[3] = {s->o[0], s->o[1], side ? -s->o[2] : s->o[2]};
             if (fabs(v[2]) <= zcut || v[2] == 0) {
                 culled += fabs(v[2]) <= zcut && o->grazing_cull_deg > 0;
@@ -791,7 +795,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
     /* lobe fits */
     double tl = now();
     {
-        bctx b = {&L, (const double(*)[3])om, in, nin, nthreads, 0, PTHREAD_MUTEX_INITIALIZER};
+        bctx b = {D, (const double(*)[3])om, in, nin, nthreads, 0, PTHREAD_MUTEX_INITIALIZER};
         size_t *ford = fit_order(in, nin);
         if (!ford) {
             rc = gn_err_set(e, GN_ENOMEM, "interp: out of memory (lobe fit)");

@@ -398,24 +398,14 @@ typedef struct ecache {
     size_t n, cap;
 } ecache;
 
-/* Room for more pairs after the n held. 0 or GN_ENOMEM (the cache stays valid). */
-static int ec_reserve(ecache *c, size_t more)
+/* Room for the pairs of every sample at once (an upper bound, taken once): 0 or
+ * GN_ENOMEM. */
+static int ec_reserve(ecache *c, size_t most)
 {
-    if (c->n + more <= c->cap)
-        return 0;
-    size_t cap = c->cap ? c->cap : 65536;
-    while (cap < c->n + more)
-        cap *= 2;
-    int *k = realloc(c->k, cap * sizeof *k);
-    if (!k)
-        return GN_ENOMEM;
-    c->k = k;
-    double *e = realloc(c->e, cap * sizeof *e);
-    if (!e)
-        return GN_ENOMEM;
-    c->e = e;
-    c->cap = cap;
-    return 0;
+    c->cap = most ? most : 1;
+    c->k = malloc(c->cap * sizeof *c->k);
+    c->e = malloc(c->cap * sizeof *c->e);
+    return c->k && c->e ? 0 : GN_ENOMEM;
 }
 
 static void ec_free(ecache *c)
@@ -567,8 +557,8 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
     pyr p = {{0}, {0}, {0}};
     leafs lv = {0};
     int rc = 0;
-    double *G = NULL, *b = NULL, *x = NULL, *gv = NULL;
-    int *gi = NULL;
+    double *G = NULL, *b = NULL, *x = NULL, *gv = NULL, *smk = NULL;
+    int *gi = NULL, *sbin = NULL;
     for (int l = 0; l <= LMAX; l++) {
         size_t N = (size_t)1 << l;
         p.sw[l] = calloc(N * N, sizeof(double));
@@ -666,22 +656,34 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
         if (sup.on)
             gn_ip_sup_frame(sup.c, se1, se2);
     }
+    /* each sample's mask and bin first: the pairs are at most the bins' lobe counts, so
+     * the cache is sized once (pages it never touches cost nothing) */
+    smk = malloc((in->n ? in->n : 1) * sizeof *smk);
+    sbin = malloc((in->n ? in->n : 1) * sizeof *sbin);
+    size_t most = 0;
+    if (smk && sbin)
+        for (size_t s = 0; s < in->n; s++) {
+            smk[s] = sup_mask(&sup, se1, se2, in->o[s]);
+            sbin[s] = smk[s] == 0 ? -1 : gn_ip_lbuck_bin(in->o[s]);
+            if (sbin[s] >= 0)
+                most += (size_t)(lb.off[sbin[s] + 1] - lb.off[sbin[s]]);
+        }
+    if (!smk || !sbin || ec_reserve(&ec, most)) {
+        ec_free(&ec);
+        gn_ip_lbuck_free(&lb);
+        free(cut);
+        rc = GN_ENOMEM;
+        goto out;
+    }
     for (size_t s = 0; s < in->n; s++) {
         const double *o = in->o[s];
-        double mk = sup_mask(&sup, se1, se2, o);
+        double mk = smk[s];
         out->ssy += in->w[s] * in->y[s] * in->y[s];
         ec.off[s] = ec.n; /* a masked sample owns no pairs */
         if (mk == 0)
             continue; /* the model is 0 there whatever the lobes do */
         double ic = mk / fabs(o[2]), sw = sqrt(in->w[s] * rel_weight(in, s));
-        int m = 0, bin = gn_ip_lbuck_bin(o);
-        if (ec_reserve(&ec, (size_t)(lb.off[bin + 1] - lb.off[bin]))) {
-            ec_free(&ec);
-            gn_ip_lbuck_free(&lb);
-            free(cut);
-            rc = GN_ENOMEM;
-            goto out;
-        }
+        int m = 0, bin = sbin[s];
         for (int j = lb.off[bin]; j < lb.off[bin + 1]; j++) {
             size_t k = (size_t)lb.ids[j];
             double d = gn_ip_dot(lv.l[k].c, o);
@@ -743,7 +745,7 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
                 continue;
             f += x[k] * ec.e[t];
         }
-        f *= sup_mask(&sup, se1, se2, o) / fabs(o[2]);
+        f *= smk[s] / fabs(o[2]);
         sff += in->w[s] * f * f;
         sfy += in->w[s] * f * in->y[s];
         am += in->w[s] * f * fabs(o[2]);
@@ -790,5 +792,7 @@ out:
     free(x);
     free(gv);
     free(gi);
+    free(smk);
+    free(sbin);
     return rc;
 }
