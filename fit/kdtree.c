@@ -205,8 +205,10 @@ int gn_kdtree_knn_at(const gn_kdtree *t, size_t pos, int k, size_t *idx, double 
         return 0;
     const double *q = &t->q[3 * pos];
     /* the k-th smallest distance to the storage neighbours pos ± WIN bounds the k-th
-     * nearest one's: the search then prunes from its first step */
-    enum { WIN = 8 };
+     * nearest one's: the search then prunes from its first step. Eight of them, as many
+     * as the weights' k: a wider window costs more than it prunes (callgrind, one
+     * walter-iso file: ±8 1.06×, ±16 1.35× the instructions of ±4) */
+    enum { WIN = 4 };
     double best[2 * WIN];
     int nb = 0;
     size_t lo = pos >= WIN ? pos - WIN : 0, hi = pos + WIN + 1 < t->n ? pos + WIN + 1 : t->n;
