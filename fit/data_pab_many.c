@@ -123,6 +123,17 @@ int gn_fit_data_load_pab_files(gn_fit_data *d, const char *const *files, int nfi
         pthread_join(th[t], NULL);
     pthread_mutex_destroy(&j.mu);
     int rc = 0;
+    /* room for every part at once: one copy of each sample, no regrowth */
+    size_t need = d->n;
+    for (int f = 0; f < nfiles; f++)
+        need += parts[f].done && !parts[f].rc ? parts[f].d.n : 0;
+    if (need > d->cap) {
+        gn_fit_sample *s = realloc(d->s, need * sizeof *s);
+        if (!s)
+            rc = gn_err_set(e, GN_ENOMEM, "fit: out of memory (%zu samples)", need);
+        else
+            d->s = s, d->cap = need;
+    }
     for (int f = 0; f < nfiles && !rc; f++) {
         part *p = &parts[f];
         if (p->rc) {
