@@ -465,6 +465,10 @@ typedef struct splat_grid {
     size_t np;
     float *acc, *cx, *cy, *cz;
     const double *cells; /* table_cells' (x, y, z) per cell */
+    /* per block of 8 rows × 8 columns (row block A, column group B at (A·rs/8 + B)·6):
+     * the bounding box (x, y, z min, then max) of its real cells' float centres (pads
+     * left out; an empty box where it has none) */
+    float *box;
 } splat_grid;
 
 /* Allocates g for res (cells from x's cache or own, *own to free); GN_ENOMEM. */
@@ -488,13 +492,50 @@ static int grid_new(ip_src *x, int res, int map, splat_grid *g, double **own)
         return GN_ENOMEM;
     }
     g->cx = g->acc + 2 * g->np, g->cy = g->cx + g->np, g->cz = g->cy + g->np;
+    int nbr = (res + 7) / 8, nbc = g->rs / 8;
+    g->box = malloc((size_t)nbr * (size_t)nbc * 6 * sizeof *g->box);
+    if (!g->box) {
+        free(g->acc);
+        g->acc = NULL;
+        free(*own);
+        *own = NULL;
+        return GN_ENOMEM;
+    }
+    for (size_t j = 0; j < (size_t)nbr * (size_t)nbc; j++)
+        for (int d = 0; d < 3; d++)
+            g->box[6 * j + d] = HUGE_VALF, g->box[6 * j + 3 + d] = -HUGE_VALF;
     for (int a = 0; a < res; a++)
         for (int b = 0; b < res; b++) {
             const double *p = cells + 3 * ((size_t)a * res + b);
             size_t j = (size_t)a * g->rs + b;
             g->cx[j] = (float)p[0], g->cy[j] = (float)p[1], g->cz[j] = (float)p[2];
+            float v[3] = {g->cx[j], g->cy[j], g->cz[j]};
+            float *bx = g->box + 6 * ((size_t)(a >> 3) * nbc + (size_t)(b >> 3));
+            for (int d = 0; d < 3; d++) {
+                bx[d] = v[d] < bx[d] ? v[d] : bx[d];
+                bx[3 + d] = v[d] > bx[3 + d] ? v[d] : bx[3 + d];
+            }
         }
     return 0;
+}
+
+/* Whether block box bx (splat_grid.box) lies surely outside the cap of lobe l, on both
+ * signs of z as l->z gives it: its least squared distance to l's centre, in double from
+ * the same floats the kernels read, exceeds the cap's squared chord by a margin (1e-5
+ * relative, 1e-9 absolute) far above the kernels' float rounding of |c − o|² (a few
+ * 1e-7 relative), so every cell of it would get 0 there: skipping it leaves the table as
+ * it is, bit for bit. An empty box is outside. */
+static int box_out(const float *bx, const splat_lobe *l)
+{
+    if (bx[0] > bx[3])
+        return 1;
+    double c[3] = {l->x, l->y, l->z}, q = 0;
+    for (int d = 0; d < 3; d++) {
+        double lo = bx[d], hi = bx[3 + d];
+        double e = c[d] < lo ? lo - c[d] : c[d] > hi ? c[d] - hi : 0;
+        q += e * e;
+    }
+    return q > (double)l->qmax * (1 + 1e-5) + 1e-9;
 }
 
 /* Adds lobe l (centre c in src's frame, zs the sign of its hemisphere's z) to the cells of
@@ -546,13 +587,28 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
     /* whole 8-cell groups, ≤ rs, for both kernels: the same cells (in-cap cells just
      * outside the box are reached by a group) make the same table */
     int bs = b0 & ~7, be = (b1 + 8) & ~7;
+    /* by blocks of 8 rows: each run of column groups whose boxes may meet the cap (the
+     * box's corners of a cap's bounding box mostly do not: 62 % of the groups it spans
+     * for walter-iso's tables) */
+    int nbc = rs / 8;
+    for (int A = a0 >> 3; A <= a1 >> 3; A++) {
+        int ra = A * 8 > a0 ? A * 8 : a0, rb = A * 8 + 7 < a1 ? A * 8 + 7 : a1;
+        const float *brow = g->box + 6 * (size_t)A * nbc;
+        for (int B = bs >> 3; B < be >> 3; B++) {
+            if (box_out(brow + 6 * B, &sl))
+                continue;
+            int E = B + 1;
+            while (E < be >> 3 && !box_out(brow + 6 * E, &sl))
+                E++;
 #ifdef SPLAT_AVX2
-    if (g->avx2) {
-        splat_rows8(ah, g->cx, g->cy, g->cz, rs, &sl, a0, a1, bs, be);
-        return;
-    }
+            if (g->avx2)
+                splat_rows8(ah, g->cx, g->cy, g->cz, rs, &sl, ra, rb, 8 * B, 8 * E);
+            else
 #endif
-    splat_rows4(ah, g->cx, g->cy, g->cz, rs, &sl, a0, a1, bs, be);
+                splat_rows4(ah, g->cx, g->cy, g->cz, rs, &sl, ra, rb, 8 * B, 8 * E);
+            B = E;
+        }
+    }
 }
 
 /* Two resolutions: a lobe whose σ spans at least TAB_WIDE cells of the coarse table
@@ -683,6 +739,8 @@ static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned 
     if (rc) {
         free(g.acc);
         free(gc.acc);
+        free(g.box);
+        free(gc.box);
         free(own);
         free(own2);
         return GN_ENOMEM;
@@ -750,6 +808,8 @@ static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned 
         free(cls[1]);
         free(g.acc);
         free(gc.acc);
+        free(g.box);
+        free(gc.box);
         free(own);
         free(own2);
         return GN_ENOMEM;
@@ -810,6 +870,8 @@ static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned 
     free(cls[1]);
     free(g.acc);
     free(gc.acc);
+    free(g.box);
+    free(gc.box);
     free(own);
     free(own2);
     return 0;
