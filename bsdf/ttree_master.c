@@ -109,10 +109,17 @@ static int pool_add(worker *w, size_t n, size_t *first)
     return 0;
 }
 
+/* max(v, 0), NaN as 0: fmax(v, 0) without libm's call (the same value, up to the sign
+ * of a zero, which no sum or comparison here tells apart). */
+static inline double pos0(double v)
+{
+    return v > 0 ? v : 0;
+}
+
 /* ln(v + ε), negative values as 0: the log error's variable. */
 static double lnv(double v)
 {
-    return log(fmax(v, 0) + TT_LEPS);
+    return log(pos0(v) + TT_LEPS);
 }
 
 /* Sample a cell on an s^rank stratified grid; returns the mean, *var the population
@@ -140,8 +147,8 @@ static double sample_cell(worker *w, const double *lo, double wd, int s, double 
     double sum = 0, mn = w->v[0], mx = w->v[0];
     for (int k = 0; k < n; k++) {
         sum += w->v[k];
-        mn = fmin(mn, w->v[k]);
-        mx = fmax(mx, w->v[k]);
+        mn = w->v[k] < mn ? w->v[k] : mn; /* finite values (tt_eval_grid) */
+        mx = w->v[k] > mx ? w->v[k] : mx;
     }
     double m = sum / n, ss = 0;
     for (int k = 0; k < n; k++)
@@ -174,7 +181,7 @@ static void leaf_agg(agg *a, double vol, double W, const tt_mnode *r)
     /* el = W·(lvar + (lb − ln(m + ε))²) */
     double d = (double)r->lb - lnv(m);
     a->LB = W * r->lb;
-    a->LC = W * (double)r->lb * r->lb + fmax((double)r->el - W * d * d, 0);
+    a->LC = W * (double)r->lb * r->lb + pos0((double)r->el - W * d * d);
 }
 
 static void agg_add(agg *s, const agg *a)
@@ -204,9 +211,9 @@ static tt_mnode branch_node(int dig, int32_t kid, int level, const agg *a)
     double m = keep_digits(dig, a->V > 0 ? a->M1 / a->V : 0);
     double e = a->C - 2 * m * a->B + m * m * a->A;
     r.m = (float)m;
-    r.e = (float)fmax(e, 0);
+    r.e = (float)pos0(e);
     double L = lnv(m);
-    r.el = (float)fmax(a->LC - 2 * L * a->LB + L * L * a->A, 0);
+    r.el = (float)pos0(a->LC - 2 * L * a->LB + L * L * a->A);
     r.lb = (float)(a->A > 0 ? a->LB / a->A : L);
     r.len = val_len(r.m);
     return r;
@@ -233,7 +240,7 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
 {
     tt_master *ms = w->ms;
     int R = ms->rank, nk = 1 << R;
-    double wd = ldexp(1.0, -level), lo[4], vol = pow(wd, R);
+    double wd = ldexp(1.0, -level), lo[4], vol = ldexp(1.0, -level * R); /* wd^R, exactly */
     for (int d = 0; d < R; d++)
         lo[d] = ix[d] * wd;
     double W = vol * tt_weight(&ms->fn, lo, wd);
@@ -442,7 +449,7 @@ static void set_alt(int rank, int dig, tt_mnode *r, const agg *a)
         return; /* within 1 %: a cell's value stays its mean to a few per cent */
     double m = m2;
     r->m2 = m2;
-    r->e2 = (float)fmax(a->C - 2 * m * a->B + m * m * a->A, 0);
+    r->e2 = (float)pos0(a->C - 2 * m * a->B + m * m * a->A);
     r->len2 = val_len(m2);
 }
 
@@ -455,7 +462,7 @@ static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
     int R = ms->rank, nk = 1 << R;
     agg sum = {0}, ca[16];
     if (ms->nd[n].kid < 0) {
-        double wd = ldexp(1.0, -level), lo[4], vol = pow(wd, R);
+        double wd = ldexp(1.0, -level), lo[4], vol = ldexp(1.0, -level * R); /* wd^R, exactly */
         for (int d = 0; d < R; d++)
             lo[d] = ix[d] * wd;
         leaf_agg(&sum, vol, vol * tt_weight(&ms->fn, lo, wd), &ms->nd[n]);

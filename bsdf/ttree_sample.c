@@ -9,6 +9,12 @@
 #include <math.h>
 #include <stdlib.h>
 
+/* max(0, v), NaN as 0: fmax(0, v) without libm's call (1 − x is never −0 here). */
+static inline double pos0(double v)
+{
+    return v > 0 ? v : 0;
+}
+
 void tt_dirs(const tt_fn *fn, const double *x, double i[3], double o[3])
 {
     double d[2];
@@ -17,18 +23,18 @@ void tt_dirs(const tt_fn *fn, const double *x, double i[3], double o[3])
         s = s < 0 ? 0 : s > 1 ? 1 : s;
         i[0] = -s;
         i[1] = 0;
-        i[2] = fn->zi * sqrt(fmax(0, 1 - s * s));
+        i[2] = fn->zi * sqrt(pos0(1 - s * s));
         gn_sc_square_to_disk(x[1], x[2], d);
     } else {
         gn_sc_square_to_disk(x[0], x[1], d);
         i[0] = -d[0];
         i[1] = -d[1];
-        i[2] = fn->zi * sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
+        i[2] = fn->zi * sqrt(pos0(1 - d[0] * d[0] - d[1] * d[1]));
         gn_sc_square_to_disk(x[2], x[3], d);
     }
     o[0] = d[0];
     o[1] = d[1];
-    o[2] = fn->zo * sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
+    o[2] = fn->zo * sqrt(pos0(1 - d[0] * d[0] - d[1] * d[1]));
 }
 
 void tt_eval(const tt_fn *fn, int n, const double *x, double *v, size_t *evals)
@@ -70,7 +76,7 @@ void tt_eval_grid(const tt_fn *fn, int ni, const double *xi, int no, const doubl
         gn_sc_square_to_disk(xo[2 * b], xo[2 * b + 1], d);
         o[0] = d[0];
         o[1] = d[1];
-        o[2] = fn->zo * sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
+        o[2] = fn->zo * sqrt(pos0(1 - d[0] * d[0] - d[1] * d[1]));
     }
     for (int a = 0; a < ni; a++) {
         double i[3], x[4] = { 0, 0, 0.5, 0.5 }, dummy[3];
