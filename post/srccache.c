@@ -307,7 +307,7 @@ CACHE_INLINE void square_dir(double d, double s, double ab[2])
 
 /* A query prepared for one direction: side, bracketing nodes, weight, θ, the length ρ of
  * its (x, y) (sin θ for a unit vector), the rotation that brings its azimuth to 0 (the
- * untabulated path). */
+ * untabulated path only: unset with tables). */
 typedef struct cslice {
     const gn_src_cache *c;
     int side, k;
@@ -328,8 +328,10 @@ CACHE_INLINE int prepare(const gn_src_cache *c, const double i[3], cslice *q)
     q->th = t;
     q->rho = r;
     q->rq = r / sqrt(1 + fabs(i[2]));
-    q->cs = r > 0 ? i[0] / r : 1;
-    q->sn = r > 0 ? i[1] / r : 0;
+    if (c->res <= 0) { /* the azimuth's rotation: only the untabulated path turns o */
+        q->cs = r > 0 ? i[0] / r : 1;
+        q->sn = r > 0 ? i[1] / r : 0;
+    }
     double x = t / c->step;
     int k = (int)floor(x);
     if (k >= c->n - 1) {
