@@ -240,7 +240,8 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
 {
     tt_master *ms = w->ms;
     int R = ms->rank, nk = 1 << R;
-    double wd = ldexp(1.0, -level), lo[4], vol = ldexp(1.0, -level * R); /* wd^R, exactly */
+    /* 2^−level (level ≤ 12) and its powers: exact, as ldexp and pow gave them */
+    double wd = 1.0 / (double)(1u << level), lo[4], vol = wd * wd * wd * (R == 4 ? wd : 1);
     for (int d = 0; d < R; d++)
         lo[d] = ix[d] * wd;
     double W = vol * tt_weight(&ms->fn, lo, wd);
@@ -462,7 +463,7 @@ static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
     int R = ms->rank, nk = 1 << R;
     agg sum = {0}, ca[16];
     if (ms->nd[n].kid < 0) {
-        double wd = ldexp(1.0, -level), lo[4], vol = ldexp(1.0, -level * R); /* wd^R, exactly */
+        double wd = 1.0 / (double)(1u << level), lo[4], vol = wd * wd * wd * (R == 4 ? wd : 1);
         for (int d = 0; d < R; d++)
             lo[d] = ix[d] * wd;
         leaf_agg(&sum, vol, vol * tt_weight(&ms->fn, lo, wd), &ms->nd[n]);

@@ -280,9 +280,43 @@ static double slice_eval(void *p, const double o[3])
     return gn_ip_recip(sl->conf, f, co, gn_ip_eval_fwd(sl->ip, v, sl->ipab));
 }
 
-/* The cell centres of a res × res table in map's layout (gn_interp_table_cell), from x's
- * cache when it was made for res and map, else made into *own (the caller frees it). NULL
- * when out of memory. */
+/* The splat kernels' view of a res × res table's cells (after table_cells' doubles, in
+ * one block): float planes x, y, z of rows padded to rs = a multiple of 8 (pads 0), then
+ * per block of 8 rows × 8 columns (row block A, column group B at (A·rs/8 + B)·6) the
+ * bounding box (x, y, z min, then max) of its real cells' floats (pads left out; an empty
+ * box, min > max, where it has none). */
+static size_t planes_floats(int res)
+{
+    size_t rs = (size_t)((res + 7) & ~7), nbr = (size_t)(res + 7) / 8;
+    return 3 * (size_t)res * rs + nbr * (rs / 8) * 6;
+}
+
+static void planes_make(int res, const double *cells, float *f)
+{
+    int rs = (res + 7) & ~7, nbc = rs / 8;
+    size_t np = (size_t)res * rs, nb = (size_t)((res + 7) / 8) * (size_t)nbc;
+    float *cx = f, *cy = cx + np, *cz = cy + np, *box = cz + np;
+    memset(f, 0, 3 * np * sizeof *f);
+    for (size_t j = 0; j < nb; j++)
+        for (int d = 0; d < 3; d++)
+            box[6 * j + d] = HUGE_VALF, box[6 * j + 3 + d] = -HUGE_VALF;
+    for (int a = 0; a < res; a++)
+        for (int b = 0; b < res; b++) {
+            const double *p = cells + 3 * ((size_t)a * res + b);
+            size_t j = (size_t)a * rs + b;
+            cx[j] = (float)p[0], cy[j] = (float)p[1], cz[j] = (float)p[2];
+            float v[3] = {cx[j], cy[j], cz[j]};
+            float *bx = box + 6 * ((size_t)(a >> 3) * nbc + (size_t)(b >> 3));
+            for (int d = 0; d < 3; d++) {
+                bx[d] = v[d] < bx[d] ? v[d] : bx[d];
+                bx[3 + d] = v[d] > bx[3 + d] ? v[d] : bx[3 + d];
+            }
+        }
+}
+
+/* The cell centres of a res × res table in map's layout (gn_interp_table_cell), followed
+ * by their planes (planes_make), from x's cache when it was made for res and map, else
+ * made into *own (the caller frees it). NULL when out of memory. */
 static const double *table_cells(ip_src *x, int res, int map, double **own)
 {
     *own = NULL;
@@ -299,12 +333,13 @@ static const double *table_cells(ip_src *x, int res, int map, double **own)
     if (c)
         return c;
     size_t n = (size_t)res * (size_t)res;
-    double *t = malloc(3 * n * sizeof *t);
+    double *t = malloc(3 * n * sizeof *t + planes_floats(res) * sizeof(float));
     if (!t)
         return NULL;
     for (int a = 0; a < res; a++)
         for (int b = 0; b < res; b++)
             gn_interp_table_cell(map, res, a, b, t + 3 * ((size_t)a * res + b));
+    planes_make(res, t, (float *)(t + 3 * n));
     if (make) {
         pthread_mutex_lock(&ip->lock);
         int have = -1, fr = -1; /* another thread may have made it meanwhile */
@@ -456,19 +491,17 @@ int gn_interp_src_conf(const gn_bsdf_src *src, const double i[3], double *conf)
 }
 
 /* One table's float planes for the splats: cell centres as x, y, z planes in rows padded to
- * a multiple of 4 floats (pads 0, never read back), and the accumulators of both out
- * hemispheres (acc + h·np). */
+ * a multiple of 8 floats (pads 0, never read back; made once per size and layout with the
+ * cells), and the accumulators of both out hemispheres (acc + h·np). */
 typedef struct splat_grid {
     int res, rs; /* rs: a multiple of 8 */
     int map;     /* GN_TAB_* */
     int avx2;    /* the CPU has AVX2: eight cells at a time */
     size_t np;
-    float *acc, *cx, *cy, *cz;
+    float *acc;
+    const float *cx, *cy, *cz;
     const double *cells; /* table_cells' (x, y, z) per cell */
-    /* per block of 8 rows × 8 columns (row block A, column group B at (A·rs/8 + B)·6):
-     * the bounding box (x, y, z min, then max) of its real cells' float centres (pads
-     * left out; an empty box where it has none) */
-    float *box;
+    const float *box;    /* planes_make's 8 × 8-cell bounding boxes */
 } splat_grid;
 
 /* Allocates g for res (cells from x's cache or own, *own to free); GN_ENOMEM. */
@@ -478,7 +511,7 @@ static int grid_new(ip_src *x, int res, int map, splat_grid *g, double **own)
     g->map = map;
     g->rs = (res + 7) & ~7;
     g->np = (size_t)res * (size_t)g->rs;
-    g->acc = calloc(5 * g->np + 8, sizeof *g->acc);
+    g->acc = calloc(2 * g->np + 8, sizeof *g->acc);
 #ifdef SPLAT_AVX2
     g->avx2 = __builtin_cpu_supports("avx2");
 #else
@@ -491,51 +524,26 @@ static int grid_new(ip_src *x, int res, int map, splat_grid *g, double **own)
         g->acc = NULL;
         return GN_ENOMEM;
     }
-    g->cx = g->acc + 2 * g->np, g->cy = g->cx + g->np, g->cz = g->cy + g->np;
-    int nbr = (res + 7) / 8, nbc = g->rs / 8;
-    g->box = malloc((size_t)nbr * (size_t)nbc * 6 * sizeof *g->box);
-    if (!g->box) {
-        free(g->acc);
-        g->acc = NULL;
-        free(*own);
-        *own = NULL;
-        return GN_ENOMEM;
-    }
-    for (size_t j = 0; j < (size_t)nbr * (size_t)nbc; j++)
-        for (int d = 0; d < 3; d++)
-            g->box[6 * j + d] = HUGE_VALF, g->box[6 * j + 3 + d] = -HUGE_VALF;
-    for (int a = 0; a < res; a++)
-        for (int b = 0; b < res; b++) {
-            const double *p = cells + 3 * ((size_t)a * res + b);
-            size_t j = (size_t)a * g->rs + b;
-            g->cx[j] = (float)p[0], g->cy[j] = (float)p[1], g->cz[j] = (float)p[2];
-            float v[3] = {g->cx[j], g->cy[j], g->cz[j]};
-            float *bx = g->box + 6 * ((size_t)(a >> 3) * nbc + (size_t)(b >> 3));
-            for (int d = 0; d < 3; d++) {
-                bx[d] = v[d] < bx[d] ? v[d] : bx[d];
-                bx[3 + d] = v[d] > bx[3 + d] ? v[d] : bx[3 + d];
-            }
-        }
+    const float *f = (const float *)(cells + 3 * (size_t)res * (size_t)res);
+    g->cx = f, g->cy = f + g->np, g->cz = f + 2 * g->np, g->box = f + 3 * g->np;
     return 0;
 }
 
-/* Whether block box bx (splat_grid.box) lies surely outside the cap of lobe l, on both
- * signs of z as l->z gives it: its least squared distance to l's centre, in double from
- * the same floats the kernels read, exceeds the cap's squared chord by a margin (1e-5
- * relative, 1e-9 absolute) far above the kernels' float rounding of |c − o|² (a few
- * 1e-7 relative), so every cell of it would get 0 there: skipping it leaves the table as
- * it is, bit for bit. An empty box is outside. */
-static int box_out(const float *bx, const splat_lobe *l)
+/* Whether block box bx (splat_grid.box) lies surely outside the cap of a lobe centred at
+ * c (its float centre, z signed for the hemisphere, in double) whose squared chord is
+ * qmax: its least squared distance to c exceeds lim = qmax·(1 + 1e-5) + 1e-9, a margin far
+ * above the kernels' float rounding of |c − o|² (a few 1e-7 relative), so every cell of it
+ * would get 0 there: skipping it leaves the table as it is, bit for bit. An empty box
+ * (min +∞, max −∞) is at distance +∞. */
+static inline int box_out(const float *bx, const double c[3], double lim)
 {
-    if (bx[0] > bx[3])
-        return 1;
-    double c[3] = {l->x, l->y, l->z}, q = 0;
+    double q = 0;
     for (int d = 0; d < 3; d++) {
         double lo = bx[d], hi = bx[3 + d];
         double e = c[d] < lo ? lo - c[d] : c[d] > hi ? c[d] - hi : 0;
         q += e * e;
     }
-    return q > (double)l->qmax * (1 + 1e-5) + 1e-9;
+    return q > lim;
 }
 
 /* Adds lobe l (centre c in src's frame, zs the sign of its hemisphere's z) to the cells of
@@ -591,14 +599,15 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
      * box's corners of a cap's bounding box mostly do not: 62 % of the groups it spans
      * for walter-iso's tables) */
     int nbc = rs / 8;
+    double lc[3] = {sl.x, sl.y, sl.z}, lim = (double)sl.qmax * (1 + 1e-5) + 1e-9;
     for (int A = a0 >> 3; A <= a1 >> 3; A++) {
         int ra = A * 8 > a0 ? A * 8 : a0, rb = A * 8 + 7 < a1 ? A * 8 + 7 : a1;
         const float *brow = g->box + 6 * (size_t)A * nbc;
         for (int B = bs >> 3; B < be >> 3; B++) {
-            if (box_out(brow + 6 * B, &sl))
+            if (box_out(brow + 6 * B, lc, lim))
                 continue;
             int E = B + 1;
-            while (E < be >> 3 && !box_out(brow + 6 * E, &sl))
+            while (E < be >> 3 && !box_out(brow + 6 * E, lc, lim))
                 E++;
 #ifdef SPLAT_AVX2
             if (g->avx2)
@@ -739,8 +748,6 @@ static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned 
     if (rc) {
         free(g.acc);
         free(gc.acc);
-        free(g.box);
-        free(gc.box);
         free(own);
         free(own2);
         return GN_ENOMEM;
@@ -808,8 +815,6 @@ static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned 
         free(cls[1]);
         free(g.acc);
         free(gc.acc);
-        free(g.box);
-        free(gc.box);
         free(own);
         free(own2);
         return GN_ENOMEM;
@@ -870,8 +875,6 @@ static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned 
     free(cls[1]);
     free(g.acc);
     free(gc.acc);
-    free(g.box);
-    free(gc.box);
     free(own);
     free(own2);
     return 0;

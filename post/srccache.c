@@ -333,7 +333,7 @@ CACHE_INLINE int prepare(const gn_src_cache *c, const double i[3], cslice *q)
         q->sn = r > 0 ? i[1] / r : 0;
     }
     double x = t / c->step;
-    int k = (int)floor(x);
+    int k = (int)x; /* = ⌊x⌋: x ≥ 0 */
     if (k >= c->n - 1) {
         k = c->n - 2;
         x = k + 1;
