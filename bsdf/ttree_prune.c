@@ -62,6 +62,46 @@ static double dp(pr *p, size_t n)
     return p->cost[n] = p->mark[n] ? leaf : br;
 }
 
+/* dp over every node at once, children before parents: the nodes in reverse order, where
+ * every branch's children lie after it (the master's layout: a node's child block is
+ * allocated after the node) — the same sums in the same order as dp, so the same marks
+ * and costs bit for bit, without the recursion. Returns −1, leaving a partial result,
+ * where the layout is otherwise or the master has mirror nodes (TT4 reciprocity: their
+ * partners are earlier siblings, which a reverse pass reaches after them); dp then. */
+static int dp_flat(pr *p)
+{
+    const tt_master *ms = p->ms;
+    size_t N = ms->n, nk = (size_t)1 << ms->rank;
+    double lam = p->lam, lk = ms->lk;
+    for (size_t n = N; n-- > 0;) {
+        const tt_mnode *r = &ms->nd[n];
+        if (r->mir >= 0)
+            return -1;
+        double el = lk * r->el;
+        double leaf = r->e + el + lam * (r->len + 5), leaf2 = r->e2 + el + lam * (r->len2 + 5);
+        uint8_t lm = 1;
+        if (leaf2 < leaf) {
+            leaf = leaf2;
+            lm = 5;
+        }
+        if (r->kid < 0 || r->level >= p->max_lg) {
+            p->mark[n] = lm;
+            p->cost[n] = leaf;
+            continue;
+        }
+        size_t k0 = (size_t)r->kid;
+        if (k0 <= n || k0 + nk > N)
+            return -1;
+        double br = lam * 4;
+        for (size_t c = 0; c < nk; c++)
+            br += p->cost[k0 + c];
+        int force = n == 0 && ms->rank == 3;
+        p->mark[n] = !force && leaf <= br ? lm : 0;
+        p->cost[n] = p->mark[n] ? leaf : br;
+    }
+    return 0;
+}
+
 /* Error and bytes of the pruned tree (mirrors counted as their partners). */
 static void tally(const tt_master *ms, const uint8_t *mark, size_t n, double *err, double *bytes)
 {
@@ -87,7 +127,8 @@ double tt_prune(const tt_master *ms, double lam, int max_lg, uint8_t *mark, doub
                 double *err)
 {
     pr p = {.ms = ms, .lam = lam, .max_lg = max_lg, .mark = mark, .cost = cost};
-    dp(&p, 0);
+    if (dp_flat(&p))
+        dp(&p, 0);
     double e = 0, b = 0;
     tally(ms, mark, 0, &e, &b);
     if (err)
