@@ -55,8 +55,34 @@ typedef struct item {
     agg a;
 } item;
 
+/* TT3's cell weights by level: tt_weight of a rank-3 cell depends on its level and its
+ * incident index ix[0] alone, and the cells a depth-first walk visits at one level come in
+ * runs of the same ix[0] (four of a branch's eight children share it). */
+#define WM_LEVELS 13 /* TT3: levels 0 … 12 */
+typedef struct wmemo {
+    uint32_t ix0[WM_LEVELS];
+    double w[WM_LEVELS];
+    uint8_t ok[WM_LEVELS];
+} wmemo;
+
+/* tt_weight(fn, lo, wd) of the cell (level, ix), from m when it holds that cell's
+ * incident index at that level (the same value: the same call made before). */
+static double weight_at(const tt_fn *fn, wmemo *m, int level, const uint32_t *ix, const double *lo,
+                        double wd)
+{
+    if (fn->rank != 3 || level >= WM_LEVELS)
+        return tt_weight(fn, lo, wd);
+    if (!m->ok[level] || m->ix0[level] != ix[0]) {
+        m->w[level] = tt_weight(fn, lo, wd);
+        m->ix0[level] = ix[0];
+        m->ok[level] = 1;
+    }
+    return m->w[level];
+}
+
 typedef struct worker {
     tt_master *ms;
+    wmemo wm;
     tt_mnode *nd;
     size_t n, cap;
     size_t evals;
@@ -244,7 +270,7 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
     double wd = 1.0 / (double)(1u << level), lo[4], vol = wd * wd * wd * (R == 4 ? wd : 1);
     for (int d = 0; d < R; d++)
         lo[d] = ix[d] * wd;
-    double W = vol * tt_weight(&ms->fn, lo, wd);
+    double W = vol * weight_at(&ms->fn, &w->wm, level, ix, lo, wd);
     double m = 0, var = 0, spread = 0, lm = 0, lvar = 0;
     float sv = INFINITY; /* above min_lg: always split */
     if (level >= ms->min_lg) {
@@ -458,7 +484,7 @@ static void set_alt(int rank, int dig, tt_mnode *r, const agg *a)
  * leaves up: branches get their m and e from their children, mirror children copy their
  * partner (an earlier sibling). The same sums in the same order as build(), so the values
  * do not depend on whether the master was built at once or refined. */
-static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
+static agg recompute(tt_master *ms, wmemo *wm, size_t n, int level, const uint32_t *ix)
 {
     int R = ms->rank, nk = 1 << R;
     agg sum = {0}, ca[16];
@@ -466,7 +492,7 @@ static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
         double wd = 1.0 / (double)(1u << level), lo[4], vol = wd * wd * wd * (R == 4 ? wd : 1);
         for (int d = 0; d < R; d++)
             lo[d] = ix[d] * wd;
-        leaf_agg(&sum, vol, vol * tt_weight(&ms->fn, lo, wd), &ms->nd[n]);
+        leaf_agg(&sum, vol, vol * weight_at(&ms->fn, wm, level, ix, lo, wd), &ms->nd[n]);
         set_alt(R, ms->digits, &ms->nd[n], &sum);
         return sum;
     }
@@ -486,7 +512,7 @@ static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
             uint32_t cx[4] = {0};
             for (int d = 0; d < R; d++)
                 cx[d] = 2 * ix[d] + ((c >> d) & 1);
-            ca[c] = recompute(ms, k0 + (size_t)c, level + 1, cx);
+            ca[c] = recompute(ms, wm, k0 + (size_t)c, level + 1, cx);
         }
         agg_add(&sum, &ca[c]);
     }
@@ -610,7 +636,8 @@ int tt_master_build(tt_master *ms, int nthreads, void (*progress)(void *, double
     free(tp.items);
     if (rc)
         return rc;
-    ms->qtot = recompute(ms, 0, 0, ix0).C;
+    wmemo wm = {0};
+    ms->qtot = recompute(ms, &wm, 0, 0, ix0).C;
     return 0;
 }
 
@@ -649,7 +676,8 @@ int tt_master_refine(tt_master *ms, double thr, int nthreads, void (*progress)(v
     free(tp.items);
     if (rc)
         return rc;
-    ms->qtot = recompute(ms, 0, 0, ix0).C;
+    wmemo wm = {0};
+    ms->qtot = recompute(ms, &wm, 0, 0, ix0).C;
     return 0;
 }
 
