@@ -690,6 +690,10 @@ static void support_cells(const ip_slice *sl, const ip_qset *q, int h, const dou
 {
     double zin, zout;
     gn_ip_sup_zbounds(q, &zin, &zout);
+    /* w·sc = (M·o)·sc = o·(Mᵀ·sc) for src_to_mesh's orthogonal map M (mesh_to_src is
+     * Mᵀ): one dot product a cell, o unit to a few 1e-16, far inside the zones' 1e-12 */
+    double sc[3];
+    mesh_to_src(sl, q->sc, sc);
     *a0 = res, *a1 = -1, *b0 = res, *b1 = -1;
     for (int a = 0; a < res; a++)
         for (int b = 0; b < res; b++) {
@@ -697,9 +701,7 @@ static void support_cells(const ip_slice *sl, const ip_qset *q, int h, const dou
             double z = cells[3 * k + 2];
             uint8_t c = 0;
             if (z > 0) {
-                double o[3] = {cells[3 * k], cells[3 * k + 1], h ? -z : z}, w[3];
-                src_to_mesh(sl, o, w);
-                double zc = gn_ip_dot(w, q->sc);
+                double zc = cells[3 * k] * sc[0] + cells[3 * k + 1] * sc[1] + (h ? -z : z) * sc[2];
                 c = zc > zin ? 1 : zc < zout ? 0 : 2;
             }
             cls[k] = c;
