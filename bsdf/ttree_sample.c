@@ -82,9 +82,15 @@ void tt_eval_grid(const tt_fn *fn, int ni, const double *xi, int no, const doubl
         double i[3], x[4] = { 0, 0, 0.5, 0.5 }, dummy[3];
         for (int d = 0; d < R - 2; d++)
             x[d] = xi[a * (R - 2) + d];
-        if (R == 3)
-            x[1] = x[2] = 0.5;
-        tt_dirs(fn, x, i, dummy);
+        if (R == 3) { /* tt_dirs' incident direction, without its unused out one */
+            double s = 1 - 2 * TT_FTINY - 2 * x[0];
+            s = s < 0 ? 0 : s > 1 ? 1 : s;
+            i[0] = -s;
+            i[1] = 0;
+            i[2] = fn->zi * sqrt(pos0(1 - s * s));
+        } else {
+            tt_dirs(fn, x, i, dummy);
+        }
         void *sl = (src->slice_new && no > 1) ? src->slice_new(src->ctx, i) : NULL;
         for (int b = 0; b < no; b++) {
             const double *o = scratch + 3 * b;
