@@ -6,7 +6,8 @@
  * term f̂(o, i) (one interpolation at o) so the slice agrees with gn_interp_eval. Also
  * gn_interp_src_table: a slice's forward values on Shirley–Chiu cell centres, each lobe
  * scattered (float, eight cells at a time with AVX2, else four; a polynomial 2^x) onto the
- * cells where it exceeds 1e-4 of its peak, wide lobes onto a coarse table read bilinearly. */
+ * cells where it exceeds 1e-4 of its peak (8 × 8-cell blocks whose bounding box lies outside
+ * its cap skipped), wide lobes onto a coarse table read bilinearly. */
 #include "internal.h"
 
 #include <math.h>
