@@ -55,8 +55,34 @@ typedef struct item {
     agg a;
 } item;
 
+/* TT3's cell weights by level: tt_weight of a rank-3 cell depends on its level and its
+ * incident index ix[0] alone, and the cells a depth-first walk visits at one level come in
+ * runs of the same ix[0] (four of a branch's eight children share it). */
+#define WM_LEVELS 13 /* TT3: levels 0 … 12 */
+typedef struct wmemo {
+    uint32_t ix0[WM_LEVELS];
+    double w[WM_LEVELS];
+    uint8_t ok[WM_LEVELS];
+} wmemo;
+
+/* tt_weight(fn, lo, wd) of the cell (level, ix), from m when it holds that cell's
+ * incident index at that level (the same value: the same call made before). */
+static double weight_at(const tt_fn *fn, wmemo *m, int level, const uint32_t *ix, const double *lo,
+                        double wd)
+{
+    if (fn->rank != 3 || level >= WM_LEVELS)
+        return tt_weight(fn, lo, wd);
+    if (!m->ok[level] || m->ix0[level] != ix[0]) {
+        m->w[level] = tt_weight(fn, lo, wd);
+        m->ix0[level] = ix[0];
+        m->ok[level] = 1;
+    }
+    return m->w[level];
+}
+
 typedef struct worker {
     tt_master *ms;
+    wmemo wm;
     tt_mnode *nd;
     size_t n, cap;
     size_t evals;
@@ -109,10 +135,17 @@ static int pool_add(worker *w, size_t n, size_t *first)
     return 0;
 }
 
+/* max(v, 0), NaN as 0: fmax(v, 0) without libm's call (the same value, up to the sign
+ * of a zero, which no sum or comparison here tells apart). */
+static inline double pos0(double v)
+{
+    return v > 0 ? v : 0;
+}
+
 /* ln(v + ε), negative values as 0: the log error's variable. */
 static double lnv(double v)
 {
-    return log(fmax(v, 0) + TT_LEPS);
+    return log(pos0(v) + TT_LEPS);
 }
 
 /* Sample a cell on an s^rank stratified grid; returns the mean, *var the population
@@ -140,8 +173,8 @@ static double sample_cell(worker *w, const double *lo, double wd, int s, double 
     double sum = 0, mn = w->v[0], mx = w->v[0];
     for (int k = 0; k < n; k++) {
         sum += w->v[k];
-        mn = fmin(mn, w->v[k]);
-        mx = fmax(mx, w->v[k]);
+        mn = w->v[k] < mn ? w->v[k] : mn; /* finite values (tt_eval_grid) */
+        mx = w->v[k] > mx ? w->v[k] : mx;
     }
     double m = sum / n, ss = 0;
     for (int k = 0; k < n; k++)
@@ -174,7 +207,7 @@ static void leaf_agg(agg *a, double vol, double W, const tt_mnode *r)
     /* el = W·(lvar + (lb − ln(m + ε))²) */
     double d = (double)r->lb - lnv(m);
     a->LB = W * r->lb;
-    a->LC = W * (double)r->lb * r->lb + fmax((double)r->el - W * d * d, 0);
+    a->LC = W * (double)r->lb * r->lb + pos0((double)r->el - W * d * d);
 }
 
 static void agg_add(agg *s, const agg *a)
@@ -204,9 +237,9 @@ static tt_mnode branch_node(int dig, int32_t kid, int level, const agg *a)
     double m = keep_digits(dig, a->V > 0 ? a->M1 / a->V : 0);
     double e = a->C - 2 * m * a->B + m * m * a->A;
     r.m = (float)m;
-    r.e = (float)fmax(e, 0);
+    r.e = (float)pos0(e);
     double L = lnv(m);
-    r.el = (float)fmax(a->LC - 2 * L * a->LB + L * L * a->A, 0);
+    r.el = (float)pos0(a->LC - 2 * L * a->LB + L * L * a->A);
     r.lb = (float)(a->A > 0 ? a->LB / a->A : L);
     r.len = val_len(r.m);
     return r;
@@ -233,10 +266,11 @@ static tt_mnode build(worker *w, int level, const uint32_t *ix, int self, agg *a
 {
     tt_master *ms = w->ms;
     int R = ms->rank, nk = 1 << R;
-    double wd = ldexp(1.0, -level), lo[4], vol = pow(wd, R);
+    /* 2^−level (level ≤ 12) and its powers: exact, as ldexp and pow gave them */
+    double wd = 1.0 / (double)(1u << level), lo[4], vol = wd * wd * wd * (R == 4 ? wd : 1);
     for (int d = 0; d < R; d++)
         lo[d] = ix[d] * wd;
-    double W = vol * tt_weight(&ms->fn, lo, wd);
+    double W = vol * weight_at(&ms->fn, &w->wm, level, ix, lo, wd);
     double m = 0, var = 0, spread = 0, lm = 0, lvar = 0;
     float sv = INFINITY; /* above min_lg: always split */
     if (level >= ms->min_lg) {
@@ -442,7 +476,7 @@ static void set_alt(int rank, int dig, tt_mnode *r, const agg *a)
         return; /* within 1 %: a cell's value stays its mean to a few per cent */
     double m = m2;
     r->m2 = m2;
-    r->e2 = (float)fmax(a->C - 2 * m * a->B + m * m * a->A, 0);
+    r->e2 = (float)pos0(a->C - 2 * m * a->B + m * m * a->A);
     r->len2 = val_len(m2);
 }
 
@@ -450,15 +484,15 @@ static void set_alt(int rank, int dig, tt_mnode *r, const agg *a)
  * leaves up: branches get their m and e from their children, mirror children copy their
  * partner (an earlier sibling). The same sums in the same order as build(), so the values
  * do not depend on whether the master was built at once or refined. */
-static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
+static agg recompute(tt_master *ms, wmemo *wm, size_t n, int level, const uint32_t *ix)
 {
     int R = ms->rank, nk = 1 << R;
     agg sum = {0}, ca[16];
     if (ms->nd[n].kid < 0) {
-        double wd = ldexp(1.0, -level), lo[4], vol = pow(wd, R);
+        double wd = 1.0 / (double)(1u << level), lo[4], vol = wd * wd * wd * (R == 4 ? wd : 1);
         for (int d = 0; d < R; d++)
             lo[d] = ix[d] * wd;
-        leaf_agg(&sum, vol, vol * tt_weight(&ms->fn, lo, wd), &ms->nd[n]);
+        leaf_agg(&sum, vol, vol * weight_at(&ms->fn, wm, level, ix, lo, wd), &ms->nd[n]);
         set_alt(R, ms->digits, &ms->nd[n], &sum);
         return sum;
     }
@@ -478,7 +512,7 @@ static agg recompute(tt_master *ms, size_t n, int level, const uint32_t *ix)
             uint32_t cx[4] = {0};
             for (int d = 0; d < R; d++)
                 cx[d] = 2 * ix[d] + ((c >> d) & 1);
-            ca[c] = recompute(ms, k0 + (size_t)c, level + 1, cx);
+            ca[c] = recompute(ms, wm, k0 + (size_t)c, level + 1, cx);
         }
         agg_add(&sum, &ca[c]);
     }
@@ -602,7 +636,8 @@ int tt_master_build(tt_master *ms, int nthreads, void (*progress)(void *, double
     free(tp.items);
     if (rc)
         return rc;
-    ms->qtot = recompute(ms, 0, 0, ix0).C;
+    wmemo wm = {0};
+    ms->qtot = recompute(ms, &wm, 0, 0, ix0).C;
     return 0;
 }
 
@@ -641,7 +676,8 @@ int tt_master_refine(tt_master *ms, double thr, int nthreads, void (*progress)(v
     free(tp.items);
     if (rc)
         return rc;
-    ms->qtot = recompute(ms, 0, 0, ix0).C;
+    wmemo wm = {0};
+    ms->qtot = recompute(ms, &wm, 0, 0, ix0).C;
     return 0;
 }
 

@@ -6,7 +6,8 @@
  * term f̂(o, i) (one interpolation at o) so the slice agrees with gn_interp_eval. Also
  * gn_interp_src_table: a slice's forward values on Shirley–Chiu cell centres, each lobe
  * scattered (float, eight cells at a time with AVX2, else four; a polynomial 2^x) onto the
- * cells where it exceeds 1e-4 of its peak, wide lobes onto a coarse table read bilinearly. */
+ * cells where it exceeds 1e-4 of its peak (8 × 8-cell blocks whose bounding box lies outside
+ * its cap skipped), wide lobes onto a coarse table read bilinearly. */
 #include "internal.h"
 
 #include <math.h>
@@ -280,9 +281,43 @@ static double slice_eval(void *p, const double o[3])
     return gn_ip_recip(sl->conf, f, co, gn_ip_eval_fwd(sl->ip, v, sl->ipab));
 }
 
-/* The cell centres of a res × res table in map's layout (gn_interp_table_cell), from x's
- * cache when it was made for res and map, else made into *own (the caller frees it). NULL
- * when out of memory. */
+/* The splat kernels' view of a res × res table's cells (after table_cells' doubles, in
+ * one block): float planes x, y, z of rows padded to rs = a multiple of 8 (pads 0), then
+ * per block of 8 rows × 8 columns (row block A, column group B at (A·rs/8 + B)·6) the
+ * bounding box (x, y, z min, then max) of its real cells' floats (pads left out; an empty
+ * box, min > max, where it has none). */
+static size_t planes_floats(int res)
+{
+    size_t rs = (size_t)((res + 7) & ~7), nbr = (size_t)(res + 7) / 8;
+    return 3 * (size_t)res * rs + nbr * (rs / 8) * 6;
+}
+
+static void planes_make(int res, const double *cells, float *f)
+{
+    int rs = (res + 7) & ~7, nbc = rs / 8;
+    size_t np = (size_t)res * rs, nb = (size_t)((res + 7) / 8) * (size_t)nbc;
+    float *cx = f, *cy = cx + np, *cz = cy + np, *box = cz + np;
+    memset(f, 0, 3 * np * sizeof *f);
+    for (size_t j = 0; j < nb; j++)
+        for (int d = 0; d < 3; d++)
+            box[6 * j + d] = HUGE_VALF, box[6 * j + 3 + d] = -HUGE_VALF;
+    for (int a = 0; a < res; a++)
+        for (int b = 0; b < res; b++) {
+            const double *p = cells + 3 * ((size_t)a * res + b);
+            size_t j = (size_t)a * rs + b;
+            cx[j] = (float)p[0], cy[j] = (float)p[1], cz[j] = (float)p[2];
+            float v[3] = {cx[j], cy[j], cz[j]};
+            float *bx = box + 6 * ((size_t)(a >> 3) * nbc + (size_t)(b >> 3));
+            for (int d = 0; d < 3; d++) {
+                bx[d] = v[d] < bx[d] ? v[d] : bx[d];
+                bx[3 + d] = v[d] > bx[3 + d] ? v[d] : bx[3 + d];
+            }
+        }
+}
+
+/* The cell centres of a res × res table in map's layout (gn_interp_table_cell), followed
+ * by their planes (planes_make), from x's cache when it was made for res and map, else
+ * made into *own (the caller frees it). NULL when out of memory. */
 static const double *table_cells(ip_src *x, int res, int map, double **own)
 {
     *own = NULL;
@@ -299,12 +334,13 @@ static const double *table_cells(ip_src *x, int res, int map, double **own)
     if (c)
         return c;
     size_t n = (size_t)res * (size_t)res;
-    double *t = malloc(3 * n * sizeof *t);
+    double *t = malloc(3 * n * sizeof *t + planes_floats(res) * sizeof(float));
     if (!t)
         return NULL;
     for (int a = 0; a < res; a++)
         for (int b = 0; b < res; b++)
             gn_interp_table_cell(map, res, a, b, t + 3 * ((size_t)a * res + b));
+    planes_make(res, t, (float *)(t + 3 * n));
     if (make) {
         pthread_mutex_lock(&ip->lock);
         int have = -1, fr = -1; /* another thread may have made it meanwhile */
@@ -456,15 +492,17 @@ int gn_interp_src_conf(const gn_bsdf_src *src, const double i[3], double *conf)
 }
 
 /* One table's float planes for the splats: cell centres as x, y, z planes in rows padded to
- * a multiple of 4 floats (pads 0, never read back), and the accumulators of both out
- * hemispheres (acc + h·np). */
+ * a multiple of 8 floats (pads 0, never read back; made once per size and layout with the
+ * cells), and the accumulators of both out hemispheres (acc + h·np). */
 typedef struct splat_grid {
     int res, rs; /* rs: a multiple of 8 */
     int map;     /* GN_TAB_* */
     int avx2;    /* the CPU has AVX2: eight cells at a time */
     size_t np;
-    float *acc, *cx, *cy, *cz;
+    float *acc;
+    const float *cx, *cy, *cz;
     const double *cells; /* table_cells' (x, y, z) per cell */
+    const float *box;    /* planes_make's 8 × 8-cell bounding boxes */
 } splat_grid;
 
 /* Allocates g for res (cells from x's cache or own, *own to free); GN_ENOMEM. */
@@ -474,7 +512,7 @@ static int grid_new(ip_src *x, int res, int map, splat_grid *g, double **own)
     g->map = map;
     g->rs = (res + 7) & ~7;
     g->np = (size_t)res * (size_t)g->rs;
-    g->acc = calloc(5 * g->np + 8, sizeof *g->acc);
+    g->acc = calloc(2 * g->np + 8, sizeof *g->acc);
 #ifdef SPLAT_AVX2
     g->avx2 = __builtin_cpu_supports("avx2");
 #else
@@ -487,14 +525,26 @@ static int grid_new(ip_src *x, int res, int map, splat_grid *g, double **own)
         g->acc = NULL;
         return GN_ENOMEM;
     }
-    g->cx = g->acc + 2 * g->np, g->cy = g->cx + g->np, g->cz = g->cy + g->np;
-    for (int a = 0; a < res; a++)
-        for (int b = 0; b < res; b++) {
-            const double *p = cells + 3 * ((size_t)a * res + b);
-            size_t j = (size_t)a * g->rs + b;
-            g->cx[j] = (float)p[0], g->cy[j] = (float)p[1], g->cz[j] = (float)p[2];
-        }
+    const float *f = (const float *)(cells + 3 * (size_t)res * (size_t)res);
+    g->cx = f, g->cy = f + g->np, g->cz = f + 2 * g->np, g->box = f + 3 * g->np;
     return 0;
+}
+
+/* Whether block box bx (splat_grid.box) lies surely outside the cap of a lobe centred at
+ * c (its float centre, z signed for the hemisphere, in double) whose squared chord is
+ * qmax: its least squared distance to c exceeds lim = qmax·(1 + 1e-5) + 1e-9, a margin far
+ * above the kernels' float rounding of |c − o|² (a few 1e-7 relative), so every cell of it
+ * would get 0 there: skipping it leaves the table as it is, bit for bit. An empty box
+ * (min +∞, max −∞) is at distance +∞. */
+static inline int box_out(const float *bx, const double c[3], double lim)
+{
+    double q = 0;
+    for (int d = 0; d < 3; d++) {
+        double lo = bx[d], hi = bx[3 + d];
+        double e = c[d] < lo ? lo - c[d] : c[d] > hi ? c[d] - hi : 0;
+        q += e * e;
+    }
+    return q > lim;
 }
 
 /* Adds lobe l (centre c in src's frame, zs the sign of its hemisphere's z) to the cells of
@@ -546,13 +596,29 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
     /* whole 8-cell groups, ≤ rs, for both kernels: the same cells (in-cap cells just
      * outside the box are reached by a group) make the same table */
     int bs = b0 & ~7, be = (b1 + 8) & ~7;
+    /* by blocks of 8 rows: each run of column groups whose boxes may meet the cap (the
+     * box's corners of a cap's bounding box mostly do not: 62 % of the groups it spans
+     * for walter-iso's tables) */
+    int nbc = rs / 8;
+    double lc[3] = {sl.x, sl.y, sl.z}, lim = (double)sl.qmax * (1 + 1e-5) + 1e-9;
+    for (int A = a0 >> 3; A <= a1 >> 3; A++) {
+        int ra = A * 8 > a0 ? A * 8 : a0, rb = A * 8 + 7 < a1 ? A * 8 + 7 : a1;
+        const float *brow = g->box + 6 * (size_t)A * nbc;
+        for (int B = bs >> 3; B < be >> 3; B++) {
+            if (box_out(brow + 6 * B, lc, lim))
+                continue;
+            int E = B + 1;
+            while (E < be >> 3 && !box_out(brow + 6 * E, lc, lim))
+                E++;
 #ifdef SPLAT_AVX2
-    if (g->avx2) {
-        splat_rows8(ah, g->cx, g->cy, g->cz, rs, &sl, a0, a1, bs, be);
-        return;
-    }
+            if (g->avx2)
+                splat_rows8(ah, g->cx, g->cy, g->cz, rs, &sl, ra, rb, 8 * B, 8 * E);
+            else
 #endif
-    splat_rows4(ah, g->cx, g->cy, g->cz, rs, &sl, a0, a1, bs, be);
+                splat_rows4(ah, g->cx, g->cy, g->cz, rs, &sl, ra, rb, 8 * B, 8 * E);
+            B = E;
+        }
+    }
 }
 
 /* Two resolutions: a lobe whose σ spans at least TAB_WIDE cells of the coarse table
@@ -625,6 +691,10 @@ static void support_cells(const ip_slice *sl, const ip_qset *q, int h, const dou
 {
     double zin, zout;
     gn_ip_sup_zbounds(q, &zin, &zout);
+    /* w·sc = (M·o)·sc = o·(Mᵀ·sc) for src_to_mesh's orthogonal map M (mesh_to_src is
+     * Mᵀ): one dot product a cell, o unit to a few 1e-16, far inside the zones' 1e-12 */
+    double sc[3];
+    mesh_to_src(sl, q->sc, sc);
     *a0 = res, *a1 = -1, *b0 = res, *b1 = -1;
     for (int a = 0; a < res; a++)
         for (int b = 0; b < res; b++) {
@@ -632,9 +702,7 @@ static void support_cells(const ip_slice *sl, const ip_qset *q, int h, const dou
             double z = cells[3 * k + 2];
             uint8_t c = 0;
             if (z > 0) {
-                double o[3] = {cells[3 * k], cells[3 * k + 1], h ? -z : z}, w[3];
-                src_to_mesh(sl, o, w);
-                double zc = gn_ip_dot(w, q->sc);
+                double zc = cells[3 * k] * sc[0] + cells[3 * k + 1] * sc[1] + (h ? -z : z) * sc[2];
                 c = zc > zin ? 1 : zc < zout ? 0 : 2;
             }
             cls[k] = c;
