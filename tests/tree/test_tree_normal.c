@@ -46,13 +46,9 @@ static double tree_albedo(const gn_ttree *t, const double i[3], int rev, int n)
 int main(void)
 {
     gn_walter w;
-    CHECK(gn_walter_init(&w, &TT_ISO, NULL) == 0);
     gn_bsdf_src src;
-    gn_walter_src(&w, &src);
     gn_ttree_opts o;
-    gn_ttree_opts_default(&o);
-    o.rank = 3;
-    o.nthreads = 2;
+    tt_setup(&TT_ISO, 3, &w, &src, &o);
     o.max_bytes = 440000;
     gn_ttree t;
     gn_ttree_init(&t, 3);

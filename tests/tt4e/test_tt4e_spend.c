@@ -25,13 +25,9 @@
 int main(void)
 {
     gn_walter w;
-    CHECK(gn_walter_init(&w, &TT_ANISO, NULL) == 0);
     gn_bsdf_src src;
-    gn_walter_src(&w, &src);
     gn_ttree_opts o;
-    gn_ttree_opts_default(&o);
-    o.rank = 4;
-    o.nthreads = 2;
+    tt_setup(&TT_ANISO, 4, &w, &src, &o);
     o.max_lg = TT4E_LG;
     o.deep_lg = TT4E_DEEP;
     o.error_budget = 0.001; /* unreachable: the bound decides */

@@ -88,13 +88,9 @@ static int deep_cells(const gn_ttree *t, size_t n, int level, const double *org,
 int main(void)
 {
     gn_walter w;
-    CHECK(gn_walter_init(&w, &TT_ANISO, NULL) == 0);
     gn_bsdf_src src;
-    gn_walter_src(&w, &src);
     gn_ttree_opts o;
-    gn_ttree_opts_default(&o);
-    o.rank = 4;
-    o.nthreads = 2;
+    tt_setup(&TT_ANISO, 4, &w, &src, &o);
     gn_err e = { 0 };
 
     /* the uniform reference: 2^4, every varying cell kept */

@@ -19,13 +19,9 @@ static void rdir_front(double v[3])
 int main(void)
 {
     gn_walter w;
-    CHECK(gn_walter_init(&w, &TT_ANISO, NULL) == 0);
     gn_bsdf_src src;
-    gn_walter_src(&w, &src);
     gn_ttree_opts o;
-    gn_ttree_opts_default(&o);
-    o.rank = 4;
-    o.nthreads = 2;
+    tt_setup(&TT_ANISO, 4, &w, &src, &o);
     gn_err e = { 0 };
 
     /* the uniform reference: 2^4 per dimension, every varying cell kept */

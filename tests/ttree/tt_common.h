@@ -2,7 +2,8 @@
  * tests/data/gen_mountain.c, building a tree of a gn_walter source, the tree's
  * directional albedo at an incident grid position by summing cell values × projected
  * solid angle (π × area) over a regular out grid finer than every leaf (so the sum is the
- * exact Σ cell mean × cell measure), and a progress recorder. */
+ * exact Σ cell mean × cell measure), a progress recorder, and the usual set-up of a
+ * tree build from one of the parameter sets. */
 #ifndef GN_TT_COMMON_H
 #define GN_TT_COMMON_H
 
@@ -18,6 +19,18 @@ static const gn_walter_params TT_ANISO = { .model = GN_MODEL_ANISO, .kd = 0.02, 
                                            .alpha_ry = 0.2, .kst = 0.85, .f0t = 0.04,
                                            .alpha_t = 0.15, .eta_i = 1, .eta_o = 1.5,
                                            .kdt = 0 };
+
+/* A build of rank R from the model p on 2 threads: the model in *w, its source in *src,
+ * the default options with that rank in *o (a failure is a CHECK failure). */
+static inline void tt_setup(const gn_walter_params *p, int R, gn_walter *w, gn_bsdf_src *src,
+                            gn_ttree_opts *o)
+{
+    CHECK(gn_walter_init(w, p, NULL) == 0);
+    gn_walter_src(w, src);
+    gn_ttree_opts_default(o);
+    o->rank = R;
+    o->nthreads = 2;
+}
 
 typedef struct tt_prog {
     int calls, monotone;
