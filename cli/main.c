@@ -43,7 +43,8 @@ static void usage(FILE *f)
  * fresh mappings and gives freed heap tops back at once, so every stage that allocates a
  * table per incidence or per tree paid its page faults again (interp walter-iso: 30 000
  * faults, a third of them repeats). Large blocks now come from the heap and freed memory
- * stays for the next one; the peak RSS is unchanged, it is only kept until exit. */
+ * stays for the next one until exit, at some cost in peak RSS (TT3 at 440 kB: 163 MB
+ * before, 159–199 MB after; the aniso TT4 94 MB against 88 MB). */
 static void keep_heap(void)
 {
     mallopt(M_MMAP_THRESHOLD, 256 << 20);
