@@ -45,4 +45,5 @@ void gn_walter_src(const gn_walter *m, gn_bsdf_src *src)
     src->slice_new = walter_slice_new;
     src->slice_eval = walter_slice_eval;
     src->slice_free = walter_slice_free;
+    src->recip_refl = 0; /* no bitwise promise: every field set, whatever src held */
 }
