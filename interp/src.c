@@ -563,8 +563,8 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
         /* cells within the cap: their disk points lie within the chord of the cap radius
          * of c's (projection to the disk is 1-Lipschitz); the concentric map's square
          * coordinates (a = r, b = (4/π)·r·φ in its octant, [−1,1]²) have |∇a| = 1 and
-         * |∇b| = (4/π)√(1 + φ²) ≤ √(16/π² + 1) < 1.28, halved for [0,1]²: each moves at
-         * most 0.64× the chord; + 1.5 cells */
+         * |∇b| = (4/π)√(1 + φ²) ≤ √(16/π² + 1) < 1.62, halved for [0,1]²: each moves at
+         * most 0.81× the chord; + 1.5 cells */
         double chord = sqrt(2 * (1 - cmin)), sq[2];
         double pr = hypot(c[0], c[1]), px = c[0], py = c[1];
         if (g->map == GN_TAB_EQUAL_AREA) {
@@ -577,7 +577,7 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
         if (pr > 1)
             px /= pr, py /= pr;
         gn_sc_disk_to_square(px, py, sq);
-        double hw = 0.64 * chord * res + 1.5;
+        double hw = 0.81 * chord * res + 1.5;
         a0 = (int)floor(sq[0] * res - 0.5 - hw), a1 = (int)ceil(sq[0] * res - 0.5 + hw);
         b0 = (int)floor(sq[1] * res - 0.5 - hw), b1 = (int)ceil(sq[1] * res - 0.5 + hw);
         a0 = a0 < 0 ? 0 : a0, b0 = b0 < 0 ? 0 : b0;

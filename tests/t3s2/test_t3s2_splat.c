@@ -6,12 +6,13 @@
  * equal-area-reflection layouts, the sum in long double over the query's lobes of
  * a·e^{−k|c − o|²/2} where |c − o|² is within the lobe's cap (2(1 − max(cmin, 1 −
  * ln(1e4)/k)), the float inputs the tables are made from), times the support mask, ÷ the
- * cell's cos θ. A lobe in the outer 1 % of its cap (|c − o|² ≥ 0.99 of the bound) may go
- * either way: the splat's bounding box (0.64 × the chord) leaves out such cells now and
- * then (measured here: a 12.6° lobe at 0.9956 of its bound, 1e-4 of its peak, at θi 70°
- * projected; so it was before the blocks); the sums must agree to float rounding (1.5e-5
- * relative plus 1.2e-7 per lobe summed). A skipped block that held a cell of a lobe's cap
- * away from its edge would lose more than 1.2e-4 of that lobe's peak there. */
+ * cell's cos θ. Only a lobe within float rounding of its cap's edge (|c − o|² within
+ * 1e-5 relative of the bound) may go either way; the sums must agree to float rounding
+ * (1.5e-5 relative plus 1.2e-7 per lobe summed). (With the splat's bounding box at 0.64 ×
+ * the chord, below the concentric map's Lipschitz bound 0.81, this failed: a 12.6° lobe
+ * at 0.9956 of its bound, 1e-4 of its peak, missing at θi 70° projected.) A skipped block that held
+ * a cell of a lobe's cap away from its edge would lose more than 1.2e-4 of that lobe's peak there.
+ */
 #include "check.h"
 #include "../interp/interp_tu.h"
 #include "../../interp/internal.h"
@@ -91,7 +92,7 @@ static void one(const gn_interp *ip, const gn_bsdf_src *src, const double i[3], 
                     long double cmin = fmaxl(l->cmin, 1 - LNCUT / l->k);
                     long double qmax = (float)(2 * (1 - (double)cmin));
                     long double v = (long double)(float)l->a * expl(-0.5L * l->k * qd);
-                    if (qd <= qmax * 0.99L)
+                    if (qd <= qmax * (1 - 1e-5L) - 1e-9L)
                         in += v, nin++;
                     else if (qd <= qmax * (1 + 1e-5L) + 1e-9L)
                         edge += v, nin++, st->edge++;
@@ -112,8 +113,7 @@ static void one(const gn_interp *ip, const gn_bsdf_src *src, const double i[3], 
                     if (st->bad < 5)
                         printf("  θi %.1f° res %d map %d h %d cell (%d, %d): table %.9g, sum "
                                "%.9Lg … %.9Lg (%ld lobes)\n",
-                               acos(fabs(i[2])) * 180 / M_PI, res, map, h, a, b, got, lo, hi,
-                               nin);
+                               acos(fabs(i[2])) * 180 / M_PI, res, map, h, a, b, got, lo, hi, nin);
                     st->bad++;
                 }
                 double r = (double)(ex / tol);
