@@ -19,8 +19,8 @@ int cli_fail(const char *cmd, const gn_err *e)
     return CLI_FAIL;
 }
 
-int cli_parse(int argc, char **argv, int first, const cli_opt *opts, size_t nopts,
-              const char **pos, int maxpos, int *npos, const char *usage)
+int cli_parse(int argc, char **argv, int first, const cli_opt *opts, size_t nopts, const char **pos,
+              int maxpos, int *npos, const char *usage)
 {
     const char *cmd = argv[first - 1];
     *npos = 0;
@@ -29,8 +29,8 @@ int cli_parse(int argc, char **argv, int first, const cli_opt *opts, size_t nopt
         const char *a = argv[k];
         if (only_pos || a[0] != '-' || strcmp(a, "-") == 0) {
             if (*npos >= maxpos) {
-                fprintf(stderr, "gonio %s: too many arguments (at most %d; gonio %s --help)\n",
-                        cmd, maxpos, cmd);
+                fprintf(stderr, "gonio %s: too many arguments (at most %d; gonio %s --help)\n", cmd,
+                        maxpos, cmd);
                 return CLI_USAGE;
             }
             pos[(*npos)++] = a;
@@ -102,4 +102,13 @@ void cli_angle_name(char *buf, size_t n, double a, int width)
         snprintf(buf, n, "%0*d", width, (int)a);
     else
         gn_fmt_double(buf, n, a);
+}
+
+int cli_readable(const char *path, gn_err *e)
+{
+    FILE *f = gn_fopen_regular(path, e);
+    if (!f)
+        return e->code ? e->code : GN_EIO;
+    fclose(f);
+    return 0;
 }

@@ -19,16 +19,25 @@ typedef struct cli_opt {
     int maxlist;
 } cli_opt;
 
-#define CLI_VAL(n, p) {.name = (n), .val = (p)}
-#define CLI_FLAG(n, p) {.name = (n), .flag = (p)}
-#define CLI_LIST(n, arr, cnt, max) {.name = (n), .list = (arr), .nlist = (cnt), .maxlist = (max)}
+#define CLI_VAL(n, p)                                                                              \
+    {                                                                                              \
+        .name = (n), .val = (p)                                                                    \
+    }
+#define CLI_FLAG(n, p)                                                                             \
+    {                                                                                              \
+        .name = (n), .flag = (p)                                                                   \
+    }
+#define CLI_LIST(n, arr, cnt, max)                                                                 \
+    {                                                                                              \
+        .name = (n), .list = (arr), .nlist = (cnt), .maxlist = (max)                               \
+    }
 
-/* Parse argv[first..argc) into opts (one-letter names are written "-o V", longer ones "--name V") and positional arguments (collected into pos, which
- * has room for maxpos entries). Returns CLI_OK, CLI_USAGE (message printed with the
- * usage text; more than maxpos positionals: one line "too many arguments") or CLI_HELP
- * (usage printed on stdout; the caller exits 0). "--" ends options. */
-int cli_parse(int argc, char **argv, int first, const cli_opt *opts, size_t nopts,
-              const char **pos, int maxpos, int *npos, const char *usage);
+/* Parse argv[first..argc) into opts (one-letter names are written "-o V", longer ones "--name V")
+ * and positional arguments (collected into pos, which has room for maxpos entries). Returns CLI_OK,
+ * CLI_USAGE (message printed with the usage text; more than maxpos positionals: one line "too many
+ * arguments") or CLI_HELP (usage printed on stdout; the caller exits 0). "--" ends options. */
+int cli_parse(int argc, char **argv, int first, const cli_opt *opts, size_t nopts, const char **pos,
+              int maxpos, int *npos, const char *usage);
 
 /* Print "gonio CMD: message" on stderr and return CLI_FAIL. */
 int cli_fail(const char *cmd, const gn_err *e);
@@ -40,6 +49,11 @@ int cli_usage(const char *cmd, const char *usage, const char *msg);
  * shortest round-trip form. */
 void cli_angle_name(char *buf, size_t n, double a, int width);
 
+/* 0 when path opens for reading as a regular file; else a GN_E code with "path: cannot
+ * open: reason" or "path: not a regular file (a directory)" in e — checked before a
+ * reader whose own message would be vaguer, or before a long build. */
+int cli_readable(const char *path, gn_err *e);
+
 /* Parse a positive run id; 0 on success. */
 int cli_run_id(const char *s, long long *id);
 
@@ -49,8 +63,8 @@ int cmd_runs(int argc, char **argv);
 int cmd_show(int argc, char **argv);
 int cmd_sim(int argc, char **argv);
 int cmd_sim_serve(int argc, char **argv);
-int cmd_sim_plan(const char *plan, const char *config, const char *seed, const char *out,
-                 int raw, int json);
+int cmd_sim_plan(const char *plan, const char *config, const char *seed, const char *out, int raw,
+                 int json);
 int cmd_plan(int argc, char **argv);
 int cmd_submit(int argc, char **argv);
 int cmd_status(int argc, char **argv);

@@ -3,12 +3,14 @@
  * the BSDF in sr⁻¹ one value per line with round-trip precision. REPR is a Walter fit written
  * by `gonio fit walter --out` or an interpolant written by `gonio interp -o` (angles in
  * pab-opto degrees, θ > 90: back side), or an LBNL/RADIANCE BSDF XML file (tensor tree or
- * Klems; recognised by a first non-blank '<'; post/repr.c tells the kinds apart), whose angles are in the file's own frame: (θ, φ) → (sin θ cos φ,
- * sin θ sin φ, cos θ), both directions pointing away from the surface, and the value is the
- * one RADIANCE's bsdfquery prints for the vector pair "i o" (gn_bxml_eval). */
+ * Klems; recognised by a first non-blank '<'; post/repr.c tells the kinds apart), whose angles are
+ * in the file's own frame: (θ, φ) → (sin θ cos φ, sin θ sin φ, cos θ), both directions pointing
+ * away from the surface, and the value is the one RADIANCE's bsdfquery prints for the vector pair
+ * "i o" (gn_bxml_eval). */
 #include "cli.h"
 #include "post.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,13 +26,44 @@ static const char usage_text[] =
     "  angles are in the file's frame, v = (sin t cos p, sin t sin p, cos t); the value is the\n"
     "  one RADIANCE's bsdfquery prints for the input line \"i o\" (printed here unrounded).\n";
 
-static int angle(const char *s, double lo, double hi, double *v)
+static const char *const angle_name[4] = {"theta_i", "phi_i", "theta_o", "phi_o"};
+
+/* Angle k (theta_i, phi_i, theta_o, phi_o) from the text s: theta in 0..180, phi finite.
+ * 0 ok; −1 with the reason, naming the angle and the text, in msg. */
+static int angle(const char *s, int k, double *v, char *msg, size_t n)
 {
     char *end;
     double x = strtod(s, &end);
-    if (end == s || *end || !(x >= lo && x <= hi))
+    int theta = k % 2 == 0;
+    if (end == s || *end || isspace((unsigned char)*s) || isnan(x))
+        snprintf(msg, n, "%s '%s' is not a number", angle_name[k], s);
+    else if (theta && !(x >= 0 && x <= 180))
+        snprintf(msg, n, "%s %s is outside 0..180", angle_name[k], s);
+    else if (!isfinite(x))
+        snprintf(msg, n, "%s %s is not finite", angle_name[k], s);
+    else {
+        *v = x;
+        return 0;
+    }
+    return -1;
+}
+
+/* The four angles of one stdin line (already stripped of its newline); 0 ok, −1 with
+ * the reason in msg. */
+static int parse_line(char *p, double a[4], char *msg, size_t n)
+{
+    char *tok[5];
+    int nt = 0;
+    for (char *t = strtok(p, " \t\r"); t && nt < 5; t = strtok(NULL, " \t\r"))
+        tok[nt++] = t;
+    if (nt != 4) {
+        snprintf(msg, n, "expected 4 angles \"theta_i phi_i theta_o phi_o\", found %s%d",
+                 nt > 4 ? "more than " : "", nt > 4 ? 4 : nt);
         return -1;
-    *v = x;
+    }
+    for (int k = 0; k < 4; k++)
+        if (angle(tok[k], k, &a[k], msg, n))
+            return -1;
     return 0;
 }
 
@@ -60,14 +93,15 @@ int cmd_eval(int argc, char **argv)
     if (npos == 2 && strcmp(pos[1], "-") != 0)
         return cli_usage("eval", usage_text, "expected four angles or '-'");
     double a[4];
+    char msg[256];
     if (npos == 5)
         for (int k = 0; k < 4; k++)
-            if (angle(pos[1 + k], k % 2 ? -1e6 : 0, k % 2 ? 1e6 : 180, &a[k]))
-                return cli_usage("eval", usage_text, "angles: theta in 0..180, phi finite");
+            if (angle(pos[1 + k], k, &a[k], msg, sizeof msg))
+                return cli_usage("eval", usage_text, msg);
     gn_err e;
     gn_err_clear(&e);
     gn_repr r;
-    if (gn_repr_open(pos[0], &r, &e))
+    if (cli_readable(pos[0], &e) || gn_repr_open(pos[0], &r, &e))
         return cli_fail("eval", &e);
     char buf[64];
     if (npos == 5) {
@@ -78,21 +112,28 @@ int cmd_eval(int argc, char **argv)
     char line[1024];
     long ln = 0;
     while (fgets(line, sizeof line, stdin)) {
+        size_t len = strlen(line);
+        int whole = len > 0 && line[len - 1] == '\n';
         ln++;
-        char *p = line;
-        while (*p == ' ' || *p == '\t')
-            p++;
-        if (*p == '\n' || *p == '\0' || *p == '#')
-            continue;
-        double ti, pi, to, po;
-        char extra;
-        if (sscanf(p, "%lf %lf %lf %lf %c", &ti, &pi, &to, &po, &extra) != 4 || !(ti >= 0) ||
-            !(ti <= 180) || !(to >= 0) || !(to <= 180) || !isfinite(pi) || !isfinite(po)) {
-            gn_err_set(&e, GN_EFORMAT, "stdin:%ld: expected \"theta_i phi_i theta_o phi_o\"", ln);
+        if (!whole && !feof(stdin)) {
+            gn_err_set(&e, GN_EFORMAT, "stdin:%ld: line longer than %zu bytes", ln,
+                       sizeof line - 2);
             repr_free(&r);
             return cli_fail("eval", &e);
         }
-        printf("%s\n", gn_fmt_double(buf, sizeof buf, value(&r, ti, pi, to, po)));
+        char *p = line;
+        while (*p == ' ' || *p == '\t')
+            p++;
+        if (*p == '\n' || *p == '\r' || *p == '\0' || *p == '#')
+            continue;
+        p[strcspn(p, "\n")] = 0;
+        double v[4];
+        if (parse_line(p, v, msg, sizeof msg)) {
+            gn_err_set(&e, GN_EFORMAT, "stdin:%ld: %s", ln, msg);
+            repr_free(&r);
+            return cli_fail("eval", &e);
+        }
+        printf("%s\n", gn_fmt_double(buf, sizeof buf, value(&r, v[0], v[1], v[2], v[3])));
     }
     repr_free(&r);
     return fflush(stdout) == 0 ? CLI_OK : CLI_FAIL;

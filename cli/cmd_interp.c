@@ -29,18 +29,17 @@ int cmd_interp(int argc, char **argv)
     const char *db = NULL, *run_s = NULL, *out = NULL, *sym = NULL, *cull = NULL;
     const char *hold_s = NULL, *truth_p = NULL, *threads = NULL;
     int json = 0, quiet = 0;
-    cli_opt opts[] = {CLI_VAL("db", &db),          CLI_VAL("run", &run_s),
-                      CLI_VAL("o", &out),          CLI_VAL("out", &out),
-                      CLI_VAL("symmetry", &sym),   CLI_VAL("grazing-cull", &cull),
-                      CLI_VAL("holdout", &hold_s), CLI_VAL("truth", &truth_p),
-                      CLI_VAL("threads", &threads), CLI_FLAG("json", &json),
-                      CLI_FLAG("quiet", &quiet)};
+    cli_opt opts[] = {
+        CLI_VAL("db", &db),          CLI_VAL("run", &run_s),     CLI_VAL("o", &out),
+        CLI_VAL("out", &out),        CLI_VAL("symmetry", &sym),  CLI_VAL("grazing-cull", &cull),
+        CLI_VAL("holdout", &hold_s), CLI_VAL("truth", &truth_p), CLI_VAL("threads", &threads),
+        CLI_FLAG("json", &json),     CLI_FLAG("quiet", &quiet)};
     const char **pos = malloc((size_t)(argc + 1) * sizeof *pos);
     if (!pos)
         return CLI_FAIL;
     int npos = 0;
-    int rc = cli_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], pos, argc, &npos,
-                       usage_text);
+    int rc =
+        cli_parse(argc, argv, 2, opts, sizeof opts / sizeof opts[0], pos, argc, &npos, usage_text);
     if (rc) {
         free(pos);
         return rc;
@@ -52,6 +51,7 @@ int cmd_interp(int argc, char **argv)
     double hold = 0.1, th = 0, cu = 0;
     long long run = 0;
     const char *bad = NULL;
+    char msg[256];
     if (db && (!run_s || cli_run_id(run_s, &run)))
         bad = "--db needs --run RUN (a positive integer)";
     else if (!db && run_s)
@@ -62,11 +62,14 @@ int cmd_interp(int argc, char **argv)
         bad = "no input: --db DB --run RUN or Mountain files";
     else if (!out)
         bad = "-o INTERP is required";
+    else if (!*out)
+        bad = "-o: empty file name";
     else if (sym && gn_symmetry_from_name(sym, &io.symmetry, &e))
         bad = "--symmetry: auto, isotropic, quadrilateral, bilateral, up or anisotropic";
-    else if (cli_num(hold_s, 0, 0.9, &hold) || cli_num(threads, 1, 8, &th) ||
-             cli_num(cull, 0, 60, &cu))
-        bad = "a numeric option is out of range (see --help)";
+    else if (cli_opt_num("holdout", hold_s, 0, 0.9, 0, &hold, msg, sizeof msg) ||
+             cli_opt_num("threads", threads, 1, 8, 1, &th, msg, sizeof msg) ||
+             cli_opt_num("grazing-cull", cull, 0, 60, 0, &cu, msg, sizeof msg))
+        bad = msg;
     if (bad) {
         free(pos);
         return cli_usage("interp", usage_text, bad);
@@ -81,6 +84,10 @@ int cmd_interp(int argc, char **argv)
     gn_interp *ip = NULL;
     gn_interp_stats st;
     memset(&st, 0, sizeof st);
+    if (truth_p && cli_readable(truth_p, &e)) {
+        free(pos);
+        return cli_fail("interp", &e);
+    }
     double t0 = cli_wall();
     rc = cli_load_data(db, run, pos, npos, hold, &d, &e);
     free(pos);
@@ -112,16 +119,17 @@ int cmd_interp(int argc, char **argv)
     json_object_set_new(o, "symmetry", json_string(gn_symmetry_name(st.symmetry)));
     json_object_set_new(o, "incident", json_integer((json_int_t)st.nincident));
     json_object_set_new(o, "lobes", json_integer((json_int_t)st.nlobes));
-    json_object_set_new(o, "mesh", json_pack("{s:I,s:I,s:I}", "vertices", (json_int_t)st.nvertices,
-                                             "edges", (json_int_t)st.nedges, "triangles",
-                                             (json_int_t)st.ntriangles));
+    json_object_set_new(o, "mesh",
+                        json_pack("{s:I,s:I,s:I}", "vertices", (json_int_t)st.nvertices, "edges",
+                                  (json_int_t)st.nedges, "triangles", (json_int_t)st.ntriangles));
     json_object_set_new(o, "theta_i_max", json_real(st.theta_i_max_deg));
     json_object_set_new(o, "synthesized_normal", json_boolean(st.synthesized_normal));
     json_object_set_new(o, "fit_rel_rms", json_real(st.fit_rel_rms));
     json_object_set_new(o, "load_s", json_real(t_load));
     json_object_set_new(o, "wall_s", json_real(t_build));
-    json_object_set_new(o, "stage_s", json_pack("{s:f,s:f,s:f}", "lobes", st.seconds_lobes, "mesh",
-                                                st.seconds_mesh, "plans", st.seconds_plans));
+    json_object_set_new(o, "stage_s",
+                        json_pack("{s:f,s:f,s:f}", "lobes", st.seconds_lobes, "mesh",
+                                  st.seconds_mesh, "plans", st.seconds_plans));
     json_object_set_new(o, "peak_memory_kb", json_integer(cli_peak_rss_kb()));
     json_object_set_new(o, "bytes", json_integer(bytes));
     json_object_set_new(o, "errors", errs);
@@ -135,8 +143,8 @@ int cmd_interp(int argc, char **argv)
         free(s);
     } else {
         printf("interpolant %s: %zu samples, %zu incident directions (%s), %zu lobes, "
-               "%zu triangles\n", out, d.n, st.nincident, gn_symmetry_name(st.symmetry),
-               st.nlobes, st.ntriangles);
+               "%zu triangles\n",
+               out, d.n, st.nincident, gn_symmetry_name(st.symmetry), st.nlobes, st.ntriangles);
         printf("built in %.2f s (load %.2f s), peak memory %ld MB, %lld bytes\n", t_build, t_load,
                cli_peak_rss_kb() / 1024, bytes);
         cli_errors_print(errs);

@@ -216,6 +216,7 @@ static int run_table(int argc, char **argv, int klems)
     unsigned want = 0xF;
     gn_klems_basis basis;
     const char *bad = NULL;
+    char msg[256];
     if (db && (!run_s || cli_run_id(run_s, &run)))
         bad = "--db needs --run RUN (a positive integer)";
     else if (!db && run_s)
@@ -226,14 +227,20 @@ static int run_table(int argc, char **argv, int klems)
         bad = "no input: INTERP, FIT.json, Mountain files or --db DB --run RUN";
     else if (!out)
         bad = "-o OUT.xml is required";
-    else if (cli_num(hold_s, 0, 0.9, &hold) || cli_num(threads, 1, 8, &th) ||
-             cli_num(rank_s, 3, 4, &rank) || cli_num(res_s, 1, 12, &res) ||
-             cli_num(tol_s, 0, 10, &tol) || cli_num(bud_s, 1e-4, 1, &bud) ||
-             cli_num(maxb_s, 1, 1e12, &maxb) || cli_num(ns_s, 1, 65536, &ns) ||
-             cli_num(deep_s, 0, 12, &deep) || deep != floor(deep) || cli_num(dig_s, 2, 4, &dig) ||
-             dig != floor(dig) || cli_num(lw_s, 0, 10, &lw) ||
-             (rank_s && rank != 3 && rank != 4) || res != floor(res))
-        bad = "a numeric option is out of range (see --help)";
+    else if (!*out)
+        bad = "-o: empty file name";
+    else if (cli_opt_num("holdout", hold_s, 0, 0.9, 0, &hold, msg, sizeof msg) ||
+             cli_opt_num("threads", threads, 1, 8, 1, &th, msg, sizeof msg) ||
+             cli_opt_num("rank", rank_s, 3, 4, 1, &rank, msg, sizeof msg) ||
+             cli_opt_num("res", res_s, 1, 12, 1, &res, msg, sizeof msg) ||
+             cli_opt_num("tolerance", tol_s, 0, 10, 0, &tol, msg, sizeof msg) ||
+             cli_opt_num("budget", bud_s, 1e-4, 1, 0, &bud, msg, sizeof msg) ||
+             cli_opt_num("max-bytes", maxb_s, 1, 1e12, 1, &maxb, msg, sizeof msg) ||
+             cli_opt_num("samples", ns_s, 1, 65536, 1, &ns, msg, sizeof msg) ||
+             cli_opt_num("deep", deep_s, 0, 12, 1, &deep, msg, sizeof msg) ||
+             cli_opt_num("digits", dig_s, 2, 4, 1, &dig, msg, sizeof msg) ||
+             cli_opt_num("log-weight", lw_s, 0, 10, 0, &lw, msg, sizeof msg))
+        bad = msg;
     else if (res_s && deep > 0 && deep <= res)
         bad = "--deep K refines below --res: give 0 (off) or a K deeper than --res";
     else if (parts_s && !(want = parse_parts(parts_s)))
@@ -260,6 +267,11 @@ static int run_table(int argc, char **argv, int klems)
         return cli_usage(cmd, usage, bad);
     }
 
+    /* the named files before the build: a missing --truth must not cost an interpolant */
+    if ((truth_p && cli_readable(truth_p, &e)) || (npos == 1 && cli_readable(pos[0], &e))) {
+        free(pos);
+        return cli_fail(cmd, &e);
+    }
     double t0 = cli_wall();
     input in;
     gn_truth truth = {0};
@@ -367,16 +379,16 @@ static int run_table(int argc, char **argv, int klems)
         const char *pn = gn_part_name(tps[k]);
         json_object_set_new(
             jparts, pn,
-            json_pack(
-                "{s:i,s:i,s:f,s:f,s:I,s:I,s:I,s:f,s:f,s:f,s:I,s:b}", "max_lg", ts->max_lg, "digits",
-                tos[k].digits ? tos[k].digits
-                : rk == 4     ? 3
-                              : 4,
-                "log_weight", tos[k].log_weight, "tolerance", ts->tolerance, "nodes",
-                (json_int_t)ts->nodes, "leaves",
-                (json_int_t)ts->leaves, "values", (json_int_t)ts->values, "est_rel_rms",
-                ts->est_rel_rms, "reciprocity_gap", ts->recip_gap, "seconds", ts->seconds,
-                "text_bytes", (json_int_t)ts->text_bytes, "master_capped", ts->master_capped));
+            json_pack("{s:i,s:i,s:f,s:f,s:I,s:I,s:I,s:f,s:f,s:f,s:I,s:b}", "max_lg", ts->max_lg,
+                      "digits",
+                      tos[k].digits ? tos[k].digits
+                      : rk == 4     ? 3
+                                    : 4,
+                      "log_weight", tos[k].log_weight, "tolerance", ts->tolerance, "nodes",
+                      (json_int_t)ts->nodes, "leaves", (json_int_t)ts->leaves, "values",
+                      (json_int_t)ts->values, "est_rel_rms", ts->est_rel_rms, "reciprocity_gap",
+                      ts->recip_gap, "seconds", ts->seconds, "text_bytes",
+                      (json_int_t)ts->text_bytes, "master_capped", ts->master_capped));
         if (ts->master_capped && !quiet)
             fprintf(stderr,
                     "gonio ttree: %s: the sampling tree reached its memory bound (%zu "
@@ -386,14 +398,22 @@ static int run_table(int argc, char **argv, int klems)
     }
     double t_build = cli_wall() - t1;
     long long bytes = 0;
+    /* written beside OUT and renamed over it once read back whole */
+    char *tmp = rc ? NULL : cli_tmp_path(out);
+    if (!rc && !tmp)
+        rc = gn_err_set(&e, GN_ENOMEM, "%s: out of memory", out);
     if (!rc)
-        rc = gn_bxml_write(&x, out, &bytes, &e);
+        rc = gn_bxml_write(&x, tmp, &bytes, &e);
     gn_bxml_free(&x);
     long rss = cli_peak_rss_kb();
     gn_repr xr;
     memset(&xr, 0, sizeof xr);
     if (!rc)
-        rc = gn_repr_open(out, &xr, &e);
+        rc = gn_repr_open(tmp, &xr, &e);
+    if (tmp && cli_commit(tmp, out, !rc, rc ? NULL : &e) && !rc) {
+        gn_repr_close(&xr);
+        rc = e.code ? e.code : GN_EIO;
+    }
     if (rc) {
         json_decref(jparts);
         gn_src_cache_free(cache);

@@ -4,11 +4,14 @@
  * terminal, and the figures every stage prints (wall time, peak memory). */
 #include "input.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <errno.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -35,6 +38,53 @@ int cli_num(const char *s, double lo, double hi, double *v)
         return -1;
     *v = x;
     return 0;
+}
+
+int cli_opt_num(const char *opt, const char *s, double lo, double hi, int whole, double *v,
+                char *msg, size_t n)
+{
+    if (!s)
+        return 0;
+    char *end;
+    double x = strtod(s, &end);
+    const char *kind = whole ? "a whole number" : "a number";
+    if (!*s)
+        snprintf(msg, n, "--%s: empty value (%s in %g..%g)", opt, kind, lo, hi);
+    else if (end == s || *end || isspace((unsigned char)*s) || isnan(x))
+        snprintf(msg, n, "--%s '%s': not %s (%g..%g)", opt, s, kind, lo, hi);
+    else if (!(x >= lo && x <= hi))
+        snprintf(msg, n, "--%s %s: out of range %g..%g", opt, s, lo, hi);
+    else if (whole && x != floor(x))
+        snprintf(msg, n, "--%s %s: not a whole number (%g..%g)", opt, s, lo, hi);
+    else {
+        *v = x;
+        return 0;
+    }
+    return -1;
+}
+
+char *cli_tmp_path(const char *out)
+{
+    struct stat sb;
+    int in_place = stat(out, &sb) == 0 && !S_ISREG(sb.st_mode);
+    size_t n = strlen(out) + 32;
+    char *t = malloc(n);
+    if (t)
+        snprintf(t, n, in_place ? "%s" : "%s.tmp-%ld", out, (long)getpid());
+    return t;
+}
+
+int cli_commit(char *tmp, const char *out, int ok, gn_err *e)
+{
+    int rc = 0;
+    if (strcmp(tmp, out) != 0) {
+        if (ok && rename(tmp, out) != 0)
+            rc = gn_err_set(e, GN_EIO, "%s: cannot replace: %s", out, strerror(errno));
+        if (!ok || rc)
+            unlink(tmp);
+    }
+    free(tmp);
+    return rc;
 }
 
 int cli_load_data(const char *db, long long run, const char *const *files, int nfiles,
@@ -93,10 +143,12 @@ void cli_errors_print(const json_t *errs)
 {
     const char *side;
     json_t *s;
-    json_object_foreach((json_t *)errs, side, s) {
+    json_object_foreach((json_t *)errs, side, s)
+    {
         const char *set;
         json_t *h;
-        json_object_foreach(s, set, h) {
+        json_object_foreach(s, set, h)
+        {
             printf("%-12s %-16s n %-7lld rel-RMS %.4g  log-RMS %.4g", side, set,
                    (long long)json_integer_value(json_object_get(h, "n")),
                    json_real_value(json_object_get(h, "rel_rms")),
@@ -104,8 +156,7 @@ void cli_errors_print(const json_t *errs)
             json_t *r = json_object_get(h, "rel_rms_reversed");
             if (r)
                 printf("  reversed rel-RMS %.4g  log-RMS %.4g  reciprocity gap %.3g (%lld pairs)",
-                       json_real_value(r),
-                       json_real_value(json_object_get(h, "log_rms_reversed")),
+                       json_real_value(r), json_real_value(json_object_get(h, "log_rms_reversed")),
                        json_real_value(json_object_get(h, "reciprocity_gap")),
                        (long long)json_integer_value(json_object_get(h, "reciprocity_pairs")));
             printf("\n");

@@ -8,11 +8,26 @@
 
 #include <jansson.h>
 
-double cli_wall(void);       /* monotonic seconds */
-long cli_peak_rss_kb(void);  /* getrusage ru_maxrss */
+double cli_wall(void);      /* monotonic seconds */
+long cli_peak_rss_kb(void); /* getrusage ru_maxrss */
 
 /* A number option in [lo, hi] (NULL: unchanged); 0 ok, −1 bad. */
 int cli_num(const char *s, double lo, double hi, double *v);
+
+/* The value s of option --opt (NULL: not given, *v unchanged) as a number in [lo, hi],
+ * a whole one when whole; 0 ok, −1 with one line naming the option, the value and the
+ * range in msg. */
+int cli_opt_num(const char *opt, const char *s, double lo, double hi, int whole, double *v,
+                char *msg, size_t n);
+
+/* Where to write an output file that must appear whole or not at all: a sibling
+ * "OUT.tmp-PID" (malloc'd; NULL: out of memory), or out itself when out exists and is not
+ * a regular file (/dev/null). */
+char *cli_tmp_path(const char *out);
+
+/* Finish cli_tmp_path's file: when ok, rename it over out, else remove it; an older out
+ * survives a failed run. Frees tmp. 0, or a GN_E code (e set) when the rename fails. */
+int cli_commit(char *tmp, const char *out, int ok, gn_err *e);
 
 /* Samples of --db/--run and/or Mountain files, solid-angle weights (8 neighbours), a
  * deterministic fraction held out. */
@@ -27,7 +42,8 @@ int cli_is_repr(const char *path);
 gn_interp_progress_fn cli_progress(int quiet);
 
 /* gn_errors_json (post.h) as a json_t. */
-#define cli_errors_json(src, parts, d, truth, rev) ((json_t *)gn_errors_json(src, parts, d, truth, rev))
+#define cli_errors_json(src, parts, d, truth, rev)                                                 \
+    ((json_t *)gn_errors_json(src, parts, d, truth, rev))
 
 /* One line per side and set of cli_errors_json's object. */
 void cli_errors_print(const json_t *errs);
