@@ -35,7 +35,7 @@ static int angle(const char *s, int k, double *v, char *msg, size_t n)
     char *end;
     double x = strtod(s, &end);
     int theta = k % 2 == 0;
-    if (end == s || *end || isspace((unsigned char)*s) || isnan(x))
+    if (end == s || *end || isspace((unsigned char)*s) || isnan(x) || strpbrk(s, "xX"))
         snprintf(msg, n, "%s '%s' is not a number", angle_name[k], s);
     else if (theta && !(x >= 0 && x <= 180))
         snprintf(msg, n, "%s %s is outside 0..180", angle_name[k], s);

@@ -84,7 +84,7 @@ int cmd_interp(int argc, char **argv)
     gn_interp *ip = NULL;
     gn_interp_stats st;
     memset(&st, 0, sizeof st);
-    if (truth_p && cli_readable(truth_p, &e)) {
+    if ((truth_p && cli_readable(truth_p, &e)) || cli_out_ok(out, &e)) {
         free(pos);
         return cli_fail("interp", &e);
     }

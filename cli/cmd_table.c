@@ -268,7 +268,8 @@ static int run_table(int argc, char **argv, int klems)
     }
 
     /* the named files before the build: a missing --truth must not cost an interpolant */
-    if ((truth_p && cli_readable(truth_p, &e)) || (npos == 1 && cli_readable(pos[0], &e))) {
+    if ((truth_p && cli_readable(truth_p, &e)) || (npos == 1 && cli_readable(pos[0], &e)) ||
+        cli_out_ok(out, &e)) {
         free(pos);
         return cli_fail(cmd, &e);
     }
@@ -402,8 +403,13 @@ static int run_table(int argc, char **argv, int klems)
     char *tmp = rc ? NULL : cli_tmp_path(out);
     if (!rc && !tmp)
         rc = gn_err_set(&e, GN_ENOMEM, "%s: out of memory", out);
-    if (!rc)
-        rc = gn_bxml_write(&x, tmp, &bytes, &e);
+    if (!rc) {
+        gn_err we;
+        gn_err_clear(&we);
+        rc = gn_bxml_write(&x, tmp, &bytes, &we);
+        if (rc)
+            gn_err_set(&e, rc, "%s; %s is unchanged", we.msg, out);
+    }
     gn_bxml_free(&x);
     long rss = cli_peak_rss_kb();
     gn_repr xr;

@@ -50,7 +50,7 @@ int cli_opt_num(const char *opt, const char *s, double lo, double hi, int whole,
     const char *kind = whole ? "a whole number" : "a number";
     if (!*s)
         snprintf(msg, n, "--%s: empty value (%s in %g..%g)", opt, kind, lo, hi);
-    else if (end == s || *end || isspace((unsigned char)*s) || isnan(x))
+    else if (end == s || *end || isspace((unsigned char)*s) || isnan(x) || strpbrk(s, "xX"))
         snprintf(msg, n, "--%s '%s': not %s (%g..%g)", opt, s, kind, lo, hi);
     else if (!(x >= lo && x <= hi))
         snprintf(msg, n, "--%s %s: out of range %g..%g", opt, s, lo, hi);
@@ -84,6 +84,34 @@ int cli_commit(char *tmp, const char *out, int ok, gn_err *e)
             unlink(tmp);
     }
     free(tmp);
+    return rc;
+}
+
+int cli_out_ok(const char *out, gn_err *e)
+{
+    struct stat sb;
+    if (stat(out, &sb) == 0 && S_ISDIR(sb.st_mode))
+        return gn_err_set(e, GN_EINVAL, "%s: cannot create: Is a directory", out);
+    size_t n = strlen(out);
+    char *dir = malloc(n + 2);
+    if (!dir)
+        return gn_err_set(e, GN_ENOMEM, "%s: out of memory", out);
+    memcpy(dir, out, n + 1);
+    char *slash = strrchr(dir, '/');
+    if (!slash)
+        snprintf(dir, n + 2, ".");
+    else if (slash == dir)
+        dir[1] = 0;
+    else
+        *slash = 0;
+    int rc = 0;
+    if (stat(dir, &sb) != 0)
+        rc = gn_err_set(e, GN_EIO, "%s: cannot create: %s: %s", out, dir, strerror(errno));
+    else if (!S_ISDIR(sb.st_mode))
+        rc = gn_err_set(e, GN_EIO, "%s: cannot create: %s is not a directory", out, dir);
+    else if (access(dir, W_OK | X_OK) != 0)
+        rc = gn_err_set(e, GN_EIO, "%s: cannot create: %s: %s", out, dir, strerror(errno));
+    free(dir);
     return rc;
 }
 

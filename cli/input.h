@@ -20,6 +20,11 @@ int cli_num(const char *s, double lo, double hi, double *v);
 int cli_opt_num(const char *opt, const char *s, double lo, double hi, int whole, double *v,
                 char *msg, size_t n);
 
+/* 0 when an output file can be created at out (its folder exists and is writable, out is
+ * not a folder); else a GN_E code with "OUT: cannot create: reason" in e. Checked before
+ * the work, so a typo in -o does not cost a build. */
+int cli_out_ok(const char *out, gn_err *e);
+
 /* Where to write an output file that must appear whole or not at all: a sibling
  * "OUT.tmp-PID" (malloc'd; NULL: out of memory), or out itself when out exists and is not
  * a regular file (/dev/null). */
