@@ -27,3 +27,6 @@ add_dependencies(test_ttree_deep_cli gonio)
 gn_test(test_ttree_tt4_interp SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_tt4_interp.c
         LIBS PkgConfig::JANSSON TIMEOUT 900 LABELS "post;heavy")
 add_dependencies(test_ttree_tt4_interp gonio gn_testdata)
+# The acceptance pass on interp / ttree / klems / eval: bad input, one line, outputs whole.
+gn_test(test_accept10 SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_accept10.c TIMEOUT 60 LABELS cli)
+add_dependencies(test_accept10 gonio)
