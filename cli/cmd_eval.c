@@ -116,8 +116,11 @@ int cmd_eval(int argc, char **argv)
         int whole = len > 0 && line[len - 1] == '\n';
         ln++;
         if (!whole && !feof(stdin)) {
-            gn_err_set(&e, GN_EFORMAT, "stdin:%ld: line longer than %zu bytes", ln,
-                       sizeof line - 2);
+            if (len + 1 < sizeof line)
+                gn_err_set(&e, GN_EFORMAT, "stdin:%ld: a NUL byte in the line", ln);
+            else
+                gn_err_set(&e, GN_EFORMAT, "stdin:%ld: line longer than %zu bytes", ln,
+                           sizeof line - 2);
             repr_free(&r);
             return cli_fail("eval", &e);
         }

@@ -122,6 +122,13 @@ int cli_load_data(const char *db, long long run, const char *const *files, int n
     int rc = 0;
     if (db)
         rc = gn_fit_data_load_store(d, db, run, e);
+    /* a stored representation among Mountain files would get a Mountain parse error */
+    for (int k = 0; k < nfiles && !rc; k++)
+        if (cli_is_repr(files[k]))
+            rc = gn_err_set(e, GN_EINVAL,
+                            "%s: a stored representation (interpolant, fit or XML), not a "
+                            "Mountain file; give it alone, or only Mountain files",
+                            files[k]);
     /* the files parsed and weighed on the cores side by side (fit/data_pab_many.c) */
     int weighted = 0;
     if (!rc && nfiles > 0)
@@ -142,6 +149,10 @@ int cli_is_repr(const char *path)
     FILE *f = fopen(path, "rb");
     if (!f)
         return 0;
+    /* a UTF-8 byte-order mark before the text is skipped, as the Mountain reader does */
+    unsigned char bom[3];
+    if (fread(bom, 1, 3, f) != 3 || memcmp(bom, "\xef\xbb\xbf", 3) != 0)
+        rewind(f);
     int c;
     while ((c = fgetc(f)) != EOF && (c == ' ' || c == '\t' || c == '\r' || c == '\n'))
         ;
@@ -150,7 +161,7 @@ int cli_is_repr(const char *path)
         return 1;
     /* Mountain files are text starting with '#' or a number; anything else binary is
      * taken for an interpolant and its loader says if it is not one. */
-    return !(c == '#' || (c >= '0' && c <= '9') || c == '-' || c == '.' || c == EOF);
+    return !(c == '#' || (c >= '0' && c <= '9') || c == '-' || c == '+' || c == '.' || c == EOF);
 }
 
 static void progress_fn(void *ctx, const char *stage, double frac)

@@ -176,6 +176,25 @@ int main(void)
     expect(1, "/none.txt: cannot open: No such file", "interp --quiet %s/none.txt -o %s/b.interp",
            tmp, tmp);
 
+    /* a stored representation among Mountain files is named as such, not parsed as text */
+    expect(1, "l.interp: a stored representation (interpolant, fit or XML), not a Mountain file",
+           "ttree --quiet %s%s -o %s/m.xml", ip, files, tmp);
+    expect(1, "l.interp: a stored representation", "interp --quiet%s %s -o %s/m.interp", files, ip,
+           tmp);
+    /* a Mountain file with a UTF-8 byte-order mark, given alone, is still a Mountain file */
+    snprintf(p, sizeof p, "%s/bom_r_30_000.txt", tmp);
+    write_text(p, "\xef\xbb\xbf");
+    {
+        char q[512];
+        snprintf(q, sizeof q, "%s/r_30_000.txt", tmp);
+        long m = slurp_bin(q, got, sizeof got);
+        FILE *f = fopen(p, "ab");
+        CHECK(f && m > 0 && fwrite(got, 1, (size_t)m, f) == (size_t)m);
+        if (f)
+            fclose(f);
+    }
+    expect(0, "", "ttree --quiet %s -o %s/bom.xml --res 3 --tolerance 0.1", p, tmp);
+
     /* outputs that cannot be made: no file left, one line naming OUT */
     expect(1, "/no/dir/x.interp: cannot create: ", "interp --quiet%s -o %s/no/dir/x.interp", files,
            tmp);
@@ -294,6 +313,8 @@ int main(void)
            "eval %s - < %s", ip, p);
     write_text(p, "30 0 200 180\n");
     expect(1, "stdin:1: theta_o 200 is outside 0..180", "eval %s - < %s", ip, p);
+    write_bin(p, (const unsigned char *)"30 0\0 30 180\n", 14);
+    expect(1, "stdin:1: a NUL byte in the line", "eval %s - < %s", ip, p);
     write_text(p, "30 0 30 180\r\n30 0 40 180");
     expect(0, "", "eval %s - < %s", ip, p);
     CHECK(count_lines(r.out) == 2);
