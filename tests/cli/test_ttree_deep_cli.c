@@ -158,7 +158,7 @@ int main(void)
     fclose(f);
 
     snprintf(args, sizeof args, "ttree %s -o %s/x.xml --deep 5.5", fit, tmp);
-    usage(args, "out of range");
+    usage(args, "--deep 5.5: not a whole number");
     snprintf(args, sizeof args, "ttree %s -o %s/x.xml --deep 13", fit, tmp);
     usage(args, "out of range");
     snprintf(args, sizeof args, "ttree %s -o %s/x.xml --res 5 --deep 4", fit, tmp);
@@ -168,7 +168,7 @@ int main(void)
     snprintf(args, sizeof args, "ttree %s -o %s/x.xml --digits 5", fit, tmp);
     usage(args, "out of range");
     snprintf(args, sizeof args, "ttree %s -o %s/x.xml --digits 2.5", fit, tmp);
-    usage(args, "out of range");
+    usage(args, "--digits 2.5: not a whole number");
     snprintf(args, sizeof args, "klems %s -o %s/x.xml --digits 3", fit, tmp);
     usage(args, "gonio ttree options");
     snprintf(args, sizeof args, "ttree %s -o %s/x.xml --log-weight -0.5", fit, tmp);
