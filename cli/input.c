@@ -115,6 +115,28 @@ int cli_out_ok(const char *out, gn_err *e)
     return rc;
 }
 
+int cli_dup_file(const char *const *files, int n, char *msg, size_t len)
+{
+    struct stat *st = malloc((size_t)(n > 0 ? n : 1) * sizeof *st);
+    int *ok = malloc((size_t)(n > 0 ? n : 1) * sizeof *ok);
+    int rc = 0;
+    for (int k = 0; k < n && st && ok && !rc; k++) {
+        ok[k] = stat(files[k], &st[k]) == 0;
+        for (int j = 0; j < k && !rc; j++)
+            if (strcmp(files[j], files[k]) == 0 ||
+                (ok[j] && ok[k] && st[j].st_dev == st[k].st_dev && st[j].st_ino == st[k].st_ino)) {
+                snprintf(msg, len,
+                         "%s: given twice (arguments %d and %d): its samples would count "
+                         "double",
+                         files[k], j + 1, k + 1);
+                rc = -1;
+            }
+    }
+    free(st);
+    free(ok);
+    return rc;
+}
+
 int cli_load_data(const char *db, long long run, const char *const *files, int nfiles,
                   double holdout, gn_fit_data *d, gn_err *e)
 {

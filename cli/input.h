@@ -34,6 +34,10 @@ char *cli_tmp_path(const char *out);
  * survives a failed run. Frees tmp. 0, or a GN_E code (e set) when the rename fails. */
 int cli_commit(char *tmp, const char *out, int ok, gn_err *e);
 
+/* −1 (msg: one line naming it and both argument numbers) when a file of files[0..n) is
+ * named twice, by the same text or another path to the same file; else 0. */
+int cli_dup_file(const char *const *files, int n, char *msg, size_t len);
+
 /* Samples of --db/--run and/or Mountain files, solid-angle weights (8 neighbours), a
  * deterministic fraction held out. */
 int cli_load_data(const char *db, long long run, const char *const *files, int nfiles,

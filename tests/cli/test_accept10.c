@@ -181,6 +181,12 @@ int main(void)
            "ttree --quiet %s%s -o %s/m.xml", ip, files, tmp);
     expect(1, "l.interp: a stored representation", "interp --quiet%s %s -o %s/m.interp", files, ip,
            tmp);
+    /* the same file twice, by another path too: a usage error naming both arguments */
+    expect(2, "r_30_000.txt: given twice (arguments 2 and 4)",
+           "interp --quiet%s %s/r_30_000.txt -o %s/d.interp", files, tmp, tmp);
+    expect(2, "given twice (arguments 1 and 2)",
+           "ttree --quiet %s/r_00_000.txt %s/../%s/r_00_000.txt -o %s/d.xml", tmp, tmp,
+           strrchr(tmp, '/') + 1, tmp);
     /* a Mountain file with a UTF-8 byte-order mark, given alone, is still a Mountain file */
     snprintf(p, sizeof p, "%s/bom_r_30_000.txt", tmp);
     write_text(p, "\xef\xbb\xbf");
