@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #define DEG (M_PI / 180.0)
 #define CLI_CACHE_STEP 1.0 /* degrees between the cached slices of an isotropic interpolant */
@@ -270,8 +271,12 @@ static int run_table(int argc, char **argv, int klems)
     }
 
     /* the named files before the build: a missing --truth must not cost an interpolant */
-    if ((truth_p && cli_readable(truth_p, &e)) || (npos == 1 && cli_readable(pos[0], &e)) ||
-        cli_out_ok(out, &e)) {
+    struct stat osb;
+    if (!cli_out_ok(out, &e) && stat(out, &osb) == 0 && !S_ISREG(osb.st_mode))
+        gn_err_set(&e, GN_EINVAL,
+                   "%s: not a regular file: gonio %s reads its output back to score it", out, cmd);
+    if (e.code || (truth_p && cli_readable(truth_p, &e)) ||
+        (npos == 1 && cli_readable(pos[0], &e))) {
         free(pos);
         return cli_fail(cmd, &e);
     }

@@ -206,6 +206,8 @@ int main(void)
            tmp);
     expect(1, "/no/x.xml: cannot create: ", "ttree --quiet %s -o %s/no/x.xml", ip, tmp);
     expect(1, ": cannot create: Is a directory", "klems --quiet %s -o %s", ip, tmp);
+    expect(1, "/dev/null: not a regular file: gonio klems reads its output back",
+           "klems --quiet %s -o /dev/null", ip);
     expect(2, "gonio interp: -o: empty file name", "interp --quiet%s -o ''", files);
 
     /* a write cut short leaves the older file as it was, and no temporary */
