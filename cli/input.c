@@ -4,11 +4,14 @@
  * terminal, and the figures every stage prints (wall time, peak memory). */
 #include "input.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <errno.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -37,6 +40,103 @@ int cli_num(const char *s, double lo, double hi, double *v)
     return 0;
 }
 
+int cli_opt_num(const char *opt, const char *s, double lo, double hi, int whole, double *v,
+                char *msg, size_t n)
+{
+    if (!s)
+        return 0;
+    char *end;
+    double x = strtod(s, &end);
+    const char *kind = whole ? "a whole number" : "a number";
+    if (!*s)
+        snprintf(msg, n, "--%s: empty value (%s in %g..%g)", opt, kind, lo, hi);
+    else if (end == s || *end || isspace((unsigned char)*s) || isnan(x) || strpbrk(s, "xX"))
+        snprintf(msg, n, "--%s '%s': not %s (%g..%g)", opt, s, kind, lo, hi);
+    else if (!(x >= lo && x <= hi))
+        snprintf(msg, n, "--%s %s: out of range %g..%g", opt, s, lo, hi);
+    else if (whole && x != floor(x))
+        snprintf(msg, n, "--%s %s: not a whole number (%g..%g)", opt, s, lo, hi);
+    else {
+        *v = x;
+        return 0;
+    }
+    return -1;
+}
+
+char *cli_tmp_path(const char *out)
+{
+    struct stat sb;
+    int in_place = stat(out, &sb) == 0 && !S_ISREG(sb.st_mode);
+    size_t n = strlen(out) + 32;
+    char *t = malloc(n);
+    if (t)
+        snprintf(t, n, in_place ? "%s" : "%s.tmp-%ld", out, (long)getpid());
+    return t;
+}
+
+int cli_commit(char *tmp, const char *out, int ok, gn_err *e)
+{
+    int rc = 0;
+    if (strcmp(tmp, out) != 0) {
+        if (ok && rename(tmp, out) != 0)
+            rc = gn_err_set(e, GN_EIO, "%s: cannot replace: %s", out, strerror(errno));
+        if (!ok || rc)
+            unlink(tmp);
+    }
+    free(tmp);
+    return rc;
+}
+
+int cli_out_ok(const char *out, gn_err *e)
+{
+    struct stat sb;
+    if (stat(out, &sb) == 0 && S_ISDIR(sb.st_mode))
+        return gn_err_set(e, GN_EINVAL, "%s: cannot create: Is a directory", out);
+    size_t n = strlen(out);
+    char *dir = malloc(n + 2);
+    if (!dir)
+        return gn_err_set(e, GN_ENOMEM, "%s: out of memory", out);
+    memcpy(dir, out, n + 1);
+    char *slash = strrchr(dir, '/');
+    if (!slash)
+        snprintf(dir, n + 2, ".");
+    else if (slash == dir)
+        dir[1] = 0;
+    else
+        *slash = 0;
+    int rc = 0;
+    if (stat(dir, &sb) != 0)
+        rc = gn_err_set(e, GN_EIO, "%s: cannot create: %s: %s", out, dir, strerror(errno));
+    else if (!S_ISDIR(sb.st_mode))
+        rc = gn_err_set(e, GN_EIO, "%s: cannot create: %s is not a directory", out, dir);
+    else if (access(dir, W_OK | X_OK) != 0)
+        rc = gn_err_set(e, GN_EIO, "%s: cannot create: %s: %s", out, dir, strerror(errno));
+    free(dir);
+    return rc;
+}
+
+int cli_dup_file(const char *const *files, int n, char *msg, size_t len)
+{
+    struct stat *st = malloc((size_t)(n > 0 ? n : 1) * sizeof *st);
+    int *ok = malloc((size_t)(n > 0 ? n : 1) * sizeof *ok);
+    int rc = 0;
+    for (int k = 0; k < n && st && ok && !rc; k++) {
+        ok[k] = stat(files[k], &st[k]) == 0;
+        for (int j = 0; j < k && !rc; j++)
+            if (strcmp(files[j], files[k]) == 0 ||
+                (ok[j] && ok[k] && st[j].st_dev == st[k].st_dev && st[j].st_ino == st[k].st_ino)) {
+                snprintf(msg, len,
+                         "%s: given twice (arguments %d and %d): its samples would count "
+                         "double",
+                         files[k], j + 1, k + 1);
+                rc = -1;
+            }
+    }
+    free(st);
+    free(ok);
+    return rc;
+}
+
 int cli_load_data(const char *db, long long run, const char *const *files, int nfiles,
                   double holdout, gn_fit_data *d, gn_err *e)
 {
@@ -44,6 +144,13 @@ int cli_load_data(const char *db, long long run, const char *const *files, int n
     int rc = 0;
     if (db)
         rc = gn_fit_data_load_store(d, db, run, e);
+    /* a stored representation among Mountain files would get a Mountain parse error */
+    for (int k = 0; k < nfiles && !rc; k++)
+        if (cli_is_repr(files[k]))
+            rc = gn_err_set(e, GN_EINVAL,
+                            "%s: a stored representation (interpolant, fit or XML), not a "
+                            "Mountain file; give it alone, or only Mountain files",
+                            files[k]);
     /* the files parsed and weighed on the cores side by side (fit/data_pab_many.c) */
     int weighted = 0;
     if (!rc && nfiles > 0)
@@ -64,6 +171,10 @@ int cli_is_repr(const char *path)
     FILE *f = fopen(path, "rb");
     if (!f)
         return 0;
+    /* a UTF-8 byte-order mark before the text is skipped, as the Mountain reader does */
+    unsigned char bom[3];
+    if (fread(bom, 1, 3, f) != 3 || memcmp(bom, "\xef\xbb\xbf", 3) != 0)
+        rewind(f);
     int c;
     while ((c = fgetc(f)) != EOF && (c == ' ' || c == '\t' || c == '\r' || c == '\n'))
         ;
@@ -72,7 +183,7 @@ int cli_is_repr(const char *path)
         return 1;
     /* Mountain files are text starting with '#' or a number; anything else binary is
      * taken for an interpolant and its loader says if it is not one. */
-    return !(c == '#' || (c >= '0' && c <= '9') || c == '-' || c == '.' || c == EOF);
+    return !(c == '#' || (c >= '0' && c <= '9') || c == '-' || c == '+' || c == '.' || c == EOF);
 }
 
 static void progress_fn(void *ctx, const char *stage, double frac)
@@ -93,10 +204,12 @@ void cli_errors_print(const json_t *errs)
 {
     const char *side;
     json_t *s;
-    json_object_foreach((json_t *)errs, side, s) {
+    json_object_foreach((json_t *)errs, side, s)
+    {
         const char *set;
         json_t *h;
-        json_object_foreach(s, set, h) {
+        json_object_foreach(s, set, h)
+        {
             printf("%-12s %-16s n %-7lld rel-RMS %.4g  log-RMS %.4g", side, set,
                    (long long)json_integer_value(json_object_get(h, "n")),
                    json_real_value(json_object_get(h, "rel_rms")),
@@ -104,8 +217,7 @@ void cli_errors_print(const json_t *errs)
             json_t *r = json_object_get(h, "rel_rms_reversed");
             if (r)
                 printf("  reversed rel-RMS %.4g  log-RMS %.4g  reciprocity gap %.3g (%lld pairs)",
-                       json_real_value(r),
-                       json_real_value(json_object_get(h, "log_rms_reversed")),
+                       json_real_value(r), json_real_value(json_object_get(h, "log_rms_reversed")),
                        json_real_value(json_object_get(h, "reciprocity_gap")),
                        (long long)json_integer_value(json_object_get(h, "reciprocity_pairs")));
             printf("\n");
