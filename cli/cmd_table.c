@@ -134,7 +134,7 @@ static json_t *albedo_json(gn_repr *src_r, const gn_bsdf_src *cached, double rot
                            gn_repr *xml_r, unsigned parts, int nthreads)
 {
     json_t *a = json_array();
-    static const double th[] = {0, 15, 30, 45, 60, 75, 85};
+    static const double th[] = {0, 15, 30, 45, 60, 75, 85, 89};
     enum { NT = sizeof th / sizeof th[0] };
     gn_bsdf_src s1, s2;
     if (cached)
@@ -166,6 +166,44 @@ static json_t *albedo_json(gn_repr *src_r, const gn_bsdf_src *cached, double rot
         json_array_append_new(a, o);
     }
     return a;
+}
+
+/* The incidences of albedo_json's list where the XML reflects and transmits more than it
+ * receives (R + T > 1 + 1e-3, the quadrature's own error well below that), as
+ * {"theta_i", "R_xml", "T_xml", "R_source", "T_source"}; one line on stderr unless quiet.
+ * For an interpolant a gain comes from extrapolation: beyond the measured θi, or the BSDF
+ * beyond the data's most grazing θo, which reciprocity brings into grazing incidences. */
+static json_t *energy_gain(json_t *alb, const char *cmd, const char *out, int quiet)
+{
+    json_t *g = json_array();
+    size_t k;
+    json_t *a;
+    double worst = 0, lo = 0, hi = 0;
+    json_array_foreach(alb, k, a)
+    {
+        double R = json_real_value(json_object_get(a, "R_xml"));
+        double T = json_real_value(json_object_get(a, "T_xml")); /* 0 when absent */
+        if (!(R + T > 1 + 1e-3))
+            continue;
+        double th = json_real_value(json_object_get(a, "theta_i"));
+        json_array_append(g, a);
+        if (json_array_size(g) == 1)
+            lo = th;
+        hi = th;
+        worst = R + T > worst ? R + T : worst;
+    }
+    if (json_array_size(g) && !quiet) {
+        char at[64];
+        if (hi > lo)
+            snprintf(at, sizeof at, "%.0f–%.0f°", lo, hi);
+        else
+            snprintf(at, sizeof at, "%.0f°", lo);
+        fprintf(stderr,
+                "gonio %s: warning: %s gains energy at θi %s: R + T up to %.3f, more light "
+                "out than in (\"energy_gain\" in --json)\n",
+                cmd, out, at, worst);
+    }
+    return g;
 }
 
 static int run_table(int argc, char **argv, int klems)
@@ -461,6 +499,7 @@ static int run_table(int argc, char **argv, int klems)
     json_object_set_new(o, "bytes", json_integer(bytes));
     json_object_set_new(o, "errors", errs);
     json_object_set_new(o, "albedo", alb);
+    json_object_set_new(o, "energy_gain", energy_gain(alb, cmd, out, quiet));
     if (json) {
         char *s = json_dumps(o, JSON_INDENT(1) | JSON_REAL_PRECISION(6));
         printf("%s\n", s);

@@ -30,3 +30,7 @@ add_dependencies(test_ttree_tt4_interp gonio gn_testdata)
 # The acceptance pass on interp / ttree / klems / eval: bad input, one line, outputs whole.
 gn_test(test_accept10 SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_accept10.c TIMEOUT 60 LABELS cli)
 add_dependencies(test_accept10 gonio)
+# gonio ttree's energy check (R + T > 1 named) on Lambertian fits through the binary.
+gn_test(test_ttree_energy SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_ttree_energy.c
+        LIBS PkgConfig::JANSSON TIMEOUT 60 LABELS cli)
+add_dependencies(test_ttree_energy gonio)
