@@ -8,6 +8,7 @@
  * present, named with RADIANCE's reversed front/back (gn_part_xml_name). */
 #include "bsdf.h"
 
+#include <errno.h>
 #include <libxml/xmlwriter.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -220,7 +221,7 @@ int gn_bxml_write(const gn_bxml *x, const char *path, long long *bytes, gn_err *
     FILE *f = fopen(path, "w");
     if (!f) {
         xmlBufferFree(buf);
-        return gn_err_set(e, GN_EIO, "%s: cannot create", path);
+        return gn_err_set(e, GN_EIO, "%s: cannot create: %s", path, strerror(errno));
     }
     size_t n = (size_t)xmlBufferLength(buf);
     int ok = fwrite(xmlBufferContent(buf), 1, n, f) == n;

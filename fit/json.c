@@ -195,6 +195,18 @@ static int get_num(json_t *obj, const char *key, double *v, int required, const 
     return 0;
 }
 
+/* e's message (set by a callee that does not know the file) prefixed with "path: what: ". */
+static void prefix_path(gn_err *e, const char *path, const char *what)
+{
+    if (!e || !e->code)
+        return;
+    char m[sizeof e->msg];
+    snprintf(m, sizeof m, "%s", e->msg);
+    int code = e->code;
+    gn_err_clear(e);
+    gn_err_set(e, code, "%s: %s: %s", path, what, m);
+}
+
 int gn_fit_json_load(const char *path, gn_walter *m, gn_walter_params *p, gn_err *e)
 {
     json_error_t je;
@@ -210,8 +222,10 @@ int gn_fit_json_load(const char *path, gn_walter *m, gn_walter_params *p, gn_err
         rc = gn_err_set(e, GN_EFORMAT, "%s: not a fit (needs \"model\" and \"parameters\")", path);
         goto out;
     }
-    if ((rc = gn_model_from_name(model, &q.model, e)))
+    if ((rc = gn_model_from_name(model, &q.model, e))) {
+        prefix_path(e, path, "model");
         goto out;
+    }
     static const char *const req[] = {"kd",      "ksr",   "f0r",   "alpha_r", "kst",
                                       "f0t",     "alpha_t", "eta_i", "eta_o"};
     double *dst[] = {&q.kd, &q.ksr, &q.f0r, &q.alpha_r, &q.kst, &q.f0t, &q.alpha_t, &q.eta_i,
@@ -227,8 +241,8 @@ int gn_fit_json_load(const char *path, gn_walter *m, gn_walter_params *p, gn_err
     } else {
         q.alpha_rx = q.alpha_ry = q.alpha_r;
     }
-    if (!rc)
-        rc = gn_walter_init(m, &q, e);
+    if (!rc && (rc = gn_walter_init(m, &q, e)))
+        prefix_path(e, path, "parameters");
     if (!rc && p)
         *p = q;
 out:

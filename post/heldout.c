@@ -12,6 +12,7 @@
 #include <stdatomic.h>
 #include <unistd.h>
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,7 +23,7 @@ int gn_truth_load(const char *path, gn_truth *t, gn_err *e)
     memset(t, 0, sizeof *t);
     FILE *f = fopen(path, "r");
     if (!f)
-        return gn_err_set(e, GN_EIO, "%s: cannot open", path);
+        return gn_err_set(e, GN_EIO, "%s: cannot open: %s", path, strerror(errno));
     char line[512];
     long ln = 0;
     int rc = 0;
@@ -35,11 +36,17 @@ int gn_truth_load(const char *path, gn_truth *t, gn_err *e)
             continue;
         double v[5];
         char extra;
-        if (sscanf(p, "%lf %lf %lf %lf %lf %c", &v[0], &v[1], &v[2], &v[3], &v[4], &extra) != 5 ||
-            !(v[0] >= 0 && v[0] <= 180 && v[2] >= 0 && v[2] <= 180) || !isfinite(v[1]) ||
-            !isfinite(v[3]) || !isfinite(v[4])) {
-            rc = gn_err_set(e, GN_EFORMAT, "%s:%ld: expected \"theta_i phi_i theta_o phi_o bsdf\"",
-                            path, ln);
+        int got = sscanf(p, "%lf %lf %lf %lf %lf %c", &v[0], &v[1], &v[2], &v[3], &v[4], &extra);
+        const char *why =
+            got < 5                                                   ? "fewer than 5 numbers"
+            : got > 5                                                 ? "more than 5 fields"
+            : !(v[0] >= 0 && v[0] <= 180 && v[2] >= 0 && v[2] <= 180) ? "a theta outside 0..180"
+            : !isfinite(v[1]) || !isfinite(v[3]) || !isfinite(v[4])   ? "a value not finite"
+                                                                      : NULL;
+        if (why) {
+            rc = gn_err_set(e, GN_EFORMAT,
+                            "%s:%ld: expected \"theta_i phi_i theta_o phi_o bsdf\" (%s)", path, ln,
+                            why);
             break;
         }
         if (t->n == t->cap) {

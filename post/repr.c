@@ -7,6 +7,7 @@
  * the error figures and `gonio eval` treat every representation alike. */
 #include "post.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,7 +21,7 @@ static int first_byte(const char *path, gn_err *e)
 {
     FILE *f = fopen(path, "rb");
     if (!f)
-        return gn_err_set(e, GN_EIO, "%s: cannot open", path), -2;
+        return gn_err_set(e, GN_EIO, "%s: cannot open: %s", path, strerror(errno)), -2;
     int c;
     while ((c = fgetc(f)) != EOF && (c == ' ' || c == '\t' || c == '\r' || c == '\n'))
         ;
