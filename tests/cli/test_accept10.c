@@ -273,6 +273,13 @@ int main(void)
     expect(1, "fit.json: parameters.kd missing", "ttree --quiet %s -o %s/f.xml", p, tmp);
     write_text(p, "{\"model\":\"walter\",\"parameters\":{\"kd\":\"x\",\"ksr\":0.9}}");
     expect(1, "fit.json: parameters.kd is not a number", "klems --quiet %s -o %s/f.xml", p, tmp);
+    /* an unknown model and a parameter out of its domain name the file */
+    write_text(p, "{\"model\":\"foo\",\"parameters\":{}}");
+    expect(1, "fit.json: model: bsdf: model \"foo\" unknown", "eval %s 30 0 30 180", p);
+    write_text(p, "{\"model\":\"walter\",\"parameters\":{\"kd\":0.1,\"ksr\":0.9,\"f0r\":0.04,"
+                  "\"alpha_r\":-0.1,\"kst\":0,\"f0t\":0.04,\"alpha_t\":0.15,\"eta_i\":1,"
+                  "\"eta_o\":1.5}}");
+    expect(1, "fit.json: parameters: bsdf: alpha_rx -0.1", "eval %s 30 0 30 180", p);
 
     /* numeric options: the option, the value and the range */
     static const char *const opts[][2] = {
@@ -332,8 +339,18 @@ int main(void)
     /* --truth: a malformed line by number, a missing file before any work */
     snprintf(p, sizeof p, "%s/truth.txt", tmp);
     write_text(p, "# ti pi to po bsdf\n0 0 10 0 0.095\n0 0 20 0 0.095\n30 0 abc 0 0.095\n");
-    expect(1, "truth.txt:4: expected \"theta_i phi_i theta_o phi_o bsdf\"",
+    expect(1, "truth.txt:4: expected \"theta_i phi_i theta_o phi_o bsdf\" (fewer than 5 numbers)",
            "ttree --quiet %s -o %s/t.xml --res 3 --tolerance 0.1 --truth %s", ip, tmp, p);
+    write_text(p, "0 0 10 0 0.095\n0 0 20 0 0.095 7\n");
+    expect(1, "truth.txt:2: expected \"theta_i phi_i theta_o phi_o bsdf\" (more than 5 fields)",
+           "ttree --quiet %s -o %s/t.xml --res 3 --tolerance 0.1 --truth %s", ip, tmp, p);
+    write_text(p, "0 0 10 0 0.095\n0 0 20 0 0.095\n0 0 190 0 0.095\n");
+    expect(1, "truth.txt:3: expected \"theta_i phi_i theta_o phi_o bsdf\" (a theta outside 0..180)",
+           "ttree --quiet %s -o %s/t.xml --res 3 --tolerance 0.1 --truth %s", ip, tmp, p);
+    write_text(p, "0 0 10 nan 0.095\n");
+    expect(1, "truth.txt:1: expected \"theta_i phi_i theta_o phi_o bsdf\" (a value not finite)",
+           "ttree --quiet %s -o %s/t.xml --res 3 --tolerance 0.1 --truth %s", ip, tmp, p);
+    write_text(p, "# ti pi to po bsdf\n0 0 10 0 0.095\n0 0 20 0 0.095\n30 0 abc 0 0.095\n");
     expect(1, "truth.txt:4:", "interp --quiet%s -o %s/t.interp --truth %s", files, tmp, p);
     expect(1, "/none.txt: cannot open: No such file",
            "interp --quiet%s -o %s/t.interp --truth %s/none.txt", files, tmp, tmp);
