@@ -338,18 +338,21 @@ int main(void)
 
     /* --truth: a malformed line by number, a missing file before any work */
     snprintf(p, sizeof p, "%s/truth.txt", tmp);
-    write_text(p, "# ti pi to po bsdf\n0 0 10 0 0.095\n0 0 20 0 0.095\n30 0 abc 0 0.095\n");
-    expect(1, "truth.txt:4: expected \"theta_i phi_i theta_o phi_o bsdf\" (fewer than 5 numbers)",
-           "ttree --quiet %s -o %s/t.xml --res 3 --tolerance 0.1 --truth %s", ip, tmp, p);
-    write_text(p, "0 0 10 0 0.095\n0 0 20 0 0.095 7\n");
-    expect(1, "truth.txt:2: expected \"theta_i phi_i theta_o phi_o bsdf\" (more than 5 fields)",
-           "ttree --quiet %s -o %s/t.xml --res 3 --tolerance 0.1 --truth %s", ip, tmp, p);
-    write_text(p, "0 0 10 0 0.095\n0 0 20 0 0.095\n0 0 190 0 0.095\n");
-    expect(1, "truth.txt:3: expected \"theta_i phi_i theta_o phi_o bsdf\" (a theta outside 0..180)",
-           "ttree --quiet %s -o %s/t.xml --res 3 --tolerance 0.1 --truth %s", ip, tmp, p);
-    write_text(p, "0 0 10 nan 0.095\n");
-    expect(1, "truth.txt:1: expected \"theta_i phi_i theta_o phi_o bsdf\" (a value not finite)",
-           "ttree --quiet %s -o %s/t.xml --res 3 --tolerance 0.1 --truth %s", ip, tmp, p);
+    static const char *const bad_truth[][3] = {
+        {"# ti pi to po bsdf\n0 0 10 0 0.095\n0 0 20 0 0.095\n30 0 abc 0 0.095\n", "4",
+         "fewer than 5 numbers"},
+        {"0 0 10 0 0.095\n0 0 20 0 0.095 7\n", "2", "more than 5 fields"},
+        {"0 0 10 0 0.095\n0 0 20 0 0.095\n0 0 190 0 0.095\n", "3", "a theta outside 0..180"},
+        {"0 0 10 nan 0.095\n", "1", "a value not finite"}};
+    for (size_t k = 0; k < sizeof bad_truth / sizeof bad_truth[0]; k++) {
+        char want[256];
+        snprintf(want, sizeof want,
+                 "truth.txt:%s: expected \"theta_i phi_i theta_o phi_o bsdf\" (%s)",
+                 bad_truth[k][1], bad_truth[k][2]);
+        write_text(p, bad_truth[k][0]);
+        expect(1, want, "ttree --quiet %s -o %s/t.xml --res 3 --tolerance 0.1 --truth %s", ip, tmp,
+               p);
+    }
     write_text(p, "# ti pi to po bsdf\n0 0 10 0 0.095\n0 0 20 0 0.095\n30 0 abc 0 0.095\n");
     expect(1, "truth.txt:4:", "interp --quiet%s -o %s/t.interp --truth %s", files, tmp, p);
     expect(1, "/none.txt: cannot open: No such file",
