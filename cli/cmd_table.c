@@ -16,10 +16,14 @@
 #define DEG (M_PI / 180.0)
 #define CLI_CACHE_STEP 1.0 /* degrees between the cached slices of an isotropic interpolant */
 #define CLI_CACHE_RES 256  /* Shirley–Chiu cells per side of each cached slice's table */
-/* the albedo quadrature's cells per side (midpoint rule on the Shirley–Chiu square):
- * 128² would cost a quarter but moves walter-iso's R at 85° by 3 % (source) and the XML's
- * T at 30° by 1 % against 256² */
+/* the albedo quadrature's cells per side (midpoint rule on the Shirley–Chiu square): for the
+ * source, 128² would cost a quarter but moves walter-iso's R at 85° by 3 % against 256²; for
+ * the XML 1024², one point in each of a depth-10 tree's finest out cells (the square's
+ * dyadic cells, equal projected solid angle), so the sum is the tree's own albedo: 256²
+ * read walter-iso's TT3 R(75°) 2.3 % high and R(85°) 2.7 % low (2048²: within 0.1 % of
+ * 1024²) */
 #define CLI_ALBEDO_N 256
+#define CLI_ALBEDO_N_XML 1024
 /* an anisotropic interpolant: nodes at the corners of a 32 × 32 grid on the Shirley–Chiu
  * square (the TT4's K = 5 incident cells), tables of 64² cells (1089 · 32 KB = 34 MB):
  * bench_chain --cache2 on aniso, truth R 0.071 against 0.18 for a 16² grid; 128² tables
@@ -155,7 +159,9 @@ static json_t *albedo_json(gn_repr *src_r, const gn_bsdf_src *cached, double rot
         srcs[k] = &s1;
         srcs[NT + k] = &s2;
     }
-    gn_src_albedo_many(2 * NT, srcs, (const double(*)[3])dirs, CLI_ALBEDO_N, nthreads, R, T);
+    gn_src_albedo_many(NT, srcs, (const double(*)[3])dirs, CLI_ALBEDO_N, nthreads, R, T);
+    gn_src_albedo_many(NT, srcs + NT, (const double(*)[3])(dirs + NT), CLI_ALBEDO_N_XML, nthreads,
+                       R + NT, T + NT);
     for (int k = 0; k < NT; k++) {
         json_t *o =
             json_pack("{s:f,s:f,s:f}", "theta_i", th[k], "R_source", R[k], "R_xml", R[NT + k]);
