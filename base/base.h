@@ -10,17 +10,17 @@
 /* Return codes: 0 is success, failures are negative. */
 enum {
     GN_OK = 0,
-    GN_EINVAL = -1,   /* bad argument or malformed input */
-    GN_ENOMEM = -2,   /* allocation failed */
-    GN_EIO = -3,      /* read/write/OS failure */
-    GN_EFORMAT = -4,  /* input file or message does not follow its format */
-    GN_ERANGE = -5,   /* a value outside its allowed range */
-    GN_ENOTFOUND = -6,/* named thing (run, file, key) does not exist */
-    GN_EDB = -7,      /* the session database refused */
-    GN_ESTATE = -8,   /* operation not allowed in the current state */
-    GN_ECANCELED = -9,/* interrupted on request (pause, abort) */
-    GN_EBUSY = -10,   /* a resource is held elsewhere for now: try again later */
-    GN_ESOURCE = -11, /* the light source failed (seen from the beam path or warm-up) */
+    GN_EINVAL = -1,    /* bad argument or malformed input */
+    GN_ENOMEM = -2,    /* allocation failed */
+    GN_EIO = -3,       /* read/write/OS failure */
+    GN_EFORMAT = -4,   /* input file or message does not follow its format */
+    GN_ERANGE = -5,    /* a value outside its allowed range */
+    GN_ENOTFOUND = -6, /* named thing (run, file, key) does not exist */
+    GN_EDB = -7,       /* the session database refused */
+    GN_ESTATE = -8,    /* operation not allowed in the current state */
+    GN_ECANCELED = -9, /* interrupted on request (pause, abort) */
+    GN_EBUSY = -10,    /* a resource is held elsewhere for now: try again later */
+    GN_ESOURCE = -11,  /* the light source failed (seen from the beam path or warm-up) */
 };
 
 #define GN_ERR_MSG_MAX 512
@@ -41,8 +41,7 @@ void gn_err_clear(gn_err *e);
 
 /* Record a failure (printf-style message naming file:line, field or device) and return
  * code, so callers can write `return gn_err_set(e, GN_EINVAL, "...")`. e may be NULL. */
-int gn_err_set(gn_err *e, int code, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
+int gn_err_set(gn_err *e, int code, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 
 /* Short name of a GN_E* code ("invalid", "format", ...). */
 const char *gn_strerror(int code);
@@ -68,6 +67,20 @@ char *gn_fmt_double(char *buf, size_t n, double v);
 /* Open path for reading if it is a regular file. NULL with "path: not a regular file (a
  * character device)" or "path: cannot open: ..." in e otherwise; never blocks on a FIFO. */
 FILE *gn_fopen_regular(const char *path, gn_err *e);
+
+/* ---- output files written whole or not at all (outfile.c) ---- */
+
+/* Start writing path: the name to write to (malloc'd; NULL with e set when it cannot be
+ * made). A new empty file beside path (path.tmp-XXXXXX, created exclusively, with the
+ * permission bits of the file it replaces), or path itself when path exists and is not a
+ * regular file, or is a dangling link. A link to a file: the new file goes beside the file
+ * it names. */
+char *gn_out_begin(const char *path, gn_err *e);
+
+/* Finish gn_out_begin's file (frees tmp): when ok, rename it over its destination, else
+ * remove it; an older file is left as it was unless the rename succeeds. 0, or the error
+ * ("path: cannot replace: reason") in e. */
+int gn_out_commit(char *tmp, const char *path, int ok, gn_err *e);
 
 /* ---- text from outside (text.c) ---- */
 

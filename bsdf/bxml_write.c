@@ -224,11 +224,14 @@ int gn_bxml_write(const gn_bxml *x, const char *path, long long *bytes, gn_err *
         return gn_err_set(e, GN_EIO, "%s: cannot create: %s", path, strerror(errno));
     }
     size_t n = (size_t)xmlBufferLength(buf);
-    int ok = fwrite(xmlBufferContent(buf), 1, n, f) == n;
-    ok = (fclose(f) == 0) && ok;
+    errno = 0;
+    int er = fwrite(xmlBufferContent(buf), 1, n, f) == n ? 0 : (errno ? errno : EIO);
+    errno = 0;
+    if (fclose(f) != 0 && !er)
+        er = errno ? errno : EIO;
     xmlBufferFree(buf);
-    if (!ok)
-        return gn_err_set(e, GN_EIO, "%s: write failed", path);
+    if (er)
+        return gn_err_set(e, GN_EIO, "%s: write failed: %s", path, strerror(er));
     if (bytes)
         *bytes = (long long)n;
     return 0;

@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <ctype.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -27,7 +28,10 @@ int cli_parse(int argc, char **argv, int first, const cli_opt *opts, size_t nopt
     int only_pos = 0;
     for (int k = first; k < argc; k++) {
         const char *a = argv[k];
-        if (only_pos || a[0] != '-' || strcmp(a, "-") == 0) {
+        /* a negative number (an angle such as -90) is an argument: no option starts with a
+         * digit or '.' */
+        int negnum = a[0] == '-' && (isdigit((unsigned char)a[1]) || a[1] == '.');
+        if (only_pos || a[0] != '-' || strcmp(a, "-") == 0 || negnum) {
             if (*npos >= maxpos) {
                 fprintf(stderr, "gonio %s: too many arguments (at most %d; gonio %s --help)\n", cmd,
                         maxpos, cmd);

@@ -174,8 +174,8 @@ static json_t *albedo_json(gn_repr *src_r, const gn_bsdf_src *cached, double rot
     return a;
 }
 
-/* The incidences of albedo_json's list where the XML reflects and transmits more than it
- * receives (R + T > 1 + 1e-3, the quadrature's own error well below that), as
+/* The incidences of albedo_json's list (front side) where the XML reflects and transmits
+ * more than it receives (R + T > 1 + 1e-3, the quadrature's own error well below that), as
  * {"theta_i", "R_xml", "T_xml", "R_source", "T_source"}; one line on stderr unless quiet.
  * For an interpolant a gain comes from extrapolation: beyond the measured θi, or the BSDF
  * beyond the data's most grazing θo, which reciprocity brings into grazing incidences. */
@@ -184,31 +184,26 @@ static json_t *energy_gain(json_t *alb, const char *cmd, const char *out, int qu
     json_t *g = json_array();
     size_t k;
     json_t *a;
-    double worst = 0, lo = 0, hi = 0;
+    double worst = 0;
+    char at[256] = "";
+    size_t n = 0;
     json_array_foreach(alb, k, a)
     {
         double R = json_real_value(json_object_get(a, "R_xml"));
         double T = json_real_value(json_object_get(a, "T_xml")); /* 0 when absent */
         if (!(R + T > 1 + 1e-3))
             continue;
-        double th = json_real_value(json_object_get(a, "theta_i"));
         json_array_append(g, a);
-        if (json_array_size(g) == 1)
-            lo = th;
-        hi = th;
+        if (n < sizeof at)
+            n += (size_t)snprintf(at + n, sizeof at - n, "%s%.0f", n ? ", " : "",
+                                  json_real_value(json_object_get(a, "theta_i")));
         worst = R + T > worst ? R + T : worst;
     }
-    if (json_array_size(g) && !quiet) {
-        char at[64];
-        if (hi > lo)
-            snprintf(at, sizeof at, "%.0f–%.0f°", lo, hi);
-        else
-            snprintf(at, sizeof at, "%.0f°", lo);
+    if (json_array_size(g) && !quiet)
         fprintf(stderr,
-                "gonio %s: warning: %s gains energy at θi %s: R + T up to %.3f, more light "
+                "gonio %s: warning: %s gains energy at θi %s°: R + T up to %.3f, more light "
                 "out than in (\"energy_gain\" in --json)\n",
                 cmd, out, at, worst);
-    }
     return g;
 }
 
@@ -286,7 +281,8 @@ static int run_table(int argc, char **argv, int klems)
              cli_opt_num("digits", dig_s, 2, 4, 1, &dig, msg, sizeof msg) ||
              cli_opt_num("log-weight", lw_s, 0, 10, 0, &lw, msg, sizeof msg))
         bad = msg;
-    else if (cli_dup_file(pos, npos, msg, sizeof msg))
+    else if (cli_dup_file(pos, npos, msg, sizeof msg) ||
+             cli_out_is_input(out, pos, npos, truth_p, msg, sizeof msg))
         bad = msg;
     else if (res_s && deep > 0 && deep <= res)
         bad = "--deep K refines below --res: give 0 (off) or a K deeper than --res";
@@ -451,23 +447,20 @@ static int run_table(int argc, char **argv, int klems)
     double t_build = cli_wall() - t1;
     long long bytes = 0;
     /* written beside OUT and renamed over it once read back whole */
-    char *tmp = rc ? NULL : cli_tmp_path(out);
+    char *tmp = rc ? NULL : gn_out_begin(out, &e);
     if (!rc && !tmp)
-        rc = gn_err_set(&e, GN_ENOMEM, "%s: out of memory", out);
-    if (!rc) {
-        gn_err we;
-        gn_err_clear(&we);
-        rc = gn_bxml_write(&x, tmp, &bytes, &we);
-        if (rc)
-            gn_err_set(&e, rc, "%s; %s is unchanged", we.msg, out);
-    }
+        rc = e.code ? e.code : GN_EIO;
+    gn_err we; /* the write's and the read-back's own messages name tmp: reworded */
+    gn_err_clear(&we);
+    if (!rc && (rc = gn_bxml_write(&x, tmp, &bytes, &we)))
+        gn_err_set(&e, rc, "%s: not written (%s); an older file there is unchanged", out, we.msg);
     gn_bxml_free(&x);
     long rss = cli_peak_rss_kb();
     gn_repr xr;
     memset(&xr, 0, sizeof xr);
-    if (!rc)
-        rc = gn_repr_open(tmp, &xr, &e);
-    if (tmp && cli_commit(tmp, out, !rc, rc ? NULL : &e) && !rc) {
+    if (!rc && (rc = gn_repr_open(tmp, &xr, &we)))
+        gn_err_set(&e, rc, "%s: the file written does not read back (%s); not kept", out, we.msg);
+    if (tmp && gn_out_commit(tmp, out, !rc, rc ? NULL : &e) && !rc) {
         gn_repr_close(&xr);
         rc = e.code ? e.code : GN_EIO;
     }

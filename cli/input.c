@@ -63,28 +63,26 @@ int cli_opt_num(const char *opt, const char *s, double lo, double hi, int whole,
     return -1;
 }
 
-char *cli_tmp_path(const char *out)
+int cli_out_is_input(const char *out, const char *const *files, int n, const char *truth, char *msg,
+                     size_t len)
 {
-    struct stat sb;
-    int in_place = stat(out, &sb) == 0 && !S_ISREG(sb.st_mode);
-    size_t n = strlen(out) + 32;
-    char *t = malloc(n);
-    if (t)
-        snprintf(t, n, in_place ? "%s" : "%s.tmp-%ld", out, (long)getpid());
-    return t;
-}
-
-int cli_commit(char *tmp, const char *out, int ok, gn_err *e)
-{
-    int rc = 0;
-    if (strcmp(tmp, out) != 0) {
-        if (ok && rename(tmp, out) != 0)
-            rc = gn_err_set(e, GN_EIO, "%s: cannot replace: %s", out, strerror(errno));
-        if (!ok || rc)
-            unlink(tmp);
+    struct stat so, si;
+    int have = stat(out, &so) == 0 && S_ISREG(so.st_mode);
+    for (int k = 0; k <= n; k++) {
+        const char *in = k < n ? files[k] : truth;
+        if (!in)
+            continue;
+        if (strcmp(in, out) == 0 ||
+            (have && stat(in, &si) == 0 && si.st_dev == so.st_dev && si.st_ino == so.st_ino)) {
+            if (k < n)
+                snprintf(msg, len, "-o %s is also input argument %d: it would be replaced", out,
+                         k + 1);
+            else
+                snprintf(msg, len, "-o %s is also the --truth file: it would be replaced", out);
+            return -1;
+        }
     }
-    free(tmp);
-    return rc;
+    return 0;
 }
 
 int cli_out_ok(const char *out, gn_err *e)
@@ -149,7 +147,7 @@ int cli_load_data(const char *db, long long run, const char *const *files, int n
         if (cli_is_repr(files[k]))
             rc = gn_err_set(e, GN_EINVAL,
                             "%s: a stored representation (interpolant, fit or XML), not a "
-                            "Mountain file; give it alone, or only Mountain files",
+                            "Mountain file (gonio ttree and klems take one alone)",
                             files[k]);
     /* the files parsed and weighed on the cores side by side (fit/data_pab_many.c) */
     int weighted = 0;
@@ -168,6 +166,11 @@ int cli_load_data(const char *db, long long run, const char *const *files, int n
 
 int cli_is_repr(const char *path)
 {
+    /* only a regular file is probed: reading a FIFO (a process substitution) would eat
+     * what the Mountain reader needs, and a stored representation is always a file */
+    struct stat sb;
+    if (stat(path, &sb) != 0 || !S_ISREG(sb.st_mode))
+        return 0;
     FILE *f = fopen(path, "rb");
     if (!f)
         return 0;

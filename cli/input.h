@@ -25,14 +25,11 @@ int cli_opt_num(const char *opt, const char *s, double lo, double hi, int whole,
  * the work, so a typo in -o does not cost a build. */
 int cli_out_ok(const char *out, gn_err *e);
 
-/* Where to write an output file that must appear whole or not at all: a sibling
- * "OUT.tmp-PID" (malloc'd; NULL: out of memory), or out itself when out exists and is not
- * a regular file (/dev/null). */
-char *cli_tmp_path(const char *out);
-
-/* Finish cli_tmp_path's file: when ok, rename it over out, else remove it; an older out
- * survives a failed run. Frees tmp. 0, or a GN_E code (e set) when the rename fails. */
-int cli_commit(char *tmp, const char *out, int ok, gn_err *e);
+/* −1 (msg: one line) when out is one of the input files files[0..n) or truth (NULL:
+ * none), by the same text or another path to the same file: the run would replace what
+ * it reads. 0 otherwise. */
+int cli_out_is_input(const char *out, const char *const *files, int n, const char *truth, char *msg,
+                     size_t len);
 
 /* −1 (msg: one line naming it and both argument numbers) when a file of files[0..n) is
  * named twice, by the same text or another path to the same file; else 0. */

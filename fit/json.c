@@ -18,13 +18,13 @@ static json_t *num(double v)
 
 static json_t *errors_obj(const gn_fit_errors *e)
 {
-    return json_pack("{s:I,s:o,s:o}", "n", (json_int_t)e->n, "rel_rms", num(e->rel_rms),
-                     "log_rms", num(e->log_rms));
+    return json_pack("{s:I,s:o,s:o}", "n", (json_int_t)e->n, "rel_rms", num(e->rel_rms), "log_rms",
+                     num(e->log_rms));
 }
 
 static const char *ident_key(int k, int f0r_fixed)
 {
-    static const char *const keys[GN_FP_N] = {"alpha_r", "alpha_t", "eta", "kd",
+    static const char *const keys[GN_FP_N] = {"alpha_r", "alpha_t",   "eta",       "kd",
                                               "ksr_f0r", "ksr_1mf0r", "kst_1mf0t", "kdt"};
     if (k == GN_FP_A && f0r_fixed)
         return "ksr";
@@ -78,8 +78,8 @@ static json_t *build(const gn_fit_result *r, const gn_fit_data *d)
         json_array_append_new(ni, json_pack("{s:s,s:s}", "parameter", "f0r", "rule",
                                             "no grazing reflection data: fixed, ksr fitted"));
     if (!r->active[GN_FP_ALPHA_T])
-        json_array_append_new(ni, json_pack("{s:s,s:s}", "parameter", "alpha_t", "rule",
-                                            "no transmission data"));
+        json_array_append_new(
+            ni, json_pack("{s:s,s:s}", "parameter", "alpha_t", "rule", "no transmission data"));
     json_object_set_new(o, "not_identifiable", ni);
 
     json_object_set_new(o, "bounds",
@@ -90,11 +90,11 @@ static json_t *build(const gn_fit_result *r, const gn_fit_data *d)
     json_t *st = json_array();
     for (int k = 0; k < r->nstarts; k++) {
         const gn_fit_start *s = &r->starts[k];
-        json_array_append_new(
-            st, json_pack("{s:[o,o,o],s:[o,o,o],s:o,s:i,s:b}", "start", num(s->theta0[0]),
-                          num(s->theta0[1]), num(s->theta0[2]), "result", num(s->theta[0]),
-                          num(s->theta[1]), num(s->theta[2]), "cost", num(s->cost),
-                          "iterations", s->iterations, "converged", s->converged));
+        json_array_append_new(st, json_pack("{s:[o,o,o],s:[o,o,o],s:o,s:i,s:b}", "start",
+                                            num(s->theta0[0]), num(s->theta0[1]), num(s->theta0[2]),
+                                            "result", num(s->theta[0]), num(s->theta[1]),
+                                            num(s->theta[2]), "cost", num(s->cost), "iterations",
+                                            s->iterations, "converged", s->converged));
     }
     json_object_set_new(o, "starts", st);
 
@@ -106,12 +106,12 @@ static json_t *build(const gn_fit_result *r, const gn_fit_data *d)
         json_array_append_new(notes, json_string(r->notes[k]));
     json_object_set_new(o, "flags", fl);
     json_object_set_new(o, "notes", notes);
-    json_object_set_new(
-        o, "diagnostics",
-        json_pack("{s:o,s:o,s:o,s:o,s:o,s:o}", "rcond", num(r->rcond), "anisotropy",
-                  num(r->anisotropy), "residual_corr", num(r->residual_corr), "halfwidth_r_deg",
-                  num(r->halfwidth_r_deg), "halfwidth_t_deg", num(r->halfwidth_t_deg),
-                  "resolution_deg", num(r->resolution_deg)));
+    json_object_set_new(o, "diagnostics",
+                        json_pack("{s:o,s:o,s:o,s:o,s:o,s:o}", "rcond", num(r->rcond), "anisotropy",
+                                  num(r->anisotropy), "residual_corr", num(r->residual_corr),
+                                  "halfwidth_r_deg", num(r->halfwidth_r_deg), "halfwidth_t_deg",
+                                  num(r->halfwidth_t_deg), "resolution_deg",
+                                  num(r->resolution_deg)));
 
     json_t *er = json_object();
     if (r->held.n)
@@ -121,10 +121,10 @@ static json_t *build(const gn_fit_result *r, const gn_fit_data *d)
     for (size_t k = 0; k < r->nenergy; k++) {
         const gn_fit_energy *g = &r->energy[k];
         char hs[2] = {(char)g->hemisphere, 0};
-        json_array_append_new(
-            en, json_pack("{s:o,s:o,s:s,s:o,s:o,s:o}", "theta_i", num(g->theta_i), "phi_i",
-                          num(g->phi_i), "hemisphere", hs, "measured", num(g->measured),
-                          "model_at_samples", num(g->model_at_samples), "model", num(g->model)));
+        json_array_append_new(en, json_pack("{s:o,s:o,s:s,s:o,s:o,s:o}", "theta_i", num(g->theta_i),
+                                            "phi_i", num(g->phi_i), "hemisphere", hs, "measured",
+                                            num(g->measured), "model_at_samples",
+                                            num(g->model_at_samples), "model", num(g->model)));
     }
     json_object_set_new(er, "energy", en);
     json_object_set_new(o, "errors", er);
@@ -139,9 +139,8 @@ static json_t *build(const gn_fit_result *r, const gn_fit_data *d)
             o, "data",
             json_pack("{s:I,s:I,s:I,s:I,s:I,s:I,s:I,s:I,s:I}", "samples", (json_int_t)d->n, "train",
                       (json_int_t)r->n_train, "fit_stage", (json_int_t)r->n_fit_stage, "groups",
-                      (json_int_t)d->ngroups, "dropped_nonfinite",
-                      (json_int_t)d->dropped_nonfinite, "dropped_side",
-                      (json_int_t)d->dropped_side, "dropped_grazing",
+                      (json_int_t)d->ngroups, "dropped_nonfinite", (json_int_t)d->dropped_nonfinite,
+                      "dropped_side", (json_int_t)d->dropped_side, "dropped_grazing",
                       (json_int_t)d->dropped_grazing, "negatives", (json_int_t)d->negatives,
                       "dropped_flagged", (json_int_t)d->dropped_flagged));
     json_object_set_new(o, "timing",
@@ -195,7 +194,8 @@ static int get_num(json_t *obj, const char *key, double *v, int required, const 
     return 0;
 }
 
-/* e's message (set by a callee that does not know the file) prefixed with "path: what: ". */
+/* e's message (set by a callee that does not know the file; its "bsdf: " dropped) prefixed
+ * with "path: what: " (what NULL: "path: "). */
 static void prefix_path(gn_err *e, const char *path, const char *what)
 {
     if (!e || !e->code)
@@ -204,7 +204,11 @@ static void prefix_path(gn_err *e, const char *path, const char *what)
     snprintf(m, sizeof m, "%s", e->msg);
     int code = e->code;
     gn_err_clear(e);
-    gn_err_set(e, code, "%s: %s: %s", path, what, m);
+    const char *tail = strncmp(m, "bsdf: ", 6) == 0 ? m + 6 : m;
+    if (what)
+        gn_err_set(e, code, "%s: %s: %s", path, what, tail);
+    else
+        gn_err_set(e, code, "%s: %s", path, tail);
 }
 
 int gn_fit_json_load(const char *path, gn_walter *m, gn_walter_params *p, gn_err *e)
@@ -223,13 +227,13 @@ int gn_fit_json_load(const char *path, gn_walter *m, gn_walter_params *p, gn_err
         goto out;
     }
     if ((rc = gn_model_from_name(model, &q.model, e))) {
-        prefix_path(e, path, "model");
+        prefix_path(e, path, NULL);
         goto out;
     }
-    static const char *const req[] = {"kd",      "ksr",   "f0r",   "alpha_r", "kst",
-                                      "f0t",     "alpha_t", "eta_i", "eta_o"};
-    double *dst[] = {&q.kd, &q.ksr, &q.f0r, &q.alpha_r, &q.kst, &q.f0t, &q.alpha_t, &q.eta_i,
-                     &q.eta_o};
+    static const char *const req[] = {"kd",  "ksr",     "f0r",   "alpha_r", "kst",
+                                      "f0t", "alpha_t", "eta_i", "eta_o"};
+    double *dst[] = {&q.kd,  &q.ksr,     &q.f0r,   &q.alpha_r, &q.kst,
+                     &q.f0t, &q.alpha_t, &q.eta_i, &q.eta_o};
     for (int k = 0; k < 9 && !rc; k++)
         rc = get_num(par, req[k], dst[k], 1, path, e);
     if (!rc)

@@ -2,11 +2,11 @@
  * mark, the build statistics, per incident side the mesh (vertices with their lobes,
  * triangles, edges with their transport plans, boundary), and a 64-bit FNV-1a checksum
  * of everything after the header. Version 2 adds each DSF's support after its lobes (on,
- * centre, IP_NSUP float radii); version 1 files load with no supports. Little-endian host layout
- * (the byte-order mark refuses a foreign file). Saving writes a sibling temporary file and renames
- * it over the path, so a failed save leaves an older file as it was. Loading checks every count
- * against the bytes left and every index against its range, and names path:offset and the field on
- * failure. */
+ * centre, IP_NSUP float radii); version 1 files load with no supports. Little-endian host
+ * layout (the byte-order mark refuses a foreign file). Saving writes a new file beside the
+ * path and renames it over the path (base.h gn_out_begin), so a failed save leaves an
+ * older file as it was. Loading checks every count against the bytes left and every index
+ * against its range, and names path:offset and the field on failure. */
 #include "internal.h"
 
 #include <errno.h>
@@ -14,9 +14,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <fcntl.h>
-#include <unistd.h>
 
 #define MAGIC "GNINTERP"
 #define VERSION 2u /* 2: each DSF's support (ip_sup) after its lobes; 1 is read too */
@@ -71,53 +68,31 @@ static uint64_t fnv(const unsigned char *p, size_t n)
     return h;
 }
 
-/* Write n bytes to path whole or not at all: into a sibling "path.tmp-PID" (created
- * exclusively), flushed and closed, then renamed over path, so that a failed write (disk
- * full, file-size limit) leaves an older file at path as it was. A path that exists and is
- * not a regular file (/dev/null, a FIFO) is written in place: renaming over it would
- * replace the device. */
+/* Write n bytes to path whole or not at all (gn_out_begin / gn_out_commit: a new file beside
+ * path renamed over it when complete, so a failed write — disk full, file-size limit —
+ * leaves an older file at path as it was). */
 static int write_whole(const char *path, const unsigned char *b, size_t n, gn_err *e)
 {
-    struct stat sb;
-    int in_place = stat(path, &sb) == 0 && !S_ISREG(sb.st_mode);
-    size_t pl = strlen(path) + 32;
-    char *tmp = malloc(pl);
+    char *tmp = gn_out_begin(path, e);
     if (!tmp)
-        return gn_err_set(e, GN_ENOMEM, "%s: out of memory writing the interpolant", path);
-    snprintf(tmp, pl, "%s.tmp-%ld", path, (long)getpid());
-    const char *dst = in_place ? path : tmp;
-    int fd = in_place ? open(path, O_WRONLY | O_TRUNC | O_CLOEXEC)
-                      : open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0) {
-        int er = errno;
-        free(tmp);
-        return gn_err_set(e, GN_EIO, "%s: cannot create: %s", path, strerror(er));
+        return e && e->code ? e->code : GN_EIO;
+    int in_place = strcmp(tmp, path) == 0;
+    FILE *f = fopen(tmp, in_place ? "wb" : "r+b");
+    int er = f ? 0 : errno;
+    if (f) {
+        errno = 0;
+        if (fwrite(b, 1, n, f) != n)
+            er = errno ? errno : EIO;
+        errno = 0;
+        if (fclose(f) && !er)
+            er = errno ? errno : EIO;
     }
-    FILE *f = fdopen(fd, "wb");
-    if (!f) {
-        int er = errno;
-        close(fd);
-        if (!in_place)
-            unlink(tmp);
-        free(tmp);
-        return gn_err_set(e, GN_EIO, "%s: cannot create: %s", path, strerror(er));
-    }
-    int er = 0;
-    errno = 0;
-    if (fwrite(b, 1, n, f) != n)
-        er = errno ? errno : EIO;
-    errno = 0;
-    if (fclose(f) && !er)
-        er = errno ? errno : EIO;
-    if (!er && !in_place && rename(tmp, path))
-        er = errno;
-    if (er && !in_place)
-        unlink(dst);
-    free(tmp);
-    if (er)
+    if (er) {
+        gn_out_commit(tmp, path, 0, NULL);
         return gn_err_set(e, GN_EIO, "%s: write failed (%zu bytes): %s%s", path, n, strerror(er),
-                          in_place ? "" : "; the file there is unchanged");
-    return 0;
+                          in_place ? "" : "; an older file there is unchanged");
+    }
+    return gn_out_commit(tmp, path, 1, e);
 }
 
 int gn_interp_save(const gn_interp *ip, const char *path, gn_err *e)

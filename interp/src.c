@@ -564,7 +564,7 @@ static void splat(const splat_grid *g, const ip_qlobe *l, const double c[3], int
          * of c's (projection to the disk is 1-Lipschitz); the concentric map's square
          * coordinates (a = r, b = (4/π)·r·φ in its octant, [−1,1]²) have |∇a| = 1 and
          * |∇b| = (4/π)√(1 + φ²) ≤ √(16/π² + 1) < 1.62, halved for [0,1]²: each moves at
-         * most 0.81× the chord; + 1.5 cells */
+         * most 0.81× the chord (√(16/π² + 1)/2 = 0.80950); + 1.5 cells */
         double chord = sqrt(2 * (1 - cmin)), sq[2];
         double pr = hypot(c[0], c[1]), px = c[0], py = c[1];
         if (g->map == GN_TAB_EQUAL_AREA) {

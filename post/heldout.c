@@ -39,7 +39,7 @@ int gn_truth_load(const char *path, gn_truth *t, gn_err *e)
         int got = sscanf(p, "%lf %lf %lf %lf %lf %c", &v[0], &v[1], &v[2], &v[3], &v[4], &extra);
         const char *why =
             got < 5                                                   ? "fewer than 5 numbers"
-            : got > 5                                                 ? "more than 5 fields"
+            : got > 5                                                 ? "text after the 5 numbers"
             : !(v[0] >= 0 && v[0] <= 180 && v[2] >= 0 && v[2] <= 180) ? "a theta outside 0..180"
             : !isfinite(v[1]) || !isfinite(v[3]) || !isfinite(v[4])   ? "a value not finite"
                                                                       : NULL;

@@ -13,6 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 static char tmp[] = "/tmp/gn-test-accept10-XXXXXX";
 static cli_result r;
@@ -213,17 +215,52 @@ int main(void)
     /* a write cut short leaves the older file as it was, and no temporary */
     char a[4096];
     snprintf(a, sizeof a, "interp --quiet%s -o %s", files, ip);
-    with_fsize_limit(4096, 1, "the file there is unchanged", a);
+    with_fsize_limit(4096, 1, "an older file there is unchanged", a);
     unchanged(ip, nip);
     expect(0, "", "ttree --quiet %s -o %s --res 3 --tolerance 0.1", ip, xml);
     long nx = slurp_bin(xml, ref, sizeof ref);
     CHECK(nx > 1024);
     snprintf(a, sizeof a, "ttree --quiet %s -o %s --res 4 --tolerance 0.05", ip, xml);
-    with_fsize_limit((rlim_t)nx / 2, 1, "is unchanged", a);
+    with_fsize_limit((rlim_t)nx / 2, 1, "an older file there is unchanged", a);
     unchanged(xml, nx);
     snprintf(a, sizeof a, "klems --quiet %s -o %s --basis quarter --samples 4", ip, xml);
-    with_fsize_limit((rlim_t)nx / 2, 1, "is unchanged", a);
+    with_fsize_limit((rlim_t)nx / 2, 1, "an older file there is unchanged", a);
     unchanged(xml, nx);
+    CHECK(no_temporaries(tmp));
+
+    /* an output that is a link is written through: the file it names is replaced (with its
+     * permission bits), the link stays a link */
+    {
+        char tgt[512], lnk[512];
+        snprintf(tgt, sizeof tgt, "%s/target.interp", tmp);
+        snprintf(lnk, sizeof lnk, "%s/link.interp", tmp);
+        write_text(tgt, "old");
+        chmod(tgt, 0640);
+        CHECK(symlink(tgt, lnk) == 0);
+        expect(0, "", "interp --quiet%s -o %s", files, lnk);
+        struct stat sl, st;
+        CHECK(lstat(lnk, &sl) == 0 && S_ISLNK(sl.st_mode));
+        CHECK(stat(tgt, &st) == 0 && (st.st_mode & 07777) == 0640);
+        long m = slurp_bin(tgt, got, sizeof got);
+        CHECK_MSG(m == nip, "the link's target holds %ld bytes, want the interpolant's %ld", m,
+                  nip);
+        /* an output that is also an input: refused before it could replace it */
+        expect(2, "-o ", "interp --quiet%s -o %s/r_30_000.txt", files, tmp);
+        CHECK(strstr(r.err, "is also input argument 2: it would be replaced") != NULL);
+        expect(2, "is also input argument 1", "ttree --quiet %s -o %s", lnk, tgt);
+        /* a Mountain file through a FIFO (as from a process substitution) is read whole */
+        char fifo[512];
+        snprintf(fifo, sizeof fifo, "%s/r_30_000.fifo", tmp);
+        CHECK(mkfifo(fifo, 0600) == 0);
+        expect(0, "",
+               "interp --quiet %s/r_00_000.txt %s %s/r_60_000.txt -o %s/f.interp "
+               "& cat %s/r_30_000.txt > %s; wait $!",
+               tmp, fifo, tmp, tmp, tmp, fifo);
+        snprintf(p, sizeof p, "%s/f.interp", tmp);
+        long mf = slurp_bin(p, got, sizeof got);
+        CHECK_MSG(mf > 100, "interpolant from a FIFO: %ld bytes", mf);
+        unlink(fifo);
+    }
     CHECK(no_temporaries(tmp));
 
     /* a truncated or corrupted interpolant: the byte offset of the fault (hand-derived from
@@ -275,11 +312,11 @@ int main(void)
     expect(1, "fit.json: parameters.kd is not a number", "klems --quiet %s -o %s/f.xml", p, tmp);
     /* an unknown model and a parameter out of its domain name the file */
     write_text(p, "{\"model\":\"foo\",\"parameters\":{}}");
-    expect(1, "fit.json: model: bsdf: model \"foo\" unknown", "eval %s 30 0 30 180", p);
+    expect(1, "fit.json: model \"foo\" unknown", "eval %s 30 0 30 180", p);
     write_text(p, "{\"model\":\"walter\",\"parameters\":{\"kd\":0.1,\"ksr\":0.9,\"f0r\":0.04,"
                   "\"alpha_r\":-0.1,\"kst\":0,\"f0t\":0.04,\"alpha_t\":0.15,\"eta_i\":1,"
                   "\"eta_o\":1.5}}");
-    expect(1, "fit.json: parameters: bsdf: alpha_rx -0.1", "eval %s 30 0 30 180", p);
+    expect(1, "fit.json: parameters: alpha_rx -0.1", "eval %s 30 0 30 180", p);
 
     /* numeric options: the option, the value and the range */
     static const char *const opts[][2] = {
@@ -326,9 +363,12 @@ int main(void)
     write_text(p, "30 0 30 180 7\n");
     expect(1, "stdin:1: expected 4 angles \"theta_i phi_i theta_o phi_o\", found more than 4",
            "eval %s - < %s", ip, p);
+    /* a negative angle is an argument, not an unknown option */
+    expect(0, "", "eval %s 30 -90 30 90", ip);
+    CHECK_NEAR(strtod(r.out, NULL), 0.3 / M_PI, 0.1, 0);
     write_text(p, "30 0 200 180\n");
     expect(1, "stdin:1: theta_o 200 is outside 0..180", "eval %s - < %s", ip, p);
-    write_bin(p, (const unsigned char *)"30 0\0 30 180\n", 14);
+    write_bin(p, (const unsigned char *)"30 0\0 30 180\n", 13);
     expect(1, "stdin:1: a NUL byte in the line", "eval %s - < %s", ip, p);
     write_text(p, "30 0 30 180\r\n30 0 40 180");
     expect(0, "", "eval %s - < %s", ip, p);
@@ -341,7 +381,7 @@ int main(void)
     static const char *const bad_truth[][3] = {
         {"# ti pi to po bsdf\n0 0 10 0 0.095\n0 0 20 0 0.095\n30 0 abc 0 0.095\n", "4",
          "fewer than 5 numbers"},
-        {"0 0 10 0 0.095\n0 0 20 0 0.095 7\n", "2", "more than 5 fields"},
+        {"0 0 10 0 0.095\n0 0 20 0 0.095 7\n", "2", "text after the 5 numbers"},
         {"0 0 10 0 0.095\n0 0 20 0 0.095\n0 0 190 0 0.095\n", "3", "a theta outside 0..180"},
         {"0 0 10 nan 0.095\n", "1", "a value not finite"}};
     for (size_t k = 0; k < sizeof bad_truth / sizeof bad_truth[0]; k++) {

@@ -1,7 +1,7 @@
 /* test_ttree_energy.c — `gonio ttree`'s energy check through the binary: for a Walter fit
  * that is Lambertian on both sides (ksr = kst = 0), R(θi) = kd and T(θi) = kdt exactly at
  * every incidence (∫ (k/π) cos θ dω = k, by hand), so with kd = kdt = 0.7 every incidence
- * of the albedo list must be in "energy_gain" and stderr must warn once, naming the range;
+ * of the albedo list must be in "energy_gain" and stderr must warn once, naming them;
  * with 0.45 each (R + T = 0.9) the list must be empty and stderr silent. */
 #include "check.h"
 #include "cli_run.h"
@@ -56,8 +56,10 @@ static void one(double k, int gain)
     CHECK_MSG(json_array_size(g) == (gain ? json_array_size(alb) : 0),
               "k %g: %zu of %zu incidences listed", k, json_array_size(g), json_array_size(alb));
     if (gain) {
-        CHECK_MSG(strstr(r.err, "gains energy at θi 0–89°: R + T up to 1.400") != NULL,
-                  "k %g: stderr '%s'", k, r.err);
+        CHECK_MSG(
+            strstr(r.err, "gains energy at θi 0, 15, 30, 45, 60, 75, 85, 89°: R + T up to 1.400") !=
+                NULL,
+            "k %g: stderr '%s'", k, r.err);
         CHECK(strchr(r.err, '\n') == r.err + strlen(r.err) - 1); /* one line */
     } else {
         CHECK_MSG(r.err[0] == 0, "k %g: stderr '%s'", k, r.err);
