@@ -17,13 +17,18 @@
 #define CLI_CACHE_STEP 1.0 /* degrees between the cached slices of an isotropic interpolant */
 #define CLI_CACHE_RES 256  /* Shirley–Chiu cells per side of each cached slice's table */
 /* the albedo quadrature's cells per side (midpoint rule on the Shirley–Chiu square): for the
- * source, 128² would cost a quarter but moves walter-iso's R at 85° by 3 % against 256²; for
- * the XML 1024², one point in each of a depth-10 tree's finest out cells (the square's
- * dyadic cells, equal projected solid angle), so the sum is the tree's own albedo: 256²
- * read walter-iso's TT3 R(75°) 2.3 % high and R(85°) 2.7 % low (2048²: within 0.1 % of
- * 1024²) */
+ * source, 128² would cost a quarter but moves walter-iso's R at 85° by 3 % against 256² */
 #define CLI_ALBEDO_N 256
-#define CLI_ALBEDO_N_XML 1024
+
+/* The XML's: its cells are the square's dyadic cells (equal projected solid angle), so at
+ * 2^L² points, one in each finest cell of a depth-L tree, the sum is the tree's own
+ * albedo. Toward grazing θi the peak's cells are the finest: walter-iso's TT3 (depth 10)
+ * read R(75°) 2.3 % high and R(85°) 2.7 % low at 256²; 512² is within 0.1 % of 1024² at
+ * 75° but 12 % off at 85°, 1024² within 0.1 % of 2048². Up to 60° 256² is within 0.1 %. */
+static int xml_quad(double theta_i)
+{
+    return theta_i <= 60 ? 256 : theta_i < 80 ? 512 : 1024;
+}
 /* an anisotropic interpolant: nodes at the corners of a 32 × 32 grid on the Shirley–Chiu
  * square (the TT4's K = 5 incident cells), tables of 64² cells (1089 · 32 KB = 34 MB):
  * bench_chain --cache2 on aniso, truth R 0.071 against 0.18 for a 16² grid; 128² tables
@@ -160,8 +165,15 @@ static json_t *albedo_json(gn_repr *src_r, const gn_bsdf_src *cached, double rot
         srcs[NT + k] = &s2;
     }
     gn_src_albedo_many(NT, srcs, (const double(*)[3])dirs, CLI_ALBEDO_N, nthreads, R, T);
-    gn_src_albedo_many(NT, srcs + NT, (const double(*)[3])(dirs + NT), CLI_ALBEDO_N_XML, nthreads,
-                       R + NT, T + NT);
+    /* the XML: 256² to θi 60°, then finer (th[] ascending: three runs of incidences) */
+    for (int k0 = 0; k0 < NT;) {
+        int q = xml_quad(th[k0]), k1 = k0;
+        while (k1 < NT && xml_quad(th[k1]) == q)
+            k1++;
+        gn_src_albedo_many(k1 - k0, srcs + NT + k0, (const double(*)[3])(dirs + NT + k0), q,
+                           nthreads, R + NT + k0, T + NT + k0);
+        k0 = k1;
+    }
     for (int k = 0; k < NT; k++) {
         json_t *o =
             json_pack("{s:f,s:f,s:f}", "theta_i", th[k], "R_source", R[k], "R_xml", R[NT + k]);
