@@ -116,3 +116,13 @@ int cli_readable(const char *path, gn_err *e)
     fclose(f);
     return 0;
 }
+
+int cli_strict_num(const char *s, double *x)
+{
+    char *end;
+    double v = strtod(s, &end);
+    if (end == s || *end || isspace((unsigned char)*s) || isnan(v) || strpbrk(s, "xX"))
+        return -1;
+    *x = v;
+    return 0;
+}

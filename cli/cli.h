@@ -57,6 +57,11 @@ int cli_readable(const char *path, gn_err *e);
 /* Parse a positive run id; 0 on success. */
 int cli_run_id(const char *s, long long *id);
 
+/* 0 when s is a number written plainly (strtod's decimal forms: no blanks around it, no
+ * hexadecimal, not NaN; ±inf and out-of-range values pass, as ±inf or 0) and *x its value;
+ * −1 otherwise. What options and angles a user types are parsed with. */
+int cli_strict_num(const char *s, double *x);
+
 int cmd_import(int argc, char **argv);
 int cmd_export(int argc, char **argv);
 int cmd_runs(int argc, char **argv);

@@ -32,10 +32,9 @@ static const char *const angle_name[4] = {"theta_i", "phi_i", "theta_o", "phi_o"
  * 0 ok; −1 with the reason, naming the angle and the text, in msg. */
 static int angle(const char *s, int k, double *v, char *msg, size_t n)
 {
-    char *end;
-    double x = strtod(s, &end);
+    double x = 0;
     int theta = k % 2 == 0;
-    if (end == s || *end || isspace((unsigned char)*s) || isnan(x) || strpbrk(s, "xX"))
+    if (cli_strict_num(s, &x))
         snprintf(msg, n, "%s '%s' is not a number", angle_name[k], s);
     else if (theta && !(x >= 0 && x <= 180))
         snprintf(msg, n, "%s %s is outside 0..180", angle_name[k], s);

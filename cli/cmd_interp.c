@@ -70,8 +70,7 @@ int cmd_interp(int argc, char **argv)
              cli_opt_num("threads", threads, 1, 8, 1, &th, msg, sizeof msg) ||
              cli_opt_num("grazing-cull", cull, 0, 60, 0, &cu, msg, sizeof msg))
         bad = msg;
-    else if (cli_dup_file(pos, npos, msg, sizeof msg) ||
-             cli_out_is_input(out, pos, npos, truth_p, msg, sizeof msg))
+    else if (cli_files_ok(out, pos, npos, truth_p, msg, sizeof msg))
         bad = msg;
     if (bad) {
         free(pos);

@@ -293,8 +293,7 @@ static int run_table(int argc, char **argv, int klems)
              cli_opt_num("digits", dig_s, 2, 4, 1, &dig, msg, sizeof msg) ||
              cli_opt_num("log-weight", lw_s, 0, 10, 0, &lw, msg, sizeof msg))
         bad = msg;
-    else if (cli_dup_file(pos, npos, msg, sizeof msg) ||
-             cli_out_is_input(out, pos, npos, truth_p, msg, sizeof msg))
+    else if (cli_files_ok(out, pos, npos, truth_p, msg, sizeof msg))
         bad = msg;
     else if (res_s && deep > 0 && deep <= res)
         bad = "--deep K refines below --res: give 0 (off) or a K deeper than --res";

@@ -45,12 +45,11 @@ int cli_opt_num(const char *opt, const char *s, double lo, double hi, int whole,
 {
     if (!s)
         return 0;
-    char *end;
-    double x = strtod(s, &end);
+    double x = 0;
     const char *kind = whole ? "a whole number" : "a number";
     if (!*s)
         snprintf(msg, n, "--%s: empty value (%s in %g..%g)", opt, kind, lo, hi);
-    else if (end == s || *end || isspace((unsigned char)*s) || isnan(x) || strpbrk(s, "xX"))
+    else if (cli_strict_num(s, &x))
         snprintf(msg, n, "--%s '%s': not %s (%g..%g)", opt, s, kind, lo, hi);
     else if (!(x >= lo && x <= hi))
         snprintf(msg, n, "--%s %s: out of range %g..%g", opt, s, lo, hi);
@@ -61,28 +60,6 @@ int cli_opt_num(const char *opt, const char *s, double lo, double hi, int whole,
         return 0;
     }
     return -1;
-}
-
-int cli_out_is_input(const char *out, const char *const *files, int n, const char *truth, char *msg,
-                     size_t len)
-{
-    struct stat so, si;
-    int have = stat(out, &so) == 0 && S_ISREG(so.st_mode);
-    for (int k = 0; k <= n; k++) {
-        const char *in = k < n ? files[k] : truth;
-        if (!in)
-            continue;
-        if (strcmp(in, out) == 0 ||
-            (have && stat(in, &si) == 0 && si.st_dev == so.st_dev && si.st_ino == so.st_ino)) {
-            if (k < n)
-                snprintf(msg, len, "-o %s is also input argument %d: it would be replaced", out,
-                         k + 1);
-            else
-                snprintf(msg, len, "-o %s is also the --truth file: it would be replaced", out);
-            return -1;
-        }
-    }
-    return 0;
 }
 
 int cli_out_ok(const char *out, gn_err *e)
@@ -113,26 +90,38 @@ int cli_out_ok(const char *out, gn_err *e)
     return rc;
 }
 
-int cli_dup_file(const char *const *files, int n, char *msg, size_t len)
+/* Whether a and b name the same file: the same text, or the same device and inode. */
+static int same_file(const char *a, const char *b)
 {
-    struct stat *st = malloc((size_t)(n > 0 ? n : 1) * sizeof *st);
-    int *ok = malloc((size_t)(n > 0 ? n : 1) * sizeof *ok);
-    int rc = 0;
-    for (int k = 0; k < n && st && ok && !rc; k++) {
-        ok[k] = stat(files[k], &st[k]) == 0;
-        for (int j = 0; j < k && !rc; j++)
-            if (strcmp(files[j], files[k]) == 0 ||
-                (ok[j] && ok[k] && st[j].st_dev == st[k].st_dev && st[j].st_ino == st[k].st_ino)) {
+    struct stat sa, sb;
+    return strcmp(a, b) == 0 || (stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev &&
+                                 sa.st_ino == sb.st_ino);
+}
+
+int cli_files_ok(const char *out, const char *const *files, int n, const char *truth, char *msg,
+                 size_t len)
+{
+    for (int k = 0; k < n; k++)
+        for (int j = 0; j < k; j++)
+            if (same_file(files[j], files[k])) {
                 snprintf(msg, len,
                          "%s: given twice (arguments %d and %d): its samples would count "
                          "double",
                          files[k], j + 1, k + 1);
-                rc = -1;
+                return -1;
             }
+    for (int k = 0; k <= n; k++) {
+        const char *in = k < n ? files[k] : truth;
+        if (in && same_file(in, out)) {
+            if (k < n)
+                snprintf(msg, len, "-o %s is also input argument %d: it would be replaced", out,
+                         k + 1);
+            else
+                snprintf(msg, len, "-o %s is also the --truth file: it would be replaced", out);
+            return -1;
+        }
     }
-    free(st);
-    free(ok);
-    return rc;
+    return 0;
 }
 
 int cli_load_data(const char *db, long long run, const char *const *files, int nfiles,

@@ -25,15 +25,12 @@ int cli_opt_num(const char *opt, const char *s, double lo, double hi, int whole,
  * the work, so a typo in -o does not cost a build. */
 int cli_out_ok(const char *out, gn_err *e);
 
-/* −1 (msg: one line) when out is one of the input files files[0..n) or truth (NULL:
- * none), by the same text or another path to the same file: the run would replace what
- * it reads. 0 otherwise. */
-int cli_out_is_input(const char *out, const char *const *files, int n, const char *truth, char *msg,
-                     size_t len);
-
-/* −1 (msg: one line naming it and both argument numbers) when a file of files[0..n) is
- * named twice, by the same text or another path to the same file; else 0. */
-int cli_dup_file(const char *const *files, int n, char *msg, size_t len);
+/* −1 with one line in msg when a file of files[0..n) is named twice (naming it and both
+ * argument numbers: its samples would count double), or when out is one of them or truth
+ * (NULL: none; the run would replace what it reads); "the same" is the same text or
+ * another path to the same file. 0 otherwise. */
+int cli_files_ok(const char *out, const char *const *files, int n, const char *truth, char *msg,
+                 size_t len);
 
 /* Samples of --db/--run and/or Mountain files, solid-angle weights (8 neighbours), a
  * deterministic fraction held out. */
