@@ -228,6 +228,11 @@ static void fit_job(void *ctx, size_t k)
          * η is not known yet, so around the peak the data show (peak_dir) */
         size_t added = 0;
         rc = 0;
+        /* the data's edge, before any fill: the most grazing measured |cos θo| */
+        double ze = 1;
+        for (size_t s = 0; s < n; s++)
+            if (isfinite(y[s]) && fabs(o[s][2]) < ze)
+                ze = fabs(o[s][2]);
         double sp[3];
         if (part == 0)
             gn_ip_spec(c->d, 0, 1, sp);
@@ -241,6 +246,7 @@ static void fit_job(void *ctx, size_t k)
             rc = gn_ip_fit_dsf(&fi, &fo);
         if (!rc) {
             c->dsf[part] = fo.dsf;
+            c->dsf[part].ze = ze;
             c->sse[part] = fo.sse;
             c->ssy[part] = fo.ssy;
         }
@@ -317,6 +323,8 @@ static int copy_dsf(const ip_dsf *s, const double *M, double scale, ip_dsf *d, s
         return GN_ENOMEM;
     d->n = s->n;
     d->vtot = s->vtot * scale;
+    d->ze = s->ze; /* a rotation about z or a mirror keeps θo; a specular shift moves the
+                      peak, not the measured range */
     for (size_t k = 0; k < s->n; k++) {
         d->l[k] = s->l[k];
         d->l[k].m *= scale;

@@ -41,12 +41,17 @@ typedef struct ip_sup {
     float r[IP_NSUP];
 } ip_sup;
 
-/* One DSF: lobes and their total mass. */
+/* One DSF: lobes and their total mass, and the data's edge: ze = the smallest |cos θo| of
+ * the measured samples it was fitted to (before hole.c's fill), 0 when unknown (files of
+ * version < 3, tests' hand-made meshes): no cap. Beyond the edge the lobes are only
+ * their tails, and f̂ = DSF/|cos θo| would grow toward the horizon; a query caps f̂
+ * there at its value at the edge instead (gn_ip_qset_edge). */
 typedef struct ip_dsf {
     ip_lobe *l;
     size_t n;
     double vtot;
     ip_sup sup; /* copies made by build.c are memset: sup.on 0 */
+    double ze;
 } ip_dsf;
 
 /* A vertex of the incident mesh (direction with z ≥ 0 in the mesh's frame). */
@@ -201,6 +206,9 @@ typedef struct ip_qset {
     int son;
     double sc[3], se1[3], se2[3];
     float sr[IP_NSUP];
+    /* the edge's |cos θo| of this query (gn_ip_qset_edge): its source vertices' edge
+     * angles blended with their weights; 0: no cap (a vertex without an edge) */
+    double ze;
 } ip_qset;
 
 /* ---- support masks (query.c) ---- */
@@ -228,6 +236,15 @@ int gn_ip_query_ref(const ip_mesh *m, const double i[3], int part, const double 
                     ip_qset *q);
 double gn_ip_qset_eval(const ip_qset *q, const double o[3]);
 void gn_ip_qset_free(ip_qset *q);
+/* The cap beyond the data's edge: when unit o (mesh frame) is more grazing than q's edge
+ * (0 < |o_z| < q->ze), the point at the edge with o's azimuth, on o's side, into e, and 1;
+ * else 0. Every reader of f̂ then takes min(f̂(o), f̂(e)) (f̂(e) = DSF(e)/q->ze): past the
+ * edge f̂ may fall with the lobes' tails but never rise above its value at the edge (as
+ * hole.c's grazing fill continues the edge samples' BSDF), where DSF/|cos θo| of the tails
+ * alone would grow toward the horizon (walter-iso: f(30° → 89.9°) 41 × the model's, R + T
+ * of its tree 1.28 at θi 89° by reciprocity). Holding f̂ at f̂(e) instead raised walter-iso's
+ * transmission truth log RMS 0.305 → 0.324 (the refracted tails fall faster than the hold). */
+int gn_ip_qset_edge(const ip_qset *q, const double o[3], double e[3]);
 /* Map (i, o) to the mesh frame: side (0 front, 1 back), z-mirror and the ISO rotation.
  * Returns the side; ii, oo the mapped vectors. */
 int gn_ip_map(const gn_interp *ip, const double i[3], const double o[3], double ii[3],

@@ -75,6 +75,9 @@ void gn_interp_free(gn_interp *ip);
  * angle from x to the nearest measured incidence — so a pair with i measured keeps nearly
  * the as-measured f̂(i,o), and the less grazing incidence counts more; bitwise equal in
  * both argument orders. gn_interp_albedo integrates the as-built f̂(i, ·).
+ * Past the most grazing exit angle of the data an incidence was fitted to, f̂ is capped at
+ * its value at that angle with the same azimuth (the lobes' tails alone, divided by
+ * |cos θo|, would rise toward the horizon); so are the slices and tables below.
  * Transmission is f̂(i, o) as measured, light from i's side: Helmholtz reciprocity across
  * an interface relates f_t(i,o)/η_o² to f_t(o,i)/η_i², and the back side's transmission
  * is a measurement of its own, so nothing is averaged. */
@@ -127,7 +130,8 @@ unsigned gn_interp_parts(const gn_interp *ip);
 gn_isym gn_interp_symmetry(const gn_interp *ip);
 
 /* Directional albedo of the interpolant for light from i: R (i's side) and T (other side),
- * by quadrature of its lobes. */
+ * by quadrature of its lobes (the forward DSF, without the cap past the data's edge, which
+ * can only lower it). */
 void gn_interp_albedo(const gn_interp *ip, const double i[3], double *R, double *T);
 
 /* A versioned binary file; load checks magic, version, sizes and reports file:offset. */

@@ -2,7 +2,8 @@
  * mark, the build statistics, per incident side the mesh (vertices with their lobes,
  * triangles, edges with their transport plans, boundary), and a 64-bit FNV-1a checksum
  * of everything after the header. Version 2 adds each DSF's support after its lobes (on,
- * centre, IP_NSUP float radii); version 1 files load with no supports. Little-endian host
+ * centre, IP_NSUP float radii), version 3 the data's edge (ze, a double) after that;
+ * version 1 files load with no supports, versions 1 and 2 with no edges. Little-endian host
  * layout (the byte-order mark refuses a foreign file). Saving writes a new file beside the
  * path and renames it over the path (base.h gn_out_begin), so a failed save leaves an
  * older file as it was. Loading checks every count against the bytes left and every index
@@ -16,7 +17,7 @@
 #include <string.h>
 
 #define MAGIC "GNINTERP"
-#define VERSION 2u /* 2: each DSF's support (ip_sup) after its lobes; 1 is read too */
+#define VERSION 3u /* 2: each DSF's support (ip_sup) after its lobes; 3: its edge; 1, 2 read */
 #define BOM 0x01020304u
 
 typedef struct wbuf {
@@ -128,6 +129,7 @@ int gn_interp_save(const gn_interp *ip, const char *path, gn_err *e)
                 put_i32(&w, sp->on);
                 put(&w, sp->c, sizeof sp->c);
                 put(&w, sp->r, sizeof sp->r);
+                put_f64(&w, x->dsf[p].ze);
             }
         }
         put_u64(&w, m->ntri);
@@ -279,6 +281,15 @@ static int read_mesh(rbuf *r, ip_mesh *m)
                 if (!r->rc && !ok)
                     return bad(r, at, "support", (long long)p);
             }
+            if (r->ver >= 3 && !r->rc) {
+                size_t at = r->off;
+                double ze = get_f64(r, "data edge");
+                if (!r->rc && !(ze >= 0 && ze <= 1))
+                    return r->rc = gn_err_set(r->e, GN_EFORMAT,
+                                              "%s:%zu: data edge (|cos θo|) %g out of range 0..1",
+                                              r->path, at, ze);
+                x->dsf[p].ze = ze;
+            }
         }
     }
     m->ntri = get_count(r, 24, "triangle count");
@@ -405,9 +416,9 @@ int gn_interp_load(const char *path, gn_interp **out, gn_err *e)
         goto done;
     }
     r.ver = hv[0];
-    if (hv[0] != VERSION && hv[0] != 1) {
-        r.rc = gn_err_set(e, GN_EFORMAT, "%s:8: version %u, this build reads version %u", path,
-                          hv[0], VERSION);
+    if (hv[0] < 1 || hv[0] > VERSION) {
+        r.rc = gn_err_set(e, GN_EFORMAT, "%s:8: version %u, this build reads versions 1 to %u",
+                          path, hv[0], VERSION);
         goto done;
     }
     if (hv[2] != sizeof ip->st) {

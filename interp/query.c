@@ -1005,6 +1005,41 @@ static void q_support(const ip_mesh *m, int part, const double iq[3], ip_qset *q
     q->son = 1;
 }
 
+/* The query's edge (ip_qset.ze): θe = Σ w·θe(v) over its source vertices, the same for
+ * an incidence carried past the measured range (it is not moved with the specular shift:
+ * walter-iso's R(89°) by reciprocity was 1.08 with the shift, as the advected DSFs near
+ * the horizon, divided by |cos θo|, grew, and 0.380 without it, the model's 0.397); none
+ * when a vertex has no edge. */
+static void q_edge(const ip_mesh *m, int part, ip_qset *q)
+{
+    q->ze = 0;
+    if (q->nfrom == 0)
+        return;
+    double te = 0;
+    for (int k = 0; k < q->nfrom; k++) {
+        double ze = m->v[q->from[k]].dsf[part].ze;
+        if (!(ze > 0))
+            return;
+        te += q->fromw[k] * acos(ze > 1 ? 1 : ze);
+    }
+    q->ze = cos(te);
+}
+
+int gn_ip_qset_edge(const ip_qset *q, const double o[3], double e[3])
+{
+    double az = fabs(o[2]);
+    if (!(q->ze > 0) || !(az < q->ze))
+        return 0;
+    double r = hypot(o[0], o[1]);
+    if (!(r > 0))
+        return 0;
+    double s = sqrt(1 - q->ze * q->ze) / r;
+    e[0] = o[0] * s;
+    e[1] = o[1] * s;
+    e[2] = o[2] < 0 ? -q->ze : q->ze;
+    return 1;
+}
+
 static int query_any(const ip_mesh *m, const double i[3], int part, const double *o, int ref,
                      ip_qset *q)
 {
@@ -1014,10 +1049,12 @@ static int query_any(const ip_mesh *m, const double i[3], int part, const double
     q->nfrom = 0;
     q->sgn = part ? -1 : 1;
     q->son = 0;
+    q->ze = 0;
     int rc = query_raw(m, i, part, o, ref, q);
     if (!rc) {
         q_normalise(m, part, i, q);
         q_support(m, part, i, q);
+        q_edge(m, part, q);
     }
     return rc;
 }
@@ -1105,7 +1142,17 @@ static double eval_fwd(const gn_interp *ip, const double iu[3], const double ou[
         gn_ip_qset_free(&q);
         return 0;
     }
-    double f = gn_ip_qset_eval(&q, oo) / fabs(oo[2]);
+    double oe[3], f = gn_ip_qset_eval(&q, oo) / fabs(oo[2]);
+    if (gn_ip_qset_edge(&q, oo, oe)) { /* beyond the data's edge: no more than at the edge */
+        double ze = q.ze;
+        gn_ip_qset_free(&q);
+        if (query_any(&ip->side[side], ii, part, oe, ref, &q)) {
+            gn_ip_qset_free(&q);
+            return 0;
+        }
+        double fe = gn_ip_qset_eval(&q, oe) / ze;
+        f = f < fe ? f : fe;
+    }
     gn_ip_qset_free(&q);
     return f;
 }

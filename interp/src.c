@@ -162,22 +162,10 @@ static void *slice_new(void *ctx, const double i[3])
     return sl;
 }
 
-/* The slice's forward value f̂(i, o) at v (o in the pab-opto frame, unit); *refl 1 when
- * v is on i's side. */
-static double slice_fwd(const ip_slice *sl, const double vp[3], int *refl)
+/* The DSF of a slice's bucket at unit v (mesh frame): its lobes that can reach v, times
+ * the support's mask. */
+static double bucket_sum(const bucket *b, const double v[3])
 {
-    double v[3] = {vp[0], vp[1], vp[2]};
-    if (sl->side)
-        v[2] = -v[2];
-    if (sl->iso) {
-        double x = sl->rc * v[0] + sl->rs * v[1], y = -sl->rs * v[0] + sl->rc * v[1];
-        v[0] = x;
-        v[1] = y;
-    }
-    *refl = v[2] > 0;
-    const bucket *b = &sl->b[v[2] > 0 ? 0 : 1];
-    if (b->q.n == 0)
-        return 0;
     double mk = b->q.son ? gn_ip_qset_mask(&b->q, v) : 1; /* a transmission's support */
     if (mk == 0)
         return 0;
@@ -195,7 +183,32 @@ static double slice_fwd(const ip_slice *sl, const double vp[3], int *refl)
         if (d >= l->cmin)
             f += l->a * exp((d - 1) * l->k);
     }
-    return f * mk / fabs(v[2]);
+    return f * mk;
+}
+
+/* The slice's forward value f̂(i, o) at v (o in the pab-opto frame, unit), capped beyond the
+ * data's edge (gn_ip_qset_edge); *refl 1 when v is on i's side. */
+static double slice_fwd(const ip_slice *sl, const double vp[3], int *refl)
+{
+    double v[3] = {vp[0], vp[1], vp[2]};
+    if (sl->side)
+        v[2] = -v[2];
+    if (sl->iso) {
+        double x = sl->rc * v[0] + sl->rs * v[1], y = -sl->rs * v[0] + sl->rc * v[1];
+        v[0] = x;
+        v[1] = y;
+    }
+    *refl = v[2] > 0;
+    const bucket *b = &sl->b[v[2] > 0 ? 0 : 1];
+    if (b->q.n == 0)
+        return 0;
+    double ve[3];
+    double f = bucket_sum(b, v) / fabs(v[2]);
+    if (gn_ip_qset_edge(&b->q, v, ve)) { /* beyond the data's edge: no more than at the edge */
+        double fe = bucket_sum(b, ve) / b->q.ze;
+        f = f < fe ? f : fe;
+    }
+    return f;
 }
 
 /* The reflection nodes of x (NULL where a side is not isotropic or present), made on the
@@ -736,8 +749,67 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
     return gn_interp_src_table_map(src, i, res, GN_TAB_PROJECTED, out);
 }
 
+/* The caps beyond a query's data edge (gn_ip_qset_edge) for a table: f̂ at RING_N
+ * points of the edge's circle |z| = q->ze on the side sgn of the mesh frame, at azimuths
+ * 2πj/RING_N, into ring; a cell beyond the edge reads them linearly in its azimuth (0.35°
+ * apart). Only the lobes whose cap reaches the circle are summed. 0 or GN_ENOMEM. */
+#define RING_N 1024
+static int edge_ring(const ip_qset *q, int sgn, double *ring)
+{
+    int *ids = malloc((q->n ? q->n : 1) * sizeof *ids);
+    if (!ids)
+        return GN_ENOMEM;
+    double te = acos(q->ze), sr = sqrt(1 - q->ze * q->ze);
+    size_t m = 0;
+    for (size_t k = 0; k < q->n; k++) {
+        const ip_qlobe *l = &q->l[k];
+        double z = sgn * l->c[2];
+        z = z > 1 ? 1 : z < -1 ? -1 : z;
+        double cap = l->cmin <= -1 ? IP_PI : acos(l->cmin);
+        if (fabs(acos(z) - te) <= cap + 1e-9)
+            ids[m++] = (int)k;
+    }
+    for (int j = 0; j < RING_N; j++) {
+        double ph = 2 * IP_PI * j / RING_N;
+        double p[3] = {sr * cos(ph), sr * sin(ph), sgn * q->ze}, f = 0;
+        for (size_t k = 0; k < m; k++) {
+            const ip_qlobe *l = &q->l[ids[k]];
+            double d = gn_ip_dot(l->c, p);
+            if (d >= l->cmin)
+                f += l->a * exp((d - 1) * l->k);
+        }
+        ring[j] = f == 0 ? 0 : f * gn_ip_qset_mask(q, p) / q->ze;
+    }
+    free(ids);
+    return 0;
+}
+
+/* Hemisphere h's cells beyond q's edge in a res × res table (out: that hemisphere's
+ * values) capped by the ring, read at each cell's mesh-frame azimuth. */
+static void edge_hold(const ip_slice *sl, const ip_qset *q, int h, const double *cells, int res,
+                      const double *ring, float *out)
+{
+    size_t n = (size_t)res * (size_t)res;
+    for (size_t k = 0; k < n; k++) {
+        double z = cells[3 * k + 2];
+        if (!(z > 0) || !(z < q->ze))
+            continue;
+        double o[3] = {cells[3 * k], cells[3 * k + 1], h ? -z : z}, w[3];
+        src_to_mesh(sl, o, w);
+        double u = atan2(w[1], w[0]) / (2 * IP_PI) * RING_N;
+        if (u < 0)
+            u += RING_N;
+        int j = (int)u;
+        double t = u - j;
+        j = j >= RING_N ? 0 : j;
+        float fe = (float)((1 - t) * ring[j] + t * ring[(j + 1) % RING_N]);
+        out[k] = out[k] < fe ? out[k] : fe;
+    }
+}
+
 /* The hemispheres in hmask (bit h) of sl's table in layout map, into out (the others'
- * values left as they are). 0 or GN_ENOMEM. */
+ * values left as they are), with f̂ capped beyond each part's data edge (edge_hold). 0 or
+ * GN_ENOMEM. */
 static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned hmask, float *out)
 {
     size_t n = (size_t)res * (size_t)res;
@@ -871,6 +943,23 @@ static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned 
                 }
                 out[(size_t)h * n + k] = z > 0 ? (float)(v / z) : 0.0f;
             }
+        if (q && q->ze > 0) {
+            double *ring = malloc(RING_N * sizeof *ring);
+            if (!ring || edge_ring(q, part ? -1 : 1, ring)) {
+                free(ring);
+                free(cib);
+                free(cfb);
+                free(cls[0]);
+                free(cls[1]);
+                free(g.acc);
+                free(gc.acc);
+                free(own);
+                free(own2);
+                return GN_ENOMEM;
+            }
+            edge_hold(sl, q, h, cells, res, ring, out + (size_t)h * n);
+            free(ring);
+        }
     }
     free(cib);
     free(cfb);

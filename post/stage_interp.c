@@ -11,8 +11,9 @@
 #include <sys/stat.h>
 
 /* 2: transmission supports (file version 2), tail-weighted transmission fit, the grazing
- * fill of reflection past the last θo */
-#define INTERP_VERSION "interp-wkb14/2"
+ * fill of reflection past the last θo; 3: each DSF's data edge and the cap past it (file
+ * version 3) */
+#define INTERP_VERSION "interp-wkb14/3"
 #define INTERP_HOLDOUT 0.1
 #define INTERP_SEED 1
 #define INTERP_KNN 8

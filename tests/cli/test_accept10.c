@@ -286,10 +286,11 @@ int main(void)
     char want[128];
     snprintf(want, sizeof want, "cut.interp:%ld: checksum mismatch", nip - 9);
     expect(1, want, "klems --quiet %s -o %s/c.xml", p, tmp);
-    ref[8] = 3; /* the version */
+    ref[8] = 4; /* the version */
     write_bin(p, ref, (size_t)nip);
-    expect(1, "cut.interp:8: version 3, this build reads version 2", "eval %s 30 0 30 180", p);
-    ref[8] = 2;
+    expect(1, "cut.interp:8: version 4, this build reads versions 1 to 3", "eval %s 30 0 30 180",
+           p);
+    ref[8] = 3;
     ref[2] ^= 0x20; /* the magic */
     write_bin(p, ref, (size_t)nip);
     expect(1, "cut.interp:0: not a gonio interpolant (bad magic)", "eval %s 30 0 30 180", p);

@@ -16,6 +16,10 @@ endforeach()
 # the error in the worse order against the reference model within the derived bound
 gn_test(test_interp_recip SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_recip.c
         LIBS gn_interp gn_post TIMEOUT 300 LABELS interp)
+# past the data's most grazing exit angle: the cap at the edge, energy at grazing incidence
+# by reciprocity on a Lambertian material (R = kd by hand), tables, the edge in the file
+gn_test(test_interp_edge SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_edge.c
+        LIBS gn_interp gn_post TIMEOUT 300 LABELS interp)
 # the fast anisotropic triangle path against the exact one it replaced (gn_ip_query_ref)
 gn_test(test_interp_fastq SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_fastq.c LIBS gn_interp
         TIMEOUT 300 LABELS interp)

@@ -12,6 +12,9 @@
  * the chord, below the concentric map's Lipschitz bound 0.81, this failed: a 12.6° lobe
  * at 0.9956 of its bound, 1e-4 of its peak, missing at θi 70° projected.) A skipped block that held
  * a cell of a lobe's cap away from its edge would lose more than 1.2e-4 of that lobe's peak there.
+ * Cells more grazing than the data's edge hold the smaller of that sum and the edge value
+ * of their azimuth (edge_value: sums at the edge ÷ its cos θ, read linearly in azimuth
+ * between 1024 points, to 2e-4 relative).
  */
 #include "check.h"
 #include "../interp/interp_tu.h"
@@ -38,9 +41,44 @@ static void cell_dir(int map, int res, int a, int b, double d[3])
 }
 
 typedef struct stats {
-    long cells, lit, bad, edge;
+    long cells, lit, bad, edge, capped;
     double worst; /* the largest |table − reference| / tolerance */
 } stats;
+
+/* The query's DSF at unit w of hemisphere h in the src frame, in long double with the
+ * mask: every lobe within its cut-off cap (as gn_ip_qset_eval). */
+static long double dsf_at(const ip_qset *qs, int side, int h, const double w[3])
+{
+    long double s = 0;
+    double wm[3] = {w[0], w[1], side ? -w[2] : w[2]}; /* src → mesh frame */
+    for (size_t k = 0; k < qs->n; k++) {
+        const ip_qlobe *l = &qs->l[k];
+        long double dt = (long double)l->c[0] * wm[0] + (long double)l->c[1] * wm[1] +
+                         (long double)l->c[2] * wm[2];
+        if (dt >= l->cmin)
+            s += (long double)l->a * expl((dt - 1) * l->k);
+    }
+    (void)h;
+    return qs->son ? s * gn_ip_qset_mask(qs, wm) : s;
+}
+
+/* The edge value for a cell d (|z| below the query's edge qs->ze) of hemisphere h, as
+ * interp/src.c reads it: linear in azimuth φ between the edge points at φ = 2πj/1024 of
+ * the mesh frame (here the src frame: i at φ 0, no rotation), each summed here in long
+ * double and divided by the edge's cos θ. */
+static long double edge_value(const ip_qset *qs, int side, int h, const double d[3])
+{
+    double sr = sqrt(1 - qs->ze * qs->ze), u = atan2(d[1], d[0]) / (2 * M_PI) * 1024;
+    u = u < 0 ? u + 1024 : u;
+    int j = (int)u;
+    double t = u - j, fe2[2];
+    for (int k = 0; k < 2; k++) {
+        double ph = 2 * M_PI * ((j + k) % 1024) / 1024;
+        double e[3] = {sr * cos(ph), sr * sin(ph), h ? -qs->ze : qs->ze};
+        fe2[k] = (double)(dsf_at(qs, side, h, e) / qs->ze);
+    }
+    return (1 - t) * fe2[0] + t * fe2[1];
+}
 
 /* One table (res, map) of incidence i (unrotated source: the src frame is the mesh's pab
  * frame, i in the x–z plane at φ 0 so that the ISO rotation is the identity). */
@@ -106,6 +144,12 @@ static void one(const gn_interp *ip, const gn_bsdf_src *src, const double i[3], 
                     m = gn_ip_qset_mask(qs, w);
                 }
                 long double lo = in * m / d[2], hi = (in + edge) * m / d[2];
+                if (d[2] < qs->ze) { /* past the data's edge: no more than the edge value */
+                    long double fe = edge_value(qs, side, h, d);
+                    lo = fminl(lo, fe * (1 - 2e-4L));
+                    hi = fminl(hi, fe * (1 + 2e-4L));
+                    st->capped++;
+                }
                 long double tol = (1.5e-5L + 1.2e-7L * nin) * hi + 1e-30L;
                 long double ex = got < lo ? lo - got : got > hi ? got - hi : 0;
                 st->lit += hi > 0;
@@ -146,10 +190,11 @@ int main(void)
                     double i[3] = {sin(th), 0, (ths[t] < 0 ? -1 : 1) * cos(th)};
                     one(ip, &src, i, ress[r], maps[k], &st);
                 }
-        printf("%ld cells, %ld lit; %ld lobe terms at their cap's edge; %ld outside the "
-               "direct sum's bounds (worst %.3g of the tolerance)\n",
-               st.cells, st.lit, st.edge, st.bad, st.worst);
-        CHECK(st.lit > st.cells / 4); /* the tables are not empty */
+        printf("%ld cells, %ld lit, %ld past the data's edge; %ld lobe terms at their cap's "
+               "edge; %ld outside the direct sum's bounds (worst %.3g of the tolerance)\n",
+               st.cells, st.lit, st.capped, st.edge, st.bad, st.worst);
+        CHECK(st.lit > st.cells / 4);     /* the tables are not empty */
+        CHECK(st.capped > st.cells / 50); /* the cap was exercised */
         CHECK_MSG(st.bad == 0, "%ld cells differ from the direct sum", st.bad);
         gn_interp_free(ip);
     }
