@@ -752,36 +752,47 @@ int gn_interp_src_table(const gn_bsdf_src *src, const double i[3], int res, floa
 /* The caps beyond a query's data edge (gn_ip_qset_edge) for a table: f̂ at RING_N
  * points of the edge's circle |z| = q->ze on the side sgn of the mesh frame, at azimuths
  * 2πj/RING_N, into ring; a cell beyond the edge reads them linearly in its azimuth (0.35°
- * apart). Only the lobes whose cap reaches the circle are summed. 0 or GN_ENOMEM. */
+ * apart). Each lobe is summed only over the points its cap reaches. */
 #define RING_N 1024
-static int edge_ring(const ip_qset *q, int sgn, double *ring)
+static void edge_ring(const ip_qset *q, int sgn, double *ring)
 {
-    int *ids = malloc((q->n ? q->n : 1) * sizeof *ids);
-    if (!ids)
-        return GN_ENOMEM;
-    double te = acos(q->ze), sr = sqrt(1 - q->ze * q->ze);
-    size_t m = 0;
+    double sr = sqrt(1 - q->ze * q->ze), step = 2 * IP_PI / RING_N, zr = sgn * q->ze;
+    double px[RING_N], py[RING_N];
+    for (int j = 0; j < RING_N; j++)
+        px[j] = sr * cos(step * j), py[j] = sr * sin(step * j);
+    memset(ring, 0, RING_N * sizeof *ring);
+    /* each lobe onto the ring points its cap reaches: c·p = sr·ρ·cos(φ − φc) + z·ze with
+     * z = sgn·c_z, ≥ cmin where cos(φ − φc) ≥ X (one point of margin either way, the exact
+     * test then decides); the sums per point in lobe order, as a loop over points would */
     for (size_t k = 0; k < q->n; k++) {
         const ip_qlobe *l = &q->l[k];
-        double z = sgn * l->c[2];
-        z = z > 1 ? 1 : z < -1 ? -1 : z;
-        double cap = l->cmin <= -1 ? IP_PI : acos(l->cmin);
-        if (fabs(acos(z) - te) <= cap + 1e-9)
-            ids[m++] = (int)k;
+        double rho = hypot(l->c[0], l->c[1]), z = sgn * l->c[2];
+        int j0 = 0, j1 = RING_N - 1;
+        if (rho > 1e-12) {
+            double X = (l->cmin - z * q->ze) / (sr * rho);
+            if (X > 1 + 1e-9)
+                continue;
+            if (X > -1) {
+                double pc = atan2(l->c[1], l->c[0]), dp = acos(X < 1 ? X : 1);
+                j0 = (int)floor((pc - dp) / step) - 1;
+                j1 = (int)ceil((pc + dp) / step) + 1;
+                if (j1 - j0 >= RING_N)
+                    j0 = 0, j1 = RING_N - 1;
+            }
+        }
+        for (int jj = j0; jj <= j1; jj++) {
+            int j = ((jj % RING_N) + RING_N) % RING_N;
+            double d = l->c[0] * px[j] + l->c[1] * py[j] + l->c[2] * zr;
+            if (d >= l->cmin)
+                ring[j] += l->a * exp((d - 1) * l->k);
+        }
     }
     for (int j = 0; j < RING_N; j++) {
-        double ph = 2 * IP_PI * j / RING_N;
-        double p[3] = {sr * cos(ph), sr * sin(ph), sgn * q->ze}, f = 0;
-        for (size_t k = 0; k < m; k++) {
-            const ip_qlobe *l = &q->l[ids[k]];
-            double d = gn_ip_dot(l->c, p);
-            if (d >= l->cmin)
-                f += l->a * exp((d - 1) * l->k);
-        }
-        ring[j] = f == 0 ? 0 : f * gn_ip_qset_mask(q, p) / q->ze;
+        if (ring[j] == 0)
+            continue;
+        double p[3] = {px[j], py[j], zr};
+        ring[j] = ring[j] * gn_ip_qset_mask(q, p) / q->ze;
     }
-    free(ids);
-    return 0;
 }
 
 /* Hemisphere h's cells beyond q's edge in a res × res table (out: that hemisphere's
@@ -945,7 +956,7 @@ static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned 
             }
         if (q && q->ze > 0) {
             double *ring = malloc(RING_N * sizeof *ring);
-            if (!ring || edge_ring(q, part ? -1 : 1, ring)) {
+            if (!ring) {
                 free(ring);
                 free(cib);
                 free(cfb);
@@ -957,6 +968,7 @@ static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned 
                 free(own2);
                 return GN_ENOMEM;
             }
+            edge_ring(q, part ? -1 : 1, ring);
             edge_hold(sl, q, h, cells, res, ring, out + (size_t)h * n);
             free(ring);
         }
