@@ -415,6 +415,37 @@ static void note(gn_interp_stats *st, const char *fmt, ...)
     va_end(ap);
 }
 
+/* One note per side on where its measured exit directions end (each DSF's edge, the
+ * range over its measured incidences per part), when any ends before θo 89.9°: past it
+ * f̂ is capped at its value there (query.c). */
+static void note_edges(gn_interp_stats *st, const ip_mesh *m, int side)
+{
+    static const char *pname[2] = {"reflection", "transmission"};
+    char buf[2][64] = {"", ""};
+    int any = 0;
+    for (int p = 0; p < 2; p++) {
+        double lo = 90, hi = 0;
+        for (size_t v = 0; v < m->nv; v++) {
+            const ip_dsf *d = &m->v[v].dsf[p];
+            if (m->v[v].kind != 0 || d->n == 0 || !(d->ze > 0))
+                continue;
+            double t = acos(d->ze) / IP_DEG;
+            lo = t < lo ? t : lo;
+            hi = t > hi ? t : hi;
+        }
+        if (hi > 0 && lo < 89.9) {
+            any = 1;
+            if (hi - lo < 0.05)
+                snprintf(buf[p], sizeof buf[p], "θo %.1f° (%s)", hi, pname[p]);
+            else
+                snprintf(buf[p], sizeof buf[p], "θo %.1f–%.1f° (%s)", lo, hi, pname[p]);
+        }
+    }
+    if (any)
+        note(st, "%s: the data end at %s%s%s; past that f̂ is capped at its value there",
+             side ? "back" : "front", buf[0], buf[0][0] && buf[1][0] ? ", " : "", buf[1]);
+}
+
 /* Synthesised vertex at direction to from vertex src: lobes rotated with the specular direction,
  * and for mirror (non-NULL) a mirrored half added (masses halved). */
 static int synth_vert(const ip_mesh *m, const ip_vert *src, const double to[3],
@@ -1007,6 +1038,7 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
                  "%s: beyond θi %.1f° extrapolated: nearest boundary DSF moved with the "
                  "mirror/refracted direction (η %.3f), energy on the θ profile's end slope",
                  side ? "back" : "front", m->theta_max / IP_DEG, m->eta);
+        note_edges(st, m, side);
     }
     st->seconds = now() - t0;
     st->peak_rss_kb = peak_rss_kb();
