@@ -2,7 +2,8 @@
  * no energy gained at grazing incidence). A Lambertian material (reflection kd = 0.7,
  * diffuse transmission kdt = 0.2, so R(θi) = 0.7 and T(θi) = 0.2 at every θi, by hand)
  * sampled by gn_fit_synth at θi 0–75° with exit directions only to θo 80°. Checked:
- *  - each measured DSF's edge is the smallest |cos θo| of its own samples (from the data);
+ *  - each measured DSF's edge is the smallest |cos θo| of its own samples (from the data),
+ *    and the build's note gives it (80.0° for both parts);
  *  - past the edge the forward value never exceeds its value at the edge point of the
  *    same azimuth (computed here from the data's edge), and stays within 15 % of kd/π to
  *    θo 89.9° (the lobe fit's own error at the edge, where it has data on one side only,
@@ -80,9 +81,16 @@ int main(void)
     gn_interp_opts_default(&o);
     o.nthreads = 2;
     gn_interp *ip = NULL;
-    CHECK_MSG(gn_interp_build(&d, &o, &ip, NULL, &e) == 0, "%s", e.msg);
+    gn_interp_stats st;
+    CHECK_MSG(gn_interp_build(&d, &o, &ip, &st, &e) == 0, "%s", e.msg);
     if (!ip)
         return check_done("test_interp_edge");
+    /* the build says where the data end: the synthetic set's exit directions stop at 80° */
+    int said = 0;
+    for (int k = 0; k < st.nnotes; k++)
+        said |= strstr(st.notes[k], "front: the data end at θo 80.0° (reflection), θo 80.0° "
+                                    "(transmission)") != NULL;
+    CHECK_MSG(said, "no note on the data's edge (%d notes)", st.nnotes);
 
     /* the data's edge per incidence and part, from the samples themselves */
     const ip_mesh *mf = &ip->side[0];
