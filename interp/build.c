@@ -230,9 +230,14 @@ static void fit_job(void *ctx, size_t k)
         rc = 0;
         /* the data's edge, before any fill: the most grazing measured |cos θo| */
         double ze = 1;
+        size_t nf = 0;
         for (size_t s = 0; s < n; s++)
-            if (isfinite(y[s]) && fabs(o[s][2]) < ze)
-                ze = fabs(o[s][2]);
+            if (isfinite(y[s])) {
+                nf++;
+                ze = fabs(o[s][2]) < ze ? fabs(o[s][2]) : ze;
+            }
+        if (nf == 0)
+            ze = 0; /* no edge known: no cap */
         double sp[3];
         if (part == 0)
             gn_ip_spec(c->d, 0, 1, sp);

@@ -207,7 +207,7 @@ typedef struct ip_qset {
     double sc[3], se1[3], se2[3];
     float sr[IP_NSUP];
     /* the edge's |cos θo| of this query (gn_ip_qset_edge): its source vertices' edge
-     * angles blended with their weights; 0: no cap (a vertex without an edge) */
+     * angles blended with their weights (q_edge); 0: no cap (a vertex without an edge) */
     double ze;
 } ip_qset;
 
@@ -237,7 +237,7 @@ int gn_ip_query_ref(const ip_mesh *m, const double i[3], int part, const double 
 double gn_ip_qset_eval(const ip_qset *q, const double o[3]);
 void gn_ip_qset_free(ip_qset *q);
 /* The cap beyond the data's edge: when unit o (mesh frame) is more grazing than q's edge
- * (0 < |o_z| < q->ze), the point at the edge with o's azimuth, on o's side, into e, and 1;
+ * (|o_z| < q->ze), the point at the edge with o's azimuth, on o's side, into e, and 1;
  * else 0. Every reader of f̂ then takes min(f̂(o), f̂(e)) (f̂(e) = DSF(e)/q->ze): past the
  * edge f̂ may fall with the lobes' tails but never rise above its value at the edge (as
  * hole.c's grazing fill continues the edge samples' BSDF), where DSF/|cos θo| of the tails

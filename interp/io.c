@@ -285,9 +285,11 @@ static int read_mesh(rbuf *r, ip_mesh *m)
                 size_t at = r->off;
                 double ze = get_f64(r, "data edge");
                 if (!r->rc && !(ze >= 0 && ze <= 1))
-                    return r->rc = gn_err_set(r->e, GN_EFORMAT,
-                                              "%s:%zu: data edge (|cos θo|) %g out of range 0..1",
-                                              r->path, at, ze);
+                    return r->rc =
+                               gn_err_set(r->e, GN_EFORMAT,
+                                          "%s:%zu: data edge (|cos θo|) %g of vertex %zu, %s, out "
+                                          "of range 0..1",
+                                          r->path, at, ze, v, p ? "transmission" : "reflection");
                 x->dsf[p].ze = ze;
             }
         }

@@ -1005,24 +1005,27 @@ static void q_support(const ip_mesh *m, int part, const double iq[3], ip_qset *q
     q->son = 1;
 }
 
-/* The query's edge (ip_qset.ze): θe = Σ w·θe(v) over its source vertices, the same for
- * an incidence carried past the measured range (it is not moved with the specular shift:
- * walter-iso's R(89°) by reciprocity was 1.08 with the shift, as the advected DSFs near
- * the horizon, divided by |cos θo|, grew, and 0.380 without it, the model's 0.397); none
- * when a vertex has no edge. */
+/* The query's edge (ip_qset.ze): θe = Σ w·θe(v) / Σ w over its source vertices that have
+ * lobes for the part (a vertex where the part was not measured contributes none, as in
+ * the lobes), the same for an incidence carried past the measured range (it is not moved
+ * with the specular shift: walter-iso's R(89°) by reciprocity was 1.08 with the shift, as
+ * the advected DSFs near the horizon, divided by |cos θo|, grew, and 0.380 without it, the
+ * model's 0.397); none when such a vertex has no edge (an older file). */
 static void q_edge(const ip_mesh *m, int part, ip_qset *q)
 {
     q->ze = 0;
-    if (q->nfrom == 0)
-        return;
-    double te = 0;
+    double te = 0, sw = 0;
     for (int k = 0; k < q->nfrom; k++) {
-        double ze = m->v[q->from[k]].dsf[part].ze;
-        if (!(ze > 0))
+        const ip_dsf *d = &m->v[q->from[k]].dsf[part];
+        if (d->n == 0 || !(q->fromw[k] > 0))
+            continue;
+        if (!(d->ze > 0))
             return;
-        te += q->fromw[k] * acos(ze > 1 ? 1 : ze);
+        te += q->fromw[k] * acos(d->ze > 1 ? 1 : d->ze);
+        sw += q->fromw[k];
     }
-    q->ze = cos(te);
+    if (sw > 0)
+        q->ze = cos(te / sw);
 }
 
 int gn_ip_qset_edge(const ip_qset *q, const double o[3], double e[3])

@@ -1,20 +1,19 @@
 /* test_t3s2_splat.c — gn_interp_src_table_map's splats (interp/src.c: each lobe scattered
  * onto the cells of its cut-off cap, 8×8 blocks whose bounding box lies outside the cap
- * skipped) against a direct sum written here: for the walter-iso interpolant at incidences
- * on both sides, every cell of tables small enough to have no coarse table (40 and 56
- * cells a side: padded rows and partial 8-row blocks too), in the projected and the
- * equal-area-reflection layouts, the sum in long double over the query's lobes of
- * a·e^{−k|c − o|²/2} where |c − o|² is within the lobe's cap (2(1 − max(cmin, 1 −
- * ln(1e4)/k)), the float inputs the tables are made from), times the support mask, ÷ the
- * cell's cos θ. Only a lobe within float rounding of its cap's edge (|c − o|² within
- * 1e-5 relative of the bound) may go either way; the sums must agree to float rounding
- * (1.5e-5 relative plus 1.2e-7 per lobe summed). (With the splat's bounding box at 0.64 ×
- * the chord, below the concentric map's Lipschitz bound 0.81, this failed: a 12.6° lobe
- * at 0.9956 of its bound, 1e-4 of its peak, missing at θi 70° projected.) A skipped block that held
- * a cell of a lobe's cap away from its edge would lose more than 1.2e-4 of that lobe's peak there.
- * Cells more grazing than the data's edge hold the smaller of that sum and the edge value
- * of their azimuth (edge_value: sums at the edge ÷ its cos θ, read linearly in azimuth
- * between 1024 points, to 2e-4 relative).
+ * skipped) against a direct sum written here: for the walter-iso interpolant at front
+ * incidences (and back ones, where walter-iso has no data: every cell must be 0), every cell of
+ * tables small enough to have no coarse table (40 and 56 cells a side: padded rows and partial
+ * 8-row blocks too), in the projected and the equal-area-reflection layouts, the sum in long double
+ * over the query's lobes of a·e^{−k|c − o|²/2} where |c − o|² is within the lobe's cap (2(1 −
+ * max(cmin, 1 − ln(1e4)/k)), the float inputs the tables are made from), times the support mask, ÷
+ * the cell's cos θ. Only a lobe within float rounding of its cap's edge (|c − o|² within 1e-5
+ * relative of the bound) may go either way; the sums must agree to float rounding (1.5e-5 relative
+ * plus 1.2e-7 per lobe summed). (With the splat's bounding box at 0.64 × the chord, below the
+ * concentric map's Lipschitz bound 0.81, this failed: a 12.6° lobe at 0.9956 of its bound, 1e-4 of
+ * its peak, missing at θi 70° projected.) A skipped block that held a cell of a lobe's cap away
+ * from its edge would lose more than 1.2e-4 of that lobe's peak there. Cells more grazing than the
+ * data's edge hold the smaller of that sum and the edge value of their azimuth (edge_value: sums at
+ * the edge ÷ its cos θ, read linearly in azimuth between 1024 points, to 2e-4 relative).
  */
 #include "check.h"
 #include "../interp/interp_tu.h"
@@ -146,9 +145,9 @@ static void one(const gn_interp *ip, const gn_bsdf_src *src, const double i[3], 
                 long double lo = in * m / d[2], hi = (in + edge) * m / d[2];
                 if (d[2] < qs->ze) { /* past the data's edge: no more than the edge value */
                     long double fe = edge_value(qs, side, h, d);
+                    st->capped += fe * (1 + 2e-4L) < lo; /* the cap binds */
                     lo = fminl(lo, fe * (1 - 2e-4L));
                     hi = fminl(hi, fe * (1 + 2e-4L));
-                    st->capped++;
                 }
                 long double tol = (1.5e-5L + 1.2e-7L * nin) * hi + 1e-30L;
                 long double ex = got < lo ? lo - got : got > hi ? got - hi : 0;
@@ -178,7 +177,7 @@ int main(void)
     if (ip) {
         gn_bsdf_src src;
         gn_interp_src(ip, 0, &src);
-        /* θi on the front (z > 0) and the back (z < 0) */
+        /* θi on the front (z > 0) and the back (z < 0: no data there, the tables all 0) */
         static const double ths[] = {0, 20, 45, 70, 85, -30, -65};
         static const int ress[] = {40, 56};
         static const int maps[] = {GN_TAB_PROJECTED, GN_TAB_EA_REFL};
@@ -190,11 +189,11 @@ int main(void)
                     double i[3] = {sin(th), 0, (ths[t] < 0 ? -1 : 1) * cos(th)};
                     one(ip, &src, i, ress[r], maps[k], &st);
                 }
-        printf("%ld cells, %ld lit, %ld past the data's edge; %ld lobe terms at their cap's "
+        printf("%ld cells, %ld lit, %ld capped past the data's edge; %ld lobe terms at their cap's "
                "edge; %ld outside the direct sum's bounds (worst %.3g of the tolerance)\n",
                st.cells, st.lit, st.capped, st.edge, st.bad, st.worst);
-        CHECK(st.lit > st.cells / 4);     /* the tables are not empty */
-        CHECK(st.capped > st.cells / 50); /* the cap was exercised */
+        CHECK(st.lit > st.cells / 4); /* the tables are not empty */
+        CHECK(st.capped > 1000);      /* the cap was exercised: cells where it binds */
         CHECK_MSG(st.bad == 0, "%ld cells differ from the direct sum", st.bad);
         gn_interp_free(ip);
     }
