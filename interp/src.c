@@ -955,22 +955,9 @@ static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned 
                 out[(size_t)h * n + k] = z > 0 ? (float)(v / z) : 0.0f;
             }
         if (q && q->ze > 0) {
-            double *ring = malloc(RING_N * sizeof *ring);
-            if (!ring) {
-                free(ring);
-                free(cib);
-                free(cfb);
-                free(cls[0]);
-                free(cls[1]);
-                free(g.acc);
-                free(gc.acc);
-                free(own);
-                free(own2);
-                return GN_ENOMEM;
-            }
+            double ring[RING_N];
             edge_ring(q, part ? -1 : 1, ring);
             edge_hold(sl, q, h, cells, res, ring, out + (size_t)h * n);
-            free(ring);
         }
     }
     free(cib);
