@@ -797,8 +797,8 @@ static void edge_ring(const ip_qset *q, int sgn, double *ring)
 
 /* Hemisphere h's cells beyond q's edge in a res × res table (out: that hemisphere's
  * values) capped by the ring, read at each cell's mesh-frame azimuth. */
-static void edge_hold(const ip_slice *sl, const ip_qset *q, int h, const double *cells, int res,
-                      const double *ring, float *out)
+static void edge_cap(const ip_slice *sl, const ip_qset *q, int h, const double *cells, int res,
+                     const double *ring, float *out)
 {
     size_t n = (size_t)res * (size_t)res;
     for (size_t k = 0; k < n; k++) {
@@ -819,7 +819,7 @@ static void edge_hold(const ip_slice *sl, const ip_qset *q, int h, const double 
 }
 
 /* The hemispheres in hmask (bit h) of sl's table in layout map, into out (the others'
- * values left as they are), with f̂ capped beyond each part's data edge (edge_hold). 0 or
+ * values left as they are), with f̂ capped beyond each part's data edge (edge_cap). 0 or
  * GN_ENOMEM. */
 static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned hmask, float *out)
 {
@@ -957,7 +957,7 @@ static int table_fill(ip_src *x, const ip_slice *sl, int res, int map, unsigned 
         if (q && q->ze > 0) {
             double ring[RING_N];
             edge_ring(q, part ? -1 : 1, ring);
-            edge_hold(sl, q, h, cells, res, ring, out + (size_t)h * n);
+            edge_cap(sl, q, h, cells, res, ring, out + (size_t)h * n);
         }
     }
     free(cib);

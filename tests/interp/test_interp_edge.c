@@ -154,9 +154,7 @@ int main(void)
     gn_interp_stats st;
     CHECK_MSG(gn_interp_build(&d, &o, &ip, &st, &e) == 0, "%s", e.msg);
     /* the same set lit from the back: every direction's z negated, θi → 180° − θi */
-    gn_fit_data db;
-    gn_fit_data_init(&db);
-    db = d;
+    gn_fit_data db = d; /* the counts; its own arrays below */
     db.s = malloc(d.n * sizeof *db.s);
     db.groups = malloc(d.ngroups * sizeof *db.groups);
     gn_interp *ipb = NULL;

@@ -44,9 +44,9 @@ typedef struct stats {
     double worst; /* the largest |table − reference| / tolerance */
 } stats;
 
-/* The query's DSF at unit w of hemisphere h in the src frame, in long double with the
+/* The query's DSF at unit w in the src frame, in long double with the
  * mask: every lobe within its cut-off cap (as gn_ip_qset_eval). */
-static long double dsf_at(const ip_qset *qs, int side, int h, const double w[3])
+static long double dsf_at(const ip_qset *qs, int side, const double w[3])
 {
     long double s = 0;
     double wm[3] = {w[0], w[1], side ? -w[2] : w[2]}; /* src → mesh frame */
@@ -57,7 +57,6 @@ static long double dsf_at(const ip_qset *qs, int side, int h, const double w[3])
         if (dt >= l->cmin)
             s += (long double)l->a * expl((dt - 1) * l->k);
     }
-    (void)h;
     return qs->son ? s * gn_ip_qset_mask(qs, wm) : s;
 }
 
@@ -74,7 +73,7 @@ static long double edge_value(const ip_qset *qs, int side, int h, const double d
     for (int k = 0; k < 2; k++) {
         double ph = 2 * M_PI * ((j + k) % 1024) / 1024;
         double e[3] = {sr * cos(ph), sr * sin(ph), h ? -qs->ze : qs->ze};
-        fe2[k] = (double)(dsf_at(qs, side, h, e) / qs->ze);
+        fe2[k] = (double)(dsf_at(qs, side, e) / qs->ze);
     }
     return (1 - t) * fe2[0] + t * fe2[1];
 }
