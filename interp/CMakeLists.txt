@@ -7,6 +7,7 @@ add_library(gn_interp STATIC
   lobes.c
   lbucket.c
   hole.c
+  peakfit.c
   mesh.c
   plan.c
   query.c

@@ -169,6 +169,8 @@ typedef struct inc {
     ip_dsf dsf[2];
     double sse[2], ssy[2];
     size_t filled[2]; /* samples supplied in a hole at the peak, per part (hole.c) */
+    int borrowed;     /* the reflection hole's peak has the widths of donor's (hole.c) */
+    double donor[3];
     int hemis;        /* bit 0 reflection, bit 1 transmission groups seen */
 } inc;
 
@@ -202,6 +204,66 @@ static int peak_dir(const double (*o)[3], const double *y, const double *w, size
         return 0;
     gn_ip_norm(c);
     memcpy(out, c, sizeof c);
+    return 1;
+}
+
+/* The donor search of one reflection hole (hole.c): among the other incidences on the
+ * same side within DONOR_DEG, nearest first (the lower index among equals), the first
+ * that sees its mirror peak. */
+#define DONOR_DEG 35.0
+#define DONOR_TRIES 3
+typedef struct dctx {
+    bctx *b;
+    size_t k;
+    int found;
+} dctx;
+
+static int find_donor(void *ctx, ip_donor *out)
+{
+    dctx *q = ctx;
+    bctx *b = q->b;
+    const inc *c = &b->in[q->k];
+    int used[DONOR_TRIES];
+    for (int t = 0; t < DONOR_TRIES; t++) {
+        size_t best = b->nin;
+        double bd = cos(DONOR_DEG * IP_DEG);
+        for (size_t j = 0; j < b->nin; j++) {
+            const inc *u = &b->in[j];
+            int seen = 0;
+            for (int s = 0; s < t; s++)
+                seen |= used[s] == (int)j;
+            double dj = gn_ip_dot(u->d, c->d);
+            if (j == q->k || seen || u->side != c->side || u->n[0] < 8 || dj <= bd)
+                continue;
+            best = j, bd = dj;
+        }
+        if (best == b->nin)
+            return 1;
+        used[t] = (int)best;
+        const inc *u = &b->in[best];
+        size_t n = u->n[0];
+        double(*o)[3] = malloc(n * sizeof *o), *y = malloc(n * sizeof *y), *w = malloc(n * sizeof *w);
+        if (!o || !y || !w) {
+            free(o), free(y), free(w);
+            return GN_ENOMEM;
+        }
+        for (size_t s = 0; s < n; s++) {
+            size_t j = u->idx[0][s];
+            memcpy(o[s], b->o[j], sizeof o[s]);
+            y[s] = b->L->s[j].y, w[s] = b->L->s[j].w;
+        }
+        ip_peak pk;
+        gn_ip_spec(u->d, 0, 1, out->spec);
+        int rc = gn_ip_peak_survey(out->spec, (const double(*)[3])o, y, w, n, b->nthreads, &pk);
+        free(o), free(y), free(w);
+        if (rc == GN_ENOMEM)
+            return rc;
+        if (rc == 0) {
+            out->bx = pk.bx, out->by = pk.by;
+            q->found = (int)best;
+            return 0;
+        }
+    }
     return 1;
 }
 
@@ -242,8 +304,15 @@ static void fit_job(void *ctx, size_t k)
         if (part == 0)
             gn_ip_spec(c->d, 0, 1, sp);
         if (part == 0 || peak_dir((const double(*)[3])o, y, w, n, sp)) {
-            rc = gn_ip_fill_hole(sp, &o, &y, &w, &n, &added, b->nthreads, part ? 0 : GRAZE_R);
+            dctx dq = {b, k / 2, -1};
+            int borrowed = 0;
+            rc = gn_ip_fill_hole(sp, &o, &y, &w, &n, &added, b->nthreads, part ? 0 : GRAZE_R,
+                                 part ? NULL : find_donor, &dq, &borrowed);
             c->filled[part] = added;
+            if (borrowed) {
+                c->borrowed = 1;
+                memcpy(c->donor, b->in[dq.found].d, sizeof c->donor);
+            }
         }
         ip_fit_in fi = {(const double(*)[3])o, y, w, n, part ? -1 : 1};
         ip_fit_out fo;
@@ -875,6 +944,13 @@ int gn_interp_build(const gn_fit_data *d, const gn_interp_opts *o, gn_interp **o
                      "of a local peak fit to its shoulders",
                      nf, what[p], nh);
         }
+        for (size_t k = 0; k < nin; k++)
+            if (in[k].borrowed)
+                note(st,
+                     "%s θi %.1f°: the peak is narrower than the detector's shadow; its widths "
+                     "are those seen at θi %.1f°",
+                     in[k].side ? "back" : "front", theta_of(in[k].d) / IP_DEG,
+                     theta_of(in[k].donor) / IP_DEG);
     }
     st->nincident = nin;
     /* meshes */

@@ -7,8 +7,12 @@
  * capture of the Walter sample). Here the samples within ≈ 6° of the peak are fitted with a
  * local elliptical peak a/(1 + ((x−x0)/bx)² + ((y−y0)/by)²)² + c in the tangent plane of
  * the peak direction (GGX's shape near its top; centre offset, bx, by on a grid, widths no
- * narrower than the hole, a and c ≥ 0 by least squares with the solid-angle weights), and
- * that local model supplies samples where no measured sample lies within 0.6° only.
+ * narrower than the hole, a and c ≥ 0 by least squares with the solid-angle weights;
+ * peakfit.c), and that local model supplies samples where no measured sample lies within
+ * 0.6° only. A peak narrower than the hole (normal incidence: α 0.05 behind a 6.5° shadow,
+ * R(0°) 3.5 % low) pins those widths at the hole's radius; then the widths of the same
+ * peak where another incidence sees it whole are tried (the caller's donor), mapped by the
+ * microfacet Jacobian, and kept when they fit the shoulders no worse (R(0°) +0.2 %).
  * Near grazing incidence the mirror peak also runs past the data's last θo (pgII: 84.6° at
  * θi 75°, where 4.5 % of the albedo lies beyond 85°); there, within rgraze of the peak and
  * up to θo 89°, the edge's own BSDF is continued outward (the DSF then falls with |cos θo|),
@@ -18,25 +22,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-#define NB 24 /* widths per axis on the grid */
-
-static void basis(const double s[3], double e1[3], double e2[3])
-{
-    double t[3] = {0, 0, 0};
-    if (fabs(s[2]) > 0.999) { /* at the pole: the surface axes */
-        e1[0] = 1, e1[1] = 0, e1[2] = 0;
-    } else { /* in the incidence plane, then across */
-        t[2] = 1;
-        double d = gn_ip_dot(t, s);
-        for (int k = 0; k < 3; k++)
-            e1[k] = t[k] - d * s[k];
-        gn_ip_norm(e1);
-    }
-    e2[0] = s[1] * e1[2] - s[2] * e1[1];
-    e2[1] = s[2] * e1[0] - s[0] * e1[2];
-    e2[2] = s[0] * e1[1] - s[1] * e1[0];
-}
 
 /* The shoulders bucketed on a square grid of cell h in the tangent plane, so that "is any
  * sample within h of (x, y)" reads 3 × 3 cells instead of scanning all of them. The grid
@@ -336,86 +321,48 @@ static int fill_here(const edge *g, const double spec[3], const double e1[3], co
     return k < g->n && fabs(d[2]) < fabs(g->o[k][2]);
 }
 
-enum { NO = 5 }; /* centre offsets per axis */
+/* A borrowed pair of widths is taken when it explains the shoulders no worse than
+ * DONOR_SSE × the best pair no narrower than the hole. */
+#define DONOR_SSE 2.0
 
-/* The shoulders in tangent-plane coordinates and their weighted sums, and per centre offset
- * the best (sse, a, c, bx, by, ox, oy) over the width grid. */
-typedef struct hfit {
-    const double *xs, *ys, *vs, *ws;
-    size_t m;
-    double rh, sw, swy, swyy;
-    double res[NO * NO][7];
-} hfit;
-
-/* One centre offset io: a least-squares (a, c ≥ 0) per width pair (bx, by), the first
- * smallest sse kept in (ix, iy) order. The sse comes from the normal sums in closed form
- * (Σw(ag + c − v)² expanded), one pass over the samples per pair. */
-static void fit_offset(void *ctx, size_t io)
+/* The horizontal direction of a peak's plane (its basis' e1 over the surface). */
+static void horiz(const double s[3], double h[2])
 {
-    hfit *h = ctx;
-    double *out = h->res[io];
-    out[0] = INFINITY;
-    double ox = tan(fmax(h->rh, IP_DEG)) * 0.5 * (2.0 * (double)(io % NO) / (NO - 1) - 1);
-    double oy = tan(fmax(h->rh, IP_DEG)) * 0.5 * (2.0 * (double)(io / NO) / (NO - 1) - 1);
-    size_t m = h->m;
-    double *dx2 = malloc(2 * m * sizeof *dx2);
-    if (!dx2)
-        return; /* this offset is left out */
-    double *dy2 = dx2 + m;
-    for (size_t k = 0; k < m; k++) {
-        double dx = h->xs[k] - ox, dy = h->ys[k] - oy;
-        dx2[k] = dx * dx, dy2[k] = dy * dy;
-    }
-    const double *ws = h->ws, *vs = h->vs;
-    double s1 = h->sw, sy = h->swy, syy = h->swyy, tb[NB], ib[NB], trh = tan(h->rh);
-    for (int i = 0; i < NB; i++) {
-        tb[i] = tan(0.3 * IP_DEG * pow(100.0, i / (NB - 1.0)));
-        ib[i] = 1 / (tb[i] * tb[i]);
-    }
-    for (int ix = 0; ix < NB; ix++) {
-        /* a peak narrower than the hole is not seen by the shoulders: its height would be
-         * the least squares' guess (θi = 45° of a goniod capture: 6× the true top), so the
-         * widths start at the hole's radius */
-        if (tb[ix] < trh)
-            continue;
-        /* every by at once, each sum over the samples in sample order as one pair alone
-         * would take it (the lanes are independent) */
-        double sgg[NB] = {0}, sg[NB] = {0}, sgy[NB] = {0}, ibx = ib[ix];
-        for (size_t k = 0; k < m; k++) {
-            double t = 1 + dx2[k] * ibx, dy = dy2[k], wk = ws[k], vk = vs[k];
-            for (int iy = 0; iy < NB; iy++) {
-                double q = t + dy * ib[iy];
-                double g = 1 / (q * q), wg = wk * g;
-                sgg[iy] += wg * g, sg[iy] += wg, sgy[iy] += wg * vk;
-            }
-        }
-        for (int iy = 0; iy < NB; iy++) {
-            if (tb[iy] < trh)
-                continue;
-            double det = sgg[iy] * s1 - sg[iy] * sg[iy], a, c;
-            if (!(fabs(det) > 1e-300))
-                continue;
-            a = (sgy[iy] * s1 - sg[iy] * sy) / det;
-            c = (sgg[iy] * sy - sg[iy] * sgy[iy]) / det;
-            if (c < 0)
-                c = 0, a = sgy[iy] / sgg[iy];
-            if (a < 0)
-                a = 0, c = sy / s1;
-            double sse = a * a * sgg[iy] + 2 * a * c * sg[iy] + c * c * s1 - 2 * a * sgy[iy] -
-                         2 * c * sy + syy;
-            if (sse < out[0]) {
-                out[0] = sse, out[1] = a, out[2] = c, out[3] = tb[ix], out[4] = tb[iy];
-                out[5] = ox, out[6] = oy;
-            }
-        }
-    }
-    free(dx2);
+    double r = hypot(s[0], s[1]);
+    if (fabs(s[2]) > 0.999 || !(r > 0))
+        h[0] = 1, h[1] = 0; /* gn_ip_peak_basis' pole axes */
+    else
+        h[0] = s[0] / r, h[1] = s[1] / r;
+}
+
+/* The donor's peak widths as they would appear around spec: a microfacet peak moves o
+ * twice as far as h in its plane and 2·|cos θ| as far across it, so the in-plane width is
+ * kept and the across width scales with |cos θ| (spec's over the donor's). The donor's
+ * axes go to spec's nearer ones by azimuth (at the pole: the surface's x and y). 0, 1 (no
+ * donor) or GN_ENOMEM. */
+static int donor_widths(ip_donor_fn fn, void *ctx, const double spec[3], double wd[2])
+{
+    ip_donor dn;
+    int rc = fn(ctx, &dn);
+    if (rc)
+        return rc;
+    double ct = fabs(spec[2]), cd = fmax(fabs(dn.spec[2]), 0.05);
+    double win = dn.bx, wout = dn.by / cd, ht[2], hd[2];
+    horiz(spec, ht);
+    horiz(dn.spec, hd);
+    if (fabs(ht[0] * hd[0] + ht[1] * hd[1]) >= M_SQRT1_2)
+        wd[0] = win, wd[1] = wout * ct;
+    else
+        wd[0] = wout, wd[1] = win * ct;
+    return 0;
 }
 
 int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double **pw, size_t *pn,
-                    size_t *added, int nthreads, double rgraze)
+                    size_t *added, int nthreads, double rgraze, ip_donor_fn donor, void *donor_ctx,
+                    int *borrowed)
 {
     *added = 0;
+    *borrowed = 0;
     size_t n = *pn;
     double(*o)[3] = *po, *y = *py, *w = *pw;
     double rh = IP_PI;
@@ -428,7 +375,7 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
     if (rh > 15 * IP_DEG)
         return 0; /* no peak data near it */
     double e1[3], e2[3];
-    basis(spec, e1, e2);
+    gn_ip_peak_basis(spec, e1, e2);
     double rout = rh + fmax(6 * IP_DEG, rh);
     /* beyond the data's edge (the most grazing sampled |cos θo|, zedge) the model also
      * fills out to rfill from the peak, on the peak's side of the surface */
@@ -516,24 +463,30 @@ int gn_ip_fill_hole(const double spec[3], double (**po)[3], double **py, double 
     /* the top need not sit at the hole's centre (a transmission peak's direction comes
      * from the data, a scan's peak patch from the planned η): centres on a grid of
      * NO × NO offsets within half the hole's radius; one job per offset */
-    double sw = 0, swy = 0, swyy = 0;
-    for (size_t k = 0; k < m; k++)
-        sw += ws[k], swy += ws[k] * vs[k], swyy += ws[k] * vs[k] * vs[k];
-    hfit hf = {xs, ys, vs, ws, m, rh, sw, swy, swyy, {{0}}};
-    if (m >= 8)
-        gn_ip_parallel(NO * NO, nthreads, fit_offset, &hf);
-    double best = INFINITY, ba = 0, bc = 0, bbx = 0, bby = 0, box = 0, boy = 0;
-    for (int io = 0; io < NO * NO && m >= 8; io++) {
-        const double *r = hf.res[io];
-        if (r[0] < best)
-            best = r[0], ba = r[1], bc = r[2], bbx = r[3], bby = r[4], box = r[5], boy = r[6];
+    ip_peak pk;
+    int frc = gn_ip_peak_fit(xs, ys, vs, ws, m, rh, NULL, nthreads, &pk);
+    if (frc == 0 && pk.floor && donor) {
+        /* the widths sit at the hole's radius: the peak may be narrower than the hole.
+         * An incidence that sees its peak lends its widths (mapped to this one) */
+        double wd[2];
+        ip_peak pd;
+        int drc = donor_widths(donor, donor_ctx, spec, wd);
+        if (drc == 0)
+            drc = gn_ip_peak_fit(xs, ys, vs, ws, m, rh, wd, nthreads, &pd);
+        if (drc == GN_ENOMEM)
+            frc = GN_ENOMEM;
+        else if (drc == 0 && pd.sse <= DONOR_SSE * pk.sse) {
+            pk = pd;
+            *borrowed = 1;
+        }
     }
-    if (!isfinite(best)) {
+    if (frc) {
         edge_free(&eg);
         sgrid_free(&gr);
         free(xs), free(ys), free(vs), free(ws);
-        return 0;
+        return frc == GN_ENOMEM ? GN_ENOMEM : 0;
     }
+    double ba = pk.a, bc = pk.c, bbx = pk.bx, bby = pk.by, box = pk.ox, boy = pk.oy;
     double(*no)[3] = realloc(o, (n + cap) * sizeof *no);
     double *ny = no ? realloc(y, (n + cap) * sizeof *ny) : NULL;
     double *nw = ny ? realloc(w, (n + cap) * sizeof *nw) : NULL;

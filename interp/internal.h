@@ -149,16 +149,47 @@ typedef struct ip_fit_out {
 
 int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out);
 
+/* ---- the local peak model (peakfit.c) ---- */
+typedef struct ip_peak {
+    double sse, a, c, bx, by, ox, oy; /* widths and offsets as gnomonic tangents */
+    int floor; /* a width is the narrowest the hole allows: the peak may be narrower */
+} ip_peak;
+/* The tangent frame of a peak direction: e1 in its plane of incidence (the surface's x at
+ * the pole), e2 across. */
+void gn_ip_peak_basis(const double s[3], double e1[3], double e2[3]);
+/* The peak a/(1 + ((x−ox)/bx)² + ((y−oy)/by)²)² + c fitted to m shoulders (gnomonic
+ * coordinates xs, ys in spec's frame, values vs, weights ws): widths on a log grid from
+ * 0.3° to 30° but no narrower than the hole radius rh, or the one pair fixw; offsets on a
+ * grid within half of rh (at least 1°); a, c ≥ 0. 0, 1 (no fit: m < 8 or singular) or
+ * GN_ENOMEM. */
+int gn_ip_peak_fit(const double *xs, const double *ys, const double *vs, const double *ws,
+                   size_t m, double rh, const double *fixw, int nthreads, ip_peak *out);
+/* The peak around spec as samples (o, y, w) see it: 0 when it is seen (the nearest sample
+ * within a third of the fitted widths, the widths inside the grid), 1 when it is not, or
+ * GN_ENOMEM. */
+int gn_ip_peak_survey(const double spec[3], const double (*o)[3], const double *y,
+                      const double *w, size_t n, int nthreads, ip_peak *out);
+
 /* ---- gaps around a peak: the detector's shadow, a scan's rows (hole.c) ---- */
+/* A peak seen at another incidence: its direction and widths (gnomonic, in its frame). */
+typedef struct ip_donor {
+    double spec[3], bx, by;
+} ip_donor;
+/* Finds a donor for the hole being filled: 0 (found), 1 (none) or GN_ENOMEM. */
+typedef int (*ip_donor_fn)(void *ctx, ip_donor *out);
 /* When some sample lies within 15° of the peak direction spec, fit a local elliptical peak
  * to the samples within rout = rh + max(6°, rh) of it (rh: the nearest sample's distance)
  * and append its values on rings of 0.3° out to that radius wherever no sample lies within
  * 0.6°, and, when rgraze > rout, also out to rgraze where the ring points lie beyond the
  * data's most grazing θo (the peak's energy past the last sample at grazing incidence);
- * only on spec's side of the surface. Arrays are realloc'd, *added the count. The grid
- * search of the peak fit runs on nthreads threads. Returns 0 or GN_ENOMEM. */
+ * only on spec's side of the surface. When the fit's widths are the narrowest the hole
+ * allows and donor (may be NULL) finds an incidence that sees its peak, that peak's widths
+ * are tried, and taken (*borrowed = 1) when they fit the shoulders no worse than twice the
+ * other's error. Arrays are realloc'd, *added the count. The grid search of the peak fit
+ * runs on nthreads threads. Returns 0 or GN_ENOMEM. */
 int gn_ip_fill_hole(const double spec[3], double (**o)[3], double **y, double **w, size_t *n,
-                    size_t *added, int nthreads, double rgraze);
+                    size_t *added, int nthreads, double rgraze, ip_donor_fn donor, void *donor_ctx,
+                    int *borrowed);
 
 /* ---- exact transport (plan.c) ---- */
 /* Optimal transport between supplies sa (na, Σ = 1) and demands sb (nb, Σ = 1) with the

@@ -3,7 +3,9 @@
 # reference model (also at unmeasured incidences), a two-lobe material, albedo, file
 # round trip and corruption; a goniod-like capture whose peak patch misses the refracted
 # peak (the albedo at every measured incidence against the model's quadrature).
-foreach(t emd mesh twolobe peakpatch)
+# A mirror peak narrower than the detector's shadow (shadow): widths borrowed from a
+# neighbouring incidence, R(0°) and the peak against the quadrature and the reference.
+foreach(t emd mesh twolobe peakpatch shadow)
   gn_test(test_interp_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_${t}.c LIBS gn_interp
           TIMEOUT 300 LABELS interp)
 endforeach()

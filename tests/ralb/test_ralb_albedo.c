@@ -40,10 +40,12 @@ static void fill_by_hand(void)
     for (int graze = 0; graze < 2; graze++) {
         double(*o)[3], *y, *w;
         size_t n0 = flat_set(&o, &y, &w), n = n0, added = 0;
+        int borrowed = 0;
         CHECK(n0 == 14400);
         if (!n0)
             return;
-        CHECK(gn_ip_fill_hole(spec, &o, &y, &w, &n, &added, 2, graze ? 25 * DEG : 0) == 0);
+        CHECK(gn_ip_fill_hole(spec, &o, &y, &w, &n, &added, 2, graze ? 25 * DEG : 0, NULL, NULL,
+                              &borrowed) == 0);
         CHECK(n == n0 + added);
         size_t beyond = 0, bad = 0;
         double far = 0, thmax = 0;
