@@ -171,7 +171,7 @@ typedef struct inc {
     size_t filled[2]; /* samples supplied in a hole at the peak, per part (hole.c) */
     int borrowed;     /* the reflection hole's peak has the widths of donor's (hole.c) */
     double donor[3];
-    int hemis;        /* bit 0 reflection, bit 1 transmission groups seen */
+    int hemis; /* bit 0 reflection, bit 1 transmission groups seen */
 } inc;
 
 typedef struct bctx {
@@ -242,7 +242,8 @@ static int find_donor(void *ctx, ip_donor *out)
         used[t] = (int)best;
         const inc *u = &b->in[best];
         size_t n = u->n[0];
-        double(*o)[3] = malloc(n * sizeof *o), *y = malloc(n * sizeof *y), *w = malloc(n * sizeof *w);
+        double(*o)[3] = malloc(n * sizeof *o), *y = malloc(n * sizeof *y),
+        *w = malloc(n * sizeof *w);
         if (!o || !y || !w) {
             free(o), free(y), free(w);
             return GN_ENOMEM;

@@ -162,13 +162,13 @@ void gn_ip_peak_basis(const double s[3], double e1[3], double e2[3]);
  * 0.3° to 30° but no narrower than the hole radius rh, or the one pair fixw; offsets on a
  * grid within half of rh (at least 1°); a, c ≥ 0. 0, 1 (no fit: m < 8 or singular) or
  * GN_ENOMEM. */
-int gn_ip_peak_fit(const double *xs, const double *ys, const double *vs, const double *ws,
-                   size_t m, double rh, const double *fixw, int nthreads, ip_peak *out);
+int gn_ip_peak_fit(const double *xs, const double *ys, const double *vs, const double *ws, size_t m,
+                   double rh, const double *fixw, int nthreads, ip_peak *out);
 /* The peak around spec as samples (o, y, w) see it: 0 when it is seen (the nearest sample
  * within a third of the fitted widths, the widths inside the grid), 1 when it is not, or
  * GN_ENOMEM. */
-int gn_ip_peak_survey(const double spec[3], const double (*o)[3], const double *y,
-                      const double *w, size_t n, int nthreads, ip_peak *out);
+int gn_ip_peak_survey(const double spec[3], const double (*o)[3], const double *y, const double *w,
+                      size_t n, int nthreads, ip_peak *out);
 
 /* ---- gaps around a peak: the detector's shadow, a scan's rows (hole.c) ---- */
 /* A peak seen at another incidence: its direction and widths (gnomonic, in its frame). */

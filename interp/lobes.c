@@ -418,10 +418,11 @@ static void ec_free(ecache *c)
 /* The support of a transmission DSF from its samples (ip_sup): centre the highest sample
  * (then the weighted mean direction of the samples within 10° of it above half of it);
  * samples binned by azimuth about it (IP_NSUP bins) and angle from it (SUP_RING rings);
- * in each azimuth bin the radius is the outer edge of the outermost ring whose mean BSDF
- * is significant — above SUP_NSIG × the noise σ/√count, σ the RMS of the negative
- * samples (additive noise is symmetric about the true zero), and above 1e-9 of the peak —
- * or π when that ring is the outermost one sampled (the data end before the DSF does).
+ * in each azimuth bin the radius is that of the outermost ring whose mean BSDF is
+ * significant — above SUP_NSIG × the noise σ/√count, σ the RMS of the negative samples
+ * (additive noise is symmetric about the true zero), and above 1e-9 of the peak — taken at
+ * its outermost sample above SUP_NSIG × σ (its outer edge when it has none), or π when that
+ * ring is the outermost one sampled (the data end before the DSF does).
  * s->on 0 when there is no positive sample or no memory. */
 #define SUP_RING (1.0 * IP_DEG)
 #define SUP_NR 180
@@ -453,9 +454,11 @@ static void fit_support(const ip_fit_in *in, ip_sup *sup)
     gn_ip_norm(c);
     double *sum = calloc((size_t)IP_NSUP * SUP_NR, sizeof *sum);
     int *cnt = calloc((size_t)IP_NSUP * SUP_NR, sizeof *cnt);
-    if (!sum || !cnt) {
+    double *rmx = calloc((size_t)IP_NSUP * SUP_NR, sizeof *rmx);
+    if (!sum || !cnt || !rmx) {
         free(sum);
         free(cnt);
+        free(rmx);
         return;
     }
     double e1[3], e2[3];
@@ -472,6 +475,20 @@ static void fit_support(const ip_fit_in *in, ip_sup *sup)
         cnt[a * SUP_NR + b]++;
     }
     double sig = nneg ? sqrt(sneg / (double)nneg) : 0;
+    /* the outermost sample above the noise in each cell: the radius stops there, not at
+     * its ring's outer edge (walter-iso T truth log RMS 0.305 → 0.278: fewer true zeros
+     * inside the support) */
+    for (size_t s = 0; s < in->n; s++) {
+        if (!isfinite(in->y[s]) || !(in->y[s] > SUP_NSIG * sig))
+            continue;
+        double psi, rho;
+        gn_ip_sup_polar(c, e1, e2, in->o[s], &psi, &rho);
+        int a = (int)((psi + IP_PI) / (2 * IP_PI) * IP_NSUP), b = (int)(rho / SUP_RING);
+        a = a < 0 ? 0 : a >= IP_NSUP ? IP_NSUP - 1 : a;
+        b = b < 0 ? 0 : b >= SUP_NR ? SUP_NR - 1 : b;
+        if (rho > rmx[a * SUP_NR + b])
+            rmx[a * SUP_NR + b] = rho;
+    }
     for (int a = 0; a < IP_NSUP; a++) {
         int outer = -1, edge = -1;
         for (int b = SUP_NR - 1; b >= 0 && edge < 0; b--) {
@@ -485,9 +502,12 @@ static void fit_support(const ip_fit_in *in, ip_sup *sup)
                 edge = b;
         }
         sup->r[a] = (float)(outer >= 0 && edge == outer ? IP_PI : (edge + 1) * SUP_RING);
+        if (edge >= 0 && edge != outer && rmx[a * SUP_NR + edge] > edge * SUP_RING)
+            sup->r[a] = (float)rmx[a * SUP_NR + edge];
     }
     free(sum);
     free(cnt);
+    free(rmx);
     memcpy(sup->c, c, sizeof c);
     sup->on = 1;
 }
@@ -516,6 +536,29 @@ static double sup_mask(const ip_sup *sp, const double e1[3], const double e2[3],
     gn_ip_sup_polar(sp->c, e1, e2, o, &psi, &rho);
     double r = gn_ip_sup_radius(sp->r, psi);
     return rho <= r ? 1 : rho >= r + IP_SUP_RAMP ? 0 : 1 - (rho - r) / IP_SUP_RAMP;
+}
+
+/* Whether sample s is a zero just inside the support's edge: within SUP_EDGE of the
+ * radius and below EDGE_ZERO. Where the BTDF stops at a cone (the Walter BTDF at θi 75°:
+ * 0.8 sr⁻¹ at an exit of 80°, 0 past 80.6°) the support's radius, one per 11° azimuth bin,
+ * lies beyond the edge at some azimuths of its bin, so zeros lie inside it; with the tail
+ * weights (178 at zero against 1.2 at 0.8, rel_weight) they outweighed the signal beside
+ * them and the lobes that carry the last measured values were set to 0 (the demo
+ * capture's θi 75° tail at exit 70–80°: 0.05–0.16 against the model's 0.78–0.86; now
+ * 0.58–1.05). Those samples leave the least squares, so the lobes follow the signal inside
+ * and the error stays between the true edge and the radius. Measured: band 1° / 3°, the
+ * threshold 1e-4 / 1e-3 (walter-iso T truth log RMS 0.278 / 0.279 / 0.287, test_interp_tedge's
+ * tail 0.56 / 0.82 of the model); the threshold sits at the Mountain sets' noise. */
+#define SUP_EDGE (3.0 * IP_DEG)
+#define EDGE_ZERO (0.1 * REL_EPS)
+static int at_edge_zero(const ip_fit_in *in, size_t s, const ip_sup *sp, const double e1[3],
+                        const double e2[3])
+{
+    if (!sp->on || in->sgn > 0 || !(fabs(in->y[s]) < EDGE_ZERO))
+        return 0;
+    double psi, rho;
+    gn_ip_sup_polar(sp->c, e1, e2, in->o[s], &psi, &rho);
+    return rho > gn_ip_sup_radius(sp->r, psi) - SUP_EDGE;
 }
 
 /* The lobe indices by σ ascending, index order among equals (malloc'd; NULL when out of
@@ -664,7 +707,9 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
     if (smk && sbin)
         for (size_t s = 0; s < in->n; s++) {
             smk[s] = sup_mask(&sup, se1, se2, in->o[s]);
-            sbin[s] = smk[s] == 0 ? -1 : gn_ip_lbuck_bin(in->o[s]);
+            sbin[s] = smk[s] == 0                           ? -1
+                      : at_edge_zero(in, s, &sup, se1, se2) ? -2
+                                                            : gn_ip_lbuck_bin(in->o[s]);
             if (sbin[s] >= 0)
                 most += (size_t)(lb.off[sbin[s] + 1] - lb.off[sbin[s]]);
         }
@@ -680,8 +725,8 @@ int gn_ip_fit_dsf(const ip_fit_in *in, ip_fit_out *out)
         double mk = smk[s];
         out->ssy += in->w[s] * in->y[s] * in->y[s];
         ec.off[s] = ec.n; /* a masked sample owns no pairs */
-        if (mk == 0)
-            continue; /* the model is 0 there whatever the lobes do */
+        if (sbin[s] < 0)
+            continue; /* the model is 0 there whatever the lobes do, or the mask's edge */
         double ic = mk / fabs(o[2]), sw = sqrt(in->w[s] * rel_weight(in, s));
         int m = 0, bin = sbin[s];
         for (int j = lb.off[bin]; j < lb.off[bin + 1]; j++) {

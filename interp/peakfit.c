@@ -9,7 +9,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-#define NB 24 /* widths per axis on the grid */
+#define NB 24    /* widths per axis on the grid */
 enum { NO = 5 }; /* centre offsets per axis */
 
 void gn_ip_peak_basis(const double s[3], double e1[3], double e2[3])
@@ -121,8 +121,8 @@ static void fit_offset(void *ctx, size_t io)
     free(dx2);
 }
 
-int gn_ip_peak_fit(const double *xs, const double *ys, const double *vs, const double *ws,
-                   size_t m, double rh, const double *fixw, int nthreads, ip_peak *out)
+int gn_ip_peak_fit(const double *xs, const double *ys, const double *vs, const double *ws, size_t m,
+                   double rh, const double *fixw, int nthreads, ip_peak *out)
 {
     out->sse = INFINITY;
     if (m < 8)
@@ -144,8 +144,8 @@ int gn_ip_peak_fit(const double *xs, const double *ys, const double *vs, const d
     return isfinite(out->sse) ? 0 : 1;
 }
 
-int gn_ip_peak_survey(const double spec[3], const double (*o)[3], const double *y,
-                      const double *w, size_t n, int nthreads, ip_peak *out)
+int gn_ip_peak_survey(const double spec[3], const double (*o)[3], const double *y, const double *w,
+                      size_t n, int nthreads, ip_peak *out)
 {
     double rh = IP_PI;
     for (size_t s = 0; s < n; s++) {

@@ -12,12 +12,13 @@
 
 /* 2: transmission supports (file version 2), tail-weighted transmission fit, the grazing
  * fill of reflection past the last θo; 3: each DSF's data edge and the cap past it (file
- * version 3) */
-#define INTERP_VERSION "interp-wkb14/3"
+ * version 3); 4: a mirror peak narrower than the detector's shadow takes a neighbour's
+ * widths; the transmission support stops at its last sample above the noise and its edge's
+ * zeros leave the lobe fit */
+#define INTERP_VERSION "interp-wkb14/4"
 #define INTERP_HOLDOUT 0.1
 #define INTERP_SEED 1
 #define INTERP_KNN 8
-
 
 int proc_interp_hash(proc_ctx *c, uint64_t *h, char *note, size_t nnote, gn_err *e)
 {
@@ -87,12 +88,12 @@ int proc_interp_run(proc_ctx *c, proc_rows *out, gn_err *e)
             json_array_append_new(notes, json_string(st.notes[k]));
         m = json_pack("{s:I,s:s,s:I,s:I,s:{s:I,s:I,s:I},s:f,s:b,s:f,s:o,s:o}", "samples",
                       (json_int_t)d.n, "symmetry", gn_symmetry_name(st.symmetry), "incident",
-                      (json_int_t)st.nincident, "lobes", (json_int_t)st.nlobes, "mesh",
-                      "vertices", (json_int_t)st.nvertices, "edges", (json_int_t)st.nedges,
-                      "triangles", (json_int_t)st.ntriangles, "theta_i_max", st.theta_i_max_deg,
+                      (json_int_t)st.nincident, "lobes", (json_int_t)st.nlobes, "mesh", "vertices",
+                      (json_int_t)st.nvertices, "edges", (json_int_t)st.nedges, "triangles",
+                      (json_int_t)st.ntriangles, "theta_i_max", st.theta_i_max_deg,
                       "synthesized_normal", st.synthesized_normal, "build_seconds", st.seconds,
-                      "held_out", (json_t *)gn_errors_json(&src, gn_interp_parts(ip), &d, NULL, 0), "notes",
-                      notes);
+                      "held_out", (json_t *)gn_errors_json(&src, gn_interp_parts(ip), &d, NULL, 0),
+                      "notes", notes);
         json_t *files = json_array();
         proc_files_add(files, path);
         json_object_set_new(m, "files", files);
@@ -116,5 +117,6 @@ void proc_interp_figure(const json_t *metrics, char *buf, size_t n)
                      (long long)json_integer_value(json_object_get(m, "lobes")),
                      json_number_value(json_object_get(r, "rel_rms")));
     if (t && k > 0 && (size_t)k < n)
-        snprintf(buf + k, n - (size_t)k, ", T %.4g", json_number_value(json_object_get(t, "rel_rms")));
+        snprintf(buf + k, n - (size_t)k, ", T %.4g",
+                 json_number_value(json_object_get(t, "rel_rms")));
 }

@@ -33,7 +33,7 @@ static void survey_exact(void)
         double r0 = hole ? 10 * DEG : 0.1 * DEG, dr = 0.25 * DEG;
         size_t cap = 100000, n = 0;
         double(*o)[3] = malloc(cap * sizeof *o), *y = malloc(cap * sizeof *y),
-               *w = malloc(cap * sizeof *w);
+        *w = malloc(cap * sizeof *w);
         CHECK(o && y && w);
         if (!o || !y || !w)
             return;
@@ -116,7 +116,8 @@ static void check_normal(const char *what, const gn_interp *ip, const gn_walter_
     for (int k = 0; k < nto; k++) {
         double t = tos[k] * DEG, o[3] = {sin(t) * cos(phd * DEG), sin(t) * sin(phd * DEG), cos(t)};
         double f = gn_interp_eval(ip, i, o), g = (double)ref_f(p, i, o);
-        fprintf(stderr, "%s: f(0° → %.0f°, φ %.0f°) %.4f reference %.4f\n", what, tos[k], phd, f, g);
+        fprintf(stderr, "%s: f(0° → %.0f°, φ %.0f°) %.4f reference %.4f\n", what, tos[k], phd, f,
+                g);
         CHECK_NEAR(f, g, 0.08, 0);
     }
 }
@@ -127,8 +128,8 @@ int main(void)
     gn_interp_stats st;
     const double tos[] = {0, 2, 4};
     { /* isotropic */
-        gn_walter_params p = {GN_MODEL_WALTER, 0.03, 0.5, 0.04, 0.05, 0.05, 0.05, 0, 0.04, 0.15, 1,
-                              1.5, 0};
+        gn_walter_params p = {
+            GN_MODEL_WALTER, 0.03, 0.5, 0.04, 0.05, 0.05, 0.05, 0, 0.04, 0.15, 1, 1.5, 0};
         const double th[] = {0, 15, 30};
         gn_interp *ip = build(&p, th, NULL, 3, &st);
         if (ip) {
@@ -140,8 +141,8 @@ int main(void)
         }
     }
     { /* anisotropic, the donor in the y-z plane */
-        gn_walter_params p = {GN_MODEL_ANISO, 0.02, 0.9, 0.04, 0.08, 0.05, 0.2, 0, 0.04, 0.15, 1,
-                              1.5, 0};
+        gn_walter_params p = {GN_MODEL_ANISO, 0.02, 0.9, 0.04, 0.08, 0.05, 0.2, 0,
+                              0.04,           0.15, 1,   1.5,  0};
         const double th[] = {0, 20, 40}, ph[] = {0, 90, 0}; /* quadrilateral */
         gn_interp *ip = build(&p, th, ph, 3, &st);
         if (ip) {
@@ -154,8 +155,8 @@ int main(void)
         }
     }
     { /* control: wider than the shadow */
-        gn_walter_params p = {GN_MODEL_WALTER, 0.03, 0.5, 0.04, 0.25, 0.25, 0.25, 0, 0.04, 0.15, 1,
-                              1.5, 0};
+        gn_walter_params p = {
+            GN_MODEL_WALTER, 0.03, 0.5, 0.04, 0.25, 0.25, 0.25, 0, 0.04, 0.15, 1, 1.5, 0};
         const double th[] = {0, 15, 30};
         gn_interp *ip = build(&p, th, NULL, 3, &st);
         if (ip) {

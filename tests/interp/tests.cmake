@@ -5,7 +5,8 @@
 # peak (the albedo at every measured incidence against the model's quadrature).
 # A mirror peak narrower than the detector's shadow (shadow): widths borrowed from a
 # neighbouring incidence, R(0°) and the peak against the quadrature and the reference.
-foreach(t emd mesh twolobe peakpatch shadow)
+# Transmission up to the cone where the BTDF stops (tedge): the tail against the reference.
+foreach(t emd mesh twolobe peakpatch shadow tedge)
   gn_test(test_interp_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_${t}.c LIBS gn_interp
           TIMEOUT 300 LABELS interp)
 endforeach()
