@@ -6,7 +6,7 @@
 # A mirror peak narrower than the detector's shadow (shadow): widths borrowed from a
 # neighbouring incidence, R(0°) and the peak against the quadrature and the reference.
 # Transmission up to the cone where the BTDF stops (tedge): the tail against the reference.
-foreach(t emd mesh twolobe peakpatch shadow tedge)
+foreach(t emd mesh twolobe peakpatch tedge)
   gn_test(test_interp_${t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_${t}.c LIBS gn_interp
           TIMEOUT 300 LABELS interp)
 endforeach()
@@ -26,3 +26,7 @@ gn_test(test_interp_edge SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_edge.c
 # the fast anisotropic triangle path against the exact one it replaced (gn_ip_query_ref)
 gn_test(test_interp_fastq SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_fastq.c LIBS gn_interp
         TIMEOUT 300 LABELS interp)
+# a mirror peak narrower than the detector's shadow: the donor search reads the other
+# incidences from the lobe fits' threads (label tsan: run under ThreadSanitizer too)
+gn_test(test_interp_shadow SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_interp_shadow.c LIBS gn_interp
+        TIMEOUT 300 LABELS "interp;tsan")
