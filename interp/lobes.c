@@ -461,7 +461,7 @@ static void fit_support(const ip_fit_in *in, ip_sup *sup)
         free(rmx);
         return;
     }
-    double e1[3], e2[3];
+    double e1[3], e2[3], sig = nneg ? sqrt(sneg / (double)nneg) : 0;
     gn_ip_sup_frame(c, e1, e2);
     for (size_t s = 0; s < in->n; s++) {
         if (!isfinite(in->y[s]))
@@ -471,23 +471,14 @@ static void fit_support(const ip_fit_in *in, ip_sup *sup)
         int a = (int)((psi + IP_PI) / (2 * IP_PI) * IP_NSUP), b = (int)(rho / SUP_RING);
         a = a < 0 ? 0 : a >= IP_NSUP ? IP_NSUP - 1 : a;
         b = b < 0 ? 0 : b >= SUP_NR ? SUP_NR - 1 : b;
-        sum[a * SUP_NR + b] += in->y[s];
-        cnt[a * SUP_NR + b]++;
-    }
-    double sig = nneg ? sqrt(sneg / (double)nneg) : 0;
-    /* the outermost sample above the noise in each cell: the radius stops there, not at
-     * its ring's outer edge (walter-iso T truth log RMS 0.305 → 0.278: fewer true zeros
-     * inside the support) */
-    for (size_t s = 0; s < in->n; s++) {
-        if (!isfinite(in->y[s]) || !(in->y[s] > SUP_NSIG * sig))
-            continue;
-        double psi, rho;
-        gn_ip_sup_polar(c, e1, e2, in->o[s], &psi, &rho);
-        int a = (int)((psi + IP_PI) / (2 * IP_PI) * IP_NSUP), b = (int)(rho / SUP_RING);
-        a = a < 0 ? 0 : a >= IP_NSUP ? IP_NSUP - 1 : a;
-        b = b < 0 ? 0 : b >= SUP_NR ? SUP_NR - 1 : b;
-        if (rho > rmx[a * SUP_NR + b])
-            rmx[a * SUP_NR + b] = rho;
+        size_t k = (size_t)a * SUP_NR + (size_t)b;
+        sum[k] += in->y[s];
+        cnt[k]++;
+        /* the outermost sample above the noise in each cell: the radius stops there, not
+         * at its ring's outer edge (walter-iso T truth log RMS 0.305 → 0.278: fewer true
+         * zeros inside the support) */
+        if (in->y[s] > SUP_NSIG * sig && rho > rmx[k])
+            rmx[k] = rho;
     }
     for (int a = 0; a < IP_NSUP; a++) {
         int outer = -1, edge = -1;
