@@ -12,7 +12,8 @@
  * 0.6° only. A peak narrower than the hole (normal incidence: α 0.05 behind a 6.5° shadow,
  * R(0°) 3.5 % low) pins those widths at the hole's radius; then the widths of the same
  * peak where another incidence sees it whole are tried (the caller's donor), mapped by the
- * microfacet Jacobian, and kept when they fit the shoulders no worse (R(0°) +0.2 %).
+ * microfacet Jacobian, and kept when they fit the shoulders no worse than twice the other
+ * widths' error (R(0°) +0.2 %).
  * Near grazing incidence the mirror peak also runs past the data's last θo (pgII: 84.6° at
  * θi 75°, where 4.5 % of the albedo lies beyond 85°); there, within rgraze of the peak and
  * up to θo 89°, the edge's own BSDF is continued outward (the DSF then falls with |cos θo|),

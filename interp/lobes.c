@@ -537,9 +537,10 @@ static double sup_mask(const ip_sup *sp, const double e1[3], const double e2[3],
  * them and the lobes that carry the last measured values were set to 0 (the demo
  * capture's θi 75° tail at exit 70–80°: 0.05–0.16 against the model's 0.78–0.86; now
  * 0.58–1.05). Those samples leave the least squares, so the lobes follow the signal inside
- * and the error stays between the true edge and the radius. Measured: band 1° / 3°, the
- * threshold 1e-4 / 1e-3 (walter-iso T truth log RMS 0.278 / 0.279 / 0.287, test_interp_tedge's
- * tail 0.56 / 0.82 of the model); the threshold sits at the Mountain sets' noise. */
+ * and the error stays between the true edge and the radius. Measured (walter-iso T truth
+ * log RMS; test_interp_tedge's tail as a fraction of the model): band 1°, threshold 1e-4:
+ * 0.278, 0.56; band 3°, 1e-4: 0.279, 0.82; band 3°, 1e-3: 0.287. The threshold sits at
+ * the Mountain sets' noise (σ ≈ 1e-4). */
 #define SUP_EDGE (3.0 * IP_DEG)
 #define EDGE_ZERO (0.1 * REL_EPS)
 static int at_edge_zero(const ip_fit_in *in, size_t s, const ip_sup *sp, const double e1[3],

@@ -34,6 +34,20 @@ static inline double tu_log(const tu_err *a)
     return a->n ? sqrt(a->sl / (double)a->n) : INFINITY;
 }
 
+/* The interpolant of d built on 2 threads (statistics into st, which may be NULL), the
+ * build CHECKed; NULL when it failed. */
+static inline gn_interp *tu_build(const gn_fit_data *d, gn_interp_stats *st)
+{
+    gn_err e;
+    gn_err_clear(&e);
+    gn_interp_opts o;
+    gn_interp_opts_default(&o);
+    o.nthreads = 2;
+    gn_interp *ip = NULL;
+    CHECK_MSG(gn_interp_build(d, &o, &ip, st, &e) == 0, "%s", e.msg);
+    return ip;
+}
+
 /* The generated set <set> (tests/data/gen_mountain) loaded into d with its 8-nearest
  * solid-angle weights, its exact model from params.json into *p and *m, and the
  * interpolant built on 2 threads; each step CHECKed. NULL when the build failed (d still
@@ -48,12 +62,7 @@ static inline gn_interp *tu_build_set(const char *set, gn_fit_data *d, gn_walter
     CHECK(gn_fit_data_weights(d, 8, &e) == 0);
     CHECK(fd_truth(set, p) == 0);
     CHECK(gn_walter_init(m, p, &e) == 0);
-    gn_interp_opts o;
-    gn_interp_opts_default(&o);
-    o.nthreads = 2;
-    gn_interp *ip = NULL;
-    CHECK_MSG(gn_interp_build(d, &o, &ip, NULL, &e) == 0, "%s", e.msg);
-    return ip;
+    return tu_build(d, NULL);
 }
 
 /* Score ip on data/mountain/<set>/truth.txt: R (same side) and T. Returns the line count. */

@@ -78,15 +78,10 @@ static gn_interp *build(const gn_walter_params *p, const double *th, const doubl
     gn_fit_data_init(&d);
     gn_fit_synth_spec sp = {th, ph, n, 12000, 12000, 12, 6.5, 85, 0.01, 1e-4, 0, 7};
     gn_interp *ip = NULL;
-    if (gn_fit_synth(&d, &m, &sp, &e) || gn_fit_data_weights(&d, 8, &e)) {
+    if (gn_fit_synth(&d, &m, &sp, &e) || gn_fit_data_weights(&d, 8, &e))
         CHECK_MSG(0, "%s", e.msg);
-    } else {
-        gn_interp_opts o;
-        gn_interp_opts_default(&o);
-        o.nthreads = 2;
-        int rc = gn_interp_build(&d, &o, &ip, st, &e);
-        CHECK_MSG(rc == 0, "%s", e.msg);
-    }
+    else
+        ip = tu_build(&d, st);
     gn_fit_data_free(&d);
     return ip;
 }

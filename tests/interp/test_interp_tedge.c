@@ -28,14 +28,8 @@ int main(void)
     gn_fit_data_init(&d);
     gn_fit_synth_spec sp = {th, NULL, 3, 20000, 12000, 12, 6.5, 85, 0.01, 1e-5, 0, 5};
     CHECK(gn_fit_synth(&d, &m, &sp, &e) == 0 && gn_fit_data_weights(&d, 8, &e) == 0);
-    gn_interp_opts o;
-    gn_interp_opts_default(&o);
-    o.nthreads = 2;
-    gn_interp *ip = NULL;
-    gn_interp_stats st;
-    int rc = gn_interp_build(&d, &o, &ip, &st, &e);
-    CHECK_MSG(rc == 0, "%s", e.msg);
-    if (rc) {
+    gn_interp *ip = tu_build(&d, NULL);
+    if (!ip) {
         gn_fit_data_free(&d);
         return check_done("test_interp_tedge");
     }
