@@ -409,6 +409,7 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
     uint8_t *mark = NULL;
     double *cost = NULL, est = 0, prev_est = INFINITY, bytes = 0, cap_bound = 0;
     int capped = 0;
+    size_t prev_nodes = 0;
     /* Choosing: the master is sampled finely enough for tolerances down to tol_m (first
      * 2 × the budget); when the choice ends near tol_m, or misses the budget while a finer
      * tolerance still lowers the error, the master is rebuilt with tol_m / 4 (at most
@@ -513,9 +514,19 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         /* rebuild finer? */
         int limited = (met || capped) ? tol < 1.5 * tol_m : fine_est < 0.95 * coarser_est;
         int helps = met && !capped ? 1 : cur < 0.97 * prev_est;
-        if (!limited || attempt >= 3 || (attempt > 0 && !helps) || ms.capped)
+        /* a refinement (tol_m / 4) multiplies the master's nodes by about 4 (3.4 … 4.6 ×
+         * measured; the last refinement's factor once there was one). One that would reach
+         * the node cap stops part way, some regions refined and others not, and such a
+         * master gives worse trees than the one before it (the demo's t_front, TT3: at the
+         * 1 MB cap 0.131 by the held-out estimate against 0.075 from a master of 0.74 M
+         * nodes); and it costs the most (there 2.3 → 8.4 M nodes, 7 of the build's 10 s, for
+         * the same chosen tree within 1 %): not started */
+        double grow = attempt > 0 && prev_nodes > 0 ? (double)ms.n / (double)prev_nodes : 4.5;
+        int fits = !ms.node_cap || (double)ms.n * grow <= (double)ms.node_cap;
+        if (!limited || attempt >= 3 || (attempt > 0 && !helps) || ms.capped || !fits)
             break; /* (a master at its node cap cannot be refined further) */
         prev_est = cur;
+        prev_nodes = ms.n;
         tol_m /= 4;
     }
     (void)bytes;

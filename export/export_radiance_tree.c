@@ -112,11 +112,13 @@ static double check_part(const gn_bxml *x, const gn_walter *m, int rot, gn_part 
  * weighs the grazing peaks the builder's per-incidence estimate plays down). While that
  * misses the budget and the size stays under the cap, rebuilt with the builder's budget
  * scaled by 0.8·budget/error and, when the tree reached its depth limit, one level
- * deeper (TT3 up to 12, TT4 up to 8); when the cap bound it, rebuilt once with twice the
- * builder's budget (the builder's cut to the cap follows its own estimate, and an uncut
- * smaller tree can be closer by this measure). p is the block built, u the user's component it
- * serves (check_part's pairs; see user_part). The best tree (least error) stays in x->tt[p];
- * *err, *bytes, *secs (summed), *capped (the cap bound it) and *attempts describe it. */
+ * deeper (TT3 up to 12, TT4 up to 8) — and when that deeper tree came out worse, at the
+ * best tree's depth with its budget so scaled; when the cap bound it, rebuilt once with
+ * twice the builder's budget (the builder's cut to the cap follows its own estimate, and an
+ * uncut smaller tree can be closer by this measure). p is the block built, u the user's
+ * component it serves (check_part's pairs; see user_part). The best tree (least error)
+ * stays in x->tt[p]; *err, *bytes, *secs (summed), *capped (the cap bound it) and
+ * *attempts describe it. */
 static int build_part(gn_bxml *x, gn_part p, gn_part u, gn_walter *spec, int iso, double budget,
                       const gn_export_opts *o, prog *pg, double *err, size_t *bytes, double *secs,
                       int *capped, int *attempts, gn_err *e)
@@ -143,8 +145,8 @@ static int build_part(gn_bxml *x, gn_part p, gn_part u, gn_walter *spec, int iso
     double b = budget;
     gn_ttree best;
     gn_ttree_init(&best, iso ? 3 : 4);
-    double best_err = INFINITY;
-    int loosened = 0;
+    double best_err = INFINITY, best_b = b;
+    int loosened = 0, deepened = 0, best_lg = lg, stay = 0;
     *secs = 0;
     *attempts = 0;
     int rc = 0;
@@ -172,16 +174,30 @@ static int build_part(gn_bxml *x, gn_part p, gn_part u, gn_walter *spec, int iso
         gn_bxml_prepare(x);
         double ep = check_part(x, spec, !iso, u);
         int at_cap = o->tree_max_bytes && st.text_bytes >= 0.8 * (double)o->tree_max_bytes;
-        if (ep < best_err) {
+        int improved = ep < best_err;
+        if (improved) {
             gn_ttree tmp = best;
             best = x->tt[p];
             x->tt[p] = tmp;
             best_err = ep;
+            best_b = b;
+            best_lg = lg;
             *bytes = st.text_bytes;
             *capped = at_cap;
         }
         if (ep <= budget)
             break;
+        if (deepened && !improved) {
+            /* the deeper tree spread its bytes over more levels and came out worse (the
+             * demo's t_front: 0.106 at depth 10, 545 kB; at depth 11 0.114 at the 1 MB cap):
+             * back to the best tree's depth with the tighter budget (there 0.084, 999 kB) */
+            lg = best_lg;
+            b = fmax(1e-3, best_b * 0.8 * budget / best_err);
+            deepened = 0;
+            stay = 1;
+            continue;
+        }
+        deepened = 0;
         if (at_cap) {
             /* the builder fitted its choice into the cap by its own estimate, which need
              * not be the best tree of that size by this measure: once, a looser builder
@@ -193,8 +209,10 @@ static int build_part(gn_bxml *x, gn_part p, gn_part u, gn_walter *spec, int iso
             continue;
         }
         int deepest = lg > 0 ? lg : (iso ? 10 : 6);
-        if (st.max_lg >= deepest && deepest < lg_cap)
+        if (!stay && st.max_lg >= deepest && deepest < lg_cap) {
             lg = deepest + 1;
+            deepened = 1;
+        }
         b = fmax(1e-3, b * 0.8 * budget / ep);
     }
     gn_ttree_free(&x->tt[p]);
@@ -257,8 +275,8 @@ int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_e
         if (!(parts & (1u << user_part(p))) || (trans && !ntrans))
             continue;
         prog pg = {o, done, n, 0};
-        rc = build_part(&x, p, user_part(p), &spec, iso, budget, o, &pg, &err[p], &bytes[p], &secs[p],
-                        &capped[p], &tries[p], e);
+        rc = build_part(&x, p, user_part(p), &spec, iso, budget, o, &pg, &err[p], &bytes[p],
+                        &secs[p], &capped[p], &tries[p], e);
         done++;
         if (!rc && o->progress)
             o->progress(o->progress_ctx, (double)done / n);
@@ -280,8 +298,8 @@ int gn_export_radiance_tree(const gn_fit_result *r, const char *path, const gn_e
                             "relative RMS %.3g against the fit's specular part on random "
                             "direction pairs (budget %.3g)\n",
                             user_name(user_part((gn_part)p)), gn_part_name((gn_part)p),
-                            iso ? "TT3" : "TT4", bytes[p], secs[p],
-                            tries[p], tries[p] == 1 ? "" : "s", err[p], budget);
+                            iso ? "TT3" : "TT4", bytes[p], secs[p], tries[p],
+                            tries[p] == 1 ? "" : "s", err[p], budget);
                 if (worst < 0 || err[p] > err[worst])
                     worst = p;
                 ti->bytes += bytes[p];

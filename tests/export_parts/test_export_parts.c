@@ -624,6 +624,46 @@ static void check_trans_blocks(const gn_fit_result *r, const char *root)
     }
 }
 
+/* The demo's sample (the simulator's Walter truth in scripts/demo) for the window scene:
+ * t_front to 0.1 within 1 MB per component. The first tree misses by the export's measure
+ * (0.106 at 545 kB) and the deeper rebuild does worse (0.114 at the cap): the export must
+ * go back to the first depth with a tighter budget and meet it — re-measured here from the
+ * file on this test's own pairs. */
+static void check_window(const char *root)
+{
+    gn_walter_params p;
+    memset(&p, 0, sizeof p);
+    p.model = GN_MODEL_WALTER;
+    p.kd = 0.02, p.ksr = 0.9, p.f0r = 0.04, p.alpha_r = p.alpha_rx = p.alpha_ry = 0.08;
+    p.kst = 0.85, p.alpha_t = 0.15, p.eta_i = 1, p.eta_o = 1.5, p.f0t = 0.04, p.kdt = 0;
+    gn_fit_result r = export_fit_of(&p);
+    gn_err e;
+    gn_err_clear(&e);
+    char dir[4200], path[4400];
+    snprintf(dir, sizeof dir, "%s/window", root);
+    fresh_dir(dir);
+    gn_export_repr rep = {GN_EXPORT_FIT, &r, NULL};
+    gn_export_opts o;
+    gn_export_opts_default(&o);
+    o.parts = TF;
+    o.nthreads = 2;
+    o.tree_budget = 0.1;
+    o.tree_max_bytes = 1000000;
+    gn_export_files fl;
+    char *notes = NULL;
+    CHECK_MSG(gn_export_repr_write(&rep, GN_EXPORT_RADIANCE, dir, "w", &o, &fl, &notes, &e) == 0,
+              "%s", e.msg);
+    fprintf(stderr, "window t_front: %s\n%s", fl.tree.line, notes ? notes : "");
+    free(notes);
+    CHECK_MSG(fl.tree.built && fl.tree.met && fl.tree.error <= 0.1, "%s", fl.tree.line);
+    CHECK(fl.tree.max_component_bytes <= 1000000);
+    snprintf(path, sizeof path, "%s/w.radiance.xml", dir);
+    double err = tree_err(path, &r, GN_PART_TF);
+    fprintf(stderr, "window t_front re-measured: %.4f\n", err);
+    CHECK_MSG(err <= 0.1 * 1.1, "re-measured %g against budget 0.1", err);
+    gn_fit_result_free(&r);
+}
+
 int main(void)
 {
     char root[4096];
@@ -635,6 +675,7 @@ int main(void)
         check_set(&r, sets[k], root);
     check_budget(&r, root);
     check_trans_blocks(&r, root);
+    check_window(root);
     gn_fit_result_free(&r);
     return check_done("test_export_parts");
 }

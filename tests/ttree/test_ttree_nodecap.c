@@ -10,6 +10,51 @@
 #include "tt_common.h"
 #include "tt_heldout.h"
 
+/* A refinement that would reach the cap is not started. The chooser's refinements of a
+ * TT3 of the isotropic model to a budget it meets: without a cap they end at N nodes (the
+ * last one about 4 × the one before). With the cap at 0.9 N the chooser stops one
+ * refinement short instead of cutting the last one off part way: the master is not capped,
+ * holds less than N / 2 nodes (a quarter, by the growth), and its tree meets the budget
+ * against the long-double reference about as well as the fully refined one's. */
+static void refine_short_of_cap(void)
+{
+    gn_walter iso;
+    CHECK(gn_walter_init(&iso, &TT_ISO, NULL) == 0);
+    gn_bsdf_src src;
+    gn_walter_src(&iso, &src);
+    gn_err e = {0};
+    gn_ttree_opts o;
+    gn_ttree_opts_default(&o);
+    o.rank = 3;
+    o.error_budget = 0.05;
+    o.max_master_nodes = 0;
+    gn_ttree full, cut;
+    gn_ttree_init(&full, 3);
+    gn_ttree_init(&cut, 3);
+    gn_ttree_stats sf, sc;
+    CHECK_MSG(gn_ttree_build(&full, GN_PART_RF, &src, &o, &sf, &e) == 0, "%s", e.msg);
+    o.max_master_nodes = (size_t)(0.9 * (double)sf.master_nodes);
+    CHECK_MSG(gn_ttree_build(&cut, GN_PART_RF, &src, &o, &sc, &e) == 0, "%s", e.msg);
+    tth_set h;
+    CHECK(tth_make_n(&h, &TT_ISO, GN_PART_RF, 16, 77.5, 400, 0x1507ull) == 0);
+    double fa, fb, ca, cb;
+    tth_score(&full, GN_PART_RF, &h, 90, &fa, &fb, NULL);
+    tth_score(&cut, GN_PART_RF, &h, 90, &ca, &cb, NULL);
+    tth_free(&h);
+    printf("TT3 to 0.05: unbounded %zu master nodes (sample tolerance %.3g), %zu bytes, rel RMS "
+           "%.4f / %.4f; cap %zu: %zu nodes (%.3g), capped %d, %zu bytes, %.4f / %.4f\n",
+           sf.master_nodes, sf.sample_tolerance, sf.text_bytes, fa, fb, o.max_master_nodes,
+           sc.master_nodes, sc.sample_tolerance, sc.master_capped, sc.text_bytes, ca, cb);
+    CHECK_MSG(sf.sample_tolerance < 0.3 * 2 * o.error_budget, "the chooser did not refine twice");
+    CHECK_MSG(sc.master_capped == 0, "the last refinement ran into the cap");
+    CHECK(sc.master_nodes < sf.master_nodes / 2);
+    CHECK(sc.sample_tolerance > 3 * sf.sample_tolerance);
+    CHECK_MSG(fmax(ca, cb) < fmax(fa, fb) + 0.01, "the shorter refinement's tree %.4f, full %.4f",
+              fmax(ca, cb), fmax(fa, fb));
+    gn_ttree_free(&full);
+    gn_ttree_free(&cut);
+}
+
 int main(void)
 {
     gn_walter an;
@@ -73,5 +118,6 @@ int main(void)
     gn_ttree_free(&t);
     gn_ttree_free(&flat);
     gn_ttree_free(&u);
+    refine_short_of_cap();
     return check_done("test_ttree_nodecap");
 }
