@@ -185,34 +185,51 @@ static void score(const char *what, const gn_bsdf_src *src, unsigned parts, cons
 /* Where the reflection error sits: per incident θ of the truth (its first column), the
  * relative RMS in that group and its share of the total Σ(f̂ − f)², as built (i, o) and
  * reversed (o, i). */
+/* Per θi of the truth set: rel RMS of src as built and (reflection) with the arguments
+ * reversed, and each θi's share of the summed squared error; reflection pairs, then
+ * transmission pairs (as built only: the reversed order is the other block) when the set
+ * has them. */
 static void breakdown(const char *what, const gn_bsdf_src *src, const gn_truth *t)
 {
-    double th[64], e2[64][2], f2[64], tot[2] = {0, 0};
-    int nth = 0;
-    for (size_t k = 0; k < t->n; k++) {
-        const double *v = t->v + 5 * k;
-        double i[3], o[3];
-        gn_dir_from_pab(v[0], v[1], i);
-        gn_dir_from_pab(v[2], v[3], o);
-        if (i[2] * o[2] <= 0)
-            continue;
-        int g = 0;
-        while (g < nth && th[g] != v[0])
-            g++;
-        if (g == nth) {
-            if (nth == 64)
+    for (int side = 0; side < 2; side++) {
+        double th[64], e2[64][2], f2[64], tot[2] = {0, 0};
+        int nth = 0;
+        for (size_t k = 0; k < t->n; k++) {
+            const double *v = t->v + 5 * k;
+            double i[3], o[3];
+            gn_dir_from_pab(v[0], v[1], i);
+            gn_dir_from_pab(v[2], v[3], o);
+            if ((i[2] * o[2] <= 0) != side)
                 continue;
-            th[nth] = v[0], e2[nth][0] = e2[nth][1] = f2[nth] = 0, nth++;
+            int g = 0;
+            while (g < nth && th[g] != v[0])
+                g++;
+            if (g == nth) {
+                if (nth == 64)
+                    continue;
+                th[nth] = v[0], e2[nth][0] = e2[nth][1] = f2[nth] = 0, nth++;
+            }
+            double a = src->eval(src->ctx, i, o) - v[4];
+            double b = side ? a : src->eval(src->ctx, o, i) - v[4];
+            e2[g][0] += a * a, e2[g][1] += b * b, f2[g] += v[4] * v[4];
+            tot[0] += a * a, tot[1] += b * b;
         }
-        double a = src->eval(src->ctx, i, o) - v[4], b = src->eval(src->ctx, o, i) - v[4];
-        e2[g][0] += a * a, e2[g][1] += b * b, f2[g] += v[4] * v[4];
-        tot[0] += a * a, tot[1] += b * b;
+        if (!nth)
+            continue;
+        if (side) {
+            printf("  %s T per θi (rel-RMS, share of Σerr²):", what);
+            for (int g = 0; g < nth; g++)
+                printf(" %g: %.3f (%.0f%%)", th[g], sqrt(e2[g][0] / f2[g]),
+                       100 * e2[g][0] / tot[0]);
+        } else {
+            printf("  %s R per θi (rel-RMS as built / reversed, share of Σerr²):", what);
+            for (int g = 0; g < nth; g++)
+                printf(" %g: %.3f/%.3f (%.0f%%/%.0f%%)", th[g], sqrt(e2[g][0] / f2[g]),
+                       sqrt(e2[g][1] / f2[g]), 100 * e2[g][0] / tot[0],
+                       100 * e2[g][1] / tot[1]);
+        }
+        printf("\n");
     }
-    printf("  %s R per θi (rel-RMS as built / reversed, share of Σerr²):", what);
-    for (int g = 0; g < nth; g++)
-        printf(" %g: %.3f/%.3f (%.0f%%/%.0f%%)", th[g], sqrt(e2[g][0] / f2[g]),
-               sqrt(e2[g][1] / f2[g]), 100 * e2[g][0] / tot[0], 100 * e2[g][1] / tot[1]);
-    printf("\n");
 }
 
 static void albedo(const char *what, const gn_bsdf_src *src, const truth_model *tm, int transmits,
