@@ -528,27 +528,34 @@ static double tree_err(const char *path, const gn_fit_result *r, gn_part p)
     return sqrt(num / den);
 }
 
-static void check_budget(const gn_fit_result *r, const char *root)
+/* The RADIANCE export of r into dir (w.*) with parts, tree budget, cap and depth (0: the
+ * export's), on 2 threads; *fl and *notes (malloc'd, may be NULL) as it gives them. */
+static void export_tree(const gn_fit_result *r, const char *dir, unsigned parts, double budget,
+                        size_t max_bytes, int max_lg, gn_export_files *fl, char **notes)
 {
     gn_err e;
     gn_err_clear(&e);
+    gn_export_repr rep = {GN_EXPORT_FIT, r, NULL};
+    gn_export_opts o;
+    gn_export_opts_default(&o);
+    o.parts = parts;
+    o.nthreads = 2;
+    o.tree_budget = budget;
+    o.tree_max_bytes = max_bytes;
+    o.tree_max_lg = max_lg;
+    CHECK_MSG(gn_export_repr_write(&rep, GN_EXPORT_RADIANCE, dir, "w", &o, fl, notes, &e) == 0,
+              "%s", e.msg);
+}
+
+static void check_budget(const gn_fit_result *r, const char *root)
+{
     char dir[4200], path[4400];
     snprintf(dir, sizeof dir, "%s/budget", root);
     fresh_dir(dir);
     snprintf(path, sizeof path, "%s/w.radiance.xml", dir);
-    gn_export_repr rep = {GN_EXPORT_FIT, r, NULL};
-    gn_export_opts o;
-    gn_export_opts_default(&o);
-    o.parts = RF;
-    o.nthreads = 2;
-    /* unreachable within 12000 bytes */
-    o.tree_budget = 0.01;
-    o.tree_max_bytes = 12000;
-    o.tree_max_lg = 8;
     gn_export_files fl;
     char *notes = NULL;
-    CHECK_MSG(gn_export_repr_write(&rep, GN_EXPORT_RADIANCE, dir, "w", &o, &fl, &notes, &e) == 0,
-              "%s", e.msg);
+    export_tree(r, dir, RF, 0.01, 12000, 8, &fl, &notes); /* unreachable within 12000 bytes */
     fprintf(stderr, "missed: %s\n%s", fl.tree.line, notes ? notes : "");
     CHECK(fl.tree.built && !fl.tree.met);
     CHECK(fl.tree.bytes <= 12000 && fl.tree.cap == 12000);
@@ -567,11 +574,8 @@ static void check_budget(const gn_fit_result *r, const char *root)
     CHECK_MSG(strstr(fl.tree.line, want) != NULL, "%s", fl.tree.line);
 
     /* reachable */
-    o.tree_budget = 0.35;
-    o.tree_max_bytes = 200000;
     notes = NULL;
-    CHECK_MSG(gn_export_repr_write(&rep, GN_EXPORT_RADIANCE, dir, "w", &o, &fl, &notes, &e) == 0,
-              "%s", e.msg);
+    export_tree(r, dir, RF, 0.35, 200000, 8, &fl, &notes);
     fprintf(stderr, "met: %s\n", fl.tree.line);
     free(notes);
     CHECK(fl.tree.built && fl.tree.met && fl.tree.error <= 0.35);
@@ -588,22 +592,12 @@ static void check_trans_blocks(const gn_fit_result *r, const char *root)
 {
     static const unsigned sets[2] = {TF, TB};
     for (int k = 0; k < 2; k++) {
-        gn_err e;
-        gn_err_clear(&e);
         char dir[4200], path[4400];
         snprintf(dir, sizeof dir, "%s/trans%d", root, k);
         fresh_dir(dir);
-        gn_export_repr rep = {GN_EXPORT_FIT, r, NULL};
-        gn_export_opts o;
-        gn_export_opts_default(&o);
-        o.parts = sets[k];
-        o.nthreads = 2;
-        o.tree_budget = 0.2;
-        o.tree_max_bytes = 100000;
-        o.tree_max_lg = 8; /* shallower than the default 10: seconds, not tens of seconds */
         gn_export_files fl;
-        CHECK_MSG(gn_export_repr_write(&rep, GN_EXPORT_RADIANCE, dir, "w", &o, &fl, NULL, &e) == 0,
-                  "%s", e.msg);
+        /* depth 8, shallower than the default 10: seconds, not tens of seconds */
+        export_tree(r, dir, sets[k], 0.2, 100000, 8, &fl, NULL);
         snprintf(path, sizeof path, "%s/w.radiance.xml", dir);
         for (int p = GN_PART_TF; p <= GN_PART_TB; p++) {
             if (!(sets[k] & (1u << p)))
@@ -637,22 +631,12 @@ static void check_window(const char *root)
     p.kd = 0.02, p.ksr = 0.9, p.f0r = 0.04, p.alpha_r = p.alpha_rx = p.alpha_ry = 0.08;
     p.kst = 0.85, p.alpha_t = 0.15, p.eta_i = 1, p.eta_o = 1.5, p.f0t = 0.04, p.kdt = 0;
     gn_fit_result r = export_fit_of(&p);
-    gn_err e;
-    gn_err_clear(&e);
     char dir[4200], path[4400];
     snprintf(dir, sizeof dir, "%s/window", root);
     fresh_dir(dir);
-    gn_export_repr rep = {GN_EXPORT_FIT, &r, NULL};
-    gn_export_opts o;
-    gn_export_opts_default(&o);
-    o.parts = TF;
-    o.nthreads = 2;
-    o.tree_budget = 0.1;
-    o.tree_max_bytes = 1000000;
     gn_export_files fl;
     char *notes = NULL;
-    CHECK_MSG(gn_export_repr_write(&rep, GN_EXPORT_RADIANCE, dir, "w", &o, &fl, &notes, &e) == 0,
-              "%s", e.msg);
+    export_tree(&r, dir, TF, 0.1, 1000000, 0, &fl, &notes);
     fprintf(stderr, "window t_front: %s\n%s", fl.tree.line, notes ? notes : "");
     free(notes);
     CHECK_MSG(fl.tree.built && fl.tree.met && fl.tree.error <= 0.1, "%s", fl.tree.line);

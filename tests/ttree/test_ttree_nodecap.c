@@ -10,6 +10,21 @@
 #include "tt_common.h"
 #include "tt_heldout.h"
 
+/* Held-out relative RMS, the worse argument order, of rf trees a and b against the
+ * long-double reference of model p: 16 incidences up to 77.5°, 400 pairs each. */
+static void score_two(const gn_ttree *a, const gn_ttree *b, const gn_walter_params *p,
+                      uint64_t seed, double *ea, double *eb)
+{
+    tth_set h;
+    CHECK(tth_make_n(&h, p, GN_PART_RF, 16, 77.5, 400, seed) == 0);
+    double a1, a2, b1, b2;
+    tth_score(a, GN_PART_RF, &h, 90, &a1, &a2, NULL);
+    tth_score(b, GN_PART_RF, &h, 90, &b1, &b2, NULL);
+    tth_free(&h);
+    *ea = fmax(a1, a2);
+    *eb = fmax(b1, b2);
+}
+
 /* A refinement that would reach the cap is not started. The chooser's refinements of a
  * TT3 of the isotropic model to a budget it meets: without a cap they end at N nodes (the
  * last one about 4 × the one before). With the cap at 0.9 N the chooser stops one
@@ -35,22 +50,17 @@ static void refine_short_of_cap(void)
     CHECK_MSG(gn_ttree_build(&full, GN_PART_RF, &src, &o, &sf, &e) == 0, "%s", e.msg);
     o.max_master_nodes = (size_t)(0.9 * (double)sf.master_nodes);
     CHECK_MSG(gn_ttree_build(&cut, GN_PART_RF, &src, &o, &sc, &e) == 0, "%s", e.msg);
-    tth_set h;
-    CHECK(tth_make_n(&h, &TT_ISO, GN_PART_RF, 16, 77.5, 400, 0x1507ull) == 0);
-    double fa, fb, ca, cb;
-    tth_score(&full, GN_PART_RF, &h, 90, &fa, &fb, NULL);
-    tth_score(&cut, GN_PART_RF, &h, 90, &ca, &cb, NULL);
-    tth_free(&h);
+    double ef, ec;
+    score_two(&full, &cut, &TT_ISO, 0x1507ull, &ef, &ec);
     printf("TT3 to 0.05: unbounded %zu master nodes (sample tolerance %.3g), %zu bytes, rel RMS "
-           "%.4f / %.4f; cap %zu: %zu nodes (%.3g), capped %d, %zu bytes, %.4f / %.4f\n",
-           sf.master_nodes, sf.sample_tolerance, sf.text_bytes, fa, fb, o.max_master_nodes,
-           sc.master_nodes, sc.sample_tolerance, sc.master_capped, sc.text_bytes, ca, cb);
+           "%.4f; cap %zu: %zu nodes (%.3g), capped %d, %zu bytes, %.4f\n",
+           sf.master_nodes, sf.sample_tolerance, sf.text_bytes, ef, o.max_master_nodes,
+           sc.master_nodes, sc.sample_tolerance, sc.master_capped, sc.text_bytes, ec);
     CHECK_MSG(sf.sample_tolerance < 0.3 * 2 * o.error_budget, "the chooser did not refine twice");
     CHECK_MSG(sc.master_capped == 0, "the last refinement ran into the cap");
     CHECK(sc.master_nodes < sf.master_nodes / 2);
     CHECK(sc.sample_tolerance > 3 * sf.sample_tolerance);
-    CHECK_MSG(fmax(ca, cb) < fmax(fa, fb) + 0.01, "the shorter refinement's tree %.4f, full %.4f",
-              fmax(ca, cb), fmax(fa, fb));
+    CHECK_MSG(ec < ef + 0.01, "the shorter refinement's tree %.4f, full %.4f", ec, ef);
     gn_ttree_free(&full);
     gn_ttree_free(&cut);
 }
@@ -92,13 +102,8 @@ int main(void)
     gn_ttree_stats sf;
     CHECK_MSG(gn_ttree_build(&flat, GN_PART_RF, &src, &p, &sf, &e) == 0, "%s", e.msg);
     CHECK(sf.master_capped == 0);
-    tth_set h;
-    CHECK(tth_make_n(&h, &TT_ANISO, GN_PART_RF, 16, 77.5, 400, 0x5eedull) == 0);
-    double ra, rb, fa, fb;
-    tth_score(&t, GN_PART_RF, &h, 90, &ra, &rb, NULL);
-    tth_score(&flat, GN_PART_RF, &h, 90, &fa, &fb, NULL);
-    tth_free(&h);
-    double ec = fmax(ra, rb), ef = fmax(fa, fb);
+    double ec, ef;
+    score_two(&t, &flat, &TT_ANISO, 0x5eedull, &ec, &ef);
     printf("held-out rel RMS: capped %.3f, plain 2^3 %.3f\n", ec, ef);
     CHECK_MSG(isfinite(ec) && ec < 1 && st.text_bytes > 0, "capped tree: rel RMS %.3f, %zu bytes",
               ec, st.text_bytes);
