@@ -516,11 +516,12 @@ int gn_ttree_build(gn_ttree *t, gn_part part, const gn_bsdf_src *src, const gn_t
         int helps = met && !capped ? 1 : cur < 0.97 * prev_est;
         /* a refinement (tol_m / 4) multiplies the master's nodes by about 4 (3.4 … 4.6 ×
          * measured; the last refinement's factor once there was one). One that would reach
-         * the node cap stops part way, some regions refined and others not, and such a
-         * master gives worse trees than the one before it (the demo's t_front, TT3: at the
-         * 1 MB cap 0.131 by the held-out estimate against 0.075 from a master of 0.74 M
-         * nodes); and it costs the most (there 2.3 → 8.4 M nodes, 7 of the build's 10 s, for
-         * the same chosen tree within 1 %): not started */
+         * the node cap stops part way, some regions refined and others not, and a master
+         * cut off so can give worse trees than a coarser complete one (the demo's t_front,
+         * TT3, at the 1 MB cap: 0.131 by the held-out estimate from a master cut off at
+         * 8.4 M nodes, 0.075 from a complete one of 0.74 M); and it costs the most (there
+         * 2.3 → 8.4 M nodes, 7 of the build's 10 s, for the same chosen tree within 1 %):
+         * not started */
         double grow = attempt > 0 && prev_nodes > 0 ? (double)ms.n / (double)prev_nodes : 4.5;
         int fits = !ms.node_cap || (double)ms.n * grow <= (double)ms.node_cap;
         if (!limited || attempt >= 3 || (attempt > 0 && !helps) || ms.capped || !fits)
