@@ -169,19 +169,36 @@ int main(void)
     CHECK(gn_detector_stream_read(&r.dev, buf + total, 1024 - total, &n, &e) == 0);
     total += n;
     CHECK_MSG(failed == 2, "%d failed collections", failed);
-    /* Expected count: the buffer ran from STRT (between t0 and t1) to PAUS (t2..t3). */
-    double lo = 64 * (t2 - t1) - 2, hi = 64 * (t3 - t0) + 2;
-    CHECK_MSG(total >= lo && total <= hi, "%zu readings, expected %.0f..%.0f", total, lo, hi);
+    /* The buffer ran from STRT to PAUS. Neither has a reply: the line simulator takes them
+     * up a little after the driver's write returned (t1, t3), later under load (under
+     * ThreadSanitizer beside other tests STRT landed about 6 readings after t1). So the
+     * readings' own times are checked: the first at or after t0, the last by t3, no gap
+     * (consecutive readings 1/64 s apart: the failed collections lost nothing), the count
+     * that of their span, the span most of t1 … t2, and no more than t0 … t3 holds. */
+    CHECK(total >= 2);
+    double first = total ? buf[0].t : 0, last = total ? buf[total - 1].t : 0, gap = 0;
+    CHECK_MSG(first >= t0 - 1e-9 && last <= t3 + 1.0 / 64,
+              "readings %.4f … %.4f, stream %.4f … %.4f", first, last, t0, t3);
+    CHECK_MSG(fabs((double)total - (64 * (last - first) + 1)) <= 1.5,
+              "%zu readings over %.4f s at 64 Hz", total, last - first);
+    CHECK_MSG(last - first >= 0.75 * (t2 - t1), "readings span %.3f s of %.3f", last - first,
+              t2 - t1);
+    CHECK_MSG(total <= 64 * (t3 - t0) + 2, "%zu readings, at most %.0f", total, 64 * (t3 - t0) + 2);
     int increasing = 1, values_ok = 1;
     double sum = 0;
     for (size_t k = 0; k < total; k++) {
         if (k && !(buf[k].t > buf[k - 1].t))
             increasing = 0;
+        if (k && buf[k].t - buf[k - 1].t > gap)
+            gap = buf[k].t - buf[k - 1].t;
         if (fabs(buf[k].value - truth_at(&r, buf[k].t)) > 0.02 * truth + 5e-4)
             values_ok = 0;
         sum += buf[k].value;
     }
     CHECK(increasing);
+    fprintf(stderr, "streamed %zu readings over %.4f s (t1 … t2 %.4f s), largest gap %.4f s\n",
+            total, last - first, t2 - t1, gap);
+    CHECK_MSG(gap <= 1.5 / 64, "a gap of %.4f s between readings", gap);
     CHECK(values_ok);
     CHECK(total > 0 && buf[0].t >= t0 && buf[total - 1].t <= t3 + 1.0 / 64);
     CHECK_NEAR(sum / (double)(total ? total : 1), truth, 0.005, 1e-4);
