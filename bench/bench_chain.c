@@ -182,13 +182,10 @@ static void score(const char *what, const gn_bsdf_src *src, unsigned parts, cons
     }
 }
 
-/* Where the reflection error sits: per incident θ of the truth (its first column), the
- * relative RMS in that group and its share of the total Σ(f̂ − f)², as built (i, o) and
- * reversed (o, i). */
-/* Per θi of the truth set: rel RMS of src as built and (reflection) with the arguments
- * reversed, and each θi's share of the summed squared error; reflection pairs, then
- * transmission pairs (as built only: the reversed order is the other block) when the set
- * has them. */
+/* Where the error sits: per incident θ of the truth (its first column), the relative RMS
+ * in that group and its share of the total Σ(f̂ − f)² — reflection pairs as built (i, o)
+ * and reversed (o, i), then transmission pairs as built only (the reversed order is the
+ * other block) when the set has them. */
 static void breakdown(const char *what, const gn_bsdf_src *src, const gn_truth *t)
 {
     for (int side = 0; side < 2; side++) {

@@ -172,13 +172,11 @@ int main(void)
     /* The buffer ran from STRT to PAUS. Neither has a reply: the line simulator takes them
      * up a little after the driver's write returned (t1, t3), later under load (under
      * ThreadSanitizer beside other tests STRT landed about 6 readings after t1). So the
-     * readings' own times are checked: the first at or after t0, the last by t3, no gap
-     * (consecutive readings 1/64 s apart: the failed collections lost nothing), the count
-     * that of their span, the span most of t1 … t2, and no more than t0 … t3 holds. */
-    CHECK(total >= 2);
+     * readings' own times are checked: no gap (consecutive readings 1/64 s apart: the
+     * failed collections lost nothing), the count that of their span, the span most of
+     * t1 … t2, no more than t0 … t3 holds, and (below) the first at or after t0, the last
+     * by t3. */
     double first = total ? buf[0].t : 0, last = total ? buf[total - 1].t : 0, gap = 0;
-    CHECK_MSG(first >= t0 - 1e-9 && last <= t3 + 1.0 / 64,
-              "readings %.4f … %.4f, stream %.4f … %.4f", first, last, t0, t3);
     CHECK_MSG(fabs((double)total - (64 * (last - first) + 1)) <= 1.5,
               "%zu readings over %.4f s at 64 Hz", total, last - first);
     CHECK_MSG(last - first >= 0.75 * (t2 - t1), "readings span %.3f s of %.3f", last - first,
