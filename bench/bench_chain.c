@@ -7,6 +7,9 @@
  * model's quadrature (gn_walter_albedo).
  *   bench_chain DIR [K ...]      DIR: e.g. ../shared/data/mountain/walter-iso; K: also trees
  *                                at fixed depth 2^K (default: only the chosen one)
+ *   bench_chain DIR --score FILE ...  score files made elsewhere (RADIANCE's bsdf2ttree
+ *                                output, say) on the same held-out sets, both orders, with
+ *                                the same per-θi breakdown and albedo; no interpolation
  *   bench_chain --two-lobe [K ...]  a synthetic material of two GGX lobes of different
  *                                roughness that one Walter lobe cannot represent.
  *   bench_chain --cache2 INTERP DIR [N:RES ...]  the anisotropic slice cache
@@ -558,12 +561,37 @@ static int cache2_mode(int argc, char **argv)
     return 0;
 }
 
+/* bench_chain DIR --score FILE ...: each file read as gonio eval reads it and scored as
+ * tree() scores the chooser's XML. 0, or 1 when a file cannot be read. */
+static int score_files(int n, char **files, const gn_truth *t1, const gn_truth *t2,
+                       const truth_model *tm, int transmits, double thmax)
+{
+    for (int k = 0; k < n; k++) {
+        gn_err e;
+        gn_err_clear(&e);
+        gn_repr r;
+        if (gn_repr_open(files[k], &r, &e)) {
+            fprintf(stderr, "bench_chain: %s\n", e.msg);
+            return 1;
+        }
+        gn_bsdf_src s;
+        gn_repr_src(&r, 0, &s);
+        printf("%s:\n", files[k]);
+        score("file", &s, r.parts, t1, t2, 1);
+        breakdown("file", &s, t1);
+        albedo("file", &s, tm, transmits, thmax);
+        gn_repr_close(&r);
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && !strcmp(argv[1], "--cache2"))
         return cache2_mode(argc, argv);
     if (argc < 2) {
-        fprintf(stderr, "usage: bench_chain DIR [K ...] | bench_chain --two-lobe [K ...]\n");
+        fprintf(stderr, "usage: bench_chain DIR [K ...] | bench_chain DIR --score FILE ... | "
+                        "bench_chain --two-lobe [K ...]\n");
         return 2;
     }
     gn_err e;
@@ -671,6 +699,8 @@ int main(int argc, char **argv)
         /* measured-incidence truth for the synthetic set: the model at its held-out split */
         unmeasured_truth(&tm, mti, mpi, nm, 0, &t1);
     }
+    if (argc > 2 && !strcmp(argv[2], "--score"))
+        return score_files(argc - 3, argv + 3, &t1, &t2, &tm, transmits, thmax);
 
     gn_interp_opts io;
     gn_interp_opts_default(&io);
