@@ -55,6 +55,8 @@ struct gn_src_cache {
                         bounded at the rim), a read divides by the looked-up o's |cos θo| —
                         f itself grows like 1/cos θo toward the horizon, where a cell spans
                         ~4° of θo and a bilinear read of f overshoots a grazing peak */
+    double zrim;     /* |cos θo| of the projected layout's outer ring of cell centres (see
+                        terms: a transmission read beyond it divides by this) */
     double *conf[2]; /* conf[side][j]: the source's confidence at θ = j·CONF_STEP, j ≤ NCONF
                         (1: none given), finer than the nodes: it peaks 1° wide at the
                         measured incidences */
@@ -181,6 +183,11 @@ int gn_src_cache_new(const gn_bsdf_src *src, double step_deg, int table_res, uns
     c->step = step_deg * DEG;
     c->n = (int)ceil(90.0 / step_deg) + 1;
     c->res = table_res > 0 ? table_res : 0;
+    if (c->res) {
+        double d[2];
+        gn_sc_square_to_disk(0.5 / c->res, 0.5, d); /* a ring centre on the projected layout */
+        c->zrim = sqrt(fmax(0, 1 - d[0] * d[0] - d[1] * d[1]));
+    }
     if (nthreads <= 0)
         nthreads = 2;
     if (nthreads > 8)
@@ -456,13 +463,22 @@ CACHE_INLINE void terms(const cslice *qa, const double a[3], const cslice *qb, c
     int refl = (a[2] < 0) == (b[2] < 0);
     double qra = !refl ? ra : qa ? qa->rq : ra / sqrt(1 + fabs(a[2]));
     double qrb = !refl ? rb : qb ? qb->rq : rb / sqrt(1 + fabs(b[2]));
+    /* Transmission, between the outer ring of centres and the rim (the last half cell,
+     * θo ≳ 85° at 256²): the read is clamped to the ring, so it divides by the ring's
+     * |cos θo| — f held at the ring's value. Dividing the ring's f·|cos θo| by the read
+     * direction's own |cos θo| would grow without bound there, and by a first-order
+     * amount in the cell size that would add to T: thin-sheet's interpolant at θi 75°
+     * read +0.89 % (128²: +1.85 %, 512²: −0.01 %). */
+    const double h = 0.5 - 0.5 / c->res;
     if (qa && b[2] != 0) { /* the tables are projected: ÷ |cos θ| of the read direction */
         double sq[2] = {ab[0] * qrb * g + 0.5, ab[1] * qrb * g + 0.5};
-        *fab = node_pair(qa, b[2] < 0, sq) / fabs(b[2]);
+        double z = !refl && qrb * g > h ? c->zrim : fabs(b[2]);
+        *fab = node_pair(qa, b[2] < 0, sq) / z;
     }
     if (fba && qb && a[2] != 0) {
         double sq[2] = {ab[0] * qra * g + 0.5, 0.5 - ab[1] * qra * g};
-        *fba = node_pair(qb, a[2] < 0, sq) / fabs(a[2]);
+        double z = !refl && qra * g > h ? c->zrim : fabs(a[2]);
+        *fba = node_pair(qb, a[2] < 0, sq) / z;
     }
 }
 

@@ -29,6 +29,10 @@ add_dependencies(test_process gonio)
 gn_test(test_srccache SOURCES ${GN_POST_TEST_DIR}/test_srccache.c LIBS gn_interp gn_post
         TIMEOUT 300 LABELS post)
 target_include_directories(test_srccache PRIVATE ${CMAKE_SOURCE_DIR}/tests/interp)
+# The cache's transmission reads between the outer ring of table centres and the rim,
+# against a Lambertian sheet's exact values and albedo.
+gn_test(test_srccache_rim SOURCES ${GN_POST_TEST_DIR}/test_srccache_rim.c LIBS gn_post
+        LABELS post)
 # R/T quadratures of several sources on threads (gonio ttree's albedo step).
 gn_test(test_albedo_many SOURCES ${GN_POST_TEST_DIR}/test_albedo_many.c LIBS gn_post
         LABELS "post;tsan")
