@@ -11,7 +11,10 @@
  *                                output, say) on the same held-out sets, both orders, with
  *                                the same per-θi breakdown and albedo; no interpolation
  *   bench_chain --two-lobe [K ...]  a synthetic material of two GGX lobes of different
- *                                roughness that one Walter lobe cannot represent.
+ *                                roughness that one Walter lobe cannot represent
+ *                                (BENCH_CHAIN_DUMP=DIR also writes its samples, held-out
+ *                                ones left out, as Mountain files DIR/r_TT_PPP.txt for
+ *                                RADIANCE's pabopto2bsdf; --two-lobe --score FILE ... works).
  *   bench_chain --cache2 INTERP DIR [N:RES ...]  the anisotropic slice cache
  *                                (post/srccache2.c) of a saved interpolant at N² node cells
  *                                and RES² table cells (default 32:128; N:RES:t build time
@@ -20,6 +23,7 @@
  *                                build wall/CPU, bytes, rel RMS against the interpolant at
  *                                random pairs at and between nodes, errors on DIR's truth.txt
  *                                and on the model of its params.json at unmeasured θi. */
+#include "pabopto.h"
 #include "post.h"
 
 #include <dirent.h>
@@ -386,7 +390,10 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
             o.max_lg = lg;
             o.tolerance = 0;
         } else if (rank == 3) {
-            o.max_bytes = 440000; /* R + T within RADIANCE's -g 6 file (0.89 MB) */
+            /* R + T within RADIANCE's -g 6 file (0.89 MB), the bytes used: compared at
+             * equal bytes, a budget no component meets at that size */
+            o.max_bytes = 440000;
+            o.error_budget = 0.01;
         }
         gn_ttree_stats st;
         if (gn_ttree_build(&x.tt[p], (gn_part)p, &src, &o, &st, &e)) {
@@ -561,6 +568,45 @@ static int cache2_mode(int argc, char **argv)
     return 0;
 }
 
+/* The samples of d that the interpolation uses (not held out), one Mountain file per group,
+ * DIR/r_TT_PPP.txt (BSDF, CIE-Y). 0, or 1 with the reason printed. */
+static int dump_mountain(const gn_fit_data *d, const char *dir)
+{
+    for (size_t g = 0; g < d->ngroups; g++) {
+        const gn_fit_group *gr = &d->groups[g];
+        char path[4096], ang[64], th[32], ph[32];
+        snprintf(path, sizeof path, "%s/%c_%02.0f_%03.0f.txt", dir, gr->hemisphere, gr->theta_i,
+                 gr->phi_i);
+        snprintf(ang, sizeof ang, "%g\t%g", gr->theta_i, gr->phi_i);
+        snprintf(th, sizeof th, "%g", gr->theta_i);
+        snprintf(ph, sizeof ph, "%g", gr->phi_i);
+        gn_pab_key keys[] = {{"sample_name", "\"two_lobe\""},
+                             {"format:", "theta phi BSDF"},
+                             {"incident_angle", ang},
+                             {"intheta", th},
+                             {"inphi", ph},
+                             {"upphi", "0"},
+                             {"colorimetry:", "CIE-Y"}};
+        gn_pab_writer *w = NULL;
+        gn_err e;
+        gn_err_clear(&e);
+        int rc = gn_pab_writer_open(&w, path, keys, sizeof keys / sizeof *keys, 1, &e);
+        for (size_t k = 0; !rc && k < d->n; k++) {
+            const gn_fit_sample *sm = &d->s[k];
+            if (sm->group != (int32_t)g || sm->held)
+                continue;
+            gn_pab_sample ps = {0, 0, {sm->y, 0, 0}, 0};
+            gn_dir_to_pab(sm->o, &ps.theta, &ps.phi);
+            rc = gn_pab_writer_put(w, &ps, &e);
+        }
+        if (gn_pab_writer_close(w, &e) || rc) {
+            fprintf(stderr, "bench_chain: %s\n", e.msg);
+            return 1;
+        }
+    }
+    return 0;
+}
+
 /* bench_chain DIR --score FILE ...: each file read as gonio eval reads it and scored as
  * tree() scores the chooser's XML. 0, or 1 when a file cannot be read. */
 static int score_files(int n, char **files, const gn_truth *t1, const gn_truth *t2,
@@ -632,6 +678,8 @@ int main(int argc, char **argv)
         gn_fit_data_free(&d2);
         for (int k = 0; k < 6; k++)
             mti[nm] = ti[k], mpi[nm++] = 0;
+        if (getenv("BENCH_CHAIN_DUMP") && dump_mountain(&d, getenv("BENCH_CHAIN_DUMP")))
+            return 1;
         printf("two-lobe material: GGX alpha 0.05 (ks 0.5) + GGX alpha 0.3 (ks 0.5) + Lambert 0.03, "
                "%zu samples\n", d.n);
     } else {
