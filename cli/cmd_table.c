@@ -219,6 +219,53 @@ static json_t *energy_gain(json_t *alb, const char *cmd, const char *out, int qu
     return g;
 }
 
+/* The incidences of albedo_json's list where the file's R or T differs from its source's
+ * by more than 2 % (of a source value of at least 0.01: a component that small is left
+ * alone), as {"theta_i", "part" ("R" or "T"), "source", "xml", "rel"}; one line on stderr
+ * unless quiet, naming the worst. A tree's cell holds the mean over its incident interval
+ * (the TT3's intervals are halvings of 0.5 − 0.5 sin θi, wide near grazing), a Klems
+ * patch over its patch, so where R(θi)/T(θi) changes fast the file reads the interval's
+ * mean: a larger byte bound or a lower budget makes the intervals finer. */
+static json_t *albedo_off(json_t *alb, const char *cmd, const char *out, int quiet)
+{
+    json_t *g = json_array();
+    size_t k;
+    json_t *a;
+    double worst = 0, worst_th = 0;
+    const char *worst_part = "R";
+    json_array_foreach(alb, k, a)
+    {
+        static const char *const part[2] = {"R", "T"};
+        for (int p = 0; p < 2; p++) {
+            char ks[16], kx[16];
+            snprintf(ks, sizeof ks, "%s_source", part[p]);
+            snprintf(kx, sizeof kx, "%s_xml", part[p]);
+            json_t *js = json_object_get(a, ks), *jx = json_object_get(a, kx);
+            if (!js || !jx)
+                continue;
+            double src = json_real_value(js), x = json_real_value(jx);
+            if (!(src >= 0.01) || !(fabs(x / src - 1) > 0.02))
+                continue;
+            double th = json_real_value(json_object_get(a, "theta_i")), rel = x / src - 1;
+            json_array_append_new(g, json_pack("{s:f,s:s,s:f,s:f,s:f}", "theta_i", th, "part",
+                                               part[p], "source", src, "xml", x, "rel", rel));
+            if (fabs(rel) > fabs(worst))
+                worst = rel, worst_th = th, worst_part = part[p];
+        }
+    }
+    int tree = strcmp(cmd, "klems") != 0;
+    if (json_array_size(g) && !quiet)
+        fprintf(stderr,
+                "gonio %s: note: %s differs from its source's R(θi)/T(θi) by more than 2 %% at "
+                "%zu of the listed incidences, most at %s(%.0f°): %+.1f %% (%s; \"albedo_off\" "
+                "in --json)\n",
+                cmd, out, json_array_size(g), worst_part, worst_th, 100 * worst,
+                tree ? "a cell holds the mean over its incident interval: a larger --max-bytes "
+                       "or a lower --budget makes the intervals finer"
+                     : "a Klems patch holds the mean over its incident patch");
+    return g;
+}
+
 static int run_table(int argc, char **argv, int klems)
 {
     const char *cmd = klems ? "klems" : "ttree";
@@ -510,6 +557,7 @@ static int run_table(int argc, char **argv, int klems)
     json_object_set_new(o, "errors", errs);
     json_object_set_new(o, "albedo", alb);
     json_object_set_new(o, "energy_gain", energy_gain(alb, cmd, out, quiet));
+    json_object_set_new(o, "albedo_off", albedo_off(alb, cmd, out, quiet));
     if (json) {
         char *s = json_dumps(o, JSON_INDENT(1) | JSON_REAL_PRECISION(6));
         printf("%s\n", s);
