@@ -441,8 +441,14 @@ typedef struct gn_klems {
 
 void gn_klems_free(gn_klems *k);
 
-/* Each patch pair = the mean of src over nsamples stratified direction pairs in the two
- * patches (nsamples ≤ 0: 256), component part as for gn_ttree_build. */
+/* Each patch pair = the mean of src over about nsamples stratified direction pairs in the
+ * two patches (nsamples ≤ 0: GN_KLEMS_SAMPLES), component part as for gn_ttree_build:
+ * gn_klems_strata's ri² incident × ro² outgoing points. */
+#define GN_KLEMS_SAMPLES 1024 /* bsdf2klems's count */
+/* The strata per patch side for nsamples pairs: ri = N^¼/(2√2) rounded (1 … 31), ro the
+ * nearest to √N/ri at which the ri incident lattice points fall at ri different phases of
+ * the outgoing lattice (klems_build.c). 1024 → 2 × 17, 256 → 1 × 16, 4096 → 3 × 22. */
+void gn_klems_strata(int nsamples, int *ri, int *ro);
 int gn_klems_build(gn_klems *k, gn_part part, const gn_bsdf_src *src, const gn_klems_basis *b,
                    int nsamples, int nthreads, gn_err *e);
 

@@ -71,7 +71,8 @@ static const char klems_usage[] =
     "[--quiet]\n"
     "  Tabulate a BSDF as Klems matrices (145 x 145 for the full basis) in an LBNL\n"
     "  WindowElement XML file that validates against the LBNL BSDF schema 1.7.7; each patch\n"
-    "  pair is the mean of N stratified direction pairs (default 256).\n";
+    "  pair is the mean of about N stratified direction pairs (default 1024: 2 x 2 incident\n"
+    "  x 17 x 17 outgoing points a patch).\n";
 
 typedef struct input {
     gn_repr r;
@@ -309,7 +310,8 @@ static int run_table(int argc, char **argv, int klems)
     }
     gn_err e;
     gn_err_clear(&e);
-    double hold = 0.1, th = 0, rank = 0, res = 0, tol = -1, bud = 0.05, maxb = 0, ns = 256;
+    double hold = 0.1, th = 0, rank = 0, res = 0, tol = -1, bud = 0.05, maxb = 0,
+           ns = GN_KLEMS_SAMPLES;
     double deep = -1, dig = 0, lw = 0;
     long long run = 0;
     unsigned want = 0xF;

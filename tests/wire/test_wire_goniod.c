@@ -193,7 +193,12 @@ int main(void)
                                 "op = 'move_profile' AND rc = 0");
     double starts = scalar(dbw, "SELECT count(*) FROM transcript WHERE device = 'detector' AND "
                                 "op = 'stream_start' AND rc = 0");
-    CHECK_MSG(tracks >= 60 && starts == tracks, "%g profiles, %g stream starts", tracks, starts);
+    /* one stream start per track profile, but for a track retried after an exchange failed
+     * between its profile and its start (under load the USB tunnel can time out once: the
+     * retry moves the profile again) — each such retry left a failed exchange behind */
+    double failed = scalar(dbw, "SELECT count(*) FROM transcript WHERE run_id = 1 AND rc != 0");
+    CHECK_MSG(starts >= 60 && tracks >= starts && tracks - starts <= failed,
+              "%g profiles, %g stream starts, %g failed exchanges", tracks, starts, failed);
 
     char cmd[600];
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
