@@ -114,8 +114,69 @@ static void test_lambert(void)
     }
 }
 
-/* Walter reflection + transmission: Klems albedo vs the quadrature albedo averaged over the
- * incident patch (4×4 stratified incident points; the builder's 256 pairs are 1 × 16² points). */
+/* The mean of gn_walter_albedo (quad² rule) over q × q points of incident patch i (uniform
+ * in cos²θ and φ; front incident = (−x, −y, z)), independent of the builder's lattices. */
+static void patch_albedo(const gn_walter *m, const gn_klems_basis *b, int i, int q, int quad,
+                         double *R, double *T)
+{
+    int li = 0, kk = i;
+    while (kk >= b->nphi[li])
+        kk -= b->nphi[li++];
+    double c0 = cos(b->theta_lo[li] * M_PI / 180), c1 = cos(b->theta_hi[li] * M_PI / 180);
+    *R = *T = 0;
+    for (int s = 0; s < q * q; s++) {
+        double u = (s / q + 0.5) / q, w = (s % q + 0.5) / q;
+        double d = (1 - u) * c0 * c0 + u * c1 * c1, az = 2 * M_PI * (kk + w - 0.5) / b->nphi[li];
+        double iv[3] = {-cos(az) * sqrt(1 - d), -sin(az) * sqrt(1 - d), sqrt(d)}, r, t;
+        gn_walter_albedo(m, iv, quad, &r, &t);
+        *R += r / (q * q);
+        *T += t / (q * q);
+    }
+}
+
+/* Klems matrices (rf, tf) of the Walter model P at nsamples pairs a patch pair: the albedo
+ * Σo m[o][i]·Λo of each incident patch in pats against patch_albedo (q × q points, quad²
+ * rule), within tol_r (R) and tol_t (T) relative; prints the worst under what. */
+static void klems_albedo(const char *what, const gn_walter_params *P, int nsamples, const int *pats,
+                         int npat, int q, int quad, double tol_r, double tol_t)
+{
+    gn_walter m;
+    gn_err e;
+    gn_err_clear(&e);
+    CHECK(gn_walter_init(&m, P, &e) == 0);
+    gn_bsdf_src src;
+    gn_walter_src(&m, &src);
+    gn_klems_basis b;
+    gn_klems_basis_named("LBNL/Klems Full", &b, NULL);
+    gn_klems kr, kt;
+    memset(&kr, 0, sizeof kr);
+    memset(&kt, 0, sizeof kt);
+    CHECK(gn_klems_build(&kr, GN_PART_RF, &src, &b, nsamples, 0, &e) == 0);
+    CHECK(gn_klems_build(&kt, GN_PART_TF, &src, &b, nsamples, 0, &e) == 0);
+    double worst_r = 0, worst_t = 0;
+    for (int k = 0; k < npat && kr.m && kt.m; k++) {
+        int i = pats[k];
+        double sr = 0, st = 0, rr, tt;
+        for (int o = 0; o < b.n; o++) {
+            sr += kr.m[o * b.n + i] * gn_klems_lambda(&b, o);
+            st += kt.m[o * b.n + i] * gn_klems_lambda(&b, o);
+        }
+        patch_albedo(&m, &b, i, q, quad, &rr, &tt);
+        double er = fabs(sr - rr) / rr, et = fabs(st - tt) / tt;
+        worst_r = fmax(worst_r, er);
+        worst_t = fmax(worst_t, et);
+        CHECK_MSG(er < tol_r && et < tol_t, "%s: patch %d: R %g vs %g, T %g vs %g", what, i, sr, rr,
+                  st, tt);
+    }
+    fprintf(stderr, "klems %s albedo: worst relative error R %.2e, T %.2e\n", what, worst_r,
+            worst_t);
+    gn_klems_free(&kr);
+    gn_klems_free(&kt);
+}
+
+/* Walter reflection + transmission, rough lobes: Klems albedo vs the quadrature albedo
+ * averaged over 4 × 4 points of the incident patch (the builder's 256 pairs are 1 × 16²
+ * points), within 2 %. */
 static void test_walter_albedo(void)
 {
     gn_walter_params P = {.model = GN_MODEL_WALTER,
@@ -129,85 +190,18 @@ static void test_walter_albedo(void)
                           .eta_i = 1,
                           .eta_o = 1.5,
                           .kdt = 0.05};
-    gn_walter m;
-    gn_err e;
-    gn_err_clear(&e);
-    CHECK(gn_walter_init(&m, &P, &e) == 0);
-    gn_bsdf_src src;
-    gn_walter_src(&m, &src);
-    gn_klems_basis b;
-    gn_klems_basis_named("LBNL/Klems Full", &b, NULL);
-    gn_klems kr, kt;
-    memset(&kr, 0, sizeof kr);
-    memset(&kt, 0, sizeof kt);
-    CHECK(gn_klems_build(&kr, GN_PART_RF, &src, &b, 256, 0, &e) == 0);
-    CHECK(gn_klems_build(&kt, GN_PART_TF, &src, &b, 256, 0, &e) == 0);
-    double worst_r = 0, worst_t = 0;
     const int pats[6] = {0, 3, 30, 70, 110, 130};
-    for (int q = 0; q < 6; q++) {
-        int i = pats[q];
-        double sr = 0, st = 0;
-        for (int o = 0; o < b.n; o++) {
-            sr += kr.m[o * b.n + i] * gn_klems_lambda(&b, o);
-            st += kt.m[o * b.n + i] * gn_klems_lambda(&b, o);
-        }
-        /* reference: mean of the quadrature albedo over 4×4 points of the incident patch
-         * (uniform in cos²θ and φ), front incident = (−x, −y, z) */
-        int li = 0, kk = i;
-        while (kk >= b.nphi[li])
-            kk -= b.nphi[li++];
-        double rr = 0, tt = 0;
-        for (int s = 0; s < 16; s++) {
-            double u = (s / 4 + 0.5) / 4, w = (s % 4 + 0.5) / 4;
-            double c0 = cos(b.theta_lo[li] * M_PI / 180), c1 = cos(b.theta_hi[li] * M_PI / 180);
-            double d = (1 - u) * c0 * c0 + u * c1 * c1, az = 2 * M_PI * (kk + w - 0.5) / b.nphi[li];
-            double iv[3] = {-cos(az) * sqrt(1 - d), -sin(az) * sqrt(1 - d), sqrt(d)};
-            double R, T;
-            gn_walter_albedo(&m, iv, 64, &R, &T);
-            rr += R / 16;
-            tt += T / 16;
-        }
-        double er = fabs(sr - rr) / rr, et = fabs(st - tt) / tt;
-        if (er > worst_r)
-            worst_r = er;
-        if (et > worst_t)
-            worst_t = et;
-        CHECK_MSG(er < 0.02 && et < 0.02, "patch %d: R %g vs %g, T %g vs %g", i, sr, rr, st, tt);
-    }
-    fprintf(stderr, "klems albedo vs quadrature: worst relative error R %.2e, T %.2e\n", worst_r,
-            worst_t);
-    gn_klems_free(&kr);
-    gn_klems_free(&kt);
-}
-
-/* The mean of gn_walter_albedo over q × q points of incident patch i (uniform in cos²θ and
- * φ; front incident = (−x, −y, z)), independent of the builder's lattices. */
-static void patch_albedo(const gn_walter *m, const gn_klems_basis *b, int i, int q, double *R,
-                         double *T)
-{
-    int li = 0, kk = i;
-    while (kk >= b->nphi[li])
-        kk -= b->nphi[li++];
-    double c0 = cos(b->theta_lo[li] * M_PI / 180), c1 = cos(b->theta_hi[li] * M_PI / 180);
-    *R = *T = 0;
-    for (int s = 0; s < q * q; s++) {
-        double u = (s / q + 0.5) / q, w = (s % q + 0.5) / q;
-        double d = (1 - u) * c0 * c0 + u * c1 * c1, az = 2 * M_PI * (kk + w - 0.5) / b->nphi[li];
-        double iv[3] = {-cos(az) * sqrt(1 - d), -sin(az) * sqrt(1 - d), sqrt(d)}, r, t;
-        gn_walter_albedo(m, iv, 96, &r, &t);
-        *R += r / (q * q);
-        *T += t / (q * q);
-    }
+    klems_albedo("rough", &P, 256, pats, 6, 4, 64, 0.02, 0.02);
 }
 
 /* A narrow lobe (walter-iso's parameters: GGX α 0.08 in reflection, 0.15 in transmission)
- * at the default sampling: one patch of each band, its Klems albedo Σo m[o][i]·Λo against
- * the model's quadrature albedo averaged over 8 × 8 points of the incident patch — within
- * 3 % (R) and 2 % (T) in each band (measured: 1.0 % and 0.4 %). With the incident and
- * outgoing lattices alike every incident point's mirror direction is an outgoing point and
- * the peak is read at its maximum (the old 4 × 4 points on both sides: the 75–90° band's R
- * 0.700 against 0.282, +148 %; 8 × 8 points: +51 %); with 2 × 16 points it falls midway
- * between outgoing points every time (−7.4 %). Also gn_klems_strata's choices. */
+ * at the default sampling: one patch of each band, its Klems albedo against the model's
+ * quadrature albedo averaged over 8 × 8 points of the incident patch — within 3 % (R) and
+ * 2 % (T) in each band (measured: 1.0 % and 0.4 %). With the incident and outgoing
+ * lattices alike every incident point's mirror direction is an outgoing point and the peak
+ * is read at its maximum (the old 4 × 4 points on both sides: the 75–90° band's R 0.700
+ * against 0.282, +148 %; 8 × 8 points: +51 %); with 2 × 16 points it falls midway between
+ * outgoing points every time (−7.4 %). Also gn_klems_strata's choices. */
 static void test_narrow_albedo(void)
 {
     gn_walter_params P = {.model = GN_MODEL_WALTER,
@@ -220,40 +214,12 @@ static void test_narrow_albedo(void)
                           .alpha_t = 0.15,
                           .eta_i = 1,
                           .eta_o = 1.5};
-    gn_walter m;
-    gn_err e;
-    gn_err_clear(&e);
-    CHECK(gn_walter_init(&m, &P, &e) == 0);
-    gn_bsdf_src src;
-    gn_walter_src(&m, &src);
     gn_klems_basis b;
     gn_klems_basis_named("LBNL/Klems Full", &b, NULL);
-    gn_klems kr, kt;
-    memset(&kr, 0, sizeof kr);
-    memset(&kt, 0, sizeof kt);
-    CHECK(gn_klems_build(&kr, GN_PART_RF, &src, &b, 0, 0, &e) == 0);
-    CHECK(gn_klems_build(&kt, GN_PART_TF, &src, &b, 0, 0, &e) == 0);
-    if (!kr.m || !kt.m)
-        return;
-    double worst_r = 0, worst_t = 0;
-    for (int li = 0, first = 0; li < b.nbands; first += b.nphi[li++]) {
-        int i = first + b.nphi[li] / 3; /* one patch of each band, off the φ = 0 plane */
-        double sr = 0, st = 0, rr, tt;
-        for (int o = 0; o < b.n; o++) {
-            sr += kr.m[o * b.n + i] * gn_klems_lambda(&b, o);
-            st += kt.m[o * b.n + i] * gn_klems_lambda(&b, o);
-        }
-        patch_albedo(&m, &b, i, 8, &rr, &tt);
-        double er = fabs(sr - rr) / rr, et = fabs(st - tt) / tt;
-        worst_r = fmax(worst_r, er);
-        worst_t = fmax(worst_t, et);
-        CHECK_MSG(er < 0.03 && et < 0.02, "band %d patch %d: R %g vs %g, T %g vs %g", li, i, sr, rr,
-                  st, tt);
-    }
-    fprintf(stderr, "klems narrow lobe albedo: worst relative error R %.2e, T %.2e\n", worst_r,
-            worst_t);
-    gn_klems_free(&kr);
-    gn_klems_free(&kt);
+    int pats[GN_KLEMS_MAXBANDS], np = 0;
+    for (int li = 0, first = 0; li < b.nbands; first += b.nphi[li++])
+        pats[np++] = first + b.nphi[li] / 3; /* one patch of each band, off the φ = 0 plane */
+    klems_albedo("narrow", &P, 0, pats, np, 8, 96, 0.03, 0.02);
     /* the strata: worked by hand from the rule (ri = N^¼/(2√2) rounded; ro nearest √N/ri with
      * the phases (ro·(2k + 1) − ri) mod 2ri distinct for k < ri) */
     const int want[][3] = {{1024, 2, 17}, {256, 1, 16}, {4096, 3, 22}, {16, 1, 4}, {1, 1, 1}};
