@@ -342,6 +342,7 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
     double t0 = now();
     char what[64];
     gn_src_cache *cache = NULL;
+    gn_src_cache2 *cache2 = NULL;
     if (ip->isotropic && t1 && getenv("BENCH_CHAIN_CACHES")) {
         /* where the cache's own error comes from: "step:res,step:res,..." */
         const char *p = getenv("BENCH_CHAIN_CACHES");
@@ -379,6 +380,15 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
         if (t1)
             breakdown("slice cache", &src, t1);
         t0 = now();
+    } else { /* as gonio ttree reads an anisotropic interpolant: the 2-D slice cache */
+        double c0 = cpu_s();
+        if (gn_src_cache2_new(&src, 32, 64, 1, 0, 0, &cache2, &e)) {
+            fprintf(stderr, "bench_chain: cache2: %s\n", e.msg);
+            return 1;
+        }
+        gn_src_cache2_src(cache2, &src);
+        printf("  2-D slice cache %.2f s (cpu %.2f s)\n", now() - t0, cpu_s() - c0);
+        t0 = now();
     }
     for (int p = 0; p < 4; p++) {
         if (!(ip->parts & (1u << p)))
@@ -394,7 +404,12 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
              * equal bytes, a budget no component meets at that size */
             o.max_bytes = 440000;
             o.error_budget = 0.01;
+        } else { /* gonio ttree's TT4 of an interpolant: a plain 2^6 grid pruned to 3 MB */
+            o.max_lg = 6;
+            o.max_bytes = 3000000;
+            o.digits = 2;
         }
+        o.src_reciprocal = 1; /* the interpolant's reflection is reciprocal itself */
         gn_ttree_stats st;
         if (gn_ttree_build(&x.tt[p], (gn_part)p, &src, &o, &st, &e)) {
             fprintf(stderr, "bench_chain: ttree: %s\n", e.msg);
@@ -408,6 +423,7 @@ static int tree(gn_repr *ip, int rank, int lg, const char *path, const gn_truth 
     }
     double tb = now() - t0;
     gn_src_cache_free(cache);
+    gn_src_cache2_free(cache2);
     long long bytes = 0;
     if (gn_bxml_write(&x, path, &bytes, &e)) {
         fprintf(stderr, "bench_chain: write: %s\n", e.msg);
